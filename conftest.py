@@ -1,0 +1,17 @@
+"""Test-session set-up shared by tests/ and every package's test/ folder.
+
+* Puts each workspace package's source folder on sys.path, so the ROS-free model layers are
+  importable without sourcing the colcon install (integration tests use the install).
+* Keeps DDS discovery on loopback and gives this test session its own ROS_DOMAIN_ID.
+"""
+import os
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+for pkg in sorted((ROOT / "ros2_ws" / "src").iterdir()):
+    if (pkg / "package.xml").exists():
+        sys.path.insert(0, str(pkg))
+
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ.setdefault("ROS_DOMAIN_ID", str(40 + os.getpid() % 50))

@@ -1,0 +1,30 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>neuromuscular_bringup</name>
+  <version>0.1.0</version>
+  <description>The nmloop command: run scenarios as multi-process graphs, record/replay rosbag2 bags, report, benchmark.</description>
+  <maintainer email="maintainers@neuromuscular-loop.org">Neuromuscular loop maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>neuromuscular_common</exec_depend>
+  <exec_depend>arm_dynamics</exec_depend>
+  <exec_depend>muscle_model</exec_depend>
+  <exec_depend>spindle_reflex</exec_depend>
+  <exec_depend>cns_controller</exec_depend>
+  <exec_depend>afferent_mapper</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,68 @@
+"""Helpers for ``sensor_msgs/JointState`` and ``builtin_interfaces/Time`` stamps.
+
+Joint-space signals are JointState: ``name`` = joint names, ``position`` (rad),
+``velocity`` (rad/s), ``effort`` (N m); ``header.stamp`` = sim time of the step.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+
+def time_to_ns(stamp: Any) -> int:
+    """``builtin_interfaces/Time`` (sec, nanosec) to integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def set_time(stamp: Any, stamp_ns: int) -> Any:
+    """Write integer nanoseconds into a ``builtin_interfaces/Time`` in place."""
+    stamp.sec, stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    return stamp
+
+
+@dataclass(frozen=True)
+class JointSample:
+    """A joint-space sample: names, and position/velocity/effort arrays of shape (n,)."""
+
+    stamp_ns: int
+    names: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+def to_joint_state(stamp_ns: int, names: Sequence[str], position: Sequence[float] = (),
+                   velocity: Sequence[float] = (), effort: Sequence[float] = ()) -> Any:
+    """Build a stamped ``sensor_msgs/JointState`` (needs sensor_msgs)."""
+    from sensor_msgs.msg import JointState
+
+    msg = JointState()
+    set_time(msg.header.stamp, stamp_ns)
+    msg.name = list(names)
+    msg.position = [float(x) for x in position]
+    msg.velocity = [float(x) for x in velocity]
+    msg.effort = [float(x) for x in effort]
+    return msg
+
+
+def from_joint_state(msg: Any, topic: str = "?") -> JointSample:
+    """Read a JointState (rclpy or rosbags object) into a :class:`JointSample`.
+
+    Missing position/velocity/effort arrays read as zeros; a length that differs from the
+    number of names raises ``ValueError`` naming the topic.
+    """
+    names = tuple(msg.name)
+    n = len(names)
+
+    def arr(values: Any, what: str) -> np.ndarray:
+        a = np.asarray(values, dtype=np.float64)
+        if a.size == 0:
+            return np.zeros(n)
+        if a.size != n:
+            raise ValueError(f"{topic}: JointState has {n} names but {a.size} {what} values")
+        return a
+
+    return JointSample(time_to_ns(msg.header.stamp), names, arr(msg.position, "position"),
+                       arr(msg.velocity, "velocity"), arr(msg.effort, "effort"))

@@ -1,0 +1,37 @@
+"""Topic names of the graph: every node and tool takes its names from here."""
+
+CLOCK = "/clock"
+JOINT_STATES = "/joint_states"                 # JointState: q, q_dot, applied joint torque
+REFERENCE_JOINT_STATES = "/reference/joint_states"  # JointState: reference trajectory
+CNS_COMMAND = "/cns/command"                   # muscles x [alpha_drive, stiffness]
+CNS_FUSIMOTOR = "/cns/fusimotor"               # muscles x [static_gain, dynamic_gain, delayed_gain]
+MUSCLE_KINEMATICS = "/muscle/kinematics"       # muscles x [length, velocity, stretch, stretch_velocity]
+MUSCLE_STATE = "/muscle/state"                 # muscles x [force, activation, fibre_length, ...]
+MUSCLE_JOINT_TORQUES = "/muscle/joint_torques"  # JointState effort: muscle torque per joint
+REFLEX_DRIVE = "/reflex/drive"                 # muscles x [spindle_output, ..., reflex_drive]
+AFFERENT_TYPES = ("ia", "ii", "ib")
+AFFERENTS = {kind: f"/afferents/{kind}" for kind in AFFERENT_TYPES}  # muscles x [rate]
+SPINAL = {kind: f"/spinal/{kind}" for kind in AFFERENT_TYPES}        # segments x [activity]
+RECORDER_PROGRESS = "/nmloop/recorder_progress"  # [] x [] stamped: last fully recorded step
+
+JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
+ARRAY_TYPE = "std_msgs/msg/Float64MultiArray"
+CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
+
+
+def graph_topics() -> dict[str, str]:
+    """Every topic the neuromuscular graph publishes, with its message type."""
+    topics = {
+        CLOCK: CLOCK_TYPE,
+        JOINT_STATES: JOINT_STATE_TYPE,
+        REFERENCE_JOINT_STATES: JOINT_STATE_TYPE,
+        CNS_COMMAND: ARRAY_TYPE,
+        CNS_FUSIMOTOR: ARRAY_TYPE,
+        MUSCLE_KINEMATICS: ARRAY_TYPE,
+        MUSCLE_STATE: ARRAY_TYPE,
+        MUSCLE_JOINT_TORQUES: JOINT_STATE_TYPE,
+        REFLEX_DRIVE: ARRAY_TYPE,
+    }
+    topics.update({t: ARRAY_TYPE for t in AFFERENTS.values()})
+    topics.update({t: ARRAY_TYPE for t in SPINAL.values()})
+    return topics
