@@ -61,3 +61,72 @@ def declare(node: Any, name: str, default: Any, check: Callable[[str, Any], Any]
     node.declare_parameter(name, default, ParameterDescriptor(description=description))
     value = node.get_parameter(name).value
     return check(name, value) if check else value
+
+
+class Param:
+    """Declaration of one node parameter: its default (which fixes its type), a check, a doc.
+
+    The same table serves the ROS node (:func:`declare_all`) and the in-process runner
+    (:func:`resolve`), so both see the same defaults and the same validation.
+    """
+
+    def __init__(self, default: Any, check: Callable[[str, Any], Any] | None = None,
+                 description: str = "") -> None:
+        self.default, self.check, self.description = default, check, description
+
+
+def _validated(table: dict[str, Param], name: str, value: Any) -> Any:
+    spec = table[name]
+    if isinstance(spec.default, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if isinstance(spec.default, list) and spec.default and isinstance(spec.default[0], float):
+        value = [float(v) if isinstance(v, int) and not isinstance(v, bool) else v for v in value]
+    return spec.check(name, value) if spec.check else value
+
+
+def resolve(table: dict[str, Param], values: dict[str, Any] | None = None,
+            where: str = "parameters") -> dict[str, Any]:
+    """Defaults overlaid with ``values``, validated; unknown names are an error."""
+    values = dict(values or {})
+    unknown = sorted(set(values) - set(table))
+    if unknown:
+        raise ParameterError(f"{where}: unknown parameter(s) {unknown}; known: {sorted(table)}")
+    return {name: _validated(table, name, values.get(name, spec.default))
+            for name, spec in table.items()}
+
+
+def declare_all(node: Any, table: dict[str, Param]) -> dict[str, Any]:
+    """Declare every parameter of ``table`` on an rclpy node and return the validated values."""
+    from rcl_interfaces.msg import ParameterDescriptor
+
+    values = {}
+    for name, spec in table.items():
+        default = spec.default
+        if isinstance(default, list) and not default:
+            raise ValueError(f"parameter {name}: an empty-list default has no ROS type")
+        # floats accept integers written in YAML (e.g. 0 for 0.0): dynamic typing, coerced here
+        dynamic = isinstance(default, float) or (isinstance(default, list) and default
+                                                 and isinstance(default[0], float))
+        descriptor = ParameterDescriptor(description=spec.description, dynamic_typing=bool(dynamic))
+        node.declare_parameter(name, default, descriptor)
+        values[name] = node.get_parameter(name).value
+    return resolve(table, values, where=node.get_name())
+
+
+def check_string_list(name: str, values: Any) -> list[str]:
+    values = list(values)
+    if any(not isinstance(v, str) for v in values):
+        raise ParameterError(f"parameter '{name}' = {values!r} must be a list of strings")
+    return values
+
+
+def check_choice(*choices: str) -> Callable[[str, Any], str]:
+    def check(name: str, value: Any) -> str:
+        if value not in choices:
+            raise ParameterError(f"parameter '{name}' = {value!r} must be one of {list(choices)}")
+        return value
+    return check
+
+
+def check_float_list(name: str, values: Any) -> list[float]:
+    return [check_finite(f"{name}[{i}]", v) for i, v in enumerate(values)]

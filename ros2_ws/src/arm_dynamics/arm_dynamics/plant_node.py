@@ -1,0 +1,192 @@
+"""arm_dynamics_node: the rigid-body plant, the graph's clock.
+
+Publishes /clock and /joint_states (q, q̇, and as effort the muscle torque that acted over the
+step into this state) for every exchange step. In ``lockstep`` mode it integrates from step
+k to k+1 only when every lock-step participant has answered step k (within its allowed lag)
+and names the silent ones after ``lockstep_timeout`` seconds of wall time; in
+``free_running`` mode it steps on a wall-clock timer at ``real_time_factor`` with the latest
+torque received (zero-order hold).
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from neuromuscular_common import topics
+from neuromuscular_common.joint_state import from_joint_state, set_time, to_joint_state
+from neuromuscular_common.lockstep import LockstepBarrier, Participant
+from neuromuscular_common.node_runtime import run
+from neuromuscular_common.parameters import ParameterError, declare_all
+from neuromuscular_common.qos import lockstep_qos
+from neuromuscular_common.stamped_array import from_message
+
+from .plants import PLANT_NODE_PARAMETERS, PLANT_PARAMETERS, build_plant
+
+
+
+class PlantNode(Node):
+    def __init__(self) -> None:
+        super().__init__("arm_dynamics")
+        p = declare_all(self, PLANT_NODE_PARAMETERS)
+        model_values = declare_all(self, PLANT_PARAMETERS[p["model"]])
+        self.plant = build_plant(p["model"], model_values)
+        self.joint_names = tuple(p["joint_names"])
+        if self.joint_names != tuple(self.plant.joint_names):
+            raise ParameterError(f"joint_names {list(self.joint_names)} do not match the "
+                                 f"{p['model']} plant's joints {list(self.plant.joint_names)}")
+        n = len(self.joint_names)
+        for name in ("initial_position", "initial_velocity"):
+            if len(p[name]) != n:
+                raise ParameterError(f"parameter '{name}' has {len(p[name])} values, expected "
+                                     f"{n} (one per joint {list(self.joint_names)})")
+        self.q = np.array(p["initial_position"])
+        self.qd = np.array(p["initial_velocity"])
+        self.dt_ns = int(round(p["step_size"] * 1e9))
+        self.last_step = int(round(p["duration"] / p["step_size"]))
+        self.params = p
+        self.step = 0
+        self.applied_torque = np.zeros(n)
+        self.torque_by_step: dict[int, np.ndarray] = {}
+        self.done = False
+        self.error: str | None = None
+        self.started = False
+        self._progress_steps = max(1, int(round(p["progress_every"] / p["step_size"]))) \
+            if p["progress_every"] > 0 else 0
+
+        qos = lockstep_qos()
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos)
+        self.state_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos)
+        participants = [Participant.parse(s) for s in p["lockstep_participants"] if s]
+        if p["mode"] == "free_running":
+            participants = []
+        self.barrier = LockstepBarrier(participants, 0, self.dt_ns)
+        self._torque_topic = topics.MUSCLE_JOINT_TORQUES
+        subscribed = {q.topic for q in participants} | {self._torque_topic}
+        for topic in sorted(subscribed):
+            self._subscribe(topic, qos)
+        self._last_progress_wall = time.monotonic()
+        self._start_wall = time.monotonic()
+        self._watchdog = self.create_timer(0.05, self._check)
+        self._stepper = None
+        if p["mode"] == "free_running":
+            period = p["step_size"] / p["real_time_factor"]
+            self._stepper = self.create_timer(period, self._free_running_step)
+
+    # -- wiring ---------------------------------------------------------------------------
+    def _subscribe(self, topic: str, qos) -> None:
+        msg_type = JointState if topics.graph_topics().get(topic) == topics.JOINT_STATE_TYPE \
+            else Float64MultiArray
+
+        def callback(msg, topic=topic):
+            if msg_type is JointState:
+                sample = from_joint_state(msg, topic)
+                stamp = sample.stamp_ns
+                if topic == self._torque_topic:
+                    if sample.names != self.joint_names:
+                        self.error = (f"{topic}: joint names {list(sample.names)} do not match "
+                                      f"the plant's {list(self.joint_names)}")
+                        return
+                    self.torque_by_step[stamp // self.dt_ns] = sample.effort
+            else:
+                stamp = from_message(msg, topic).stamp_ns
+            if topic in self.barrier.topics:
+                self.barrier.record(topic, stamp)
+                self._advance()
+
+        self.create_subscription(msg_type, topic, callback, qos)
+
+    # -- stepping -------------------------------------------------------------------------
+    def _publish_state(self) -> None:
+        stamp_ns = self.step * self.dt_ns
+        clock = Clock()
+        set_time(clock.clock, stamp_ns)
+        self.clock_pub.publish(clock)
+        self.state_pub.publish(to_joint_state(stamp_ns, self.joint_names, self.q, self.qd,
+                                              self.applied_torque))
+        self._last_progress_wall = time.monotonic()
+        if self._progress_steps and self.step % self._progress_steps == 0:
+            print(f"[arm_dynamics] t = {stamp_ns * 1e-9:.3f} s "
+                  f"({100.0 * self.step / self.last_step:.0f} %)", flush=True)
+
+    def _integrate(self, torque: np.ndarray) -> None:
+        self.applied_torque = np.asarray(torque, dtype=np.float64)
+        self.q, self.qd = self.plant.step(self.q, self.qd, self.applied_torque,
+                                          self.dt_ns * 1e-9)
+        if not (np.all(np.isfinite(self.q)) and np.all(np.isfinite(self.qd))):
+            self.error = f"state became non-finite at step {self.step + 1}: q={self.q}, qd={self.qd}"
+        self.step += 1
+
+    def _advance(self) -> None:
+        while self.started and not self.done and not self.error:
+            final = self.step == self.last_step
+            if self.barrier.lagging(self.step, final=final):
+                return
+            if final:
+                self.done = True
+                print(f"[arm_dynamics] run complete: {self.last_step + 1} steps", flush=True)
+                return
+            torque = self.torque_by_step.pop(self.step, None)
+            if torque is None:
+                if self._torque_topic in self.barrier.topics:
+                    return
+                torque = np.zeros(len(self.joint_names))
+            self._integrate(torque)
+            self._publish_state()
+
+    def _free_running_step(self) -> None:
+        if not self.started or self.done:
+            return
+        if self.step == self.last_step:
+            self.done = True
+            return
+        latest = max(self.torque_by_step) if self.torque_by_step else None
+        torque = self.torque_by_step[latest] if latest is not None else self.applied_torque
+        self.torque_by_step.clear()
+        if latest is None and not np.any(self.applied_torque):
+            torque = np.zeros(len(self.joint_names))
+        self._integrate(torque)
+        self._publish_state()
+
+    def _graph_ready(self) -> bool:
+        if self.state_pub.get_subscription_count() < self.params["expected_subscribers"]:
+            return False
+        return all(self.count_publishers(t) > 0 for t in self.barrier.topics)
+
+    def _check(self) -> None:
+        now = time.monotonic()
+        if not self.started:
+            if self._graph_ready():
+                self.started = True
+                self._publish_state()
+                self._advance()
+            elif now - self._start_wall > self.params["startup_timeout"]:
+                missing = [f"{p.node} ({p.topic})" for p in self.barrier.participants
+                           if self.count_publishers(p.topic) == 0]
+                self.error = (f"graph not ready after {self.params['startup_timeout']} s: "
+                              f"{self.state_pub.get_subscription_count()} of "
+                              f"{self.params['expected_subscribers']} /joint_states subscribers; "
+                              f"no publisher yet from: {', '.join(missing) or 'none'}")
+            return
+        if self.done or self.params["mode"] == "free_running":
+            return
+        if now - self._last_progress_wall > self.params["lockstep_timeout"]:
+            final = self.step == self.last_step
+            silent = self.barrier.lagging(self.step, final=final)
+            names = ", ".join(f"{p.node} (no {p.topic} for step {self.step - (0 if final else p.max_lag_steps)}, "
+                              f"last {self.barrier.latest_step(p.topic)})" for p in silent)
+            self.error = (f"lock-step timeout at t = {self.step * self.dt_ns * 1e-9:.3f} s: "
+                          f"no answer within {self.params['lockstep_timeout']} s from {names}")
+
+
+def main(args=None) -> None:
+    sys.exit(run(PlantNode, "arm_dynamics", args))
+
+
+if __name__ == "__main__":
+    main()

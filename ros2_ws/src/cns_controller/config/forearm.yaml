@@ -1,0 +1,24 @@
+# CNS gain programming for the forearm (K 4.5-4.15). Internal model = Table 4.1.
+cns_controller:
+  ros__parameters:
+    model: forearm
+    reference_source: generator   # or 'topic': follow /reference/joint_states (bag replay)
+    muscle_names: [biceps, triceps]
+    flexor: biceps
+    extensor: triceps
+    target_position: 0.2          # θp, rad (generator)
+    inertia: 0.2
+    mass: 1.85
+    gravity: 9.8
+    weight_lever_arm: 0.25
+    muscle_moment_arm: 0.05
+    recruitment_gain: 8000.0
+    viscosity: 80.0
+    external_force: 0.0               # anticipated wrist load, N (case 5: 2.0)
+    external_force_lever_arm: 0.30    # m
+    dynamic_gain_initial: 0.01        # Bsp floor at onset, s/m (our law; K prints none)
+    dynamic_gain_time_constant: 0.5   # s
+    dynamic_gain_maximum: 1.4         # s/m (K Fig 4.8)
+    arrival_tolerance: 0.0001         # rad
+    delayed_gain_initial: 1.0         # 1 = no amplification; case 4: 2.0
+    delayed_gain_time_constant: 0.2   # s

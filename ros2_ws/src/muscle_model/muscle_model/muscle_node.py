@@ -1,0 +1,83 @@
+"""muscle_model_node: muscle geometry and force between the plant and the spinal cord.
+
+On /joint_states(k) it publishes /muscle/kinematics(k); once /reflex/drive(k) and
+/cns/command(k) have arrived it publishes /muscle/state(k) and /muscle/joint_torques(k).
+"""
+from __future__ import annotations
+
+import sys
+
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from neuromuscular_common import topics
+from neuromuscular_common.joint_state import from_joint_state, to_joint_state
+from neuromuscular_common.node_runtime import run
+from neuromuscular_common.parameters import declare_all
+from neuromuscular_common.qos import lockstep_qos
+from neuromuscular_common.stamped_array import from_message, to_message
+from neuromuscular_common.step_sync import StepAssembler
+
+from .muscles import (KINEMATICS_FIELDS, MUSCLE_NODE_PARAMETERS, MUSCLE_PARAMETERS, STATE_FIELDS,
+                      build_muscles)
+
+
+class MuscleNode(Node):
+    def __init__(self) -> None:
+        super().__init__("muscle_model")
+        p = declare_all(self, MUSCLE_NODE_PARAMETERS)
+        self.model = build_muscles(p["model"], declare_all(self, MUSCLE_PARAMETERS[p["model"]]))
+        self.error: str | None = None
+        qos = lockstep_qos()
+        self.kinematics_pub = self.create_publisher(Float64MultiArray, topics.MUSCLE_KINEMATICS, qos)
+        self.state_pub = self.create_publisher(Float64MultiArray, topics.MUSCLE_STATE, qos)
+        self.torque_pub = self.create_publisher(JointState, topics.MUSCLE_JOINT_TORQUES, qos)
+        self.joints = StepAssembler([topics.JOINT_STATES], self._on_joint_state)
+        self.drive = StepAssembler([topics.REFLEX_DRIVE, topics.CNS_COMMAND, "kinematics"],
+                                   self._on_drive)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._joint_state_cb, qos)
+        for topic in (topics.REFLEX_DRIVE, topics.CNS_COMMAND):
+            self.create_subscription(Float64MultiArray, topic,
+                                     lambda msg, t=topic: self._array_cb(t, msg), qos)
+
+    def _joint_state_cb(self, msg: JointState) -> None:
+        sample = from_joint_state(msg, topics.JOINT_STATES)
+        self.joints.add(topics.JOINT_STATES, sample.stamp_ns, sample)
+
+    def _array_cb(self, topic: str, msg: Float64MultiArray) -> None:
+        array = from_message(msg, topic)
+        if array.entities != self.model.muscle_names:
+            self.error = (f"{topic}: muscles {list(array.entities)} do not match this model's "
+                          f"{list(self.model.muscle_names)}")
+            return
+        self.drive.add(topic, array.stamp_ns, array)
+
+    def _on_joint_state(self, stamp_ns: int, inputs: dict) -> None:
+        sample = inputs[topics.JOINT_STATES]
+        if sample.names != self.model.joint_names:
+            self.error = (f"{topics.JOINT_STATES}: joints {list(sample.names)} do not match the "
+                          f"muscle model's {list(self.model.joint_names)}")
+            return
+        table = self.model.kinematics(sample.position, sample.velocity)
+        self.kinematics_pub.publish(to_message(stamp_ns, self.model.muscle_names,
+                                               KINEMATICS_FIELDS, table))
+        self.drive.add("kinematics", stamp_ns, None)
+
+    def _on_drive(self, stamp_ns: int, inputs: dict) -> None:
+        command = inputs[topics.CNS_COMMAND]
+        reflex = inputs[topics.REFLEX_DRIVE]
+        out = self.model.forces(command.column("alpha_drive"), command.column("stiffness"),
+                                reflex.column("reflex_drive"))
+        self.state_pub.publish(to_message(stamp_ns, self.model.muscle_names, STATE_FIELDS,
+                                          out.state()))
+        self.torque_pub.publish(to_joint_state(stamp_ns, self.model.joint_names,
+                                               effort=out.joint_torque))
+
+
+def main(args=None) -> None:
+    sys.exit(run(MuscleNode, "muscle_model", args))
+
+
+if __name__ == "__main__":
+    main()

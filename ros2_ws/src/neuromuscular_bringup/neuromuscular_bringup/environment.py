@@ -1,0 +1,75 @@
+"""Where the workspace is, and the environment every process nmloop starts gets.
+
+Every child process gets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (unless the user set it)
+so DDS discovery never leaves the loopback interface, and the ``ROS_DOMAIN_ID`` of the run.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+
+def workspace_root() -> Path:
+    """The colcon workspace (``ros2_ws``): from $NMLOOP_WORKSPACE, or from this file's place
+    in either the source tree (ros2_ws/src/<pkg>/<pkg>/) or the install tree
+    (ros2_ws/install/<pkg>/lib/python3.X/site-packages/<pkg>/)."""
+    if os.environ.get("NMLOOP_WORKSPACE"):
+        return Path(os.environ["NMLOOP_WORKSPACE"]).resolve()
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / "src").is_dir() and (parent / "src" / "neuromuscular_bringup").is_dir():
+            return parent
+    raise RuntimeError(f"cannot find the ros2_ws workspace above {here}; set NMLOOP_WORKSPACE")
+
+
+def install_dir() -> Path:
+    return workspace_root() / "install"
+
+
+def executable(package: str, name: str) -> Path:
+    """``install/<pkg>/lib/<pkg>/<name>``: what ``ros2 run <pkg> <name>`` runs."""
+    path = install_dir() / package / "lib" / package / name
+    if not path.exists():
+        raise FileNotFoundError(f"executable {path} not found: build the workspace first "
+                                "(make setup, or colcon build in ros2_ws)")
+    return path
+
+
+def package_config(package: str, filename: str) -> Path:
+    """A package's shipped parameter file: the installed share/ copy, else the source one."""
+    for base in (install_dir() / package / "share" / package / "config",
+                 workspace_root() / "src" / package / "config"):
+        if (base / filename).exists():
+            return base / filename
+    raise FileNotFoundError(f"no config/{filename} in package {package}")
+
+
+def ros_environment(domain_id: int | None = None) -> dict[str, str]:
+    """The environment for a graph process: loopback discovery, the run's domain, and the
+    workspace's Python packages on PYTHONPATH (as sourcing install/setup.bash would)."""
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    if domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(domain_id)
+    env.setdefault("PYTHONUNBUFFERED", "1")
+    paths = []
+    install = install_dir()
+    if install.is_dir():
+        for pkg in sorted(install.iterdir()):
+            paths += [str(p) for p in (pkg / "lib").glob("python3*/site-packages")]
+        env["AMENT_PREFIX_PATH"] = os.pathsep.join(
+            [str(p) for p in sorted(install.iterdir()) if p.is_dir()]
+            + [x for x in env.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if x])
+    env["PYTHONPATH"] = os.pathsep.join(paths + [x for x in env.get("PYTHONPATH", "").split(os.pathsep) if x])
+    return env
+
+
+def clean_shared_memory() -> None:
+    """Remove Fast DDS shared-memory files left by killed processes (``fastdds shm clean``)."""
+    tool = shutil.which("fastdds") or str(Path(sys.executable).parent / "fastdds")
+    if Path(tool).exists():
+        subprocess.run([tool, "shm", "clean"], stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, timeout=30, check=False)

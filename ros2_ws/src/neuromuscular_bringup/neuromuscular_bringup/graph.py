@@ -1,0 +1,212 @@
+"""Running a scenario as a graph of OS processes, one per node, the ROS way.
+
+:class:`GraphRun` starts the recorder, the bag player (when a reference bag drives the run),
+the nodes and last the plant; it supervises them until the plant has completed the run and
+the recorder has written its last step, then stops everything. A process that dies, a plant
+that reports a silent node, or Ctrl-C stops the whole graph within seconds: the recorder is
+asked to close the bag first (SIGINT), so the partial bag stays readable, and the error names
+the process. Every process gets loopback-only DDS discovery and the run's ROS_DOMAIN_ID.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import yaml
+
+from neuromuscular_common import topics
+
+from .environment import clean_shared_memory, executable, ros_environment
+from .scenarios import Scenario, lockstep_participants, write_parameter_files
+
+
+class GraphError(RuntimeError):
+    """The graph could not complete the run; the message names the process and the cause."""
+
+
+@dataclass
+class Process:
+    name: str
+    popen: subprocess.Popen
+    log: Path
+
+    def tail(self, lines: int = 12) -> str:
+        try:
+            text = self.log.read_text(errors="replace").rstrip().splitlines()
+        except OSError:
+            return ""
+        return "\n".join("    " + line for line in text[-lines:])
+
+
+def describe_exit(code: int) -> str:
+    if code < 0:
+        try:
+            return f"was killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"was killed by signal {-code}"
+    return f"exited with code {code}"
+
+
+@dataclass
+class GraphRun:
+    """One run of ``scenario`` writing into ``out_dir`` (bag/, params/, logs/).
+
+    Args:
+        reference_bag: a bag whose /reference/joint_states drives the CNS (bag replay).
+        record: record every graph topic into ``out_dir/bag``.
+        on_progress: called with each progress line of the plant.
+    """
+
+    scenario: Scenario
+    out_dir: Path
+    storage: str = "mcap"
+    domain_id: int | None = None
+    reference_bag: Path | None = None
+    record: bool = True
+    lockstep_timeout: float = 10.0
+    stop_timeout: float = 5.0
+    on_progress: Callable[[str], None] | None = None
+    processes: list[Process] = field(default_factory=list)
+
+    @property
+    def bag_path(self) -> Path:
+        return self.out_dir / "bag"
+
+    # -- start ----------------------------------------------------------------------------
+    def _spawn(self, name: str, package: str, exe: str, params_file: Path, env: dict) -> Process:
+        log = self.out_dir / "logs" / f"{name}.log"
+        log.parent.mkdir(parents=True, exist_ok=True)
+        cmd = [str(executable(package, exe)), "--ros-args", "--params-file", str(params_file)]
+        with open(log, "wb") as out:
+            popen = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env,
+                                     stdin=subprocess.DEVNULL, start_new_session=True)
+        proc = Process(name, popen, log)
+        self.processes.append(proc)
+        return proc
+
+    def _write_params(self, node: str, values: dict) -> Path:
+        path = self.out_dir / "params" / f"{node}.yaml"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", encoding="utf-8") as f:
+            yaml.safe_dump({node: {"ros__parameters": values}}, f, sort_keys=True)
+        return path
+
+    def start(self) -> None:
+        s = self.scenario
+        env = ros_environment(self.domain_id)
+        extra = []
+        if self.reference_bag is not None:
+            s.parameters["cns_controller"]["reference_source"] = "topic"
+            extra.append(f"bag_player:{topics.REFERENCE_JOINT_STATES}:0")
+        plant_extra = {
+            "lockstep_participants": lockstep_participants(s, self.record, extra),
+            "expected_subscribers": 2 + (1 if self.record else 0),
+            "lockstep_timeout": self.lockstep_timeout,
+        }
+        params = write_parameter_files(s, self.out_dir / "params", plant_extra)
+        if self.record:
+            recorder = self._write_params("bag_recorder", {
+                "output": str(self.bag_path), "storage": self.storage,
+                "topics": [f"{t}|{m}" for t, m in sorted(s.recorded_topics.items())],
+                "until_s": s.duration, "progress_every": 50})
+            self._spawn("bag_recorder", "neuromuscular_bringup", "bag_recorder", recorder, env)
+        if self.reference_bag is not None:
+            player = self._write_params("bag_player", {
+                "bag": str(self.reference_bag), "topics": [topics.REFERENCE_JOINT_STATES],
+                "mode": "lockstep", "end_s": s.duration})
+            self._spawn("bag_player", "neuromuscular_bringup", "bag_player", player, env)
+        plant, others = s.nodes[0], s.nodes[1:]
+        for spec in others:
+            self._spawn(spec.node, spec.package, spec.executable, params[spec.node], env)
+        self._spawn(plant.node, plant.package, plant.executable, params[plant.node], env)
+
+    # -- supervise ------------------------------------------------------------------------
+    def _plant(self) -> Process:
+        return next(p for p in self.processes if p.name == self.scenario.nodes[0].node)
+
+    def _relay_progress(self, seen: int) -> int:
+        if self.on_progress is None:
+            return seen
+        try:
+            lines = self._plant().log.read_text(errors="replace").splitlines()
+        except OSError:
+            return seen
+        for line in lines[seen:]:
+            if line.startswith("[arm_dynamics] t ="):
+                self.on_progress(line)
+        return len(lines)
+
+    def wait(self) -> None:
+        """Supervise until done; raise :class:`GraphError` naming the culprit otherwise."""
+        plant = self._plant()
+        recorder = next((p for p in self.processes if p.name == "bag_recorder"), None)
+        seen = 0
+        plant_done_at = None
+        while True:
+            time.sleep(0.05)
+            seen = self._relay_progress(seen)
+            for proc in self.processes:
+                code = proc.popen.poll()
+                if code is None or proc is plant:
+                    continue
+                if proc is recorder and plant_done_at is not None and code == 0:
+                    continue
+                raise GraphError(f"{proc.name} (pid {proc.popen.pid}) {describe_exit(code)} "
+                                 f"before the run completed; its log ({proc.log}):\n{proc.tail()}")
+            code = plant.popen.poll()
+            if code is not None and code != 0:
+                raise GraphError(f"{plant.name} (pid {plant.popen.pid}) {describe_exit(code)}; "
+                                 f"its log ({plant.log}):\n{plant.tail()}")
+            if code == 0 and plant_done_at is None:
+                plant_done_at = time.monotonic()
+            if plant_done_at is not None:
+                if recorder is None or recorder.popen.poll() == 0:
+                    return
+                if time.monotonic() - plant_done_at > 15.0:
+                    raise GraphError("the run completed but bag_recorder did not receive the "
+                                     f"last step of every topic within 15 s; its log:\n"
+                                     f"{recorder.tail()}")
+
+    def stop(self) -> None:
+        """Stop every process still running: the recorder first (SIGINT: it closes the bag),
+        then the nodes (SIGTERM), then SIGKILL whatever is left after ``stop_timeout``."""
+        order = sorted(self.processes, key=lambda p: p.name != "bag_recorder")
+        killed = False
+        for proc in order:
+            if proc.popen.poll() is None:
+                sig = signal.SIGINT if proc.name == "bag_recorder" else signal.SIGTERM
+                try:
+                    os.killpg(proc.popen.pid, sig)
+                except ProcessLookupError:
+                    pass
+            if proc.name == "bag_recorder":
+                try:
+                    proc.popen.wait(timeout=self.stop_timeout)
+                except subprocess.TimeoutExpired:
+                    pass
+        deadline = time.monotonic() + self.stop_timeout
+        for proc in order:
+            try:
+                proc.popen.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                try:
+                    os.killpg(proc.popen.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                proc.popen.wait()
+                killed = True
+        if killed or any((p.popen.returncode or 0) < 0 for p in self.processes):
+            clean_shared_memory()
+
+    def run(self) -> None:
+        """start + wait + stop; the graph is always stopped, also on errors and Ctrl-C."""
+        try:
+            self.start()
+            self.wait()
+        finally:
+            self.stop()

@@ -1,0 +1,85 @@
+"""The sensory side of the spinal cord a spindle node runs, with its parameters (ROS-free).
+
+Two computations per step:
+* :meth:`SpinalSensors.reflex` — the K 4.4 spindle outputs through the conduction delay and
+  the programmed amplification into the reciprocal reflex drive (K 4.7-4.8), from the muscle
+  kinematics and the fusimotor gains of the step;
+* :meth:`SpinalSensors.afferents` — Prochazka's Ia, II and Ib ensemble rates (P 3.1-3.4) from
+  the muscle state (fibre length/velocity, activation, force) of the step.
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Mapping
+
+import numpy as np
+
+from neuromuscular_common.delay_line import delay_steps
+from neuromuscular_common.parameters import (Param, ParameterError, check_finite, check_names,
+                                             check_non_negative, check_positive,
+                                             check_string_list)
+
+from .afferents import ProchazkaCoefficients, afferent_rates
+from .reflex_arc import ReciprocalReflexArc
+from .spindle import SpindlePathway
+
+DRIVE_FIELDS = ("spindle_output", "delayed_output", "amplified_output", "reflex_drive")
+RATE_FIELDS = ("rate",)
+
+_COEFFICIENT_DOCS = {
+    "ia_velocity_gain": "Ia k_v, imp/s per (mm/s)^0.6 (P 3.1)",
+    "ia_velocity_exponent": "Ia velocity exponent (P 3.1)",
+    "ia_length_gain": "Ia k_dI, imp/s per mm (P 3.1)",
+    "ia_activation_gain": "Ia k_nI, imp/s (P 3.1; 0 allowed, P Fig 3.6)",
+    "ia_constant": "Ia const_I, imp/s (P 3.1; the seed also writes 10: 20 chosen)",
+    "ib_force_gain": "Ib k_F, imp/s at F = F_max (P 3.2)",
+    "ii_length_gain": "II k_dII, imp/s per mm (P 3.3)",
+    "ii_activation_gain": "II k_nII, imp/s (P 3.3; 0 allowed)",
+    "ii_constant": "II const_II, imp/s (P 3.3)",
+}
+
+SENSOR_PARAMETERS: dict[str, Param] = {
+    "muscle_names": Param(["biceps", "triceps"], check_names, "muscles, in array order"),
+    "antagonist_pairs": Param(["biceps:triceps"], check_string_list,
+                              "'a:b' pairs with reciprocal inhibition (K 4.7-4.8)"),
+    "conduction_delay": Param(0.0, check_non_negative,
+                              "spindle afferent conduction delay, s (K 4.4 case 4: 0.05)"),
+    "step_size": Param(0.001, check_positive, "exchange step, s (the delay line's unit)"),
+    **{name: Param(float(field.default), check_finite, _COEFFICIENT_DOCS[name])
+       for name, field in ((f.name, f) for f in dataclasses.fields(ProchazkaCoefficients))},
+}
+
+
+class SpinalSensors:
+    """Spindle pathway + reflex arc + Prochazka afferents for a set of muscles."""
+
+    def __init__(self, values: Mapping[str, Any]) -> None:
+        self.muscle_names = tuple(values["muscle_names"])
+        antagonists: dict[str, list[str]] = {}
+        for pair in values["antagonist_pairs"]:
+            parts = pair.split(":")
+            if len(parts) != 2:
+                raise ParameterError(f"parameter 'antagonist_pairs': {pair!r} is not 'a:b'")
+            antagonists.setdefault(parts[0], []).append(parts[1])
+        try:
+            self.arc = ReciprocalReflexArc(self.muscle_names, antagonists)
+            steps = delay_steps(values["conduction_delay"], values["step_size"], "conduction_delay")
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+        self.pathway = SpindlePathway(steps)
+        self.coefficients = ProchazkaCoefficients(
+            **{f.name: values[f.name] for f in dataclasses.fields(ProchazkaCoefficients)})
+
+    def reflex(self, stretch: np.ndarray, stretch_velocity: np.ndarray, static_gain: np.ndarray,
+               dynamic_gain: np.ndarray, delayed_gain: np.ndarray) -> np.ndarray:
+        """One step of the reflex pathway: muscles x DRIVE_FIELDS."""
+        s = self.pathway.step(stretch, stretch_velocity, static_gain, dynamic_gain, delayed_gain)
+        drive = self.arc.drive(s.amplified_output)
+        return np.column_stack([s.spindle_output, s.delayed_output, s.amplified_output, drive])
+
+    def afferents(self, fibre_velocity: np.ndarray, fibre_length: np.ndarray,
+                  optimal_length: np.ndarray, activation: np.ndarray, force: np.ndarray,
+                  max_isometric_force: np.ndarray) -> dict[str, np.ndarray]:
+        """Ia, II, Ib rates (imp/s) keyed by fibre type, each shape (n_muscles,)."""
+        return afferent_rates(fibre_velocity, fibre_length, optimal_length, activation, force,
+                              max_isometric_force, self.coefficients)

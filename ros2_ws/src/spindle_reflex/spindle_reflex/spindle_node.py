@@ -1,0 +1,72 @@
+"""spindle_reflex_node: spindles, Golgi organs, conduction delays and the reflex arc.
+
+/muscle/kinematics(k) + /cns/fusimotor(k) → /reflex/drive(k);
+/muscle/state(k) → /afferents/ia, /afferents/ii, /afferents/ib (k).
+"""
+from __future__ import annotations
+
+import sys
+
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
+
+from neuromuscular_common import topics
+from neuromuscular_common.node_runtime import run
+from neuromuscular_common.parameters import declare_all
+from neuromuscular_common.qos import lockstep_qos
+from neuromuscular_common.stamped_array import from_message, to_message
+from neuromuscular_common.step_sync import StepAssembler
+
+from .sensors import DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensors
+
+
+class SpindleNode(Node):
+    def __init__(self) -> None:
+        super().__init__("spindle_reflex")
+        self.sensors = SpinalSensors(declare_all(self, SENSOR_PARAMETERS))
+        self.error: str | None = None
+        qos = lockstep_qos()
+        self.drive_pub = self.create_publisher(Float64MultiArray, topics.REFLEX_DRIVE, qos)
+        self.afferent_pubs = {kind: self.create_publisher(Float64MultiArray, topic, qos)
+                              for kind, topic in topics.AFFERENTS.items()}
+        self.reflex_inputs = StepAssembler([topics.MUSCLE_KINEMATICS, topics.CNS_FUSIMOTOR],
+                                           self._on_reflex_inputs)
+        self.state_inputs = StepAssembler([topics.MUSCLE_STATE], self._on_muscle_state)
+        for topic, assembler in ((topics.MUSCLE_KINEMATICS, self.reflex_inputs),
+                                 (topics.CNS_FUSIMOTOR, self.reflex_inputs),
+                                 (topics.MUSCLE_STATE, self.state_inputs)):
+            self.create_subscription(Float64MultiArray, topic,
+                                     lambda msg, t=topic, a=assembler: self._array_cb(t, a, msg),
+                                     qos)
+
+    def _array_cb(self, topic: str, assembler: StepAssembler, msg: Float64MultiArray) -> None:
+        array = from_message(msg, topic)
+        if array.entities != self.sensors.muscle_names:
+            self.error = (f"{topic}: muscles {list(array.entities)} do not match this node's "
+                          f"muscle_names {list(self.sensors.muscle_names)}")
+            return
+        assembler.add(topic, array.stamp_ns, array)
+
+    def _on_reflex_inputs(self, stamp_ns: int, inputs: dict) -> None:
+        kin, fusi = inputs[topics.MUSCLE_KINEMATICS], inputs[topics.CNS_FUSIMOTOR]
+        table = self.sensors.reflex(kin.column("stretch"), kin.column("stretch_velocity"),
+                                    fusi.column("static_gain"), fusi.column("dynamic_gain"),
+                                    fusi.column("delayed_gain"))
+        self.drive_pub.publish(to_message(stamp_ns, self.sensors.muscle_names, DRIVE_FIELDS, table))
+
+    def _on_muscle_state(self, stamp_ns: int, inputs: dict) -> None:
+        s = inputs[topics.MUSCLE_STATE]
+        rates = self.sensors.afferents(s.column("fibre_velocity"), s.column("fibre_length"),
+                                       s.column("optimal_length"), s.column("activation"),
+                                       s.column("force"), s.column("max_isometric_force"))
+        for kind, pub in self.afferent_pubs.items():
+            pub.publish(to_message(stamp_ns, self.sensors.muscle_names, RATE_FIELDS,
+                                   rates[kind][:, None]))
+
+
+def main(args=None) -> None:
+    sys.exit(run(SpindleNode, "spindle_reflex", args))
+
+
+if __name__ == "__main__":
+    main()
