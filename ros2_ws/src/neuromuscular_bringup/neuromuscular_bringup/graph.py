@@ -9,6 +9,7 @@ the process. Every process gets loopback-only DDS discovery and the run's ROS_DO
 """
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -124,6 +125,8 @@ class GraphRun:
         for spec in others:
             self._spawn(spec.node, spec.package, spec.executable, params[spec.node], env)
         self._spawn(plant.node, plant.package, plant.executable, params[plant.node], env)
+        (self.out_dir / "processes.json").write_text(json.dumps(
+            {p.name: p.popen.pid for p in self.processes}, indent=2))
 
     # -- supervise ------------------------------------------------------------------------
     def _plant(self) -> Process:
@@ -154,8 +157,9 @@ class GraphRun:
                 code = proc.popen.poll()
                 if code is None or proc is plant:
                     continue
-                if proc is recorder and plant_done_at is not None and code == 0:
-                    continue
+                if code == 0 and (proc.name == "bag_player"
+                                  or (proc is recorder and plant_done_at is not None)):
+                    continue  # the player ends by itself after the last tick (end_s)
                 raise GraphError(f"{proc.name} (pid {proc.popen.pid}) {describe_exit(code)} "
                                  f"before the run completed; its log ({proc.log}):\n{proc.tail()}")
             code = plant.popen.poll()

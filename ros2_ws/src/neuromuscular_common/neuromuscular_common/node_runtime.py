@@ -41,19 +41,42 @@ def make_executor(kind: str = "events") -> Any:
 def run(factory: Callable[[], Any], name: str, args: list[str] | None = None) -> int:
     """Create the node with ``factory()`` and spin it until it is done or interrupted.
 
+    With ``NMLOOP_PROFILE=DIR`` in the environment the node runs under cProfile and writes
+    ``DIR/<name>.prof`` (used by the benchmarks to see where a step's time goes).
+    """
+    profile_dir = os.environ.get("NMLOOP_PROFILE")
+    if profile_dir:
+        import cProfile
+
+        profiler = cProfile.Profile()
+        code = profiler.runcall(_run, factory, name, args)
+        os.makedirs(profile_dir, exist_ok=True)
+        profiler.dump_stats(os.path.join(profile_dir, f"{name}.prof"))
+        return code
+    return _run(factory, name, args)
+
+
+def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
+    """Create the node with ``factory()`` and spin it until it is done or interrupted.
+
     The node may expose ``done`` (bool) to end the spin with exit code 0, and ``error``
     (str or None) to end it with exit code 1.
     """
     ensure_loopback_discovery()
     import rclpy
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=args if args is not None else sys.argv)
+    # rclpy's own SIGINT handler would raise inside a running callback and shut the context
+    # down before close() runs; SIGINT and SIGTERM instead end the spin between callbacks.
+    rclpy.init(args=args if args is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
     stop = {"signal": None}
 
     def on_signal(signum, _frame):
         stop["signal"] = signum
 
     signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
     node = None
     code = 0
     try:
@@ -86,6 +109,19 @@ def run(factory: Callable[[], Any], name: str, args: list[str] | None = None) ->
             close = getattr(node, "close", None)
             if close:
                 close()
+            _flush_publishers(node)
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def _flush_publishers(node: Any, timeout_s: float = 1.0) -> None:
+    """Give reliable messages already published a moment to be acknowledged before the
+    publishers are destroyed (destroying them drops what is still in flight)."""
+    from rclpy.duration import Duration
+
+    for publisher in list(getattr(node, "publishers", [])):
+        try:
+            publisher.wait_for_all_acked(Duration(seconds=timeout_s))
+        except Exception:  # noqa: BLE001 - best effort at shutdown
+            pass

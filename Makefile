@@ -1,0 +1,42 @@
+# The neuromuscular loop: two commands do everything on a fresh clone.
+#   make demo   set up (venv, pinned packages, colcon build) and run the five forearm cases
+#   make test   set up and run the whole test suite (what .ci/run calls)
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+
+.PHONY: setup build demo test bench lock clean
+
+setup: $(STAMP) build
+
+$(STAMP): requirements.lock
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.lock
+	touch $(STAMP)
+
+build: $(STAMP)
+	cd ros2_ws && source ../$(VENV)/bin/activate && \
+	  colcon build --event-handlers console_cohesion- summary- 2>&1 | grep -v -i "deprecat\|^  \*\*\|^\s*$$\|setuptools\|easy_install\|SetuptoolsDeprecationWarning\|!!\|\*\*\*\*\*\*\*\*" || true
+	@test -x ros2_ws/install/neuromuscular_bringup/lib/neuromuscular_bringup/nmloop || \
+	  { echo "colcon build failed: see ros2_ws/log/latest_build"; exit 1; }
+
+demo: setup
+	scripts/demo
+
+test: setup
+	$(PY) -m pytest -q $(PYTEST_ARGS)
+
+bench: setup
+	scripts/nmloop bench forearm --out benchmarks/results/forearm-$$(date +%Y%m%d).json
+
+lock:
+	rm -rf /tmp/nmloop-lock && $(PYTHON) -m venv /tmp/nmloop-lock && \
+	  /tmp/nmloop-lock/bin/pip install --quiet -r requirements.in && \
+	  { echo "# Pinned environment for the neuromuscular loop (Python 3.11). Regenerate: make lock"; \
+	    /tmp/nmloop-lock/bin/pip freeze; } > requirements.lock
+
+clean:
+	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log out

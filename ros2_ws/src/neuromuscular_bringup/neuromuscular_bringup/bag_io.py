@@ -1,0 +1,420 @@
+"""rosbag2 bags of the graph: writing and reading with ``rosbags`` (no rclpy import).
+
+Bags are rosbag2 version 9 directories (``metadata.yaml`` + one ``.mcap`` or ``.db3`` file)
+with the ROS 2 Jazzy message definitions, so they open with ``rosbags``, the ``mcap`` tools
+and ``ros2 bag info/play``. Payloads are CDR, exactly the bytes of
+``rclpy.serialization.serialize_message``. The bag time of every message is its sim time in
+integer nanoseconds (JointState ``header.stamp``, Clock ``clock``, stamped array ``data[0]``).
+
+Reading loads a whole bag into memory (:func:`open_bag`); the readers take a path or the
+loaded :class:`BagContents` and return numpy series whose times are the message stamps in
+seconds. Every failure is a :class:`BagError` naming the file (and the topic).
+"""
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Mapping, Union
+
+import numpy as np
+
+from neuromuscular_common.joint_state import from_joint_state
+from neuromuscular_common.qos import LOCKSTEP_DEPTH
+from neuromuscular_common.stamped_array import STAMP_OFFSET, from_message, seconds_to_ns
+
+STORAGES = ("mcap", "sqlite3")
+BAG_VERSION = 9
+
+
+class BagError(ValueError):
+    """A bag that cannot be written or read as asked; the message names the file/topic."""
+
+
+class BagNotFoundError(BagError, FileNotFoundError):
+    """The bag path does not exist."""
+
+
+_TYPESTORE: Any = None
+
+
+def typestore() -> Any:
+    """The rosbags ROS 2 Jazzy typestore (created once, ~0.15 s)."""
+    global _TYPESTORE
+    if _TYPESTORE is None:
+        from rosbags.typesys import Stores, get_typestore
+
+        _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+    return _TYPESTORE
+
+
+def lockstep_offered_qos() -> list[Any]:
+    """The offered QoS recorded for every topic: ``neuromuscular_common.qos.lockstep_qos()``
+    (reliable, transient-local, keep-last LOCKSTEP_DEPTH), so ``ros2 bag play`` replays
+    with the graph's QoS."""
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                    QosReliability, QosTime)
+
+    return [Qos(QosHistory.KEEP_LAST, LOCKSTEP_DEPTH, QosReliability.RELIABLE,
+                QosDurability.TRANSIENT_LOCAL, QosTime(0, 0), QosTime(0, 0),
+                QosLiveliness.AUTOMATIC, QosTime(0, 0), False)]
+
+
+# ----------------------------------------------------------------------------- writing
+
+class BagWriter:
+    """Write serialized (CDR) messages into a new rosbag2 bag.
+
+    Args:
+        path: the bag directory to create; it must not exist (never overwritten).
+        topics: topic -> message type, e.g. ``{'/joint_states': 'sensor_msgs/msg/JointState'}``.
+        storage: ``'mcap'`` (default) or ``'sqlite3'``.
+
+    The bag is complete only after :meth:`close` (MCAP writes its summary and sqlite3
+    commits its single transaction there; ``metadata.yaml`` is written last). Leaving the
+    ``with`` block closes the bag normally even when an exception (e.g. KeyboardInterrupt)
+    is propagating, so an interrupted recording is a readable partial bag — unlike
+    ``rosbags.rosbag2.Writer``, whose context manager aborts (and loses everything) then.
+    """
+
+    def __init__(self, path: Union[str, Path], topics: Mapping[str, str],
+                 storage: str = "mcap") -> None:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        self.path = Path(path)
+        if storage not in STORAGES:
+            raise BagError(f"{self.path}: storage {storage!r} is not one of {list(STORAGES)}")
+        if self.path.exists():
+            raise BagError(f"{self.path} exists already; not overwriting a bag (choose a new "
+                           "output path or remove the old one)")
+        if not topics:
+            raise BagError(f"{self.path}: a bag needs at least one topic")
+        store = typestore()
+        for topic, msgtype in topics.items():
+            if not topic.startswith("/"):
+                raise BagError(f"{self.path}: topic {topic!r} must be absolute ('/...')")
+            if msgtype not in store.fielddefs:
+                raise BagError(f"{self.path}: topic {topic}: unknown message type {msgtype!r} "
+                               "(expected e.g. 'sensor_msgs/msg/JointState')")
+        plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+        self.storage = storage
+        self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=plugin)
+        self._writer.open()
+        qos = lockstep_offered_qos()
+        self._connections = {
+            topic: self._writer.add_connection(topic, msgtype, typestore=store,
+                                               offered_qos_profiles=qos)
+            for topic, msgtype in topics.items()}
+        self.counts: dict[str, int] = {topic: 0 for topic in topics}
+        self._open = True
+
+    @property
+    def closed(self) -> bool:
+        return not self._open
+
+    def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
+        """Append one message: ``stamp_ns`` = bag time (sim time, integer ns), ``data`` = CDR.
+
+        Messages are stored in the order written; readers return each topic in time order.
+        """
+        if not self._open:
+            raise BagError(f"{self.path}: bag is closed; cannot write {topic}")
+        try:
+            connection = self._connections[topic]
+        except KeyError:
+            raise BagError(f"{self.path}: topic {topic} is not in this bag "
+                           f"(topics: {sorted(self._connections)})") from None
+        self._writer.write(connection, int(stamp_ns), data)
+        self.counts[topic] += 1
+
+    def close(self) -> None:
+        """Finish the bag (summary, index, metadata.yaml). Idempotent."""
+        if self._open:
+            self._open = False
+            self._writer.close()
+
+    def __enter__(self) -> "BagWriter":
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
+
+
+# ----------------------------------------------------------------------------- reading
+
+@dataclass(frozen=True)
+class BagContents:
+    """A whole bag in memory.
+
+    Attributes:
+        path: the bag path as opened.
+        msgtypes: topic -> message type.
+        raw: topic -> list of (bag time ns, CDR bytes), in bag-time order.
+    """
+
+    path: Path
+    msgtypes: Mapping[str, str]
+    raw: Mapping[str, list[tuple[int, bytes]]]
+    msgdefs: Mapping[str, str] = field(default_factory=dict)
+
+    def topics(self) -> dict[str, tuple[str, int]]:
+        """topic -> (message type, message count)."""
+        return {t: (self.msgtypes[t], len(self.raw[t])) for t in self.msgtypes}
+
+    def require(self, topic: str) -> None:
+        """Raise :class:`BagError` naming the topic and the topics present if it is absent."""
+        if topic not in self.msgtypes:
+            present = ", ".join(f"{t} ({m})" for t, m in sorted(self.msgtypes.items())) or "none"
+            raise BagError(f"{self.path}: topic {topic} is not in the bag; topics present: "
+                           f"{present}")
+
+    def messages(self, topic: str) -> list[tuple[int, Any]]:
+        """The messages of one topic, deserialized with rosbags: [(bag time ns, msg)]."""
+        self.require(topic)
+        msgtype = self.msgtypes[topic]
+        store = typestore()
+        if msgtype not in store.fielddefs:
+            store = _typestore_with(msgtype, self.msgdefs.get(msgtype, ""), self.path)
+        out = []
+        for i, (stamp, data) in enumerate(self.raw[topic]):
+            try:
+                out.append((stamp, deserialize_cdr(store, data, msgtype)))
+            except Exception as exc:  # noqa: BLE001 - any decoding failure is a bad bag
+                raise BagError(f"{self.path}: topic {topic}: message {i} does not decode as "
+                               f"{msgtype}: {type(exc).__name__}: {exc}") from exc
+        return out
+
+
+def deserialize_cdr(store: Any, data: bytes, msgtype: str) -> Any:
+    """Deserialize a CDR payload with a rosbags typestore, tolerating trailing bytes.
+
+    rclpy/Fast CDR payloads can end with up to 4 bytes of alignment slack per empty
+    float64 sequence (e.g. a JointState with no velocity and effort has 8), which
+    ``Typestore.deserialize_cdr`` rejects as a size mismatch (it allows 3); Fast CDR
+    itself, ``ros2 bag play`` and rclpy ignore them, and so does this reader.
+    """
+    try:
+        return store.deserialize_cdr(data, msgtype)
+    except Exception as exc:  # noqa: BLE001 - retried leniently below only on size mismatch
+        if "size mismatch" not in str(exc):
+            raise
+    msgdef = store.get_msgdef(msgtype)
+    func = msgdef.deserialize_cdr_le if data[1] else msgdef.deserialize_cdr_be
+    message, _ = func(memoryview(data)[4:], 0, msgdef.cls, store)
+    return message
+
+
+def _typestore_with(msgtype: str, msgdef: str, path: Path) -> Any:
+    """A private typestore extended with a type defined only in the bag (ros2msg text)."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    if not msgdef:
+        raise BagError(f"{path}: message type {msgtype} is not a Jazzy type and the bag "
+                       "carries no definition of it")
+    store = get_typestore(Stores.ROS2_JAZZY)
+    try:
+        store.register(get_types_from_msg(msgdef, msgtype))
+    except Exception as exc:  # noqa: BLE001
+        raise BagError(f"{path}: cannot parse the bag's definition of {msgtype}: {exc}") from exc
+    return store
+
+
+BagSource = Union[str, Path, BagContents]
+
+
+def open_bag(path: Union[str, Path]) -> BagContents:
+    """Read a whole rosbag2 bag (directory, or a bare .mcap/.db3 file) into memory.
+
+    Raises:
+        BagNotFoundError: the path does not exist.
+        BagError: not a bag, or a corrupt/truncated one (the message names the file).
+    """
+    from rosbags.rosbag2 import Reader
+
+    path = Path(path)
+    if not path.exists():
+        raise BagNotFoundError(f"bag {path} does not exist")
+    if path.is_dir() and not (path / "metadata.yaml").exists():
+        raise BagError(f"{path} is not a rosbag2 bag: it has no metadata.yaml")
+    try:
+        with Reader(path) as reader:
+            msgtypes = {c.topic: c.msgtype for c in reader.connections}
+            msgdefs = {c.msgtype: c.msgdef.data for c in reader.connections if c.msgdef.data}
+            raw: dict[str, list[tuple[int, bytes]]] = {t: [] for t in msgtypes}
+            for connection, stamp, data in reader.messages():
+                raw[connection.topic].append((int(stamp), bytes(data)))
+    except BagError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - rosbags raises many types on corrupt files
+        raise BagError(f"{path} is not a readable rosbag2 bag (corrupt or truncated?): "
+                       f"{type(exc).__name__}: {exc}") from exc
+    return BagContents(path, msgtypes, raw, msgdefs)
+
+
+def _contents(source: BagSource) -> BagContents:
+    return source if isinstance(source, BagContents) else open_bag(source)
+
+
+def topics(source: BagSource) -> dict[str, tuple[str, int]]:
+    """topic -> (message type, message count) of a bag."""
+    return _contents(source).topics()
+
+
+def read_messages(source: BagSource, topic: str) -> list[tuple[int, Any]]:
+    """Deserialized (rosbags) messages of any topic: [(bag time ns, message)], time order."""
+    return _contents(source).messages(topic)
+
+
+@dataclass(frozen=True)
+class JointSeries:
+    """A JointState topic as arrays (T samples, n joints).
+
+    Attributes:
+        times_s: (T,) message stamps, sim time in seconds.
+        names: joint names, length n (the same in every message).
+        position: (T, n) rad; velocity: (T, n) rad/s; effort: (T, n) N m
+            (an empty array in a message reads as zeros).
+        stamps_ns: (T,) int64 message stamps in nanoseconds (exact).
+    """
+
+    times_s: np.ndarray
+    names: tuple[str, ...]
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+    stamps_ns: np.ndarray
+
+
+@dataclass(frozen=True)
+class ArraySeries:
+    """A stamped Float64MultiArray topic as arrays (T samples, n entities, m fields).
+
+    Attributes:
+        times_s: (T,) stamps (``data[0]``), sim time in seconds.
+        entities: n entity names; fields: m field names (the same in every message).
+        values: (T, n, m) float64.
+        stamps_ns: (T,) int64 stamps in nanoseconds.
+    """
+
+    times_s: np.ndarray
+    entities: tuple[str, ...]
+    fields: tuple[str, ...]
+    values: np.ndarray
+    stamps_ns: np.ndarray
+
+
+def _check_type(bag: BagContents, topic: str, expected: str) -> None:
+    bag.require(topic)
+    if bag.msgtypes[topic] != expected:
+        raise BagError(f"{bag.path}: topic {topic} is {bag.msgtypes[topic]}, not {expected}")
+
+
+def read_joint_states(source: BagSource, topic: str) -> JointSeries:
+    """Read a ``sensor_msgs/msg/JointState`` topic into a :class:`JointSeries`.
+
+    Raises:
+        BagError: topic missing or not JointState, or joint names/array lengths that
+            change between messages (naming the file, topic and message index).
+    """
+    bag = _contents(source)
+    _check_type(bag, topic, "sensor_msgs/msg/JointState")
+    samples = []
+    for i, (_, msg) in enumerate(bag.messages(topic)):
+        try:
+            sample = from_joint_state(msg, topic)
+        except ValueError as exc:
+            raise BagError(f"{bag.path}: message {i}: {exc}") from None
+        if samples and sample.names != samples[0].names:
+            raise BagError(f"{bag.path}: topic {topic}: message {i} has joint names "
+                           f"{list(sample.names)}, message 0 has {list(samples[0].names)}")
+        samples.append(sample)
+    names = samples[0].names if samples else ()
+    n = len(names)
+    stamps = np.array([s.stamp_ns for s in samples], dtype=np.int64)
+
+    def stack(attr: str) -> np.ndarray:
+        return np.array([getattr(s, attr) for s in samples], dtype=np.float64).reshape(
+            len(samples), n)
+
+    return JointSeries(stamps * 1e-9, names, stack("position"), stack("velocity"),
+                       stack("effort"), stamps)
+
+
+def read_arrays(source: BagSource, topic: str) -> ArraySeries:
+    """Read a stamped ``std_msgs/msg/Float64MultiArray`` topic into an :class:`ArraySeries`.
+
+    Raises:
+        BagError: topic missing or of another type, a message not following the stamped
+            layout, or labels that change between messages (naming file, topic, index).
+    """
+    bag = _contents(source)
+    _check_type(bag, topic, "std_msgs/msg/Float64MultiArray")
+    arrays = []
+    for i, (_, msg) in enumerate(bag.messages(topic)):
+        try:
+            array = from_message(msg, topic)
+        except ValueError as exc:
+            raise BagError(f"{bag.path}: message {i}: {exc}") from None
+        if arrays and (array.entities, array.fields) != (arrays[0].entities, arrays[0].fields):
+            raise BagError(f"{bag.path}: topic {topic}: message {i} is labelled "
+                           f"{list(array.entities)} x {list(array.fields)}, message 0 "
+                           f"{list(arrays[0].entities)} x {list(arrays[0].fields)}")
+        arrays.append(array)
+    entities = arrays[0].entities if arrays else ()
+    fields = arrays[0].fields if arrays else ()
+    stamps = np.array([a.stamp_ns for a in arrays], dtype=np.int64)
+    values = np.array([a.values for a in arrays], dtype=np.float64).reshape(
+        len(arrays), len(entities), len(fields))
+    return ArraySeries(stamps * 1e-9, entities, fields, values, stamps)
+
+
+# ------------------------------------------------------------ sim-time stamps from CDR bytes
+
+def _endian(data: bytes) -> str:
+    if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
+        raise ValueError("not a CDR payload (bad encapsulation header)")
+    return "<" if data[1] == 1 else ">"
+
+
+def cdr_time_ns(data: bytes) -> int:
+    """Stamp (ns) of a CDR message whose first field is a ``std_msgs/Header`` or a
+    ``builtin_interfaces/Time`` (JointState ``header.stamp``, Clock ``clock``)."""
+    if len(data) < 12:
+        raise ValueError(f"CDR payload of {len(data)} bytes is too short for a stamp")
+    sec, nanosec = struct.unpack_from(_endian(data) + "iI", data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+def cdr_array_stamp_ns(data: bytes) -> int:
+    """Stamp (ns) of a CDR ``Float64MultiArray`` following the stamped convention:
+    ``data[0]`` seconds with ``layout.data_offset == 1`` (ValueError otherwise)."""
+    end = _endian(data)
+    u32 = struct.Struct(end + "I")
+    pos = 4  # CDR alignment is relative to the end of the 4-byte encapsulation header
+
+    def align(p: int, n: int) -> int:
+        return p + (-(p - 4) % n)
+
+    def read_u32(p: int) -> tuple[int, int]:
+        p = align(p, 4)
+        return u32.unpack_from(data, p)[0], p + 4
+
+    try:
+        ndims, pos = read_u32(pos)
+        for _ in range(ndims):
+            length, pos = read_u32(pos)  # label (length includes the NUL)
+            pos += length
+            _, pos = read_u32(pos)       # size
+            _, pos = read_u32(pos)       # stride
+        data_offset, pos = read_u32(pos)
+        count, pos = read_u32(pos)
+        if data_offset != STAMP_OFFSET or count < STAMP_OFFSET:
+            raise ValueError(f"Float64MultiArray is not stamped (data_offset={data_offset}, "
+                             f"{count} data elements)")
+        pos = align(pos, 8)
+        (seconds,) = struct.unpack_from(end + "d", data, pos)
+    except struct.error as exc:
+        raise ValueError(f"truncated Float64MultiArray CDR payload: {exc}") from None
+    return seconds_to_ns(seconds)

@@ -1,0 +1,122 @@
+"""``bag_player``: replay a bag's JointState trajectories into the graph in sim time.
+
+Parameters:
+    bag (str, required): the rosbag2 bag to play (read fully at start-up).
+    topics (str[]): JointState topics to play; default ``['/reference/joint_states']``.
+    mode (str): ``lockstep`` (the only mode so far).
+    end_s (float, s): -1 plays until stopped; >= 0 ends (exit 0) after the tick >= end_s.
+
+Lock-step: on each ``/clock`` tick t_k (``lockstep_qos()``) it publishes, on each topic, a
+JointState stamped t_k with the bag's joint names and position/velocity/effort linearly
+interpolated at t_k from the bag's samples (held at the first/last sample outside their
+time range; see :mod:`neuromuscular_bringup.resample`). A tick not after the previous one
+is ignored. Before exiting at end_s it waits (bounded) until every subscriber has
+acknowledged the last messages, so they are not lost. A bag with a missing topic,
+non-finite values or non-increasing stamps stops the node with a parameter error naming
+the bag, topic and first bad index (exit 2). Empty velocity/effort arrays read as zeros.
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from neuromuscular_common import topics as T
+from neuromuscular_common.joint_state import time_to_ns, to_joint_state
+from neuromuscular_common.node_runtime import run
+from neuromuscular_common.parameters import ParameterError, check_finite
+from neuromuscular_common.qos import lockstep_qos
+from neuromuscular_common.stamped_array import seconds_to_ns
+
+from .bag_io import BagError, open_bag, read_joint_states
+from .recorder_node import declare_typed, one_of, required_string
+from .resample import check_samples, interpolate
+
+NODE_NAME = "bag_player"
+MODES = ("lockstep",)
+ACK_TIMEOUT_S = 5.0  #: bounded wait for subscribers to acknowledge the last tick before exiting
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One topic's samples: stamps (T,) int ns; values (T, 3, n) = position, velocity, effort."""
+
+    names: tuple[str, ...]
+    stamps_ns: np.ndarray
+    values: np.ndarray
+
+
+def load_trajectories(bag: str, topic_names: list[str]) -> dict[str, Trajectory]:
+    """Read and validate the JointState topics of ``bag`` (ParameterError naming the problem)."""
+    try:
+        contents = open_bag(bag)
+        series = {t: read_joint_states(contents, t) for t in topic_names}
+    except BagError as exc:
+        raise ParameterError(f"parameter 'bag': {exc}") from None
+    out = {}
+    for topic, s in series.items():
+        try:
+            check_samples(s.stamps_ns, {"position": s.position, "velocity": s.velocity,
+                                        "effort": s.effort})
+        except ValueError as exc:
+            raise ParameterError(f"bag {bag}: topic {topic}: {exc}") from None
+        out[topic] = Trajectory(s.names, s.stamps_ns,
+                                np.stack([s.position, s.velocity, s.effort], axis=1))
+    return out
+
+
+def _topic_list(name: str, values: list[str]) -> list[str]:
+    if not values or any(not v.startswith("/") for v in values) or len(set(values)) != len(values):
+        raise ParameterError(f"parameter '{name}' = {values} must be distinct absolute topics")
+    return list(values)
+
+
+class BagPlayer(Node):
+    """Publishes interpolated bag trajectories on every /clock tick; see the module docstring."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        bag = declare_typed(self, "bag", "", required_string)
+        topic_names = declare_typed(self, "topics", [T.REFERENCE_JOINT_STATES], _topic_list)
+        self.mode = declare_typed(self, "mode", "lockstep", one_of(MODES))
+        end_s = declare_typed(self, "end_s", -1.0, check_finite)
+        self._end_ns = seconds_to_ns(end_s) if end_s >= 0 else None
+        self.trajectories = load_trajectories(bag, topic_names)
+        self.done = False
+        self._last_ns: int | None = None
+        self._pubs = {t: self.create_publisher(JointState, t, lockstep_qos())
+                      for t in self.trajectories}
+        self._clock = self.create_subscription(Clock, T.CLOCK, self._on_clock, lockstep_qos())
+        spans = ", ".join(f"{t} ({len(tr.stamps_ns)} samples, {tr.stamps_ns[0] * 1e-9:.3f}-"
+                          f"{tr.stamps_ns[-1] * 1e-9:.3f} s)"
+                          for t, tr in self.trajectories.items())
+        self.get_logger().info(f"playing {bag} in lock-step on /clock: {spans}")
+
+    def _on_clock(self, msg: Clock) -> None:
+        t_ns = time_to_ns(msg.clock)
+        if self.done or (self._last_ns is not None and t_ns <= self._last_ns):
+            return
+        self._last_ns = t_ns
+        for topic, tr in self.trajectories.items():
+            position, velocity, effort = interpolate(tr.stamps_ns, tr.values, t_ns)
+            self._pubs[topic].publish(to_joint_state(t_ns, tr.names, position, velocity, effort))
+        if self._end_ns is not None and t_ns >= self._end_ns:
+            # exiting destroys the publishers: make sure the last messages were delivered
+            for topic, pub in self._pubs.items():
+                if not pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)):
+                    self.get_logger().warning(f"{topic}: last messages not acknowledged "
+                                              f"within {ACK_TIMEOUT_S} s")
+            self.done = True
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(BagPlayer, NODE_NAME, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

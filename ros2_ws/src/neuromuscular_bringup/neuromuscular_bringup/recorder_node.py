@@ -1,0 +1,244 @@
+"""``bag_recorder``: record graph topics into a rosbag2 bag, bag time = sim time.
+
+Parameters:
+    output (str, required): bag directory to create (never overwritten).
+    storage (str): ``mcap`` (default) or ``sqlite3``.
+    topics (str[]): ``'topic|msgtype'`` entries; default: every topic of the graph.
+    until_s (float, s): -1 records until interrupted; >= 0 stops (exit 0) once every topic
+        has delivered a message stamped >= until_s. Per topic, messages after that first
+        one are not written, so the bag does not depend on how topics interleave.
+    progress_every (int, steps): publish progress every this many advances of the fully
+        recorded sim time.
+
+Subscriptions are serialized (``raw=True``, as ``ros2 bag record``) with ``lockstep_qos()``;
+messages are written in arrival order, stamped with their sim time (JointState
+``header.stamp``, Clock ``clock``, stamped Float64MultiArray ``data[0]``; read straight from
+the CDR bytes). ``/nmloop/recorder_progress`` carries, stamped convention with no entities
+and no fields, the latest sim time up to which every recorded topic has been written.
+SIGINT/SIGTERM end the recording between two writes and close the bag, so it is readable.
+"""
+from __future__ import annotations
+
+import functools
+import importlib
+import signal
+import sys
+from typing import Any, Callable
+
+import numpy as np
+from rclpy.duration import Duration
+from rclpy.exceptions import InvalidParameterTypeException
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
+
+from neuromuscular_common import topics as T
+from neuromuscular_common.node_runtime import run
+from neuromuscular_common.parameters import ParameterError, check_finite, declare
+from neuromuscular_common.qos import lockstep_qos
+from neuromuscular_common.stamped_array import seconds_to_ns, to_message
+
+from .bag_io import STORAGES, BagError, BagWriter, cdr_array_stamp_ns, cdr_time_ns
+
+NODE_NAME = "bag_recorder"
+STAMP_FIRST_TYPES = ("std_msgs/Header", "builtin_interfaces/Time")
+ACK_TIMEOUT_S = 2.0  #: bounded wait for the final progress message to be delivered
+
+
+def message_class(msgtype: str) -> Any:
+    """The rclpy message class of ``'pkg/msg/Name'``."""
+    pkg, kind, name = (msgtype.split("/") + ["", ""])[:3]
+    try:
+        return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+    except (ImportError, AttributeError, ValueError):
+        raise ParameterError(f"message type {msgtype!r} is not importable (expected "
+                             "'pkg/msg/Name', e.g. 'sensor_msgs/msg/JointState')") from None
+
+
+def stamp_reader(msgtype: str) -> Callable[[bytes], int]:
+    """The function reading the sim-time stamp (ns) out of a CDR message of ``msgtype``."""
+    if msgtype == T.ARRAY_TYPE:
+        return cdr_array_stamp_ns
+    fields = list(message_class(msgtype).get_fields_and_field_types().values())
+    if fields and fields[0] in STAMP_FIRST_TYPES:
+        return cdr_time_ns
+    raise ParameterError(f"message type {msgtype} carries no sim-time stamp the recorder "
+                         "knows (a leading header/Time field, or a stamped Float64MultiArray)")
+
+
+def parse_topic_specs(name: str, specs: list[str]) -> dict[str, str]:
+    """``['topic|msgtype', ...]`` -> {topic: msgtype}, validated."""
+    out: dict[str, str] = {}
+    for spec in specs:
+        topic, sep, msgtype = spec.partition("|")
+        if not sep or not topic.startswith("/") or msgtype.count("/") != 2:
+            raise ParameterError(f"parameter '{name}': entry {spec!r} is not "
+                                 "'/topic|pkg/msg/Type'")
+        if topic in out:
+            raise ParameterError(f"parameter '{name}': topic {topic} is listed twice")
+        out[topic] = msgtype
+    if not out:
+        raise ParameterError(f"parameter '{name}' must list at least one topic")
+    return out
+
+
+def required_string(name: str, value: str) -> str:
+    if not value:
+        raise ParameterError(f"parameter '{name}' is required (a path; got an empty string)")
+    return value
+
+
+def one_of(choices: tuple[str, ...]) -> Callable[[str, str], str]:
+    def check(name: str, value: str) -> str:
+        if value not in choices:
+            raise ParameterError(f"parameter '{name}' = {value!r} must be one of {list(choices)}")
+        return value
+    return check
+
+
+def _positive_int(name: str, value: int) -> int:
+    if not isinstance(value, int) or value < 1:
+        raise ParameterError(f"parameter '{name}' = {value!r} must be an integer >= 1")
+    return value
+
+
+def declare_typed(node: Node, name: str, default: Any, check: Any = None) -> Any:
+    """:func:`declare`, with a value of the wrong ROS type reported as a ParameterError
+    (rclpy does not convert ``until_s:=1`` to a double)."""
+    try:
+        return declare(node, name, default, check)
+    except InvalidParameterTypeException as exc:
+        hint = ""
+        if isinstance(default, float):
+            hint = " (write a float with a decimal point, e.g. 1.0)"
+        raise ParameterError(f"parameter '{name}' has the wrong type{hint}: {exc}") from None
+
+
+class BagRecorder(Node):
+    """Records the listed topics; see the module docstring."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        default_topics = [f"{t}|{m}" for t, m in T.graph_topics().items()]
+        output = declare_typed(self, "output", "", required_string)
+        storage = declare_typed(self, "storage", "mcap", one_of(STORAGES))
+        self.msgtypes = declare_typed(self, "topics", default_topics, parse_topic_specs)
+        until_s = declare_typed(self, "until_s", -1.0, check_finite)
+        self.progress_every = declare_typed(self, "progress_every", 50, _positive_int)
+        self._until_ns = seconds_to_ns(until_s) if until_s >= 0 else None
+        self._stamp_of = {t: stamp_reader(m) for t, m in self.msgtypes.items()}
+        classes = {t: message_class(m) for t, m in self.msgtypes.items()}
+
+        self.done = False
+        self.error: str | None = None
+        self._latest: dict[str, int | None] = {t: None for t in self.msgtypes}
+        self._reached: set[str] = set()
+        self._dropped = {t: 0 for t in self.msgtypes}
+        self._completed_ns: int | None = None
+        self._published_ns: int | None = None
+        self._advances = 0
+        self._closed = False
+
+        try:
+            self.writer = BagWriter(output, self.msgtypes, storage)
+        except BagError as exc:
+            raise ParameterError(f"parameter 'output': {exc}") from None
+        try:
+            self._progress = self.create_publisher(Float64MultiArray, T.RECORDER_PROGRESS,
+                                                   lockstep_qos())
+            self._subs = [self.create_subscription(cls, topic,
+                                                   functools.partial(self._on_message, topic),
+                                                   lockstep_qos(), raw=True)
+                          for topic, cls in classes.items()]
+            self._defer_sigint()
+        except BaseException:  # the runtime only closes a constructed node: close it here
+            self.writer.close()
+            raise
+        until = "until interrupted" if self._until_ns is None else f"until t >= {until_s} s"
+        self.get_logger().info(f"recording {len(self.msgtypes)} topics to {output} "
+                               f"({storage}) {until}")
+
+    def _defer_sigint(self) -> None:
+        """Handle SIGINT like SIGTERM: stop spinning between two callbacks, then close.
+
+        rclpy's own SIGINT handler raises KeyboardInterrupt inside whichever callback is
+        running (possibly half-way through a bag write) and shuts the context down.
+        """
+        term = signal.getsignal(signal.SIGTERM)
+
+        def on_sigint(signum: int, frame: Any) -> None:
+            if callable(term):
+                term(signum, frame)  # node_runtime's handler: leave the spin, exit 130
+            else:
+                self.done = True
+
+        try:
+            signal.signal(signal.SIGINT, on_sigint)
+        except ValueError:  # not the main thread (e.g. a test spinning it): leave as is
+            pass
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        if self._closed or self.error:
+            return
+        try:
+            stamp = self._stamp_of[topic](data)
+        except ValueError as exc:
+            self.error = f"{topic}: cannot read the sim-time stamp of a message: {exc}"
+            return
+        if topic in self._reached:  # after its until_s message: keep the bag deterministic
+            self._dropped[topic] += 1
+            return
+        self.writer.write(topic, stamp, data)
+        latest = self._latest[topic]
+        self._latest[topic] = stamp if latest is None else max(latest, stamp)
+        if self._until_ns is not None and stamp >= self._until_ns:
+            self._reached.add(topic)
+        self._update_progress()
+        if self._until_ns is not None and len(self._reached) == len(self.msgtypes):
+            self._publish_progress(final=True)
+            self.done = True
+
+    def _update_progress(self) -> None:
+        stamps = self._latest.values()
+        if any(s is None for s in stamps):
+            return
+        completed = min(stamps)  # type: ignore[type-var]
+        if self._completed_ns is not None and completed <= self._completed_ns:
+            return
+        self._completed_ns = completed
+        self._advances += 1
+        if self._published_ns is None or self._advances >= self.progress_every:
+            self._publish_progress()
+
+    def _publish_progress(self, final: bool = False) -> None:
+        if self._completed_ns is None or self._completed_ns == self._published_ns:
+            return
+        self._progress.publish(to_message(self._completed_ns, [], [], np.zeros((0, 0))))
+        self._published_ns = self._completed_ns
+        self._advances = 0
+        if final:  # the node is about to exit and destroy the publisher
+            self._progress.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
+
+    def close(self) -> None:
+        """Close the bag, print the message counts, publish the final progress."""
+        if self._closed:
+            return
+        self._closed = True
+        self.writer.close()
+        counts = ", ".join(f"{t}: {n}" for t, n in self.writer.counts.items())
+        dropped = sum(self._dropped.values())
+        extra = f" ({dropped} after until_s not written)" if dropped else ""
+        print(f"[{NODE_NAME}] wrote {sum(self.writer.counts.values())} messages to "
+              f"{self.writer.path}{extra}: {counts}", flush=True)
+        if self.context.ok():
+            try:
+                self._publish_progress(final=True)
+            except Exception:  # noqa: BLE001 - the bag is safe; progress is best effort
+                pass
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(BagRecorder, NODE_NAME, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,66 @@
+"""Fixtures for the integration tests: run real multi-process graphs through scripts/nmloop.
+
+Each graph gets its own ROS_DOMAIN_ID (so parallel or leftover graphs never see each other)
+and loopback-only discovery. Runs of the same case are shared between tests of a session.
+"""
+from __future__ import annotations
+
+import itertools
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+NMLOOP = ROOT / "scripts" / "nmloop"
+INSTALL = ROOT / "ros2_ws" / "install"
+_domains = itertools.count(100 + (os.getpid() % 40) * 3)
+
+
+def next_domain_id() -> int:
+    """A ROS_DOMAIN_ID for one graph (valid range 0-232 on Linux)."""
+    return next(_domains) % 230 + 1
+
+
+def graph_env(domain_id: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    return env
+
+
+def nmloop(*args: str, timeout: float = 180.0, check: bool = True) -> subprocess.CompletedProcess:
+    """Run ``scripts/nmloop ARGS`` in its own domain; returns the completed process."""
+    if not (INSTALL / "neuromuscular_bringup").is_dir():
+        pytest.fail("the workspace is not built: run the tests with `make test`")
+    proc = subprocess.run([str(NMLOOP), *args], capture_output=True, text=True,
+                          timeout=timeout, env=graph_env(next_domain_id()), cwd=ROOT)
+    if check and proc.returncode != 0:
+        pytest.fail(f"nmloop {' '.join(args)} exited {proc.returncode}\n"
+                    f"stdout:\n{proc.stdout}\nstderr:\n{proc.stderr}")
+    return proc
+
+
+class RunCache:
+    """Graph runs shared across tests: key → run directory."""
+
+    def __init__(self, base: Path) -> None:
+        self.base = base
+        self.runs: dict[str, Path] = {}
+
+    def get(self, key: str, *args: str) -> Path:
+        if key not in self.runs:
+            out = self.base / key
+            nmloop("run", "forearm", *args, "--out", str(out), "--no-report", "--quiet")
+            self.runs[key] = out
+        return self.runs[key]
+
+
+@pytest.fixture(scope="session")
+def runs(tmp_path_factory) -> RunCache:
+    return RunCache(tmp_path_factory.mktemp("runs"))
+
+
+sys.path.insert(0, str(ROOT / "tests"))
