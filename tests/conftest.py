@@ -25,9 +25,11 @@ def next_domain_id() -> int:
 
 
 def graph_env(domain_id: int) -> dict[str, str]:
-    env = dict(os.environ)
+    """The environment of a sourced workspace (install/setup.bash), loopback-only, own domain."""
+    from neuromuscular_bringup.environment import ros_environment
+
+    env = ros_environment(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(domain_id)
     return env
 
 

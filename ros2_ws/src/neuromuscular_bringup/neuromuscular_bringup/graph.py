@@ -157,9 +157,8 @@ class GraphRun:
                 code = proc.popen.poll()
                 if code is None or proc is plant:
                     continue
-                if code == 0 and (proc.name == "bag_player"
-                                  or (proc is recorder and plant_done_at is not None)):
-                    continue  # the player ends by itself after the last tick (end_s)
+                if code == 0 and proc.name in ("bag_player", "bag_recorder"):
+                    continue  # both end by themselves once they have the last step (end_s/until_s)
                 raise GraphError(f"{proc.name} (pid {proc.popen.pid}) {describe_exit(code)} "
                                  f"before the run completed; its log ({proc.log}):\n{proc.tail()}")
             code = plant.popen.poll()

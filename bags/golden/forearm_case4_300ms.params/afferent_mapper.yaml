@@ -1,0 +1,8 @@
+afferent_mapper:
+  ros__parameters:
+    segments:
+    - C5
+    - C6
+    - C7
+    - C8
+    - T1

@@ -1,0 +1,26 @@
+arm_dynamics:
+  ros__parameters:
+    duration: 0.3
+    expected_subscribers: 3
+    external_force: 0.0
+    external_force_lever_arm: 0.3
+    gravity: 9.8
+    inertia: 0.2
+    initial_position:
+    - 0.0
+    initial_velocity:
+    - 0.0
+    joint_names:
+    - elbow
+    lockstep_participants:
+    - muscle_model:/muscle/joint_torques:0
+    - spindle_reflex:/afferents/ib:20
+    - cns_controller:/cns/command:0
+    - afferent_mapper:/spinal/ib:20
+    - bag_recorder:/nmloop/recorder_progress:400
+    lockstep_timeout: 10.0
+    mass: 1.85
+    mode: lockstep
+    model: forearm
+    step_size: 0.001
+    weight_lever_arm: 0.25

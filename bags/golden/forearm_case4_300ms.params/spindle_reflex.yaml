@@ -1,0 +1,18 @@
+spindle_reflex:
+  ros__parameters:
+    antagonist_pairs:
+    - biceps:triceps
+    conduction_delay: 0.05
+    ia_activation_gain: 50.0
+    ia_constant: 20.0
+    ia_length_gain: 2.0
+    ia_velocity_exponent: 0.6
+    ia_velocity_gain: 4.3
+    ib_force_gain: 333.0
+    ii_activation_gain: 20.0
+    ii_constant: 10.0
+    ii_length_gain: 13.5
+    muscle_names:
+    - biceps
+    - triceps
+    step_size: 0.001

@@ -1,0 +1,136 @@
+"""Bad input and failing nodes: clear errors naming the culprit, nothing hangs, nothing lost."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import NMLOOP, ROOT, graph_env, next_domain_id, nmloop
+from neuromuscular_bringup.bag_io import open_bag, read_joint_states
+from neuromuscular_common import topics
+
+
+def _start(out: Path, *extra: str) -> subprocess.Popen:
+    return subprocess.Popen([str(NMLOOP), "run", "forearm", "--case", "1", "--out", str(out),
+                             "--no-report", "--quiet", *extra], cwd=ROOT,
+                            env=graph_env(next_domain_id()), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def _wait_for_sim_time(out: Path, t: float, proc: subprocess.Popen, timeout: float = 60.0) -> dict:
+    """Wait until the plant has printed progress past sim time t; return name → pid."""
+    log = out / "logs" / "arm_dynamics.log"
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()
+        if log.exists():
+            for line in log.read_text().splitlines():
+                if line.startswith("[arm_dynamics] t =") and float(line.split()[3]) >= t:
+                    return json.loads((out / "processes.json").read_text())
+        time.sleep(0.05)
+    pytest.fail(f"the run did not reach t = {t} s within {timeout} s")
+
+
+def _finish(proc: subprocess.Popen, timeout: float) -> tuple[int, str, float]:
+    start = time.monotonic()
+    try:
+        _, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail(f"nmloop did not stop within {timeout} s")
+    return proc.returncode, err, time.monotonic() - start
+
+
+def _partial_steps(bag: Path) -> np.ndarray:
+    stamps = read_joint_states(open_bag(bag), topics.JOINT_STATES).stamps_ns
+    np.testing.assert_array_equal(stamps, np.arange(len(stamps)) * 1_000_000)  # no gap
+    return stamps
+
+
+def test_a_node_killed_mid_run_stops_the_graph_naming_it_and_the_partial_bag_is_readable(tmp_path):
+    out = tmp_path / "killed"
+    proc = _start(out)
+    pids = _wait_for_sim_time(out, 0.5, proc)
+    os.kill(pids["spindle_reflex"], signal.SIGKILL)
+    code, err, took = _finish(proc, timeout=30)
+    assert code != 0 and took < 5.0
+    assert "spindle_reflex" in err and "SIGKILL" in err
+    stamps = _partial_steps(out / "bag")
+    assert 500 <= len(stamps) < 2001
+    for name, pid in pids.items():  # every process of the graph is gone
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+
+
+def test_a_silent_node_is_named_by_the_lockstep_timeout(tmp_path):
+    out = tmp_path / "silent"
+    proc = _start(out, "--lockstep-timeout", "2")
+    pids = _wait_for_sim_time(out, 0.3, proc)
+    os.kill(pids["cns_controller"], signal.SIGSTOP)  # alive but not answering
+    code, err, took = _finish(proc, timeout=40)
+    assert code == 1
+    assert "lock-step timeout" in err and "cns_controller (no /cns/command" in err
+    assert len(_partial_steps(out / "bag")) > 300
+
+
+def test_unknown_parameter_and_absurd_values_are_refused_before_anything_starts(tmp_path):
+    r = nmloop("run", "forearm", "--set", "spindle_reflex.conduction_dealy=0.05",
+               "--out", str(tmp_path / "a"), check=False)
+    assert r.returncode == 2 and "conduction_dealy" in r.stderr and "spindle_reflex" in r.stderr
+    r = nmloop("run", "forearm", "--set", "spindle_reflex.conduction_delay=3.0",
+               "--out", str(tmp_path / "b"), check=False)
+    assert r.returncode == 2 and "not shorter than the run" in r.stderr
+    r = nmloop("run", "forearm", "--set", "arm_dynamics.inertia=-1",
+               "--out", str(tmp_path / "c"), check=False)
+    assert r.returncode == 2 and "'inertia' = -1.0 must be > 0" in r.stderr
+    r = nmloop("run", "forearm", "--case", "9", "--out", str(tmp_path / "d"), check=False)
+    assert r.returncode == 2 and "unknown case '9'" in r.stderr
+    assert not (tmp_path / "a" / "bag").exists()
+
+
+def test_an_existing_run_directory_is_not_overwritten_silently(tmp_path):
+    (tmp_path / "run").mkdir()
+    r = nmloop("run", "forearm", "--out", str(tmp_path / "run"), check=False)
+    assert r.returncode == 2 and "--overwrite" in r.stderr
+
+
+def test_replaying_a_corrupt_bag_or_one_without_the_reference_names_the_file_and_topic(tmp_path, runs):
+    corrupt = tmp_path / "corrupt"
+    corrupt.mkdir()
+    (corrupt / "metadata.yaml").write_text("rosbag2_bagfile_information: [unclosed\n")
+    r = nmloop("replay", str(corrupt), "--out", str(tmp_path / "r1"), "--no-report", check=False)
+    assert r.returncode != 0 and str(corrupt) in r.stderr
+    # a bag of the graph without /reference/joint_states
+    from neuromuscular_bringup.bag_io import BagWriter
+    source = open_bag(runs.get("case1", "--case", "1") / "bag")
+    partial = tmp_path / "no_reference"
+    with BagWriter(partial, {topics.JOINT_STATES: topics.JOINT_STATE_TYPE}) as w:
+        for stamp, data in source.raw[topics.JOINT_STATES]:
+            w.write(topics.JOINT_STATES, stamp, data)
+    r = nmloop("replay", str(partial), "--out", str(tmp_path / "r2"), "--no-report", check=False)
+    assert r.returncode != 0
+    assert "bag_player" in r.stderr and topics.REFERENCE_JOINT_STATES in r.stderr
+
+
+def test_nan_in_a_reference_bag_is_reported_with_its_index(tmp_path):
+    from neuromuscular_bringup.bag_io import BagWriter
+    from neuromuscular_common.joint_state import to_joint_state
+    from rclpy.serialization import serialize_message
+
+    bag = tmp_path / "nan_reference"
+    with BagWriter(bag, {topics.REFERENCE_JOINT_STATES: topics.JOINT_STATE_TYPE}) as w:
+        for k in range(10):
+            value = float("nan") if k == 7 else 0.2
+            msg = to_joint_state(k * 10_000_000, ["elbow"], [value], [0.0], [0.0])
+            w.write(topics.REFERENCE_JOINT_STATES, k * 10_000_000, serialize_message(msg))
+    r = nmloop("replay", str(bag), "--out", str(tmp_path / "r"), "--no-report", check=False)
+    assert r.returncode != 0
+    assert str(bag) in r.stderr and "7" in r.stderr
