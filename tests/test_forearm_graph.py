@@ -71,8 +71,10 @@ def test_the_graph_computes_exactly_what_the_models_compute_in_one_process(runs,
     force, _ = field(bag, topics.MUSCLE_STATE, "force")
     np.testing.assert_array_equal(force, reference.force)
     for kind in topics.AFFERENT_TYPES:
-        activity, _ = field(bag, topics.SPINAL[kind], "activity")
+        activity, _ = field(bag, topics.SPINAL_ACTIVITY, kind)
         np.testing.assert_array_equal(activity, reference.spinal[kind])
+        rates, _ = field(bag, topics.AFFERENT_RATES, kind)
+        np.testing.assert_array_equal(rates, reference.afferents[kind])
 
 
 def test_case_4_delay_makes_the_arm_fall_and_the_amplification_restores_the_hold(runs):

@@ -114,7 +114,9 @@ def test_muscle_node_answers_a_joint_state_and_its_drive(harness):
     assert kin.column("stretch")[0] == pytest.approx(0.05 * np.sin(0.2))
     drive.publish(to_message(0, muscles, ["spindle_output", "delayed_output", "amplified_output",
                                           "reflex_drive"], np.zeros((2, 4))))
-    command.publish(to_message(0, muscles, ["alpha_drive", "stiffness"], [[0.0, 35.0], [0.002, 35.0]]))
+    command.publish(to_message(0, muscles, ["alpha_drive", "stiffness", "static_gain",
+                                            "dynamic_gain", "delayed_gain"],
+                               [[0.0, 35.0, 0.2, 0.1, 1.0], [0.002, 35.0, 0.2, 0.1, 1.0]]))
     h.spin_until(lambda: h.received[topics.MUSCLE_JOINT_TORQUES])
     x = 0.05 * np.sin(0.2)
     ff, fe = 35.0 * x, max(16.0 - 35.0 * x, 0.0)
@@ -125,14 +127,15 @@ def test_muscle_node_answers_a_joint_state_and_its_drive(harness):
 def test_spindle_node_turns_kinematics_and_gamma_drive_into_reflex_drive(harness):
     h = harness("spindle_reflex", "spindle_reflex_node")
     kin = h.publisher(Float64MultiArray, topics.MUSCLE_KINEMATICS)
-    fusi = h.publisher(Float64MultiArray, topics.CNS_FUSIMOTOR)
+    fusi = h.publisher(Float64MultiArray, topics.CNS_COMMAND)
     h.listen(Float64MultiArray, topics.REFLEX_DRIVE)
     h.wait_matched([kin, fusi])
     muscles = ["biceps", "triceps"]
     kin.publish(to_message(0, muscles, ["length", "velocity", "stretch", "stretch_velocity"],
                            [[0.13, 0.01, 0.01, 0.01], [0.12, -0.01, -0.01, -0.01]]))
-    fusi.publish(to_message(0, muscles, ["static_gain", "dynamic_gain", "delayed_gain"],
-                            [[0.22, 1.0, 1.0], [0.22, 1.0, 1.0]]))
+    fusi.publish(to_message(0, muscles, ["alpha_drive", "stiffness", "static_gain",
+                                         "dynamic_gain", "delayed_gain"],
+                            [[0.0, 35.0, 0.22, 1.0, 1.0], [0.002, 35.0, 0.22, 1.0, 1.0]]))
     h.spin_until(lambda: h.received[topics.REFLEX_DRIVE])
     d = from_message(h.received[topics.REFLEX_DRIVE][0])
     ms = 0.22 * 0.01 + 1.0 * 0.01
@@ -142,12 +145,12 @@ def test_spindle_node_turns_kinematics_and_gamma_drive_into_reflex_drive(harness
 def test_cns_node_programs_the_gains_for_its_target(harness):
     h = harness("cns_controller", "cns_controller_node", "-p", "target_position:=0.4")
     js = h.publisher(JointState, topics.JOINT_STATES)
-    h.listen(Float64MultiArray, topics.CNS_FUSIMOTOR)
+    h.listen(Float64MultiArray, topics.CNS_COMMAND)
     h.listen(JointState, topics.REFERENCE_JOINT_STATES)
     h.wait_matched([js])
     js.publish(to_joint_state(0, ["elbow"], [0.0], [0.0], [0.0]))
-    h.spin_until(lambda: h.received[topics.CNS_FUSIMOTOR])
-    f = from_message(h.received[topics.CNS_FUSIMOTOR][0])
+    h.spin_until(lambda: h.received[topics.CNS_COMMAND])
+    f = from_message(h.received[topics.CNS_COMMAND][0])
     assert f.column("static_gain")[0] == pytest.approx(0.2183, rel=1e-3)  # K 4.14 at θp = 0.4
     h.spin_until(lambda: h.received[topics.REFERENCE_JOINT_STATES])
     assert from_joint_state(h.received[topics.REFERENCE_JOINT_STATES][0]).position[0] == 0.4
@@ -155,16 +158,19 @@ def test_cns_node_programs_the_gains_for_its_target(harness):
 
 def test_mapper_node_maps_biceps_and_triceps_rates_to_segments(harness):
     h = harness("afferent_mapper", "afferent_mapper_node")
-    rates = h.publisher(Float64MultiArray, topics.AFFERENTS["ia"])
-    h.listen(Float64MultiArray, topics.SPINAL["ia"])
+    rates = h.publisher(Float64MultiArray, topics.AFFERENT_RATES)
+    h.listen(Float64MultiArray, topics.SPINAL_ACTIVITY)
     h.wait_matched([rates])
-    rates.publish(to_message(5_000_000, ["biceps", "triceps"], ["rate"], [[10.0], [30.0]]))
-    h.spin_until(lambda: h.received[topics.SPINAL["ia"]])
-    a = from_message(h.received[topics.SPINAL["ia"]][0])
+    rates.publish(to_message(5_000_000, ["biceps", "triceps"], ["ia", "ii", "ib"],
+                             [[10.0, 1.0, 0.0], [30.0, 3.0, 5.0]]))
+    h.spin_until(lambda: h.received[topics.SPINAL_ACTIVITY])
+    a = from_message(h.received[topics.SPINAL_ACTIVITY][0])
     assert a.stamp_ns == 5_000_000 and a.entities == ("C5", "C6", "C7", "C8", "T1")
+    assert a.fields == ("ia", "ii", "ib")
     # C5: (0.2016·10 + 0.0054·30) / (0.2016 + 0.0054); T1: triceps only
     assert a.row("C5")[0] == pytest.approx((2.016 + 0.162) / 0.207, rel=1e-6)
-    assert a.row("T1")[0] == pytest.approx(30.0)
+    assert a.row("C5")[2] == pytest.approx(0.0054 * 5 / 0.207, rel=1e-6)
+    assert a.row("T1").tolist() == pytest.approx([30.0, 3.0, 5.0])
 
 
 def test_a_node_with_an_absurd_parameter_exits_with_a_message_naming_it():

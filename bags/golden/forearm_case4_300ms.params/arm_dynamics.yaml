@@ -14,9 +14,9 @@ arm_dynamics:
     - elbow
     lockstep_participants:
     - muscle_model:/muscle/joint_torques:0
-    - spindle_reflex:/afferents/ib:20
+    - spindle_reflex:/afferents/rates:20
     - cns_controller:/cns/command:0
-    - afferent_mapper:/spinal/ib:20
+    - afferent_mapper:/spinal/activity:20
     - bag_recorder:/nmloop/recorder_progress:400
     lockstep_timeout: 10.0
     mass: 1.85

@@ -1,6 +1,7 @@
 """afferent_mapper_node: afferent rates → spinal segment activity (P 3.5, Table 3.3).
 
-/afferents/{ia,ii,ib}(k) → /spinal/{ia,ii,ib}(k), segments x [activity] (imp/s). The muscle
+/afferents/rates(k), muscles x [ia, ii, ib] → /spinal/activity(k), segments x [ia, ii, ib]
+(imp/s). The muscle
 names come from the incoming arrays (self-describing layout); muscles without a Table 3.3 row
 get zero weight and are reported once in the log.
 """
@@ -17,7 +18,7 @@ from neuromuscular_common.parameters import declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import from_message, to_message
 
-from .segments import ACTIVITY_FIELDS, MAPPER_PARAMETERS, SegmentMap
+from .segments import MAPPER_PARAMETERS, SegmentMap
 
 
 
@@ -29,11 +30,8 @@ class MapperNode(Node):
         self.error: str | None = None
         self.maps: dict[tuple[str, ...], SegmentMap] = {}
         qos = lockstep_qos()
-        self.pubs = {kind: self.create_publisher(Float64MultiArray, topics.SPINAL[kind], qos)
-                     for kind in topics.AFFERENT_TYPES}
-        for kind in topics.AFFERENT_TYPES:
-            self.create_subscription(Float64MultiArray, topics.AFFERENTS[kind],
-                                     lambda msg, k=kind: self._on_rates(k, msg), qos)
+        self.pub = self.create_publisher(Float64MultiArray, topics.SPINAL_ACTIVITY, qos)
+        self.create_subscription(Float64MultiArray, topics.AFFERENT_RATES, self._on_rates, qos)
 
     def _map_for(self, muscles: tuple[str, ...]) -> SegmentMap:
         if muscles not in self.maps:
@@ -43,11 +41,10 @@ class MapperNode(Node):
                                           f"{list(m.muscles_without_row)}")
         return self.maps[muscles]
 
-    def _on_rates(self, kind: str, msg: Float64MultiArray) -> None:
-        rates = from_message(msg, topics.AFFERENTS[kind])
-        activity = self._map_for(rates.entities).activity(rates.column("rate"))
-        self.pubs[kind].publish(to_message(rates.stamp_ns, self.segments, ACTIVITY_FIELDS,
-                                           activity[:, None]))
+    def _on_rates(self, msg: Float64MultiArray) -> None:
+        rates = from_message(msg, topics.AFFERENT_RATES)
+        activity = self._map_for(rates.entities).activity_table(rates.values)
+        self.pub.publish(to_message(rates.stamp_ns, self.segments, rates.fields, activity))
 
 
 def main(args=None) -> None:

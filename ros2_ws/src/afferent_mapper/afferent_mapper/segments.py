@@ -166,11 +166,17 @@ class SegmentMap:
         safe_total = np.where(self._total > 0, self._total, 1.0)
         return np.where(self._total > 0, weighted / safe_total, 0.0)
 
+    def activity_table(self, rates: ArrayLike) -> np.ndarray:
+        """P 3.5 for several fibre types at once: rates (n_muscles, k) -> (n_segments, k).
+
+        The mapper node and the in-process runner both call this, so they round alike.
+        """
+        return self.activity(np.asarray(rates, dtype=np.float64).T).T
+
 
 # -- the mapper node's parameters (ROS-free table, shared with the in-process runner) -------
 from neuromuscular_common.parameters import Param, check_names  # noqa: E402
 
-ACTIVITY_FIELDS = ("activity",)
 MAPPER_PARAMETERS: dict[str, Param] = {
     "segments": Param(list(SEGMENTS), check_names, "spinal segments (P 3.5: C4 and T2 dropped)"),
 }

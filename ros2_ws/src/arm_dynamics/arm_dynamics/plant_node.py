@@ -74,6 +74,7 @@ class PlantNode(Node):
         self._start_wall = time.monotonic()
         self._watchdog = self.create_timer(0.05, self._check)
         self._stepper = None
+        self._first_step_wall = time.monotonic()
         if p["mode"] == "free_running":
             period = p["step_size"] / p["real_time_factor"]
             self._stepper = self.create_timer(period, self._free_running_step)
@@ -129,7 +130,10 @@ class PlantNode(Node):
                 return
             if final:
                 self.done = True
-                print(f"[arm_dynamics] run complete: {self.last_step + 1} steps", flush=True)
+                wall = time.monotonic() - self._first_step_wall
+                print(f"[arm_dynamics] run complete: {self.last_step + 1} steps in {wall:.2f} s "
+                      f"wall ({self.last_step / wall:.0f} steps/s, real-time factor "
+                      f"{self.last_step * self.dt_ns * 1e-9 / wall:.2f})", flush=True)
                 return
             torque = self.torque_by_step.pop(self.step, None)
             if torque is None:
@@ -163,6 +167,7 @@ class PlantNode(Node):
         if not self.started:
             if self._graph_ready():
                 self.started = True
+                self._first_step_wall = time.monotonic()
                 self._publish_state()
                 self._advance()
             elif now - self._start_wall > self.params["startup_timeout"]:

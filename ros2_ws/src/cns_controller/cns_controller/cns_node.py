@@ -1,7 +1,7 @@
 """cns_controller_node: descending α commands and fusimotor (γ) gains from the reference.
 
 Per step: /joint_states(k) [+ /reference/joint_states(k) when ``reference_source`` is
-``topic``, e.g. replayed from a bag] → /cns/command(k), /cns/fusimotor(k); with the built-in
+``topic``, e.g. replayed from a bag] → /cns/command(k) (α and γ drive per muscle); with the built-in
 generator it also publishes the reference it used on /reference/joint_states(k), so every
 run's bag can drive another run.
 """
@@ -22,7 +22,7 @@ from neuromuscular_common.stamped_array import to_message
 from neuromuscular_common.step_sync import StepAssembler
 
 from .controllers import CNS_NODE_PARAMETERS, CONTROLLER_PARAMETERS, build_controller
-from .forearm_cns import COMMAND_FIELDS, FUSIMOTOR_FIELDS
+from .forearm_cns import COMMAND_FIELDS
 
 
 class CnsNode(Node):
@@ -36,7 +36,6 @@ class CnsNode(Node):
         self.error: str | None = None
         qos = lockstep_qos()
         self.command_pub = self.create_publisher(Float64MultiArray, topics.CNS_COMMAND, qos)
-        self.fusimotor_pub = self.create_publisher(Float64MultiArray, topics.CNS_FUSIMOTOR, qos)
         required = [topics.JOINT_STATES] + ([topics.REFERENCE_JOINT_STATES] if self.from_topic else [])
         self.inputs = StepAssembler(required, self._on_step)
         self.reference_pub = None if self.from_topic else self.create_publisher(
@@ -69,7 +68,6 @@ class CnsNode(Node):
             return
         names = self.controller.muscle_names
         self.command_pub.publish(to_message(stamp_ns, names, COMMAND_FIELDS, out.command()))
-        self.fusimotor_pub.publish(to_message(stamp_ns, names, FUSIMOTOR_FIELDS, out.fusimotor()))
 
 
 def main(args=None) -> None:

@@ -9,8 +9,9 @@ import numpy as np
 from .gain_programming import (DelayAmplification, InternalModel, VelocityGainSchedule,
                                program_gains)
 
-COMMAND_FIELDS = ("alpha_drive", "stiffness")
-FUSIMOTOR_FIELDS = ("static_gain", "dynamic_gain", "delayed_gain")
+#: /cns/command carries the α drive (to the muscles) and the γ (fusimotor) drive (to the
+#: spindles) of every muscle in one message.
+COMMAND_FIELDS = ("alpha_drive", "stiffness", "static_gain", "dynamic_gain", "delayed_gain")
 
 
 @dataclass(frozen=True)
@@ -29,10 +30,8 @@ class CnsOutput:
     delayed_gain: np.ndarray
 
     def command(self) -> np.ndarray:
-        return np.column_stack([self.alpha_drive, self.stiffness])
-
-    def fusimotor(self) -> np.ndarray:
-        return np.column_stack([self.static_gain, self.dynamic_gain, self.delayed_gain])
+        """The /cns/command table, muscles x COMMAND_FIELDS."""
+        return np.column_stack([getattr(self, f) for f in COMMAND_FIELDS])
 
 
 @dataclass

@@ -17,7 +17,7 @@ from arm_dynamics.plants import build_plant, plant_node_parameters
 from cns_controller.controllers import build_controller, cns_node_parameters
 from muscle_model.muscles import build_muscles, muscle_node_parameters
 from neuromuscular_common.parameters import Param, resolve
-from spindle_reflex.sensors import SENSOR_PARAMETERS, SpinalSensors
+from spindle_reflex.sensors import RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensors
 
 from .scenarios import Scenario
 
@@ -87,9 +87,11 @@ def run_inprocess(s: Scenario, reference: np.ndarray | None = None) -> InProcess
         mo = muscles.forces(out.alpha_drive, out.stiffness, drive[:, 3])
         rates = sensors.afferents(mo.fibre_velocity, mo.fibre_length, mo.optimal_length,
                                   mo.activation, mo.force, mo.max_isometric_force)
-        for kind in aff:
-            aff[kind].append(rates[kind])
-            spinal[kind].append(segment_map.activity(rates[kind]))
+        table = np.column_stack([rates[kind] for kind in RATE_FIELDS])  # as /afferents/rates
+        activity = segment_map.activity_table(table)                      # as /spinal/activity
+        for j, kind in enumerate(RATE_FIELDS):
+            aff[kind].append(table[:, j])
+            spinal[kind].append(activity[:, j])
         for key, value in (("t", t), ("q", q), ("qd", qd), ("tau", mo.joint_torque),
                            ("force", mo.force), ("drive", drive), ("bsp", out.dynamic_gain)):
             rows[key].append(np.array(value, copy=True))

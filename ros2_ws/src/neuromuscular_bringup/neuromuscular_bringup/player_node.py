@@ -91,7 +91,8 @@ class BagPlayer(Node):
         self._last_ns: int | None = None
         self._pubs = {t: self.create_publisher(JointState, t, lockstep_qos())
                       for t in self.trajectories}
-        self._clock = self.create_subscription(Clock, T.CLOCK, self._on_clock, lockstep_qos())
+        self._clock_subscription = self.create_subscription(Clock, T.CLOCK, self._on_clock,
+                                                            lockstep_qos())
         spans = ", ".join(f"{t} ({len(tr.stamps_ns)} samples, {tr.stamps_ns[0] * 1e-9:.3f}-"
                           f"{tr.stamps_ns[-1] * 1e-9:.3f} s)"
                           for t, tr in self.trajectories.items())

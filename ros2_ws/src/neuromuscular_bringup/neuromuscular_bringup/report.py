@@ -10,10 +10,10 @@ angle_velocity.png   θ (rad), θ̇ (rad/s) from /joint_states, reference     K 
                      (/reference/joint_states) dashed
 muscle_forces.png    /muscle/state ``force`` per muscle (N)               K Fig 4.7/4.10
 spindle_output.png   /reflex/drive ``spindle_output`` per muscle          K Fig 4.6
-velocity_gain.png    /cns/fusimotor ``dynamic_gain`` Bsp (s/m)            K Fig 4.8
+velocity_gain.png    /cns/command ``dynamic_gain`` Bsp (s/m)            K Fig 4.8
 delayed_spindle.png  flexor spindle output, delayed and amplified; the    K Fig 4.9a-b
-                     amplification /cns/fusimotor ``delayed_gain``
-spinal_map.png       /spinal/{ia,ii,ib} ``activity`` heat maps (imp/s)    P Fig 3.5
+                     amplification /cns/command ``delayed_gain``
+spinal_map.png       /spinal/activity ``ia``/``ii``/``ib`` heat maps (imp/s)    P Fig 3.5
 afferents.png        /afferents/{ia,ii,ib} ``rate`` per muscle (imp/s)    P 3.1-3.3
 ==================== ==================================================== ================
 
@@ -143,7 +143,7 @@ def _spindle_output(run: _Run, out_dir: Path) -> Path:
 
 
 def _velocity_gain(run: _Run, out_dir: Path) -> Path:
-    t, names, values = run.field(topics.CNS_FUSIMOTOR, "dynamic_gain")
+    t, names, values = run.field(topics.CNS_COMMAND, "dynamic_gain")
     fig, (ax,) = _figure(1, 3.6)
     same = np.allclose(values, values[:, :1])
     ax.plot(t, values[:, 0], label="Bsp (every muscle)" if same else f"Bsp ({names[0]})")
@@ -162,7 +162,7 @@ def _delayed_spindle(run: _Run, out_dir: Path) -> Path:
         ax_s.plot(t, values[:, names.index(flexor)], label=label)
     _setup(ax_s, f"{flexor} spindle signal through the conduction delay (K Fig 4.9b)",
            "MS (dimensionless)")
-    _lines(ax_g, run, topics.CNS_FUSIMOTOR, "delayed_gain",
+    _lines(ax_g, run, topics.CNS_COMMAND, "delayed_gain",
            "Programmed amplification of the delayed spindle signal (K Fig 4.9a)",
            "amplification (-)", entities=(flexor,))
     return _save(fig, out_dir, "delayed_spindle.png")
@@ -171,7 +171,7 @@ def _delayed_spindle(run: _Run, out_dir: Path) -> Path:
 def _spinal_map(run: _Run, out_dir: Path) -> Path:
     fig, axes = _figure(3, 2.4)
     for ax, (kind, label) in zip(axes, FIBRES):
-        t, segments, values = run.field(topics.SPINAL[kind], "activity")
+        t, segments, values = run.field(topics.SPINAL_ACTIVITY, kind)
         half = 0.5 * (float(np.median(np.diff(t))) if len(t) > 1 else 1e-3)
         image = ax.imshow(values.T, aspect="auto", origin="upper", interpolation="nearest",
                           cmap="viridis",
@@ -185,7 +185,7 @@ def _spinal_map(run: _Run, out_dir: Path) -> Path:
 def _afferents(run: _Run, out_dir: Path) -> Path:
     fig, axes = _figure(3, 2.4)
     for ax, (kind, label) in zip(axes, FIBRES):
-        _lines(ax, run, topics.AFFERENTS[kind], "rate",
+        _lines(ax, run, topics.AFFERENT_RATES, kind,
                f"{label} afferent ensemble rate per muscle (Prochazka, P 3.1-3.3)",
                "rate (imp/s)")
     return _save(fig, out_dir, "afferents.png")
@@ -196,10 +196,10 @@ FIGURES: tuple[tuple[Callable[[_Run, Path], Path], tuple[str, ...]], ...] = (
     (_angle_velocity, (topics.JOINT_STATES,)),
     (_muscle_forces, (topics.MUSCLE_STATE,)),
     (_spindle_output, (topics.REFLEX_DRIVE,)),
-    (_velocity_gain, (topics.CNS_FUSIMOTOR,)),
-    (_delayed_spindle, (topics.REFLEX_DRIVE, topics.CNS_FUSIMOTOR)),
-    (_spinal_map, tuple(topics.SPINAL.values())),
-    (_afferents, tuple(topics.AFFERENTS.values())),
+    (_velocity_gain, (topics.CNS_COMMAND,)),
+    (_delayed_spindle, (topics.REFLEX_DRIVE, topics.CNS_COMMAND)),
+    (_spinal_map, (topics.SPINAL_ACTIVITY,)),
+    (_afferents, (topics.AFFERENT_RATES,)),
 )
 
 

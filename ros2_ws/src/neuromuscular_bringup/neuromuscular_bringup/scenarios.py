@@ -61,10 +61,10 @@ FOREARM_NODES = [
     NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics"),
     NodeSpec("muscle_model", "muscle_model_node", "muscle_model", topics.MUSCLE_JOINT_TORQUES),
     NodeSpec("spindle_reflex", "spindle_reflex_node", "spindle_reflex",
-             topics.AFFERENTS["ib"], SINK_LAG_STEPS),
+             topics.AFFERENT_RATES, SINK_LAG_STEPS),
     NodeSpec("cns_controller", "cns_controller_node", "cns_controller", topics.CNS_COMMAND),
     NodeSpec("afferent_mapper", "afferent_mapper_node", "afferent_mapper",
-             topics.SPINAL["ib"], SINK_LAG_STEPS),
+             topics.SPINAL_ACTIVITY, SINK_LAG_STEPS),
 ]
 
 SCENARIOS = {"forearm": FOREARM_NODES}

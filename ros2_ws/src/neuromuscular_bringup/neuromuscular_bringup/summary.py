@@ -64,9 +64,9 @@ def forearm_summary(bag_path: Path | str) -> ForearmSummary:
     force = state.values[:, :, state.fields.index("force")]
     spindle = drive.values[:, :, drive.fields.index("spindle_output")]
     peaks = {}
+    spinal = read_arrays(bag, topics.SPINAL_ACTIVITY)
     for kind in topics.AFFERENT_TYPES:
-        spinal = read_arrays(bag, topics.SPINAL[kind])
-        activity = spinal.values[:, :, 0]
+        activity = spinal.values[:, :, spinal.fields.index(kind)]
         t, j = np.unravel_index(int(np.argmax(activity)), activity.shape)
         peaks[kind] = (float(activity[t, j]), spinal.entities[j], float(spinal.times_s[t]))
     return ForearmSummary(

@@ -20,9 +20,8 @@ FIGURES = ["angle_velocity.png", "muscle_forces.png", "spindle_output.png", "vel
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 JS, ARR = topics.JOINT_STATE_TYPE, topics.ARRAY_TYPE
 ALL_TOPICS = {topics.JOINT_STATES: JS, topics.REFERENCE_JOINT_STATES: JS,
-              topics.MUSCLE_STATE: ARR, topics.REFLEX_DRIVE: ARR, topics.CNS_FUSIMOTOR: ARR,
-              **{t: ARR for t in topics.AFFERENTS.values()},
-              **{t: ARR for t in topics.SPINAL.values()}}
+              topics.MUSCLE_STATE: ARR, topics.REFLEX_DRIVE: ARR, topics.CNS_COMMAND: ARR,
+              topics.AFFERENT_RATES: ARR, topics.SPINAL_ACTIVITY: ARR}
 WEIGHTS = np.array([[.2016, .4651, .2523, .0808, 0.0], [.0054, .0475, .2608, .5331, .1498]])
 
 
@@ -51,13 +50,16 @@ def forearm_step(k: int) -> dict[str, tuple[tuple[str, ...], tuple[str, ...], np
         topics.REFLEX_DRIVE: (MUSCLES, ("spindle_output", "delayed_output", "amplified_output",
                                         "reflex_drive"),
                               np.column_stack([ms, delayed, delayed * gain, ms - ms[::-1]])),
-        topics.CNS_FUSIMOTOR: (MUSCLES, ("static_gain", "dynamic_gain", "delayed_gain"),
-                               np.tile([0.2223, min(0.01 * np.exp(t / 0.4), 1.4), gain], (2, 1))),
+        topics.CNS_COMMAND: (MUSCLES, ("alpha_drive", "stiffness", "static_gain", "dynamic_gain",
+                                       "delayed_gain"),
+                             np.tile([0.002, 35.0, 0.2223, min(0.01 * np.exp(t / 0.4), 1.4), gain],
+                                     (2, 1))),
+        topics.AFFERENT_RATES: (MUSCLES, ("ia", "ii", "ib"),
+                                np.column_stack([rates[k] for k in ("ia", "ii", "ib")])),
+        topics.SPINAL_ACTIVITY: (SEGMENTS, ("ia", "ii", "ib"),
+                                 np.column_stack([WEIGHTS.T @ rates[k] / WEIGHTS.sum(axis=0)
+                                                  for k in ("ia", "ii", "ib")])),
     }
-    for kind, rate in rates.items():
-        steps[topics.AFFERENTS[kind]] = (MUSCLES, ("rate",), rate[:, None])
-        steps[topics.SPINAL[kind]] = (SEGMENTS, ("activity",),
-                                      (WEIGHTS.T @ rate / WEIGHTS.sum(axis=0))[:, None])
     return steps
 
 
@@ -106,14 +108,14 @@ def test_partial_bag_skips_only_the_missing_figures(tmp_path: Path,
     """Also: an opened BagContents is accepted, and long series are plotted with a stride."""
     monkeypatch.setattr(report, "MAX_POINTS", 40)   # 200 samples -> stride 5
     assert report._stride(STEPS) == 5
-    bag = write_forearm_bag(tmp_path / "partial", drop=tuple(topics.SPINAL.values()))
+    bag = write_forearm_bag(tmp_path / "partial", drop=(topics.SPINAL_ACTIVITY,))
     written = report.write_forearm_report(open_bag(bag), tmp_path / "out")
     assert [p.name for p in written] == [f for f in FIGURES if f != "spinal_map.png"]
     for path in written:
         check_png(path)
     assert not (tmp_path / "out" / "spinal_map.png").exists()
     err = capsys.readouterr().err
-    assert "warning" in err and "/spinal/ia" in err and "spinal_map.png" in err
+    assert "warning" in err and "/spinal/activity" in err and "spinal_map.png" in err
 
 
 def test_missing_joint_states_raises_naming_bag_and_topic(tmp_path: Path) -> None:

@@ -5,6 +5,8 @@ Joint-space signals are JointState: ``name`` = joint names, ``position`` (rad),
 """
 from __future__ import annotations
 
+import array
+
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -41,10 +43,17 @@ def to_joint_state(stamp_ns: int, names: Sequence[str], position: Sequence[float
     msg = JointState()
     set_time(msg.header.stamp, stamp_ns)
     msg.name = list(names)
-    msg.position = [float(x) for x in position]
-    msg.velocity = [float(x) for x in velocity]
-    msg.effort = [float(x) for x in effort]
+    msg.position = _doubles(position)
+    msg.velocity = _doubles(velocity)
+    msg.effort = _doubles(effort)
     return msg
+
+
+def _doubles(values: Sequence[float]) -> array.array:
+    """array('d'): accepted by the message setters without a per-element check."""
+    data = array.array("d")
+    data.frombytes(np.asarray(values, dtype=np.float64).tobytes())
+    return data
 
 
 def from_joint_state(msg: Any, topic: str = "?") -> JointSample:

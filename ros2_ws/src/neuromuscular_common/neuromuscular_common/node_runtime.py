@@ -64,6 +64,7 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
     """
     ensure_loopback_discovery()
     import rclpy
+    from rclpy.task import Future
     from rclpy.signals import SignalHandlerOptions
 
     # rclpy's own SIGINT handler would raise inside a running callback and shut the context
@@ -83,14 +84,21 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
         node = factory()
         executor = make_executor(os.environ.get("NMLOOP_EXECUTOR", "events"))
         executor.add_node(node)
-        while rclpy.ok() and stop["signal"] is None:
-            executor.spin_once(timeout_sec=0.1)
-            if getattr(node, "error", None):
-                print(f"[{name}] error: {node.error}", file=sys.stderr, flush=True)
-                code = 1
-                break
-            if getattr(node, "done", False):
-                break
+        finished = Future()
+
+        def watch() -> None:  # 20 Hz: the spin itself stays in the executor, not in Python
+            if not finished.done() and (stop["signal"] is not None or getattr(node, "error", None)
+                                        or getattr(node, "done", False)):
+                finished.set_result(True)
+
+        watchdog = node.create_timer(0.05, watch)
+        while not finished.done():
+            executor.spin_until_future_complete(finished, timeout_sec=0.5)
+            watch()
+        node.destroy_timer(watchdog)
+        if getattr(node, "error", None):
+            print(f"[{name}] error: {node.error}", file=sys.stderr, flush=True)
+            code = 1
         if stop["signal"] is not None:
             code = 130
     except ParameterError as exc:
@@ -112,6 +120,11 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
             _flush_publishers(node)
             node.destroy_node()
         rclpy.try_shutdown()
+        if os.environ.get("NMLOOP_REPORT_CPU"):
+            import resource
+
+            usage = resource.getrusage(resource.RUSAGE_SELF)
+            print(f"[{name}] cpu {usage.ru_utime + usage.ru_stime:.3f} s", flush=True)
     return code
 
 

@@ -15,6 +15,7 @@ live subscriptions and out of bags deserialized with ``rosbags``.
 """
 from __future__ import annotations
 
+import array
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -91,11 +92,19 @@ def fill_message(msg: Any, stamp_ns: int, entities: Sequence[str], fields: Seque
     d0.label, d0.size, d0.stride = _join(entities, "entity"), n, n * m
     d1.label, d1.size, d1.stride = _join(fields, "field"), m, m
     msg.layout.data_offset = STAMP_OFFSET
-    flat = np.empty(STAMP_OFFSET + n * m)
+    msg.data = _stamped_data(stamp_ns, values)
+    return msg
+
+
+def _stamped_data(stamp_ns: int, values: np.ndarray) -> array.array:
+    """[stamp s, values row-major] as array('d'): the message setter takes it without a
+    per-element check, which matters at 1000 messages per second."""
+    flat = np.empty(STAMP_OFFSET + values.size)
     flat[0] = ns_to_seconds(stamp_ns)
     flat[1:] = values.ravel()
-    msg.data = flat.tolist()
-    return msg
+    data = array.array("d")
+    data.frombytes(flat.tobytes())
+    return data
 
 
 def to_message(stamp_ns: int, entities: Sequence[str], fields: Sequence[str],

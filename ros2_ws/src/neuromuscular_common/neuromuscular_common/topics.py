@@ -3,15 +3,14 @@
 CLOCK = "/clock"
 JOINT_STATES = "/joint_states"                 # JointState: q, q_dot, applied joint torque
 REFERENCE_JOINT_STATES = "/reference/joint_states"  # JointState: reference trajectory
-CNS_COMMAND = "/cns/command"                   # muscles x [alpha_drive, stiffness]
-CNS_FUSIMOTOR = "/cns/fusimotor"               # muscles x [static_gain, dynamic_gain, delayed_gain]
+CNS_COMMAND = "/cns/command"  # muscles x [alpha_drive, stiffness, static_gain, dynamic_gain, delayed_gain]
 MUSCLE_KINEMATICS = "/muscle/kinematics"       # muscles x [length, velocity, stretch, stretch_velocity]
 MUSCLE_STATE = "/muscle/state"                 # muscles x [force, activation, fibre_length, ...]
 MUSCLE_JOINT_TORQUES = "/muscle/joint_torques"  # JointState effort: muscle torque per joint
 REFLEX_DRIVE = "/reflex/drive"                 # muscles x [spindle_output, ..., reflex_drive]
 AFFERENT_TYPES = ("ia", "ii", "ib")
-AFFERENTS = {kind: f"/afferents/{kind}" for kind in AFFERENT_TYPES}  # muscles x [rate]
-SPINAL = {kind: f"/spinal/{kind}" for kind in AFFERENT_TYPES}        # segments x [activity]
+AFFERENT_RATES = "/afferents/rates"            # muscles x [ia, ii, ib], imp/s
+SPINAL_ACTIVITY = "/spinal/activity"           # segments x [ia, ii, ib], imp/s
 RECORDER_PROGRESS = "/nmloop/recorder_progress"  # [] x [] stamped: last fully recorded step
 
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
@@ -26,12 +25,11 @@ def graph_topics() -> dict[str, str]:
         JOINT_STATES: JOINT_STATE_TYPE,
         REFERENCE_JOINT_STATES: JOINT_STATE_TYPE,
         CNS_COMMAND: ARRAY_TYPE,
-        CNS_FUSIMOTOR: ARRAY_TYPE,
         MUSCLE_KINEMATICS: ARRAY_TYPE,
         MUSCLE_STATE: ARRAY_TYPE,
         MUSCLE_JOINT_TORQUES: JOINT_STATE_TYPE,
         REFLEX_DRIVE: ARRAY_TYPE,
+        AFFERENT_RATES: ARRAY_TYPE,
+        SPINAL_ACTIVITY: ARRAY_TYPE,
     }
-    topics.update({t: ARRAY_TYPE for t in AFFERENTS.values()})
-    topics.update({t: ARRAY_TYPE for t in SPINAL.values()})
     return topics

@@ -24,7 +24,7 @@ from .reflex_arc import ReciprocalReflexArc
 from .spindle import SpindlePathway
 
 DRIVE_FIELDS = ("spindle_output", "delayed_output", "amplified_output", "reflex_drive")
-RATE_FIELDS = ("rate",)
+RATE_FIELDS = ("ia", "ii", "ib")
 
 _COEFFICIENT_DOCS = {
     "ia_velocity_gain": "Ia k_v, imp/s per (mm/s)^0.6 (P 3.1)",

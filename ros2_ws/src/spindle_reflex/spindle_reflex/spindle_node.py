@@ -1,11 +1,13 @@
 """spindle_reflex_node: spindles, Golgi organs, conduction delays and the reflex arc.
 
-/muscle/kinematics(k) + /cns/fusimotor(k) → /reflex/drive(k);
-/muscle/state(k) → /afferents/ia, /afferents/ii, /afferents/ib (k).
+/muscle/kinematics(k) + /cns/command(k) (its γ fields) → /reflex/drive(k);
+/muscle/state(k) → /afferents/rates(k), muscles x [ia, ii, ib].
 """
 from __future__ import annotations
 
 import sys
+
+import numpy as np
 
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
@@ -27,13 +29,12 @@ class SpindleNode(Node):
         self.error: str | None = None
         qos = lockstep_qos()
         self.drive_pub = self.create_publisher(Float64MultiArray, topics.REFLEX_DRIVE, qos)
-        self.afferent_pubs = {kind: self.create_publisher(Float64MultiArray, topic, qos)
-                              for kind, topic in topics.AFFERENTS.items()}
-        self.reflex_inputs = StepAssembler([topics.MUSCLE_KINEMATICS, topics.CNS_FUSIMOTOR],
+        self.rates_pub = self.create_publisher(Float64MultiArray, topics.AFFERENT_RATES, qos)
+        self.reflex_inputs = StepAssembler([topics.MUSCLE_KINEMATICS, topics.CNS_COMMAND],
                                            self._on_reflex_inputs)
         self.state_inputs = StepAssembler([topics.MUSCLE_STATE], self._on_muscle_state)
         for topic, assembler in ((topics.MUSCLE_KINEMATICS, self.reflex_inputs),
-                                 (topics.CNS_FUSIMOTOR, self.reflex_inputs),
+                                 (topics.CNS_COMMAND, self.reflex_inputs),
                                  (topics.MUSCLE_STATE, self.state_inputs)):
             self.create_subscription(Float64MultiArray, topic,
                                      lambda msg, t=topic, a=assembler: self._array_cb(t, a, msg),
@@ -48,7 +49,7 @@ class SpindleNode(Node):
         assembler.add(topic, array.stamp_ns, array)
 
     def _on_reflex_inputs(self, stamp_ns: int, inputs: dict) -> None:
-        kin, fusi = inputs[topics.MUSCLE_KINEMATICS], inputs[topics.CNS_FUSIMOTOR]
+        kin, fusi = inputs[topics.MUSCLE_KINEMATICS], inputs[topics.CNS_COMMAND]
         table = self.sensors.reflex(kin.column("stretch"), kin.column("stretch_velocity"),
                                     fusi.column("static_gain"), fusi.column("dynamic_gain"),
                                     fusi.column("delayed_gain"))
@@ -59,9 +60,8 @@ class SpindleNode(Node):
         rates = self.sensors.afferents(s.column("fibre_velocity"), s.column("fibre_length"),
                                        s.column("optimal_length"), s.column("activation"),
                                        s.column("force"), s.column("max_isometric_force"))
-        for kind, pub in self.afferent_pubs.items():
-            pub.publish(to_message(stamp_ns, self.sensors.muscle_names, RATE_FIELDS,
-                                   rates[kind][:, None]))
+        table = np.column_stack([rates[kind] for kind in RATE_FIELDS])
+        self.rates_pub.publish(to_message(stamp_ns, self.sensors.muscle_names, RATE_FIELDS, table))
 
 
 def main(args=None) -> None:
