@@ -1,0 +1,84 @@
+"""``nmloop bench forearm``: lock-step throughput of the graph against two references.
+
+1. the recorded 5-process forearm graph at a 1 ms exchange step (and without the recorder);
+2. the same case computed in one process without DDS (``inprocess.run_inprocess``);
+3. the transport floor: a ring of trivial rclpy relays through as many processes
+   (``relay_ring``), with the events and the single-threaded executor, and a 2-process ring
+   (the DDS round trip).
+Wall-clock figures; they depend on the machine and its load (run it on a quiet machine).
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import re
+import shutil
+import tempfile
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+from .graph import GraphRun
+from .inprocess import run_inprocess
+from .relay_ring import run_ring
+from .scenarios import load_scenario
+
+_COMPLETE = re.compile(r"run complete: (\d+) steps in ([\d.]+) s wall \((\d+) steps/s")
+
+
+def _machine() -> dict:
+    model = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpus": os.cpu_count(), "cpu_model": model, "python": platform.python_version(),
+            "platform": platform.platform(),
+            "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
+
+
+def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | None) -> dict:
+    """Steps/s of the lock-step graph as the plant measures it (first to last step)."""
+    s = load_scenario(scenario, "1", [f"arm_dynamics.duration={duration}"])
+    out = Path(tempfile.mkdtemp(prefix="nmloop-bench-"))
+    try:
+        GraphRun(s, out, domain_id=domain_id, record=record).run()
+        match = _COMPLETE.search((out / "logs" / "arm_dynamics.log").read_text())
+        steps, wall = int(match.group(1)) - 1, float(match.group(2))
+        return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall,
+                "real_time_factor": steps * s.step_size / wall}
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def inprocess_rate(scenario: str, duration: float) -> dict:
+    s = load_scenario(scenario, "1", [f"arm_dynamics.duration={duration}"])
+    start = time.perf_counter()
+    run = run_inprocess(s)
+    wall = time.perf_counter() - start
+    steps = len(run.time) - 1
+    return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall}
+
+
+def run_benchmark(scenario: str = "forearm", steps_duration: float = 2.0,
+                  domain_id: int | None = None, out: Path | None = None) -> dict:
+    domain = domain_id if domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    result = {"machine": _machine(), "step_size_s": 0.001, "scenario": f"{scenario} case 1"}
+    result["graph_recorded"] = graph_rate(scenario, steps_duration, True, domain)
+    result["graph_unrecorded"] = graph_rate(scenario, steps_duration, False, domain)
+    result["in_process"] = inprocess_rate(scenario, steps_duration)
+    ring_steps = 3000
+    result["ring_5_events"] = run_ring(5, ring_steps, "events", domain)
+    result["ring_5_single"] = run_ring(5, ring_steps, "single", domain)
+    result["dds_round_trip"] = run_ring(2, ring_steps, "events", domain)
+    g, p = result["graph_recorded"]["steps_per_s"], result["in_process"]["steps_per_s"]
+    ring = result["ring_5_events"]["steps_per_s"]
+    result["ratios"] = {"graph_over_in_process": g / p, "graph_over_ring_5_events": g / ring}
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(result, indent=2))
+    return result
