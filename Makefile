@@ -33,10 +33,8 @@ bench: setup
 	scripts/nmloop bench forearm --out benchmarks/results/forearm-$$(date +%Y%m%d).json
 
 lock:
-	rm -rf /tmp/nmloop-lock && $(PYTHON) -m venv /tmp/nmloop-lock && \
-	  /tmp/nmloop-lock/bin/pip install --quiet -r requirements.in && \
-	  { echo "# Pinned environment for the neuromuscular loop (Python 3.11). Regenerate: make lock"; \
-	    /tmp/nmloop-lock/bin/pip freeze; } > requirements.lock
+	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
+	$(PY) scripts/write-lock /tmp/nmloop-lock.json requirements.lock
 
 clean:
 	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log out
