@@ -50,7 +50,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Callable, Optional, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -501,7 +501,8 @@ def simulate_with_stop(plant: TorsoPlant, x0: np.ndarray, torque: TorqueFunction
     ``torque(t, x)`` returns the body torque N (3,) (state feedback allowed). Free flight: an
     event θ2 = 0 (falling) ends the segment, the impact impulse is applied and contact begins if
     τ* ≥ 0. In contact the constrained dynamics (τ = τ*) is integrated until the event τ* = 0
-    (falling), where contact is lost. Output is sampled every ``sample_dt`` and at each switch.
+    (falling), where contact is lost. Output: t = 0, every ``sample_dt``, and each switch (the
+state just after it).
     """
     if not plant.self_rotation_stop:
         raise ValueError("plant has no self-rotation stop")
@@ -528,6 +529,10 @@ def simulate_with_stop(plant: TorsoPlant, x0: np.ndarray, torque: TorqueFunction
     if x[1] <= plant.contact_tolerance and plant.theta2_rate(x) <= plant.contact_tolerance:
         x, contact = enter_stop(t, x)
     contact_since = t if contact else None
+    ts.append(t)
+    xs.append(x.copy())
+    taus.append(max(0.0, tau_star(t, x)) if contact else 0.0)
+    contacts.append(contact)
     switches = 0
     while t < t_end - 1e-12:
         if contact:

@@ -6,7 +6,7 @@ are positions relative to the body's centre of mass, m. Each body i has Euler an
 body angular velocity Wi (rad/s), centre of mass Xi and velocity Vi (inertial, m and m/s), and
 the rotation Ai = A(θi) of :mod:`arm_dynamics.euler`.
 
-Equations (K 3.29, with Ẇ the body-axes torques Ni = Bi⁻¹(θi) Mi of K 3.10 as inputs):
+Equations (K 3.29, with the body-axes torques Ni = Bi⁻¹(θi) Mi of K 3.10 as inputs):
     J1 Ẇ1 = −f1(W1) + KK1 A1ᵀ r1 − LL1 A1ᵀ r2 + N1,   m1 V̇1 = G1 + r1 − r2
     J2 Ẇ2 = −f2(W2) + KK2 A2ᵀ r2 + N2,                m2 V̇2 = G2 + r2
 r1 (inertial, N) acts on body 1 at the origin, r2 on body 2 at the joint (−r2 on body 1).

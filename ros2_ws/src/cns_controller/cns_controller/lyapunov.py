@@ -25,8 +25,8 @@ S22 = 13.3 N m, K = 2.7 N m s, C0 = 22.6 (printed "0.52 slug-feet = 22.6 N-m"), 
 mass moment, 2.31 kg m, and "22.6 N m" is C0·g — but the dimensionally consistent reading,
 2 C0 g = 45.2 N m/rad, is weaker than gravity, m g ℓ = 168.9 N m/rad, and the torso falls,
 while the printed-number reading is stable and, with the hard stop, presses on it at t = 0 with
-τ ≈ 37 N m, lifts off and re-contacts near 1 s, as K 3.8 case 3 describes.) K 3.99 prints
-laws for θ1 and θ3 only (those of the two-angle model of the seed's ref. [28]); the θ2 law is
+τ ≈ 37 N m, lifts off at 0.8 s and touches again at 0.85 s and later, close to K 3.8 case 3.)
+K 3.99 prints laws for θ1 and θ3 only (those of the two-angle model of the seed's ref. [28]); the θ2 law is
 this project's choice: S_ψ = S12 + 2 C0 g (θ1's position gain without the sat term) and
 K_ψ = K. No separate gravity compensation is added (the 2 C0 g term plays that role).
 """
