@@ -16,12 +16,16 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 NMLOOP = ROOT / "scripts" / "nmloop"
 INSTALL = ROOT / "ros2_ws" / "install"
-_domains = itertools.count(100 + (os.getpid() % 40) * 3)
+#: Graphs of this test session use domains BASE..BASE+SPAN-1 (set NMLOOP_TEST_DOMAIN_BASE to
+#: run two test sessions side by side without their graphs seeing each other).
+DOMAIN_BASE = int(os.environ.get("NMLOOP_TEST_DOMAIN_BASE", "100"))
+DOMAIN_SPAN = 30
+_domains = itertools.count(os.getpid() % DOMAIN_SPAN)
 
 
 def next_domain_id() -> int:
-    """A ROS_DOMAIN_ID for one graph (valid range 0-232 on Linux)."""
-    return next(_domains) % 230 + 1
+    """A ROS_DOMAIN_ID for one graph (Linux allows 0-232)."""
+    return DOMAIN_BASE + next(_domains) % DOMAIN_SPAN
 
 
 def graph_env(domain_id: int) -> dict[str, str]:
