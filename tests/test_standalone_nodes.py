@@ -98,6 +98,16 @@ def test_plant_runs_alone_and_falls_under_gravity_without_muscles(harness):
     assert h.proc.wait(timeout=10) == 0
 
 
+def test_plant_free_running_mode_steps_on_the_wall_clock(harness):
+    h = harness("arm_dynamics", "arm_dynamics_node", "-p", "duration:=0.05", "-p",
+                "mode:=free_running", "-p", "expected_subscribers:=1")
+    h.listen(JointState, topics.JOINT_STATES)
+    h.spin_until(lambda: len(h.received[topics.JOINT_STATES]) == 51)
+    stamps = [from_joint_state(m).stamp_ns for m in h.received[topics.JOINT_STATES]]
+    assert stamps == [k * 1_000_000 for k in range(51)]
+    assert h.proc.wait(timeout=10) == 0
+
+
 def test_muscle_node_answers_a_joint_state_and_its_drive(harness):
     h = harness("muscle_model", "muscle_model_node")
     js = h.publisher(JointState, topics.JOINT_STATES)

@@ -149,11 +149,9 @@ class PlantNode(Node):
         if self.step == self.last_step:
             self.done = True
             return
-        latest = max(self.torque_by_step) if self.torque_by_step else None
+        latest = max(self.torque_by_step, default=None)  # newest torque received, else hold
         torque = self.torque_by_step[latest] if latest is not None else self.applied_torque
         self.torque_by_step.clear()
-        if latest is None and not np.any(self.applied_torque):
-            torque = np.zeros(len(self.joint_names))
         self._integrate(torque)
         self._publish_state()
 
