@@ -134,3 +134,16 @@ def test_nan_in_a_reference_bag_is_reported_with_its_index(tmp_path):
     r = nmloop("replay", str(bag), "--out", str(tmp_path / "r"), "--no-report", check=False)
     assert r.returncode != 0
     assert str(bag) in r.stderr and "7" in r.stderr
+
+
+def test_ctrl_c_stops_the_graph_cleanly_and_keeps_the_bag(tmp_path):
+    out = tmp_path / "interrupted"
+    proc = _start(out)
+    pids = _wait_for_sim_time(out, 0.3, proc)
+    os.kill(proc.pid, signal.SIGINT)  # what Ctrl-C in the terminal sends to nmloop
+    code, err, took = _finish(proc, timeout=30)
+    assert code == 130 and took < 10.0 and "interrupted" in err
+    assert len(_partial_steps(out / "bag")) > 300
+    for pid in pids.values():
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
