@@ -29,12 +29,12 @@ from sensor_msgs.msg import JointState
 from neuromuscular_common import topics as T
 from neuromuscular_common.joint_state import time_to_ns, to_joint_state
 from neuromuscular_common.node_runtime import run
-from neuromuscular_common.parameters import ParameterError, check_finite
+from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite,
+                                             check_required, declare_all)
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import seconds_to_ns
 
 from .bag_io import BagError, open_bag, read_joint_states
-from .recorder_node import declare_typed, one_of, required_string
 from .resample import check_samples, interpolate
 
 NODE_NAME = "bag_player"
@@ -76,15 +76,21 @@ def _topic_list(name: str, values: list[str]) -> list[str]:
     return list(values)
 
 
+PLAYER_PARAMETERS: dict[str, Param] = {
+    "bag": Param("", check_required, "the bag to play (read fully at start-up)"),
+    "topics": Param([T.REFERENCE_JOINT_STATES], _topic_list, "JointState topics of the bag to play"),
+    "mode": Param("lockstep", check_choice(*MODES), "lockstep: publish on every /clock tick"),
+    "end_s": Param(-1.0, check_finite, "exit 0 after the tick >= end_s; -1: never"),
+}
+
+
 class BagPlayer(Node):
     """Publishes interpolated bag trajectories on every /clock tick; see the module docstring."""
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        bag = declare_typed(self, "bag", "", required_string)
-        topic_names = declare_typed(self, "topics", [T.REFERENCE_JOINT_STATES], _topic_list)
-        self.mode = declare_typed(self, "mode", "lockstep", one_of(MODES))
-        end_s = declare_typed(self, "end_s", -1.0, check_finite)
+        p = declare_all(self, PLAYER_PARAMETERS)
+        bag, topic_names, self.mode, end_s = p["bag"], p["topics"], p["mode"], p["end_s"]
         self._end_ns = seconds_to_ns(end_s) if end_s >= 0 else None
         self.trajectories = load_trajectories(bag, topic_names)
         self.done = False

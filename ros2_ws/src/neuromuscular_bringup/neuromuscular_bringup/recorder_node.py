@@ -27,13 +27,13 @@ from typing import Any, Callable
 
 import numpy as np
 from rclpy.duration import Duration
-from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics as T
 from neuromuscular_common.node_runtime import run
-from neuromuscular_common.parameters import ParameterError, check_finite, declare
+from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite,
+                                             check_positive_int, check_required, declare_all)
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import seconds_to_ns, to_message
 
@@ -81,36 +81,15 @@ def parse_topic_specs(name: str, specs: list[str]) -> dict[str, str]:
     return out
 
 
-def required_string(name: str, value: str) -> str:
-    if not value:
-        raise ParameterError(f"parameter '{name}' is required (a path; got an empty string)")
-    return value
-
-
-def one_of(choices: tuple[str, ...]) -> Callable[[str, str], str]:
-    def check(name: str, value: str) -> str:
-        if value not in choices:
-            raise ParameterError(f"parameter '{name}' = {value!r} must be one of {list(choices)}")
-        return value
-    return check
-
-
-def _positive_int(name: str, value: int) -> int:
-    if not isinstance(value, int) or value < 1:
-        raise ParameterError(f"parameter '{name}' = {value!r} must be an integer >= 1")
-    return value
-
-
-def declare_typed(node: Node, name: str, default: Any, check: Any = None) -> Any:
-    """:func:`declare`, with a value of the wrong ROS type reported as a ParameterError
-    (rclpy does not convert ``until_s:=1`` to a double)."""
-    try:
-        return declare(node, name, default, check)
-    except InvalidParameterTypeException as exc:
-        hint = ""
-        if isinstance(default, float):
-            hint = " (write a float with a decimal point, e.g. 1.0)"
-        raise ParameterError(f"parameter '{name}' has the wrong type{hint}: {exc}") from None
+RECORDER_PARAMETERS: dict[str, Param] = {
+    "output": Param("", check_required, "bag directory to create (an existing path is refused)"),
+    "storage": Param("mcap", check_choice(*STORAGES), "rosbag2 storage: mcap or sqlite3"),
+    "topics": Param([f"{t}|{m}" for t, m in T.graph_topics().items()], parse_topic_specs,
+                    "'/topic|pkg/msg/Type' entries to record"),
+    "until_s": Param(-1.0, check_finite, "stop once every topic reached this sim time, s; "
+                                         "-1: until SIGINT/SIGTERM"),
+    "progress_every": Param(50, check_positive_int, "publish progress every N steps"),
+}
 
 
 class BagRecorder(Node):
@@ -118,12 +97,9 @@ class BagRecorder(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        default_topics = [f"{t}|{m}" for t, m in T.graph_topics().items()]
-        output = declare_typed(self, "output", "", required_string)
-        storage = declare_typed(self, "storage", "mcap", one_of(STORAGES))
-        self.msgtypes = declare_typed(self, "topics", default_topics, parse_topic_specs)
-        until_s = declare_typed(self, "until_s", -1.0, check_finite)
-        self.progress_every = declare_typed(self, "progress_every", 50, _positive_int)
+        p = declare_all(self, RECORDER_PARAMETERS)
+        output, storage, self.msgtypes = p["output"], p["storage"], p["topics"]
+        until_s, self.progress_every = p["until_s"], p["progress_every"]
         self._until_ns = seconds_to_ns(until_s) if until_s >= 0 else None
         self._stamp_of = {t: stamp_reader(m) for t, m in self.msgtypes.items()}
         classes = {t: message_class(m) for t, m in self.msgtypes.items()}

@@ -47,22 +47,6 @@ def check_length(name: str, values: Sequence[float], n: int, what: str) -> list[
     return values
 
 
-def declare(node: Any, name: str, default: Any, check: Callable[[str, Any], Any] | None = None,
-            description: str = "") -> Any:
-    """Declare a ROS parameter on ``node``, read it back, and validate it.
-
-    Args:
-        node: an ``rclpy.node.Node``.
-        default: its default value (its type fixes the parameter type).
-        check: ``check(name, value) -> value`` raising :class:`ParameterError`.
-    """
-    from rcl_interfaces.msg import ParameterDescriptor
-
-    node.declare_parameter(name, default, ParameterDescriptor(description=description))
-    value = node.get_parameter(name).value
-    return check(name, value) if check else value
-
-
 class Param:
     """Declaration of one node parameter: its default (which fixes its type), a check, a doc.
 
@@ -126,6 +110,18 @@ def check_choice(*choices: str) -> Callable[[str, Any], str]:
             raise ParameterError(f"parameter '{name}' = {value!r} must be one of {list(choices)}")
         return value
     return check
+
+
+def check_required(name: str, value: str) -> str:
+    if not value:
+        raise ParameterError(f"parameter '{name}' is required (got an empty string)")
+    return value
+
+
+def check_positive_int(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ParameterError(f"parameter '{name}' = {value!r} must be an integer >= 1")
+    return value
 
 
 def check_float_list(name: str, values: Any) -> list[float]:
