@@ -78,18 +78,21 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def _print_partial(bag: Path) -> None:
-    from .bag_io import BagError, topics as bag_topics
+    from .bag_io import BagError, open_bag, read_joint_states
 
     if not bag.exists():
         return
     try:
-        counts = bag_topics(bag)
+        contents = open_bag(bag)
+        counts = contents.topics()
+        n = counts.get(topics.JOINT_STATES, ("", 0))[1]
+        until = (f" (sim time up to {read_joint_states(contents, topics.JOINT_STATES).times_s[-1]:.3f} s)"
+                 if n else "")
     except BagError as exc:
         print(f"nmloop: the partial bag {bag} is not readable: {exc}", file=sys.stderr)
         return
-    n = counts.get(topics.JOINT_STATES, ("", 0))[1]
-    print(f"nmloop: partial bag {bag} kept: {sum(c for _, c in counts.values())} messages, "
-          f"{n} steps of {topics.JOINT_STATES}", file=sys.stderr)
+    print(f"nmloop: partial bag {bag} kept and readable: {sum(c for _, c in counts.values())} "
+          f"messages, {n} steps of {topics.JOINT_STATES}{until}", file=sys.stderr)
 
 
 def _report(bag: Path, out: Path) -> None:

@@ -41,7 +41,7 @@ class Process:
             text = self.log.read_text(errors="replace").rstrip().splitlines()
         except OSError:
             return ""
-        return "\n".join("    " + line for line in text[-lines:])
+        return "\n".join("    " + line for line in text[-lines:]) or "    (empty)"
 
 
 def describe_exit(code: int) -> str:
