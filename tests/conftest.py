@@ -56,10 +56,10 @@ class RunCache:
         self.base = base
         self.runs: dict[str, Path] = {}
 
-    def get(self, key: str, *args: str) -> Path:
+    def get(self, key: str, *args: str, scenario: str = "forearm") -> Path:
         if key not in self.runs:
             out = self.base / key
-            nmloop("run", "forearm", *args, "--out", str(out), "--no-report", "--quiet")
+            nmloop("run", scenario, *args, "--out", str(out), "--no-report", "--quiet")
             self.runs[key] = out
         return self.runs[key]
 

@@ -19,12 +19,15 @@ TABLES = {
     "spindle_reflex": SENSOR_PARAMETERS,
     "cns_controller": cns_node_parameters("forearm"),
     "afferent_mapper": MAPPER_PARAMETERS,
+    "arm_dynamics (torso)": plant_node_parameters("torso"),
+    "muscle_model (torso)": muscle_node_parameters("torso"),
+    "cns_controller (torso)": cns_node_parameters("torso"),
 }
 
 
 @pytest.mark.parametrize("package", sorted(TABLES))
 def test_every_parameter_is_in_the_package_readme(package):
-    readme = (ROOT / "ros2_ws" / "src" / package / "README.md").read_text()
+    readme = (ROOT / "ros2_ws" / "src" / package.split()[0] / "README.md").read_text()
     missing = [name for name in TABLES[package] if f"`{name}`" not in readme]
     assert not missing, f"{package}/README.md does not document {missing}"
 

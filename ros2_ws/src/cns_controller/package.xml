@@ -14,6 +14,8 @@
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>neuromuscular_common</exec_depend>
   <exec_depend>arm_dynamics</exec_depend>
+  <exec_depend>muscle_model</exec_depend>
+  <exec_depend>spindle_reflex</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

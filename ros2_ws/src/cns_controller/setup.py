@@ -21,7 +21,8 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            'cns_controller_node = cns_controller.cns_node:main'
+            'cns_controller_node = cns_controller.cns_node:main',
+            'torso_cns_node = cns_controller.torso_cns_node:main'
         ],
     },
 )

@@ -26,7 +26,10 @@ from neuromuscular_common.parameters import ParameterError, declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import from_message
 
+from neuromuscular_common.stamped_array import to_message
+
 from .plants import PLANT_NODE_PARAMETERS, PLANT_PARAMETERS, build_plant
+from .torso_joints import OUTPUT_LAYOUT
 
 
 
@@ -66,7 +69,14 @@ class PlantNode(Node):
         if p["mode"] == "free_running":
             participants = []
         self.barrier = LockstepBarrier(participants, 0, self.dt_ns)
-        self._torque_topic = topics.MUSCLE_JOINT_TORQUES
+        self._torque_topic = p["torque_topic"]
+        # Extra per-step outputs of the model (torso: base reaction, stop torque), stamped k,
+        # published once the torque of step k is known.
+        self.output_pubs = {name: self.create_publisher(Float64MultiArray, topic, qos)
+                            for name, topic in (("reaction", topics.PLANT_REACTION),
+                                                ("constraint", topics.PLANT_CONSTRAINT))
+                            if name in getattr(self.plant, "output_names", ())}
+        self._outputs_sent = -1
         subscribed = {q.topic for q in participants} | {self._torque_topic}
         for topic in sorted(subscribed):
             self._subscribe(topic, qos)
@@ -81,7 +91,7 @@ class PlantNode(Node):
 
     # -- wiring ---------------------------------------------------------------------------
     def _subscribe(self, topic: str, qos) -> None:
-        msg_type = JointState if topics.graph_topics().get(topic) == topics.JOINT_STATE_TYPE \
+        msg_type = JointState if topics.ALL_TOPICS.get(topic) == topics.JOINT_STATE_TYPE \
             else Float64MultiArray
 
         def callback(msg, topic=topic):
@@ -115,7 +125,19 @@ class PlantNode(Node):
             print(f"[arm_dynamics] t = {stamp_ns * 1e-9:.3f} s "
                   f"({100.0 * self.step / self.last_step:.0f} %)", flush=True)
 
+    def _publish_outputs(self, torque: np.ndarray) -> None:
+        """The model's extra outputs for the state and torque of the current step."""
+        if not self.output_pubs or self._outputs_sent >= self.step:
+            return
+        values = self.plant.outputs(self.q, self.qd, torque)
+        stamp_ns = self.step * self.dt_ns
+        for name, pub in self.output_pubs.items():
+            entities, fields = OUTPUT_LAYOUT[name]
+            pub.publish(to_message(stamp_ns, entities, fields, np.atleast_2d(values[name])))
+        self._outputs_sent = self.step
+
     def _integrate(self, torque: np.ndarray) -> None:
+        self._publish_outputs(np.asarray(torque, dtype=np.float64))
         self.applied_torque = np.asarray(torque, dtype=np.float64)
         self.q, self.qd = self.plant.step(self.q, self.qd, self.applied_torque,
                                           self.dt_ns * 1e-9)
@@ -126,6 +148,8 @@ class PlantNode(Node):
     def _advance(self) -> None:
         while self.started and not self.done and not self.error:
             final = self.step == self.last_step
+            if final and self.step in self.torque_by_step:
+                self._publish_outputs(self.torque_by_step[self.step])  # the last step's outputs
             if self.barrier.lagging(self.step, final=final):
                 return
             if final:

@@ -3,11 +3,36 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+import numpy as np
+
 from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite,
                                              check_names, check_positive)
 
 from .forearm_cns import ForearmCNS
 from .gain_programming import DelayAmplification, InternalModel, VelocityGainSchedule
+from .torso_cns import MUSCLE_NAMES as TORSO_MUSCLE_NAMES, TorsoCNS
+
+
+def _three(name: str, values: Any) -> list[float]:
+    values = [check_finite(f"{name}[{i}]", v) for i, v in enumerate(values)]
+    if len(values) != 3:
+        raise ParameterError(f"parameter '{name}' has {len(values)} values, expected 3")
+    return values
+
+
+def _three_positive(name: str, values: Any) -> list[float]:
+    values = _three(name, values)
+    if any(v <= 0 for v in values):
+        raise ParameterError(f"parameter '{name}' = {values} must be > 0")
+    return values
+
+
+def _poles(name: str, values: Any) -> list[float]:
+    values = [check_finite(f"{name}[{i}]", v) for i, v in enumerate(values)]
+    if values and (len(values) != 2 or any(v >= 0 for v in values)):
+        raise ParameterError(f"parameter '{name}' = {values} must be two negative real poles "
+                             "(or [] for no feedback on the plane)")
+    return values
 
 
 def _check_gain_at_least_one(name: str, value: float) -> float:
@@ -43,6 +68,43 @@ CONTROLLER_PARAMETERS: dict[str, dict[str, Param]] = {
                                       "(1 = none; K 4.4 case 4 uses 2)"),
         "delayed_gain_time_constant": Param(0.2, check_positive, "its decay to 1, s"),
     },
+    "torso": {
+        "law": Param("lyapunov", check_choice("lyapunov", "soft", "muscles"),
+                     "lyapunov (K 3.73), soft (K 3.99) or muscles (K 5.5)"),
+        "mass": Param(41.0, check_positive, "internal model: m, kg (K Table 3.1)"),
+        "base_to_com": Param(0.42, check_positive, "internal model: l, m"),
+        "principal_inertia": Param([2.7, 0.4, 2.7], _three_positive,
+                                   "internal model: J1, J2, J3, kg m^2"),
+        "gravity": Param(9.81, check_positive, "internal model: g, m/s^2"),
+        "position_gain": Param([100.0, 100.0, 100.0], _three_positive,
+                               "lyapunov: diagonal K1, N m/rad (K 3.80: 100 I); K2 = J0"),
+        "soft_sagittal_stiffness": Param(53.24, check_finite, "soft: S12, N m/rad (K 3.99)"),
+        "soft_coronal_stiffness": Param(13.3, check_finite, "soft: S22, N m/rad (K 3.99)"),
+        "soft_damping": Param(2.7, check_finite, "soft: K, N m s/rad (K 3.99)"),
+        "soft_c0": Param(22.6, check_finite, "soft: C0 as printed (K 3.99)"),
+        "soft_g0": Param(0.9, check_finite, "soft: G0, m/s^2 (K 3.99)"),
+        "target_position": Param([0.2, 0.0, 0.0], _three,
+                                 "muscles: target θ, rad (K 5.5 case 1: θ1 = 0.2)"),
+        "reference_start": Param([0.0, 0.0, 0.0], _three, "muscles: reference θ at t = 0, rad"),
+        "reference_duration": Param(0.5, check_positive,
+                                    "muscles: quintic reference rise time, s (Fig. 5.9: ≈0.5 s)"),
+        "recruitment_gain": Param(8000.0, check_positive, "muscles: K0, N (Table 5.1)"),
+        "muscle_stiffness": Param(38.26, check_positive, "muscles: K, N/rad (Table 5.1)"),
+        "muscle_viscosity": Param(80.0, check_positive, "muscles: B, N s/rad (Table 5.1)"),
+        "spindle_position_gain": Param(0.1546, check_finite, "muscles: Ksp, 1/rad (Table 5.1)"),
+        "spindle_velocity_gain": Param(0.01, check_finite, "muscles: Bsp, s/rad (Table 5.1)"),
+        "design_gravity_moment": Param(176.1, check_positive,
+                                       "muscles: gravity stiffness of the pole-placement model, "
+                                       "N m (K ch. 5 tables; Table 3.1 gives 168.9)"),
+        "design_base_inertia": Param([10.0, 0.4, 10.0], _three_positive,
+                                     "muscles: J0 of the pole-placement model, kg m^2 (Table 3.1)"),
+        "sagittal_poles": Param([-2.128, -2.128], _poles,
+                                "muscles: closed-loop θ1 poles, 1/s (K 5.5: k1 = 0.0383, k2 = 0.018)"),
+        "transversal_poles": Param([-9.62, -46.37], _poles,
+                                   "muscles: closed-loop θ2 poles (default: those of the spindle "
+                                   "loop, Table 5.3b, i.e. ≈ no feedback)"),
+        "coronal_poles": Param([-2.128, -2.128], _poles, "muscles: closed-loop θ3 poles, 1/s"),
+    },
 }
 
 CNS_NODE_PARAMETERS: dict[str, Param] = {
@@ -57,7 +119,41 @@ def cns_node_parameters(model: str) -> dict[str, Param]:
     return {**CNS_NODE_PARAMETERS, **CONTROLLER_PARAMETERS[model]}
 
 
-def build_controller(model: str, values: Mapping[str, Any]) -> ForearmCNS:
+def build_torso_controller(values: Mapping[str, Any]) -> TorsoCNS:
+    from arm_dynamics.torso import TorsoParameters
+    from muscle_model.torso_muscles import TorsoMuscleParameters
+
+    from .lyapunov import SoftConstraintGains
+
+    params = TorsoParameters(mass=values["mass"], base_to_com=values["base_to_com"],
+                             principal_inertia=tuple(values["principal_inertia"]),
+                             gravity=values["gravity"])
+    try:
+        design = TorsoParameters.from_base_inertia(
+            values["design_base_inertia"], values["mass"], values["base_to_com"]
+        ).with_gravity_moment(values["design_gravity_moment"])
+    except ValueError as exc:
+        raise ParameterError(f"parameter 'design_base_inertia': {exc}") from None
+    poles = {j: tuple(values[f"{plane}_poles"])
+             for j, plane in enumerate(("sagittal", "transversal", "coronal"))
+             if values[f"{plane}_poles"]}
+    return TorsoCNS(
+        law=values["law"], params=params, position_gain=np.array(values["position_gain"]),
+        soft=SoftConstraintGains(values["soft_sagittal_stiffness"], values["soft_coronal_stiffness"],
+                                 values["soft_damping"], values["soft_c0"], values["soft_g0"],
+                                 values["gravity"]),
+        muscles=TorsoMuscleParameters(values["recruitment_gain"], values["muscle_stiffness"],
+                                      values["muscle_viscosity"]),
+        spindle_position_gain=values["spindle_position_gain"],
+        spindle_velocity_gain=values["spindle_velocity_gain"],
+        target=np.array(values["target_position"]),
+        reference_start=np.array(values["reference_start"]),
+        reference_duration=values["reference_duration"], design_params=design, poles=poles)
+
+
+def build_controller(model: str, values: Mapping[str, Any]) -> ForearmCNS | TorsoCNS:
+    if model == "torso":
+        return build_torso_controller(values)
     if model != "forearm":
         raise ValueError(f"unknown CNS model {model!r}; known: {sorted(CONTROLLER_PARAMETERS)}")
     try:

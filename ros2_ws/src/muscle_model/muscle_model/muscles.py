@@ -34,6 +34,11 @@ MUSCLE_PARAMETERS: dict[str, dict[str, Param]] = {
         "viscosity": Param(80.0, check_positive, "B, N s/m (K 4.3)"),
         "clip_negative_force": Param(True, None, "muscles only pull: clip F < 0 to 0"),
     },
+    "torso": {
+        "recruitment_gain": Param(8000.0, check_positive, "K0, N (K 5.8, Table 5.1)"),
+        "viscosity": Param(80.0, check_positive, "B, N s/rad (K 5.8, Table 5.1)"),
+        "clip_negative_force": Param(True, None, "muscles only pull: clip F < 0 to 0"),
+    },
 }
 
 MUSCLE_NODE_PARAMETERS: dict[str, Param] = {
@@ -110,7 +115,65 @@ class LinearHillForearmMuscles:
                             joint_torque=self.geometry.joint_torques(self._position, force))
 
 
-def build_muscles(model: str, values: Mapping[str, Any]) -> LinearHillForearmMuscles:
+class TorsoMuscles:
+    """The six torso muscles of K ch. 5 (Table 5.4 order, :mod:`.torso_geometry`).
+
+    Kinematics: length L = ‖o − A(θ) p‖ (K 5.1-5.2, m) and its rate (m/s); the *stretch* of
+    K 5.8-5.9 is written on the plane's angle, s = σ θj (rad) and ṡ (rad/s)
+    (:func:`.torso_geometry.angular_stretch`), so the stiffness K is in N/rad and the spindle
+    gains in 1/rad, s/rad. Force K 5.8: F = K0 (U + MS − MS′) + K s + B ṡ (the reflex drive
+    MS − MS′ comes from spindle_reflex), clipped at 0. Joint torque: the K 5.7 moments M in
+    the seed's axes, sent to the plant as the body-axes torque N = B⁻¹(θ) M (K 3.10).
+    Afferent inputs as the forearm: fibre length = L, optimal length = Table 5.4 resting
+    length, fibre velocity = L̇, activation = drive clipped to [0, 1], max force = K0.
+    """
+
+    def __init__(self, values: Mapping[str, Any]) -> None:
+        from .torso_geometry import RESTING_LENGTHS, TORSO_MUSCLES
+
+        self.muscle_names = tuple(m.name for m in TORSO_MUSCLES)
+        self.joint_names = ("theta1", "theta2", "theta3")
+        self.resting_lengths = RESTING_LENGTHS.copy()
+        self.hill = LinearHillParameters(values["recruitment_gain"], values["viscosity"],
+                                         bool(values["clip_negative_force"]))
+        self._state: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def kinematics(self, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        from arm_dynamics.euler import inverse_rate_matrix
+
+        from .torso_geometry import angular_stretch, muscle_length_rates, muscle_lengths
+
+        q = np.asarray(position, dtype=np.float64)
+        qd = np.asarray(velocity, dtype=np.float64)
+        length = muscle_lengths(q)
+        rate = muscle_length_rates(q, inverse_rate_matrix(q) @ qd)
+        s, s_dot = angular_stretch(q, qd)
+        self._state = (q, length, rate, s, s_dot)
+        return np.column_stack([length, rate, s, s_dot])
+
+    def forces(self, alpha_drive: np.ndarray, stiffness: np.ndarray,
+               reflex_drive: np.ndarray) -> MuscleOutput:
+        from arm_dynamics.torso import body_torque_from_moment
+
+        from .torso_geometry import muscle_moments
+
+        if self._state is None:
+            raise RuntimeError("forces() called before kinematics() for this step")
+        q, length, rate, s, s_dot = self._state
+        drive = np.asarray(alpha_drive) + np.asarray(reflex_drive)
+        force = linear_hill_force(drive, stiffness, s, s_dot, self.hill)
+        n = len(self.muscle_names)
+        return MuscleOutput(force=force, activation=np.clip(drive, 0.0, 1.0),
+                            fibre_length=length, fibre_velocity=rate,
+                            optimal_length=self.resting_lengths,
+                            max_isometric_force=np.full(n, self.hill.recruitment_gain),
+                            drive=drive,
+                            joint_torque=body_torque_from_moment(q, muscle_moments(q, force)))
+
+
+def build_muscles(model: str, values: Mapping[str, Any]) -> LinearHillForearmMuscles | TorsoMuscles:
     if model == "forearm":
         return LinearHillForearmMuscles(values)
+    if model == "torso":
+        return TorsoMuscles(values)
     raise ValueError(f"unknown muscle model {model!r}; known: {sorted(MUSCLE_PARAMETERS)}")

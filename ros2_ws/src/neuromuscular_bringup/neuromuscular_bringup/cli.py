@@ -1,6 +1,7 @@
 """nmloop: run neuromuscular scenarios as ROS 2 graphs, record and replay bags, report.
 
     nmloop run forearm --case 1            # 5 node processes + recorder, bag, summary, figures
+    nmloop run torso-3d                    # torso-lyapunov, -soft, -hard, -sagittal, -3d (K ch. 3, 5)
     nmloop run forearm --case 1 --bag B    # the CNS follows B's /reference/joint_states
     nmloop replay B [--case N]             # the same, B first
     nmloop record --out B [--until 2.0]    # record a running graph's topics
@@ -22,7 +23,7 @@ from neuromuscular_common import topics
 from neuromuscular_common.parameters import ParameterError
 
 from .environment import executable, ros_environment
-from .scenarios import ScenarioError, available_cases, load_scenario
+from .scenarios import SCENARIOS, ScenarioError, available_cases, load_scenario
 
 
 def _out_dir(args: argparse.Namespace, default: str) -> Path:
@@ -47,7 +48,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     reference = Path(args.bag).resolve() if args.bag else None
     if reference is not None and not reference.exists():
         raise ScenarioError(f"reference bag {reference} does not exist")
-    out = _out_dir(args, f"out/{args.scenario}_case{args.case}")
+    default_out = (f"out/{args.scenario}_case{scenario.case}" if args.scenario == "forearm"
+                   else f"out/{args.scenario}")
+    out = _out_dir(args, default_out)
     print(f"nmloop: {args.scenario} case {scenario.case}: {scenario.description}")
     if reference:
         print(f"nmloop: reference trajectory from {reference}")
@@ -66,12 +69,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         return 130
     print(f"nmloop: bag written to {run.bag_path}")
     try:
-        summary = forearm_summary(run.bag_path)
+        table, data = _summary(run.bag_path)
     except BagError as exc:
         print(f"nmloop: error: {exc}", file=sys.stderr)
         return 1
-    print(summary.table())
-    (out / "summary.json").write_text(json.dumps(summary.as_dict(), indent=2))
+    print(table)
+    (out / "summary.json").write_text(json.dumps(data, indent=2))
     if not args.no_report:
         _report(run.bag_path, out / "figures")
     return 0
@@ -92,10 +95,29 @@ def _print_partial(bag: Path) -> None:
           f"{n} steps of {topics.JOINT_STATES}", file=sys.stderr)
 
 
-def _report(bag: Path, out: Path) -> None:
-    from .report import write_forearm_report
+def _summary(bag: Path) -> tuple[str, dict]:
+    """The summary table and JSON of a forearm or torso bag."""
+    from .summary import forearm_summary
+    from .summary_torso import is_torso_bag, torso_summary, torso_table
 
-    paths = write_forearm_report(bag, out)
+    if is_torso_bag(bag):
+        data = torso_summary(bag)
+        return torso_table(data), data
+    summary = forearm_summary(bag)
+    return summary.table(), summary.as_dict()
+
+
+def _report(bag: Path, out: Path) -> None:
+    from .summary_torso import is_torso_bag
+
+    if is_torso_bag(bag):
+        from .report_torso import write_torso_report
+
+        paths = write_torso_report(bag, out)
+    else:
+        from .report import write_forearm_report
+
+        paths = write_forearm_report(bag, out)
     print(f"nmloop: {len(paths)} figures written to {out}")
 
 
@@ -105,11 +127,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from .summary import forearm_summary
-
     bag = Path(args.bag)
     out = Path(args.out) if args.out else bag.parent / "figures"
-    print(forearm_summary(bag).table())
+    print(_summary(bag)[0])
     _report(bag, out)
     return 0
 
@@ -168,8 +188,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     def graph_options(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--case", default="1", help="case of the scenario (forearm: 1-5)")
-        p.add_argument("--out", help="run directory (default out/<scenario>_case<N>)")
+        p.add_argument("--case", default=None,
+                       help="case of the scenario (forearm: 1-5, default 1; torso scenarios: "
+                            "their single case)")
+        p.add_argument("--out", help="run directory (default out/forearm_case<N>, out/<scenario>)")
         p.add_argument("--overwrite", action="store_true", help="replace an existing run dir")
         p.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
         p.add_argument("--set", action="append", metavar="NODE.PARAM=VALUE",
@@ -182,7 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--quiet", action="store_true", help="no progress lines")
 
     run = sub.add_parser("run", help="run a scenario as a graph and record it")
-    run.add_argument("scenario", choices=("forearm",))
+    run.add_argument("scenario", choices=tuple(SCENARIOS))
     run.add_argument("--bag", help="reference bag: the CNS follows its /reference/joint_states")
     graph_options(run)
     run.set_defaults(func=cmd_run)

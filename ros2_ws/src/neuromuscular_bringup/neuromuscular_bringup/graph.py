@@ -106,7 +106,8 @@ class GraphRun:
             extra.append(f"bag_player:{topics.REFERENCE_JOINT_STATES}:0")
         plant_extra = {
             "lockstep_participants": lockstep_participants(s, self.record, extra),
-            "expected_subscribers": 2 + (1 if self.record else 0),
+            "expected_subscribers": sum(n.reads_joint_states for n in s.nodes)
+                                    + (1 if self.record else 0),
             "lockstep_timeout": self.lockstep_timeout,
         }
         params = write_parameter_files(s, self.out_dir / "params", plant_extra)

@@ -32,6 +32,7 @@ class NodeSpec:
     node: str
     lockstep_topic: str | None = None   # the output topic the plant waits for
     max_lag_steps: int = 0
+    reads_joint_states: bool = False     # the plant waits for this node's /joint_states subscription
 
 
 @dataclass
@@ -59,15 +60,70 @@ RECORDER_LAG_STEPS = 400  # the recorder reports progress every 50 steps
 
 FOREARM_NODES = [
     NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics"),
-    NodeSpec("muscle_model", "muscle_model_node", "muscle_model", topics.MUSCLE_JOINT_TORQUES),
+    NodeSpec("muscle_model", "muscle_model_node", "muscle_model", topics.MUSCLE_JOINT_TORQUES,
+             reads_joint_states=True),
     NodeSpec("spindle_reflex", "spindle_reflex_node", "spindle_reflex",
              topics.AFFERENT_RATES, SINK_LAG_STEPS),
-    NodeSpec("cns_controller", "cns_controller_node", "cns_controller", topics.CNS_COMMAND),
+    NodeSpec("cns_controller", "cns_controller_node", "cns_controller", topics.CNS_COMMAND,
+             reads_joint_states=True),
     NodeSpec("afferent_mapper", "afferent_mapper_node", "afferent_mapper",
              topics.SPINAL_ACTIVITY, SINK_LAG_STEPS),
 ]
 
-SCENARIOS = {"forearm": FOREARM_NODES}
+#: K ch. 3: the plant and a CNS that produces the joint torques directly (no muscles).
+TORSO_TORQUE_NODES = [
+    NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics"),
+    NodeSpec("cns_controller", "torso_cns_node", "cns_controller", topics.CNS_JOINT_TORQUES,
+             reads_joint_states=True),
+]
+
+#: K ch. 5: six muscles, their spindles and the CNS (no spinal-segment map: the torso muscles
+#: have no row in P's Table 3.3).
+TORSO_MUSCLE_NODES = [
+    NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics"),
+    NodeSpec("muscle_model", "muscle_model_node", "muscle_model", topics.MUSCLE_JOINT_TORQUES,
+             reads_joint_states=True),
+    NodeSpec("spindle_reflex", "spindle_reflex_node", "spindle_reflex",
+             topics.AFFERENT_RATES, SINK_LAG_STEPS),
+    NodeSpec("cns_controller", "torso_cns_node", "cns_controller", topics.CNS_COMMAND,
+             reads_joint_states=True),
+]
+
+_TORSO_TORQUE_TOPICS = (topics.CLOCK, topics.JOINT_STATES, topics.CNS_JOINT_TORQUES,
+                        topics.PLANT_REACTION, topics.PLANT_CONSTRAINT)
+_TORSO_MUSCLE_TOPICS = (topics.CLOCK, topics.JOINT_STATES, topics.REFERENCE_JOINT_STATES,
+                        topics.CNS_COMMAND, topics.CNS_PLANE_CONTROL, topics.MUSCLE_KINEMATICS,
+                        topics.MUSCLE_STATE, topics.MUSCLE_JOINT_TORQUES, topics.REFLEX_DRIVE,
+                        topics.AFFERENT_RATES, topics.PLANT_REACTION, topics.PLANT_CONSTRAINT)
+
+
+@dataclass(frozen=True)
+class ScenarioSpec:
+    """What a scenario name means: its nodes, the packages' parameter file (config/<config>.yaml)
+    its cases file in this package and, inside it, the section of the scenario (None: top)."""
+
+    nodes: list[NodeSpec]
+    config: str
+    cases_file: str
+    section: str | None
+    default_case: str
+    recorded: tuple[str, ...] | None = None   # None: every forearm graph topic
+
+
+SCENARIOS: dict[str, ScenarioSpec] = {
+    "forearm": ScenarioSpec(FOREARM_NODES, "forearm", "forearm_cases.yaml", None, "1"),
+    "torso-lyapunov": ScenarioSpec(TORSO_TORQUE_NODES, "torso", "torso_cases.yaml",
+                                   "torso-lyapunov", "1",
+                                   _TORSO_TORQUE_TOPICS + (topics.CNS_LYAPUNOV,)),
+    "torso-soft": ScenarioSpec(TORSO_TORQUE_NODES, "torso", "torso_cases.yaml", "torso-soft", "2",
+                               _TORSO_TORQUE_TOPICS),
+    "torso-hard": ScenarioSpec(TORSO_TORQUE_NODES, "torso", "torso_cases.yaml", "torso-hard", "3",
+                               _TORSO_TORQUE_TOPICS),
+    "torso-sagittal": ScenarioSpec(TORSO_MUSCLE_NODES, "torso", "torso_cases.yaml",
+                                   "torso-sagittal", "1", _TORSO_MUSCLE_TOPICS),
+    "torso-3d": ScenarioSpec(TORSO_MUSCLE_NODES, "torso", "torso_cases.yaml", "torso-3d", "2",
+                             _TORSO_MUSCLE_TOPICS),
+}
 
 
 def _load_yaml(path: Path) -> Any:
@@ -92,8 +148,11 @@ def node_parameters_from_file(path: Path, node: str) -> dict[str, Any]:
 
 
 def available_cases(name: str) -> dict[str, Any]:
-    path = package_config("neuromuscular_bringup", f"{name}_cases.yaml")
-    cases = (_load_yaml(path) or {}).get("cases", {})
+    spec = SCENARIOS[name]
+    data = _load_yaml(package_config("neuromuscular_bringup", spec.cases_file)) or {}
+    if spec.section is not None:
+        data = data.get(spec.section) or {}
+    cases = data.get("cases", {}) or {}
     return {str(k): v for k, v in cases.items()}
 
 
@@ -110,16 +169,21 @@ def parse_override(text: str) -> tuple[str, str, Any]:
     return node, param, value
 
 
-def load_scenario(name: str, case: str | int = "1", overrides: list[str] = ()) -> Scenario:
-    """Assemble a scenario's nodes and merged parameters (no process is started)."""
+def load_scenario(name: str, case: str | int | None = None, overrides: list[str] = ()) -> Scenario:
+    """Assemble a scenario's nodes and merged parameters (no process is started).
+
+    ``case`` None: the scenario's default case (forearm: 1; each torso scenario has one).
+    """
     if name not in SCENARIOS:
         raise ScenarioError(f"unknown scenario {name!r}; known: {sorted(SCENARIOS)}")
-    nodes = SCENARIOS[name]
+    spec = SCENARIOS[name]
+    nodes = spec.nodes
     cases = available_cases(name)
-    case = str(case)
+    case = spec.default_case if case is None else str(case)
     if case not in cases:
         raise ScenarioError(f"scenario {name}: unknown case {case!r}; known: {sorted(cases)}")
-    params = {n.node: node_parameters_from_file(package_config(n.package, f"{name}.yaml"), n.node)
+    params = {n.node: node_parameters_from_file(package_config(n.package, f"{spec.config}.yaml"),
+                                                n.node)
               for n in nodes}
     layers = [(f"case {case}", cases[case].get("set", {}) or {})]
     user: dict[str, dict[str, Any]] = {}
@@ -132,8 +196,10 @@ def load_scenario(name: str, case: str | int = "1", overrides: list[str] = ()) -
             if node not in params:
                 raise ScenarioError(f"{where}: unknown node {node!r}; nodes: {sorted(params)}")
             params[node].update(values)
+    recorded = (dict(topics.graph_topics()) if spec.recorded is None
+                else {t: topics.ALL_TOPICS[t] for t in spec.recorded})
     scenario = Scenario(name, case, cases[case].get("description", ""), list(nodes), params,
-                        dict(topics.graph_topics()))
+                        recorded)
     _check_consistency(scenario)
     return scenario
 

@@ -12,6 +12,12 @@ AFFERENT_TYPES = ("ia", "ii", "ib")
 AFFERENT_RATES = "/afferents/rates"            # muscles x [ia, ii, ib], imp/s
 SPINAL_ACTIVITY = "/spinal/activity"           # segments x [ia, ii, ib], imp/s
 RECORDER_PROGRESS = "/nmloop/recorder_progress"  # [] x [] stamped: last fully recorded step
+# Torso scenarios (K ch. 3 and 5)
+CNS_JOINT_TORQUES = "/cns/joint_torques"       # JointState effort: body-axes torque N from the CNS (K ch. 3)
+CNS_LYAPUNOV = "/cns/lyapunov"                 # [lyapunov] x [V, V_dot] (K 3.74, 3.79)
+CNS_PLANE_CONTROL = "/cns/plane_control"       # planes x [reference_position, reference_velocity, bias, feedback, command]
+PLANT_REACTION = "/plant/reaction"             # [base] x [fx, fy, fz], N, inertial axes (K 3.57)
+PLANT_CONSTRAINT = "/plant/constraint"         # [theta2_stop] x [torque, in_contact], N m (K 3.83-3.91)
 
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
 ARRAY_TYPE = "std_msgs/msg/Float64MultiArray"
@@ -33,3 +39,9 @@ def graph_topics() -> dict[str, str]:
         SPINAL_ACTIVITY: ARRAY_TYPE,
     }
     return topics
+
+
+#: Every topic any scenario publishes, with its type (a scenario records its own subset).
+ALL_TOPICS = {**graph_topics(), CNS_JOINT_TORQUES: JOINT_STATE_TYPE, CNS_LYAPUNOV: ARRAY_TYPE,
+              CNS_PLANE_CONTROL: ARRAY_TYPE, PLANT_REACTION: ARRAY_TYPE,
+              PLANT_CONSTRAINT: ARRAY_TYPE}

@@ -15,7 +15,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from neuromuscular_common.delay_line import delay_steps
-from neuromuscular_common.parameters import (Param, ParameterError, check_finite, check_names,
+from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite, check_names,
                                              check_non_negative, check_positive,
                                              check_string_list)
 
@@ -42,6 +42,9 @@ SENSOR_PARAMETERS: dict[str, Param] = {
     "muscle_names": Param(["biceps", "triceps"], check_names, "muscles, in array order"),
     "antagonist_pairs": Param(["biceps:triceps"], check_string_list,
                               "'a:b' pairs with reciprocal inhibition (K 4.7-4.8)"),
+    "spindle_law": Param("forearm", check_choice("forearm", "torso"),
+                         "forearm: K 4.4, MS = (k x + B x_dot) H(x); torso: K 5.9, the same on "
+                         "the stretched side incl. x = 0 with x_dot > 0 (stretch in rad)"),
     "conduction_delay": Param(0.0, check_non_negative,
                               "spindle afferent conduction delay, s (K 4.4 case 4: 0.05)"),
     "step_size": Param(0.001, check_positive, "exchange step, s (the delay line's unit)"),
@@ -66,7 +69,7 @@ class SpinalSensors:
             steps = delay_steps(values["conduction_delay"], values["step_size"], "conduction_delay")
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
-        self.pathway = SpindlePathway(steps)
+        self.pathway = SpindlePathway(steps, values["spindle_law"])
         self.coefficients = ProchazkaCoefficients(
             **{f.name: values[f.name] for f in dataclasses.fields(ProchazkaCoefficients)})
 

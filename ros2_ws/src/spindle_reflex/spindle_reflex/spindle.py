@@ -25,6 +25,16 @@ def spindle_output(stretch: np.ndarray, stretch_velocity: np.ndarray,
     return np.where(x > 0.0, response, 0.0)
 
 
+def _torso_spindle(stretch, stretch_velocity, position_gain, velocity_gain):
+    from .torso_spindle import torso_spindle_output
+
+    return torso_spindle_output(stretch, stretch_velocity, position_gain, velocity_gain)
+
+
+#: forearm: K 4.4 (silent at x <= 0); torso: K 5.9 (also fires at s = 0 while being stretched).
+SPINDLE_LAWS = {"forearm": spindle_output, "torso": _torso_spindle}
+
+
 @dataclass(frozen=True)
 class SpindleSignals:
     """One step of the spindle pathway, each shape (n_muscles,)."""
@@ -42,11 +52,14 @@ class SpindlePathway:
     facilitation, K 4.4 case 4; 1 = none).
     """
 
-    def __init__(self, delay_steps: int) -> None:
+    def __init__(self, delay_steps: int, law: str = "forearm") -> None:
         self.delay = DelayLine(delay_steps)
+        if law not in SPINDLE_LAWS:
+            raise ValueError(f"unknown spindle law {law!r}; known: {sorted(SPINDLE_LAWS)}")
+        self.law = SPINDLE_LAWS[law]
 
     def step(self, stretch: np.ndarray, stretch_velocity: np.ndarray, position_gain: np.ndarray,
              velocity_gain: np.ndarray, amplification: np.ndarray) -> SpindleSignals:
-        ms = spindle_output(stretch, stretch_velocity, position_gain, velocity_gain)
+        ms = self.law(stretch, stretch_velocity, position_gain, velocity_gain)
         delayed = self.delay.push(ms)
         return SpindleSignals(ms, delayed, np.asarray(amplification) * delayed)

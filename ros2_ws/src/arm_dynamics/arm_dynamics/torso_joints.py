@@ -1,0 +1,58 @@
+"""The torso plant (K ch. 3) seen through joint states, as the plant node runs it.
+
+The graph's joint state of the torso is (q, q̇) = (θ, θ̇): the three Euler angles theta1..3
+(rad) and their rates (rad/s) — not the body angular velocity W; W = B⁻¹(θ) θ̇ (K 3.4). The
+torque input (JointState effort, one value per joint name) is the **body-axes torque N**
+(N m, components along body X, Y, Z: the three rotation axes of θ1, θ2, θ3 at upright); the
+seed's inertial-axes torques M become N = B⁻¹(θ) M (K 3.10) before they reach the plant.
+
+Each step also yields the base reaction r (inertial axes, N, formulation (a), K 3.57) and the
+hard-stop constraint torque τ (N m, ≥ 0, 0 out of contact), for the state and torque of the
+step (published by the plant node on /plant/reaction and /plant/constraint).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .euler import inverse_rate_matrix, rate_matrix
+from .torso import TorsoParameters, TorsoPlant
+
+
+class TorsoJointPlant:
+    """:class:`arm_dynamics.torso.TorsoPlant` with the (q, q̇) interface of the forearm plant."""
+
+    joint_names = TorsoPlant.joint_names
+    output_names = ("reaction", "constraint")
+
+    def __init__(self, plant: TorsoPlant) -> None:
+        self.plant = plant
+
+    @property
+    def params(self) -> TorsoParameters:
+        return self.plant.params
+
+    @staticmethod
+    def state(q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """x = [θ, W] from θ and θ̇."""
+        q = np.asarray(q, dtype=np.float64)
+        return np.concatenate([q, inverse_rate_matrix(q) @ np.asarray(qd, dtype=np.float64)])
+
+    def step(self, q: np.ndarray, qd: np.ndarray, torque: np.ndarray,
+             dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """RK4 step of ``dt`` s with the body torque N held (see TorsoPlant.step)."""
+        x = self.plant.step(self.state(q, qd), torque, dt)
+        theta = x[:3].copy()
+        return theta, rate_matrix(theta) @ x[3:]
+
+    def outputs(self, q: np.ndarray, qd: np.ndarray, torque: np.ndarray) -> dict[str, np.ndarray]:
+        """Base reaction [fx, fy, fz] (N, inertial) and [τ, in_contact] of the stop at (q, q̇, N)."""
+        x = self.state(q, qd)
+        tau = self.plant.stop_torque(x, torque)
+        contact = 1.0 if (self.plant.on_stop(x)
+                          and self.plant.stop_torque_unclipped(x, torque) >= 0.0) else 0.0
+        return {"reaction": self.plant.reaction(x, torque), "constraint": np.array([tau, contact])}
+
+
+#: Layout of the plant's extra outputs: output → (topic entity, fields).
+OUTPUT_LAYOUT = {"reaction": (("base",), ("fx", "fy", "fz")),
+                 "constraint": (("theta2_stop",), ("torque", "in_contact"))}

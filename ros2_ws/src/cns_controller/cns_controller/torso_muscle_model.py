@@ -1,0 +1,94 @@
+"""The muscle-driven torso as the CNS's internal model (K ch. 5, ROS-free).
+
+ẋ = f(x, u) of the nonlinear torso (K 3.72) driven by the six muscles of Table 5.4: K 5.7
+moments, K 5.8 forces, K 5.9 spindles; x = [θ, W] (6,), u (3,) the signed command per plane
+(sagittal, transversal, coronal; :func:`muscle_model.torso_muscles.reciprocal_commands`).
+Its linearization about upright is K 5.10 (Tables 5.2, 5.3): used for pole placement and by
+``nmloop analyze torso``.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from arm_dynamics.euler import rate_matrix
+from arm_dynamics.torso import (TorsoParameters, body_torque_from_moment, eliminated_acceleration,
+                                gravity_moment_about_base)
+from muscle_model.torso_geometry import angular_stretch, muscle_moments
+from muscle_model.torso_muscles import (TorsoMuscleParameters, reciprocal_commands,
+                                        torso_muscle_forces)
+from spindle_reflex.torso_spindle import torso_spindle_output
+
+from .linear_analysis import LinearModel, linearize, pole_placement_gains
+
+PLANES = ("sagittal", "transversal", "coronal")
+
+
+def muscle_driven_torso(params: TorsoParameters, ksp: float, bsp: float,
+                        muscles: TorsoMuscleParameters = TorsoMuscleParameters()
+                        ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """f(x, u) of the torso with muscles and spindles (gains Ksp 1/rad, Bsp s/rad)."""
+    def f(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        theta, w = x[:3], x[3:]
+        theta_dot = rate_matrix(theta) @ w
+        s, s_dot = angular_stretch(theta, theta_dot)
+        spindle = torso_spindle_output(s, s_dot, ksp, bsp)
+        forces = torso_muscle_forces(reciprocal_commands(u), spindle, s, s_dot, muscles)
+        n = body_torque_from_moment(theta, muscle_moments(theta, forces))
+        return np.concatenate([theta_dot, eliminated_acceleration(theta, w, n, params)])
+    return f
+
+
+def upright_linearization(params: TorsoParameters, ksp: float, bsp: float,
+                          muscles: TorsoMuscleParameters = TorsoMuscleParameters()) -> LinearModel:
+    """K 5.10 about θ = W = 0, u = 0."""
+    return linearize(muscle_driven_torso(params, ksp, bsp, muscles), np.zeros(6), np.zeros(3))
+
+
+def plane_gains(lm: LinearModel, poles: dict[int, tuple[float, float]]) -> np.ndarray:
+    """Position and velocity gains (3, 2) per plane by pole placement on each plane's 2×2 block
+    (the planes decouple at upright); planes missing from ``poles`` get zero gains."""
+    gains = np.zeros((3, 2))
+    for j, p in poles.items():
+        idx = [j, 3 + j]
+        gains[j] = pole_placement_gains(lm.A[np.ix_(idx, idx)], lm.B[idx, j], list(p))[0]
+    return gains
+
+
+def static_plane_moment(theta: np.ndarray, u: np.ndarray, ksp: float,
+                        muscles: TorsoMuscleParameters) -> np.ndarray:
+    """K 5.7 moments M (3,), N m, of the muscles held still at θ with plane commands u."""
+    s, s_dot = angular_stretch(theta, np.zeros(3))
+    spindle = torso_spindle_output(s, s_dot, ksp, 0.0)
+    forces = torso_muscle_forces(reciprocal_commands(u), spindle, s, s_dot, muscles)
+    return muscle_moments(theta, forces)
+
+
+def gravity_bias(theta: np.ndarray, params: TorsoParameters, ksp: float,
+                 muscles: TorsoMuscleParameters) -> np.ndarray:
+    """Plane commands u (3,) that hold the internal model still at θ against gravity.
+
+    Approximate inverse dynamics (K 5.5, Fig. 5.8): only the weight is compensated (no
+    inertial or gyroscopic terms). Muscle body torque must cancel the gravity moment,
+    N = −N_g(θ), i.e. M = B(θ)... solved per plane from K 5.7 with the K 5.8 forces and the
+    static spindle outputs at θ. Each plane's moment is increasing in u_j (piecewise linear),
+    solved by bisection to 1e-15.
+    """
+    from arm_dynamics.euler import inverse_rate_matrix
+
+    theta = np.asarray(theta, dtype=np.float64)
+    needed = np.linalg.solve(inverse_rate_matrix(theta), -gravity_moment_about_base(theta, params))
+    u = np.zeros(3)
+    for j in range(3):
+        lo, hi = -1.0, 1.0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            trial = u.copy()
+            trial[j] = mid
+            if static_plane_moment(theta, trial, ksp, muscles)[j] < needed[j]:
+                lo = mid
+            else:
+                hi = mid
+        u[j] = 0.5 * (lo + hi)
+    return u

@@ -1,0 +1,100 @@
+"""The torso experiments of K ch. 3 and 5 as real graphs (rosbag-based) and in one process.
+
+Graph runs (one per scenario, shared through the session ``runs`` fixture) are kept short —
+a torso step costs ≈4 ms of wall time with 2 cores — so slow settling (K 3.8 case 1 takes
+≈10 s) is checked in-process over a longer run; the graph is checked to equal the in-process
+computation exactly, which carries the in-process physics over to the graph.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from neuromuscular_bringup.bag_io import open_bag, read_arrays, read_joint_states
+from neuromuscular_bringup.bag_io import topics as bag_topics
+from neuromuscular_bringup.inprocess_torso import run_inprocess_torso
+from neuromuscular_bringup.scenarios import load_scenario
+from neuromuscular_common import topics
+
+WEIGHT = 41.0 * 9.81  # N, Table 3.1 with g = 9.81
+
+
+def bag_of(runs, scenario):
+    return open_bag(runs.get(scenario, scenario=scenario) / "bag")
+
+
+def array(bag, topic):
+    return read_arrays(bag, topic).values[:, 0, :]
+
+
+# -- torso-lyapunov (K 3.8 case 1) -------------------------------------------------------------
+def test_lyapunov_graph_bag_has_positive_decreasing_v_and_reactions(runs):
+    """Graph run of 5 s at 2 ms (2501 steps): V > 0, V̇ ≤ 0 and V non-increasing (to 1e-6 J
+    per step: the torque is held over a step), reaction near the weight, θ(0) as K 3.8."""
+    bag = bag_of(runs, "torso-lyapunov")
+    js = read_joint_states(bag, topics.JOINT_STATES)
+    assert len(js.stamps_ns) == 2501
+    np.testing.assert_array_equal(js.position[0], [-0.25, 0.0, 0.3])
+    v = array(bag, topics.CNS_LYAPUNOV)
+    assert np.all(v[:, 0] > 0.0) and np.all(v[:, 1] <= 0.0)
+    assert np.all(np.diff(v[:, 0]) < 1e-6)
+    assert v[-1, 0] < 0.01 * v[0, 0]
+    reaction = array(bag, topics.PLANT_REACTION)
+    assert len(reaction) == 2501
+    assert abs(reaction[-1, 1] - WEIGHT) < 0.02 * WEIGHT
+    counts = bag_topics(bag)
+    assert set(counts) == set(load_scenario("torso-lyapunov").recorded_topics)
+    assert all(c == 2501 for _, c in counts.values())
+
+
+def test_lyapunov_graph_equals_the_in_process_computation(runs):
+    bag = bag_of(runs, "torso-lyapunov")
+    ref = run_inprocess_torso(load_scenario("torso-lyapunov"))
+    js = read_joint_states(bag, topics.JOINT_STATES)
+    np.testing.assert_array_equal(js.position, ref.position)
+    np.testing.assert_array_equal(js.velocity, ref.velocity)
+    np.testing.assert_array_equal(read_joint_states(bag, topics.CNS_JOINT_TORQUES).effort, ref.torque)
+    np.testing.assert_array_equal(array(bag, topics.PLANT_REACTION), ref.reaction)
+    np.testing.assert_array_equal(array(bag, topics.CNS_LYAPUNOV), ref.lyapunov)
+
+
+def test_lyapunov_case_1_settles_reactions_to_the_weight_in_process():
+    """In-process, 12 s (K: settling ≈10 s): vertical reaction within 1 % of the weight and
+    horizontal reactions within 1 % of it from 10 s on; V̇ ≤ 0 throughout."""
+    r = run_inprocess_torso(load_scenario("torso-lyapunov", None, ["arm_dynamics.duration=12.0"]))
+    late = r.time >= 10.0
+    assert np.all(np.abs(r.reaction[late, 1] - WEIGHT) < 0.01 * WEIGHT)
+    assert np.all(np.abs(r.reaction[late][:, [0, 2]]) < 0.01 * WEIGHT)
+    assert np.all(np.abs(r.position[late]) < 0.01)
+    assert np.all(r.lyapunov[:, 1] <= 0.0)
+    # oscillatory: θ1 changes sign several times before settling
+    assert np.count_nonzero(np.diff(np.sign(r.position[:, 0]))) >= 4
+
+
+# -- torso-hard and torso-soft (K 3.8 cases 3 and 2) -------------------------------------------
+def test_hard_stop_graph_keeps_theta2_on_its_side_with_a_pushing_torque(runs):
+    """Graph run of 3 s at 2 ms: θ2 ≥ −1e-6 throughout; τ ≥ 0, zero out of contact; the
+    initial press (≈ 37 N m; K ≈ 35 ft lb ≈ 47 N m) and contact lost and made again."""
+    bag = bag_of(runs, "torso-hard")
+    theta2 = read_joint_states(bag, topics.JOINT_STATES).position[:, 1]
+    assert theta2.min() >= -1e-6
+    c = array(bag, topics.PLANT_CONSTRAINT)
+    tau, contact = c[:, 0], c[:, 1]
+    assert np.all(tau >= 0.0)
+    assert np.all(tau[contact == 0.0] == 0.0)
+    assert 30.0 < tau[0] < 50.0
+    assert np.count_nonzero(np.diff(contact)) >= 4          # lift-off and touch-down, repeatedly
+    ref = run_inprocess_torso(load_scenario("torso-hard"))
+    np.testing.assert_array_equal(read_joint_states(bag, topics.JOINT_STATES).position, ref.position)
+    np.testing.assert_array_equal(c, ref.constraint)
+
+
+def test_soft_constraint_graph_is_stable_and_lets_theta2_move(runs):
+    """Graph run of 3 s: the K 3.99 law brings θ1, θ3 back toward 0 without a stop
+    (θ2 free: it goes negative, which the hard stop forbids); no stop torque."""
+    bag = bag_of(runs, "torso-soft")
+    js = read_joint_states(bag, topics.JOINT_STATES)
+    assert np.all(np.abs(js.position) < 0.5)
+    assert np.all(np.abs(js.position[-1, [0, 2]]) < 0.12)
+    assert js.position[:, 1].min() < -0.05
+    assert np.all(array(bag, topics.PLANT_CONSTRAINT)[:, 0] == 0.0)
