@@ -98,3 +98,69 @@ def test_soft_constraint_graph_is_stable_and_lets_theta2_move(runs):
     assert np.all(np.abs(js.position[-1, [0, 2]]) < 0.12)
     assert js.position[:, 1].min() < -0.05
     assert np.all(array(bag, topics.PLANT_CONSTRAINT)[:, 0] == 0.0)
+
+
+# -- torso-sagittal and torso-3d (K 5.5 cases 1 and 2) ----------------------------------------
+def muscle_field(bag, topic, name):
+    s = read_arrays(bag, topic)
+    return s.values[:, :, s.fields.index(name)], s.entities
+
+
+def test_sagittal_graph_reaches_the_target_and_the_rectus_shortens(runs):
+    """Graph run of 5 s at 2 ms: θ1 → 0.2 rad (steady-state error < 0.002), θ2 = θ3 = 0;
+    muscle lengths start at Table 5.4's resting lengths, rectus 0.33 → ≈0.30 m (Fig. 5.28);
+    the stretched sacrospinalis holds the weight; exactly the in-process numbers."""
+    bag = bag_of(runs, "torso-sagittal")
+    js = read_joint_states(bag, topics.JOINT_STATES)
+    assert abs(js.position[-1, 0] - 0.2) < 0.002
+    assert np.all(np.abs(js.position[:, 1:]) < 1e-9)
+    length, muscles = muscle_field(bag, topics.MUSCLE_KINEMATICS, "length")
+    np.testing.assert_allclose(length[0, :4], [0.33, 0.46, 0.20, 0.20], atol=1e-12)
+    rectus, sacro = muscles.index("rectus_abdominis"), muscles.index("sacrospinalis")
+    assert length[-1, rectus] == pytest.approx(0.30, abs=0.005)
+    assert length[-1, sacro] > 0.48
+    force, _ = muscle_field(bag, topics.MUSCLE_STATE, "force")
+    holding = 41 * 9.81 * 0.42 * np.sin(0.2) / (0.14 * np.cos(0.2))   # m g ℓ sin θ1 / (x cos θ1)
+    assert force[-1, sacro] - force[-1, rectus] == pytest.approx(holding, rel=0.01)
+    spindle, _ = muscle_field(bag, topics.REFLEX_DRIVE, "spindle_output")
+    assert spindle[-1, sacro] == pytest.approx(0.1546 * 0.2, rel=0.01) and spindle[-1, rectus] == 0.0
+    ref = run_inprocess_torso(load_scenario("torso-sagittal"))
+    np.testing.assert_array_equal(js.position, ref.position)
+    np.testing.assert_array_equal(force, ref.muscles["force"])
+
+
+def test_3d_graph_holds_theta2_with_the_transverse_muscles(runs):
+    """Graph run of 5 s at 2 ms: θ1 = θ3 = 0.2 within 0.002, |θ2| < 0.01 throughout, held by a
+    transverse force of the order of 50 N (K 5.5 case 2)."""
+    bag = bag_of(runs, "torso-3d")
+    js = read_joint_states(bag, topics.JOINT_STATES)
+    assert abs(js.position[-1, 0] - 0.2) < 0.002 and abs(js.position[-1, 2] - 0.2) < 0.002
+    assert np.all(np.abs(js.position[:, 1]) < 0.01)
+    force, muscles = muscle_field(bag, topics.MUSCLE_STATE, "force")
+    transverse = force[-1, [muscles.index("right_transverse"), muscles.index("left_transverse")]]
+    assert 30.0 < transverse.max() < 80.0
+    length, _ = muscle_field(bag, topics.MUSCLE_KINEMATICS, "length")
+    np.testing.assert_allclose(length[0], [0.33, 0.46, 0.20, 0.20, 0.14 * np.sqrt(2), 0.14 * np.sqrt(2)],
+                               atol=1e-12)       # transverse: geometric 0.198 m (Table 5.4 prints 0.28)
+    assert abs(read_arrays(bag, topics.PLANT_REACTION).values[-1, 0, 1] - WEIGHT) < 0.01 * WEIGHT
+
+
+def test_without_transverse_bias_theta2_drifts_in_process():
+    """K 5.5 case 2: without the transverse force the coupling moves θ2 (in-process, 2 s)."""
+    from cns_controller import torso_muscle_model as tm
+
+    s = load_scenario("torso-3d", None, ["arm_dynamics.duration=2.0",
+                                         "cns_controller.transversal_poles=[-9.62, -46.37]"])
+    original = tm.gravity_bias
+
+    def no_transverse(*args, **kwargs):
+        u = original(*args, **kwargs)
+        u[1] = 0.0
+        return u
+    import cns_controller.torso_cns as tc
+    tc.gravity_bias = no_transverse
+    try:
+        r = run_inprocess_torso(s)
+    finally:
+        tc.gravity_bias = original
+    assert np.abs(r.position[:, 1]).max() > 0.02

@@ -100,9 +100,9 @@ CONTROLLER_PARAMETERS: dict[str, dict[str, Param]] = {
                                      "muscles: J0 of the pole-placement model, kg m^2 (Table 3.1)"),
         "sagittal_poles": Param([-2.128, -2.128], _poles,
                                 "muscles: closed-loop θ1 poles, 1/s (K 5.5: k1 = 0.0383, k2 = 0.018)"),
-        "transversal_poles": Param([-9.62, -46.37], _poles,
-                                   "muscles: closed-loop θ2 poles (default: those of the spindle "
-                                   "loop, Table 5.3b, i.e. ≈ no feedback)"),
+        "transversal_poles": Param([-20.0, -46.37], _poles,
+                                   "muscles: closed-loop θ2 poles (K prints no θ2 gains: the slow "
+                                   "spindle-loop pole −9.62 moved to −20 keeps abs(θ2) < 0.01 in 3-D)"),
         "coronal_poles": Param([-2.128, -2.128], _poles, "muscles: closed-loop θ3 poles, 1/s"),
     },
 }

@@ -71,24 +71,21 @@ def gravity_bias(theta: np.ndarray, params: TorsoParameters, ksp: float,
 
     Approximate inverse dynamics (K 5.5, Fig. 5.8): only the weight is compensated (no
     inertial or gyroscopic terms). Muscle body torque must cancel the gravity moment,
-    N = −N_g(θ), i.e. M = B(θ)... solved per plane from K 5.7 with the K 5.8 forces and the
+    N = −N_g(θ), i.e. M = (B⁻¹(θ))⁻¹ (−N_g(θ)), solved per plane from K 5.7 with the K 5.8 forces and the
     static spindle outputs at θ. Each plane's moment is increasing in u_j (piecewise linear),
-    solved by bisection to 1e-15.
+    solved by Brent's method to 1e-15.
     """
     from arm_dynamics.euler import inverse_rate_matrix
 
     theta = np.asarray(theta, dtype=np.float64)
     needed = np.linalg.solve(inverse_rate_matrix(theta), -gravity_moment_about_base(theta, params))
+    from scipy.optimize import brentq
+
     u = np.zeros(3)
     for j in range(3):
-        lo, hi = -1.0, 1.0
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            trial = u.copy()
-            trial[j] = mid
-            if static_plane_moment(theta, trial, ksp, muscles)[j] < needed[j]:
-                lo = mid
-            else:
-                hi = mid
-        u[j] = 0.5 * (lo + hi)
+        def residual(value: float, j: int = j) -> float:
+            trial = np.zeros(3)
+            trial[j] = value
+            return float(static_plane_moment(theta, trial, ksp, muscles)[j] - needed[j])
+        u[j] = brentq(residual, -1.0, 1.0, xtol=1e-15, rtol=4 * np.finfo(float).eps)
     return u

@@ -24,5 +24,5 @@ cns_controller:
     design_gravity_moment: 176.1      # N m, the pole-placement model of K ch. 5
     design_base_inertia: [10.0, 0.4, 10.0]
     sagittal_poles: [-2.128, -2.128]  # -> k1 = 0.0383, k2 = 0.018 (K 5.5)
-    transversal_poles: [-9.62, -46.37]
+    transversal_poles: [-20.0, -46.37]  # spindle loop alone: -9.62, -46.37 (Table 5.3b)
     coronal_poles: [-2.128, -2.128]

@@ -164,6 +164,11 @@ def cmd_record(args: argparse.Namespace) -> int:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
+    if args.scenario == "torso":
+        from .torso_analysis import torso_analysis_lines
+
+        print("\n".join(torso_analysis_lines()))
+        return 0
     from .forearm_analysis import TABLE_4_2_GAINS, eigenvalues_vs_recruitment
 
     print("Linearized forearm at the target vs F0 (K Table 4.2); gains: "
@@ -229,8 +234,9 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--out", help="figure directory (default: <bag>/../figures)")
     report.set_defaults(func=cmd_report)
 
-    analyze = sub.add_parser("analyze", help="linear analysis (forearm: K Table 4.2)")
-    analyze.add_argument("scenario", choices=("forearm",))
+    analyze = sub.add_parser("analyze", help="linear analysis (forearm: K Table 4.2; torso: "
+                             "K 3.80-3.81, Tables 5.2-5.3)")
+    analyze.add_argument("scenario", choices=("forearm", "torso"))
     analyze.add_argument("--target", type=float, default=0.2, help="θp, rad")
     analyze.set_defaults(func=cmd_analyze)
 
