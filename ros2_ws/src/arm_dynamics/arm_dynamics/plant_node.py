@@ -24,9 +24,7 @@ from neuromuscular_common.lockstep import LockstepBarrier, Participant
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.parameters import ParameterError, declare_all
 from neuromuscular_common.qos import lockstep_qos
-from neuromuscular_common.stamped_array import from_message
-
-from neuromuscular_common.stamped_array import to_message
+from neuromuscular_common.stamped_array import from_message, to_message
 
 from .plants import PLANT_NODE_PARAMETERS, PLANT_PARAMETERS, build_plant
 from .torso_joints import OUTPUT_LAYOUT
