@@ -332,12 +332,13 @@ def write_torso_report(bag_path: BagSource, out: Union[str, Path],
     written = []
     for draw, needs in FIGURES:
         name = draw.__name__.lstrip("_") + ".png"
+        if any(t not in bag.msgtypes for t in needs):
+            continue  # not part of this scenario's graph (e.g. no muscles in K ch. 3)
         missing = [t for t in needs if not _has(bag, t)]
-        if missing:
+        if missing:  # recorded but empty: a partial bag
             _warn(f"{bag.path}: no messages on {', '.join(missing)}; skipping {name}")
         elif draw is _constraint and not _stop_engaged(run):
-            _warn(f"{bag.path}: the θ2 stop of {topics.PLANT_CONSTRAINT} is never in contact; "
-                  f"skipping {name}")
+            continue  # the θ2 stop never engaged: nothing to draw
         else:
             written.append(draw(run, out_dir))
     return written

@@ -128,12 +128,7 @@ def check_report(written: list[Path], out: Path, expected: list[str]) -> None:
 def test_chapter3_bag(ch3_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     written = report_torso.write_torso_report(ch3_bag, tmp_path / "out")
     check_report(written, tmp_path / "out", CH3_FIGURES)
-    err = capsys.readouterr().err
-    for topic, figure in ((topics.MUSCLE_STATE, "muscle_forces.png"),
-                          (topics.REFLEX_DRIVE, "spindle_outputs.png"),
-                          (topics.CNS_PLANE_CONTROL, "control_inputs.png"),
-                          (topics.MUSCLE_KINEMATICS, "muscle_lengths.png")):
-        assert f"no messages on {topic}; skipping {figure}" in err
+    assert "skipping" not in capsys.readouterr().err  # muscle figures: not in a ch. 3 graph
 
 
 def test_chapter5_bag(ch5_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
@@ -143,12 +138,21 @@ def test_chapter5_bag(ch5_bag: Path, tmp_path: Path, capsys: pytest.CaptureFixtu
     written = report_torso.write_torso_report(open_bag(ch5_bag), tmp_path / "out", weight=400.0)
     check_report(written, tmp_path / "out", CH5_FIGURES)
     err = capsys.readouterr().err
-    for topic, figure in ((topics.PLANT_REACTION, "reactions.png"),
-                          (topics.CNS_JOINT_TORQUES, "torques.png"),
-                          (topics.CNS_LYAPUNOV, "lyapunov.png"),
-                          (topics.PLANT_CONSTRAINT, "constraint.png")):
-        assert f"no messages on {topic}; skipping {figure}" in err
-    assert "without the α inputs" not in err
+    assert "skipping" not in err and "without the α inputs" not in err
+
+
+def test_a_recorded_but_empty_topic_is_reported(tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """A partial bag: the topic was recorded (it is in the bag) but holds no message."""
+    def no_lyapunov(t: float) -> dict[str, tuple]:
+        step = ch3_step(t)
+        del step[topics.CNS_LYAPUNOV]
+        return step
+
+    written = report_torso.write_torso_report(write_bag(tmp_path / "partial", CH3_TOPICS,
+                                                        no_lyapunov), tmp_path / "out")
+    assert "lyapunov.png" not in [p.name for p in written]
+    assert f"no messages on {topics.CNS_LYAPUNOV}; skipping lyapunov.png" in capsys.readouterr().err
 
 
 def test_alpha_inputs_from_command_and_reflex_without_muscle_state(tmp_path: Path) -> None:
@@ -185,8 +189,7 @@ def test_stop_never_in_contact_skips_constraint(tmp_path: Path,
     written = report_torso.write_torso_report(write_bag(tmp_path / "soft", CH3_TOPICS, free),
                                               tmp_path / "out")
     assert [p.name for p in written] == [f for f in CH3_FIGURES if f != "constraint.png"]
-    err = capsys.readouterr().err
-    assert "never in contact" in err and "constraint.png" in err
+    assert "constraint.png" not in capsys.readouterr().err  # a stop that never engaged: no figure
 
 
 def test_default_weight_is_table_3_1() -> None:
