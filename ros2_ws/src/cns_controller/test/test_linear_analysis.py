@@ -4,13 +4,12 @@ import numpy as np
 import pytest
 
 from arm_dynamics.euler import rate_matrix
-from arm_dynamics.torso import TorsoParameters, body_torque_from_moment, eliminated_acceleration
+from arm_dynamics.torso import TorsoParameters, eliminated_acceleration
 from cns_controller.linear_analysis import (closed_loop_matrix, eigenstructure, linearize,
                                             pole_placement_gains)
 from cns_controller.lyapunov import lyapunov_feedback
-from muscle_model.torso_geometry import angular_stretch, muscle_moments
-from muscle_model.torso_muscles import TorsoMuscleParameters, reciprocal_commands, torso_muscle_forces
-from spindle_reflex.torso_spindle import torso_spindle_output
+# the model `nmloop analyze torso` linearizes: the same functions the torso nodes call
+from cns_controller.torso_muscle_model import muscle_driven_torso
 
 
 def assert_eigenvalues_match(computed, expected, rel):
@@ -80,18 +79,6 @@ def test_lyapunov_poles_printed_in_the_seed(k1, printed):
 
 
 # -- (ii) the muscle-driven torso (K 5.10) ---------------------------------------------------------
-def muscle_driven_torso(params, ksp, bsp, muscles=TorsoMuscleParameters()):
-    """Nonlinear torso (K 3.72) + K 5.7 moments + K 5.8 forces + K 5.9 spindles; u (3,) is the
-    signed command per plane (:func:`reciprocal_commands`)."""
-    def f(x, u):
-        theta, w = x[:3], x[3:]
-        theta_dot = rate_matrix(theta) @ w
-        s, s_dot = angular_stretch(theta, theta_dot)
-        spindle = torso_spindle_output(s, s_dot, ksp, bsp)
-        forces = torso_muscle_forces(reciprocal_commands(u), spindle, s, s_dot, muscles)
-        n = body_torque_from_moment(theta, muscle_moments(theta, forces))
-        return np.concatenate([theta_dot, eliminated_acceleration(theta, w, n, params)])
-    return f
 
 
 CH5 = TorsoParameters.chapter5_tables()          # J0 = 10, 0.4, 10 and G = 176.1 N m
