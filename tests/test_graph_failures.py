@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from conftest import NMLOOP, ROOT, graph_env, next_domain_id, nmloop
 from neuromuscular_bringup.bag_io import open_bag, read_joint_states

@@ -10,7 +10,7 @@ from neuromuscular_common.parameters import (Param, ParameterError, check_choice
 
 from .forearm_cns import ForearmCNS
 from .gain_programming import DelayAmplification, InternalModel, VelocityGainSchedule
-from .torso_cns import MUSCLE_NAMES as TORSO_MUSCLE_NAMES, TorsoCNS
+from .torso_cns import TorsoCNS
 
 
 def _three(name: str, values: Any) -> list[float]:

@@ -23,7 +23,7 @@ from neuromuscular_common import topics
 from neuromuscular_common.parameters import ParameterError
 
 from .environment import executable, ros_environment
-from .scenarios import SCENARIOS, ScenarioError, available_cases, load_scenario
+from .scenarios import SCENARIOS, ScenarioError, load_scenario
 
 
 def _out_dir(args: argparse.Namespace, default: str) -> Path:
@@ -41,7 +41,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .bag_io import BagError
     from .graph import GraphError, GraphRun
     from .inprocess import resolved_parameters
-    from .summary import forearm_summary
 
     scenario = load_scenario(args.scenario, args.case, args.set or [])
     resolved_parameters(scenario)  # every parameter checked before any process starts
