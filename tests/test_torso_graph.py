@@ -164,3 +164,15 @@ def test_without_transverse_bias_theta2_drifts_in_process():
     finally:
         tc.gravity_bias = original
     assert np.abs(r.position[:, 1]).max() > 0.02
+
+
+def test_a_recorded_torso_reference_drives_the_cns_and_reproduces_the_run(runs):
+    """Bag replay for the muscle-driven torso: the CNS follows the bag's /reference/joint_states
+    (reference_source: topic) and the run is reproduced exactly."""
+    source = runs.get("torso-sagittal", scenario="torso-sagittal") / "bag"
+    replay = open_bag(runs.get("torso-sagittal-replayed", "--bag", str(source),
+                               scenario="torso-sagittal") / "bag")
+    original = open_bag(source)
+    for topic in (topics.REFERENCE_JOINT_STATES, topics.JOINT_STATES):
+        np.testing.assert_array_equal(read_joint_states(replay, topic).position,
+                                      read_joint_states(original, topic).position, err_msg=topic)

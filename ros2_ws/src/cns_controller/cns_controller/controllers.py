@@ -71,6 +71,9 @@ CONTROLLER_PARAMETERS: dict[str, dict[str, Param]] = {
     "torso": {
         "law": Param("lyapunov", check_choice("lyapunov", "soft", "muscles"),
                      "lyapunov (K 3.73), soft (K 3.99) or muscles (K 5.5)"),
+        "reference_source": Param("generator", check_choice("generator", "topic"),
+                                  "law muscles: generator (quintic to target_position) or topic "
+                                  "(follow /reference/joint_states, e.g. from bag_player)"),
         "mass": Param(41.0, check_positive, "internal model: m, kg (K Table 3.1)"),
         "base_to_com": Param(0.42, check_positive, "internal model: l, m"),
         "principal_inertia": Param([2.7, 0.4, 2.7], _three_positive,

@@ -90,7 +90,10 @@ class TorsoCNS:
                                                   self.spindle_position_gain, self.muscles))
         return self._bias_cache[1]
 
-    def step(self, t: float, theta: np.ndarray, theta_dot: np.ndarray) -> TorsoStep:
+    def step(self, t: float, theta: np.ndarray, theta_dot: np.ndarray,
+             reference: tuple[np.ndarray, np.ndarray] | None = None) -> TorsoStep:
+        """One step of the law; ``reference`` (θ_ref, θ̇_ref) replaces the generated quintic
+        (law ``muscles`` only, e.g. a reference replayed from a bag)."""
         theta = np.asarray(theta, dtype=np.float64)
         w = inverse_rate_matrix(theta) @ np.asarray(theta_dot, dtype=np.float64)
         if self.law == "lyapunov":
@@ -100,7 +103,10 @@ class TorsoCNS:
                              lyapunov=np.array([v, lyapunov_derivative(w, self.params)]))
         if self.law == "soft":
             return TorsoStep(torque=soft_constraint_feedback(theta, w, self.soft))
-        ref, ref_dot = quintic(t, self.reference_start, self.target, self.reference_duration)
+        if reference is None:
+            ref, ref_dot = quintic(t, self.reference_start, self.target, self.reference_duration)
+        else:
+            ref, ref_dot = (np.asarray(r, dtype=np.float64) for r in reference)
         bias = self._bias(ref)
         feedback = self.gains[:, 0] * (ref - theta) + self.gains[:, 1] * (ref_dot - theta_dot)
         u = bias + feedback

@@ -5,7 +5,9 @@
                        [+ /cns/lyapunov(k): V, V̇ for lyapunov];
   law muscles:         /cns/command(k) (α and γ drive of the six muscles),
                        /cns/plane_control(k) (reference, bias, feedback, command per plane),
-                       /reference/joint_states(k) (the reference θ, θ̇).
+                       /reference/joint_states(k) (the reference θ, θ̇) — or, with
+                       ``reference_source: topic``, it follows /reference/joint_states(k)
+                       (e.g. from bag_player) instead of generating it.
 """
 from __future__ import annotations
 
@@ -18,9 +20,10 @@ from std_msgs.msg import Float64MultiArray
 from neuromuscular_common import topics
 from neuromuscular_common.joint_state import from_joint_state, to_joint_state
 from neuromuscular_common.node_runtime import run
-from neuromuscular_common.parameters import Param, check_choice, declare_all
+from neuromuscular_common.parameters import Param, ParameterError, check_choice, declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import to_message
+from neuromuscular_common.step_sync import StepAssembler
 
 from .controllers import CONTROLLER_PARAMETERS, build_controller
 from .forearm_cns import COMMAND_FIELDS
@@ -33,30 +36,53 @@ class TorsoCnsNode(Node):
         super().__init__("cns_controller")
         declare_all(self, {"model": Param("torso", check_choice("torso"),
                                           "CNS model (this executable runs torso only)")})
-        self.controller = build_controller("torso", declare_all(self, CONTROLLER_PARAMETERS["torso"]))
+        values = declare_all(self, CONTROLLER_PARAMETERS["torso"])
+        self.controller = build_controller("torso", values)
+        self.from_topic = values["reference_source"] == "topic"
+        if self.from_topic and self.controller.law != "muscles":
+            raise ParameterError(f"reference_source: topic needs law: muscles (law is "
+                                 f"{self.controller.law!r}, which follows no reference)")
         self.error: str | None = None
         qos = lockstep_qos()
         if self.controller.law == "muscles":
             self.command_pub = self.create_publisher(Float64MultiArray, topics.CNS_COMMAND, qos)
             self.plane_pub = self.create_publisher(Float64MultiArray, topics.CNS_PLANE_CONTROL, qos)
-            self.reference_pub = self.create_publisher(JointState, topics.REFERENCE_JOINT_STATES, qos)
+            self.reference_pub = None if self.from_topic else self.create_publisher(
+                JointState, topics.REFERENCE_JOINT_STATES, qos)
         else:
             self.torque_pub = self.create_publisher(JointState, topics.CNS_JOINT_TORQUES, qos)
             self.lyapunov_pub = self.create_publisher(Float64MultiArray, topics.CNS_LYAPUNOV, qos) \
                 if self.controller.law == "lyapunov" else None
-        self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos)
+        required = [topics.JOINT_STATES] + ([topics.REFERENCE_JOINT_STATES] if self.from_topic else [])
+        self.inputs = StepAssembler(required, self._on_step)
+        for topic in required:
+            self.create_subscription(JointState, topic,
+                                     lambda msg, t=topic: self._joint_cb(t, msg), qos)
 
-    def _on_state(self, msg: JointState) -> None:
-        s = from_joint_state(msg, topics.JOINT_STATES)
-        out = self.controller.step(s.stamp_ns * 1e-9, s.position, s.velocity)
+    def _joint_cb(self, topic: str, msg: JointState) -> None:
+        sample = from_joint_state(msg, topic)
+        self.inputs.add(topic, sample.stamp_ns, sample)
+
+    def _on_step(self, stamp_ns: int, inputs: dict) -> None:
+        s = inputs[topics.JOINT_STATES]
+        reference = None
+        if self.from_topic:
+            r = inputs[topics.REFERENCE_JOINT_STATES]
+            if r.names != s.names:
+                self.error = (f"{topics.REFERENCE_JOINT_STATES}: joints {list(r.names)} do not "
+                              f"match {topics.JOINT_STATES} joints {list(s.names)}")
+                return
+            reference = (r.position, r.velocity)
+        out = self.controller.step(s.stamp_ns * 1e-9, s.position, s.velocity, reference)
         if out.torque is not None:
             if self.lyapunov_pub is not None:
                 self.lyapunov_pub.publish(to_message(s.stamp_ns, ["lyapunov"], LYAPUNOV_FIELDS,
                                                      out.lyapunov[None, :]))
             self.torque_pub.publish(to_joint_state(s.stamp_ns, s.names, effort=out.torque))
             return
-        ref, ref_dot = out.reference
-        self.reference_pub.publish(to_joint_state(s.stamp_ns, s.names, ref, ref_dot, [0.0] * 3))
+        if self.reference_pub is not None:
+            ref, ref_dot = out.reference
+            self.reference_pub.publish(to_joint_state(s.stamp_ns, s.names, ref, ref_dot, [0.0] * 3))
         self.plane_pub.publish(to_message(s.stamp_ns, PLANES, PLANE_FIELDS, out.planes))
         self.command_pub.publish(to_message(s.stamp_ns, MUSCLE_NAMES, COMMAND_FIELDS, out.command))
 

@@ -3,6 +3,7 @@ cns_controller:
   ros__parameters:
     model: torso
     law: lyapunov                     # lyapunov (K 3.73) | soft (K 3.99) | muscles (K 5.5)
+    reference_source: generator       # law muscles: generator (quintic) | topic (/reference/joint_states, bag replay)
     mass: 41.0
     base_to_com: 0.42
     principal_inertia: [2.7, 0.4, 2.7]

@@ -218,7 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     replay = sub.add_parser("replay", help="drive a scenario's graph with a bag's reference")
     replay.add_argument("reference_bag")
-    replay.add_argument("--scenario", default="forearm", choices=("forearm",))
+    replay.add_argument("--scenario", default="forearm", choices=tuple(SCENARIOS))
     graph_options(replay)
     replay.set_defaults(func=cmd_replay)
 
