@@ -14,15 +14,15 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
-from neuromuscular_common.joint_state import from_joint_state, to_joint_state
+from neuromuscular_common.joint_state import to_joint_state
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.parameters import declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import to_message
-from neuromuscular_common.step_sync import StepAssembler
 
 from .controllers import CNS_NODE_PARAMETERS, CONTROLLER_PARAMETERS, build_controller
 from .forearm_cns import COMMAND_FIELDS
+from .state_inputs import StateAndReference
 
 
 class CnsNode(Node):
@@ -36,26 +36,12 @@ class CnsNode(Node):
         self.error: str | None = None
         qos = lockstep_qos()
         self.command_pub = self.create_publisher(Float64MultiArray, topics.CNS_COMMAND, qos)
-        required = [topics.JOINT_STATES] + ([topics.REFERENCE_JOINT_STATES] if self.from_topic else [])
-        self.inputs = StepAssembler(required, self._on_step)
         self.reference_pub = None if self.from_topic else self.create_publisher(
             JointState, topics.REFERENCE_JOINT_STATES, qos)
-        for topic in required:
-            self.create_subscription(JointState, topic,
-                                     lambda msg, t=topic: self._joint_cb(t, msg), qos)
+        self.inputs = StateAndReference(self, self.from_topic, qos, self._on_step)
 
-    def _joint_cb(self, topic: str, msg: JointState) -> None:
-        sample = from_joint_state(msg, topic)
-        self.inputs.add(topic, sample.stamp_ns, sample)
-
-    def _on_step(self, stamp_ns: int, inputs: dict) -> None:
-        state = inputs[topics.JOINT_STATES]
-        if self.from_topic:
-            reference = inputs[topics.REFERENCE_JOINT_STATES]
-            if reference.names != state.names:
-                self.error = (f"{topics.REFERENCE_JOINT_STATES}: joints {list(reference.names)} "
-                              f"do not match {topics.JOINT_STATES} joints {list(state.names)}")
-                return
+    def _on_step(self, stamp_ns: int, state, reference) -> None:
+        if reference is not None:
             target = float(reference.position[0])
         else:
             target = self.target

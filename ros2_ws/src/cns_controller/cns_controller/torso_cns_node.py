@@ -18,15 +18,15 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
-from neuromuscular_common.joint_state import from_joint_state, to_joint_state
+from neuromuscular_common.joint_state import to_joint_state
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.parameters import Param, ParameterError, check_choice, declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import to_message
-from neuromuscular_common.step_sync import StepAssembler
 
 from .controllers import CONTROLLER_PARAMETERS, build_controller
 from .forearm_cns import COMMAND_FIELDS
+from .state_inputs import StateAndReference
 from .torso_cns import LYAPUNOV_FIELDS, MUSCLE_NAMES, PLANE_FIELDS
 from .torso_muscle_model import PLANES
 
@@ -53,26 +53,10 @@ class TorsoCnsNode(Node):
             self.torque_pub = self.create_publisher(JointState, topics.CNS_JOINT_TORQUES, qos)
             self.lyapunov_pub = self.create_publisher(Float64MultiArray, topics.CNS_LYAPUNOV, qos) \
                 if self.controller.law == "lyapunov" else None
-        required = [topics.JOINT_STATES] + ([topics.REFERENCE_JOINT_STATES] if self.from_topic else [])
-        self.inputs = StepAssembler(required, self._on_step)
-        for topic in required:
-            self.create_subscription(JointState, topic,
-                                     lambda msg, t=topic: self._joint_cb(t, msg), qos)
+        self.inputs = StateAndReference(self, self.from_topic, qos, self._on_step)
 
-    def _joint_cb(self, topic: str, msg: JointState) -> None:
-        sample = from_joint_state(msg, topic)
-        self.inputs.add(topic, sample.stamp_ns, sample)
-
-    def _on_step(self, stamp_ns: int, inputs: dict) -> None:
-        s = inputs[topics.JOINT_STATES]
-        reference = None
-        if self.from_topic:
-            r = inputs[topics.REFERENCE_JOINT_STATES]
-            if r.names != s.names:
-                self.error = (f"{topics.REFERENCE_JOINT_STATES}: joints {list(r.names)} do not "
-                              f"match {topics.JOINT_STATES} joints {list(s.names)}")
-                return
-            reference = (r.position, r.velocity)
+    def _on_step(self, stamp_ns: int, s, r) -> None:
+        reference = None if r is None else (r.position, r.velocity)
         out = self.controller.step(s.stamp_ns * 1e-9, s.position, s.velocity, reference)
         if out.torque is not None:
             if self.lyapunov_pub is not None:
