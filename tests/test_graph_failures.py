@@ -60,7 +60,8 @@ def test_a_node_killed_mid_run_stops_the_graph_naming_it_and_the_partial_bag_is_
     pids = _wait_for_sim_time(out, 0.5, proc)
     os.kill(pids["spindle_reflex"], signal.SIGKILL)
     code, err, took = _finish(proc, timeout=30)
-    assert code != 0 and took < 5.0
+    assert code != 0, err
+    assert took < 5.0, f"nmloop took {took:.2f} s to stop (issue 2: within 5 s)"
     assert "spindle_reflex" in err and "SIGKILL" in err
     stamps = _partial_steps(out / "bag")
     assert 500 <= len(stamps) < 2001

@@ -70,7 +70,7 @@ class GraphRun:
     reference_bag: Path | None = None
     record: bool = True
     lockstep_timeout: float = 10.0
-    stop_timeout: float = 5.0
+    stop_timeout: float = 3.0
     on_progress: Callable[[str], None] | None = None
     processes: list[Process] = field(default_factory=list)
 
@@ -177,24 +177,20 @@ class GraphRun:
                                      f"{recorder.tail()}")
 
     def stop(self) -> None:
-        """Stop every process still running: the recorder first (SIGINT: it closes the bag),
-        then the nodes (SIGTERM), then SIGKILL whatever is left after ``stop_timeout``."""
-        order = sorted(self.processes, key=lambda p: p.name != "bag_recorder")
-        killed = False
-        for proc in order:
+        """Stop every process still running, all at once: the recorder with SIGINT (it closes
+        the bag between two writes), the nodes with SIGTERM; SIGKILL whatever is left after
+        ``stop_timeout``. The recorder does not depend on the nodes to close its bag, so
+        nothing is gained by stopping them one after the other."""
+        for proc in self.processes:
             if proc.popen.poll() is None:
                 sig = signal.SIGINT if proc.name == "bag_recorder" else signal.SIGTERM
                 try:
                     os.killpg(proc.popen.pid, sig)
                 except ProcessLookupError:
                     pass
-            if proc.name == "bag_recorder":
-                try:
-                    proc.popen.wait(timeout=self.stop_timeout)
-                except subprocess.TimeoutExpired:
-                    pass
         deadline = time.monotonic() + self.stop_timeout
-        for proc in order:
+        killed = False
+        for proc in self.processes:
             try:
                 proc.popen.wait(timeout=max(0.0, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:

@@ -205,7 +205,8 @@ class BagRecorder(Node):
         extra = f" ({dropped} after until_s not written)" if dropped else ""
         print(f"[{NODE_NAME}] wrote {sum(self.writer.counts.values())} messages to "
               f"{self.writer.path}{extra}: {counts}", flush=True)
-        if self.context.ok():
+        complete = len(self._reached) == len(self.msgtypes)
+        if self.context.ok() and complete:  # interrupted: nobody waits for the progress
             try:
                 self._publish_progress(final=True)
             except Exception:  # noqa: BLE001 - the bag is safe; progress is best effort

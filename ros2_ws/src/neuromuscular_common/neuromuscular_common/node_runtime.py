@@ -11,11 +11,15 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import time
 from typing import Any, Callable
 
 from .parameters import ParameterError
 
 DISCOVERY_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+#: At a normal end, how long (s, all publishers together) to wait for the last messages to be
+#: acknowledged before the node is destroyed.
+FLUSH_BUDGET_S = 1.0
 
 
 def ensure_loopback_discovery() -> None:
@@ -117,7 +121,9 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
             close = getattr(node, "close", None)
             if close:
                 close()
-            _flush_publishers(node)
+            # After a signal the graph is being torn down: whoever would acknowledge is
+            # leaving too, so do not wait for acknowledgements that may never come.
+            _flush_publishers(node, 0.0 if stop["signal"] is not None else FLUSH_BUDGET_S)
             node.destroy_node()
         rclpy.try_shutdown()
         if os.environ.get("NMLOOP_REPORT_CPU"):
@@ -128,13 +134,19 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
     return code
 
 
-def _flush_publishers(node: Any, timeout_s: float = 1.0) -> None:
-    """Give reliable messages already published a moment to be acknowledged before the
-    publishers are destroyed (destroying them drops what is still in flight)."""
+def _flush_publishers(node: Any, budget_s: float) -> None:
+    """Give reliable messages already published up to ``budget_s`` seconds in all (not per
+    publisher) to be acknowledged before the publishers are destroyed (destroying them drops
+    what is still in flight). A subscriber that died never acknowledges, so the wait is
+    bounded by one shared deadline."""
     from rclpy.duration import Duration
 
+    deadline = time.monotonic() + budget_s
     for publisher in list(getattr(node, "publishers", [])):
+        left = deadline - time.monotonic()
+        if left <= 0.0:
+            return
         try:
-            publisher.wait_for_all_acked(Duration(seconds=timeout_s))
+            publisher.wait_for_all_acked(Duration(seconds=left))
         except Exception:  # noqa: BLE001 - best effort at shutdown
             pass
