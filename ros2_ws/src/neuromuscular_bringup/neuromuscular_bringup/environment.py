@@ -7,9 +7,12 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
+from typing import Sequence
 
 
 def workspace_root() -> Path:
@@ -73,3 +76,30 @@ def clean_shared_memory() -> None:
     if Path(tool).exists():
         subprocess.run([tool, "shm", "clean"], stdout=subprocess.DEVNULL,
                        stderr=subprocess.DEVNULL, timeout=30, check=False)
+
+
+def stop_process_groups(stops: Sequence[tuple[subprocess.Popen, signal.Signals]],
+                        timeout_s: float) -> bool:
+    """Send each live process group its signal, all at once; SIGKILL the groups still running
+    after ``timeout_s`` (one deadline for all). Returns True when one had to be killed.
+
+    Each process must have been started with ``start_new_session=True`` (its own group)."""
+    for popen, sig in stops:
+        if popen.poll() is None:
+            try:
+                os.killpg(popen.pid, sig)
+            except ProcessLookupError:
+                pass
+    deadline = time.monotonic() + timeout_s
+    killed = False
+    for popen, _ in stops:
+        try:
+            popen.wait(timeout=max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            try:
+                os.killpg(popen.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            popen.wait()
+            killed = True
+    return killed

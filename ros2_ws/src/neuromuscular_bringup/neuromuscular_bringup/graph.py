@@ -10,7 +10,6 @@ the process. Every process gets loopback-only DDS discovery and the run's ROS_DO
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import time
@@ -22,7 +21,8 @@ import yaml
 
 from neuromuscular_common import topics
 
-from .environment import clean_shared_memory, executable, ros_environment
+from .environment import (clean_shared_memory, executable, ros_environment,
+                          stop_process_groups)
 from .scenarios import Scenario, lockstep_participants, write_parameter_files
 
 
@@ -181,25 +181,9 @@ class GraphRun:
         the bag between two writes), the nodes with SIGTERM; SIGKILL whatever is left after
         ``stop_timeout``. The recorder does not depend on the nodes to close its bag, so
         nothing is gained by stopping them one after the other."""
-        for proc in self.processes:
-            if proc.popen.poll() is None:
-                sig = signal.SIGINT if proc.name == "bag_recorder" else signal.SIGTERM
-                try:
-                    os.killpg(proc.popen.pid, sig)
-                except ProcessLookupError:
-                    pass
-        deadline = time.monotonic() + self.stop_timeout
-        killed = False
-        for proc in self.processes:
-            try:
-                proc.popen.wait(timeout=max(0.0, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                try:
-                    os.killpg(proc.popen.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-                proc.popen.wait()
-                killed = True
+        killed = stop_process_groups(
+            [(p.popen, signal.SIGINT if p.name == "bag_recorder" else signal.SIGTERM)
+             for p in self.processes], self.stop_timeout)
         if killed or any((p.popen.returncode or 0) < 0 for p in self.processes):
             clean_shared_memory()
 

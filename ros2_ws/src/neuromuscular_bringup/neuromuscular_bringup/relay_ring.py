@@ -36,6 +36,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from .environment import stop_process_groups
+
 TIMEOUT_S = 30.0
 PAYLOAD_DOUBLES = 10
 DEFAULT_WARMUP = 100
@@ -278,29 +280,6 @@ def ring_environment(domain_id: int, extra_env: dict[str, str] | None = None) ->
     return env
 
 
-def _stop(procs: list[subprocess.Popen]) -> None:
-    """SIGTERM every live process group, SIGKILL what is left after 3 s."""
-    for proc in procs:
-        if proc.poll() is None:
-            try:
-                os.killpg(proc.pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
-    end = time.monotonic() + 3.0
-    for proc in procs:
-        try:
-            proc.wait(timeout=max(0.0, end - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            pass
-    for proc in procs:
-        if proc.poll() is None:
-            try:
-                os.killpg(proc.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            proc.wait(timeout=10)
-
-
 def _tail(path: Path, lines: int = 8) -> str:
     try:
         text = path.read_text(errors="replace").rstrip().splitlines()
@@ -380,7 +359,7 @@ def run_ring(n_processes: int, steps: int, executor: str, domain_id: int, *,
             result["extra_env"] = dict(extra_env or {})
             return result
         finally:
-            _stop(procs)
+            stop_process_groups([(p, signal.SIGTERM) for p in procs], 3.0)
 
 
 # ----------------------------------------------------------------------------- the benchmark
