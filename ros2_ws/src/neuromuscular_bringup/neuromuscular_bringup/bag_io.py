@@ -16,7 +16,7 @@ import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Mapping, Union
+from typing import Any, Callable, Mapping, TypeVar, Union
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from neuromuscular_common.stamped_array import STAMP_OFFSET, from_message, secon
 
 STORAGES = ("mcap", "sqlite3")
 BAG_VERSION = 9
+T = TypeVar("T")
 
 
 class BagError(ValueError):
@@ -311,6 +312,23 @@ def _check_type(bag: BagContents, topic: str, expected: str) -> None:
         raise BagError(f"{bag.path}: topic {topic} is {bag.msgtypes[topic]}, not {expected}")
 
 
+def _decode_uniform(bag: BagContents, topic: str, decode: Callable[[Any, str], T],
+                    labels: Callable[[T], Any], describe: Callable[[T], str]) -> list[T]:
+    """Decode every message of ``topic`` with ``decode(msg, topic)``; all must carry the
+    labels of message 0. Raises :class:`BagError` naming the file, topic and message index."""
+    items: list[T] = []
+    for i, (_, msg) in enumerate(bag.messages(topic)):
+        try:
+            item = decode(msg, topic)
+        except ValueError as exc:
+            raise BagError(f"{bag.path}: message {i}: {exc}") from None
+        if items and labels(item) != labels(items[0]):
+            raise BagError(f"{bag.path}: topic {topic}: message {i} {describe(item)}, "
+                           f"message 0 {describe(items[0])}")
+        items.append(item)
+    return items
+
+
 def read_joint_states(source: BagSource, topic: str) -> JointSeries:
     """Read a ``sensor_msgs/msg/JointState`` topic into a :class:`JointSeries`.
 
@@ -320,16 +338,8 @@ def read_joint_states(source: BagSource, topic: str) -> JointSeries:
     """
     bag = _contents(source)
     _check_type(bag, topic, "sensor_msgs/msg/JointState")
-    samples = []
-    for i, (_, msg) in enumerate(bag.messages(topic)):
-        try:
-            sample = from_joint_state(msg, topic)
-        except ValueError as exc:
-            raise BagError(f"{bag.path}: message {i}: {exc}") from None
-        if samples and sample.names != samples[0].names:
-            raise BagError(f"{bag.path}: topic {topic}: message {i} has joint names "
-                           f"{list(sample.names)}, message 0 has {list(samples[0].names)}")
-        samples.append(sample)
+    samples = _decode_uniform(bag, topic, from_joint_state, lambda s: s.names,
+                              lambda s: f"has joint names {list(s.names)}")
     names = samples[0].names if samples else ()
     n = len(names)
     stamps = np.array([s.stamp_ns for s in samples], dtype=np.int64)
@@ -351,17 +361,8 @@ def read_arrays(source: BagSource, topic: str) -> ArraySeries:
     """
     bag = _contents(source)
     _check_type(bag, topic, "std_msgs/msg/Float64MultiArray")
-    arrays = []
-    for i, (_, msg) in enumerate(bag.messages(topic)):
-        try:
-            array = from_message(msg, topic)
-        except ValueError as exc:
-            raise BagError(f"{bag.path}: message {i}: {exc}") from None
-        if arrays and (array.entities, array.fields) != (arrays[0].entities, arrays[0].fields):
-            raise BagError(f"{bag.path}: topic {topic}: message {i} is labelled "
-                           f"{list(array.entities)} x {list(array.fields)}, message 0 "
-                           f"{list(arrays[0].entities)} x {list(arrays[0].fields)}")
-        arrays.append(array)
+    arrays = _decode_uniform(bag, topic, from_message, lambda a: (a.entities, a.fields),
+                             lambda a: f"is labelled {list(a.entities)} x {list(a.fields)}")
     entities = arrays[0].entities if arrays else ()
     fields = arrays[0].fields if arrays else ()
     stamps = np.array([a.stamp_ns for a in arrays], dtype=np.int64)

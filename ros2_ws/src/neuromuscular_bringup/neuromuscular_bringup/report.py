@@ -127,19 +127,25 @@ def _angle_velocity(run: _Run, out_dir: Path) -> Path:
     return _save(fig, out_dir, "angle_velocity.png")
 
 
-def _muscle_forces(run: _Run, out_dir: Path) -> Path:
+def field_figure(run: _Run, out_dir: Path, file: str, topic: str, field: str, title: str,
+                 ylabel: str, save: Callable[[plt.Figure, Path, str], Path] | None = None) -> Path:
+    """One panel, one line per entity of ``topic``'s ``field``; written by ``save`` (default
+    :func:`_save`) to ``out_dir/file``."""
     fig, (ax,) = _figure(1, 3.6)
-    _lines(ax, run, topics.MUSCLE_STATE, "force",
-           "Muscle forces, flexor and extensor (K Fig 4.7 / 4.10)", "force F (N)")
-    return _save(fig, out_dir, "muscle_forces.png")
+    _lines(ax, run, topic, field, title, ylabel)
+    return (save or _save)(fig, out_dir, file)
+
+
+def _muscle_forces(run: _Run, out_dir: Path) -> Path:
+    return field_figure(run, out_dir, "muscle_forces.png", topics.MUSCLE_STATE, "force",
+                        "Muscle forces, flexor and extensor (K Fig 4.7 / 4.10)", "force F (N)")
 
 
 def _spindle_output(run: _Run, out_dir: Path) -> Path:
-    fig, (ax,) = _figure(1, 3.6)
-    _lines(ax, run, topics.REFLEX_DRIVE, "spindle_output",
-           "Spindle output MS = (ksp x + Bsp ẋ)·H(x) per muscle (K Fig 4.6)",
-           "MS (dimensionless)")
-    return _save(fig, out_dir, "spindle_output.png")
+    return field_figure(run, out_dir, "spindle_output.png", topics.REFLEX_DRIVE,
+                        "spindle_output",
+                        "Spindle output MS = (ksp x + Bsp ẋ)·H(x) per muscle (K Fig 4.6)",
+                        "MS (dimensionless)")
 
 
 def _velocity_gain(run: _Run, out_dir: Path) -> Path:

@@ -47,7 +47,8 @@ from neuromuscular_common import topics
 
 from .bag_io import (BagContents, BagError, BagSource, JointSeries, open_bag, read_arrays,
                      read_joint_states)
-from .report import _figure, _has, _lines, _Run, _save, _setup, _stride, _warn
+from .report import (_figure, _has, _lines, _Run, _save, _setup, _stride, _warn,
+                     field_figure)
 
 TRANSVERSE = "transverse"  #: entity-name part of the transverse pair (muscle_lengths.png panel 2)
 
@@ -220,18 +221,14 @@ def _constraint(run: _TorsoRun, out: Path) -> Path:
 
 
 def _muscle_forces(run: _TorsoRun, out: Path) -> Path:
-    fig, (ax,) = _figure(1, 3.6)
-    _lines(ax, run, topics.MUSCLE_STATE, "force",
-           "Muscle forces (K Figs 5.10, 5.20-5.21, 5.24)", "force F (N)")
-    return _finish(fig, out, "muscle_forces.png")
+    return field_figure(run, out, "muscle_forces.png", topics.MUSCLE_STATE, "force",
+                        "Muscle forces (K Figs 5.10, 5.20-5.21, 5.24)", "force F (N)", _finish)
 
 
 def _spindle_outputs(run: _TorsoRun, out: Path) -> Path:
-    fig, (ax,) = _figure(1, 3.6)
-    _lines(ax, run, topics.REFLEX_DRIVE, "spindle_output",
-           "Spindle outputs MS = Ksp θ + Bsp θ̇, stretched side (K Figs 5.11, 5.22-5.23)",
-           "MS (dimensionless)")
-    return _finish(fig, out, "spindle_outputs.png")
+    return field_figure(run, out, "spindle_outputs.png", topics.REFLEX_DRIVE, "spindle_output",
+                        "Spindle outputs MS = Ksp θ + Bsp θ̇, stretched side "
+                        "(K Figs 5.11, 5.22-5.23)", "MS (dimensionless)", _finish)
 
 
 def _alpha_inputs(ax, run: _TorsoRun) -> bool:

@@ -58,12 +58,14 @@ class Scenario:
 SINK_LAG_STEPS = 20       # afferent/segment sinks may trail the loop by this many steps
 RECORDER_LAG_STEPS = 400  # the recorder reports progress every 50 steps
 
+_PLANT = NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics")
+_MUSCLES = NodeSpec("muscle_model", "muscle_model_node", "muscle_model",
+                    topics.MUSCLE_JOINT_TORQUES, reads_joint_states=True)
+_SPINDLES = NodeSpec("spindle_reflex", "spindle_reflex_node", "spindle_reflex",
+                     topics.AFFERENT_RATES, SINK_LAG_STEPS)
+
 FOREARM_NODES = [
-    NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics"),
-    NodeSpec("muscle_model", "muscle_model_node", "muscle_model", topics.MUSCLE_JOINT_TORQUES,
-             reads_joint_states=True),
-    NodeSpec("spindle_reflex", "spindle_reflex_node", "spindle_reflex",
-             topics.AFFERENT_RATES, SINK_LAG_STEPS),
+    _PLANT, _MUSCLES, _SPINDLES,
     NodeSpec("cns_controller", "cns_controller_node", "cns_controller", topics.CNS_COMMAND,
              reads_joint_states=True),
     NodeSpec("afferent_mapper", "afferent_mapper_node", "afferent_mapper",
@@ -72,7 +74,7 @@ FOREARM_NODES = [
 
 #: K ch. 3: the plant and a CNS that produces the joint torques directly (no muscles).
 TORSO_TORQUE_NODES = [
-    NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics"),
+    _PLANT,
     NodeSpec("cns_controller", "torso_cns_node", "cns_controller", topics.CNS_JOINT_TORQUES,
              reads_joint_states=True),
 ]
@@ -80,11 +82,7 @@ TORSO_TORQUE_NODES = [
 #: K ch. 5: six muscles, their spindles and the CNS (no spinal-segment map: the torso muscles
 #: have no row in P's Table 3.3).
 TORSO_MUSCLE_NODES = [
-    NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics"),
-    NodeSpec("muscle_model", "muscle_model_node", "muscle_model", topics.MUSCLE_JOINT_TORQUES,
-             reads_joint_states=True),
-    NodeSpec("spindle_reflex", "spindle_reflex_node", "spindle_reflex",
-             topics.AFFERENT_RATES, SINK_LAG_STEPS),
+    _PLANT, _MUSCLES, _SPINDLES,
     NodeSpec("cns_controller", "torso_cns_node", "cns_controller", topics.CNS_COMMAND,
              reads_joint_states=True),
 ]
