@@ -22,7 +22,6 @@ setup(
     entry_points={
         "console_scripts": [
             'cns_controller_node = cns_controller.cns_node:main',
-            'torso_cns_node = cns_controller.torso_cns_node:main'
         ],
     },
 )

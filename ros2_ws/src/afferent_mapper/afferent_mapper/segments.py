@@ -100,6 +100,8 @@ class SegmentMap:
         Names without a Table 3.3 row are allowed: zero weight, listed in
         :attr:`muscles_without_row`.
     segments : segment labels, a subset of :data:`TABLE_3_3_SEGMENTS`; default C5..T1.
+    rows : the Table 3.3 row of each muscle (None: no row), e.g. a body file's
+        ``spinal_row``; default: found from the names by :func:`row_for_muscle`.
 
     Attributes
     ----------
@@ -111,7 +113,8 @@ class SegmentMap:
     muscles_without_row : names that got zero weight.
     """
 
-    def __init__(self, muscle_names: Sequence[str], segments: Sequence[str] = SEGMENTS) -> None:
+    def __init__(self, muscle_names: Sequence[str], segments: Sequence[str] = SEGMENTS,
+                 rows: Optional[Sequence[Optional[str]]] = None) -> None:
         if isinstance(muscle_names, str):
             raise TypeError("muscle_names must be a sequence of names, not a single string")
         if len(muscle_names) == 0:
@@ -123,7 +126,14 @@ class SegmentMap:
             raise ValueError(f"unknown segments {unknown}; Table 3.3 has {TABLE_3_3_SEGMENTS}")
         self.muscle_names: tuple[str, ...] = tuple(muscle_names)
         self.segments: tuple[str, ...] = tuple(segments)
-        self.rows: tuple[Optional[str], ...] = tuple(row_for_muscle(m) for m in self.muscle_names)
+        if rows is None:
+            rows = [row_for_muscle(m) for m in self.muscle_names]
+        if len(rows) != len(self.muscle_names):
+            raise ValueError(f"{len(rows)} Table 3.3 rows for {len(self.muscle_names)} muscles")
+        bad = sorted({r for r in rows if r is not None and r not in TABLE_3_3})
+        if bad:
+            raise ValueError(f"unknown Table 3.3 row(s) {bad}; rows: {sorted(TABLE_3_3)}")
+        self.rows: tuple[Optional[str], ...] = tuple(rows)
         self.muscles_without_row: tuple[str, ...] = tuple(
             m for m, r in zip(self.muscle_names, self.rows) if r is None
         )
@@ -175,8 +185,20 @@ class SegmentMap:
 
 
 # -- the mapper node's parameters (ROS-free table, shared with the in-process runner) -------
-from neuromuscular_common.parameters import Param, check_names  # noqa: E402
+from neuromuscular_common.body import Body  # noqa: E402
+from neuromuscular_common.parameters import (Param, ParameterError, check_names,  # noqa: E402
+                                             check_required)
 
 MAPPER_PARAMETERS: dict[str, Param] = {
+    "body": Param("", check_required, "body name (bodies/ search path) or body file path: its "
+                  "muscles and their Table 3.3 rows (spinal_row)"),
     "segments": Param(list(SEGMENTS), check_names, "spinal segments (P 3.5: C4 and T2 dropped)"),
 }
+
+
+def segment_map_for(body: Body, segments: Sequence[str]) -> SegmentMap:
+    """The map of a body's muscles, each with the Table 3.3 row its body file names."""
+    try:
+        return SegmentMap(body.muscle_names, segments, [m.spinal_row for m in body.muscles])
+    except ValueError as exc:
+        raise ParameterError(f"{body.path}: {exc}") from None

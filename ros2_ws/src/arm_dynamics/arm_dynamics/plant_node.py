@@ -22,37 +22,31 @@ from neuromuscular_common import topics
 from neuromuscular_common.joint_state import from_joint_state, set_time, to_joint_state
 from neuromuscular_common.lockstep import LockstepBarrier, Participant
 from neuromuscular_common.node_runtime import run
-from neuromuscular_common.parameters import ParameterError, declare_all
+from neuromuscular_common.body import load_body
+from neuromuscular_common.outputs import OutputPublishers
+from neuromuscular_common.parameters import check_length_matches, declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import from_message, to_message
 
-from .plants import PLANT_NODE_PARAMETERS, PLANT_PARAMETERS, build_plant
-from .torso_joints import OUTPUT_LAYOUT
-
+from .plants import PLANT_NODE_PARAMETERS, build_plant, plant_parameters
 
 
 class PlantNode(Node):
     def __init__(self) -> None:
         super().__init__("arm_dynamics")
         p = declare_all(self, PLANT_NODE_PARAMETERS)
-        model_values = declare_all(self, PLANT_PARAMETERS[p["model"]])
-        self.plant = build_plant(p["model"], model_values)
-        self.joint_names = tuple(p["joint_names"])
-        if self.joint_names != tuple(self.plant.joint_names):
-            raise ParameterError(f"joint_names {list(self.joint_names)} do not match the "
-                                 f"{p['model']} plant's joints {list(self.plant.joint_names)}")
-        n = len(self.joint_names)
+        body = load_body(p["body"])
+        self.plant = build_plant(body, declare_all(self, plant_parameters(body)))
+        self.joint_names = tuple(self.plant.joint_names)
         for name in ("initial_position", "initial_velocity"):
-            if len(p[name]) != n:
-                raise ParameterError(f"parameter '{name}' has {len(p[name])} values, expected "
-                                     f"{n} (one per joint {list(self.joint_names)})")
+            check_length_matches(name, p[name], self.joint_names, "joint")
         self.q = np.array(p["initial_position"])
         self.qd = np.array(p["initial_velocity"])
         self.dt_ns = int(round(p["step_size"] * 1e9))
         self.last_step = int(round(p["duration"] / p["step_size"]))
         self.params = p
         self.step = 0
-        self.applied_torque = np.zeros(n)
+        self.applied_torque = np.zeros(len(self.joint_names))
         self.torque_by_step: dict[int, np.ndarray] = {}
         self.done = False
         self.error: str | None = None
@@ -63,17 +57,16 @@ class PlantNode(Node):
         qos = lockstep_qos()
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos)
         self.state_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos)
+        self.progress_pub = self.create_publisher(Float64MultiArray, topics.PLANT_PROGRESS, qos)
         participants = [Participant.parse(s) for s in p["lockstep_participants"] if s]
         if p["mode"] == "free_running":
             participants = []
         self.barrier = LockstepBarrier(participants, 0, self.dt_ns)
         self._torque_topic = p["torque_topic"]
-        # Extra per-step outputs of the model (torso: base reaction, stop torque), stamped k,
-        # published once the torque of step k is known.
-        self.output_pubs = {name: self.create_publisher(Float64MultiArray, topic, qos)
-                            for name, topic in (("reaction", topics.PLANT_REACTION),
-                                                ("constraint", topics.PLANT_CONSTRAINT))
-                            if name in getattr(self.plant, "output_names", ())}
+        # Extra per-step outputs the plant model declares, stamped k, published once the
+        # torque of step k is known.
+        self.outputs = OutputPublishers(self, getattr(self.plant, "outputs", ()), qos,
+                                        self.joint_names)
         self._outputs_sent = -1
         subscribed = {q.topic for q in participants} | {self._torque_topic}
         for topic in sorted(subscribed):
@@ -120,18 +113,24 @@ class PlantNode(Node):
                                               self.applied_torque))
         self._last_progress_wall = time.monotonic()
         if self._progress_steps and self.step % self._progress_steps == 0:
-            print(f"[arm_dynamics] t = {stamp_ns * 1e-9:.3f} s "
-                  f"({100.0 * self.step / self.last_step:.0f} %)", flush=True)
+            self._report_progress()
+
+    def _report_progress(self, wall: float | None = None) -> None:
+        """Progress on /plant/progress and the ROS logger (sim time, share of the run)."""
+        wall = time.monotonic() - self._first_step_wall if wall is None else wall
+        stamp_ns = self.step * self.dt_ns
+        self.progress_pub.publish(to_message(stamp_ns, ["arm_dynamics"],
+                                             ("step", "last_step", "wall_s"),
+                                             [[self.step, self.last_step, wall]]))
+        self.get_logger().info(f"t = {stamp_ns * 1e-9:.3f} s "
+                               f"({100.0 * self.step / self.last_step:.0f} %)")
 
     def _publish_outputs(self, torque: np.ndarray) -> None:
         """The model's extra outputs for the state and torque of the current step."""
-        if not self.output_pubs or self._outputs_sent >= self.step:
+        if not self.outputs.outputs or self._outputs_sent >= self.step:
             return
-        values = self.plant.outputs(self.q, self.qd, torque)
-        stamp_ns = self.step * self.dt_ns
-        for name, pub in self.output_pubs.items():
-            entities, fields = OUTPUT_LAYOUT[name]
-            pub.publish(to_message(stamp_ns, entities, fields, np.atleast_2d(values[name])))
+        self.outputs.publish(self.step * self.dt_ns,
+                             self.plant.output_values(self.q, self.qd, torque))
         self._outputs_sent = self.step
 
     def _integrate(self, torque: np.ndarray) -> None:
@@ -153,9 +152,11 @@ class PlantNode(Node):
             if final:
                 self.done = True
                 wall = time.monotonic() - self._first_step_wall
-                print(f"[arm_dynamics] run complete: {self.last_step + 1} steps in {wall:.2f} s "
-                      f"wall ({self.last_step / wall:.0f} steps/s, real-time factor "
-                      f"{self.last_step * self.dt_ns * 1e-9 / wall:.2f})", flush=True)
+                self._report_progress(wall)
+                self.get_logger().info(
+                    f"run complete: {self.last_step + 1} steps in {wall:.2f} s wall "
+                    f"({self.last_step / wall:.0f} steps/s, real-time factor "
+                    f"{self.last_step * self.dt_ns * 1e-9 / wall:.2f})")
                 return
             torque = self.torque_by_step.pop(self.step, None)
             if torque is None:
@@ -199,6 +200,16 @@ class PlantNode(Node):
                               f"no publisher yet from: {', '.join(missing) or 'none'}")
             return
         if self.done or self.params["mode"] == "free_running":
+            return
+        unanswered = [p for p in self.barrier.participants if self.barrier.latest_step(p.topic) < 0]
+        if unanswered:
+            # Start-up: a participant that has not answered any step yet may still be
+            # importing or matching its subscriptions on a busy machine; it gets the
+            # start-up budget, counted from the plant's start, not the lock-step timeout.
+            if now - self._start_wall > self.params["startup_timeout"]:
+                names = ", ".join(f"{p.node} (no {p.topic} yet)" for p in unanswered)
+                self.error = (f"graph did not answer its first step within "
+                              f"{self.params['startup_timeout']} s of start-up: {names}")
             return
         if now - self._last_progress_wall > self.params["lockstep_timeout"]:
             final = self.step == self.last_step

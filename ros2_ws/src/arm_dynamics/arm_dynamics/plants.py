@@ -1,97 +1,120 @@
-"""The plants a plant node can run, with their parameter tables (ROS-free).
+"""The plant kinds a plant node can run, with their parameter tables (ROS-free).
 
-``PLANT_PARAMETERS[model]`` lists the parameters of each model; ``build_plant(model, values)``
-builds it. The plant node and the in-process runner both go through here.
+A body file names its plant kind (``plant.kind``) and gives defaults for the kind's
+parameters; :data:`neuromuscular_common.registry.KINDS` maps the kind to :data:`PENDULUM` or
+:data:`TORSO` here. The plant node and the in-process runner both build plants through
+:func:`build_plant`. A plant has ``joint_names``, ``outputs`` (extra per-step outputs,
+:class:`neuromuscular_common.outputs.Output`), ``output_values(q, q̇, τ)`` and
+``step(q, q̇, τ, dt)``.
 """
 from __future__ import annotations
 
 from typing import Any, Mapping
 
-from neuromuscular_common.parameters import (Param, check_choice, check_finite, check_float_list,
-                                             check_names, check_non_negative, check_positive,
-                                             ParameterError,
-                                             check_string_list)
+from neuromuscular_common import registry, topics
+from neuromuscular_common.registry import ModelKind
+from neuromuscular_common.body import Body
+from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_float_list,
+                                             check_non_negative, check_positive, check_required,
+                                             check_string_list,
+                                             float_list, with_defaults)
 
-from .forearm import ForearmParameters, ForearmPlant
+from .pendulum import PendulumParameters, PendulumPlant
 from .torso import TorsoParameters, TorsoPlant
 from .torso_joints import TorsoJointPlant
 
 
-def _check_three(name: str, values: Any) -> list[float]:
-    values = check_float_list(name, values)
-    if len(values) != 3 or any(v <= 0 for v in values):
-        raise ParameterError(f"parameter '{name}' = {values} must be three positive numbers")
-    return values
-
-PLANT_PARAMETERS: dict[str, dict[str, Param]] = {
-    "forearm": {
-        "inertia": Param(0.2, check_positive, "I, moment of inertia about the elbow, kg m^2 (K Table 4.1)"),
-        "mass": Param(1.85, check_positive, "m, forearm mass, kg (K Table 4.1)"),
-        "gravity": Param(9.8, check_non_negative, "g, m/s^2 (K Table 4.1)"),
-        "weight_lever_arm": Param(0.25, check_positive, "l, elbow to centre of mass, m (K Table 4.1)"),
-        "external_force": Param(0.0, check_finite, "F_ext at the wrist, N, + resists extension (K 4.4 case 5)"),
-        "external_force_lever_arm": Param(0.30, check_positive, "elbow to wrist, m (not in K: chosen)"),
-    },
-    "torso": {
-        "mass": Param(41.0, check_positive, "m, torso mass, kg (K Table 3.1)"),
-        "base_to_com": Param(0.42, check_positive, "l, hip (base) to centre of mass, m (K Table 3.1)"),
-        "principal_inertia": Param([2.7, 0.4, 2.7], _check_three,
-                                   "J1, J2, J3 about the centre of mass, kg m^2 (K Table 3.1)"),
-        "gravity": Param(9.81, check_non_negative, "g, m/s^2"),
-        "gravity_moment": Param(0.0, check_non_negative,
-                                "m g l override, N m (0: m g l of the above; 176.1 = K ch. 5 tables)"),
-        "formulation": Param("eliminated", check_choice("eliminated", "reactions"),
-                             "eliminated (K 3.72) or reactions (K 3.57) equations of motion"),
-        "self_rotation_stop": Param(False, None, "hard unilateral stop theta2 >= 0 (K 3.82-3.91)"),
-        "restitution": Param(0.0, check_non_negative, "coefficient of restitution at the stop (0: plastic)"),
-    },
-}
+def _build_pendulum(body: Body, values: Mapping[str, Any]) -> PendulumPlant:
+    params = PendulumParameters(inertia=tuple(values["inertia"]), mass=tuple(values["mass"]),
+                                gravity=values["gravity"],
+                                weight_lever_arm=tuple(values["weight_lever_arm"]),
+                                external_force_lever_arm=tuple(values["external_force_lever_arm"]))
+    try:
+        return PendulumPlant(body.joint_names, params, tuple(values["external_force"]))
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
 
 
-#: Parameters of the plant node itself, whatever the model.
+PENDULUM = ModelKind({
+    "inertia": Param([0.2], float_list(positive=True),
+                     "I per joint, moment of inertia about the joint, kg m^2 (K Table 4.1)"),
+    "mass": Param([1.85], float_list(positive=True), "m per joint, link mass, kg (K Table 4.1)"),
+    "gravity": Param(9.8, check_non_negative, "g, m/s^2 (K Table 4.1)"),
+    "weight_lever_arm": Param([0.25], float_list(positive=True),
+                              "l per joint, joint to centre of mass, m (K Table 4.1)"),
+    "external_force": Param([0.0], check_float_list,
+                            "F_ext per joint, N, + resists extension (K 4.4 case 5)"),
+    "external_force_lever_arm": Param([0.30], float_list(positive=True),
+                                      "joint to where F_ext acts, m (not in K: chosen)"),
+}, _build_pendulum, "K 4.1: one independent link per joint under gravity")
+
+
+def _build_torso(body: Body, values: Mapping[str, Any]) -> TorsoJointPlant:
+    if body.joint_names != TorsoJointPlant.joint_names:
+        raise ParameterError(f"{body.path}: plant kind 'torso' has the joints "
+                             f"{list(TorsoJointPlant.joint_names)}, the body lists "
+                             f"{list(body.joint_names)}")
+    params = TorsoParameters(mass=values["mass"], base_to_com=values["base_to_com"],
+                             principal_inertia=tuple(values["principal_inertia"]),
+                             gravity=values["gravity"])
+    if values["gravity_moment"] > 0:
+        params = params.with_gravity_moment(values["gravity_moment"])
+    if values["restitution"] > 1.0:
+        raise ParameterError(f"parameter 'restitution' = {values['restitution']} must be <= 1")
+    return TorsoJointPlant(TorsoPlant(params, formulation=values["formulation"],
+                                      self_rotation_stop=bool(values["self_rotation_stop"]),
+                                      restitution=values["restitution"]))
+
+
+TORSO = ModelKind({
+    "mass": Param(41.0, check_positive, "m, torso mass, kg (K Table 3.1)"),
+    "base_to_com": Param(0.42, check_positive, "l, hip (base) to centre of mass, m (K Table 3.1)"),
+    "principal_inertia": Param([2.7, 0.4, 2.7], float_list(3, positive=True),
+                               "J1, J2, J3 about the centre of mass, kg m^2 (K Table 3.1)"),
+    "gravity": Param(9.81, check_non_negative, "g, m/s^2"),
+    "gravity_moment": Param(0.0, check_non_negative,
+                            "m g l override, N m (0: m g l of the above; 176.1 = K ch. 5 tables)"),
+    "formulation": Param("eliminated", check_choice("eliminated", "reactions"),
+                         "eliminated (K 3.72) or reactions (K 3.57) equations of motion"),
+    "self_rotation_stop": Param(False, None, "hard unilateral stop theta2 >= 0 (K 3.82-3.91)"),
+    "restitution": Param(0.0, check_non_negative, "coefficient of restitution at the stop (0: plastic)"),
+}, _build_torso, "K ch. 3: rigid torso on the hip, Euler angles, base reaction, θ2 stop")
+
+
+#: Parameters of the plant node itself, whatever the body.
 PLANT_NODE_PARAMETERS: dict[str, Param] = {
-    "model": Param("forearm", check_choice(*PLANT_PARAMETERS), "plant model"),
-    "joint_names": Param(["elbow"], check_names, "joint names, in state order"),
-    "torque_topic": Param("/muscle/joint_torques",
-                          check_choice("/muscle/joint_torques", "/cns/joint_torques"),
+    "body": Param("", check_required, "body name (bodies/ search path) or body file path"),
+    "torque_topic": Param(topics.MUSCLE_JOINT_TORQUES,
+                          check_choice(topics.MUSCLE_JOINT_TORQUES, topics.CNS_JOINT_TORQUES),
                           "JointState topic whose effort drives the plant"),
     "step_size": Param(0.001, check_positive, "exchange step, s"),
     "duration": Param(2.0, check_positive, "run length, s (steps 0..duration/step_size)"),
-    "initial_position": Param([0.0], check_float_list, "q(0), rad"),
-    "initial_velocity": Param([0.0], check_float_list, "q_dot(0), rad/s"),
+    "initial_position": Param([0.0], check_float_list, "q(0) per joint, rad"),
+    "initial_velocity": Param([0.0], check_float_list, "q_dot(0) per joint, rad/s"),
     "mode": Param("lockstep", check_choice("lockstep", "free_running"), "stepping mode"),
     "lockstep_participants": Param([""], check_string_list,
                                    "'node:/topic[:max_lag_steps]' the plant waits for"),
-    "lockstep_timeout": Param(10.0, check_positive, "wall s to wait for a step's answers"),
+    "lockstep_timeout": Param(10.0, check_positive,
+                              "wall s to wait for a step's answers, once every participant has "
+                              "answered a first step"),
     "expected_subscribers": Param(0, None, "wait for this many /joint_states subscribers"),
-    "startup_timeout": Param(30.0, check_positive, "wall s to wait for the graph to be ready"),
+    "startup_timeout": Param(30.0, check_positive,
+                             "wall s to wait for the graph to be ready and to answer step 0"),
     "real_time_factor": Param(1.0, check_positive, "free_running: sim s per wall s"),
-    "progress_every": Param(0.25, check_non_negative, "print progress every this many sim s"),
+    "progress_every": Param(0.25, check_non_negative, "log progress every this many sim s"),
 }
 
 
-def plant_node_parameters(model: str) -> dict[str, Param]:
-    """Every parameter of a plant node running ``model``."""
-    return {**PLANT_NODE_PARAMETERS, **PLANT_PARAMETERS[model]}
+def plant_kind(body: Body) -> ModelKind:
+    return registry.kind("plant", body.plant.kind)
 
 
-def build_plant(model: str, values: Mapping[str, Any]) -> ForearmPlant | TorsoJointPlant:
-    """Build the plant ``model`` from its validated parameter values."""
-    if model == "forearm":
-        params = ForearmParameters(inertia=values["inertia"], mass=values["mass"],
-                                   gravity=values["gravity"],
-                                   weight_lever_arm=values["weight_lever_arm"],
-                                   external_force_lever_arm=values["external_force_lever_arm"])
-        return ForearmPlant(params, external_force=values["external_force"])
-    if model == "torso":
-        params = TorsoParameters(mass=values["mass"], base_to_com=values["base_to_com"],
-                                 principal_inertia=tuple(values["principal_inertia"]),
-                                 gravity=values["gravity"])
-        if values["gravity_moment"] > 0:
-            params = params.with_gravity_moment(values["gravity_moment"])
-        if values["restitution"] > 1.0:
-            raise ParameterError(f"parameter 'restitution' = {values['restitution']} must be <= 1")
-        return TorsoJointPlant(TorsoPlant(params, formulation=values["formulation"],
-                                          self_rotation_stop=bool(values["self_rotation_stop"]),
-                                          restitution=values["restitution"]))
-    raise ValueError(f"unknown plant model {model!r}; known: {sorted(PLANT_PARAMETERS)}")
+def plant_parameters(body: Body) -> dict[str, Param]:
+    """The plant kind's parameters with the body's defaults (``plant.parameters``)."""
+    return with_defaults(plant_kind(body).parameters, body.plant.parameters,
+                         f"{body.path}: plant.parameters")
+
+
+def build_plant(body: Body, values: Mapping[str, Any]) -> Any:
+    """The plant of ``body`` from its validated kind parameter values."""
+    return plant_kind(body).build(body, values)

@@ -14,6 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from neuromuscular_common import topics
+from neuromuscular_common.outputs import Output
+
 from .euler import inverse_rate_matrix, rate_matrix
 from .torso import TorsoParameters, TorsoPlant
 
@@ -22,7 +25,10 @@ class TorsoJointPlant:
     """:class:`arm_dynamics.torso.TorsoPlant` with the (q, q̇) interface of the forearm plant."""
 
     joint_names = TorsoPlant.joint_names
-    output_names = ("reaction", "constraint")
+    #: The extra per-step outputs the plant node publishes (stamped with the step of q, q̇, N).
+    outputs = (Output(topics.PLANT_REACTION, entities=("base",), fields=("fx", "fy", "fz")),
+               Output(topics.PLANT_CONSTRAINT, entities=("theta2_stop",),
+                      fields=("torque", "in_contact")))
 
     def __init__(self, plant: TorsoPlant) -> None:
         self.plant = plant
@@ -44,15 +50,13 @@ class TorsoJointPlant:
         theta = x[:3].copy()
         return theta, rate_matrix(theta) @ x[3:]
 
-    def outputs(self, q: np.ndarray, qd: np.ndarray, torque: np.ndarray) -> dict[str, np.ndarray]:
-        """Base reaction [fx, fy, fz] (N, inertial) and [τ, in_contact] of the stop at (q, q̇, N)."""
+    def output_values(self, q: np.ndarray, qd: np.ndarray,
+                      torque: np.ndarray) -> dict[str, np.ndarray]:
+        """Topic → value: base reaction [fx, fy, fz] (N, inertial) and [τ, in_contact] of the
+        stop at (q, q̇, N)."""
         x = self.state(q, qd)
         tau = self.plant.stop_torque(x, torque)
         contact = 1.0 if (self.plant.on_stop(x)
                           and self.plant.stop_torque_unclipped(x, torque) >= 0.0) else 0.0
-        return {"reaction": self.plant.reaction(x, torque), "constraint": np.array([tau, contact])}
-
-
-#: Layout of the plant's extra outputs: output → (topic entity, fields).
-OUTPUT_LAYOUT = {"reaction": (("base",), ("fx", "fy", "fz")),
-                 "constraint": (("theta2_stop",), ("torque", "in_contact"))}
+        return {topics.PLANT_REACTION: self.plant.reaction(x, torque),
+                topics.PLANT_CONSTRAINT: np.array([tau, contact])}

@@ -1,34 +1,48 @@
-"""The CNS models a controller node can run, with their parameter tables (ROS-free)."""
+"""The controller kinds the CNS node runs, with their parameter tables (ROS-free).
+
+Every controller is stepped the same way, ``step(t, state, reference) -> {topic: value}``
+(``state``/``reference`` are :class:`~neuromuscular_common.joint_state.JointSample`;
+``reference`` is None unless it comes from a topic), and declares what it publishes
+(``outputs``) and which of its topics closes the loop (``lockstep_topic``). A body file names
+the kinds it supports (``controllers:``) with the defaults of their parameters, and the
+registry maps kinds to the :class:`~neuromuscular_common.registry.ModelKind` objects here:
+
+================== ============================================ =============================
+kind               law                                          publishes
+================== ============================================ =============================
+gain_programming   K 4.11-4.15, on-line Bsp, delay amplification /cns/command (+ reference)
+lyapunov           K 3.73, body torque                          /cns/joint_torques, /cns/lyapunov
+soft_constraint    K 3.99, body torque                          /cns/joint_torques
+bias_pole_placement K 5.5: gravity bias + pole-placed feedback  /cns/command, /cns/plane_control
+                                                                (+ reference)
+================== ============================================ =============================
+"""
 from __future__ import annotations
 
 from typing import Any, Mapping
 
 import numpy as np
 
+from neuromuscular_common import registry, topics
+from neuromuscular_common.body import Body, BodyError
+from neuromuscular_common.joint_state import JointSample
+from neuromuscular_common.outputs import JointValues, Output
 from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite,
-                                             check_names, check_positive)
+                                             check_float_list, check_positive, float_list,
+                                             with_defaults)
+from neuromuscular_common.registry import ModelKind
 
-from .forearm_cns import ForearmCNS
 from .gain_programming import DelayAmplification, InternalModel, VelocityGainSchedule
-from .torso_cns import TorsoCNS
+from .programmed_cns import COMMAND_FIELDS, ProgrammedCNS, ProgrammedJoint
+from .torso_cns import LYAPUNOV_FIELDS, PLANE_FIELDS, TorsoCNS
+from .torso_muscle_model import PLANES
 
-
-def _three(name: str, values: Any) -> list[float]:
-    values = [check_finite(f"{name}[{i}]", v) for i, v in enumerate(values)]
-    if len(values) != 3:
-        raise ParameterError(f"parameter '{name}' has {len(values)} values, expected 3")
-    return values
-
-
-def _three_positive(name: str, values: Any) -> list[float]:
-    values = _three(name, values)
-    if any(v <= 0 for v in values):
-        raise ParameterError(f"parameter '{name}' = {values} must be > 0")
-    return values
+_REFERENCE = Output(topics.REFERENCE_JOINT_STATES, topics.JOINT_STATE_TYPE)
+_TORQUES = Output(topics.CNS_JOINT_TORQUES, topics.JOINT_STATE_TYPE)
 
 
 def _poles(name: str, values: Any) -> list[float]:
-    values = [check_finite(f"{name}[{i}]", v) for i, v in enumerate(values)]
+    values = check_float_list(name, values)
     if values and (len(values) != 2 or any(v >= 0 for v in values)):
         raise ParameterError(f"parameter '{name}' = {values} must be two negative real poles "
                              "(or [] for no feedback on the plane)")
@@ -42,136 +56,302 @@ def _check_gain_at_least_one(name: str, value: float) -> float:
     return value
 
 
-CONTROLLER_PARAMETERS: dict[str, dict[str, Param]] = {
-    "forearm": {
-        "muscle_names": Param(["biceps", "triceps"], check_names, "muscles, in array order"),
-        "flexor": Param("biceps", None, "the flexor muscle (K: f)"),
-        "extensor": Param("triceps", None, "the extensor muscle (K: e)"),
-        "target_position": Param(0.2, check_finite,
-                                 "generated reference: target elbow angle θp, rad"),
-        "inertia": Param(0.2, check_positive, "internal model: I, kg m^2"),
-        "mass": Param(1.85, check_positive, "internal model: m, kg"),
-        "gravity": Param(9.8, check_positive, "internal model: g, m/s^2"),
-        "weight_lever_arm": Param(0.25, check_positive, "internal model: l, m"),
-        "muscle_moment_arm": Param(0.05, check_positive, "internal model: a, m"),
-        "recruitment_gain": Param(8000.0, check_positive, "internal model: F0, N"),
-        "viscosity": Param(80.0, check_positive, "internal model: B, N s/m"),
-        "external_force": Param(0.0, check_finite,
-                                "internal model: anticipated wrist force resisting extension, N"),
-        "external_force_lever_arm": Param(0.30, check_positive, "internal model: its lever arm, m"),
-        "dynamic_gain_initial": Param(0.01, check_positive, "Bsp floor at onset, s/m"),
-        "dynamic_gain_time_constant": Param(0.5, check_positive, "Bsp floor rise time constant, s"),
-        "dynamic_gain_maximum": Param(1.4, check_positive, "Bsp cap, s/m (K Fig 4.8)"),
-        "arrival_tolerance": Param(1e-4, check_positive, "target reached within this, rad"),
-        "delayed_gain_initial": Param(1.0, _check_gain_at_least_one,
-                                      "amplification of the delayed spindle signal at onset "
-                                      "(1 = none; K 4.4 case 4 uses 2)"),
-        "delayed_gain_time_constant": Param(0.2, check_positive, "its decay to 1, s"),
-    },
-    "torso": {
-        "law": Param("lyapunov", check_choice("lyapunov", "soft", "muscles"),
-                     "lyapunov (K 3.73), soft (K 3.99) or muscles (K 5.5)"),
-        "reference_source": Param("generator", check_choice("generator", "topic"),
-                                  "law muscles: generator (quintic to target_position) or topic "
-                                  "(follow /reference/joint_states, e.g. from bag_player)"),
-        "mass": Param(41.0, check_positive, "internal model: m, kg (K Table 3.1)"),
-        "base_to_com": Param(0.42, check_positive, "internal model: l, m"),
-        "principal_inertia": Param([2.7, 0.4, 2.7], _three_positive,
-                                   "internal model: J1, J2, J3, kg m^2"),
-        "gravity": Param(9.81, check_positive, "internal model: g, m/s^2"),
-        "position_gain": Param([100.0, 100.0, 100.0], _three_positive,
-                               "lyapunov: diagonal K1, N m/rad (K 3.80: 100 I); K2 = J0"),
-        "soft_sagittal_stiffness": Param(53.24, check_finite, "soft: S12, N m/rad (K 3.99)"),
-        "soft_coronal_stiffness": Param(13.3, check_finite, "soft: S22, N m/rad (K 3.99)"),
-        "soft_damping": Param(2.7, check_finite, "soft: K, N m s/rad (K 3.99)"),
-        "soft_c0": Param(22.6, check_finite, "soft: C0 as printed (K 3.99)"),
-        "soft_g0": Param(0.9, check_finite, "soft: G0, m/s^2 (K 3.99)"),
-        "target_position": Param([0.2, 0.0, 0.0], _three,
-                                 "muscles: target θ, rad (K 5.5 case 1: θ1 = 0.2)"),
-        "reference_start": Param([0.0, 0.0, 0.0], _three, "muscles: reference θ at t = 0, rad"),
-        "reference_duration": Param(0.5, check_positive,
-                                    "muscles: quintic reference rise time, s (Fig. 5.9: ≈0.5 s)"),
-        "recruitment_gain": Param(8000.0, check_positive, "muscles: K0, N (Table 5.1)"),
-        "muscle_stiffness": Param(38.26, check_positive, "muscles: K, N/rad (Table 5.1)"),
-        "muscle_viscosity": Param(80.0, check_positive, "muscles: B, N s/rad (Table 5.1)"),
-        "spindle_position_gain": Param(0.1546, check_finite, "muscles: Ksp, 1/rad (Table 5.1)"),
-        "spindle_velocity_gain": Param(0.01, check_finite, "muscles: Bsp, s/rad (Table 5.1)"),
-        "design_gravity_moment": Param(176.1, check_positive,
-                                       "muscles: gravity stiffness of the pole-placement model, "
-                                       "N m (K ch. 5 tables; Table 3.1 gives 168.9)"),
-        "design_base_inertia": Param([10.0, 0.4, 10.0], _three_positive,
-                                     "muscles: J0 of the pole-placement model, kg m^2 (Table 3.1)"),
-        "sagittal_poles": Param([-2.128, -2.128], _poles,
-                                "muscles: closed-loop θ1 poles, 1/s (K 5.5: k1 = 0.0383, k2 = 0.018)"),
-        "transversal_poles": Param([-20.0, -46.37], _poles,
-                                   "muscles: closed-loop θ2 poles (K prints no θ2 gains: the slow "
-                                   "spindle-loop pole −9.62 moved to −20 keeps abs(θ2) < 0.01 in 3-D)"),
-        "coronal_poles": Param([-2.128, -2.128], _poles, "muscles: closed-loop θ3 poles, 1/s"),
-    },
-}
-
+#: Parameters of the CNS node itself, whatever the controller.
 CNS_NODE_PARAMETERS: dict[str, Param] = {
-    "model": Param("forearm", check_choice(*CONTROLLER_PARAMETERS), "CNS model"),
+    "body": Param("", None, "body name (bodies/ search path) or body file path"),
+    "controller": Param("", None, "controller kind (empty: the body's default_controller)"),
     "reference_source": Param("generator", check_choice("generator", "topic"),
-                              "generator: constant target_position; topic: follow "
-                              "/reference/joint_states (e.g. replayed from a bag)"),
+                              "generator: the controller's own reference (published on "
+                              "/reference/joint_states); topic: follow /reference/joint_states "
+                              "(e.g. replayed from a bag)"),
 }
 
 
-def cns_node_parameters(model: str) -> dict[str, Param]:
-    return {**CNS_NODE_PARAMETERS, **CONTROLLER_PARAMETERS[model]}
+class _Controller:
+    """Common shape of the controllers: outputs, loop-closing topic, reference handling."""
+
+    lockstep_topic = topics.CNS_COMMAND
+    can_follow_reference = True
+
+    def __init__(self, body: Body, reference_source: str, outputs: tuple[Output, ...]) -> None:
+        self.body = body
+        self.follows_reference = reference_source == "topic"
+        if self.follows_reference and not self.can_follow_reference:
+            raise ParameterError(f"reference_source: topic needs a controller that follows a "
+                                 f"reference; {type(self).__name__} follows none")
+        generated = (_REFERENCE,) if self.can_follow_reference and not self.follows_reference else ()
+        self.outputs = outputs + generated
 
 
-def build_torso_controller(values: Mapping[str, Any]) -> TorsoCNS:
-    from arm_dynamics.torso import TorsoParameters
-    from muscle_model.torso_muscles import TorsoMuscleParameters
+class GainProgramming(_Controller):
+    """K 4.5-4.15 for each joint's flexor/extensor pair (:class:`.programmed_cns.ProgrammedCNS`).
 
-    from .lyapunov import SoftConstraintGains
+    Each joint of the body needs one antagonist pair spanning it; the muscle with the negative
+    moment arm (pulling toward −θ) is its flexor. The reference is the target position per
+    joint (``target_position``), held from t = 0.
+    """
 
-    params = TorsoParameters(mass=values["mass"], base_to_com=values["base_to_com"],
-                             principal_inertia=tuple(values["principal_inertia"]),
-                             gravity=values["gravity"])
-    try:
-        design = TorsoParameters.from_base_inertia(
-            values["design_base_inertia"], values["mass"], values["base_to_com"]
-        ).with_gravity_moment(values["design_gravity_moment"])
-    except ValueError as exc:
-        raise ParameterError(f"parameter 'design_base_inertia': {exc}") from None
-    poles = {j: tuple(values[f"{plane}_poles"])
-             for j, plane in enumerate(("sagittal", "transversal", "coronal"))
-             if values[f"{plane}_poles"]}
-    return TorsoCNS(
-        law=values["law"], params=params, position_gain=np.array(values["position_gain"]),
-        soft=SoftConstraintGains(values["soft_sagittal_stiffness"], values["soft_coronal_stiffness"],
-                                 values["soft_damping"], values["soft_c0"], values["soft_g0"],
-                                 values["gravity"]),
-        muscles=TorsoMuscleParameters(values["recruitment_gain"], values["muscle_stiffness"],
-                                      values["muscle_viscosity"]),
-        spindle_position_gain=values["spindle_position_gain"],
-        spindle_velocity_gain=values["spindle_velocity_gain"],
-        target=np.array(values["target_position"]),
-        reference_start=np.array(values["reference_start"]),
-        reference_duration=values["reference_duration"], design_params=design, poles=poles)
-
-
-def build_controller(model: str, values: Mapping[str, Any]) -> ForearmCNS | TorsoCNS:
-    if model == "torso":
-        return build_torso_controller(values)
-    if model != "forearm":
-        raise ValueError(f"unknown CNS model {model!r}; known: {sorted(CONTROLLER_PARAMETERS)}")
-    try:
-        return ForearmCNS(
-            muscle_names=values["muscle_names"], flexor=values["flexor"],
-            extensor=values["extensor"],
-            model=InternalModel(values["inertia"], values["mass"], values["gravity"],
-                                values["weight_lever_arm"], values["muscle_moment_arm"],
-                                values["recruitment_gain"], values["viscosity"],
-                                values["external_force"], values["external_force_lever_arm"]),
+    def __init__(self, body: Body, values: Mapping[str, Any], reference_source: str) -> None:
+        super().__init__(body, reference_source,
+                         (Output(topics.CNS_COMMAND, entities=body.muscle_names,
+                                 fields=COMMAND_FIELDS),))
+        names = body.joint_names
+        for key in ("target_position", "inertia", "mass", "weight_lever_arm", "muscle_moment_arm",
+                    "external_force", "external_force_lever_arm"):
+            if len(values[key]) != len(names):
+                raise ParameterError(f"parameter '{key}' has {len(values[key])} values, expected "
+                                     f"{len(names)} (one per joint {list(names)})")
+        joints = []
+        for j, joint in enumerate(names):
+            flexor, extensor = self._pair(body, joint)
+            model = InternalModel(values["inertia"][j], values["mass"][j], values["gravity"],
+                                  values["weight_lever_arm"][j], values["muscle_moment_arm"][j],
+                                  values["recruitment_gain"], values["viscosity"],
+                                  values["external_force"][j], values["external_force_lever_arm"][j])
+            joints.append(ProgrammedJoint(joint, flexor, extensor, model))
+        self.target = np.array(values["target_position"])
+        self.cns = ProgrammedCNS(
+            body.muscle_names, joints,
             velocity_gain=VelocityGainSchedule(values["dynamic_gain_initial"],
                                                values["dynamic_gain_time_constant"],
                                                values["dynamic_gain_maximum"],
                                                values["arrival_tolerance"]),
             amplification=DelayAmplification(values["delayed_gain_initial"],
-                                             values["delayed_gain_time_constant"]))
+                                              values["delayed_gain_time_constant"]))
+
+    @staticmethod
+    def _pair(body: Body, joint: str) -> tuple[int, int]:
+        names = body.muscle_names
+        on_joint = [(a, b) for a, b in body.antagonist_pairs
+                    if body.muscles[names.index(a)].joint == joint
+                    and body.muscles[names.index(b)].joint == joint]
+        if len(on_joint) != 1:
+            raise BodyError(f"{body.path}: gain_programming needs exactly one antagonist pair on "
+                            f"joint {joint!r}, found {on_joint}")
+        arms = dict(zip(names, body.muscle_parameter("moment_arm")))
+        a, b = on_joint[0]
+        if arms[a] * arms[b] >= 0:
+            raise BodyError(f"{body.path}: the pair {a}/{b} on {joint!r} needs moment arms of "
+                            f"opposite signs (flexor < 0 < extensor), got {arms[a]}, {arms[b]}")
+        flexor, extensor = (a, b) if arms[a] < 0 else (b, a)
+        return names.index(flexor), names.index(extensor)
+
+    def step(self, t: float, state: JointSample, reference: JointSample | None) -> dict[str, Any]:
+        target = self.target if reference is None else reference.position
+        out = {topics.CNS_COMMAND: self.cns.step(t, target, state.position, state.velocity).command()}
+        if not self.follows_reference:
+            n = len(target)
+            out[topics.REFERENCE_JOINT_STATES] = JointValues(list(target), [0.0] * n, [0.0] * n)
+        return out
+
+
+GAIN_PROGRAMMING_PARAMETERS: dict[str, Param] = {
+    "target_position": Param([0.2], check_float_list,
+                             "generated reference: target angle θp per joint, rad"),
+    "inertia": Param([0.2], float_list(positive=True), "internal model: I per joint, kg m^2"),
+    "mass": Param([1.85], float_list(positive=True), "internal model: m per joint, kg"),
+    "gravity": Param(9.8, check_positive, "internal model: g, m/s^2"),
+    "weight_lever_arm": Param([0.25], float_list(positive=True), "internal model: l per joint, m"),
+    "muscle_moment_arm": Param([0.05], float_list(positive=True), "internal model: a per joint, m"),
+    "recruitment_gain": Param(8000.0, check_positive, "internal model: F0, N"),
+    "viscosity": Param(80.0, check_positive, "internal model: B, N s/m"),
+    "external_force": Param([0.0], check_float_list,
+                            "internal model: anticipated force per joint resisting extension, N"),
+    "external_force_lever_arm": Param([0.30], float_list(positive=True),
+                                      "internal model: its lever arm per joint, m"),
+    "dynamic_gain_initial": Param(0.01, check_positive, "Bsp floor at onset, s/m"),
+    "dynamic_gain_time_constant": Param(0.5, check_positive, "Bsp floor rise time constant, s"),
+    "dynamic_gain_maximum": Param(1.4, check_positive, "Bsp cap, s/m (K Fig 4.8)"),
+    "arrival_tolerance": Param(1e-4, check_positive, "target reached within this, rad"),
+    "delayed_gain_initial": Param(1.0, _check_gain_at_least_one,
+                                  "amplification of the delayed spindle signal at onset "
+                                  "(1 = none; K 4.4 case 4 uses 2)"),
+    "delayed_gain_time_constant": Param(0.2, check_positive, "its decay to 1, s"),
+}
+
+
+class _TorsoLaw(_Controller):
+    """A law of :class:`.torso_cns.TorsoCNS` (K ch. 3 and 5) as a controller kind."""
+
+    law = ""
+
+    def __init__(self, body: Body, values: Mapping[str, Any], reference_source: str,
+                 outputs: tuple[Output, ...]) -> None:
+        super().__init__(body, reference_source, outputs)
+        self.cns = build_torso_law(self.law, values)
+
+    def step(self, t: float, state: JointSample, reference: JointSample | None) -> dict[str, Any]:
+        ref = None if reference is None else (reference.position, reference.velocity)
+        return self.publish(self.cns.step(t, state.position, state.velocity, ref))
+
+
+class Lyapunov(_TorsoLaw):
+    """K 3.73: body torque N on /cns/joint_torques, and V, V̇ (K 3.74, 3.79)."""
+
+    law = "lyapunov"
+    lockstep_topic = topics.CNS_JOINT_TORQUES
+    can_follow_reference = False
+
+    def __init__(self, body: Body, values: Mapping[str, Any], reference_source: str) -> None:
+        super().__init__(body, values, reference_source,
+                         (_TORQUES, Output(topics.CNS_LYAPUNOV, entities=("lyapunov",),
+                                           fields=LYAPUNOV_FIELDS)))
+
+    def publish(self, out) -> dict[str, Any]:
+        return {topics.CNS_JOINT_TORQUES: JointValues(effort=out.torque),
+                topics.CNS_LYAPUNOV: out.lyapunov[None, :]}
+
+
+class SoftConstraint(_TorsoLaw):
+    """K 3.99: the soft self-rotation law, body torque N on /cns/joint_torques."""
+
+    law = "soft"
+    lockstep_topic = topics.CNS_JOINT_TORQUES
+    can_follow_reference = False
+
+    def __init__(self, body: Body, values: Mapping[str, Any], reference_source: str) -> None:
+        super().__init__(body, values, reference_source, (_TORQUES,))
+
+    def publish(self, out) -> dict[str, Any]:
+        return {topics.CNS_JOINT_TORQUES: JointValues(effort=out.torque)}
+
+
+class BiasPolePlacement(_TorsoLaw):
+    """K 5.5: gravity bias + pole-placed feedback per plane, α and γ drive to the six muscles."""
+
+    law = "muscles"
+
+    def __init__(self, body: Body, values: Mapping[str, Any], reference_source: str) -> None:
+        super().__init__(body, values, reference_source,
+                         (Output(topics.CNS_COMMAND, entities=body.muscle_names,
+                                 fields=COMMAND_FIELDS),
+                          Output(topics.CNS_PLANE_CONTROL, entities=PLANES, fields=PLANE_FIELDS)))
+
+    def publish(self, out) -> dict[str, Any]:
+        values = {topics.CNS_COMMAND: out.command, topics.CNS_PLANE_CONTROL: out.planes}
+        if not self.follows_reference:
+            ref, ref_dot = out.reference
+            values[topics.REFERENCE_JOINT_STATES] = JointValues(ref, ref_dot, [0.0] * len(ref))
+        return values
+
+
+_TORSO_MODEL: dict[str, Param] = {
+    "mass": Param(41.0, check_positive, "internal model: m, kg (K Table 3.1)"),
+    "base_to_com": Param(0.42, check_positive, "internal model: l, m"),
+    "principal_inertia": Param([2.7, 0.4, 2.7], float_list(3, positive=True),
+                               "internal model: J1, J2, J3, kg m^2"),
+    "gravity": Param(9.81, check_positive, "internal model: g, m/s^2"),
+}
+
+LYAPUNOV_PARAMETERS: dict[str, Param] = {
+    **_TORSO_MODEL,
+    "position_gain": Param([100.0, 100.0, 100.0], float_list(3, positive=True),
+                           "diagonal K1, N m/rad (K 3.80: 100 I); K2 = J0"),
+}
+
+SOFT_CONSTRAINT_PARAMETERS: dict[str, Param] = {
+    "soft_sagittal_stiffness": Param(53.24, check_finite, "S12, N m/rad (K 3.99)"),
+    "soft_coronal_stiffness": Param(13.3, check_finite, "S22, N m/rad (K 3.99)"),
+    "soft_damping": Param(2.7, check_finite, "K, N m s/rad (K 3.99)"),
+    "soft_c0": Param(22.6, check_finite, "C0 as printed (K 3.99)"),
+    "soft_g0": Param(0.9, check_finite, "G0, m/s^2 (K 3.99)"),
+    "gravity": Param(9.81, check_positive, "g, m/s^2"),
+}
+
+BIAS_POLE_PLACEMENT_PARAMETERS: dict[str, Param] = {
+    **_TORSO_MODEL,
+    "target_position": Param([0.2, 0.0, 0.0], float_list(3),
+                             "target θ, rad (K 5.5 case 1: θ1 = 0.2)"),
+    "reference_start": Param([0.0, 0.0, 0.0], float_list(3), "reference θ at t = 0, rad"),
+    "reference_duration": Param(0.5, check_positive,
+                                "quintic reference rise time, s (Fig. 5.9: ≈0.5 s)"),
+    "recruitment_gain": Param(8000.0, check_positive, "K0, N (Table 5.1)"),
+    "muscle_stiffness": Param(38.26, check_positive, "K, N/rad (Table 5.1)"),
+    "muscle_viscosity": Param(80.0, check_positive, "B, N s/rad (Table 5.1)"),
+    "spindle_position_gain": Param(0.1546, check_finite, "Ksp, 1/rad (Table 5.1)"),
+    "spindle_velocity_gain": Param(0.01, check_finite, "Bsp, s/rad (Table 5.1)"),
+    "design_gravity_moment": Param(176.1, check_positive,
+                                   "gravity stiffness of the pole-placement model, N m "
+                                   "(K ch. 5 tables; Table 3.1 gives 168.9)"),
+    "design_base_inertia": Param([10.0, 0.4, 10.0], float_list(3, positive=True),
+                                 "J0 of the pole-placement model, kg m^2 (Table 3.1)"),
+    "sagittal_poles": Param([-2.128, -2.128], _poles,
+                            "closed-loop θ1 poles, 1/s (K 5.5: k1 = 0.0383, k2 = 0.018)"),
+    "transversal_poles": Param([-20.0, -46.37], _poles,
+                               "closed-loop θ2 poles (K prints no θ2 gains: the slow "
+                               "spindle-loop pole −9.62 moved to −20 keeps abs(θ2) < 0.01 in 3-D)"),
+    "coronal_poles": Param([-2.128, -2.128], _poles, "closed-loop θ3 poles, 1/s"),
+}
+
+
+def build_torso_law(law: str, values: Mapping[str, Any]) -> TorsoCNS:
+    """The :class:`TorsoCNS` of one law from its kind's parameter values (others: defaults)."""
+    from arm_dynamics.torso import TorsoParameters
+    from muscle_model.torso_muscles import TorsoMuscleParameters
+
+    from .lyapunov import SoftConstraintGains
+
+    v = {name: spec.default for table in (_TORSO_MODEL, LYAPUNOV_PARAMETERS,
+                                           SOFT_CONSTRAINT_PARAMETERS,
+                                           BIAS_POLE_PLACEMENT_PARAMETERS)
+         for name, spec in table.items()}
+    v.update(values)
+    params = TorsoParameters(mass=v["mass"], base_to_com=v["base_to_com"],
+                             principal_inertia=tuple(v["principal_inertia"]), gravity=v["gravity"])
+    design, poles = None, {}
+    if law == "muscles":
+        try:
+            design = TorsoParameters.from_base_inertia(
+                v["design_base_inertia"], v["mass"], v["base_to_com"]
+            ).with_gravity_moment(v["design_gravity_moment"])
+        except ValueError as exc:
+            raise ParameterError(f"parameter 'design_base_inertia': {exc}") from None
+        poles = {j: tuple(v[f"{plane}_poles"]) for j, plane in enumerate(PLANES)
+                 if v[f"{plane}_poles"]}
+    return TorsoCNS(
+        law=law, params=params, position_gain=np.array(v["position_gain"]),
+        soft=SoftConstraintGains(v["soft_sagittal_stiffness"], v["soft_coronal_stiffness"],
+                                 v["soft_damping"], v["soft_c0"], v["soft_g0"], v["gravity"]),
+        muscles=TorsoMuscleParameters(v["recruitment_gain"], v["muscle_stiffness"],
+                                      v["muscle_viscosity"]),
+        spindle_position_gain=v["spindle_position_gain"],
+        spindle_velocity_gain=v["spindle_velocity_gain"],
+        target=np.array(v["target_position"]), reference_start=np.array(v["reference_start"]),
+        reference_duration=v["reference_duration"], design_params=design, poles=poles)
+
+
+GAIN_PROGRAMMING = ModelKind(GAIN_PROGRAMMING_PARAMETERS, GainProgramming,
+                             "K 4.11-4.15: gain programming of flexor/extensor pairs")
+LYAPUNOV = ModelKind(LYAPUNOV_PARAMETERS, Lyapunov, "K 3.73: Lyapunov feedback torque")
+SOFT_CONSTRAINT = ModelKind(SOFT_CONSTRAINT_PARAMETERS, SoftConstraint,
+                            "K 3.99: soft self-rotation constraint torque")
+BIAS_POLE_PLACEMENT = ModelKind(BIAS_POLE_PLACEMENT_PARAMETERS, BiasPolePlacement,
+                                "K 5.5: gravity bias + pole-placed feedback to muscles")
+
+
+def controller_name(body: Body, controller: str) -> str:
+    """The controller kind a node runs: the parameter, else the body's default."""
+    name = controller or body.default_controller
+    if not name:
+        raise BodyError(f"{body.path}: body {body.name!r} names no controller; set 'controller'")
+    body.controller_defaults(name)   # the body must support it
+    return name
+
+
+def controller_parameters(body: Body, controller: str) -> dict[str, Param]:
+    """The controller kind's parameters with the body's defaults (``controllers.<kind>``)."""
+    name = controller_name(body, controller)
+    return with_defaults(registry.kind("controller", name).parameters,
+                         body.controller_defaults(name), f"{body.path}: controllers.{name}")
+
+
+def build_controller(body: Body, controller: str, values: Mapping[str, Any],
+                     reference_source: str = "generator") -> Any:
+    """The controller ``controller`` (or the body's default) for ``body``."""
+    name = controller_name(body, controller)
+    try:
+        return registry.kind("controller", name).build(body, values, reference_source)
     except ValueError as exc:
+        if isinstance(exc, ParameterError):
+            raise
         raise ParameterError(str(exc)) from None

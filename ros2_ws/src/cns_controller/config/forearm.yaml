@@ -1,21 +1,12 @@
-# CNS gain programming for the forearm (K 4.5-4.15). Internal model = Table 4.1.
+# CNS gain programming for the forearm (K 4.5-4.15). Its internal model (Table 4.1) is the body
+# file's controllers.gain_programming section (neuromuscular_common/bodies/forearm.yaml).
 cns_controller:
   ros__parameters:
-    model: forearm
+    body: forearm
+    controller: gain_programming
     reference_source: generator   # or 'topic': follow /reference/joint_states (bag replay)
-    muscle_names: [biceps, triceps]
-    flexor: biceps
-    extensor: triceps
-    target_position: 0.2          # θp, rad (generator)
-    inertia: 0.2
-    mass: 1.85
-    gravity: 9.8
-    weight_lever_arm: 0.25
-    muscle_moment_arm: 0.05
-    recruitment_gain: 8000.0
-    viscosity: 80.0
-    external_force: 0.0               # anticipated wrist load, N (case 5: 2.0)
-    external_force_lever_arm: 0.30    # m
+    target_position: [0.2]        # θp per joint, rad (generator)
+    external_force: [0.0]         # anticipated wrist load per joint, N (case 5: 2.0)
     dynamic_gain_initial: 0.01        # Bsp floor at onset, s/m (our law; K prints none)
     dynamic_gain_time_constant: 0.5   # s
     dynamic_gain_maximum: 1.4         # s/m (K Fig 4.8)

@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from cns_controller.forearm_cns import ForearmCNS
+from cns_controller.gain_programming import InternalModel
+from cns_controller.programmed_cns import ProgrammedCNS, ProgrammedJoint
 from cns_controller.gain_programming import (DelayAmplification, InternalModel,
                                              VelocityGainSchedule, program_gains)
 
@@ -46,14 +47,23 @@ def test_amplification_decays_from_initial_to_one():
 
 
 def test_cns_outputs_per_muscle_and_restarts_schedules_on_a_new_target():
-    cns = ForearmCNS(["biceps", "triceps"], "biceps", "triceps")
-    out = cns.step(0.0, 0.2, 0.0, 0.0)
+    cns = ProgrammedCNS(["biceps", "triceps"], [ProgrammedJoint("elbow", 0, 1)])
+    out = cns.step(0.0, [0.2], [0.0], [0.0])
     assert out.alpha_drive[0] == 0.0 and out.alpha_drive[1] > 0
     np.testing.assert_allclose(out.static_gain, program_gains(0.2).spindle_position_gain)
-    late = cns.step(1.9, 0.2, 0.2, 0.0)
+    late = cns.step(1.9, [0.2], [0.2], [0.0])
     assert late.dynamic_gain[0] == 1.4
-    assert cns.step(2.0, 0.3, 0.2, 0.0).dynamic_gain[0] < 0.02  # new onset
-    with pytest.raises(ValueError, match="extension targets"):
-        cns.step(2.1, -0.1, 0.2, 0.0)
-    with pytest.raises(ValueError, match="flexor 'bicep' is not one of"):
-        ForearmCNS(["biceps", "triceps"], "bicep", "triceps")
+    assert cns.step(2.0, [0.3], [0.2], [0.0]).dynamic_gain[0] < 0.02  # new onset
+    with pytest.raises(ValueError, match="elbow: target angle -0.1 rad.*extension targets"):
+        cns.step(2.1, [-0.1], [0.2], [0.0])
+
+
+def test_each_joint_is_programmed_from_its_own_internal_model_and_pair():
+    light = InternalModel(inertia=0.05, mass=0.5, weight_lever_arm=0.1)
+    cns = ProgrammedCNS(["f0", "e0", "f1", "e1"],
+                        [ProgrammedJoint("j0", 0, 1), ProgrammedJoint("j1", 2, 3, light)])
+    out = cns.step(0.0, [0.2, 0.3], [0.0, 0.0], [0.0, 0.0])
+    np.testing.assert_array_equal(out.static_gain[:2], program_gains(0.2).spindle_position_gain)
+    np.testing.assert_array_equal(out.static_gain[2:], program_gains(0.3, light).spindle_position_gain)
+    assert out.alpha_drive[3] == program_gains(0.3, light).extensor_command
+    assert out.alpha_drive[0] == out.alpha_drive[2] == 0.0

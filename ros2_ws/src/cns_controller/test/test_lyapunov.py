@@ -121,15 +121,20 @@ def test_case_3_hard_stop_with_the_soft_law():
     """K 3.8 case 3: pressed on the stop at t = 0 (τ ≈ 35), contact lost, made again several
     times; θ2 never below the stop; τ ≥ 0, and 0 out of contact."""
     plant = TorsoPlant(P, self_rotation_stop=True)
+    atol = 1e-11
     sim = simulate_with_stop(plant, CASE_1, soft_feedback, 4.0, sample_dt=0.005, rtol=1e-9,
-                             atol=1e-11)
+                             atol=atol)
     assert sim.in_contact[0] and sim.stop_torque[0] == pytest.approx(37.2, rel=0.02)
     assert sim.contact_intervals[0][0] == 0.0 and sim.contact_intervals[0][1] < 1.0
     assert len(sim.contact_intervals) >= 3
     assert sim.x[:, 1].min() > -1e-6
     assert np.all(sim.stop_torque >= 0.0)
     assert np.all(sim.stop_torque[~sim.in_contact] == 0.0)
-    assert np.all(sim.x[~sim.in_contact, 1] >= -1e-12)
+    # Off the stop θ2 ≥ 0 up to the integrator's own error: solve_ivp keeps each step's local
+    # error near atol (θ2 ≈ 0 here, so rtol adds nothing), and a release sample sits a few such
+    # steps from the event. A bound of 1e-12, below atol, held on one CPU and not on another
+    # (−4.8e-12 on an Intel Xeon): 100·atol is the solver's tolerance with room for that.
+    assert np.all(sim.x[~sim.in_contact, 1] >= -100 * atol)
     in_contact = np.flatnonzero(sim.in_contact)
     unclipped = np.array([plant.stop_torque_unclipped(sim.x[i], soft_feedback(sim.t[i], sim.x[i]))
                           for i in in_contact])

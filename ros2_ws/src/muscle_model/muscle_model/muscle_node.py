@@ -14,20 +14,21 @@ from std_msgs.msg import Float64MultiArray
 from neuromuscular_common import topics
 from neuromuscular_common.joint_state import from_joint_state, to_joint_state
 from neuromuscular_common.node_runtime import run
+from neuromuscular_common.body import load_body
 from neuromuscular_common.parameters import declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import from_message, to_message
 from neuromuscular_common.step_sync import StepAssembler
 
-from .muscles import (KINEMATICS_FIELDS, MUSCLE_NODE_PARAMETERS, MUSCLE_PARAMETERS, STATE_FIELDS,
-                      build_muscles)
+from .muscles import (KINEMATICS_FIELDS, MUSCLE_NODE_PARAMETERS, STATE_FIELDS, build_muscles,
+                      forces_from, kinematics_table, muscle_parameters)
 
 
 class MuscleNode(Node):
     def __init__(self) -> None:
         super().__init__("muscle_model")
-        p = declare_all(self, MUSCLE_NODE_PARAMETERS)
-        self.model = build_muscles(p["model"], declare_all(self, MUSCLE_PARAMETERS[p["model"]]))
+        body = load_body(declare_all(self, MUSCLE_NODE_PARAMETERS)["body"])
+        self.model = build_muscles(body, declare_all(self, muscle_parameters(body)))
         self.error: str | None = None
         qos = lockstep_qos()
         self.kinematics_pub = self.create_publisher(Float64MultiArray, topics.MUSCLE_KINEMATICS, qos)
@@ -59,16 +60,13 @@ class MuscleNode(Node):
             self.error = (f"{topics.JOINT_STATES}: joints {list(sample.names)} do not match the "
                           f"muscle model's {list(self.model.joint_names)}")
             return
-        table = self.model.kinematics(sample.position, sample.velocity)
+        table = kinematics_table(self.model, sample)
         self.kinematics_pub.publish(to_message(stamp_ns, self.model.muscle_names,
                                                KINEMATICS_FIELDS, table))
         self.drive.add("kinematics", stamp_ns, None)
 
     def _on_drive(self, stamp_ns: int, inputs: dict) -> None:
-        command = inputs[topics.CNS_COMMAND]
-        reflex = inputs[topics.REFLEX_DRIVE]
-        out = self.model.forces(command.column("alpha_drive"), command.column("stiffness"),
-                                reflex.column("reflex_drive"))
+        out = forces_from(self.model, inputs[topics.CNS_COMMAND], inputs[topics.REFLEX_DRIVE])
         self.state_pub.publish(to_message(stamp_ns, self.model.muscle_names, STATE_FIELDS,
                                           out.state()))
         self.torque_pub.publish(to_joint_state(stamp_ns, self.model.joint_names,

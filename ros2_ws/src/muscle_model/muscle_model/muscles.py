@@ -11,43 +11,29 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_float_list,
-                                             check_names, check_positive)
+from neuromuscular_common import registry
+from neuromuscular_common.body import Body, BodyError
+from neuromuscular_common.joint_state import JointSample
+from neuromuscular_common.parameters import Param, check_positive, check_required, with_defaults
+from neuromuscular_common.registry import ModelKind
+from neuromuscular_common.stamped_array import StampedArray
 
-from .forearm_geometry import ElbowMomentArmGeometry, MuscleKinematics
 from .linear_hill import LinearHillParameters, linear_hill_force
+from .moment_arm_geometry import ConstantMomentArmGeometry, MuscleKinematics
 
 KINEMATICS_FIELDS = ("length", "velocity", "stretch", "stretch_velocity")
 STATE_FIELDS = ("force", "activation", "fibre_length", "fibre_velocity", "optimal_length",
                 "max_isometric_force", "drive")
 
-MUSCLE_PARAMETERS: dict[str, dict[str, Param]] = {
-    "forearm": {
-        "muscle_names": Param(["biceps", "triceps"], check_names, "muscles, in array order"),
-        "joint_name": Param("elbow", None, "the joint the muscles span"),
-        "moment_arms": Param([-0.05, 0.05], check_float_list,
-                             "signed moment arm per muscle, m (flexor -a, extensor +a; K Table 4.1)"),
-        "resting_lengths": Param([0.1157, 0.134], check_float_list,
-                                 "resting (= optimal fibre) length per muscle, m (not in K: "
-                                 "BIClong/TRIlong of the OpenSim upper-limb model)"),
-        "recruitment_gain": Param(8000.0, check_positive, "F0, N (K 4.3, Table 4.2)"),
-        "viscosity": Param(80.0, check_positive, "B, N s/m (K 4.3)"),
-        "clip_negative_force": Param(True, None, "muscles only pull: clip F < 0 to 0"),
-    },
-    "torso": {
-        "recruitment_gain": Param(8000.0, check_positive, "K0, N (K 5.8, Table 5.1)"),
-        "viscosity": Param(80.0, check_positive, "B, N s/rad (K 5.8, Table 5.1)"),
-        "clip_negative_force": Param(True, None, "muscles only pull: clip F < 0 to 0"),
-    },
+_HILL_PARAMETERS: dict[str, Param] = {
+    "recruitment_gain": Param(8000.0, check_positive, "F0 (K 4.3, Table 4.2) / K0 (K 5.8), N"),
+    "viscosity": Param(80.0, check_positive, "B, N s/m (K 4.3) or N s/rad (K 5.8)"),
+    "clip_negative_force": Param(True, None, "muscles only pull: clip F < 0 to 0"),
 }
 
 MUSCLE_NODE_PARAMETERS: dict[str, Param] = {
-    "model": Param("forearm", check_choice(*MUSCLE_PARAMETERS), "muscle model"),
+    "body": Param("", check_required, "body name (bodies/ search path) or body file path"),
 }
-
-
-def muscle_node_parameters(model: str) -> dict[str, Param]:
-    return {**MUSCLE_NODE_PARAMETERS, **MUSCLE_PARAMETERS[model]}
 
 
 @dataclass(frozen=True)
@@ -68,23 +54,21 @@ class MuscleOutput:
         return np.column_stack([getattr(self, f) for f in STATE_FIELDS])
 
 
-class LinearHillForearmMuscles:
-    """The forearm's flexor/extensor pair: K 4.1 geometry, K 4.3 force, K 4.7-4.8 drive.
+class LinearHillMuscles:
+    """Linear Hill muscles with constant moment arms: K 4.1 geometry, K 4.3 force, K 4.7-4.8
+    drive (the forearm's flexor/extensor pair; any number of muscles on any joints).
 
-    Mapping to the afferent models (documented choice): fibre length = muscle length
-    (no tendon in K's model), optimal length = resting length, fibre velocity = stretch
-    velocity, activation = the total α drive clipped to [0, 1], max isometric force = F0
-    (the force at unit drive).
+    Per muscle the body gives ``joint``, ``moment_arm`` (m, signed: − pulls toward −θ) and
+    ``resting_length`` (m). Mapping to the afferent models (documented choice): fibre length =
+    muscle length (no tendon in K's model), optimal length = resting length, fibre velocity =
+    stretch velocity, activation = the total α drive clipped to [0, 1], max isometric force =
+    F0 (the force at unit drive).
     """
 
-    def __init__(self, values: Mapping[str, Any]) -> None:
-        names = values["muscle_names"]
-        for key in ("moment_arms", "resting_lengths"):
-            if len(values[key]) != len(names):
-                raise ParameterError(f"parameter '{key}' has {len(values[key])} values, expected "
-                                     f"{len(names)} (one per muscle {list(names)})")
-        self.geometry = ElbowMomentArmGeometry(names, values["moment_arms"],
-                                               values["resting_lengths"], values["joint_name"])
+    def __init__(self, body: Body, values: Mapping[str, Any]) -> None:
+        self.geometry = ConstantMomentArmGeometry(
+            body.muscle_names, body.joint_names, [body.joint_index(m) for m in body.muscles],
+            body.muscle_parameter("moment_arm"), body.muscle_parameter("resting_length"))
         self.hill = LinearHillParameters(values["recruitment_gain"], values["viscosity"],
                                          bool(values["clip_negative_force"]))
         self.muscle_names = self.geometry.muscle_names
@@ -128,11 +112,16 @@ class TorsoMuscles:
     length, fibre velocity = L̇, activation = drive clipped to [0, 1], max force = K0.
     """
 
-    def __init__(self, values: Mapping[str, Any]) -> None:
+    def __init__(self, body: Body, values: Mapping[str, Any]) -> None:
         from .torso_geometry import RESTING_LENGTHS, TORSO_MUSCLES
 
         self.muscle_names = tuple(m.name for m in TORSO_MUSCLES)
         self.joint_names = ("theta1", "theta2", "theta3")
+        if (body.muscle_names, body.joint_names) != (self.muscle_names, self.joint_names):
+            raise BodyError(f"{body.path}: muscle kind 'torso_linear_hill' is Table 5.4: muscles "
+                            f"{list(self.muscle_names)} on joints {list(self.joint_names)}, in "
+                            f"this order; the body lists {list(body.muscle_names)} on "
+                            f"{list(body.joint_names)}")
         self.resting_lengths = RESTING_LENGTHS.copy()
         self.hill = LinearHillParameters(values["recruitment_gain"], values["viscosity"],
                                          bool(values["clip_negative_force"]))
@@ -171,9 +160,34 @@ class TorsoMuscles:
                             joint_torque=body_torque_from_moment(q, muscle_moments(q, force)))
 
 
-def build_muscles(model: str, values: Mapping[str, Any]) -> LinearHillForearmMuscles | TorsoMuscles:
-    if model == "forearm":
-        return LinearHillForearmMuscles(values)
-    if model == "torso":
-        return TorsoMuscles(values)
-    raise ValueError(f"unknown muscle model {model!r}; known: {sorted(MUSCLE_PARAMETERS)}")
+LINEAR_HILL = ModelKind(_HILL_PARAMETERS, LinearHillMuscles,
+                        "K 4.3: linear Hill muscles, constant moment arms")
+TORSO_LINEAR_HILL = ModelKind(_HILL_PARAMETERS, TorsoMuscles,
+                              "K 5.1-5.8: the six torso muscles of Table 5.4")
+
+
+def muscle_kind(body: Body) -> ModelKind:
+    if body.muscle_model is None:
+        raise BodyError(f"{body.path}: body {body.name!r} has no muscles")
+    return registry.kind("muscles", body.muscle_model.kind)
+
+
+def muscle_parameters(body: Body) -> dict[str, Param]:
+    """The muscle kind's parameters with the body's defaults (``muscles.parameters``)."""
+    return with_defaults(muscle_kind(body).parameters, body.muscle_model.parameters,
+                         f"{body.path}: muscles.parameters")
+
+
+def build_muscles(body: Body, values: Mapping[str, Any]) -> LinearHillMuscles | TorsoMuscles:
+    return muscle_kind(body).build(body, values)
+
+
+def kinematics_table(model: Any, sample: JointSample) -> np.ndarray:
+    """/muscle/kinematics of a step from its /joint_states (muscles × KINEMATICS_FIELDS)."""
+    return model.kinematics(sample.position, sample.velocity)
+
+
+def forces_from(model: Any, command: StampedArray, reflex: StampedArray) -> MuscleOutput:
+    """The step's muscle output from /cns/command (α drive, stiffness) and /reflex/drive."""
+    return model.forces(command.column("alpha_drive"), command.column("stiffness"),
+                        reflex.column("reflex_drive"))

@@ -20,9 +20,10 @@ from typing import Any, Callable, Mapping, TypeVar, Union
 
 import numpy as np
 
-from neuromuscular_common.joint_state import from_joint_state
+from neuromuscular_common.joint_state import JointSample, from_joint_state
 from neuromuscular_common.qos import LOCKSTEP_DEPTH
-from neuromuscular_common.stamped_array import STAMP_OFFSET, from_message, seconds_to_ns
+from neuromuscular_common.stamped_array import (STAMP_OFFSET, StampedArray, from_message,
+                                                seconds_to_ns)
 
 STORAGES = ("mcap", "sqlite3")
 BAG_VERSION = 9
@@ -338,8 +339,12 @@ def read_joint_states(source: BagSource, topic: str) -> JointSeries:
     """
     bag = _contents(source)
     _check_type(bag, topic, "sensor_msgs/msg/JointState")
-    samples = _decode_uniform(bag, topic, from_joint_state, lambda s: s.names,
-                              lambda s: f"has joint names {list(s.names)}")
+    return joint_series(_decode_uniform(bag, topic, from_joint_state, lambda s: s.names,
+                                        lambda s: f"has joint names {list(s.names)}"))
+
+
+def joint_series(samples: list[JointSample]) -> JointSeries:
+    """Stack joint samples of one topic (same names) into a :class:`JointSeries`."""
     names = samples[0].names if samples else ()
     n = len(names)
     stamps = np.array([s.stamp_ns for s in samples], dtype=np.int64)
@@ -361,8 +366,12 @@ def read_arrays(source: BagSource, topic: str) -> ArraySeries:
     """
     bag = _contents(source)
     _check_type(bag, topic, "std_msgs/msg/Float64MultiArray")
-    arrays = _decode_uniform(bag, topic, from_message, lambda a: (a.entities, a.fields),
-                             lambda a: f"is labelled {list(a.entities)} x {list(a.fields)}")
+    return array_series(_decode_uniform(bag, topic, from_message, lambda a: (a.entities, a.fields),
+                                        lambda a: f"is labelled {list(a.entities)} x {list(a.fields)}"))
+
+
+def array_series(arrays: list[StampedArray]) -> ArraySeries:
+    """Stack stamped arrays of one topic (same labels) into an :class:`ArraySeries`."""
     entities = arrays[0].entities if arrays else ()
     fields = arrays[0].fields if arrays else ()
     stamps = np.array([a.stamp_ns for a in arrays], dtype=np.int64)

@@ -1,13 +1,14 @@
 """nmloop: run neuromuscular scenarios as ROS 2 graphs, record and replay bags, report.
 
-    nmloop run forearm --case 1            # 5 node processes + recorder, bag, summary, figures
-    nmloop run torso-3d                    # torso-lyapunov, -soft, -hard, -sagittal, -3d (K ch. 3, 5)
-    nmloop run forearm --case 1 --bag B    # the CNS follows B's /reference/joint_states
-    nmloop replay B [--case N]             # the same, B first
+    nmloop list                            # the scenarios and bodies, one line each
+    nmloop run SCENARIO [--case N]         # one node process per role + recorder, bag, summary, figures
+    nmloop run path/to/scenario.yaml       # a scenario file of your own (its body: a name or a file)
+    nmloop run SCENARIO --bag B            # the CNS follows B's /reference/joint_states
+    nmloop replay B --scenario SCENARIO    # the same, B first
     nmloop record --out B [--until 2.0]    # record a running graph's topics
-    nmloop report B [--out DIR]            # PNG figures + summary of a forearm bag
-    nmloop analyze forearm                 # Table 4.2: eigenvalues vs F0 (linearized model)
-    nmloop bench forearm                   # steps/s: graph, in-process, relay ring
+    nmloop report B [--out DIR]            # PNG figures + summary of any bag
+    nmloop analyze BODY                    # the linear analysis the body registers
+    nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from neuromuscular_common import topics
 from neuromuscular_common.parameters import ParameterError
 
 from .environment import executable, ros_environment
-from .scenarios import SCENARIOS, ScenarioError, load_scenario
+from .scenarios import ScenarioError, available_scenarios, load_scenario
 
 
 def _out_dir(args: argparse.Namespace, default: str) -> Path:
@@ -47,10 +48,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     reference = Path(args.bag).resolve() if args.bag else None
     if reference is not None and not reference.exists():
         raise ScenarioError(f"reference bag {reference} does not exist")
-    default_out = (f"out/{args.scenario}_case{scenario.case}" if args.scenario == "forearm"
-                   else f"out/{args.scenario}")
-    out = _out_dir(args, default_out)
-    print(f"nmloop: {args.scenario} case {scenario.case}: {scenario.description}")
+    out = _out_dir(args, scenario.default_out)
+    print(f"nmloop: {scenario.name} case {scenario.case}: {scenario.description}")
     if reference:
         print(f"nmloop: reference trajectory from {reference}")
     run = GraphRun(scenario, out, storage=args.storage, domain_id=args.domain_id,
@@ -166,17 +165,33 @@ def cmd_record(args: argparse.Namespace) -> int:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    if args.scenario == "torso":
-        from .torso_analysis import torso_analysis_lines
+    from neuromuscular_common import registry
+    from neuromuscular_common.body import load_body
 
-        print("\n".join(torso_analysis_lines()))
-        return 0
-    from .forearm_analysis import TABLE_4_2_GAINS, eigenvalues_vs_recruitment
+    body = load_body(args.body)
+    if not body.analysis:
+        raise ScenarioError(f"body {body.name!r} ({body.path}) registers no analysis")
+    print("\n".join(registry.kind("analysis", body.analysis)(body, target=args.target)))
+    return 0
 
-    print("Linearized forearm at the target vs F0 (K Table 4.2); gains: "
-          + ", ".join(f"{k} = {v}" for k, v in TABLE_4_2_GAINS.items()))
-    for f0, eig in eigenvalues_vs_recruitment(args.target).items():
-        print(f"  F0 = {f0:>8.0f}: " + ", ".join(f"{complex(e):.3f}" for e in eig))
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from neuromuscular_common.body import available_bodies, load_body
+
+    print("scenarios (nmloop run NAME):")
+    for name, path in available_scenarios().items():
+        try:
+            s = load_scenario(name)
+            line = (f"body {s.body.name}, controller {s.controller}, {len(s.cases)} case(s), "
+                    f"{s.duration:g} s at {s.step_size * 1e3:g} ms")
+        except (ScenarioError, ParameterError) as exc:
+            line = f"cannot load: {exc}"
+        print(f"  {name:<16} {line}")
+    print("bodies (body: NAME in a scenario or node parameter):")
+    for name, path in available_bodies().items():
+        body = load_body(str(path))
+        print(f"  {name:<16} {len(body.joints)} joint(s), {len(body.muscles)} muscle(s): "
+              f"{body.description}")
     return 0
 
 
@@ -196,9 +211,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     def graph_options(p: argparse.ArgumentParser) -> None:
         p.add_argument("--case", default=None,
-                       help="case of the scenario (forearm: 1-5, default 1; torso scenarios: "
-                            "their single case)")
-        p.add_argument("--out", help="run directory (default out/forearm_case<N>, out/<scenario>)")
+                       help="case of the scenario (default: its default_case)")
+        p.add_argument("--out", help="run directory (default out/<scenario>_case<N>, or "
+                                     "out/<scenario> for a one-case scenario)")
         p.add_argument("--overwrite", action="store_true", help="replace an existing run dir")
         p.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
         p.add_argument("--set", action="append", metavar="NODE.PARAM=VALUE",
@@ -210,15 +225,19 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--no-report", action="store_true", help="skip the PNG figures")
         p.add_argument("--quiet", action="store_true", help="no progress lines")
 
+    lst = sub.add_parser("list", help="the scenarios and bodies, one line each")
+    lst.set_defaults(func=cmd_list)
+
     run = sub.add_parser("run", help="run a scenario as a graph and record it")
-    run.add_argument("scenario", choices=tuple(SCENARIOS))
+    run.add_argument("scenario", help="scenario name (nmloop list) or scenario file")
     run.add_argument("--bag", help="reference bag: the CNS follows its /reference/joint_states")
     graph_options(run)
     run.set_defaults(func=cmd_run)
 
     replay = sub.add_parser("replay", help="drive a scenario's graph with a bag's reference")
     replay.add_argument("reference_bag")
-    replay.add_argument("--scenario", default="forearm", choices=tuple(SCENARIOS))
+    replay.add_argument("--scenario", required=True,
+                        help="scenario name (nmloop list) or scenario file")
     graph_options(replay)
     replay.set_defaults(func=cmd_replay)
 
@@ -236,14 +255,14 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--out", help="figure directory (default: <bag>/../figures)")
     report.set_defaults(func=cmd_report)
 
-    analyze = sub.add_parser("analyze", help="linear analysis (forearm: K Table 4.2; torso: "
-                             "K 3.80-3.81, Tables 5.2-5.3)")
-    analyze.add_argument("scenario", choices=("forearm", "torso"))
-    analyze.add_argument("--target", type=float, default=0.2, help="θp, rad")
+    analyze = sub.add_parser("analyze", help="the linear analysis a body registers (e.g. K Table "
+                             "4.2; K 3.80-3.81, Tables 5.2-5.3)")
+    analyze.add_argument("body", help="body name (nmloop list) or body file")
+    analyze.add_argument("--target", type=float, default=0.2, help="target angle, rad (if used)")
     analyze.set_defaults(func=cmd_analyze)
 
     bench = sub.add_parser("bench", help="lock-step throughput: graph vs in-process vs ring")
-    bench.add_argument("scenario", choices=("forearm",))
+    bench.add_argument("scenario", help="scenario name (nmloop list) or scenario file")
     bench.add_argument("--duration", type=float, default=2.0, help="sim seconds per graph run")
     bench.add_argument("--domain-id", type=int, default=None)
     bench.add_argument("--out", help="write the JSON result here too")

@@ -41,13 +41,22 @@ def executable(package: str, name: str) -> Path:
     return path
 
 
+def package_share(package: str, subdir: str) -> Path:
+    """A package's shipped data folder (``config``, ``scenarios``...): the installed share/
+    copy, else the source one."""
+    for base in (install_dir() / package / "share" / package / subdir,
+                 workspace_root() / "src" / package / subdir):
+        if base.is_dir():
+            return base
+    raise FileNotFoundError(f"package {package} has no {subdir}/ folder")
+
+
 def package_config(package: str, filename: str) -> Path:
     """A package's shipped parameter file: the installed share/ copy, else the source one."""
-    for base in (install_dir() / package / "share" / package / "config",
-                 workspace_root() / "src" / package / "config"):
-        if (base / filename).exists():
-            return base / filename
-    raise FileNotFoundError(f"no config/{filename} in package {package}")
+    path = package_share(package, "config") / filename
+    if not path.exists():
+        raise FileNotFoundError(f"no config/{filename} in package {package}")
+    return path
 
 
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:

@@ -12,9 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from arm_dynamics.forearm import ForearmParameters, ForearmPlant
+from arm_dynamics.plants import build_plant, plant_parameters
+from cns_controller.controllers import GainProgramming
 from cns_controller.gain_programming import program_gains
-from muscle_model.muscles import LinearHillForearmMuscles, MUSCLE_PARAMETERS
+from muscle_model.muscles import build_muscles, muscle_parameters
+from neuromuscular_common.body import Body, BodyError, load_body
 from neuromuscular_common.parameters import resolve
 from spindle_reflex.sensors import SENSOR_PARAMETERS, SpinalSensors
 
@@ -25,18 +27,33 @@ TABLE_4_2_GAINS = {"spindle_position_gain": 2.0, "spindle_velocity_gain": 0.2, "
 TABLE_4_2_RECRUITMENT_GAINS = (80000.0, 8000.0, 4000.0, 1000.0, 100.0)
 
 
+def analysis_lines(body: Body, target: float = 0.2) -> list[str]:
+    """``nmloop analyze`` of a one-joint flexor/extensor body: Table 4.2 (eigenvalues vs F0)."""
+    lines = ["Linearized loop at the target vs F0 (K Table 4.2); gains: "
+             + ", ".join(f"{k} = {v}" for k, v in TABLE_4_2_GAINS.items())]
+    for f0, eig in eigenvalues_vs_recruitment(target, body=body).items():
+        lines.append(f"  F0 = {f0:>8.0f}: " + ", ".join(f"{complex(e):.3f}" for e in eig))
+    return lines
+
+
 def closed_loop_field(recruitment_gain: float, target: float = 0.2,
-                      gains: dict[str, float] = TABLE_4_2_GAINS):
-    """f(x) = [θ̇, θ̈] of the forearm loop with fixed gains and no force clipping."""
-    plant = ForearmPlant(ForearmParameters())
-    values = resolve(MUSCLE_PARAMETERS["forearm"], {"recruitment_gain": recruitment_gain,
-                                                    "viscosity": gains["viscosity"],
-                                                    "clip_negative_force": False})
-    muscles = LinearHillForearmMuscles(values)
-    sensors = SpinalSensors(resolve(SENSOR_PARAMETERS))
+                      gains: dict[str, float] = TABLE_4_2_GAINS, body: Body | None = None):
+    """f(x) = [θ̇, θ̈] of the loop of a one-joint flexor/extensor body (default: the body
+    file ``forearm``, K ch. 4) with fixed gains and no force clipping, built from the body's
+    plant, muscle and sensor models."""
+    body = body or load_body("forearm")
+    if len(body.joints) != 1:
+        raise BodyError(f"{body.path}: the Table 4.2 analysis is for one joint, the body has "
+                        f"{list(body.joint_names)}")
+    plant = build_plant(body, resolve(plant_parameters(body)))
+    values = resolve(muscle_parameters(body), {"recruitment_gain": recruitment_gain,
+                                               "viscosity": gains["viscosity"],
+                                               "clip_negative_force": False})
+    muscles = build_muscles(body, values)
+    sensors = SpinalSensors(body, resolve(SENSOR_PARAMETERS, {"body": str(body.path)}))
     programmed = program_gains(target)
     n = len(muscles.muscle_names)
-    extensor = muscles.muscle_names.index("triceps")
+    _, extensor = GainProgramming._pair(body, body.joint_names[0])
     alpha = np.zeros(n)
     alpha[extensor] = programmed.extensor_command * 8000.0 / recruitment_gain
 
@@ -63,11 +80,11 @@ def jacobian(f, x0: np.ndarray, step: float = 1e-6) -> np.ndarray:
     return np.column_stack(cols)
 
 
-def eigenvalues_vs_recruitment(target: float = 0.2,
-                               recruitment_gains=TABLE_4_2_RECRUITMENT_GAINS) -> dict[float, np.ndarray]:
+def eigenvalues_vs_recruitment(target: float = 0.2, recruitment_gains=TABLE_4_2_RECRUITMENT_GAINS,
+                               body: Body | None = None) -> dict[float, np.ndarray]:
     """F0 → eigenvalues (sorted by real part) of the loop linearized at θp."""
     out = {}
     for f0 in recruitment_gains:
-        a = jacobian(closed_loop_field(f0, target), np.array([target, 0.0]))
+        a = jacobian(closed_loop_field(f0, target, body=body), np.array([target, 0.0]))
         out[f0] = np.sort_complex(np.linalg.eigvals(a))
     return out

@@ -17,13 +17,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-import yaml
-
 from neuromuscular_common import topics
 
 from .environment import (clean_shared_memory, executable, ros_environment,
                           stop_process_groups)
-from .scenarios import Scenario, lockstep_participants, write_parameter_files
+from .scenarios import (CNS, PLANT, Scenario, lockstep_participants, write_parameter_file,
+                        write_parameter_files)
 
 
 class GraphError(RuntimeError):
@@ -60,7 +59,8 @@ class GraphRun:
     Args:
         reference_bag: a bag whose /reference/joint_states drives the CNS (bag replay).
         record: record every graph topic into ``out_dir/bag``.
-        on_progress: called with each progress line of the plant.
+        on_progress: called with each line the plant logs (its ROS logger: progress and
+            lock-step status).
     """
 
     scenario: Scenario
@@ -91,18 +91,14 @@ class GraphRun:
         return proc
 
     def _write_params(self, node: str, values: dict) -> Path:
-        path = self.out_dir / "params" / f"{node}.yaml"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with open(path, "w", encoding="utf-8") as f:
-            yaml.safe_dump({node: {"ros__parameters": values}}, f, sort_keys=True)
-        return path
+        return write_parameter_file(self.out_dir / "params" / f"{node}.yaml", node, values)
 
     def start(self) -> None:
         s = self.scenario
         env = ros_environment(self.domain_id)
         extra = []
         if self.reference_bag is not None:
-            s.parameters["cns_controller"]["reference_source"] = "topic"
+            s.parameters[CNS]["reference_source"] = "topic"
             extra.append(f"bag_player:{topics.REFERENCE_JOINT_STATES}:0")
         plant_extra = {
             "lockstep_participants": lockstep_participants(s, self.record, extra),
@@ -131,7 +127,7 @@ class GraphRun:
 
     # -- supervise ------------------------------------------------------------------------
     def _plant(self) -> Process:
-        return next(p for p in self.processes if p.name == self.scenario.nodes[0].node)
+        return next(p for p in self.processes if p.name == PLANT)
 
     def _relay_progress(self, seen: int) -> int:
         if self.on_progress is None:
@@ -141,8 +137,8 @@ class GraphRun:
         except OSError:
             return seen
         for line in lines[seen:]:
-            if line.startswith("[arm_dynamics] t ="):
-                self.on_progress(line)
+            if line.startswith("[INFO]") and f"[{PLANT}]" in line:
+                self.on_progress(line.split("]: ", 1)[-1])
         return len(lines)
 
     def wait(self) -> None:

@@ -1,9 +1,16 @@
-"""The same scenario computed in one process, without DDS (reference and benchmark).
+"""Any scenario computed in one process, without DDS (the reference and the benchmark).
 
-It calls exactly the model objects the nodes call, in the order the lock-step graph
-computes them within a step, so a graph run and an in-process run of one scenario give the
-same numbers (the integration tests check it to the last bit). Every parameter goes through
-the same tables and checks as the nodes' ROS parameters.
+It builds the models the nodes build, from the same parameter tables, and calls them in the
+order the lock-step graph computes them within a step:
+
+  CNS(k) → muscle kinematics(k) → spindle reflex(k) → muscle forces(k) → afferents(k)
+  → spinal map(k) → plant outputs(k) → plant step k → k+1
+
+(roles the scenario does not have are skipped), passing each stage the same stamped tables
+the nodes exchange. It records, per topic, exactly what the nodes publish, as the series a
+bag reader returns (:class:`~neuromuscular_bringup.bag_io.JointSeries`,
+:class:`~neuromuscular_bringup.bag_io.ArraySeries`), so a graph's bag can be compared with an
+in-process run topic by topic (the integration tests check it to the last bit).
 """
 from __future__ import annotations
 
@@ -12,29 +19,40 @@ from typing import Any
 
 import numpy as np
 
-from afferent_mapper.segments import MAPPER_PARAMETERS, SegmentMap
-from arm_dynamics.plants import build_plant, plant_node_parameters
-from cns_controller.controllers import build_controller, cns_node_parameters
-from muscle_model.muscles import build_muscles, muscle_node_parameters
+from afferent_mapper.segments import MAPPER_PARAMETERS, segment_map_for
+from arm_dynamics.plants import PLANT_NODE_PARAMETERS, build_plant, plant_parameters
+from cns_controller.controllers import (CNS_NODE_PARAMETERS, build_controller,
+                                        controller_parameters)
+from muscle_model.muscles import (KINEMATICS_FIELDS, MUSCLE_NODE_PARAMETERS, STATE_FIELDS,
+                                  build_muscles, forces_from, kinematics_table, muscle_parameters)
+from neuromuscular_common import topics
+from neuromuscular_common.body import load_body
+from neuromuscular_common.joint_state import JointSample
+from neuromuscular_common.outputs import JointValues
 from neuromuscular_common.parameters import Param, resolve
-from spindle_reflex.sensors import RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensors
+from spindle_reflex.sensors import (DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensors,
+                                    afferents_from, reflex_from)
+from neuromuscular_common.stamped_array import StampedArray
 
-from .scenarios import Scenario
+from .bag_io import ArraySeries, JointSeries, array_series, joint_series
+from .scenarios import CNS, PLANT, ROLE_OF_NODE, Scenario
 
 
 def node_parameter_table(node: str, values: dict[str, Any]) -> dict[str, Param]:
-    """The full parameter table of a graph node given its (model) parameter values."""
-    if node == "arm_dynamics":
-        return plant_node_parameters(values.get("model", "forearm"))
-    if node == "muscle_model":
-        return muscle_node_parameters(values.get("model", "forearm"))
-    if node == "cns_controller":
-        return cns_node_parameters(values.get("model", "forearm"))
-    if node == "spindle_reflex":
+    """The full parameter table of a graph node given its parameter values (body, kinds)."""
+    role = ROLE_OF_NODE.get(node)
+    if role is None:
+        raise KeyError(f"no parameter table for node {node!r}")
+    if role == "sensors":
         return SENSOR_PARAMETERS
-    if node == "afferent_mapper":
+    if role == "mapper":
         return MAPPER_PARAMETERS
-    raise KeyError(f"no parameter table for node {node!r}")
+    body = load_body(values.get("body", ""))
+    if role == "plant":
+        return {**PLANT_NODE_PARAMETERS, **plant_parameters(body)}
+    if role == "muscles":
+        return {**MUSCLE_NODE_PARAMETERS, **muscle_parameters(body)}
+    return {**CNS_NODE_PARAMETERS, **controller_parameters(body, values.get("controller", ""))}
 
 
 def resolved_parameters(s: Scenario) -> dict[str, dict[str, Any]]:
@@ -44,62 +62,147 @@ def resolved_parameters(s: Scenario) -> dict[str, dict[str, Any]]:
 
 
 @dataclass
-class InProcessRun:
-    """Arrays over the steps 0..N, time-major (T, ...)."""
+class Models:
+    """The models of a scenario's nodes (None for a role the scenario does not have)."""
 
-    time: np.ndarray
-    position: np.ndarray            # (T, n_joints)
-    velocity: np.ndarray            # (T, n_joints)
-    joint_torque: np.ndarray        # (T, n_joints): torque computed at each step
-    muscle_names: tuple[str, ...]
-    force: np.ndarray               # (T, n_muscles)
-    spindle_output: np.ndarray      # (T, n_muscles)
-    reflex_drive: np.ndarray        # (T, n_muscles): full DRIVE_FIELDS table is (T, n, 4)
-    drive_table: np.ndarray         # (T, n_muscles, 4)
-    dynamic_gain: np.ndarray        # (T, n_muscles)
-    afferents: dict[str, np.ndarray]  # kind -> (T, n_muscles)
-    segments: tuple[str, ...]
-    spinal: dict[str, np.ndarray]     # kind -> (T, n_segments)
+    parameters: dict[str, dict[str, Any]]
+    plant: Any
+    controller: Any = None
+    muscles: Any = None
+    sensors: SpinalSensors | None = None
+    segment_map: Any = None
 
 
-def run_inprocess(s: Scenario, reference: np.ndarray | None = None) -> InProcessRun:
-    """Run scenario ``s`` in this process. ``reference``: target per step (T,), else generated."""
+def build_models(s: Scenario) -> Models:
+    """Build every node's model as the node does (same tables, same body)."""
     p = resolved_parameters(s)
-    pp, mp, cp = p["arm_dynamics"], p["muscle_model"], p["cns_controller"]
-    plant = build_plant(pp["model"], pp)
-    muscles = build_muscles(mp["model"], mp)
-    sensors = SpinalSensors(p["spindle_reflex"])
-    cns = build_controller(cp["model"], cp)
-    segment_map = SegmentMap(muscles.muscle_names, p["afferent_mapper"]["segments"])
+    body = s.body
+    models = Models(p, build_plant(body, p[PLANT]))
+    for node, values in p.items():
+        role = ROLE_OF_NODE[node]
+        if role == "cns":
+            models.controller = build_controller(body, values["controller"], values,
+                                                 values["reference_source"])
+        elif role == "muscles":
+            models.muscles = build_muscles(body, values)
+        elif role == "sensors":
+            models.sensors = SpinalSensors(body, values)
+        elif role == "mapper":
+            models.segment_map = segment_map_for(body, values["segments"])
+    return models
+
+
+@dataclass
+class InProcessRun:
+    """What the graph would publish, per topic, over the steps 0..N."""
+
+    topics: dict[str, JointSeries | ArraySeries]
+
+    def joints(self, topic: str = topics.JOINT_STATES) -> JointSeries:
+        return self.topics[topic]
+
+    def arrays(self, topic: str) -> ArraySeries:
+        return self.topics[topic]
+
+    def field(self, topic: str, name: str) -> np.ndarray:
+        """One field of an array topic for every entity, (T, n)."""
+        series = self.topics[topic]
+        return series.values[:, :, series.fields.index(name)]
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.joints().position
+
+
+class _Recorder:
+    """Collects the per-step messages of each topic as the nodes would publish them."""
+
+    def __init__(self, joint_names: tuple[str, ...]) -> None:
+        self.joint_names = joint_names
+        self.samples: dict[str, list] = {}
+
+    def array(self, topic: str, stamp_ns: int, entities, fields, values) -> StampedArray:
+        table = StampedArray(stamp_ns, tuple(entities), tuple(fields),
+                             np.array(np.atleast_2d(values), dtype=np.float64))
+        self.samples.setdefault(topic, []).append(table)
+        return table
+
+    def joints(self, topic: str, stamp_ns: int, value: JointValues) -> JointSample:
+        n = len(self.joint_names)
+
+        def arr(v):
+            a = np.array(v, dtype=np.float64)
+            return a if a.size else np.zeros(n)
+
+        sample = JointSample(stamp_ns, self.joint_names, arr(value.position), arr(value.velocity),
+                             arr(value.effort))
+        self.samples.setdefault(topic, []).append(sample)
+        return sample
+
+    def output(self, output, stamp_ns: int, value: Any) -> Any:
+        if output.type == topics.JOINT_STATE_TYPE:
+            return self.joints(output.topic, stamp_ns, value)
+        return self.array(output.topic, stamp_ns, output.entities, output.fields, value)
+
+    def series(self) -> dict[str, JointSeries | ArraySeries]:
+        return {t: joint_series(v) if isinstance(v[0], JointSample) else array_series(v)
+                for t, v in self.samples.items()}
+
+
+def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProcessRun:
+    """Run scenario ``s`` in this process.
+
+    ``reference``: a recorded /reference/joint_states the CNS follows (as with a bag player;
+    the controller must then have ``reference_source: topic``), else its own generator.
+    """
+    m = build_models(s)
+    pp = m.parameters[PLANT]
+    plant, cns, muscles, sensors = m.plant, m.controller, m.muscles, m.sensors
+    names = tuple(plant.joint_names)
+    out = _Recorder(names)
     dt_ns = int(round(pp["step_size"] * 1e9))
     steps = int(round(pp["duration"] / pp["step_size"]))
     q, qd = np.array(pp["initial_position"]), np.array(pp["initial_velocity"])
-    rows: dict[str, list] = {k: [] for k in ("t", "q", "qd", "tau", "force", "drive", "bsp")}
-    aff: dict[str, list] = {"ia": [], "ii": [], "ib": []}
-    spinal: dict[str, list] = {"ia": [], "ii": [], "ib": []}
+    applied = np.zeros(len(names))
+    cns_outputs = {o.topic: o for o in cns.outputs} if cns is not None else {}
+    plant_outputs = {o.topic: o for o in getattr(plant, "outputs", ())}
+    if reference is not None and (cns is None or not cns.follows_reference):
+        raise ValueError("a reference to follow needs a CNS with reference_source: topic")
     for k in range(steps + 1):
-        t = (k * dt_ns) * 1e-9
-        target = cp["target_position"] if reference is None else float(reference[k])
-        out = cns.step(t, target, float(q[0]), float(qd[0]))
-        kin = muscles.kinematics(q, qd)
-        drive = sensors.reflex(kin[:, 2], kin[:, 3], out.static_gain, out.dynamic_gain,
-                               out.delayed_gain)
-        mo = muscles.forces(out.alpha_drive, out.stiffness, drive[:, 3])
-        rates = sensors.afferents(mo.fibre_velocity, mo.fibre_length, mo.optimal_length,
-                                  mo.activation, mo.force, mo.max_isometric_force)
-        table = np.column_stack([rates[kind] for kind in RATE_FIELDS])  # as /afferents/rates
-        activity = segment_map.activity_table(table)                      # as /spinal/activity
-        for j, kind in enumerate(RATE_FIELDS):
-            aff[kind].append(table[:, j])
-            spinal[kind].append(activity[:, j])
-        for key, value in (("t", t), ("q", q), ("qd", qd), ("tau", mo.joint_torque),
-                           ("force", mo.force), ("drive", drive), ("bsp", out.dynamic_gain)):
-            rows[key].append(np.array(value, copy=True))
+        stamp = k * dt_ns
+        t = stamp * 1e-9
+        state = out.joints(topics.JOINT_STATES, stamp, JointValues(q, qd, applied))
+        ref = None
+        if reference is not None:
+            ref = out.joints(topics.REFERENCE_JOINT_STATES, stamp,
+                             JointValues(reference.position[k], reference.velocity[k],
+                                         reference.effort[k]))
+        published = {}
+        if cns is not None:
+            published = {topic: out.output(cns_outputs[topic], stamp, value)
+                         for topic, value in cns.step(t, state, ref).items()}
+        torque = published[topics.CNS_JOINT_TORQUES].effort if topics.CNS_JOINT_TORQUES in published \
+            else np.zeros(len(names))
+        if muscles is not None:
+            command = published[topics.CNS_COMMAND]
+            kinematics = out.array(topics.MUSCLE_KINEMATICS, stamp, muscles.muscle_names,
+                                   KINEMATICS_FIELDS, kinematics_table(muscles, state))
+            drive = out.array(topics.REFLEX_DRIVE, stamp, sensors.muscle_names, DRIVE_FIELDS,
+                              reflex_from(sensors, kinematics, command))
+            mo = forces_from(muscles, command, drive)
+            muscle_state = out.array(topics.MUSCLE_STATE, stamp, muscles.muscle_names,
+                                     STATE_FIELDS, mo.state())
+            torque = out.joints(topics.MUSCLE_JOINT_TORQUES, stamp,
+                                JointValues(effort=mo.joint_torque)).effort
+            rates = out.array(topics.AFFERENT_RATES, stamp, sensors.muscle_names, RATE_FIELDS,
+                              afferents_from(sensors, muscle_state))
+            if m.segment_map is not None:
+                out.array(topics.SPINAL_ACTIVITY, stamp, m.segment_map.segments, RATE_FIELDS,
+                          m.segment_map.activity_table(rates.values))
+        if plant_outputs:
+            for topic, value in plant.output_values(q, qd, torque).items():
+                out.output(plant_outputs[topic], stamp, value)
         if k < steps:
-            q, qd = plant.step(q, qd, mo.joint_torque, dt_ns * 1e-9)
-    drive_table = np.array(rows["drive"])
-    return InProcessRun(np.array(rows["t"]), np.array(rows["q"]), np.array(rows["qd"]),
-                        np.array(rows["tau"]), muscles.muscle_names, np.array(rows["force"]),
-                        drive_table[:, :, 0], drive_table[:, :, 3], drive_table,
-                        np.array(rows["bsp"]), {k: np.array(v) for k, v in aff.items()},
-                        segment_map.segments, {k: np.array(v) for k, v in spinal.items()})
+            applied = np.array(torque, dtype=np.float64)
+            q, qd = plant.step(q, qd, applied, dt_ns * 1e-9)
+    return InProcessRun(out.series())

@@ -1,13 +1,33 @@
-"""Scenarios: which nodes a graph has, and the parameters each one runs with.
+"""Scenarios are files: a body, a controller, the graph's roles, cases, step, duration.
 
-A scenario's parameters are the packages' shipped ``config/<scenario>.yaml`` files (ROS 2
-parameter-file format), overlaid with the case's overrides (``config/<scenario>_cases.yaml``
-of this package) and then with the user's ``--set node.param=value`` overrides. The merged
-parameters are written, one ROS parameter file per node, next to the run's bag, so a run can
-be repeated exactly by hand.
+A scenario file (``scenarios/<name>.yaml`` of this package, a directory on
+``$NMLOOP_SCENARIO_PATH``, or any path given to ``nmloop run``):
+
+.. code-block:: yaml
+
+    description: one line
+    body: forearm                 # a body name, or a body file path (relative to this file)
+    controller: gain_programming  # a controller kind the body supports (default: the body's)
+    roles: [plant, muscles, sensors, cns, mapper]   # the graph's nodes, see ROLES
+    step_size: 0.001              # exchange step, s
+    duration: 2.0                 # s
+    reference_source: generator   # or topic (a bag player drives /reference/joint_states)
+    config: forearm               # optional: the packages' config/<config>.yaml are the base
+    parameters: {node: {param: value}}   # optional per-node parameters of the scenario
+    recorded_topics: [...]        # optional; default: every topic the graph publishes
+    default_case: 1
+    cases:
+      1: {description: ..., set: {node: {param: value}}}
+
+A node's parameters are, from weakest to strongest: its kind's defaults and the body file's
+(resolved by the node itself), the packages' ``config/<config>.yaml``, the scenario's own
+fields (body, step_size, duration, controller, reference_source), its ``parameters``, the
+case's ``set``, and the user's ``--set node.param=value``. The merged parameters are written,
+one ROS parameter file per node, next to the run's bag, so a run can be repeated by hand.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -15,12 +35,18 @@ from typing import Any
 import yaml
 
 from neuromuscular_common import topics
+from neuromuscular_common.body import Body, load_body
 
-from .environment import package_config
+from .environment import package_config, package_share
 
 
 class ScenarioError(ValueError):
     """A scenario, case or override that cannot run; the message says which and why."""
+
+
+SCENARIO_PATH_ENV = "NMLOOP_SCENARIO_PATH"
+SINK_LAG_STEPS = 20       # afferent/segment sinks may trail the loop by this many steps
+RECORDER_LAG_STEPS = 400  # the recorder reports progress every 50 steps
 
 
 @dataclass(frozen=True)
@@ -33,6 +59,29 @@ class NodeSpec:
     lockstep_topic: str | None = None   # the output topic the plant waits for
     max_lag_steps: int = 0
     reads_joint_states: bool = False     # the plant waits for this node's /joint_states subscription
+    publishes: tuple[str, ...] = ()      # fixed topics of the role (controller/plant add theirs)
+
+
+#: The roles a scenario can put in its graph. The CNS's loop-closing topic and the plant's
+#: extra outputs depend on the controller and plant kinds (filled in by load_scenario).
+ROLES: dict[str, NodeSpec] = {
+    "plant": NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics",
+                      publishes=(topics.CLOCK, topics.JOINT_STATES)),
+    "muscles": NodeSpec("muscle_model", "muscle_model_node", "muscle_model",
+                        topics.MUSCLE_JOINT_TORQUES, reads_joint_states=True,
+                        publishes=(topics.MUSCLE_KINEMATICS, topics.MUSCLE_STATE,
+                                   topics.MUSCLE_JOINT_TORQUES)),
+    "sensors": NodeSpec("spindle_reflex", "spindle_reflex_node", "spindle_reflex",
+                        topics.AFFERENT_RATES, SINK_LAG_STEPS,
+                        publishes=(topics.REFLEX_DRIVE, topics.AFFERENT_RATES)),
+    "cns": NodeSpec("cns_controller", "cns_controller_node", "cns_controller",
+                    reads_joint_states=True),
+    "mapper": NodeSpec("afferent_mapper", "afferent_mapper_node", "afferent_mapper",
+                       topics.SPINAL_ACTIVITY, SINK_LAG_STEPS, publishes=(topics.SPINAL_ACTIVITY,)),
+}
+ROLE_OF_NODE = {spec.node: role for role, spec in ROLES.items()}
+PLANT = ROLES["plant"].node
+CNS = ROLES["cns"].node
 
 
 @dataclass
@@ -42,86 +91,29 @@ class Scenario:
     name: str
     case: str
     description: str
+    body: Body
+    controller: str
     nodes: list[NodeSpec]
     parameters: dict[str, dict[str, Any]] = field(default_factory=dict)
     recorded_topics: dict[str, str] = field(default_factory=dict)
+    path: Path | None = None
+    cases: tuple[str, ...] = ()
 
     @property
     def duration(self) -> float:
-        return float(self.parameters["arm_dynamics"]["duration"])
+        return float(self.parameters[PLANT]["duration"])
 
     @property
     def step_size(self) -> float:
-        return float(self.parameters["arm_dynamics"]["step_size"])
+        return float(self.parameters[PLANT]["step_size"])
 
+    @property
+    def default_out(self) -> str:
+        """out/<name>, or out/<name>_case<N> for a scenario with several cases."""
+        return f"out/{self.name}_case{self.case}" if len(self.cases) > 1 else f"out/{self.name}"
 
-SINK_LAG_STEPS = 20       # afferent/segment sinks may trail the loop by this many steps
-RECORDER_LAG_STEPS = 400  # the recorder reports progress every 50 steps
-
-_PLANT = NodeSpec("arm_dynamics", "arm_dynamics_node", "arm_dynamics")
-_MUSCLES = NodeSpec("muscle_model", "muscle_model_node", "muscle_model",
-                    topics.MUSCLE_JOINT_TORQUES, reads_joint_states=True)
-_SPINDLES = NodeSpec("spindle_reflex", "spindle_reflex_node", "spindle_reflex",
-                     topics.AFFERENT_RATES, SINK_LAG_STEPS)
-
-FOREARM_NODES = [
-    _PLANT, _MUSCLES, _SPINDLES,
-    NodeSpec("cns_controller", "cns_controller_node", "cns_controller", topics.CNS_COMMAND,
-             reads_joint_states=True),
-    NodeSpec("afferent_mapper", "afferent_mapper_node", "afferent_mapper",
-             topics.SPINAL_ACTIVITY, SINK_LAG_STEPS),
-]
-
-#: K ch. 3: the plant and a CNS that produces the joint torques directly (no muscles).
-TORSO_TORQUE_NODES = [
-    _PLANT,
-    NodeSpec("cns_controller", "torso_cns_node", "cns_controller", topics.CNS_JOINT_TORQUES,
-             reads_joint_states=True),
-]
-
-#: K ch. 5: six muscles, their spindles and the CNS (no spinal-segment map: the torso muscles
-#: have no row in P's Table 3.3).
-TORSO_MUSCLE_NODES = [
-    _PLANT, _MUSCLES, _SPINDLES,
-    NodeSpec("cns_controller", "torso_cns_node", "cns_controller", topics.CNS_COMMAND,
-             reads_joint_states=True),
-]
-
-_TORSO_TORQUE_TOPICS = (topics.CLOCK, topics.JOINT_STATES, topics.CNS_JOINT_TORQUES,
-                        topics.PLANT_REACTION, topics.PLANT_CONSTRAINT)
-_TORSO_MUSCLE_TOPICS = (topics.CLOCK, topics.JOINT_STATES, topics.REFERENCE_JOINT_STATES,
-                        topics.CNS_COMMAND, topics.CNS_PLANE_CONTROL, topics.MUSCLE_KINEMATICS,
-                        topics.MUSCLE_STATE, topics.MUSCLE_JOINT_TORQUES, topics.REFLEX_DRIVE,
-                        topics.AFFERENT_RATES, topics.PLANT_REACTION, topics.PLANT_CONSTRAINT)
-
-
-@dataclass(frozen=True)
-class ScenarioSpec:
-    """What a scenario name means: its nodes, the packages' parameter file (config/<config>.yaml)
-    its cases file in this package and, inside it, the section of the scenario (None: top)."""
-
-    nodes: list[NodeSpec]
-    config: str
-    cases_file: str
-    section: str | None
-    default_case: str
-    recorded: tuple[str, ...] | None = None   # None: every forearm graph topic
-
-
-SCENARIOS: dict[str, ScenarioSpec] = {
-    "forearm": ScenarioSpec(FOREARM_NODES, "forearm", "forearm_cases.yaml", None, "1"),
-    "torso-lyapunov": ScenarioSpec(TORSO_TORQUE_NODES, "torso", "torso_cases.yaml",
-                                   "torso-lyapunov", "1",
-                                   _TORSO_TORQUE_TOPICS + (topics.CNS_LYAPUNOV,)),
-    "torso-soft": ScenarioSpec(TORSO_TORQUE_NODES, "torso", "torso_cases.yaml", "torso-soft", "2",
-                               _TORSO_TORQUE_TOPICS),
-    "torso-hard": ScenarioSpec(TORSO_TORQUE_NODES, "torso", "torso_cases.yaml", "torso-hard", "3",
-                               _TORSO_TORQUE_TOPICS),
-    "torso-sagittal": ScenarioSpec(TORSO_MUSCLE_NODES, "torso", "torso_cases.yaml",
-                                   "torso-sagittal", "1", _TORSO_MUSCLE_TOPICS),
-    "torso-3d": ScenarioSpec(TORSO_MUSCLE_NODES, "torso", "torso_cases.yaml", "torso-3d", "2",
-                             _TORSO_MUSCLE_TOPICS),
-}
+    def has(self, role: str) -> bool:
+        return any(n.node == ROLES[role].node for n in self.nodes)
 
 
 def _load_yaml(path: Path) -> Any:
@@ -130,6 +122,34 @@ def _load_yaml(path: Path) -> Any:
             return yaml.safe_load(f)
     except (OSError, yaml.YAMLError) as exc:
         raise ScenarioError(f"cannot read {path}: {exc}") from None
+
+
+def scenario_directories() -> list[Path]:
+    """Where scenario names are looked up: $NMLOOP_SCENARIO_PATH, then the shipped ones."""
+    extra = [Path(p) for p in os.environ.get(SCENARIO_PATH_ENV, "").split(os.pathsep) if p]
+    return extra + [package_share("neuromuscular_bringup", "scenarios")]
+
+
+def available_scenarios() -> dict[str, Path]:
+    """Scenario name → file, for every scenario on the search path (first one wins)."""
+    found: dict[str, Path] = {}
+    for directory in scenario_directories():
+        for path in sorted(directory.glob("*.yaml")):
+            found.setdefault(path.stem, path)
+    return found
+
+
+def find_scenario(name_or_path: str) -> Path:
+    if name_or_path.endswith((".yaml", ".yml")) or os.sep in name_or_path:
+        path = Path(name_or_path).expanduser()
+        if not path.is_file():
+            raise ScenarioError(f"scenario file {path} does not exist")
+        return path.resolve()
+    known = available_scenarios()
+    if name_or_path not in known:
+        raise ScenarioError(f"unknown scenario {name_or_path!r}; known: {sorted(known)} "
+                            "(or give the path of a scenario file)")
+    return known[name_or_path]
 
 
 def node_parameters_from_file(path: Path, node: str) -> dict[str, Any]:
@@ -145,15 +165,6 @@ def node_parameters_from_file(path: Path, node: str) -> dict[str, Any]:
     return values
 
 
-def available_cases(name: str) -> dict[str, Any]:
-    spec = SCENARIOS[name]
-    data = _load_yaml(package_config("neuromuscular_bringup", spec.cases_file)) or {}
-    if spec.section is not None:
-        data = data.get(spec.section) or {}
-    cases = data.get("cases", {}) or {}
-    return {str(k): v for k, v in cases.items()}
-
-
 def parse_override(text: str) -> tuple[str, str, Any]:
     """``node.param=value`` (value parsed as YAML, e.g. ``[0.1]`` or ``true``)."""
     if "=" not in text or "." not in text.split("=", 1)[0]:
@@ -167,45 +178,87 @@ def parse_override(text: str) -> tuple[str, str, Any]:
     return node, param, value
 
 
+_SCENARIO_KEYS = {"description", "body", "controller", "roles", "step_size", "duration",
+                  "reference_source", "config", "parameters", "recorded_topics", "default_case",
+                  "cases"}
+
+
+def _body_reference(value: Any, path: Path) -> str:
+    """A body name as is; a body file path made absolute, relative to the scenario file."""
+    if not isinstance(value, str) or not value:
+        raise ScenarioError(f"{path}: 'body' must name a body or a body file")
+    if value.endswith((".yaml", ".yml")) or "/" in value:
+        return str((path.parent / value).resolve())
+    return value
+
+
 def load_scenario(name: str, case: str | int | None = None, overrides: list[str] = ()) -> Scenario:
     """Assemble a scenario's nodes and merged parameters (no process is started).
 
-    ``case`` None: the scenario's default case (forearm: 1; each torso scenario has one).
+    ``name``: a scenario name or file; ``case`` None: the scenario's default case.
     """
-    if name not in SCENARIOS:
-        raise ScenarioError(f"unknown scenario {name!r}; known: {sorted(SCENARIOS)}")
-    spec = SCENARIOS[name]
-    nodes = spec.nodes
-    cases = available_cases(name)
-    case = spec.default_case if case is None else str(case)
+    path = find_scenario(name)
+    data = _load_yaml(path) or {}
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path}: a scenario file is a mapping")
+    unknown = sorted(set(data) - _SCENARIO_KEYS)
+    if unknown:
+        raise ScenarioError(f"{path}: unknown key(s) {unknown}; a scenario has {sorted(_SCENARIO_KEYS)}")
+    body_ref = _body_reference(data.get("body"), path)
+    body = load_body(body_ref)
+    roles = list(data.get("roles") or [])
+    bad = [r for r in roles if r not in ROLES]
+    if bad or not roles or roles[0] != "plant":
+        raise ScenarioError(f"{path}: 'roles' must start with plant and name roles of "
+                            f"{sorted(ROLES)}; got {roles}")
+    controller = str(data.get("controller") or body.default_controller)
+    cases = {str(k): (v or {}) for k, v in (data.get("cases") or {}).items()}
+    if not cases:
+        raise ScenarioError(f"{path}: 'cases' must list at least one case")
+    case = str(data.get("default_case", next(iter(cases)))) if case is None else str(case)
     if case not in cases:
-        raise ScenarioError(f"scenario {name}: unknown case {case!r}; known: {sorted(cases)}")
-    params = {n.node: node_parameters_from_file(package_config(n.package, f"{spec.config}.yaml"),
-                                                n.node)
-              for n in nodes}
-    layers = [(f"case {case}", cases[case].get("set", {}) or {})]
+        raise ScenarioError(f"scenario {path.stem}: unknown case {case!r}; known: {sorted(cases)}")
+
+    specs = [ROLES[r] for r in roles]
+    params: dict[str, dict[str, Any]] = {}
+    for spec in specs:
+        params[spec.node] = (node_parameters_from_file(
+            package_config(spec.package, f"{data['config']}.yaml"), spec.node)
+            if data.get("config") else {})
+        params[spec.node]["body"] = body_ref
+    plant = params[PLANT]
+    for key in ("step_size", "duration"):
+        if key not in data:
+            raise ScenarioError(f"{path}: '{key}' is required")
+        plant[key] = data[key]
+    plant["torque_topic"] = (topics.MUSCLE_JOINT_TORQUES if "muscles" in roles
+                             else topics.CNS_JOINT_TORQUES)
+    if "sensors" in roles:
+        params[ROLES["sensors"].node]["step_size"] = data["step_size"]
+    if "cns" in roles:
+        params[CNS].update(controller=controller,
+                           reference_source=data.get("reference_source", "generator"))
     user: dict[str, dict[str, Any]] = {}
     for text in overrides:
         node, param, value = parse_override(text)
         user.setdefault(node, {})[param] = value
-    layers.append(("--set", user))
-    for where, layer in layers:
+    for where, layer in ((f"{path}: parameters", data.get("parameters") or {}),
+                         (f"case {case}", cases[case].get("set") or {}), ("--set", user)):
         for node, values in layer.items():
             if node not in params:
                 raise ScenarioError(f"{where}: unknown node {node!r}; nodes: {sorted(params)}")
-            params[node].update(values)
-    recorded = (dict(topics.graph_topics()) if spec.recorded is None
-                else {t: topics.ALL_TOPICS[t] for t in spec.recorded})
-    scenario = Scenario(name, case, cases[case].get("description", ""), list(nodes), params,
-                        recorded)
+            params[node].update(values or {})
+    scenario = Scenario(path.stem, case, str(cases[case].get("description", "")), body,
+                        controller, specs, params, {}, path, tuple(cases))
     _check_consistency(scenario)
+    _complete_from_models(scenario, data.get("recorded_topics"))
     return scenario
 
 
 def _check_consistency(s: Scenario) -> None:
     """Cross-node checks a single node cannot make."""
-    plant = s.parameters["arm_dynamics"]
-    spindle = s.parameters.get("spindle_reflex", {})
+    plant = s.parameters[PLANT]
+    spindle = s.parameters.get(ROLES["sensors"].node, {})
     if "step_size" in spindle and abs(float(spindle["step_size"]) - float(plant["step_size"])) > 1e-12:
         raise ScenarioError(f"spindle_reflex.step_size = {spindle['step_size']} differs from "
                             f"arm_dynamics.step_size = {plant['step_size']}")
@@ -214,6 +267,29 @@ def _check_consistency(s: Scenario) -> None:
         raise ScenarioError(f"spindle_reflex.conduction_delay = {delay} s is not shorter than the "
                             f"run (arm_dynamics.duration = {plant['duration']} s): no delayed "
                             "signal would ever arrive")
+
+
+def _complete_from_models(s: Scenario, recorded: Any) -> None:
+    """The CNS's loop-closing topic and the recorded topics, from the models' declarations
+    (the parameters are resolved and the models built here, so errors surface now)."""
+    from .inprocess import build_models
+
+    models = build_models(s)
+    published = dict.fromkeys(t for spec in s.nodes for t in spec.publishes)
+    published.update(dict.fromkeys(o.topic for o in getattr(models.plant, "outputs", ())))
+    if models.controller is not None:
+        s.nodes = [NodeSpec(**{**spec.__dict__, "lockstep_topic": models.controller.lockstep_topic})
+                   if spec.node == CNS else spec for spec in s.nodes]
+        published.update(dict.fromkeys(o.topic for o in models.controller.outputs))
+        if models.controller.can_follow_reference:
+            published[topics.REFERENCE_JOINT_STATES] = None
+    if recorded is not None:
+        unknown = [t for t in recorded if t not in topics.ALL_TOPICS]
+        if unknown:
+            raise ScenarioError(f"{s.path}: recorded_topics {unknown} are not graph topics "
+                                f"({sorted(topics.ALL_TOPICS)})")
+        published = dict.fromkeys(recorded)
+    s.recorded_topics = {t: topics.ALL_TOPICS[t] for t in published}
 
 
 def lockstep_participants(s: Scenario, with_recorder: bool = True,
@@ -225,17 +301,21 @@ def lockstep_participants(s: Scenario, with_recorder: bool = True,
     return out + list(extra)
 
 
+def write_parameter_file(path: Path, node: str, values: dict[str, Any]) -> Path:
+    """One ROS 2 parameter file (``{node: {ros__parameters: values}}``)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", encoding="utf-8") as f:
+        yaml.safe_dump({node: {"ros__parameters": values}}, f, sort_keys=True)
+    return path
+
+
 def write_parameter_files(s: Scenario, directory: Path,
                           plant_extra: dict[str, Any] | None = None) -> dict[str, Path]:
     """One ROS 2 parameter file per node (``<dir>/<node>.yaml``); returns node → path."""
-    directory.mkdir(parents=True, exist_ok=True)
     paths = {}
     for spec in s.nodes:
         values = dict(s.parameters[spec.node])
-        if spec.node == "arm_dynamics" and plant_extra:
+        if spec.node == PLANT and plant_extra:
             values.update(plant_extra)
-        path = directory / f"{spec.node}.yaml"
-        with open(path, "w", encoding="utf-8") as f:
-            yaml.safe_dump({spec.node: {"ros__parameters": values}}, f, sort_keys=True)
-        paths[spec.node] = path
+        paths[spec.node] = write_parameter_file(directory / f"{spec.node}.yaml", spec.node, values)
     return paths

@@ -24,7 +24,9 @@ def lyapunov_eigenvalues(params: TorsoParameters, k1: float) -> np.ndarray:
     return linearize(f, np.zeros(6), np.zeros(3)).eigenvalues
 
 
-def torso_analysis_lines() -> list[str]:
+def torso_analysis_lines(body=None, target: float = 0.2) -> list[str]:
+    """``nmloop analyze`` of the torso (K 3.80-3.81, Tables 5.2/5.3); the numbers are the
+    seed's tables (their own inertias and gravity stiffness), whatever the body file says."""
     lines = ["Lyapunov law (K 3.80-3.81), K2 = J0, linearized about upright:"]
     for label, params in (("Table 3.1 SI (J0 = 9.93, 0.4, 9.93 kg m^2)", TorsoParameters()),
                           ("seed's slug ft^2 numbers (J0 = 7.67, 0.299, 7.67)",

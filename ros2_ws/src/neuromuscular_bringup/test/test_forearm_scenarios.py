@@ -5,6 +5,7 @@ import pytest
 from neuromuscular_bringup.forearm_analysis import eigenvalues_vs_recruitment
 from neuromuscular_bringup.inprocess import resolved_parameters, run_inprocess
 from neuromuscular_bringup.scenarios import ScenarioError, load_scenario, parse_override
+from neuromuscular_common import topics
 from neuromuscular_common.parameters import ParameterError
 
 
@@ -26,13 +27,13 @@ def test_table_4_4_figures_are_reproduced(results):
     for case, force, ms, vmax, tol in (("1", 18.01, 2.2e-3, 0.52, 0.05), ("2", 35.30, 4.3e-3, 1.0, 0.05),
                                        ("3", 18.01, 2.2e-3, 0.73, 0.30)):
         r = results[case]
-        assert r.force[-1, 0] == pytest.approx(force, rel=0.02)
-        assert r.spindle_output[-1, 0] == pytest.approx(ms, rel=0.05)
-        assert r.velocity.max() == pytest.approx(vmax, rel=tol)
+        assert r.field(topics.MUSCLE_STATE, "force")[-1, 0] == pytest.approx(force, rel=0.02)
+        assert r.field(topics.REFLEX_DRIVE, "spindle_output")[-1, 0] == pytest.approx(ms, rel=0.05)
+        assert r.joints().velocity.max() == pytest.approx(vmax, rel=tol)
 
 
 def test_velocity_gain_rises_from_near_zero_to_the_fig_4_8_range(results):
-    bsp = results["1"].dynamic_gain[:, 0]
+    bsp = results["1"].field(topics.CNS_COMMAND, "dynamic_gain")[:, 0]
     assert bsp[0] < 0.02 and 1.0 <= bsp[-1] <= 1.4
     assert np.all(np.diff(bsp) >= 0)
 
@@ -45,7 +46,7 @@ def test_case_4_without_amplification_falls_and_with_it_holds():
 
 
 def test_case_5_co_activation(results):
-    f1, f5 = results["1"].force, results["5"].force
+    f1, f5 = (results[c].field(topics.MUSCLE_STATE, "force") for c in "15")
     assert f5[:, 1].max() > f1[:, 1].max() and f5[-1, 0] > 1.0 and f5[-1, 1] > 1.0
     assert abs(results["5"].position[-1, 0] - 0.2) < 0.005
 

@@ -58,6 +58,29 @@ class Param:
                  description: str = "") -> None:
         self.default, self.check, self.description = default, check, description
 
+    def with_default(self, default: Any) -> "Param":
+        """The same parameter with another default (e.g. a body file's value)."""
+        if isinstance(self.default, float) and isinstance(default, int) and not isinstance(default, bool):
+            default = float(default)
+        if isinstance(self.default, list) and self.default and isinstance(self.default[0], float):
+            default = [float(v) if isinstance(v, int) and not isinstance(v, bool) else v
+                       for v in default]
+        return Param(default, self.check, self.description)
+
+
+def with_defaults(table: dict[str, Param], defaults: dict[str, Any] | None,
+                  where: str) -> dict[str, Param]:
+    """``table`` with the defaults given in ``defaults`` (a body file's section ``where``).
+
+    A name the table does not have is an error naming ``where``, so that a typo in a body file
+    is not silently ignored."""
+    defaults = dict(defaults or {})
+    unknown = sorted(set(defaults) - set(table))
+    if unknown:
+        raise ParameterError(f"{where}: unknown parameter(s) {unknown}; known: {sorted(table)}")
+    return {name: spec.with_default(defaults[name]) if name in defaults else spec
+            for name, spec in table.items()}
+
 
 def _validated(table: dict[str, Param], name: str, value: Any) -> Any:
     spec = table[name]
@@ -126,3 +149,22 @@ def check_positive_int(name: str, value: Any) -> int:
 
 def check_float_list(name: str, values: Any) -> list[float]:
     return [check_finite(f"{name}[{i}]", v) for i, v in enumerate(values)]
+
+
+def float_list(length: int | None = None, positive: bool = False) -> Callable[[str, Any], list[float]]:
+    """A check for a list of finite numbers, optionally of a fixed length and all > 0."""
+    def check(name: str, values: Any) -> list[float]:
+        values = check_float_list(name, values)
+        if length is not None and len(values) != length:
+            raise ParameterError(f"parameter '{name}' has {len(values)} values, expected {length}")
+        if positive and any(v <= 0 for v in values):
+            raise ParameterError(f"parameter '{name}' = {values} must be > 0")
+        return values
+    return check
+
+
+def check_length_matches(name: str, values: Sequence[Any], names: Sequence[str], what: str) -> None:
+    """A per-entity list parameter must have one value per entity (joint, muscle...)."""
+    if len(values) != len(names):
+        raise ParameterError(f"parameter '{name}' has {len(values)} values, expected "
+                             f"{len(names)} (one per {what} {list(names)})")

@@ -12,6 +12,7 @@ AFFERENT_TYPES = ("ia", "ii", "ib")
 AFFERENT_RATES = "/afferents/rates"            # muscles x [ia, ii, ib], imp/s
 SPINAL_ACTIVITY = "/spinal/activity"           # segments x [ia, ii, ib], imp/s
 RECORDER_PROGRESS = "/nmloop/recorder_progress"  # [] x [] stamped: last fully recorded step
+PLANT_PROGRESS = "/plant/progress"   # [arm_dynamics] x [step, last_step, wall_s] (wall since step 0)
 # Torso scenarios (K ch. 3 and 5)
 CNS_JOINT_TORQUES = "/cns/joint_torques"       # JointState effort: body-axes torque N from the CNS (K ch. 3)
 CNS_LYAPUNOV = "/cns/lyapunov"                 # [lyapunov] x [V, V_dot] (K 3.74, 3.79)
@@ -44,4 +45,4 @@ def graph_topics() -> dict[str, str]:
 #: Every topic any scenario publishes, with its type (a scenario records its own subset).
 ALL_TOPICS = {**graph_topics(), CNS_JOINT_TORQUES: JOINT_STATE_TYPE, CNS_LYAPUNOV: ARRAY_TYPE,
               CNS_PLANE_CONTROL: ARRAY_TYPE, PLANT_REACTION: ARRAY_TYPE,
-              PLANT_CONSTRAINT: ARRAY_TYPE}
+              PLANT_CONSTRAINT: ARRAY_TYPE, PLANT_PROGRESS: ARRAY_TYPE}

@@ -1,8 +1,7 @@
 # Spindles (K 4.4), reflex arc (K 4.7-4.8), Prochazka afferents (P 3.1-3.4).
 spindle_reflex:
   ros__parameters:
-    muscle_names: [biceps, triceps]
-    antagonist_pairs: ["biceps:triceps"]
+    body: forearm             # muscles, antagonist pairs and spindle laws: bodies/forearm.yaml
     conduction_delay: 0.0     # s; K 4.4 case 4: 0.05
     step_size: 0.001          # must equal the plant's step_size
     ia_velocity_gain: 4.3

@@ -15,9 +15,10 @@ from typing import Any, Mapping
 import numpy as np
 
 from neuromuscular_common.delay_line import delay_steps
-from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite, check_names,
-                                             check_non_negative, check_positive,
-                                             check_string_list)
+from neuromuscular_common.body import Body
+from neuromuscular_common.parameters import (Param, ParameterError, check_finite,
+                                             check_non_negative, check_positive, check_required)
+from neuromuscular_common.stamped_array import StampedArray
 
 from .afferents import ProchazkaCoefficients, afferent_rates
 from .reflex_arc import ReciprocalReflexArc
@@ -39,12 +40,8 @@ _COEFFICIENT_DOCS = {
 }
 
 SENSOR_PARAMETERS: dict[str, Param] = {
-    "muscle_names": Param(["biceps", "triceps"], check_names, "muscles, in array order"),
-    "antagonist_pairs": Param(["biceps:triceps"], check_string_list,
-                              "'a:b' pairs with reciprocal inhibition (K 4.7-4.8)"),
-    "spindle_law": Param("forearm", check_choice("forearm", "torso"),
-                         "forearm: K 4.4, MS = (k x + B x_dot) H(x); torso: K 5.9, the same on "
-                         "the stretched side incl. x = 0 with x_dot > 0 (stretch in rad)"),
+    "body": Param("", check_required, "body name (bodies/ search path) or body file path: "
+                  "muscles, antagonist pairs (K 4.7-4.8) and spindle law per muscle"),
     "conduction_delay": Param(0.0, check_non_negative,
                               "spindle afferent conduction delay, s (K 4.4 case 4: 0.05)"),
     "step_size": Param(0.001, check_positive, "exchange step, s (the delay line's unit)"),
@@ -56,20 +53,17 @@ SENSOR_PARAMETERS: dict[str, Param] = {
 class SpinalSensors:
     """Spindle pathway + reflex arc + Prochazka afferents for a set of muscles."""
 
-    def __init__(self, values: Mapping[str, Any]) -> None:
-        self.muscle_names = tuple(values["muscle_names"])
+    def __init__(self, body: Body, values: Mapping[str, Any]) -> None:
+        self.muscle_names = body.muscle_names
         antagonists: dict[str, list[str]] = {}
-        for pair in values["antagonist_pairs"]:
-            parts = pair.split(":")
-            if len(parts) != 2:
-                raise ParameterError(f"parameter 'antagonist_pairs': {pair!r} is not 'a:b'")
-            antagonists.setdefault(parts[0], []).append(parts[1])
+        for a, b in body.antagonist_pairs:
+            antagonists.setdefault(a, []).append(b)
         try:
             self.arc = ReciprocalReflexArc(self.muscle_names, antagonists)
             steps = delay_steps(values["conduction_delay"], values["step_size"], "conduction_delay")
+            self.pathway = SpindlePathway(steps, [m.spindle_law for m in body.muscles])
         except ValueError as exc:
-            raise ParameterError(str(exc)) from None
-        self.pathway = SpindlePathway(steps, values["spindle_law"])
+            raise ParameterError(f"{body.path}: {exc}") from None
         self.coefficients = ProchazkaCoefficients(
             **{f.name: values[f.name] for f in dataclasses.fields(ProchazkaCoefficients)})
 
@@ -86,3 +80,19 @@ class SpinalSensors:
         """Ia, II, Ib rates (imp/s) keyed by fibre type, each shape (n_muscles,)."""
         return afferent_rates(fibre_velocity, fibre_length, optimal_length, activation, force,
                               max_isometric_force, self.coefficients)
+
+
+def reflex_from(sensors: SpinalSensors, kinematics: StampedArray,
+                command: StampedArray) -> np.ndarray:
+    """/reflex/drive of a step from /muscle/kinematics and the γ fields of /cns/command."""
+    return sensors.reflex(kinematics.column("stretch"), kinematics.column("stretch_velocity"),
+                          command.column("static_gain"), command.column("dynamic_gain"),
+                          command.column("delayed_gain"))
+
+
+def afferents_from(sensors: SpinalSensors, state: StampedArray) -> np.ndarray:
+    """/afferents/rates of a step (muscles × RATE_FIELDS, imp/s) from /muscle/state."""
+    rates = sensors.afferents(state.column("fibre_velocity"), state.column("fibre_length"),
+                              state.column("optimal_length"), state.column("activation"),
+                              state.column("force"), state.column("max_isometric_force"))
+    return np.column_stack([rates[kind] for kind in RATE_FIELDS])

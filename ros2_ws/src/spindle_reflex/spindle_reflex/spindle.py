@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
@@ -31,8 +32,10 @@ def _torso_spindle(stretch, stretch_velocity, position_gain, velocity_gain):
     return torso_spindle_output(stretch, stretch_velocity, position_gain, velocity_gain)
 
 
-#: forearm: K 4.4 (silent at x <= 0); torso: K 5.9 (also fires at s = 0 while being stretched).
-SPINDLE_LAWS = {"forearm": spindle_output, "torso": _torso_spindle}
+#: The spindle laws a body's muscles may name (``spindle_law``): ``heaviside`` K 4.4 (silent at
+#: x <= 0, the forearm); ``stretched_side`` K 5.9 (also fires at x = 0 while being stretched,
+#: the torso).
+SPINDLE_LAWS = {"heaviside": spindle_output, "stretched_side": _torso_spindle}
 
 
 @dataclass(frozen=True)
@@ -52,14 +55,29 @@ class SpindlePathway:
     facilitation, K 4.4 case 4; 1 = none).
     """
 
-    def __init__(self, delay_steps: int, law: str = "forearm") -> None:
+    def __init__(self, delay_steps: int, laws: Sequence[str] = ("heaviside",)) -> None:
         self.delay = DelayLine(delay_steps)
-        if law not in SPINDLE_LAWS:
-            raise ValueError(f"unknown spindle law {law!r}; known: {sorted(SPINDLE_LAWS)}")
-        self.law = SPINDLE_LAWS[law]
+        unknown = sorted(set(laws) - set(SPINDLE_LAWS))
+        if unknown:
+            raise ValueError(f"unknown spindle law(s) {unknown}; known: {sorted(SPINDLE_LAWS)}")
+        laws = np.asarray(laws)
+        #: (law, muscle mask) for each law in use; one law for all muscles is the common case.
+        self.laws = [(SPINDLE_LAWS[name], laws == name) for name in dict.fromkeys(laws.tolist())]
+
+    def spindle_output(self, stretch: np.ndarray, stretch_velocity: np.ndarray,
+                       position_gain: np.ndarray, velocity_gain: np.ndarray) -> np.ndarray:
+        """MS per muscle (n_muscles,), each muscle by its own law."""
+        if len(self.laws) == 1:
+            return self.laws[0][0](stretch, stretch_velocity, position_gain, velocity_gain)
+        out = np.zeros(np.shape(stretch))
+        for law, mask in self.laws:
+            out[mask] = law(np.asarray(stretch)[mask], np.asarray(stretch_velocity)[mask],
+                            np.broadcast_to(position_gain, out.shape)[mask],
+                            np.broadcast_to(velocity_gain, out.shape)[mask])
+        return out
 
     def step(self, stretch: np.ndarray, stretch_velocity: np.ndarray, position_gain: np.ndarray,
              velocity_gain: np.ndarray, amplification: np.ndarray) -> SpindleSignals:
-        ms = self.law(stretch, stretch_velocity, position_gain, velocity_gain)
+        ms = self.spindle_output(stretch, stretch_velocity, position_gain, velocity_gain)
         delayed = self.delay.push(ms)
         return SpindleSignals(ms, delayed, np.asarray(amplification) * delayed)

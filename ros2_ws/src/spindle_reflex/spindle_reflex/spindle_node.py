@@ -7,25 +7,26 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
-
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
 from neuromuscular_common.node_runtime import run
+from neuromuscular_common.body import load_body
 from neuromuscular_common.parameters import declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import from_message, to_message
 from neuromuscular_common.step_sync import StepAssembler
 
-from .sensors import DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensors
+from .sensors import (DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensors, afferents_from,
+                      reflex_from)
 
 
 class SpindleNode(Node):
     def __init__(self) -> None:
         super().__init__("spindle_reflex")
-        self.sensors = SpinalSensors(declare_all(self, SENSOR_PARAMETERS))
+        values = declare_all(self, SENSOR_PARAMETERS)
+        self.sensors = SpinalSensors(load_body(values["body"]), values)
         self.error: str | None = None
         qos = lockstep_qos()
         self.drive_pub = self.create_publisher(Float64MultiArray, topics.REFLEX_DRIVE, qos)
@@ -44,23 +45,17 @@ class SpindleNode(Node):
         array = from_message(msg, topic)
         if array.entities != self.sensors.muscle_names:
             self.error = (f"{topic}: muscles {list(array.entities)} do not match this node's "
-                          f"muscle_names {list(self.sensors.muscle_names)}")
+                          f"body's muscles {list(self.sensors.muscle_names)}")
             return
         assembler.add(topic, array.stamp_ns, array)
 
     def _on_reflex_inputs(self, stamp_ns: int, inputs: dict) -> None:
-        kin, fusi = inputs[topics.MUSCLE_KINEMATICS], inputs[topics.CNS_COMMAND]
-        table = self.sensors.reflex(kin.column("stretch"), kin.column("stretch_velocity"),
-                                    fusi.column("static_gain"), fusi.column("dynamic_gain"),
-                                    fusi.column("delayed_gain"))
+        table = reflex_from(self.sensors, inputs[topics.MUSCLE_KINEMATICS],
+                            inputs[topics.CNS_COMMAND])
         self.drive_pub.publish(to_message(stamp_ns, self.sensors.muscle_names, DRIVE_FIELDS, table))
 
     def _on_muscle_state(self, stamp_ns: int, inputs: dict) -> None:
-        s = inputs[topics.MUSCLE_STATE]
-        rates = self.sensors.afferents(s.column("fibre_velocity"), s.column("fibre_length"),
-                                       s.column("optimal_length"), s.column("activation"),
-                                       s.column("force"), s.column("max_isometric_force"))
-        table = np.column_stack([rates[kind] for kind in RATE_FIELDS])
+        table = afferents_from(self.sensors, inputs[topics.MUSCLE_STATE])
         self.rates_pub.publish(to_message(stamp_ns, self.sensors.muscle_names, RATE_FIELDS, table))
 
 

@@ -2,6 +2,9 @@
 import numpy as np
 import pytest
 
+from pathlib import Path
+
+from neuromuscular_common.body import BodyError, load_body, parse_body
 from neuromuscular_common.parameters import ParameterError, resolve
 from spindle_reflex.reflex_arc import ReciprocalReflexArc
 from spindle_reflex.sensors import SENSOR_PARAMETERS, SpinalSensors
@@ -33,7 +36,27 @@ def test_pathway_delay_is_exact_and_amplification_multiplies_the_delayed_signal(
 
 
 def test_sensor_parameters_name_the_bad_value():
+    body = load_body("forearm")
     with pytest.raises(ParameterError, match="conduction_delay"):
-        SpinalSensors(resolve(SENSOR_PARAMETERS, {"conduction_delay": 0.0505}))
-    with pytest.raises(ParameterError, match="'biceps-triceps' is not 'a:b'"):
-        SpinalSensors(resolve(SENSOR_PARAMETERS, {"antagonist_pairs": ["biceps-triceps"]}))
+        SpinalSensors(body, resolve(SENSOR_PARAMETERS, {"body": "forearm", "conduction_delay": 0.0505}))
+    with pytest.raises(ParameterError, match="parameter 'body' is required"):
+        resolve(SENSOR_PARAMETERS)
+
+
+def test_a_body_pair_of_unknown_muscles_and_an_unknown_spindle_law_are_named():
+    data = {"joints": [{"name": "j"}], "plant": {"kind": "pendulum"},
+            "muscles": {"kind": "linear_hill", "list": [{"name": "a", "joint": "j"},
+                                                        {"name": "b", "joint": "j",
+                                                         "spindle_law": "cubic"}]}}
+    with pytest.raises(BodyError, match=r"b.yaml: antagonist_pairs\[0\]"):
+        parse_body({**data, "antagonist_pairs": [["a", "c"]]}, Path("b.yaml"))
+    body = parse_body({**data, "antagonist_pairs": [["a", "b"]]}, Path("b.yaml"))
+    with pytest.raises(ParameterError, match="unknown spindle law.*cubic"):
+        SpinalSensors(body, resolve(SENSOR_PARAMETERS, {"body": "forearm"}))
+
+
+def test_each_muscle_follows_its_own_spindle_law():
+    path = SpindlePathway(0, ["heaviside", "stretched_side"])
+    out = path.spindle_output(np.zeros(2), np.array([0.5, 0.5]), np.array([1.0, 1.0]),
+                              np.array([2.0, 2.0]))
+    assert out.tolist() == [0.0, 1.0]   # at x = 0 while stretched: K 4.4 silent, K 5.9 fires

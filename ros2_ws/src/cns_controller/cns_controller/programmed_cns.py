@@ -1,0 +1,99 @@
+"""Gain-programming CNS (K ch. 4): from the reference angle of each joint to α commands and
+fusimotor gains of its flexor/extensor pair."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from .gain_programming import (DelayAmplification, InternalModel, VelocityGainSchedule,
+                               program_gains)
+
+#: /cns/command carries the α drive (to the muscles) and the γ (fusimotor) drive (to the
+#: spindles) of every muscle in one message.
+COMMAND_FIELDS = ("alpha_drive", "stiffness", "static_gain", "dynamic_gain", "delayed_gain")
+
+
+@dataclass(frozen=True)
+class CnsOutput:
+    """One step of descending commands, each shape (n_muscles,).
+
+    alpha_drive: central α command U (dimensionless); stiffness: programmed muscle
+    elasticity K (N/m); static_gain: ksp (1/m); dynamic_gain: Bsp (s/m); delayed_gain:
+    amplification of the delayed spindle signal.
+    """
+
+    alpha_drive: np.ndarray
+    stiffness: np.ndarray
+    static_gain: np.ndarray
+    dynamic_gain: np.ndarray
+    delayed_gain: np.ndarray
+
+    def command(self) -> np.ndarray:
+        """The /cns/command table, muscles x COMMAND_FIELDS."""
+        return np.column_stack([getattr(self, f) for f in COMMAND_FIELDS])
+
+
+@dataclass(frozen=True)
+class ProgrammedJoint:
+    """One joint driven by a flexor/extensor pair (K ch. 4): its muscles' indices in the
+    muscle arrays and the internal model of its link."""
+
+    name: str
+    flexor: int
+    extensor: int
+    model: InternalModel = InternalModel()
+
+
+@dataclass
+class ProgrammedCNS:
+    """Gain programming for flexor/extensor pairs, one per joint (K 4.5-4.15).
+
+    The target θp of a joint is its reference position at each step; a change of target
+    (by more than ``onset_tolerance`` rad) restarts that joint's on-line schedules (movement
+    onset). Each joint is programmed from its own internal model, independently.
+    """
+
+    muscle_names: Sequence[str]
+    joints: Sequence[ProgrammedJoint]
+    velocity_gain: VelocityGainSchedule = VelocityGainSchedule()
+    amplification: DelayAmplification = DelayAmplification()
+    onset_tolerance: float = 1e-6
+    _target: list = field(default_factory=list, init=False)
+    _onset: list = field(default_factory=list, init=False)
+    _dynamic_gain: list = field(default_factory=list, init=False)
+
+    def __post_init__(self) -> None:
+        n = len(self.joints)
+        self._target, self._onset, self._dynamic_gain = [None] * n, [0.0] * n, [0.0] * n
+
+    def step(self, time: float, target: Sequence[float], position: Sequence[float],
+             velocity: Sequence[float]) -> CnsOutput:
+        """Commands for sim time ``time`` (s) toward the joint targets (rad).
+
+        ``position``/``velocity`` are the joints' θ (rad) and θ̇ (rad/s) at this step (the
+        feedback the on-line Bsp law uses), in the order of :attr:`joints`.
+        """
+        n = len(self.muscle_names)
+        out = CnsOutput(*(np.zeros(n) for _ in COMMAND_FIELDS))
+        for j, joint in enumerate(self.joints):
+            target_angle = float(target[j])
+            if target_angle < 0.0:
+                raise ValueError(f"joint {joint.name}: target angle {target_angle} rad: K's gain "
+                                 "programming (K 4.11-4.15) is derived for extension targets θp >= 0")
+            if self._target[j] is None or abs(target_angle - self._target[j]) > self.onset_tolerance:
+                self._target[j], self._onset[j], self._dynamic_gain[j] = target_angle, time, 0.0
+            gains = program_gains(target_angle, joint.model)
+            since = time - self._onset[j]
+            self._dynamic_gain[j] = self.velocity_gain(since, target_angle - float(position[j]),
+                                                       float(velocity[j]), self._dynamic_gain[j],
+                                                       joint.model)
+            pair = [joint.flexor, joint.extensor]
+            out.alpha_drive[joint.extensor] = gains.extensor_command
+            out.alpha_drive[joint.flexor] = gains.flexor_command
+            out.stiffness[pair] = gains.muscle_stiffness
+            out.static_gain[pair] = gains.spindle_position_gain
+            out.dynamic_gain[pair] = self._dynamic_gain[j]
+            out.delayed_gain[pair] = self.amplification(since)
+        return out

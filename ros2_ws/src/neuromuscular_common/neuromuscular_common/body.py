@@ -1,0 +1,253 @@
+"""A body is a description file plus the model kinds it names (ROS-free).
+
+One YAML file per body (``bodies/<name>.yaml`` of this package, or any path a user gives):
+
+.. code-block:: yaml
+
+    name: forearm
+    description: one line
+    joints:                       # state order of the plant
+      - {name: elbow, lower: -1.57, upper: 1.57}   # limits optional, rad
+    plant: {kind: pendulum, parameters: {...}}     # arm_dynamics kind + its parameter defaults
+    muscles:                      # array order of every muscle-space topic; each name once
+      kind: linear_hill           # muscle_model kind
+      parameters: {...}           # that kind's parameter defaults
+      list:
+        - {name: biceps, joint: elbow, moment_arm: -0.05, resting_length: 0.1157,
+           spindle_law: heaviside, spinal_row: biceps}
+    antagonist_pairs: [[biceps, triceps]]
+    controllers:                  # cns_controller kinds this body can run, with defaults
+      gain_programming: {...}
+    default_controller: gain_programming
+    analysis: table_4_2           # what `nmloop analyze <body>` runs (optional)
+    definitions: {...}            # free: YAML anchors shared by the sections above
+
+Per muscle, ``spindle_law`` names a law of ``spindle_reflex.spindle.SPINDLE_LAWS``,
+``spinal_row`` a row of P Table 3.3 (``afferent_mapper.segments.TABLE_3_3``; absent or null:
+no motor-pool distribution, zero weight in every segment); every other key is a per-muscle
+parameter of the muscle kind (e.g. ``moment_arm``). The kinds are looked up in
+:mod:`neuromuscular_common.registry`; no node or tool branches on a body's name.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from .parameters import ParameterError
+
+#: The bodies shipped with the project (package data of neuromuscular_common).
+BODIES_DIR = Path(__file__).resolve().parent / "bodies"
+#: Extra directories searched for ``<name>.yaml`` bodies, os.pathsep-separated.
+BODY_PATH_ENV = "NMLOOP_BODY_PATH"
+
+
+class BodyError(ParameterError):
+    """A body description that cannot be used; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """A model kind named by a body and the body's defaults for its parameters."""
+
+    kind: str
+    parameters: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A joint of the plant: name and optional limits (rad)."""
+
+    name: str
+    lower: float | None = None
+    upper: float | None = None
+
+
+@dataclass(frozen=True)
+class Muscle:
+    """A muscle: its joint (if it spans one), sensor law, spinal row, kind parameters."""
+
+    name: str
+    joint: str | None = None
+    spindle_law: str = "heaviside"
+    spinal_row: str | None = None
+    parameters: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Body:
+    """A parsed body description (see the module docstring for the file layout)."""
+
+    name: str
+    path: Path
+    description: str
+    joints: tuple[Joint, ...]
+    plant: ModelSpec
+    muscle_model: ModelSpec | None
+    muscles: tuple[Muscle, ...]
+    antagonist_pairs: tuple[tuple[str, str], ...]
+    controllers: Mapping[str, Mapping[str, Any]]
+    default_controller: str
+    analysis: str | None = None
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.joints)
+
+    @property
+    def muscle_names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.muscles)
+
+    def muscle_parameter(self, key: str) -> list[Any]:
+        """One per-muscle parameter of every muscle, in array order (error if one lacks it)."""
+        missing = [m.name for m in self.muscles if key not in m.parameters]
+        if missing:
+            raise BodyError(f"{self.path}: muscles {missing} have no '{key}' "
+                            f"(needed by muscle kind {self.muscle_model.kind if self.muscle_model else None!r})")
+        return [m.parameters[key] for m in self.muscles]
+
+    def joint_index(self, muscle: Muscle) -> int:
+        """Index of the joint a muscle spans."""
+        if muscle.joint not in self.joint_names:
+            raise BodyError(f"{self.path}: muscle {muscle.name!r} spans joint {muscle.joint!r}, "
+                            f"which is not one of the joints {list(self.joint_names)}")
+        return self.joint_names.index(muscle.joint)
+
+    def controller_defaults(self, kind: str) -> Mapping[str, Any]:
+        """The body's parameter defaults for a controller kind it supports."""
+        if kind not in self.controllers:
+            raise BodyError(f"{self.path}: body {self.name!r} has no controller {kind!r}; "
+                            f"it supports {sorted(self.controllers)}")
+        return self.controllers[kind] or {}
+
+
+def body_directories() -> list[Path]:
+    """Where body names are looked up: $NMLOOP_BODY_PATH entries, then the shipped bodies."""
+    extra = [Path(p) for p in os.environ.get(BODY_PATH_ENV, "").split(os.pathsep) if p]
+    return extra + [BODIES_DIR]
+
+
+def available_bodies() -> dict[str, Path]:
+    """Body name → description file, for every body on the search path (first one wins)."""
+    found: dict[str, Path] = {}
+    for directory in body_directories():
+        for path in sorted(directory.glob("*.yaml")):
+            found.setdefault(path.stem, path)
+    return found
+
+
+def find_body(name_or_path: str) -> Path:
+    """The file of a body given by name (search path) or by a path to a ``.yaml`` file."""
+    if not name_or_path:
+        raise BodyError("parameter 'body' is required: a body name "
+                        f"({sorted(available_bodies())}) or a path to a body file")
+    if name_or_path.endswith((".yaml", ".yml")) or os.sep in name_or_path:
+        path = Path(name_or_path).expanduser()
+        if not path.is_file():
+            raise BodyError(f"body file {path} does not exist")
+        return path.resolve()
+    bodies = available_bodies()
+    if name_or_path not in bodies:
+        raise BodyError(f"unknown body {name_or_path!r}; known: {sorted(bodies)} (or give the "
+                        "path of a body file)")
+    return bodies[name_or_path]
+
+
+def _mapping(value: Any, path: Path, key: str) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise BodyError(f"{path}: '{key}' must be a mapping, got {type(value).__name__}")
+    return dict(value)
+
+
+def _spec(value: Any, path: Path, key: str) -> ModelSpec:
+    data = _mapping(value, path, key)
+    if not isinstance(data.get("kind"), str) or not data["kind"]:
+        raise BodyError(f"{path}: '{key}.kind' must name a model kind")
+    return ModelSpec(data["kind"], _mapping(data.get("parameters"), path, f"{key}.parameters"))
+
+
+def _names_unique(names: list[str], path: Path, what: str) -> None:
+    for n in names:
+        if not isinstance(n, str) or not n or "," in n:
+            raise BodyError(f"{path}: {what} name {n!r} must be a non-empty string without commas")
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise BodyError(f"{path}: {what} names {dup} are written more than once")
+
+
+_TOP_LEVEL_KEYS = {"name", "description", "definitions", "joints", "plant", "muscles",
+                   "antagonist_pairs", "controllers", "default_controller", "analysis"}
+
+
+def parse_body(data: Any, path: Path) -> Body:
+    """Validate a loaded body description; errors name the file and the key."""
+    data = _mapping(data, path, "the body file")
+    unknown = sorted(set(data) - _TOP_LEVEL_KEYS)
+    if unknown:
+        raise BodyError(f"{path}: unknown key(s) {unknown}; a body file has {sorted(_TOP_LEVEL_KEYS)}")
+    joints = []
+    for i, j in enumerate(data.get("joints") or []):
+        j = _mapping(j, path, f"joints[{i}]")
+        joints.append(Joint(j.get("name"), j.get("lower"), j.get("upper")))
+    if not joints:
+        raise BodyError(f"{path}: 'joints' must list at least one joint")
+    _names_unique([j.name for j in joints], path, "joint")
+    muscle_section = data.get("muscles")
+    muscles: list[Muscle] = []
+    muscle_model = None
+    if muscle_section is not None:
+        section = _mapping(muscle_section, path, "muscles")
+        muscle_model = _spec(section, path, "muscles")
+        for i, m in enumerate(section.get("list") or []):
+            m = _mapping(m, path, f"muscles.list[{i}]")
+            known = {"name", "joint", "spindle_law", "spinal_row"}
+            muscles.append(Muscle(m.get("name"), m.get("joint"), m.get("spindle_law", "heaviside"),
+                                  m.get("spinal_row"),
+                                  {k: v for k, v in m.items() if k not in known}))
+        if not muscles:
+            raise BodyError(f"{path}: 'muscles.list' must list at least one muscle")
+        _names_unique([m.name for m in muscles], path, "muscle")
+    names = [m.name for m in muscles]
+    pairs = []
+    for i, pair in enumerate(data.get("antagonist_pairs") or []):
+        if (not isinstance(pair, (list, tuple)) or len(pair) != 2
+                or any(p not in names for p in pair) or pair[0] == pair[1]):
+            raise BodyError(f"{path}: antagonist_pairs[{i}] = {pair!r} must be two different "
+                            f"muscles of {names}")
+        pairs.append((pair[0], pair[1]))
+    controllers = _mapping(data.get("controllers"), path, "controllers")
+    default = data.get("default_controller") or (next(iter(controllers)) if controllers else "")
+    if controllers and default not in controllers:
+        raise BodyError(f"{path}: default_controller {default!r} is not one of its "
+                        f"controllers {sorted(controllers)}")
+    body = Body(name=str(data.get("name") or path.stem), path=path,
+                description=str(data.get("description", "")), joints=tuple(joints),
+                plant=_spec(data.get("plant"), path, "plant"), muscle_model=muscle_model,
+                muscles=tuple(muscles), antagonist_pairs=tuple(pairs),
+                controllers={k: _mapping(v, path, f"controllers.{k}") for k, v in controllers.items()},
+                default_controller=default, analysis=data.get("analysis"))
+    for m in body.muscles:
+        if m.joint is not None:
+            body.joint_index(m)
+    return body
+
+
+_CACHE: dict[Path, Body] = {}
+
+
+def load_body(name_or_path: str) -> Body:
+    """Load and validate a body by name or path (cached per file)."""
+    path = find_body(name_or_path)
+    if path not in _CACHE:
+        try:
+            with open(path, encoding="utf-8") as f:
+                data = yaml.safe_load(f)
+        except (OSError, yaml.YAMLError) as exc:
+            raise BodyError(f"cannot read body file {path}: {exc}") from None
+        _CACHE[path] = parse_body(data, path)
+    return _CACHE[path]
