@@ -11,7 +11,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+from neuromuscular_bringup.bag_io import topics as bag_topics
+from neuromuscular_common import topics
 
 ROOT = Path(__file__).resolve().parents[1]
 NMLOOP = ROOT / "scripts" / "nmloop"
@@ -62,6 +66,32 @@ class RunCache:
             nmloop("run", scenario, *args, "--out", str(out), "--no-report", "--quiet")
             self.runs[key] = out
         return self.runs[key]
+
+
+def assert_bag_equals_inprocess(bag, run, skip=(topics.CLOCK,)) -> list[str]:
+    """Every topic of ``bag`` holds exactly (bit for bit) what the in-process ``run`` computed
+    for it; returns the topics compared. A recorded topic the run lacks is a failure."""
+    from neuromuscular_bringup.bag_io import read_arrays, read_joint_states
+
+    compared = []
+    for topic, (msgtype, _) in bag_topics(bag).items():
+        if topic in skip:
+            continue
+        assert topic in run.topics, f"{topic} is in the bag but not in the in-process run"
+        ref = run.topics[topic]
+        if msgtype == topics.JOINT_STATE_TYPE:
+            got = read_joint_states(bag, topic)
+            assert got.names == ref.names, topic
+            for attr in ("stamps_ns", "position", "velocity", "effort"):
+                np.testing.assert_array_equal(getattr(got, attr), getattr(ref, attr),
+                                              err_msg=f"{topic} {attr}")
+        else:
+            got = read_arrays(bag, topic)
+            assert (got.entities, got.fields) == (ref.entities, ref.fields), topic
+            np.testing.assert_array_equal(got.stamps_ns, ref.stamps_ns, err_msg=topic)
+            np.testing.assert_array_equal(got.values, ref.values, err_msg=topic)
+        compared.append(topic)
+    return compared
 
 
 @pytest.fixture(scope="session")

@@ -13,6 +13,8 @@ from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
+from conftest import assert_bag_equals_inprocess
+
 STEPS = 2001  # 2 s at 1 ms, steps 0..2000
 
 
@@ -60,21 +62,12 @@ def test_every_topic_has_every_step_stamped_in_sim_time(runs):
     assert bag_times == list(np.arange(STEPS) * 1_000_000)     # bag time = sim time
 
 
-@pytest.mark.parametrize("case", ["1", "4"])
-def test_the_graph_computes_exactly_what_the_models_compute_in_one_process(runs, case):
-    """Lock-step over DDS (incl. the 50 ms delay line of case 4) changes no number."""
-    bag = open_bag(runs.get(f"case{case}", "--case", case) / "bag")
-    reference = run_inprocess(load_scenario("forearm", case))
-    js = joint(bag)
-    np.testing.assert_array_equal(js.position, reference.position)
-    np.testing.assert_array_equal(js.velocity, reference.velocity)
-    force, _ = field(bag, topics.MUSCLE_STATE, "force")
-    np.testing.assert_array_equal(force, reference.force)
-    for kind in topics.AFFERENT_TYPES:
-        activity, _ = field(bag, topics.SPINAL_ACTIVITY, kind)
-        np.testing.assert_array_equal(activity, reference.spinal[kind])
-        rates, _ = field(bag, topics.AFFERENT_RATES, kind)
-        np.testing.assert_array_equal(rates, reference.afferents[kind])
+def test_the_delayed_case_computes_exactly_what_the_models_compute_in_one_process(runs):
+    """Lock-step over DDS with the 50 ms delay line of case 4 changes no number (every
+    scenario's default case: test_graph_equals_inprocess.py)."""
+    bag = open_bag(runs.get("case4", "--case", "4") / "bag")
+    compared = assert_bag_equals_inprocess(bag, run_inprocess(load_scenario("forearm", "4")))
+    assert topics.REFLEX_DRIVE in compared and topics.SPINAL_ACTIVITY in compared
 
 
 def test_case_4_delay_makes_the_arm_fall_and_the_amplification_restores_the_hold(runs):

@@ -24,14 +24,15 @@ def _start(out: Path, *extra: str) -> subprocess.Popen:
 
 
 def _wait_for_sim_time(out: Path, t: float, proc: subprocess.Popen, timeout: float = 60.0) -> dict:
-    """Wait until the plant has printed progress past sim time t; return name → pid."""
+    """Wait until the plant has logged progress past sim time t; return name → pid."""
     log = out / "logs" / "arm_dynamics.log"
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         assert proc.poll() is None, proc.communicate()
         if log.exists():
             for line in log.read_text().splitlines():
-                if line.startswith("[arm_dynamics] t =") and float(line.split()[3]) >= t:
+                # the plant's ROS logger: "[INFO] [<wall>] [arm_dynamics]: t = 0.500 s (25 %)"
+                if "[arm_dynamics]: t = " in line and float(line.split("t = ")[1].split()[0]) >= t:
                     return json.loads((out / "processes.json").read_text())
         time.sleep(0.05)
     pytest.fail(f"the run did not reach t = {t} s within {timeout} s")
@@ -88,9 +89,12 @@ def test_unknown_parameter_and_absurd_values_are_refused_before_anything_starts(
     r = nmloop("run", "forearm", "--set", "spindle_reflex.conduction_delay=3.0",
                "--out", str(tmp_path / "b"), check=False)
     assert r.returncode == 2 and "not shorter than the run" in r.stderr
-    r = nmloop("run", "forearm", "--set", "arm_dynamics.inertia=-1",
+    r = nmloop("run", "forearm", "--set", "arm_dynamics.inertia=[-1]",
                "--out", str(tmp_path / "c"), check=False)
-    assert r.returncode == 2 and "'inertia' = -1.0 must be > 0" in r.stderr
+    assert r.returncode == 2 and "'inertia' = [-1.0] must be > 0" in r.stderr
+    r = nmloop("run", "forearm", "--set", "arm_dynamics.inertia=0.2",
+               "--out", str(tmp_path / "e"), check=False)
+    assert r.returncode == 2 and "'inertia' = 0.2 must be a list of numbers" in r.stderr
     r = nmloop("run", "forearm", "--case", "9", "--out", str(tmp_path / "d"), check=False)
     assert r.returncode == 2 and "unknown case '9'" in r.stderr
     assert not (tmp_path / "a" / "bag").exists()
@@ -106,7 +110,7 @@ def test_replaying_a_corrupt_bag_or_one_without_the_reference_names_the_file_and
     corrupt = tmp_path / "corrupt"
     corrupt.mkdir()
     (corrupt / "metadata.yaml").write_text("rosbag2_bagfile_information: [unclosed\n")
-    r = nmloop("replay", str(corrupt), "--out", str(tmp_path / "r1"), "--no-report", check=False)
+    r = nmloop("replay", str(corrupt), "--scenario", "forearm", "--out", str(tmp_path / "r1"), "--no-report", check=False)
     assert r.returncode != 0 and str(corrupt) in r.stderr
     # a bag of the graph without /reference/joint_states
     from neuromuscular_bringup.bag_io import BagWriter
@@ -115,7 +119,7 @@ def test_replaying_a_corrupt_bag_or_one_without_the_reference_names_the_file_and
     with BagWriter(partial, {topics.JOINT_STATES: topics.JOINT_STATE_TYPE}) as w:
         for stamp, data in source.raw[topics.JOINT_STATES]:
             w.write(topics.JOINT_STATES, stamp, data)
-    r = nmloop("replay", str(partial), "--out", str(tmp_path / "r2"), "--no-report", check=False)
+    r = nmloop("replay", str(partial), "--scenario", "forearm", "--out", str(tmp_path / "r2"), "--no-report", check=False)
     assert r.returncode != 0
     assert "bag_player" in r.stderr and topics.REFERENCE_JOINT_STATES in r.stderr
 
@@ -131,7 +135,7 @@ def test_nan_in_a_reference_bag_is_reported_with_its_index(tmp_path):
             value = float("nan") if k == 7 else 0.2
             msg = to_joint_state(k * 10_000_000, ["elbow"], [value], [0.0], [0.0])
             w.write(topics.REFERENCE_JOINT_STATES, k * 10_000_000, serialize_message(msg))
-    r = nmloop("replay", str(bag), "--out", str(tmp_path / "r"), "--no-report", check=False)
+    r = nmloop("replay", str(bag), "--scenario", "forearm", "--out", str(tmp_path / "r"), "--no-report", check=False)
     assert r.returncode != 0
     assert str(bag) in r.stderr and "7" in r.stderr
 

@@ -153,7 +153,7 @@ def test_spindle_node_turns_kinematics_and_gamma_drive_into_reflex_drive(harness
 
 
 def test_cns_node_programs_the_gains_for_its_target(harness):
-    h = harness("cns_controller", "cns_controller_node", "-p", "target_position:=0.4")
+    h = harness("cns_controller", "cns_controller_node", "-p", "target_position:=[0.4]")
     js = h.publisher(JointState, topics.JOINT_STATES)
     h.listen(Float64MultiArray, topics.CNS_COMMAND)
     h.listen(JointState, topics.REFERENCE_JOINT_STATES)
@@ -185,6 +185,9 @@ def test_mapper_node_maps_biceps_and_triceps_rates_to_segments(harness):
 
 def test_a_node_with_an_absurd_parameter_exits_with_a_message_naming_it():
     exe = INSTALL / "arm_dynamics" / "lib" / "arm_dynamics" / "arm_dynamics_node"
-    r = subprocess.run([str(exe), "--ros-args", "-p", "step_size:=-0.001"], capture_output=True,
-                       text=True, timeout=30, env=graph_env(next_domain_id()))
+    r = subprocess.run([str(exe), "--ros-args", "-p", "body:=forearm", "-p", "step_size:=-0.001"],
+                       capture_output=True, text=True, timeout=30, env=graph_env(next_domain_id()))
     assert r.returncode == 2 and "'step_size' = -0.001 must be > 0" in r.stderr
+    r = subprocess.run([str(exe), "--ros-args", "-p", "body:=forarm"], capture_output=True,
+                       text=True, timeout=30, env=graph_env(next_domain_id()))
+    assert r.returncode == 2 and "unknown body 'forarm'" in r.stderr and "forearm" in r.stderr

@@ -3,7 +3,8 @@
 Graph runs (one per scenario, shared through the session ``runs`` fixture) are kept short —
 a torso step costs ≈4 ms of wall time with 2 cores — so slow settling (K 3.8 case 1 takes
 ≈10 s) is checked in-process over a longer run; the graph is checked to equal the in-process
-computation exactly, which carries the in-process physics over to the graph.
+computation exactly (test_graph_equals_inprocess.py), which carries the in-process physics
+over to the graph.
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 
 from neuromuscular_bringup.bag_io import open_bag, read_arrays, read_joint_states
 from neuromuscular_bringup.bag_io import topics as bag_topics
-from neuromuscular_bringup.inprocess_torso import run_inprocess_torso
+from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
@@ -47,26 +48,16 @@ def test_lyapunov_graph_bag_has_positive_decreasing_v_and_reactions(runs):
     assert all(c == 2501 for _, c in counts.values())
 
 
-def test_lyapunov_graph_equals_the_in_process_computation(runs):
-    bag = bag_of(runs, "torso-lyapunov")
-    ref = run_inprocess_torso(load_scenario("torso-lyapunov"))
-    js = read_joint_states(bag, topics.JOINT_STATES)
-    np.testing.assert_array_equal(js.position, ref.position)
-    np.testing.assert_array_equal(js.velocity, ref.velocity)
-    np.testing.assert_array_equal(read_joint_states(bag, topics.CNS_JOINT_TORQUES).effort, ref.torque)
-    np.testing.assert_array_equal(array(bag, topics.PLANT_REACTION), ref.reaction)
-    np.testing.assert_array_equal(array(bag, topics.CNS_LYAPUNOV), ref.lyapunov)
-
-
 def test_lyapunov_case_1_settles_reactions_to_the_weight_in_process():
     """In-process, 12 s (K: settling ≈10 s): vertical reaction within 1 % of the weight and
     horizontal reactions within 1 % of it from 10 s on; V̇ ≤ 0 throughout."""
-    r = run_inprocess_torso(load_scenario("torso-lyapunov", None, ["arm_dynamics.duration=12.0"]))
-    late = r.time >= 10.0
-    assert np.all(np.abs(r.reaction[late, 1] - WEIGHT) < 0.01 * WEIGHT)
-    assert np.all(np.abs(r.reaction[late][:, [0, 2]]) < 0.01 * WEIGHT)
+    r = run_inprocess(load_scenario("torso-lyapunov", None, ["arm_dynamics.duration=12.0"]))
+    late = r.joints().times_s >= 10.0
+    reaction = r.arrays(topics.PLANT_REACTION).values[:, 0, :]
+    assert np.all(np.abs(reaction[late, 1] - WEIGHT) < 0.01 * WEIGHT)
+    assert np.all(np.abs(reaction[late][:, [0, 2]]) < 0.01 * WEIGHT)
     assert np.all(np.abs(r.position[late]) < 0.01)
-    assert np.all(r.lyapunov[:, 1] <= 0.0)
+    assert np.all(r.field(topics.CNS_LYAPUNOV, "V_dot") <= 0.0)
     # oscillatory: θ1 changes sign several times before settling
     assert np.count_nonzero(np.diff(np.sign(r.position[:, 0]))) >= 4
 
@@ -84,9 +75,6 @@ def test_hard_stop_graph_keeps_theta2_on_its_side_with_a_pushing_torque(runs):
     assert np.all(tau[contact == 0.0] == 0.0)
     assert 30.0 < tau[0] < 50.0
     assert np.count_nonzero(np.diff(contact)) >= 4          # lift-off and touch-down, repeatedly
-    ref = run_inprocess_torso(load_scenario("torso-hard"))
-    np.testing.assert_array_equal(read_joint_states(bag, topics.JOINT_STATES).position, ref.position)
-    np.testing.assert_array_equal(c, ref.constraint)
 
 
 def test_soft_constraint_graph_is_stable_and_lets_theta2_move(runs):
@@ -124,9 +112,6 @@ def test_sagittal_graph_reaches_the_target_and_the_rectus_shortens(runs):
     assert force[-1, sacro] - force[-1, rectus] == pytest.approx(holding, rel=0.01)
     spindle, _ = muscle_field(bag, topics.REFLEX_DRIVE, "spindle_output")
     assert spindle[-1, sacro] == pytest.approx(0.1546 * 0.2, rel=0.01) and spindle[-1, rectus] == 0.0
-    ref = run_inprocess_torso(load_scenario("torso-sagittal"))
-    np.testing.assert_array_equal(js.position, ref.position)
-    np.testing.assert_array_equal(force, ref.muscles["force"])
 
 
 def test_3d_graph_holds_theta2_with_the_transverse_muscles(runs):
@@ -160,7 +145,7 @@ def test_without_transverse_bias_theta2_drifts_in_process():
     import cns_controller.torso_cns as tc
     tc.gravity_bias = no_transverse
     try:
-        r = run_inprocess_torso(s)
+        r = run_inprocess(s)
     finally:
         tc.gravity_bias = original
     assert np.abs(r.position[:, 1]).max() > 0.02

@@ -62,7 +62,8 @@ class Param:
         """The same parameter with another default (e.g. a body file's value)."""
         if isinstance(self.default, float) and isinstance(default, int) and not isinstance(default, bool):
             default = float(default)
-        if isinstance(self.default, list) and self.default and isinstance(self.default[0], float):
+        if (isinstance(self.default, list) and self.default and isinstance(self.default[0], float)
+                and isinstance(default, (list, tuple))):
             default = [float(v) if isinstance(v, int) and not isinstance(v, bool) else v
                        for v in default]
         return Param(default, self.check, self.description)
@@ -86,7 +87,8 @@ def _validated(table: dict[str, Param], name: str, value: Any) -> Any:
     spec = table[name]
     if isinstance(spec.default, float) and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
-    if isinstance(spec.default, list) and spec.default and isinstance(spec.default[0], float):
+    if (isinstance(spec.default, list) and spec.default and isinstance(spec.default[0], float)
+            and isinstance(value, (list, tuple))):
         value = [float(v) if isinstance(v, int) and not isinstance(v, bool) else v for v in value]
     return spec.check(name, value) if spec.check else value
 
@@ -148,6 +150,8 @@ def check_positive_int(name: str, value: Any) -> int:
 
 
 def check_float_list(name: str, values: Any) -> list[float]:
+    if isinstance(values, (str, bytes)) or not isinstance(values, (list, tuple)):
+        raise ParameterError(f"parameter '{name}' = {values!r} must be a list of numbers")
     return [check_finite(f"{name}[{i}]", v) for i, v in enumerate(values)]
 
 

@@ -1,0 +1,30 @@
+"""Every registered scenario: the multi-process graph computes exactly what the same models
+compute in one process, on every recorded topic, bit for bit (lock-step over DDS, the stamped
+array convention and the delay lines change no number)."""
+from __future__ import annotations
+
+import pytest
+
+from neuromuscular_bringup.bag_io import open_bag
+from neuromuscular_bringup.inprocess import run_inprocess
+from neuromuscular_bringup.scenarios import available_scenarios, load_scenario
+from neuromuscular_common import topics
+
+from conftest import assert_bag_equals_inprocess
+
+SCENARIOS = sorted(available_scenarios())
+
+
+def test_every_shipped_scenario_is_compared():
+    assert {"forearm", "torso-lyapunov", "torso-soft", "torso-hard", "torso-sagittal",
+            "torso-3d"} <= set(SCENARIOS)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_graph_equals_inprocess_on_every_recorded_topic(runs, name):
+    scenario = load_scenario(name)
+    # runs shared with the other graph tests of the session (the forearm's case 1 is "case1")
+    key, args = ("case1", ("--case", "1")) if name == "forearm" else (name, ())
+    bag = open_bag(runs.get(key, *args, scenario=name) / "bag")
+    compared = assert_bag_equals_inprocess(bag, run_inprocess(scenario))
+    assert set(compared) == set(scenario.recorded_topics) - {topics.CLOCK}
