@@ -1,7 +1,8 @@
 """Linearization, eigenstructure and pole placement (K 3.80-3.81, K 5.4-5.5, Tables 5.2-5.3).
 
 :func:`linearize` turns any model ẋ = f(x, u) (x (n,), u (m,) → ẋ (n,)) into ẋ ≈ A δx + B δu
-about an operating point by central differences. Step for component i:
+about an operating point by central differences
+(:func:`neuromuscular_common.numerics.numerical_jacobian`). Step for component i:
     h_i = ε^(1/3) · max(1, |z_i|) ≈ 6.06e-6 · max(1, |z_i|),   ε = 2.22e-16 (float64),
 the step that balances the O(h²) truncation error of the central difference against the
 O(ε/h) round-off error; a different absolute step may be given. Models with kinks at the
@@ -18,10 +19,9 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 from scipy.signal import place_poles
 
-Model = Callable[[np.ndarray, np.ndarray], np.ndarray]
+from neuromuscular_common.numerics import CUBE_ROOT_EPS, numerical_jacobian
 
-#: ε^(1/3) for float64: the relative central-difference step.
-DEFAULT_RELATIVE_STEP = float(np.finfo(np.float64).eps ** (1.0 / 3.0))
+Model = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -44,29 +44,14 @@ class LinearModel:
         return eigenstructure(self.A)[1]
 
 
-def _steps(z: np.ndarray, step: Optional[float]) -> np.ndarray:
-    if step is not None:
-        return np.full(z.shape, float(step))
-    return DEFAULT_RELATIVE_STEP * np.maximum(1.0, np.abs(z))
-
-
 def linearize(f: Model, x0: Sequence[float], u0: Sequence[float],
               step: Optional[float] = None) -> LinearModel:
     """A = ∂f/∂x, B = ∂f/∂u at (x0, u0) by central differences (step: see module doc)."""
     x0 = np.asarray(x0, dtype=np.float64)
     u0 = np.asarray(u0, dtype=np.float64)
-    hx, hu = _steps(x0, step), _steps(u0, step)
-    n, m = x0.size, u0.size
-    A = np.empty((n, n))
-    B = np.empty((n, m))
-    for i in range(n):
-        dx = np.zeros(n)
-        dx[i] = hx[i]
-        A[:, i] = (np.asarray(f(x0 + dx, u0)) - np.asarray(f(x0 - dx, u0))) / (2.0 * hx[i])
-    for k in range(m):
-        du = np.zeros(m)
-        du[k] = hu[k]
-        B[:, k] = (np.asarray(f(x0, u0 + du)) - np.asarray(f(x0, u0 - du))) / (2.0 * hu[k])
+    h, absolute = (CUBE_ROOT_EPS, False) if step is None else (float(step), True)
+    A = numerical_jacobian(lambda x: f(x, u0), x0, h, absolute)
+    B = numerical_jacobian(lambda u: f(x0, u), u0, h, absolute)
     return LinearModel(A=A, B=B, x0=x0, u0=u0)
 
 

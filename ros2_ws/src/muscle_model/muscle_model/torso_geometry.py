@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from arm_dynamics.euler import body_to_inertial, skew
+from neuromuscular_common.numerics import numerical_jacobian
 
 #: x of K 5.7: the common moment arm of the six muscles, m.
 TORSO_MOMENT_ARM = 0.14
@@ -117,19 +118,14 @@ def skew_batch(v: np.ndarray) -> np.ndarray:
 
 
 def length_jacobian(theta: np.ndarray, step: float = 1e-6) -> np.ndarray:
-    """∂L_i/∂θ_j (6, 3), m/rad, at one θ (3,), by central differences (step in rad).
+    """∂L_i/∂θ_j (6, 3), m/rad, at one θ (3,), by central differences (absolute step in rad,
+    :func:`neuromuscular_common.numerics.numerical_jacobian`).
 
     −∂L/∂θ is the exact moment arm of each muscle on the generalized angles; at upright it is
     −x for the agonists and +x for the antagonists of the sagittal and coronal pairs (K 5.7's
     x cos θj is its approximation) and ∓x/√2 for the transverse pair.
     """
-    theta = np.asarray(theta, dtype=np.float64)
-    jac = np.empty((6, 3))
-    for j in range(3):
-        dt = np.zeros(3)
-        dt[j] = step
-        jac[:, j] = (muscle_lengths(theta + dt) - muscle_lengths(theta - dt)) / (2 * step)
-    return jac
+    return numerical_jacobian(muscle_lengths, theta, step, absolute=True)
 
 
 def muscle_moments(theta: np.ndarray, forces: np.ndarray,

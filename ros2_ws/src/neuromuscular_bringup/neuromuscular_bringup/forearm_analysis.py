@@ -53,14 +53,9 @@ def closed_loop_field(recruitment_gain: float, target: float = 0.2,
 
 def jacobian(f, x0: np.ndarray, step: float = 1e-6) -> np.ndarray:
     """Central-difference Jacobian ∂f/∂x at x0 (relative step ``step``)."""
-    x0 = np.asarray(x0, dtype=np.float64)
-    cols = []
-    for i in range(x0.size):
-        h = step * max(1.0, abs(x0[i]))
-        e = np.zeros_like(x0)
-        e[i] = h
-        cols.append((f(x0 + e) - f(x0 - e)) / (2 * h))
-    return np.column_stack(cols)
+    from neuromuscular_common.numerics import numerical_jacobian
+
+    return numerical_jacobian(f, x0, step)
 
 
 def eigenvalues_vs_recruitment(target: float = 0.2,
