@@ -25,7 +25,7 @@ import numpy as np
 from arm_dynamics.euler import inverse_rate_matrix
 from arm_dynamics.torso import TorsoParameters
 from muscle_model.torso_geometry import TORSO_MUSCLES
-from muscle_model.torso_muscles import TorsoMuscleParameters, reciprocal_commands
+from muscle_model.torso_muscles import TABLE_5_1, TorsoMuscleParameters, reciprocal_commands
 
 from .lyapunov import (SoftConstraintGains, lyapunov_derivative, lyapunov_feedback,
                        lyapunov_function, soft_constraint_feedback)
@@ -63,9 +63,11 @@ class TorsoCNS:
     params: TorsoParameters
     position_gain: np.ndarray = field(default_factory=lambda: np.full(3, 100.0))
     soft: SoftConstraintGains = SoftConstraintGains()
-    muscles: TorsoMuscleParameters = TorsoMuscleParameters()
-    spindle_position_gain: float = 0.1546
-    spindle_velocity_gain: float = 0.01
+    muscles: TorsoMuscleParameters = TABLE_5_1
+    # The fusimotor gains the CNS programmes (sent in the command table and used by the
+    # internal model); ``muscles.spindle_*`` are not read here.
+    spindle_position_gain: float = TABLE_5_1.spindle_position_gain
+    spindle_velocity_gain: float = TABLE_5_1.spindle_velocity_gain
     target: np.ndarray = field(default_factory=lambda: np.zeros(3))
     reference_start: np.ndarray = field(default_factory=lambda: np.zeros(3))
     reference_duration: float = 0.5

@@ -1,8 +1,12 @@
 """The muscle-driven torso as the CNS's internal model (K ch. 5, ROS-free).
 
 ẋ = f(x, u) of the nonlinear torso (K 3.72) driven by the six muscles of Table 5.4: K 5.7
-moments, K 5.8 forces, K 5.9 spindles; x = [θ, W] (6,), u (3,) the signed command per plane
-(sagittal, transversal, coronal; :func:`muscle_model.torso_muscles.reciprocal_commands`).
+moments, K 5.8 forces (:func:`torso_muscle_forces`: the reciprocal arc of
+:mod:`spindle_reflex.reflex_arc` and the linear Hill force of :mod:`muscle_model.linear_hill`,
+the same two laws the graph's spindle and muscle nodes run), K 5.9 spindles
+(:func:`spindle_reflex.torso_spindle.torso_spindle_output`); x = [θ, W] (6,), u (3,) the
+signed command per plane (sagittal, transversal, coronal;
+:func:`muscle_model.torso_muscles.reciprocal_commands`).
 Its linearization about upright is K 5.10 (Tables 5.2, 5.3): used for pole placement and by
 ``nmloop analyze torso``.
 """
@@ -15,18 +19,40 @@ import numpy as np
 from arm_dynamics.euler import rate_matrix
 from arm_dynamics.torso import (TorsoParameters, body_torque_from_moment, eliminated_acceleration,
                                 gravity_moment_about_base)
-from muscle_model.torso_geometry import angular_stretch, muscle_moments
-from muscle_model.torso_muscles import (TorsoMuscleParameters, reciprocal_commands,
-                                        torso_muscle_forces)
+from muscle_model.linear_hill import linear_hill_force
+from muscle_model.torso_geometry import ANTAGONIST, MUSCLE_NAMES, angular_stretch, muscle_moments
+from muscle_model.torso_muscles import TABLE_5_1, TorsoMuscleParameters, reciprocal_commands
+from spindle_reflex.reflex_arc import ReciprocalReflexArc
 from spindle_reflex.torso_spindle import torso_spindle_output
 
 from .linear_analysis import LinearModel, linearize, pole_placement_gains
 
 PLANES = ("sagittal", "transversal", "coronal")
 
+#: Reciprocal innervation of the three torso pairs (K 5.8): drive_i = MS_i − MS_i′.
+TORSO_REFLEX_ARC = ReciprocalReflexArc(
+    MUSCLE_NAMES, {name: [MUSCLE_NAMES[ANTAGONIST[i]]] for i, name in enumerate(MUSCLE_NAMES)})
+
+
+def torso_muscle_forces(commands: np.ndarray, spindle: np.ndarray, stretch: np.ndarray,
+                        stretch_rate: np.ndarray,
+                        params: TorsoMuscleParameters = TABLE_5_1) -> np.ndarray:
+    """F (…, 6), N, of K 5.8: K0 (U + MS − MS′) + K s + B ṡ, clipped as ``params`` says.
+
+    The drive is U + (MS − MS′) with MS − MS′ from :data:`TORSO_REFLEX_ARC`, as in the graph
+    (spindle node → /reflex/drive → muscle node, :class:`muscle_model.muscles.TorsoMuscles`).
+
+    Args:
+        commands: U (…, 6), α commands (dimensionless).
+        spindle: MS (…, 6), spindle outputs (dimensionless, K 5.9).
+        stretch, stretch_rate: s, ṡ (…, 6), rad and rad/s.
+    """
+    drive = np.asarray(commands, dtype=np.float64) + TORSO_REFLEX_ARC.drive(spindle)
+    return linear_hill_force(drive, params.stiffness, stretch, stretch_rate, params.hill)
+
 
 def muscle_driven_torso(params: TorsoParameters, ksp: float, bsp: float,
-                        muscles: TorsoMuscleParameters = TorsoMuscleParameters()
+                        muscles: TorsoMuscleParameters = TABLE_5_1
                         ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
     """f(x, u) of the torso with muscles and spindles (gains Ksp 1/rad, Bsp s/rad)."""
     def f(x: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -41,7 +67,7 @@ def muscle_driven_torso(params: TorsoParameters, ksp: float, bsp: float,
 
 
 def upright_linearization(params: TorsoParameters, ksp: float, bsp: float,
-                          muscles: TorsoMuscleParameters = TorsoMuscleParameters()) -> LinearModel:
+                          muscles: TorsoMuscleParameters = TABLE_5_1) -> LinearModel:
     """K 5.10 about θ = W = 0, u = 0."""
     return linearize(muscle_driven_torso(params, ksp, bsp, muscles), np.zeros(6), np.zeros(3))
 

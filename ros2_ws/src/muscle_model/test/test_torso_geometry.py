@@ -1,4 +1,4 @@
-"""Torso muscle geometry (Table 5.4, K 5.1-5.2, 5.7) and forces (K 5.8)."""
+"""Torso muscle geometry (Table 5.4, K 5.1-5.2, 5.7), Table 5.1 and the plane commands."""
 import numpy as np
 import pytest
 
@@ -6,8 +6,8 @@ from arm_dynamics.euler import inverse_rate_matrix
 from muscle_model.torso_geometry import (MUSCLE_NAMES, RESTING_LENGTHS, TORSO_MOMENT_ARM,
                                          angular_stretch, length_jacobian, muscle_length_rates,
                                          muscle_lengths, muscle_moments)
-from muscle_model.torso_muscles import (TorsoMuscleParameters, reciprocal_commands,
-                                        torso_muscle_forces)
+from muscle_model.linear_hill import LinearHillParameters
+from muscle_model.torso_muscles import TABLE_5_1, TorsoMuscleParameters, reciprocal_commands
 
 X = TORSO_MOMENT_ARM
 
@@ -85,23 +85,13 @@ def test_angular_stretch_signs():
     np.testing.assert_allclose(s_dot, [-1.0, 1.0, -3.0, 3.0, -2.0, 2.0])
 
 
-def test_forces_by_hand():
-    """K 5.8 with Table 5.1: F = K0 (U + MS − MS') + K s + B ṡ, clipped at 0."""
-    p = TorsoMuscleParameters()
-    commands = np.array([0.01, 0.0, 0.0, 0.002, 0.0, 0.0])
-    spindle = np.array([0.0, 0.004, 0.0, 0.001, 0.0, 0.0])
-    stretch = np.array([-0.1, 0.1, 0.0, 0.05, 0.0, 0.0])
-    rate = np.array([-0.2, 0.2, 0.0, 0.0, 0.0, 0.0])
-    f = torso_muscle_forces(commands, spindle, stretch, rate, p)
-    rectus = 8000 * (0.01 + 0.0 - 0.004) + 38.26 * -0.1 + 80 * -0.2
-    sacro = 8000 * (0.0 + 0.004 - 0.0) + 38.26 * 0.1 + 80 * 0.2
-    left_flexor = 8000 * (0.002 + 0.001) + 38.26 * 0.05
-    np.testing.assert_allclose(f, [rectus, sacro, 0.0, left_flexor, 0.0, 0.0])
-    f_lin = torso_muscle_forces(commands, spindle, stretch, rate,
-                                TorsoMuscleParameters(clip_negative_force=False))
-    assert f_lin[2] == pytest.approx(8000 * -0.001)                 # inhibited below zero
-    assert torso_muscle_forces(np.zeros((5, 6)), np.zeros((5, 6)), np.zeros((5, 6)),
-                               np.zeros((5, 6))).shape == (5, 6)
+def test_table_5_1_and_its_force_law_parameters():
+    assert (TABLE_5_1.recruitment_gain, TABLE_5_1.stiffness, TABLE_5_1.viscosity,
+            TABLE_5_1.spindle_position_gain, TABLE_5_1.spindle_velocity_gain) == (
+        8000.0, 38.26, 80.0, 0.1546, 0.01)
+    assert TABLE_5_1 == TorsoMuscleParameters()
+    assert TABLE_5_1.hill == LinearHillParameters(8000.0, 80.0, True)
+    assert TorsoMuscleParameters(clip_negative_force=False).hill.clip_negative_force is False
 
 
 def test_reciprocal_commands():

@@ -8,6 +8,7 @@ from arm_dynamics.torso import TorsoParameters, eliminated_acceleration
 from cns_controller.linear_analysis import closed_loop_matrix, linearize
 from cns_controller.lyapunov import lyapunov_feedback
 from cns_controller.torso_muscle_model import plane_gains, upright_linearization
+from muscle_model.torso_muscles import TABLE_5_1
 
 
 def _fmt(values) -> str:
@@ -37,10 +38,11 @@ def torso_analysis_lines() -> list[str]:
     lines.append(f"  open loop, no spindles (Table 5.3a): {_fmt(lm.eigenvalues)}")
     lines.append(f"    A rows θ̈1: [{lm.A[3, 0]:.3f}, {lm.A[3, 3]:.3f}], θ̈2: [{lm.A[4, 1]:.3f}, "
                  f"{lm.A[4, 4]:.3f}]; B diag {np.round(np.diag(lm.B[3:]), 3).tolist()}")
+    ksp = TABLE_5_1.spindle_position_gain
     for bsp in (0.1, 0.01, 0.005):
-        lines.append(f"  spindles Ksp = 0.1546, Bsp = {bsp} (Table 5.2): "
-                     f"{_fmt(upright_linearization(ch5, 0.1546, bsp).eigenvalues)}")
-    lm = upright_linearization(ch5, 0.1546, 0.01)
+        lines.append(f"  spindles Ksp = {ksp:g}, Bsp = {bsp} (Table 5.2): "
+                     f"{_fmt(upright_linearization(ch5, ksp, bsp).eigenvalues)}")
+    lm = upright_linearization(ch5, ksp, TABLE_5_1.spindle_velocity_gain)
     gains = plane_gains(lm, {0: (-2.128, -2.128), 2: (-2.128, -2.128)})
     k = np.zeros((3, 6))
     for j in range(3):
