@@ -4,7 +4,7 @@
 moments, K 5.8 forces (:func:`torso_muscle_forces`: the reciprocal arc of
 :mod:`spindle_reflex.reflex_arc` and the linear Hill force of :mod:`muscle_model.linear_hill`,
 the same two laws the graph's spindle and muscle nodes run), K 5.9 spindles
-(:func:`spindle_reflex.torso_spindle.torso_spindle_output`); x = [θ, W] (6,), u (3,) the
+(:func:`spindle_reflex.spindle.spindle_output_stretched_side`); x = [θ, W] (6,), u (3,) the
 signed command per plane (sagittal, transversal, coronal;
 :func:`muscle_model.torso_muscles.reciprocal_commands`).
 Its linearization about upright is K 5.10 (Tables 5.2, 5.3): used for pole placement and by
@@ -23,7 +23,7 @@ from muscle_model.linear_hill import linear_hill_force
 from muscle_model.torso_geometry import ANTAGONIST, MUSCLE_NAMES, angular_stretch, muscle_moments
 from muscle_model.torso_muscles import TABLE_5_1, TorsoMuscleParameters, reciprocal_commands
 from spindle_reflex.reflex_arc import ReciprocalReflexArc
-from spindle_reflex.torso_spindle import torso_spindle_output
+from spindle_reflex.spindle import spindle_output_stretched_side
 
 from .linear_analysis import LinearModel, linearize, pole_placement_gains
 
@@ -59,7 +59,7 @@ def muscle_driven_torso(params: TorsoParameters, ksp: float, bsp: float,
         theta, w = x[:3], x[3:]
         theta_dot = rate_matrix(theta) @ w
         s, s_dot = angular_stretch(theta, theta_dot)
-        spindle = torso_spindle_output(s, s_dot, ksp, bsp)
+        spindle = spindle_output_stretched_side(s, s_dot, ksp, bsp)
         forces = torso_muscle_forces(reciprocal_commands(u), spindle, s, s_dot, muscles)
         n = body_torque_from_moment(theta, muscle_moments(theta, forces))
         return np.concatenate([theta_dot, eliminated_acceleration(theta, w, n, params)])
@@ -86,7 +86,7 @@ def static_plane_moment(theta: np.ndarray, u: np.ndarray, ksp: float,
                         muscles: TorsoMuscleParameters) -> np.ndarray:
     """K 5.7 moments M (3,), N m, of the muscles held still at θ with plane commands u."""
     s, s_dot = angular_stretch(theta, np.zeros(3))
-    spindle = torso_spindle_output(s, s_dot, ksp, 0.0)
+    spindle = spindle_output_stretched_side(s, s_dot, ksp, 0.0)
     forces = torso_muscle_forces(reciprocal_commands(u), spindle, s, s_dot, muscles)
     return muscle_moments(theta, forces)
 

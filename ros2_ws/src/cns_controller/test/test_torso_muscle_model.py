@@ -9,7 +9,7 @@ from muscle_model.torso_geometry import MUSCLE_NAMES
 from muscle_model.torso_muscles import TABLE_5_1, TorsoMuscleParameters, reciprocal_commands
 from neuromuscular_common.parameters import resolve
 from spindle_reflex.sensors import SENSOR_PARAMETERS, SpinalSensors
-from spindle_reflex.torso_spindle import torso_spindle_output
+from spindle_reflex.spindle import spindle_output_stretched_side
 
 
 def test_forces_by_hand():
@@ -56,6 +56,6 @@ def test_internal_model_forces_equal_the_graph_nodes():
         drive = sensors.reflex(s, s_dot, np.full(n, TABLE_5_1.spindle_position_gain),
                                np.full(n, TABLE_5_1.spindle_velocity_gain), np.ones(n))
         graph = muscles.forces(alpha, np.full(n, TABLE_5_1.stiffness), drive[:, 3]).force
-        spindle = torso_spindle_output(s, s_dot, TABLE_5_1.spindle_position_gain,
-                                       TABLE_5_1.spindle_velocity_gain)
+        spindle = spindle_output_stretched_side(s, s_dot, TABLE_5_1.spindle_position_gain,
+                                                TABLE_5_1.spindle_velocity_gain)
         np.testing.assert_array_equal(torso_muscle_forces(alpha, spindle, s, s_dot), graph)

@@ -1,17 +1,49 @@
-"""Spindle (K 4.4), delayed pathway, reciprocal reflex arc (K 4.7-4.8)."""
+"""Spindles (K 4.4 forearm, K 5.9 torso), delayed pathway, reciprocal reflex arc (K 4.7-4.8)."""
 import numpy as np
 import pytest
 
 from neuromuscular_common.parameters import ParameterError, resolve
 from spindle_reflex.reflex_arc import ReciprocalReflexArc
 from spindle_reflex.sensors import SENSOR_PARAMETERS, SpinalSensors
-from spindle_reflex.spindle import SpindlePathway, spindle_output
+from spindle_reflex.spindle import (SPINDLE_LAWS, SpindlePathway, spindle_output,
+                                   spindle_output_stretched_side)
+
+KSP, BSP = 0.1546, 0.01          # Table 5.1 torso spindle gains, 1/rad and s/rad
 
 
 def test_spindle_is_k_4_4_and_silent_unless_stretched():
     out = spindle_output(np.array([0.01, 0.0, -0.01]), np.array([0.02, 0.5, 0.5]), 0.22, 1.1)
     assert out[0] == pytest.approx(0.22 * 0.01 + 1.1 * 0.02)
     assert out[1] == 0.0 and out[2] == 0.0
+
+
+def test_torso_spindle_is_k_5_9_stretched_side_only_by_hand():
+    s = np.array([0.1, -0.1, 0.0, 0.0, 0.05, -0.05])
+    s_dot = np.array([0.5, -0.5, 0.3, -0.3, -0.2, 0.2])
+    ms = spindle_output_stretched_side(s, s_dot, KSP, BSP)
+    expected = [0.1546 * 0.1 + 0.01 * 0.5, 0.0, 0.01 * 0.3, 0.0, 0.1546 * 0.05 - 0.01 * 0.2, 0.0]
+    np.testing.assert_allclose(ms, expected)
+    # The two laws differ only at the resting length while being stretched.
+    np.testing.assert_allclose(spindle_output(s, s_dot, KSP, BSP), [*expected[:2], 0.0, *expected[3:]])
+
+
+def test_torso_spindle_gains_and_broadcasting():
+    s = np.full((4, 6), 0.2)
+    ms = spindle_output_stretched_side(s, np.zeros((4, 6)), np.linspace(0.1, 0.6, 6), 0.1)
+    assert ms.shape == (4, 6)
+    assert ms[2, 5] == pytest.approx(0.6 * 0.2)
+
+
+def test_torso_antagonist_pair_is_odd():
+    """For a pair (s, −s) the difference of the two outputs is Ksp s + Bsp ṡ on both sides of
+    rest — what makes the linearization at upright see both gains once."""
+    for s, s_dot in [(0.01, 0.1), (-0.01, -0.1), (0.0, 0.2), (0.0, -0.2)]:
+        pair = spindle_output_stretched_side(np.array([s, -s]), np.array([s_dot, -s_dot]), KSP, BSP)
+        assert pair[0] - pair[1] == pytest.approx(0.1546 * s + 0.01 * s_dot)
+
+
+def test_spindle_laws_by_name():
+    assert SPINDLE_LAWS == {"forearm": spindle_output, "torso": spindle_output_stretched_side}
 
 
 def test_reciprocal_innervation_excites_own_and_inhibits_antagonist():
