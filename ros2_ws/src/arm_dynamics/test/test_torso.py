@@ -7,8 +7,9 @@ from arm_dynamics.euler import body_to_inertial, rate_matrix, skew
 from arm_dynamics.torso import (SLUG_FT2, TorsoParameters, TorsoPlant,
                                 body_torque_from_moment, eliminated_acceleration,
                                 gravity_moment_about_base, reduced_coronal_acceleration,
-                                reduced_sagittal_acceleration, simulate_with_stop,
-                                solve_with_reactions, stop_impulse, stop_torque_required)
+                                reduced_sagittal_acceleration, solve_with_reactions,
+                                stop_impulse, stop_torque_required)
+from torso_stop_simulation import simulate_with_stop
 
 P = TorsoParameters()
 RNG = np.random.default_rng(3)
@@ -96,9 +97,6 @@ def test_inertial_moment_input():
     theta = np.array([0.3, 0.4, -0.2])
     n = body_torque_from_moment(theta, m)
     np.testing.assert_allclose(rate_matrix(theta) @ n, m, atol=1e-12)
-    plant = TorsoPlant(P)
-    x = np.concatenate([theta, [0.1, 0.2, 0.3]])
-    np.testing.assert_allclose(plant.derivative_from_moment(0.0, x, m), plant.derivative(0.0, x, n))
 
 
 def test_rk4_step_converges_to_solve_ivp():

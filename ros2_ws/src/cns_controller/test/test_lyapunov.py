@@ -5,10 +5,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from arm_dynamics.euler import inverse_rate_matrix
-from arm_dynamics.torso import TorsoParameters, TorsoPlant, simulate_with_stop
+from arm_dynamics.torso import TorsoParameters, TorsoPlant
 from cns_controller.lyapunov import (SoftConstraintGains, linearized_lyapunov_poles,
                                      lyapunov_derivative, lyapunov_feedback, lyapunov_function,
                                      saturation, soft_constraint_feedback, soft_constraint_moment)
+from torso_stop_simulation import simulate_with_stop      # arm_dynamics/test (pytest.ini pythonpath)
 
 P = TorsoParameters()
 K1 = 100.0 * np.eye(3)
