@@ -39,14 +39,6 @@ def check_names(name: str, values: Sequence[str]) -> tuple[str, ...]:
     return names
 
 
-def check_length(name: str, values: Sequence[float], n: int, what: str) -> list[float]:
-    values = [check_finite(f"{name}[{i}]", v) for i, v in enumerate(values)]
-    if len(values) != n:
-        raise ParameterError(f"parameter '{name}' has {len(values)} values, expected {n} "
-                             f"(one per {what})")
-    return values
-
-
 class Param:
     """Declaration of one node parameter: its default (which fixes its type), a check, a doc.
 
