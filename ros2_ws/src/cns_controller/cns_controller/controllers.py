@@ -6,10 +6,11 @@ from typing import Any, Mapping
 import numpy as np
 
 from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite,
-                                             check_names, check_positive)
+                                             check_names, check_non_negative, check_positive)
 
 from .forearm_cns import ForearmCNS
-from .gain_programming import DelayAmplification, InternalModel, VelocityGainSchedule
+from .gain_programming import (DelayAmplification, DelayedHold, InternalModel,
+                               VelocityGainSchedule)
 from .torso_cns import TorsoCNS
 
 
@@ -67,6 +68,11 @@ CONTROLLER_PARAMETERS: dict[str, dict[str, Param]] = {
                                       "amplification of the delayed spindle signal at onset "
                                       "(1 = none; K 4.4 case 4 uses 2)"),
         "delayed_gain_time_constant": Param(0.2, check_positive, "its decay to 1, s"),
+        "spindle_delay": Param(0.0, check_non_negative,
+                               "internal model: conduction delay of the spindle afferents, s; "
+                               "> 0: at the end of the movement hold with the Bsp (and "
+                               "amplification 1) that make the delayed loop stable "
+                               "(delayed_loop.design_hold); 0 = no hold gains (K 4.4 case 4: 0.05)"),
     },
     "torso": {
         "law": Param("lyapunov", check_choice("lyapunov", "soft", "muscles"),
@@ -172,6 +178,7 @@ def build_controller(model: str, values: Mapping[str, Any]) -> ForearmCNS | Tors
                                                values["dynamic_gain_maximum"],
                                                values["arrival_tolerance"]),
             amplification=DelayAmplification(values["delayed_gain_initial"],
-                                             values["delayed_gain_time_constant"]))
+                                             values["delayed_gain_time_constant"]),
+            hold=DelayedHold(values["spindle_delay"], values["arrival_tolerance"]))
     except ValueError as exc:
         raise ParameterError(str(exc)) from None

@@ -13,6 +13,7 @@ so that at θp the extensor is relaxed (Fe = 0, K 4.5) and the flexor holds the 
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -134,3 +135,52 @@ class DelayAmplification:
     def __call__(self, time_since_onset: float) -> float:
         t = max(time_since_onset, 0.0)
         return 1.0 + (self.initial - 1.0) * math.exp(-t / self.time_constant)
+
+
+@functools.lru_cache(maxsize=64)
+def _hold_design(target: float, delay: float, model: InternalModel, maximum: float):
+    from .delayed_loop import design_hold
+
+    return design_hold(target, delay, model, maximum)
+
+
+@dataclass(frozen=True)
+class DelayedHold:
+    """Hold gains for a spindle pathway with a conduction delay (K 4.4 case 4); ours.
+
+    The CNS's internal model knows the conduction delay d of its spindle afferents
+    (``spindle_delay``). During the movement nothing changes (the Bsp schedule above and the
+    amplification g(t)); once the movement has ended — the target is within
+    ``arrival_tolerance`` or the elbow, having moved toward the target, turns back
+    (θ̇ (θp − θ) < 0: the velocity has just passed zero, so switching Bsp there is bumpless) —
+    the CNS programs the hold gains it computes from the linearized delayed loop
+    (:func:`cns_controller.delayed_loop.design_hold`): the Bsp for which the slowest mode
+    decays fastest, and the amplification back to 1 (the hold angle is θp only at A = 1).
+    They stay until the next movement onset. With Bsp at the movement schedule's 1.4 s/m the
+    delayed loop is unstable at rest (roots +31.9 ± 44.3i 1/s at d = 0.05 s).
+
+    The hold ends the programming of the delayed pathway (K Fig. 4.9a: the amplification is
+    high at first and back to 1 at the target): :class:`~cns_controller.forearm_cns.ForearmCNS`
+    engages it only when the CNS also amplifies the delayed signal (``DelayAmplification``
+    initial > 1). A CNS that does not program the delayed pathway keeps "the same gains" as
+    without delay, and the arm falls (K 4.4 case 4). ``spindle_delay = 0`` (cases 1-3, 5)
+    switches the hold off: the schedules act alone, exactly as before.
+    """
+
+    spindle_delay: float = 0.0
+    arrival_tolerance: float = 1e-4
+
+    @property
+    def active(self) -> bool:
+        return self.spindle_delay > 0.0
+
+    def movement_ended(self, distance: float, velocity: float, moved_toward: bool) -> bool:
+        """distance θp − θ (rad), velocity θ̇ (rad/s); ``moved_toward``: the elbow has moved
+        toward the target since onset."""
+        return (abs(distance) <= self.arrival_tolerance
+                or (moved_toward and distance * velocity < 0.0))
+
+    def gains(self, target: float, model: InternalModel, maximum: float) -> tuple[float, float]:
+        """(Bsp s/m, amplification) of the hold at θp (designs are cached per target)."""
+        design = _hold_design(float(target), float(self.spindle_delay), model, float(maximum))
+        return design.dynamic_gain, design.amplification
