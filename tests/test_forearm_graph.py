@@ -78,9 +78,13 @@ def test_the_graph_computes_exactly_what_the_models_compute_in_one_process(runs,
 
 
 def test_case_4_delay_makes_the_arm_fall_and_the_amplification_restores_the_hold(runs):
-    held = joint(open_bag(runs.get("case4", "--case", "4") / "bag")).position[:, 0]
+    js = joint(open_bag(runs.get("case4", "--case", "4") / "bag"))
+    held = js.position[:, 0]
+    assert len(held) == 5001                                     # case 4 runs 5 s
     assert abs(held[-1] - 0.2) < 0.01
     assert np.all(np.abs(held) < 0.25)
+    after = js.stamps_ns >= 1_000_000_000                        # hold gains of the delayed loop:
+    assert np.all(np.abs(held[after] - 0.2) < 0.01)              # |θ − 0.2| < 0.01 from 1 s to 5 s
     fell = joint(open_bag(runs.get("case4_unamplified", "--case", "4", "--set",
                                    "cns_controller.delayed_gain_initial=1.0") / "bag"))
     assert np.max(np.abs(fell.position[:, 0])) > 0.5

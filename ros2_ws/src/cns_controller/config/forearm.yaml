@@ -22,3 +22,5 @@ cns_controller:
     arrival_tolerance: 0.0001         # rad
     delayed_gain_initial: 1.0         # 1 = no amplification; case 4: 2.0
     delayed_gain_time_constant: 0.2   # s
+    spindle_delay: 0.0                # s, the CNS's model of its spindle conduction delay; > 0 (with
+                                      # amplification): hold gains of the delayed loop; case 4: 0.05

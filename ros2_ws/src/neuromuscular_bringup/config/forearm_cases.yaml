@@ -1,6 +1,6 @@
-# The five forearm experiments of K 4.4 (each 2 s). Each case overrides node parameters of the
-# packages' config/forearm.yaml files; `nmloop run forearm --case N --set node.param=value`
-# overrides further.
+# The five forearm experiments of K 4.4 (each 2 s; case 4 runs 5 s to show that the hold
+# lasts). Each case overrides node parameters of the packages' config/forearm.yaml files;
+# `nmloop run forearm --case N --set node.param=value` overrides further.
 cases:
   1:
     description: "θ 0 → 0.2 rad (K 4.4 case one)"
@@ -18,10 +18,11 @@ cases:
       arm_dynamics: {initial_position: [-0.2]}
       cns_controller: {target_position: 0.2}
   4:
-    description: "case 1 with a 50 ms spindle conduction delay and the programmed amplification (K Fig 4.9)"
+    description: "case 1 with a 50 ms spindle conduction delay, the programmed amplification and the delayed-loop hold gains (K Fig 4.9), 5 s"
     set:
-      arm_dynamics: {initial_position: [0.0]}
-      cns_controller: {target_position: 0.2, delayed_gain_initial: 2.0, delayed_gain_time_constant: 0.2}
+      arm_dynamics: {initial_position: [0.0], duration: 5.0}
+      cns_controller: {target_position: 0.2, delayed_gain_initial: 2.0, delayed_gain_time_constant: 0.2,
+                       spindle_delay: 0.05}
       spindle_reflex: {conduction_delay: 0.05}
   5:
     description: "case 1 with a constant 2 N wrist force resisting extension (K Fig 4.10)"
