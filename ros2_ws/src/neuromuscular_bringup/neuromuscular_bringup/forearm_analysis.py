@@ -71,3 +71,63 @@ def eigenvalues_vs_recruitment(target: float = 0.2,
         a = jacobian(closed_loop_field(f0, target), np.array([target, 0.0]))
         out[f0] = np.sort_complex(np.linalg.eigvals(a))
     return out
+
+
+def delayed_hold_lines(case: str = "4") -> list[str]:
+    """The stability margin of the case-4 hold (K 4.4 case 4), one printable line each.
+
+    The CNS's hold gains (cns_controller.delayed_loop.design_hold, designed for its
+    ``spindle_delay``) in the loop linearized at the target with the spindle node's actual
+    ``conduction_delay``: rightmost characteristic roots of I s² + c_v s + k +
+    (k_d + b_d s) e^{−s d} with the hold gains and with the movement schedule's Bsp cap, the
+    Nyquist crossover, phase margin and delay margin, the gain margins of the spindle path
+    (a change of the amplification A), the stable Bsp interval, and the
+    one-sided loop of an extensor gone slack. Parameters are those of the scenario's case.
+    """
+    import math
+
+    from cns_controller.controllers import build_controller
+    from cns_controller.delayed_loop import (count_roots_right_of, delay_margin, design_hold,
+                                             gain_margins, linearize_hold, rightmost_roots)
+
+    from .inprocess import resolved_parameters
+    from .scenarios import load_scenario
+
+    p = resolved_parameters(load_scenario("forearm", case))
+    cp = p["cns_controller"]
+    cns = build_controller("forearm", cp)
+    target, model = float(cp["target_position"]), cns.model
+    delay = float(p["spindle_reflex"]["conduction_delay"])
+    modelled = cns.hold.spindle_delay
+
+    def roots(loop, n: int = 3) -> str:
+        return ", ".join(f"{complex(r):.3f}" for r in rightmost_roots(loop)[:n])
+
+    lines = [f"Case {case} hold (K 4.4 case 4): θp = {target} rad, spindle delay d = {delay} s "
+             f"(CNS model: {modelled} s); loop I s² + c_v s + k + (k_d + b_d s) e^(-s d), "
+             "both muscles active (reciprocal arc: every muscle term twice)"]
+    if not cns.programs_hold:
+        return lines + ["  no hold gains programmed (spindle_delay = 0 or no amplification)"]
+    design = design_hold(target, modelled, model, cns.velocity_gain.maximum)
+    bsp_max = cns.velocity_gain.maximum
+    moving = linearize_hold(target, bsp_max, delay, model)
+    hold = linearize_hold(target, design.dynamic_gain, delay, model, design.amplification)
+    margin = delay_margin(hold)
+    g_lo, g_hi = gain_margins(hold) if count_roots_right_of(hold, 0.0) == 0 else (math.nan,) * 2
+    stability = "stable" if count_roots_right_of(hold, 0.0) == 0 else "UNSTABLE"
+    lines += [
+        f"  movement Bsp cap {bsp_max} s/m, A = 1: rightmost roots {roots(moving, 2)} 1/s "
+        f"({count_roots_right_of(moving, 0.0)} in Re s > 0: unstable at rest)",
+        f"  hold Bsp = {design.dynamic_gain:.4f} s/m, A = {design.amplification:g}: rightmost "
+        f"roots {roots(hold)} 1/s ({stability}); without the delay: {roots(hold.without_delay(), 2)}",
+        f"  margin: crossover {margin.crossover:.3f} rad/s, phase margin "
+        f"{math.degrees(margin.phase_margin):.1f} deg, delay margin {margin.margin * 1e3:.1f} ms "
+        f"(roots reach the jω axis at d = {margin.critical_delay * 1e3:.1f} ms)",
+        f"  gain margins of the spindle path: x{g_lo:.3f} .. x{g_hi:.3f} "
+        f"({20 * math.log10(g_hi):.1f} dB up); stable for Bsp in "
+        f"({design.stable_range[0]:.4f}, {design.stable_range[1]:.4f}) s/m",
+        f"  extensor slack (one-sided loop): rightmost roots "
+        f"{roots(linearize_hold(target, design.dynamic_gain, delay, model, design.amplification, sides=1), 2)}"
+        " 1/s (0: the flexor alone balances the weight at every angle, K 4.14-4.15)",
+    ]
+    return lines
