@@ -166,7 +166,7 @@ def build_controller(model: str, values: Mapping[str, Any]) -> ForearmCNS | Tors
     if model != "forearm":
         raise ValueError(f"unknown CNS model {model!r}; known: {sorted(CONTROLLER_PARAMETERS)}")
     try:
-        return ForearmCNS(
+        cns = ForearmCNS(
             muscle_names=values["muscle_names"], flexor=values["flexor"],
             extensor=values["extensor"],
             model=InternalModel(values["inertia"], values["mass"], values["gravity"],
@@ -182,3 +182,13 @@ def build_controller(model: str, values: Mapping[str, Any]) -> ForearmCNS | Tors
             hold=DelayedHold(values["spindle_delay"], values["arrival_tolerance"]))
     except ValueError as exc:
         raise ParameterError(str(exc)) from None
+    if (cns.programs_hold and values.get("reference_source", "generator") == "generator"
+            and values["target_position"] >= 0.0):
+        # design the generated target's hold now (cached): a delay that no gain holds is an
+        # error before the run, and the node does not pause for the design at arrival
+        try:
+            cns.hold.gains(values["target_position"], cns.model, cns.velocity_gain.maximum)
+        except ValueError as exc:
+            raise ParameterError(f"parameter 'spindle_delay' = {values['spindle_delay']}: "
+                                 f"{exc}") from None
+    return cns

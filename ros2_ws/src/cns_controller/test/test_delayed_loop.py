@@ -180,3 +180,15 @@ def test_no_hold_without_a_known_delay_or_without_amplification(delay, initial):
         a, b = c.step(t, 0.2, q, v), plain.step(t, 0.2, q, v)
         np.testing.assert_array_equal(a.command(), b.command())
     assert not c.programs_hold
+
+
+def test_a_delay_no_gain_can_hold_is_a_parameter_error():
+    from cns_controller.controllers import build_controller, cns_node_parameters
+    from neuromuscular_common.parameters import ParameterError, resolve
+
+    values = resolve(cns_node_parameters("forearm"),
+                     {"spindle_delay": 0.5, "delayed_gain_initial": 2.0})
+    with pytest.raises(ParameterError, match="spindle_delay' = 0.5: no spindle velocity gain"):
+        build_controller("forearm", values)
+    ok = build_controller("forearm", {**values, "spindle_delay": D})
+    assert ok.programs_hold

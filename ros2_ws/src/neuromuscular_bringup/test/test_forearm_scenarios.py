@@ -41,6 +41,7 @@ def test_case_4_without_amplification_falls_and_with_it_holds():
     held = run_inprocess(load_scenario("forearm", "4")).position[:, 0]
     fell = run_inprocess(load_scenario("forearm", "4", ["cns_controller.delayed_gain_initial=1.0"]))
     assert abs(held[-1] - 0.2) < 0.01
+    assert len(held) == 5001 and np.all(np.abs(held[1000:] - 0.2) < 0.01)  # 1 s to 5 s
     assert np.abs(fell.position[:, 0]).max() > 0.5
 
 
