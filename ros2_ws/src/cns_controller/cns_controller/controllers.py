@@ -28,11 +28,13 @@ from neuromuscular_common.body import Body, BodyError
 from neuromuscular_common.joint_state import JointSample
 from neuromuscular_common.outputs import JointValues, Output
 from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite,
-                                             check_float_list, check_positive, float_list,
+                                             check_float_list, check_non_negative,
+                                             check_positive, float_list,
                                              with_defaults)
 from neuromuscular_common.registry import ModelKind
 
-from .gain_programming import DelayAmplification, InternalModel, VelocityGainSchedule
+from .gain_programming import (DelayAmplification, DelayedHold, InternalModel,
+                               VelocityGainSchedule)
 from .programmed_cns import COMMAND_FIELDS, ProgrammedCNS, ProgrammedJoint
 from .torso_cns import LYAPUNOV_FIELDS, PLANE_FIELDS, TorsoCNS
 from .torso_muscle_model import PLANES
@@ -117,7 +119,14 @@ class GainProgramming(_Controller):
                                                values["dynamic_gain_maximum"],
                                                values["arrival_tolerance"]),
             amplification=DelayAmplification(values["delayed_gain_initial"],
-                                              values["delayed_gain_time_constant"]))
+                                              values["delayed_gain_time_constant"]),
+            hold=DelayedHold(values["spindle_delay"], values["arrival_tolerance"]))
+        if not self.follows_reference and np.all(self.target >= 0.0):
+            try:
+                self.cns.design_holds(self.target)
+            except ValueError as exc:
+                raise ParameterError(f"parameter 'spindle_delay' = {values['spindle_delay']}: "
+                                     f"{exc}") from None
 
     @staticmethod
     def _pair(body: Body, joint: str) -> tuple[int, int]:
@@ -167,6 +176,11 @@ GAIN_PROGRAMMING_PARAMETERS: dict[str, Param] = {
                                   "amplification of the delayed spindle signal at onset "
                                   "(1 = none; K 4.4 case 4 uses 2)"),
     "delayed_gain_time_constant": Param(0.2, check_positive, "its decay to 1, s"),
+    "spindle_delay": Param(0.0, check_non_negative,
+                           "internal model: conduction delay of the spindle afferents, s; "
+                           "> 0: at the end of the movement hold with the Bsp (and "
+                           "amplification 1) that make the delayed loop stable "
+                           "(delayed_loop.design_hold); 0 = no hold gains (K 4.4 case 4: 0.05)"),
 }
 
 

@@ -7,8 +7,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .gain_programming import (DelayAmplification, InternalModel, VelocityGainSchedule,
-                               program_gains)
+from .gain_programming import (DelayAmplification, DelayedHold, InternalModel,
+                               VelocityGainSchedule, program_gains)
 
 #: /cns/command carries the α drive (to the muscles) and the γ (fusimotor) drive (to the
 #: spindles) of every muscle in one message.
@@ -52,21 +52,41 @@ class ProgrammedCNS:
 
     The target θp of a joint is its reference position at each step; a change of target
     (by more than ``onset_tolerance`` rad) restarts that joint's on-line schedules (movement
-    onset). Each joint is programmed from its own internal model, independently.
+    onset). Each joint is programmed from its own internal model, independently. With a known
+    spindle delay (``hold``) and a programmed amplification of the delayed signal, the end of
+    a joint's movement switches its Bsp and amplification to the hold gains of the delayed
+    loop (:class:`.gain_programming.DelayedHold`).
     """
 
     muscle_names: Sequence[str]
     joints: Sequence[ProgrammedJoint]
     velocity_gain: VelocityGainSchedule = VelocityGainSchedule()
     amplification: DelayAmplification = DelayAmplification()
+    hold: DelayedHold = DelayedHold()
     onset_tolerance: float = 1e-6
     _target: list = field(default_factory=list, init=False)
     _onset: list = field(default_factory=list, init=False)
     _dynamic_gain: list = field(default_factory=list, init=False)
+    _moved_toward: list = field(default_factory=list, init=False)
+    _hold_gains: list = field(default_factory=list, init=False)
 
     def __post_init__(self) -> None:
         n = len(self.joints)
         self._target, self._onset, self._dynamic_gain = [None] * n, [0.0] * n, [0.0] * n
+        self._moved_toward, self._hold_gains = [False] * n, [None] * n
+
+    @property
+    def programs_hold(self) -> bool:
+        """The CNS programs the delayed pathway (amplification > 1 at onset) for a known spindle
+        delay, so it also programs the hold gains (:class:`.gain_programming.DelayedHold`)."""
+        return self.hold.active and self.amplification.initial > 1.0
+
+    def design_holds(self, targets: Sequence[float]) -> None:
+        """Design (and cache) the hold gains of these targets now, so that a delay no gain
+        holds is an error before the run and no step pauses for the design at arrival."""
+        if self.programs_hold:
+            for joint, target in zip(self.joints, targets):
+                self.hold.gains(float(target), joint.model, self.velocity_gain.maximum)
 
     def step(self, time: float, target: Sequence[float], position: Sequence[float],
              velocity: Sequence[float]) -> CnsOutput:
@@ -84,16 +104,26 @@ class ProgrammedCNS:
                                  "programming (K 4.11-4.15) is derived for extension targets θp >= 0")
             if self._target[j] is None or abs(target_angle - self._target[j]) > self.onset_tolerance:
                 self._target[j], self._onset[j], self._dynamic_gain[j] = target_angle, time, 0.0
+                self._moved_toward[j], self._hold_gains[j] = False, None
             gains = program_gains(target_angle, joint.model)
             since = time - self._onset[j]
-            self._dynamic_gain[j] = self.velocity_gain(since, target_angle - float(position[j]),
-                                                       float(velocity[j]), self._dynamic_gain[j],
-                                                       joint.model)
+            distance, rate = target_angle - float(position[j]), float(velocity[j])
+            if self.programs_hold and self._hold_gains[j] is None:
+                if self.hold.movement_ended(distance, rate, self._moved_toward[j]):
+                    self._hold_gains[j] = self.hold.gains(target_angle, joint.model,
+                                                          self.velocity_gain.maximum)
+                self._moved_toward[j] = self._moved_toward[j] or distance * rate > 0.0
+            if self._hold_gains[j] is None:
+                self._dynamic_gain[j] = self.velocity_gain(since, distance, rate,
+                                                           self._dynamic_gain[j], joint.model)
+                amplification = self.amplification(since)
+            else:
+                self._dynamic_gain[j], amplification = self._hold_gains[j]
             pair = [joint.flexor, joint.extensor]
             out.alpha_drive[joint.extensor] = gains.extensor_command
             out.alpha_drive[joint.flexor] = gains.flexor_command
             out.stiffness[pair] = gains.muscle_stiffness
             out.static_gain[pair] = gains.spindle_position_gain
             out.dynamic_gain[pair] = self._dynamic_gain[j]
-            out.delayed_gain[pair] = self.amplification(since)
+            out.delayed_gain[pair] = amplification
         return out

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from cns_controller.torso_muscle_model import TORSO_REFLEX_ARC, torso_muscle_forces
-from muscle_model.muscles import MUSCLE_PARAMETERS, TorsoMuscles
+from muscle_model.muscles import build_muscles, muscle_parameters
+from neuromuscular_common.body import load_body
 from muscle_model.torso_geometry import MUSCLE_NAMES
 from muscle_model.torso_muscles import TABLE_5_1, TorsoMuscleParameters, reciprocal_commands
 from neuromuscular_common.parameters import resolve
@@ -41,10 +42,9 @@ def test_reflex_arc_inhibits_the_antagonist_of_each_pair():
 def test_internal_model_forces_equal_the_graph_nodes():
     """Spindle node (K 5.9 law + reciprocal arc) then muscle node (linear Hill force) give the
     internal model's forces to the bit."""
-    sensors = SpinalSensors(resolve(SENSOR_PARAMETERS, {
-        "muscle_names": list(MUSCLE_NAMES), "spindle_law": "torso",
-        "antagonist_pairs": [f"{MUSCLE_NAMES[i]}:{MUSCLE_NAMES[i + 1]}" for i in (0, 2, 4)]}))
-    muscles = TorsoMuscles(resolve(MUSCLE_PARAMETERS["torso"]))
+    body = load_body("torso")
+    sensors = SpinalSensors(body, resolve(SENSOR_PARAMETERS, {"body": "torso"}))
+    muscles = build_muscles(body, resolve(muscle_parameters(body)))
     rng = np.random.default_rng(1)
     n = len(MUSCLE_NAMES)
     for k in range(50):

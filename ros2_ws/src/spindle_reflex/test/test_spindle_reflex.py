@@ -46,7 +46,7 @@ def test_torso_antagonist_pair_is_odd():
 
 
 def test_spindle_laws_by_name():
-    assert SPINDLE_LAWS == {"forearm": spindle_output, "torso": spindle_output_stretched_side}
+    assert SPINDLE_LAWS == {"heaviside": spindle_output, "stretched_side": spindle_output_stretched_side}
 
 
 def test_reciprocal_innervation_excites_own_and_inhibits_antagonist():
