@@ -171,6 +171,16 @@ class BagContents:
             raise BagError(f"{self.path}: topic {topic} is not in the bag; topics present: "
                            f"{present}")
 
+    def has_messages(self, topic: str) -> bool:
+        """True if ``topic`` is in the bag and holds at least one message."""
+        return bool(self.raw.get(topic))
+
+    def require_messages(self, topic: str) -> None:
+        """:meth:`require`, and raise :class:`BagError` if the topic holds no message."""
+        self.require(topic)
+        if not self.has_messages(topic):
+            raise BagError(f"{self.path}: topic {topic} holds no message")
+
     def messages(self, topic: str) -> list[tuple[int, Any]]:
         """The messages of one topic, deserialized with rosbags: [(bag time ns, msg)]."""
         self.require(topic)
