@@ -98,28 +98,17 @@ def _print_partial(bag: Path) -> None:
 
 
 def _summary(bag: Path) -> tuple[str, dict]:
-    """The summary table and JSON of a forearm or torso bag."""
-    from .summary import forearm_summary
-    from .summary_torso import is_torso_bag, torso_summary, torso_table
+    """The summary table and JSON of a bag."""
+    from .summary import summarize
 
-    if is_torso_bag(bag):
-        data = torso_summary(bag)
-        return torso_table(data), data
-    summary = forearm_summary(bag)
+    summary = summarize(bag)
     return summary.table(), summary.as_dict()
 
 
 def _report(bag: Path, out: Path) -> None:
-    from .summary_torso import is_torso_bag
+    from .report import write_report
 
-    if is_torso_bag(bag):
-        from .report_torso import write_torso_report
-
-        paths = write_torso_report(bag, out)
-    else:
-        from .report import write_forearm_report
-
-        paths = write_forearm_report(bag, out)
+    paths = write_report(bag, out)
     print(f"nmloop: {len(paths)} figures written to {out}")
 
 

@@ -1,33 +1,61 @@
-"""PNG figures of a forearm run (K ch. 4; P Fig 3.5 for the spinal maps), read from its bag.
+"""PNG figures of a run (K chs. 3-5; P Fig 3.5 for the spinal maps), chosen by what its bag holds.
 
 ROS-free: the bag is read with :mod:`neuromuscular_bringup.bag_io` (rosbags) and drawn with
-matplotlib's Agg backend. :func:`write_forearm_report` writes, into ``out_dir``:
+matplotlib's Agg backend. :func:`write_report` writes, into ``out_dir``, every figure of
+:data:`FIGURES` whose topics and key fields the bag holds, in this order:
 
-==================== ==================================================== ================
-file                 content                                              seed figure
-==================== ==================================================== ================
-angle_velocity.png   θ (rad), θ̇ (rad/s) from /joint_states, reference     K Fig 4.5/4.9c
-                     (/reference/joint_states) dashed
-muscle_forces.png    /muscle/state ``force`` per muscle (N)               K Fig 4.7/4.10
-spindle_output.png   /reflex/drive ``spindle_output`` per muscle          K Fig 4.6
-velocity_gain.png    /cns/command ``dynamic_gain`` Bsp (s/m)            K Fig 4.8
-delayed_spindle.png  flexor spindle output, delayed and amplified; the    K Fig 4.9a-b
-                     amplification /cns/command ``delayed_gain``
-spinal_map.png       /spinal/activity ``ia``/``ii``/``ib`` heat maps (imp/s)    P Fig 3.5
-afferents.png        /afferents/{ia,ii,ib} ``rate`` per muscle (imp/s)    P 3.1-3.3
-==================== ==================================================== ================
+=================== ============================================================= ==============
+file                content; drawn when                                           seed figure
+=================== ============================================================= ==============
+angle_velocity.png  θ (rad), θ̇ (rad/s) per joint of /joint_states (always); the   K Figs 4.5,
+                    reference dashed: /reference/joint_states, else               4.9c, 3.8-3.9,
+                    /cns/plane_control ``reference_position``/``_velocity``       5.9, 5.16-5.19
+                    (entity j = joint j)
+muscle_forces.png   /muscle/state ``force`` per muscle (N)                        K 4.7, 4.10,
+                                                                                  5.10, 5.20-5.24
+spindle_output.png  /reflex/drive ``spindle_output`` per muscle                   K 4.6, 5.11,
+                                                                                  5.22-5.23
+velocity_gain.png   /cns/command ``dynamic_gain`` Bsp (s/m), when it varies       K 4.8
+delayed_spindle.png ``spindle_output``, ``delayed_output``, ``amplified_output``  K 4.9a-b
+                    of the muscle whose spindle fires most, and its /cns/command
+                    ``delayed_gain``; when the delayed output differs from the
+                    spindle output or the gain is not constant 1
+spinal_map.png      /spinal/activity ``ia``/``ii``/``ib`` heat maps (imp/s)       P Fig 3.5
+afferents.png       /afferents/rates ``ia``/``ii``/``ib`` per muscle (imp/s)      P 3.1-3.3
+reactions.png       /plant/reaction: vertical ``fy`` with its final value dotted, K 3.10-3.11
+                    horizontal ``fx``, ``fz`` (N, inertial axes, y up)
+torques.png         /cns/joint_torques effort per joint (N m, body axes)          K 3.12
+muscle_torques.png  /muscle/joint_torques effort per joint (N m)                  K 4.1, 5.7
+lyapunov.png        /cns/lyapunov ``V`` (J) and ``V_dot`` (W)                     K 3.13
+constraint.png      /plant/constraint ``torque`` (N m) and the angle of the joint K 3.14-3.15
+                    whose name starts the stop's entity name, in-contact spans
+                    shaded; when the stop engaged (contact or torque ≠ 0)
+control_inputs.png  /cns/plane_control ``bias``, ``feedback``, ``command``; α     K 5.25-5.27
+                    inputs per muscle: /muscle/state ``drive``, else /cns/command
+                    ``alpha_drive`` + /reflex/drive ``reflex_drive`` (panel left
+                    out, with a warning, when neither is there)
+muscle_lengths.png  /muscle/kinematics ``length`` (m) and its change from the     K 5.28-5.29
+                    first sample (mm)
+=================== ============================================================= ==============
 
-A figure whose topics are absent from the bag (or hold no message) is skipped with a warning
-line on stderr, so a partial bag still gets the figures it can; a bag without /joint_states
-raises :class:`~neuromuscular_bringup.bag_io.BagError`. Any other bag problem (undecodable
-message, missing field) raises too. Series longer than :data:`MAX_POINTS` samples are
-plotted with a stride.
+A figure whose topic is not in the bag (not part of the scenario's graph) or lacks the
+figure's key field is skipped silently; a topic that was recorded but holds no message (a
+partial bag) skips its figures with a warning on stderr. A bag without /joint_states (or with
+an empty one) raises :class:`~neuromuscular_bringup.bag_io.BagError`, and so does any other bag
+problem (undecodable message, a chosen figure's topic lacking another field it needs).
+
+Series longer than :data:`MAX_POINTS` samples are plotted with a stride. Lines that would hide
+one another (within :data:`COINCIDENT` of the panel's span at every sample, e.g. two joints of
+a symmetric motion) are drawn wide and faint under the later one, labelled "(≈ …)"; when a
+panel has more than :data:`LEGEND_INSIDE` lines, every panel of the figure gets its legend
+outside on the right.
 """
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence, Union
+from typing import Callable, Optional, Sequence, Union
 
 import matplotlib
 
@@ -37,57 +65,102 @@ import numpy as np  # noqa: E402
 
 from neuromuscular_common import topics  # noqa: E402
 
-from .bag_io import (ArraySeries, BagContents, BagError, BagSource, open_bag,  # noqa: E402
-                     read_arrays, read_joint_states)
+from .bag_io import (ArraySeries, BagContents, BagError, BagSource, JointSeries,  # noqa: E402
+                     open_bag, read_arrays, read_joint_states)
 
 MAX_POINTS = 5000  #: longer series are plotted with a stride
 DPI = 110
 FIBRES = (("ia", "Ia"), ("ii", "II"), ("ib", "Ib"))
+JOINT_FIELDS = ("position", "velocity", "effort")  #: the fields of a JointState topic
+#: (topic, position field, velocity field) of the reference, in order of preference
+REFERENCES = ((topics.REFERENCE_JOINT_STATES, "position", "velocity"),
+              (topics.CNS_PLANE_CONTROL, "reference_position", "reference_velocity"))
+VERTICAL = "fy"  #: the vertical field of /plant/reaction (inertial axes, y up, K 3.57)
+COINCIDENT = 1e-2  #: lines closer than this fraction of the panel's span are coincident
+LEGEND_INSIDE = 3  #: panels with more legend entries put every legend of the figure outside
 
 
 class _Run:
-    """The bag of one run with its array topics read once (field columns, strided)."""
+    """The bag of one run; every topic decoded once and read one field at a time."""
 
     def __init__(self, bag: BagContents) -> None:
         self.bag = bag
-        self._arrays: dict[str, ArraySeries] = {}
+        self._series: dict[str, Union[ArraySeries, JointSeries]] = {}
 
-    def field(self, topic: str, name: str) -> tuple[np.ndarray, tuple[str, ...], np.ndarray]:
-        """(times s, entities, values (T, n)) of one field of a stamped-array topic."""
-        if topic not in self._arrays:
-            self._arrays[topic] = read_arrays(self.bag, topic)
-        series = self._arrays[topic]
-        if name not in series.fields:
+    def has(self, topic: str) -> bool:
+        return self.bag.has_messages(topic)
+
+    def _read(self, topic: str) -> Union[ArraySeries, JointSeries]:
+        if topic not in self._series:
+            joints = self.bag.msgtypes.get(topic) == topics.JOINT_STATE_TYPE
+            self._series[topic] = (read_joint_states if joints else read_arrays)(self.bag, topic)
+        return self._series[topic]
+
+    def fields(self, topic: str) -> tuple[str, ...]:
+        """The field names of a topic (JointState: :data:`JOINT_FIELDS`); () if it is empty."""
+        if not self.has(topic):
+            return ()
+        series = self._read(topic)
+        return JOINT_FIELDS if isinstance(series, JointSeries) else series.fields
+
+    def field(self, topic: str, name: str,
+              full: bool = False) -> tuple[np.ndarray, tuple[str, ...], np.ndarray]:
+        """(times s, entities, values (T, n)) of one field of a stamped-array topic (or of
+        position/velocity/effort of a JointState topic), strided unless ``full``."""
+        if name not in self.fields(topic):
             raise BagError(f"{self.bag.path}: topic {topic} has no field {name!r} "
-                           f"(fields: {list(series.fields)})")
-        s = _stride(len(series.times_s))
-        column = series.values[::s, :, series.fields.index(name)]
-        return series.times_s[::s], series.entities, column
+                           f"(fields: {list(self.fields(topic))})")
+        series = self._read(topic)
+        if isinstance(series, JointSeries):
+            entities, values = series.names, getattr(series, name)
+        else:
+            entities, values = series.entities, series.values[:, :, series.fields.index(name)]
+        s = 1 if full else _stride(len(series.times_s))
+        return series.times_s[::s], entities, values[::s]
 
 
 def _stride(n: int) -> int:
     return max(1, -(-n // MAX_POINTS))
 
 
+def _warn(text: str) -> None:
+    print(f"warning: {text}", file=sys.stderr)
+
+
+# ----------------------------------------------------------------------------- drawing helpers
+
+def _label(name: str) -> str:
+    """An entity as drawn: Greek-letter joint names as symbols ("theta1" → "θ1")."""
+    return name.replace("theta", "θ")
+
+
+def _plot(ax: plt.Axes, t: np.ndarray, names: Sequence[str], values: np.ndarray,
+          label: str = "{}", style: str = "-", entities: Optional[Sequence[str]] = None,
+          colours: Optional[Sequence[str]] = None) -> list:
+    """One line per entity (or per given entity) of a (T, n) field, labelled
+    ``label.format(entity)``, in ``colours[i]`` if given; returns the lines."""
+    lines = []
+    for i, name in enumerate(names):
+        if entities is None or name in entities:
+            colour = {"color": colours[i]} if colours is not None and i < len(colours) else {}
+            lines += ax.plot(t, values[:, i], style, label=label.format(_label(name)), **colour)
+    return lines
+
+
 def _setup(ax: plt.Axes, title: str, ylabel: str, xlabel: str = "time (s)",
            grid: bool = True) -> None:
-    """The common axes set-up: title, labels with units, grid, legend when lines are named."""
+    """The common axes set-up: title, labels with units, grid (legends: :func:`_save`)."""
     ax.set_title(title, fontsize=10)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if grid:
         ax.grid(True, alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8, loc="best")
 
 
 def _lines(ax: plt.Axes, run: _Run, topic: str, name: str, title: str, ylabel: str,
-           entities: Sequence[str] | None = None) -> None:
-    """One line per entity (or the given entities) of one field of a topic."""
-    t, names, values = run.field(topic, name)
-    for i, entity in enumerate(names):
-        if entities is None or entity in entities:
-            ax.plot(t, values[:, i], label=entity)
+           entities: Optional[Sequence[str]] = None, label: str = "{}") -> None:
+    """A panel of one field of a topic: one line per entity (or per given entity)."""
+    _plot(ax, *run.field(topic, name), label=label, entities=entities)
     _setup(ax, title, ylabel)
 
 
@@ -97,7 +170,43 @@ def _figure(rows: int, height: float = 3.0) -> tuple[plt.Figure, np.ndarray]:
     return fig, axes[:, 0]
 
 
+def _shade(ax: plt.Axes, t: np.ndarray, mask: np.ndarray, label: Optional[str] = None) -> None:
+    """Shade the spans where ``mask`` is true (a span ends at the next sample)."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    for i, (start, stop) in enumerate(zip(edges[::2], edges[1::2])):
+        end = t[min(stop, len(t) - 1)]
+        ax.axvspan(t[start], end, color="tab:orange", alpha=0.15, lw=0,
+                   label=label if i == 0 else None)
+
+
+def _mark_coincident(ax: plt.Axes) -> None:
+    """Make lines hidden under an earlier one visible: the earlier is drawn wide and faint, the
+    later is labelled "(≈ earlier)". Coincident = same style and, at every sample, within
+    :data:`COINCIDENT` of the axis' data span (a line's width on a panel of this size)."""
+    lines = [line for line in ax.get_lines() if not line.get_label().startswith("_")]
+    ys = [np.asarray(line.get_ydata(), dtype=float) for line in lines]
+    span = max((float(np.ptp(y)) for y in ys if y.size), default=0.0)
+    for i, line in enumerate(lines):
+        for j in range(i):
+            if (ys[j].shape == ys[i].shape and lines[j].get_linestyle() == line.get_linestyle()
+                    and np.allclose(ys[i], ys[j], rtol=0.0, atol=COINCIDENT * span + 1e-12)):
+                lines[j].set(linewidth=4.0, alpha=0.45)
+                line.set_label(f"{line.get_label()} (≈ {lines[j].get_label().split(' (≈')[0]})")
+                break
+
+
 def _save(fig: plt.Figure, out_dir: Path, name: str) -> Path:
+    """Reveal coincident lines, draw the legends (outside on the right, for every panel, when
+    one has more than :data:`LEGEND_INSIDE` entries, so that panels stay aligned, the figure
+    widened to keep the plot width) and write ``out_dir/name``."""
+    axes = [ax for ax in fig.axes if ax.get_legend_handles_labels()[0]]
+    outside = any(len(ax.get_legend_handles_labels()[0]) > LEGEND_INSIDE for ax in axes)
+    if outside:
+        fig.set_size_inches(fig.get_figwidth() + 2.4, fig.get_figheight())
+    for ax in axes:
+        _mark_coincident(ax)
+        place = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0)) if outside else dict(loc="best")
+        ax.legend(fontsize=8, **place)
     path = out_dir / name
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
@@ -106,75 +215,111 @@ def _save(fig: plt.Figure, out_dir: Path, name: str) -> Path:
 
 # ----------------------------------------------------------------------------- figures
 
-def _angle_velocity(run: _Run, out_dir: Path) -> Path:
-    state = read_joint_states(run.bag, topics.JOINT_STATES)
-    reference = None
-    if _has(run.bag, topics.REFERENCE_JOINT_STATES):
-        reference = read_joint_states(run.bag, topics.REFERENCE_JOINT_STATES)
-    else:
-        _warn(f"{run.bag.path}: no {topics.REFERENCE_JOINT_STATES}; angle_velocity.png drawn "
+@dataclass(frozen=True)
+class Figure:
+    """One figure of the report: its file, its drawing, the (topic, key field) it is chosen by
+    (field None: the topic alone) and an optional condition on the data."""
+
+    file: str
+    draw: Callable[[_Run], plt.Figure]
+    needs: tuple[tuple[str, Optional[str]], ...]
+    when: Optional[Callable[[_Run], bool]] = None
+
+
+def field_figure(file: str, topic: str, field: str, title: str, ylabel: str,
+                 label: str = "{}") -> Figure:
+    """The one-panel figure of one field of one topic, one line per entity, chosen by it."""
+    def draw(run: _Run) -> plt.Figure:
+        fig, (ax,) = _figure(1, 3.6)
+        _lines(ax, run, topic, field, title, ylabel, label=label)
+        return fig
+
+    return Figure(file, draw, ((topic, field),))
+
+
+def _reference(run: _Run) -> Optional[tuple[str, str, str]]:
+    """The first of :data:`REFERENCES` the bag holds; warns if only empty ones were recorded."""
+    empty = []
+    for topic, position, velocity in REFERENCES:
+        if position in run.fields(topic):
+            return topic, position, velocity
+        if topic in run.bag.msgtypes and not run.has(topic):
+            empty.append(topic)
+    if empty:
+        _warn(f"{run.bag.path}: no messages on {', '.join(empty)}; angle_velocity.png drawn "
               "without the reference")
-    fig, (ax_q, ax_v) = _figure(2)
-    for series, style, suffix in ((state, "-", ""), (reference, "--", " reference")):
-        if series is None:
-            continue
-        s = _stride(len(series.times_s))
-        for j, joint in enumerate(series.names):
-            ax_q.plot(series.times_s[::s], series.position[::s, j], style, label=joint + suffix)
-            ax_v.plot(series.times_s[::s], series.velocity[::s, j], style, label=joint + suffix)
-    _setup(ax_q, "Joint angle θ, reference dashed (K Fig 4.5 / 4.9c)", "θ (rad)")
-    _setup(ax_v, "Joint velocity θ̇, reference dashed (K Fig 4.5 / 4.9c)", "θ̇ (rad/s)")
-    return _save(fig, out_dir, "angle_velocity.png")
+    return None
 
 
-def field_figure(run: _Run, out_dir: Path, file: str, topic: str, field: str, title: str,
-                 ylabel: str, save: Callable[[plt.Figure, Path, str], Path] | None = None) -> Path:
-    """One panel, one line per entity of ``topic``'s ``field``; written by ``save`` (default
-    :func:`_save`) to ``out_dir/file``."""
-    fig, (ax,) = _figure(1, 3.6)
-    _lines(ax, run, topic, field, title, ylabel)
-    return (save or _save)(fig, out_dir, file)
+def _angle_velocity(run: _Run) -> plt.Figure:
+    fig, axes = _figure(2)
+    reference = _reference(run)
+    panels = ((JOINT_FIELDS[0], "Joint angles θ", "K Figs 4.5, 4.9c, 3.8, 5.9, 5.16-5.18",
+               "θ (rad)"),
+              (JOINT_FIELDS[1], "Joint velocities θ̇", "K Figs 4.5, 4.9c, 3.9, 5.19",
+               "θ̇ (rad/s)"))
+    for i, (ax, (name, title, seed, unit)) in enumerate(zip(axes, panels)):
+        _, joints, _ = series = run.field(topics.JOINT_STATES, name)
+        lines = _plot(ax, *series)
+        if reference is not None:
+            t, _, values = run.field(reference[0], reference[1 + i])
+            n = min(len(joints), values.shape[1])
+            _plot(ax, t, joints[:n], values, "{} reference", "--",
+                  colours=[line.get_color() for line in lines])
+            title += ", reference dashed"
+        _setup(ax, f"{title} ({seed})", unit)
+    return fig
 
 
-def _muscle_forces(run: _Run, out_dir: Path) -> Path:
-    return field_figure(run, out_dir, "muscle_forces.png", topics.MUSCLE_STATE, "force",
-                        "Muscle forces, flexor and extensor (K Fig 4.7 / 4.10)", "force F (N)")
+def _varies(topic: str, name: str) -> Callable[[_Run], bool]:
+    """Condition: ``topic``'s ``name`` changes over the run."""
+    def when(run: _Run) -> bool:
+        _, _, values = run.field(topic, name, full=True)
+        return bool(np.any(values != values[:1]))
+
+    return when
 
 
-def _spindle_output(run: _Run, out_dir: Path) -> Path:
-    return field_figure(run, out_dir, "spindle_output.png", topics.REFLEX_DRIVE,
-                        "spindle_output",
-                        "Spindle output MS = (ksp x + Bsp ẋ)·H(x) per muscle (K Fig 4.6)",
-                        "MS (dimensionless)")
-
-
-def _velocity_gain(run: _Run, out_dir: Path) -> Path:
+def _velocity_gain(run: _Run) -> plt.Figure:
     t, names, values = run.field(topics.CNS_COMMAND, "dynamic_gain")
     fig, (ax,) = _figure(1, 3.6)
-    same = np.allclose(values, values[:, :1])
-    ax.plot(t, values[:, 0], label="Bsp (every muscle)" if same else f"Bsp ({names[0]})")
+    if np.allclose(values, values[:, :1]):
+        ax.plot(t, values[:, 0], label="Bsp (every muscle)")
+    else:
+        _plot(ax, t, names, values, label="Bsp ({})")
     _setup(ax, "Programmed spindle velocity gain Bsp (dynamic γ) (K Fig 4.8)", "Bsp (s/m)")
-    return _save(fig, out_dir, "velocity_gain.png")
+    return fig
 
 
-def _delayed_spindle(run: _Run, out_dir: Path) -> Path:
-    _, names, spindle = run.field(topics.REFLEX_DRIVE, "spindle_output")
-    active = [i for i in range(len(names)) if np.any(spindle[:, i] != 0.0)]
-    flexor = names[active[0] if active else 0]
+def _most_active_spindle(run: _Run) -> str:
+    """The muscle whose spindle fires most (largest |spindle_output| of the run)."""
+    _, names, spindle = run.field(topics.REFLEX_DRIVE, "spindle_output", full=True)
+    return names[int(np.argmax(np.abs(spindle).max(axis=0)))]
+
+
+def _delay_matters(run: _Run) -> bool:
+    """The delayed spindle output differs from the output, or the amplification is not 1."""
+    _, _, spindle = run.field(topics.REFLEX_DRIVE, "spindle_output", full=True)
+    _, _, delayed = run.field(topics.REFLEX_DRIVE, "delayed_output", full=True)
+    _, _, gain = run.field(topics.CNS_COMMAND, "delayed_gain", full=True)
+    return not np.array_equal(spindle, delayed) or bool(np.any(gain != 1.0))
+
+
+def _delayed_spindle(run: _Run) -> plt.Figure:
+    muscle = _most_active_spindle(run)
     fig, (ax_s, ax_g) = _figure(2)
     for name, label in (("spindle_output", "spindle output"), ("delayed_output", "delayed"),
                         ("amplified_output", "delayed × amplification")):
-        t, names, values = run.field(topics.REFLEX_DRIVE, name)
-        ax_s.plot(t, values[:, names.index(flexor)], label=label)
-    _setup(ax_s, f"{flexor} spindle signal through the conduction delay (K Fig 4.9b)",
+        _plot(ax_s, *run.field(topics.REFLEX_DRIVE, name), label=label, entities=(muscle,))
+    _setup(ax_s, f"{_label(muscle)} spindle signal through the conduction delay (K Fig 4.9b)",
            "MS (dimensionless)")
     _lines(ax_g, run, topics.CNS_COMMAND, "delayed_gain",
            "Programmed amplification of the delayed spindle signal (K Fig 4.9a)",
-           "amplification (-)", entities=(flexor,))
-    return _save(fig, out_dir, "delayed_spindle.png")
+           "amplification (-)", entities=(muscle,))
+    return fig
 
 
-def _spinal_map(run: _Run, out_dir: Path) -> Path:
+def _spinal_map(run: _Run) -> plt.Figure:
     fig, axes = _figure(3, 2.4)
     for ax, (kind, label) in zip(axes, FIBRES):
         t, segments, values = run.field(topics.SPINAL_ACTIVITY, kind)
@@ -185,40 +330,159 @@ def _spinal_map(run: _Run, out_dir: Path) -> Path:
         ax.set_yticks(range(len(segments)), segments)
         fig.colorbar(image, ax=ax, label="activity (imp/s)")
         _setup(ax, f"{label} activity per spinal segment (P Fig 3.5)", "segment", grid=False)
-    return _save(fig, out_dir, "spinal_map.png")
+    return fig
 
 
-def _afferents(run: _Run, out_dir: Path) -> Path:
+def _afferents(run: _Run) -> plt.Figure:
     fig, axes = _figure(3, 2.4)
     for ax, (kind, label) in zip(axes, FIBRES):
         _lines(ax, run, topics.AFFERENT_RATES, kind,
                f"{label} afferent ensemble rate per muscle (Prochazka, P 3.1-3.3)",
                "rate (imp/s)")
-    return _save(fig, out_dir, "afferents.png")
+    return fig
 
 
-#: figure writer -> the topics it needs (skipped with a warning when one is absent)
-FIGURES: tuple[tuple[Callable[[_Run, Path], Path], tuple[str, ...]], ...] = (
-    (_angle_velocity, (topics.JOINT_STATES,)),
-    (_muscle_forces, (topics.MUSCLE_STATE,)),
-    (_spindle_output, (topics.REFLEX_DRIVE,)),
-    (_velocity_gain, (topics.CNS_COMMAND,)),
-    (_delayed_spindle, (topics.REFLEX_DRIVE, topics.CNS_COMMAND)),
-    (_spinal_map, (topics.SPINAL_ACTIVITY,)),
-    (_afferents, (topics.AFFERENT_RATES,)),
+def _reactions(run: _Run) -> plt.Figure:
+    fig, (ax_v, ax_h) = _figure(2)
+    _lines(ax_v, run, topics.PLANT_REACTION, VERTICAL, "Vertical base reaction (K Fig 3.10)",
+           "force (N)", label=f"{VERTICAL} (vertical)")
+    final = float(run.field(topics.PLANT_REACTION, VERTICAL, full=True)[2][-1, 0])
+    ax_v.axhline(final, color="k", ls=":", lw=1, label=f"final {VERTICAL} = {final:.1f} N")
+    for name in run.fields(topics.PLANT_REACTION):
+        if name != VERTICAL:
+            _plot(ax_h, *run.field(topics.PLANT_REACTION, name), label=f"{name} (horizontal)")
+    ax_h.axhline(0.0, color="k", lw=0.5)
+    _setup(ax_h, "Horizontal base reactions, inertial axes (K Fig 3.11)", "force (N)")
+    return fig
+
+
+def _lyapunov(run: _Run) -> plt.Figure:
+    fig, (ax_v, ax_d) = _figure(2)
+    panels = ((ax_v, "V", "Lyapunov function V = ½(θᵀK1θ + WᵀK2W)", "V (J)"),
+              (ax_d, "V_dot", "Its derivative V̇ = −Wᵀ J0 W ≤ 0", "V̇ (W)"))
+    for ax, name, title, unit in panels:
+        _lines(ax, run, topics.CNS_LYAPUNOV, name, f"{title} (K Fig 3.13)", unit, label="_")
+    return fig
+
+
+def _stop_engaged(run: _Run) -> bool:
+    _, _, contact = run.field(topics.PLANT_CONSTRAINT, "in_contact", full=True)
+    _, _, torque = run.field(topics.PLANT_CONSTRAINT, "torque", full=True)
+    return bool(np.any(contact > 0.5) or np.any(torque != 0.0))
+
+
+def _stopped_joint(run: _Run, stop: str) -> Optional[str]:
+    """The joint of /joint_states whose name starts the stop's entity name (the longest)."""
+    _, joints, _ = run.field(topics.JOINT_STATES, "position")
+    return next((j for j in sorted(joints, key=len, reverse=True) if stop.startswith(j)), None)
+
+
+def _constraint(run: _Run) -> plt.Figure:
+    t, (stop, *_), torque = run.field(topics.PLANT_CONSTRAINT, "torque")
+    _, _, contact = run.field(topics.PLANT_CONSTRAINT, "in_contact")
+    joint = _stopped_joint(run, stop)
+    fig, axes = _figure(1 if joint is None else 2)
+    axes[0].plot(t, torque[:, 0], label="stop torque τ")
+    _setup(axes[0], f"Hard stop {_label(stop)}: constraint torque (K Fig 3.14)", "τ (N m)")
+    if joint is not None:
+        _lines(axes[1], run, topics.JOINT_STATES, "position",
+               f"{_label(joint)} against the stop (K Fig 3.15)", f"{_label(joint)} (rad)",
+               entities=(joint,))
+        axes[1].axhline(0.0, color="k", lw=0.5)
+    for ax in axes:
+        _shade(ax, t, contact[:, 0] > 0.5, label="in contact")
+    return fig
+
+
+def _alpha_inputs(ax: plt.Axes, run: _Run) -> bool:
+    """α input per muscle: /muscle/state ``drive``, else α command + reflex drive.
+
+    Returns False (nothing drawn) when neither is in the bag."""
+    title = "α inputs to the muscles (K Fig 5.27)"
+    if "drive" in run.fields(topics.MUSCLE_STATE):
+        _lines(ax, run, topics.MUSCLE_STATE, "drive", f"{title}: /muscle/state drive",
+               "α (dimensionless)")
+        return True
+    if not (run.has(topics.CNS_COMMAND) and run.has(topics.REFLEX_DRIVE)):
+        return False
+    t, names, alpha = run.field(topics.CNS_COMMAND, "alpha_drive")
+    _, reflex_names, reflex = run.field(topics.REFLEX_DRIVE, "reflex_drive")
+    if reflex_names != names or len(reflex) != len(alpha):
+        raise BagError(f"{run.bag.path}: {topics.CNS_COMMAND} and {topics.REFLEX_DRIVE} do not "
+                       "line up (muscles or samples differ)")
+    _plot(ax, t, names, alpha + reflex)
+    _setup(ax, f"{title}: α command + reflex drive", "α (dimensionless)")
+    return True
+
+
+def _control_inputs(run: _Run) -> plt.Figure:
+    fig, axes = _figure(4, 2.4)
+    for ax, name, title in zip(axes, ("bias", "feedback", "command"), (
+            "Bias: static gravity inverse at the reference (K Fig 5.25)",
+            "State feedback on the reference error (K Fig 5.26)",
+            "Plane command u = bias + feedback (K Fig 5.26)")):
+        _lines(ax, run, topics.CNS_PLANE_CONTROL, name, title, "u (dimensionless)")
+    if not _alpha_inputs(axes[3], run):
+        _warn(f"{run.bag.path}: no {topics.MUSCLE_STATE} drive nor {topics.CNS_COMMAND} + "
+              f"{topics.REFLEX_DRIVE}; control_inputs.png drawn without the α inputs")
+        fig.delaxes(axes[3])
+    return fig
+
+
+def _muscle_lengths(run: _Run) -> plt.Figure:
+    t, names, length = run.field(topics.MUSCLE_KINEMATICS, "length")
+    fig, (ax_l, ax_d) = _figure(2)
+    _plot(ax_l, t, names, length)
+    _setup(ax_l, "Muscle lengths L (K Figs 5.28-5.29)", "length L (m)")
+    _plot(ax_d, t, names, 1e3 * (length - length[:1]))
+    _setup(ax_d, "Change from the initial length L − L(0) (K Figs 5.28-5.29)", "ΔL (mm)")
+    return fig
+
+
+#: every figure of the report, in the order written (see the module docstring)
+FIGURES: tuple[Figure, ...] = (
+    Figure("angle_velocity.png", _angle_velocity, ((topics.JOINT_STATES, "position"),)),
+    field_figure("muscle_forces.png", topics.MUSCLE_STATE, "force",
+                 "Muscle forces (K Figs 4.7, 4.10, 5.10, 5.20-5.21, 5.24)", "force F (N)"),
+    field_figure("spindle_output.png", topics.REFLEX_DRIVE, "spindle_output",
+                 "Spindle output MS = (ksp x + Bsp ẋ)·H(x) per muscle "
+                 "(K Figs 4.6, 5.11, 5.22-5.23)", "MS (dimensionless)"),
+    Figure("velocity_gain.png", _velocity_gain, ((topics.CNS_COMMAND, "dynamic_gain"),),
+           _varies(topics.CNS_COMMAND, "dynamic_gain")),
+    Figure("delayed_spindle.png", _delayed_spindle,
+           ((topics.REFLEX_DRIVE, "delayed_output"), (topics.CNS_COMMAND, "delayed_gain")),
+           _delay_matters),
+    Figure("spinal_map.png", _spinal_map, ((topics.SPINAL_ACTIVITY, None),)),
+    Figure("afferents.png", _afferents, ((topics.AFFERENT_RATES, None),)),
+    Figure("reactions.png", _reactions, ((topics.PLANT_REACTION, None),)),
+    field_figure("torques.png", topics.CNS_JOINT_TORQUES, "effort",
+                 "CNS torque N, body axes (K Fig 3.12)", "torque (N m)",
+                 label="N along {} axis"),
+    field_figure("muscle_torques.png", topics.MUSCLE_JOINT_TORQUES, "effort",
+                 "Muscle torque per joint, Σ moment arm × force (K 4.1, 5.7)", "torque (N m)"),
+    Figure("lyapunov.png", _lyapunov, ((topics.CNS_LYAPUNOV, None),)),
+    Figure("constraint.png", _constraint, ((topics.PLANT_CONSTRAINT, None),), _stop_engaged),
+    Figure("control_inputs.png", _control_inputs, ((topics.CNS_PLANE_CONTROL, None),)),
+    Figure("muscle_lengths.png", _muscle_lengths, ((topics.MUSCLE_KINEMATICS, "length"),)),
 )
 
 
-def _has(bag: BagContents, topic: str) -> bool:
-    return bool(bag.raw.get(topic))
+def _chosen(run: _Run, figure: Figure) -> bool:
+    """Whether the bag holds what ``figure`` is chosen by (warns on recorded-but-empty)."""
+    needed = list(dict.fromkeys(topic for topic, _ in figure.needs))
+    if any(topic not in run.bag.msgtypes for topic in needed):
+        return False  # not part of this scenario's graph
+    empty = [topic for topic in needed if not run.has(topic)]
+    if empty:  # recorded but empty: a partial bag
+        _warn(f"{run.bag.path}: no messages on {', '.join(empty)}; skipping {figure.file}")
+        return False
+    if any(name is not None and name not in run.fields(topic) for topic, name in figure.needs):
+        return False
+    return figure.when is None or figure.when(run)
 
 
-def _warn(text: str) -> None:
-    print(f"warning: {text}", file=sys.stderr)
-
-
-def write_forearm_report(bag_path: BagSource, out_dir: Union[str, Path]) -> list[Path]:
-    """Write the forearm figures of a run's bag into ``out_dir`` (created if needed).
+def write_report(bag_path: BagSource, out_dir: Union[str, Path]) -> list[Path]:
+    """Write the figures a run's bag holds into ``out_dir`` (created if needed).
 
     Args:
         bag_path: the bag (directory or bare .mcap/.db3) or an already opened
@@ -229,21 +493,12 @@ def write_forearm_report(bag_path: BagSource, out_dir: Union[str, Path]) -> list
         The paths written, in the order of :data:`FIGURES`.
 
     Raises:
-        BagError: the bag cannot be read, has no (or an empty) /joint_states, or a present
-            topic lacks a field a figure needs.
+        BagError: the bag cannot be read, has no (or an empty) /joint_states, or the topic of
+            a chosen figure lacks another field the figure needs.
     """
     bag = bag_path if isinstance(bag_path, BagContents) else open_bag(bag_path)
-    bag.require(topics.JOINT_STATES)
-    if not _has(bag, topics.JOINT_STATES):
-        raise BagError(f"{bag.path}: topic {topics.JOINT_STATES} holds no message")
+    bag.require_messages(topics.JOINT_STATES)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    run, written = _Run(bag), []
-    for draw, needs in FIGURES:
-        missing = [t for t in needs if not _has(bag, t)]
-        if missing:
-            _warn(f"{bag.path}: no messages on {', '.join(missing)}; "
-                  f"skipping {draw.__name__.lstrip('_')}.png")
-            continue
-        written.append(draw(run, out))
-    return written
+    run = _Run(bag)
+    return [_save(figure.draw(run), out, figure.file) for figure in FIGURES if _chosen(run, figure)]
