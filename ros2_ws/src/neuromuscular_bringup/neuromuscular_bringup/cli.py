@@ -239,7 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     record.add_argument("--domain-id", type=int, default=None)
     record.set_defaults(func=cmd_record)
 
-    report = sub.add_parser("report", help="summary and PNG figures of a forearm bag")
+    report = sub.add_parser("report", help="summary and PNG figures of any bag of the graph")
     report.add_argument("bag")
     report.add_argument("--out", help="figure directory (default: <bag>/../figures)")
     report.set_defaults(func=cmd_report)
