@@ -1,6 +1,7 @@
 # The neuromuscular loop: two commands do everything on a fresh clone.
 #   make demo   set up (venv, pinned packages, colcon build) and run the five forearm cases
 #   make test   set up and run the whole test suite (what .ci/run calls)
+#   make test-fast  the unit tests only (no node processes), under a minute
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
@@ -8,7 +9,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup build demo test bench lock clean
+.PHONY: setup build demo test test-fast bench lock clean
 
 setup: $(STAMP) build
 
@@ -28,6 +29,9 @@ demo: setup
 
 test: setup
 	$(PY) -m pytest -q $(PYTEST_ARGS)
+
+test-fast: setup
+	$(PY) -m pytest -q -m "not graph" $(PYTEST_ARGS)
 
 bench: setup
 	scripts/nmloop bench forearm --out benchmarks/results/forearm-$$(date +%Y%m%d).json

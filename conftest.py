@@ -15,3 +15,12 @@ for pkg in sorted((ROOT / "ros2_ws" / "src").iterdir()):
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_DOMAIN_ID", str(40 + os.getpid() % 50))
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every test not marked ``graph`` (it starts node processes) is a ``unit`` test."""
+    import pytest
+
+    for item in items:
+        if item.get_closest_marker("graph") is None:
+            item.add_marker(pytest.mark.unit)

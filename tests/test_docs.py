@@ -8,21 +8,23 @@ import pytest
 
 from conftest import ROOT
 from afferent_mapper.segments import MAPPER_PARAMETERS
-from arm_dynamics.plants import plant_node_parameters
-from cns_controller.controllers import cns_node_parameters
-from muscle_model.muscles import muscle_node_parameters
+from arm_dynamics.plants import PLANT_NODE_PARAMETERS
+from cns_controller.controllers import CNS_NODE_PARAMETERS
+from muscle_model.muscles import MUSCLE_NODE_PARAMETERS
+from neuromuscular_common import registry
 from spindle_reflex.sensors import SENSOR_PARAMETERS
 
-TABLES = {
-    "arm_dynamics": plant_node_parameters("forearm"),
-    "muscle_model": muscle_node_parameters("forearm"),
-    "spindle_reflex": SENSOR_PARAMETERS,
-    "cns_controller": cns_node_parameters("forearm"),
-    "afferent_mapper": MAPPER_PARAMETERS,
-    "arm_dynamics (torso)": plant_node_parameters("torso"),
-    "muscle_model (torso)": muscle_node_parameters("torso"),
-    "cns_controller (torso)": cns_node_parameters("torso"),
-}
+#: package → (the node's own parameters, the registry role whose kinds the node runs)
+NODES = {"arm_dynamics": (PLANT_NODE_PARAMETERS, "plant"),
+         "muscle_model": (MUSCLE_NODE_PARAMETERS, "muscles"),
+         "spindle_reflex": (SENSOR_PARAMETERS, None),
+         "cns_controller": (CNS_NODE_PARAMETERS, "controller"),
+         "afferent_mapper": (MAPPER_PARAMETERS, None)}
+TABLES = {}
+for package, (table, role) in NODES.items():
+    TABLES[package] = table
+    for kind in registry.KINDS.get(role, {}):
+        TABLES[f"{package} ({kind})"] = registry.kind(role, kind).parameters
 
 
 @pytest.mark.parametrize("package", sorted(TABLES))

@@ -15,6 +15,8 @@ from neuromuscular_common import topics
 
 from conftest import assert_bag_equals_inprocess
 
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
+
 STEPS = 2001  # 2 s at 1 ms, steps 0..2000
 
 

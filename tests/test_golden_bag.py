@@ -11,10 +11,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from conftest import ROOT
 from neuromuscular_bringup.bag_io import open_bag, read_arrays, read_joint_states, topics as bag_topics
 from neuromuscular_common import topics
+
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
 GOLDEN = ROOT / "bags" / "golden" / "forearm_case4_300ms"
 RTOL, ATOL = 1e-9, 1e-12

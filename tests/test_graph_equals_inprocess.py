@@ -12,6 +12,8 @@ from neuromuscular_common import topics
 
 from conftest import assert_bag_equals_inprocess
 
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
+
 SCENARIOS = sorted(available_scenarios())
 
 

@@ -15,6 +15,8 @@ from conftest import NMLOOP, ROOT, graph_env, next_domain_id, nmloop
 from neuromuscular_bringup.bag_io import open_bag, read_joint_states
 from neuromuscular_common import topics
 
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
+
 
 def _start(out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen([str(NMLOOP), "run", "forearm", "--case", "1", "--out", str(out),

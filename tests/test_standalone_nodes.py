@@ -24,6 +24,8 @@ from neuromuscular_common.joint_state import from_joint_state, to_joint_state
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import from_message, to_message
 
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
+
 
 class Harness:
     """One node process plus a test node in the same (private) domain."""

@@ -17,6 +17,8 @@ from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
+
 WEIGHT = 41.0 * 9.81  # N, Table 3.1 with g = 9.81
 
 

@@ -30,6 +30,8 @@ from neuromuscular_common.joint_state import from_joint_state, set_time, to_join
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import from_message, to_message
 
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
+
 SRC = Path(__file__).resolve().parents[2]
 DOMAIN = 1 + os.getpid() % 100
 STEP_NS = 1_000_000

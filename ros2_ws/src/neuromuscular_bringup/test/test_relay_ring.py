@@ -12,6 +12,8 @@ import pytest
 
 from neuromuscular_bringup.relay_ring import run_ring
 
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
+
 DOMAIN = int(os.environ.get("ROS_DOMAIN_ID", str(40 + os.getpid() % 50)))
 
 
