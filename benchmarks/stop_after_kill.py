@@ -6,7 +6,10 @@ Starts ``scripts/nmloop run forearm --case 1``, waits until the plant reports si
 other process of the graph is gone and when ``nmloop`` exits. Prints one JSON object per
 repeat. Only the processes this script started are signalled.
 
-    python3 benchmarks/stop_after_kill.py --repeats 5 --node spindle_reflex
+    .venv/bin/python benchmarks/stop_after_kill.py --repeats 5 --node spindle_reflex
+
+It waits for the sim time on the plant's /plant/progress topic (neuromuscular_bringup.progress),
+so it needs the project's venv (rclpy).
 """
 from __future__ import annotations
 
@@ -22,7 +25,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 NMLOOP = ROOT / "scripts" / "nmloop"
-PROGRESS = "[arm_dynamics] t ="
+sys.path[:0] = [str(ROOT / "ros2_ws" / "src" / p) for p in ("neuromuscular_bringup",
+                                                             "neuromuscular_common")]
+from neuromuscular_bringup.progress import PlantProgress  # noqa: E402
 
 
 def _alive(pid: int) -> bool:
@@ -33,29 +38,28 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
-def _wait_for_sim_time(out: Path, at_s: float, proc: subprocess.Popen) -> dict[str, int]:
-    log = out / "logs" / "arm_dynamics.log"
-    deadline = time.monotonic() + 60.0
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            sys.exit(f"nmloop exited early ({proc.returncode}): {proc.communicate()[1]}")
-        if log.exists() and any(line.startswith(PROGRESS) and float(line.split()[3]) >= at_s
-                                for line in log.read_text().splitlines()):
-            return json.loads((out / "processes.json").read_text())
-        time.sleep(0.02)
-    os.killpg(proc.pid, signal.SIGKILL)
-    sys.exit(f"the run did not reach t = {at_s} s within 60 s (log: {log})")
+def _wait_for_sim_time(out: Path, at_s: float, proc: subprocess.Popen,
+                       progress: PlantProgress) -> dict[str, int]:
+    reached = progress.wait_until(at_s, 60.0, alive=lambda: proc.poll() is None)
+    progress.close(settle_s=0.0)
+    if proc.poll() is not None:
+        sys.exit(f"nmloop exited early ({proc.returncode}): {proc.communicate()[1]}")
+    if not reached:
+        os.killpg(proc.pid, signal.SIGKILL)
+        sys.exit(f"the run did not reach t = {at_s} s within 60 s")
+    return json.loads((out / "processes.json").read_text())
 
 
 def measure(node: str, at_s: float, domain_id: int) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run"
         env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        progress = PlantProgress(domain_id)
         proc = subprocess.Popen([str(NMLOOP), "run", "forearm", "--case", "1", "--out", str(out),
                                  "--no-report", "--quiet", "--domain-id", str(domain_id)],
                                 cwd=ROOT, env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True, start_new_session=True)
-        pids = _wait_for_sim_time(out, at_s, proc)
+        pids = _wait_for_sim_time(out, at_s, proc, progress)
         if node not in pids:
             os.killpg(proc.pid, signal.SIGKILL)
             sys.exit(f"--node {node!r} is not a process of the graph: {sorted(pids)}")

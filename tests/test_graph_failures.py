@@ -13,31 +13,32 @@ import pytest
 
 from conftest import NMLOOP, ROOT, graph_env, next_domain_id, nmloop
 from neuromuscular_bringup.bag_io import open_bag, read_joint_states
+from neuromuscular_bringup.progress import PlantProgress
 from neuromuscular_common import topics
 
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
 
 def _start(out: Path, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([str(NMLOOP), "run", "forearm", "--case", "1", "--out", str(out),
+    """Start ``nmloop run forearm --case 1`` in its own domain, listening to its progress."""
+    domain = next_domain_id()
+    progress = PlantProgress(domain)
+    proc = subprocess.Popen([str(NMLOOP), "run", "forearm", "--case", "1", "--out", str(out),
                              "--no-report", "--quiet", *extra], cwd=ROOT,
-                            env=graph_env(next_domain_id()), stdout=subprocess.PIPE,
+                            env=graph_env(domain), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc.progress = progress
+    return proc
 
 
 def _wait_for_sim_time(out: Path, t: float, proc: subprocess.Popen, timeout: float = 60.0) -> dict:
-    """Wait until the plant has logged progress past sim time t; return name → pid."""
-    log = out / "logs" / "arm_dynamics.log"
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        assert proc.poll() is None, proc.communicate()
-        if log.exists():
-            for line in log.read_text().splitlines():
-                # the plant's ROS logger: "[INFO] [<wall>] [arm_dynamics]: t = 0.500 s (25 %)"
-                if "[arm_dynamics]: t = " in line and float(line.split("t = ")[1].split()[0]) >= t:
-                    return json.loads((out / "processes.json").read_text())
-        time.sleep(0.05)
-    pytest.fail(f"the run did not reach t = {t} s within {timeout} s")
+    """Wait until the plant reports sim time t on /plant/progress; return name → pid."""
+    reached = proc.progress.wait_until(t, timeout, alive=lambda: proc.poll() is None)
+    proc.progress.close(settle_s=0.0)
+    assert proc.poll() is None, proc.communicate()
+    if not reached:
+        pytest.fail(f"the run did not reach t = {t} s within {timeout} s")
+    return json.loads((out / "processes.json").read_text())
 
 
 def _finish(proc: subprocess.Popen, timeout: float) -> tuple[int, str, float]:

@@ -27,7 +27,8 @@ from neuromuscular_common import registry, topics
 from neuromuscular_common.body import Body, BodyError
 from neuromuscular_common.joint_state import JointSample
 from neuromuscular_common.outputs import JointValues, Output
-from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite,
+from neuromuscular_common.parameters import (Param, ParameterError, check_at_least, check_choice,
+                                             check_finite, check_required,
                                              check_float_list, check_non_negative,
                                              check_positive, float_list,
                                              with_defaults)
@@ -51,16 +52,9 @@ def _poles(name: str, values: Any) -> list[float]:
     return values
 
 
-def _check_gain_at_least_one(name: str, value: float) -> float:
-    value = check_finite(name, value)
-    if value < 1.0:
-        raise ParameterError(f"parameter '{name}' = {value} must be >= 1 (an amplification)")
-    return value
-
-
 #: Parameters of the CNS node itself, whatever the controller.
 CNS_NODE_PARAMETERS: dict[str, Param] = {
-    "body": Param("", None, "body name (bodies/ search path) or body file path"),
+    "body": Param("", check_required, "body name (bodies/ search path) or body file path"),
     "controller": Param("", None, "controller kind (empty: the body's default_controller)"),
     "reference_source": Param("generator", check_choice("generator", "topic"),
                               "generator: the controller's own reference (published on "
@@ -172,7 +166,7 @@ GAIN_PROGRAMMING_PARAMETERS: dict[str, Param] = {
     "dynamic_gain_time_constant": Param(0.5, check_positive, "Bsp floor rise time constant, s"),
     "dynamic_gain_maximum": Param(1.4, check_positive, "Bsp cap, s/m (K Fig 4.8)"),
     "arrival_tolerance": Param(1e-4, check_positive, "target reached within this, rad"),
-    "delayed_gain_initial": Param(1.0, _check_gain_at_least_one,
+    "delayed_gain_initial": Param(1.0, check_at_least(1.0, "an amplification"),
                                   "amplification of the delayed spindle signal at onset "
                                   "(1 = none; K 4.4 case 4 uses 2)"),
     "delayed_gain_time_constant": Param(0.2, check_positive, "its decay to 1, s"),

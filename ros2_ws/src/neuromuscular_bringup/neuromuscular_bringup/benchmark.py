@@ -1,6 +1,7 @@
-"""``nmloop bench forearm``: lock-step throughput of the graph against two references.
+"""``nmloop bench SCENARIO``: lock-step throughput of the graph against two references.
 
-1. the recorded 5-process forearm graph at a 1 ms exchange step (and without the recorder);
+1. the recorded graph of the scenario's default case (and without the recorder), at the
+   scenario's exchange step, as the plant measures it on /plant/progress (first to last step);
 2. the same case computed in one process without DDS (``inprocess.run_inprocess``);
 3. the transport floor: a ring of trivial rclpy relays through as many processes
    (``relay_ring``), with the events and the single-threaded executor, and a 2-process ring
@@ -12,7 +13,6 @@ from __future__ import annotations
 import json
 import os
 import platform
-import re
 import shutil
 import tempfile
 import time
@@ -22,9 +22,8 @@ from pathlib import Path
 from .graph import GraphRun
 from .inprocess import run_inprocess
 from .relay_ring import run_ring
-from .scenarios import load_scenario
-
-_COMPLETE = re.compile(r"run complete: (\d+) steps in ([\d.]+) s wall \((\d+) steps/s")
+from .progress import PlantProgress
+from .scenarios import PLANT, load_scenario
 
 
 def _machine() -> dict:
@@ -43,31 +42,33 @@ def _machine() -> dict:
 
 def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | None) -> dict:
     """Steps/s of the lock-step graph as the plant measures it (first to last step)."""
-    s = load_scenario(scenario, "1", [f"arm_dynamics.duration={duration}"])
+    s = load_scenario(scenario, None, [f"{PLANT}.duration={duration}"])
     out = Path(tempfile.mkdtemp(prefix="nmloop-bench-"))
+    progress = PlantProgress(domain_id)
     try:
         GraphRun(s, out, domain_id=domain_id, record=record).run()
-        match = _COMPLETE.search((out / "logs" / "arm_dynamics.log").read_text())
-        steps, wall = int(match.group(1)) - 1, float(match.group(2))
-        return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall,
-                "real_time_factor": steps * s.step_size / wall}
     finally:
+        steps, wall = progress.close()[:2]
         shutil.rmtree(out, ignore_errors=True)
+    return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall,
+            "real_time_factor": steps * s.step_size / wall}
 
 
 def inprocess_rate(scenario: str, duration: float) -> dict:
-    s = load_scenario(scenario, "1", [f"arm_dynamics.duration={duration}"])
+    s = load_scenario(scenario, None, [f"{PLANT}.duration={duration}"])
     start = time.perf_counter()
     run = run_inprocess(s)
     wall = time.perf_counter() - start
-    steps = len(run.time) - 1
+    steps = len(run.joints().stamps_ns) - 1
     return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall}
 
 
 def run_benchmark(scenario: str = "forearm", steps_duration: float = 2.0,
                   domain_id: int | None = None, out: Path | None = None) -> dict:
     domain = domain_id if domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
-    result = {"machine": _machine(), "step_size_s": 0.001, "scenario": f"{scenario} case 1"}
+    s = load_scenario(scenario)
+    result = {"machine": _machine(), "step_size_s": s.step_size,
+              "scenario": f"{s.name} case {s.case}"}
     result["graph_recorded"] = graph_rate(scenario, steps_duration, True, domain)
     result["graph_unrecorded"] = graph_rate(scenario, steps_duration, False, domain)
     result["in_process"] = inprocess_rate(scenario, steps_duration)

@@ -24,7 +24,7 @@ from neuromuscular_common import topics
 from neuromuscular_common.parameters import ParameterError
 
 from .environment import executable, ros_environment
-from .scenarios import ScenarioError, available_scenarios, load_scenario
+from .scenarios import ScenarioError, available_scenarios, load_scenario, write_parameter_file
 
 
 def _out_dir(args: argparse.Namespace, default: str) -> Path:
@@ -135,13 +135,9 @@ def cmd_record(args: argparse.Namespace) -> int:
         raise ScenarioError(f"unknown topic(s) {unknown}: give 'topic|pkg/msg/Type' for topics "
                             f"outside the graph ({sorted(known)})")
     specs = [t if "|" in t else f"{t}|{known[t]}" for t in names]
-    params = out.parent / f"{out.name}.recorder.yaml"
-    import yaml
-
-    params.parent.mkdir(parents=True, exist_ok=True)
-    params.write_text(yaml.safe_dump({"bag_recorder": {"ros__parameters": {
+    params = write_parameter_file(out.parent / f"{out.name}.recorder.yaml", "bag_recorder", {
         "output": str(out), "storage": args.storage, "topics": specs,
-        "until_s": float(args.until)}}}))
+        "until_s": float(args.until)})
     cmd = [str(executable("neuromuscular_bringup", "bag_recorder")), "--ros-args",
            "--params-file", str(params)]
     print(f"nmloop: recording {len(specs)} topics into {out} (Ctrl-C to stop)")

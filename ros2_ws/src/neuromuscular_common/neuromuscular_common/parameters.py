@@ -15,6 +15,17 @@ def check_finite(name: str, value: float) -> float:
     return float(value)
 
 
+def check_at_least(minimum: float, meaning: str = "") -> Callable[[str, Any], float]:
+    """A check for a finite number >= ``minimum`` (``meaning`` says why, in the message)."""
+    def check(name: str, value: float) -> float:
+        value = check_finite(name, value)
+        if value < minimum:
+            why = f" ({meaning})" if meaning else ""
+            raise ParameterError(f"parameter '{name}' = {value} must be >= {minimum:g}{why}")
+        return value
+    return check
+
+
 def check_positive(name: str, value: float) -> float:
     value = check_finite(name, value)
     if value <= 0:
@@ -22,11 +33,7 @@ def check_positive(name: str, value: float) -> float:
     return value
 
 
-def check_non_negative(name: str, value: float) -> float:
-    value = check_finite(name, value)
-    if value < 0:
-        raise ParameterError(f"parameter '{name}' = {value} must be >= 0")
-    return value
+check_non_negative = check_at_least(0.0)
 
 
 def check_names(name: str, values: Sequence[str]) -> tuple[str, ...]:
