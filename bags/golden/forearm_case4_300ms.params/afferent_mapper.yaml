@@ -1,5 +1,6 @@
 afferent_mapper:
   ros__parameters:
+    body: forearm
     segments:
     - C5
     - C6

@@ -1,17 +1,14 @@
 arm_dynamics:
   ros__parameters:
+    body: forearm
     duration: 0.3
     expected_subscribers: 3
-    external_force: 0.0
-    external_force_lever_arm: 0.3
-    gravity: 9.8
-    inertia: 0.2
+    external_force:
+    - 0.0
     initial_position:
     - 0.0
     initial_velocity:
     - 0.0
-    joint_names:
-    - elbow
     lockstep_participants:
     - muscle_model:/muscle/joint_torques:0
     - spindle_reflex:/afferents/rates:20
@@ -19,8 +16,6 @@ arm_dynamics:
     - afferent_mapper:/spinal/activity:20
     - bag_recorder:/nmloop/recorder_progress:400
     lockstep_timeout: 10.0
-    mass: 1.85
     mode: lockstep
-    model: forearm
     step_size: 0.001
-    weight_lever_arm: 0.25
+    torque_topic: /muscle/joint_torques

@@ -1,7 +1,6 @@
 spindle_reflex:
   ros__parameters:
-    antagonist_pairs:
-    - biceps:triceps
+    body: forearm
     conduction_delay: 0.05
     ia_activation_gain: 50.0
     ia_constant: 20.0
@@ -12,7 +11,4 @@ spindle_reflex:
     ii_activation_gain: 20.0
     ii_constant: 10.0
     ii_length_gain: 13.5
-    muscle_names:
-    - biceps
-    - triceps
     step_size: 0.001

@@ -37,7 +37,7 @@ from neuromuscular_common.registry import ModelKind
 from .gain_programming import (DelayAmplification, DelayedHold, InternalModel,
                                VelocityGainSchedule)
 from .programmed_cns import COMMAND_FIELDS, ProgrammedCNS, ProgrammedJoint
-from .torso_cns import LYAPUNOV_FIELDS, PLANE_FIELDS, TorsoCNS
+from .torso_cns import LYAPUNOV_FIELDS, PLANE_FIELDS, TABLE_5_1, TorsoCNS
 from .torso_muscle_model import PLANES
 
 _REFERENCE = Output(topics.REFERENCE_JOINT_STATES, topics.JOINT_STATE_TYPE)
@@ -273,11 +273,13 @@ BIAS_POLE_PLACEMENT_PARAMETERS: dict[str, Param] = {
     "reference_start": Param([0.0, 0.0, 0.0], float_list(3), "reference θ at t = 0, rad"),
     "reference_duration": Param(0.5, check_positive,
                                 "quintic reference rise time, s (Fig. 5.9: ≈0.5 s)"),
-    "recruitment_gain": Param(8000.0, check_positive, "K0, N (Table 5.1)"),
-    "muscle_stiffness": Param(38.26, check_positive, "K, N/rad (Table 5.1)"),
-    "muscle_viscosity": Param(80.0, check_positive, "B, N s/rad (Table 5.1)"),
-    "spindle_position_gain": Param(0.1546, check_finite, "Ksp, 1/rad (Table 5.1)"),
-    "spindle_velocity_gain": Param(0.01, check_finite, "Bsp, s/rad (Table 5.1)"),
+    "recruitment_gain": Param(TABLE_5_1.recruitment_gain, check_positive, "K0, N (Table 5.1)"),
+    "muscle_stiffness": Param(TABLE_5_1.stiffness, check_positive, "K, N/rad (Table 5.1)"),
+    "muscle_viscosity": Param(TABLE_5_1.viscosity, check_positive, "B, N s/rad (Table 5.1)"),
+    "spindle_position_gain": Param(TABLE_5_1.spindle_position_gain, check_finite,
+                                   "Ksp, 1/rad (Table 5.1)"),
+    "spindle_velocity_gain": Param(TABLE_5_1.spindle_velocity_gain, check_finite,
+                                   "Bsp, s/rad (Table 5.1)"),
     "design_gravity_moment": Param(176.1, check_positive,
                                    "gravity stiffness of the pole-placement model, N m "
                                    "(K ch. 5 tables; Table 3.1 gives 168.9)"),
@@ -320,8 +322,11 @@ def build_torso_law(law: str, values: Mapping[str, Any]) -> TorsoCNS:
         law=law, params=params, position_gain=np.array(v["position_gain"]),
         soft=SoftConstraintGains(v["soft_sagittal_stiffness"], v["soft_coronal_stiffness"],
                                  v["soft_damping"], v["soft_c0"], v["soft_g0"], v["gravity"]),
-        muscles=TorsoMuscleParameters(v["recruitment_gain"], v["muscle_stiffness"],
-                                      v["muscle_viscosity"]),
+        muscles=TorsoMuscleParameters(recruitment_gain=v["recruitment_gain"],
+                                      stiffness=v["muscle_stiffness"],
+                                      viscosity=v["muscle_viscosity"],
+                                      spindle_position_gain=v["spindle_position_gain"],
+                                      spindle_velocity_gain=v["spindle_velocity_gain"]),
         spindle_position_gain=v["spindle_position_gain"],
         spindle_velocity_gain=v["spindle_velocity_gain"],
         target=np.array(v["target_position"]), reference_start=np.array(v["reference_start"]),

@@ -63,7 +63,7 @@ def inprocess_rate(scenario: str, duration: float) -> dict:
     return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall}
 
 
-def run_benchmark(scenario: str = "forearm", steps_duration: float = 2.0,
+def run_benchmark(scenario: str, steps_duration: float = 2.0,
                   domain_id: int | None = None, out: Path | None = None) -> dict:
     domain = domain_id if domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
     s = load_scenario(scenario)
