@@ -9,7 +9,9 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup build demo test test-fast bench lock clean
+OPENSIM_VENV := .venv-opensim
+
+.PHONY: setup build demo test test-fast bench lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -42,3 +44,12 @@ lock:
 
 clean:
 	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log out
+
+# OpenSim 4.6 in its own venv, only to generate reference data and fits that are committed
+# (never a run-time or test-time dependency).
+opensim-env: $(OPENSIM_VENV)/.installed
+
+$(OPENSIM_VENV)/.installed:
+	test -x $(OPENSIM_VENV)/bin/python || $(PYTHON) -m venv $(OPENSIM_VENV)
+	$(OPENSIM_VENV)/bin/python -m pip install --quiet --disable-pip-version-check opensim==4.6 numpy
+	touch $@

@@ -27,14 +27,13 @@ one ROS parameter file per node, next to the run's bag, so a run can be repeated
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from neuromuscular_common import topics
+from neuromuscular_common import search_path, topics
 from neuromuscular_common.body import Body, load_body
 
 from .environment import package_config, package_share
@@ -126,30 +125,17 @@ def _load_yaml(path: Path) -> Any:
 
 def scenario_directories() -> list[Path]:
     """Where scenario names are looked up: $NMLOOP_SCENARIO_PATH, then the shipped ones."""
-    extra = [Path(p) for p in os.environ.get(SCENARIO_PATH_ENV, "").split(os.pathsep) if p]
-    return extra + [package_share("neuromuscular_bringup", "scenarios")]
+    return search_path.directories(SCENARIO_PATH_ENV,
+                                   package_share("neuromuscular_bringup", "scenarios"))
 
 
 def available_scenarios() -> dict[str, Path]:
     """Scenario name → file, for every scenario on the search path (first one wins)."""
-    found: dict[str, Path] = {}
-    for directory in scenario_directories():
-        for path in sorted(directory.glob("*.yaml")):
-            found.setdefault(path.stem, path)
-    return found
+    return search_path.named_files(scenario_directories())
 
 
 def find_scenario(name_or_path: str) -> Path:
-    if name_or_path.endswith((".yaml", ".yml")) or os.sep in name_or_path:
-        path = Path(name_or_path).expanduser()
-        if not path.is_file():
-            raise ScenarioError(f"scenario file {path} does not exist")
-        return path.resolve()
-    known = available_scenarios()
-    if name_or_path not in known:
-        raise ScenarioError(f"unknown scenario {name_or_path!r}; known: {sorted(known)} "
-                            "(or give the path of a scenario file)")
-    return known[name_or_path]
+    return search_path.find(name_or_path, scenario_directories(), "scenario", ScenarioError)
 
 
 def node_parameters_from_file(path: Path, node: str) -> dict[str, Any]:
@@ -187,7 +173,7 @@ def _body_reference(value: Any, path: Path) -> str:
     """A body name as is; a body file path made absolute, relative to the scenario file."""
     if not isinstance(value, str) or not value:
         raise ScenarioError(f"{path}: 'body' must name a body or a body file")
-    if value.endswith((".yaml", ".yml")) or "/" in value:
+    if search_path.is_path(value):
         return str((path.parent / value).resolve())
     return value
 

@@ -30,13 +30,13 @@ parameter of the muscle kind (e.g. ``moment_arm``). The kinds are looked up in
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
 import yaml
 
+from . import search_path
 from .parameters import ParameterError
 
 #: The bodies shipped with the project (package data of neuromuscular_common).
@@ -126,17 +126,12 @@ class Body:
 
 def body_directories() -> list[Path]:
     """Where body names are looked up: $NMLOOP_BODY_PATH entries, then the shipped bodies."""
-    extra = [Path(p) for p in os.environ.get(BODY_PATH_ENV, "").split(os.pathsep) if p]
-    return extra + [BODIES_DIR]
+    return search_path.directories(BODY_PATH_ENV, BODIES_DIR)
 
 
 def available_bodies() -> dict[str, Path]:
     """Body name → description file, for every body on the search path (first one wins)."""
-    found: dict[str, Path] = {}
-    for directory in body_directories():
-        for path in sorted(directory.glob("*.yaml")):
-            found.setdefault(path.stem, path)
-    return found
+    return search_path.named_files(body_directories())
 
 
 def find_body(name_or_path: str) -> Path:
@@ -144,16 +139,7 @@ def find_body(name_or_path: str) -> Path:
     if not name_or_path:
         raise BodyError("parameter 'body' is required: a body name "
                         f"({sorted(available_bodies())}) or a path to a body file")
-    if name_or_path.endswith((".yaml", ".yml")) or os.sep in name_or_path:
-        path = Path(name_or_path).expanduser()
-        if not path.is_file():
-            raise BodyError(f"body file {path} does not exist")
-        return path.resolve()
-    bodies = available_bodies()
-    if name_or_path not in bodies:
-        raise BodyError(f"unknown body {name_or_path!r}; known: {sorted(bodies)} (or give the "
-                        "path of a body file)")
-    return bodies[name_or_path]
+    return search_path.find(name_or_path, body_directories(), "body", BodyError)
 
 
 def _mapping(value: Any, path: Path, key: str) -> dict[str, Any]:
