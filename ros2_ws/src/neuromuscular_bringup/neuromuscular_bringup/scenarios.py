@@ -27,7 +27,7 @@ one ROS parameter file per node, next to the run's bag, so a run can be repeated
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -178,6 +178,49 @@ def _body_reference(value: Any, path: Path) -> str:
     return value
 
 
+#: Roles a role needs in the same graph (the muscle node waits for the reflex drive and the
+#: CNS command; the mapper for the afferent rates).
+_NEEDS = {"muscles": ("sensors", "cns"), "sensors": ("muscles",), "mapper": ("sensors",)}
+
+
+def _roles(data: dict, path: Path) -> list[str]:
+    roles = list(data.get("roles") or [])
+    bad = [r for r in roles if r not in ROLES]
+    if bad or not roles or roles[0] != "plant":
+        raise ScenarioError(f"{path}: 'roles' must start with plant and name roles of "
+                            f"{sorted(ROLES)}; got {roles}")
+    for role in roles:
+        missing = [n for n in _NEEDS.get(role, ()) if n not in roles]
+        if missing:
+            raise ScenarioError(f"{path}: role {role!r} needs the role(s) {missing} in the graph")
+    return roles
+
+
+def _scenario_parameters(data: dict, path: Path, specs: list[NodeSpec], body_ref: str,
+                         controller: str) -> dict[str, dict[str, Any]]:
+    """Per node: the packages' config file (if the scenario names one), then the scenario's
+    own fields (body, step, duration, controller, reference source, torque topic)."""
+    params: dict[str, dict[str, Any]] = {}
+    for spec in specs:
+        params[spec.node] = (node_parameters_from_file(
+            package_config(spec.package, f"{data['config']}.yaml"), spec.node)
+            if data.get("config") else {})
+        params[spec.node]["body"] = body_ref
+    for key in ("step_size", "duration"):
+        if key not in data:
+            raise ScenarioError(f"{path}: '{key}' is required")
+        params[PLANT][key] = data[key]
+    nodes = set(params)
+    params[PLANT]["torque_topic"] = (topics.MUSCLE_JOINT_TORQUES
+                                     if ROLES["muscles"].node in nodes else topics.CNS_JOINT_TORQUES)
+    if ROLES["sensors"].node in nodes:
+        params[ROLES["sensors"].node]["step_size"] = data["step_size"]
+    if CNS in nodes:
+        params[CNS].update(controller=controller,
+                           reference_source=data.get("reference_source", "generator"))
+    return params
+
+
 def load_scenario(name: str, case: str | int | None = None, overrides: list[str] = ()) -> Scenario:
     """Assemble a scenario's nodes and merged parameters (no process is started).
 
@@ -192,11 +235,7 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
         raise ScenarioError(f"{path}: unknown key(s) {unknown}; a scenario has {sorted(_SCENARIO_KEYS)}")
     body_ref = _body_reference(data.get("body"), path)
     body = load_body(body_ref)
-    roles = list(data.get("roles") or [])
-    bad = [r for r in roles if r not in ROLES]
-    if bad or not roles or roles[0] != "plant":
-        raise ScenarioError(f"{path}: 'roles' must start with plant and name roles of "
-                            f"{sorted(ROLES)}; got {roles}")
+    roles = _roles(data, path)
     controller = str(data.get("controller") or body.default_controller)
     cases = {str(k): (v or {}) for k, v in (data.get("cases") or {}).items()}
     if not cases:
@@ -204,26 +243,8 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
     case = str(data.get("default_case", next(iter(cases)))) if case is None else str(case)
     if case not in cases:
         raise ScenarioError(f"scenario {path.stem}: unknown case {case!r}; known: {sorted(cases)}")
-
     specs = [ROLES[r] for r in roles]
-    params: dict[str, dict[str, Any]] = {}
-    for spec in specs:
-        params[spec.node] = (node_parameters_from_file(
-            package_config(spec.package, f"{data['config']}.yaml"), spec.node)
-            if data.get("config") else {})
-        params[spec.node]["body"] = body_ref
-    plant = params[PLANT]
-    for key in ("step_size", "duration"):
-        if key not in data:
-            raise ScenarioError(f"{path}: '{key}' is required")
-        plant[key] = data[key]
-    plant["torque_topic"] = (topics.MUSCLE_JOINT_TORQUES if "muscles" in roles
-                             else topics.CNS_JOINT_TORQUES)
-    if "sensors" in roles:
-        params[ROLES["sensors"].node]["step_size"] = data["step_size"]
-    if "cns" in roles:
-        params[CNS].update(controller=controller,
-                           reference_source=data.get("reference_source", "generator"))
+    params = _scenario_parameters(data, path, specs, body_ref, controller)
     user: dict[str, dict[str, Any]] = {}
     for text in overrides:
         node, param, value = parse_override(text)
@@ -264,7 +285,7 @@ def _complete_from_models(s: Scenario, recorded: Any) -> None:
     published = dict.fromkeys(t for spec in s.nodes for t in spec.publishes)
     published.update(dict.fromkeys(o.topic for o in getattr(models.plant, "outputs", ())))
     if models.controller is not None:
-        s.nodes = [NodeSpec(**{**spec.__dict__, "lockstep_topic": models.controller.lockstep_topic})
+        s.nodes = [replace(spec, lockstep_topic=models.controller.lockstep_topic)
                    if spec.node == CNS else spec for spec in s.nodes]
         published.update(dict.fromkeys(o.topic for o in models.controller.outputs))
         if models.controller.can_follow_reference:
