@@ -1,0 +1,524 @@
+"""Read an OpenSim ``.osim`` model (XML only) into a plain model description.
+
+The subset read is what the two shipped models use (``models/limblab-monkey-arm``, OpenSim
+3.0 format, Version 30000; ``models/opensim-arm26``, OpenSim 4 format, Version 40000), see
+SPEC §4 and ARCHITECTURE "Musculoskeletal models from OpenSim":
+
+* bodies: mass, centre of mass and inertia about the centre of mass in the body frame
+  (OpenSim 3: ``inertia_xx`` … ``inertia_yz``; OpenSim 4: ``<inertia>`` = Ixx Iyy Izz Ixy Ixz Iyz);
+* joints ``WeldJoint``, ``PinJoint`` (rotation about the joint frame's z) and ``CustomJoint``
+  whose ``SpatialTransform`` rotations are each a ``Constant`` or a ``LinearFunction`` of one
+  coordinate with slope ±1 and translations are ``Constant``;
+* joint frames: OpenSim 3 ``location_in_parent`` / ``orientation_in_parent`` (joint frame F in
+  the parent body) and ``location`` / ``orientation`` (joint frame M in the child body);
+  OpenSim 4 ``socket_parent_frame`` / ``socket_child_frame`` naming a ``PhysicalOffsetFrame``
+  of the joint's ``frames`` (translation, orientation, on a body or ground) or a body itself.
+  Orientations are OpenSim's body-fixed X-Y-Z Euler angles, R = Rx(a) Ry(b) Rz(c);
+* coordinates (range, default value, clamped, locked), markers, muscles (class name,
+  max_isometric_force, optimal_fiber_length, tendon_slack_length, pennation_angle_at_optimal,
+  path points incl. ``ConditionalPathPoint`` with its coordinate and range, and the names of
+  the wrap objects on the path; the wrap geometry itself is not read).
+
+Anything else on a joint's kinematics (another joint type, a spline or a coupled coordinate in
+a SpatialTransform, a coordinate-driven translation, ``reverse = true``) raises
+:class:`OsimError` naming the file and the element. XML parsing only (``xml.etree``); nothing
+is executed or unpickled.
+
+Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
+X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
+their axes, the translation p = Σ f_k a_k (k = translation1..3) in the parent joint frame F.
+The child body B is placed by X_GB = X_GP · X_PF · X_FM(q) · X_BM⁻¹.
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")
+MUSCLE_CLASSES = ("Thelen2003Muscle", "Schutte1993Muscle_Deprecated", "Millard2012EquilibriumMuscle",
+                  "Millard2012AccelerationMuscle", "DeGrooteFregly2016Muscle", "RigidTendonMuscle")
+
+
+class OsimError(ValueError):
+    """An .osim file that is missing, malformed or uses an element this reader does not support."""
+
+
+@dataclass(frozen=True)
+class OsimBody:
+    """A rigid body: mass (kg), centre of mass (m, body frame), inertia (kg m², about the CoM, body axes)."""
+
+    name: str
+    mass: float
+    mass_center: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    """A generalized coordinate: ``range`` (lower, upper) in rad (m if translational)."""
+
+    name: str
+    default_value: float
+    range: tuple[float, float]
+    clamped: bool
+    locked: bool
+    motion_type: str = "rotational"
+
+
+@dataclass(frozen=True)
+class TransformAxis:
+    """One of the six axes of a SpatialTransform (or the single axis of a PinJoint).
+
+    ``kind`` is "rotation" or "translation"; the function value is
+    ``slope * q[coordinate] + offset`` (``coordinate`` None: the constant ``offset``).
+    """
+
+    name: str
+    kind: str
+    axis: np.ndarray
+    coordinate: str | None
+    slope: float
+    offset: float
+
+
+@dataclass(frozen=True)
+class OsimJoint:
+    """A joint: the parent joint frame F in the parent body, the child joint frame M in the child body.
+
+    ``parent_location`` / ``parent_orientation`` give X_PF, ``child_location`` /
+    ``child_orientation`` X_BM (m; body-fixed XYZ Euler angles, rad). ``transform`` holds the
+    axes in SpatialTransform order (rotation1..3, translation1..3); empty for a WeldJoint.
+    """
+
+    name: str
+    type: str
+    parent_body: str
+    child_body: str
+    parent_location: np.ndarray
+    parent_orientation: np.ndarray
+    child_location: np.ndarray
+    child_orientation: np.ndarray
+    coordinates: tuple[Coordinate, ...]
+    transform: tuple[TransformAxis, ...]
+
+
+@dataclass(frozen=True)
+class Marker:
+    """A marker fixed on ``body`` at ``location`` (m, body frame)."""
+
+    name: str
+    body: str
+    location: np.ndarray
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """A muscle path point on ``body`` (m, body frame); a ConditionalPathPoint is active while
+    ``coordinate`` lies in ``range``."""
+
+    name: str
+    body: str
+    location: np.ndarray
+    kind: str = "PathPoint"
+    coordinate: str | None = None
+    range: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Muscle:
+    """A muscle's MTU parameters (N, m, rad), its path points and the wrap objects on its path."""
+
+    name: str
+    class_name: str
+    max_isometric_force: float
+    optimal_fiber_length: float
+    tendon_slack_length: float
+    pennation_angle_at_optimal: float
+    path_points: tuple[PathPoint, ...]
+    wrap_objects: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class OsimModel:
+    """The model description read from one .osim file (bodies include ground, mass 0)."""
+
+    name: str
+    source: str
+    version: int
+    gravity: np.ndarray
+    ground: str
+    bodies: tuple[OsimBody, ...]
+    joints: tuple[OsimJoint, ...]
+    markers: tuple[Marker, ...]
+    muscles: tuple[Muscle, ...]
+
+    def body(self, name: str) -> OsimBody:
+        """The body called ``name`` (KeyError naming the file otherwise)."""
+        for b in self.bodies:
+            if b.name == name:
+                return b
+        raise KeyError(f"{self.source}: no body {name!r}")
+
+    @property
+    def coordinates(self) -> tuple[Coordinate, ...]:
+        """Every coordinate, in joint order then each joint's CoordinateSet order."""
+        return tuple(c for j in self.joints for c in j.coordinates)
+
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.coordinates)
+
+
+# ---------------------------------------------------------------- small geometry helpers
+
+def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix of ``angle`` (rad) about the unit vector ``axis`` (Rodrigues)."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+
+
+def rotation_xyz_body_fixed(angles: np.ndarray) -> np.ndarray:
+    """OpenSim's orientation convention: R = Rx(a) Ry(b) Rz(c), body-fixed X-Y-Z."""
+    e = np.eye(3)
+    return rotation_about(e[0], angles[0]) @ rotation_about(e[1], angles[1]) @ rotation_about(e[2], angles[2])
+
+
+def homogeneous(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    """4×4 homogeneous transform [R p; 0 1]."""
+    t = np.eye(4)
+    t[:3, :3] = rotation
+    t[:3, 3] = translation
+    return t
+
+
+def joint_frame_transforms(joint: OsimJoint) -> tuple[np.ndarray, np.ndarray]:
+    """(X_PF, X_BM): the joint frames in the parent and the child body, 4×4."""
+    return (homogeneous(rotation_xyz_body_fixed(joint.parent_orientation), joint.parent_location),
+            homogeneous(rotation_xyz_body_fixed(joint.child_orientation), joint.child_location))
+
+
+def mobilizer_transform(joint: OsimJoint, values: dict[str, float]) -> np.ndarray:
+    """X_FM(q) of the joint for coordinate values ``values`` (module docstring), 4×4."""
+    rot = np.eye(3)
+    p = np.zeros(3)
+    for ax in joint.transform:
+        f = ax.offset + (ax.slope * values[ax.coordinate] if ax.coordinate else 0.0)
+        if ax.kind == "rotation":
+            rot = rot @ rotation_about(ax.axis, f)
+        else:
+            p = p + f * ax.axis / np.linalg.norm(ax.axis)
+    return homogeneous(rot, p)
+
+
+def body_transforms(model: OsimModel, values: dict[str, float] | None = None) -> dict[str, np.ndarray]:
+    """X_GB (4×4) of every body at coordinate ``values`` (defaults where missing), by the
+    OpenSim kinematics of the module docstring; numpy only, an independent check of the URDF."""
+    q = {c.name: c.default_value for c in model.coordinates}
+    q.update(values or {})
+    out = {model.ground: np.eye(4)}
+    pending = list(model.joints)
+    while pending:
+        progressed = False
+        for j in list(pending):
+            if j.parent_body in out:
+                x_pf, x_bm = joint_frame_transforms(j)
+                out[j.child_body] = out[j.parent_body] @ x_pf @ mobilizer_transform(j, q) @ np.linalg.inv(x_bm)
+                pending.remove(j)
+                progressed = True
+        if not progressed:
+            raise OsimError(f"{model.source}: joints {[j.name for j in pending]} are not connected to ground")
+    return out
+
+
+# ---------------------------------------------------------------- XML reading
+
+def _err(source: str, element: str, message: str) -> OsimError:
+    return OsimError(f"{source}: {element}: {message}")
+
+
+def _floats(text: str | None, n: int, source: str, where: str) -> np.ndarray:
+    try:
+        v = np.array([float(s) for s in (text or "").split()], dtype=float)
+    except ValueError:
+        raise _err(source, where, f"not numbers: {text!r}") from None
+    if v.size != n:
+        raise _err(source, where, f"expected {n} numbers, got {text!r}")
+    return v
+
+
+def _float(elem: ET.Element, tag: str, source: str, where: str, default: float | None = None) -> float:
+    t = elem.findtext(tag)
+    if t is None or not t.strip():
+        if default is not None:
+            return default
+        raise _err(source, where, f"missing <{tag}>")
+    return float(_floats(t, 1, source, f"{where}/{tag}")[0])
+
+
+def _bool(elem: ET.Element, tag: str) -> bool:
+    return (elem.findtext(tag) or "false").strip().lower() == "true"
+
+
+def _objects(parent: ET.Element | None) -> list[ET.Element]:
+    if parent is None:
+        return []
+    objs = parent.find("objects")
+    return list(objs) if objs is not None else []
+
+
+def _socket_body(path: str) -> str:
+    """'/bodyset/r_humerus' → 'r_humerus'; '/ground' → 'ground'; 'base' → 'base'."""
+    return path.strip().rstrip("/").split("/")[-1]
+
+
+def _inertia_matrix(ixx: float, iyy: float, izz: float, ixy: float, ixz: float, iyz: float) -> np.ndarray:
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
+
+
+def _read_body(b: ET.Element, version: int, source: str) -> OsimBody:
+    name = b.get("name", "")
+    where = f"Body {name!r}"
+    mass = _float(b, "mass", source, where)
+    com = _floats(b.findtext("mass_center"), 3, source, f"{where}/mass_center")
+    if b.find("inertia") is not None:
+        i6 = _floats(b.findtext("inertia"), 6, source, f"{where}/inertia")
+    else:
+        i6 = np.array([_float(b, f"inertia_{k}", source, where, 0.0)
+                       for k in ("xx", "yy", "zz", "xy", "xz", "yz")])
+    return OsimBody(name, mass, com, _inertia_matrix(*i6))
+
+
+def _read_coordinate(c: ET.Element, source: str, where: str) -> Coordinate:
+    name = c.get("name", "")
+    rng = _floats(c.findtext("range"), 2, source, f"{where}/Coordinate {name!r}/range")
+    motion = (c.findtext("motion_type") or "rotational").strip()
+    return Coordinate(name, _float(c, "default_value", source, where, 0.0), (float(rng[0]), float(rng[1])),
+                      _bool(c, "clamped"), _bool(c, "locked"), motion)
+
+
+def _function_of(axis_elem: ET.Element) -> ET.Element | None:
+    wrapper = axis_elem.find("function")          # OpenSim 3: <function><LinearFunction>…
+    if wrapper is not None:
+        kids = list(wrapper)
+        return kids[0] if kids else None
+    for kid in axis_elem:                          # OpenSim 4: <LinearFunction name="function">
+        if kid.get("name") == "function":
+            return kid
+    return None
+
+
+def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: set[str]) -> TransformAxis:
+    name = ta.get("name", "")
+    w = f"{where}/TransformAxis {name!r}"
+    kind = "rotation" if name.startswith("rotation") else "translation" if name.startswith("translation") else None
+    if kind is None:
+        raise _err(source, w, "name must be rotation1..3 or translation1..3")
+    axis = _floats(ta.findtext("axis"), 3, source, f"{w}/axis")
+    coords = (ta.findtext("coordinates") or "").split()
+    fn = _function_of(ta)
+    if len(coords) > 1:
+        raise _err(source, w, f"driven by {len(coords)} coordinates {coords}: only one is supported")
+    if not coords:
+        if fn is None:
+            return TransformAxis(name, kind, axis, None, 0.0, 0.0)
+        if fn.tag != "Constant":
+            raise _err(source, f"{w}/{fn.tag}", "an axis without a coordinate must be a Constant")
+        return TransformAxis(name, kind, axis, None, 0.0, _float(fn, "value", source, f"{w}/Constant"))
+    if coords[0] not in coord_names:
+        raise _err(source, w, f"coordinate {coords[0]!r} is not one of the joint's {sorted(coord_names)}")
+    if fn is None or fn.tag != "LinearFunction":
+        tag = "no function" if fn is None else fn.tag
+        raise _err(source, f"{w}/{tag}", "unsupported function: only a LinearFunction of one coordinate "
+                                         "(slope ±1) is supported")
+    slope, offset = _floats(fn.findtext("coefficients"), 2, source, f"{w}/LinearFunction/coefficients")
+    if abs(abs(slope) - 1.0) > 1e-12:
+        raise _err(source, f"{w}/LinearFunction", f"slope {slope}: only ±1 maps onto a URDF revolute joint")
+    if kind == "translation":
+        raise _err(source, w, f"translation driven by coordinate {coords[0]!r}: only rotations may be "
+                              "coordinate-driven")
+    return TransformAxis(name, kind, axis, coords[0], float(slope), float(offset))
+
+
+def _offset_frames(j: ET.Element) -> dict[str, tuple[str, np.ndarray, np.ndarray]]:
+    out = {}
+    frames = j.find("frames")
+    for f in list(frames) if frames is not None else []:
+        out[f.get("name", "")] = (f.tag, f)
+    return out
+
+
+def _resolve_frame_v4(j: ET.Element, socket: str, source: str, where: str, bodies: set[str]):
+    """(body, location, orientation) of the frame a joint socket names (OpenSim 4)."""
+    ref = (j.findtext(socket) or "").strip()
+    if not ref:
+        raise _err(source, where, f"missing <{socket}>")
+    frames = _offset_frames(j)
+    key = _socket_body(ref)
+    if key in frames and not ref.startswith("/bodyset") and ref not in ("/ground",):
+        tag, f = frames[key]
+        if tag != "PhysicalOffsetFrame":
+            raise _err(source, f"{where}/{tag} {key!r}", "only PhysicalOffsetFrame frames are supported")
+        body = _socket_body(f.findtext("socket_parent") or "")
+        if body not in bodies:
+            raise _err(source, f"{where}/PhysicalOffsetFrame {key!r}",
+                       f"socket_parent {f.findtext('socket_parent')!r} is not a body or ground "
+                       "(offset frames on offset frames are not supported)")
+        return (body, _floats(f.findtext("translation"), 3, source, f"{where}/{key}/translation"),
+                _floats(f.findtext("orientation"), 3, source, f"{where}/{key}/orientation"))
+    if key in bodies:
+        return key, np.zeros(3), np.zeros(3)
+    raise _err(source, where, f"{socket} {ref!r} names neither a frame of the joint nor a body")
+
+
+def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bodies: set[str]) -> OsimJoint:
+    name = j.get("name", "")
+    where = f"{j.tag} {name!r}"
+    if j.tag not in SUPPORTED_JOINTS:
+        raise _err(source, where, f"unsupported joint type {j.tag} (supported: {', '.join(SUPPORTED_JOINTS)})")
+    if _bool(j, "reverse"):
+        raise _err(source, where, "reverse = true is not supported")
+    if version < 40000:
+        parent = (j.findtext("parent_body") or "").strip()
+        if parent not in bodies:
+            raise _err(source, where, f"parent_body {parent!r} is not a body")
+        p_loc = _floats(j.findtext("location_in_parent") or "0 0 0", 3, source, f"{where}/location_in_parent")
+        p_ori = _floats(j.findtext("orientation_in_parent") or "0 0 0", 3, source, f"{where}/orientation_in_parent")
+        c_loc = _floats(j.findtext("location") or "0 0 0", 3, source, f"{where}/location")
+        c_ori = _floats(j.findtext("orientation") or "0 0 0", 3, source, f"{where}/orientation")
+        coord_elems = _objects(j.find("CoordinateSet"))
+    else:
+        parent, p_loc, p_ori = _resolve_frame_v4(j, "socket_parent_frame", source, where, bodies)
+        child, c_loc, c_ori = _resolve_frame_v4(j, "socket_child_frame", source, where, bodies)
+        ce = j.find("coordinates")
+        coord_elems = list(ce) if ce is not None else []
+    coords = tuple(_read_coordinate(c, source, where) for c in coord_elems)
+    names = {c.name for c in coords}
+    if j.tag == "WeldJoint":
+        if coords:
+            raise _err(source, where, "a WeldJoint has no coordinates")
+        transform: tuple[TransformAxis, ...] = ()
+    elif j.tag == "PinJoint":
+        if len(coords) != 1:
+            raise _err(source, where, f"a PinJoint has one coordinate, got {len(coords)}")
+        transform = (TransformAxis("rotation1", "rotation", np.array([0.0, 0.0, 1.0]), coords[0].name, 1.0, 0.0),)
+    else:
+        st = j.find("SpatialTransform")
+        if st is None:
+            raise _err(source, where, "missing <SpatialTransform>")
+        transform = tuple(_read_transform_axis(ta, source, f"{where}/SpatialTransform", names)
+                          for ta in st.findall("TransformAxis"))
+        used = [a.coordinate for a in transform if a.coordinate]
+        for c in coords:
+            if used.count(c.name) != 1:
+                raise _err(source, f"{where}/Coordinate {c.name!r}",
+                           f"drives {used.count(c.name)} transform axes: exactly one is supported")
+    for c in coords:
+        if c.motion_type != "rotational":
+            raise _err(source, f"{where}/Coordinate {c.name!r}", f"motion_type {c.motion_type}: only rotational")
+    if child not in bodies:
+        raise _err(source, where, f"child body {child!r} is not a body")
+    return OsimJoint(name, j.tag, parent, child, p_loc, p_ori, c_loc, c_ori, coords, transform)
+
+
+def _read_path_point(p: ET.Element, version: int, source: str, where: str) -> PathPoint:
+    name = p.get("name", "")
+    w = f"{where}/{p.tag} {name!r}"
+    if p.tag not in ("PathPoint", "ConditionalPathPoint"):
+        raise _err(source, w, f"unsupported path point type {p.tag}")
+    body = _socket_body(p.findtext("socket_parent_frame") or p.findtext("body") or "")
+    loc = _floats(p.findtext("location"), 3, source, f"{w}/location")
+    if p.tag == "PathPoint":
+        return PathPoint(name, body, loc)
+    coord = (p.findtext("socket_coordinate") or p.findtext("coordinate") or "").strip()
+    rng = _floats(p.findtext("range"), 2, source, f"{w}/range")
+    return PathPoint(name, _socket_body(body), loc, p.tag, _socket_body(coord), (float(rng[0]), float(rng[1])))
+
+
+def _read_muscle(m: ET.Element, version: int, source: str) -> Muscle:
+    name = m.get("name", "")
+    where = f"{m.tag} {name!r}"
+    gp = m.find("GeometryPath")
+    if gp is None:
+        raise _err(source, where, "missing <GeometryPath>")
+    points = tuple(_read_path_point(p, version, source, f"{where}/GeometryPath")
+                   for p in _objects(gp.find("PathPointSet")))
+    wraps = tuple((w.findtext("wrap_object") or "").strip() for w in _objects(gp.find("PathWrapSet")))
+    return Muscle(name, m.tag, _float(m, "max_isometric_force", source, where),
+                  _float(m, "optimal_fiber_length", source, where),
+                  _float(m, "tendon_slack_length", source, where),
+                  _float(m, "pennation_angle_at_optimal", source, where, 0.0), points, wraps)
+
+
+def parse_osim(text: str, source: str = "<string>") -> OsimModel:
+    """Parse the XML text of an .osim file; ``source`` names it in errors."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise OsimError(f"{source}: not well-formed XML: {exc}") from None
+    if root.tag != "OpenSimDocument":
+        raise _err(source, root.tag, "the root element must be OpenSimDocument")
+    try:
+        version = int(root.get("Version", "0"))
+    except ValueError:
+        raise _err(source, "OpenSimDocument", f"Version {root.get('Version')!r} is not an integer") from None
+    model = root.find("Model")
+    if model is None:
+        raise _err(source, "OpenSimDocument", "missing <Model>")
+    gravity = _floats(model.findtext("gravity") or "0 -9.80665 0", 3, source, "Model/gravity")
+    body_elems = _objects(model.find("BodySet"))
+    if not body_elems:
+        raise _err(source, "Model/BodySet", "no bodies")
+    bodies = [_read_body(b, version, source) for b in body_elems]
+    if version >= 40000:
+        ground_elem = model.find("Ground")
+        ground = ground_elem.get("name", "ground") if ground_elem is not None else "ground"
+        bodies.insert(0, OsimBody(ground, 0.0, np.zeros(3), np.zeros((3, 3))))
+    body_names = {b.name for b in bodies}
+    joints = []
+    if version < 40000:
+        ground = ""
+        for b in body_elems:
+            jw = b.find("Joint")
+            kids = list(jw) if jw is not None else []
+            if not kids:
+                if ground:
+                    raise _err(source, f"Body {b.get('name')!r}", f"a second body without a joint (ground is {ground!r})")
+                ground = b.get("name", "")
+                continue
+            joints.append(_read_joint(kids[0], version, source, b.get("name", ""), body_names))
+    else:
+        for j in _objects(model.find("JointSet")):
+            joints.append(_read_joint(j, version, source, None, body_names))
+    markers = []
+    for mk in _objects(model.find("MarkerSet")):
+        w = f"Marker {mk.get('name')!r}"
+        body = _socket_body(mk.findtext("socket_parent_frame") or mk.findtext("body") or "")
+        if body not in body_names:
+            raise _err(source, w, f"body {body!r} is not a body")
+        markers.append(Marker(mk.get("name", ""), body, _floats(mk.findtext("location"), 3, source, f"{w}/location")))
+    muscles = []
+    for f in _objects(model.find("ForceSet")):
+        if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:
+            muscles.append(_read_muscle(f, version, source))
+    m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
+                  tuple(markers), tuple(muscles))
+    body_transforms(m)          # every joint reachable from ground
+    return m
+
+
+def load_osim(path: str | Path) -> OsimModel:
+    """Read an .osim file (errors name the file)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise OsimError(f"{p}: no such .osim file") from None
+    except OSError as exc:
+        raise OsimError(f"{p}: cannot read: {exc}") from None
+    return parse_osim(text, str(p))
