@@ -345,7 +345,7 @@ def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: s
     return TransformAxis(name, kind, axis, coords[0], float(slope), float(offset))
 
 
-def _offset_frames(j: ET.Element) -> dict[str, tuple[str, np.ndarray, np.ndarray]]:
+def _offset_frames(j: ET.Element) -> dict[str, tuple[str, ET.Element]]:
     out = {}
     frames = j.find("frames")
     for f in list(frames) if frames is not None else []:

@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arm_dynamics.osim import OsimError, body_transforms, joint_frame_transforms, load_osim, parse_osim
+from arm_dynamics.osim import (OsimError, body_transforms, joint_frame_transforms, load_osim, parse_osim,
+                               rotation_about, rotation_xyz_body_fixed)
 from arm_dynamics.urdf import osim_to_urdf, rpy_from_matrix
 
 ROOT = Path(__file__).resolve().parents[4]
@@ -118,9 +119,7 @@ def test_urdf_has_one_revolute_per_coordinate_limits_and_inertias(loaded):
 
 
 def test_rpy_round_trip():
-    from arm_dynamics.osim import rotation_xyz_body_fixed
     e = np.eye(3)
-    from arm_dynamics.osim import rotation_about
     for angles in ([0.3, -0.2, 1.1], [0.0355, 0.0, 0.0131], [-2.0, 1.2, 3.0]):
         r = rotation_xyz_body_fixed(np.array(angles))
         roll, pitch, yaw = rpy_from_matrix(r)
