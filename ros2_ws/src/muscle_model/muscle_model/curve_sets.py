@@ -1,0 +1,71 @@
+"""Named sets of muscle curves, the pieces an MTU (P 2.5-2.9) is composed of.
+
+A ``CurveSet`` bundles the four curves of SPEC §4 — active force-length f_L, passive
+force-length f_PE, tendon force-length f_T, force-velocity f_V and its inverse — with their
+first derivatives, each a plain function of normalized arrays that can be evaluated on its
+own (like OpenSim's curve objects). Force-velocity functions take (ṽ or f, activation);
+Millard's ignore the activation, Thelen's use it.
+
+``CURVE_SETS``: ``"thelen2003"`` (:mod:`muscle_model.thelen2003_curves`) and
+``"millard2012"`` (:mod:`muscle_model.millard2012_curves`), both with OpenSim 4.6 defaults.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from muscle_model import millard2012_curves as _millard
+from muscle_model import thelen2003_curves as _thelen
+
+Curve = Callable[[np.ndarray], np.ndarray]
+VelocityCurve = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class CurveSet:
+    """The curves of one muscle model (normalized: l̃_M, l̃_T, ṽ = v/v_max, f = F/F_max)."""
+
+    name: str
+    active_force_length: Curve
+    active_force_length_derivative: Curve
+    passive_force_length: Curve
+    passive_force_length_derivative: Curve
+    tendon_force_length: Curve
+    tendon_force_length_derivative: Curve
+    force_velocity: VelocityCurve
+    force_velocity_derivative: VelocityCurve
+    force_velocity_inverse: VelocityCurve
+    force_velocity_inverse_derivative: VelocityCurve
+    min_active_norm_fibre_length: float
+    """Left end of the active force-length curve (Millard: 0.4441; Thelen's Gaussian: 0)."""
+
+
+THELEN2003 = CurveSet(
+    "thelen2003",
+    _thelen.active_force_length, _thelen.active_force_length_derivative,
+    _thelen.passive_force_length, _thelen.passive_force_length_derivative,
+    _thelen.tendon_force_length, _thelen.tendon_force_length_derivative,
+    _thelen.force_velocity, _thelen.force_velocity_derivative,
+    _thelen.force_velocity_inverse, _thelen.force_velocity_inverse_derivative,
+    0.0)
+
+MILLARD2012 = CurveSet(
+    "millard2012",
+    _millard.active_force_length, _millard.active_force_length_derivative,
+    _millard.passive_force_length, _millard.passive_force_length_derivative,
+    _millard.tendon_force_length, _millard.tendon_force_length_derivative,
+    _millard.force_velocity, _millard.force_velocity_derivative,
+    _millard.force_velocity_inverse, _millard.force_velocity_inverse_derivative,
+    0.4441)
+
+CURVE_SETS: dict[str, CurveSet] = {c.name: c for c in (THELEN2003, MILLARD2012)}
+
+
+def curve_set(name: str) -> CurveSet:
+    """The curve set called ``name`` (a KeyError lists the known names)."""
+    try:
+        return CURVE_SETS[name]
+    except KeyError:
+        raise KeyError(f"unknown curve set {name!r}; known: {sorted(CURVE_SETS)}") from None
