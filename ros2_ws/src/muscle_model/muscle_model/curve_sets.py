@@ -40,6 +40,8 @@ class CurveSet:
     force_velocity_inverse_derivative: VelocityCurve
     min_active_norm_fibre_length: float
     """Left end of the active force-length curve (Millard: 0.4441; Thelen's Gaussian: 0)."""
+    tendon_strain_at_one_norm_force: float
+    """Tendon strain at F_T = F_max (Millard: 0.049; Thelen FmaxTendonStrain: 0.04)."""
 
 
 THELEN2003 = CurveSet(
@@ -49,7 +51,7 @@ THELEN2003 = CurveSet(
     _thelen.tendon_force_length, _thelen.tendon_force_length_derivative,
     _thelen.force_velocity, _thelen.force_velocity_derivative,
     _thelen.force_velocity_inverse, _thelen.force_velocity_inverse_derivative,
-    0.0)
+    0.0, _thelen.DEFAULT.FmaxTendonStrain)
 
 MILLARD2012 = CurveSet(
     "millard2012",
@@ -58,7 +60,7 @@ MILLARD2012 = CurveSet(
     _millard.tendon_force_length, _millard.tendon_force_length_derivative,
     _millard.force_velocity, _millard.force_velocity_derivative,
     _millard.force_velocity_inverse, _millard.force_velocity_inverse_derivative,
-    0.4441)
+    0.4441, 0.049)
 
 CURVE_SETS: dict[str, CurveSet] = {c.name: c for c in (THELEN2003, MILLARD2012)}
 

@@ -30,7 +30,7 @@ from muscle_model import pennation
 from muscle_model.curve_sets import CurveSet, curve_set
 
 PEAK_STRESS = 0.3e6            # Pa = 0.3 N/mm², P 2.11
-RIGID_TENDON_RATIO = 1.0       # l_s/l_opt below which a tendon may be treated as rigid
+RIGID_FIBRE_SHIFT = 0.01       # tendon stretch at F_max, in l_opt, below which it is "rigid"
 
 
 def max_isometric_force(pcsa_mm2: np.ndarray, stress_n_per_mm2: float = 0.3) -> np.ndarray:
@@ -165,8 +165,11 @@ def elastic_tendon_state(l_mt: np.ndarray, fibre_length: np.ndarray, activation:
     """The elastic-tendon MTU at fibre length l_M: fibre velocity by P 2.9-2.10, forces P 2.5-2.6.
 
     ``fibre_length`` is clamped to l_min first (the state may undershoot it by a step). The
-    tendon force is the output; the fibre force is P 2.5 at the computed velocity and equals
-    F_T/cos α except where the f_L floor (0.1) or the l_min clamp is active.
+    tendon force is the output. As in OpenSim's equilibrium models, the force-velocity
+    multiplier reported is the one the force balance demands (P 2.9's argument; 1 where P 2.10
+    clamps), so the fibre force P 2.5 equals F_T/cos α except where the f_L floor (0.1) or the
+    l_min clamp is active. (Millard's ``ForceVelocityInverseCurve`` is not the exact inverse of
+    its ``ForceVelocityCurve``: f_V(f_V⁻¹(f)) − f ≤ 0.005 on [0, 1.4], as in OpenSim.)
     """
     c = curves or params.curves
     a = np.clip(np.asarray(activation, dtype=float), 0.0, 1.0)
@@ -182,8 +185,9 @@ def elastic_tendon_state(l_mt: np.ndarray, fibre_length: np.ndarray, activation:
     a_fl = np.maximum(a * np.maximum(f_l, params.min_active_force_length), 1e-12)
     f_v = (f_t / cos_a - f_pe) / a_fl
     v_n = c.force_velocity_inverse(f_v, a)
-    v_n = np.where((l_m <= params.minimum_fibre_length) & (v_n < 0.0), 0.0, v_n)   # P 2.10
-    f_v = c.force_velocity(v_n, a)
+    clamped = (l_m <= params.minimum_fibre_length) & (v_n < 0.0)
+    v_n = np.where(clamped, 0.0, v_n)                                           # P 2.10
+    f_v = np.where(clamped, 1.0, f_v)
     f_max = params.max_isometric_force
     return MTUState(l_m, v_n * params.max_velocity, alpha, l_t, f_l, f_pe, f_v, f_t,
                     f_max * (a * f_l * f_v + f_pe), f_max * f_t, l_n, v_n)
@@ -228,15 +232,22 @@ def rigid_tendon_state(l_mt: np.ndarray, v_mt: np.ndarray, activation: np.ndarra
                     f_t / params.max_isometric_force, f_m, f_t, l_n, v_n)
 
 
-def tendon_is_rigid(params: MTUParameters, ratio: float = RIGID_TENDON_RATIO) -> np.ndarray:
-    """Per muscle: may the tendon be treated as rigid? True where l_s/l_opt < ``ratio``.
+def tendon_is_rigid(params: MTUParameters, max_fibre_shift: float = RIGID_FIBRE_SHIFT,
+                    curves: CurveSet | None = None) -> np.ndarray:
+    """Per muscle: may the tendon be treated as rigid? (documented rule, SPEC silent)
 
-    The rule of thumb used with OpenSim (Millard et al. 2013; Zajac 1989): tendon compliance
-    changes the fibre operating point little when the tendon is shorter than the optimal
-    fibre length, since its strain at F_max is only ~5 % (0.049 Millard, 0.04 Thelen). The
-    threshold is a parameter; tests check rigid vs elastic within 2 % for l_s/l_opt = 0.02.
+    A tendon stretches by ε_iso l_s at F_max (ε_iso = 0.049 Millard, 0.04 Thelen), which moves
+    the fibre by about ε_iso l_s/l_opt optimal lengths. The tendon counts as rigid when that
+    shift is at most ``max_fibre_shift`` (default 1 % of l_opt), i.e. l_s/l_opt ≤ 0.01/ε_iso
+    ≈ 0.20 (Millard) or 0.25 (Thelen). The rule of thumb often quoted with OpenSim, rigid when
+    l_s < l_opt, is ``max_fibre_shift = ε_iso``. Measured against the elastic equilibrium
+    (test data): l_s/l_opt = 0.02 (deltoid anterior) differs by ≤ 0.1 % in force,
+    l_s/l_opt = 0.48 (brachialis) by up to 2.5 %.
     """
-    return params.tendon_slack_length / params.optimal_fibre_length < ratio
+    c = curves or params.curves
+    shift = c.tendon_strain_at_one_norm_force * params.tendon_slack_length \
+        / params.optimal_fibre_length
+    return shift <= max_fibre_shift
 
 
 def equilibrium_residual(l_mt: np.ndarray, fibre_length: np.ndarray, activation: np.ndarray,
