@@ -23,7 +23,8 @@ muscle_model tests read (numpy only). What is sampled:
   Thelen2003Muscle (15/50 ms) and Millard2012EquilibriumMuscle (10/40 ms) time constants.
 * Equilibria: the one-muscle model with each muscle class (elastic tendon) at a few
   (l_MT, a), ``Model.equilibrateMuscles`` at zero velocity, then fibre length, pennation
-  angle and tendon force.
+  angle and tendon force; and Millard2012EquilibriumMuscle with
+  ``ignore_tendon_compliance`` (OpenSim's rigid tendon) for the two short-tendon muscles.
 """
 from __future__ import annotations
 
@@ -74,13 +75,14 @@ def millard_curves() -> dict:
 class OneMuscle:
     """Ground → slider body, one straight-line muscle: the coordinate value is l_MT."""
 
-    def __init__(self, cls, f_max, l_opt, l_s, alpha0):
+    def __init__(self, cls, f_max, l_opt, l_s, alpha0, rigid_tendon=False):
         self.model = osim.Model()
         body = osim.Body("b", 1.0, osim.Vec3(0), osim.Inertia(1))
         self.joint = osim.SliderJoint("s", self.model.getGround(), body)
         self.model.addBody(body)
         self.model.addJoint(self.joint)
         self.muscle = cls("m", f_max, l_opt, l_s, alpha0)
+        self.muscle.set_ignore_tendon_compliance(rigid_tendon)
         self.muscle.addNewPathPoint("o", self.model.getGround(), osim.Vec3(0))
         self.muscle.addNewPathPoint("i", body, osim.Vec3(0))
         self.model.addForce(self.muscle)
@@ -212,6 +214,19 @@ def equilibria() -> dict:
                                  "tendon_force": mus.getTendonForce(st),
                                  "minimum_fibre_length": mus.getMinimumFiberLength()})
         out[cls_name] = rows
+    # Millard2012EquilibriumMuscle with ignore_tendon_compliance (OpenSim's rigid tendon)
+    rows = []
+    for name in ("brachialis", "deltoid_anterior"):
+        f_max, l_opt, l_s, alpha0 = MUSCLES[name]
+        m = OneMuscle(osim.Millard2012EquilibriumMuscle, f_max, l_opt, l_s, alpha0, True)
+        for s in STRETCH:
+            l_mt = s * (l_opt * math.cos(alpha0) + l_s)
+            for a in ACTIVATIONS:
+                mus, st = m.set(l_mt, a)
+                rows.append({"muscle": name, "l_mt": l_mt, "activation": a,
+                             "fibre_length": mus.getFiberLength(st),
+                             "tendon_force": mus.getTendonForce(st)})
+    out["millard2012_rigid_tendon"] = rows
     return {"muscles": {k: {"max_isometric_force": v[0], "optimal_fibre_length": v[1],
                             "tendon_slack_length": v[2], "pennation_at_optimal": v[3]}
                         for k, v in MUSCLES.items()},

@@ -112,6 +112,17 @@ def test_rigid_tendon_agrees_with_elastic_for_a_stiff_short_tendon():
             assert rigid.tendon_force[0] == pytest.approx(elastic.tendon_force[0], rel=0.02)
 
 
+def test_rigid_tendon_matches_opensims_ignore_tendon_compliance():
+    rows = REF["equilibria"]["millard2012_rigid_tendon"]
+    assert len(rows) == 18
+    for r in rows:
+        p = params_of([r["muscle"]], "millard2012")
+        s = rigid_tendon_state(r["l_mt"], 0.0, r["activation"], p)
+        # closed form on both sides (no iteration): double-precision agreement
+        assert s.fibre_length[0] == pytest.approx(r["fibre_length"], rel=1e-12), r
+        assert s.tendon_force[0] == pytest.approx(r["tendon_force"], rel=1e-12), r
+
+
 def test_rigid_tendon_kinematics_and_slack():
     p = params_of(["tricep_long"], "millard2012")
     h = p.height[0]
