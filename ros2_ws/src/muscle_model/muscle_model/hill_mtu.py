@@ -38,7 +38,7 @@ def max_isometric_force(pcsa_mm2: np.ndarray, stress_n_per_mm2: float = 0.3) -> 
     return stress_n_per_mm2 * np.asarray(pcsa_mm2, dtype=float)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MTUParameters:
     """Parameters of a set of MTUs, one entry per muscle (P Table 2.5 columns).
 
@@ -78,8 +78,8 @@ class MTUParameters:
             raise ValueError(f"{len(self.names)} names for {self.n} muscles")
         if np.any(self.optimal_fibre_length <= 0) or np.any(self.max_isometric_force <= 0):
             raise ValueError("optimal fibre length and max isometric force must be > 0")
-        if np.any(self.tendon_slack_length < 0):
-            raise ValueError("tendon slack length must be ≥ 0")
+        if np.any(self.tendon_slack_length <= 0):
+            raise ValueError("tendon slack length must be > 0 (l_T is normalized by it)")
         if np.any(self.pennation_at_optimal < 0) or np.any(
                 self.pennation_at_optimal >= pennation.MAX_PENNATION):
             raise ValueError("pennation at optimal length must be in [0, acos(0.1))")
@@ -117,7 +117,7 @@ class MTUParameters:
         return MTUParameters(**kw)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MTUState:
     """Every quantity of an MTU at one instant, arrays of shape (n_muscles,)."""
 

@@ -74,7 +74,7 @@ def bezier_derivative(u: np.ndarray, points: np.ndarray) -> np.ndarray:
     return 5.0 * np.sum(basis * np.diff(points, axis=-1), axis=-1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SegmentedQuinticBezierCurve:
     """A chain of quintic Bézier segments y(x), linear outside [x_start, x_end].
 
