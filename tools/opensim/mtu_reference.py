@@ -21,6 +21,8 @@ muscle_model tests read (numpy only). What is sampled:
   ~1e-12, round-off ~1e-10).
 * Activation: ``MuscleFirstOrderActivationDynamicModel.calcDerivative(a, u)`` with the
   Thelen2003Muscle (15/50 ms) and Millard2012EquilibriumMuscle (10/40 ms) time constants.
+* Fibre velocities (P 2.9) at set, non-equilibrium fibre lengths: Thelen2003Muscle and
+  Millard2012EquilibriumMuscle with fiber_damping = 0.
 * Equilibria: the one-muscle model with each muscle class (elastic tendon) at a few
   (l_MT, a), ``Model.equilibrateMuscles`` at zero velocity, then fibre length, pennation
   angle and tendon force; and Millard2012EquilibriumMuscle with
@@ -58,6 +60,18 @@ def millard_curves() -> dict:
         "tendon_force_length": _curve_samples(tfl, np.linspace(0.99, 1.07, 41)),
         "force_velocity": _curve_samples(fv, np.linspace(-1.1, 1.1, 45)),
         "force_velocity_inverse": _curve_samples(fvi, np.linspace(-0.05, 1.45, 31)),
+        # the inverse Millard2012EquilibriumMuscle builds from its f-v curve (end slopes = half
+        # the near-vmax slopes; see the fibre velocities below, which use it)
+        "muscle_force_velocity_inverse": _curve_samples(
+            osim.ForceVelocityInverseCurve(0.5 * fv.get_concentric_slope_near_vmax(),
+                                           fv.get_concentric_slope_near_vmax(),
+                                           fv.get_isometric_slope(),
+                                           0.5 * fv.get_eccentric_slope_near_vmax(),
+                                           fv.get_eccentric_slope_near_vmax(),
+                                           fv.get_max_eccentric_velocity_force_multiplier(),
+                                           fv.get_concentric_curviness(),
+                                           fv.get_eccentric_curviness()),
+            np.linspace(-0.05, 1.45, 31)),
         "parameters": {
             "active_force_length": [afl.getMinActiveFiberLength(), afl.getTransitionFiberLength(),
                                     afl.getMaxActiveFiberLength(), afl.getShallowAscendingSlope(),
@@ -233,10 +247,42 @@ def equilibria() -> dict:
             "equilibria": out}
 
 
+def fibre_velocities() -> dict:
+    """P 2.9 away from equilibrium: the fibre-length state set, OpenSim's fibre velocity read.
+
+    Thelen2003Muscle with its defaults; Millard2012EquilibriumMuscle with fiber_damping = 0
+    (its undamped equilibrium model, the form of P 2.9; the default damping 0.1 is another
+    model with the same statics).
+    """
+    out = {}
+    for cls_name, cls in (("thelen2003", osim.Thelen2003Muscle),
+                          ("millard2012", osim.Millard2012EquilibriumMuscle)):
+        rows = []
+        for name in ("bicep_long", "tricep_long", "brachialis"):
+            f_max, l_opt, l_s, alpha0 = MUSCLES[name]
+            m = OneMuscle(cls, f_max, l_opt, l_s, alpha0)
+            if cls_name == "millard2012":
+                m.muscle.set_fiber_damping(0.0)
+                m.state = m.model.initSystem()
+            l_mt = l_opt * math.cos(alpha0) + l_s
+            for l_norm in (0.75, 0.9, 1.0, 1.1):
+                for a in (0.2, 1.0):
+                    mus, st = m.set(l_mt, a, l_norm * l_opt)
+                    rows.append({"muscle": name, "l_mt": l_mt, "activation": a,
+                                 "fibre_length": l_norm * l_opt,
+                                 "fibre_velocity": mus.getFiberVelocity(st),
+                                 "norm_fibre_velocity": mus.getNormalizedFiberVelocity(st),
+                                 "force_velocity_multiplier": mus.getForceVelocityMultiplier(st),
+                                 "tendon_force": mus.getTendonForce(st)})
+        out[cls_name] = rows
+    return out
+
+
 def main() -> None:
     osim.Logger.setLevelString("error")
     data = {"opensim_version": osim.GetVersion(), "millard2012": millard_curves(),
-            "thelen2003": thelen_curves(), "activation": activation_rates(), **equilibria()}
+            "thelen2003": thelen_curves(), "activation": activation_rates(), **equilibria(),
+            "fibre_velocities": fibre_velocities()}
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     print(f"wrote {OUT} ({OUT.stat().st_size} bytes)")
