@@ -59,7 +59,7 @@ MILLARD2012 = CurveSet(
     _millard.passive_force_length, _millard.passive_force_length_derivative,
     _millard.tendon_force_length, _millard.tendon_force_length_derivative,
     _millard.force_velocity, _millard.force_velocity_derivative,
-    _millard.force_velocity_inverse, _millard.force_velocity_inverse_derivative,
+    _millard.muscle_force_velocity_inverse, _millard.muscle_force_velocity_inverse_derivative,
     0.4441, 0.049)
 
 CURVE_SETS: dict[str, CurveSet] = {c.name: c for c in (THELEN2003, MILLARD2012)}

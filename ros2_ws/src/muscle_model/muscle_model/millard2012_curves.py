@@ -8,7 +8,10 @@ and can be evaluated on its own, like OpenSim's ``ActiveForceLengthCurve``,
 velocities by v_max (ṽ ∈ [−1, 1], > 0 lengthening), forces by F_max.
 
 The module-level functions (``active_force_length``, ``..._derivative``, …) evaluate the
-default curves; the ``*_curve`` builders take other parameters.
+default curves; the ``*_curve`` builders take other parameters. The MTU (curve set
+``millard2012``) inverts f-v with ``muscle_force_velocity_inverse``, the curve OpenSim's
+Millard2012EquilibriumMuscle builds for itself (end slopes 0.125/0.075), not with a default
+``ForceVelocityInverseCurve`` (end slopes 0.1/0.1).
 """
 from __future__ import annotations
 
@@ -170,14 +173,35 @@ def force_velocity_inverse_curve(concentric_slope_at_vmax: float = 0.1,
     return forward.inverted("force_velocity_inverse")
 
 
+def muscle_force_velocity_inverse_curve(concentric_slope_near_vmax: float = 0.25,
+                                        isometric_slope: float = 5.0,
+                                        eccentric_slope_near_vmax: float = 0.15,
+                                        max_eccentric_velocity_force_multiplier: float = 1.4,
+                                        concentric_curviness: float = 0.6,
+                                        eccentric_curviness: float = 0.9,
+                                        ) -> SegmentedQuinticBezierCurve:
+    """The inverse f-v curve ``Millard2012EquilibriumMuscle`` builds from its f-v curve.
+
+    OpenSim 4.6's muscle does not use a default ``ForceVelocityInverseCurve``: it builds one
+    from its ``ForceVelocityCurve``'s properties with the end slopes set to half the
+    near-v_max slopes (0.125 concentric, 0.075 eccentric), checked against the undamped
+    muscle's fibre velocity in the test data. This is the curve P 2.9 uses here.
+    """
+    return force_velocity_inverse_curve(
+        0.5 * concentric_slope_near_vmax, concentric_slope_near_vmax, isometric_slope,
+        0.5 * eccentric_slope_near_vmax, eccentric_slope_near_vmax,
+        max_eccentric_velocity_force_multiplier, concentric_curviness, eccentric_curviness)
+
+
 @lru_cache(maxsize=None)
 def default_curves() -> dict[str, SegmentedQuinticBezierCurve]:
-    """OpenSim 4.6's default Millard2012EquilibriumMuscle curves, built once."""
+    """OpenSim 4.6's default Millard curves (and the muscle's own inverse f-v), built once."""
     return {"active_force_length": active_force_length_curve(),
             "fiber_force_length": fiber_force_length_curve(),
             "tendon_force_length": tendon_force_length_curve(),
             "force_velocity": force_velocity_curve(),
-            "force_velocity_inverse": force_velocity_inverse_curve()}
+            "force_velocity_inverse": force_velocity_inverse_curve(),
+            "muscle_force_velocity_inverse": muscle_force_velocity_inverse_curve()}
 
 
 def active_force_length(l_norm: np.ndarray) -> np.ndarray:
@@ -229,3 +253,15 @@ def force_velocity_inverse_derivative(fv: np.ndarray,
                                       activation: np.ndarray | None = None) -> np.ndarray:
     """dṽ/df of the inverse curve."""
     return default_curves()["force_velocity_inverse"].derivative(fv)
+
+
+def muscle_force_velocity_inverse(fv: np.ndarray, activation: np.ndarray | None = None) -> np.ndarray:
+    """ṽ = f_V⁻¹(f) as Millard2012EquilibriumMuscle evaluates it (P 2.9), see
+    :func:`muscle_force_velocity_inverse_curve`."""
+    return default_curves()["muscle_force_velocity_inverse"].value(fv)
+
+
+def muscle_force_velocity_inverse_derivative(fv: np.ndarray,
+                                             activation: np.ndarray | None = None) -> np.ndarray:
+    """dṽ/df of the muscle's inverse curve."""
+    return default_curves()["muscle_force_velocity_inverse"].derivative(fv)

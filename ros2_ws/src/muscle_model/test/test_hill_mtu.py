@@ -73,6 +73,21 @@ def test_fibre_velocity_is_the_inverse_force_velocity_of_the_force_balance(model
     assert s.fibre_velocity == pytest.approx(fibre_velocity(l_mt, l_m, a, p))
 
 
+@pytest.mark.parametrize("model", ["thelen2003", "millard2012"])
+def test_fibre_velocity_matches_opensim_away_from_equilibrium(model):
+    # Thelen2003Muscle (defaults) and Millard2012EquilibriumMuscle with fiber_damping = 0:
+    # the same closed forms / Bézier curves, no iteration beyond X(u) = x → ~1e-12 relative
+    rows = REF["fibre_velocities"][model]
+    assert len(rows) == 24
+    for r in rows:
+        p = params_of([r["muscle"]], model)
+        s = elastic_tendon_state(r["l_mt"], r["fibre_length"], r["activation"], p)
+        assert s.fibre_velocity[0] == pytest.approx(r["fibre_velocity"], rel=1e-9, abs=1e-12), r
+        assert s.force_velocity[0] == pytest.approx(r["force_velocity_multiplier"], rel=1e-9,
+                                                    abs=1e-12), r
+        assert s.tendon_force[0] == pytest.approx(r["tendon_force"], rel=1e-12, abs=1e-12), r
+
+
 def test_fibre_at_minimum_length_does_not_shorten_further():
     p = params_of(["brachialis"], "millard2012")
     l_min = p.minimum_fibre_length

@@ -32,6 +32,8 @@ MILLARD = {
     "force_velocity": (millard.force_velocity, millard.force_velocity_derivative),
     "force_velocity_inverse": (millard.force_velocity_inverse,
                                millard.force_velocity_inverse_derivative),
+    "muscle_force_velocity_inverse": (millard.muscle_force_velocity_inverse,
+                                      millard.muscle_force_velocity_inverse_derivative),
 }
 
 
