@@ -168,8 +168,9 @@ def elastic_tendon_state(l_mt: np.ndarray, fibre_length: np.ndarray, activation:
     tendon force is the output. As in OpenSim's equilibrium models, the force-velocity
     multiplier reported is the one the force balance demands (P 2.9's argument; 1 where P 2.10
     clamps), so the fibre force P 2.5 equals F_T/cos α except where the f_L floor (0.1) or the
-    l_min clamp is active. (Millard's ``ForceVelocityInverseCurve`` is not the exact inverse of
-    its ``ForceVelocityCurve``: f_V(f_V⁻¹(f)) − f ≤ 0.005 on [0, 1.4], as in OpenSim.)
+    l_min clamp is active. (Millard's inverse curve is not the exact inverse of its
+    ``ForceVelocityCurve``: |f_V(f_V⁻¹(f)) − f| ≤ 0.0063 on [0, 1.4], as in OpenSim, which
+    also reports the demanded multiplier.)
     """
     c = curves or params.curves
     a = np.clip(np.asarray(activation, dtype=float), 0.0, 1.0)
