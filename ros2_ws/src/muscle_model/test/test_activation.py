@@ -30,22 +30,23 @@ def test_p_2_4_time_constants_as_printed():
     assert clamp_activation(np.array([-1.0, 0.5, 2.0])) == pytest.approx([0.01, 0.5, 1.0])
 
 
-def _step_response(u, a0, t_end=0.3, dt=1e-4):
-    a, out = np.array([a0]), []
-    for _ in range(int(round(t_end / dt))):          # RK4, excitation held
+def _step_responses(u, a0, t_end=0.3, dt=2e-4):
+    """RK4 with the excitation held; one column per muscle."""
+    a, out = np.asarray(a0, dtype=float), []
+    for _ in range(int(round(t_end / dt))):
         k1 = activation_derivative(u, a)
         k2 = activation_derivative(u, a + 0.5 * dt * k1)
         k3 = activation_derivative(u, a + 0.5 * dt * k2)
         k4 = activation_derivative(u, a + dt * k3)
         a = clamp_activation(a + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
-        out.append(a[0])
+        out.append(a)
     return np.array(out)
 
 
 def test_activation_rises_faster_than_it_falls():
-    dt = 1e-4
-    rise = _step_response(1.0, 0.01, dt=dt)
-    fall = _step_response(0.0, 1.0, dt=dt)
+    dt = 2e-4
+    both = _step_responses(np.array([1.0, 0.0]), np.array([0.01, 1.0]), dt=dt)  # vectorized
+    rise, fall = both[:, 0], both[:, 1]
     t_rise = np.argmax(rise >= 0.01 + 0.9 * 0.99) * dt     # 90 % of the swing
     t_fall = np.argmax(fall <= 1.0 - 0.9 * 0.99) * dt
     # τ_act(0.5 + 1.5 â) ≤ 20 ms while rising, τ_deact/(0.5 + 1.5 â) ≥ 20 ms while falling

@@ -7,9 +7,10 @@ import pytest
 
 from muscle_model import pennation
 from muscle_model.hill_mtu import (MTUParameters, elastic_tendon_state, equilibrium_fibre_length,
-                                   equilibrium_residual, equilibrium_state, fibre_velocity,
-                                   max_isometric_force, rigid_tendon_fibre_length,
-                                   rigid_tendon_state, tendon_is_rigid, tendon_length)
+                                   equilibrium_residual, equilibrium_state, fibre_force,
+                                   fibre_velocity, max_isometric_force, rigid_tendon_fibre_length,
+                                   rigid_tendon_state, tendon_force, tendon_is_rigid,
+                                   tendon_length)
 
 REF = json.loads((Path(__file__).parent / "data" / "opensim_mtu_reference.json").read_text())
 NAMES = list(REF["muscles"])
@@ -26,14 +27,14 @@ def params_of(names, curve_set, **kw):
 def test_static_equilibrium_matches_opensim(model):
     rows = REF["equilibria"][model]
     assert len(rows) == 36 and not any("error" in r for r in rows)
-    for r in rows:
-        p = params_of([r["muscle"]], model)
-        s = equilibrium_state(r["l_mt"], r["activation"], p)
-        # OpenSim stops at 1e-8 F_max (Thelen) / its Newton tolerance (Millard); we bisect to
-        # 1e-12 l_opt: the 0.5 % bound of the brief is far above both (measured ≤ 4e-5)
-        assert s.tendon_force[0] == pytest.approx(r["tendon_force"], rel=5e-3), r
-        assert s.fibre_length[0] == pytest.approx(r["fibre_length"], rel=1e-3), r
-        assert s.pennation_angle[0] == pytest.approx(r["pennation_angle"], abs=1e-3), r
+    p = params_of([r["muscle"] for r in rows], model)          # all 36 points as one set
+    s = equilibrium_state(np.array([r["l_mt"] for r in rows]),
+                          np.array([r["activation"] for r in rows]), p)
+    # OpenSim stops at 1e-8 F_max (Thelen) / its Newton tolerance (Millard); we bisect to
+    # 1e-12 l_opt: the 0.5 % bound of the brief is far above both (measured ≤ 4e-5)
+    assert s.tendon_force == pytest.approx([r["tendon_force"] for r in rows], rel=5e-3)
+    assert s.fibre_length == pytest.approx([r["fibre_length"] for r in rows], rel=1e-3)
+    assert s.pennation_angle == pytest.approx([r["pennation_angle"] for r in rows], abs=1e-3)
 
 
 def test_equilibrium_is_vectorized_over_muscles():
@@ -177,3 +178,20 @@ def test_max_isometric_force_from_pcsa_and_parameter_checks():
         MTUParameters([1.0, 2.0], 0.1, 0.1, 0.0, names=("one",))
     with pytest.raises(ValueError):
         MTUParameters(1.0, 0.1, 0.1, 1.6)
+
+
+@pytest.mark.parametrize("model", ["thelen2003", "millard2012"])
+def test_p_2_5_and_2_6_force_elements(model):
+    p = params_of(NAMES, model)
+    a = np.array([0.2, 0.5, 0.8, 1.0])
+    # at l_opt, ṽ = 0: f_L = 1, f_V = 1, f_PE = 0 → F_MT = a F_max (P 2.5)
+    assert fibre_force(a, p.optimal_fibre_length, 0.0, p) == pytest.approx(
+        a * p.max_isometric_force, rel=1e-12)
+    # tendon at slack: no force; at the curve's strain for F_max: F_max (P 2.6)
+    l_m = p.optimal_fibre_length
+    along = l_m * np.cos(p.pennation_at_optimal)
+    assert tendon_force(along + p.tendon_slack_length, l_m, p) == pytest.approx(np.zeros(4))
+    e_iso = p.curves.tendon_strain_at_one_norm_force
+    f = tendon_force(along + (1 + e_iso) * p.tendon_slack_length, l_m, p)
+    # Millard: f_T(1 + ε_iso) = 1 by construction; Thelen: 0.33 + k_lin(ε0 − ε_toe) = 1
+    assert f == pytest.approx(p.max_isometric_force, rel=1e-9)
