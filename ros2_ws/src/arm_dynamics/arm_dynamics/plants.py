@@ -19,6 +19,7 @@ from neuromuscular_common.parameters import (Param, ParameterError, check_choice
                                              check_string_list,
                                              float_list, with_defaults)
 
+from .passive_joints import DEFAULT_LIGAMENT_STIFFNESS, SEED_DAMPING
 from .pendulum import PendulumParameters, PendulumPlant
 from .torso import TorsoParameters, TorsoPlant
 from .torso_joints import TorsoJointPlant
@@ -79,6 +80,33 @@ TORSO = ModelKind({
     "self_rotation_stop": Param(False, None, "hard unilateral stop theta2 >= 0 (K 3.82-3.91)"),
     "restitution": Param(0.0, check_non_negative, "coefficient of restitution at the stop (0: plastic)"),
 }, _build_torso, "K ch. 3: rigid torso on the hip, Euler angles, base reaction, θ2 stop")
+
+
+def _build_skeleton(body: Body, values: Mapping[str, Any]):
+    from .osim import OsimError, load_osim
+    from .skeleton import find_model_file, skeleton_plant
+
+    try:
+        model = load_osim(find_model_file(values["model_file"]))
+    except (OSError, OsimError) as exc:
+        raise ParameterError(f"{body.path}: plant parameter 'model_file': {exc}") from None
+    if body.joint_names != model.coordinate_names:
+        raise ParameterError(f"{body.path}: joints {list(body.joint_names)} are not the "
+                             f"coordinates of {values['model_file']} {list(model.coordinate_names)}")
+    return skeleton_plant(model, values["ligament_stiffness"], values["damping"],
+                          bool(values["ligaments"]), bool(values["dampers"]))
+
+
+OSIM_SKELETON = ModelKind({
+    "model_file": Param("", check_required, "the .osim file (absolute, or relative to "
+                        "$NMLOOP_MODEL_PATH / the repository's models/)"),
+    "ligament_stiffness": Param(DEFAULT_LIGAMENT_STIFFNESS, check_non_negative,
+                                "N m/rad beyond the .osim coordinate ranges (SPEC §4; not in P: chosen)"),
+    "damping": Param(SEED_DAMPING, check_non_negative,
+                     "joint damper, N m s/rad (SPEC §4: 1.745e-4 N m s/deg)"),
+    "ligaments": Param(True, None, "ligament springs beyond the joint limits on"),
+    "dampers": Param(True, None, "joint dampers on"),
+}, _build_skeleton, "P 2.15-2.19: an OpenSim model's skeleton, Pinocchio dynamics, ligaments, dampers")
 
 
 #: Parameters of the plant node itself, whatever the body.

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from arm_dynamics import passive_joints as pj
 from arm_dynamics import rigid_body as rb
 from arm_dynamics.integrators import rk4_step
 from arm_dynamics.osim import load_osim
@@ -134,27 +135,27 @@ def test_energy_is_conserved_in_free_motion(arm):
     assert drift < 1e-3
 
 
-def _passive(n: int) -> rb.PassiveJoints:
-    return rb.PassiveJoints(np.full(n, -0.5), np.full(n, 1.0), np.arange(1.0, n + 1.0), np.full(n, rb.SEED_DAMPING))
+def _passive(n: int) -> pj.PassiveJoints:
+    return pj.PassiveJoints(np.full(n, -0.5), np.full(n, 1.0), np.arange(1.0, n + 1.0), np.full(n, pj.SEED_DAMPING))
 
 
 def test_ligaments_are_zero_inside_the_limits_and_restoring_beyond():
     p = _passive(3)
     inside = np.array([-0.5, 0.2, 1.0])
-    np.testing.assert_array_equal(rb.ligament_torques(inside, p), np.zeros(3))
+    np.testing.assert_array_equal(pj.ligament_torques(inside, p), np.zeros(3))
     beyond = np.array([-0.7, 1.3, 1.1])          # below, above, above
-    np.testing.assert_allclose(rb.ligament_torques(beyond, p), [-1.0 * -0.2, -2.0 * 0.3, -3.0 * 0.1], rtol=1e-12)
-    assert np.all(np.sign(rb.ligament_torques(beyond, p)) == [1, -1, -1])   # back towards the range
-    off = rb.PassiveJoints(p.lower, p.upper, p.stiffness, p.damping, ligaments=False)
-    np.testing.assert_array_equal(rb.ligament_torques(beyond, off), np.zeros(3))
+    np.testing.assert_allclose(pj.ligament_torques(beyond, p), [-1.0 * -0.2, -2.0 * 0.3, -3.0 * 0.1], rtol=1e-12)
+    assert np.all(np.sign(pj.ligament_torques(beyond, p)) == [1, -1, -1])   # back towards the range
+    off = pj.PassiveJoints(p.lower, p.upper, p.stiffness, p.damping, ligaments=False)
+    np.testing.assert_array_equal(pj.ligament_torques(beyond, off), np.zeros(3))
 
 
 def test_dampers_are_minus_c_qdot_with_the_seed_constant():
-    assert rb.SEED_DAMPING == pytest.approx(1.745e-4 * 180.0 / np.pi, rel=1e-15)   # N m s/deg → /rad
+    assert pj.SEED_DAMPING == pytest.approx(1.745e-4 * 180.0 / np.pi, rel=1e-15)   # N m s/deg → /rad
     p = _passive(3)
     v = np.array([0.3, -2.0, 5.0])
-    np.testing.assert_allclose(rb.damper_torques(v, p), -rb.SEED_DAMPING * v, rtol=1e-15)
-    np.testing.assert_allclose(rb.passive_torques(np.zeros(3), v, p), -rb.SEED_DAMPING * v, rtol=1e-15)
+    np.testing.assert_allclose(pj.damper_torques(v, p), -pj.SEED_DAMPING * v, rtol=1e-15)
+    np.testing.assert_allclose(pj.passive_torques(np.zeros(3), v, p), -pj.SEED_DAMPING * v, rtol=1e-15)
 
 
 def test_passive_torques_enter_forward_dynamics(arm):
@@ -165,9 +166,9 @@ def test_passive_torques_enter_forward_dynamics(arm):
     v = np.linspace(-1.0, 1.0, n)
     tau = np.full(n, 0.01)
     a = rb.forward_dynamics(body, q, v, tau, passive=True)
-    np.testing.assert_allclose(rb.inverse_dynamics(body, q, v, a), tau + rb.passive_torques(q, v, body.passive),
+    np.testing.assert_allclose(rb.inverse_dynamics(body, q, v, a), tau + pj.passive_torques(q, v, body.passive),
                                rtol=0, atol=1e-9)
-    assert rb.passive_torques(q, np.zeros(n), body.passive)[0] == pytest.approx(-rb.DEFAULT_LIGAMENT_STIFFNESS * 0.1)
+    assert pj.passive_torques(q, np.zeros(n), body.passive)[0] == pytest.approx(-pj.DEFAULT_LIGAMENT_STIFFNESS * 0.1)
 
 
 def test_build_errors_name_the_joint_or_link():

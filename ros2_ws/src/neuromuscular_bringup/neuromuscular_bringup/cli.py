@@ -167,7 +167,7 @@ def cmd_list(args: argparse.Namespace) -> int:
     for name, path in available_scenarios().items():
         try:
             s = load_scenario(name)
-            line = (f"body {s.body.name}, controller {s.controller}, {len(s.cases)} case(s), "
+            line = (f"body {s.body.name}, controller {s.controller or '(none)'}, {len(s.cases)} case(s), "
                     f"{s.duration:g} s at {s.step_size * 1e3:g} ms")
         except (ScenarioError, ParameterError) as exc:
             line = f"cannot load: {exc}"

@@ -223,17 +223,18 @@ def parse_body(data: Any, path: Path) -> Body:
     return body
 
 
-_CACHE: dict[Path, Body] = {}
+_CACHE: dict[tuple[Path, int], Body] = {}
 
 
 def load_body(name_or_path: str) -> Body:
-    """Load and validate a body by name or path (cached per file)."""
+    """Load and validate a body by name or path (cached per file and modification time)."""
     path = find_body(name_or_path)
-    if path not in _CACHE:
+    key = (path, path.stat().st_mtime_ns)
+    if key not in _CACHE:
         try:
             with open(path, encoding="utf-8") as f:
                 data = yaml.safe_load(f)
         except (OSError, yaml.YAMLError) as exc:
             raise BodyError(f"cannot read body file {path}: {exc}") from None
-        _CACHE[path] = parse_body(data, path)
-    return _CACHE[path]
+        _CACHE[key] = parse_body(data, path)
+    return _CACHE[key]

@@ -37,6 +37,7 @@ KINDS: dict[str, dict[str, str]] = {
     "plant": {
         "pendulum": "arm_dynamics.plants:PENDULUM",            # K 4.1, one link per joint
         "torso": "arm_dynamics.plants:TORSO",                  # K ch. 3, Euler angles
+        "osim_skeleton": "arm_dynamics.plants:OSIM_SKELETON",  # P 2.15-2.19, Pinocchio
     },
     "muscles": {
         "linear_hill": "muscle_model.muscles:LINEAR_HILL",     # K 4.3, constant moment arms
