@@ -83,13 +83,3 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
     passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
                             np.full(n, float(damping)), ligaments, dampers)
     return SkeletonPlant(from_osim(model, passive))
-
-
-def body_description(model: OsimModel, model_file: str, name: str, description: str) -> dict:
-    """The project's body description (a body file's content) of an OpenSim model's skeleton:
-    its coordinates as joints with their ranges, and the plant kind ``osim_skeleton`` on the
-    file. (Muscles are not described yet: they need the Hill-type MTU kind.)"""
-    return {"name": name, "description": description,
-            "joints": [{"name": c.name, "lower": float(c.range[0]), "upper": float(c.range[1])}
-                       for c in model.coordinates],
-            "plant": {"kind": "osim_skeleton", "parameters": {"model_file": model_file}}}

@@ -178,6 +178,44 @@ GAIN_PROGRAMMING_PARAMETERS: dict[str, Param] = {
 }
 
 
+class ExcitationPattern(_Controller):
+    """Prescribed muscle excitations u_m(t) (the input of P 2.3), without feedback: a constant
+    level per muscle plus one rectangular pulse per muscle from ``pulse_start`` to
+    ``pulse_end``; the γ drive is zero (spindle path silent), the amplification 1."""
+
+    can_follow_reference = False
+
+    def __init__(self, body: Body, values: Mapping[str, Any], reference_source: str) -> None:
+        super().__init__(body, reference_source,
+                         (Output(topics.CNS_COMMAND, entities=body.muscle_names,
+                                 fields=COMMAND_FIELDS),))
+        for key in ("excitation", "pulse_excitation"):
+            if len(values[key]) != len(body.muscle_names):
+                raise ParameterError(f"parameter '{key}' has {len(values[key])} values, expected "
+                                     f"{len(body.muscle_names)} (one per muscle "
+                                     f"{list(body.muscle_names)})")
+        if values["pulse_end"] < values["pulse_start"]:
+            raise ParameterError(f"parameter 'pulse_end' = {values['pulse_end']} is before "
+                                 f"'pulse_start' = {values['pulse_start']}")
+        self.baseline = np.array(values["excitation"])
+        self.pulse = np.array(values["pulse_excitation"])
+        self.window = (values["pulse_start"], values["pulse_end"])
+
+    def step(self, t: float, state: JointSample, reference: JointSample | None) -> dict[str, Any]:
+        u = self.baseline + (self.pulse if self.window[0] <= t < self.window[1] else 0.0)
+        n = len(u)
+        return {topics.CNS_COMMAND: np.column_stack([np.clip(u, 0.0, 1.0), np.zeros(n),
+                                                     np.zeros(n), np.zeros(n), np.ones(n)])}
+
+
+EXCITATION_PATTERN_PARAMETERS: dict[str, Param] = {
+    "excitation": Param([0.0], float_list(), "constant excitation u per muscle, 0..1 (P 2.3)"),
+    "pulse_excitation": Param([0.0], float_list(), "added during the pulse, per muscle"),
+    "pulse_start": Param(0.1, check_non_negative, "pulse start, s"),
+    "pulse_end": Param(0.3, check_non_negative, "pulse end, s"),
+}
+
+
 class _TorsoLaw(_Controller):
     """A law of :class:`.torso_cns.TorsoCNS` (K ch. 3 and 5) as a controller kind."""
 
@@ -338,6 +376,8 @@ GAIN_PROGRAMMING = ModelKind(GAIN_PROGRAMMING_PARAMETERS, GainProgramming,
 LYAPUNOV = ModelKind(LYAPUNOV_PARAMETERS, Lyapunov, "K 3.73: Lyapunov feedback torque")
 SOFT_CONSTRAINT = ModelKind(SOFT_CONSTRAINT_PARAMETERS, SoftConstraint,
                             "K 3.99: soft self-rotation constraint torque")
+EXCITATION_PATTERN = ModelKind(EXCITATION_PATTERN_PARAMETERS, ExcitationPattern,
+                               "P 2.3: prescribed muscle excitations (constant + one pulse)")
 BIAS_POLE_PLACEMENT = ModelKind(BIAS_POLE_PLACEMENT_PARAMETERS, BiasPolePlacement,
                                 "K 5.5: gravity bias + pole-placed feedback to muscles")
 

@@ -42,12 +42,14 @@ KINDS: dict[str, dict[str, str]] = {
     "muscles": {
         "linear_hill": "muscle_model.muscles:LINEAR_HILL",     # K 4.3, constant moment arms
         "torso_linear_hill": "muscle_model.muscles:TORSO_LINEAR_HILL",  # K 5.1-5.8
+        "hill_mtu": "muscle_model.hill_muscles:HILL_MTU",      # P 2.3-2.6 on .osim paths
     },
     "controller": {
         "gain_programming": "cns_controller.controllers:GAIN_PROGRAMMING",   # K 4.11-4.15
         "lyapunov": "cns_controller.controllers:LYAPUNOV",                   # K 3.73
         "soft_constraint": "cns_controller.controllers:SOFT_CONSTRAINT",     # K 3.99
         "bias_pole_placement": "cns_controller.controllers:BIAS_POLE_PLACEMENT",  # K 5.5
+        "excitation_pattern": "cns_controller.controllers:EXCITATION_PATTERN",    # P 2.3 input
     },
     "analysis": {
         "table_4_2": "neuromuscular_bringup.forearm_analysis:analysis_lines",  # K Table 4.2

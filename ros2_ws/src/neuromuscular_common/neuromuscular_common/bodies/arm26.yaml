@@ -1,8 +1,8 @@
-# Generated from models/opensim-arm26/arm26.osim by arm_dynamics.skeleton.body_description (the test
-# test_skeleton_bodies.py keeps them equal). Joints = the model's coordinates with their
-# .osim ranges (rad); plant kind osim_skeleton. Muscles: to come with the Hill MTU kind.
+# Generated from models/opensim-arm26/arm26.osim by neuromuscular_bringup.osim_bodies (test_arm_bodies.py
+# keeps it equal). Joints = the model's coordinates with their .osim ranges (rad).
 name: arm26
-description: 'OpenSim arm26 (Holzbaur 2005; CC BY 3.0): shoulder and elbow of a human right arm, skeleton'
+description: 'OpenSim arm26 (Holzbaur 2005; CC BY 3.0): shoulder and elbow of a human right arm, six Thelen
+  2003 MTUs'
 joints:
 - name: r_shoulder_elev
   lower: -1.57079633
@@ -14,3 +14,69 @@ plant:
   kind: osim_skeleton
   parameters:
     model_file: opensim-arm26/arm26.osim
+    ligament_stiffness: 500.0
+muscles:
+  kind: hill_mtu
+  parameters:
+    paths: opensim-arm26
+    curve_set: thelen2003
+  list:
+  - name: TRIlong
+    spindle_law: heaviside
+    spinal_row: triceps
+    max_isometric_force: 798.52
+    optimal_fibre_length: 0.134
+    tendon_slack_length: 0.143
+    pennation_at_optimal: 0.20943951
+  - name: TRIlat
+    spindle_law: heaviside
+    spinal_row: triceps
+    max_isometric_force: 624.3
+    optimal_fibre_length: 0.1138
+    tendon_slack_length: 0.098
+    pennation_at_optimal: 0.15707963
+  - name: TRImed
+    spindle_law: heaviside
+    spinal_row: triceps
+    max_isometric_force: 624.3
+    optimal_fibre_length: 0.1138
+    tendon_slack_length: 0.0908
+    pennation_at_optimal: 0.15707963
+  - name: BIClong
+    spindle_law: heaviside
+    spinal_row: biceps
+    max_isometric_force: 624.3
+    optimal_fibre_length: 0.1157
+    tendon_slack_length: 0.2723
+    pennation_at_optimal: 0.0
+  - name: BICshort
+    spindle_law: heaviside
+    spinal_row: biceps
+    max_isometric_force: 435.56
+    optimal_fibre_length: 0.1321
+    tendon_slack_length: 0.1923
+    pennation_at_optimal: 0.0
+  - name: BRA
+    spindle_law: heaviside
+    spinal_row: null
+    max_isometric_force: 987.26
+    optimal_fibre_length: 0.0858
+    tendon_slack_length: 0.0535
+    pennation_at_optimal: 0.0
+controllers:
+  excitation_pattern:
+    excitation:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    pulse_excitation:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+default_controller: excitation_pattern
