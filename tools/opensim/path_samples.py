@@ -171,6 +171,25 @@ class Sampler:
                     arms[k, rows, j] = diff[rows]
         return lengths, arms, replaced
 
+    def consistent(self, poses: np.ndarray, lengths: np.ndarray, arms: np.ndarray,
+                   spans: list[list[int]], tol: float = 1e-3) -> np.ndarray:
+        """(n, n_muscles) bool: OpenSim's moment arms equal, within ``tol`` (m), the central
+        difference (step FD_STEP) of its own getLength on every spanning coordinate. False
+        marks a wrapping failure (e.g. monkey tricep_lat for elbow_flexion < 0.47 rad, where
+        l_MT ≈ 0.7-1.16 m and the moment arm does not match the length's slope)."""
+        n_c = poses.shape[1]
+        ok = np.ones(lengths.shape, bool)
+        for k, q in enumerate(poses):
+            for j in range(n_c):
+                muscles = [m for m, s in enumerate(spans) if j in s]
+                if not muscles:
+                    continue
+                step = np.zeros(n_c)
+                step[j] = FD_STEP
+                fd = -(self.lengths(q + step) - self.lengths(q - step)) / (2 * FD_STEP)
+                ok[k, muscles] &= np.abs(fd[muscles] - arms[k, muscles, j]) <= tol
+        return ok
+
 
 SCAN_POINTS = 301   # poses per line
 SCAN_LINES = 4      # base poses per coordinate
@@ -252,7 +271,7 @@ def _with(q: np.ndarray, j: int, value: float) -> np.ndarray:
     return q
 
 
-def sample_model(name: str) -> None:
+def sample_model(name: str, sets: tuple[str, ...] = ("train", "validation", "heldout")) -> None:
     osim_path = MODELS[name]
     sampler = Sampler(osim_path)
     model = sampler.model
@@ -289,6 +308,8 @@ def sample_model(name: str) -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     HELDOUT_DIR.mkdir(parents=True, exist_ok=True)
     for kind, n in zip(("train", "validation", "heldout"), SIZES[name]):
+        if kind not in sets:
+            continue
         poses = sample_poses(kind, n, lo, hi)
         t0 = time.perf_counter()
         lengths, arms, replaced = sampler.evaluate(poses, spans, all_arms=(kind == "heldout"))
@@ -297,8 +318,15 @@ def sample_model(name: str) -> None:
         print(f"{name} {kind}: {n} poses in {meta['timing_s'][kind]} s, "
               f"{replaced} moment arms by finite difference", flush=True)
         target = (HELDOUT_DIR if kind == "heldout" else OUT) / f"{name}_{kind}.npz"
+        extra = {}
+        if kind == "heldout":
+            extra["consistent"] = sampler.consistent(poses, lengths, arms, spans)
+            meta["heldout_inconsistent"] = {
+                muscle_names[m]: int((~extra["consistent"][:, m]).sum())
+                for m in range(len(muscle_names)) if not extra["consistent"][:, m].all()}
         np.savez_compressed(target, poses=poses, lengths=lengths, moment_arms=arms,
-                            coordinates=np.array(coord_names), muscles=np.array(muscle_names))
+                            coordinates=np.array(coord_names), muscles=np.array(muscle_names),
+                            **extra)
         if kind == "heldout":
             mask = np.zeros((len(muscle_names), len(coord_names)), bool)
             for m, s in enumerate(spans):
@@ -308,16 +336,27 @@ def sample_model(name: str) -> None:
                 for m, s in enumerate(spans)}
             meta["heldout_max_abs_moment_arm_non_spanning"] = float(
                 np.abs(arms[:, ~mask]).max()) if (~mask).any() else 0.0
-    (OUT / f"{name}_meta.json").write_text(json.dumps(meta, indent=1) + "\n")
+    meta_path = OUT / f"{name}_meta.json"
+    if meta_path.exists():  # keep what the sets not re-sampled now recorded
+        old = json.loads(meta_path.read_text())
+        for key in ("timing_s", "moment_arms_by_finite_difference"):
+            meta[key] = {**old.get(key, {}), **meta.get(key, {})}
+        for key in ("heldout_max_abs_moment_arm_spanning", "heldout_max_abs_moment_arm_non_spanning",
+                    "heldout_inconsistent"):
+            if key in old and key not in meta:
+                meta[key] = old[key]
+    meta_path.write_text(json.dumps(meta, indent=1) + "\n")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--model", choices=sorted(MODELS), action="append",
                         help="model(s) to sample (default: all)")
+    parser.add_argument("--sets", choices=("train", "validation", "heldout"), action="append",
+                        help="sample set(s) to write (default: all)")
     args = parser.parse_args()
     for name in args.model or sorted(MODELS):
-        sample_model(name)
+        sample_model(name, tuple(args.sets or ("train", "validation", "heldout")))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,225 @@
+"""Polynomial surrogates of OpenSim muscle-tendon lengths l_MT(q) and their moment arms.
+
+OpenSim's wrapped muscle paths (via points, conditional points, wrap ellipsoids, cylinders and
+tori) are replaced by one polynomial per muscle in the scaled coordinates of the joints it
+spans, fitted on samples OpenSim 4.6 computed from the .osim (``tools/opensim/``). The fitted
+coefficients are package data, ``data/paths/<model>.json``. Moment arms are the exact
+derivative of the same polynomial (SPEC §4, P Appendix B):
+
+    x_j = (q_j − c_j) / h_j                 c, h: centre and half-width of the .osim range
+    l_MT(q) = Σ_t a_t Π_j x_j^e_tj           over the muscle's terms t
+    r_j(q) = −∂l_MT/∂q_j = −(1/h_j) Σ_t a_t e_tj x_j^(e_tj − 1) Π_{k≠j} x_k^e_tk
+
+A muscle whose OpenSim l_MT is not smooth has pieces, each a polynomial with conditions on
+single coordinates, all of which must hold where it is in force:
+- a conditional path point (active while coordinate c lies in [lo, hi]): one piece fitted
+  where it is active, one where it is not, chosen exactly as OpenSim chooses the point
+  (lo ≤ q_c ≤ hi);
+- a jump or kink of l_MT at a fixed value of one coordinate (wrapping switches that
+  ``tools/opensim/path_samples.py`` found on every scanned line): pieces on the intervals
+  lo < q_c ≤ hi between the splits.
+l_MT may then jump at a piece bound as OpenSim's does; the moment arm there is that of the
+piece in force.
+
+Everything is numpy, vectorized over the muscles (all terms of all muscles are evaluated at
+once) and over any leading batch axes of q. Units: q in rad, l_MT and r in m (m/rad).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+DATA_DIR = Path(__file__).resolve().parent / "data" / "paths"
+FORMAT = "muscle_model.path_surrogate/1"
+_CHUNK = 256  # poses per evaluation block (bounds the (poses × terms) temporaries)
+
+
+def available_models() -> tuple[str, ...]:
+    """Names of the models whose coefficients ship with the package (``data/paths/*.json``)."""
+    return tuple(sorted(p.stem for p in DATA_DIR.glob("*.json")))
+
+
+def total_degree_exponents(n_vars: int, degree: int) -> np.ndarray:
+    """All exponent vectors of ``n_vars`` variables with total degree ≤ ``degree``,
+    (n_terms, n_vars) int, ordered by total degree then lexicographically (descending)."""
+    rows = [e for d in range(degree + 1)
+            for e in sorted(_compositions(d, n_vars), reverse=True)]
+    return np.array(rows, dtype=np.int64).reshape(-1, n_vars)
+
+
+def _compositions(total: int, parts: int) -> list[tuple[int, ...]]:
+    """Exponent vectors of ``parts`` non-negative integers summing to ``total``."""
+    if parts == 1:
+        return [(total,)]
+    return [(e,) + rest for e in range(total + 1) for rest in _compositions(total - e, parts - 1)]
+
+
+def monomials(x: np.ndarray, exponents: np.ndarray, derivative: bool = False):
+    """Monomials Π_j x_j^e_tj of scaled coordinates ``x`` (..., n_vars) for the exponent rows
+    (n_terms, n_vars): (..., n_terms); with ``derivative`` also ∂/∂x_j, (..., n_vars, n_terms).
+
+    Products are formed coordinate by coordinate (prefix and suffix products for the
+    derivatives), so no division by x_j and no power of a negative exponent occurs."""
+    x = np.asarray(x, dtype=float)
+    n_vars = exponents.shape[1]
+    max_e = int(exponents.max(initial=0))
+    powers = np.ones(x.shape + (max_e + 1,))
+    for e in range(1, max_e + 1):
+        powers[..., e] = powers[..., e - 1] * x
+    factors = [powers[..., j, :][..., exponents[:, j]] for j in range(n_vars)]
+    value = np.ones(x.shape[:-1] + (exponents.shape[0],))
+    for f in factors:
+        value = value * f
+    if not derivative:
+        return value
+    prefix = [np.ones_like(value)]
+    for f in factors[:-1]:
+        prefix.append(prefix[-1] * f)
+    suffix = [np.ones_like(value)]
+    for f in factors[:0:-1]:
+        suffix.append(suffix[-1] * f)
+    suffix = suffix[::-1]
+    grad = np.empty(x.shape[:-1] + (n_vars, exponents.shape[0]))
+    for j in range(n_vars):
+        e = exponents[:, j]
+        dpow = np.where(e > 0, e * powers[..., j, :][..., np.maximum(e - 1, 0)], 0.0)
+        grad[..., j, :] = prefix[j] * dpow * suffix[j]
+    return value, grad
+
+
+@dataclass(frozen=True)
+class MusclePath:
+    """One muscle's surrogate as stored: spanning coordinates, and per piece its degree,
+    exponents (n_terms, n_span), coefficients (n_terms,) in m and optional condition."""
+
+    name: str
+    coordinates: tuple[str, ...]
+    pieces: tuple[dict, ...]
+
+
+class PathSurrogate:
+    """l_MT(q) and r(q) = −∂l_MT/∂q of every muscle of one model.
+
+    ``lengths(q)``: q (..., n_coords) → (..., n_muscles); ``moment_arms(q)`` → (..., n_muscles,
+    n_coords), zero for coordinates a muscle does not span. Coordinates are in the order of
+    ``coordinates`` (the .osim's); poses outside the .osim ranges extrapolate the polynomial
+    (not fitted there)."""
+
+    def __init__(self, data: dict) -> None:
+        if data.get("format") != FORMAT:
+            raise ValueError(f"path surrogate format {data.get('format')!r}, expected {FORMAT!r}")
+        self.model: str = data["model"]
+        self.coordinates: tuple[str, ...] = tuple(data["coordinates"])
+        self.range_min = np.asarray(data["range_min"], dtype=float)
+        self.range_max = np.asarray(data["range_max"], dtype=float)
+        self.center = 0.5 * (self.range_min + self.range_max)
+        self.half_width = 0.5 * (self.range_max - self.range_min)
+        self.paths = tuple(MusclePath(m["name"], tuple(m["coordinates"]), tuple(m["pieces"]))
+                           for m in data["muscles"])
+        self.muscles: tuple[str, ...] = tuple(p.name for p in self.paths)
+        n_c = len(self.coordinates)
+        exps, coefs, starts, piece_muscle, cond = [], [], [], [], []
+        n_terms = 0
+        for m, path in enumerate(self.paths):
+            cols = [self.coordinates.index(c) for c in path.coordinates]
+            for piece in path.pieces:
+                e = np.asarray(piece["exponents"], dtype=np.int64).reshape(-1, len(cols))
+                full = np.zeros((e.shape[0], n_c), dtype=np.int64)
+                full[:, cols] = e
+                exps.append(full)
+                coefs.append(np.asarray(piece["coefficients"], dtype=float))
+                starts.append(n_terms)
+                n_terms += e.shape[0]
+                piece_muscle.append(m)
+                cond.append([self._condition(c) for c in piece.get("conditions", [])])
+        self.exponents = np.concatenate(exps)
+        self.coefficients = np.concatenate(coefs)
+        self._starts = np.asarray(starts)
+        self._piece_muscle = np.asarray(piece_muscle)
+        self._cond = cond
+        self._membership = np.zeros((len(piece_muscle), len(self.paths)))
+        self._membership[np.arange(len(piece_muscle)), piece_muscle] = 1.0
+
+    @classmethod
+    def load(cls, model_or_path: str | Path) -> "PathSurrogate":
+        """A packaged model by name (``available_models()``) or a coefficients JSON file."""
+        path = Path(model_or_path)
+        if not path.suffix:
+            path = DATA_DIR / f"{model_or_path}.json"
+            if not path.is_file():
+                raise FileNotFoundError(f"no path surrogate {model_or_path!r}; packaged: "
+                                        f"{', '.join(available_models())}")
+        return cls(json.loads(path.read_text()))
+
+    def degrees(self) -> dict[str, list[int]]:
+        """Polynomial total degree of each muscle's pieces."""
+        return {p.name: [int(piece["degree"]) for piece in p.pieces] for p in self.paths}
+
+    def _condition(self, c: dict) -> tuple[int, float, float, bool, bool]:
+        """(coordinate index, lower, upper, lower inclusive, wanted) of a stored condition."""
+        j = self.coordinates.index(c["coordinate"])
+        if "range" in c:      # conditional path point: active iff lo <= q <= hi
+            return (j, float(c["range"][0]), float(c["range"][1]), True, bool(c["active"]))
+        lo, hi = c["interval"]  # a split: lo < q <= hi (null: unbounded)
+        return (j, -np.inf if lo is None else float(lo), np.inf if hi is None else float(hi),
+                False, True)
+
+    def _piece_mask(self, q: np.ndarray) -> np.ndarray:
+        """(..., n_pieces): 1 where a piece is in force (all its conditions hold), else 0."""
+        mask = np.ones(q.shape[:-1] + (len(self._cond),))
+        for k, conditions in enumerate(self._cond):
+            for j, lo, hi, lower_inclusive, wanted in conditions:
+                above = q[..., j] >= lo if lower_inclusive else q[..., j] > lo
+                inside = above & (q[..., j] <= hi)
+                mask[..., k] *= inside if wanted else ~inside
+        return mask
+
+    def _evaluate(self, q: np.ndarray, derivative: bool):
+        q = np.asarray(q, dtype=float)
+        if q.shape[-1] != len(self.coordinates):
+            raise ValueError(f"q has {q.shape[-1]} coordinates, {self.model} has "
+                             f"{len(self.coordinates)} ({', '.join(self.coordinates)})")
+        batch = q.shape[:-1]
+        flat = q.reshape(-1, q.shape[-1])
+        n_m, n_c = len(self.paths), len(self.coordinates)
+        lengths = np.empty((flat.shape[0], n_m))
+        arms = np.empty((flat.shape[0], n_m, n_c)) if derivative else None
+        for s in range(0, flat.shape[0], _CHUNK):
+            qs = flat[s:s + _CHUNK]
+            x = (qs - self.center) / self.half_width
+            mask = self._piece_mask(qs)
+            if derivative:
+                value, grad = monomials(x, self.exponents, derivative=True)
+            else:
+                value = monomials(x, self.exponents)
+            pieces = np.add.reduceat(value * self.coefficients, self._starts, axis=-1)
+            lengths[s:s + _CHUNK] = (pieces * mask) @ self._membership
+            if derivative:
+                dpieces = np.add.reduceat(grad * self.coefficients, self._starts, axis=-1)
+                # dpieces (n, n_c, n_pieces) → (n, n_muscles, n_c); r = −∂l/∂q = −(∂l/∂x)/h
+                dl = np.einsum("ncp,np,pm->nmc", dpieces, mask, self._membership)
+                arms[s:s + _CHUNK] = -dl / self.half_width
+        lengths = lengths.reshape(batch + (n_m,))
+        if derivative:
+            return lengths, arms.reshape(batch + (n_m, n_c))
+        return lengths
+
+    def lengths(self, q: np.ndarray) -> np.ndarray:
+        """Muscle-tendon lengths l_MT (m), (..., n_muscles), at poses q (..., n_coords) (rad)."""
+        return self._evaluate(q, derivative=False)
+
+    def moment_arms(self, q: np.ndarray) -> np.ndarray:
+        """Moment arms r = −∂l_MT/∂q (m/rad), (..., n_muscles, n_coords), at poses q."""
+        return self._evaluate(q, derivative=True)[1]
+
+    def lengths_and_moment_arms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Both at once (one evaluation of the monomials)."""
+        return self._evaluate(q, derivative=True)
+
+
+def load_path_surrogate(model_or_path: str | Path) -> PathSurrogate:
+    """``PathSurrogate.load``: a packaged model name (e.g. ``"opensim-arm26"``) or a JSON file."""
+    return PathSurrogate.load(model_or_path)

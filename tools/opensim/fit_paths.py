@@ -1,0 +1,230 @@
+"""Fit the per-muscle polynomial path surrogates on the OpenSim samples (numpy only).
+
+    .venv/bin/python tools/opensim/fit_paths.py            # both models, after path_samples.py
+
+Reads ``tools/opensim/out/<model>_{train,validation}.npz`` and ``<model>_meta.json`` (written by
+``path_samples.py``) and writes ``ros2_ws/src/muscle_model/muscle_model/data/paths/<model>.json``
+(the coefficients ``muscle_model.path_surrogate`` loads) and prints the fit errors.
+
+Per muscle, per piece (``piece_conditions``: where a conditional path point is active resp.
+inactive, and the intervals between the jumps/kinks at fixed values of one coordinate that
+``path_samples.py`` found; each piece is fitted on its own samples) and per total degree d = 1, 2, …: weighted linear
+least squares of the monomials of total degree ≤ d in the scaled spanning coordinates on the
+training lengths *and* moment arms (rows l(q_i) and −∂l/∂q_j(q_i), the moment-arm rows
+weighted by ARM_WEIGHT, both in m), solved by numpy's SVD least squares with unit-norm columns.
+The degree kept is the lowest whose validation errors are within SELECT (0.3 × the test
+targets, a margin for poses not sampled); if none is up to MAX_DEGREE / MAX_TERMS, the one
+with the smallest worst ratio error/target. Deterministic: same samples, same coefficients.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "muscle_model"))
+from muscle_model.path_surrogate import (FORMAT, PathSurrogate,  # noqa: E402
+                                         monomials, total_degree_exponents)
+
+OUT = REPO / "tools" / "opensim" / "out"
+DATA = REPO / "ros2_ws" / "src" / "muscle_model" / "muscle_model" / "data" / "paths"
+ARM_WEIGHT = 1.0
+# test targets (m): length RMS, length max, moment-arm RMS, moment-arm max
+TARGETS = np.array([0.5e-3, 2e-3, 1e-3, 3e-3])
+SELECT = 0.3 * TARGETS
+MAX_DEGREE = 12
+WRAP_FAILURE = 0.1   # m: a jump of l_MT this large is a wrapping failure, not a split
+OUTLIER = 10e-3      # m: samples this far from the first fit are wrapping failures
+MAX_TERMS = 1300
+
+
+def errors(pred_l, pred_r, l, r) -> np.ndarray:
+    """[length RMS, length max, moment-arm RMS, moment-arm max] (m); arms over all columns."""
+    dl, dr = pred_l - l, pred_r - r
+    return np.array([np.sqrt(np.mean(dl ** 2)), np.abs(dl).max(),
+                     np.sqrt(np.mean(dr ** 2)), np.abs(dr).max()])
+
+
+def piece_conditions(meta: dict, muscle: str) -> list[list[dict]]:
+    """The pieces of a muscle as lists of conditions: the product of its conditional path
+    points (active / inactive) and of the intervals between its splits on each coordinate."""
+    factors: list[list[dict]] = []
+    for c in meta["conditional_points"].get(muscle, []):
+        factors.append([{"coordinate": c["coordinate"], "range": c["range"], "active": a}
+                        for a in (True, False)])
+    by_coord: dict[str, list[float]] = {}
+    for s in meta.get("splits", {}).get(muscle, []):
+        if s["kind"] == "jump" and s["size_m"] > WRAP_FAILURE:
+            continue
+        by_coord.setdefault(s["coordinate"], []).append(s["at"])
+    for coord, at in by_coord.items():
+        bounds = [None] + sorted(at) + [None]
+        factors.append([{"coordinate": coord, "interval": [bounds[i], bounds[i + 1]]}
+                        for i in range(len(bounds) - 1)])
+    pieces: list[list[dict]] = [[]]
+    for f in factors:
+        pieces = [p + [c] for p in pieces for c in f]
+    return pieces
+
+
+def condition_mask(poses: np.ndarray, coords: list[str], conds: list[dict]) -> np.ndarray:
+    """Poses where every condition holds (the semantics of ``PathSurrogate``)."""
+    mask = np.ones(len(poses), bool)
+    for c in conds:
+        q = poses[:, coords.index(c["coordinate"])]
+        if "range" in c:
+            inside = (q >= c["range"][0]) & (q <= c["range"][1])
+            mask &= inside if c["active"] else ~inside
+        else:
+            lo, hi = c["interval"]
+            mask &= (q > (-np.inf if lo is None else lo)) & (q <= (np.inf if hi is None else hi))
+    return mask
+
+
+def wrap_failures(meta: dict, muscle: str, m: int, data) -> np.ndarray:
+    """Samples on the longer side of a jump larger than WRAP_FAILURE (the scan found it on
+    every line at one value of one coordinate): OpenSim's path wraps the wrong way there."""
+    bad = np.zeros(len(data["poses"]), bool)
+    coords = meta["coordinates"]
+    for s in meta.get("splits", {}).get(muscle, []):
+        if s["kind"] == "jump" and s["size_m"] > WRAP_FAILURE:
+            below = data["poses"][:, coords.index(s["coordinate"])] <= s["at"]
+            l = data["lengths"][:, m]
+            bad |= below if np.median(l[below]) > np.median(l[~below]) else ~below
+    return bad
+
+
+def select_degree(xt, lt, rt, xv, lv, rv, half):
+    """(score, degree, exponents, coefficients, validation errors) of the lowest degree
+    within SELECT, else of the best worst ratio error/target."""
+    n_eq = lt.size + rt.size
+    best = None
+    for d in range(1, MAX_DEGREE + 1):
+        exps = total_degree_exponents(xt.shape[1], d)
+        if d > 1 and len(exps) > min(MAX_TERMS, n_eq // 4):
+            break
+        coef = fit_piece(xt, lt, rt, half, exps)
+        err = errors(*predict(xv, exps, coef, half), lv, rv)
+        score = float(np.max(err / TARGETS))
+        if best is None or score < best[0] or np.all(err <= SELECT):
+            best = (score, d, exps, coef, err)
+        if np.all(err <= SELECT):
+            break
+    return best
+
+
+def fit_piece(x, l, r, half, exps):
+    """Least-squares coefficients of the monomials ``exps`` in scaled coordinates x (n, s)
+    to lengths l (n,) and moment arms r (n, s) (r = −(1/h) ∂l/∂x)."""
+    value, grad = monomials(x, exps, derivative=True)
+    rows = [value] + [-ARM_WEIGHT * grad[:, j, :] / half[j] for j in range(x.shape[1])]
+    a = np.concatenate(rows)
+    b = np.concatenate([l] + [ARM_WEIGHT * r[:, j] for j in range(x.shape[1])])
+    norm = np.linalg.norm(a, axis=0)
+    coef, *_ = np.linalg.lstsq(a / norm, b, rcond=None)
+    return coef / norm
+
+
+def predict(x, exps, coef, half):
+    value, grad = monomials(x, exps, derivative=True)
+    return value @ coef, -(grad @ coef) / half
+
+
+def fit_model(name: str) -> dict:
+    meta = json.loads((OUT / f"{name}_meta.json").read_text())
+    train = np.load(OUT / f"{name}_train.npz", allow_pickle=False)
+    val = np.load(OUT / f"{name}_validation.npz", allow_pickle=False)
+    coords = meta["coordinates"]
+    lo, hi = np.array(meta["range_min"]), np.array(meta["range_max"])
+    center, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    muscles_out, report = [], {}
+    for m, muscle in enumerate(meta["muscles"]):
+        cols = [coords.index(c) for c in meta["spanning"][m]]
+        pieces_spec = piece_conditions(meta, muscle)
+        pieces = []
+        for conds in pieces_spec:
+            def select(data):
+                return condition_mask(data["poses"], coords, conds)
+
+            failed_t = wrap_failures(meta, muscle, m, train)
+            failed_v = wrap_failures(meta, muscle, m, val)
+            st, sv = select(train) & ~failed_t, select(val) & ~failed_v
+            n_failed = [int((select(train) & failed_t).sum()), int((select(val) & failed_v).sum())]
+            if not sv.any():  # a piece too narrow for the validation poses: judged on train
+                val_m, sv = train, st
+            else:
+                val_m = val
+
+            def arrays(data, sel):
+                x = (data["poses"][sel][:, cols] - center[cols]) / half[cols]
+                return x, data["lengths"][sel, m], data["moment_arms"][sel, m][:, cols]
+
+            xt, lt, rt = arrays(train, st)
+            xv, lv, rv = arrays(val_m, sv)
+            score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, half[cols])
+            # isolated wrapping failures: samples far from this fit are left out, then refit
+            out_t = np.abs(predict(xt, exps, coef, half[cols])[0] - lt) > OUTLIER
+            out_v = np.abs(predict(xv, exps, coef, half[cols])[0] - lv) > OUTLIER
+            if out_t.any() or out_v.any():
+                n_failed[0] += int(out_t.sum())
+                n_failed[1] += int(out_v.sum())
+                xt, lt, rt = xt[~out_t], lt[~out_t], rt[~out_t]
+                xv, lv, rv = xv[~out_v], lv[~out_v], rv[~out_v]
+                score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, half[cols])
+            piece = {"degree": d, "n_terms": len(exps), "exponents": exps.tolist(),
+                     "coefficients": [float(v) for v in coef],
+                     "validation_errors_m": {"length_rms": err[0], "length_max": err[1],
+                                             "moment_arm_rms": err[2], "moment_arm_max": err[3]},
+                     "n_train": int(len(lt)), "n_validation": int(len(lv)),
+                     "excluded_wrap_failures": {"train": n_failed[0], "validation": n_failed[1]}}
+            if conds:
+                piece["conditions"] = conds
+            pieces.append(piece)
+        muscles_out.append({"name": muscle, "coordinates": meta["spanning"][m], "pieces": pieces})
+    data = {
+        "format": FORMAT,
+        "model": name,
+        "source": {k: meta[k] for k in ("osim", "osim_sha256", "opensim_version")},
+        "sampling": {"command": ".venv-opensim/bin/python tools/opensim/path_samples.py",
+                     "seeds": meta["seeds"],
+                     "sizes": {k: int(len(np.load(OUT / f"{name}_{k}.npz")["poses"]))
+                               for k in ("train", "validation")},
+                     "moment_arms_by_finite_difference":
+                         meta.get("moment_arms_by_finite_difference", {})},
+        "fit": {"command": ".venv/bin/python tools/opensim/fit_paths.py",
+                "arm_weight": ARM_WEIGHT, "select_m": SELECT.tolist(),
+                "max_degree": MAX_DEGREE, "max_terms": MAX_TERMS,
+                "wrap_failure_jump_m": WRAP_FAILURE, "outlier_m": OUTLIER},
+        "coordinates": coords,
+        "range_min": lo.tolist(),
+        "range_max": hi.tolist(),
+        "muscles": muscles_out,
+    }
+    return data
+
+
+def main() -> None:
+    names = sys.argv[1:] or sorted(p.name[:-len("_meta.json")] for p in OUT.glob("*_meta.json"))
+    DATA.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        t0 = time.perf_counter()
+        data = fit_model(name)
+        (DATA / f"{name}.json").write_text(json.dumps(data, separators=(",", ":")) + "\n")
+        surrogate = PathSurrogate(data)
+        print(f"{name}: fitted in {time.perf_counter() - t0:.1f} s")
+        for m in data["muscles"]:
+            for p in m["pieces"]:
+                e = p["validation_errors_m"]
+                print(f"  {m['name']:26s} {','.join(m['coordinates']):60.60s} d={p['degree']:2d} "
+                      f"terms={p['n_terms']:4d} val mm: l {e['length_rms']*1e3:.3f}/"
+                      f"{e['length_max']*1e3:.3f} r {e['moment_arm_rms']*1e3:.3f}/"
+                      f"{e['moment_arm_max']*1e3:.3f}" + f" excl {p['excluded_wrap_failures']}" + (f" piece {p['conditions']}" if "conditions" in p else ""))
+        assert surrogate.muscles == tuple(data_m["name"] for data_m in data["muscles"])
+
+
+if __name__ == "__main__":
+    main()
