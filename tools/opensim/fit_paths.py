@@ -9,7 +9,9 @@ Reads ``tools/opensim/out/<model>_{train,validation}.npz`` and ``<model>_meta.js
 Per muscle, per piece (``piece_conditions``: where a conditional path point is active resp.
 inactive, and the intervals between the jumps/kinks at fixed values of one coordinate that
 ``path_samples.py`` found; each piece is fitted on its own samples) and per total degree d = 1, 2, …: weighted linear
-least squares of the monomials of total degree ≤ d in the scaled spanning coordinates on the
+least squares of the tensor Chebyshev polynomials of total degree ≤ d in the spanning
+coordinates scaled to [−1, 1] over the piece's domain (the .osim range, or for a split piece its
+interval) on the
 training lengths *and* moment arms (rows l(q_i) and −∂l/∂q_j(q_i), the moment-arm rows
 weighted by ARM_WEIGHT, both in m), solved by numpy's SVD least squares with unit-norm columns.
 The degree kept is the lowest whose validation errors are within SELECT (0.3 × the test
@@ -28,7 +30,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "muscle_model"))
 from muscle_model.path_surrogate import (FORMAT, PathSurrogate,  # noqa: E402
-                                         monomials, total_degree_exponents)
+                                         chebyshev_terms, total_degree_exponents)
 
 OUT = REPO / "tools" / "opensim" / "out"
 DATA = REPO / "ros2_ws" / "src" / "muscle_model" / "muscle_model" / "data" / "paths"
@@ -105,7 +107,7 @@ def select_degree(xt, lt, rt, xv, lv, rv, half):
     best = None
     for d in range(1, MAX_DEGREE + 1):
         exps = total_degree_exponents(xt.shape[1], d)
-        if d > 1 and len(exps) > min(MAX_TERMS, n_eq // 4):
+        if d > 1 and len(exps) > min(MAX_TERMS, n_eq // 10):
             break
         coef = fit_piece(xt, lt, rt, half, exps)
         err = errors(*predict(xv, exps, coef, half), lv, rv)
@@ -120,7 +122,7 @@ def select_degree(xt, lt, rt, xv, lv, rv, half):
 def fit_piece(x, l, r, half, exps):
     """Least-squares coefficients of the monomials ``exps`` in scaled coordinates x (n, s)
     to lengths l (n,) and moment arms r (n, s) (r = −(1/h) ∂l/∂x)."""
-    value, grad = monomials(x, exps, derivative=True)
+    value, grad = chebyshev_terms(x, exps, derivative=True)
     rows = [value] + [-ARM_WEIGHT * grad[:, j, :] / half[j] for j in range(x.shape[1])]
     a = np.concatenate(rows)
     b = np.concatenate([l] + [ARM_WEIGHT * r[:, j] for j in range(x.shape[1])])
@@ -130,7 +132,7 @@ def fit_piece(x, l, r, half, exps):
 
 
 def predict(x, exps, coef, half):
-    value, grad = monomials(x, exps, derivative=True)
+    value, grad = chebyshev_terms(x, exps, derivative=True)
     return value @ coef, -(grad @ coef) / half
 
 
@@ -159,23 +161,33 @@ def fit_model(name: str) -> dict:
             else:
                 val_m = val
 
+            c_p, h_p = center[cols].copy(), half[cols].copy()
+            for cond in conds:  # a split piece is scaled to its own interval
+                if "interval" in cond and coords.index(cond["coordinate"]) in cols:
+                    k = cols.index(coords.index(cond["coordinate"]))
+                    a, b = cond["interval"]
+                    a = lo[cols[k]] if a is None else max(a, lo[cols[k]])
+                    b = hi[cols[k]] if b is None else min(b, hi[cols[k]])
+                    c_p[k], h_p[k] = 0.5 * (a + b), 0.5 * (b - a)
+
             def arrays(data, sel):
-                x = (data["poses"][sel][:, cols] - center[cols]) / half[cols]
+                x = (data["poses"][sel][:, cols] - c_p) / h_p
                 return x, data["lengths"][sel, m], data["moment_arms"][sel, m][:, cols]
 
             xt, lt, rt = arrays(train, st)
             xv, lv, rv = arrays(val_m, sv)
-            score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, half[cols])
+            score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, h_p)
             # isolated wrapping failures: samples far from this fit are left out, then refit
-            out_t = np.abs(predict(xt, exps, coef, half[cols])[0] - lt) > OUTLIER
-            out_v = np.abs(predict(xv, exps, coef, half[cols])[0] - lv) > OUTLIER
+            out_t = np.abs(predict(xt, exps, coef, h_p)[0] - lt) > OUTLIER
+            out_v = np.abs(predict(xv, exps, coef, h_p)[0] - lv) > OUTLIER
             if out_t.any() or out_v.any():
                 n_failed[0] += int(out_t.sum())
                 n_failed[1] += int(out_v.sum())
                 xt, lt, rt = xt[~out_t], lt[~out_t], rt[~out_t]
                 xv, lv, rv = xv[~out_v], lv[~out_v], rv[~out_v]
-                score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, half[cols])
-            piece = {"degree": d, "n_terms": len(exps), "exponents": exps.tolist(),
+                score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, h_p)
+            piece = {"degree": d, "n_terms": len(exps), "center": c_p.tolist(),
+                     "half_width": h_p.tolist(), "exponents": exps.tolist(),
                      "coefficients": [float(v) for v in coef],
                      "validation_errors_m": {"length_rms": err[0], "length_max": err[1],
                                              "moment_arm_rms": err[2], "moment_arm_max": err[3]},

@@ -203,8 +203,8 @@ def scan_breaks(sampler: Sampler, lo: np.ndarray, hi: np.ndarray, spans: list[li
     Along SCAN_LINES lines per coordinate (the others at seeded random values) l_MT is
     sampled at SCAN_POINTS poses; a second difference above 20× the line's median and above
     20 µm flags a jump or a kink (moment-arm change ≳ 2 mm) there. A location flagged on every
-    line within two steps is a threshold of that coordinate: a jump's is refined by bisection
-    on the first line, a kink's is the flagged midpoint. Returned per muscle:
+    line within two steps is a threshold of that coordinate, refined by bisection on the first
+    line (a jump's on the length, a kink's on the slope, central difference FD_STEP). Returned per muscle:
     [{"coordinate", "at", "kind", "size_m"}]; other flags (boundaries that move with the
     other coordinates) are returned under "unsplit" for the report."""
     rng = np.random.default_rng(SCAN_SEED)
@@ -250,6 +250,21 @@ def scan_breaks(sampler: Sampler, lo: np.ndarray, hi: np.ndarray, spans: list[li
                     for _ in range(30):
                         mid = 0.5 * (a + b)
                         if abs(sampler.lengths(_with(bases[0], j, mid))[m] - la) < 0.5 * abs(d1[k]):
+                            a = mid
+                        else:
+                            b = mid
+                    at = 0.5 * (a + b)
+                else:  # a kink: bisect on which side's slope the midpoint's slope is nearer
+                    a, b = grid[max(k - 1, 0)], grid[min(k + 2, SCAN_POINTS - 1)]
+
+                    def slope(v: float) -> float:
+                        return (sampler.lengths(_with(bases[0], j, v + FD_STEP))[m]
+                                - sampler.lengths(_with(bases[0], j, v - FD_STEP))[m]) / (2 * FD_STEP)
+
+                    sa, sb = slope(a), slope(b)
+                    for _ in range(30):
+                        mid = 0.5 * (a + b)
+                        if abs(slope(mid) - sa) < abs(slope(mid) - sb):
                             a = mid
                         else:
                             b = mid

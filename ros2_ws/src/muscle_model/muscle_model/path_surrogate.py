@@ -6,9 +6,12 @@ spans, fitted on samples OpenSim 4.6 computed from the .osim (``tools/opensim/``
 coefficients are package data, ``data/paths/<model>.json``. Moment arms are the exact
 derivative of the same polynomial (SPEC §4, P Appendix B):
 
-    x_j = (q_j − c_j) / h_j                 c, h: centre and half-width of the .osim range
-    l_MT(q) = Σ_t a_t Π_j x_j^e_tj           over the muscle's terms t
-    r_j(q) = −∂l_MT/∂q_j = −(1/h_j) Σ_t a_t e_tj x_j^(e_tj − 1) Π_{k≠j} x_k^e_tk
+    x_j = (q_j − c_j) / h_j         c, h: centre and half-width of the piece's domain (the
+                                    .osim range, or a split piece's interval of it)
+    l_MT(q) = Σ_t a_t Π_j T_{e_tj}(x_j)          T_n: Chebyshev polynomials, e_tj their degrees
+    r_j(q) = −∂l_MT/∂q_j = −(1/h_j) Σ_t a_t e_tj U_{e_tj − 1}(x_j) Π_{k≠j} T_{e_tk}(x_k)
+
+with total degree Σ_j e_tj ≤ d over the muscle's spanning coordinates.
 
 A muscle whose OpenSim l_MT is not smooth has pieces, each a polynomial with conditions on
 single coordinates, all of which must hold where it is in force:
@@ -33,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 DATA_DIR = Path(__file__).resolve().parent / "data" / "paths"
-FORMAT = "muscle_model.path_surrogate/1"
+FORMAT = "muscle_model.path_surrogate/2"
 _CHUNK = 256  # poses per evaluation block (bounds the (poses × terms) temporaries)
 
 
@@ -57,19 +60,28 @@ def _compositions(total: int, parts: int) -> list[tuple[int, ...]]:
     return [(e,) + rest for e in range(total + 1) for rest in _compositions(total - e, parts - 1)]
 
 
-def monomials(x: np.ndarray, exponents: np.ndarray, derivative: bool = False):
-    """Monomials Π_j x_j^e_tj of scaled coordinates ``x`` (..., n_vars) for the exponent rows
-    (n_terms, n_vars): (..., n_terms); with ``derivative`` also ∂/∂x_j, (..., n_vars, n_terms).
+def chebyshev_terms(x: np.ndarray, exponents: np.ndarray, derivative: bool = False):
+    """Tensor Chebyshev terms Π_j T_{e_tj}(x_j) of scaled coordinates ``x`` (..., n_vars) for
+    the degree rows (n_terms, n_vars): (..., n_terms); with ``derivative`` also ∂/∂x_j,
+    (..., n_vars, n_terms), from T_n' = n U_{n−1}.
 
-    Products are formed coordinate by coordinate (prefix and suffix products for the
-    derivatives), so no division by x_j and no power of a negative exponent occurs."""
+    Chebyshev rather than monomials: |T_n| ≤ 1 on [−1, 1] and the fitted coefficients stay the
+    size of l_MT's variation, so Σ_t |a_t T_t| stays below 1 m and float64 rounding of l_MT
+    stays below 1e-15 m (monomial coefficients of degree-12 fits reach 1e4, 1e8 on a narrow
+    piece). Products are formed coordinate by coordinate (prefix and suffix products for
+    the derivatives), so no division by anything."""
     x = np.asarray(x, dtype=float)
     n_vars = exponents.shape[1]
     max_e = int(exponents.max(initial=0))
-    powers = np.ones(x.shape + (max_e + 1,))
-    for e in range(1, max_e + 1):
-        powers[..., e] = powers[..., e - 1] * x
-    factors = [powers[..., j, :][..., exponents[:, j]] for j in range(n_vars)]
+    t = np.ones(x.shape + (max_e + 1,))
+    u = np.ones(x.shape + (max_e + 1,))
+    if max_e >= 1:
+        t[..., 1] = x
+        u[..., 1] = 2 * x
+    for e in range(2, max_e + 1):
+        t[..., e] = 2 * x * t[..., e - 1] - t[..., e - 2]
+        u[..., e] = 2 * x * u[..., e - 1] - u[..., e - 2]
+    factors = [t[..., j, :][..., exponents[:, j]] for j in range(n_vars)]
     value = np.ones(x.shape[:-1] + (exponents.shape[0],))
     for f in factors:
         value = value * f
@@ -85,15 +97,16 @@ def monomials(x: np.ndarray, exponents: np.ndarray, derivative: bool = False):
     grad = np.empty(x.shape[:-1] + (n_vars, exponents.shape[0]))
     for j in range(n_vars):
         e = exponents[:, j]
-        dpow = np.where(e > 0, e * powers[..., j, :][..., np.maximum(e - 1, 0)], 0.0)
-        grad[..., j, :] = prefix[j] * dpow * suffix[j]
+        dt = np.where(e > 0, e * u[..., j, :][..., np.maximum(e - 1, 0)], 0.0)
+        grad[..., j, :] = prefix[j] * dt * suffix[j]
     return value, grad
 
 
 @dataclass(frozen=True)
 class MusclePath:
     """One muscle's surrogate as stored: spanning coordinates, and per piece its degree,
-    exponents (n_terms, n_span), coefficients (n_terms,) in m and optional condition."""
+    Chebyshev degrees ``exponents`` (n_terms, n_span), ``coefficients`` (n_terms,) in m, the
+    scaling ``center`` / ``half_width`` (n_span,) and its ``conditions`` (none: always)."""
 
     name: str
     coordinates: tuple[str, ...]
@@ -121,7 +134,7 @@ class PathSurrogate:
                            for m in data["muscles"])
         self.muscles: tuple[str, ...] = tuple(p.name for p in self.paths)
         n_c = len(self.coordinates)
-        exps, coefs, starts, piece_muscle, cond = [], [], [], [], []
+        exps, coefs, starts, piece_muscle, cond, scale = [], [], [], [], [], []
         n_terms = 0
         for m, path in enumerate(self.paths):
             cols = [self.coordinates.index(c) for c in path.coordinates]
@@ -134,8 +147,18 @@ class PathSurrogate:
                 starts.append(n_terms)
                 n_terms += e.shape[0]
                 piece_muscle.append(m)
+                c_p, h_p = self.center.copy(), self.half_width.copy()
+                c_p[cols] = piece["center"]
+                h_p[cols] = piece["half_width"]
+                scale.append((tuple(c_p), tuple(h_p), e.shape[0]))
                 cond.append([self._condition(c) for c in piece.get("conditions", [])])
         self.exponents = np.concatenate(exps)
+        # terms grouped by the scaling of their piece (most share the .osim ranges)
+        groups: dict[tuple, list[np.ndarray]] = {}
+        for (c_p, h_p, n), start in zip(scale, starts):
+            groups.setdefault((c_p, h_p), []).append(np.arange(start, start + n))
+        self._groups = [(np.array(c_p), np.array(h_p), np.concatenate(idx))
+                        for (c_p, h_p), idx in groups.items()]
         self.coefficients = np.concatenate(coefs)
         self._starts = np.asarray(starts)
         self._piece_muscle = np.asarray(piece_muscle)
@@ -189,19 +212,22 @@ class PathSurrogate:
         arms = np.empty((flat.shape[0], n_m, n_c)) if derivative else None
         for s in range(0, flat.shape[0], _CHUNK):
             qs = flat[s:s + _CHUNK]
-            x = (qs - self.center) / self.half_width
             mask = self._piece_mask(qs)
-            if derivative:
-                value, grad = monomials(x, self.exponents, derivative=True)
-            else:
-                value = monomials(x, self.exponents)
+            value = np.empty((len(qs), len(self.exponents)))
+            grad = np.empty((len(qs), n_c, len(self.exponents))) if derivative else None
+            for c_g, h_g, idx in self._groups:
+                x = (qs - c_g) / h_g
+                if derivative:
+                    value[:, idx], g = chebyshev_terms(x, self.exponents[idx], derivative=True)
+                    grad[:, :, idx] = g / h_g[:, None]        # ∂/∂q = (1/h) ∂/∂x
+                else:
+                    value[:, idx] = chebyshev_terms(x, self.exponents[idx])
             pieces = np.add.reduceat(value * self.coefficients, self._starts, axis=-1)
             lengths[s:s + _CHUNK] = (pieces * mask) @ self._membership
             if derivative:
                 dpieces = np.add.reduceat(grad * self.coefficients, self._starts, axis=-1)
-                # dpieces (n, n_c, n_pieces) → (n, n_muscles, n_c); r = −∂l/∂q = −(∂l/∂x)/h
-                dl = np.einsum("ncp,np,pm->nmc", dpieces, mask, self._membership)
-                arms[s:s + _CHUNK] = -dl / self.half_width
+                # dpieces (n, n_c, n_pieces) → (n, n_muscles, n_c); r = −∂l/∂q
+                arms[s:s + _CHUNK] = -np.einsum("ncp,np,pm->nmc", dpieces, mask, self._membership)
         lengths = lengths.reshape(batch + (n_m,))
         if derivative:
             return lengths, arms.reshape(batch + (n_m, n_c))
