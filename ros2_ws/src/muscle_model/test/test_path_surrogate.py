@@ -1,0 +1,298 @@
+"""Polynomial muscle-path surrogates against held-out OpenSim 4.6 samples (numpy only).
+
+The held-out sets (``test/data/paths/<model>_heldout.npz``, written by
+``tools/opensim/path_samples.py``) are uniform Latin-hypercube poses over the .osim ranges of
+all coordinates, with a seed the fit never saw; OpenSim's l_MT (``getLength``) and moment
+arms (``computeMomentArm``) for every muscle and coordinate.
+
+Targets, per muscle over its spanning coordinates (SPEC §4; the brief of issue 7): length
+RMS ≤ 0.5 mm and max ≤ 2 mm, moment-arm RMS ≤ 1 mm and max ≤ 3 mm (m/rad), on the held-out
+poses where OpenSim is consistent with itself (``consistent``: its computeMomentArm equals
+the central difference of its own getLength within 1 mm; where not, OpenSim's two numbers
+contradict r = −∂l/∂q and no surrogate can match both: INCONSISTENT lists how many poses
+that leaves out per muscle, and test_errors_on_all_poses bounds the errors there too).
+Muscles that do not meet the targets with a polynomial of the capped degree have their own
+bound in EXCEPTIONS with the reason; each bound is the achieved error × 1.1 rounded up to
+0.1 mm, so a worse fit fails.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from muscle_model.path_surrogate import (DATA_DIR, PathSurrogate, available_models,
+                                         chebyshev_terms, load_path_surrogate,
+                                         total_degree_exponents)
+
+HELDOUT = Path(__file__).resolve().parent / "data" / "paths"
+MODELS = ("limblab-monkey-arm", "opensim-arm26")
+# (length RMS, length max, moment-arm RMS, moment-arm max), m
+TARGET = (0.5e-3, 2e-3, 1e-3, 3e-3)
+S_BOUND = 10.0  # m, bound on Σ_t |a_t| of every piece (test_moment_arms_are_minus_...)
+_SHOULDER = ("wrapping switches (surfaces the path starts or stops touching, or leaves on the "
+             "other side) along surfaces in the 3-D shoulder space, not at one coordinate's "
+             "value: no split; the polynomial smooths the jumps/kinks, so the moment arm misses "
+             "by up to the kink size near them")
+_ELBOW_AND_SHOULDER = _SHOULDER + " (4-5 spanning coordinates, degree capped at 8-10 by terms)"
+_SEVERAL = (_SHOULDER + "; the largest switches of the model: validation is best at degree 3 "
+            "and higher degrees oscillate between the switches")
+# (model, muscle): ((length RMS, length max, moment-arm RMS, moment-arm max) m, reason);
+# comment: achieved on the self-consistent held-out poses, mm
+EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {
+    ("limblab-monkey-arm", "bicep_lh"): ((0.0005, 0.0023, 0.0012, 0.0084), _ELBOW_AND_SHOULDER),  # 0.385 2.059 1.023 7.604 mm
+    ("limblab-monkey-arm", "bicep_sh"): ((0.0005, 0.0034, 0.0012, 0.0109), _ELBOW_AND_SHOULDER),  # 0.467 3.049 1.090 9.873 mm
+    ("limblab-monkey-arm", "coracobrachialis"): ((0.0007, 0.002, 0.0014, 0.0084), _SHOULDER),  # 0.582 1.839 1.213 7.616 mm
+    ("limblab-monkey-arm", "deltoid_ant"): ((0.0005, 0.002, 0.001, 0.0083), _SHOULDER),  # 0.118 0.894 0.582 7.530 mm
+    ("limblab-monkey-arm", "deltoid_med"): ((0.0026, 0.0077, 0.0038, 0.0162), _SEVERAL),  # 2.289 6.965 3.406 14.668 mm
+    ("limblab-monkey-arm", "dorsoepitrochlearis"): ((0.0008, 0.0038, 0.0026, 0.0177), _ELBOW_AND_SHOULDER),  # 0.716 3.423 2.347 16.087 mm
+    ("limblab-monkey-arm", "lat_dorsi_sup"): ((0.0005, 0.002, 0.001, 0.0077), _SHOULDER),  # 0.212 1.202 0.848 6.923 mm
+    ("limblab-monkey-arm", "lat_dorsi_inf"): ((0.0055, 0.0151, 0.0083, 0.0289), _SEVERAL),  # 4.958 13.664 7.544 26.231 mm
+    ("limblab-monkey-arm", "pectoralis_sup"): ((0.0005, 0.002, 0.001, 0.0076), _SHOULDER),  # 0.186 1.256 0.912 6.852 mm
+    ("limblab-monkey-arm", "pectoralis_inf"): ((0.0005, 0.0023, 0.0015, 0.0096), _SHOULDER),  # 0.313 2.004 1.283 8.674 mm
+    ("limblab-monkey-arm", "supraspinatus"): ((0.0005, 0.002, 0.001, 0.0064), _SHOULDER),  # 0.288 1.271 0.990 5.759 mm
+    ("limblab-monkey-arm", "teres_major"): ((0.0005, 0.002, 0.001, 0.0073), _SHOULDER),  # 0.200 1.316 0.888 6.576 mm
+    ("limblab-monkey-arm", "teres_minor"): ((0.0005, 0.002, 0.001, 0.0045), _SHOULDER),  # 0.232 1.461 0.488 4.041 mm
+    ("limblab-monkey-arm", "tricep_lon"): ((0.0005, 0.0023, 0.001, 0.0073), _ELBOW_AND_SHOULDER),  # 0.226 2.037 0.812 6.548 mm
+}
+# Held-out poses where OpenSim's computeMomentArm is not the central difference of its own
+# getLength (> 1 mm): wrap-surface solutions whose force direction is not the length's
+# gradient (tricep_sho, tricep_lat above elbow 2.02 rad; flex_digit_profundus, palmaris_longus,
+# arm26 TRIlong), and tricep_lat's wrapping failure below elbow_flexion 0.4706 rad.
+INCONSISTENT = {
+    ("limblab-monkey-arm", "bicep_lh"): 21,
+    ("limblab-monkey-arm", "bicep_sh"): 15,
+    ("limblab-monkey-arm", "deltoid_ant"): 2,
+    ("limblab-monkey-arm", "deltoid_med"): 19,
+    ("limblab-monkey-arm", "ext_carpi_ulnaris"): 3,
+    ("limblab-monkey-arm", "flex_digit_profundus"): 119,
+    ("limblab-monkey-arm", "lat_dorsi_inf"): 1,
+    ("limblab-monkey-arm", "palmaris_longus"): 135,
+    ("limblab-monkey-arm", "supraspinatus"): 17,
+    ("limblab-monkey-arm", "teres_minor"): 48,
+    ("limblab-monkey-arm", "tricep_lat"): 208,
+    ("limblab-monkey-arm", "tricep_lon"): 173,
+    ("limblab-monkey-arm", "tricep_sho"): 162,
+    ("opensim-arm26", "TRIlong"): 147,
+    ("opensim-arm26", "BIClong"): 5}
+# Length (RMS, max) bounds on *all* held-out poses, where above the targets (m), comment
+# achieved in mm; tricep_lat is compared above elbow_flexion 0.4706 rad only (below it,
+# OpenSim's l_MT is 0.7-1.16 m: TRICEP_LAT_WRAP_FAILURE).
+LENGTH_ALL_POSES = {
+    ("limblab-monkey-arm", "bicep_lh"): (0.0005, 0.0023),  # 0.398 2.059 mm
+    ("limblab-monkey-arm", "bicep_sh"): (0.0005, 0.0034),  # 0.485 3.049 mm
+    ("limblab-monkey-arm", "coracobrachialis"): (0.0007, 0.002),  # 0.582 1.839 mm
+    ("limblab-monkey-arm", "deltoid_med"): (0.0026, 0.0078),  # 2.323 7.079 mm
+    ("limblab-monkey-arm", "dorsoepitrochlearis"): (0.0008, 0.0038),  # 0.716 3.423 mm
+    ("limblab-monkey-arm", "lat_dorsi_inf"): (0.0056, 0.0209),  # 5.000 18.991 mm
+    ("limblab-monkey-arm", "pectoralis_inf"): (0.0005, 0.0023),  # 0.313 2.004 mm
+    ("limblab-monkey-arm", "tricep_lon"): (0.0005, 0.0023),  # 0.281 2.037 mm
+}
+TRICEP_LAT_WRAP_FAILURE = 0.4706087506517873  # rad, elbow_flexion (path_samples scan)
+
+
+def _heldout(model):
+    with np.load(HELDOUT / f"{model}_heldout.npz", allow_pickle=False) as d:
+        return {k: d[k] for k in d.files}
+
+
+@pytest.fixture(scope="module", params=MODELS)
+def fitted(request):
+    model = request.param
+    surrogate = load_path_surrogate(model)
+    data = _heldout(model)
+    lengths, arms = surrogate.lengths_and_moment_arms(data["poses"])
+    return model, surrogate, data, lengths, arms
+
+
+def _errors(surrogate, data, lengths, arms, m, poses=slice(None)):
+    """(length RMS, length max, moment-arm RMS, moment-arm max) of muscle m, m."""
+    cols = [surrogate.coordinates.index(c) for c in surrogate.paths[m].coordinates]
+    dl = (lengths[:, m] - data["lengths"][:, m])[poses]
+    dr = (arms[:, m][:, cols] - data["moment_arms"][:, m][:, cols])[poses]
+    return (np.sqrt(np.mean(dl ** 2)), np.abs(dl).max(),
+            np.sqrt(np.mean(dr ** 2)), np.abs(dr).max())
+
+
+def test_packaged_models():
+    assert set(MODELS) <= set(available_models())
+    for model in MODELS:
+        assert (DATA_DIR / f"{model}.json").is_file()
+
+
+def test_same_muscles_and_coordinates_as_opensim(fitted):
+    model, surrogate, data, _, _ = fitted
+    assert surrogate.muscles == tuple(data["muscles"])
+    assert surrogate.coordinates == tuple(data["coordinates"])
+
+
+def test_errors_against_heldout_opensim(fitted):
+    """Per muscle, on the poses where OpenSim is self-consistent: the targets, or the
+    documented bound of EXCEPTIONS."""
+    model, surrogate, data, lengths, arms = fitted
+    failures = []
+    for m, name in enumerate(surrogate.muscles):
+        bound, _why = EXCEPTIONS.get((model, name), (TARGET, ""))
+        err = _errors(surrogate, data, lengths, arms, m, data["consistent"][:, m])
+        if any(e > b for e, b in zip(err, bound)):
+            failures.append(f"{name}: " + " ".join(f"{e * 1e3:.3f}" for e in err)
+                            + " mm > " + " ".join(f"{b * 1e3:.3f}" for b in bound))
+    assert not failures, "\n".join(failures)
+
+
+def test_exceptions_are_needed(fitted):
+    """An exception whose muscle now meets the targets is stale: remove it."""
+    model, surrogate, data, lengths, arms = fitted
+    for (mdl, name), _ in EXCEPTIONS.items():
+        if mdl == model:
+            m = surrogate.muscles.index(name)
+            err = _errors(surrogate, data, lengths, arms, m, data["consistent"][:, m])
+            assert any(e > t for e, t in zip(err, TARGET)), name
+
+
+def test_opensim_inconsistent_poses_are_the_documented_ones(fitted):
+    model, surrogate, data, _, _ = fitted
+    counts = {(model, name): int((~data["consistent"][:, m]).sum())
+              for m, name in enumerate(surrogate.muscles) if not data["consistent"][:, m].all()}
+    assert counts == {k: v for k, v in INCONSISTENT.items() if k[0] == model}
+
+
+def test_lengths_on_all_heldout_poses(fitted):
+    """Lengths also where OpenSim's moment arms contradict its lengths: targets, or
+    LENGTH_ALL_POSES; tricep_lat only above its wrapping failure."""
+    model, surrogate, data, lengths, arms = fitted
+    failures = []
+    for m, name in enumerate(surrogate.muscles):
+        poses = slice(None)
+        if (model, name) == ("limblab-monkey-arm", "tricep_lat"):
+            poses = data["poses"][:, surrogate.coordinates.index("elbow_flexion")] \
+                > TRICEP_LAT_WRAP_FAILURE
+        err = _errors(surrogate, data, lengths, arms, m, poses)[:2]
+        bound = LENGTH_ALL_POSES.get((model, name), TARGET[:2])
+        if any(e > b for e, b in zip(err, bound)):
+            failures.append(f"{name}: {err[0] * 1e3:.3f} {err[1] * 1e3:.3f} mm")
+    assert not failures, "\n".join(failures)
+
+
+def test_tricep_lat_wrapping_failure_is_not_reproduced():
+    """Below elbow_flexion 0.4706 rad OpenSim 4.6 wraps tricep_lat the wrong way round its
+    cylinder (l_MT 0.7-1.16 m against 0.117 m just above); the surrogate continues the
+    physical branch (0.114-0.117 m on these poses: the ≈ 18 mm moment arm over ≤ 0.12 rad)."""
+    surrogate = load_path_surrogate("limblab-monkey-arm")
+    data = _heldout("limblab-monkey-arm")
+    m = surrogate.muscles.index("tricep_lat")
+    e = surrogate.coordinates.index("elbow_flexion")
+    below = data["poses"][:, e] <= TRICEP_LAT_WRAP_FAILURE
+    assert below.sum() > 10 and np.all(data["lengths"][below, m] > 0.6)
+    lengths = surrogate.lengths(data["poses"][below])[:, m]
+    assert np.all((lengths > 0.110) & (lengths < 0.120))
+
+
+def test_non_spanning_moment_arms_are_zero(fitted):
+    """Structural spanning sets: OpenSim's moment arm on every other coordinate is 0 (to
+    rounding) where it is self-consistent, and the surrogate's is exactly 0 (no term has that
+    coordinate). Where not (monkey tricep_lat and tricep_sho above elbow_flexion 2.02 rad,
+    whose paths lie on humerus and ulna only) OpenSim's computeMomentArm gives up to 0.3 mm
+    on the shoulder coordinates."""
+    model, surrogate, data, _, arms = fitted
+    mask = np.zeros((len(surrogate.muscles), len(surrogate.coordinates)), bool)
+    for m, p in enumerate(surrogate.paths):
+        mask[m, [surrogate.coordinates.index(c) for c in p.coordinates]] = True
+    off = np.abs(data["moment_arms"]) * ~mask[None]            # (poses, muscles, coords)
+    consistent = data["consistent"][:, :, None]
+    assert np.max(off * consistent) < 1e-12
+    assert np.max(off) < 0.35e-3
+    assert np.all(arms[:, ~mask] == 0.0)
+
+
+def _away_from_piece_bounds(surrogate, poses, margin):
+    """Poses farther than ``margin`` from every piece bound (where l_MT may jump)."""
+    keep = np.ones(len(poses), bool)
+    for p in surrogate.paths:
+        for piece in p.pieces:
+            for c in piece.get("conditions", []):
+                j = surrogate.coordinates.index(c["coordinate"])
+                for b in c.get("range", c.get("interval")):
+                    if b is not None:
+                        keep &= np.abs(poses[:, j] - b) > margin
+    return keep
+
+
+def test_moment_arms_are_minus_the_length_derivative(fitted):
+    """r = −∂l/∂q against the central difference of ``lengths``, step h = 1e-5 rad.
+
+    Error of the difference: truncation h²/6·|∂³l/∂q³| plus rounding ≲ 2ε·S/(2h), with S the
+    largest Σ_t |a_t T_t(x)| of a muscle (|T_n| ≤ 1 on [−1, 1], so S ≤ Σ_t |a_t|). Measured on
+    these poses: |∂³l/∂q³| ≤ 6 m/rad³ (difference of r at 1e-3 rad), so truncation ≤ 1e-10 m;
+    S_BOUND bounds Σ|a_t| (checked below), so rounding ≤ 2.2e-16·S_BOUND/1e-5 ≤ 2.2e-10 m.
+    Both well below 1e-8 m. Poses within 2h of a piece bound are left out (the difference
+    would straddle a jump or kink)."""
+    model, surrogate, data, _, arms = fitted
+    sums = np.add.reduceat(np.abs(surrogate.coefficients), surrogate._starts)
+    assert sums.max() < S_BOUND
+    q = data["poses"][:200]
+    keep = _away_from_piece_bounds(surrogate, q, 2e-5)
+    q, r = q[keep], arms[:200][keep]
+    h = 1e-5
+    for j in range(q.shape[1]):
+        step = np.zeros(q.shape[1])
+        step[j] = h
+        fd = -(surrogate.lengths(q + step) - surrogate.lengths(q - step)) / (2 * h)
+        np.testing.assert_allclose(r[:, :, j], fd, rtol=0, atol=1e-8)
+
+
+def test_batches_and_single_poses_agree(fitted):
+    model, surrogate, data, lengths, arms = fitted
+    q = data["poses"][:6]
+    np.testing.assert_array_equal(surrogate.lengths(q[2]), lengths[2])
+    np.testing.assert_array_equal(surrogate.moment_arms(q[2]), arms[2])
+    grid = q.reshape(2, 3, -1)
+    assert surrogate.lengths(grid).shape == (2, 3, len(surrogate.muscles))
+    np.testing.assert_allclose(surrogate.moment_arms(grid).reshape(6, *arms.shape[1:]),
+                               arms[:6], rtol=0, atol=1e-15)
+
+
+def test_wrong_number_of_coordinates_is_refused():
+    surrogate = load_path_surrogate("opensim-arm26")
+    with pytest.raises(ValueError, match="r_shoulder_elev"):
+        surrogate.lengths(np.zeros(3))
+    with pytest.raises(FileNotFoundError, match="opensim-arm26"):
+        load_path_surrogate("no-such-model")
+
+
+def test_chebyshev_terms_and_their_gradient():
+    """Degree table (all total degrees ≤ d, C(n+d, d) rows), T_n and the analytic gradient."""
+    exps = total_degree_exponents(3, 4)
+    assert len(exps) == 35 and exps.sum(axis=1).max() == 4
+    assert len({tuple(e) for e in exps}) == 35
+    x = np.array([[0.3, -0.7, 0.0], [-0.95, 0.5, 0.9]])
+    value, grad = chebyshev_terms(x, exps, derivative=True)
+    cheb = np.cos(exps[None] * np.arccos(x[:, None, :]))        # T_n(x) = cos(n arccos x)
+    np.testing.assert_allclose(value, np.prod(cheb, axis=-1), atol=1e-14)
+    for j in range(3):
+        dx = np.zeros(3)
+        dx[j] = 1e-6
+        xp, xm = np.clip(x + dx, -1, 1), np.clip(x - dx, -1, 1)
+        fd = (chebyshev_terms(xp, exps) - chebyshev_terms(xm, exps)) / (xp - xm)[:, j, None]
+        np.testing.assert_allclose(grad[:, j], fd, atol=1e-6)
+
+
+def test_conditional_point_piece_is_chosen_as_opensim_does():
+    """flex_digit_profundus-P2 is active for radial_pronation in [−1.5708, 0.352382]
+    (inclusive, as OpenSim's ConditionalPathPoint): the active piece is in force there."""
+    surrogate = load_path_surrogate("limblab-monkey-arm")
+    m = surrogate.muscles.index("flex_digit_profundus")
+    pieces = surrogate.paths[m].pieces
+    conds = [c for piece in pieces for c in piece.get("conditions", []) if "range" in c]
+    assert {c["active"] for c in conds} == {True, False}
+    assert all(c["coordinate"] == "radial_pronation" and c["range"] == [-1.5708, 0.352382]
+               for c in conds)
+    q = np.zeros((3, len(surrogate.coordinates)))
+    q[:, surrogate.coordinates.index("elbow_flexion")] = 1.5
+    q[:, surrogate.coordinates.index("radial_pronation")] = [0.352382, 0.352382 + 1e-9, -1.0]
+    mask = surrogate._piece_mask(q)
+    assert np.all(mask.sum(axis=-1)[None] >= 1)
+    start = sum(len(p.pieces) for p in surrogate.paths[:m])
+    active = [i for i, piece in enumerate(pieces)
+              if any(c.get("active") is True for c in piece.get("conditions", []))]
+    assert all(mask[0, start + i] == 1 and mask[2, start + i] == 1 for i in active)
+    assert all(mask[1, start + i] == 0 for i in active)
