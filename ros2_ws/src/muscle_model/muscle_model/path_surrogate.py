@@ -37,7 +37,7 @@ import numpy as np
 
 DATA_DIR = Path(__file__).resolve().parent / "data" / "paths"
 FORMAT = "muscle_model.path_surrogate/2"
-_CHUNK = 256  # poses per evaluation block (bounds the (poses × terms) temporaries)
+_CHUNK = 16  # poses per evaluation block: (poses × coordinates × terms) temporaries stay in cache
 
 
 def available_models() -> tuple[str, ...]:
