@@ -143,7 +143,7 @@ def fit_model(name: str) -> dict:
     coords = meta["coordinates"]
     lo, hi = np.array(meta["range_min"]), np.array(meta["range_max"])
     center, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    muscles_out, report = [], {}
+    muscles_out = []
     for m, muscle in enumerate(meta["muscles"]):
         cols = [coords.index(c) for c in meta["spanning"][m]]
         pieces_spec = piece_conditions(meta, muscle)

@@ -242,7 +242,7 @@ class PathSurrogate:
         return self._evaluate(q, derivative=True)[1]
 
     def lengths_and_moment_arms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Both at once (one evaluation of the monomials)."""
+        """Both at once (one evaluation of the Chebyshev terms)."""
         return self._evaluate(q, derivative=True)
 
 

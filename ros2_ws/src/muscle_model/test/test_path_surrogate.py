@@ -296,3 +296,21 @@ def test_conditional_point_piece_is_chosen_as_opensim_does():
               if any(c.get("active") is True for c in piece.get("conditions", []))]
     assert all(mask[0, start + i] == 1 and mask[2, start + i] == 1 for i in active)
     assert all(mask[1, start + i] == 0 for i in active)
+
+
+def test_exactly_one_piece_per_muscle_is_in_force(fitted):
+    """At the held-out poses and exactly at every piece bound (and just beyond it)."""
+    model, surrogate, data, _, _ = fitted
+    poses = [data["poses"]]
+    for p in surrogate.paths:
+        for piece in p.pieces:
+            for c in piece.get("conditions", []):
+                j = surrogate.coordinates.index(c["coordinate"])
+                for b in c.get("range", c.get("interval")):
+                    if b is not None:
+                        for v in (b - 1e-9, b, b + 1e-9):
+                            q = data["poses"][:20].copy()
+                            q[:, j] = v
+                            poses.append(q)
+    q = np.concatenate(poses)
+    np.testing.assert_array_equal(surrogate._piece_mask(q) @ surrogate._membership, 1.0)
