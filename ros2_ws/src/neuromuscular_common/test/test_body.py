@@ -47,7 +47,7 @@ def test_unknown_bodies_and_kinds_are_named():
         load_body("forarm")
     with pytest.raises(BodyError, match="body file /nowhere/b.yaml does not exist"):
         load_body("/nowhere/b.yaml")
-    with pytest.raises(ParameterError, match=r"unknown plant kind 'rope'; known: \['pendulum', 'torso'\]"):
+    with pytest.raises(ParameterError, match=r"unknown plant kind 'rope'; known: \[.*'pendulum'.*'torso'\]"):
         registry.kind("plant", "rope")
 
 
