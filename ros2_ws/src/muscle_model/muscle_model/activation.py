@@ -32,13 +32,18 @@ def normalized_activation(activation: np.ndarray, a_min: float = MIN_ACTIVATION)
     return (a - a_min) / (1.0 - a_min)
 
 
+def _compared_activation(activation: np.ndarray, a_min: float, normalized: bool) -> np.ndarray:
+    """What P 2.3-2.4 compare the excitation with: â (``normalized``) or OpenSim's a."""
+    return (normalized_activation(activation, a_min) if normalized
+            else np.clip(np.asarray(activation, dtype=float), a_min, 1.0))
+
+
 def activation_time_constant(excitation: np.ndarray, activation: np.ndarray,
                              tau_act: float = TAU_ACTIVATION, tau_deact: float = TAU_DEACTIVATION,
                              a_min: float = MIN_ACTIVATION, normalized: bool = True) -> np.ndarray:
     """τ(u, a) of P 2.4 (s): τ_act (0.5 + 1.5 â) when u > â, τ_deact/(0.5 + 1.5 â) otherwise."""
     u = np.clip(np.asarray(excitation, dtype=float), 0.0, 1.0)
-    a = (normalized_activation(activation, a_min) if normalized
-         else np.clip(np.asarray(activation, dtype=float), a_min, 1.0))
+    a = _compared_activation(activation, a_min, normalized)
     return np.where(u > a, tau_act * (0.5 + 1.5 * a), tau_deact / (0.5 + 1.5 * a))
 
 
@@ -47,8 +52,7 @@ def activation_derivative(excitation: np.ndarray, activation: np.ndarray,
                           a_min: float = MIN_ACTIVATION, normalized: bool = True) -> np.ndarray:
     """ȧ (1/s) of P 2.3 for excitation u ∈ [0, 1] and activation a (shape (n_muscles,) or any)."""
     u = np.clip(np.asarray(excitation, dtype=float), 0.0, 1.0)
-    a = (normalized_activation(activation, a_min) if normalized
-         else np.clip(np.asarray(activation, dtype=float), a_min, 1.0))
+    a = _compared_activation(activation, a_min, normalized)
     tau = activation_time_constant(u, activation, tau_act, tau_deact, a_min, normalized)
     return (u - a) / tau
 
