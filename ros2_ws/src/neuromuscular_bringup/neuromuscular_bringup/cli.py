@@ -9,6 +9,8 @@
     nmloop report B [--out DIR]            # PNG figures + summary of any bag
     nmloop analyze BODY                    # the linear analysis the body registers
     nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
+    nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
+    nmloop inspect BODY --muscle M --lmt L --activation A   # one MTU's equilibrium
 """
 from __future__ import annotations
 
@@ -160,6 +162,24 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_inspect(args: argparse.Namespace) -> int:
+    from neuromuscular_common.body import load_body
+
+    from .model_inspection import inspect_muscle, inspect_pose, muscle_lines, pose_table
+
+    body = load_body(args.body)
+    if args.muscle is not None:
+        if args.lmt is None:
+            raise ScenarioError("--muscle needs --lmt (the MTU length, m)")
+        result = inspect_muscle(body, args.muscle, args.lmt, args.activation)
+        text = muscle_lines(result)
+    else:
+        result = inspect_pose(body, args.q, args.activation)
+        text = pose_table(result)
+    print(json.dumps(result, indent=2) if args.json else text)
+    return 0
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     from neuromuscular_common.body import available_bodies, load_body
 
@@ -245,6 +265,17 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("body", help="body name (nmloop list) or body file")
     analyze.add_argument("--target", type=float, default=0.2, help="target angle, rad (if used)")
     analyze.set_defaults(func=cmd_analyze)
+
+    inspect = sub.add_parser("inspect", help="MTU lengths, moment arms and fibre lengths of a "
+                             "body at a pose, or one MTU's equilibrium at a length")
+    inspect.add_argument("body", help="body name (nmloop list) or body file, with Hill MTUs")
+    inspect.add_argument("--q", type=float, nargs="+", help="joint angles, rad, one per joint "
+                         "(default: the middle of each range)")
+    inspect.add_argument("--muscle", help="one muscle: its equilibrium at --lmt and --activation")
+    inspect.add_argument("--lmt", type=float, help="MTU length, m (with --muscle)")
+    inspect.add_argument("--activation", type=float, default=0.01, help="activation, 0..1")
+    inspect.add_argument("--json", action="store_true", help="print JSON")
+    inspect.set_defaults(func=cmd_inspect)
 
     bench = sub.add_parser("bench", help="lock-step throughput: graph vs in-process vs ring")
     bench.add_argument("scenario", help="scenario name (nmloop list) or scenario file")
