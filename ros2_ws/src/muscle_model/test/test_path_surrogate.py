@@ -204,16 +204,22 @@ def test_non_spanning_moment_arms_are_zero(fitted):
     assert np.all(arms[:, ~mask] == 0.0)
 
 
-def _away_from_piece_bounds(surrogate, poses, margin):
-    """Poses farther than ``margin`` from every piece bound (where l_MT may jump)."""
-    keep = np.ones(len(poses), bool)
+def _piece_bounds(surrogate):
+    """(coordinate index, value) of every piece bound of every muscle."""
     for p in surrogate.paths:
         for piece in p.pieces:
             for c in piece.get("conditions", []):
                 j = surrogate.coordinates.index(c["coordinate"])
                 for b in c.get("range", c.get("interval")):
                     if b is not None:
-                        keep &= np.abs(poses[:, j] - b) > margin
+                        yield j, b
+
+
+def _away_from_piece_bounds(surrogate, poses, margin):
+    """Poses farther than ``margin`` from every piece bound (where l_MT may jump)."""
+    keep = np.ones(len(poses), bool)
+    for j, b in _piece_bounds(surrogate):
+        keep &= np.abs(poses[:, j] - b) > margin
     return keep
 
 
@@ -302,15 +308,10 @@ def test_exactly_one_piece_per_muscle_is_in_force(fitted):
     """At the held-out poses and exactly at every piece bound (and just beyond it)."""
     model, surrogate, data, _, _ = fitted
     poses = [data["poses"]]
-    for p in surrogate.paths:
-        for piece in p.pieces:
-            for c in piece.get("conditions", []):
-                j = surrogate.coordinates.index(c["coordinate"])
-                for b in c.get("range", c.get("interval")):
-                    if b is not None:
-                        for v in (b - 1e-9, b, b + 1e-9):
-                            q = data["poses"][:20].copy()
-                            q[:, j] = v
-                            poses.append(q)
+    for j, b in _piece_bounds(surrogate):
+        for v in (b - 1e-9, b, b + 1e-9):
+            q = data["poses"][:20].copy()
+            q[:, j] = v
+            poses.append(q)
     q = np.concatenate(poses)
     np.testing.assert_array_equal(surrogate._piece_mask(q) @ surrogate._membership, 1.0)
