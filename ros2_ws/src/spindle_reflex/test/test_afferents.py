@@ -162,3 +162,15 @@ def test_non_positive_optimal_length_and_max_force_raise():
         ib_rate(10.0, 0.0)
     with pytest.raises(ValueError, match="max_isometric_force must be > 0"):
         afferent_rates(V, L, L_OPT, A, 10.0, -1.0)
+
+
+def test_ia_rises_with_lengthening_velocity_and_ii_does_not():
+    """P 3.1 has the velocity term, P 3.3 has none: along a sweep of fibre velocity at one
+    length and activation, Ia increases strictly (where not clipped) and II is constant."""
+    velocities = np.linspace(-0.005, 0.05, 23)          # m/s: shortening to fast stretch
+    lengths = np.full_like(velocities, L)
+    rates = afferent_rates(velocities, lengths, L_OPT, A, np.zeros_like(velocities), 1.0)
+    ia, ii = rates["ia"], rates["ii"]
+    assert np.all(np.diff(ia) > 0)
+    np.testing.assert_array_equal(ii, ii[0])
+    assert ii[0] == pytest.approx(II_REF, rel=1e-12)
