@@ -34,6 +34,7 @@ from neuromuscular_common.parameters import (Param, ParameterError, check_at_lea
                                              with_defaults)
 from neuromuscular_common.registry import ModelKind
 
+from . import excitation_courses
 from .gain_programming import (DelayAmplification, DelayedHold, InternalModel,
                                VelocityGainSchedule)
 from .programmed_cns import COMMAND_FIELDS, ProgrammedCNS, ProgrammedJoint
@@ -180,8 +181,10 @@ GAIN_PROGRAMMING_PARAMETERS: dict[str, Param] = {
 
 class ExcitationPattern(_Controller):
     """Prescribed muscle excitations u_m(t) (the input of P 2.3), without feedback: a constant
-    level per muscle plus one rectangular pulse per muscle from ``pulse_start`` to
-    ``pulse_end``; the γ drive is zero (spindle path silent), the amplification 1."""
+    level per muscle, plus one rectangular pulse per muscle from ``pulse_start`` to
+    ``pulse_end``, plus the time course of ``excitation_file`` (an OpenSim ``.sto``, a CSV or
+    a bag's topic, interpolated linearly: :mod:`.excitation_courses`), clipped to [0, 1]; the
+    γ drive is zero (spindle path silent), the amplification 1."""
 
     can_follow_reference = False
 
@@ -200,9 +203,14 @@ class ExcitationPattern(_Controller):
         self.baseline = np.array(values["excitation"])
         self.pulse = np.array(values["pulse_excitation"])
         self.window = (values["pulse_start"], values["pulse_end"])
+        self.course = (excitation_courses.load_for_body(
+            values["excitation_file"], body.muscle_names, values["excitation_topic"],
+            values["excitation_field"]) if values["excitation_file"] else None)
 
     def step(self, t: float, state: JointSample, reference: JointSample | None) -> dict[str, Any]:
         u = self.baseline + (self.pulse if self.window[0] <= t < self.window[1] else 0.0)
+        if self.course is not None:
+            u = u + self.course.at(t)
         n = len(u)
         return {topics.CNS_COMMAND: np.column_stack([np.clip(u, 0.0, 1.0), np.zeros(n),
                                                      np.zeros(n), np.zeros(n), np.ones(n)])}
@@ -213,6 +221,14 @@ EXCITATION_PATTERN_PARAMETERS: dict[str, Param] = {
     "pulse_excitation": Param([0.0], float_list(), "added during the pulse, per muscle"),
     "pulse_start": Param(0.1, check_non_negative, "pulse start, s"),
     "pulse_end": Param(0.3, check_non_negative, "pulse end, s"),
+    "excitation_file": Param("", None,
+                             "added time course u_m(t): an OpenSim .sto/.mot, a .csv or a bag "
+                             "(directory, .mcap, .db3); absolute, relative to the working "
+                             "directory, or looked up like model files ($NMLOOP_MODEL_PATH, "
+                             "models/); empty: none"),
+    "excitation_topic": Param("/cns/command", None,
+                              "for a bag: the stamped array topic whose entities are muscles"),
+    "excitation_field": Param("alpha_drive", None, "for a bag: the field holding u"),
 }
 
 
@@ -377,7 +393,7 @@ LYAPUNOV = ModelKind(LYAPUNOV_PARAMETERS, Lyapunov, "K 3.73: Lyapunov feedback t
 SOFT_CONSTRAINT = ModelKind(SOFT_CONSTRAINT_PARAMETERS, SoftConstraint,
                             "K 3.99: soft self-rotation constraint torque")
 EXCITATION_PATTERN = ModelKind(EXCITATION_PATTERN_PARAMETERS, ExcitationPattern,
-                               "P 2.3: prescribed muscle excitations (constant + one pulse)")
+                               "P 2.3: prescribed muscle excitations (constant + one pulse + a file or bag)")
 BIAS_POLE_PLACEMENT = ModelKind(BIAS_POLE_PLACEMENT_PARAMETERS, BiasPolePlacement,
                                 "K 5.5: gravity bias + pole-placed feedback to muscles")
 

@@ -81,7 +81,7 @@ def test_a_body_whose_joints_are_not_the_models_coordinates_is_refused(tmp_path)
 
 
 def test_excited_flexors_flex_the_elbow_and_activation_rises_faster_than_it_falls():
-    r = run_inprocess(load_scenario("arm26-excitation"))
+    r = run_inprocess(load_scenario("arm26-excitation", 2))
     js = r.joints()
     t = js.times_s
     elbow = js.names.index("r_elbow_flex")
@@ -96,7 +96,7 @@ def test_excited_flexors_flex_the_elbow_and_activation_rises_faster_than_it_fall
 
 
 def test_joint_torques_are_the_moment_arms_times_the_tendon_forces():
-    r = run_inprocess(load_scenario("arm26-excitation"))
+    r = run_inprocess(load_scenario("arm26-excitation", 2))
     js, torques = r.joints(), r.joints(topics.MUSCLE_JOINT_TORQUES)
     state = r.arrays(topics.MUSCLE_STATE)
     paths = load_path_surrogate("opensim-arm26")
@@ -108,7 +108,7 @@ def test_joint_torques_are_the_moment_arms_times_the_tendon_forces():
 
 
 def test_the_spinal_map_of_the_arm26_muscles_is_p_3_5():
-    r = run_inprocess(load_scenario("arm26-excitation"))
+    r = run_inprocess(load_scenario("arm26-excitation", 2))
     rates, spinal = r.arrays(topics.AFFERENT_RATES), r.arrays(topics.SPINAL_ACTIVITY)
     rows = {m.name: m.spinal_row for m in load_body("arm26").muscles}
     c8 = TABLE_3_3_SEGMENTS.index("C8")
