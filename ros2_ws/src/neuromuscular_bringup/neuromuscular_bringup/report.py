@@ -22,6 +22,15 @@ delayed_spindle.png ``spindle_output``, ``delayed_output``, ``amplified_output``
                     spindle output or the gain is not constant 1
 spinal_map.png      /spinal/activity ``ia``/``ii``/``ib`` heat maps (imp/s)       P Fig 3.5
 afferents.png       /afferents/rates ``ia``/``ii``/``ib`` per muscle (imp/s)      P 3.1-3.3
+afferent_maps.png   the same as muscle × time heat maps per fibre type; when       P 3.1-3.3
+                    there are more than MAX_LINES muscles
+activations.png     /muscle/state ``drive`` (excitation u) and ``activation`` a   P 2.3-2.4
+                    per muscle (heat maps of more than MAX_LINES); when a is not
+                    the clipped u (activation dynamics)
+fibre_lengths.png   l̃M = ``fibre_length`` / ``optimal_length`` per muscle with    P 2.5-2.10,
+                    the 0.6-1.4 band (of more than MAX_LINES: the muscles leaving  SPEC §4
+                    it labelled, the others grey, plus a heat map); when the
+                    fibre length is not /muscle/kinematics ``length`` (MTUs)
 reactions.png       /plant/reaction: vertical ``fy`` with its final value dotted, K 3.10-3.11
                     horizontal ``fx``, ``fz`` (N, inertial axes, y up)
 torques.png         /cns/joint_torques effort per joint (N m, body axes)          K 3.12
@@ -44,7 +53,9 @@ partial bag) skips its figures with a warning on stderr. A bag without /joint_st
 an empty one) raises :class:`~neuromuscular_bringup.bag_io.BagError`, and so does any other bag
 problem (undecodable message, a chosen figure's topic lacking another field it needs).
 
-Series longer than :data:`MAX_POINTS` samples are plotted with a stride. Lines that would hide
+A line panel of more than :data:`MAX_LINES` entities (the arm's 39 muscles) draws the
+:data:`MAX_LINES` with the largest peak |value| (muscle lengths: the largest change) and says
+so in its title. Series longer than :data:`MAX_POINTS` samples are plotted with a stride. Lines that would hide
 one another (within :data:`COINCIDENT` of the panel's span at every sample, e.g. two joints of
 a symmetric motion) are drawn wide and faint under the later one, labelled "(≈ …)"; when a
 panel has more than :data:`LEGEND_INSIDE` lines, every panel of the figure gets its legend
@@ -78,6 +89,8 @@ REFERENCES = ((topics.REFERENCE_JOINT_STATES, "position", "velocity"),
 VERTICAL = "fy"  #: the vertical field of /plant/reaction (inertial axes, y up, K 3.57)
 COINCIDENT = 1e-2  #: lines closer than this fraction of the panel's span are coincident
 LEGEND_INSIDE = 3  #: panels with more legend entries put every legend of the figure outside
+MAX_LINES = 8  #: a per-entity panel draws at most this many lines (the largest peaks)
+FIBRE_BAND = (0.6, 1.4)  #: the operating range of the normalized fibre length (SPEC §4)
 
 
 class _Run:
@@ -157,11 +170,47 @@ def _setup(ax: plt.Axes, title: str, ylabel: str, xlabel: str = "time (s)",
         ax.grid(True, alpha=0.3)
 
 
+def _largest(names: Sequence[str], values: np.ndarray, count: int = MAX_LINES) -> tuple[str, ...]:
+    """The ``count`` entities of a (T, n) field with the largest peak |value|, in their order."""
+    if len(names) <= count:
+        return tuple(names)
+    keep = set(np.argsort(-np.abs(values).max(axis=0), kind="stable")[:count])
+    return tuple(n for i, n in enumerate(names) if i in keep)
+
+
 def _lines(ax: plt.Axes, run: _Run, topic: str, name: str, title: str, ylabel: str,
            entities: Optional[Sequence[str]] = None, label: str = "{}") -> None:
-    """A panel of one field of a topic: one line per entity (or per given entity)."""
-    _plot(ax, *run.field(topic, name), label=label, entities=entities)
+    """A panel of one field of a topic: one line per entity (or per given entity); of more
+    than :data:`MAX_LINES` entities, the :data:`MAX_LINES` with the largest peak |value|."""
+    t, names, values = run.field(topic, name)
+    if entities is None and len(names) > MAX_LINES:
+        entities = _largest(names, values)
+        title += f" [the {MAX_LINES} of {len(names)} with the largest peaks]"
+    _plot(ax, t, names, values, label=label, entities=entities)
     _setup(ax, title, ylabel)
+
+
+def _heat_map(fig: plt.Figure, ax: plt.Axes, t: np.ndarray, names: Sequence[str],
+              values: np.ndarray, title: str, unit: str, ylabel: str, cmap: str = "viridis",
+              limits: tuple[Optional[float], Optional[float]] = (None, None)) -> None:
+    """Entities (rows, top to bottom in their order) × time heat map of a (T, n) field, with
+    a colour bar in ``unit``; values beyond ``limits`` saturate (the bar's ends say so)."""
+    half = 0.5 * (float(np.median(np.diff(t))) if len(t) > 1 else 1e-3)
+    image = ax.imshow(values.T, aspect="auto", origin="upper", interpolation="nearest",
+                      cmap=cmap, vmin=limits[0], vmax=limits[1],
+                      extent=(t[0] - half, t[-1] + half, len(names) - 0.5, -0.5))
+    ax.set_yticks(range(len(names)), [_label(n) for n in names],
+                  fontsize=6 if len(names) > 2 * MAX_LINES else 8)
+    extend = {(False, False): "neither", (True, False): "min", (False, True): "max",
+              (True, True): "both"}[(limits[0] is not None and bool(values.min() < limits[0]),
+                                     limits[1] is not None and bool(values.max() > limits[1]))]
+    fig.colorbar(image, ax=ax, label=unit, extend=extend)
+    _setup(ax, title, ylabel, grid=False)
+
+
+def _map_height(n: int) -> float:
+    """Height (in) of a heat-map panel of ``n`` rows: readable tick labels."""
+    return max(2.4, 0.6 + 0.11 * n)
 
 
 def _figure(rows: int, height: float = 3.0) -> tuple[plt.Figure, np.ndarray]:
@@ -322,14 +371,9 @@ def _delayed_spindle(run: _Run) -> plt.Figure:
 def _spinal_map(run: _Run) -> plt.Figure:
     fig, axes = _figure(3, 2.4)
     for ax, (kind, label) in zip(axes, FIBRES):
-        t, segments, values = run.field(topics.SPINAL_ACTIVITY, kind)
-        half = 0.5 * (float(np.median(np.diff(t))) if len(t) > 1 else 1e-3)
-        image = ax.imshow(values.T, aspect="auto", origin="upper", interpolation="nearest",
-                          cmap="viridis",
-                          extent=(t[0] - half, t[-1] + half, len(segments) - 0.5, -0.5))
-        ax.set_yticks(range(len(segments)), segments)
-        fig.colorbar(image, ax=ax, label="activity (imp/s)")
-        _setup(ax, f"{label} activity per spinal segment (P Fig 3.5)", "segment", grid=False)
+        _heat_map(fig, ax, *run.field(topics.SPINAL_ACTIVITY, kind),
+                  f"{label} activity per spinal segment (P Fig 3.5)", "activity (imp/s)",
+                  "segment")
     return fig
 
 
@@ -339,6 +383,86 @@ def _afferents(run: _Run) -> plt.Figure:
         _lines(ax, run, topics.AFFERENT_RATES, kind,
                f"{label} afferent ensemble rate per muscle (Prochazka, P 3.1-3.3)",
                "rate (imp/s)")
+    return fig
+
+
+def _many_muscles(topic: str) -> Callable[[_Run], bool]:
+    """Condition: ``topic`` has more entities than a panel draws lines (:data:`MAX_LINES`)."""
+    def when(run: _Run) -> bool:
+        return len(run.field(topic, run.fields(topic)[0])[1]) > MAX_LINES
+
+    return when
+
+
+def _afferent_maps(run: _Run) -> plt.Figure:
+    n = len(run.field(topics.AFFERENT_RATES, FIBRES[0][0])[1])
+    fig, axes = _figure(3, _map_height(n))
+    for ax, (kind, label) in zip(axes, FIBRES):
+        _heat_map(fig, ax, *run.field(topics.AFFERENT_RATES, kind),
+                  f"{label} afferent ensemble rate per muscle (Prochazka, P 3.1-3.3)",
+                  "rate (imp/s)", "muscle")
+    return fig
+
+
+def _activation_dynamics(run: _Run) -> bool:
+    """Condition: the activation is not the clipped drive (the MTUs have activation dynamics,
+    P 2.3-2.4)."""
+    _, _, a = run.field(topics.MUSCLE_STATE, "activation", full=True)
+    _, _, u = run.field(topics.MUSCLE_STATE, "drive", full=True)
+    return not np.array_equal(a, np.clip(u, 0.0, 1.0))
+
+
+def _activations(run: _Run) -> plt.Figure:
+    t, names, u = run.field(topics.MUSCLE_STATE, "drive")
+    _, _, a = run.field(topics.MUSCLE_STATE, "activation")
+    panels = ((u, "Excitation u per muscle (the MTUs' input, P 2.3)", "u (-)"),
+              (a, "Activation a per muscle (P 2.3-2.4: faster rise than fall)", "a (-)"))
+    if len(names) <= MAX_LINES:
+        fig, axes = _figure(2)
+        for ax, (values, title, unit) in zip(axes, panels):
+            _plot(ax, t, names, values)
+            _setup(ax, title, unit)
+        return fig
+    fig, axes = _figure(2, _map_height(len(names)))
+    for ax, (values, title, unit) in zip(axes, panels):
+        _heat_map(fig, ax, t, names, values, title, unit, "muscle", "magma", (0.0, 1.0))
+    return fig
+
+
+def _has_fibres(run: _Run) -> bool:
+    """Condition: the fibre length is not the path length (MTUs with tendon or pennation)."""
+    _, _, fibre = run.field(topics.MUSCLE_STATE, "fibre_length", full=True)
+    _, _, path = run.field(topics.MUSCLE_KINEMATICS, "length", full=True)
+    return fibre.shape != path.shape or not np.allclose(fibre, path, rtol=1e-12, atol=0.0)
+
+
+def _fibre_lengths(run: _Run) -> plt.Figure:
+    t, names, fibre = run.field(topics.MUSCLE_STATE, "fibre_length")
+    _, _, optimal = run.field(topics.MUSCLE_STATE, "optimal_length")
+    norm = fibre / optimal
+    low, high = FIBRE_BAND
+    outside = tuple(n for i, n in enumerate(names)
+                    if norm[:, i].min() < low or norm[:, i].max() > high)
+    many = len(names) > MAX_LINES
+    fig, axes = _figure(2 if many else 1, _map_height(len(names)) if many else 3.6)
+    ax = axes[0]
+    ax.axhspan(low, high, color="tab:green", alpha=0.12, lw=0,
+               label=f"operating range {low}-{high}")
+    if many:   # every muscle thin and grey; the ones leaving the range in colour, labelled
+        for i in range(len(names)):
+            if names[i] not in outside:
+                ax.plot(t, norm[:, i], color="0.6", lw=0.6, label="_")
+        _plot(ax, t, names, norm, entities=outside)
+        inside = len(names) - len(outside)
+        title = (f"Normalized fibre length l̃M = lM / l_opt: {inside} of {len(names)} muscles "
+                 f"within {low}-{high} (grey), the others labelled")
+    else:
+        _plot(ax, t, names, norm)
+        title = "Normalized fibre length l̃M = lM / l_opt per muscle (P 2.5-2.10)"
+    _setup(ax, title, "l̃M (-)")
+    if many:
+        _heat_map(fig, axes[1], t, names, norm, "l̃M per muscle (colour scale = the operating "
+                  "range; beyond it saturates)", "l̃M (-)", "muscle", "coolwarm", FIBRE_BAND)
     return fig
 
 
@@ -432,10 +556,12 @@ def _control_inputs(run: _Run) -> plt.Figure:
 def _muscle_lengths(run: _Run) -> plt.Figure:
     t, names, length = run.field(topics.MUSCLE_KINEMATICS, "length")
     fig, (ax_l, ax_d) = _figure(2)
-    _plot(ax_l, t, names, length)
-    _setup(ax_l, "Muscle lengths L (K Figs 5.28-5.29)", "length L (m)")
-    _plot(ax_d, t, names, 1e3 * (length - length[:1]))
-    _setup(ax_d, "Change from the initial length L − L(0) (K Figs 5.28-5.29)", "ΔL (mm)")
+    shown = _largest(names, length - length[:1])   # of many: those that change most
+    some = f" [the {len(shown)} of {len(names)} that change most]" if len(shown) < len(names) else ""
+    _plot(ax_l, t, names, length, entities=shown)
+    _setup(ax_l, f"Muscle lengths L (K Figs 5.28-5.29){some}", "length L (m)")
+    _plot(ax_d, t, names, 1e3 * (length - length[:1]), entities=shown)
+    _setup(ax_d, f"Change from the initial length L − L(0) (K Figs 5.28-5.29){some}", "ΔL (mm)")
     return fig
 
 
@@ -454,6 +580,14 @@ FIGURES: tuple[Figure, ...] = (
            _delay_matters),
     Figure("spinal_map.png", _spinal_map, ((topics.SPINAL_ACTIVITY, None),)),
     Figure("afferents.png", _afferents, ((topics.AFFERENT_RATES, None),)),
+    Figure("afferent_maps.png", _afferent_maps, ((topics.AFFERENT_RATES, None),),
+           _many_muscles(topics.AFFERENT_RATES)),
+    Figure("activations.png", _activations,
+           ((topics.MUSCLE_STATE, "activation"), (topics.MUSCLE_STATE, "drive")),
+           _activation_dynamics),
+    Figure("fibre_lengths.png", _fibre_lengths,
+           ((topics.MUSCLE_STATE, "fibre_length"), (topics.MUSCLE_STATE, "optimal_length"),
+            (topics.MUSCLE_KINEMATICS, "length")), _has_fibres),
     Figure("reactions.png", _reactions, ((topics.PLANT_REACTION, None),)),
     field_figure("torques.png", topics.CNS_JOINT_TORQUES, "effort",
                  "CNS torque N, body axes (K Fig 3.12)", "torque (N m)",
