@@ -19,8 +19,6 @@ cases:
   1:
     description: "reach: triphasic shoulder and elbow flexion from models/excitations/arm26-reach.sto"
     set:
-      arm_dynamics:
-        initial_position: [0.0, 0.3]
       muscle_model:
         initial_activation: 0.02
       cns_controller:
