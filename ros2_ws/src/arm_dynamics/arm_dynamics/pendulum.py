@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .integrators import rk4_step
+from .joint_plant import JointPlant
 
 
 def _one(value: float) -> tuple[float, ...]:
@@ -44,7 +45,7 @@ class PendulumParameters:
         return np.array([m * self.gravity * l for m, l in zip(self.mass, self.weight_lever_arm)])
 
 
-class PendulumPlant:
+class PendulumPlant(JointPlant):
     """K 4.1 per joint: I θ̈ = τ_muscle + m g l sin θ − L_w F_ext.
 
     ``τ_muscle`` is the net muscle torque (a·Fe − a·Ff for K's pair) computed by the muscle
@@ -77,6 +78,7 @@ class PendulumPlant:
         return moment / self._inertia
 
     def step(self, position: np.ndarray, velocity: np.ndarray, joint_torque: np.ndarray,
-             dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (θ, θ̇) by ``dt`` seconds with the muscle torque held over the step."""
+             dt: float, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Advance (θ, θ̇) by ``dt`` seconds with the muscle torque held over the step
+        (time-invariant: ``t`` is not used)."""
         return rk4_step(self.acceleration, position, velocity, joint_torque, dt)

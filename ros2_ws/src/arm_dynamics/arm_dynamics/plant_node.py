@@ -1,7 +1,8 @@
 """arm_dynamics_node: the rigid-body plant, the graph's clock.
 
-Publishes /clock and /joint_states (q, q̇, and as effort the muscle torque that acted over the
-step into this state) for every exchange step. In ``lockstep`` mode it integrates from step
+Publishes /clock and /joint_states (q, q̇, and as effort the plant's ``joint_effort``: the
+muscle torque that acted over the step into this state, or for a prescribed joint the
+inverse-dynamics torque the motion needs) for every exchange step. In ``lockstep`` mode it integrates from step
 k to k+1 only when every lock-step participant has answered step k (within its allowed lag)
 and names the silent ones after ``lockstep_timeout`` seconds of wall time; in
 ``free_running`` mode it steps on a wall-clock timer at ``real_time_factor`` with the latest
@@ -40,8 +41,9 @@ class PlantNode(Node):
         self.joint_names = tuple(self.plant.joint_names)
         for name in ("initial_position", "initial_velocity"):
             check_length_matches(name, p[name], self.joint_names, "joint")
-        self.q = np.array(p["initial_position"])
-        self.qd = np.array(p["initial_velocity"])
+        self.plant.check_run(p["duration"])
+        self.q, self.qd = self.plant.initial_state(np.array(p["initial_position"]),
+                                                   np.array(p["initial_velocity"]))
         self.dt_ns = int(round(p["step_size"] * 1e9))
         self.last_step = int(round(p["duration"] / p["step_size"]))
         self.params = p
@@ -109,8 +111,8 @@ class PlantNode(Node):
         clock = Clock()
         set_time(clock.clock, stamp_ns)
         self.clock_pub.publish(clock)
-        self.state_pub.publish(to_joint_state(stamp_ns, self.joint_names, self.q, self.qd,
-                                              self.applied_torque))
+        effort = self.plant.joint_effort(stamp_ns * 1e-9, self.q, self.qd, self.applied_torque)
+        self.state_pub.publish(to_joint_state(stamp_ns, self.joint_names, self.q, self.qd, effort))
         self._last_progress_wall = time.monotonic()
         if self._progress_steps and self.step % self._progress_steps == 0:
             self._report_progress()
@@ -137,7 +139,7 @@ class PlantNode(Node):
         self._publish_outputs(np.asarray(torque, dtype=np.float64))
         self.applied_torque = np.asarray(torque, dtype=np.float64)
         self.q, self.qd = self.plant.step(self.q, self.qd, self.applied_torque,
-                                          self.dt_ns * 1e-9)
+                                          self.dt_ns * 1e-9, self.step * self.dt_ns * 1e-9)
         if not (np.all(np.isfinite(self.q)) and np.all(np.isfinite(self.qd))):
             self.error = f"state became non-finite at step {self.step + 1}: q={self.q}, qd={self.qd}"
         self.step += 1

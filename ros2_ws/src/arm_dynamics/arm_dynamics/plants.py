@@ -3,9 +3,9 @@
 A body file names its plant kind (``plant.kind``) and gives defaults for the kind's
 parameters; :data:`neuromuscular_common.registry.KINDS` maps the kind to :data:`PENDULUM` or
 :data:`TORSO` here. The plant node and the in-process runner both build plants through
-:func:`build_plant`. A plant has ``joint_names``, ``outputs`` (extra per-step outputs,
-:class:`neuromuscular_common.outputs.Output`), ``output_values(q, q̇, τ)`` and
-``step(q, q̇, τ, dt)``.
+:func:`build_plant`. A plant has the interface of :class:`.joint_plant.JointPlant`
+(``joint_names``, ``outputs``, ``output_values``, ``step(q, q̇, τ, dt, t)``,
+``initial_state``, ``joint_effort``, ``check_run``).
 """
 from __future__ import annotations
 
@@ -84,6 +84,7 @@ TORSO = ModelKind({
 
 def _build_skeleton(body: Body, values: Mapping[str, Any]):
     from .osim import OsimError, load_osim
+    from .prescribed import prescribed_motion
     from .skeleton import find_model_file, skeleton_plant
 
     try:
@@ -93,8 +94,16 @@ def _build_skeleton(body: Body, values: Mapping[str, Any]):
     if body.joint_names != model.coordinate_names:
         raise ParameterError(f"{body.path}: joints {list(body.joint_names)} are not the "
                              f"coordinates of {values['model_file']} {list(model.coordinate_names)}")
+    try:
+        prescribed = prescribed_motion(body.joint_names, values["prescribed_joints"],
+                                       values["prescribed_function"],
+                                       values["prescribed_start_time"],
+                                       values["prescribed_duration"], values["prescribed_start"],
+                                       values["prescribed_amplitude"])
+    except ParameterError as exc:
+        raise ParameterError(f"{body.path}: plant kind 'osim_skeleton': {exc}") from None
     return skeleton_plant(model, values["ligament_stiffness"], values["damping"],
-                          bool(values["ligaments"]), bool(values["dampers"]))
+                          bool(values["ligaments"]), bool(values["dampers"]), prescribed)
 
 
 OSIM_SKELETON = ModelKind({
@@ -106,6 +115,19 @@ OSIM_SKELETON = ModelKind({
                      "joint damper, N m s/rad (SPEC §4: 1.745e-4 N m s/deg)"),
     "ligaments": Param(True, None, "ligament springs beyond the joint limits on"),
     "dampers": Param(True, None, "joint dampers on"),
+    "prescribed_joints": Param([""], check_string_list,
+                               "joints that follow a function of time instead of the dynamics "
+                               "(OpenSim's prescribed coordinates; [''] = none)"),
+    "prescribed_function": Param([""], check_string_list,
+                                 "per prescribed joint: sigmoid (P 2.3.1, App. C) or constant"),
+    "prescribed_start_time": Param([0.0], check_float_list,
+                                   "per prescribed joint: sigmoid start time, s (5 % of the rise)"),
+    "prescribed_duration": Param([0.0], check_float_list,
+                                 "per prescribed joint: sigmoid rise time 5 %-95 %, s (> 0)"),
+    "prescribed_start": Param([0.0], check_float_list,
+                              "per prescribed joint: angle before the motion (constant: held), rad"),
+    "prescribed_amplitude": Param([0.0], check_float_list,
+                                  "per prescribed joint: sigmoid amplitude, rad"),
 }, _build_skeleton, "P 2.15-2.19: an OpenSim model's skeleton, Pinocchio dynamics, ligaments, dampers")
 
 

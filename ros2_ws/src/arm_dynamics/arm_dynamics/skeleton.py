@@ -19,8 +19,10 @@ import numpy as np
 
 from neuromuscular_common import search_path
 
-from .integrators import rk4_step
+from .integrators import rk4_step, rk4_step_timed
+from .joint_plant import JointPlant
 from .osim import OsimModel, load_osim
+from .prescribed import PrescribedMotion, partitioned_acceleration, required_torque
 from .rigid_body import PassiveJoints, RigidBody, forward_dynamics, from_osim
 
 MODEL_PATH_ENV = "NMLOOP_MODEL_PATH"
@@ -53,33 +55,79 @@ def joint_limits(model: OsimModel) -> dict[str, tuple[float, float]]:
     return {c.name: (float(c.range[0]), float(c.range[1])) for c in model.coordinates}
 
 
-class SkeletonPlant:
+class SkeletonPlant(JointPlant):
     """The rigid skeleton of an OpenSim model under joint torques (the plant kind
-    ``osim_skeleton``)."""
+    ``osim_skeleton``), optionally with prescribed joints (:mod:`.prescribed`).
 
-    def __init__(self, rigid_body: RigidBody) -> None:
+    Without prescribed joints: RK4 with the torque held on ABA (P 2.15, 2.19). With them: the
+    prescribed joints' (q, q̇) are their functions' values at every step end (and at t = 0),
+    the free joints integrate the partitioned dynamics by RK4 (stages at t, t + dt/2, t + dt;
+    :func:`.prescribed.partitioned_acceleration`), and the effort published for a prescribed
+    joint is the inverse-dynamics torque τ_ID at the state's time (:meth:`joint_effort`).
+    """
+
+    def __init__(self, rigid_body: RigidBody, prescribed: PrescribedMotion | None = None) -> None:
         self.rigid_body = rigid_body
         self.joint_names = rigid_body.coordinate_names
+        self.prescribed = prescribed
 
     def acceleration(self, position: np.ndarray, velocity: np.ndarray,
                      joint_torque: np.ndarray) -> np.ndarray:
-        """q̈ (rad/s²) with the passive ligament and damper torques (ABA)."""
+        """q̈ (rad/s²) with the passive ligament and damper torques (ABA), no prescription."""
         return forward_dynamics(self.rigid_body, position, velocity, joint_torque, True)
 
+    def prescribed_acceleration(self, t: float, position: np.ndarray, velocity: np.ndarray,
+                                joint_torque: np.ndarray) -> np.ndarray:
+        """q̈ at time t with the prescribed joints' (q, q̇) imposed at t (partitioned dynamics)."""
+        q, qd = self.prescribed.impose(t, position, velocity)
+        return partitioned_acceleration(self.rigid_body, self.prescribed, t, q, qd, joint_torque)
+
     def step(self, position: np.ndarray, velocity: np.ndarray, joint_torque: np.ndarray,
-             dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (q, q̇) by ``dt`` s with the joint torque held over the step (RK4)."""
-        return rk4_step(self.acceleration, position, velocity, joint_torque, dt)
+             dt: float, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Advance (q, q̇) from time ``t`` by ``dt`` s with the joint torque held (RK4)."""
+        if self.prescribed is None:
+            return rk4_step(self.acceleration, position, velocity, joint_torque, dt)
+        if not self.prescribed.free.size:
+            return self.prescribed.impose(t + dt, position, velocity)
+        q, qd = rk4_step_timed(self.prescribed_acceleration, t, position, velocity,
+                               joint_torque, dt)
+        return self.prescribed.impose(t + dt, q, qd)
+
+    def initial_state(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The given (q, q̇) with the prescribed joints' entries from their functions at t = 0."""
+        if self.prescribed is None:
+            return super().initial_state(q, qd)
+        return self.prescribed.impose(0.0, q, qd)
+
+    def joint_effort(self, t: float, q: np.ndarray, qd: np.ndarray,
+                     torque: np.ndarray) -> np.ndarray:
+        """Free joints: the torque that acted over the step into (q, q̇). Prescribed joints:
+        τ_ID = M q̈ + C + G − τ_passive at (t, q, q̇), with q̈_p the functions' and q̈_f the free
+        accelerations under that same torque (OpenSim ID semantics: muscles excluded, the
+        ligaments and dampers counted; :func:`.prescribed.required_torque`)."""
+        if self.prescribed is None:
+            return torque
+        qdd = partitioned_acceleration(self.rigid_body, self.prescribed, t, q, qd, torque)
+        effort = np.array(torque, dtype=np.float64)
+        idx = self.prescribed.indices
+        effort[idx] = required_torque(self.rigid_body, q, qd, qdd)[idx]
+        return effort
+
+    def check_run(self, duration: float) -> None:
+        """A sigmoid starting at or after the run's end is an error (ParameterError)."""
+        if self.prescribed is not None:
+            self.prescribed.check_run(duration)
 
 
 def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
-                   ligaments: bool = True, dampers: bool = True) -> SkeletonPlant:
+                   ligaments: bool = True, dampers: bool = True,
+                   prescribed: PrescribedMotion | None = None) -> SkeletonPlant:
     """The plant of ``model``: ligaments beyond the .osim coordinate ranges, dampers on every
-    coordinate (SPEC §4)."""
+    coordinate (SPEC §4), the joints of ``prescribed`` following their functions."""
     limits = joint_limits(model)
     n = len(limits)
     lower = np.array([limits[c][0] for c in model.coordinate_names])
     upper = np.array([limits[c][1] for c in model.coordinate_names])
     passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
                             np.full(n, float(damping)), ligaments, dampers)
-    return SkeletonPlant(from_osim(model, passive))
+    return SkeletonPlant(from_osim(model, passive), prescribed)

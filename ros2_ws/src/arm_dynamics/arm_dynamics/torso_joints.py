@@ -18,10 +18,11 @@ from neuromuscular_common import topics
 from neuromuscular_common.outputs import Output
 
 from .euler import inverse_rate_matrix, rate_matrix
+from .joint_plant import JointPlant
 from .torso import TorsoParameters, TorsoPlant
 
 
-class TorsoJointPlant:
+class TorsoJointPlant(JointPlant):
     """:class:`arm_dynamics.torso.TorsoPlant` with the (q, q̇) interface of the forearm plant."""
 
     joint_names = TorsoPlant.joint_names
@@ -44,8 +45,9 @@ class TorsoJointPlant:
         return np.concatenate([q, inverse_rate_matrix(q) @ np.asarray(qd, dtype=np.float64)])
 
     def step(self, q: np.ndarray, qd: np.ndarray, torque: np.ndarray,
-             dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """RK4 step of ``dt`` s with the body torque N held (see TorsoPlant.step)."""
+             dt: float, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """RK4 step of ``dt`` s with the body torque N held (see TorsoPlant.step;
+        time-invariant: ``t`` is not used)."""
         x = self.plant.step(self.state(q, qd), torque, dt)
         theta = x[:3].copy()
         return theta, rate_matrix(theta) @ x[3:]

@@ -162,7 +162,8 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
     out = _Recorder(names)
     dt_ns = int(round(pp["step_size"] * 1e9))
     steps = int(round(pp["duration"] / pp["step_size"]))
-    q, qd = np.array(pp["initial_position"]), np.array(pp["initial_velocity"])
+    plant.check_run(pp["duration"])
+    q, qd = plant.initial_state(np.array(pp["initial_position"]), np.array(pp["initial_velocity"]))
     applied = np.zeros(len(names))
     cns_outputs = {o.topic: o for o in cns.outputs} if cns is not None else {}
     plant_outputs = {o.topic: o for o in getattr(plant, "outputs", ())}
@@ -171,7 +172,8 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
     for k in range(steps + 1):
         stamp = k * dt_ns
         t = stamp * 1e-9
-        state = out.joints(topics.JOINT_STATES, stamp, JointValues(q, qd, applied))
+        state = out.joints(topics.JOINT_STATES, stamp,
+                           JointValues(q, qd, plant.joint_effort(t, q, qd, applied)))
         ref = None
         if reference is not None:
             ref = out.joints(topics.REFERENCE_JOINT_STATES, stamp,
@@ -204,5 +206,5 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
                 out.output(plant_outputs[topic], stamp, value)
         if k < steps:
             applied = np.array(torque, dtype=np.float64)
-            q, qd = plant.step(q, qd, applied, dt_ns * 1e-9)
+            q, qd = plant.step(q, qd, applied, dt_ns * 1e-9, t)
     return InProcessRun(out.series())
