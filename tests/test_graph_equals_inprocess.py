@@ -19,7 +19,7 @@ SCENARIOS = sorted(available_scenarios())
 
 def test_every_shipped_scenario_is_compared():
     assert {"forearm", "torso-lyapunov", "torso-soft", "torso-hard", "torso-sagittal",
-            "torso-3d", "arm-passive"} <= set(SCENARIOS)
+            "torso-3d", "arm-passive", "arm-elbow-validation"} <= set(SCENARIOS)
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
