@@ -111,3 +111,11 @@ def test_graph_bag_torques_differ_by_the_damper_torque_with_it(runs):
                                  topics.JOINT_STATES)
     bag = open_bag(runs.get(f"{SCENARIO}_case2", "--case", "2", scenario=SCENARIO) / "bag")
     check_with_damper(read_joint_states(bag, topics.JOINT_STATES), undamped)
+
+
+def test_a_sigmoid_after_the_end_of_the_run_is_refused_before_anything_runs():
+    from neuromuscular_common.parameters import ParameterError
+
+    with pytest.raises(ParameterError, match="'prescribed_start_time' = 0.1 for joint "
+                                             "'elbow_flexion' is not before the end of the run"):
+        load_scenario(SCENARIO, "1", ["arm_dynamics.duration=0.05"])

@@ -101,7 +101,7 @@ def _build_skeleton(body: Body, values: Mapping[str, Any]):
                                        values["prescribed_duration"], values["prescribed_start"],
                                        values["prescribed_amplitude"])
     except ParameterError as exc:
-        raise ParameterError(f"{body.path}: plant kind 'osim_skeleton': {exc}") from None
+        raise ParameterError(f"body {body.name!r} (plant kind 'osim_skeleton'): {exc}") from None
     return skeleton_plant(model, values["ligament_stiffness"], values["damping"],
                           bool(values["ligaments"]), bool(values["dampers"]), prescribed)
 

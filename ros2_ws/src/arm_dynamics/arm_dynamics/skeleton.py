@@ -5,7 +5,9 @@ The plant kind ``osim_skeleton`` (registry role ``plant``) reads the body's ``.o
 integrates M(q) q̈ + C + G = τ + τ_ligament(q) + τ_damper(q̇) (SPEC §4, P 2.15, 2.19) with
 RK4 and the joint torque τ held over the exchange step, like every plant of the graph. Joint
 state = the model's coordinates in its own order (rad, rad/s); effort = generalized force per
-coordinate (N m).
+coordinate (N m). Joints may be prescribed (``prescribed_*`` parameters, :mod:`.prescribed`):
+they follow their functions of time, the others the partitioned dynamics, and their effort is
+the inverse-dynamics torque the motion needs (:meth:`SkeletonPlant.joint_effort`).
 
 Model files: a relative ``model_file`` is looked up in the directories of
 ``$NMLOOP_MODEL_PATH`` and then in the repository's ``models/`` folder (the third-party models

@@ -160,3 +160,23 @@ def test_all_prescribed_effort_is_inverse_dynamics_with_passive_torques(osim):
                                rtol=0, atol=1e-12)
     e1 = with_damper.joint_effort(0.2, q, qd, np.full(7, 5.0))  # muscle torques do not count
     np.testing.assert_allclose(e1 - e0, 0.01 * qd, rtol=0, atol=1e-12)
+
+
+def test_the_plant_kind_names_the_body_and_parameter_in_its_errors():
+    from arm_dynamics.plants import build_plant, plant_parameters
+    from neuromuscular_common.body import load_body
+    from neuromuscular_common.parameters import resolve
+
+    body = load_body("limblab-arm")
+    table = plant_parameters(body)
+    values = resolve(table, {"prescribed_joints": ["elbow_flexion"],
+                             "prescribed_function": ["sigmoid"], "prescribed_start_time": [0.1],
+                             "prescribed_duration": [-0.2], "prescribed_start": [0.5],
+                             "prescribed_amplitude": [1.0]})
+    with pytest.raises(ParameterError, match="body 'limblab-arm' .*'prescribed_duration' = -0.2"):
+        build_plant(body, values)
+    values["prescribed_duration"] = [0.2]
+    plant = build_plant(body, values)
+    assert list(plant.prescribed.joint_names) == ["elbow_flexion"]
+    q, qd = plant.initial_state(np.zeros(7), np.zeros(7))
+    assert q[3] == plant.prescribed.at(0.0)[0][0] and q[2] == 0.0

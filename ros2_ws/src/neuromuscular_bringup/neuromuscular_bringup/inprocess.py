@@ -78,6 +78,7 @@ def build_models(s: Scenario) -> Models:
     p = resolved_parameters(s)
     body = s.body
     models = Models(p, build_plant(body, p[PLANT]))
+    models.plant.check_run(p[PLANT]["duration"])
     for node, values in p.items():
         role = ROLE_OF_NODE[node]
         if role == "cns":
@@ -162,7 +163,6 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
     out = _Recorder(names)
     dt_ns = int(round(pp["step_size"] * 1e9))
     steps = int(round(pp["duration"] / pp["step_size"]))
-    plant.check_run(pp["duration"])
     q, qd = plant.initial_state(np.array(pp["initial_position"]), np.array(pp["initial_velocity"]))
     applied = np.zeros(len(names))
     cns_outputs = {o.topic: o for o in cns.outputs} if cns is not None else {}
