@@ -262,6 +262,11 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
     return scenario
 
 
+#: The spindle node's conduction delays (s), each checked against the run's length.
+_DELAY_PARAMETERS = ("conduction_delay", "ia_conduction_delay", "ii_conduction_delay",
+                     "ib_conduction_delay")
+
+
 def _check_consistency(s: Scenario) -> None:
     """Cross-node checks a single node cannot make."""
     plant = s.parameters[PLANT]
@@ -269,11 +274,12 @@ def _check_consistency(s: Scenario) -> None:
     if "step_size" in spindle and abs(float(spindle["step_size"]) - float(plant["step_size"])) > 1e-12:
         raise ScenarioError(f"spindle_reflex.step_size = {spindle['step_size']} differs from "
                             f"arm_dynamics.step_size = {plant['step_size']}")
-    delay = float(spindle.get("conduction_delay", 0.0))
-    if delay >= float(plant["duration"]):
-        raise ScenarioError(f"spindle_reflex.conduction_delay = {delay} s is not shorter than the "
-                            f"run (arm_dynamics.duration = {plant['duration']} s): no delayed "
-                            "signal would ever arrive")
+    for name in _DELAY_PARAMETERS:
+        delay = float(spindle.get(name, 0.0))
+        if delay >= float(plant["duration"]):
+            raise ScenarioError(f"spindle_reflex.{name} = {delay} s is not shorter than the "
+                                f"run (arm_dynamics.duration = {plant['duration']} s): no delayed "
+                                "signal would ever arrive")
 
 
 def _complete_from_models(s: Scenario, recorded: Any) -> None:

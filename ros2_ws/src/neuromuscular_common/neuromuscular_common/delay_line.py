@@ -45,3 +45,18 @@ class DelayLine:
         self._buffer[self._head] = value
         self._head = (self._head + 1) % self.steps
         return out
+
+    def upcoming(self) -> np.ndarray | None:
+        """What the next :meth:`push` will return, ``x_{k+1-steps}`` after ``x_k`` was pushed.
+
+        This is the delayed signal of the next step, known one step early because the line
+        delays by at least one step (a loop that must read its delayed input before the
+        current sample exists, e.g. the Ia stretch reflex). None before the first push.
+
+        Raises:
+            ValueError: for ``steps = 0`` (the next output is the next input: not known yet).
+        """
+        if self.steps == 0:
+            raise ValueError("a delay line of 0 steps cannot tell its next output before the "
+                             "next input")
+        return None if self._buffer is None else self._buffer[self._head].copy()

@@ -3,9 +3,17 @@
 Two computations per step:
 * :meth:`SpinalSensors.reflex` — the K 4.4 spindle outputs through the conduction delay and
   the programmed amplification into the reciprocal reflex drive (K 4.7-4.8), from the muscle
-  kinematics and the fusimotor gains of the step;
+  kinematics and the fusimotor gains of the step, plus the Ia stretch reflex
+  (:class:`.stretch_reflex.IaStretchReflex`, K 4.7 with P 3.1's Ia) of the loop's muscles;
 * :meth:`SpinalSensors.afferents` — Prochazka's Ia, II and Ib ensemble rates (P 3.1-3.4) from
-  the muscle state (fibre length/velocity, activation, force) of the step.
+  the muscle state (fibre length/velocity, activation, force) of the step, through each fibre
+  type's conduction delay (:class:`.stretch_reflex.AfferentConduction`): the rates arriving at
+  the spinal cord, which the mapper and the stretch reflex both read.
+
+Order within a step (graph and in-process alike): reflex(k), then afferents(k); the stretch
+reflex of step k+1 reads the Ia that afferents(k) has put into the delay line
+(:attr:`SpinalSensors.reflex_reads_afferents`: the node then waits for afferents(k) before
+reflex(k+1)).
 """
 from __future__ import annotations
 
@@ -17,12 +25,14 @@ import numpy as np
 from neuromuscular_common.delay_line import delay_steps
 from neuromuscular_common.body import Body
 from neuromuscular_common.parameters import (Param, ParameterError, check_finite,
-                                             check_non_negative, check_positive, check_required)
+                                             check_non_negative, check_positive, check_required,
+                                             check_string_list)
 from neuromuscular_common.stamped_array import StampedArray
 
 from .afferents import ProchazkaCoefficients, afferent_rates
 from .reflex_arc import ReciprocalReflexArc
 from .spindle import SpindlePathway
+from .stretch_reflex import FIBRE_TYPES, AfferentConduction, IaStretchReflex
 
 DRIVE_FIELDS = ("spindle_output", "delayed_output", "amplified_output", "reflex_drive")
 RATE_FIELDS = ("ia", "ii", "ib")
@@ -45,6 +55,22 @@ SENSOR_PARAMETERS: dict[str, Param] = {
     "conduction_delay": Param(0.0, check_non_negative,
                               "spindle afferent conduction delay, s (K 4.4 case 4: 0.05)"),
     "step_size": Param(0.001, check_positive, "exchange step, s (the delay line's unit)"),
+    "ia_conduction_delay": Param(0.0, check_non_negative,
+                                 "Ia afferent conduction delay muscle → cord, s (P gives none; "
+                                 "≈ 0.002-0.004 s for a macaque arm, README); also the stretch "
+                                 "reflex's loop delay"),
+    "ii_conduction_delay": Param(0.0, check_non_negative,
+                                 "group II afferent conduction delay, s (P gives none; "
+                                 "≈ 0.004-0.010 s, README)"),
+    "ib_conduction_delay": Param(0.0, check_non_negative,
+                                 "Ib afferent conduction delay, s (P gives none; "
+                                 "≈ 0.002-0.004 s, README)"),
+    "stretch_reflex_muscles": Param([""], check_string_list,
+                                    "muscles whose Ia excites their own α (K 4.7 with P 3.1); "
+                                    "[''] = none"),
+    "stretch_reflex_gain": Param(0.0, check_non_negative,
+                                 "stretch reflex gain g: excitation per imp/s of Ia above its "
+                                 "rest rate (0 = no reflex)"),
     **{name: Param(float(field.default), check_finite, _COEFFICIENT_DOCS[name])
        for name, field in ((f.name, f) for f in dataclasses.fields(ProchazkaCoefficients))},
 }
@@ -62,8 +88,20 @@ class SpinalSensors:
             self.arc = ReciprocalReflexArc(self.muscle_names, antagonists)
             steps = delay_steps(values["conduction_delay"], values["step_size"], "conduction_delay")
             self.pathway = SpindlePathway(steps, [m.spindle_law for m in body.muscles])
+            self.conduction = AfferentConduction(
+                {p: delay_steps(values[f"{p}_conduction_delay"], values["step_size"],
+                                f"{p}_conduction_delay") for p in FIBRE_TYPES})
         except ValueError as exc:
             raise ParameterError(f"{body.path}: {exc}") from None
+        loop = [m for m in values["stretch_reflex_muscles"] if m]
+        try:
+            self.stretch_reflex = IaStretchReflex(self.muscle_names, loop,
+                                                  values["stretch_reflex_gain"],
+                                                  self.conduction.lines["ia"])
+        except ValueError as exc:
+            raise ParameterError(f"{body.path}: {exc}") from None
+        #: the reflex of step k+1 reads the afferents of step k (wait for them in a graph)
+        self.reflex_reads_afferents = self.stretch_reflex.active
         self.coefficients = ProchazkaCoefficients(
             **{f.name: values[f.name] for f in dataclasses.fields(ProchazkaCoefficients)})
 
@@ -72,14 +110,19 @@ class SpinalSensors:
         """One step of the reflex pathway: muscles x DRIVE_FIELDS."""
         s = self.pathway.step(stretch, stretch_velocity, static_gain, dynamic_gain, delayed_gain)
         drive = self.arc.drive(s.amplified_output)
+        if self.stretch_reflex.active:
+            drive = drive + self.stretch_reflex.drive()
         return np.column_stack([s.spindle_output, s.delayed_output, s.amplified_output, drive])
 
     def afferents(self, fibre_velocity: np.ndarray, fibre_length: np.ndarray,
                   optimal_length: np.ndarray, activation: np.ndarray, force: np.ndarray,
                   max_isometric_force: np.ndarray) -> dict[str, np.ndarray]:
-        """Ia, II, Ib rates (imp/s) keyed by fibre type, each shape (n_muscles,)."""
-        return afferent_rates(fibre_velocity, fibre_length, optimal_length, activation, force,
-                              max_isometric_force, self.coefficients)
+        """Ia, II, Ib rates (imp/s) arriving at the cord at this step (each through its
+        conduction delay), keyed by fibre type, each shape (n_muscles,)."""
+        rates = afferent_rates(fibre_velocity, fibre_length, optimal_length, activation, force,
+                               max_isometric_force, self.coefficients)
+        self.stretch_reflex.observe(rates["ia"])
+        return self.conduction.push(rates)
 
 
 def reflex_from(sensors: SpinalSensors, kinematics: StampedArray,

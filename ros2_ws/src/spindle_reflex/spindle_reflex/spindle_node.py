@@ -1,7 +1,8 @@
 """spindle_reflex_node: spindles, Golgi organs, conduction delays and the reflex arc.
 
 /muscle/kinematics(k) + /cns/command(k) (its γ fields) → /reflex/drive(k);
-/muscle/state(k) → /afferents/rates(k), muscles x [ia, ii, ib].
+/muscle/state(k) → /afferents/rates(k), muscles x [ia, ii, ib] (as they arrive at the cord).
+With a stretch reflex, /reflex/drive(k+1) also waits for /afferents/rates(k) (its Ia input).
 """
 from __future__ import annotations
 
@@ -21,6 +22,9 @@ from neuromuscular_common.step_sync import StepAssembler
 from .sensors import (DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensors, afferents_from,
                       reflex_from)
 
+#: internal input of the reflex step k+1: the afferents of step k are computed
+_AFFERENTS_DONE = "afferents of the previous step"
+
 
 class SpindleNode(Node):
     def __init__(self) -> None:
@@ -31,8 +35,12 @@ class SpindleNode(Node):
         qos = lockstep_qos()
         self.drive_pub = self.create_publisher(Float64MultiArray, topics.REFLEX_DRIVE, qos)
         self.rates_pub = self.create_publisher(Float64MultiArray, topics.AFFERENT_RATES, qos)
-        self.reflex_inputs = StepAssembler([topics.MUSCLE_KINEMATICS, topics.CNS_COMMAND],
+        self.step_ns = int(round(values["step_size"] * 1e9))
+        gate = [_AFFERENTS_DONE] if self.sensors.reflex_reads_afferents else []
+        self.reflex_inputs = StepAssembler([topics.MUSCLE_KINEMATICS, topics.CNS_COMMAND, *gate],
                                            self._on_reflex_inputs)
+        if gate:
+            self.reflex_inputs.add(_AFFERENTS_DONE, 0, None)   # step 0: the rest rates
         self.state_inputs = StepAssembler([topics.MUSCLE_STATE], self._on_muscle_state)
         for topic, assembler in ((topics.MUSCLE_KINEMATICS, self.reflex_inputs),
                                  (topics.CNS_COMMAND, self.reflex_inputs),
@@ -57,6 +65,8 @@ class SpindleNode(Node):
     def _on_muscle_state(self, stamp_ns: int, inputs: dict) -> None:
         table = afferents_from(self.sensors, inputs[topics.MUSCLE_STATE])
         self.rates_pub.publish(to_message(stamp_ns, self.sensors.muscle_names, RATE_FIELDS, table))
+        if self.sensors.reflex_reads_afferents:
+            self.reflex_inputs.add(_AFFERENTS_DONE, stamp_ns + self.step_ns, None)
 
 
 def main(args=None) -> None:
