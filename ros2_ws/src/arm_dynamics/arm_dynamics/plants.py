@@ -119,15 +119,16 @@ OSIM_SKELETON = ModelKind({
                                "joints that follow a function of time instead of the dynamics "
                                "(OpenSim's prescribed coordinates; [''] = none)"),
     "prescribed_function": Param([""], check_string_list,
-                                 "per prescribed joint: sigmoid (P 2.3.1, App. C) or constant"),
+                                 "per prescribed joint: sigmoid (P 2.3.1, App. C), minimum_jerk "
+                                 "(at rest outside its span) or constant"),
     "prescribed_start_time": Param([0.0], check_float_list,
-                                   "per prescribed joint: sigmoid start time, s (5 % of the rise)"),
+                                   "per prescribed joint: start time, s (sigmoid: 5 % of the rise)"),
     "prescribed_duration": Param([0.0], check_float_list,
-                                 "per prescribed joint: sigmoid rise time 5 %-95 %, s (> 0)"),
+                                 "per prescribed joint: rise time, s (> 0; sigmoid: 5 %-95 %)"),
     "prescribed_start": Param([0.0], check_float_list,
                               "per prescribed joint: angle before the motion (constant: held), rad"),
     "prescribed_amplitude": Param([0.0], check_float_list,
-                                  "per prescribed joint: sigmoid amplitude, rad"),
+                                  "per prescribed joint: amplitude, rad"),
 }, _build_skeleton, "P 2.15-2.19: an OpenSim model's skeleton, Pinocchio dynamics, ligaments, dampers")
 
 

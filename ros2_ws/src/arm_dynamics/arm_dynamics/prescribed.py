@@ -25,6 +25,11 @@ Functions (one per prescribed joint):
   t_c with A/(4 s) = 1.472 A/duration (60° over 0.2 s: 442 deg/s; P reads ≈ 400 deg/s off its
   Fig. 2.11). The seed does not print its sigmoid; this form is chosen. q0 (``start``) is the
   angle before the motion, the lower asymptote.
+* ``minimum_jerk`` — the quintic of least jerk between two rests (Flash & Hogan 1985):
+  q(t) = q0 + A (10 τ³ − 15 τ⁴ + 6 τ⁵), τ = (t − start_time)/duration clipped to [0, 1].
+  Exactly at rest before ``start_time`` and after ``start_time + duration`` (q̇ = q̈ = 0 there,
+  C² at both ends), so a motion has a sharp onset: what a stretch-reflex latency is measured
+  from (scenario ``arm-stretch-reflex``). Peak velocity 1.875 A/duration at mid-motion.
 * ``constant`` — hold q = ``start`` (q̇ = q̈ = 0).
 """
 from __future__ import annotations
@@ -43,7 +48,7 @@ from .rigid_body import RigidBody, inverse_dynamics, mass_matrix
 SIGMOID_SPAN = 2.0 * math.log(19.0)
 """duration / s of the logistic: the 5 %–95 % rise time in units of its scale s."""
 
-FUNCTIONS = ("constant", "sigmoid")
+FUNCTIONS = ("constant", "sigmoid", "minimum_jerk")
 """The prescribed functions a joint can follow."""
 
 
@@ -85,6 +90,30 @@ class Sigmoid:
 
 
 @dataclass(frozen=True)
+class MinimumJerk:
+    """The minimum-jerk quintic (module docstring): from ``start`` at ``start_time`` to
+    ``start + amplitude`` at ``start_time + duration`` (rad, s), at rest outside."""
+
+    start_time: float
+    duration: float
+    start: float
+    amplitude: float
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        """(q, q̇, q̈) at time t: q0 + A p(τ), A p'(τ)/T, A p''(τ)/T², p = 10τ³ − 15τ⁴ + 6τ⁵."""
+        tau = (t - self.start_time) / self.duration
+        if tau <= 0.0:
+            return self.start, 0.0, 0.0
+        if tau >= 1.0:
+            return self.start + self.amplitude, 0.0, 0.0
+        T, A = self.duration, self.amplitude
+        p = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+        dp = 30.0 * tau * tau * (1.0 - tau) ** 2
+        ddp = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+        return self.start + A * p, A * dp / T, A * ddp / (T * T)
+
+
+@dataclass(frozen=True)
 class Constant:
     """Hold the joint at ``start`` rad."""
 
@@ -101,7 +130,7 @@ class PrescribedMotion:
 
     joint_names: tuple[str, ...]
     indices: np.ndarray
-    functions: tuple[Sigmoid | Constant, ...]
+    functions: tuple[Sigmoid | MinimumJerk | Constant, ...]
     free: np.ndarray
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -117,9 +146,9 @@ class PrescribedMotion:
         return q, qd
 
     def check_run(self, duration: float) -> None:
-        """A sigmoid that starts at or after the end of the run (``duration`` s) is an error."""
+        """A motion that starts at or after the end of the run (``duration`` s) is an error."""
         for name, f in zip(self.joint_names, self.functions):
-            if isinstance(f, Sigmoid) and f.start_time >= duration:
+            if isinstance(f, (Sigmoid, MinimumJerk)) and f.start_time >= duration:
                 raise ParameterError(
                     f"parameter 'prescribed_start_time' = {f.start_time} for joint {name!r} is "
                     f"not before the end of the run (duration = {duration} s)")
@@ -165,12 +194,13 @@ def prescribed_motion(joint_names: Sequence[str], prescribed_joints: Sequence[st
             continue
         if not duration[i] > 0.0:
             raise ParameterError(f"parameter 'prescribed_duration' = {duration[i]} for joint "
-                                 f"{joint!r} must be > 0 (a sigmoid's rise time, s)")
+                                 f"{joint!r} must be > 0 (the {kind}'s rise time, s)")
         if start_time[i] < 0.0:
             raise ParameterError(f"parameter 'prescribed_start_time' = {start_time[i]} for "
                                  f"joint {joint!r} must be >= 0 s")
-        built.append(Sigmoid(float(start_time[i]), float(duration[i]), float(start[i]),
-                             float(amplitude[i])))
+        motion = MinimumJerk if kind == "minimum_jerk" else Sigmoid
+        built.append(motion(float(start_time[i]), float(duration[i]), float(start[i]),
+                            float(amplitude[i])))
     index = {n: k for k, n in enumerate(joint_names)}
     indices = np.array([index[j] for j in joints], dtype=int)
     free = np.array([k for k in range(len(joint_names)) if k not in set(indices.tolist())],
