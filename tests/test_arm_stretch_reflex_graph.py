@@ -1,0 +1,96 @@
+"""Rosbag-based test of arm-stretch-reflex: K ch. 4's stretch reflex on P's arm, as the graph.
+
+An elbow extension is imposed from t0 = 0.1 s on a minimum-jerk profile (q̇ = 0 exactly up to
+t0); the biceps heads' Ia excites their own α after the Ia conduction delay d = 20 ms
+(spindle_reflex/README.md). The reflex part of the biceps force is isolated as the force of
+the graph's bag minus the force of the same run with the reflex gain 0 (case 2, in process:
+the graph equals the in-process run bit for bit, test_graph_equals_inprocess).
+
+Margins, from the model (1 ms step, P 2.3-2.4 activation by explicit Euler):
+* before: both runs compute the same numbers until the reflex drive first differs from 0, so
+  the reflex force is exactly 0 (no tolerance) through step k0 + d;
+* the first step with a reflex force is one step after the first step at which the Ia
+  arriving at the cord exceeds its rest rate (one step of activation: the force of step k uses
+  a_k, the excitation of step k sets a_{k+1}), and at least k0 + d + 2 (q̇(t0) = 0: the fibre
+  velocity leaves 0 at k0 + 1, d steps of conduction, one of activation). At 90° of elbow
+  flexion both heads are short (l̃M 0.69, 0.80) and their Ia is 0 at rest (P 3.1's length
+  term, 2 imp/s per mm, is −76 and −49 imp/s; P 3.4 clips): it fires once 4.3·v^0.6 (v in
+  mm/s) overcomes that, ≈ 8 ms (short head) and ≈ 15 ms (long head) into the stretch;
+* "rises": the biceps' reflex force (both heads: one muscle, Table 3.3) reaches 1 % of their
+  F_max within 20 ms of t0 + d. Measured: first force 10 ms (short head) and 17 ms (long
+  head) after t0 + d, 1 % of F_max at 15 ms; the excitation is then ≈ 0.05-0.1 and the
+  activation rises with τ_act(0.5 + 1.5 â) ≈ 5-6 ms (P 2.4).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from muscle_model.muscles import STATE_FIELDS
+from neuromuscular_bringup.bag_io import open_bag, read_arrays
+from neuromuscular_bringup.inprocess import run_inprocess
+from neuromuscular_bringup.scenarios import load_scenario
+from neuromuscular_common import topics
+
+pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
+
+NAME = "arm-stretch-reflex"
+
+
+@pytest.fixture(scope="module")
+def bag(runs):
+    # the same run as test_graph_equals_inprocess's (key = the scenario's name)
+    return open_bag(runs.get(NAME, scenario=NAME) / "bag")
+
+
+@pytest.fixture(scope="module")
+def loop():
+    """The scenario's numbers: step, stretch onset, loop delay (steps), loop muscles, gain."""
+    p = load_scenario(NAME).parameters
+    plant, spindle = p["arm_dynamics"], p["spindle_reflex"]
+    dt = plant["step_size"]
+    elbow = plant["prescribed_joints"].index("elbow_flexion")
+    onset = round(plant["prescribed_start_time"][elbow] / dt)
+    delay = round(spindle["ia_conduction_delay"] / dt)
+    assert onset > 0 and delay > 0
+    return dt, onset, delay, list(spindle["stretch_reflex_muscles"]), spindle["stretch_reflex_gain"]
+
+
+def test_biceps_force_rises_after_the_delay_and_within_the_delay_plus_20_ms(bag, loop):
+    dt, k0, d, muscles, _ = loop
+    state = read_arrays(bag, topics.MUSCLE_STATE)
+    rates = read_arrays(bag, topics.AFFERENT_RATES)
+    heads = [state.entities.index(m) for m in muscles]
+    force = state.values[:, heads, STATE_FIELDS.index("force")]
+    f_max = state.values[0, heads, STATE_FIELDS.index("max_isometric_force")]
+    ia = rates.values[:, heads, rates.fields.index("ia")]          # arriving at the cord
+    passive = run_inprocess(load_scenario(NAME, "2")).field(topics.MUSCLE_STATE, "force")[:, heads]
+    reflex = force - passive
+    assert np.all(passive[k0 + 50] > passive[k0]), "the imposed extension stretches both heads"
+    # not before the delay: exactly the gain-0 run's numbers through step k0 + d + 1
+    np.testing.assert_array_equal(reflex[:k0 + d + 2], 0.0)
+    for j, muscle in enumerate(muscles):
+        first = int(np.argmax(reflex[:, j] > 0.0))
+        # the force follows the arriving Ia by the one step of activation (explicit Euler)
+        assert first == int(np.argmax(ia[:, j] > ia[0, j])) + 1, muscle
+        assert first >= k0 + d + 2, muscle
+    # the biceps (both heads, Table 3.3's one muscle) rises within the delay plus 20 ms
+    biceps = reflex.sum(axis=1)
+    crossing = int(np.argmax(biceps >= 0.01 * f_max.sum()))
+    assert k0 + d < crossing <= k0 + d + round(0.020 / dt), (
+        f"the biceps' reflex force reaches 1 % F_max {(crossing - k0 - d) * dt * 1e3:.0f} ms "
+        "after t0 + d")
+
+
+def test_reflex_drive_is_the_gain_times_the_published_ia_above_rest(bag, loop):
+    """/reflex/drive of the loop muscles = g (Ia(k) − Ia(0))⁺ with Ia as /afferents/rates
+    publishes it (the rate arriving at the cord); 0 for every other muscle."""
+    _, _, _, muscles, gain = loop
+    rates = read_arrays(bag, topics.AFFERENT_RATES)
+    drive = read_arrays(bag, topics.REFLEX_DRIVE)
+    ia = rates.values[:, :, rates.fields.index("ia")]
+    reflex = drive.values[:, :, drive.fields.index("reflex_drive")]
+    in_loop = np.isin(drive.entities, muscles)
+    expected = np.where(in_loop, gain * np.maximum(ia - ia[0], 0.0), 0.0)
+    np.testing.assert_array_equal(reflex, expected)
+    assert reflex[:, in_loop].max() > 0.0
