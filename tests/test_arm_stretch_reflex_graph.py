@@ -1,17 +1,17 @@
 """Rosbag-based test of arm-stretch-reflex: K ch. 4's stretch reflex on P's arm, as the graph.
 
 An elbow extension is imposed from t0 = 0.1 s on a minimum-jerk profile (q̇ = 0 exactly up to
-t0); the biceps heads' Ia excites their own α after the Ia conduction delay d = 20 ms
-(spindle_reflex/README.md). The reflex part of the biceps force is isolated as the force of
+t0); the biceps heads' Ia excites their own α after the loop delay d = d_Ia + d_c = 4 ms of
+Ia conduction + 16 ms central = 20 ms (spindle_reflex/README.md). The reflex part of the biceps force is isolated as the force of
 the graph's bag minus the force of the same run with the reflex gain 0 (case 2, in process:
 the graph equals the in-process run bit for bit, test_graph_equals_inprocess).
 
 Margins, from the model (1 ms step, P 2.3-2.4 activation by explicit Euler):
 * before: both runs compute the same numbers until the reflex drive first differs from 0, so
   the reflex force is exactly 0 (no tolerance) through step k0 + d;
-* the first step with a reflex force is one step after the first step at which the Ia
-  arriving at the cord exceeds its rest rate (one step of activation: the force of step k uses
-  a_k, the excitation of step k sets a_{k+1}), and at least k0 + d + 2 (q̇(t0) = 0: the fibre
+* the first step with a reflex force is d_c + 1 steps after the first step at which the Ia
+  arriving at the cord exceeds its rest rate (the central delay, then one step of activation:
+  the force of step k uses a_k, the excitation of step k sets a_{k+1}), and at least k0 + d + 2 (q̇(t0) = 0: the fibre
   velocity leaves 0 at k0 + 1, d steps of conduction, one of activation). At 90° of elbow
   flexion both heads are short (l̃M 0.69, 0.80) and their Ia is 0 at rest (P 3.1's length
   term, 2 imp/s per mm, is −76 and −49 imp/s; P 3.4 clips): it fires once 4.3·v^0.6 (v in
@@ -23,14 +23,26 @@ Margins, from the model (1 ms step, P 2.3-2.4 activation by explicit Euler):
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import pytest
 
 from muscle_model.muscles import STATE_FIELDS
 from neuromuscular_bringup.bag_io import open_bag, read_arrays
-from neuromuscular_bringup.inprocess import run_inprocess
+from neuromuscular_bringup.inprocess import build_models, run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
+from spindle_reflex.afferents import afferent_rates
+
+
+class Loop(NamedTuple):
+    step: float
+    onset: int
+    delays: dict[str, int]
+    muscles: list[str]
+    gain: float
+
 
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
@@ -45,19 +57,24 @@ def bag(runs):
 
 @pytest.fixture(scope="module")
 def loop():
-    """The scenario's numbers: step, stretch onset, loop delay (steps), loop muscles, gain."""
+    """The scenario's numbers: step, stretch onset, the delays (steps), loop muscles, gain."""
     p = load_scenario(NAME).parameters
     plant, spindle = p["arm_dynamics"], p["spindle_reflex"]
     dt = plant["step_size"]
     elbow = plant["prescribed_joints"].index("elbow_flexion")
     onset = round(plant["prescribed_start_time"][elbow] / dt)
-    delay = round(spindle["ia_conduction_delay"] / dt)
-    assert onset > 0 and delay > 0
-    return dt, onset, delay, list(spindle["stretch_reflex_muscles"]), spindle["stretch_reflex_gain"]
+    delays = {name: round(spindle[name] / dt)
+              for name in ("ia_conduction_delay", "ii_conduction_delay", "ib_conduction_delay",
+                           "stretch_reflex_central_delay")}
+    assert onset > 0 and delays["ia_conduction_delay"] > 0
+    return Loop(dt, onset, delays, list(spindle["stretch_reflex_muscles"]),
+                spindle["stretch_reflex_gain"])
 
 
 def test_biceps_force_rises_after_the_delay_and_within_the_delay_plus_20_ms(bag, loop):
-    dt, k0, d, muscles, _ = loop
+    dt, k0, muscles = loop.step, loop.onset, loop.muscles
+    d_c = loop.delays["stretch_reflex_central_delay"]
+    d = loop.delays["ia_conduction_delay"] + d_c
     state = read_arrays(bag, topics.MUSCLE_STATE)
     rates = read_arrays(bag, topics.AFFERENT_RATES)
     heads = [state.entities.index(m) for m in muscles]
@@ -72,7 +89,7 @@ def test_biceps_force_rises_after_the_delay_and_within_the_delay_plus_20_ms(bag,
     for j, muscle in enumerate(muscles):
         first = int(np.argmax(reflex[:, j] > 0.0))
         # the force follows the arriving Ia by the one step of activation (explicit Euler)
-        assert first == int(np.argmax(ia[:, j] > ia[0, j])) + 1, muscle
+        assert first == int(np.argmax(ia[:, j] > ia[0, j])) + d_c + 1, muscle
         assert first >= k0 + d + 2, muscle
     # the biceps (both heads, Table 3.3's one muscle) rises within the delay plus 20 ms
     biceps = reflex.sum(axis=1)
@@ -82,15 +99,35 @@ def test_biceps_force_rises_after_the_delay_and_within_the_delay_plus_20_ms(bag,
         "after t0 + d")
 
 
+def test_each_afferent_pathway_is_delayed_by_its_own_steps(bag, loop):
+    """/afferents/rates(k) = P 3.1-3.4 of /muscle/state(k − d_p) (the step-0 rates before the
+    line fills), per fibre type, exactly (the same function on the same numbers)."""
+    state = read_arrays(bag, topics.MUSCLE_STATE)
+    rates = read_arrays(bag, topics.AFFERENT_RATES)
+    col = {f: state.values[:, :, STATE_FIELDS.index(f)] for f in STATE_FIELDS}
+    coefficients = build_models(load_scenario(NAME)).sensors.coefficients
+    produced = afferent_rates(col["fibre_velocity"], col["fibre_length"], col["optimal_length"],
+                              col["activation"], col["force"], col["max_isometric_force"],
+                              coefficients)
+    n = len(rates.stamps_ns)
+    for p in ("ia", "ii", "ib"):
+        d = loop.delays[f"{p}_conduction_delay"]
+        source = np.maximum(np.arange(n) - d, 0)
+        np.testing.assert_array_equal(rates.values[:, :, rates.fields.index(p)],
+                                      produced[p][source], err_msg=p)
+
+
 def test_reflex_drive_is_the_gain_times_the_published_ia_above_rest(bag, loop):
-    """/reflex/drive of the loop muscles = g (Ia(k) − Ia(0))⁺ with Ia as /afferents/rates
-    publishes it (the rate arriving at the cord); 0 for every other muscle."""
-    _, _, _, muscles, gain = loop
+    """/reflex/drive(k) of the loop muscles = g (Ia(k − d_c) − Ia(0))⁺ with Ia as
+    /afferents/rates publishes it (the rate arriving at the cord; 0 for k < d_c); 0 for every
+    other muscle."""
     rates = read_arrays(bag, topics.AFFERENT_RATES)
     drive = read_arrays(bag, topics.REFLEX_DRIVE)
     ia = rates.values[:, :, rates.fields.index("ia")]
+    d_c = loop.delays["stretch_reflex_central_delay"]
+    at_cord = np.vstack([np.repeat(ia[:1], d_c, axis=0), ia[:len(ia) - d_c]])
     reflex = drive.values[:, :, drive.fields.index("reflex_drive")]
-    in_loop = np.isin(drive.entities, muscles)
-    expected = np.where(in_loop, gain * np.maximum(ia - ia[0], 0.0), 0.0)
+    in_loop = np.isin(drive.entities, loop.muscles)
+    expected = np.where(in_loop, loop.gain * np.maximum(at_cord - ia[0], 0.0), 0.0)
     np.testing.assert_array_equal(reflex, expected)
     assert reflex[:, in_loop].max() > 0.0

@@ -264,7 +264,7 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
 
 #: The spindle node's conduction delays (s), each checked against the run's length.
 _DELAY_PARAMETERS = ("conduction_delay", "ia_conduction_delay", "ii_conduction_delay",
-                     "ib_conduction_delay")
+                     "ib_conduction_delay", "stretch_reflex_central_delay")
 
 
 def _check_consistency(s: Scenario) -> None:

@@ -1,10 +1,11 @@
 # The stretch reflex of the first seed's forearm (K ch. 4: spindle afferents excite their own
 # muscle's motoneurons, K 4.7, through a conduction delay, K 4.4 case 4) on the second seed's
 # arm (P ch. 2-3): a passive elbow extension is imposed on the relaxed arm at rest, and the
-# biceps heads' Ia (P 3.1) feeds back to their own excitation after the Ia conduction delay:
+# biceps heads' Ia (P 3.1) feeds back to their own excitation after the loop delay d:
 #   u_m = α_m + g (Ia_m(t − d) − Ia_m(0))⁺,  m ∈ {bicep_lh, bicep_sh}
 # (spindle_reflex/README.md). α = 0 for every muscle (the body's excitation_pattern default:
-# the arm relaxed, a = a_min), d = 20 ms, g = 0.0025 per imp/s.
+# the arm relaxed, a = a_min), loop delay d = 4 ms Ia conduction + 16 ms central = 20 ms,
+# g = 0.0025 per imp/s.
 # The motion: the elbow held at 90° (1.5708 rad) until 0.1 s, then extended by 30° in 0.1 s
 # on a minimum-jerk profile (at rest exactly before 0.1 s, so the stretch has a sharp onset);
 # every other joint held at 0. The plant follows the prescribed motion whatever the muscles
@@ -30,8 +31,11 @@ parameters:
     prescribed_amplitude: [0.0, 0.0, 0.0, -0.5236, 0.0, 0.0, 0.0]
   muscle_model:
     initial_activation: 0.01          # a_min: at rest with α = 0 (P 2.3 gives ȧ = 0 exactly)
-  spindle_reflex:
-    ia_conduction_delay: 0.02         # the loop delay, s (README: a monkey's short-latency reflex)
+  spindle_reflex:                     # delays: spindle_reflex/README.md (P gives none)
+    ia_conduction_delay: 0.004        # s, muscle → cord (also what the C5-T1 maps see)
+    ii_conduction_delay: 0.008
+    ib_conduction_delay: 0.004
+    stretch_reflex_central_delay: 0.016   # s, synapse + efferent, lumped: a 20 ms loop
     stretch_reflex_muscles: [bicep_lh, bicep_sh]
     stretch_reflex_gain: 0.0025       # excitation per imp/s above the rest rate
 default_case: 1

@@ -57,8 +57,8 @@ SENSOR_PARAMETERS: dict[str, Param] = {
     "step_size": Param(0.001, check_positive, "exchange step, s (the delay line's unit)"),
     "ia_conduction_delay": Param(0.0, check_non_negative,
                                  "Ia afferent conduction delay muscle → cord, s (P gives none; "
-                                 "≈ 0.002-0.004 s for a macaque arm, README); also the stretch "
-                                 "reflex's loop delay"),
+                                 "≈ 0.002-0.004 s for a macaque arm, README); the first part of "
+                                 "the stretch reflex's loop delay"),
     "ii_conduction_delay": Param(0.0, check_non_negative,
                                  "group II afferent conduction delay, s (P gives none; "
                                  "≈ 0.004-0.010 s, README)"),
@@ -68,6 +68,10 @@ SENSOR_PARAMETERS: dict[str, Param] = {
     "stretch_reflex_muscles": Param([""], check_string_list,
                                     "muscles whose Ia excites their own α (K 4.7 with P 3.1); "
                                     "[''] = none"),
+    "stretch_reflex_central_delay": Param(0.0, check_non_negative,
+                                          "stretch reflex: synapse + efferent conduction delay "
+                                          "after the Ia's, s (loop delay = ia_conduction_delay "
+                                          "+ this)"),
     "stretch_reflex_gain": Param(0.0, check_non_negative,
                                  "stretch reflex gain g: excitation per imp/s of Ia above its "
                                  "rest rate (0 = no reflex)"),
@@ -91,13 +95,15 @@ class SpinalSensors:
             self.conduction = AfferentConduction(
                 {p: delay_steps(values[f"{p}_conduction_delay"], values["step_size"],
                                 f"{p}_conduction_delay") for p in FIBRE_TYPES})
+            central = delay_steps(values["stretch_reflex_central_delay"], values["step_size"],
+                                  "stretch_reflex_central_delay")
         except ValueError as exc:
             raise ParameterError(f"{body.path}: {exc}") from None
         loop = [m for m in values["stretch_reflex_muscles"] if m]
         try:
             self.stretch_reflex = IaStretchReflex(self.muscle_names, loop,
                                                   values["stretch_reflex_gain"],
-                                                  self.conduction.lines["ia"])
+                                                  self.conduction.lines["ia"], central)
         except ValueError as exc:
             raise ParameterError(f"{body.path}: {exc}") from None
         #: the reflex of step k+1 reads the afferents of step k (wait for them in a graph)

@@ -16,23 +16,26 @@ muscle's motoneurons, K 4.7 — with P 3.1's Ia rate as the spindle signal, on a
 for each muscle m of the loop, the reflex adds to the descending excitation (the muscle kind
 ``hill_mtu`` sums u = clip(α + reflex, 0, 1), P 2.3)
 
-    reflex_m(k) = g · (f_Ia,m(k − d_Ia) − f_Ia,m(0))⁺,
+    reflex_m(k) = g · (f_Ia,m(k − d_Ia − d_c) − f_Ia,m(0))⁺,
 
-g the reflex gain (excitation per imp/s), f_Ia,m(0) the muscle's Ia rate at rest (step 0:
+g the reflex gain (excitation per imp/s), d_c the central delay (``stretch_reflex_central_delay``:
+the synapse, the motoneuron and the efferent conduction back to the muscle, lumped; a delay
+line on the reflex drive), f_Ia,m(0) the muscle's Ia rate at rest (step 0:
 the loop starts at rest; the reflex answers what the stretch adds), (·)⁺ = max(·, 0) (the
 motoneurons are only excited: a rate below rest drives nothing; the antagonists' inhibition
 is the K 4.7-4.8 arc's, not this loop's). The excitation is thus u = α + g·(ΔIa)⁺ with α the
-CNS's command (the baseline). The loop delay is the Ia conduction delay d_Ia, which must be at
-least one exchange step: f_Ia(k) needs the muscle state of step k, which needs the reflex
+CNS's command (the baseline). The loop delay is d_Ia + d_c; the Ia conduction delay d_Ia must
+be at least one exchange step: f_Ia(k) needs the muscle state of step k, which needs the reflex
 drive of step k (no algebraic loop within a step). With d_Ia ≥ 1 step the arriving rate of
 step k+1 is already in the delay line when step k's afferents are computed
 (:meth:`DelayLine.upcoming`), so the reflex of step k+1 reads it; before the first afferent
 step (k = 0, and every k < d_Ia by the rest convention) the arriving rate is the rest rate and
 the reflex drive is 0.
 
-Timing this gives (the acceptance of arm-stretch-reflex): a stretch whose fibre velocity first
-differs from rest at step k1 raises f_Ia(k1), the reflex drive at k1 + d_Ia, the activation at
-k1 + d_Ia + 1 (explicit Euler of P 2.3, :mod:`muscle_model.hill_muscles`) and with it the force.
+Timing this gives (the acceptance of arm-stretch-reflex): a stretch whose Ia first exceeds its
+rest rate at step k1 raises the reflex drive at k1 + d_Ia + d_c, the activation at
+k1 + d_Ia + d_c + 1 (explicit Euler of P 2.3, :mod:`muscle_model.hill_muscles`) and with it the
+force.
 """
 from __future__ import annotations
 
@@ -74,11 +77,13 @@ class IaStretchReflex:
         loop_muscles: the muscles whose Ia feeds back to their own α (names of the body).
         gain: g, excitation per imp/s (>= 0; 0 = no reflex).
         ia_line: the Ia conduction delay line (:class:`AfferentConduction`), at least one step.
+        central_delay_steps: d_c, the central + efferent delay of the drive, steps (>= 0).
         parameter: the parameter name that lists ``loop_muscles`` (for the error messages).
     """
 
     def __init__(self, muscle_names: Sequence[str], loop_muscles: Sequence[str], gain: float,
-                 ia_line: DelayLine, parameter: str = "stretch_reflex_muscles") -> None:
+                 ia_line: DelayLine, central_delay_steps: int = 0,
+                 parameter: str = "stretch_reflex_muscles") -> None:
         names = tuple(muscle_names)
         unknown = [m for m in loop_muscles if m not in names]
         if unknown:
@@ -96,6 +101,7 @@ class IaStretchReflex:
         self.in_loop = np.isin(np.array(names, dtype=object), list(loop_muscles))
         self.gain = float(gain)
         self.ia_line = ia_line
+        self.central = DelayLine(central_delay_steps)
         self.rest_rate: np.ndarray | None = None      # f_Ia(0), set by the first afferent step
 
     def observe(self, ia_rate: np.ndarray) -> None:
@@ -104,11 +110,16 @@ class IaStretchReflex:
             self.rest_rate = np.array(ia_rate, dtype=np.float64, copy=True)
 
     def drive(self) -> np.ndarray:
-        """The reflex drive of the coming step, shape (n_muscles,): 0 before any afferent step
-        (the pathway carries the rest rate) and for the muscles outside the loop."""
+        """The reflex drive of the coming step, shape (n_muscles,); call once per step. 0
+        before any afferent step (the pathway carries the rest rate), then through the central
+        delay line (which carried 0 before t = 0), and 0 for the muscles outside the loop."""
         n = len(self.in_loop)
-        if not self.active or self.rest_rate is None:
+        if not self.active:
             return np.zeros(n)
-        arriving = self.ia_line.upcoming()
-        return np.where(self.in_loop,
-                        self.gain * np.maximum(arriving - self.rest_rate, 0.0), 0.0)
+        if self.rest_rate is None:
+            at_cord = np.zeros(n)
+        else:
+            arriving = self.ia_line.upcoming()
+            at_cord = np.where(self.in_loop,
+                               self.gain * np.maximum(arriving - self.rest_rate, 0.0), 0.0)
+        return self.central.push(at_cord)

@@ -101,11 +101,26 @@ def _state(k):
                 max_isometric_force=np.full(n, 600.0))
 
 
+def test_central_delay_shifts_the_drive_by_whole_steps():
+    line = DelayLine(1)
+    reflex = IaStretchReflex(MUSCLES, ["BRA"], 0.5, line, central_delay_steps=3)
+    drives = [reflex.drive()]
+    for k in range(8):
+        rate = np.full(6, 10.0 + k)          # Ia rises by 1 imp/s per step from rest
+        reflex.observe(rate)
+        line.push(rate)
+        drives.append(reflex.drive())
+    # at the cord, step k: 0.5 (Ia(k − 1) − Ia(0))⁺ = 0.5 max(k − 1, 0); then 3 steps more
+    assert [d[5] for d in drives] == [0.5 * max(k - 4, 0) for k in range(9)]
+    assert all(d[:5].tolist() == [0.0] * 5 for d in drives)
+
+
 def test_sensors_publish_the_delayed_rates_and_the_reflex_reads_the_published_ia():
     """The node's order: reflex(k), afferents(k). The rates published at k are the rates of
-    k − d_p; the loop muscle's reflex drive at k is g (published Ia(k) − Ia(0))⁺."""
-    d_ia, d_ii, gain = 5, 2, 0.003
+    k − d_p; the loop muscle's reflex drive at k is g (published Ia(k − d_c) − Ia(0))⁺."""
+    d_ia, d_ii, d_c, gain = 5, 2, 3, 0.003
     sensors = _sensors(ia_conduction_delay=d_ia * 1e-3, ii_conduction_delay=d_ii * 1e-3,
+                       stretch_reflex_central_delay=d_c * 1e-3,
                        stretch_reflex_muscles=["BIClong"], stretch_reflex_gain=gain)
     assert sensors.reflex_reads_afferents
     zeros = np.zeros(6)
@@ -121,12 +136,13 @@ def test_sensors_publish_the_delayed_rates_and_the_reflex_reads_the_published_ia
         np.testing.assert_array_equal(published[k]["ia"], produced[max(k - d_ia, 0)]["ia"])
         np.testing.assert_array_equal(published[k]["ii"], produced[max(k - d_ii, 0)]["ii"])
         np.testing.assert_array_equal(published[k]["ib"], produced[k]["ib"])
-        expected = gain * max(published[k]["ia"][3] - published[0]["ia"][3], 0.0)
+        at_cord = published[k - d_c]["ia"][3] if k >= d_c else published[0]["ia"][3]
+        expected = gain * max(at_cord - published[0]["ia"][3], 0.0)
         assert drive[k][3] == pytest.approx(expected, rel=1e-12, abs=0)
         assert drive[k][[0, 1, 2, 4, 5]].tolist() == [0.0] * 5   # outside the loop
-    # BIClong's Ia first rises at step 3 (its velocity), its reflex d_ia steps later
+    # BIClong's Ia first rises at step 3 (its velocity), its reflex d_ia + d_c steps later
     first = next(k for k in range(20) if drive[k][3] > 0)
-    assert first == 3 + d_ia
+    assert first == 3 + d_ia + d_c
 
 
 def test_without_delays_or_reflex_the_sensors_are_unchanged():
