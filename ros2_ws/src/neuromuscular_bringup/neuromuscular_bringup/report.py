@@ -204,7 +204,9 @@ def _heat_map(fig: plt.Figure, ax: plt.Axes, t: np.ndarray, names: Sequence[str]
     extend = {(False, False): "neither", (True, False): "min", (False, True): "max",
               (True, True): "both"}[(limits[0] is not None and bool(values.min() < limits[0]),
                                      limits[1] is not None and bool(values.max() > limits[1]))]
-    fig.colorbar(image, ax=ax, label=unit, extend=extend)
+    # the bar in an inset right of the axes: beside it even when another panel's legend
+    # widens the column (constrained layout would put an ``ax=`` bar beyond that legend)
+    fig.colorbar(image, cax=ax.inset_axes((1.02, 0.0, 0.025, 1.0)), label=unit, extend=extend)
     _setup(ax, title, ylabel, grid=False)
 
 
