@@ -40,10 +40,13 @@ REPO = Path(__file__).resolve().parents[2]
 MODELS = {
     "limblab-monkey-arm": Path("/work/shared/models/limblab-monkey-arm/monkeyArm_current.osim"),
     "opensim-arm26": Path("/work/shared/models/opensim-arm26/arm26.osim"),
+    # the seed's scaled arm (neuromuscular_bringup.macaque_arm), over its P Table A.1 ranges
+    "macaque-arm": REPO / "models" / "macaque-arm" / "macaque-arm.osim",
 }
 SIZES = {  # (train, validation, heldout) poses
     "limblab-monkey-arm": (5000, 1000, 800),
     "opensim-arm26": (4000, 1000, 500),
+    "macaque-arm": (5000, 1000, 800),
 }
 SEEDS = {"train": 1, "validation": 2, "heldout": 3}
 OUT = REPO / "tools" / "opensim" / "out"
