@@ -1,6 +1,7 @@
 """Fit the per-muscle polynomial path surrogates on the OpenSim samples (numpy only).
 
     .venv/bin/python tools/opensim/fit_paths.py            # both models, after path_samples.py
+    .venv/bin/python tools/opensim/fit_paths.py macaque-arm --max-length-ratio 1.5
 
 Reads ``tools/opensim/out/<model>_{train,validation}.npz`` and ``<model>_meta.json`` (written by
 ``path_samples.py``) and writes ``ros2_ws/src/muscle_model/muscle_model/data/paths/<model>.json``
@@ -136,7 +137,12 @@ def predict(x, exps, coef, half):
     return value @ coef, -(grad @ coef) / half
 
 
-def fit_model(name: str) -> dict:
+def fit_model(name: str, max_length_ratio: float | None = None) -> dict:
+    """The coefficients JSON of one model; ``max_length_ratio`` R: samples whose l_MT exceeds
+    R × the muscle's median training l_MT are wrapping failures and left out (off by default;
+    macaque-arm uses 1.5: the seed's wider shoulder adduction lets OpenSim wrap tricep_lon
+    and tricep_lat the wrong way at poses no single-coordinate split separates, l_MT 0.2-1.3 m
+    against ≤ 1.45 × the median for every physical path)."""
     meta = json.loads((OUT / f"{name}_meta.json").read_text())
     train = np.load(OUT / f"{name}_train.npz", allow_pickle=False)
     val = np.load(OUT / f"{name}_validation.npz", allow_pickle=False)
@@ -154,6 +160,10 @@ def fit_model(name: str) -> dict:
 
             failed_t = wrap_failures(meta, muscle, m, train)
             failed_v = wrap_failures(meta, muscle, m, val)
+            if max_length_ratio is not None:
+                limit = max_length_ratio * np.median(train["lengths"][:, m])
+                failed_t = failed_t | (train["lengths"][:, m] > limit)
+                failed_v = failed_v | (val["lengths"][:, m] > limit)
             st, sv = select(train) & ~failed_t, select(val) & ~failed_v
             n_failed = [int((select(train) & failed_t).sum()), int((select(val) & failed_v).sum())]
             if not sv.any():  # a piece too narrow for the validation poses: judged on train
@@ -210,7 +220,8 @@ def fit_model(name: str) -> dict:
         "fit": {"command": ".venv/bin/python tools/opensim/fit_paths.py",
                 "arm_weight": ARM_WEIGHT, "select_m": SELECT.tolist(),
                 "max_degree": MAX_DEGREE, "max_terms": MAX_TERMS,
-                "wrap_failure_jump_m": WRAP_FAILURE, "outlier_m": OUTLIER},
+                "wrap_failure_jump_m": WRAP_FAILURE, "outlier_m": OUTLIER,
+                "max_length_ratio": max_length_ratio},
         "coordinates": coords,
         "range_min": lo.tolist(),
         "range_max": hi.tolist(),
@@ -220,11 +231,18 @@ def fit_model(name: str) -> dict:
 
 
 def main() -> None:
-    names = sys.argv[1:] or sorted(p.name[:-len("_meta.json")] for p in OUT.glob("*_meta.json"))
+    import argparse
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("models", nargs="*", help="models to fit (default: every sampled one)")
+    parser.add_argument("--max-length-ratio", type=float, default=None,
+                        help="leave out samples with l_MT > this × the muscle's median (wrapping "
+                             "failures; macaque-arm: 1.5)")
+    args = parser.parse_args()
+    names = args.models or sorted(p.name[:-len("_meta.json")] for p in OUT.glob("*_meta.json"))
     DATA.mkdir(parents=True, exist_ok=True)
     for name in names:
         t0 = time.perf_counter()
-        data = fit_model(name)
+        data = fit_model(name, args.max_length_ratio)
         (DATA / f"{name}.json").write_text(json.dumps(data, separators=(",", ":")) + "\n")
         surrogate = PathSurrogate(data)
         print(f"{name}: fitted in {time.perf_counter() - t0:.1f} s")
