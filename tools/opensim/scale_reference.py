@@ -15,7 +15,8 @@ marker's and path point's location in its body; every wrap object's translation 
 dimensions; every muscle's l_opt and l_s before and after; and at six poses (defaults and five
 seeded poses inside the ranges) marker positions in ground and l_MT of the OpenSim-scaled
 model and of the committed ``models/macaque-arm/macaque-arm.osim`` (its sha256 recorded),
-which ``arm_dynamics/test/test_osim_scaling.py`` compares.
+which ``arm_dynamics/test/test_osim_scaling.py`` compares; and the body masses and inertias of
+the same scaling with ``preserveMassDist=True`` and a final mass of 5.7 kg.
 """
 from __future__ import annotations
 
@@ -33,6 +34,7 @@ FACTORS = ROOT / "models/macaque-arm/scale_factors.json"
 OUT = ROOT / "ros2_ws/src/arm_dynamics/test/data/scale_reference_macaque-arm.json"
 SEED = 11
 N_RANDOM_POSES = 5
+PRESERVED_FINAL_MASS = 5.7   # kg, the seed's body mass (any positive mass would do)
 
 
 def vec3(v) -> list[float]:
@@ -132,6 +134,12 @@ def main() -> None:
     state = model.initSystem()
     after = describe(model, state)
     opensim_scaled = at_poses(model, state, pose_list)
+    # the Scale tool's "preserve mass distribution" with a subject mass (SPEC §6), for the API
+    preserved = osim.Model(str(ORIGINAL))
+    pstate = preserved.initSystem()
+    preserved.scale(pstate, scale_set, True, PRESERVED_FINAL_MASS)
+    pstate = preserved.initSystem()
+    preserved_bodies = describe(preserved, pstate)["bodies"]
     committed = osim.Model(str(SCALED))
     cstate = committed.initSystem()
     committed_at = at_poses(committed, cstate, pose_list)
@@ -142,6 +150,7 @@ def main() -> None:
            "committed_sha256": hashlib.sha256(SCALED.read_bytes()).hexdigest(),
            "body_factors": factors, "preserve_mass_distribution": False,
            "before": before, "scaled": after, "poses": pose_list,
+           "preserved_final_mass": PRESERVED_FINAL_MASS, "preserved_bodies": preserved_bodies,
            "opensim_scaled_at_poses": opensim_scaled, "committed_at_poses": committed_at}
     OUT.write_text(json.dumps(out, indent=1) + "\n")
     dl = np.abs(np.array(opensim_scaled["lengths"]) - np.array(committed_at["lengths"]))

@@ -17,8 +17,9 @@ factors s_B = (s_x, s_y, s_z) (bodies not named keep 1 1 1):
   inner and outer radii → (a_x + a_y)/2 · r (the torus lies in its x-y plane); with uniform
   s_B every one is multiplied by s;
 * bodies: mass centre → s_B ⊙ c; mass × s_x s_y s_z (``Body::scaleInertialProperties`` with
-  scaleMass: the body's density is kept); inertia about the mass centre × s² · (mass ratio)
-  for a uniform s (``scale_inertia``; a 3-vector s is supported only for massless bodies);
+  scaleMass: the body's density is kept) or, preserving the mass distribution, kept and then
+  all masses × final/total; inertia about the mass centre × s² · (mass ratio)
+  for a uniform s (``scale_inertia``; a 3-vector s is supported only for bodies without inertia);
   display geometry ``scale_factors`` ⊙ s_B;
 * muscles: optimal fibre length and tendon slack length × the path-length ratio
   l_MT(scaled) / l_MT(unscaled) at the default pose (``Muscle::extendPostScale``). OpenSim's
@@ -156,10 +157,18 @@ def scale_inertia(inertia: np.ndarray, s: np.ndarray, mass_ratio: float, where: 
 # ---------------------------------------------------------------- the scaling
 
 def scale_tree(tree: ET.ElementTree, factors: Mapping[str, float | list[float]],
-               length_ratios: Mapping[str, float] | None = None, source: str = "<tree>") -> ET.ElementTree:
+               length_ratios: Mapping[str, float] | None = None, source: str = "<tree>",
+               preserve_mass_distribution: bool = False, final_mass: float | None = None
+               ) -> ET.ElementTree:
     """Scale the model in ``tree`` in place by per-body ``factors`` (module docstring) and
     return it. ``length_ratios``: muscle name → l_MT(scaled)/l_MT(unscaled) at the default
-    pose for l_opt and l_s; every muscle of the model must have one (None: l_opt, l_s kept)."""
+    pose for l_opt and l_s; every muscle of the model must have one (None: l_opt, l_s kept).
+
+    Masses as OpenSim's ``Model::scale(s, set, preserveMassDist, finalMass)``: by default each
+    body keeps its density (mass × s_x s_y s_z); with ``preserve_mass_distribution`` the masses
+    are kept (inertias × s² only) and, with ``final_mass`` (kg), every body's mass and inertia
+    are then multiplied by final_mass / (sum of the body masses), the Scale tool's
+    "preserve mass distribution" with the subject's mass."""
     version = _version(tree, source)
     model = tree.getroot().find("Model")
     bodies = _bodies(model)
@@ -172,7 +181,7 @@ def scale_tree(tree: ET.ElementTree, factors: Mapping[str, float | list[float]],
     for b in bodies:
         name = b.get("name", "")
         s = factor_of(s_of, name)
-        _scale_body(b, s, source)
+        _scale_body(b, s, source, scale_mass=not preserve_mass_distribution)
         _scale_wraps(b, s, source)
         if version < 40000:
             joint_wrapper = b.find("Joint")
@@ -205,9 +214,29 @@ def scale_tree(tree: ET.ElementTree, factors: Mapping[str, float | list[float]],
                 raise OsimError(f"{where}: scaling a {p.tag} is not supported")
             body = _last(p.findtext("socket_parent_frame") or p.findtext("body"))
             _set_vec(p, "location", factor_of(s_of, body) * _vec(p.findtext("location"), 3, f"{where}/location"))
+    if preserve_mass_distribution and final_mass is not None and final_mass > 0:
+        total = sum(float(b.findtext("mass") or 0.0) for b in bodies)
+        if total <= 0:
+            raise OsimError(f"{source}: final_mass {final_mass} for a model without mass")
+        for b in bodies:
+            _multiply_mass(b, final_mass / total, source)
     if length_ratios is not None:
         scale_muscle_lengths(tree, length_ratios, source)
     return tree
+
+
+def _multiply_mass(b: ET.Element, factor: float, source: str) -> None:
+    """Body mass and inertia × factor (OpenSim's ``Body::scaleMass``)."""
+    where = f"{source}: Body {b.get('name')!r}"
+    if b.find("mass") is None:
+        return
+    b.find("mass").text = _fmt(float(b.findtext("mass")) * factor).strip()
+    if b.find("inertia") is not None:
+        _set_vec(b, "inertia", factor * _vec(b.findtext("inertia"), 6, f"{where}/inertia"))
+    for k in ("xx", "yy", "zz", "xy", "xz", "yz"):
+        e = b.find(f"inertia_{k}")
+        if e is not None:
+            e.text = _fmt(float(e.text) * factor).strip()
 
 
 def scale_muscle_lengths(tree: ET.ElementTree, length_ratios: Mapping[str, float],
@@ -226,12 +255,12 @@ def scale_muscle_lengths(tree: ET.ElementTree, length_ratios: Mapping[str, float
     return tree
 
 
-def _scale_body(b: ET.Element, s: np.ndarray, source: str) -> None:
+def _scale_body(b: ET.Element, s: np.ndarray, source: str, scale_mass: bool = True) -> None:
     where = f"{source}: Body {b.get('name')!r}"
     mass_e = b.find("mass")
     if mass_e is not None:
         mass = float(mass_e.text)
-        ratio = float(abs(np.prod(s)))
+        ratio = float(abs(np.prod(s))) if scale_mass else 1.0
         mass_e.text = _fmt(mass * ratio).strip()
         if b.find("mass_center") is not None:
             _set_vec(b, "mass_center", s * _vec(b.findtext("mass_center"), 3, f"{where}/mass_center"))

@@ -148,7 +148,7 @@ def test_uniform_factor_one_changes_nothing():
         np.testing.assert_array_equal([p.location for p in ma.path_points], [p.location for p in mb.path_points])
 
 
-def test_cylinder_inertia_and_segment_lengths():
+def test_segment_lengths_of_the_derived_model():
     """The derived model's segments have the seed's lengths (SPEC §4) measured as defined."""
     m = load_osim(find_model_file("macaque-arm/macaque-arm.osim"))
     humerus = np.linalg.norm(sc.joint_centre(m, "shoulder") - sc.joint_centre(m, "elbow"))
@@ -158,3 +158,23 @@ def test_cylinder_inertia_and_segment_lengths():
     path = find_model_file("macaque-arm/macaque-arm.osim")
     assert sc.mesh_extent(path, "ulna") == pytest.approx(0.119, abs=1e-9)   # mesh in float32 text
     assert sc.mesh_extent(path, "hand") == pytest.approx(0.064, abs=1e-9)
+
+
+def test_preserving_the_mass_distribution_with_a_subject_mass(ref):
+    """OpenSim's preserveMassDist=True with a final mass: masses keep their proportions and sum
+    to it, inertias × s² × the mass factor (1e-12 relative)."""
+    path = find_model_file("limblab-monkey-arm/monkeyArm_current.osim")
+    tree = sc.scale_tree(sc.read_tree(path), ref["body_factors"], preserve_mass_distribution=True,
+                         final_mass=ref["preserved_final_mass"])
+    model = parse_osim(sc.tree_text(tree), "preserved")
+    total = 0.0
+    for b in model.bodies:
+        if b.name not in ref["preserved_bodies"]:
+            continue
+        r = ref["preserved_bodies"][b.name]
+        assert b.mass == pytest.approx(r["mass"], rel=1e-12, abs=1e-15), b.name
+        i6 = np.array([b.inertia[0, 0], b.inertia[1, 1], b.inertia[2, 2],
+                       b.inertia[0, 1], b.inertia[0, 2], b.inertia[1, 2]])
+        np.testing.assert_allclose(i6, r["inertia"], rtol=1e-12, atol=1e-20, err_msg=b.name)
+        total += b.mass
+    assert total == pytest.approx(ref["preserved_final_mass"], rel=1e-12)

@@ -203,9 +203,9 @@ def body_text(body: dict, derivation: dict) -> str:
         "(test_macaque_arm.py keeps it equal).",
         "# Joints = the scaled model's coordinates with P Table A.1's limits (rad).",
         "# MTUs: the 21 P Table 2.5 muscles take its F_max, l_opt and pennation; the model's names",
-        "#   for them are in derivation.yaml (tricep_sho = the seed's tricep medial; "
-        + ", ".join(split) + " share",
-        "#   latissimus dorsi's / pectoralis major's row with F_max split equally between the parts).",
+        "#   for them are in derivation.yaml (tricep_sho = the seed's tricep medial;",
+        "#   " + ", ".join(split) + " share",
+        "#   latissimus dorsi's / pectoralis major's row, F_max split equally between the parts).",
         "#   Their tendon slack lengths are fitted (operating-range fit, docs/macaque-arm.md);",
         "#   the other 18 keep the scaled model's parameters (l_s fitted only where it left l̃M",
         "#   outside [0.6, 1.4] on the reach workspace).",
@@ -213,7 +213,7 @@ def body_text(body: dict, derivation: dict) -> str:
         "#   deltoid (biceps' row), ext_carpi_rad_longus / ext_carp_rad_brevis → ext_carpi_radialis,",
         "#   the forearm muscles named in Table 3.3 → their row; null = no row (zero weight).",
     ]
-    return "\n".join(lines) + "\n" + yaml.safe_dump(body, sort_keys=False, width=100)
+    return "\n".join(lines) + "\n" + yaml.safe_dump(body, sort_keys=False, width=100, allow_unicode=True)
 
 
 def report_markdown(report: dict, summary: dict, derivation: dict) -> str:
@@ -295,8 +295,9 @@ def main(argv: list[str] | None = None) -> None:
         body, report = fit_body(derivation, models)
         root = repo_root()
         bodies = root / "ros2_ws/src/neuromuscular_common/neuromuscular_common/bodies"
-        (bodies / f"{derivation['name']}.yaml").write_text(body_text(body, derivation))
-        (root / "docs" / "macaque-arm.md").write_text(report_markdown(report, summary, derivation))
+        (bodies / f"{derivation['name']}.yaml").write_text(body_text(body, derivation), encoding="utf-8")
+        (root / "docs" / "macaque-arm.md").write_text(report_markdown(report, summary, derivation),
+                                                      encoding="utf-8")
         print(f"wrote {bodies / (derivation['name'] + '.yaml')} and docs/macaque-arm.md")
 
 

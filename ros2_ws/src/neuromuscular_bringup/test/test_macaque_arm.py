@@ -55,8 +55,8 @@ def test_the_model_file_is_what_the_derivation_makes(derivation):
 def test_the_body_file_is_what_the_generator_makes(derivation, generated):
     body, _ = generated
     path = load_body("macaque-arm").path
-    assert yaml.safe_load(path.read_text()) == body
-    assert path.read_text() == ma.body_text(body, derivation)
+    assert yaml.safe_load(path.read_text(encoding="utf-8")) == body
+    assert path.read_text(encoding="utf-8") == ma.body_text(body, derivation)
 
 
 def test_joint_names_equal_limblab_arms_and_limits_are_table_a1(derivation):
@@ -93,7 +93,7 @@ def test_table_2_5_muscles_take_its_parameters_and_the_others_the_scaled_models(
     assert sum(1 for m in body.muscles if m.name in table) == 24        # 21 muscles, 24 MTUs
     by_name = {m.name: m for m in model.muscles}
     for m in body.muscles:
-        raw = next(x for x in yaml.safe_load(body.path.read_text())["muscles"]["list"] if x["name"] == m.name)
+        raw = next(x for x in yaml.safe_load(body.path.read_text(encoding="utf-8"))["muscles"]["list"] if x["name"] == m.name)
         if m.name in table:
             row = table[m.name]
             assert raw["max_isometric_force"] == pytest.approx(row["f_max_n"] / row.get("parts", 1))
@@ -102,7 +102,7 @@ def test_table_2_5_muscles_take_its_parameters_and_the_others_the_scaled_models(
         else:
             assert raw["optimal_fibre_length"] == by_name[m.name].optimal_fiber_length
             assert raw["max_isometric_force"] == by_name[m.name].max_isometric_force
-    lat = [x for x in yaml.safe_load(body.path.read_text())["muscles"]["list"] if x["name"].startswith("lat_dorsi")]
+    lat = [x for x in yaml.safe_load(body.path.read_text(encoding="utf-8"))["muscles"]["list"] if x["name"].startswith("lat_dorsi")]
     assert sum(x["max_isometric_force"] for x in lat) == pytest.approx(126.0)
 
 
@@ -119,7 +119,7 @@ def test_every_mtu_keeps_its_normalized_fibre_length_in_the_band(derivation):
     """Over an independent Latin hypercube of the reach workspace (another seed than the fit's,
     plus the corners): rigid tendon and the elastic static equilibrium at the derivation's
     activations. The bisections stop at 1e-12 l_opt; the band is checked as is."""
-    raw = yaml.safe_load(load_body("macaque-arm").path.read_text())["muscles"]["list"]
+    raw = yaml.safe_load(load_body("macaque-arm").path.read_text(encoding="utf-8"))["muscles"]["list"]
     params = MTUParameters(
         max_isometric_force=np.array([m["max_isometric_force"] for m in raw]),
         optimal_fibre_length=np.array([m["optimal_fibre_length"] for m in raw]),
