@@ -221,7 +221,10 @@ def fit_model(name: str, max_length_ratio: float | None = None) -> dict:
                 "arm_weight": ARM_WEIGHT, "select_m": SELECT.tolist(),
                 "max_degree": MAX_DEGREE, "max_terms": MAX_TERMS,
                 "wrap_failure_jump_m": WRAP_FAILURE, "outlier_m": OUTLIER,
-                "max_length_ratio": max_length_ratio},
+                "max_length_ratio": max_length_ratio,
+                "length_limits_m": None if max_length_ratio is None else {
+                    mu: float(max_length_ratio * np.median(train["lengths"][:, k]))
+                    for k, mu in enumerate(meta["muscles"])}},
         "coordinates": coords,
         "range_min": lo.tolist(),
         "range_max": hi.tolist(),

@@ -15,6 +15,7 @@ Muscles that do not meet the targets with a polynomial of the capped degree have
 bound in EXCEPTIONS with the reason; each bound is the achieved error × 1.1 rounded up to
 0.1 mm, so a worse fit fails.
 """
+import json
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ from muscle_model.path_surrogate import (DATA_DIR, PathSurrogate, available_mode
                                          total_degree_exponents)
 
 HELDOUT = Path(__file__).resolve().parent / "data" / "paths"
-MODELS = ("limblab-monkey-arm", "opensim-arm26")
+MODELS = ("limblab-monkey-arm", "opensim-arm26", "macaque-arm")
 # (length RMS, length max, moment-arm RMS, moment-arm max), m
 TARGET = (0.5e-3, 2e-3, 1e-3, 3e-3)
 S_BOUND = 10.0  # m, bound on Σ_t |a_t| of every piece (test_moment_arms_are_minus_...)
@@ -36,6 +37,8 @@ _SHOULDER = ("wrapping switches (surfaces the path starts or stops touching, or 
 _ELBOW_AND_SHOULDER = _SHOULDER + " (4-5 spanning coordinates, degree capped at 8-10 by terms)"
 _SEVERAL = (_SHOULDER + "; the largest switches of the model: validation is best at degree 3 "
             "and higher degrees oscillate between the switches")
+_WRIST = ("moment-arm maximum only, at a few poses: the path's wrapping over the radius' wrist "
+          "tori switches along surfaces in the 4-D elbow-forearm-wrist space (no split)")
 # (model, muscle): ((length RMS, length max, moment-arm RMS, moment-arm max) m, reason);
 # comment: achieved on the self-consistent held-out poses, mm
 EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {
@@ -53,6 +56,19 @@ EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]]
     ("limblab-monkey-arm", "teres_major"): ((0.0005, 0.002, 0.001, 0.0073), _SHOULDER),  # 0.200 1.316 0.888 6.576 mm
     ("limblab-monkey-arm", "teres_minor"): ((0.0005, 0.002, 0.001, 0.0045), _SHOULDER),  # 0.232 1.461 0.488 4.041 mm
     ("limblab-monkey-arm", "tricep_lon"): ((0.0005, 0.0023, 0.001, 0.0073), _ELBOW_AND_SHOULDER),  # 0.226 2.037 0.812 6.548 mm
+    # macaque-arm: the limblab paths scaled (models/macaque-arm), sampled over the seed's
+    # Table A.1 ranges (shoulder adduction to +90°, 40° more than the .osim's)
+    ("macaque-arm", "bicep_lh"): ((0.0005, 0.002, 0.001, 0.0039), _ELBOW_AND_SHOULDER),  # 0.207 0.876 0.524 3.531 mm
+    ("macaque-arm", "bicep_sh"): ((0.0005, 0.0025, 0.0013, 0.0089), _ELBOW_AND_SHOULDER),  # 0.426 2.247 1.110 8.047 mm
+    ("macaque-arm", "deltoid_ant"): ((0.0005, 0.0021, 0.0011, 0.0071), _SHOULDER),  # 0.304 1.880 0.981 6.401 mm
+    ("macaque-arm", "deltoid_med"): ((0.0005, 0.002, 0.001, 0.0071), _SHOULDER),  # 0.237 1.237 0.833 6.423 mm
+    ("macaque-arm", "dorsoepitrochlearis"): ((0.001, 0.008, 0.0031, 0.0373), _ELBOW_AND_SHOULDER),  # 0.842 7.215 2.802 33.877 mm
+    ("macaque-arm", "ext_carp_rad_brevis"): ((0.0005, 0.002, 0.001, 0.0052), _WRIST),  # 0.034 0.286 0.212 4.713 mm
+    ("macaque-arm", "ext_digitorum"): ((0.0005, 0.002, 0.001, 0.0034), _WRIST),  # 0.037 0.279 0.218 3.035 mm
+    ("macaque-arm", "pectoralis_sup"): ((0.0005, 0.0029, 0.002, 0.0176), _SHOULDER),  # 0.365 2.566 1.815 15.997 mm
+    ("macaque-arm", "pectoralis_inf"): ((0.0005, 0.0038, 0.0025, 0.0262), _SHOULDER),  # 0.387 3.446 2.250 23.816 mm
+    ("macaque-arm", "teres_major"): ((0.0005, 0.0024, 0.0015, 0.0153), _SHOULDER),  # 0.219 2.120 1.288 13.868 mm
+    ("macaque-arm", "tricep_lon"): ((0.0005, 0.0025, 0.0012, 0.0109), _ELBOW_AND_SHOULDER),  # 0.253 2.240 1.076 9.890 mm
 }
 # Held-out poses where OpenSim's computeMomentArm is not the central difference of its own
 # getLength (> 1 mm): wrap-surface solutions whose force direction is not the length's
@@ -72,6 +88,16 @@ INCONSISTENT = {
     ("limblab-monkey-arm", "tricep_lat"): 208,
     ("limblab-monkey-arm", "tricep_lon"): 173,
     ("limblab-monkey-arm", "tricep_sho"): 162,
+    ("macaque-arm", "bicep_lh"): 5,
+    ("macaque-arm", "bicep_sh"): 8,
+    ("macaque-arm", "deltoid_med"): 9,
+    ("macaque-arm", "ext_carpi_ulnaris"): 1,
+    ("macaque-arm", "flex_digit_profundus"): 99,
+    ("macaque-arm", "palmaris_longus"): 106,
+    ("macaque-arm", "supraspinatus"): 13,
+    ("macaque-arm", "tricep_lat"): 262,
+    ("macaque-arm", "tricep_lon"): 202,
+    ("macaque-arm", "tricep_sho"): 183,
     ("opensim-arm26", "TRIlong"): 147,
     ("opensim-arm26", "BIClong"): 5}
 # Length (RMS, max) bounds on *all* held-out poses, where above the targets (m), comment
@@ -86,13 +112,37 @@ LENGTH_ALL_POSES = {
     ("limblab-monkey-arm", "lat_dorsi_inf"): (0.0056, 0.0209),  # 5.000 18.991 mm
     ("limblab-monkey-arm", "pectoralis_inf"): (0.0005, 0.0023),  # 0.313 2.004 mm
     ("limblab-monkey-arm", "tricep_lon"): (0.0005, 0.0023),  # 0.281 2.037 mm
+    ("macaque-arm", "bicep_sh"): (0.0005, 0.0025),  # 0.426 2.247 mm
+    ("macaque-arm", "dorsoepitrochlearis"): (0.001, 0.008),  # 0.842 7.215 mm
+    ("macaque-arm", "pectoralis_sup"): (0.0005, 0.0029),  # 0.365 2.566 mm
+    ("macaque-arm", "pectoralis_inf"): (0.0005, 0.0038),  # 0.387 3.446 mm
+    ("macaque-arm", "teres_major"): (0.0005, 0.0024),  # 0.219 2.120 mm
+    ("macaque-arm", "tricep_lon"): (0.0005, 0.0025),  # 0.303 2.240 mm
 }
-TRICEP_LAT_WRAP_FAILURE = 0.4706087506517873  # rad, elbow_flexion (path_samples scan)
+# elbow_flexion (rad) below which OpenSim wraps tricep_lat the wrong way (path_samples scan);
+# macaque-arm is the limblab arm scaled (models/macaque-arm), the failure moves with the scale
+WRAP_FAILURES = {("macaque-arm", "tricep_lat"): 83, ("macaque-arm", "tricep_lon"): 10}
+TRICEP_LAT_WRAP_FAILURE = {"limblab-monkey-arm": 0.4706087506517873,
+                           "macaque-arm": 0.5657714229371946}
 
 
 def _heldout(model):
+    """The held-out set, with ``failed`` (poses, muscles): OpenSim wrapping failures by the
+    fit's own rule (``fit.length_limits_m`` of the coefficients: l_MT above max_length_ratio ×
+    the muscle's median training l_MT; none for models fitted without it)."""
     with np.load(HELDOUT / f"{model}_heldout.npz", allow_pickle=False) as d:
-        return {k: d[k] for k in d.files}
+        data = {k: d[k] for k in d.files}
+    limits = json.loads((DATA_DIR / f"{model}.json").read_text())["fit"].get("length_limits_m")
+    lengths = data["lengths"]
+    data["failed"] = np.zeros(lengths.shape, bool)
+    if limits:
+        data["failed"] = lengths > np.array([limits[str(m)] for m in data["muscles"]])
+    return data
+
+
+def _compared(data, m):
+    """Poses where muscle m is compared with the targets: OpenSim self-consistent, not failed."""
+    return data["consistent"][:, m] & ~data["failed"][:, m]
 
 
 @pytest.fixture(scope="module", params=MODELS)
@@ -132,7 +182,7 @@ def test_errors_against_heldout_opensim(fitted):
     failures = []
     for m, name in enumerate(surrogate.muscles):
         bound, _why = EXCEPTIONS.get((model, name), (TARGET, ""))
-        err = _errors(surrogate, data, lengths, arms, m, data["consistent"][:, m])
+        err = _errors(surrogate, data, lengths, arms, m, _compared(data, m))
         if any(e > b for e, b in zip(err, bound)):
             failures.append(f"{name}: " + " ".join(f"{e * 1e3:.3f}" for e in err)
                             + " mm > " + " ".join(f"{b * 1e3:.3f}" for b in bound))
@@ -145,8 +195,22 @@ def test_exceptions_are_needed(fitted):
     for (mdl, name), _ in EXCEPTIONS.items():
         if mdl == model:
             m = surrogate.muscles.index(name)
-            err = _errors(surrogate, data, lengths, arms, m, data["consistent"][:, m])
+            err = _errors(surrogate, data, lengths, arms, m, _compared(data, m))
             assert any(e > t for e, t in zip(err, TARGET)), name
+
+
+def test_wrapping_failures_are_the_documented_ones(fitted):
+    """Held-out poses left out as OpenSim wrapping failures (l_MT > max_length_ratio × median):
+    macaque-arm's tricep_lat below elbow_flexion 0.5658 (the limblab failure, scaled) and
+    tricep_lon at poses of the seed's wider shoulder adduction (l_MT 0.2-1.3 m against
+    0.07-0.15 m); the surrogate there stays on the physical branch (≤ 0.16 m)."""
+    model, surrogate, data, lengths, _ = fitted
+    counts = {(model, n): int(data["failed"][:, m].sum()) for m, n in enumerate(surrogate.muscles)
+              if data["failed"][:, m].any()}
+    assert counts == {k: v for k, v in WRAP_FAILURES.items() if k[0] == model}
+    for (_, name) in counts:
+        m = surrogate.muscles.index(name)
+        assert np.all(lengths[data["failed"][:, m], m] < 0.16)
 
 
 def test_opensim_inconsistent_poses_are_the_documented_ones(fitted):
@@ -162,10 +226,10 @@ def test_lengths_on_all_heldout_poses(fitted):
     model, surrogate, data, lengths, arms = fitted
     failures = []
     for m, name in enumerate(surrogate.muscles):
-        poses = slice(None)
-        if (model, name) == ("limblab-monkey-arm", "tricep_lat"):
-            poses = data["poses"][:, surrogate.coordinates.index("elbow_flexion")] \
-                > TRICEP_LAT_WRAP_FAILURE
+        poses = ~data["failed"][:, m]
+        if name == "tricep_lat" and model in TRICEP_LAT_WRAP_FAILURE:
+            poses &= data["poses"][:, surrogate.coordinates.index("elbow_flexion")] \
+                > TRICEP_LAT_WRAP_FAILURE[model]
         err = _errors(surrogate, data, lengths, arms, m, poses)[:2]
         bound = LENGTH_ALL_POSES.get((model, name), TARGET[:2])
         if any(e > b for e, b in zip(err, bound)):
@@ -173,18 +237,21 @@ def test_lengths_on_all_heldout_poses(fitted):
     assert not failures, "\n".join(failures)
 
 
-def test_tricep_lat_wrapping_failure_is_not_reproduced():
-    """Below elbow_flexion 0.4706 rad OpenSim 4.6 wraps tricep_lat the wrong way round its
-    cylinder (l_MT 0.7-1.16 m against 0.117 m just above); the surrogate continues the
-    physical branch (0.114-0.117 m on these poses: the ≈ 18 mm moment arm over ≤ 0.12 rad)."""
-    surrogate = load_path_surrogate("limblab-monkey-arm")
-    data = _heldout("limblab-monkey-arm")
+@pytest.mark.parametrize("model, physical", [("limblab-monkey-arm", (0.110, 0.120)),
+                                             ("macaque-arm", (0.092, 0.100))])
+def test_tricep_lat_wrapping_failure_is_not_reproduced(model, physical):
+    """Below elbow_flexion 0.4706 rad (limblab; 0.5658 scaled) OpenSim 4.6 wraps tricep_lat
+    the wrong way round its cylinder (l_MT 0.6-1.16 m against 0.117 m, 0.097 m scaled, just
+    above); the surrogate continues the physical branch (limblab 0.114-0.117 m on these
+    poses: the ≈ 18 mm moment arm over ≤ 0.12 rad; scaled ≈ 0.84 × that)."""
+    surrogate = load_path_surrogate(model)
+    data = _heldout(model)
     m = surrogate.muscles.index("tricep_lat")
     e = surrogate.coordinates.index("elbow_flexion")
-    below = data["poses"][:, e] <= TRICEP_LAT_WRAP_FAILURE
-    assert below.sum() > 10 and np.all(data["lengths"][below, m] > 0.6)
+    below = data["poses"][:, e] <= TRICEP_LAT_WRAP_FAILURE[model]
+    assert below.sum() > 10 and np.all(data["lengths"][below, m] > 2 * physical[1])
     lengths = surrogate.lengths(data["poses"][below])[:, m]
-    assert np.all((lengths > 0.110) & (lengths < 0.120))
+    assert np.all((lengths > physical[0]) & (lengths < physical[1])), (lengths.min(), lengths.max())
 
 
 def test_non_spanning_moment_arms_are_zero(fitted):

@@ -30,7 +30,8 @@ from arm_dynamics.osim import OsimModel, load_osim, parse_osim
 from arm_dynamics.skeleton import find_model_file, repository_models
 from muscle_model.hill_mtu import MTUParameters
 from muscle_model.operating_range import (MIN_TENDON_SLACK, fit_tendon_slack,
-                                          normalized_fibre_length_range, workspace_poses)
+                                          normalized_fibre_length_range, rigid_normalized_range,
+                                          workspace_poses)
 from muscle_model.path_surrogate import load_path_surrogate
 
 from .osim_bodies import body_description
@@ -171,6 +172,9 @@ def fit_body(derivation: dict, models: Path) -> tuple[dict, dict]:
         m["tendon_slack_length"] = round(float(l_s[i]), 9)
         m["pennation_at_optimal"] = float(params.pennation_at_optimal[i])
     excursion = (l_mt.max(axis=0) - l_mt.min(axis=0)) / params.optimal_fibre_length
+    rigid_given = [rigid_normalized_range(l_mt[:, i], float(params.optimal_fibre_length[i]),
+                                          float(params.height[i]), float(params.tendon_slack_length[i]))
+                   for i in range(params.n)]
     width = band[1] - band[0]
     reasons = []
     for i in range(len(names)):
@@ -184,7 +188,8 @@ def fit_body(derivation: dict, models: Path) -> tuple[dict, dict]:
         else:
             reasons.append(f"l_MT excursion {excursion[i]:.2f} l_opt, widened past {width:.1f} "
                            "by the tendon's stretch under force")
-    report = {"muscles": names, "excursion": excursion.tolist(), "reasons": reasons, "source": [mtu[n]["source"] for n in names],
+    report = {"muscles": names, "excursion": excursion.tolist(), "reasons": reasons,
+              "rigid_unclamped_given": [list(r) for r in rigid_given], "source": [mtu[n]["source"] for n in names],
               "l_opt": params.optimal_fibre_length.tolist(),
               "l_s_given": params.tendon_slack_length.tolist(), "l_s_fitted": fitted.tolist(),
               "l_s_used": l_s.tolist(), "used_fit": use_fit.tolist(),
@@ -246,8 +251,8 @@ def report_markdown(report: dict, summary: dict, derivation: dict) -> str:
             f"{', '.join(str(a) for a in report['activations'])} (Millard 2012 curves). "
             f"Band kept: [{lo}, {hi}]. 'given' l_s is the seed's (Table 2.5) or the scaled model's.",
             "",
-            "| muscle | parameters from | l_opt (cm) | l_MT excursion / l_opt | l_s given (cm) | l_s fitted (cm) | l_s used (cm) | l̃M range with given l_s | l̃M range with used l_s | in band |",
-            "|---|---|---|---|---|---|---|---|---|---|"]
+            "| muscle | parameters from | l_opt (cm) | l_MT excursion / l_opt | l_s given (cm) | l_s fitted (cm) | l_s used (cm) | rigid estimate, given l_s, no l_min | l̃M range with given l_s | l̃M range with used l_s | in band |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     outside = []
     for i, n in enumerate(report["muscles"]):
         rg, ru = report["range_given"][i], report["range_used"][i]
@@ -258,7 +263,13 @@ def report_markdown(report: dict, summary: dict, derivation: dict) -> str:
         out.append(f"| {n} | {src} | {report['l_opt'][i] * 100:.2f} | {report['excursion'][i]:.2f} | "
                    f"{report['l_s_given'][i] * 100:.2f} | "
                    f"{report['l_s_fitted'][i] * 100:.2f} | {report['l_s_used'][i] * 100:.2f} | "
+                   f"{report['rigid_unclamped_given'][i][0]:.2f}–{report['rigid_unclamped_given'][i][1]:.2f} | "
                    f"{rg[0]:.3f}–{rg[1]:.3f} | {ru[0]:.3f}–{ru[1]:.3f} | {'yes' if ok else 'NO'} |")
+    table = [i for i, src in enumerate(report["source"]) if src == "table_2_5"]
+    given_out = [report["muscles"][i] for i in table
+                 if report["range_given"][i][0] < lo or report["range_given"][i][1] > hi]
+    out += ["", f"With Table 2.5's own l_s, {len(given_out)} of its {len(table)} MTUs leave the band: "
+            + ", ".join(given_out) + "."]
     out += ["", "l̃M never goes below 0.5 (the fibre's minimum length l_min = 0.5 l_opt, SPEC §4), so "
             "a range that reaches 0.500 is clamped there. l_s fitted = the l_s that centres the "
             "range (rigid and elastic) on 1.0 (`muscle_model.operating_range.fit_tendon_slack`); "

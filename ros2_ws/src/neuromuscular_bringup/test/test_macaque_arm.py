@@ -33,7 +33,7 @@ OUTSIDE_BAND: dict[str, str] = {
                       "l_s = 1 mm, min 0.58)",
     "teres_major": _EXCURSION + " (0.82)",
     "teres_minor": _EXCURSION + " (1.14)",
-    "tricep_lon": _EXCURSION + " (1.54)",
+    "tricep_lon": _EXCURSION + " (1.98)",
 }
 
 
