@@ -158,3 +158,22 @@ def test_nmloop_lists_and_inspects_the_body():
     for name, m in out["muscles"].items():
         assert m["length"] == lengths[paths.muscles.index(name)]
         assert 0.5 <= m["norm_fibre_length_rigid"] and set(m["moment_arms"]) == set(body.joint_names)
+
+
+def test_the_body_runs_the_whole_chain_in_process(tmp_path):
+    """excitation → 39 Hill MTUs → the scaled skeleton → afferents → spinal map, 50 ms from a
+    reach-workspace pose, with a constant excitation of 0.05: finite states, 7 joints."""
+    from neuromuscular_bringup.inprocess import run_inprocess
+    from neuromuscular_bringup.scenarios import load_scenario
+    scenario = tmp_path / "macaque-smoke.yaml"
+    scenario.write_text(yaml.safe_dump({
+        "description": "macaque-arm smoke run", "body": "macaque-arm",
+        "controller": "excitation_pattern", "roles": ["plant", "muscles", "sensors", "cns", "mapper"],
+        "step_size": 0.001, "duration": 0.05,
+        "parameters": {"arm_dynamics": {"initial_position": [0.0, 0.0, 0.3, 1.2, 0.0, 0.0, 0.0],
+                                        "initial_velocity": [0.0] * 7},
+                       "cns_controller": {"excitation": [0.05] * 39}},
+        "cases": {1: {"description": "constant excitation"}}}), encoding="utf-8")
+    js = run_inprocess(load_scenario(str(scenario))).joints()
+    assert js.names == load_body("macaque-arm").joint_names and len(js.stamps_ns) == 51
+    assert np.all(np.isfinite(js.position)) and np.all(np.isfinite(js.velocity))
