@@ -250,6 +250,11 @@ def report_markdown(report: dict, summary: dict, derivation: dict) -> str:
             "rigid-tendon fibre length and the elastic-tendon static equilibrium at activations "
             f"{', '.join(str(a) for a in report['activations'])} (Millard 2012 curves). "
             f"Band kept: [{lo}, {hi}]. 'given' l_s is the seed's (Table 2.5) or the scaled model's.",
+            "", "Reach workspace (rad; chosen: P Fig. 2.12-2.13 centre-out moves shoulder and elbow "
+            "flexion, P Fig. 3.2 reach-grasp-return shoulder adduction and flexion, elbow flexion "
+            "and pronation, the wrist locked): "
+            + ", ".join(f"{c} [{a:g}, {b:g}]" for c, (a, b) in derivation["reach_workspace"].items())
+            + ". Scenarios that reach farther should widen it and regenerate.",
             "",
             "| muscle | parameters from | l_opt (cm) | l_MT excursion / l_opt | l_s given (cm) | l_s fitted (cm) | l_s used (cm) | rigid estimate, given l_s, no l_min | l̃M range with given l_s | l̃M range with used l_s | in band |",
             "|---|---|---|---|---|---|---|---|---|---|---|"]

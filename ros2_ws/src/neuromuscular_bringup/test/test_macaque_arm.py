@@ -48,8 +48,11 @@ def generated(derivation):
 
 
 def test_the_model_file_is_what_the_derivation_makes(derivation):
-    text, _ = ma.make_model(derivation, repository_models())
+    import json
+    text, summary = ma.make_model(derivation, repository_models())
     assert find_model_file(derivation["model_file"]).read_text(encoding="utf-8") == text
+    committed = json.loads((repository_models() / "macaque-arm" / "scale_factors.json").read_text())
+    assert committed == json.loads(json.dumps(summary))
 
 
 def test_the_body_file_is_what_the_generator_makes(derivation, generated):
@@ -57,6 +60,15 @@ def test_the_body_file_is_what_the_generator_makes(derivation, generated):
     path = load_body("macaque-arm").path
     assert yaml.safe_load(path.read_text(encoding="utf-8")) == body
     assert path.read_text(encoding="utf-8") == ma.body_text(body, derivation)
+
+
+def test_the_docs_table_is_what_the_generator_makes(derivation, generated):
+    import json
+    _, report = generated
+    models = repository_models()
+    summary = json.loads((models / "macaque-arm" / "scale_factors.json").read_text())
+    doc = models.parent / "docs" / "macaque-arm.md"
+    assert doc.read_text(encoding="utf-8") == ma.report_markdown(report, summary, derivation)
 
 
 def test_joint_names_equal_limblab_arms_and_limits_are_table_a1(derivation):
