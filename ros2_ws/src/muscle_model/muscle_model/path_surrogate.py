@@ -60,6 +60,24 @@ def _compositions(total: int, parts: int) -> list[tuple[int, ...]]:
     return [(e,) + rest for e in range(total + 1) for rest in _compositions(total - e, parts - 1)]
 
 
+def chebyshev_tables(x: np.ndarray, max_degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """T_n(x) and T_n'(x) = n U_{n−1}(x) for n = 0 … ``max_degree``: two arrays
+    (..., max_degree + 1), by the recurrences T_{n+1} = 2x T_n − T_{n−1} (T_0 = 1, T_1 = x)
+    and U_{n+1} = 2x U_n − U_{n−1} (U_0 = 1, U_1 = 2x)."""
+    x = np.asarray(x, dtype=float)
+    t = np.ones(x.shape + (max_degree + 1,))
+    u = np.ones(x.shape + (max_degree + 1,))
+    if max_degree >= 1:
+        t[..., 1] = x
+        u[..., 1] = 2 * x
+    for e in range(2, max_degree + 1):
+        t[..., e] = 2 * x * t[..., e - 1] - t[..., e - 2]
+        u[..., e] = 2 * x * u[..., e - 1] - u[..., e - 2]
+    dt = np.zeros_like(t)
+    dt[..., 1:] = np.arange(1, max_degree + 1) * u[..., :-1]
+    return t, dt
+
+
 def chebyshev_terms(x: np.ndarray, exponents: np.ndarray, derivative: bool = False):
     """Tensor Chebyshev terms Π_j T_{e_tj}(x_j) of scaled coordinates ``x`` (..., n_vars) for
     the degree rows (n_terms, n_vars): (..., n_terms); with ``derivative`` also ∂/∂x_j,
@@ -153,18 +171,46 @@ class PathSurrogate:
                 scale.append((tuple(c_p), tuple(h_p), e.shape[0]))
                 cond.append([self._condition(c) for c in piece.get("conditions", [])])
         self.exponents = np.concatenate(exps)
-        # terms grouped by the scaling of their piece (most share the .osim ranges)
-        groups: dict[tuple, list[np.ndarray]] = {}
-        for (c_p, h_p, n), start in zip(scale, starts):
-            groups.setdefault((c_p, h_p), []).append(np.arange(start, start + n))
-        self._groups = [(np.array(c_p), np.array(h_p), np.concatenate(idx))
-                        for (c_p, h_p), idx in groups.items()]
         self.coefficients = np.concatenate(coefs)
         self._starts = np.asarray(starts)
         self._piece_muscle = np.asarray(piece_muscle)
         self._cond = cond
+        self._conditional = [(k, c) for k, c in enumerate(cond) if c]
         self._membership = np.zeros((len(piece_muscle), len(self.paths)))
         self._membership[np.arange(len(piece_muscle)), piece_muscle] = 1.0
+        self._build_term_tables(scale, starts)
+
+    def _build_term_tables(self, scale: list, starts: list) -> None:
+        """Index arrays for evaluating every term at once (:meth:`_evaluate`).
+
+        A piece's scaling (centre, half-width per coordinate) is one of a few *groups* (most
+        share the .osim ranges). A term's factors are T_e(x_j) over its piece's spanning
+        coordinates j, in increasing j (the product order of :func:`chebyshev_terms`), at most
+        ``n_slots`` of them; unused slots point at a padding coordinate (x = 0, degree 0) whose
+        factor is T_0 = 1 and whose derivative is 0. Factors are gathered by one flat index
+        into the (groups × coordinates+1 × degree+1) Chebyshev table."""
+        n_c, n_t = len(self.coordinates), len(self.exponents)
+        group_of: dict[tuple, int] = {}
+        piece_group = [group_of.setdefault((c_p, h_p), len(group_of)) for c_p, h_p, _ in scale]
+        self._group_center = np.array([c for c, _ in group_of])        # (n_groups, n_c)
+        self._group_half_width = np.array([h for _, h in group_of])
+        sizes = np.diff(np.append(starts, n_t))
+        spans = [np.flatnonzero(np.any(self.exponents[s:s + n] > 0, axis=0))
+                 for s, n in zip(starts, sizes)]
+        n_slots = max(max((len(j) for j in spans), default=1), 1)
+        self._piece_cols = np.full((len(starts), n_slots), n_c)          # n_c: padding
+        for p, js in enumerate(spans):
+            self._piece_cols[p, :len(js)] = js
+        cols = np.repeat(self._piece_cols, sizes, axis=0)               # (n_terms, n_slots)
+        group = np.repeat(piece_group, sizes)[:, None]
+        padded = np.concatenate([self.exponents, np.zeros((n_t, 1), np.int64)], axis=1)
+        degree = np.take_along_axis(padded, cols, axis=1)
+        self._max_degree = int(self.exponents.max(initial=0))
+        # (n_slots, n_terms): slot-major, so that each slot's factors are contiguous
+        self._term_index = ((group * (n_c + 1) + cols) * (self._max_degree + 1) + degree).T.copy()
+        # h_j per slot (1 on padding): ∂/∂q_j = (1/h_j) ∂/∂x_j
+        h = np.concatenate([self._group_half_width, np.ones((len(group_of), 1))], axis=1)
+        self._term_half_width = h[group, cols].T.copy()
 
     @classmethod
     def load(cls, model_or_path: str | Path) -> "PathSurrogate":
@@ -193,7 +239,7 @@ class PathSurrogate:
     def _piece_mask(self, q: np.ndarray) -> np.ndarray:
         """(..., n_pieces): 1 where a piece is in force (all its conditions hold), else 0."""
         mask = np.ones(q.shape[:-1] + (len(self._cond),))
-        for k, conditions in enumerate(self._cond):
+        for k, conditions in self._conditional:
             for j, lo, hi, lower_inclusive, wanted in conditions:
                 above = q[..., j] >= lo if lower_inclusive else q[..., j] > lo
                 inside = above & (q[..., j] <= hi)
@@ -201,6 +247,11 @@ class PathSurrogate:
         return mask
 
     def _evaluate(self, q: np.ndarray, derivative: bool):
+        """l_MT and (with ``derivative``) r = −∂l_MT/∂q at poses q, every term of every muscle
+        at once: the Chebyshev tables T_n(x), T_n'(x) of each scaling group's x = (q − c)/h
+        (:func:`chebyshev_tables`), each term's factors gathered from them, Π_j T_{e_tj}(x_j)
+        and its ∂/∂x_j by prefix and suffix products (no division), Σ_t a_t per piece, and the
+        piece in force per muscle (module doc)."""
         q = np.asarray(q, dtype=float)
         if q.shape[-1] != len(self.coordinates):
             raise ValueError(f"q has {q.shape[-1]} coordinates, {self.model} has "
@@ -208,26 +259,39 @@ class PathSurrogate:
         batch = q.shape[:-1]
         flat = q.reshape(-1, q.shape[-1])
         n_m, n_c = len(self.paths), len(self.coordinates)
+        n_p = len(self._starts)
         lengths = np.empty((flat.shape[0], n_m))
         arms = np.empty((flat.shape[0], n_m, n_c)) if derivative else None
         for s in range(0, flat.shape[0], _CHUNK):
             qs = flat[s:s + _CHUNK]
             mask = self._piece_mask(qs)
-            value = np.empty((len(qs), len(self.exponents)))
-            grad = np.empty((len(qs), n_c, len(self.exponents))) if derivative else None
-            for c_g, h_g, idx in self._groups:
-                x = (qs - c_g) / h_g
-                if derivative:
-                    value[:, idx], g = chebyshev_terms(x, self.exponents[idx], derivative=True)
-                    grad[:, :, idx] = g / h_g[:, None]        # ∂/∂q = (1/h) ∂/∂x
-                else:
-                    value[:, idx] = chebyshev_terms(x, self.exponents[idx])
+            x = (qs[:, None, :] - self._group_center) / self._group_half_width
+            x = np.concatenate([x, np.zeros(x.shape[:-1] + (1,))], axis=-1)   # padding slot
+            t, dt = chebyshev_tables(x, self._max_degree)     # (n, groups, n_c + 1, degree + 1)
+            # factors T_{e_tj}(x_j) of every term, (n, slots, terms)
+            factors = np.take(t.reshape(len(qs), -1), self._term_index, axis=1)
+            n_slots = factors.shape[1]
+            prefix = [np.ones(factors.shape[::2])]          # Π of the factors before slot k
+            for k in range(n_slots - 1):
+                prefix.append(prefix[-1] * factors[:, k])
+            value = prefix[-1] * factors[:, -1]
             pieces = np.add.reduceat(value * self.coefficients, self._starts, axis=-1)
             lengths[s:s + _CHUNK] = (pieces * mask) @ self._membership
             if derivative:
-                dpieces = np.add.reduceat(grad * self.coefficients, self._starts, axis=-1)
-                # dpieces (n, n_c, n_pieces) → (n, n_muscles, n_c); r = −∂l/∂q
-                arms[s:s + _CHUNK] = -np.einsum("ncp,np,pm->nmc", dpieces, mask, self._membership)
+                suffix = [np.ones(factors.shape[::2])]      # Π of the factors after slot k
+                for k in range(n_slots - 1, 0, -1):
+                    suffix.append(suffix[-1] * factors[:, k])
+                suffix = suffix[::-1]
+                d_factors = np.take(dt.reshape(len(qs), -1), self._term_index, axis=1)
+                grad = np.stack([prefix[k] * d_factors[:, k] * suffix[k] for k in range(n_slots)],
+                                axis=1) / self._term_half_width
+                slots = np.add.reduceat(grad * self.coefficients, self._starts,
+                                        axis=-1)                         # (n, slots, pieces)
+                dpieces = np.zeros((len(qs), n_p, n_c + 1))
+                dpieces[:, np.arange(n_p)[:, None], self._piece_cols] = slots.transpose(0, 2, 1)
+                # r = −∂l/∂q of the piece in force: (muscles × pieces) @ (pieces × coordinates)
+                arms[s:s + _CHUNK] = -(self._membership.T
+                                       @ (dpieces[..., :n_c] * mask[..., None]))
         lengths = lengths.reshape(batch + (n_m,))
         if derivative:
             return lengths, arms.reshape(batch + (n_m, n_c))
