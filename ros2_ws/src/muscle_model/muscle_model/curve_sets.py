@@ -4,7 +4,9 @@ A ``CurveSet`` bundles the four curves of SPEC §4 — active force-length f_L, 
 force-length f_PE, tendon force-length f_T, force-velocity f_V and its inverse — with their
 first derivatives, each a plain function of normalized arrays that can be evaluated on its
 own (like OpenSim's curve objects). Force-velocity functions take (ṽ or f, activation);
-Millard's ignore the activation, Thelen's use it.
+Millard's ignore the activation, Thelen's use it. The ``*_with_derivative`` functions return
+(value, derivative) from one evaluation (for Millard's curves one Bézier inversion x → u
+instead of two), for Newton iterations.
 
 ``CURVE_SETS``: ``"thelen2003"`` (:mod:`muscle_model.thelen2003_curves`) and
 ``"millard2012"`` (:mod:`muscle_model.millard2012_curves`), both with OpenSim 4.6 defaults.
@@ -42,6 +44,16 @@ class CurveSet:
     """Left end of the active force-length curve (Millard: 0.4441; Thelen's Gaussian: 0)."""
     tendon_strain_at_one_norm_force: float
     """Tendon strain at F_T = F_max (Millard: 0.049; Thelen FmaxTendonStrain: 0.04)."""
+    active_force_length_with_derivative: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+    passive_force_length_with_derivative: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+    tendon_force_length_with_derivative: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+    force_velocity_with_derivative: Callable[[np.ndarray, np.ndarray],
+                                             tuple[np.ndarray, np.ndarray]]
+
+
+def _with_derivative(value: Curve, derivative: Curve) -> Callable:
+    """(value(x), derivative(x)) of a closed-form curve."""
+    return lambda x: (value(x), derivative(x))
 
 
 THELEN2003 = CurveSet(
@@ -51,7 +63,11 @@ THELEN2003 = CurveSet(
     _thelen.tendon_force_length, _thelen.tendon_force_length_derivative,
     _thelen.force_velocity, _thelen.force_velocity_derivative,
     _thelen.force_velocity_inverse, _thelen.force_velocity_inverse_derivative,
-    0.0, _thelen.DEFAULT.FmaxTendonStrain)
+    0.0, _thelen.DEFAULT.FmaxTendonStrain,
+    _with_derivative(_thelen.active_force_length, _thelen.active_force_length_derivative),
+    _with_derivative(_thelen.passive_force_length, _thelen.passive_force_length_derivative),
+    _with_derivative(_thelen.tendon_force_length, _thelen.tendon_force_length_derivative),
+    _thelen.force_velocity_with_derivative)
 
 MILLARD2012 = CurveSet(
     "millard2012",
@@ -60,7 +76,9 @@ MILLARD2012 = CurveSet(
     _millard.tendon_force_length, _millard.tendon_force_length_derivative,
     _millard.force_velocity, _millard.force_velocity_derivative,
     _millard.muscle_force_velocity_inverse, _millard.muscle_force_velocity_inverse_derivative,
-    0.4441, 0.049)
+    0.4441, 0.049,
+    _millard.active_force_length_with_derivative, _millard.passive_force_length_with_derivative,
+    _millard.tendon_force_length_with_derivative, _millard.force_velocity_with_derivative)
 
 CURVE_SETS: dict[str, CurveSet] = {c.name: c for c in (THELEN2003, MILLARD2012)}
 

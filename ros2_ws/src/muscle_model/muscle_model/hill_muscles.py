@@ -73,9 +73,6 @@ TENDONS = ("rigid", "elastic", "auto")
 RESIDUAL_TOL = 1e-9            # |R|/F_max at which the backward-Euler root is accepted
 LENGTH_TOL = 1e-10             # bracket width / l_opt at which it is accepted
 MAX_ITERATIONS = 60
-LOCAL_BRACKET = 2.0            # local bracket half-width, in v_max l_opt Δt
-GRID = 15                      # residual points per bracketing call
-GRID_PASSES = 2                # bracketing calls (each shrinks the bracket 16×) before Illinois
 
 
 def _subset(params: MTUParameters, index: np.ndarray) -> MTUParameters:
@@ -101,29 +98,54 @@ def backward_euler_residual(l_mt: np.ndarray, fibre_length: np.ndarray,
     return (tendon_force(l_mt, l, params, c) - f_m * cos_a) / params.max_isometric_force
 
 
-def _grid(lo: np.ndarray, hi: np.ndarray, points: int, ends: bool) -> np.ndarray:
-    """Equally spaced fibre lengths across [lo, hi], shape (points, n): with or without the
-    ends."""
-    j = np.arange(points)[:, None]
-    return lo + (hi - lo) * ((j / (points - 1)) if ends else ((j + 1) / (points + 1)))
+def backward_euler_residual_and_slope(l_mt: np.ndarray, fibre_length: np.ndarray,
+                                      previous_fibre_length: np.ndarray, activation: np.ndarray,
+                                      dt: float, params: MTUParameters
+                                      ) -> tuple[np.ndarray, np.ndarray]:
+    """R(l)/F_max of :func:`backward_euler_residual` and its derivative dR/dl /F_max (1/m).
 
+    With l̃ = l/l_opt, ṽ = (l − l_prev)/(Δt v_max l_opt), l_T = l_MT − l cos α and
+    (constant height h) d(l cos α)/dl = 1/cos α, d cos α/dl = sin²α/(l cos α):
 
-def _first_sign_change(x: np.ndarray, r: np.ndarray):
-    """Per column, the first pair of neighbours with r > 0 then r ≤ 0 (given r[0] > 0 and
-    r[-1] ≤ 0): (lo, hi, r_lo, r_hi)."""
-    i = np.argmax(r[1:] <= 0.0, axis=0)
-    col = np.arange(x.shape[1])
-    return x[i, col], x[i + 1, col], r[i, col], r[i + 1, col]
+        R  = f_T(l_T/l_s) − g cos α,     g = a f_L(l̃) f_V(ṽ, a) + f_PE(l̃)
+        R' = −f_T'/(l_s cos α) − g' cos α − g sin²α/(l cos α),
+        g' = (a f_L' f_V + f_PE')/l_opt + a f_L f_V'/(Δt v_max l_opt).
+
+    Valid for l above the pennation cap (l > h/sin α_max, which l ≥ l_min guarantees)."""
+    c = params.curves
+    l = np.asarray(fibre_length, dtype=float)
+    a = np.asarray(activation, dtype=float)
+    l_opt = params.optimal_fibre_length
+    sin_a = params.height / l
+    cos_a = np.sqrt(1.0 - sin_a ** 2)
+    l_n = l / l_opt
+    dv_dl = 1.0 / (dt * params.max_velocity)            # dṽ/dl
+    v_n = (l - previous_fibre_length) * dv_dl
+    lt_n = (np.asarray(l_mt, dtype=float) - l * cos_a) / params.tendon_slack_length
+    f_l, df_l = c.active_force_length_with_derivative(l_n)
+    f_pe, df_pe = c.passive_force_length_with_derivative(l_n)
+    f_v, df_v = c.force_velocity_with_derivative(v_n, a)
+    f_t, df_t = c.tendon_force_length_with_derivative(lt_n)
+    g = a * f_l * f_v + f_pe
+    dg = (a * df_l * f_v + df_pe) / l_opt + a * f_l * df_v * dv_dl
+    residual = f_t - g * cos_a
+    slope = (-df_t / (params.tendon_slack_length * cos_a)
+             - dg * cos_a - g * sin_a ** 2 / (l * cos_a))
+    return residual, slope
 
 
 def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndarray,
-                                activation: np.ndarray, dt: float,
-                                params: MTUParameters) -> np.ndarray:
+                                activation: np.ndarray, dt: float, params: MTUParameters,
+                                previous_velocity: np.ndarray | None = None) -> np.ndarray:
     """l_M,k+1 of one backward-Euler step of the elastic-tendon MTU (m); see the module doc.
 
-    The residual's cost is mostly per call (the Bézier curves' x → u iteration), not per
-    point, so the root is bracketed by grids of ``GRID`` points per call (vectorized over
-    muscles and points), then polished by Illinois regula falsi.
+    Safeguarded Newton on R(l) (:func:`backward_euler_residual_and_slope`), vectorized over
+    muscles: the bracket [l_min, l_slack] (R(l_min) > 0 unless the fibre stays at l_min,
+    R(l_slack) ≤ 0) narrows with the sign of every residual; the first iterate is the warm
+    start l_prev + Δt l̇_prev (l̇_prev: ``previous_velocity``, 0 if not given); a Newton step
+    that leaves the bracket, does not halve the previous step (a cycle about a kink of R') or
+    comes from a slope that is not negative is replaced by bisection.
+    Stops at |R| ≤ RESIDUAL_TOL F_max or a bracket of LENGTH_TOL l_opt.
     """
     l_mt = np.asarray(l_mt, dtype=float)
     l_prev = np.asarray(previous_fibre_length, dtype=float)
@@ -131,70 +153,42 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
     l_min = params.minimum_fibre_length
     along = np.maximum(l_mt - params.tendon_slack_length, 0.0)
     l_slack = np.maximum(pennation.fibre_length_from_along_tendon(along, params.height), l_min)
-
-    def residual(l):
-        return backward_euler_residual(l_mt, l, l_prev, a, dt, params)
-
-    width = LOCAL_BRACKET * params.max_velocity * dt
-    lo = np.clip(l_prev - width, l_min, l_slack)
-    hi = np.clip(l_prev + width, l_min, l_slack)
-    x = _grid(lo, hi, GRID + 2, ends=True)
-    r = residual(x)
-    below, above = r[0] <= 0.0, r[-1] > 0.0     # no sign change in the local bracket
-    if np.any(below | above):
-        # widen: [l_min, lo] or [hi, l_slack] (R(l_slack) ≤ 0 always: F_T = 0 there)
-        wide = _grid(np.where(below, l_min, np.where(above, hi, lo)),
-                     np.where(below, lo, np.where(above, l_slack, hi)), GRID + 2, ends=True)
-        r_wide = residual(wide)
-        x = np.where(below | above, wide, x)
-        r = np.where(below | above, r_wide, r)
-    at_min = r[0] <= 0.0               # even l_min: F_T ≤ F_MT cos α → the fibre stays there
-    r[-1] = np.minimum(r[-1], 0.0)
-    r[0] = np.where(at_min, 1.0, r[0])
-    lo, hi, r_lo, r_hi = _first_sign_change(x, r)
-    for _ in range(GRID_PASSES - 1):
-        x = _grid(lo, hi, GRID, ends=False)
-        lo, hi, r_lo, r_hi = _first_sign_change(np.concatenate([lo[None], x, hi[None]]),
-                                                np.concatenate([r_lo[None], residual(x),
-                                                                r_hi[None]]))
+    v_prev = np.zeros_like(l_prev) if previous_velocity is None else previous_velocity
+    x = np.clip(l_prev + dt * v_prev, l_min, l_slack)
+    # one call for both: R at l_min (is the fibre held there?) and at the warm start
+    r_both, dr_both = backward_euler_residual_and_slope(l_mt, np.stack([l_min, x]), l_prev, a,
+                                                        dt, params)
+    at_min = r_both[0] <= 0.0           # even l_min: F_T ≤ F_MT cos α → the fibre stays there
+    r, dr = r_both[1], dr_both[1]
+    lo, hi = l_min.copy(), l_slack.copy()
     tol_l = LENGTH_TOL * params.optimal_fibre_length
-    result = np.where(at_min, l_min, 0.5 * (lo + hi))
-    done = at_min | (hi - lo <= tol_l) | (np.abs(r_lo) <= RESIDUAL_TOL)
-    result = np.where(~at_min & (np.abs(r_lo) <= RESIDUAL_TOL), lo, result)
-    side = np.zeros(lo.shape)           # Illinois: +1 lo moved last, −1 hi moved last
-    gap_before = np.full(lo.shape, np.inf)      # the bracket one iteration earlier
+    result = np.where(at_min, l_min, x)
+    done = at_min.copy()
+    previous_step = np.full(x.shape, np.inf)
     for _ in range(MAX_ITERATIONS):
+        hit = np.abs(r) <= RESIDUAL_TOL
+        result = np.where(~done & hit, x, result)
+        done = done | hit
+        positive = r > 0.0
+        lo, hi = np.where(positive, np.maximum(lo, x), lo), np.where(positive, hi,
+                                                                    np.minimum(hi, x))
+        narrow = ~done & (hi - lo <= tol_l)
+        result = np.where(narrow, 0.5 * (lo + hi), result)
+        done = done | narrow
         if np.all(done):
             break
-        gap = hi - lo
-        denom = r_lo - r_hi
-        x = np.where(denom > 0.0, lo + gap * r_lo / np.where(denom > 0.0, denom, 1.0),
-                     0.5 * (lo + hi))
-        x = np.clip(x, lo, hi)
-        r_x = residual(x)
-        positive = r_x > 0.0
-        new_lo, new_hi = np.where(positive, x, lo), np.where(positive, hi, x)
-        # Illinois: halve the residual of an end retained twice in a row
-        new_r_lo = np.where(positive, r_x, np.where(side < 0, 0.5 * r_lo, r_lo))
-        new_r_hi = np.where(positive, np.where(side > 0, 0.5 * r_hi, r_hi), r_x)
-        new_side = np.where(positive, 1.0, -1.0)
-        hit = np.abs(r_x) <= RESIDUAL_TOL
-        # safeguard: a bisection step where two steps shrank the bracket by less than half
-        slow = ~hit & ~done & ((new_hi - new_lo) > 0.5 * gap_before)
-        gap_before = np.where(slow, np.inf, gap)
-        if np.any(slow):
-            mid = 0.5 * (new_lo + new_hi)
-            r_mid = residual(mid)
-            up, down = slow & (r_mid > 0.0), slow & (r_mid <= 0.0)
-            new_lo, new_r_lo = np.where(up, mid, new_lo), np.where(up, r_mid, new_r_lo)
-            new_hi, new_r_hi = np.where(down, mid, new_hi), np.where(down, r_mid, new_r_hi)
-            new_side = np.where(slow, 0.0, new_side)
-        active = ~done
-        lo, hi = np.where(active, new_lo, lo), np.where(active, new_hi, hi)
-        r_lo, r_hi = np.where(active, new_r_lo, r_lo), np.where(active, new_r_hi, r_hi)
-        side = np.where(active, new_side, side)
-        result = np.where(active & hit, x, np.where(active, 0.5 * (lo + hi), result))
-        done = done | hit | (hi - lo <= tol_l)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = x - r / dr
+        # Newton where it stays inside the bracket and at least halves the previous step
+        # (a kink of R', e.g. Thelen's f_V at ṽ = 0, can make it cycle), else bisection
+        accept = ((dr < 0.0) & (newton > lo) & (newton < hi)
+                  & (np.abs(newton - x) <= 0.5 * previous_step))
+        new = np.where(done, x, np.where(accept, newton, 0.5 * (lo + hi)))
+        previous_step = np.abs(new - x)
+        x = new
+        r, dr = backward_euler_residual_and_slope(l_mt, x, l_prev, a, dt, params)
+    else:
+        result = np.where(done, result, 0.5 * (lo + hi))
     return result
 
 
@@ -300,7 +294,7 @@ class HillMuscles:
             l_mt_next = l_mt[ei] + self.dt * v_mt[ei]       # extrapolated input (module doc)
             new = backward_euler_fibre_length(l_mt_next, self.fibre_length,
                                               self.activation[ei], self.dt,
-                                              self._elastic_params)
+                                              self._elastic_params, self.fibre_velocity)
             self.fibre_velocity = (new - self.fibre_length) / self.dt
             self.fibre_length = new
         return out

@@ -265,3 +265,24 @@ def muscle_force_velocity_inverse_derivative(fv: np.ndarray,
                                              activation: np.ndarray | None = None) -> np.ndarray:
     """dṽ/df of the muscle's inverse curve."""
     return default_curves()["muscle_force_velocity_inverse"].derivative(fv)
+
+
+def active_force_length_with_derivative(l_norm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(f_L, df_L/dl̃_M) from one Bézier inversion."""
+    return default_curves()["active_force_length"].value_and_derivative(l_norm)
+
+
+def passive_force_length_with_derivative(l_norm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(f_PE, df_PE/dl̃_M) from one Bézier inversion."""
+    return default_curves()["fiber_force_length"].value_and_derivative(l_norm)
+
+
+def tendon_force_length_with_derivative(lt_norm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(f_T, df_T/dl̃_T) from one Bézier inversion."""
+    return default_curves()["tendon_force_length"].value_and_derivative(lt_norm)
+
+
+def force_velocity_with_derivative(v_norm: np.ndarray, activation: np.ndarray | None = None
+                                   ) -> tuple[np.ndarray, np.ndarray]:
+    """(f_V, df_V/dṽ) from one Bézier inversion; independent of activation."""
+    return default_curves()["force_velocity"].value_and_derivative(v_norm)

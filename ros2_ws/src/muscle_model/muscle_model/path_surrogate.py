@@ -210,7 +210,8 @@ class PathSurrogate:
         self._term_index = ((group * (n_c + 1) + cols) * (self._max_degree + 1) + degree).T.copy()
         # h_j per slot (1 on padding): ∂/∂q_j = (1/h_j) ∂/∂x_j
         h = np.concatenate([self._group_half_width, np.ones((len(group_of), 1))], axis=1)
-        self._term_half_width = h[group, cols].T.copy()
+        self._piece_half_width = h[np.asarray(piece_group)[:, None], self._piece_cols]
+        self._piece_range = np.arange(len(starts))
 
     @classmethod
     def load(cls, model_or_path: str | Path) -> "PathSurrogate":
@@ -283,12 +284,11 @@ class PathSurrogate:
                     suffix.append(suffix[-1] * factors[:, k])
                 suffix = suffix[::-1]
                 d_factors = np.take(dt.reshape(len(qs), -1), self._term_index, axis=1)
-                grad = np.stack([prefix[k] * d_factors[:, k] * suffix[k] for k in range(n_slots)],
-                                axis=1) / self._term_half_width
-                slots = np.add.reduceat(grad * self.coefficients, self._starts,
-                                        axis=-1)                         # (n, slots, pieces)
                 dpieces = np.zeros((len(qs), n_p, n_c + 1))
-                dpieces[:, np.arange(n_p)[:, None], self._piece_cols] = slots.transpose(0, 2, 1)
+                for k in range(n_slots):      # Σ_t a_t ∂/∂x_j of the piece's terms, / h_j
+                    dpieces[:, self._piece_range, self._piece_cols[:, k]] = np.add.reduceat(
+                        prefix[k] * d_factors[:, k] * suffix[k] * self.coefficients,
+                        self._starts, axis=-1) / self._piece_half_width[:, k]
                 # r = −∂l/∂q of the piece in force: (muscles × pieces) @ (pieces × coordinates)
                 arms[s:s + _CHUNK] = -(self._membership.T
                                        @ (dpieces[..., :n_c] * mask[..., None]))

@@ -12,18 +12,42 @@ scheme (Millard et al. 2013, J. Biomech. Eng. 135(2), Appendix):
   between the end points and the lines' intersection);
 * a curve is a chain of corners x ∈ [x_start, x_end], extrapolated linearly outside;
 * y(x) needs the Bézier parameter u with X(u) = x, found per point by a safeguarded Newton
-  iteration (each segment's X(u) is monotonic for these corner shapes).
+  iteration (each segment's X(u) is monotonic for these corner shapes) from the linear
+  interpolation of a table of X(u) (``U_TABLE_POINTS`` per segment), as OpenSim's
+  ``SegmentedQuinticBezierToolkit::calcU`` starts from an interpolated guess; the segment
+  polynomials are evaluated in power form by Horner's rule (:func:`power_coefficients`).
 
 Everything is vectorized: ``x`` may have any shape.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+from math import comb
 
 import numpy as np
 
 _BINOM5 = np.array([1.0, 5.0, 10.0, 10.0, 5.0, 1.0])
 _BINOM4 = np.array([1.0, 4.0, 6.0, 4.0, 1.0])
+U_TABLE_POINTS = 65            # X(u) samples per segment for the Newton start (error ~1e-5)
+NEWTON_ITERATIONS = 60         # at most; from the table's start 2-3 reach the tolerance
+
+#: Bernstein → power basis of degree 5: c_j = Σ_k C(5, j) C(j, k) (−1)^(j−k) P_k
+_BERNSTEIN_TO_POWER = np.array([[comb(5, j) * comb(j, k) * (-1) ** (j - k) if k <= j else 0
+                                 for k in range(6)] for j in range(6)], dtype=float)
+
+
+def power_coefficients(points: np.ndarray) -> np.ndarray:
+    """Coefficients c_0 … c_5 (..., 6) of Σ_j c_j u^j = Σ_k C(5,k) (1−u)^(5−k) u^k P_k."""
+    return np.asarray(points, dtype=float) @ _BERNSTEIN_TO_POWER.T
+
+
+def horner(coefficients: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Σ_j c_j u^j for coefficients (..., m) lowest power first and u (...)."""
+    value = coefficients[..., -1]
+    for j in range(coefficients.shape[-1] - 2, -1, -1):
+        value = value * u + coefficients[..., j]
+    return value
 
 
 def scale_curviness(curviness: float) -> float:
@@ -112,27 +136,72 @@ class SegmentedQuinticBezierCurve:
             self.y_points, self.x_points, self.y_start, self.y_end, self.x_start, self.x_end,
             1.0 / self.slope_start, 1.0 / self.slope_end, name or self.name + "_inverse")
 
+    @cached_property
+    def _x_power(self) -> np.ndarray:
+        """Per segment, X(u) in power form (n_segments, 6)."""
+        return power_coefficients(self.x_points)
+
+    @cached_property
+    def _y_power(self) -> np.ndarray:
+        """Per segment, Y(u) in power form (n_segments, 6)."""
+        return power_coefficients(self.y_points)
+
+    @cached_property
+    def _u_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """(X, s) at ``U_TABLE_POINTS`` values of u per segment, s = segment + u: the table the
+        Newton iteration starts from (X increases along the chain)."""
+        u = np.linspace(0.0, 1.0, U_TABLE_POINTS)
+        x = horner(self._x_power[:, None, :], u)                 # (n_segments, points)
+        s = np.arange(len(self.x_points))[:, None] + u
+        return x.ravel(), s.ravel()
+
     def _segment_and_u(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Segment index and Bézier parameter u with X_i(u) = x, for x inside the domain."""
+        """Segment index and Bézier parameter u with X_i(u) = x, for x inside the domain:
+        Newton on X_i(u) − x from the table's interpolated u, kept in a bracket [lo, hi]
+        (bisection if a step escapes), until every |X_i(u) − x| ≤ 4 ε max(|x_start|,
+        |x_end|, 1) or no step moves u by more than 4 ε."""
+        x = np.asarray(x, dtype=float)
         starts = self.x_points[:, 0]
         idx = np.clip(np.searchsorted(starts, x, side="right") - 1, 0, len(starts) - 1)
-        px = self.x_points[idx]
+        cx = self._x_power[idx]
+        dcx = cx[..., 1:] * np.arange(1.0, 6.0)                     # dX/du in power form
+        table_x, table_s = self._u_table
+        u = np.clip(np.interp(x, table_x, table_s) - idx, 0.0, 1.0)
         lo = np.zeros_like(x)
         hi = np.ones_like(x)
-        u = np.clip((x - px[..., 0]) / (px[..., 5] - px[..., 0]), 0.0, 1.0)
-        scale = max(abs(self.x_start), abs(self.x_end), 1.0)
-        for _ in range(60):               # safeguarded Newton: bracket kept, bisect if it escapes
-            f = bezier_value(u, px) - x
+        eps = np.finfo(float).eps
+        tol = 4.0 * eps * max(abs(self.x_start), abs(self.x_end), 1.0)
+        for _ in range(NEWTON_ITERATIONS):
+            f = horner(cx, u) - x
             lo = np.where(f < 0.0, u, lo)
             hi = np.where(f > 0.0, u, hi)
-            if np.all(np.abs(f) <= 4.0 * np.finfo(float).eps * scale):
+            if np.all(np.abs(f) <= tol):
                 break
-            df = bezier_derivative(u, px)
+            df = horner(dcx, u)
             with np.errstate(divide="ignore", invalid="ignore"):
                 step = u - f / df
-            bad = ~np.isfinite(step) | (step <= lo) | (step >= hi)
-            u = np.where(bad, 0.5 * (lo + hi), step)
+            # a step onto a bracket end is the rounding floor, not an escape
+            bad = ~np.isfinite(step) | (step < lo) | (step > hi)
+            new = np.where(bad, 0.5 * (lo + hi), step)
+            moved = np.abs(new - u) > 4.0 * eps
+            u = new
+            if not np.any(moved):
+                break
         return idx, u
+
+    def value_and_derivative(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """y(x) and dy/dx from one inversion x → u (see :meth:`value`, :meth:`derivative`)."""
+        x, left, right, inside = self._split(x)
+        idx, u = self._segment_and_u(inside)
+        cy = self._y_power[idx]
+        y = horner(cy, u)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d = (horner(cy[..., 1:] * np.arange(1.0, 6.0), u)
+                 / horner(self._x_power[idx][..., 1:] * np.arange(1.0, 6.0), u))
+        y = np.where(left, self.y_start + self.slope_start * (x - self.x_start), y)
+        y = np.where(right, self.y_end + self.slope_end * (x - self.x_end), y)
+        d = np.where(left, self.slope_start, d)
+        return y, np.where(right, self.slope_end, d)
 
     def _split(self, x):
         x = np.asarray(x, dtype=float)
@@ -145,15 +214,10 @@ class SegmentedQuinticBezierCurve:
         """y(x); linear extrapolation outside the Bézier domain."""
         x, left, right, inside = self._split(x)
         idx, u = self._segment_and_u(inside)
-        y = bezier_value(u, self.y_points[idx])
+        y = horner(self._y_power[idx], u)
         y = np.where(left, self.y_start + self.slope_start * (x - self.x_start), y)
         return np.where(right, self.y_end + self.slope_end * (x - self.x_end), y)
 
     def derivative(self, x: np.ndarray) -> np.ndarray:
         """dy/dx = (dY/du)/(dX/du); the end slopes outside the domain."""
-        x, left, right, inside = self._split(x)
-        idx, u = self._segment_and_u(inside)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            d = bezier_derivative(u, self.y_points[idx]) / bezier_derivative(u, self.x_points[idx])
-        d = np.where(left, self.slope_start, d)
-        return np.where(right, self.slope_end, d)
+        return self.value_and_derivative(x)[1]

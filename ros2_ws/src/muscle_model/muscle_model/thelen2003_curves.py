@@ -161,3 +161,15 @@ def force_velocity_derivative(v_norm: np.ndarray, activation: np.ndarray,
     c = 0.25 + 0.75 * np.asarray(activation, dtype=float)
     d = 1.0 / force_velocity_inverse_derivative(force_velocity(v, activation, p), activation, p)
     return np.where(v <= -c, 0.0, d)
+
+
+def force_velocity_with_derivative(v_norm: np.ndarray, activation: np.ndarray,
+                                   p: ThelenCurveParameters = DEFAULT
+                                   ) -> tuple[np.ndarray, np.ndarray]:
+    """(f_V, df_V/dṽ) of :func:`force_velocity` and :func:`force_velocity_derivative`, f_V
+    computed once."""
+    v = np.asarray(v_norm, dtype=float)
+    c = 0.25 + 0.75 * np.asarray(activation, dtype=float)
+    f = force_velocity(v, activation, p)
+    d = 1.0 / force_velocity_inverse_derivative(f, activation, p)
+    return f, np.where(v <= -c, 0.0, d)

@@ -196,3 +196,45 @@ def test_auto_uses_the_rule_per_muscle():
     e = muscles(tendon="elastic")
     a, b = run(m, 5)[0], run(e, 5)[0]
     np.testing.assert_array_equal(a[-1].force, b[-1].force)     # arm26: no rigid tendon
+
+
+@pytest.mark.parametrize("curves", ["thelen2003", "millard2012"])
+def test_backward_euler_slope_is_the_derivative_of_the_residual(curves):
+    """dR/dl of the Newton iteration against the central difference of R, on fibre lengths,
+    velocities and activations across the curves' pieces (tolerance: the difference's
+    truncation, h² R''' ~ 1e-7 relative at h = 1e-7 l_opt, with 10× margin)."""
+    from muscle_model.hill_muscles import (backward_euler_residual,
+                                           backward_euler_residual_and_slope)
+    p = dataclasses.replace(muscles().params, curve_set=curves)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        l = p.optimal_fibre_length * rng.uniform(0.6, 1.5, p.n)
+        l_prev = l * (1.0 + rng.uniform(-0.005, 0.005, p.n))
+        l_mt = l + p.tendon_slack_length * rng.uniform(0.99, 1.04, p.n)
+        a = rng.uniform(0.01, 1.0, p.n)
+        r, slope = backward_euler_residual_and_slope(l_mt, l, l_prev, a, 1e-3, p)
+        np.testing.assert_allclose(r, backward_euler_residual(l_mt, l, l_prev, a, 1e-3, p),
+                                   rtol=0, atol=1e-12)
+        h = 1e-7 * p.optimal_fibre_length
+        fd = (backward_euler_residual(l_mt, l + h, l_prev, a, 1e-3, p)
+              - backward_euler_residual(l_mt, l - h, l_prev, a, 1e-3, p)) / (2 * h)
+        np.testing.assert_allclose(slope, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
+
+
+def test_backward_euler_root_meets_its_tolerance():
+    """The fibre length returned solves R = 0 to RESIDUAL_TOL F_max (or sits at l_min with
+    R(l_min) ≤ 0), from warm starts far from the root."""
+    from muscle_model.hill_muscles import (RESIDUAL_TOL, backward_euler_fibre_length,
+                                           backward_euler_residual)
+    p = muscles().params
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        l_prev = p.optimal_fibre_length * rng.uniform(0.6, 1.4, p.n)
+        l_mt = l_prev + p.tendon_slack_length * rng.uniform(0.98, 1.05, p.n)
+        a = rng.uniform(0.01, 1.0, p.n)
+        v_prev = rng.uniform(-1.0, 1.0, p.n) * p.max_velocity
+        l = backward_euler_fibre_length(l_mt, l_prev, a, 1e-3, p, v_prev)
+        r = backward_euler_residual(l_mt, l, l_prev, a, 1e-3, p)
+        at_min = l == p.minimum_fibre_length
+        assert np.all(np.abs(r[~at_min]) <= RESIDUAL_TOL * (1 + 1e-6))
+        assert np.all(r[at_min] <= 0.0)

@@ -151,3 +151,28 @@ def test_curve_sets_compose_named_curves(name):
     assert c.force_velocity(np.zeros(5), np.full(5, 0.5)) == pytest.approx(np.ones(5))
     with pytest.raises(KeyError, match="known"):
         curve_set("hill1938")
+
+
+@pytest.mark.parametrize("name", sorted(CURVE_SETS))
+def test_with_derivative_equals_value_and_derivative(name):
+    """The ``*_with_derivative`` functions (one Bézier inversion for Millard) return exactly
+    what the separate value and derivative functions return."""
+    c = curve_set(name)
+    x = np.linspace(0.3, 1.9, 161)            # past both ends of the Bézier domains
+    v = np.linspace(-1.2, 1.2, 161)
+    a = np.linspace(0.01, 1.0, 161)
+    for both, value, derivative in (
+            (c.active_force_length_with_derivative, c.active_force_length,
+             c.active_force_length_derivative),
+            (c.passive_force_length_with_derivative, c.passive_force_length,
+             c.passive_force_length_derivative)):
+        y, d = both(x)
+        np.testing.assert_array_equal(y, value(x))
+        np.testing.assert_array_equal(d, derivative(x))
+    lt = np.linspace(0.98, 1.06, 161)
+    y, d = c.tendon_force_length_with_derivative(lt)
+    np.testing.assert_array_equal(y, c.tendon_force_length(lt))
+    np.testing.assert_array_equal(d, c.tendon_force_length_derivative(lt))
+    y, d = c.force_velocity_with_derivative(v, a)
+    np.testing.assert_array_equal(y, c.force_velocity(v, a))
+    np.testing.assert_array_equal(d, c.force_velocity_derivative(v, a))

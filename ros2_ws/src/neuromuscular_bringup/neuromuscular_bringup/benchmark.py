@@ -1,11 +1,13 @@
 """``nmloop bench SCENARIO``: lock-step throughput of the graph against two references.
 
-1. the recorded graph of the scenario's default case (and without the recorder), at the
-   scenario's exchange step, as the plant measures it on /plant/progress (first to last step);
-2. the same case computed in one process without DDS (``inprocess.run_inprocess``);
-3. the transport floor: a ring of trivial rclpy relays through as many processes
-   (``relay_ring``), with the events and the single-threaded executor, and a 2-process ring
-   (the DDS round trip).
+1. the recorded graph of the scenario's case (default: its default case; ``--set`` overrides
+   as for ``nmloop run``), and without the recorder, at the scenario's exchange step, as the
+   plant measures it on /plant/progress (first to last step);
+2. the same case computed in one process without DDS (``inprocess.run_inprocess``), repeated
+   ``repeats`` times (median reported);
+3. the transport floor (unless ``rings`` is off): a ring of trivial rclpy relays through 5
+   processes (``relay_ring``), with the events and the single-threaded executor, and a
+   2-process ring (the DDS round trip).
 Wall-clock figures; they depend on the machine and its load (run it on a quiet machine).
 """
 from __future__ import annotations
@@ -14,6 +16,7 @@ import json
 import os
 import platform
 import shutil
+import statistics
 import tempfile
 import time
 from datetime import datetime, timezone
@@ -40,9 +43,10 @@ def _machine() -> dict:
             "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
 
 
-def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | None) -> dict:
+def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | None,
+               case: str | None = None, overrides: tuple[str, ...] = ()) -> dict:
     """Steps/s of the lock-step graph as the plant measures it (first to last step)."""
-    s = load_scenario(scenario, None, [f"{PLANT}.duration={duration}"])
+    s = load_scenario(scenario, case, [*overrides, f"{PLANT}.duration={duration}"])
     out = Path(tempfile.mkdtemp(prefix="nmloop-bench-"))
     progress = PlantProgress(domain_id)
     try:
@@ -54,31 +58,48 @@ def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | No
             "real_time_factor": steps * s.step_size / wall}
 
 
-def inprocess_rate(scenario: str, duration: float) -> dict:
-    s = load_scenario(scenario, None, [f"{PLANT}.duration={duration}"])
-    start = time.perf_counter()
-    run = run_inprocess(s)
-    wall = time.perf_counter() - start
+def inprocess_rate(scenario: str, duration: float, case: str | None = None,
+                   overrides: tuple[str, ...] = (), repeats: int = 1) -> dict:
+    """Steps/s of ``run_inprocess`` (models built, every step computed and recorded), wall
+    and CPU time of each of ``repeats`` runs, the median reported."""
+    s = load_scenario(scenario, case, [*overrides, f"{PLANT}.duration={duration}"])
+    walls, cpus = [], []
+    for _ in range(repeats):
+        start, cpu = time.perf_counter(), time.process_time()
+        run = run_inprocess(s)
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - cpu)
     steps = len(run.joints().stamps_ns) - 1
-    return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall}
+    wall = statistics.median(walls)
+    return {"steps": steps, "wall_s": wall, "cpu_s": statistics.median(cpus),
+            "wall_s_runs": walls, "cpu_s_runs": cpus, "steps_per_s": steps / wall,
+            "real_time_factor": steps * s.step_size / wall}
 
 
 def run_benchmark(scenario: str, steps_duration: float = 2.0,
-                  domain_id: int | None = None, out: Path | None = None) -> dict:
+                  domain_id: int | None = None, out: Path | None = None,
+                  case: str | None = None, overrides: tuple[str, ...] = (),
+                  rings: bool = True, repeats: int = 1) -> dict:
     domain = domain_id if domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
-    s = load_scenario(scenario)
-    result = {"machine": _machine(), "step_size_s": s.step_size,
-              "scenario": f"{s.name} case {s.case}"}
-    result["graph_recorded"] = graph_rate(scenario, steps_duration, True, domain)
-    result["graph_unrecorded"] = graph_rate(scenario, steps_duration, False, domain)
-    result["in_process"] = inprocess_rate(scenario, steps_duration)
-    ring_steps = 3000
-    result["ring_5_events"] = run_ring(5, ring_steps, "events", domain)
-    result["ring_5_single"] = run_ring(5, ring_steps, "single", domain)
-    result["dds_round_trip"] = run_ring(2, ring_steps, "events", domain)
+    overrides = tuple(overrides)
+    s = load_scenario(scenario, case, list(overrides))
+    result = {"machine": _machine(), "load_average": os.getloadavg(),
+              "step_size_s": s.step_size, "duration_s": steps_duration,
+              "scenario": f"{s.name} case {s.case}", "overrides": list(overrides),
+              "nodes": [spec.node for spec in s.nodes]}
+    result["graph_recorded"] = graph_rate(scenario, steps_duration, True, domain, case, overrides)
+    result["graph_unrecorded"] = graph_rate(scenario, steps_duration, False, domain, case,
+                                            overrides)
+    result["in_process"] = inprocess_rate(scenario, steps_duration, case, overrides, repeats)
     g, p = result["graph_recorded"]["steps_per_s"], result["in_process"]["steps_per_s"]
-    ring = result["ring_5_events"]["steps_per_s"]
-    result["ratios"] = {"graph_over_in_process": g / p, "graph_over_ring_5_events": g / ring}
+    result["ratios"] = {"graph_over_in_process": g / p}
+    if rings:
+        ring_steps = 3000
+        result["ring_5_events"] = run_ring(5, ring_steps, "events", domain)
+        result["ring_5_single"] = run_ring(5, ring_steps, "single", domain)
+        result["dds_round_trip"] = run_ring(2, ring_steps, "events", domain)
+        result["ratios"]["graph_over_ring_5_events"] = g / result["ring_5_events"]["steps_per_s"]
+    result["load_average_after"] = os.getloadavg()
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(result, indent=2))

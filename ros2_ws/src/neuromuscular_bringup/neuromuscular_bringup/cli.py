@@ -204,7 +204,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from .benchmark import run_benchmark
 
     result = run_benchmark(args.scenario, steps_duration=args.duration, domain_id=args.domain_id,
-                           out=Path(args.out) if args.out else None)
+                           out=Path(args.out) if args.out else None, case=args.case,
+                           overrides=tuple(args.set), rings=not args.no_ring,
+                           repeats=args.repeats)
     print(json.dumps(result, indent=2))
     return 0
 
@@ -282,6 +284,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--duration", type=float, default=2.0, help="sim seconds per graph run")
     bench.add_argument("--domain-id", type=int, default=None)
     bench.add_argument("--out", help="write the JSON result here too")
+    bench.add_argument("--case", default=None, help="case (default: the scenario's default case)")
+    bench.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
+                       help="parameter override, as for nmloop run (repeatable)")
+    bench.add_argument("--no-ring", action="store_true",
+                       help="skip the relay-ring transport floor")
+    bench.add_argument("--repeats", type=int, default=1,
+                       help="in-process runs (the median is reported)")
     bench.set_defaults(func=cmd_bench)
     return parser
 
