@@ -23,6 +23,7 @@ term (0.4441 reproduces Millard's clamp).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 
 import numpy as np
 
@@ -40,7 +41,8 @@ def max_isometric_force(pcsa_mm2: np.ndarray, stress_n_per_mm2: float = 0.3) -> 
 
 @dataclass(frozen=True, eq=False)
 class MTUParameters:
-    """Parameters of a set of MTUs, one entry per muscle (P Table 2.5 columns).
+    """Parameters of a set of MTUs, one entry per muscle (P Table 2.5 columns). Frozen: the
+    derived arrays (``height``, ``minimum_fibre_length``, ``max_velocity``) are computed once.
 
     Attributes:
         max_isometric_force: F_max, N (P 2.11).
@@ -89,18 +91,18 @@ class MTUParameters:
         """Number of muscles."""
         return int(self.max_isometric_force.shape[0])
 
-    @property
+    @cached_property
     def height(self) -> np.ndarray:
         """Parallelogram height l_opt sin α0 (m)."""
         return pennation.parallelogram_height(self.optimal_fibre_length, self.pennation_at_optimal)
 
-    @property
+    @cached_property
     def minimum_fibre_length(self) -> np.ndarray:
         """l_min = max(min_norm_fibre_length · l_opt, h/sin α_max) (m)."""
         return np.maximum(self.min_norm_fibre_length * self.optimal_fibre_length,
                           pennation.minimum_fibre_length(self.height))
 
-    @property
+    @cached_property
     def max_velocity(self) -> np.ndarray:
         """v_max l_opt (m/s)."""
         return self.max_contraction_velocity * self.optimal_fibre_length

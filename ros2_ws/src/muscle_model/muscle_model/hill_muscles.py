@@ -1,6 +1,6 @@
 """Hill-type musculo-tendon units on an OpenSim model's paths, as a muscle kind (``hill_mtu``).
 
-Per exchange step k (the muscle node's two calls, as for every muscle kind):
+Per exchange step k (the muscle node's two calls, as for every muscle kind, and a third):
 
 * ``kinematics(q, q̇)``: l_MT(q) and the moment arms r(q) = −∂l_MT/∂q from the model's path
   surrogate (:mod:`.path_surrogate`, SPEC §4 / P Appendix B), v_MT = −r·q̇; the fibre length
@@ -11,10 +11,13 @@ Per exchange step k (the muscle node's two calls, as for every muscle kind):
   and ẋ = (l_M,k − l_M,k−1)/Δt, the velocity of the step that reached it (0 at the start);
 * ``forces(α, K, reflex)``: excitation u = clip(α + reflex, 0, 1) (the descending command plus
   the reflex drive); force of the MTU at the step's activation a_k (P 2.5-2.6), joint torques
-  τ = rᵀ F_T; then a_{k+1} = a_k + Δt ȧ(u_k, a_k) (P 2.3-2.4, explicit Euler: the shortest
-  time constant, τ_act·0.5 = 5 ms, is five steps of 1 ms), clamped to [a_min, 1], and (elastic
-  tendon) l_M,k+1 by one backward-Euler step (below). The programmed stiffness K of the
-  linear-Hill kinds has no meaning here and is ignored.
+  τ = rᵀ F_T. The programmed stiffness K of the linear-Hill kinds has no meaning here and is
+  ignored;
+* ``advance()`` (the muscle node calls it after publishing step k, so that it runs while the
+  plant steps; otherwise the next ``kinematics`` call makes it): a_{k+1} = a_k + Δt ȧ(u_k, a_k)
+  (P 2.3-2.4, explicit Euler: the shortest time constant, τ_act·0.5 = 5 ms, is five steps of
+  1 ms), clamped to [a_min, 1], and (elastic tendon) l_M,k+1 by one backward-Euler step
+  (below).
 
 Tendon (parameter ``tendon``):
 
@@ -30,12 +33,12 @@ Tendon (parameter ``tendon``):
   l ∈ [l_min, l_slack] (l_slack: the fibre length with the tendon at slack length, R ≤ 0
   there). R decreases with l (F_T falls, the f_V and f_PE terms rise; only a descending f_L limb
   at saturated f_V could reverse it, and the bracket then still holds a root). Solved per
-  muscle, vectorized: the local bracket l_M,k ± 2 v_max l_opt Δt (≈ every physiological
-  velocity), widened to [l_min, l_slack] where R does not change sign there, is narrowed by two
-  grids of 15 points (one residual call each: the curves cost per call, not per point), then
-  the Illinois variant of regula falsi to |R| ≤ 1e-9 F_max or a bracket of 1e-10 l_opt (at
-  most 60 iterations; a bisection step whenever two steps shrank the bracket by less than
-  half). If
+  muscle, vectorized (:func:`backward_euler_fibre_length`): Newton with the analytic slope
+  dR/dl (:func:`backward_euler_residual_and_slope`, the curve sets' ``*_with_derivative``),
+  warm-started at l_M,k + Δt l̇_M,k, safeguarded by the bracket [l_min, l_slack] that every
+  residual's sign narrows (false position or bisection when a Newton step leaves it, fails to
+  halve the previous step, or the slope is not negative), to |R| ≤ 1e-9 F_max or a bracket of
+  1e-10 l_opt (at most 60 iterations; typically 3-5 residual calls per step). If
   R(l_min) ≤ 0 (tendon slack at l_min) the fibre stays at l_min (P 2.10). l_MT,k+1 is not known
   yet when ``forces`` runs (the next ``kinematics`` call brings it): it is extrapolated,
   l_MT,k+1 ≈ l_MT,k + Δt v_MT,k (an input, not a state: the error is O(Δt²) and is not
@@ -144,7 +147,8 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
     R(l_slack) ≤ 0) narrows with the sign of every residual; the first iterate is the warm
     start l_prev + Δt l̇_prev (l̇_prev: ``previous_velocity``, 0 if not given); a Newton step
     that leaves the bracket, does not halve the previous step (a cycle about a kink of R') or
-    comes from a slope that is not negative is replaced by bisection.
+    comes from a slope that is not negative is replaced by the bracket's false position, or by
+    its midpoint if the previous step was such a fallback too.
     Stops at |R| ≤ RESIDUAL_TOL F_max or a bracket of LENGTH_TOL l_opt.
     """
     l_mt = np.asarray(l_mt, dtype=float)
@@ -155,23 +159,26 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
     l_slack = np.maximum(pennation.fibre_length_from_along_tendon(along, params.height), l_min)
     v_prev = np.zeros_like(l_prev) if previous_velocity is None else previous_velocity
     x = np.clip(l_prev + dt * v_prev, l_min, l_slack)
-    # one call for both: R at l_min (is the fibre held there?) and at the warm start
-    r_both, dr_both = backward_euler_residual_and_slope(l_mt, np.stack([l_min, x]), l_prev, a,
-                                                        dt, params)
-    at_min = r_both[0] <= 0.0           # even l_min: F_T ≤ F_MT cos α → the fibre stays there
-    r, dr = r_both[1], dr_both[1]
+    # one call for all three: R at l_min (is the fibre held there?), at the warm start and at
+    # l_slack (the bracket's ends)
+    r_all, dr_all = backward_euler_residual_and_slope(l_mt, np.stack([l_min, x, l_slack]),
+                                                      l_prev, a, dt, params)
+    at_min = r_all[0] <= 0.0            # even l_min: F_T ≤ F_MT cos α → the fibre stays there
+    r, dr = r_all[1], dr_all[1]
     lo, hi = l_min.copy(), l_slack.copy()
+    r_lo, r_hi = r_all[0], np.minimum(r_all[2], 0.0)
     tol_l = LENGTH_TOL * params.optimal_fibre_length
     result = np.where(at_min, l_min, x)
     done = at_min.copy()
     previous_step = np.full(x.shape, np.inf)
+    fell_back = np.zeros(x.shape, dtype=bool)
     for _ in range(MAX_ITERATIONS):
         hit = np.abs(r) <= RESIDUAL_TOL
         result = np.where(~done & hit, x, result)
         done = done | hit
         positive = r > 0.0
-        lo, hi = np.where(positive, np.maximum(lo, x), lo), np.where(positive, hi,
-                                                                    np.minimum(hi, x))
+        lo, r_lo = np.where(positive, x, lo), np.where(positive, r, r_lo)
+        hi, r_hi = np.where(positive, hi, x), np.where(positive, r_hi, r)
         narrow = ~done & (hi - lo <= tol_l)
         result = np.where(narrow, 0.5 * (lo + hi), result)
         done = done | narrow
@@ -179,11 +186,17 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
             break
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = x - r / dr
+            secant = lo + (hi - lo) * r_lo / (r_lo - r_hi)
         # Newton where it stays inside the bracket and at least halves the previous step
-        # (a kink of R', e.g. Thelen's f_V at ṽ = 0, can make it cycle), else bisection
+        # (a kink of R', e.g. Thelen's f_V at ṽ = 0, can make it cycle); else the false
+        # position of the bracket, or its midpoint after a fallback (the bracket halves at
+        # least every second fallback)
         accept = ((dr < 0.0) & (newton > lo) & (newton < hi)
                   & (np.abs(newton - x) <= 0.5 * previous_step))
-        new = np.where(done, x, np.where(accept, newton, 0.5 * (lo + hi)))
+        fallback = np.where(fell_back | ~((secant > lo) & (secant < hi)), 0.5 * (lo + hi),
+                            secant)
+        new = np.where(done, x, np.where(accept, newton, fallback))
+        fell_back = ~accept
         previous_step = np.abs(new - x)
         x = new
         r, dr = backward_euler_residual_and_slope(l_mt, x, l_prev, a, dt, params)
@@ -240,6 +253,7 @@ class HillMuscles:
         self.fibre_length: np.ndarray | None = None
         self.fibre_velocity = np.zeros(len(self._elastic_index))
         self._step: tuple | None = None
+        self._pending: tuple | None = None     # (u, l_MT, v_MT) of a step not yet advanced
 
     def _fibre(self, l_mt: np.ndarray, v_mt: np.ndarray, a: np.ndarray):
         """Per muscle: fibre length and velocity of the current state and the force F_T."""
@@ -258,7 +272,9 @@ class HillMuscles:
 
     def kinematics(self, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """Muscles × [length, velocity, stretch, stretch_velocity]: l_MT, v_MT and the fibre's
-        stretch from l_opt and its rate (m, m/s) in the current state."""
+        stretch from l_opt and its rate (m, m/s) in the current state (the previous step's
+        :meth:`advance` is made first if it is still pending)."""
+        self.advance()
         q = np.asarray(position, dtype=np.float64)
         lengths, arms = self.paths.lengths_and_moment_arms(q)
         l_mt, r = lengths[self._rows], arms[self._rows]
@@ -273,8 +289,10 @@ class HillMuscles:
 
     def forces(self, alpha_drive: np.ndarray, stiffness: np.ndarray,
                reflex_drive: np.ndarray) -> MuscleOutput:
-        """The step's MTU forces in the current state (a_k, l_M,k), then the updates to k+1 of
-        the activation and (elastic tendons) the fibre length."""
+        """The step's MTU forces in the current state (a_k, l_M,k). The updates to k+1 (the
+        activation, the elastic fibre lengths) are :meth:`advance`, which the muscle node
+        calls once it has published the step (off the loop's critical path) and the next
+        :meth:`kinematics` call makes otherwise: the same numbers either way."""
         if self._step is None:
             raise RuntimeError("forces() called before kinematics() for this step")
         l_mt, v_mt, r = self._step
@@ -286,6 +304,18 @@ class HillMuscles:
                            optimal_length=self.params.optimal_fibre_length.copy(),
                            max_isometric_force=self.params.max_isometric_force.copy(), drive=u,
                            joint_torque=r.T @ f_t)
+        self._pending = (u, l_mt, v_mt)
+        return out
+
+    def advance(self) -> None:
+        """The state from step k to k+1 after :meth:`forces` (no-op if already made):
+        a_{k+1} = a_k + Δt ȧ(u_k, a_k) clamped (P 2.3-2.4), and the elastic fibre lengths by
+        one backward-Euler step (module doc)."""
+        if self._pending is None:
+            return
+        u, l_mt, v_mt = self._pending
+        self._pending = None
+        a = self.activation
         self.activation = clamp_activation(
             a + self.dt * activation_derivative(u, a, self.tau_act, self.tau_deact, self.a_min),
             self.a_min)
@@ -297,7 +327,6 @@ class HillMuscles:
                                               self._elastic_params, self.fibre_velocity)
             self.fibre_velocity = (new - self.fibre_length) / self.dt
             self.fibre_length = new
-        return out
 
 
 HILL_MTU = ModelKind({

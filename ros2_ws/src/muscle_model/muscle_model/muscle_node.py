@@ -1,7 +1,9 @@
 """muscle_model_node: muscle geometry and force between the plant and the spinal cord.
 
 On /joint_states(k) it publishes /muscle/kinematics(k); once /reflex/drive(k) and
-/cns/command(k) have arrived it publishes /muscle/state(k) and /muscle/joint_torques(k).
+/cns/command(k) have arrived it publishes /muscle/state(k) and /muscle/joint_torques(k), then
+(a kind with a separate state update, ``hill_mtu``) advances the model's state to k+1 while
+the plant computes its step.
 """
 from __future__ import annotations
 
@@ -71,6 +73,10 @@ class MuscleNode(Node):
                                           out.state()))
         self.torque_pub.publish(to_joint_state(stamp_ns, self.model.joint_names,
                                                effort=out.joint_torque))
+        # a kind whose state update is separate (hill_mtu) makes it now, while the plant steps
+        advance = getattr(self.model, "advance", None)
+        if advance is not None:
+            advance()
 
 
 def main(args=None) -> None:

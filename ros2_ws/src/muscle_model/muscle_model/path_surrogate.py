@@ -272,11 +272,13 @@ class PathSurrogate:
             # factors T_{e_tj}(x_j) of every term, (n, slots, terms)
             factors = np.take(t.reshape(len(qs), -1), self._term_index, axis=1)
             n_slots = factors.shape[1]
-            prefix = [np.ones(factors.shape[::2])]          # Π of the factors before slot k
+            # a_t times the factors before slot k (the coefficient first: every product below
+            # is then already weighted)
+            prefix = [np.broadcast_to(self.coefficients, factors.shape[::2])]
             for k in range(n_slots - 1):
                 prefix.append(prefix[-1] * factors[:, k])
-            value = prefix[-1] * factors[:, -1]
-            pieces = np.add.reduceat(value * self.coefficients, self._starts, axis=-1)
+            value = prefix[-1] * factors[:, -1]                   # a_t Π_j T_{e_tj}(x_j)
+            pieces = np.add.reduceat(value, self._starts, axis=-1)
             lengths[s:s + _CHUNK] = (pieces * mask) @ self._membership
             if derivative:
                 suffix = [np.ones(factors.shape[::2])]      # Π of the factors after slot k
@@ -287,7 +289,7 @@ class PathSurrogate:
                 dpieces = np.zeros((len(qs), n_p, n_c + 1))
                 for k in range(n_slots):      # Σ_t a_t ∂/∂x_j of the piece's terms, / h_j
                     dpieces[:, self._piece_range, self._piece_cols[:, k]] = np.add.reduceat(
-                        prefix[k] * d_factors[:, k] * suffix[k] * self.coefficients,
+                        prefix[k] * d_factors[:, k] * suffix[k],
                         self._starts, axis=-1) / self._piece_half_width[:, k]
                 # r = −∂l/∂q of the piece in force: (muscles × pieces) @ (pieces × coordinates)
                 arms[s:s + _CHUNK] = -(self._membership.T

@@ -166,10 +166,24 @@ def force_velocity_derivative(v_norm: np.ndarray, activation: np.ndarray,
 def force_velocity_with_derivative(v_norm: np.ndarray, activation: np.ndarray,
                                    p: ThelenCurveParameters = DEFAULT
                                    ) -> tuple[np.ndarray, np.ndarray]:
-    """(f_V, df_V/dṽ) of :func:`force_velocity` and :func:`force_velocity_derivative`, f_V
-    computed once."""
+    """(f_V, df_V/dṽ) of :func:`force_velocity` in one pass, the derivative of its branches in
+    closed form: concentric d/dṽ [A_f (c + ṽ)/(A_f c − ṽ)] = A_f c (A_f + 1)/(A_f c − ṽ)²;
+    eccentric d/dṽ [(ṽ K Flen + c (Flen − 1))/(c (Flen − 1) + ṽ K)]
+    = K c (Flen − 1)²/(c (Flen − 1) + ṽ K)²; 1/(dṽ/df at 0.95 Flen) on the linear
+    extrapolation; 0 where f_V is clamped (ṽ ≤ −c). Equals :func:`force_velocity_derivative`
+    (1/(dṽ/df) at f_V(ṽ)) to rounding."""
     v = np.asarray(v_norm, dtype=float)
-    c = 0.25 + 0.75 * np.asarray(activation, dtype=float)
-    f = force_velocity(v, activation, p)
-    d = 1.0 / force_velocity_inverse_derivative(f, activation, p)
-    return f, np.where(v <= -c, 0.0, d)
+    c, af, flen, kk, f0, v_f0, dv_f0, dv_0 = _fv_pieces(activation, p)
+    v_conc = np.clip(v, -c, 0.0)
+    v_ecc = np.clip(v, 0.0, v_f0)
+    den_conc = af * c - v_conc
+    den_ecc = c * (flen - 1.0) + v_ecc * kk
+    f = np.where(v <= 0.0, af * (c + v_conc) / den_conc,
+                 (v_ecc * kk * flen + c * (flen - 1.0)) / den_ecc)
+    d = np.where(v <= 0.0, af * c * (af + 1.0) / den_conc ** 2,
+                 kk * c * (flen - 1.0) ** 2 / den_ecc ** 2)
+    beyond = v >= v_f0
+    f = np.where(beyond, f0 + (v - v_f0) / dv_f0, f)
+    d = np.where(beyond, 1.0 / dv_f0, d)
+    clamped = v <= -c
+    return np.where(clamped, 0.0, f), np.where(clamped, 0.0, d)

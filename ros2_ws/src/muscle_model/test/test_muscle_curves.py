@@ -155,8 +155,9 @@ def test_curve_sets_compose_named_curves(name):
 
 @pytest.mark.parametrize("name", sorted(CURVE_SETS))
 def test_with_derivative_equals_value_and_derivative(name):
-    """The ``*_with_derivative`` functions (one Bézier inversion for Millard) return exactly
-    what the separate value and derivative functions return."""
+    """The ``*_with_derivative`` functions (one Bézier inversion for Millard) return what the
+    separate value and derivative functions return: exactly, except Thelen's f_V derivative
+    (closed form there, 1/(dṽ/df) in ``force_velocity_derivative``: rounding, 1e-12)."""
     c = curve_set(name)
     x = np.linspace(0.3, 1.9, 161)            # past both ends of the Bézier domains
     v = np.linspace(-1.2, 1.2, 161)
@@ -175,4 +176,4 @@ def test_with_derivative_equals_value_and_derivative(name):
     np.testing.assert_array_equal(d, c.tendon_force_length_derivative(lt))
     y, d = c.force_velocity_with_derivative(v, a)
     np.testing.assert_array_equal(y, c.force_velocity(v, a))
-    np.testing.assert_array_equal(d, c.force_velocity_derivative(v, a))
+    np.testing.assert_allclose(d, c.force_velocity_derivative(v, a), rtol=1e-12, atol=0)
