@@ -49,11 +49,23 @@ class CurveSet:
     tendon_force_length_with_derivative: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
     force_velocity_with_derivative: Callable[[np.ndarray, np.ndarray],
                                              tuple[np.ndarray, np.ndarray]]
+    mtu_curves_with_derivatives: Callable[..., tuple[np.ndarray, ...]]
+    """(l̃_M, ṽ, a, l̃_T) → (f_L, f_L', f_PE, f_PE', f_V, f_V', f_T, f_T'): the four curves of
+    an MTU and their derivatives in one evaluation (Millard: one Bézier inversion for all)."""
 
 
 def _with_derivative(value: Curve, derivative: Curve) -> Callable:
     """(value(x), derivative(x)) of a closed-form curve."""
     return lambda x: (value(x), derivative(x))
+
+
+def _thelen_mtu_curves(l_norm, v_norm, activation, lt_norm) -> tuple[np.ndarray, ...]:
+    """Thelen's four MTU curves with derivatives (closed forms, one call each)."""
+    return (_thelen.active_force_length(l_norm), _thelen.active_force_length_derivative(l_norm),
+            _thelen.passive_force_length(l_norm),
+            _thelen.passive_force_length_derivative(l_norm),
+            *_thelen.force_velocity_with_derivative(v_norm, activation),
+            _thelen.tendon_force_length(lt_norm), _thelen.tendon_force_length_derivative(lt_norm))
 
 
 THELEN2003 = CurveSet(
@@ -67,7 +79,7 @@ THELEN2003 = CurveSet(
     _with_derivative(_thelen.active_force_length, _thelen.active_force_length_derivative),
     _with_derivative(_thelen.passive_force_length, _thelen.passive_force_length_derivative),
     _with_derivative(_thelen.tendon_force_length, _thelen.tendon_force_length_derivative),
-    _thelen.force_velocity_with_derivative)
+    _thelen.force_velocity_with_derivative, _thelen_mtu_curves)
 
 MILLARD2012 = CurveSet(
     "millard2012",
@@ -78,7 +90,8 @@ MILLARD2012 = CurveSet(
     _millard.muscle_force_velocity_inverse, _millard.muscle_force_velocity_inverse_derivative,
     0.4441, 0.049,
     _millard.active_force_length_with_derivative, _millard.passive_force_length_with_derivative,
-    _millard.tendon_force_length_with_derivative, _millard.force_velocity_with_derivative)
+    _millard.tendon_force_length_with_derivative, _millard.force_velocity_with_derivative,
+    _millard.mtu_curves_with_derivatives)
 
 CURVE_SETS: dict[str, CurveSet] = {c.name: c for c in (THELEN2003, MILLARD2012)}
 

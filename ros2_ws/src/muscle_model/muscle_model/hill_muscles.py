@@ -34,7 +34,8 @@ Tendon (parameter ``tendon``):
   there). R decreases with l (F_T falls, the f_V and f_PE terms rise; only a descending f_L limb
   at saturated f_V could reverse it, and the bracket then still holds a root). Solved per
   muscle, vectorized (:func:`backward_euler_fibre_length`): Newton with the analytic slope
-  dR/dl (:func:`backward_euler_residual_and_slope`, the curve sets' ``*_with_derivative``),
+  dR/dl (:func:`backward_euler_residual_and_slope`, the curve set's
+  ``mtu_curves_with_derivatives``),
   warm-started at l_M,k + Δt l̇_M,k, safeguarded by the bracket [l_min, l_slack] that every
   residual's sign narrows (false position or bisection when a Newton step leaves it, fails to
   halve the previous step, or the slope is not negative), to |R| ≤ 1e-9 F_max or a bracket of
@@ -125,10 +126,8 @@ def backward_euler_residual_and_slope(l_mt: np.ndarray, fibre_length: np.ndarray
     dv_dl = 1.0 / (dt * params.max_velocity)            # dṽ/dl
     v_n = (l - previous_fibre_length) * dv_dl
     lt_n = (np.asarray(l_mt, dtype=float) - l * cos_a) / params.tendon_slack_length
-    f_l, df_l = c.active_force_length_with_derivative(l_n)
-    f_pe, df_pe = c.passive_force_length_with_derivative(l_n)
-    f_v, df_v = c.force_velocity_with_derivative(v_n, a)
-    f_t, df_t = c.tendon_force_length_with_derivative(lt_n)
+    f_l, df_l, f_pe, df_pe, f_v, df_v, f_t, df_t = c.mtu_curves_with_derivatives(l_n, v_n, a,
+                                                                              lt_n)
     g = a * f_l * f_v + f_pe
     dg = (a * df_l * f_v + df_pe) / l_opt + a * f_l * df_v * dv_dl
     residual = f_t - g * cos_a

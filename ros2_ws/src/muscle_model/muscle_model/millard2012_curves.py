@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from muscle_model.quintic_bezier import (SegmentedQuinticBezierCurve, corner_control_points,
-                                         scale_curviness)
+                                         scale_curviness, values_and_derivatives)
 
 
 def active_force_length_curve(min_active_norm_fiber_length: float = 0.4441,
@@ -286,3 +286,15 @@ def force_velocity_with_derivative(v_norm: np.ndarray, activation: np.ndarray | 
                                    ) -> tuple[np.ndarray, np.ndarray]:
     """(f_V, df_V/dṽ) from one Bézier inversion; independent of activation."""
     return default_curves()["force_velocity"].value_and_derivative(v_norm)
+
+
+def mtu_curves_with_derivatives(l_norm: np.ndarray, v_norm: np.ndarray,
+                                activation: np.ndarray | None, lt_norm: np.ndarray
+                                ) -> tuple[np.ndarray, ...]:
+    """(f_L, f_L', f_PE, f_PE', f_V, f_V', f_T, f_T') at (l̃_M, ṽ, l̃_T), the four default
+    curves inverted x → u together (:func:`quintic_bezier.values_and_derivatives`)."""
+    c = default_curves()
+    (f_l, df_l), (f_pe, df_pe), (f_v, df_v), (f_t, df_t) = values_and_derivatives(
+        (c["active_force_length"], c["fiber_force_length"], c["force_velocity"],
+         c["tendon_force_length"]), (l_norm, l_norm, v_norm, lt_norm))
+    return f_l, df_l, f_pe, df_pe, f_v, df_v, f_t, df_t

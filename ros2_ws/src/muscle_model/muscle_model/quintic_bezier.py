@@ -155,53 +155,39 @@ class SegmentedQuinticBezierCurve:
         s = np.arange(len(self.x_points))[:, None] + u
         return x.ravel(), s.ravel()
 
+    def _inversion_start(self, inside: np.ndarray):
+        """For points inside the domain: the segment's X and Y in power form, (..., 6) each,
+        the table's interpolated u and the tolerance on |X(u) − x|: 4 ε times the larger of
+        Σ_j |c_j| (the rounding bound of Horner's rule on [0, 1]) and max(|x_start|,
+        |x_end|, 1)."""
+        starts = self.x_points[:, 0]
+        idx = np.clip(np.searchsorted(starts, inside, side="right") - 1, 0, len(starts) - 1)
+        table_x, table_s = self._u_table
+        u = np.clip(np.interp(inside, table_x, table_s) - idx, 0.0, 1.0)
+        # the rounding floor of X(u) − x in power form: ε Σ_j |c_j| (u ≤ 1), at least ε max(|x|)
+        floor = np.maximum(np.abs(self._x_power).sum(axis=-1),
+                           max(abs(self.x_start), abs(self.x_end), 1.0))
+        return self._x_power[idx], self._y_power[idx], u, 4.0 * np.finfo(float).eps * floor[idx]
+
     def _segment_and_u(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Segment index and Bézier parameter u with X_i(u) = x, for x inside the domain:
-        Newton on X_i(u) − x from the table's interpolated u, kept in a bracket [lo, hi]
-        (bisection if a step escapes), until every |X_i(u) − x| ≤ 4 ε max(|x_start|,
-        |x_end|, 1) or no step moves u by more than 4 ε."""
+        """Segment index and Bézier parameter u with X_i(u) = x, for x inside the domain
+        (:func:`solve_u` from the table's interpolated u)."""
         x = np.asarray(x, dtype=float)
         starts = self.x_points[:, 0]
         idx = np.clip(np.searchsorted(starts, x, side="right") - 1, 0, len(starts) - 1)
-        cx = self._x_power[idx]
-        dcx = cx[..., 1:] * np.arange(1.0, 6.0)                     # dX/du in power form
-        table_x, table_s = self._u_table
-        u = np.clip(np.interp(x, table_x, table_s) - idx, 0.0, 1.0)
-        lo = np.zeros_like(x)
-        hi = np.ones_like(x)
-        eps = np.finfo(float).eps
-        tol = 4.0 * eps * max(abs(self.x_start), abs(self.x_end), 1.0)
-        for _ in range(NEWTON_ITERATIONS):
-            f = horner(cx, u) - x
-            lo = np.where(f < 0.0, u, lo)
-            hi = np.where(f > 0.0, u, hi)
-            if np.all(np.abs(f) <= tol):
-                break
-            df = horner(dcx, u)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                step = u - f / df
-            # a step onto a bracket end is the rounding floor, not an escape
-            bad = ~np.isfinite(step) | (step < lo) | (step > hi)
-            new = np.where(bad, 0.5 * (lo + hi), step)
-            moved = np.abs(new - u) > 4.0 * eps
-            u = new
-            if not np.any(moved):
-                break
-        return idx, u
+        cx, _, u, tol = self._inversion_start(x)
+        return idx, solve_u(cx, x, u, tol)
 
-    def value_and_derivative(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """y(x) and dy/dx from one inversion x → u (see :meth:`value`, :meth:`derivative`)."""
-        x, left, right, inside = self._split(x)
-        idx, u = self._segment_and_u(inside)
-        cy = self._y_power[idx]
-        y = horner(cy, u)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            d = (horner(cy[..., 1:] * np.arange(1.0, 6.0), u)
-                 / horner(self._x_power[idx][..., 1:] * np.arange(1.0, 6.0), u))
+    def _extrapolate(self, x, left, right, y, d):
+        """The lines continued beyond the Bézier domain (value and slope)."""
         y = np.where(left, self.y_start + self.slope_start * (x - self.x_start), y)
         y = np.where(right, self.y_end + self.slope_end * (x - self.x_end), y)
         d = np.where(left, self.slope_start, d)
         return y, np.where(right, self.slope_end, d)
+
+    def value_and_derivative(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """y(x) and dy/dx from one inversion x → u (see :meth:`value`, :meth:`derivative`)."""
+        return values_and_derivatives((self,), (x,))[0]
 
     def _split(self, x):
         x = np.asarray(x, dtype=float)
@@ -221,3 +207,56 @@ class SegmentedQuinticBezierCurve:
     def derivative(self, x: np.ndarray) -> np.ndarray:
         """dy/dx = (dY/du)/(dX/du); the end slopes outside the domain."""
         return self.value_and_derivative(x)[1]
+
+
+def solve_u(cx: np.ndarray, x: np.ndarray, u: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """u ∈ [0, 1] with X(u) = x per point, X in power form ``cx`` (..., 6): Newton from ``u``
+    kept in a bracket [lo, hi] (bisection if a step escapes it), until every
+    |X(u) − x| ≤ ``tol`` or no step moves u by more than 4 ε."""
+    dcx = cx[..., 1:] * np.arange(1.0, 6.0)                         # dX/du in power form
+    lo = np.zeros_like(x)
+    hi = np.ones_like(x)
+    eps = np.finfo(float).eps
+    for _ in range(NEWTON_ITERATIONS):
+        f = horner(cx, u) - x
+        lo = np.where(f < 0.0, u, lo)
+        hi = np.where(f > 0.0, u, hi)
+        if np.all(np.abs(f) <= tol):
+            break
+        df = horner(dcx, u)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = u - f / df
+        # a step onto a bracket end is the rounding floor, not an escape
+        bad = ~np.isfinite(step) | (step < lo) | (step > hi)
+        new = np.where(bad, 0.5 * (lo + hi), step)
+        moved = np.abs(new - u) > 4.0 * eps
+        u = new
+        if not np.any(moved):
+            break
+    return u
+
+
+def values_and_derivatives(curves, xs) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(y, dy/dx) of each curve at its points, ``curves[i]`` at ``xs[i]`` (any shapes), with
+    one Newton iteration x → u for all the points of all the curves: the inversion costs
+    per call far more than per point, so several curves evaluated together (the four of an
+    MTU) cost little more than one."""
+    split = [curve._split(x) for curve, x in zip(curves, xs)]        # (x, left, right, inside)
+    begun = [curve._inversion_start(inside) for curve, (_, _, _, inside) in zip(curves, split)]
+    cx = np.concatenate([b[0].reshape(-1, 6) for b in begun])
+    cy = np.concatenate([b[1].reshape(-1, 6) for b in begun])
+    u0 = np.concatenate([np.ravel(b[2]) for b in begun])
+    tol = np.concatenate([np.ravel(b[3]) for b in begun])
+    inside = np.concatenate([np.ravel(sp[3]) for sp in split])
+    u = solve_u(cx, inside, u0, tol)
+    powers = np.arange(1.0, 6.0)
+    y = horner(cy, u)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = horner(cy[:, 1:] * powers, u) / horner(cx[:, 1:] * powers, u)
+    out, at = [], 0
+    for curve, (x, left, right, _) in zip(curves, split):
+        n = x.size
+        out.append(curve._extrapolate(x, left, right, y[at:at + n].reshape(x.shape),
+                                      d[at:at + n].reshape(x.shape)))
+        at += n
+    return out

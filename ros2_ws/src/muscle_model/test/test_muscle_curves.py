@@ -177,3 +177,24 @@ def test_with_derivative_equals_value_and_derivative(name):
     y, d = c.force_velocity_with_derivative(v, a)
     np.testing.assert_array_equal(y, c.force_velocity(v, a))
     np.testing.assert_allclose(d, c.force_velocity_derivative(v, a), rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("name", sorted(CURVE_SETS))
+def test_mtu_curves_together_equal_the_curves(name):
+    """``mtu_curves_with_derivatives`` (Millard: the four curves inverted in one Newton
+    iteration) equals the curves one by one, to rounding (1e-13: the joint iteration may
+    stop one step later for a point, at the 4 ε tolerance on x)."""
+    c = curve_set(name)
+    shape = (3, 41)                            # any shape, as the backward-Euler solver uses
+    l = np.linspace(0.3, 1.9, 123).reshape(shape)
+    v = np.linspace(-1.2, 1.2, 123).reshape(shape)
+    a = np.linspace(0.01, 1.0, 41)
+    lt = np.linspace(0.98, 1.06, 123).reshape(shape)
+    got = c.mtu_curves_with_derivatives(l, v, a, lt)
+    want = (c.active_force_length(l), c.active_force_length_derivative(l),
+            c.passive_force_length(l), c.passive_force_length_derivative(l),
+            c.force_velocity(v, a), c.force_velocity_derivative(v, a),
+            c.tendon_force_length(lt), c.tendon_force_length_derivative(lt))
+    for g, w in zip(got, want):
+        assert g.shape == shape
+        np.testing.assert_allclose(g, w, rtol=1e-13, atol=1e-13)
