@@ -181,17 +181,25 @@ class PathSurrogate:
         self._build_term_tables(scale, starts)
 
     def _build_term_tables(self, scale: list, starts: list) -> None:
-        """Index arrays for evaluating every term at once (:meth:`_evaluate`).
+        """The nested (sum-factorized) form of every piece's polynomial, for :meth:`_evaluate`.
 
         A piece's scaling (centre, half-width per coordinate) is one of a few *groups* (most
-        share the .osim ranges). A term's factors are T_e(x_j) over its piece's spanning
-        coordinates j, in increasing j (the product order of :func:`chebyshev_terms`), at most
-        ``n_slots`` of them; unused slots point at a padding coordinate (x = 0, degree 0) whose
-        factor is T_0 = 1 and whose derivative is 0. Factors are gathered by one flat index
-        into the (groups × coordinates+1 × degree+1) Chebyshev table."""
+        share the .osim ranges). Its spanning coordinates fill ``n_slots`` slots, padded at
+        the front with a padding coordinate (x = 0, degree 0: T_0 = 1, T_0' = 0). With its
+        terms sorted by their degrees (e_1, …, e_S), the sum Σ_t a_t Π_k T_{e_tk}(x_k) is
+        nested, innermost slot first:
+
+            l = Σ_{e_1} T_{e_1}(x_1) Σ_{e_2} T_{e_2}(x_2) … Σ_{e_S} a_{e_1…e_S} T_{e_S}(x_S)
+
+        — a tree whose depth-d nodes are the distinct (piece, e_1 … e_d); each level is one
+        gather of T values, one product and one sum over each node's children (``reduceat``
+        over contiguous children). Stored per depth d = 1 … S: the flat index of each node's
+        T_{e_d}(x_d) in the (n_groups × n_coordinates+1 × degree+1) Chebyshev table, and the
+        start of each parent's children."""
         n_c, n_t = len(self.coordinates), len(self.exponents)
         group_of: dict[tuple, int] = {}
-        piece_group = [group_of.setdefault((c_p, h_p), len(group_of)) for c_p, h_p, _ in scale]
+        piece_group = np.array([group_of.setdefault((c_p, h_p), len(group_of))
+                                for c_p, h_p, _ in scale])
         self._group_center = np.array([c for c, _ in group_of])        # (n_groups, n_c)
         self._group_half_width = np.array([h for _, h in group_of])
         sizes = np.diff(np.append(starts, n_t))
@@ -200,17 +208,35 @@ class PathSurrogate:
         n_slots = max(max((len(j) for j in spans), default=1), 1)
         self._piece_cols = np.full((len(starts), n_slots), n_c)          # n_c: padding
         for p, js in enumerate(spans):
-            self._piece_cols[p, :len(js)] = js
-        cols = np.repeat(self._piece_cols, sizes, axis=0)               # (n_terms, n_slots)
-        group = np.repeat(piece_group, sizes)[:, None]
+            self._piece_cols[p, n_slots - len(js):] = js
+        piece = np.repeat(np.arange(len(starts)), sizes)
+        cols = self._piece_cols[piece]                                  # (n_terms, n_slots)
         padded = np.concatenate([self.exponents, np.zeros((n_t, 1), np.int64)], axis=1)
         degree = np.take_along_axis(padded, cols, axis=1)
+        key = np.column_stack([piece, degree])                          # (piece, e_1 … e_S)
+        order = np.lexsort(key.T[::-1])
+        key, cols = key[order], cols[order]
+        if np.any(np.all(key[1:] == key[:-1], axis=1)):
+            raise ValueError(f"{self.model}: a piece has the same term twice")
         self._max_degree = int(self.exponents.max(initial=0))
-        # (n_slots, n_terms): slot-major, so that each slot's factors are contiguous
-        self._term_index = ((group * (n_c + 1) + cols) * (self._max_degree + 1) + degree).T.copy()
+        self._nested_coefficients = self.coefficients[order]
+        # first row of every node at each depth d = 0 … S (depth 0: the pieces)
+        first = []
+        for d in range(n_slots + 1):
+            new = np.ones(n_t, dtype=bool)
+            new[1:] = np.any(key[1:, :d + 1] != key[:-1, :d + 1], axis=1)
+            first.append(np.flatnonzero(new))
+        self._level_index, self._level_starts = [], []
+        for d in range(1, n_slots + 1):
+            rows = first[d]
+            g = piece_group[key[rows, 0]]
+            self._level_index.append((g * (n_c + 1) + cols[rows, d - 1])
+                                     * (self._max_degree + 1) + key[rows, d])
+            # the children of depth-(d-1) node i start where its first row is
+            self._level_starts.append(np.searchsorted(rows, first[d - 1]))
         # h_j per slot (1 on padding): ∂/∂q_j = (1/h_j) ∂/∂x_j
         h = np.concatenate([self._group_half_width, np.ones((len(group_of), 1))], axis=1)
-        self._piece_half_width = h[np.asarray(piece_group)[:, None], self._piece_cols]
+        self._piece_half_width = h[piece_group[:, None], self._piece_cols]
         self._piece_range = np.arange(len(starts))
 
     @classmethod
@@ -248,11 +274,11 @@ class PathSurrogate:
         return mask
 
     def _evaluate(self, q: np.ndarray, derivative: bool):
-        """l_MT and (with ``derivative``) r = −∂l_MT/∂q at poses q, every term of every muscle
+        """l_MT and (with ``derivative``) r = −∂l_MT/∂q at poses q, every piece of every muscle
         at once: the Chebyshev tables T_n(x), T_n'(x) of each scaling group's x = (q − c)/h
-        (:func:`chebyshev_tables`), each term's factors gathered from them, Π_j T_{e_tj}(x_j)
-        and its ∂/∂x_j by prefix and suffix products (no division), Σ_t a_t per piece, and the
-        piece in force per muscle (module doc)."""
+        (:func:`chebyshev_tables`), the nested sums of :meth:`_build_term_tables` level by
+        level (for ∂/∂x_k the same with T' at slot k: the sums inside slot k are shared with the
+        value), and the piece in force per muscle (module doc)."""
         q = np.asarray(q, dtype=float)
         if q.shape[-1] != len(self.coordinates):
             raise ValueError(f"q has {q.shape[-1]} coordinates, {self.model} has "
@@ -269,28 +295,27 @@ class PathSurrogate:
             x = (qs[:, None, :] - self._group_center) / self._group_half_width
             x = np.concatenate([x, np.zeros(x.shape[:-1] + (1,))], axis=-1)   # padding slot
             t, dt = chebyshev_tables(x, self._max_degree)     # (n, groups, n_c + 1, degree + 1)
-            # factors T_{e_tj}(x_j) of every term, (n, slots, terms)
-            factors = np.take(t.reshape(len(qs), -1), self._term_index, axis=1)
-            n_slots = factors.shape[1]
-            # a_t times the factors before slot k (the coefficient first: every product below
-            # is then already weighted)
-            prefix = [np.broadcast_to(self.coefficients, factors.shape[::2])]
-            for k in range(n_slots - 1):
-                prefix.append(prefix[-1] * factors[:, k])
-            value = prefix[-1] * factors[:, -1]                   # a_t Π_j T_{e_tj}(x_j)
-            pieces = np.add.reduceat(value, self._starts, axis=-1)
+            t, dt = t.reshape(len(qs), -1), dt.reshape(len(qs), -1)
+            # inner sums, innermost slot first: below[d] at the depth-d nodes (below[S]: a_t)
+            n_slots = len(self._level_index)
+            below = [None] * n_slots + [np.broadcast_to(self._nested_coefficients,
+                                                        (len(qs), len(self._nested_coefficients)))]
+            for d in range(n_slots, 0, -1):
+                below[d - 1] = np.add.reduceat(
+                    below[d] * np.take(t, self._level_index[d - 1], axis=1),
+                    self._level_starts[d - 1], axis=-1)
+            pieces = below[0]
             lengths[s:s + _CHUNK] = (pieces * mask) @ self._membership
             if derivative:
-                suffix = [np.ones(factors.shape[::2])]      # Π of the factors after slot k
-                for k in range(n_slots - 1, 0, -1):
-                    suffix.append(suffix[-1] * factors[:, k])
-                suffix = suffix[::-1]
-                d_factors = np.take(dt.reshape(len(qs), -1), self._term_index, axis=1)
                 dpieces = np.zeros((len(qs), n_p, n_c + 1))
-                for k in range(n_slots):      # Σ_t a_t ∂/∂x_j of the piece's terms, / h_j
-                    dpieces[:, self._piece_range, self._piece_cols[:, k]] = np.add.reduceat(
-                        prefix[k] * d_factors[:, k] * suffix[k],
-                        self._starts, axis=-1) / self._piece_half_width[:, k]
+                for k in range(1, n_slots + 1):   # ∂/∂x of slot k: T' at depth k, T outside
+                    g = np.add.reduceat(below[k] * np.take(dt, self._level_index[k - 1], axis=1),
+                                        self._level_starts[k - 1], axis=-1)
+                    for d in range(k - 1, 0, -1):
+                        g = np.add.reduceat(g * np.take(t, self._level_index[d - 1], axis=1),
+                                            self._level_starts[d - 1], axis=-1)
+                    dpieces[:, self._piece_range, self._piece_cols[:, k - 1]] = (
+                        g / self._piece_half_width[:, k - 1])
                 # r = −∂l/∂q of the piece in force: (muscles × pieces) @ (pieces × coordinates)
                 arms[s:s + _CHUNK] = -(self._membership.T
                                        @ (dpieces[..., :n_c] * mask[..., None]))
