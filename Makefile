@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -37,6 +37,11 @@ test-fast: setup
 
 bench: setup
 	scripts/nmloop bench forearm --out benchmarks/results/forearm-$$(date +%Y%m%d).json
+
+# issue 7's arm benchmark: 1 s of 39 elastic-tendon MTUs, Thelen (case 1) and Millard (case 2)
+bench-arm: setup
+	for c in 1 2; do scripts/nmloop bench arm-bench --case $$c --duration 1 --repeats 3 --no-ring \
+	  --out benchmarks/results/arm-bench-case$$c-$$(date +%Y%m%d).json > /dev/null || exit 1; done
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in

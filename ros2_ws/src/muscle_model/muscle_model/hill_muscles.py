@@ -35,11 +35,12 @@ Tendon (parameter ``tendon``):
   at saturated f_V could reverse it, and the bracket then still holds a root). Solved per
   muscle, vectorized (:func:`backward_euler_fibre_length`): Newton with the analytic slope
   dR/dl (:func:`backward_euler_residual_and_slope`, the curve set's
-  ``mtu_curves_with_derivatives``),
-  warm-started at l_M,k + Δt l̇_M,k, safeguarded by the bracket [l_min, l_slack] that every
+  ``mtu_curves_with_derivatives``), warm-started at l_M,k + Δt (2 l̇_M,k − l̇_M,k−1) (the
+  velocity extrapolated), safeguarded by the bracket [l_min, l_slack] that every
   residual's sign narrows (false position or bisection when a Newton step leaves it, fails to
   halve the previous step, or the slope is not negative), to |R| ≤ 1e-9 F_max or a bracket of
-  1e-10 l_opt (at most 60 iterations; typically 3-5 residual calls per step). If
+  1e-10 l_opt (at most 60 iterations; on arm-bench 3.3 residual calls per step on average,
+  2 in 57 % of the steps). If
   R(l_min) ≤ 0 (tendon slack at l_min) the fibre stays at l_min (P 2.10). l_MT,k+1 is not known
   yet when ``forces`` runs (the next ``kinematics`` call brings it): it is extrapolated,
   l_MT,k+1 ≈ l_MT,k + Δt v_MT,k (an input, not a state: the error is O(Δt²) and is not
@@ -144,7 +145,8 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
     Safeguarded Newton on R(l) (:func:`backward_euler_residual_and_slope`), vectorized over
     muscles: the bracket [l_min, l_slack] (R(l_min) > 0 unless the fibre stays at l_min,
     R(l_slack) ≤ 0) narrows with the sign of every residual; the first iterate is the warm
-    start l_prev + Δt l̇_prev (l̇_prev: ``previous_velocity``, 0 if not given); a Newton step
+    start l_prev + Δt l̇_prev (l̇_prev: ``previous_velocity``, the velocity expected over the
+    step; 0 if not given); a Newton step
     that leaves the bracket, does not halve the previous step (a cycle about a kink of R') or
     comes from a slope that is not negative is replaced by the bracket's false position, or by
     its midpoint if the previous step was such a fallback too.
@@ -251,6 +253,7 @@ class HillMuscles:
         #: elastic muscles: fibre length l_M,k (m) and the velocity that reached it (m/s)
         self.fibre_length: np.ndarray | None = None
         self.fibre_velocity = np.zeros(len(self._elastic_index))
+        self._velocity_before = np.zeros(len(self._elastic_index))
         self._step: tuple | None = None
         self._pending: tuple | None = None     # (u, l_MT, v_MT) of a step not yet advanced
 
@@ -323,7 +326,9 @@ class HillMuscles:
             l_mt_next = l_mt[ei] + self.dt * v_mt[ei]       # extrapolated input (module doc)
             new = backward_euler_fibre_length(l_mt_next, self.fibre_length,
                                               self.activation[ei], self.dt,
-                                              self._elastic_params, self.fibre_velocity)
+                                              self._elastic_params,
+                                              2.0 * self.fibre_velocity - self._velocity_before)
+            self._velocity_before = self.fibre_velocity
             self.fibre_velocity = (new - self.fibre_length) / self.dt
             self.fibre_length = new
 
