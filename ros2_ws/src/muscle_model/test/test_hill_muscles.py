@@ -238,3 +238,21 @@ def test_backward_euler_root_meets_its_tolerance():
         at_min = l == p.minimum_fibre_length
         assert np.all(np.abs(r[~at_min]) <= RESIDUAL_TOL * (1 + 1e-6))
         assert np.all(r[at_min] <= 0.0)
+
+
+def test_advance_after_forces_or_at_the_next_kinematics_is_the_same():
+    """The node calls advance() right after publishing a step; the in-process runner leaves it
+    to the next kinematics() call: the same numbers, bit for bit."""
+    eager, lazy = muscles(tendon="elastic"), muscles(tendon="elastic")
+    for k in range(50):
+        pose, drive = movement(k), excitation(k)
+        kin_e, kin_l = eager.kinematics(*pose), lazy.kinematics(*pose)
+        out_e, out_l = eager.forces(drive, ZERO, ZERO), lazy.forces(drive, ZERO, ZERO)
+        eager.advance()
+        np.testing.assert_array_equal(kin_e, kin_l)
+        np.testing.assert_array_equal(out_e.force, out_l.force)
+        np.testing.assert_array_equal(out_e.joint_torque, out_l.joint_torque)
+    eager.advance()                     # a second call is a no-op
+    lazy.advance()
+    np.testing.assert_array_equal(eager.fibre_length, lazy.fibre_length)
+    np.testing.assert_array_equal(eager.activation, lazy.activation)
