@@ -15,7 +15,8 @@ of the muscle kind, everything else), the median of ``--repeats`` runs, one JSON
 spindle stepped alike): whether the run stays finite, the fraction of steps at which the
 joint acceleration changes sign (a step-to-step oscillation of the explicit plant-muscle
 coupling shows as ≈ 0.2 and more, a smooth run as ≈ 0), the largest joint velocity, and the
-joint angles' largest difference from the 0.5 ms run at common sample times.
+joint angles' largest difference from the 0.5 ms run at common sample times; and, at 1 ms,
+``arm-passive`` (the skeleton without muscles) and ``arm-bench`` with rigid tendons.
 """
 from __future__ import annotations
 
@@ -29,6 +30,7 @@ import numpy as np
 
 import muscle_model.hill_muscles as hill_muscles
 import muscle_model.path_surrogate as path_surrogate
+from neuromuscular_bringup.benchmark import _machine
 from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import PLANT, load_scenario
 
@@ -70,36 +72,47 @@ def parts(case: str, repeats: int) -> dict:
                      "muscles_other": muscles - totals["path_surrogate"] - totals["state_update"],
                      "rest_of_the_loop": total - muscles})
     median = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
-    return {"scenario": f"{SCENARIO} case {case}", "steps": steps, "load_average": os.getloadavg(),
+    return {"machine": _machine(), "scenario": f"{SCENARIO} case {case}", "steps": steps,
+            "load_average": os.getloadavg(),
             "cpu_ms_per_step": {k: round(v / steps * 1e3, 3) for k, v in median.items()},
             "runs_cpu_s": runs}
+
+
+def _ringing(scenario: str, case: str | None, overrides: list[str]) -> dict:
+    """Run and describe: finite?, fraction of acceleration sign changes, max |q̇|."""
+    s = load_scenario(scenario, case, overrides)
+    with np.errstate(all="ignore"):
+        run = run_inprocess(s)
+    q, v = run.position, run.joints().velocity
+    ok = np.all(np.isfinite(v) & (np.abs(v) < 1e3), axis=1)
+    row = {"finite": bool(ok.all())}
+    if ok.all():
+        dv = np.diff(v, axis=0)
+        row["acceleration_sign_changes"] = float(np.mean(np.sign(dv[1:]) * np.sign(dv[:-1]) < 0))
+        row["max_joint_velocity_rad_s"] = float(np.abs(v).max())
+    else:
+        row["diverged_at_s"] = float(np.flatnonzero(~ok)[0] * s.step_size)
+    return row, q
 
 
 def exchange_steps(case: str) -> dict:
     results, reference = {}, None
     for dt in (0.0005, 0.001, 0.0015, 0.002):
-        s = load_scenario(SCENARIO, case, [f"{PLANT}.duration=1.0", f"{PLANT}.step_size={dt}",
+        row, q = _ringing(SCENARIO, case, [f"{PLANT}.duration=1.0", f"{PLANT}.step_size={dt}",
                                            f"muscle_model.step_size={dt}",
                                            f"spindle_reflex.step_size={dt}"])
-        with np.errstate(all="ignore"):
-            run = run_inprocess(s)
-        q, v = run.position, run.joints().velocity
-        finite = bool(np.all(np.isfinite(q)) and np.all(np.abs(v) < 1e3))
-        dv = np.diff(v, axis=0)
-        flips = float(np.mean(np.sign(dv[1:]) * np.sign(dv[:-1]) < 0)) if finite else None
-        row = {"finite": finite, "acceleration_sign_changes": flips,
-               "max_joint_velocity_rad_s": float(np.abs(v).max()) if finite else None}
-        if not finite:
-            bad = np.flatnonzero(~np.all(np.isfinite(v) & (np.abs(v) < 1e3), axis=1))
-            row["diverged_at_s"] = float(bad[0] * dt)
         if reference is None:
             reference = q
-        elif finite:
+        elif row["finite"]:
             every = int(round(dt / 0.0005))
             row["max_angle_difference_from_0.5ms_rad"] = float(np.abs(q - reference[::every]).max())
             row["angle_difference_at_1s_rad"] = float(np.abs(q[-1] - reference[-1]).max())
         results[f"{dt * 1e3:g} ms"] = row
-    return {"scenario": f"{SCENARIO} case {case}", "exchange_steps": results}
+    references = {"arm-passive (no muscles), 1 ms": _ringing("arm-passive", None, [])[0],
+                  f"{SCENARIO} rigid tendons, 1 ms": _ringing(SCENARIO, case,
+                                                              ["muscle_model.tendon=rigid"])[0]}
+    return {"machine": _machine(), "scenario": f"{SCENARIO} case {case}",
+            "exchange_steps": results, "references": references}
 
 
 def main() -> None:
