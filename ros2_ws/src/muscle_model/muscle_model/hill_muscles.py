@@ -285,8 +285,10 @@ class HillMuscles:
             ei = self._elastic_index
             self.fibre_length = equilibrium_fibre_length(l_mt[ei], self.activation[ei],
                                                          self._elastic_params)
-        l_m, v_m, _ = self._fibre(l_mt, v_mt, self.activation)
-        self._step = (l_mt, v_mt, r)
+        # the step's fibre state and force: the state (a_k, l_M,k) does not change before
+        # forces(), which reuses them
+        l_m, v_m, f_t = self._fibre(l_mt, v_mt, self.activation)
+        self._step = (l_mt, v_mt, r, l_m, v_m, f_t)
         return np.column_stack([l_mt, v_mt, l_m - self.params.optimal_fibre_length, v_m])
 
     def forces(self, alpha_drive: np.ndarray, stiffness: np.ndarray,
@@ -297,10 +299,9 @@ class HillMuscles:
         :meth:`kinematics` call makes otherwise: the same numbers either way."""
         if self._step is None:
             raise RuntimeError("forces() called before kinematics() for this step")
-        l_mt, v_mt, r = self._step
+        l_mt, v_mt, r, l_m, v_m, f_t = self._step
         u = np.clip(np.asarray(alpha_drive) + np.asarray(reflex_drive), 0.0, 1.0)
         a = self.activation
-        l_m, v_m, f_t = self._fibre(l_mt, v_mt, a)
         out = MuscleOutput(force=f_t, activation=a.copy(), fibre_length=l_m,
                            fibre_velocity=v_m,
                            optimal_length=self.params.optimal_fibre_length.copy(),
