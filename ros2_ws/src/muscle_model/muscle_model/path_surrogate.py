@@ -62,17 +62,17 @@ def _compositions(total: int, parts: int) -> list[tuple[int, ...]]:
 
 def chebyshev_tables(x: np.ndarray, max_degree: int) -> tuple[np.ndarray, np.ndarray]:
     """T_n(x) and T_n'(x) = n U_{n−1}(x) for n = 0 … ``max_degree``: two arrays
-    (..., max_degree + 1), by the recurrences T_{n+1} = 2x T_n − T_{n−1} (T_0 = 1, T_1 = x)
-    and U_{n+1} = 2x U_n − U_{n−1} (U_0 = 1, U_1 = 2x)."""
+    (..., max_degree + 1), by the one recurrence both kinds share, P_{n+1} = 2x P_n − P_{n−1}
+    (T_0 = 1, T_1 = x; U_0 = 1, U_1 = 2x), run on T and U together."""
     x = np.asarray(x, dtype=float)
-    t = np.ones(x.shape + (max_degree + 1,))
-    u = np.ones(x.shape + (max_degree + 1,))
+    tu = np.ones((2,) + x.shape + (max_degree + 1,))        # [T, U]
     if max_degree >= 1:
-        t[..., 1] = x
-        u[..., 1] = 2 * x
+        tu[0, ..., 1] = x
+        tu[1, ..., 1] = 2 * x
+    two_x = 2 * x
     for e in range(2, max_degree + 1):
-        t[..., e] = 2 * x * t[..., e - 1] - t[..., e - 2]
-        u[..., e] = 2 * x * u[..., e - 1] - u[..., e - 2]
+        tu[..., e] = two_x * tu[..., e - 1] - tu[..., e - 2]
+    t, u = tu
     dt = np.zeros_like(t)
     dt[..., 1:] = np.arange(1, max_degree + 1) * u[..., :-1]
     return t, dt
