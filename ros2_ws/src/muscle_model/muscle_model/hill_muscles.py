@@ -174,15 +174,14 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
     previous_step = np.full(x.shape, np.inf)
     fell_back = np.zeros(x.shape, dtype=bool)
     for _ in range(MAX_ITERATIONS):
-        hit = np.abs(r) <= RESIDUAL_TOL
-        result = np.where(~done & hit, x, result)
-        done = done | hit
         positive = r > 0.0
         lo, r_lo = np.where(positive, x, lo), np.where(positive, r, r_lo)
         hi, r_hi = np.where(positive, hi, x), np.where(positive, r_hi, r)
-        narrow = ~done & (hi - lo <= tol_l)
-        result = np.where(narrow, 0.5 * (lo + hi), result)
-        done = done | narrow
+        mid = 0.5 * (lo + hi)
+        hit = np.abs(r) <= RESIDUAL_TOL
+        # a muscle is finished at its residual (the root is x) or its bracket (the midpoint)
+        result = np.where(done, result, np.where(hit, x, mid))
+        done = done | hit | (hi - lo <= tol_l)
         if np.all(done):
             break
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -194,15 +193,13 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
         # least every second fallback)
         accept = ((dr < 0.0) & (newton > lo) & (newton < hi)
                   & (np.abs(newton - x) <= 0.5 * previous_step))
-        fallback = np.where(fell_back | ~((secant > lo) & (secant < hi)), 0.5 * (lo + hi),
-                            secant)
+        fallback = np.where(fell_back | (secant <= lo) | (secant >= hi) | np.isnan(secant),
+                            mid, secant)
         new = np.where(done, x, np.where(accept, newton, fallback))
         fell_back = ~accept
         previous_step = np.abs(new - x)
         x = new
         r, dr = backward_euler_residual_and_slope(l_mt, x, l_prev, a, dt, params)
-    else:
-        result = np.where(done, result, 0.5 * (lo + hi))
     return result
 
 
