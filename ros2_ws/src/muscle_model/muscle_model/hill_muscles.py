@@ -1,6 +1,6 @@
 """Hill-type musculo-tendon units on an OpenSim model's paths, as a muscle kind (``hill_mtu``).
 
-Per exchange step k (the muscle node's two calls, as for every muscle kind):
+Per exchange step k (the muscle node's two calls, as for every muscle kind, and a third):
 
 * ``kinematics(q, q̇)``: l_MT(q) and the moment arms r(q) = −∂l_MT/∂q from the model's path
   surrogate (:mod:`.path_surrogate`, SPEC §4 / P Appendix B), v_MT = −r·q̇; the fibre length
@@ -11,10 +11,13 @@ Per exchange step k (the muscle node's two calls, as for every muscle kind):
   and ẋ = (l_M,k − l_M,k−1)/Δt, the velocity of the step that reached it (0 at the start);
 * ``forces(α, K, reflex)``: excitation u = clip(α + reflex, 0, 1) (the descending command plus
   the reflex drive); force of the MTU at the step's activation a_k (P 2.5-2.6), joint torques
-  τ = rᵀ F_T; then a_{k+1} = a_k + Δt ȧ(u_k, a_k) (P 2.3-2.4, explicit Euler: the shortest
-  time constant, τ_act·0.5 = 5 ms, is five steps of 1 ms), clamped to [a_min, 1], and (elastic
-  tendon) l_M,k+1 by one backward-Euler step (below). The programmed stiffness K of the
-  linear-Hill kinds has no meaning here and is ignored.
+  τ = rᵀ F_T. The programmed stiffness K of the linear-Hill kinds has no meaning here and is
+  ignored;
+* ``advance()`` (the muscle node calls it after publishing step k, so that it runs while the
+  plant steps; otherwise the next ``kinematics`` call makes it): a_{k+1} = a_k + Δt ȧ(u_k, a_k)
+  (P 2.3-2.4, explicit Euler: the shortest time constant, τ_act·0.5 = 5 ms, is five steps of
+  1 ms), clamped to [a_min, 1], and (elastic tendon) l_M,k+1 by one backward-Euler step
+  (below).
 
 Tendon (parameter ``tendon``):
 
@@ -30,12 +33,14 @@ Tendon (parameter ``tendon``):
   l ∈ [l_min, l_slack] (l_slack: the fibre length with the tendon at slack length, R ≤ 0
   there). R decreases with l (F_T falls, the f_V and f_PE terms rise; only a descending f_L limb
   at saturated f_V could reverse it, and the bracket then still holds a root). Solved per
-  muscle, vectorized: the local bracket l_M,k ± 2 v_max l_opt Δt (≈ every physiological
-  velocity), widened to [l_min, l_slack] where R does not change sign there, is narrowed by two
-  grids of 15 points (one residual call each: the curves cost per call, not per point), then
-  the Illinois variant of regula falsi to |R| ≤ 1e-9 F_max or a bracket of 1e-10 l_opt (at
-  most 60 iterations; a bisection step whenever two steps shrank the bracket by less than
-  half). If
+  muscle, vectorized (:func:`backward_euler_fibre_length`): Newton with the analytic slope
+  dR/dl (:func:`backward_euler_residual_and_slope`, the curve set's
+  ``mtu_curves_with_derivatives``), warm-started at l_M,k + Δt (2 l̇_M,k − l̇_M,k−1) (the
+  velocity extrapolated), safeguarded by the bracket [l_min, l_slack] that every
+  residual's sign narrows (false position or bisection when a Newton step leaves it, fails to
+  halve the previous step, or the slope is not negative), to |R| ≤ 1e-9 F_max or a bracket of
+  1e-10 l_opt (at most 60 iterations; on arm-bench 3.3 residual calls per step on average,
+  2 in 57 % of the steps). If
   R(l_min) ≤ 0 (tendon slack at l_min) the fibre stays at l_min (P 2.10). l_MT,k+1 is not known
   yet when ``forces`` runs (the next ``kinematics`` call brings it): it is extrapolated,
   l_MT,k+1 ≈ l_MT,k + Δt v_MT,k (an input, not a state: the error is O(Δt²) and is not
@@ -73,9 +78,6 @@ TENDONS = ("rigid", "elastic", "auto")
 RESIDUAL_TOL = 1e-9            # |R|/F_max at which the backward-Euler root is accepted
 LENGTH_TOL = 1e-10             # bracket width / l_opt at which it is accepted
 MAX_ITERATIONS = 60
-LOCAL_BRACKET = 2.0            # local bracket half-width, in v_max l_opt Δt
-GRID = 15                      # residual points per bracketing call
-GRID_PASSES = 2                # bracketing calls (each shrinks the bracket 16×) before Illinois
 
 
 def _subset(params: MTUParameters, index: np.ndarray) -> MTUParameters:
@@ -101,29 +103,54 @@ def backward_euler_residual(l_mt: np.ndarray, fibre_length: np.ndarray,
     return (tendon_force(l_mt, l, params, c) - f_m * cos_a) / params.max_isometric_force
 
 
-def _grid(lo: np.ndarray, hi: np.ndarray, points: int, ends: bool) -> np.ndarray:
-    """Equally spaced fibre lengths across [lo, hi], shape (points, n): with or without the
-    ends."""
-    j = np.arange(points)[:, None]
-    return lo + (hi - lo) * ((j / (points - 1)) if ends else ((j + 1) / (points + 1)))
+def backward_euler_residual_and_slope(l_mt: np.ndarray, fibre_length: np.ndarray,
+                                      previous_fibre_length: np.ndarray, activation: np.ndarray,
+                                      dt: float, params: MTUParameters
+                                      ) -> tuple[np.ndarray, np.ndarray]:
+    """R(l)/F_max of :func:`backward_euler_residual` and its derivative dR/dl /F_max (1/m).
 
+    With l̃ = l/l_opt, ṽ = (l − l_prev)/(Δt v_max l_opt), l_T = l_MT − l cos α and
+    (constant height h) d(l cos α)/dl = 1/cos α, d cos α/dl = sin²α/(l cos α):
 
-def _first_sign_change(x: np.ndarray, r: np.ndarray):
-    """Per column, the first pair of neighbours with r > 0 then r ≤ 0 (given r[0] > 0 and
-    r[-1] ≤ 0): (lo, hi, r_lo, r_hi)."""
-    i = np.argmax(r[1:] <= 0.0, axis=0)
-    col = np.arange(x.shape[1])
-    return x[i, col], x[i + 1, col], r[i, col], r[i + 1, col]
+        R  = f_T(l_T/l_s) − g cos α,     g = a f_L(l̃) f_V(ṽ, a) + f_PE(l̃)
+        R' = −f_T'/(l_s cos α) − g' cos α − g sin²α/(l cos α),
+        g' = (a f_L' f_V + f_PE')/l_opt + a f_L f_V'/(Δt v_max l_opt).
+
+    Valid for l above the pennation cap (l > h/sin α_max, which l ≥ l_min guarantees)."""
+    c = params.curves
+    l = np.asarray(fibre_length, dtype=float)
+    a = np.asarray(activation, dtype=float)
+    l_opt = params.optimal_fibre_length
+    sin_a = params.height / l
+    cos_a = np.sqrt(1.0 - sin_a ** 2)
+    l_n = l / l_opt
+    dv_dl = 1.0 / (dt * params.max_velocity)            # dṽ/dl
+    v_n = (l - previous_fibre_length) * dv_dl
+    lt_n = (np.asarray(l_mt, dtype=float) - l * cos_a) / params.tendon_slack_length
+    f_l, df_l, f_pe, df_pe, f_v, df_v, f_t, df_t = c.mtu_curves_with_derivatives(l_n, v_n, a,
+                                                                              lt_n)
+    g = a * f_l * f_v + f_pe
+    dg = (a * df_l * f_v + df_pe) / l_opt + a * f_l * df_v * dv_dl
+    residual = f_t - g * cos_a
+    slope = (-df_t / (params.tendon_slack_length * cos_a)
+             - dg * cos_a - g * sin_a ** 2 / (l * cos_a))
+    return residual, slope
 
 
 def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndarray,
-                                activation: np.ndarray, dt: float,
-                                params: MTUParameters) -> np.ndarray:
+                                activation: np.ndarray, dt: float, params: MTUParameters,
+                                previous_velocity: np.ndarray | None = None) -> np.ndarray:
     """l_M,k+1 of one backward-Euler step of the elastic-tendon MTU (m); see the module doc.
 
-    The residual's cost is mostly per call (the Bézier curves' x → u iteration), not per
-    point, so the root is bracketed by grids of ``GRID`` points per call (vectorized over
-    muscles and points), then polished by Illinois regula falsi.
+    Safeguarded Newton on R(l) (:func:`backward_euler_residual_and_slope`), vectorized over
+    muscles: the bracket [l_min, l_slack] (R(l_min) > 0 unless the fibre stays at l_min,
+    R(l_slack) ≤ 0) narrows with the sign of every residual; the first iterate is the warm
+    start l_prev + Δt l̇_prev (l̇_prev: ``previous_velocity``, the velocity expected over the
+    step; 0 if not given); a Newton step
+    that leaves the bracket, does not halve the previous step (a cycle about a kink of R') or
+    comes from a slope that is not negative is replaced by the bracket's false position, or by
+    its midpoint if the previous step was such a fallback too.
+    Stops at |R| ≤ RESIDUAL_TOL F_max or a bracket of LENGTH_TOL l_opt.
     """
     l_mt = np.asarray(l_mt, dtype=float)
     l_prev = np.asarray(previous_fibre_length, dtype=float)
@@ -131,70 +158,48 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
     l_min = params.minimum_fibre_length
     along = np.maximum(l_mt - params.tendon_slack_length, 0.0)
     l_slack = np.maximum(pennation.fibre_length_from_along_tendon(along, params.height), l_min)
-
-    def residual(l):
-        return backward_euler_residual(l_mt, l, l_prev, a, dt, params)
-
-    width = LOCAL_BRACKET * params.max_velocity * dt
-    lo = np.clip(l_prev - width, l_min, l_slack)
-    hi = np.clip(l_prev + width, l_min, l_slack)
-    x = _grid(lo, hi, GRID + 2, ends=True)
-    r = residual(x)
-    below, above = r[0] <= 0.0, r[-1] > 0.0     # no sign change in the local bracket
-    if np.any(below | above):
-        # widen: [l_min, lo] or [hi, l_slack] (R(l_slack) ≤ 0 always: F_T = 0 there)
-        wide = _grid(np.where(below, l_min, np.where(above, hi, lo)),
-                     np.where(below, lo, np.where(above, l_slack, hi)), GRID + 2, ends=True)
-        r_wide = residual(wide)
-        x = np.where(below | above, wide, x)
-        r = np.where(below | above, r_wide, r)
-    at_min = r[0] <= 0.0               # even l_min: F_T ≤ F_MT cos α → the fibre stays there
-    r[-1] = np.minimum(r[-1], 0.0)
-    r[0] = np.where(at_min, 1.0, r[0])
-    lo, hi, r_lo, r_hi = _first_sign_change(x, r)
-    for _ in range(GRID_PASSES - 1):
-        x = _grid(lo, hi, GRID, ends=False)
-        lo, hi, r_lo, r_hi = _first_sign_change(np.concatenate([lo[None], x, hi[None]]),
-                                                np.concatenate([r_lo[None], residual(x),
-                                                                r_hi[None]]))
+    v_prev = np.zeros_like(l_prev) if previous_velocity is None else previous_velocity
+    x = np.clip(l_prev + dt * v_prev, l_min, l_slack)
+    # one call for all three: R at l_min (is the fibre held there?), at the warm start and at
+    # l_slack (the bracket's ends)
+    r_all, dr_all = backward_euler_residual_and_slope(l_mt, np.stack([l_min, x, l_slack]),
+                                                      l_prev, a, dt, params)
+    at_min = r_all[0] <= 0.0            # even l_min: F_T ≤ F_MT cos α → the fibre stays there
+    r, dr = r_all[1], dr_all[1]
+    lo, hi = l_min.copy(), l_slack.copy()
+    r_lo, r_hi = r_all[0], np.minimum(r_all[2], 0.0)
     tol_l = LENGTH_TOL * params.optimal_fibre_length
-    result = np.where(at_min, l_min, 0.5 * (lo + hi))
-    done = at_min | (hi - lo <= tol_l) | (np.abs(r_lo) <= RESIDUAL_TOL)
-    result = np.where(~at_min & (np.abs(r_lo) <= RESIDUAL_TOL), lo, result)
-    side = np.zeros(lo.shape)           # Illinois: +1 lo moved last, −1 hi moved last
-    gap_before = np.full(lo.shape, np.inf)      # the bracket one iteration earlier
+    result = np.where(at_min, l_min, x)
+    done = at_min.copy()
+    previous_step = np.full(x.shape, np.inf)
+    fell_back = np.zeros(x.shape, dtype=bool)
     for _ in range(MAX_ITERATIONS):
+        positive = r > 0.0
+        lo, r_lo = np.where(positive, x, lo), np.where(positive, r, r_lo)
+        hi, r_hi = np.where(positive, hi, x), np.where(positive, r_hi, r)
+        mid = 0.5 * (lo + hi)
+        hit = np.abs(r) <= RESIDUAL_TOL
+        # a muscle is finished at its residual (the root is x) or its bracket (the midpoint)
+        result = np.where(done, result, np.where(hit, x, mid))
+        done = done | hit | (hi - lo <= tol_l)
         if np.all(done):
             break
-        gap = hi - lo
-        denom = r_lo - r_hi
-        x = np.where(denom > 0.0, lo + gap * r_lo / np.where(denom > 0.0, denom, 1.0),
-                     0.5 * (lo + hi))
-        x = np.clip(x, lo, hi)
-        r_x = residual(x)
-        positive = r_x > 0.0
-        new_lo, new_hi = np.where(positive, x, lo), np.where(positive, hi, x)
-        # Illinois: halve the residual of an end retained twice in a row
-        new_r_lo = np.where(positive, r_x, np.where(side < 0, 0.5 * r_lo, r_lo))
-        new_r_hi = np.where(positive, np.where(side > 0, 0.5 * r_hi, r_hi), r_x)
-        new_side = np.where(positive, 1.0, -1.0)
-        hit = np.abs(r_x) <= RESIDUAL_TOL
-        # safeguard: a bisection step where two steps shrank the bracket by less than half
-        slow = ~hit & ~done & ((new_hi - new_lo) > 0.5 * gap_before)
-        gap_before = np.where(slow, np.inf, gap)
-        if np.any(slow):
-            mid = 0.5 * (new_lo + new_hi)
-            r_mid = residual(mid)
-            up, down = slow & (r_mid > 0.0), slow & (r_mid <= 0.0)
-            new_lo, new_r_lo = np.where(up, mid, new_lo), np.where(up, r_mid, new_r_lo)
-            new_hi, new_r_hi = np.where(down, mid, new_hi), np.where(down, r_mid, new_r_hi)
-            new_side = np.where(slow, 0.0, new_side)
-        active = ~done
-        lo, hi = np.where(active, new_lo, lo), np.where(active, new_hi, hi)
-        r_lo, r_hi = np.where(active, new_r_lo, r_lo), np.where(active, new_r_hi, r_hi)
-        side = np.where(active, new_side, side)
-        result = np.where(active & hit, x, np.where(active, 0.5 * (lo + hi), result))
-        done = done | hit | (hi - lo <= tol_l)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = x - r / dr
+            secant = lo + (hi - lo) * r_lo / (r_lo - r_hi)
+        # Newton where it stays inside the bracket and at least halves the previous step
+        # (a kink of R', e.g. Thelen's f_V at ṽ = 0, can make it cycle); else the false
+        # position of the bracket, or its midpoint after a fallback (the bracket halves at
+        # least every second fallback)
+        accept = ((dr < 0.0) & (newton > lo) & (newton < hi)
+                  & (np.abs(newton - x) <= 0.5 * previous_step))
+        fallback = np.where(fell_back | (secant <= lo) | (secant >= hi) | np.isnan(secant),
+                            mid, secant)
+        new = np.where(done, x, np.where(accept, newton, fallback))
+        fell_back = ~accept
+        previous_step = np.abs(new - x)
+        x = new
+        r, dr = backward_euler_residual_and_slope(l_mt, x, l_prev, a, dt, params)
     return result
 
 
@@ -245,7 +250,9 @@ class HillMuscles:
         #: elastic muscles: fibre length l_M,k (m) and the velocity that reached it (m/s)
         self.fibre_length: np.ndarray | None = None
         self.fibre_velocity = np.zeros(len(self._elastic_index))
+        self._velocity_before = np.zeros(len(self._elastic_index))
         self._step: tuple | None = None
+        self._pending: tuple | None = None     # (u, l_MT, v_MT) of a step not yet advanced
 
     def _fibre(self, l_mt: np.ndarray, v_mt: np.ndarray, a: np.ndarray):
         """Per muscle: fibre length and velocity of the current state and the force F_T."""
@@ -264,7 +271,9 @@ class HillMuscles:
 
     def kinematics(self, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """Muscles × [length, velocity, stretch, stretch_velocity]: l_MT, v_MT and the fibre's
-        stretch from l_opt and its rate (m, m/s) in the current state."""
+        stretch from l_opt and its rate (m, m/s) in the current state (the previous step's
+        :meth:`advance` is made first if it is still pending)."""
+        self.advance()
         q = np.asarray(position, dtype=np.float64)
         lengths, arms = self.paths.lengths_and_moment_arms(q)
         l_mt, r = lengths[self._rows], arms[self._rows]
@@ -273,25 +282,40 @@ class HillMuscles:
             ei = self._elastic_index
             self.fibre_length = equilibrium_fibre_length(l_mt[ei], self.activation[ei],
                                                          self._elastic_params)
-        l_m, v_m, _ = self._fibre(l_mt, v_mt, self.activation)
-        self._step = (l_mt, v_mt, r)
+        # the step's fibre state and force: the state (a_k, l_M,k) does not change before
+        # forces(), which reuses them
+        l_m, v_m, f_t = self._fibre(l_mt, v_mt, self.activation)
+        self._step = (l_mt, v_mt, r, l_m, v_m, f_t)
         return np.column_stack([l_mt, v_mt, l_m - self.params.optimal_fibre_length, v_m])
 
     def forces(self, alpha_drive: np.ndarray, stiffness: np.ndarray,
                reflex_drive: np.ndarray) -> MuscleOutput:
-        """The step's MTU forces in the current state (a_k, l_M,k), then the updates to k+1 of
-        the activation and (elastic tendons) the fibre length."""
+        """The step's MTU forces in the current state (a_k, l_M,k). The updates to k+1 (the
+        activation, the elastic fibre lengths) are :meth:`advance`, which the muscle node
+        calls once it has published the step (off the loop's critical path) and the next
+        :meth:`kinematics` call makes otherwise: the same numbers either way."""
         if self._step is None:
             raise RuntimeError("forces() called before kinematics() for this step")
-        l_mt, v_mt, r = self._step
+        l_mt, v_mt, r, l_m, v_m, f_t = self._step
         u = np.clip(np.asarray(alpha_drive) + np.asarray(reflex_drive), 0.0, 1.0)
         a = self.activation
-        l_m, v_m, f_t = self._fibre(l_mt, v_mt, a)
         out = MuscleOutput(force=f_t, activation=a.copy(), fibre_length=l_m,
                            fibre_velocity=v_m,
                            optimal_length=self.params.optimal_fibre_length.copy(),
                            max_isometric_force=self.params.max_isometric_force.copy(), drive=u,
                            joint_torque=r.T @ f_t)
+        self._pending = (u, l_mt, v_mt)
+        return out
+
+    def advance(self) -> None:
+        """The state from step k to k+1 after :meth:`forces` (no-op if already made):
+        a_{k+1} = a_k + Δt ȧ(u_k, a_k) clamped (P 2.3-2.4), and the elastic fibre lengths by
+        one backward-Euler step (module doc)."""
+        if self._pending is None:
+            return
+        u, l_mt, v_mt = self._pending
+        self._pending = None
+        a = self.activation
         self.activation = clamp_activation(
             a + self.dt * activation_derivative(u, a, self.tau_act, self.tau_deact, self.a_min),
             self.a_min)
@@ -300,10 +324,11 @@ class HillMuscles:
             l_mt_next = l_mt[ei] + self.dt * v_mt[ei]       # extrapolated input (module doc)
             new = backward_euler_fibre_length(l_mt_next, self.fibre_length,
                                               self.activation[ei], self.dt,
-                                              self._elastic_params)
+                                              self._elastic_params,
+                                              2.0 * self.fibre_velocity - self._velocity_before)
+            self._velocity_before = self.fibre_velocity
             self.fibre_velocity = (new - self.fibre_length) / self.dt
             self.fibre_length = new
-        return out
 
 
 HILL_MTU = ModelKind({

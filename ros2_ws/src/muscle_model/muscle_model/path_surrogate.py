@@ -60,6 +60,24 @@ def _compositions(total: int, parts: int) -> list[tuple[int, ...]]:
     return [(e,) + rest for e in range(total + 1) for rest in _compositions(total - e, parts - 1)]
 
 
+def chebyshev_tables(x: np.ndarray, max_degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """T_n(x) and T_n'(x) = n U_{n−1}(x) for n = 0 … ``max_degree``: two arrays
+    (..., max_degree + 1), by the one recurrence both kinds share, P_{n+1} = 2x P_n − P_{n−1}
+    (T_0 = 1, T_1 = x; U_0 = 1, U_1 = 2x), run on T and U together."""
+    x = np.asarray(x, dtype=float)
+    tu = np.ones((2,) + x.shape + (max_degree + 1,))        # [T, U]
+    if max_degree >= 1:
+        tu[0, ..., 1] = x
+        tu[1, ..., 1] = 2 * x
+    two_x = 2 * x
+    for e in range(2, max_degree + 1):
+        tu[..., e] = two_x * tu[..., e - 1] - tu[..., e - 2]
+    t, u = tu
+    dt = np.zeros_like(t)
+    dt[..., 1:] = np.arange(1, max_degree + 1) * u[..., :-1]
+    return t, dt
+
+
 def chebyshev_terms(x: np.ndarray, exponents: np.ndarray, derivative: bool = False):
     """Tensor Chebyshev terms Π_j T_{e_tj}(x_j) of scaled coordinates ``x`` (..., n_vars) for
     the degree rows (n_terms, n_vars): (..., n_terms); with ``derivative`` also ∂/∂x_j,
@@ -153,18 +171,73 @@ class PathSurrogate:
                 scale.append((tuple(c_p), tuple(h_p), e.shape[0]))
                 cond.append([self._condition(c) for c in piece.get("conditions", [])])
         self.exponents = np.concatenate(exps)
-        # terms grouped by the scaling of their piece (most share the .osim ranges)
-        groups: dict[tuple, list[np.ndarray]] = {}
-        for (c_p, h_p, n), start in zip(scale, starts):
-            groups.setdefault((c_p, h_p), []).append(np.arange(start, start + n))
-        self._groups = [(np.array(c_p), np.array(h_p), np.concatenate(idx))
-                        for (c_p, h_p), idx in groups.items()]
         self.coefficients = np.concatenate(coefs)
         self._starts = np.asarray(starts)
         self._piece_muscle = np.asarray(piece_muscle)
         self._cond = cond
+        self._conditional = [(k, c) for k, c in enumerate(cond) if c]
         self._membership = np.zeros((len(piece_muscle), len(self.paths)))
         self._membership[np.arange(len(piece_muscle)), piece_muscle] = 1.0
+        self._build_term_tables(scale, starts)
+
+    def _build_term_tables(self, scale: list, starts: list) -> None:
+        """The nested (sum-factorized) form of every piece's polynomial, for :meth:`_evaluate`.
+
+        A piece's scaling (centre, half-width per coordinate) is one of a few *groups* (most
+        share the .osim ranges). Its spanning coordinates fill ``n_slots`` slots, padded at
+        the front with a padding coordinate (x = 0, degree 0: T_0 = 1, T_0' = 0). With its
+        terms sorted by their degrees (e_1, …, e_S), the sum Σ_t a_t Π_k T_{e_tk}(x_k) is
+        nested, innermost slot first:
+
+            l = Σ_{e_1} T_{e_1}(x_1) Σ_{e_2} T_{e_2}(x_2) … Σ_{e_S} a_{e_1…e_S} T_{e_S}(x_S)
+
+        — a tree whose depth-d nodes are the distinct (piece, e_1 … e_d); each level is one
+        gather of T values, one product and one sum over each node's children (``reduceat``
+        over contiguous children). Stored per depth d = 1 … S: the flat index of each node's
+        T_{e_d}(x_d) in the (n_groups × n_coordinates+1 × degree+1) Chebyshev table, and the
+        start of each parent's children."""
+        n_c, n_t = len(self.coordinates), len(self.exponents)
+        group_of: dict[tuple, int] = {}
+        piece_group = np.array([group_of.setdefault((c_p, h_p), len(group_of))
+                                for c_p, h_p, _ in scale])
+        self._group_center = np.array([c for c, _ in group_of])        # (n_groups, n_c)
+        self._group_half_width = np.array([h for _, h in group_of])
+        sizes = np.diff(np.append(starts, n_t))
+        spans = [np.flatnonzero(np.any(self.exponents[s:s + n] > 0, axis=0))
+                 for s, n in zip(starts, sizes)]
+        n_slots = max(max((len(j) for j in spans), default=1), 1)
+        self._piece_cols = np.full((len(starts), n_slots), n_c)          # n_c: padding
+        for p, js in enumerate(spans):
+            self._piece_cols[p, n_slots - len(js):] = js
+        piece = np.repeat(np.arange(len(starts)), sizes)
+        cols = self._piece_cols[piece]                                  # (n_terms, n_slots)
+        padded = np.concatenate([self.exponents, np.zeros((n_t, 1), np.int64)], axis=1)
+        degree = np.take_along_axis(padded, cols, axis=1)
+        key = np.column_stack([piece, degree])                          # (piece, e_1 … e_S)
+        order = np.lexsort(key.T[::-1])
+        key, cols = key[order], cols[order]
+        if np.any(np.all(key[1:] == key[:-1], axis=1)):
+            raise ValueError(f"{self.model}: a piece has the same term twice")
+        self._max_degree = int(self.exponents.max(initial=0))
+        self._nested_coefficients = self.coefficients[order]
+        # first row of every node at each depth d = 0 … S (depth 0: the pieces)
+        first = []
+        for d in range(n_slots + 1):
+            new = np.ones(n_t, dtype=bool)
+            new[1:] = np.any(key[1:, :d + 1] != key[:-1, :d + 1], axis=1)
+            first.append(np.flatnonzero(new))
+        self._level_index, self._level_starts = [], []
+        for d in range(1, n_slots + 1):
+            rows = first[d]
+            g = piece_group[key[rows, 0]]
+            self._level_index.append((g * (n_c + 1) + cols[rows, d - 1])
+                                     * (self._max_degree + 1) + key[rows, d])
+            # the children of depth-(d-1) node i start where its first row is
+            self._level_starts.append(np.searchsorted(rows, first[d - 1]))
+        # h_j per slot (1 on padding): ∂/∂q_j = (1/h_j) ∂/∂x_j
+        h = np.concatenate([self._group_half_width, np.ones((len(group_of), 1))], axis=1)
+        self._piece_half_width = h[piece_group[:, None], self._piece_cols]
+        self._piece_range = np.arange(len(starts))
 
     @classmethod
     def load(cls, model_or_path: str | Path) -> "PathSurrogate":
@@ -193,7 +266,7 @@ class PathSurrogate:
     def _piece_mask(self, q: np.ndarray) -> np.ndarray:
         """(..., n_pieces): 1 where a piece is in force (all its conditions hold), else 0."""
         mask = np.ones(q.shape[:-1] + (len(self._cond),))
-        for k, conditions in enumerate(self._cond):
+        for k, conditions in self._conditional:
             for j, lo, hi, lower_inclusive, wanted in conditions:
                 above = q[..., j] >= lo if lower_inclusive else q[..., j] > lo
                 inside = above & (q[..., j] <= hi)
@@ -201,6 +274,11 @@ class PathSurrogate:
         return mask
 
     def _evaluate(self, q: np.ndarray, derivative: bool):
+        """l_MT and (with ``derivative``) r = −∂l_MT/∂q at poses q, every piece of every muscle
+        at once: the Chebyshev tables T_n(x), T_n'(x) of each scaling group's x = (q − c)/h
+        (:func:`chebyshev_tables`), the nested sums of :meth:`_build_term_tables` level by
+        level (for ∂/∂x_k the same with T' at slot k: the sums inside slot k are shared with the
+        value), and the piece in force per muscle (module doc)."""
         q = np.asarray(q, dtype=float)
         if q.shape[-1] != len(self.coordinates):
             raise ValueError(f"q has {q.shape[-1]} coordinates, {self.model} has "
@@ -208,26 +286,39 @@ class PathSurrogate:
         batch = q.shape[:-1]
         flat = q.reshape(-1, q.shape[-1])
         n_m, n_c = len(self.paths), len(self.coordinates)
+        n_p = len(self._starts)
         lengths = np.empty((flat.shape[0], n_m))
         arms = np.empty((flat.shape[0], n_m, n_c)) if derivative else None
         for s in range(0, flat.shape[0], _CHUNK):
             qs = flat[s:s + _CHUNK]
             mask = self._piece_mask(qs)
-            value = np.empty((len(qs), len(self.exponents)))
-            grad = np.empty((len(qs), n_c, len(self.exponents))) if derivative else None
-            for c_g, h_g, idx in self._groups:
-                x = (qs - c_g) / h_g
-                if derivative:
-                    value[:, idx], g = chebyshev_terms(x, self.exponents[idx], derivative=True)
-                    grad[:, :, idx] = g / h_g[:, None]        # ∂/∂q = (1/h) ∂/∂x
-                else:
-                    value[:, idx] = chebyshev_terms(x, self.exponents[idx])
-            pieces = np.add.reduceat(value * self.coefficients, self._starts, axis=-1)
+            x = (qs[:, None, :] - self._group_center) / self._group_half_width
+            x = np.concatenate([x, np.zeros(x.shape[:-1] + (1,))], axis=-1)   # padding slot
+            t, dt = chebyshev_tables(x, self._max_degree)     # (n, groups, n_c + 1, degree + 1)
+            t, dt = t.reshape(len(qs), -1), dt.reshape(len(qs), -1)
+            # inner sums, innermost slot first: below[d] at the depth-d nodes (below[S]: a_t)
+            n_slots = len(self._level_index)
+            below = [None] * n_slots + [np.broadcast_to(self._nested_coefficients,
+                                                        (len(qs), len(self._nested_coefficients)))]
+            for d in range(n_slots, 0, -1):
+                below[d - 1] = np.add.reduceat(
+                    below[d] * np.take(t, self._level_index[d - 1], axis=1),
+                    self._level_starts[d - 1], axis=-1)
+            pieces = below[0]
             lengths[s:s + _CHUNK] = (pieces * mask) @ self._membership
             if derivative:
-                dpieces = np.add.reduceat(grad * self.coefficients, self._starts, axis=-1)
-                # dpieces (n, n_c, n_pieces) → (n, n_muscles, n_c); r = −∂l/∂q
-                arms[s:s + _CHUNK] = -np.einsum("ncp,np,pm->nmc", dpieces, mask, self._membership)
+                dpieces = np.zeros((len(qs), n_p, n_c + 1))
+                for k in range(1, n_slots + 1):   # ∂/∂x of slot k: T' at depth k, T outside
+                    g = np.add.reduceat(below[k] * np.take(dt, self._level_index[k - 1], axis=1),
+                                        self._level_starts[k - 1], axis=-1)
+                    for d in range(k - 1, 0, -1):
+                        g = np.add.reduceat(g * np.take(t, self._level_index[d - 1], axis=1),
+                                            self._level_starts[d - 1], axis=-1)
+                    dpieces[:, self._piece_range, self._piece_cols[:, k - 1]] = (
+                        g / self._piece_half_width[:, k - 1])
+                # r = −∂l/∂q of the piece in force: (muscles × pieces) @ (pieces × coordinates)
+                arms[s:s + _CHUNK] = -(self._membership.T
+                                       @ (dpieces[..., :n_c] * mask[..., None]))
         lengths = lengths.reshape(batch + (n_m,))
         if derivative:
             return lengths, arms.reshape(batch + (n_m, n_c))

@@ -12,18 +12,42 @@ scheme (Millard et al. 2013, J. Biomech. Eng. 135(2), Appendix):
   between the end points and the lines' intersection);
 * a curve is a chain of corners x ∈ [x_start, x_end], extrapolated linearly outside;
 * y(x) needs the Bézier parameter u with X(u) = x, found per point by a safeguarded Newton
-  iteration (each segment's X(u) is monotonic for these corner shapes).
+  iteration (each segment's X(u) is monotonic for these corner shapes) from the linear
+  interpolation of a table of X(u) (``U_TABLE_POINTS`` per segment), as OpenSim's
+  ``SegmentedQuinticBezierToolkit::calcU`` starts from an interpolated guess; the segment
+  polynomials are evaluated in power form by Horner's rule (:func:`power_coefficients`).
 
 Everything is vectorized: ``x`` may have any shape.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+from math import comb
 
 import numpy as np
 
 _BINOM5 = np.array([1.0, 5.0, 10.0, 10.0, 5.0, 1.0])
 _BINOM4 = np.array([1.0, 4.0, 6.0, 4.0, 1.0])
+U_TABLE_POINTS = 65            # X(u) samples per segment for the Newton start (error ~1e-5)
+NEWTON_ITERATIONS = 60         # at most; from the table's start 2-3 reach the tolerance
+
+#: Bernstein → power basis of degree 5: c_j = Σ_k C(5, j) C(j, k) (−1)^(j−k) P_k
+_BERNSTEIN_TO_POWER = np.array([[comb(5, j) * comb(j, k) * (-1) ** (j - k) if k <= j else 0
+                                 for k in range(6)] for j in range(6)], dtype=float)
+
+
+def power_coefficients(points: np.ndarray) -> np.ndarray:
+    """Coefficients c_0 … c_5 (..., 6) of Σ_j c_j u^j = Σ_k C(5,k) (1−u)^(5−k) u^k P_k."""
+    return np.asarray(points, dtype=float) @ _BERNSTEIN_TO_POWER.T
+
+
+def horner(coefficients: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Σ_j c_j u^j for coefficients (..., m) lowest power first and u (...)."""
+    value = coefficients[..., -1]
+    for j in range(coefficients.shape[-1] - 2, -1, -1):
+        value = value * u + coefficients[..., j]
+    return value
 
 
 def scale_curviness(curviness: float) -> float:
@@ -112,27 +136,58 @@ class SegmentedQuinticBezierCurve:
             self.y_points, self.x_points, self.y_start, self.y_end, self.x_start, self.x_end,
             1.0 / self.slope_start, 1.0 / self.slope_end, name or self.name + "_inverse")
 
+    @cached_property
+    def _x_power(self) -> np.ndarray:
+        """Per segment, X(u) in power form (n_segments, 6)."""
+        return power_coefficients(self.x_points)
+
+    @cached_property
+    def _y_power(self) -> np.ndarray:
+        """Per segment, Y(u) in power form (n_segments, 6)."""
+        return power_coefficients(self.y_points)
+
+    @cached_property
+    def _u_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """(X, s) at ``U_TABLE_POINTS`` values of u per segment, s = segment + u: the table the
+        Newton iteration starts from (X increases along the chain)."""
+        u = np.linspace(0.0, 1.0, U_TABLE_POINTS)
+        x = horner(self._x_power[:, None, :], u)                 # (n_segments, points)
+        s = np.arange(len(self.x_points))[:, None] + u
+        return x.ravel(), s.ravel()
+
+    def _inversion_start(self, inside: np.ndarray):
+        """For points inside the domain: the segment's X and Y in power form, (..., 6) each,
+        the table's interpolated u and the tolerance on |X(u) − x|: 4 ε times the larger of
+        Σ_j |c_j| (the rounding bound of Horner's rule on [0, 1]) and max(|x_start|,
+        |x_end|, 1)."""
+        starts = self.x_points[:, 0]
+        idx = np.clip(np.searchsorted(starts, inside, side="right") - 1, 0, len(starts) - 1)
+        table_x, table_s = self._u_table
+        u = np.clip(np.interp(inside, table_x, table_s) - idx, 0.0, 1.0)
+        # the rounding floor of X(u) − x in power form: ε Σ_j |c_j| (u ≤ 1), at least ε max(|x|)
+        floor = np.maximum(np.abs(self._x_power).sum(axis=-1),
+                           max(abs(self.x_start), abs(self.x_end), 1.0))
+        return self._x_power[idx], self._y_power[idx], u, 4.0 * np.finfo(float).eps * floor[idx]
+
     def _segment_and_u(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Segment index and Bézier parameter u with X_i(u) = x, for x inside the domain."""
+        """Segment index and Bézier parameter u with X_i(u) = x, for x inside the domain
+        (:func:`solve_u` from the table's interpolated u)."""
+        x = np.asarray(x, dtype=float)
         starts = self.x_points[:, 0]
         idx = np.clip(np.searchsorted(starts, x, side="right") - 1, 0, len(starts) - 1)
-        px = self.x_points[idx]
-        lo = np.zeros_like(x)
-        hi = np.ones_like(x)
-        u = np.clip((x - px[..., 0]) / (px[..., 5] - px[..., 0]), 0.0, 1.0)
-        scale = max(abs(self.x_start), abs(self.x_end), 1.0)
-        for _ in range(60):               # safeguarded Newton: bracket kept, bisect if it escapes
-            f = bezier_value(u, px) - x
-            lo = np.where(f < 0.0, u, lo)
-            hi = np.where(f > 0.0, u, hi)
-            if np.all(np.abs(f) <= 4.0 * np.finfo(float).eps * scale):
-                break
-            df = bezier_derivative(u, px)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                step = u - f / df
-            bad = ~np.isfinite(step) | (step <= lo) | (step >= hi)
-            u = np.where(bad, 0.5 * (lo + hi), step)
-        return idx, u
+        cx, _, u, tol = self._inversion_start(x)
+        return idx, solve_u(cx, x, u, tol)
+
+    def _extrapolate(self, x, left, right, y, d):
+        """The lines continued beyond the Bézier domain (value and slope)."""
+        y = np.where(left, self.y_start + self.slope_start * (x - self.x_start), y)
+        y = np.where(right, self.y_end + self.slope_end * (x - self.x_end), y)
+        d = np.where(left, self.slope_start, d)
+        return y, np.where(right, self.slope_end, d)
+
+    def value_and_derivative(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """y(x) and dy/dx from one inversion x → u (see :meth:`value`, :meth:`derivative`)."""
+        return values_and_derivatives((self,), (x,))[0]
 
     def _split(self, x):
         x = np.asarray(x, dtype=float)
@@ -145,15 +200,63 @@ class SegmentedQuinticBezierCurve:
         """y(x); linear extrapolation outside the Bézier domain."""
         x, left, right, inside = self._split(x)
         idx, u = self._segment_and_u(inside)
-        y = bezier_value(u, self.y_points[idx])
+        y = horner(self._y_power[idx], u)
         y = np.where(left, self.y_start + self.slope_start * (x - self.x_start), y)
         return np.where(right, self.y_end + self.slope_end * (x - self.x_end), y)
 
     def derivative(self, x: np.ndarray) -> np.ndarray:
         """dy/dx = (dY/du)/(dX/du); the end slopes outside the domain."""
-        x, left, right, inside = self._split(x)
-        idx, u = self._segment_and_u(inside)
+        return self.value_and_derivative(x)[1]
+
+
+def solve_u(cx: np.ndarray, x: np.ndarray, u: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """u ∈ [0, 1] with X(u) = x per point, X in power form ``cx`` (..., 6): Newton from ``u``
+    kept in a bracket [lo, hi] (bisection if a step escapes it), until every
+    |X(u) − x| ≤ ``tol`` or no step moves u by more than 4 ε."""
+    dcx = cx[..., 1:] * np.arange(1.0, 6.0)                         # dX/du in power form
+    lo = np.zeros_like(x)
+    hi = np.ones_like(x)
+    eps = np.finfo(float).eps
+    for _ in range(NEWTON_ITERATIONS):
+        f = horner(cx, u) - x
+        lo = np.where(f < 0.0, u, lo)
+        hi = np.where(f > 0.0, u, hi)
+        if np.all(np.abs(f) <= tol):
+            break
+        df = horner(dcx, u)
         with np.errstate(divide="ignore", invalid="ignore"):
-            d = bezier_derivative(u, self.y_points[idx]) / bezier_derivative(u, self.x_points[idx])
-        d = np.where(left, self.slope_start, d)
-        return np.where(right, self.slope_end, d)
+            step = u - f / df
+        # a step onto a bracket end is the rounding floor, not an escape
+        bad = ~np.isfinite(step) | (step < lo) | (step > hi)
+        new = np.where(bad, 0.5 * (lo + hi), step)
+        moved = np.abs(new - u) > 4.0 * eps
+        u = new
+        if not np.any(moved):
+            break
+    return u
+
+
+def values_and_derivatives(curves, xs) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(y, dy/dx) of each curve at its points, ``curves[i]`` at ``xs[i]`` (any shapes), with
+    one Newton iteration x → u for all the points of all the curves: the inversion costs
+    per call far more than per point, so several curves evaluated together (the four of an
+    MTU) cost little more than one."""
+    split = [curve._split(x) for curve, x in zip(curves, xs)]        # (x, left, right, inside)
+    begun = [curve._inversion_start(inside) for curve, (_, _, _, inside) in zip(curves, split)]
+    cx = np.concatenate([b[0].reshape(-1, 6) for b in begun])
+    cy = np.concatenate([b[1].reshape(-1, 6) for b in begun])
+    u0 = np.concatenate([np.ravel(b[2]) for b in begun])
+    tol = np.concatenate([np.ravel(b[3]) for b in begun])
+    inside = np.concatenate([np.ravel(sp[3]) for sp in split])
+    u = solve_u(cx, inside, u0, tol)
+    powers = np.arange(1.0, 6.0)
+    y = horner(cy, u)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = horner(cy[:, 1:] * powers, u) / horner(cx[:, 1:] * powers, u)
+    out, at = [], 0
+    for curve, (x, left, right, _) in zip(curves, split):
+        n = x.size
+        out.append(curve._extrapolate(x, left, right, y[at:at + n].reshape(x.shape),
+                                      d[at:at + n].reshape(x.shape)))
+        at += n
+    return out
