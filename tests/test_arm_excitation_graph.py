@@ -1,10 +1,11 @@
-"""arm-excitation (the limblab macaque arm, 39 MTUs) and arm26-excitation (OpenSim's arm26, its
+"""arm-excitation (the seed's macaque arm, 39 MTUs) and arm26-excitation (OpenSim's arm26, its
 own six muscles) as multi-process graphs driven by their excitation files: the bag holds the
 whole chain of P ch. 2-3 for every joint, muscle, fibre type and segment; the excitations sent
 are the file's; a bag's /cns/command drives a run exactly as the file did; the report draws
 the arm figures. (Graph == in-process for these runs: test_graph_equals_inprocess.py.)"""
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,8 @@ pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make
 SCENARIOS = ["arm-excitation", "arm26-excitation"]
 SEGMENTS = ("C5", "C6", "C7", "C8", "T1")   # SPEC §5
 FIBRES = ("ia", "ii", "ib")
+MACAQUE_ARM_TEST = (Path(__file__).resolve().parents[1] / "ros2_ws" / "src" / "neuromuscular_bringup"
+                    / "test" / "test_macaque_arm.py")
 
 
 def graph_bag(runs, name: str):
@@ -53,6 +56,25 @@ def test_the_bag_holds_every_joint_muscle_fibre_type_and_segment(runs, name):
     state = read_arrays(bag, topics.MUSCLE_STATE)
     force = state.values[:, :, state.fields.index("force")]
     assert np.all(force.max(axis=0) > 0.0)                   # every MTU pulls at some time
+
+
+def test_the_macaque_reach_keeps_fibre_lengths_in_the_operating_range(runs):
+    """Issue 7 / P ch. 4 footnote: every MTU of macaque-arm keeps l̃M in [0.6, 1.4] over the
+    built-in reach, except the muscles test_macaque_arm.OUTSIDE_BAND documents (no tendon
+    slack length fits their excursion); of those, at most anconeus and pectoralis_sup leave
+    it on this reach (measured: anconeus 0.50-1.57, pectoralis_sup 0.59-0.79)."""
+    spec = importlib.util.spec_from_file_location("test_macaque_arm", MACAQUE_ARM_TEST)
+    documented = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(documented)
+    OUTSIDE_BAND = documented.OUTSIDE_BAND
+    s = load_scenario("arm-excitation")
+    assert s.body.name == "macaque-arm"
+    state = read_arrays(graph_bag(runs, "arm-excitation"), topics.MUSCLE_STATE)
+    norm = (state.values[:, :, state.fields.index("fibre_length")]
+            / state.values[:, :, state.fields.index("optimal_length")])
+    outside = {m for i, m in enumerate(state.entities)
+               if norm[:, i].min() < 0.6 or norm[:, i].max() > 1.4}
+    assert outside <= set(OUTSIDE_BAND), outside - set(OUTSIDE_BAND)
 
 
 @pytest.mark.parametrize("name", SCENARIOS)

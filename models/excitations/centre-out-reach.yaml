@@ -4,10 +4,10 @@
 # shape of fast goal-directed movements (Hallett, Shahani & Young 1975, J Neurol Neurosurg
 # Psychiatry 38:1154): a first agonist burst accelerates, an antagonist burst brakes, a second
 # agonist burst and then a tonic agonist level hold the arm at the target against gravity.
-# Groups by the sign of the moment arms at the start pose (nmloop inspect limblab-arm
+# Groups by the sign of the moment arms at the start pose (nmloop inspect macaque-arm
 # --q 0 0 0.3 1.2 0 0 0): shoulder/elbow flexors are the agonists, extensors the antagonists.
 # Levels and timings are this project's choice (the seed publishes no excitations).
-body: limblab-arm          # only for the column order and names; the macaque-arm shares them
+body: macaque-arm          # only for the column order and names (limblab-arm shares them)
 sample_rate: 100.0         # Hz, the seed's kinematic rate
 duration: 1.0              # s
 background: 0.02           # every muscle, the whole time
@@ -18,7 +18,7 @@ groups:
                tricep_lat, tricep_lon, tricep_sho, anconeus, dorsoepitrochlearis]
 phases:                    # burst: raised cosine from start to end, peak at the middle;
                            # hold: raised-cosine rise over `rise` s from start, then level
-  - {group: agonist, kind: burst, start: 0.10, end: 0.22, peak: 0.40}
-  - {group: antagonist, kind: burst, start: 0.19, end: 0.31, peak: 0.25}
+  - {group: agonist, kind: burst, start: 0.10, end: 0.22, peak: 0.30}
+  - {group: antagonist, kind: burst, start: 0.19, end: 0.31, peak: 0.20}
   - {group: agonist, kind: burst, start: 0.29, end: 0.39, peak: 0.15}
-  - {group: agonist, kind: hold, start: 0.30, rise: 0.08, level: 0.10}
+  - {group: agonist, kind: hold, start: 0.30, rise: 0.08, level: 0.06}

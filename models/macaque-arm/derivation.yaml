@@ -108,18 +108,19 @@ spinal_rows:
   ext_carpi_rad_longus: ext_carpi_radialis
   ext_carp_rad_brevis: ext_carpi_radialis
 
-# The reach workspace of the built-in reaching scenarios (chosen; P ch. 2 Fig. 2.12-2.13
-# centre-out: shoulder flexion and elbow flexion; P Fig. 3.2 reach-grasp-return: shoulder
-# adduction and flexion, elbow flexion, pronation; wrist locked, ±0.3 rad of play), rad.
+# The reach workspace: the box around the poses the built-in muscle scenarios reach
+# (arm-excitation's centre-out reach, P Fig. 2.12-2.13: shoulder and elbow flexion, with the
+# shoulder rotation, adduction and wrist play the open-loop reach brings; arm-stretch-reflex's
+# elbow 60-90 deg), measured in process, within the seed's Table A.1 limits, rad.
 # Tendon slack lengths are fitted over it; the body's tests check l̃M in [0.6, 1.4] on it.
 reach_workspace:
-  shoulder_adduction: [-0.6, 0.2]
-  shoulder_rotation: [-0.3, 0.3]
-  shoulder_flexion: [-0.5, 1.2]
-  elbow_flexion: [0.5, 2.2]
-  radial_pronation: [-0.8, 0.8]
-  wrist_flexion: [-0.3, 0.3]
-  wrist_abduction: [-0.3, 0.3]
+  shoulder_adduction: [-0.2, 0.55]
+  shoulder_rotation: [-0.1, 0.69]
+  shoulder_flexion: [-0.2, 0.6]
+  elbow_flexion: [1.0, 2.35]
+  radial_pronation: [-0.35, 0.1]
+  wrist_flexion: [-0.3, 0.1]
+  wrist_abduction: [-0.25, 0.6]
 # Normalized fibre-length operating range to keep (P ch. 4 footnote), and the activations at
 # which the elastic-tendon equilibrium is checked.
 operating_range: [0.6, 1.4]

@@ -4,7 +4,7 @@
 # coordinates 0), 1 s — as excitation → activation → MTUs → skeleton (no sensors, no map:
 # OpenSim's run has none). The body is one line: `macaque-arm` has the same 39 muscle names.
 description: "benchmark: 39 elastic-tendon MTUs at constant excitation 0.2, 1 s (OpenSim's conditions)"
-body: limblab-arm
+body: macaque-arm
 controller: excitation_pattern
 roles: [plant, muscles, sensors, cns]
 step_size: 0.001

@@ -10,7 +10,7 @@
 # muscles. The body is the only body-specific line (the closed forms' parameters are derived
 # from whatever skeleton it names, tests/test_arm_elbow_validation.py).
 description: "P 2.3.1: 60° horizontal elbow flexion over 0.2 s (prescribed), torques vs P 2.20-2.21"
-body: limblab-arm
+body: macaque-arm
 roles: [plant]
 step_size: 0.001
 duration: 0.4

@@ -6,7 +6,7 @@
 # Another course: --set cns_controller.excitation_file=my_controls.sto (or .csv, or a bag
 # whose /cns/command holds the body's muscles, e.g. the bag of an earlier run).
 description: "P ch. 2-3: the macaque arm's 39 MTUs driven by excitation time courses → skeleton → Ia/II/Ib → C5-T1 maps"
-body: limblab-arm
+body: macaque-arm
 controller: excitation_pattern
 roles: [plant, muscles, sensors, cns, mapper]
 step_size: 0.001

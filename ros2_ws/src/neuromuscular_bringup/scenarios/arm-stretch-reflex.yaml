@@ -13,7 +13,7 @@
 # The body is the .osim's macaque arm; the seed-scaled `macaque-arm` has the same joint and
 # muscle names (switching is the one line `body:`).
 description: "K ch. 4's stretch reflex on P's arm: imposed elbow extension, biceps Ia → biceps α after 20 ms"
-body: limblab-arm
+body: macaque-arm
 controller: excitation_pattern
 roles: [plant, muscles, sensors, cns, mapper]
 step_size: 0.001

@@ -21,19 +21,13 @@ from neuromuscular_common.body import load_body
 # puts both ends inside.
 _EXCURSION = "l_MT excursion over the workspace > 0.8 l_opt"
 OUTSIDE_BAND: dict[str, str] = {
-    "anconeus": _EXCURSION + " (1.43; the model's l_opt 0.81 cm)",
-    "bicep_lh": _EXCURSION + " (1.04)",
-    "bicep_sh": _EXCURSION + " (0.81)",
-    "coracobrachialis": _EXCURSION + " (1.25)",
-    "dorsoepitrochlearis": _EXCURSION + " (0.93)",
-    "ext_carpi_rad_longus": _EXCURSION + " (0.97)",
-    "ext_carp_rad_brevis": "excursion 0.74 l_opt, widened past 0.8 by the tendon's stretch under "
-                           "force (l_s 10.8 cm = 4 l_opt)",
-    "pectoralis_sup": "the path is shorter than l_opt + 1 mm at its short end (l̃M ≤ 1.11 with "
-                      "l_s = 1 mm, min 0.58)",
-    "teres_major": _EXCURSION + " (0.82)",
-    "teres_minor": _EXCURSION + " (1.14)",
-    "tricep_lon": _EXCURSION + " (1.98)",
+    "anconeus": _EXCURSION + " (1.16; the model's l_opt 0.81 cm)",
+    "bicep_lh": _EXCURSION + " (0.85)",
+    "ext_carpi_rad_longus": _EXCURSION + " (0.86)",
+    "pectoralis_sup": "the path is shorter than l_opt + 1 mm at its short end (l_s at its "
+                      "1 mm minimum)",
+    "teres_minor": _EXCURSION + " (0.92)",
+    "tricep_lon": _EXCURSION + " (1.27)",
 }
 
 

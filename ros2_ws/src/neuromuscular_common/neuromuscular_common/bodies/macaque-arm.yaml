@@ -60,84 +60,84 @@ muscles:
     spinal_row: null
     max_isometric_force: 30.0
     optimal_fibre_length: 0.00807709464746503
-    tendon_slack_length: 0.02014432
+    tendon_slack_length: 0.021311017
     pennation_at_optimal: 0.0
   - name: bicep_lh
     spindle_law: heaviside
     spinal_row: biceps
     max_isometric_force: 129.0
     optimal_fibre_length: 0.046
-    tendon_slack_length: 0.08798611
+    tendon_slack_length: 0.079058447
     pennation_at_optimal: 0.19198621771937624
   - name: bicep_sh
     spindle_law: heaviside
     spinal_row: biceps
     max_isometric_force: 39.0
     optimal_fibre_length: 0.065
-    tendon_slack_length: 0.054806065
+    tendon_slack_length: 0.046630808
     pennation_at_optimal: 0.0
   - name: brachialis
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 66.0
     optimal_fibre_length: 0.044000000000000004
-    tendon_slack_length: 0.022216332
+    tendon_slack_length: 0.019479358
     pennation_at_optimal: 0.0
   - name: brachioradialis
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 54.0
     optimal_fibre_length: 0.085
-    tendon_slack_length: 0.041062804
+    tendon_slack_length: 0.033619204
     pennation_at_optimal: 0.0
   - name: coracobrachialis
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 48.0
     optimal_fibre_length: 0.011000000000000001
-    tendon_slack_length: 0.047206246
+    tendon_slack_length: 0.042074621
     pennation_at_optimal: 0.22689280275926285
   - name: deltoid_ant
     spindle_law: heaviside
     spinal_row: deltoid
     max_isometric_force: 45.0
     optimal_fibre_length: 0.051
-    tendon_slack_length: 0.001
+    tendon_slack_length: 0.001319085
     pennation_at_optimal: 0.0
   - name: deltoid_med
     spindle_law: heaviside
     spinal_row: deltoid
     max_isometric_force: 114.0
     optimal_fibre_length: 0.026000000000000002
-    tendon_slack_length: 0.019759526
+    tendon_slack_length: 0.023967678
     pennation_at_optimal: 0.3839724354387525
   - name: deltoid_pos
     spindle_law: heaviside
     spinal_row: deltoid
     max_isometric_force: 33.0
     optimal_fibre_length: 0.044000000000000004
-    tendon_slack_length: 0.02270138
+    tendon_slack_length: 0.023865698
     pennation_at_optimal: 0.0
   - name: dorsoepitrochlearis
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 39.0
     optimal_fibre_length: 0.055
-    tendon_slack_length: 0.045689063
+    tendon_slack_length: 0.037643824
     pennation_at_optimal: 0.0
   - name: ext_carpi_rad_longus
     spindle_law: heaviside
     spinal_row: ext_carpi_radialis
     max_isometric_force: 123.0
     optimal_fibre_length: 0.047
-    tendon_slack_length: 0.099444739
+    tendon_slack_length: 0.092769493
     pennation_at_optimal: 0.0
   - name: ext_carp_rad_brevis
     spindle_law: heaviside
     spinal_row: ext_carpi_radialis
     max_isometric_force: 72.0
     optimal_fibre_length: 0.027000000000000003
-    tendon_slack_length: 0.107776038
+    tendon_slack_length: 0.103546631
     pennation_at_optimal: 0.20943951023931956
   - name: ext_carpi_ulnaris
     spindle_law: heaviside
@@ -165,7 +165,7 @@ muscles:
     spinal_row: null
     max_isometric_force: 30.0
     optimal_fibre_length: 0.0370032838276103
-    tendon_slack_length: 0.045141662
+    tendon_slack_length: 0.044965139
     pennation_at_optimal: 0.10995574
   - name: flex_carpi_radialis
     spindle_law: heaviside
@@ -179,7 +179,7 @@ muscles:
     spinal_row: flex_carpi_ulnaris
     max_isometric_force: 96.0
     optimal_fibre_length: 0.0362965593388659
-    tendon_slack_length: 0.080042856
+    tendon_slack_length: 0.080914696
     pennation_at_optimal: 0.21118484
   - name: flex_digit_profundus
     spindle_law: heaviside
@@ -200,14 +200,14 @@ muscles:
     spinal_row: null
     max_isometric_force: 30.0
     optimal_fibre_length: 0.0226956028598171
-    tendon_slack_length: 0.062989993
+    tendon_slack_length: 0.063256254
     pennation_at_optimal: 0.12095132
   - name: infraspinatus
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 183.0
     optimal_fibre_length: 0.024
-    tendon_slack_length: 0.033522126
+    tendon_slack_length: 0.032009709
     pennation_at_optimal: 0.13962634015954636
   - name: lat_dorsi_sup
     spindle_law: heaviside
@@ -228,7 +228,7 @@ muscles:
     spinal_row: null
     max_isometric_force: 42.0
     optimal_fibre_length: 0.106
-    tendon_slack_length: 0.016404236
+    tendon_slack_length: 0.007099193
     pennation_at_optimal: 0.0
   - name: palmaris_longus
     spindle_law: heaviside
@@ -249,14 +249,14 @@ muscles:
     spinal_row: null
     max_isometric_force: 79.5
     optimal_fibre_length: 0.068
-    tendon_slack_length: 0.001648199
+    tendon_slack_length: 0.001
     pennation_at_optimal: 0.0
   - name: pronator_quad
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 33.3
     optimal_fibre_length: 0.0256453667543198
-    tendon_slack_length: 0.001
+    tendon_slack_length: 0.002028585
     pennation_at_optimal: 0.1727876
   - name: pronator_teres
     spindle_law: heaviside
@@ -270,7 +270,7 @@ muscles:
     spinal_row: null
     max_isometric_force: 384.0
     optimal_fibre_length: 0.018000000000000002
-    tendon_slack_length: 0.045376831
+    tendon_slack_length: 0.046378825
     pennation_at_optimal: 0.4188790204786391
   - name: supinator
     spindle_law: heaviside
@@ -284,42 +284,42 @@ muscles:
     spinal_row: null
     max_isometric_force: 111.0
     optimal_fibre_length: 0.028999999999999998
-    tendon_slack_length: 0.033955791
+    tendon_slack_length: 0.038063382
     pennation_at_optimal: 0.13962634015954636
   - name: teres_major
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 93.0
     optimal_fibre_length: 0.045
-    tendon_slack_length: 0.028795533
+    tendon_slack_length: 0.02447503
     pennation_at_optimal: 0.2792526803190927
   - name: teres_minor
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 54.0
     optimal_fibre_length: 0.013000000000000001
-    tendon_slack_length: 0.036570772
+    tendon_slack_length: 0.036633516
     pennation_at_optimal: 0.17453292519943295
   - name: tricep_lat
     spindle_law: heaviside
     spinal_row: triceps
     max_isometric_force: 213.0
     optimal_fibre_length: 0.036000000000000004
-    tendon_slack_length: 0.07553985
+    tendon_slack_length: 0.079255252
     pennation_at_optimal: 0.47123889803846897
   - name: tricep_lon
     spindle_law: heaviside
     spinal_row: triceps
     max_isometric_force: 243.0
     optimal_fibre_length: 0.039
-    tendon_slack_length: 0.101125001
+    tendon_slack_length: 0.085727602
     pennation_at_optimal: 0.5061454830783556
   - name: tricep_sho
     spindle_law: heaviside
     spinal_row: triceps
     max_isometric_force: 99.0
     optimal_fibre_length: 0.039
-    tendon_slack_length: 0.047600898
+    tendon_slack_length: 0.051409578
     pennation_at_optimal: 0.4537856055185257
 controllers:
   excitation_pattern:
