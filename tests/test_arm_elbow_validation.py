@@ -17,9 +17,11 @@ Bounds:
   dt²/6·max|q'''| = 7.2e-5 of the peak velocity for this sigmoid (A/(8 s³) at its centre):
   bound 1e-4.
 
-Measured (limblab-arm): peak closed-form torques 0.263 N m (shoulder) and 0.174 N m (elbow),
-largest difference 1.4e-16 / 8.3e-17 N m; damper case − undamped − c q̇: 1.4e-17 N m; the
-elbow's peak shift 0.0771 N m (P: ≈ 7e-2 N m).
+Measured (macaque-arm, the seed's segments: upper arm 0.217 kg, 105.0 mm; forearm + hand
+0.212 kg, CoM 77.2 mm from the elbow, 7.0e-4 kg m² about it): peak closed-form torques 0.260 N m
+(shoulder) and 0.172 N m (elbow), largest difference 1.1e-16 / 5.6e-17 N m; damper case −
+undamped − c q̇: 1.4e-17 N m; the elbow's peak shift 0.0771 N m (P: ≈ 7e-2 N m). (limblab-arm:
+0.263 and 0.174 N m.)
 """
 from __future__ import annotations
 

@@ -12,14 +12,16 @@ Margins, from the model (1 ms step, P 2.3-2.4 activation by explicit Euler):
 * the first step with a reflex force is d_c + 1 steps after the first step at which the Ia
   arriving at the cord exceeds its rest rate (the central delay, then one step of activation:
   the force of step k uses a_k, the excitation of step k sets a_{k+1}), and at least k0 + d + 2 (q̇(t0) = 0: the fibre
-  velocity leaves 0 at k0 + 1, d steps of conduction, one of activation). At 90° of elbow
-  flexion both heads are short (l̃M 0.69, 0.80) and their Ia is 0 at rest (P 3.1's length
-  term, 2 imp/s per mm, is −76 and −49 imp/s; P 3.4 clips): it fires once 4.3·v^0.6 (v in
-  mm/s) overcomes that, ≈ 8 ms (short head) and ≈ 15 ms (long head) into the stretch;
+  velocity leaves 0 at k0 + 1, d steps of conduction, one of activation). On macaque-arm at
+  90° of elbow flexion both heads are long (l̃M 1.13, 1.10: Table 2.5's l_opt with the fitted
+  l_s), so their Ia fires at rest and rises as soon as the fibres lengthen;
 * "rises": the biceps' reflex force (both heads: one muscle, Table 3.3) reaches 1 % of their
-  F_max within 20 ms of t0 + d. Measured: first force 10 ms (short head) and 17 ms (long
-  head) after t0 + d, 1 % of F_max at 15 ms; the excitation is then ≈ 0.05-0.1 and the
-  activation rises with τ_act(0.5 + 1.5 â) ≈ 5-6 ms (P 2.4).
+  F_max within 20 ms of t0 + d. Measured: first reflex force 2 ms after t0 + d (both heads,
+  the earliest the model allows), 1 % of F_max at 5 ms, peak reflex force 29.8 N (long head)
+  and 10.6 N (short head) against 24.4 N and 3.8 N of passive force; the activation rises
+  with τ_act(0.5 + 1.5 â) ≈ 5-6 ms (P 2.4). (On limblab-arm, whose heads are short at 90°
+  with Ia = 0 at rest, the first force came 10 and 17 ms after t0 + d: the bound holds for
+  either.)
 """
 from __future__ import annotations
 
