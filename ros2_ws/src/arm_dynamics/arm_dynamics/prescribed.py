@@ -40,7 +40,7 @@ from typing import Sequence
 
 import numpy as np
 
-from neuromuscular_common.parameters import ParameterError
+from neuromuscular_common.parameters import ParameterError, check_known_names
 
 from .passive_joints import passive_torques
 from .rigid_body import RigidBody, inverse_dynamics, mass_matrix
@@ -173,12 +173,7 @@ def prescribed_motion(joint_names: Sequence[str], prescribed_joints: Sequence[st
     if len(joints) != len(prescribed_joints):
         raise ParameterError(f"parameter 'prescribed_joints' = {list(prescribed_joints)} has an "
                              "empty name")
-    unknown = [j for j in joints if j not in joint_names]
-    if unknown:
-        raise ParameterError(f"parameter 'prescribed_joints': unknown joint(s) {unknown}; the "
-                             f"plant's joints are {list(joint_names)}")
-    if len(set(joints)) != len(joints):
-        raise ParameterError(f"parameter 'prescribed_joints' = {joints} names a joint twice")
+    check_known_names("prescribed_joints", joints, joint_names, "the plant's joints")
     for name, values in lists.items():
         if len(values) != len(joints):
             raise ParameterError(f"parameter '{name}' has {len(values)} values, expected "

@@ -62,12 +62,12 @@ def test_parameters_are_validated_with_their_names(osim):
     names = osim.coordinate_names
     assert motion(names, [""], [""], [0.0], [0.0], [0.0], [0.0]) is None
     cases = [
-        ((["elbow"], ["sigmoid"], [0.0], [0.2], [0.5], [1.0]), "unknown joint(s) ['elbow']"),
+        ((["elbow"], ["sigmoid"], [0.0], [0.2], [0.5], [1.0]), "unknown name(s) ['elbow']"),
         ((["elbow_flexion"], ["sigmoid"], [0.0], [0.0], [0.5], [1.0]),
          "'prescribed_duration' = 0.0 for joint 'elbow_flexion' must be > 0"),
         ((["elbow_flexion"], ["ramp"], [0.0], [0.2], [0.5], [1.0]), "'ramp'"),
         ((["elbow_flexion", "elbow_flexion"], ["constant"] * 2, [0.0] * 2, [0.0] * 2,
-          [0.5] * 2, [0.0] * 2), "names a joint twice"),
+          [0.5] * 2, [0.0] * 2), "names one twice"),
         ((["elbow_flexion"], ["sigmoid", "constant"], [0.0], [0.2], [0.5], [1.0]),
          "'prescribed_function' has 2 values, expected 1"),
         (([""], ["sigmoid"], [0.0], [0.0], [0.0], [0.0]),

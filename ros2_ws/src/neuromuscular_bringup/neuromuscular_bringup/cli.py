@@ -187,11 +187,12 @@ def cmd_list(args: argparse.Namespace) -> int:
     for name, path in available_scenarios().items():
         try:
             s = load_scenario(name)
-            line = (f"body {s.body.name}, controller {s.controller or '(none)'}, {len(s.cases)} case(s), "
+            controller = s.controller if s.has("cns") and s.controller else "(none)"
+            line = (f"body {s.body.name}, controller {controller}, {len(s.cases)} case(s), "
                     f"{s.duration:g} s at {s.step_size * 1e3:g} ms")
         except (ScenarioError, ParameterError) as exc:
             line = f"cannot load: {exc}"
-        print(f"  {name:<16} {line}")
+        print(f"  {name:<20} {line}")
     print("bodies (body: NAME in a scenario or node parameter):")
     for name, path in available_bodies().items():
         body = load_body(str(path))

@@ -19,7 +19,7 @@ def test_the_loop_is_the_biceps_heads_with_a_20_ms_delay_and_case_2_turns_it_off
     ("spindle_reflex.ii_conduction_delay=0.3", "spindle_reflex.ii_conduction_delay = 0.3 s is not shorter"),
     ("spindle_reflex.stretch_reflex_central_delay=0.5", "stretch_reflex_central_delay = 0.5 s is not shorter"),
     ("spindle_reflex.ib_conduction_delay=0.0045", "ib_conduction_delay = 0.0045 s is not a whole number"),
-    ("spindle_reflex.stretch_reflex_muscles=[biceps]", r"stretch_reflex_muscles.*unknown muscle\(s\) \['biceps'\]"),
+    ("spindle_reflex.stretch_reflex_muscles=[biceps]", r"stretch_reflex_muscles.*unknown name\(s\) \['biceps'\]"),
     ("spindle_reflex.ia_conduction_delay=0.0", "needs 'ia_conduction_delay' >= one exchange step"),
 ])
 def test_a_bad_delay_or_muscle_is_refused_naming_it(override, message):

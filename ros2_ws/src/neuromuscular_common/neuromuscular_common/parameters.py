@@ -46,6 +46,20 @@ def check_names(name: str, values: Sequence[str]) -> tuple[str, ...]:
     return names
 
 
+def check_known_names(name: str, values: Sequence[str], known: Sequence[str],
+                      what: str) -> tuple[str, ...]:
+    """A parameter's list of names (possibly empty): each one of ``known`` (the ``what``, e.g.
+    "the body's muscles"), none twice; a ParameterError names the parameter otherwise."""
+    names, known = tuple(values), tuple(known)
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ParameterError(f"parameter '{name}': unknown name(s) {unknown}; {what}: "
+                             f"{list(known)}")
+    if len(set(names)) != len(names):
+        raise ParameterError(f"parameter '{name}' = {list(names)} names one twice")
+    return names
+
+
 class Param:
     """Declaration of one node parameter: its default (which fixes its type), a check, a doc.
 

@@ -44,6 +44,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from neuromuscular_common.delay_line import DelayLine
+from neuromuscular_common.parameters import check_known_names
 
 #: The afferent fibre types, in /afferents/rates field order (P 3.1-3.3).
 FIBRE_TYPES = ("ia", "ii", "ib")
@@ -85,12 +86,7 @@ class IaStretchReflex:
                  ia_line: DelayLine, central_delay_steps: int = 0,
                  parameter: str = "stretch_reflex_muscles") -> None:
         names = tuple(muscle_names)
-        unknown = [m for m in loop_muscles if m not in names]
-        if unknown:
-            raise ValueError(f"parameter '{parameter}': unknown muscle(s) {unknown}; the body's "
-                             f"muscles: {list(names)}")
-        if len(set(loop_muscles)) != len(loop_muscles):
-            raise ValueError(f"parameter '{parameter}' = {list(loop_muscles)} has duplicates")
+        check_known_names(parameter, loop_muscles, names, "the body's muscles")
         if gain < 0:
             raise ValueError(f"stretch reflex gain {gain} must be >= 0")
         self.active = bool(loop_muscles) and gain > 0.0

@@ -71,7 +71,7 @@ def test_zero_gain_or_no_muscles_is_no_reflex():
 
 
 def test_unknown_muscle_and_a_loop_within_a_step_are_refused_by_name():
-    with pytest.raises(ValueError, match=r"stretch_reflex_muscles.*unknown muscle\(s\) \['biceps'\]"):
+    with pytest.raises(ValueError, match=r"stretch_reflex_muscles.*unknown name\(s\) \['biceps'\]"):
         IaStretchReflex(MUSCLES, ["biceps"], 0.01, DelayLine(5))
     with pytest.raises(ValueError, match="ia_conduction_delay"):
         IaStretchReflex(MUSCLES, ["BIClong"], 0.01, DelayLine(0))
