@@ -4,6 +4,7 @@ adds files and edits none."""
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
 import pytest
@@ -73,6 +74,7 @@ def test_bodies_and_scenarios_on_the_search_paths_are_found_by_name(tmp_path):
     out = subprocess.run([str(ROOT / "scripts" / "nmloop"), "list"], capture_output=True,
                          text=True, env=env, timeout=120, cwd=ROOT)
     assert out.returncode == 0, out.stderr
-    assert "two-joint-reach  body two_joint_arm, controller gain_programming, 2 case(s)" in out.stdout
-    assert "two_joint_arm    2 joint(s), 4 muscle(s)" in out.stdout
+    assert re.search(r"two-joint-reach +body two_joint_arm, controller gain_programming, "
+                     r"2 case\(s\)", out.stdout), out.stdout
+    assert re.search(r"two_joint_arm +2 joint\(s\), 4 muscle\(s\)", out.stdout), out.stdout
     assert os.environ.get("NMLOOP_SCENARIO_PATH") is None   # the test session's env is untouched
