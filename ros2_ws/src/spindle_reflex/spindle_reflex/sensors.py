@@ -35,7 +35,7 @@ from .spindle import SpindlePathway
 from .stretch_reflex import FIBRE_TYPES, AfferentConduction, IaStretchReflex
 
 DRIVE_FIELDS = ("spindle_output", "delayed_output", "amplified_output", "reflex_drive")
-RATE_FIELDS = ("ia", "ii", "ib")
+RATE_FIELDS = FIBRE_TYPES   # /afferents/rates fields (topics.AFFERENT_TYPES)
 
 _COEFFICIENT_DOCS = {
     "ia_velocity_gain": "Ia k_v, imp/s per (mm/s)^0.6 (P 3.1)",

@@ -45,9 +45,10 @@ import numpy as np
 
 from neuromuscular_common.delay_line import DelayLine
 from neuromuscular_common.parameters import check_known_names
+from neuromuscular_common.topics import AFFERENT_TYPES
 
 #: The afferent fibre types, in /afferents/rates field order (P 3.1-3.3).
-FIBRE_TYPES = ("ia", "ii", "ib")
+FIBRE_TYPES = AFFERENT_TYPES
 
 
 class AfferentConduction:
