@@ -1,7 +1,7 @@
 """P 2.3.1's skeleton validation, scenario ``arm-elbow-validation``: a 60° horizontal elbow
 flexion over 0.2 s, prescribed; the torques the plant publishes against P 2.20–2.21.
 
-The graph tests run the scenario as the graph (the plant node alone: roles [plant]) and read
+The graph tests run the scenario as the graph (the whole chain, muscles relaxed: the published torques are the skeleton's) and read
 its bag; the in-process test checks the same on the in-process run (test-fast).
 The closed forms' parameters come from the skeleton of the body the scenario names
 (arm_dynamics.two_link_closed_form.two_link_from_rigid_body), so nothing here depends on one

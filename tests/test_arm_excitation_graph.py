@@ -1,6 +1,7 @@
 """arm-excitation (the seed's macaque arm, 39 MTUs) and arm26-excitation (OpenSim's arm26, its
 own six muscles) as multi-process graphs driven by their excitation files: the bag holds the
-whole chain of P ch. 2-3 for every joint, muscle, fibre type and segment; the excitations sent
+whole chain of P ch. 2-3 for every joint, muscle, fibre type and segment (so do the bags of
+arm-elbow-validation and arm-stretch-reflex, relaxed muscles on prescribed motion); the excitations sent
 are the file's; a bag's /cns/command drives a run exactly as the file did; the report draws
 the arm figures. (Graph == in-process for these runs: test_graph_equals_inprocess.py.)"""
 from __future__ import annotations
@@ -31,7 +32,7 @@ def graph_bag(runs, name: str):
     return open_bag(runs.get(name, scenario=name) / "bag")
 
 
-@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("name", SCENARIOS + ["arm-elbow-validation", "arm-stretch-reflex"])
 def test_the_bag_holds_every_joint_muscle_fibre_type_and_segment(runs, name):
     s = load_scenario(name)
     bag = graph_bag(runs, name)
@@ -55,7 +56,10 @@ def test_the_bag_holds_every_joint_muscle_fibre_type_and_segment(runs, name):
     assert np.all(spinal.values.max(axis=0) > 0.0)           # every segment map active
     state = read_arrays(bag, topics.MUSCLE_STATE)
     force = state.values[:, :, state.fields.index("force")]
-    assert np.all(force.max(axis=0) > 0.0)                   # every MTU pulls at some time
+    if name in SCENARIOS:   # driven by excitations: every MTU pulls at some time (in the
+        # relaxed elbow-validation and stretch-reflex runs a slack MTU pulls nothing)
+        assert np.all(force.max(axis=0) > 0.0)
+    assert np.all(force >= 0.0)
 
 
 def test_the_macaque_reach_keeps_fibre_lengths_in_the_operating_range(runs):

@@ -6,12 +6,16 @@
 # the inverse-dynamics torque the motion needs (arm_dynamics README, "Prescribed joints"):
 # the shoulder and elbow flexion torques equal the two-link closed forms P 2.20-2.21 without
 # the joint damper (case 1) and exceed them by the damper torque c q̇ with it (case 2).
-# No muscles: the closed forms are the skeleton's, and OpenSim's inverse dynamics excludes
-# muscles. The body is the only body-specific line (the closed forms' parameters are derived
-# from whatever skeleton it names, tests/test_arm_elbow_validation.py).
+# The whole chain runs (relaxed muscles: excitation 0, activation at a_min), so the bag also
+# holds the 39 MTUs' fibre states, Ia/II/Ib and the C5-T1 maps of the imposed flexion; the
+# published torques are still the skeleton's (the closed forms are the skeleton's, and, as in
+# OpenSim's inverse dynamics, the prescribed joints' effort excludes the muscle torques). The
+# body is the only body-specific line (the closed forms' parameters are derived from whatever
+# skeleton it names, tests/test_arm_elbow_validation.py).
 description: "P 2.3.1: 60° horizontal elbow flexion over 0.2 s (prescribed), torques vs P 2.20-2.21"
 body: macaque-arm
-roles: [plant]
+controller: excitation_pattern
+roles: [plant, muscles, sensors, cns, mapper]
 step_size: 0.001
 duration: 0.4
 parameters:
