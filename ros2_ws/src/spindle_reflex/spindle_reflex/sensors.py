@@ -28,14 +28,15 @@ from neuromuscular_common.parameters import (Param, ParameterError, check_finite
                                              check_non_negative, check_positive, check_required,
                                              check_string_list)
 from neuromuscular_common.stamped_array import StampedArray
+from neuromuscular_common.topics import AFFERENT_TYPES
 
 from .afferents import ProchazkaCoefficients, afferent_rates
 from .reflex_arc import ReciprocalReflexArc
 from .spindle import SpindlePathway
-from .stretch_reflex import FIBRE_TYPES, AfferentConduction, IaStretchReflex
+from .stretch_reflex import AfferentConduction, IaStretchReflex
 
 DRIVE_FIELDS = ("spindle_output", "delayed_output", "amplified_output", "reflex_drive")
-RATE_FIELDS = FIBRE_TYPES   # /afferents/rates fields (topics.AFFERENT_TYPES)
+RATE_FIELDS = AFFERENT_TYPES   # /afferents/rates fields, P 3.1-3.3
 
 _COEFFICIENT_DOCS = {
     "ia_velocity_gain": "Ia k_v, imp/s per (mm/s)^0.6 (P 3.1)",
@@ -94,7 +95,7 @@ class SpinalSensors:
             self.pathway = SpindlePathway(steps, [m.spindle_law for m in body.muscles])
             self.conduction = AfferentConduction(
                 {p: delay_steps(values[f"{p}_conduction_delay"], values["step_size"],
-                                f"{p}_conduction_delay") for p in FIBRE_TYPES})
+                                f"{p}_conduction_delay") for p in AFFERENT_TYPES})
             central = delay_steps(values["stretch_reflex_central_delay"], values["step_size"],
                                   "stretch_reflex_central_delay")
         except ValueError as exc:

@@ -47,9 +47,6 @@ from neuromuscular_common.delay_line import DelayLine
 from neuromuscular_common.parameters import check_known_names
 from neuromuscular_common.topics import AFFERENT_TYPES
 
-#: The afferent fibre types, in /afferents/rates field order (P 3.1-3.3).
-FIBRE_TYPES = AFFERENT_TYPES
-
 
 class AfferentConduction:
     """Per-pathway conduction delay lines from the receptors to the spinal cord.
@@ -59,16 +56,16 @@ class AfferentConduction:
     """
 
     def __init__(self, delay_steps: Mapping[str, int]) -> None:
-        missing = [p for p in FIBRE_TYPES if p not in delay_steps]
+        missing = [p for p in AFFERENT_TYPES if p not in delay_steps]
         if missing:
             raise ValueError(f"no conduction delay for the fibre type(s) {missing}")
-        self.delay_steps = {p: int(delay_steps[p]) for p in FIBRE_TYPES}
-        self.lines = {p: DelayLine(self.delay_steps[p]) for p in FIBRE_TYPES}
+        self.delay_steps = {p: int(delay_steps[p]) for p in AFFERENT_TYPES}
+        self.lines = {p: DelayLine(self.delay_steps[p]) for p in AFFERENT_TYPES}
 
     def push(self, rates: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         """The rates produced at step k in, the rates arriving at the cord at step k out
         (f_p(k − d_p), each shape (n_muscles,))."""
-        return {p: self.lines[p].push(rates[p]) for p in FIBRE_TYPES}
+        return {p: self.lines[p].push(rates[p]) for p in AFFERENT_TYPES}
 
 
 class IaStretchReflex:
