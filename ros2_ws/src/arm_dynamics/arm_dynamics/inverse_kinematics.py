@@ -1,0 +1,171 @@
+"""Inverse kinematics from marker positions (P 2.14, SPEC §6), ROS-free.
+
+Per frame, weighted least squares within the joint limits:
+
+    min_q  Σ_i ω_i ‖x_i^exp − x_i(q)‖²,   lower ≤ q ≤ upper          (P 2.14)
+
+with x_i(q) the model's marker positions in ground (Pinocchio OP_FRAMEs of
+:mod:`.rigid_body`) and the residual Jacobian √ω_i ∂x_i/∂q the markers' linear frame
+Jacobians (``LOCAL_WORLD_ALIGNED``). ω_i = 1 by default (P: "uniformly set at 1"; OpenSim's
+arm26 IK task set also weighs its three markers 1). A marker missing in a frame (NaN, a gap of
+the capture) has weight 0 in that frame. Solved by ``scipy.optimize.least_squares`` (trust
+region reflective, the bounds as box constraints), frame by frame, each frame warm-started at
+the previous frame's solution — what OpenSim's InverseKinematicsSolver does (it solves the same
+weighted problem with constraint_weight = ∞ and accuracy 1e-5).
+
+Units: positions m (model/ground frame), angles rad; arrays of coordinates in
+``RigidBody.coordinate_names`` order, markers in the order of the names passed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import pinocchio as pin
+from scipy.optimize import least_squares
+
+from .rigid_body import RigidBody
+
+#: Step tolerance of the solver, rad (OpenSim's IK accuracy setting is 1e-5).
+X_TOL = 1e-10
+#: Relative cost-change and gradient tolerances.
+F_TOL = 1e-12
+G_TOL = 1e-12
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Angles per frame and the marker fit.
+
+    Attributes:
+        position: q per frame, (T, n_coordinates), rad.
+        marker_error: per frame and marker, ‖x^exp − x(q)‖, (T, n_markers), m (NaN where
+            the marker is missing).
+        rms_error: per frame, the weighted RMS marker error √(Σ ω e² / Σ ω), (T,), m.
+        success: per frame, the solver's convergence flag, (T,).
+    """
+
+    position: np.ndarray
+    marker_error: np.ndarray
+    rms_error: np.ndarray
+    success: np.ndarray
+
+
+def marker_indices(rb: RigidBody, names: Sequence[str]) -> np.ndarray:
+    """Index in ``rb.markers`` of each marker name (KeyError naming the unknown ones)."""
+    unknown = [n for n in names if n not in rb.markers]
+    if unknown:
+        raise KeyError(f"markers {unknown} are not on the model (it has {list(rb.markers)})")
+    return np.array([rb.markers.index(n) for n in names], dtype=int)
+
+
+def coordinate_limits(rb: RigidBody) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) joint limits of the rigid body (the URDF's = the .osim ranges), rad."""
+    return (rb.model.lowerPositionLimit[rb.perm].copy(),
+            rb.model.upperPositionLimit[rb.perm].copy())
+
+
+class MarkerFit:
+    """The residual r(q) = √ω (x(q) − x^exp) of P 2.14 and its Jacobian for a set of markers.
+
+    ``frames``: indices into ``rb.markers`` (:func:`marker_indices`).
+    """
+
+    def __init__(self, rb: RigidBody, frames: np.ndarray) -> None:
+        self.rb = rb
+        self.frame_ids = [int(rb.marker_frames[i]) for i in frames]
+
+    def positions(self, q: np.ndarray) -> np.ndarray:
+        """Marker positions x(q) in ground, (n_markers, 3), m."""
+        rb = self.rb
+        pin.framesForwardKinematics(rb.model, rb.data, rb.to_pin(q))
+        return np.array([rb.data.oMf[f].translation for f in self.frame_ids])
+
+    def positions_and_jacobians(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """x(q), (n_markers, 3), and ∂x/∂q, (n_markers, 3, n_coordinates)."""
+        rb = self.rb
+        qp = rb.to_pin(q)
+        pin.computeJointJacobians(rb.model, rb.data, qp)
+        pin.updateFramePlacements(rb.model, rb.data)
+        x = np.array([rb.data.oMf[f].translation for f in self.frame_ids])
+        jac = np.array([pin.getFrameJacobian(rb.model, rb.data, f, pin.LOCAL_WORLD_ALIGNED)[:3]
+                        for f in self.frame_ids])
+        return x, jac[:, :, rb.perm]
+
+
+def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: np.ndarray,
+                lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, bool]:
+    """One frame of P 2.14: q minimizing Σ ω_i ‖x_i^exp − x_i(q)‖² in [lower, upper].
+
+    ``observed``: (n_markers, 3) m, NaN rows = missing (weight 0); ``weights``: (n_markers,)
+    ≥ 0; ``q0``: start (clipped into the bounds). Returns (q, converged).
+    """
+    observed = np.asarray(observed, dtype=float)
+    present = np.all(np.isfinite(observed), axis=1)
+    w = np.where(present, np.asarray(weights, dtype=float), 0.0)
+    if not np.any(w > 0):
+        raise ValueError("no marker with a positive weight in this frame")
+    sw = np.sqrt(w)[:, None]
+    target = np.where(present[:, None], observed, 0.0)
+    cache: dict[str, tuple] = {}
+
+    def evaluate(q):
+        key = q.tobytes()
+        if cache.get("key") != key:
+            cache["key"] = key
+            cache["value"] = fit.positions_and_jacobians(q)
+        return cache["value"]
+
+    def residual(q):
+        x, _ = evaluate(q)
+        return (sw * (x - target)).ravel()
+
+    def jacobian(q):
+        _, jac = evaluate(q)
+        return (sw[:, :, None] * jac).reshape(-1, len(q))
+
+    # least_squares needs a start strictly inside finite bounds
+    span = upper - lower
+    x0 = np.clip(q0, lower + 1e-9 * span, upper - 1e-9 * span)
+    sol = least_squares(residual, x0, jac=jacobian, bounds=(lower, upper), method="trf",
+                        x_scale="jac", xtol=X_TOL, ftol=F_TOL, gtol=G_TOL, max_nfev=200)
+    return sol.x, bool(sol.success)
+
+
+def solve_ik(rb: RigidBody, marker_names: Sequence[str], observed: np.ndarray,
+             weights: Sequence[float] | None = None, q0: np.ndarray | None = None,
+             lower: np.ndarray | None = None, upper: np.ndarray | None = None) -> IKResult:
+    """P 2.14 for every frame of ``observed`` (T, n_markers, 3) m, warm-started frame to frame.
+
+    ``marker_names``: the markers of ``observed``'s second axis (model marker names);
+    ``weights``: ω per marker (default 1); ``q0``: start of the first frame (default: the
+    middle of the limits clipped to include 0, i.e. 0 where it is inside them);
+    ``lower``/``upper``: joint limits (default the model's, :func:`coordinate_limits`).
+    """
+    observed = np.asarray(observed, dtype=float)
+    if observed.ndim != 3 or observed.shape[1:] != (len(marker_names), 3):
+        raise ValueError(f"observed markers have shape {observed.shape}, expected "
+                         f"(T, {len(marker_names)}, 3)")
+    fit = MarkerFit(rb, marker_indices(rb, marker_names))
+    lo, hi = coordinate_limits(rb)
+    lo = lo if lower is None else np.asarray(lower, dtype=float)
+    hi = hi if upper is None else np.asarray(upper, dtype=float)
+    w = np.ones(len(marker_names)) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != (len(marker_names),) or np.any(w < 0):
+        raise ValueError(f"weights {w.tolist()} must be one value >= 0 per marker")
+    q = np.clip(np.zeros(len(lo)), lo, hi) if q0 is None else np.asarray(q0, dtype=float)
+    n_frames = observed.shape[0]
+    qs = np.empty((n_frames, len(lo)))
+    errors = np.full((n_frames, len(marker_names)), np.nan)
+    rms = np.empty(n_frames)
+    success = np.empty(n_frames, dtype=bool)
+    for k in range(n_frames):
+        q, success[k] = solve_frame(fit, observed[k], w, q, lo, hi)
+        qs[k] = q
+        e = np.linalg.norm(fit.positions(q) - observed[k], axis=1)
+        present = np.isfinite(e)
+        errors[k, present] = e[present]
+        wk = w[present]
+        rms[k] = np.sqrt(np.sum(wk * e[present] ** 2) / np.sum(wk))
+    return IKResult(qs, errors, rms, success)
