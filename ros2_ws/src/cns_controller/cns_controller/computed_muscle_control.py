@@ -1,0 +1,246 @@
+"""Computed muscle control (P 2.16–2.19, SPEC §6): excitations that make the body track q_exp.
+
+At every exchange step t_k (control interval T = the step Δt) with the plant state (q, q̇)
+and the muscles' activations a_k:
+
+1. PD target accelerations (P 2.16), k_p = λ² = 100, k_v = 2λ = 20 (P footnote 14):
+   q̈* = q̈_exp(t + T) + k_v (q̇_exp(t) − q̇) + k_p (q_exp(t) − q)   (:func:`pd_target_acceleration`);
+2. the torque the actuators must add at t + T (P 2.15 with the plant's passive torques, P 2.19):
+   τ* = M q̈* + C + G − τ_passive at the state predicted for t + T,
+   q_p = q + T q̇, q̇_p = q̇ + T q̈* (first order; the feedback absorbs the O(T²) error);
+3. static optimization (P 2.17–2.18, :mod:`.static_optimization`) for the activations a_k+1
+   at t + T: the muscles' rigid-tendon forces at (q_p, q̇_p), f_V at a_k (Thelen's f_V depends
+   on a; linearized at the current value), passive fibre forces included — the forward
+   model's own force law —, reserves τ_res penalized, and the activation bounds those
+   reachable in one step from a_k (:func:`reachable_activation`), so the target is exactly
+   attainable;
+4. the excitation from the inverse of the activation dynamics (P 2.3–2.4 as the muscle model
+   integrates them: one explicit Euler step per exchange step,
+   a_k+1 = clip(a_k + Δt (u − â_k)/τ(u, â_k), a_min, 1)): :func:`excitation_for_activation`
+   gives the u that lands on a_k+1 exactly.
+
+The forward simulation (P 2.19) then applies the muscle torques of a_k+1 and the reserve
+torques over the next step; :func:`simulate_cmc` runs this loop in process with the body's
+own plant (``arm_dynamics.plants.build_plant``) and muscles (``muscle_model`` kind
+``hill_mtu``), which is the loop the graph closes with the muscle node and the plant.
+
+Units: rad, rad/s, rad/s², N·m, s; arrays in the body's joint / muscle order.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from arm_dynamics.passive_joints import passive_torques
+from arm_dynamics.plants import build_plant, plant_parameters
+from arm_dynamics.rigid_body import inverse_dynamics, mass_matrix
+from muscle_model.activation import (MIN_ACTIVATION, TAU_ACTIVATION, TAU_DEACTIVATION,
+                                     activation_derivative, clamp_activation,
+                                     normalized_activation)
+from muscle_model.muscles import build_muscles, muscle_parameters
+from neuromuscular_common.body import Body, load_body
+from neuromuscular_common.parameters import resolve
+
+from .inverse_dynamics import JointTrajectory
+from .static_optimization import MuscleSet, solve_static_optimization, solution_vector
+
+#: P 2.2.4 footnote 14: k_p = λ² = 100, k_v = 2λ = 20 (1/s², 1/s).
+POSITION_GAIN = 100.0
+VELOCITY_GAIN = 20.0
+#: Reserve actuators' optimal torque, N·m per coordinate (chosen: a reserve of 0.1 N·m costs
+#: as much as one muscle at full activation).
+RESERVE_OPTIMAL_TORQUE = 0.1
+
+
+def pd_target_acceleration(q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref_next: np.ndarray,
+                           q: np.ndarray, qd: np.ndarray, kp: float | np.ndarray = POSITION_GAIN,
+                           kv: float | np.ndarray = VELOCITY_GAIN) -> np.ndarray:
+    """P 2.16: q̈*(t+T) = q̈_exp(t+T) + k_v (q̇_exp(t) − q̇(t)) + k_p (q_exp(t) − q(t))."""
+    return (np.asarray(qdd_ref_next, dtype=float) + kv * (np.asarray(qd_ref) - qd)
+            + kp * (np.asarray(q_ref) - q))
+
+
+def activation_step(excitation: np.ndarray, activation: np.ndarray, dt: float,
+                    tau_act: float = TAU_ACTIVATION, tau_deact: float = TAU_DEACTIVATION,
+                    a_min: float = MIN_ACTIVATION) -> np.ndarray:
+    """a_k+1 of one explicit Euler step of P 2.3–2.4, clamped to [a_min, 1] (the muscle model's
+    update, ``muscle_model.hill_muscles.HillMuscles.advance``)."""
+    a = np.asarray(activation, dtype=float)
+    return clamp_activation(a + dt * activation_derivative(excitation, a, tau_act, tau_deact,
+                                                           a_min), a_min)
+
+
+def reachable_activation(activation: np.ndarray, dt: float, tau_act: float = TAU_ACTIVATION,
+                         tau_deact: float = TAU_DEACTIVATION, a_min: float = MIN_ACTIVATION
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """(lowest, highest) a_k+1 reachable from a_k in one step: u = 0 and u = 1."""
+    a = np.asarray(activation, dtype=float)
+    return (activation_step(np.zeros_like(a), a, dt, tau_act, tau_deact, a_min),
+            activation_step(np.ones_like(a), a, dt, tau_act, tau_deact, a_min))
+
+
+def excitation_for_activation(target: np.ndarray, activation: np.ndarray, dt: float,
+                              tau_act: float = TAU_ACTIVATION, tau_deact: float = TAU_DEACTIVATION,
+                              a_min: float = MIN_ACTIVATION) -> np.ndarray:
+    """The inverse of :func:`activation_step`: u ∈ [0, 1] with a_k+1 = ``target``.
+
+    ȧ = (u − â)/τ (P 2.3) with τ = τ_act (0.5 + 1.5 â) if u > â else τ_deact/(0.5 + 1.5 â)
+    (P 2.4): u > â exactly when the target is above a_k, so the branch is known and
+    u = â + τ (a_k+1 − a_k)/Δt. Exact for targets in :func:`reachable_activation`'s range;
+    clipped to [0, 1] otherwise.
+    """
+    a = clamp_activation(activation, a_min)
+    a_hat = normalized_activation(a, a_min)
+    rising = np.asarray(target) > a
+    tau = np.where(rising, tau_act * (0.5 + 1.5 * a_hat), tau_deact / (0.5 + 1.5 * a_hat))
+    return np.clip(a_hat + tau * (np.asarray(target, dtype=float) - a) / dt, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class CMCStep:
+    """One control step: excitation u_k and what it was computed from (body orders).
+
+    target_activation a_k+1, target_acceleration q̈*, required_torque τ* (N·m), muscle_torque
+    and reserve_torque (N·m) of the static optimization at t + T.
+    """
+
+    excitation: np.ndarray
+    target_activation: np.ndarray
+    target_acceleration: np.ndarray
+    required_torque: np.ndarray
+    muscle_torque: np.ndarray
+    reserve_torque: np.ndarray
+
+
+class ComputedMuscleControl:
+    """P 2.16–2.18 for one body (module doc): :meth:`step` maps (t, q, q̇, a_k) → u_k.
+
+    ``rigid_body``: the plant's Pinocchio body (its ``passive`` ligaments and dampers are
+    what the plant adds); ``muscles``: the body's MTUs (:class:`.static_optimization.MuscleSet`);
+    ``reference``: q_exp(t) (:class:`.inverse_dynamics.JointTrajectory`); ``dt``: the exchange
+    step = control interval T, s; ``reserve_optimal_torque``: s per coordinate, N·m (None: no
+    reserves); ``acceleration_weight``: c0 of P 2.17 (0: the torque equality).
+    """
+
+    def __init__(self, rigid_body: Any, muscles: MuscleSet, reference: JointTrajectory,
+                 dt: float, kp: float = POSITION_GAIN, kv: float = VELOCITY_GAIN,
+                 reserve_optimal_torque: float | None = RESERVE_OPTIMAL_TORQUE,
+                 tau_act: float = TAU_ACTIVATION, tau_deact: float = TAU_DEACTIVATION,
+                 a_min: float = MIN_ACTIVATION, acceleration_weight: float = 0.0) -> None:
+        if dt <= 0:
+            raise ValueError(f"control interval {dt} must be > 0")
+        self.rb, self.muscles, self.reference = rigid_body, muscles, reference
+        self.dt, self.kp, self.kv = float(dt), kp, kv
+        n_j = len(muscles.joint_names)
+        self.reserve = (None if reserve_optimal_torque is None
+                        else np.full(n_j, float(reserve_optimal_torque)))
+        self.tau_act, self.tau_deact, self.a_min = tau_act, tau_deact, a_min
+        self.acceleration_weight = float(acceleration_weight)
+        self._x0: np.ndarray | None = None
+
+    def required_torque(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """τ = M q̈ + C + G − τ_passive(q, q̇): what muscles and reserves add (P 2.15, 2.19)."""
+        return inverse_dynamics(self.rb, q, qd, qdd) - passive_torques(q, qd, self.rb.passive)
+
+    def static_activation(self, q: np.ndarray) -> np.ndarray:
+        """Activations that hold pose q at rest (SO at q̇ = q̈ = 0), e.g. a(0) of a run."""
+        zero = np.zeros_like(np.asarray(q, dtype=float))
+        l_mt, v_mt, r = self.muscles.geometry(q, zero)
+        f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, 1.0, True)
+        s = solve_static_optimization(r, f_act, f_pass, self.required_torque(q, zero, zero),
+                                      self.a_min, 1.0, self.reserve)
+        return s.activation
+
+    def step(self, t: float, q: np.ndarray, qd: np.ndarray, activation: np.ndarray) -> CMCStep:
+        """u_k at time t from the state (q, q̇) and the activations a_k (module doc, 1–4)."""
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        q_ref, qd_ref, _ = self.reference.at(t)
+        qdd_next = self.reference.at(t + self.dt)[2]
+        qdd_star = pd_target_acceleration(q_ref, qd_ref, qdd_next, q, qd, self.kp, self.kv)
+        q_p, qd_p = q + self.dt * qd, qd + self.dt * qdd_star
+        tau = self.required_torque(q_p, qd_p, qdd_star)
+        l_mt, v_mt, r = self.muscles.geometry(q_p, qd_p)
+        f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, activation, True)
+        lo, hi = reachable_activation(activation, self.dt, self.tau_act, self.tau_deact,
+                                      self.a_min)
+        so = solve_static_optimization(
+            r, f_act, f_pass, tau, lo, hi, self.reserve, self._x0, self.acceleration_weight,
+            mass_matrix(self.rb, q_p) if self.acceleration_weight > 0 else None)
+        if not so.success:
+            raise RuntimeError(f"CMC at t = {t:.4f} s: static optimization failed (torque "
+                               f"residual {so.residual.tolist()} N m); allow reserves")
+        self._x0 = solution_vector(so, self.reserve)
+        u = excitation_for_activation(so.activation, activation, self.dt, self.tau_act,
+                                      self.tau_deact, self.a_min)
+        return CMCStep(u, so.activation, qdd_star, tau, so.muscle_torque, so.reserve_torque)
+
+
+@dataclass(frozen=True)
+class CMCRun:
+    """A CMC forward simulation, sampled at every exchange step k = 0..N.
+
+    time (N+1,) s; position, velocity (N+1, n_j); reference_position (N+1, n_j);
+    activation, excitation (N+1, n_m); muscle_torque, reserve_torque (N+1, n_j) N·m — the
+    torques acting over step k (muscles at a_k, the reserve chosen for it).
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    reference_position: np.ndarray
+    activation: np.ndarray
+    excitation: np.ndarray
+    muscle_torque: np.ndarray
+    reserve_torque: np.ndarray
+
+
+def simulate_cmc(body: Body | str, reference: JointTrajectory, duration: float,
+                 step_size: float = 0.001, plant_values: Mapping[str, Any] | None = None,
+                 muscle_values: Mapping[str, Any] | None = None, **cmc_options: Any) -> CMCRun:
+    """Run CMC in closed loop with the body's plant and ``hill_mtu`` muscles, in process.
+
+    Start: the reference's q, q̇ at t = 0, the activations that hold that pose
+    (:meth:`ComputedMuscleControl.static_activation`). Per step k: the muscles' kinematics
+    at (q_k, q̇_k) (their activation becomes a_k), u_k = CMC(t_k, q_k, q̇_k, a_k), the muscle
+    torques of a_k plus the reserve chosen at k − 1, one plant step (RK4, torque held).
+    ``plant_values``/``muscle_values`` override the body's kind parameters; ``cmc_options``
+    go to :class:`ComputedMuscleControl` (kp, kv, reserve_optimal_torque, acceleration_weight).
+    """
+    body = load_body(body) if isinstance(body, str) else body
+    plant = build_plant(body, resolve(plant_parameters(body), dict(plant_values or {}),
+                                      "plant parameters"))
+    mvalues = resolve(muscle_parameters(body), {"step_size": step_size, **(muscle_values or {})},
+                      "muscle parameters")
+    muscles = build_muscles(body, mvalues)
+    cmc = ComputedMuscleControl(plant.rigid_body, MuscleSet.from_body(body), reference, step_size,
+                                tau_act=mvalues["activation_time_constant"],
+                                tau_deact=mvalues["deactivation_time_constant"],
+                                a_min=mvalues["min_activation"], **cmc_options)
+    q, qd, _ = reference.at(0.0)
+    q, qd = plant.initial_state(q, qd)
+    muscles.activation = clamp_activation(cmc.static_activation(q), cmc.a_min)
+    steps = int(round(duration / step_size))
+    n_j = len(q)
+    reserve = np.zeros(n_j) if cmc.reserve is None else np.zeros(n_j)
+    rec: dict[str, list] = {k: [] for k in ("time", "position", "velocity", "reference_position",
+                                            "activation", "excitation", "muscle_torque",
+                                            "reserve_torque")}
+    for k in range(steps + 1):
+        t = k * step_size
+        muscles.kinematics(q, qd)
+        a = muscles.activation.copy()
+        ctrl = cmc.step(t, q, qd, a)
+        out = muscles.forces(ctrl.excitation, np.zeros_like(a), np.zeros_like(a))
+        for key, value in (("time", t), ("position", q), ("velocity", qd),
+                           ("reference_position", reference.at(t)[0]), ("activation", a),
+                           ("excitation", ctrl.excitation), ("muscle_torque", out.joint_torque),
+                           ("reserve_torque", reserve)):
+            rec[key].append(np.array(value, dtype=float))
+        if k < steps:
+            q, qd = plant.step(q, qd, out.joint_torque + reserve, step_size, t)
+            reserve = ctrl.reserve_torque
+    return CMCRun(*(np.array(rec[f]) for f in ("time", "position", "velocity",
+                                               "reference_position", "activation", "excitation",
+                                               "muscle_torque", "reserve_torque")))
