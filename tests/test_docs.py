@@ -8,6 +8,7 @@ import pytest
 
 from conftest import ROOT
 from afferent_mapper.segments import MAPPER_PARAMETERS
+from arm_dynamics.ik_setup import IK_NODE_PARAMETERS
 from arm_dynamics.plants import PLANT_NODE_PARAMETERS
 from cns_controller.controllers import CNS_NODE_PARAMETERS
 from muscle_model.muscles import MUSCLE_NODE_PARAMETERS
@@ -25,6 +26,7 @@ for package, (table, role) in NODES.items():
     TABLES[package] = table
     for kind in registry.KINDS.get(role, {}):
         TABLES[f"{package} ({kind})"] = registry.kind(role, kind).parameters
+TABLES["arm_dynamics (inverse_kinematics_node)"] = IK_NODE_PARAMETERS
 
 
 @pytest.mark.parametrize("package", sorted(TABLES))

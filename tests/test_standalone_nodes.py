@@ -193,3 +193,33 @@ def test_a_node_with_an_absurd_parameter_exits_with_a_message_naming_it():
     r = subprocess.run([str(exe), "--ros-args", "-p", "body:=forarm"], capture_output=True,
                        text=True, timeout=30, env=graph_env(next_domain_id()))
     assert r.returncode == 2 and "unknown body 'forarm'" in r.stderr and "forearm" in r.stderr
+
+
+def test_ik_node_turns_marker_frames_into_reference_joint_states(harness):
+    from arm_dynamics.ik_setup import IK_NODE_PARAMETERS, build_tracker
+    from neuromuscular_common.body import load_body
+    from neuromuscular_common.parameters import resolve
+    from opensim_results import ARM26, read_storage, read_trc
+
+    h = harness("arm_dynamics", "inverse_kinematics_node", "-p", "body:=arm26")
+    markers = h.publisher(Float64MultiArray, topics.MOCAP_MARKERS)
+    h.listen(JointState, topics.REFERENCE_JOINT_STATES)
+    h.wait_matched([markers])
+    _, names, x = read_trc(ARM26 / "arm26_elbow_flex.trc")
+    frames = (0, 60, 120)
+    for k in frames:
+        # an extra marker the model does not have is ignored
+        markers.publish(to_message(round(k / 120 * 1e9), [*names, "extra"], ["x", "y", "z"],
+                                   np.vstack([x[k], [[1.0, 2.0, 3.0]]])))
+    h.spin_until(lambda: len(h.received[topics.REFERENCE_JOINT_STATES]) == len(frames))
+    states = [from_joint_state(m) for m in h.received[topics.REFERENCE_JOINT_STATES]]
+    assert [s.stamp_ns for s in states] == [round(k / 120 * 1e9) for k in frames]
+    assert states[0].names == ("r_shoulder_elev", "r_elbow_flex")
+    # the node's numbers are the library's on the same frames in the same order
+    tracker = build_tracker(load_body("arm26"), resolve(IK_NODE_PARAMETERS, {"body": "arm26"}))
+    for s, k in zip(states, frames):
+        np.testing.assert_array_equal(s.position, tracker.solve(names, x[k])[0])
+    # and OpenSim's IK of the same frames (the library's agreement: ≤ 0.06°)
+    _, _, q_osim = read_storage(ARM26 / "reference" / "arm26_InverseKinematics.mot")
+    for s, k in zip(states, frames):
+        np.testing.assert_allclose(np.rad2deg(s.position), np.rad2deg(q_osim[k]), atol=0.1)

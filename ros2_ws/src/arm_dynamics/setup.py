@@ -21,7 +21,8 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            'arm_dynamics_node = arm_dynamics.plant_node:main'
+            'arm_dynamics_node = arm_dynamics.plant_node:main',
+            'inverse_kinematics_node = arm_dynamics.ik_node:main',
         ],
     },
 )

@@ -169,3 +169,39 @@ def solve_ik(rb: RigidBody, marker_names: Sequence[str], observed: np.ndarray,
         wk = w[present]
         rms[k] = np.sqrt(np.sum(wk * e[present] ** 2) / np.sum(wk))
     return IKResult(qs, errors, rms, success)
+
+
+class MarkerTracker:
+    """P 2.14 frame by frame on a stream of marker frames (what the IK node runs).
+
+    ``rb``: the body's rigid body (its markers); ``lower``/``upper``: joint limits, rad;
+    ``weights``: ω per model marker name (missing names weigh 1). :meth:`solve` takes one
+    frame's marker names and positions (n, 3) m — markers the model does not have are ignored,
+    model markers missing from the frame or NaN weigh 0 — and warm-starts at the previous
+    frame's angles (the first frame at 0 clipped into the limits).
+    """
+
+    def __init__(self, rb: RigidBody, lower: np.ndarray, upper: np.ndarray,
+                 weights: dict[str, float] | None = None) -> None:
+        unknown = sorted(set(weights or {}) - set(rb.markers))
+        if unknown:
+            raise KeyError(f"marker weights for {unknown}: not markers of the model "
+                           f"(it has {list(rb.markers)})")
+        self.rb, self.lower, self.upper = rb, np.asarray(lower, float), np.asarray(upper, float)
+        self.weights = np.array([(weights or {}).get(m, 1.0) for m in rb.markers])
+        self.fit = MarkerFit(rb, np.arange(len(rb.markers)))
+        self.q = np.clip(np.zeros(len(self.lower)), self.lower, self.upper)
+
+    def solve(self, names: Sequence[str], positions: np.ndarray) -> tuple[np.ndarray, bool]:
+        """(q, converged) for one frame (module doc); ValueError if no model marker is seen."""
+        observed = np.full((len(self.rb.markers), 3), np.nan)
+        positions = np.asarray(positions, dtype=float)
+        for name, x in zip(names, positions):
+            if name in self.rb.markers:
+                observed[self.rb.markers.index(name)] = x
+        if not np.any(np.all(np.isfinite(observed), axis=1) & (self.weights > 0)):
+            raise ValueError(f"no marker of the model in the frame (got {list(names)}, the "
+                             f"model has {list(self.rb.markers)})")
+        self.q, ok = solve_frame(self.fit, observed, self.weights, self.q, self.lower,
+                                 self.upper)
+        return self.q.copy(), ok

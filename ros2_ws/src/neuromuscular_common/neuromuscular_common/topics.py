@@ -3,6 +3,7 @@
 CLOCK = "/clock"
 JOINT_STATES = "/joint_states"                 # JointState: q, q_dot, applied joint torque
 REFERENCE_JOINT_STATES = "/reference/joint_states"  # JointState: reference trajectory
+MOCAP_MARKERS = "/mocap/markers"               # markers x [x, y, z], m, model frame (SPEC §6)
 CNS_COMMAND = "/cns/command"  # muscles x [alpha_drive, stiffness, static_gain, dynamic_gain, delayed_gain]
 MUSCLE_KINEMATICS = "/muscle/kinematics"       # muscles x [length, velocity, stretch, stretch_velocity]
 MUSCLE_STATE = "/muscle/state"                 # muscles x [force, activation, fibre_length, ...]
