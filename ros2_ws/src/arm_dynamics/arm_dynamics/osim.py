@@ -38,12 +38,14 @@ from pathlib import Path
 
 import numpy as np
 
+from neuromuscular_common.errors import BadInput
+
 SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")
 MUSCLE_CLASSES = ("Thelen2003Muscle", "Schutte1993Muscle_Deprecated", "Millard2012EquilibriumMuscle",
                   "Millard2012AccelerationMuscle", "DeGrooteFregly2016Muscle", "RigidTendonMuscle")
 
 
-class OsimError(ValueError):
+class OsimError(BadInput):
     """An .osim file that is missing, malformed or uses an element this reader does not support."""
 
 

@@ -20,6 +20,7 @@ from typing import Any, Callable, Mapping, TypeVar, Union
 
 import numpy as np
 
+from neuromuscular_common.errors import BadInput
 from neuromuscular_common.joint_state import JointSample, from_joint_state
 from neuromuscular_common.qos import LOCKSTEP_DEPTH
 from neuromuscular_common.stamped_array import (STAMP_OFFSET, StampedArray, from_message,
@@ -30,7 +31,7 @@ BAG_VERSION = 9
 T = TypeVar("T")
 
 
-class BagError(ValueError):
+class BagError(BadInput):
     """A bag that cannot be written or read as asked; the message names the file/topic."""
 
 

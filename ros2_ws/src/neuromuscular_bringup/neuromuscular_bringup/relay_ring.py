@@ -36,6 +36,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from neuromuscular_common.errors import RuntimeFailure
+
 from .environment import stop_process_groups
 
 TIMEOUT_S = 30.0
@@ -44,7 +46,7 @@ DEFAULT_WARMUP = 100
 STOP_GRACE_S = 3.0
 
 
-class RingError(RuntimeError):
+class RingError(RuntimeFailure):
     """The ring could not start or complete; the message says which process and why."""
 
 

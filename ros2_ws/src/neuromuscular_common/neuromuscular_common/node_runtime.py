@@ -3,8 +3,13 @@
 ``run(factory)`` is each executable's ``main``: it refuses to start without
 ``ROS_AUTOMATIC_DISCOVERY_RANGE`` set (it defaults it to LOCALHOST so DDS stays on loopback),
 spins the node with the events executor when rclpy has it, exits 0 when the node reports it
-is done, 1 on an error (printed with the node's name), 2 on a parameter error, and 130 on
-Ctrl-C/SIGTERM.
+is done, 1 on an error (printed with the node's name), 2 on a parameter error or other bad
+input (:class:`~neuromuscular_common.errors.BadInput`, one line, no traceback), and 130 on
+Ctrl-C/SIGTERM. An unexpected exception is a bug: it is printed with its traceback (exit 1).
+
+Test hook (tests only, never set in production): with ``NMLOOP_TEST_HANG_AT_START=<node
+name>`` in its environment, that node's process initializes rclpy and then hangs before
+creating its node, until SIGINT/SIGTERM (the start-up hang the graph must name).
 """
 from __future__ import annotations
 
@@ -14,12 +19,15 @@ import sys
 import time
 from typing import Any, Callable
 
+from .errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_RUNTIME_FAILURE, BadInput, RuntimeFailure
 from .parameters import ParameterError
 
 DISCOVERY_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 #: At a normal end, how long (s, all publishers together) to wait for the last messages to be
 #: acknowledged before the node is destroyed.
 FLUSH_BUDGET_S = 1.0
+#: TEST ONLY: the node named here hangs at start-up (see the module docstring).
+TEST_HANG_AT_START_ENV = "NMLOOP_TEST_HANG_AT_START"
 
 
 def ensure_loopback_discovery() -> None:
@@ -85,6 +93,10 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
     node = None
     code = 0
     try:
+        if os.environ.get(TEST_HANG_AT_START_ENV) == name:  # TEST ONLY (module docstring)
+            while stop["signal"] is None:
+                time.sleep(0.05)
+            return EXIT_INTERRUPTED
         node = factory()
         executor = make_executor(os.environ.get("NMLOOP_EXECUTOR", "events"))
         executor.add_node(node)
@@ -102,14 +114,18 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
         node.destroy_timer(watchdog)
         if getattr(node, "error", None):
             print(f"[{name}] error: {node.error}", file=sys.stderr, flush=True)
-            code = 1
+            code = EXIT_RUNTIME_FAILURE
         if stop["signal"] is not None:
-            code = 130
-    except ParameterError as exc:
-        print(f"[{name}] parameter error: {exc}", file=sys.stderr, flush=True)
-        code = 2
+            code = EXIT_INTERRUPTED
+    except BadInput as exc:
+        kind = "parameter error" if isinstance(exc, ParameterError) else "bad input"
+        print(f"[{name}] {kind}: {exc}", file=sys.stderr, flush=True)
+        code = EXIT_BAD_INPUT
+    except RuntimeFailure as exc:
+        print(f"[{name}] error: {exc}", file=sys.stderr, flush=True)
+        code = EXIT_RUNTIME_FAILURE
     except KeyboardInterrupt:
-        code = 130
+        code = EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - report any crash with the node's name
         import traceback
 

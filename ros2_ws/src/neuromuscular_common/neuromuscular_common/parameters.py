@@ -4,8 +4,10 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Sequence
 
+from .errors import BadInput
 
-class ParameterError(ValueError):
+
+class ParameterError(BadInput):
     """A parameter value that the node cannot run with; the message names the parameter."""
 
 
