@@ -11,16 +11,16 @@ JointState stamped t_k with the bag's joint names and position/velocity/effort l
 interpolated at t_k from the bag's samples (held at the first/last sample outside their
 time range; see :mod:`neuromuscular_bringup.resample`). A tick not after the previous one
 is ignored. Before exiting at end_s it waits (bounded) until every subscriber has
-acknowledged the last messages, so they are not lost. A bag with a missing topic,
-non-finite values or non-increasing stamps stops the node with a parameter error naming
-the bag, topic and first bad index (exit 2). Empty velocity/effort arrays read as zeros.
+acknowledged the last messages, so they are not lost. A bag that does not read, a missing or
+empty topic, one of another type, non-finite values or stamps that repeat or go backwards stop
+the node with a parameter error naming the bag, topic and first bad index and stamp (exit 2;
+:func:`neuromuscular_bringup.bag_checks.load_reference`, which ``nmloop replay`` runs before
+starting the graph). Empty velocity/effort arrays read as zeros.
 """
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 
-import numpy as np
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -34,40 +34,21 @@ from neuromuscular_common.parameters import (Param, ParameterError, check_choice
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import seconds_to_ns
 
-from .bag_io import BagError, open_bag, read_joint_states
-from .resample import check_samples, interpolate
+from .bag_checks import Trajectory, load_reference
+from .bag_io import BagError
+from .resample import interpolate
 
 NODE_NAME = "bag_player"
 MODES = ("lockstep",)
 ACK_TIMEOUT_S = 5.0  #: bounded wait for subscribers to acknowledge the last tick before exiting
 
 
-@dataclass(frozen=True)
-class Trajectory:
-    """One topic's samples: stamps (T,) int ns; values (T, 3, n) = position, velocity, effort."""
-
-    names: tuple[str, ...]
-    stamps_ns: np.ndarray
-    values: np.ndarray
-
-
 def load_trajectories(bag: str, topic_names: list[str]) -> dict[str, Trajectory]:
     """Read and validate the JointState topics of ``bag`` (ParameterError naming the problem)."""
     try:
-        contents = open_bag(bag)
-        series = {t: read_joint_states(contents, t) for t in topic_names}
+        return load_reference(bag, topic_names)
     except BagError as exc:
         raise ParameterError(f"parameter 'bag': {exc}") from None
-    out = {}
-    for topic, s in series.items():
-        try:
-            check_samples(s.stamps_ns, {"position": s.position, "velocity": s.velocity,
-                                        "effort": s.effort})
-        except ValueError as exc:
-            raise ParameterError(f"bag {bag}: topic {topic}: {exc}") from None
-        out[topic] = Trajectory(s.names, s.stamps_ns,
-                                np.stack([s.position, s.velocity, s.effort], axis=1))
-    return out
 
 
 def _topic_list(name: str, values: list[str]) -> list[str]:

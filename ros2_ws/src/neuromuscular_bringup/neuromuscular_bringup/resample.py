@@ -29,8 +29,10 @@ def check_samples(times_ns: np.ndarray, values: Mapping[str, np.ndarray]) -> Non
     steps = np.diff(times_ns)
     if (bad := np.flatnonzero(steps <= 0)).size:
         i = int(bad[0]) + 1
-        raise ValueError(f"time is not increasing at index {i}: {times_ns[i] * 1e-9:.9f} s "
-                         f"after {times_ns[i - 1] * 1e-9:.9f} s at index {i - 1}")
+        how = "repeats" if times_ns[i] == times_ns[i - 1] else "goes backwards"
+        raise ValueError(f"time is not increasing at index {i} (the stamp {how}): "
+                         f"{times_ns[i] * 1e-9:.9f} s after {times_ns[i - 1] * 1e-9:.9f} s at "
+                         f"index {i - 1}")
     for name, array in values.items():
         array = np.asarray(array, dtype=np.float64)
         if array.shape[:1] != times_ns.shape:

@@ -35,11 +35,12 @@ import yaml
 
 from neuromuscular_common import search_path, topics
 from neuromuscular_common.body import Body, load_body
+from neuromuscular_common.errors import BadInput
 
 from .environment import package_config, package_share
 
 
-class ScenarioError(ValueError):
+class ScenarioError(BadInput):
     """A scenario, case or override that cannot run; the message says which and why."""
 
 
@@ -183,8 +184,32 @@ def _body_reference(value: Any, path: Path) -> str:
 _NEEDS = {"muscles": ("sensors", "cns"), "sensors": ("muscles",), "mapper": ("sensors",)}
 
 
+def _mapping(value: Any, where: str) -> dict:
+    """A YAML mapping (None reads as empty); a ScenarioError naming ``where`` otherwise."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{where} must be a mapping, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _node_layer(value: Any, where: str) -> dict[str, dict[str, Any]]:
+    """``{node: {param: value}}`` (a scenario's ``parameters``, a case's ``set``), checked."""
+    layer = _mapping(value, where)
+    return {node: _mapping(values, f"{where}: {node}") for node, values in layer.items()}
+
+
+def _positive_number(data: dict, path: Path, key: str) -> float:
+    value = data[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+        raise ScenarioError(f"{path}: '{key}' = {value!r} must be a number > 0")
+    return float(value)
+
+
 def _roles(data: dict, path: Path) -> list[str]:
-    roles = list(data.get("roles") or [])
+    roles = data.get("roles") or []
+    if not isinstance(roles, list):
+        raise ScenarioError(f"{path}: 'roles' must be a list of roles, got {roles!r}")
     bad = [r for r in roles if r not in ROLES]
     if bad or not roles or roles[0] != "plant":
         raise ScenarioError(f"{path}: 'roles' must start with plant and name roles of "
@@ -209,7 +234,7 @@ def _scenario_parameters(data: dict, path: Path, specs: list[NodeSpec], body_ref
     for key in ("step_size", "duration"):
         if key not in data:
             raise ScenarioError(f"{path}: '{key}' is required")
-        params[PLANT][key] = data[key]
+        params[PLANT][key] = _positive_number(data, path, key)
     nodes = set(params)
     params[PLANT]["torque_topic"] = (topics.MUSCLE_JOINT_TORQUES
                                      if ROLES["muscles"].node in nodes else topics.CNS_JOINT_TORQUES)
@@ -237,7 +262,8 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
     body = load_body(body_ref)
     roles = _roles(data, path)
     controller = str(data.get("controller") or body.default_controller)
-    cases = {str(k): (v or {}) for k, v in (data.get("cases") or {}).items()}
+    cases = {str(k): _mapping(v, f"{path}: case {k}")
+             for k, v in _mapping(data.get("cases"), f"{path}: 'cases'").items()}
     if not cases:
         raise ScenarioError(f"{path}: 'cases' must list at least one case")
     case = str(data.get("default_case", next(iter(cases)))) if case is None else str(case)
@@ -249,9 +275,9 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
     for text in overrides:
         node, param, value = parse_override(text)
         user.setdefault(node, {})[param] = value
-    for where, layer in ((f"{path}: parameters", data.get("parameters") or {}),
-                         (f"case {case}", cases[case].get("set") or {}), ("--set", user)):
-        for node, values in layer.items():
+    for where, layer in ((f"{path}: parameters", data.get("parameters")),
+                         (f"{path}: case {case}: set", cases[case].get("set")), ("--set", user)):
+        for node, values in _node_layer(layer, where).items():
             if node not in params:
                 raise ScenarioError(f"{where}: unknown node {node!r}; nodes: {sorted(params)}")
             params[node].update(values or {})
@@ -267,16 +293,26 @@ _DELAY_PARAMETERS = ("conduction_delay", "ia_conduction_delay", "ii_conduction_d
                      "ib_conduction_delay", "stretch_reflex_central_delay")
 
 
+def _number(s: Scenario, node: str, key: str, default: float | None = None) -> float:
+    """A node parameter that must be a number (before the nodes' own checks run)."""
+    value = s.parameters.get(node, {}).get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"parameter {node}.{key} = {value!r} must be a number")
+    return float(value)
+
+
 def _check_consistency(s: Scenario) -> None:
     """Cross-node checks a single node cannot make."""
     plant = s.parameters[PLANT]
-    spindle = s.parameters.get(ROLES["sensors"].node, {})
-    if "step_size" in spindle and abs(float(spindle["step_size"]) - float(plant["step_size"])) > 1e-12:
+    sensors = ROLES["sensors"].node
+    spindle = s.parameters.get(sensors, {})
+    step, duration = _number(s, PLANT, "step_size"), _number(s, PLANT, "duration")
+    if "step_size" in spindle and abs(_number(s, sensors, "step_size") - step) > 1e-12:
         raise ScenarioError(f"spindle_reflex.step_size = {spindle['step_size']} differs from "
                             f"arm_dynamics.step_size = {plant['step_size']}")
     for name in _DELAY_PARAMETERS:
-        delay = float(spindle.get(name, 0.0))
-        if delay >= float(plant["duration"]):
+        delay = _number(s, sensors, name, 0.0)
+        if delay >= duration:
             raise ScenarioError(f"spindle_reflex.{name} = {delay} s is not shorter than the "
                                 f"run (arm_dynamics.duration = {plant['duration']} s): no delayed "
                                 "signal would ever arrive")
@@ -297,6 +333,9 @@ def _complete_from_models(s: Scenario, recorded: Any) -> None:
         if models.controller.can_follow_reference:
             published[topics.REFERENCE_JOINT_STATES] = None
     if recorded is not None:
+        if not isinstance(recorded, list):
+            raise ScenarioError(f"{s.path}: 'recorded_topics' must be a list of topics, got "
+                                f"{recorded!r}")
         unknown = [t for t in recorded if t not in topics.ALL_TOPICS]
         if unknown:
             raise ScenarioError(f"{s.path}: recorded_topics {unknown} are not graph topics "
