@@ -11,6 +11,11 @@
     nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
     nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
     nmloop inspect BODY --muscle M --lmt L --activation A   # one MTU's equilibrium
+
+Errors: an expected failure prints ``nmloop <command>: <message>`` (a few lines naming the
+file, topic, parameter or process) on stderr, no traceback, and exits 2 for bad input, 1 for
+a run that failed (a node died or hung), 130 on Ctrl-C; ``nmloop --debug ...`` also prints
+the traceback. See docs/bad-input.md.
 """
 from __future__ import annotations
 
@@ -20,27 +25,72 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
+import traceback
 from pathlib import Path
 
+import yaml
+
 from neuromuscular_common import topics
+from neuromuscular_common.errors import (EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_RUNTIME_FAILURE,
+                                         BadInput, RuntimeFailure)
 from neuromuscular_common.parameters import ParameterError
 
 from .environment import executable, ros_environment
 from .scenarios import ScenarioError, available_scenarios, load_scenario, write_parameter_file
 
 
+#: Expected failures → exit code, the first matching class wins; anything else is a bug and
+#: keeps its traceback. A subcommand raises one of these with a message naming the file,
+#: topic, parameter or process; :func:`main` prints ``nmloop <command>: <message>``.
+EXIT_CODES: tuple[tuple[type[BaseException], int], ...] = (
+    (BadInput, EXIT_BAD_INPUT),          # BagError, ScenarioError, ParameterError, BodyError, ...
+    (RuntimeFailure, EXIT_RUNTIME_FAILURE),  # GraphError (a node died or hung), RingError
+    (yaml.YAMLError, EXIT_BAD_INPUT),    # a YAML file or value that does not parse
+    (FileNotFoundError, EXIT_BAD_INPUT),  # a path given that does not exist
+    (NotADirectoryError, EXIT_BAD_INPUT),
+    (PermissionError, EXIT_BAD_INPUT),   # a path given that cannot be read or written
+    (OSError, EXIT_RUNTIME_FAILURE),     # I/O failing during a run (e.g. a full disk)
+)
+DEBUG_ENV = "NMLOOP_DEBUG"  #: NMLOOP_DEBUG=1 is --debug
+
+
+def exit_code(exc: BaseException) -> int | None:
+    """The exit code of an expected failure (:data:`EXIT_CODES`), None for a bug."""
+    return next((code for cls, code in EXIT_CODES if isinstance(exc, cls)), None)
+
+
+def _writable_dir(path: Path, what: str) -> Path:
+    """Create ``path`` (and its parents) if needed and check that a file can be written in
+    it, before anything is started; a :class:`BadInput` naming it otherwise."""
+    if path.exists() and not path.is_dir():
+        raise BadInput(f"{what} {path} is a file, not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise BadInput(f"{what} {path} is not writable: {exc.strerror or exc}") from None
+    return path
+
+
 def _out_dir(args: argparse.Namespace, default: str) -> Path:
     out = Path(args.out or default)
     if out.exists():
         if not args.overwrite:
-            raise ScenarioError(f"output directory {out} exists: choose another --out or pass "
-                                "--overwrite to replace it")
-        shutil.rmtree(out)
-    out.mkdir(parents=True)
-    return out
+            raise BadInput(f"output directory {out} exists: choose another --out or pass "
+                           "--overwrite to replace it")
+        if not out.is_dir():
+            raise BadInput(f"output directory {out} is a file, not a directory")
+        try:
+            shutil.rmtree(out)
+        except OSError as exc:
+            raise BadInput(f"output directory {out} cannot be replaced: {exc}") from None
+    return _writable_dir(out, "output directory")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from .bag_checks import load_reference
     from .bag_io import BagError
     from .graph import GraphError, GraphRun
     from .inprocess import resolved_parameters
@@ -48,31 +98,30 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, args.case, args.set or [])
     resolved_parameters(scenario)  # every parameter checked before any process starts
     reference = Path(args.bag).resolve() if args.bag else None
-    if reference is not None and not reference.exists():
-        raise ScenarioError(f"reference bag {reference} does not exist")
+    if reference is not None:  # the bag the player will play, checked before it starts
+        load_reference(reference, [topics.REFERENCE_JOINT_STATES])
     out = _out_dir(args, scenario.default_out)
     print(f"nmloop: {scenario.name} case {scenario.case}: {scenario.description}")
     if reference:
         print(f"nmloop: reference trajectory from {reference}")
     run = GraphRun(scenario, out, storage=args.storage, domain_id=args.domain_id,
                    reference_bag=reference, lockstep_timeout=args.lockstep_timeout,
+                   startup_timeout=args.startup_timeout,
                    on_progress=None if args.quiet else (lambda line: print("  " + line, flush=True)))
     try:
         run.run()
-    except GraphError as exc:
-        print(f"nmloop: error: {exc}", file=sys.stderr)
-        _print_partial(run.bag_path)
-        return 1
-    except KeyboardInterrupt:
-        print("nmloop: interrupted; graph stopped", file=sys.stderr)
-        _print_partial(run.bag_path)
-        return 130
+    except (GraphError, KeyboardInterrupt) as exc:
+        if isinstance(exc, KeyboardInterrupt):
+            exc.add_note("graph stopped")
+        note = _partial_note(run.bag_path)
+        if note:
+            exc.add_note(note)
+        raise
     print(f"nmloop: bag written to {run.bag_path}")
     try:
         table, data = _summary(run.bag_path)
     except BagError as exc:
-        print(f"nmloop: error: {exc}", file=sys.stderr)
-        return 1
+        raise RuntimeFailure(f"the run's bag is not readable: {exc}") from exc
     print(table)
     (out / "summary.json").write_text(json.dumps(data, indent=2))
     if not args.no_report:
@@ -80,11 +129,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_partial(bag: Path) -> None:
+def _partial_note(bag: Path) -> str | None:
+    """A line on the partial bag a failed run left (None when it wrote none)."""
     from .bag_io import BagError, open_bag, read_joint_states
 
     if not bag.exists():
-        return
+        return None
     try:
         contents = open_bag(bag)
         counts = contents.topics()
@@ -92,13 +142,12 @@ def _print_partial(bag: Path) -> None:
         until = (f" (sim time up to {read_joint_states(contents, topics.JOINT_STATES).times_s[-1]:.3f} s)"
                  if n else "")
     except BagError as exc:
-        print(f"nmloop: the partial bag {bag} is not readable: {exc}", file=sys.stderr)
-        return
-    print(f"nmloop: partial bag {bag} kept and readable: {sum(c for _, c in counts.values())} "
-          f"messages, {n} steps of {topics.JOINT_STATES}{until}", file=sys.stderr)
+        return f"the partial bag {bag} is not readable: {exc}"
+    return (f"partial bag {bag} kept and readable: {sum(c for _, c in counts.values())} "
+            f"messages, {n} steps of {topics.JOINT_STATES}{until}")
 
 
-def _summary(bag: Path) -> tuple[str, dict]:
+def _summary(bag) -> tuple[str, dict]:
     """The summary table and JSON of a bag."""
     from .summary import summarize
 
@@ -106,7 +155,7 @@ def _summary(bag: Path) -> tuple[str, dict]:
     return summary.table(), summary.as_dict()
 
 
-def _report(bag: Path, out: Path) -> None:
+def _report(bag, out: Path) -> None:
     from .report import write_report
 
     paths = write_report(bag, out)
@@ -119,8 +168,14 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    bag = Path(args.bag)
-    out = Path(args.out) if args.out else bag.parent / "figures"
+    from .bag_checks import bag_warnings
+    from .bag_io import open_bag
+
+    bag = open_bag(args.bag)
+    out = _writable_dir(Path(args.out) if args.out else Path(args.bag).parent / "figures",
+                        "figure directory")
+    for line in bag_warnings(bag):
+        print(f"nmloop report: warning: {line}", file=sys.stderr)
     print(_summary(bag)[0])
     _report(bag, out)
     return 0
@@ -129,7 +184,9 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_record(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists():
-        raise ScenarioError(f"bag {out} exists: choose another --out")
+        raise BadInput(f"bag {out} exists: choose another --out (a recording never replaces "
+                       "a bag)")
+    _writable_dir(out.parent, "the directory of the bag")
     names = args.topics or sorted(topics.graph_topics())
     known = topics.graph_topics()
     unknown = [t for t in names if t not in known and "|" not in t]
@@ -145,10 +202,16 @@ def cmd_record(args: argparse.Namespace) -> int:
     print(f"nmloop: recording {len(specs)} topics into {out} (Ctrl-C to stop)")
     proc = subprocess.Popen(cmd, env=ros_environment(args.domain_id))
     try:
-        return proc.wait()
+        code = proc.wait()
     except KeyboardInterrupt:
         proc.send_signal(2)
-        return proc.wait()
+        code = proc.wait()
+    if code == EXIT_BAD_INPUT:
+        raise BadInput(f"bag_recorder refused its parameters ({params}; its message above)")
+    if code not in (0, EXIT_INTERRUPTED):
+        raise RuntimeFailure(f"bag_recorder (pid {proc.pid}) exited with code {code}; the bag "
+                             f"{out} holds what it wrote")
+    return code
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
@@ -195,9 +258,13 @@ def cmd_list(args: argparse.Namespace) -> int:
         print(f"  {name:<20} {line}")
     print("bodies (body: NAME in a scenario or node parameter):")
     for name, path in available_bodies().items():
-        body = load_body(str(path))
-        print(f"  {name:<16} {len(body.joints)} joint(s), {len(body.muscles)} muscle(s): "
-              f"{body.description}")
+        try:
+            body = load_body(str(path))
+            line = (f"{len(body.joints)} joint(s), {len(body.muscles)} muscle(s): "
+                    f"{body.description}")
+        except ParameterError as exc:
+            line = f"cannot load: {exc}"
+        print(f"  {name:<16} {line}")
     return 0
 
 
@@ -212,10 +279,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number of seconds")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="nmloop", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--debug", action="store_true", default=False,
+                        help="print the traceback of an error too (also NMLOOP_DEBUG=1)")
+    # --debug is accepted after the subcommand too (SUPPRESS: absent there, the global one stays)
+    debug = argparse.ArgumentParser(add_help=False)
+    debug.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help=argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", required=True)
+
+    def command(name: str, **kwargs) -> argparse.ArgumentParser:
+        """A subcommand's parser (with --debug); its ``func`` runs under :func:`main`'s error
+        handling."""
+        return sub.add_parser(name, parents=[debug], **kwargs)
 
     def graph_options(p: argparse.ArgumentParser) -> None:
         p.add_argument("--case", default=None,
@@ -228,28 +316,32 @@ def build_parser() -> argparse.ArgumentParser:
                        help="override a node parameter (YAML value), repeatable")
         p.add_argument("--domain-id", type=int, default=None,
                        help="ROS_DOMAIN_ID of the graph (default: the environment's)")
-        p.add_argument("--lockstep-timeout", type=float, default=10.0,
-                       help="wall seconds the plant waits for a step before naming the silent node")
+        p.add_argument("--lockstep-timeout", type=_positive_seconds, default=10.0,
+                       help="mid-run stall: wall seconds without a step's answer before the "
+                            "plant names the silent node (default 10; a step takes ms)")
+        p.add_argument("--startup-timeout", type=_positive_seconds, default=60.0,
+                       help="start-up hang: wall seconds for every node to become ready "
+                            "before the plant names the ones that did not (default 60)")
         p.add_argument("--no-report", action="store_true", help="skip the PNG figures")
         p.add_argument("--quiet", action="store_true", help="no progress lines")
 
-    lst = sub.add_parser("list", help="the scenarios and bodies, one line each")
+    lst = command("list", help="the scenarios and bodies, one line each")
     lst.set_defaults(func=cmd_list)
 
-    run = sub.add_parser("run", help="run a scenario as a graph and record it")
+    run = command("run", help="run a scenario as a graph and record it")
     run.add_argument("scenario", help="scenario name (nmloop list) or scenario file")
     run.add_argument("--bag", help="reference bag: the CNS follows its /reference/joint_states")
     graph_options(run)
     run.set_defaults(func=cmd_run)
 
-    replay = sub.add_parser("replay", help="drive a scenario's graph with a bag's reference")
+    replay = command("replay", help="drive a scenario's graph with a bag's reference")
     replay.add_argument("reference_bag")
     replay.add_argument("--scenario", required=True,
                         help="scenario name (nmloop list) or scenario file")
     graph_options(replay)
     replay.set_defaults(func=cmd_replay)
 
-    record = sub.add_parser("record", help="record a running graph's topics into a bag")
+    record = command("record", help="record a running graph's topics into a bag")
     record.add_argument("--out", required=True)
     record.add_argument("--topics", nargs="*", help="topics (default: every graph topic)")
     record.add_argument("--until", type=float, default=-1.0,
@@ -258,18 +350,18 @@ def build_parser() -> argparse.ArgumentParser:
     record.add_argument("--domain-id", type=int, default=None)
     record.set_defaults(func=cmd_record)
 
-    report = sub.add_parser("report", help="summary and PNG figures of any bag of the graph")
+    report = command("report", help="summary and PNG figures of any bag of the graph")
     report.add_argument("bag")
     report.add_argument("--out", help="figure directory (default: <bag>/../figures)")
     report.set_defaults(func=cmd_report)
 
-    analyze = sub.add_parser("analyze", help="the linear analysis a body registers (e.g. K Table "
+    analyze = command("analyze", help="the linear analysis a body registers (e.g. K Table "
                              "4.2; K 3.80-3.81, Tables 5.2-5.3)")
     analyze.add_argument("body", help="body name (nmloop list) or body file")
     analyze.add_argument("--target", type=float, default=0.2, help="target angle, rad (if used)")
     analyze.set_defaults(func=cmd_analyze)
 
-    inspect = sub.add_parser("inspect", help="MTU lengths, moment arms and fibre lengths of a "
+    inspect = command("inspect", help="MTU lengths, moment arms and fibre lengths of a "
                              "body at a pose, or one MTU's equilibrium at a length")
     inspect.add_argument("body", help="body name (nmloop list) or body file, with Hill MTUs")
     inspect.add_argument("--q", type=float, nargs="+", help="joint angles, rad, one per joint "
@@ -280,7 +372,7 @@ def build_parser() -> argparse.ArgumentParser:
     inspect.add_argument("--json", action="store_true", help="print JSON")
     inspect.set_defaults(func=cmd_inspect)
 
-    bench = sub.add_parser("bench", help="lock-step throughput: graph vs in-process vs ring")
+    bench = command("bench", help="lock-step throughput: graph vs in-process vs ring")
     bench.add_argument("scenario", help="scenario name (nmloop list) or scenario file")
     bench.add_argument("--duration", type=float, default=2.0, help="sim seconds per graph run")
     bench.add_argument("--domain-id", type=int, default=None)
@@ -296,14 +388,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def report_failure(command: str, exc: BaseException, code: int, debug: bool) -> int:
+    """Print an expected failure as ``nmloop <command>: <message>`` (and its notes, e.g. the
+    partial bag), after its traceback with ``debug``; returns ``code``."""
+    if debug:
+        traceback.print_exception(exc)
+    text = str(exc) if not isinstance(exc, KeyboardInterrupt) else "interrupted"
+    lines = [text, *getattr(exc, "__notes__", ())]
+    print(f"nmloop {command}: " + "\n  ".join(lines), file=sys.stderr, flush=True)
+    return code
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Parse the command line and run the subcommand; map its expected failures to exit
+    codes (:data:`EXIT_CODES`): the one place where errors become exit codes."""
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     args = build_parser().parse_args(argv)
+    debug = args.debug or os.environ.get(DEBUG_ENV, "") not in ("", "0")
+    command = getattr(args, "command_name", None) or args.command
     try:
         return args.func(args)
-    except (ScenarioError, ParameterError, FileNotFoundError) as exc:
-        print(f"nmloop: error: {exc}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt as exc:
+        return report_failure(command, exc, EXIT_INTERRUPTED, debug)
+    except Exception as exc:  # noqa: BLE001 - expected failures become messages, bugs re-raise
+        code = exit_code(exc)
+        if code is None:
+            raise
+        return report_failure(command, exc, code, debug)
 
 
 if __name__ == "__main__":

@@ -6,6 +6,12 @@ the recorder has written its last step, then stops everything. A process that di
 that reports a silent node, or Ctrl-C stops the whole graph within seconds: the recorder is
 asked to close the bag first (SIGINT), so the partial bag stays readable, and the error names
 the process. Every process gets loopback-only DDS discovery and the run's ROS_DOMAIN_ID.
+
+Hangs are named too, by the plant (it is the clock): a node that never becomes ready (never
+publishes its lock-step topic or subscribes to /joint_states) within ``startup_timeout`` wall
+seconds of the plant's start, and a node whose output stops advancing for ``lockstep_timeout``
+wall seconds mid-run (a step takes milliseconds; the default 10 s is thousands of steps). The
+plant then exits with its error, which :meth:`GraphRun.wait` raises as the run's error.
 """
 from __future__ import annotations
 
@@ -18,6 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from neuromuscular_common import topics
+from neuromuscular_common.errors import EXIT_BAD_INPUT, BadInput, RuntimeFailure
 
 from .environment import (clean_shared_memory, executable, ros_environment,
                           stop_process_groups)
@@ -25,8 +32,28 @@ from .scenarios import (CNS, PLANT, Scenario, lockstep_participants, write_param
                         write_parameter_files)
 
 
-class GraphError(RuntimeError):
+class GraphError(RuntimeFailure):
     """The graph could not complete the run; the message names the process and the cause."""
+
+
+class GraphInputError(GraphError, BadInput):
+    """A node of the graph refused its input (it exited with code 2: a parameter or bag)."""
+
+
+#: How a node's runtime prints the error it exits with (``neuromuscular_common.node_runtime``).
+_ERROR_MARKS = ("error: ", "parameter error: ", "bad input: ")
+
+
+def reported_error(name: str, log_text: str) -> str | None:
+    """The last error line a node printed as ``[name] error: ...`` (or parameter error /
+    bad input), without the prefix; None if it printed none."""
+    found = None
+    for line in log_text.splitlines():
+        for mark in _ERROR_MARKS:
+            prefix = f"[{name}] {mark}"
+            if line.startswith(prefix):
+                found = line[len(prefix):].strip()
+    return found
 
 
 @dataclass
@@ -70,6 +97,7 @@ class GraphRun:
     reference_bag: Path | None = None
     record: bool = True
     lockstep_timeout: float = 10.0
+    startup_timeout: float = 60.0
     stop_timeout: float = 3.0
     on_progress: Callable[[str], None] | None = None
     processes: list[Process] = field(default_factory=list)
@@ -105,6 +133,7 @@ class GraphRun:
             "expected_subscribers": sum(n.reads_joint_states for n in s.nodes)
                                     + (1 if self.record else 0),
             "lockstep_timeout": self.lockstep_timeout,
+            "startup_timeout": self.startup_timeout,
         }
         params = write_parameter_files(s, self.out_dir / "params", plant_extra)
         if self.record:
@@ -156,12 +185,12 @@ class GraphRun:
                     continue
                 if code == 0 and proc.name in ("bag_player", "bag_recorder"):
                     continue  # both end by themselves once they have the last step (end_s/until_s)
-                raise GraphError(f"{proc.name} (pid {proc.popen.pid}) {describe_exit(code)} "
-                                 f"before the run completed; its log ({proc.log}):\n{proc.tail()}")
+                error = GraphInputError if code == EXIT_BAD_INPUT else GraphError
+                raise error(f"{proc.name} (pid {proc.popen.pid}) {describe_exit(code)} "
+                            f"before the run completed; its log ({proc.log}):\n{proc.tail()}")
             code = plant.popen.poll()
             if code is not None and code != 0:
-                raise GraphError(f"{plant.name} (pid {plant.popen.pid}) {describe_exit(code)}; "
-                                 f"its log ({plant.log}):\n{plant.tail()}")
+                raise self._plant_error(plant, code)
             if code == 0 and plant_done_at is None:
                 plant_done_at = time.monotonic()
             if plant_done_at is not None:
@@ -171,6 +200,20 @@ class GraphRun:
                     raise GraphError("the run completed but bag_recorder did not receive the "
                                      f"last step of every topic within 15 s; its log:\n"
                                      f"{recorder.tail()}")
+
+    def _plant_error(self, plant: Process, code: int) -> GraphError:
+        """The plant's exit as an error: the error it reported (a hang it named: start-up or
+        lock-step timeout), else its exit and the tail of its log."""
+        try:
+            reported = reported_error(plant.name, plant.log.read_text(errors="replace"))
+        except OSError:
+            reported = None
+        error = GraphInputError if code == EXIT_BAD_INPUT else GraphError
+        if reported:
+            return error(f"{reported} (reported by {plant.name}; node logs in "
+                         f"{plant.log.parent})")
+        return error(f"{plant.name} (pid {plant.popen.pid}) {describe_exit(code)}; "
+                     f"its log ({plant.log}):\n{plant.tail()}")
 
     def stop(self) -> None:
         """Stop every process still running, all at once: the recorder with SIGINT (it closes
