@@ -123,8 +123,9 @@ def test_replaying_a_corrupt_bag_or_one_without_the_reference_names_the_file_and
         for stamp, data in source.raw[topics.JOINT_STATES]:
             w.write(topics.JOINT_STATES, stamp, data)
     r = nmloop("replay", str(partial), "--scenario", "forearm", "--out", str(tmp_path / "r2"), "--no-report", check=False)
-    assert r.returncode != 0
-    assert "bag_player" in r.stderr and topics.REFERENCE_JOINT_STATES in r.stderr
+    assert r.returncode == 2  # refused before the player (or any node) starts
+    assert str(partial) in r.stderr and topics.REFERENCE_JOINT_STATES in r.stderr
+    assert not (tmp_path / "r2").exists()
 
 
 def test_nan_in_a_reference_bag_is_reported_with_its_index(tmp_path):

@@ -172,6 +172,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     from .bag_io import open_bag
 
     bag = open_bag(args.bag)
+    bag.require_messages(topics.JOINT_STATES)  # what every summary and report needs
     out = _writable_dir(Path(args.out) if args.out else Path(args.bag).parent / "figures",
                         "figure directory")
     for line in bag_warnings(bag):
