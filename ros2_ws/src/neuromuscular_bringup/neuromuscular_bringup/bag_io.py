@@ -16,14 +16,14 @@ import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Callable, Mapping, TypeVar, Union
+from typing import Any, Callable, Mapping, Sequence, TypeVar, Union
 
 import numpy as np
 
 from neuromuscular_common.joint_state import JointSample, from_joint_state
 from neuromuscular_common.qos import LOCKSTEP_DEPTH
 from neuromuscular_common.stamped_array import (STAMP_OFFSET, StampedArray, from_message,
-                                                seconds_to_ns)
+                                                ns_to_seconds, seconds_to_ns)
 
 STORAGES = ("mcap", "sqlite3")
 BAG_VERSION = 9
@@ -142,6 +142,27 @@ class BagWriter:
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
                  tb: TracebackType | None) -> None:
         self.close()
+
+
+def serialize_stamped_array(stamp_ns: int, entities: Sequence[str], fields: Sequence[str],
+                            values: np.ndarray) -> bytes:
+    """CDR of a stamped ``Float64MultiArray`` (``neuromuscular_common.stamped_array``'s
+    convention) made with rosbags, without rclpy: values (len(entities), len(fields))."""
+    store = typestore()
+    values = np.asarray(values, dtype=np.float64)
+    n, m = len(entities), len(fields)
+    if values.shape != (n, m):
+        raise ValueError(f"values have shape {values.shape}, expected ({n}, {m})")
+    for name in (*entities, *fields):
+        if not name or "," in name:
+            raise ValueError(f"name {name!r} must be non-empty and contain no comma")
+    dim = store.types["std_msgs/msg/MultiArrayDimension"]
+    layout = store.types["std_msgs/msg/MultiArrayLayout"](
+        dim=[dim(label=",".join(entities), size=n, stride=n * m),
+             dim(label=",".join(fields), size=m, stride=m)], data_offset=STAMP_OFFSET)
+    data = np.concatenate(([ns_to_seconds(stamp_ns)], values.ravel()))
+    msg = store.types["std_msgs/msg/Float64MultiArray"](layout=layout, data=data)
+    return bytes(store.serialize_cdr(msg, "std_msgs/msg/Float64MultiArray"))
 
 
 # ----------------------------------------------------------------------------- reading

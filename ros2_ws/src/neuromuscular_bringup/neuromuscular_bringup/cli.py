@@ -11,6 +11,7 @@
     nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
     nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
     nmloop inspect BODY --muscle M --lmt L --activation A   # one MTU's equilibrium
+    nmloop import FILE --mapping MAP --out BAG   # C3D / TRC / mocap4r2 bag → /mocap/markers bag
 """
 from __future__ import annotations
 
@@ -212,6 +213,26 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_import(args: argparse.Namespace) -> int:
+    from .bag_io import BagError
+    from .mocap.importer import import_capture
+    from .mocap.recording import MocapError
+
+    try:
+        summary = import_capture(args.file, args.mapping, args.out, storage=args.storage,
+                                 max_gap_s=args.max_gap)
+    except (MocapError, BagError) as exc:   # bad input: a clear message, exit 2
+        print(f"nmloop: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"nmloop: {summary['source']} ({summary['format']}): {summary['frames']} frames at "
+          f"{summary['rate_hz']:g} Hz, {len(summary['markers'])} markers, "
+          f"{len(summary['gaps_filled'])} gap(s) filled, {len(summary['emg'])} EMG channel(s)")
+    for line in summary["gaps_filled"]:
+        print(f"  filled: {line}")
+    print(f"nmloop: bag written to {summary['bag']} ({summary['bag']}.import.yaml: the summary)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="nmloop", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -293,6 +314,17 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--repeats", type=int, default=1,
                        help="in-process runs (the median is reported)")
     bench.set_defaults(func=cmd_bench)
+
+    imp = sub.add_parser("import", help="a motion capture (C3D, TRC, mocap4r2 bag) into a "
+                         "/mocap/markers (+ /mocap/emg) bag in the model frame")
+    imp.add_argument("file", help="a .c3d, .trc, or rosbag2 bag of mocap4r2_msgs/msg/Markers")
+    imp.add_argument("--mapping", required=True, help="marker-mapping YAML (recorded → model "
+                     "markers, frame transform, gap limit, EMG channels)")
+    imp.add_argument("--out", required=True, help="the bag to write (must not exist)")
+    imp.add_argument("--max-gap", type=float, default=None,
+                     help="longest gap filled, s (default: the mapping's gaps.max_gap_s)")
+    imp.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
+    imp.set_defaults(func=cmd_import)
     return parser
 
 
