@@ -1,7 +1,8 @@
 """arm_dynamics_node: the rigid-body plant, the graph's clock.
 
 Publishes /clock and /joint_states (q, q̇, and as effort the plant's ``joint_effort``: the
-muscle torque that acted over the step into this state, or for a prescribed joint the
+muscle torque (plus, with ``extra_torque_topic``, e.g. CMC's reserve torques, that topic's
+effort of the same step) that acted over the step into this state, or for a prescribed joint the
 inverse-dynamics torque the motion needs) for every exchange step. In ``lockstep`` mode it integrates from step
 k to k+1 only when every lock-step participant has answered step k (within its allowed lag)
 and names the silent ones after ``lockstep_timeout`` seconds of wall time; in
@@ -50,6 +51,7 @@ class PlantNode(Node):
         self.step = 0
         self.applied_torque = np.zeros(len(self.joint_names))
         self.torque_by_step: dict[int, np.ndarray] = {}
+        self.extra_by_step: dict[int, np.ndarray] = {}
         self.done = False
         self.error: str | None = None
         self.started = False
@@ -65,12 +67,15 @@ class PlantNode(Node):
             participants = []
         self.barrier = LockstepBarrier(participants, 0, self.dt_ns)
         self._torque_topic = p["torque_topic"]
+        self._extra_topic = p["extra_torque_topic"]
         # Extra per-step outputs the plant model declares, stamped k, published once the
         # torque of step k is known.
         self.outputs = OutputPublishers(self, getattr(self.plant, "outputs", ()), qos,
                                         self.joint_names)
         self._outputs_sent = -1
         subscribed = {q.topic for q in participants} | {self._torque_topic}
+        if self._extra_topic:
+            subscribed.add(self._extra_topic)
         for topic in sorted(subscribed):
             self._subscribe(topic, qos)
         self._last_progress_wall = time.monotonic()
@@ -91,12 +96,14 @@ class PlantNode(Node):
             if msg_type is JointState:
                 sample = from_joint_state(msg, topic)
                 stamp = sample.stamp_ns
-                if topic == self._torque_topic:
+                if topic in (self._torque_topic, self._extra_topic):
                     if sample.names != self.joint_names:
                         self.error = (f"{topic}: joint names {list(sample.names)} do not match "
                                       f"the plant's {list(self.joint_names)}")
                         return
-                    self.torque_by_step[stamp // self.dt_ns] = sample.effort
+                    by_step = self.torque_by_step if topic == self._torque_topic \
+                        else self.extra_by_step
+                    by_step[stamp // self.dt_ns] = sample.effort
             else:
                 stamp = from_message(msg, topic).stamp_ns
             if topic in self.barrier.topics:
@@ -124,8 +131,11 @@ class PlantNode(Node):
         self.progress_pub.publish(to_message(stamp_ns, ["arm_dynamics"],
                                              ("step", "last_step", "wall_s"),
                                              [[self.step, self.last_step, wall]]))
+        eta = (f", ETA {wall * (self.last_step - self.step) / self.step:.0f} s"
+               if 0 < self.step < self.last_step else "")
         self.get_logger().info(f"t = {stamp_ns * 1e-9:.3f} s "
-                               f"({100.0 * self.step / self.last_step:.0f} %)")
+                               f"({100.0 * self.step / self.last_step:.0f} %, "
+                               f"{wall:.1f} s wall{eta})")
 
     def _publish_outputs(self, torque: np.ndarray) -> None:
         """The model's extra outputs for the state and torque of the current step."""
@@ -160,11 +170,15 @@ class PlantNode(Node):
                     f"({self.last_step / wall:.0f} steps/s, real-time factor "
                     f"{self.last_step * self.dt_ns * 1e-9 / wall:.2f})")
                 return
+            if self._extra_topic and self.step not in self.extra_by_step:
+                return
             torque = self.torque_by_step.pop(self.step, None)
             if torque is None:
                 if self._torque_topic in self.barrier.topics:
                     return
                 torque = np.zeros(len(self.joint_names))
+            if self._extra_topic:
+                torque = np.asarray(torque, dtype=np.float64) + self.extra_by_step.pop(self.step)
             self._integrate(torque)
             self._publish_state()
 

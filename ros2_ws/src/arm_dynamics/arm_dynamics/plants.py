@@ -138,6 +138,9 @@ PLANT_NODE_PARAMETERS: dict[str, Param] = {
     "torque_topic": Param(topics.MUSCLE_JOINT_TORQUES,
                           check_choice(topics.MUSCLE_JOINT_TORQUES, topics.CNS_JOINT_TORQUES),
                           "JointState topic whose effort drives the plant"),
+    "extra_torque_topic": Param("", check_choice("", topics.CNS_RESERVE_TORQUES),
+                                "JointState topic whose effort is added to torque_topic's at the "
+                                "same step (CMC's reserve torques); '' = none"),
     "step_size": Param(0.001, check_positive, "exchange step, s"),
     "duration": Param(2.0, check_positive, "run length, s (steps 0..duration/step_size)"),
     "initial_position": Param([0.0], check_float_list, "q(0) per joint, rad"),

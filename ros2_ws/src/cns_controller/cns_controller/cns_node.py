@@ -1,7 +1,8 @@
 """cns_controller_node: the CNS, any controller kind, for any body.
 
 Per step: /joint_states(k) [+ /reference/joint_states(k) when ``reference_source`` is
-``topic``, e.g. replayed from a bag] → the outputs the controller declares (α and γ drive on
+``topic``, e.g. replayed from a bag; for computed muscle control, the IK frames that arrive
+ahead of the loop] → the outputs the controller declares (α and γ drive on
 /cns/command, or a joint torque on /cns/joint_torques, plus its diagnostics); a controller
 with its own reference generator also publishes the reference it used on
 /reference/joint_states(k), so every run's bag can drive another run.
@@ -19,7 +20,7 @@ from neuromuscular_common.parameters import declare_all
 from neuromuscular_common.qos import lockstep_qos
 
 from .controllers import CNS_NODE_PARAMETERS, build_controller, controller_parameters
-from .state_inputs import StateAndReference
+from .state_inputs import StateAndLookahead, StateAndReference
 
 
 class CnsNode(Node):
@@ -32,7 +33,11 @@ class CnsNode(Node):
         self.error: str | None = None
         qos = lockstep_qos()
         self.outputs = OutputPublishers(self, self.controller.outputs, qos, body.joint_names)
-        self.inputs = StateAndReference(self, self.controller.follows_reference, qos, self._on_step)
+        if getattr(self.controller, "follows_lookahead", False):
+            self.inputs = StateAndLookahead(self, self.controller, qos, self._on_step)
+        else:
+            self.inputs = StateAndReference(self, self.controller.follows_reference, qos,
+                                            self._on_step)
 
     def _on_step(self, stamp_ns: int, state, reference) -> None:
         try:

@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
+from scipy.signal import lfilter, lfiltic
 
 from arm_dynamics.passive_joints import passive_torques
 from arm_dynamics.rigid_body import RigidBody, inverse_dynamics
@@ -50,12 +51,17 @@ def butterworth3(dt: float, cutoff: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _recursive_pass(x: np.ndarray, b: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """One causal pass of the 3rd-order filter along axis 0, the first 3 samples copied."""
+    """One causal pass of the 3rd-order filter along axis 0, the first 3 samples copied:
+    y[i] = Σ b_j x[i−j] − Σ a_j y[i−j] for i ≥ 3 (``scipy.signal.lfilter`` started from the
+    state of those copied samples, ``lfiltic``)."""
     y = np.array(x, dtype=float)
-    for i in range(3, len(x)):
-        y[i] = (b[0] * x[i] + b[1] * x[i - 1] + b[2] * x[i - 2] + b[3] * x[i - 3]
-                - a[1] * y[i - 1] - a[2] * y[i - 2] - a[3] * y[i - 3])
-    return y
+    if len(x) <= 3:
+        return y
+    flat = y.reshape(len(y), -1)
+    for c in range(flat.shape[1]):
+        zi = lfiltic(b, a, flat[2::-1, c], flat[2::-1, c])
+        flat[3:, c] = lfilter(b, a, flat[3:, c], zi=zi)[0]
+    return flat.reshape(y.shape)
 
 
 def pad_reflect(x: np.ndarray, n_pad: int) -> np.ndarray:

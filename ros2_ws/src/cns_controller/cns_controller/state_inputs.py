@@ -38,3 +38,45 @@ class StateAndReference:
                                 f"do not match {topics.JOINT_STATES} joints {list(state.names)}")
             return
         self._on_step(stamp_ns, state, reference)
+
+
+class StateAndLookahead:
+    """For a controller that takes its reference frames ahead of the loop (CMC,
+    :mod:`.lookahead_reference`): every /reference/joint_states frame goes to
+    ``controller.add_reference`` as it arrives; /joint_states(k) is buffered and
+    ``on_step(stamp_ns, state, None)`` called, in stamp order, once ``controller.ready(k)``
+    (the frames step k needs have arrived). Errors (frames out of order, joint names) set
+    ``node.error``."""
+
+    def __init__(self, node: Any, controller: Any, qos: Any,
+                 on_step: Callable[[int, JointSample, Optional[JointSample]], None]) -> None:
+        self._node, self._controller, self._on_step = node, controller, on_step
+        self._states: dict[int, JointSample] = {}
+        self._names = tuple(controller.body.joint_names)
+        node.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos)
+        node.create_subscription(JointState, topics.REFERENCE_JOINT_STATES, self._on_frame, qos)
+
+    def _on_state(self, msg: JointState) -> None:
+        sample = from_joint_state(msg, topics.JOINT_STATES)
+        self._states[sample.stamp_ns] = sample
+        self._drain()
+
+    def _on_frame(self, msg: JointState) -> None:
+        sample = from_joint_state(msg, topics.REFERENCE_JOINT_STATES)
+        if sample.names != self._names:
+            self._node.error = (f"{topics.REFERENCE_JOINT_STATES}: joints {list(sample.names)} "
+                                f"are not the body's {list(self._names)}")
+            return
+        try:
+            self._controller.add_reference(sample)
+        except ValueError as exc:
+            self._node.error = str(exc)
+            return
+        self._drain()
+
+    def _drain(self) -> None:
+        while self._states and not self._node.error:
+            stamp = min(self._states)
+            if not self._controller.ready(stamp):
+                return
+            self._on_step(stamp, self._states.pop(stamp), None)

@@ -5,6 +5,7 @@
     nmloop run path/to/scenario.yaml       # a scenario file of your own (its body: a name or a file)
     nmloop run SCENARIO --bag B            # the CNS follows B's /reference/joint_states
     nmloop replay B --scenario SCENARIO    # the same, B first
+    nmloop replay MARKERS_BAG              # markers → IK → CMC → muscles, plant → afferents → maps
     nmloop record --out B [--until 2.0]    # record a running graph's topics
     nmloop report B [--out DIR]            # PNG figures + summary of any bag
     nmloop analyze BODY                    # the linear analysis the body registers
@@ -41,13 +42,16 @@ def _out_dir(args: argparse.Namespace, default: str) -> Path:
     return out
 
 
-def cmd_run(args: argparse.Namespace) -> int:
+def cmd_run(args: argparse.Namespace, markers_bag: Path | None = None) -> int:
     from .bag_io import BagError
     from .graph import GraphError, GraphRun
     from .inprocess import resolved_parameters
 
-    scenario = load_scenario(args.scenario, args.case, args.set or [])
+    scenario = load_scenario(args.scenario, args.case, args.set or [], markers_bag)
     resolved_parameters(scenario)  # every parameter checked before any process starts
+    if scenario.input_bag is not None:
+        print(f"nmloop: replaying the marker bag {scenario.input_bag} "
+              f"({', '.join(scenario.input_topics)}; {scenario.duration:g} s)")
     reference = Path(args.bag).resolve() if args.bag else None
     if reference is not None and not reference.exists():
         raise ScenarioError(f"reference bag {reference} does not exist")
@@ -115,8 +119,52 @@ def _report(bag: Path, out: Path) -> None:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
+    from .replay import is_marker_bag
+
+    bag = Path(args.reference_bag)
+    if not bag.exists():
+        raise ScenarioError(f"bag {bag} does not exist")
+    if is_marker_bag(bag):   # markers → IK → CMC → muscles/plant → sensors → mapper
+        if args.scenario is None:
+            args.scenario = _replay_scenario_for(bag)
+        args.bag = None
+        return cmd_run(args, markers_bag=bag.resolve())
+    if args.scenario is None:
+        raise ScenarioError(f"bag {bag} has no /mocap/markers: give --scenario (the scenario "
+                            "whose CNS follows its /reference/joint_states)")
     args.bag = args.reference_bag
     return cmd_run(args)
+
+
+def _replay_scenario_for(bag: Path) -> str:
+    """The replay scenario (role ik) whose body has every marker of the bag."""
+    import yaml
+
+    from arm_dynamics.osim import load_osim
+    from arm_dynamics.rigid_body import from_osim
+    from arm_dynamics.skeleton import find_model_file
+    from neuromuscular_common.body import load_body
+
+    from .replay import load_marker_bag
+
+    wanted = set(load_marker_bag(bag).markers.entities)
+    fits, seen = [], []
+    for name, path in available_scenarios().items():
+        data = yaml.safe_load(path.read_text()) or {}
+        if "ik" not in (data.get("roles") or []):
+            continue
+        body = load_body(str(data.get("body")))
+        markers = set(from_osim(load_osim(find_model_file(
+            body.plant.parameters["model_file"]))).markers)
+        seen.append(f"{name} (body {body.name})")
+        if wanted <= markers:
+            fits.append(name)
+    if len(fits) != 1:
+        raise ScenarioError(f"bag {bag}: markers {sorted(wanted)}: "
+                            f"{'no' if not fits else 'more than one'} replay scenario fits "
+                            f"({', '.join(fits or seen)}); give --scenario")
+    print(f"nmloop: the bag's markers are on scenario {fits[0]}'s body")
+    return fits[0]
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -263,10 +311,14 @@ def build_parser() -> argparse.ArgumentParser:
     graph_options(run)
     run.set_defaults(func=cmd_run)
 
-    replay = sub.add_parser("replay", help="drive a scenario's graph with a bag's reference")
-    replay.add_argument("reference_bag")
-    replay.add_argument("--scenario", required=True,
-                        help="scenario name (nmloop list) or scenario file")
+    replay = sub.add_parser("replay", help="replay a marker bag through IK and CMC (player → IK "
+                            "→ CMC → muscles/plant → sensors → mapper → recorder), or drive a "
+                            "scenario's graph with a bag's /reference/joint_states")
+    replay.add_argument("reference_bag", help="a marker bag (/mocap/markers, nmloop import) or "
+                        "a bag with /reference/joint_states")
+    replay.add_argument("--scenario", default=None,
+                        help="scenario name (nmloop list) or file (a marker bag: default the "
+                             "mocap-replay-* scenario whose body has the bag's markers)")
     graph_options(replay)
     replay.set_defaults(func=cmd_replay)
 

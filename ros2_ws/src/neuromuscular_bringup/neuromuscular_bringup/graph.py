@@ -1,7 +1,7 @@
 """Running a scenario as a graph of OS processes, one per node, the ROS way.
 
 :class:`GraphRun` starts the recorder, the bag player (when a reference bag drives the run),
-the nodes and last the plant; it supervises them until the plant has completed the run and
+(or of a marker bag, for a replay scenario) the nodes and last the plant; it supervises them until the plant has completed the run and
 the recorder has written its last step, then stops everything. A process that dies, a plant
 that reports a silent node, or Ctrl-C stops the whole graph within seconds: the recorder is
 asked to close the bag first (SIGINT), so the partial bag stays readable, and the error names
@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+from cns_controller.lookahead_reference import DEFAULT_LOOKAHEAD_S
 from neuromuscular_common import topics
 
 from .environment import (clean_shared_memory, executable, ros_environment,
@@ -113,6 +114,12 @@ class GraphRun:
                 "topics": [f"{t}|{m}" for t, m in sorted(s.recorded_topics.items())],
                 "until_s": s.duration, "progress_every": 50})
             self._spawn("bag_recorder", "neuromuscular_bringup", "bag_recorder", recorder, env)
+        if s.input_bag is not None:   # a marker bag, played ahead of the loop (replay.py)
+            lookahead = s.parameters[CNS].get("lookahead_s", DEFAULT_LOOKAHEAD_S)
+            player = self._write_params("bag_player", {
+                "bag": str(s.input_bag), "topics": [""], "array_topics": list(s.input_topics),
+                "lookahead_s": float(lookahead), "mode": "lockstep", "end_s": s.duration})
+            self._spawn("bag_player", "neuromuscular_bringup", "bag_player", player, env)
         if self.reference_bag is not None:
             player = self._write_params("bag_player", {
                 "bag": str(self.reference_bag), "topics": [topics.REFERENCE_JOINT_STATES],

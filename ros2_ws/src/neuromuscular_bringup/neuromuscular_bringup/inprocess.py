@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from afferent_mapper.segments import MAPPER_PARAMETERS, segment_map_for
+from arm_dynamics.ik_setup import IK_NODE_PARAMETERS, build_tracker
 from arm_dynamics.plants import PLANT_NODE_PARAMETERS, build_plant, plant_parameters
 from cns_controller.controllers import (CNS_NODE_PARAMETERS, build_controller,
                                         controller_parameters)
@@ -35,6 +36,8 @@ from spindle_reflex.sensors import (DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS
 from neuromuscular_common.stamped_array import StampedArray
 
 from .bag_io import ArraySeries, JointSeries, array_series, joint_series
+from cns_controller.lookahead_reference import frames_due
+
 from .scenarios import CNS, PLANT, ROLE_OF_NODE, Scenario
 
 
@@ -47,6 +50,8 @@ def node_parameter_table(node: str, values: dict[str, Any]) -> dict[str, Param]:
         return SENSOR_PARAMETERS
     if role == "mapper":
         return MAPPER_PARAMETERS
+    if role == "ik":
+        return IK_NODE_PARAMETERS
     body = load_body(values.get("body", ""))
     if role == "plant":
         return {**PLANT_NODE_PARAMETERS, **plant_parameters(body)}
@@ -71,6 +76,7 @@ class Models:
     muscles: Any = None
     sensors: SpinalSensors | None = None
     segment_map: Any = None
+    tracker: Any = None
 
 
 def build_models(s: Scenario) -> Models:
@@ -90,6 +96,8 @@ def build_models(s: Scenario) -> Models:
             models.sensors = SpinalSensors(body, values)
         elif role == "mapper":
             models.segment_map = segment_map_for(body, values["segments"])
+        elif role == "ik":
+            models.tracker = build_tracker(body, values)
     return models
 
 
@@ -169,11 +177,14 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
     plant_outputs = {o.topic: o for o in getattr(plant, "outputs", ())}
     if reference is not None and (cns is None or not cns.follows_reference):
         raise ValueError("a reference to follow needs a CNS with reference_source: topic")
+    player = _MarkerPlayer(s, m, out) if s.input_bag is not None else None
     for k in range(steps + 1):
         stamp = k * dt_ns
         t = stamp * 1e-9
         state = out.joints(topics.JOINT_STATES, stamp,
                            JointValues(q, qd, plant.joint_effort(t, q, qd, applied)))
+        if player is not None:
+            player.tick(stamp)
         ref = None
         if reference is not None:
             ref = out.joints(topics.REFERENCE_JOINT_STATES, stamp,
@@ -185,6 +196,7 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
                          for topic, value in cns.step(t, state, ref).items()}
         torque = published[topics.CNS_JOINT_TORQUES].effort if topics.CNS_JOINT_TORQUES in published \
             else np.zeros(len(names))
+        extra = pp.get("extra_torque_topic")
         if muscles is not None:
             command = published[topics.CNS_COMMAND]
             kinematics = out.array(topics.MUSCLE_KINEMATICS, stamp, muscles.muscle_names,
@@ -204,7 +216,47 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
         if plant_outputs:
             for topic, value in plant.output_values(q, qd, torque).items():
                 out.output(plant_outputs[topic], stamp, value)
+        if extra:
+            torque = np.asarray(torque, dtype=np.float64) + published[extra].effort
         if k < steps:
             applied = np.array(torque, dtype=np.float64)
             q, qd = plant.step(q, qd, applied, dt_ns * 1e-9, t)
-    return InProcessRun(out.series())
+    series = out.series()
+    if player is not None:  # the recorder keeps, per topic, messages up to the first >= the end
+        series.update({t: _until(series[t], steps * dt_ns) for t in player.topics})
+    return InProcessRun(series)
+
+
+class _MarkerPlayer:
+    """The bag player (array topics ahead by the CMC's look-ahead) and the IK node, in process:
+    on the tick t_k the frames due (:func:`cns_controller.lookahead_reference.frames_due`) are
+    recorded, solved (the IK node's tracker, frame by frame) and handed to the CMC."""
+
+    def __init__(self, s: Scenario, m: Models, out: "_Recorder") -> None:
+        from .replay import load_marker_bag
+
+        self.bag = load_marker_bag(s.input_bag)
+        self.tracker, self.cns, self.out = m.tracker, m.controller, out
+        self.lookahead_ns = self.cns.lookahead.lookahead_ns
+        self.sent = {t: 0 for t in self.bag.series}
+        self.topics = tuple(self.bag.series) + (topics.REFERENCE_JOINT_STATES,)
+
+    def tick(self, stamp: int) -> None:
+        for topic, series in self.bag.series.items():
+            due = frames_due(series.stamps_ns, stamp, self.lookahead_ns)
+            for i in range(self.sent[topic], due):
+                frame = self.out.array(topic, int(series.stamps_ns[i]), series.entities,
+                                       series.fields, series.values[i])
+                if topic == topics.MOCAP_MARKERS:
+                    q, _ = self.tracker.solve(frame.entities, frame.values)
+                    self.cns.add_reference(self.out.joints(topics.REFERENCE_JOINT_STATES,
+                                                           frame.stamp_ns, JointValues(q)))
+            self.sent[topic] = max(self.sent[topic], due)
+
+
+def _until(series, end_ns: int):
+    """A series cut after its first sample stamped >= end_ns (what the recorder writes)."""
+    stamps = np.asarray(series.stamps_ns)
+    n = int(np.searchsorted(stamps, end_ns, side="left")) + 1
+    return type(series)(**{f: (v[:n] if isinstance(v, np.ndarray) and len(v) == len(stamps) else v)
+                           for f, v in vars(series).items()})

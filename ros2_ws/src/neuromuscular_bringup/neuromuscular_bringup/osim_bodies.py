@@ -23,7 +23,8 @@ def body_description(model: OsimModel, model_file: str, name: str, description: 
     (kind ``hill_mtu``: F_max, l_opt, l_s, pennation of the file; spindle law heaviside; the
     P Table 3.3 row from ``spinal_rows``, else found from the name by
     ``afferent_mapper.segments.row_for_muscle``, None for no row) and the controller kind
-    ``excitation_pattern`` with zero excitations."""
+    ``excitation_pattern`` with zero excitations (the default) and ``computed_muscle_control``
+    (P 2.16-2.19, for replays of motion capture on the model's markers)."""
     body = {"name": name, "description": description,
             "joints": [{"name": c.name, "lower": float(c.range[0]), "upper": float(c.range[1])}
                        for c in model.coordinates],
@@ -42,7 +43,8 @@ def body_description(model: OsimModel, model_file: str, name: str, description: 
                  for m in model.muscles]}
     n = len(model.muscles)
     body["controllers"] = {"excitation_pattern": {"excitation": [0.0] * n,
-                                                  "pulse_excitation": [0.0] * n}}
+                                                  "pulse_excitation": [0.0] * n},
+                           "computed_muscle_control": {}}
     body["default_controller"] = "excitation_pattern"
     return body
 

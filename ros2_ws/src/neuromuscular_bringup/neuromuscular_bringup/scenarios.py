@@ -12,6 +12,9 @@ A scenario file (``scenarios/<name>.yaml`` of this package, a directory on
     step_size: 0.001              # exchange step, s
     duration: 2.0                 # s
     reference_source: generator   # or topic (a bag player drives /reference/joint_states)
+    markers_bag: bags/mocap/x     # replay scenarios (role ik): the marker bag played by default
+                                  # (absolute, or relative to the repository; nmloop replay BAG
+                                  # plays another); duration may then be ``bag``
     config: forearm               # optional: the packages' config/<config>.yaml are the base
     parameters: {node: {param: value}}   # optional per-node parameters of the scenario
     recorded_topics: [...]        # optional; default: every topic the graph publishes
@@ -77,6 +80,9 @@ ROLES: dict[str, NodeSpec] = {
                     reads_joint_states=True),
     "mapper": NodeSpec("afferent_mapper", "afferent_mapper_node", "afferent_mapper",
                        topics.SPINAL_ACTIVITY, SINK_LAG_STEPS, publishes=(topics.SPINAL_ACTIVITY,)),
+    # replay of a marker bag: /mocap/markers (from the bag player) → q⁰ on /reference/joint_states
+    "ik": NodeSpec("arm_dynamics", "inverse_kinematics_node", "inverse_kinematics",
+                   publishes=(topics.REFERENCE_JOINT_STATES,)),
 }
 ROLE_OF_NODE = {spec.node: role for role, spec in ROLES.items()}
 PLANT = ROLES["plant"].node
@@ -97,6 +103,8 @@ class Scenario:
     recorded_topics: dict[str, str] = field(default_factory=dict)
     path: Path | None = None
     cases: tuple[str, ...] = ()
+    input_bag: Path | None = None        # the marker bag a replay scenario plays
+    input_topics: tuple[str, ...] = ()   # the bag's topics the player plays (and the bag records)
 
     @property
     def duration(self) -> float:
@@ -166,7 +174,7 @@ def parse_override(text: str) -> tuple[str, str, Any]:
 
 _SCENARIO_KEYS = {"description", "body", "controller", "roles", "step_size", "duration",
                   "reference_source", "config", "parameters", "recorded_topics", "default_case",
-                  "cases"}
+                  "cases", "markers_bag"}
 
 
 def _body_reference(value: Any, path: Path) -> str:
@@ -209,7 +217,8 @@ def _scenario_parameters(data: dict, path: Path, specs: list[NodeSpec], body_ref
     for key in ("step_size", "duration"):
         if key not in data:
             raise ScenarioError(f"{path}: '{key}' is required")
-        params[PLANT][key] = data[key]
+        if data[key] != "bag":
+            params[PLANT][key] = data[key]
     nodes = set(params)
     params[PLANT]["torque_topic"] = (topics.MUSCLE_JOINT_TORQUES
                                      if ROLES["muscles"].node in nodes else topics.CNS_JOINT_TORQUES)
@@ -221,10 +230,23 @@ def _scenario_parameters(data: dict, path: Path, specs: list[NodeSpec], body_ref
     return params
 
 
-def load_scenario(name: str, case: str | int | None = None, overrides: list[str] = ()) -> Scenario:
+def _markers_bag(value: Any, path: Path) -> Path:
+    """A replay scenario's marker bag: absolute, or relative to the repository."""
+    from arm_dynamics.skeleton import repository_models
+
+    if not isinstance(value, str) or not value:
+        raise ScenarioError(f"{path}: 'markers_bag' must name a marker bag")
+    bag = Path(value).expanduser()
+    return bag if bag.is_absolute() else repository_models().parent / bag
+
+
+def load_scenario(name: str, case: str | int | None = None, overrides: list[str] = (),
+                  markers_bag: Path | str | None = None) -> Scenario:
     """Assemble a scenario's nodes and merged parameters (no process is started).
 
-    ``name``: a scenario name or file; ``case`` None: the scenario's default case.
+    ``name``: a scenario name or file; ``case`` None: the scenario's default case;
+    ``markers_bag``: for a replay scenario (role ``ik``), the marker bag to play instead of
+    its ``markers_bag`` (:mod:`.replay`).
     """
     path = find_scenario(name)
     data = _load_yaml(path) or {}
@@ -245,6 +267,23 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
         raise ScenarioError(f"scenario {path.stem}: unknown case {case!r}; known: {sorted(cases)}")
     specs = [ROLES[r] for r in roles]
     params = _scenario_parameters(data, path, specs, body_ref, controller)
+    bag = None
+    if "ik" in roles:
+        from .replay import ReplayError, bind, load_marker_bag
+
+        if markers_bag is None and "markers_bag" not in data:
+            raise ScenarioError(f"{path}: a scenario with the role ik needs 'markers_bag' (or "
+                                "nmloop replay BAG)")
+        try:
+            bag = load_marker_bag(markers_bag if markers_bag is not None
+                                  else _markers_bag(data["markers_bag"], path))
+        except ReplayError as exc:
+            raise ScenarioError(str(exc)) from None
+    elif markers_bag is not None:
+        raise ScenarioError(f"scenario {path.stem} has no ik role: it cannot replay the marker "
+                            f"bag {markers_bag} (nmloop list: the mocap-replay-* scenarios)")
+    elif data.get("duration") == "bag":
+        raise ScenarioError(f"{path}: 'duration: bag' needs the role ik and a marker bag")
     user: dict[str, dict[str, Any]] = {}
     for text in overrides:
         node, param, value = parse_override(text)
@@ -255,8 +294,15 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
             if node not in params:
                 raise ScenarioError(f"{where}: unknown node {node!r}; nodes: {sorted(params)}")
             params[node].update(values or {})
+    if bag is not None:
+        if CNS not in params:
+            raise ScenarioError(f"{path}: the role ik needs the role cns (computed_muscle_control)")
+        bind(params, body, bag, PLANT, CNS, ROLES["ik"].node,
+             data.get("duration") == "bag" and "duration" not in user.get(PLANT, {}))
     scenario = Scenario(path.stem, case, str(cases[case].get("description", "")), body,
-                        controller, specs, params, {}, path, tuple(cases))
+                        controller, specs, params, {}, path, tuple(cases),
+                        bag.path if bag is not None else None,
+                        tuple(bag.series) if bag is not None else ())
     _check_consistency(scenario)
     _complete_from_models(scenario, data.get("recorded_topics"))
     return scenario
@@ -274,6 +320,16 @@ def _check_consistency(s: Scenario) -> None:
     if "step_size" in spindle and abs(float(spindle["step_size"]) - float(plant["step_size"])) > 1e-12:
         raise ScenarioError(f"spindle_reflex.step_size = {spindle['step_size']} differs from "
                             f"arm_dynamics.step_size = {plant['step_size']}")
+    cns, muscles = s.parameters.get(CNS, {}), s.parameters.get(ROLES["muscles"].node, {})
+    if "initial_activation" in cns and \
+            float(cns["initial_activation"]) != float(muscles.get("initial_activation", -1.0)):
+        raise ScenarioError(f"cns_controller.initial_activation = {cns['initial_activation']} "
+                            f"must equal muscle_model.initial_activation = "
+                            f"{muscles.get('initial_activation', '(its default)')}: the CMC "
+                            "integrates the muscles' activation dynamics from the same start")
+    if "step_size" in cns and abs(float(cns["step_size"]) - float(plant["step_size"])) > 1e-12:
+        raise ScenarioError(f"cns_controller.step_size = {cns['step_size']} differs from "
+                            f"arm_dynamics.step_size = {plant['step_size']}")
     for name in _DELAY_PARAMETERS:
         delay = float(spindle.get(name, 0.0))
         if delay >= float(plant["duration"]):
@@ -290,9 +346,13 @@ def _complete_from_models(s: Scenario, recorded: Any) -> None:
     models = build_models(s)
     published = dict.fromkeys(t for spec in s.nodes for t in spec.publishes)
     published.update(dict.fromkeys(o.topic for o in getattr(models.plant, "outputs", ())))
+    published.update(dict.fromkeys(s.input_topics))
     if models.controller is not None:
         s.nodes = [replace(spec, lockstep_topic=models.controller.lockstep_topic)
                    if spec.node == CNS else spec for spec in s.nodes]
+        extra = getattr(models.controller, "extra_torque_topic", None)
+        if extra:
+            s.parameters[PLANT]["extra_torque_topic"] = extra
         published.update(dict.fromkeys(o.topic for o in models.controller.outputs))
         if models.controller.can_follow_reference:
             published[topics.REFERENCE_JOINT_STATES] = None
@@ -309,6 +369,9 @@ def lockstep_participants(s: Scenario, with_recorder: bool = True,
                           extra: list[str] = ()) -> list[str]:
     """The plant's ``lockstep_participants`` parameter for this graph."""
     out = [f"{n.node}:{n.lockstep_topic}:{n.max_lag_steps}" for n in s.nodes if n.lockstep_topic]
+    added = s.parameters[PLANT].get("extra_torque_topic")
+    if added:   # e.g. CMC's reserve torques: the plant adds them at the same step
+        out.append(f"{CNS}:{added}:0")
     if with_recorder:
         out.append(f"bag_recorder:{topics.RECORDER_PROGRESS}:{RECORDER_LAG_STEPS}")
     return out + list(extra)

@@ -50,6 +50,7 @@ KINDS: dict[str, dict[str, str]] = {
         "soft_constraint": "cns_controller.controllers:SOFT_CONSTRAINT",     # K 3.99
         "bias_pole_placement": "cns_controller.controllers:BIAS_POLE_PLACEMENT",  # K 5.5
         "excitation_pattern": "cns_controller.controllers:EXCITATION_PATTERN",    # P 2.3 input
+        "computed_muscle_control": "cns_controller.cmc_controller:COMPUTED_MUSCLE_CONTROL",  # P 2.16-2.19
     },
     "analysis": {
         "table_4_2": "neuromuscular_bringup.forearm_analysis:analysis_lines",  # K Table 4.2

@@ -3,7 +3,6 @@
 CLOCK = "/clock"
 JOINT_STATES = "/joint_states"                 # JointState: q, q_dot, applied joint torque
 REFERENCE_JOINT_STATES = "/reference/joint_states"  # JointState: reference trajectory
-MOCAP_MARKERS = "/mocap/markers"               # markers x [x, y, z], m, model frame (SPEC §6)
 CNS_COMMAND = "/cns/command"  # muscles x [alpha_drive, stiffness, static_gain, dynamic_gain, delayed_gain]
 MUSCLE_KINEMATICS = "/muscle/kinematics"       # muscles x [length, velocity, stretch, stretch_velocity]
 MUSCLE_STATE = "/muscle/state"                 # muscles x [force, activation, fibre_length, ...]
@@ -23,6 +22,9 @@ PLANT_CONSTRAINT = "/plant/constraint"         # [theta2_stop] x [torque, in_con
 # Motion capture (SPEC §6; nmloop import)
 MOCAP_MARKERS = "/mocap/markers"               # model markers x [x, y, z], m, model frame
 MOCAP_EMG = "/mocap/emg"                       # EMG channels x [emg], as recorded (V), analog rate
+# Computed muscle control (P 2.16-2.19; nmloop replay of a marker bag)
+CNS_RESERVE_TORQUES = "/cns/reserve_torques"   # JointState effort: reserve torque acting over the step, N m
+CNS_FILTERED_REFERENCE = "/cns/filtered_reference"  # JointState: q_exp, q_dot_exp, q_ddot_exp (6 Hz, zero phase)
 
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
 ARRAY_TYPE = "std_msgs/msg/Float64MultiArray"
@@ -49,4 +51,6 @@ def graph_topics() -> dict[str, str]:
 #: Every topic any scenario publishes, with its type (a scenario records its own subset).
 ALL_TOPICS = {**graph_topics(), CNS_JOINT_TORQUES: JOINT_STATE_TYPE, CNS_LYAPUNOV: ARRAY_TYPE,
               CNS_PLANE_CONTROL: ARRAY_TYPE, PLANT_REACTION: ARRAY_TYPE,
-              PLANT_CONSTRAINT: ARRAY_TYPE, PLANT_PROGRESS: ARRAY_TYPE}
+              PLANT_CONSTRAINT: ARRAY_TYPE, PLANT_PROGRESS: ARRAY_TYPE,
+              MOCAP_MARKERS: ARRAY_TYPE, MOCAP_EMG: ARRAY_TYPE,
+              CNS_RESERVE_TORQUES: JOINT_STATE_TYPE, CNS_FILTERED_REFERENCE: JOINT_STATE_TYPE}

@@ -403,4 +403,5 @@ controllers:
     - 0.0
     - 0.0
     - 0.0
+  computed_muscle_control: {}
 default_controller: excitation_pattern
