@@ -94,10 +94,17 @@ def opensim_lowpass(x: np.ndarray, dt: float, cutoff: float = CUTOFF_HZ,
     return _recursive_pass(forward[::-1], b, a)[::-1], n_pad
 
 
+def _natural_ends(q: np.ndarray) -> list[tuple[int, np.ndarray]]:
+    """The end conditions q''' = q'''' = 0, one value per coordinate (q: (T, …))."""
+    zero = np.zeros(np.shape(q)[1:])
+    return [(3, zero), (4, zero)]
+
+
 def spline_kinematics(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, q̇, q̈) at the times ``t`` from the interpolating quintic spline through (t, q)."""
-    bc = [(3, 0.0), (4, 0.0)]
-    spline = make_interp_spline(np.asarray(t, dtype=float), np.asarray(q, dtype=float), k=5,
+    q = np.asarray(q, dtype=float)
+    bc = _natural_ends(q)
+    spline = make_interp_spline(np.asarray(t, dtype=float), q, k=5,
                                 bc_type=(bc, bc), axis=0)
     return spline(t), spline(t, 1), spline(t, 2)
 
@@ -157,7 +164,7 @@ class JointTrajectory:
         else:
             qp, n_pad = opensim_lowpass(q, dt, cutoff)
             tp = t[0] + dt * np.arange(-n_pad, len(t) + n_pad)
-        bc = [(3, 0.0), (4, 0.0)]
+        bc = _natural_ends(np.asarray(qp))
         return cls(t, make_interp_spline(tp, qp, k=5, bc_type=(bc, bc), axis=0), t[0], t[-1])
 
     def at(self, time: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
