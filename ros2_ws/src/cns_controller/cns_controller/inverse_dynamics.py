@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
+from scipy.signal import lfilter, lfiltic
 
 from arm_dynamics.passive_joints import passive_torques
 from arm_dynamics.rigid_body import RigidBody, inverse_dynamics
@@ -50,12 +51,17 @@ def butterworth3(dt: float, cutoff: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _recursive_pass(x: np.ndarray, b: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """One causal pass of the 3rd-order filter along axis 0, the first 3 samples copied."""
+    """One causal pass of the 3rd-order filter along axis 0, the first 3 samples copied:
+    y[i] = Σ b_j x[i−j] − Σ a_j y[i−j] for i ≥ 3 (``scipy.signal.lfilter`` started from the
+    state of those copied samples, ``lfiltic``)."""
     y = np.array(x, dtype=float)
-    for i in range(3, len(x)):
-        y[i] = (b[0] * x[i] + b[1] * x[i - 1] + b[2] * x[i - 2] + b[3] * x[i - 3]
-                - a[1] * y[i - 1] - a[2] * y[i - 2] - a[3] * y[i - 3])
-    return y
+    if len(x) <= 3:
+        return y
+    flat = y.reshape(len(y), -1)
+    for c in range(flat.shape[1]):
+        zi = lfiltic(b, a, flat[2::-1, c], flat[2::-1, c])
+        flat[3:, c] = lfilter(b, a, flat[3:, c], zi=zi)[0]
+    return flat.reshape(y.shape)
 
 
 def pad_reflect(x: np.ndarray, n_pad: int) -> np.ndarray:
@@ -88,10 +94,17 @@ def opensim_lowpass(x: np.ndarray, dt: float, cutoff: float = CUTOFF_HZ,
     return _recursive_pass(forward[::-1], b, a)[::-1], n_pad
 
 
+def _natural_ends(q: np.ndarray) -> list[tuple[int, np.ndarray]]:
+    """The end conditions q''' = q'''' = 0, one value per coordinate (q: (T, …))."""
+    zero = np.zeros(np.shape(q)[1:])
+    return [(3, zero), (4, zero)]
+
+
 def spline_kinematics(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, q̇, q̈) at the times ``t`` from the interpolating quintic spline through (t, q)."""
-    bc = [(3, 0.0), (4, 0.0)]
-    spline = make_interp_spline(np.asarray(t, dtype=float), np.asarray(q, dtype=float), k=5,
+    q = np.asarray(q, dtype=float)
+    bc = _natural_ends(q)
+    spline = make_interp_spline(np.asarray(t, dtype=float), q, k=5,
                                 bc_type=(bc, bc), axis=0)
     return spline(t), spline(t, 1), spline(t, 2)
 
@@ -151,7 +164,7 @@ class JointTrajectory:
         else:
             qp, n_pad = opensim_lowpass(q, dt, cutoff)
             tp = t[0] + dt * np.arange(-n_pad, len(t) + n_pad)
-        bc = [(3, 0.0), (4, 0.0)]
+        bc = _natural_ends(np.asarray(qp))
         return cls(t, make_interp_spline(tp, qp, k=5, bc_type=(bc, bc), axis=0), t[0], t[-1])
 
     def at(self, time: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
