@@ -38,6 +38,10 @@ class BagNotFoundError(BagError, FileNotFoundError):
     """The bag path does not exist."""
 
 
+class BagWriteError(BagError):
+    """Writing to the bag's file failed (e.g. a full disk); the message names the file."""
+
+
 _TYPESTORE: Any = None
 
 
@@ -74,10 +78,17 @@ class BagWriter:
         storage: ``'mcap'`` (default) or ``'sqlite3'``.
 
     The bag is complete only after :meth:`close` (MCAP writes its summary and sqlite3
-    commits its single transaction there; ``metadata.yaml`` is written last). Leaving the
+    commits its transaction there; ``metadata.yaml`` is written last). Leaving the
     ``with`` block closes the bag normally even when an exception (e.g. KeyboardInterrupt)
     is propagating, so an interrupted recording is a readable partial bag — unlike
     ``rosbags.rosbag2.Writer``, whose context manager aborts (and loses everything) then.
+
+    :meth:`flush` puts everything written so far into the file (MCAP: the pending chunk is
+    written as a complete Chunk record and the file flushed to the OS; sqlite3: the
+    transaction is committed), so a writer killed later loses only what came after the last
+    flush; ``neuromuscular_bringup.bag_recovery`` rebuilds a readable bag from such a file.
+    A write or flush that fails (e.g. ENOSPC, a full disk) raises :class:`BagWriteError`;
+    the bag is then left as it is on disk (no summary, no metadata.yaml) for recovery.
     """
 
     def __init__(self, path: Union[str, Path], topics: Mapping[str, str],
@@ -103,6 +114,7 @@ class BagWriter:
         self.storage = storage
         self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=plugin)
         self._writer.open()
+        self.storage_file = Path(self._writer.storage.path)  #: the .mcap / .db3 file
         qos = lockstep_offered_qos()
         self._connections = {
             topic: self._writer.add_connection(topic, msgtype, typestore=store,
@@ -110,6 +122,7 @@ class BagWriter:
             for topic, msgtype in topics.items()}
         self.counts: dict[str, int] = {topic: 0 for topic in topics}
         self._open = True
+        self.failed: str | None = None  #: the write error that stopped the bag, if any
 
     @property
     def closed(self) -> bool:
@@ -127,14 +140,69 @@ class BagWriter:
         except KeyError:
             raise BagError(f"{self.path}: topic {topic} is not in this bag "
                            f"(topics: {sorted(self._connections)})") from None
-        self._writer.write(connection, int(stamp_ns), data)
+        self._guarded(f"cannot write a {topic} message",
+                      lambda: self._writer.write(connection, int(stamp_ns), data))
         self.counts[topic] += 1
 
+    def flush(self) -> None:
+        """Put every message written so far into the file, readable by
+        :mod:`neuromuscular_bringup.bag_recovery` if the writer dies later.
+
+        MCAP: the pending chunk becomes a complete Chunk record (with its message indexes)
+        and the file is flushed to the OS (not fsync'ed: a kill loses nothing flushed; a
+        power cut may lose what the OS had not written back yet). sqlite3: commit.
+        Uses rosbags' storage writers (``McapWriter.chunk/close_chunk/bio``,
+        ``Sqlite3Writer.conn``; rosbags is pinned in requirements.lock).
+        """
+        if not self._open:
+            return
+        storage = self._writer.storage
+
+        def flush() -> None:
+            if self.storage == "mcap":
+                if storage.chunk.bio.tell():
+                    storage.close_chunk()
+                storage.bio.flush()
+            else:
+                storage.conn.commit()
+
+        self._guarded("cannot flush", flush)
+
+    def _guarded(self, what: str, action: Callable[[], Any]) -> None:
+        """Run a write/flush; turn a storage error into :class:`BagWriteError`."""
+        import sqlite3
+
+        try:
+            action()
+        except (OSError, sqlite3.Error) as exc:
+            self.failed = f"{self.storage_file}: {what}: {type(exc).__name__}: {exc}"
+            raise BagWriteError(self.failed) from exc
+
     def close(self) -> None:
-        """Finish the bag (summary, index, metadata.yaml). Idempotent."""
-        if self._open:
-            self._open = False
-            self._writer.close()
+        """Finish the bag (summary, index, metadata.yaml). Idempotent.
+
+        After a failed write the file is closed as it is (``Writer.abort``: no summary, no
+        metadata.yaml; sqlite3 rolls back to the last :meth:`flush`), ready for recovery.
+        A close that fails raises :class:`BagWriteError` and leaves the file the same way.
+        """
+        if not self._open:
+            return
+        self._open = False
+        if self.failed is None:
+            try:
+                self._writer.close()
+                return
+            except Exception as exc:  # noqa: BLE001 - OSError, sqlite3.Error, rosbags errors
+                self.failed = f"{self.storage_file}: cannot close: {type(exc).__name__}: {exc}"
+                self._abort()
+                raise BagWriteError(self.failed) from exc
+        self._abort()
+
+    def _abort(self) -> None:
+        try:
+            self._writer.abort()
+        except Exception:  # noqa: BLE001 - the file stays as it is; recovery reads it
+            pass
 
     def __enter__(self) -> "BagWriter":
         return self

@@ -7,6 +7,7 @@
     nmloop replay B --scenario SCENARIO    # the same, B first
     nmloop record --out B [--until 2.0]    # record a running graph's topics
     nmloop report B [--out DIR]            # PNG figures + summary of any bag
+    nmloop bag recover B [--out OUT]       # a readable bag (OUT, default B.recovered) from a dead writer's
     nmloop analyze BODY                    # the linear analysis the body registers
     nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
     nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
@@ -92,10 +93,29 @@ def _print_partial(bag: Path) -> None:
         until = (f" (sim time up to {read_joint_states(contents, topics.JOINT_STATES).times_s[-1]:.3f} s)"
                  if n else "")
     except BagError as exc:
-        print(f"nmloop: the partial bag {bag} is not readable: {exc}", file=sys.stderr)
+        print(f"nmloop: the partial bag {bag} is not readable ({exc}); recovering it",
+              file=sys.stderr)
+        _recover(bag, None, prefix="nmloop: ", stream=sys.stderr)
         return
     print(f"nmloop: partial bag {bag} kept and readable: {sum(c for _, c in counts.values())} "
           f"messages, {n} steps of {topics.JOINT_STATES}{until}", file=sys.stderr)
+
+
+def _recover(bag: Path, out: Path | None, prefix: str = "", stream=sys.stdout) -> int:
+    """Run bag_recovery.recover and print its summary; 2 with one line if it cannot."""
+    from .bag_recovery import RecoveryError, recover
+
+    try:
+        result = recover(bag, out)
+    except RecoveryError as exc:
+        print(f"nmloop: error: {exc}", file=sys.stderr)
+        return 2
+    print("\n".join(prefix + line for line in result.lines()), file=stream)
+    return 0
+
+
+def cmd_bag_recover(args: argparse.Namespace) -> int:
+    return _recover(Path(args.bag), Path(args.out) if args.out else None)
 
 
 def _summary(bag: Path) -> tuple[str, dict]:
@@ -262,6 +282,14 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("bag")
     report.add_argument("--out", help="figure directory (default: <bag>/../figures)")
     report.set_defaults(func=cmd_report)
+
+    bag = sub.add_parser("bag", help="bag tools: recover")
+    bag_sub = bag.add_subparsers(dest="bag_command", required=True)
+    recover = bag_sub.add_parser("recover", help="rebuild a readable bag from what a dead "
+                                 "writer left (the original is never modified)")
+    recover.add_argument("bag", help="bag directory, or a bare .mcap/.db3 file")
+    recover.add_argument("--out", help="the new bag (default: BAG.recovered beside it)")
+    recover.set_defaults(func=cmd_bag_recover)
 
     analyze = sub.add_parser("analyze", help="the linear analysis a body registers (e.g. K Table "
                              "4.2; K 3.80-3.81, Tables 5.2-5.3)")

@@ -9,6 +9,15 @@ Parameters:
         one are not written, so the bag does not depend on how topics interleave.
     progress_every (int, steps): publish progress every this many advances of the fully
         recorded sim time.
+    flush_every_s (float, sim s, default 0.1): put the bag into its file (``BagWriter.flush``:
+        MCAP writes the pending chunk as a complete Chunk record and flushes the file; sqlite3
+        commits) at the first fully recorded step and then each time the fully recorded sim
+        time has advanced this much; 0 flushes at every step. A recorder killed (SIGKILL,
+        OOM, power cut after the OS wrote back) therefore loses at most the messages after the
+        last flush: every topic stays complete up to at least (last fully recorded time -
+        flush_every_s), and ``nmloop bag recover`` (``bag_recovery``) rebuilds a readable bag
+        from the file. Measured in benchmarks/README.md ("sim time lost when the recorder is
+        killed").
 
 Subscriptions are serialized (``raw=True``, as ``ros2 bag record``) with ``lockstep_qos()``;
 messages are written in arrival order, stamped with their sim time (JointState
@@ -16,11 +25,21 @@ messages are written in arrival order, stamped with their sim time (JointState
 the CDR bytes). ``/nmloop/recorder_progress`` carries, stamped convention with no entities
 and no fields, the latest sim time up to which every recorded topic has been written.
 SIGINT/SIGTERM end the recording between two writes and close the bag, so it is readable.
+A write that fails (a full disk: ENOSPC; sqlite3 "database or disk is full") ends the node
+with exit code 1 and an error naming the bag file and the OS error; the file is left as it
+is, readable by ``nmloop bag recover`` up to the last flush.
+
+Test-only hook: with ``NMLOOP_TEST_DISK_FULL_AFTER_BYTES=N`` in its environment the recorder
+behaves as if the disk filled up once the storage file reaches N bytes (MCAP: the file's
+writes raise ENOSPC past N bytes, the bytes before N being written; sqlite3: ``PRAGMA
+max_page_count``). It exists so that tests exercise the full-disk path without a tmpfs.
 """
 from __future__ import annotations
 
+import errno
 import functools
 import importlib
+import os
 import signal
 import sys
 from typing import Any, Callable
@@ -33,15 +52,18 @@ from std_msgs.msg import Float64MultiArray
 from neuromuscular_common import topics as T
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.parameters import (Param, ParameterError, check_choice, check_finite,
-                                             check_positive_int, check_required, declare_all)
+                                             check_non_negative, check_positive_int,
+                                             check_required, declare_all)
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import seconds_to_ns, to_message
 
-from .bag_io import STORAGES, BagError, BagWriter, cdr_array_stamp_ns, cdr_time_ns
+from .bag_io import (STORAGES, BagError, BagWriteError, BagWriter, cdr_array_stamp_ns,
+                     cdr_time_ns)
 
 NODE_NAME = "bag_recorder"
 STAMP_FIRST_TYPES = ("std_msgs/Header", "builtin_interfaces/Time")
 ACK_TIMEOUT_S = 2.0  #: bounded wait for the final progress message to be delivered
+DISK_FULL_ENV = "NMLOOP_TEST_DISK_FULL_AFTER_BYTES"  #: test-only hook, see the docstring
 
 
 def message_class(msgtype: str) -> Any:
@@ -89,7 +111,38 @@ RECORDER_PARAMETERS: dict[str, Param] = {
     "until_s": Param(-1.0, check_finite, "stop once every topic reached this sim time, s; "
                                          "-1: until SIGINT/SIGTERM"),
     "progress_every": Param(50, check_positive_int, "publish progress every N steps"),
+    "flush_every_s": Param(0.1, check_non_negative, "flush the bag to its file every this "
+                                                   "much fully recorded sim time, s (0: every step)"),
 }
+
+
+class _DiskFullFile:
+    """Test-only stand-in for a file on a disk with ``limit`` bytes: writes past it write
+    what fits, then raise OSError(ENOSPC) like a full disk."""
+
+    def __init__(self, raw: Any, limit: int) -> None:
+        self._raw, self._limit = raw, limit
+
+    def write(self, data: Any) -> int:
+        room = self._limit - self._raw.tell()
+        if len(data) > room:
+            self._raw.write(bytes(data[:max(room, 0)]))
+            self._raw.flush()
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self._raw.name))
+        return self._raw.write(data)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._raw, name)
+
+
+def inject_disk_full(writer: BagWriter, limit: int) -> None:
+    """The test-only hook of the module docstring (``NMLOOP_TEST_DISK_FULL_AFTER_BYTES``)."""
+    storage = writer._writer.storage  # noqa: SLF001 - test hook into rosbags' storage writer
+    if writer.storage == "mcap":
+        storage.bio = _DiskFullFile(storage.bio, limit)
+    else:
+        page_size = storage.conn.execute("PRAGMA page_size").fetchone()[0]
+        storage.conn.execute(f"PRAGMA max_page_count = {max(limit // page_size, 8)}")
 
 
 class BagRecorder(Node):
@@ -100,6 +153,8 @@ class BagRecorder(Node):
         p = declare_all(self, RECORDER_PARAMETERS)
         output, storage, self.msgtypes = p["output"], p["storage"], p["topics"]
         until_s, self.progress_every = p["until_s"], p["progress_every"]
+        self._flush_every_ns = seconds_to_ns(p["flush_every_s"])
+        self._flushed_ns: int | None = None
         self._until_ns = seconds_to_ns(until_s) if until_s >= 0 else None
         self._stamp_of = {t: stamp_reader(m) for t, m in self.msgtypes.items()}
         classes = {t: message_class(m) for t, m in self.msgtypes.items()}
@@ -118,6 +173,8 @@ class BagRecorder(Node):
             self.writer = BagWriter(output, self.msgtypes, storage)
         except BagError as exc:
             raise ParameterError(f"parameter 'output': {exc}") from None
+        if os.environ.get(DISK_FULL_ENV):
+            inject_disk_full(self.writer, int(os.environ[DISK_FULL_ENV]))
         try:
             self._progress = self.create_publisher(Float64MultiArray, T.RECORDER_PROGRESS,
                                                    lockstep_qos())
@@ -163,7 +220,11 @@ class BagRecorder(Node):
         if topic in self._reached:  # after its until_s message: keep the bag deterministic
             self._dropped[topic] += 1
             return
-        self.writer.write(topic, stamp, data)
+        try:
+            self.writer.write(topic, stamp, data)
+        except BagWriteError as exc:
+            self.error = f"writing the bag failed (disk full?): {exc}"
+            return
         latest = self._latest[topic]
         self._latest[topic] = stamp if latest is None else max(latest, stamp)
         if self._until_ns is not None and stamp >= self._until_ns:
@@ -181,6 +242,13 @@ class BagRecorder(Node):
         if self._completed_ns is not None and completed <= self._completed_ns:
             return
         self._completed_ns = completed
+        if self._flushed_ns is None or completed - self._flushed_ns >= self._flush_every_ns:
+            try:
+                self.writer.flush()
+            except BagWriteError as exc:
+                self.error = f"writing the bag failed (disk full?): {exc}"
+                return
+            self._flushed_ns = completed
         self._advances += 1
         if self._published_ns is None or self._advances >= self.progress_every:
             self._publish_progress()
@@ -199,12 +267,18 @@ class BagRecorder(Node):
         if self._closed:
             return
         self._closed = True
-        self.writer.close()
+        try:
+            self.writer.close()
+        except BagWriteError as exc:  # after the exit code was chosen: say it at least
+            print(f"[{NODE_NAME}] error: closing the bag failed (disk full?): {exc}",
+                  file=sys.stderr, flush=True)
         counts = ", ".join(f"{t}: {n}" for t, n in self.writer.counts.items())
         dropped = sum(self._dropped.values())
         extra = f" ({dropped} after until_s not written)" if dropped else ""
+        state = ("; the file is left for `nmloop bag recover` (complete up to the last flush)"
+                 if self.writer.failed else "")
         print(f"[{NODE_NAME}] wrote {sum(self.writer.counts.values())} messages to "
-              f"{self.writer.path}{extra}: {counts}", flush=True)
+              f"{self.writer.path}{extra}: {counts}{state}", flush=True)
         complete = len(self._reached) == len(self.msgtypes)
         if self.context.ok() and complete:  # interrupted: nobody waits for the progress
             try:
