@@ -67,8 +67,10 @@ class Scan:
         dropped_bytes: bytes of the damaged tail (MCAP: from the first damaged record to
             the end of the file, a cut chunk's salvaged messages included; sqlite3: the
             pages the header promises beyond the end of the file, or a partial page).
-        dropped_records: records lost in it that could be counted (MCAP: the cut record and
-            every cut record inside a chunk; messages of unknown channels; sqlite3: rows).
+        dropped_records: damaged records that could be counted (MCAP: the cut record, and in
+            a cut chunk the record cut inside it; chunks that fail to decompress or their
+            CRC; messages of unknown channels. sqlite3: the unreadable rows when sqlite can
+            still tell the last row id, rows of unknown topics).
         notes: what was damaged and where, one short sentence each.
     """
 
@@ -271,6 +273,7 @@ class _McapScanner:
         while pos < len(data):
             if pos + 9 > len(data):
                 scan.notes.append(f"a record header cut at offset {pos}")
+                scan.dropped_records += 1
                 break
             op, length = data[pos], struct.unpack_from("<Q", data, pos + 1)[0]
             end = pos + 9 + length
