@@ -95,13 +95,13 @@ def _print_partial(bag: Path) -> None:
     except BagError as exc:
         print(f"nmloop: the partial bag {bag} is not readable ({exc}); recovering it",
               file=sys.stderr)
-        _recover(bag, None, prefix="nmloop: ", stream=sys.stderr)
+        _recover(bag, None, prefix="nmloop: ", to_stderr=True)
         return
     print(f"nmloop: partial bag {bag} kept and readable: {sum(c for _, c in counts.values())} "
           f"messages, {n} steps of {topics.JOINT_STATES}{until}", file=sys.stderr)
 
 
-def _recover(bag: Path, out: Path | None, prefix: str = "", stream=sys.stdout) -> int:
+def _recover(bag: Path, out: Path | None, prefix: str = "", to_stderr: bool = False) -> int:
     """Run bag_recovery.recover and print its summary; 2 with one line if it cannot."""
     from .bag_recovery import RecoveryError, recover
 
@@ -110,7 +110,8 @@ def _recover(bag: Path, out: Path | None, prefix: str = "", stream=sys.stdout) -
     except RecoveryError as exc:
         print(f"nmloop: error: {exc}", file=sys.stderr)
         return 2
-    print("\n".join(prefix + line for line in result.lines()), file=stream)
+    print("\n".join(prefix + line for line in result.lines()),
+          file=sys.stderr if to_stderr else sys.stdout)
     return 0
 
 
