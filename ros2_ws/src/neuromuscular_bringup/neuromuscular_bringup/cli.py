@@ -8,6 +8,7 @@
     nmloop replay MARKERS_BAG              # markers → IK → CMC → muscles, plant → afferents → maps
     nmloop record --out B [--until 2.0]    # record a running graph's topics
     nmloop report B [--out DIR]            # PNG figures + summary of any bag
+    nmloop bag recover B [--out OUT]       # a readable bag (OUT, default B.recovered) from a dead writer's
     nmloop analyze BODY                    # the linear analysis the body registers
     nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
     nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
@@ -147,12 +148,33 @@ def _partial_note(bag: Path) -> str | None:
         until = (f" (sim time up to {read_joint_states(contents, topics.JOINT_STATES).times_s[-1]:.3f} s)"
                  if n else "")
     except BagError as exc:
-        return f"the partial bag {bag} is not readable: {exc}"
+        return _recovery_note(bag, exc)
     return (f"partial bag {bag} kept and readable: {sum(c for _, c in counts.values())} "
             f"messages, {n} steps of {topics.JOINT_STATES}{until}")
 
 
-def _summary(bag) -> tuple[str, dict]:
+def _recovery_note(bag: Path, exc: Exception) -> str:
+    """Lines on the recovery of a dead recorder's unreadable bag (bag_recovery.recover, run
+    by itself: the original stays as it is, the new bag is BAG.recovered)."""
+    from .bag_recovery import RecoveryError, recover
+
+    lines = [f"the partial bag {bag} is not readable ({exc}); recovering it"]
+    try:
+        lines += recover(bag, None).lines()
+    except RecoveryError as err:
+        lines.append(f"recovery failed: {err}")
+    return "\n".join(lines)
+
+
+def cmd_bag_recover(args: argparse.Namespace) -> int:
+    from .bag_recovery import recover
+
+    # RecoveryError is a BagError (BadInput): main() prints it on one line and exits 2
+    print("\n".join(recover(Path(args.bag), Path(args.out) if args.out else None).lines()))
+    return 0
+
+
+def _summary(bag: Path) -> tuple[str, dict]:
     """The summary table and JSON of a bag."""
     from .summary import summarize
 
@@ -423,6 +445,15 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("bag")
     report.add_argument("--out", help="figure directory (default: <bag>/../figures)")
     report.set_defaults(func=cmd_report)
+
+    bag = command("bag", help="bag tools: recover")
+    bag_sub = bag.add_subparsers(dest="bag_command", required=True)
+    recover = bag_sub.add_parser("recover", parents=[debug],
+                                 help="rebuild a readable bag from what a dead writer left "
+                                      "(the original is never modified)")
+    recover.add_argument("bag", help="bag directory, or a bare .mcap/.db3 file")
+    recover.add_argument("--out", help="the new bag (default: BAG.recovered beside it)")
+    recover.set_defaults(func=cmd_bag_recover, command_name="bag recover")
 
     analyze = command("analyze", help="the linear analysis a body registers (e.g. K Table "
                              "4.2; K 3.80-3.81, Tables 5.2-5.3)")
