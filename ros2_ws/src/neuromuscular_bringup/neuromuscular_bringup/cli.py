@@ -7,6 +7,7 @@
     nmloop replay B --scenario SCENARIO    # the same, B first
     nmloop record --out B [--until 2.0]    # record a running graph's topics
     nmloop report B [--out DIR]            # PNG figures + summary of any bag
+    nmloop report B --forward B2 --animation   # + q̃¹ of a forward run, arm.gif
     nmloop analyze BODY                    # the linear analysis the body registers
     nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
     nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
@@ -98,18 +99,20 @@ def _print_partial(bag: Path) -> None:
           f"messages, {n} steps of {topics.JOINT_STATES}{until}", file=sys.stderr)
 
 
-def _summary(bag: Path) -> tuple[str, dict]:
-    """The summary table and JSON of a bag."""
+def _summary(bag: Path, forward: Path | None = None,
+             emg_mapping: str | None = None) -> tuple[str, dict]:
+    """The summary table and JSON of a bag (``forward``: the forward-dynamics run's bag)."""
     from .summary import summarize
 
-    summary = summarize(bag)
+    summary = summarize(bag, forward, emg_mapping)
     return summary.table(), summary.as_dict()
 
 
-def _report(bag: Path, out: Path) -> None:
+def _report(bag: Path, out: Path, forward: Path | None = None,
+            emg_mapping: str | None = None) -> None:
     from .report import write_report
 
-    paths = write_report(bag, out)
+    paths = write_report(bag, out, forward, emg_mapping)
     print(f"nmloop: {len(paths)} figures written to {out}")
 
 
@@ -119,10 +122,25 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
+    from .bag_io import BagError
+
     bag = Path(args.bag)
     out = Path(args.out) if args.out else bag.parent / "figures"
-    print(_summary(bag)[0])
-    _report(bag, out)
+    forward = Path(args.forward) if args.forward else None
+    try:
+        table, data = _summary(bag, forward, args.emg_mapping)
+        print(table)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "summary.json").write_text(json.dumps(data, indent=2))
+        _report(bag, out, forward, args.emg_mapping)
+        if args.animation:
+            from .animation import write_animation
+
+            gif = write_animation(bag, out / "arm.gif", body=args.body, fps=args.fps)
+            print(f"nmloop: animation written to {gif}")
+    except BagError as exc:
+        print(f"nmloop: error: {exc}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -260,7 +278,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     report = sub.add_parser("report", help="summary and PNG figures of any bag of the graph")
     report.add_argument("bag")
-    report.add_argument("--out", help="figure directory (default: <bag>/../figures)")
+    report.add_argument("--out", help="figure directory (default: <bag>/../figures); "
+                        "summary.json goes there too")
+    report.add_argument("--forward", metavar="BAG2", help="the forward-dynamics run's bag: its "
+                        "/joint_states is q̃¹ in joint_loop.png (P Figs 2.19-2.21)")
+    report.add_argument("--emg-mapping", metavar="YAML", help="EMG channel → muscles file "
+                        "(default: neuromuscular_bringup config/emg_muscles.yaml)")
+    report.add_argument("--animation", action="store_true", help="also arm.gif: the body's "
+                        "stick figure from /joint_states, muscles coloured by activation")
+    report.add_argument("--fps", type=float, default=20.0,
+                        help="animation frames per sim second (default 20)")
+    report.add_argument("--body", help="the animation's body (default: the run's params/, else "
+                        "the one body whose joints and muscles are the bag's)")
     report.set_defaults(func=cmd_report)
 
     analyze = sub.add_parser("analyze", help="the linear analysis a body registers (e.g. K Table "

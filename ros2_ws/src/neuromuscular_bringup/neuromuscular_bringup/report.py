@@ -78,6 +78,9 @@ from neuromuscular_common import topics  # noqa: E402
 
 from .bag_io import (ArraySeries, BagContents, BagError, BagSource, JointSeries,  # noqa: E402
                      open_bag, read_arrays, read_joint_states)
+from .emg_comparison import EmgComparison, savgol_activation  # noqa: E402
+from .mocap_loop import (RESERVE_LIMIT, emg_comparisons, is_mocap_loop,  # noqa: E402
+                         loop_angles)
 
 MAX_POINTS = 5000  #: longer series are plotted with a stride
 DPI = 110
@@ -96,9 +99,19 @@ FIBRE_BAND = (0.6, 1.4)  #: the operating range of the normalized fibre length (
 class _Run:
     """The bag of one run; every topic decoded once and read one field at a time."""
 
-    def __init__(self, bag: BagContents) -> None:
+    def __init__(self, bag: BagContents, forward: Optional[JointSeries] = None,
+                 emg_mapping: Optional[str] = None) -> None:
         self.bag = bag
+        self.forward = forward          #: q̃¹ from a second (forward-dynamics) bag, if given
+        self.emg_mapping = emg_mapping  #: EMG channel → muscles file (None: the shipped one)
         self._series: dict[str, Union[ArraySeries, JointSeries]] = {}
+        self._emg: Optional[list[EmgComparison]] = None
+
+    def emg(self) -> list[EmgComparison]:
+        """The EMG comparisons of the bag (:func:`.mocap_loop.emg_comparisons`), once."""
+        if self._emg is None:
+            self._emg = emg_comparisons(self.bag, self.emg_mapping)
+        return self._emg
 
     def has(self, topic: str) -> bool:
         return self.bag.has_messages(topic)
@@ -567,6 +580,158 @@ def _muscle_lengths(run: _Run) -> plt.Figure:
     return fig
 
 
+# ----------------------------------------------------------------- motion-capture loop (P 2.2-2.3)
+
+def _in_loop(run: _Run) -> bool:
+    """Condition: the bag is a motion-capture loop's (:func:`.mocap_loop.is_mocap_loop`)."""
+    return is_mocap_loop(run.bag, run.forward)
+
+
+def _joint_grid(n: int, height: float = 2.2) -> tuple[plt.Figure, list[plt.Axes]]:
+    """``n`` panels in two columns (one if n = 1), the unused last cell removed."""
+    cols = 1 if n == 1 else 2
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(8 if cols == 1 else 11, 1.0 + height * rows),
+                             squeeze=False, constrained_layout=True)
+    flat = list(axes.ravel())
+    for ax in flat[n:]:
+        fig.delaxes(ax)
+    return fig, flat[:n]
+
+
+def _joint_loop(run: _Run) -> plt.Figure:
+    angles = loop_angles(run.bag, run.forward)
+    q1 = angles.closed_loop
+    fig, axes = _joint_grid(len(q1.names))
+    series = (("q⁰: IK (/reference/joint_states)", angles.ik,
+               dict(color="0.55", lw=4.0, alpha=0.6)),
+              ("q¹: CMC closed loop (/joint_states)", q1, dict(color="tab:blue", lw=1.3)),
+              ("q̃¹: forward dynamics", angles.forward,
+               dict(color="tab:orange", lw=1.3, ls="--")))
+    for ax, name in zip(axes, q1.names):
+        for label, js, style in series:
+            if js is not None and name in js.names:
+                s = _stride(len(js.times_s))
+                ax.plot(js.times_s[::s], np.degrees(js.position[::s, js.names.index(name)]),
+                        label=label, **style)
+        _setup(ax, _label(name), "angle (deg)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=9)
+    missing = "" if angles.forward is not None else " (q̃¹: no forward run given)"
+    fig.suptitle("Joint angles at the three steps of the loop (P Figs 2.19-2.21)" + missing,
+                 fontsize=11)
+    for ax in axes:   # the figure legend says it all; no per-panel legend from _save
+        for line in ax.get_lines():
+            line.set_label("_" + line.get_label())
+    return fig
+
+
+def _activations_filtered(run: _Run) -> plt.Figure:
+    t, names, a = run.field(topics.MUSCLE_STATE, "activation", full=True)
+    filtered = savgol_activation(t, a)
+    s = _stride(len(t))
+    shown = _largest(names, filtered)
+    many = len(shown) < len(names)
+    fig, axes = _figure(2 if many else 1, _map_height(len(names)) if many else 3.6)
+    ax = axes[0]
+    for i, name in enumerate(names):
+        if name in shown:
+            (line,) = ax.plot(t[::s], filtered[::s, i], lw=1.4, label=_label(name))
+            ax.plot(t[::s], a[::s, i], lw=0.6, alpha=0.35, color=line.get_color(), label="_")
+    some = f" [the {len(shown)} of {len(names)} with the largest peaks]" if many else ""
+    _setup(ax, "Activations a, Savitzky–Golay filtered (0.1 s, order 2; raw faint) "
+           f"(SPEC §6, P 2.2){some}", "a (-)")
+    if many:
+        _heat_map(fig, axes[1], t[::s], names, filtered[::s],
+                  "Savitzky–Golay filtered activation per muscle", "a (-)", "muscle", "magma",
+                  (0.0, 1.0))
+    return fig
+
+
+def _reserve_torques(run: _Run) -> plt.Figure:
+    t, joints, reserve = run.field(topics.CNS_RESERVE_TORQUES, "effort")
+    muscle = (run.field(topics.MUSCLE_JOINT_TORQUES, "effort")
+              if "effort" in run.fields(topics.MUSCLE_JOINT_TORQUES) else None)
+    fig, axes = _joint_grid(len(joints))
+    for j, (ax, name) in enumerate(zip(axes, joints)):
+        title = _label(name)
+        if muscle is not None and name in muscle[1]:
+            tau = muscle[2][:, muscle[1].index(name)]
+            peak = float(np.abs(tau).max())
+            if peak > 0.0:
+                ax.axhspan(-RESERVE_LIMIT * peak, RESERVE_LIMIT * peak, color="tab:green",
+                           alpha=0.12, lw=0, label=f"±{RESERVE_LIMIT:g} × max|τ_muscle|")
+                title += f": max|τ_res| / max|τ_muscle| = {np.abs(reserve[:, j]).max() / peak:.3f}"
+            ax.plot(muscle[0], tau, color="tab:blue", label="muscle torque (/muscle/joint_torques)")
+        ax.plot(t, reserve[:, j], color="tab:red", label="reserve torque (/cns/reserve_torques)")
+        _setup(ax, title, "torque (N m)")
+    handles, labels = max((ax.get_legend_handles_labels() for ax in axes), key=lambda h: len(h[0]))
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=9)
+    fig.suptitle(f"Reserve use per joint: CMC reserve torques against the muscle torques "
+                 f"(SPEC §6: at most {RESERVE_LIMIT:g} × the muscles')", fontsize=11)
+    for ax in axes:
+        for line in [*ax.get_lines(), *ax.patches]:
+            line.set_label("_" + line.get_label())
+    return fig
+
+
+def _has_emg_comparison(run: _Run) -> bool:
+    """Condition: at least one EMG channel maps to a muscle of the bag."""
+    return bool(run.emg())
+
+
+def _emg_title(c: EmgComparison) -> str:
+    return (f"{c.channel} vs {' + '.join(c.muscles)}: peak xcorr {c.peak:.3f} at lag "
+            f"{1e3 * c.lag_s:+.0f} ms (centred {c.centred_peak:.3f} at "
+            f"{1e3 * c.centred_lag_s:+.0f} ms)")
+
+
+def _emg_activation(run: _Run) -> plt.Figure:
+    comparisons = run.emg()
+    fig, axes = _figure(len(comparisons), 2.3)
+    for ax, c in zip(axes, comparisons):
+        ax.plot(c.times_s, c.emg, color="k", lw=1.2, label="EMG envelope")
+        ax.plot(c.times_s, c.activation, color="tab:blue", lw=1.2, label="activation a(t)")
+        ax.plot(c.times_s - c.lag_s, c.activation, color="tab:blue", lw=1.0, ls="--",
+                label=f"a(t + Δt), Δt = {1e3 * c.lag_s:+.0f} ms")
+        ax.set_xlim(c.times_s[0], c.times_s[-1])
+        _setup(ax, _emg_title(c), "normalized (-)")
+    fig.suptitle("EMG (10 Hz high-pass, rectified, 20 Hz low-pass) against the predicted "
+                 "activation (SG-filtered), both normalized to their peak; peak "
+                 "cross-correlation P 2.22, |Δt| ≤ 0.1 s (P Fig 2.17)", fontsize=9, wrap=True)
+    return fig
+
+
+def _emg_xcorr(run: _Run) -> plt.Figure:
+    comparisons = run.emg()
+    fig, (ax,) = _figure(1, max(2.0, 0.45 * len(comparisons) + 1.0))
+    y = np.arange(len(comparisons))
+    ax.barh(y - 0.18, [c.peak for c in comparisons], 0.36, color="tab:blue",
+            label="P 2.22, normalized")
+    ax.barh(y + 0.18, [c.centred_peak for c in comparisons], 0.36, color="tab:cyan",
+            label="centred (Pearson)")
+    for yi, c in zip(y, comparisons):
+        ax.text(max(c.peak, 0.0) + 0.01, yi - 0.18, f"{c.peak:.3f}, lag {1e3 * c.lag_s:+.0f} ms",
+                va="center", fontsize=7)
+        ax.text(max(c.centred_peak, 0.0) + 0.01, yi + 0.18,
+                f"{c.centred_peak:.3f}, lag {1e3 * c.centred_lag_s:+.0f} ms", va="center",
+                fontsize=7)
+    ax.set_yticks(y, [f"{c.channel}\n({'+'.join(c.muscles)})" for c in comparisons], fontsize=7)
+    ax.invert_yaxis()
+    ax.axvline(0.85, color="k", ls=":", lw=1, label="the seed's confidence line 0.85")
+    ax.set_xlim(min(0.0, min(c.centred_peak for c in comparisons)), 1.3)
+    _setup(ax, "Peak cross-correlation of EMG and predicted activation per EMG'd muscle,\n"
+           "|lag| ≤ 0.1 s, lag > 0: activation later (P 2.22, Fig 2.16)", "",
+           xlabel="peak cross-correlation (-)")
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=8)
+    for artist in [*ax.get_lines(), *ax.containers]:   # the figure legend only (not _save's)
+        artist.set_label("_" + artist.get_label())
+    for patch in ax.patches:
+        patch.set_label("_")
+    return fig
+
+
 #: every figure of the report, in the order written (see the module docstring)
 FIGURES: tuple[Figure, ...] = (
     Figure("angle_velocity.png", _angle_velocity, ((topics.JOINT_STATES, "position"),)),
@@ -600,6 +765,15 @@ FIGURES: tuple[Figure, ...] = (
     Figure("constraint.png", _constraint, ((topics.PLANT_CONSTRAINT, None),), _stop_engaged),
     Figure("control_inputs.png", _control_inputs, ((topics.CNS_PLANE_CONTROL, None),)),
     Figure("muscle_lengths.png", _muscle_lengths, ((topics.MUSCLE_KINEMATICS, "length"),)),
+    Figure("joint_loop.png", _joint_loop, ((topics.REFERENCE_JOINT_STATES, "position"),),
+           _in_loop),
+    Figure("activations_filtered.png", _activations_filtered,
+           ((topics.MUSCLE_STATE, "activation"),), _in_loop),
+    Figure("reserve_torques.png", _reserve_torques, ((topics.CNS_RESERVE_TORQUES, "effort"),)),
+    Figure("emg_activation.png", _emg_activation,
+           ((topics.MOCAP_EMG, None), (topics.MUSCLE_STATE, "activation")), _has_emg_comparison),
+    Figure("emg_xcorr.png", _emg_xcorr,
+           ((topics.MOCAP_EMG, None), (topics.MUSCLE_STATE, "activation")), _has_emg_comparison),
 )
 
 
@@ -617,13 +791,18 @@ def _chosen(run: _Run, figure: Figure) -> bool:
     return figure.when is None or figure.when(run)
 
 
-def write_report(bag_path: BagSource, out_dir: Union[str, Path]) -> list[Path]:
+def write_report(bag_path: BagSource, out_dir: Union[str, Path],
+                 forward: Optional[BagSource] = None,
+                 emg_mapping: Optional[str] = None) -> list[Path]:
     """Write the figures a run's bag holds into ``out_dir`` (created if needed).
 
     Args:
         bag_path: the bag (directory or bare .mcap/.db3) or an already opened
             :class:`~neuromuscular_bringup.bag_io.BagContents`.
         out_dir: the folder for the PNGs (existing files of the same names are replaced).
+        forward: the bag of the forward-dynamics run (its /joint_states = q̃¹ of
+            joint_loop.png), if it is a separate run.
+        emg_mapping: the EMG channel → muscles YAML (default: config/emg_muscles.yaml).
 
     Returns:
         The paths written, in the order of :data:`FIGURES`.
@@ -636,5 +815,10 @@ def write_report(bag_path: BagSource, out_dir: Union[str, Path]) -> list[Path]:
     bag.require_messages(topics.JOINT_STATES)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    run = _Run(bag)
+    q_forward = None
+    if forward is not None:
+        fwd = forward if isinstance(forward, BagContents) else open_bag(forward)
+        fwd.require_messages(topics.JOINT_STATES)
+        q_forward = read_joint_states(fwd, topics.JOINT_STATES)
+    run = _Run(bag, q_forward, emg_mapping)
     return [_save(figure.draw(run), out, figure.file) for figure in FIGURES if _chosen(run, figure)]

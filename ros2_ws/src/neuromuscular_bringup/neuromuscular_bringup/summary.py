@@ -26,6 +26,18 @@ key                 content
 ``stop``            /plant/constraint: ``entity``, ``max_torque`` (N m), ``contact_fraction``
                     (of the steps), ``contact_switches`` (contact made or lost)
 ``lyapunov``        /cns/lyapunov: ``V_initial``, ``V_final`` (J), ``max_V_dot`` (W)
+``emg_comparison``  /mocap/emg against /muscle/state ``activation`` (SPEC §6, P 2.22;
+                    :mod:`.emg_comparison`), per EMG channel that maps to muscles of the bag:
+                    ``muscles``, ``combine``, ``peak`` (normalized peak cross-correlation),
+                    ``lag_s`` (s, > 0: the activation later than the EMG), ``centred_peak``,
+                    ``centred_lag_s`` (Pearson variant), ``max_lag_s`` (0.1), ``samples``
+``reserve``         /cns/reserve_torques, per coordinate: ``max_abs_reserve``,
+                    ``max_abs_muscle`` (N m, /muscle/joint_torques), ``ratio``,
+                    ``within_limit`` (ratio ≤ 0.1, SPEC §6)
+``tracking``        the loop's angles (:mod:`.mocap_loop`), per joint: ``rms_`` and
+                    ``max_abs_q1_minus_q0_deg`` (/joint_states − /reference/joint_states) and
+                    ``…_q1tilde_minus_q1_deg`` (forward run − /joint_states), deg; only for a
+                    motion-capture loop's bag
 =================== ======================================================================
 
 Before the single summary there were two; their keys map as: ``final_angle``,
@@ -44,8 +56,9 @@ import numpy as np
 
 from neuromuscular_common import topics
 
-from .bag_io import (ArraySeries, BagContents, BagError, BagSource, open_bag, read_arrays,
-                     read_joint_states)
+from .bag_io import (ArraySeries, BagContents, BagError, BagSource, JointSeries, open_bag,
+                     read_arrays, read_joint_states)
+from .mocap_loop import emg_comparisons, is_mocap_loop, loop_angles, reserve_use, tracking
 
 #: per-muscle statistics: (topic, field, ((summary key, statistic over time), ...))
 MUSCLE_STATISTICS = (
@@ -79,6 +92,9 @@ class Summary:
     reaction: Optional[dict[str, Any]] = None
     stop: Optional[dict[str, Any]] = None
     lyapunov: Optional[dict[str, float]] = None
+    emg_comparison: dict[str, dict[str, Any]] = field(default_factory=dict)
+    reserve: dict[str, dict[str, Any]] = field(default_factory=dict)
+    tracking: dict[str, dict[str, float]] = field(default_factory=dict)
 
     def table(self) -> str:
         """The printed summary: a joint table, a muscle table, then one line per section."""
@@ -101,12 +117,30 @@ class Summary:
             v = self.lyapunov
             lines.append(f"V {v['V_initial']:.4f} → {v['V_final']:.3e} J, "
                          f"max V̇ {v['max_V_dot']:.3e} W")
+        for joint, row in self.tracking.items():
+            parts = [f"{label} rms {row[f'rms_{key}_deg']:.2f}° (max {row[f'max_abs_{key}_deg']:.2f}°)"
+                     for key, label in (("q1_minus_q0", "q¹ − q⁰"),
+                                        ("q1tilde_minus_q1", "q̃¹ − q¹"))
+                     if f"rms_{key}_deg" in row]
+            lines.append(f"tracking {joint}: " + ", ".join(parts))
+        for joint, row in self.reserve.items():
+            muscle = ("" if row["max_abs_muscle"] is None else
+                      f" vs muscle {row['max_abs_muscle']:.3f} N m")
+            ratio = "" if row["ratio"] is None else (
+                f", ratio {row['ratio']:.3f} ({'within' if row['within_limit'] else 'BEYOND'} 0.1)")
+            lines.append(f"reserve {joint}: max |τ| {row['max_abs_reserve']:.3f} N m{muscle}{ratio}")
+        for channel, row in self.emg_comparison.items():
+            lines.append(f"EMG {channel} vs {'+'.join(row['muscles'])}: peak xcorr "
+                         f"{row['peak']:.3f} at lag {1e3 * row['lag_s']:+.0f} ms (centred "
+                         f"{row['centred_peak']:.3f} at {1e3 * row['centred_lag_s']:+.0f} ms; P 2.22)")
         return "\n".join(lines)
 
     def as_dict(self) -> dict[str, Any]:
         """The summary.json: every section present, keys as in the module docstring."""
         sections = {"muscles": self.muscles, "peak_activity": self.peak_activity,
-                    "reaction": self.reaction, "stop": self.stop, "lyapunov": self.lyapunov}
+                    "reaction": self.reaction, "stop": self.stop, "lyapunov": self.lyapunov,
+                    "emg_comparison": self.emg_comparison, "reserve": self.reserve,
+                    "tracking": self.tracking}
         return {"duration": self.duration, "joints": self.joints,
                 **{k: v for k, v in sections.items() if v}}
 
@@ -221,9 +255,11 @@ def _lyapunov(bag: BagContents) -> Optional[dict[str, float]]:
     return {"V_initial": float(v[0]), "V_final": float(v[-1]), "max_V_dot": float(v_dot.max())}
 
 
-def summarize(bag_path: BagSource) -> Summary:
+def summarize(bag_path: BagSource, forward: Optional[BagSource] = None,
+              emg_mapping: Optional[str] = None) -> Summary:
     """The summary of a run's bag (a path or an opened
-    :class:`~neuromuscular_bringup.bag_io.BagContents`).
+    :class:`~neuromuscular_bringup.bag_io.BagContents`); ``forward``: the forward-dynamics
+    run's bag (q̃¹), ``emg_mapping``: the EMG channel → muscles YAML (default: shipped).
 
     Raises:
         BagError: the bag cannot be read or has no (or an empty) /joint_states.
@@ -231,6 +267,16 @@ def summarize(bag_path: BagSource) -> Summary:
     bag = bag_path if isinstance(bag_path, BagContents) else open_bag(bag_path)
     bag.require_messages(topics.JOINT_STATES)
     duration, joints = _joints(bag)
+    q_forward: Optional[JointSeries] = None
+    if forward is not None:
+        fwd = forward if isinstance(forward, BagContents) else open_bag(forward)
+        fwd.require_messages(topics.JOINT_STATES)
+        q_forward = read_joint_states(fwd, topics.JOINT_STATES)
+    loop = is_mocap_loop(bag, q_forward)
     return Summary(duration=duration, joints=joints, muscles=_muscles(bag),
                    peak_activity=_peak_activity(bag), reaction=_reaction(bag), stop=_stop(bag),
-                   lyapunov=_lyapunov(bag))
+                   lyapunov=_lyapunov(bag),
+                   emg_comparison={c.channel: c.as_dict()
+                                   for c in emg_comparisons(bag, emg_mapping)},
+                   reserve=reserve_use(bag),
+                   tracking=tracking(loop_angles(bag, q_forward)) if loop else {})

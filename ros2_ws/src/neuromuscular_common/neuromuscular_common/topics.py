@@ -19,6 +19,11 @@ CNS_LYAPUNOV = "/cns/lyapunov"                 # [lyapunov] x [V, V_dot] (K 3.74
 CNS_PLANE_CONTROL = "/cns/plane_control"       # planes x [reference_position, reference_velocity, bias, feedback, command]
 PLANT_REACTION = "/plant/reaction"             # [base] x [fx, fy, fz], N, inertial axes (K 3.57)
 PLANT_CONSTRAINT = "/plant/constraint"         # [theta2_stop] x [torque, in_contact], N m (K 3.83-3.91)
+# Motion capture → IK → CMC → forward dynamics (SPEC §6, P 2.2); /reference/joint_states = q⁰
+MOCAP_MARKERS = "/mocap/markers"               # markers x [x, y, z], m, model frame
+MOCAP_EMG = "/mocap/emg"                       # EMG channels x [value] (raw analog, C3D labels)
+CNS_RESERVE_TORQUES = "/cns/reserve_torques"   # JointState effort: CMC reserve torque per coordinate, N m
+FORWARD_JOINT_STATES = "/forward/joint_states"  # JointState: q̃¹ of the forward-dynamics run
 
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
 ARRAY_TYPE = "std_msgs/msg/Float64MultiArray"
