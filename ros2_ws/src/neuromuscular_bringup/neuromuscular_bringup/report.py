@@ -45,7 +45,24 @@ control_inputs.png  /cns/plane_control ``bias``, ``feedback``, ``command``; α  
                     out, with a warning, when neither is there)
 muscle_lengths.png  /muscle/kinematics ``length`` (m) and its change from the     K 5.28-5.29
                     first sample (mm)
+joint_loop.png      per joint (deg): q⁰ /reference/joint_states (IK), q¹         P Figs
+                    /joint_states (CMC closed loop), q̃¹ /forward/joint_states or  2.19-2.21
+                    the ``forward`` bag's /joint_states; for a motion-capture
+                    loop's bag (:func:`.mocap_loop.is_mocap_loop`)
+activations_filtered /muscle/state ``activation`` Savitzky–Golay filtered (0.1 s,  SPEC §6, P 2.2
+.png                order 2), raw faint (of many: the 8 largest + a heat map);
+                    for a motion-capture loop's bag
+reserve_torques.png /cns/reserve_torques against /muscle/joint_torques per joint  SPEC §6, P 2.4
+                    (N m), the ±0.1 × max|τ_muscle| band, the ratio in the title
+emg_activation.png  per EMG'd muscle: normalized EMG envelope, SG-filtered         P Fig 2.17,
+                    activation and the activation shifted by the lag; title: peak  P 2.22
+                    cross-correlation and lag (:mod:`.emg_comparison`); when a
+                    /mocap/emg channel maps to muscles of /muscle/state
+emg_xcorr.png       the peaks (P 2.22 and centred) and lags per EMG'd muscle, the  P Fig 2.16
+                    seed's 0.85 line; same condition
 =================== ============================================================= ==============
+
+``nmloop report BAG --animation`` also writes ``arm.gif`` (:mod:`.animation`).
 
 A figure whose topic is not in the bag (not part of the scenario's graph) or lacks the
 figure's key field is skipped silently; a topic that was recorded but holds no message (a
