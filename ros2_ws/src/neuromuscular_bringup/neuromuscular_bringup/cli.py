@@ -8,6 +8,7 @@
     nmloop replay MARKERS_BAG              # markers → IK → CMC → muscles, plant → afferents → maps
     nmloop record --out B [--until 2.0]    # record a running graph's topics
     nmloop report B [--out DIR]            # PNG figures + summary of any bag
+    nmloop report B --forward B2 --animation   # + q̃¹ of a forward run, arm.gif
     nmloop bag recover B [--out OUT]       # a readable bag (OUT, default B.recovered) from a dead writer's
     nmloop analyze BODY                    # the linear analysis the body registers
     nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
@@ -174,18 +175,20 @@ def cmd_bag_recover(args: argparse.Namespace) -> int:
     return 0
 
 
-def _summary(bag: Path) -> tuple[str, dict]:
-    """The summary table and JSON of a bag."""
+def _summary(bag: Path, forward: Path | None = None,
+             emg_mapping: str | None = None) -> tuple[str, dict]:
+    """The summary table and JSON of a bag (``forward``: the forward-dynamics run's bag)."""
     from .summary import summarize
 
-    summary = summarize(bag)
+    summary = summarize(bag, forward, emg_mapping)
     return summary.table(), summary.as_dict()
 
 
-def _report(bag, out: Path) -> None:
+def _report(bag: Path, out: Path, forward: Path | None = None,
+            emg_mapping: str | None = None) -> None:
     from .report import write_report
 
-    paths = write_report(bag, out)
+    paths = write_report(bag, out, forward, emg_mapping)
     print(f"nmloop: {len(paths)} figures written to {out}")
 
 
@@ -246,10 +249,18 @@ def cmd_report(args: argparse.Namespace) -> int:
     bag.require_messages(topics.JOINT_STATES)  # what every summary and report needs
     out = _writable_dir(Path(args.out) if args.out else Path(args.bag).parent / "figures",
                         "figure directory")
+    forward = Path(args.forward) if args.forward else None
     for line in bag_warnings(bag):
         print(f"nmloop report: warning: {line}", file=sys.stderr)
-    print(_summary(bag)[0])
-    _report(bag, out)
+    table, data = _summary(bag, forward, args.emg_mapping)
+    print(table)
+    (out / "summary.json").write_text(json.dumps(data, indent=2))
+    _report(bag, out, forward, args.emg_mapping)
+    if args.animation:
+        from .animation import write_animation
+
+        gif = write_animation(bag, out / "arm.gif", body=args.body, fps=args.fps)
+        print(f"nmloop: animation written to {gif}")
     return 0
 
 
@@ -443,7 +454,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     report = command("report", help="summary and PNG figures of any bag of the graph")
     report.add_argument("bag")
-    report.add_argument("--out", help="figure directory (default: <bag>/../figures)")
+    report.add_argument("--out", help="figure directory (default: <bag>/../figures); "
+                        "summary.json goes there too")
+    report.add_argument("--forward", metavar="BAG2", help="the forward-dynamics run's bag: its "
+                        "/joint_states is q̃¹ in joint_loop.png (P Figs 2.19-2.21)")
+    report.add_argument("--emg-mapping", metavar="YAML", help="EMG channel → muscles file "
+                        "(default: neuromuscular_bringup config/emg_muscles.yaml)")
+    report.add_argument("--animation", action="store_true", help="also arm.gif: the body's "
+                        "stick figure from /joint_states, muscles coloured by activation")
+    report.add_argument("--fps", type=float, default=20.0,
+                        help="animation frames per sim second (default 20)")
+    report.add_argument("--body", help="the animation's body (default: the run's params/, else "
+                        "the one body whose joints and muscles are the bag's)")
     report.set_defaults(func=cmd_report)
 
     bag = command("bag", help="bag tools: recover")

@@ -25,6 +25,7 @@ MOCAP_EMG = "/mocap/emg"                       # EMG channels x [emg], as record
 # Computed muscle control (P 2.16-2.19; nmloop replay of a marker bag)
 CNS_RESERVE_TORQUES = "/cns/reserve_torques"   # JointState effort: reserve torque acting over the step, N m
 CNS_FILTERED_REFERENCE = "/cns/filtered_reference"  # JointState: q_exp, q_dot_exp, q_ddot_exp (6 Hz, zero phase)
+FORWARD_JOINT_STATES = "/forward/joint_states"  # JointState: q̃¹ of a forward-dynamics run (nmloop report)
 
 JOINT_STATE_TYPE = "sensor_msgs/msg/JointState"
 ARRAY_TYPE = "std_msgs/msg/Float64MultiArray"
