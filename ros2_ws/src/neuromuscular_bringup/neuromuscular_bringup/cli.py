@@ -13,6 +13,7 @@
     nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
     nmloop inspect BODY --muscle M --lmt L --activation A   # one MTU's equilibrium
     nmloop import FILE --mapping MAP --out BAG   # C3D / TRC / mocap4r2 bag → /mocap/markers bag
+    nmloop generate TASK --out FILE.trc    # a generated macaque task: Vicon-like markers + angles
 
 Errors: an expected failure prints ``nmloop <command>: <message>`` (a few lines naming the
 file, topic, parameter or process) on stderr, no traceback, and exits 2 for bad input, 1 for
@@ -354,6 +355,20 @@ def cmd_import(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_generate(args: argparse.Namespace) -> int:
+    from .mocap.tasks import generate
+
+    # MocapError is BadInput: main() prints it and exits 2
+    summary = generate(args.task, args.out, noise_mm=args.noise_mm, seed=args.seed, gaps=args.gaps)
+    print(f"nmloop: {summary['task']}: {summary['frames']} frames at {summary['rate_hz']:g} Hz, "
+          f"{summary['markers']} markers, noise σ {summary['noise_mm']:g} mm, seed {summary['seed']}, "
+          f"{len(summary['gaps'])} gap(s)")
+    for line in summary["gaps"]:
+        print(f"  gap: {line}")
+    print(f"nmloop: markers written to {summary['out']}, generating angles to {summary['angles']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="nmloop", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -465,6 +480,19 @@ def build_parser() -> argparse.ArgumentParser:
                      help="longest gap filled, s (default: the mapping's gaps.max_gap_s)")
     imp.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     imp.set_defaults(func=cmd_import)
+
+    gen = command("generate", help="a generated macaque task (P Appendix C): sigmoidal joint "
+                  "trajectories → model markers → Vicon frame (mm) + noise + gaps, as TRC or C3D")
+    gen.add_argument("task", help="a task file, or a name in models/macaque-arm/tasks/ "
+                     "(centre-out, reach-grasp-return)")
+    gen.add_argument("--out", required=True, help="the capture to write, .trc or .c3d (the "
+                     "generating angles go beside it as .mot); must not exist")
+    gen.add_argument("--noise-mm", type=float, default=None,
+                     help="marker noise σ per axis, mm (default: the task's capture/noise_mm)")
+    gen.add_argument("--seed", type=int, default=0, help="random seed of noise and gaps (default 0)")
+    gen.add_argument("--gaps", type=int, default=None,
+                     help="number of gaps (default: the task's capture/gaps)")
+    gen.set_defaults(func=cmd_generate)
     return parser
 
 
