@@ -7,6 +7,12 @@ Reads ``tools/opensim/out/<model>_{train,validation}.npz`` and ``<model>_meta.js
 ``path_samples.py``) and writes ``ros2_ws/src/muscle_model/muscle_model/data/paths/<model>.json``
 (the coefficients ``muscle_model.path_surrogate`` loads) and prints the fit errors.
 
+The polynomials fit OpenSim's l_MT and r *less* those of the muscle's straight joint-crossing
+segments (``path_segments.py``: consecutive fixed path points on bodies that move relative to
+each other, lengths from the project's own kinematics), which the surrogate adds back exactly
+(``muscle_model.path_kinematics``): where two such points pass close to each other their
+length is a cone in q that no polynomial follows, and the rest is smooth.
+
 Per muscle, per piece (``piece_conditions``: where a conditional path point is active resp.
 inactive, and the intervals between the jumps/kinks at fixed values of one coordinate that
 ``path_samples.py`` found; each piece is fitted on its own samples) and per total degree d = 1, 2, …: weighted linear
@@ -30,8 +36,11 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "muscle_model"))
-from muscle_model.path_surrogate import (FORMAT, PathSurrogate,  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from muscle_model.path_kinematics import SegmentKinematics  # noqa: E402
+from muscle_model.path_surrogate import (FORMAT, FORMATS, PathSurrogate,  # noqa: E402
                                          chebyshev_terms, total_degree_exponents)
+from path_segments import segment_kinematics  # noqa: E402
 
 OUT = REPO / "tools" / "opensim" / "out"
 DATA = REPO / "ros2_ws" / "src" / "muscle_model" / "muscle_model" / "data" / "paths"
@@ -137,16 +146,30 @@ def predict(x, exps, coef, half):
     return value @ coef, -(grad @ coef) / half
 
 
-def fit_model(name: str, max_length_ratio: float | None = None) -> dict:
+def fit_model(name: str, max_length_ratio: float | None = None, segments: bool = True) -> dict:
     """The coefficients JSON of one model; ``max_length_ratio`` R: samples whose l_MT exceeds
     R × the muscle's median training l_MT are wrapping failures and left out (off by default;
     macaque-arm uses 1.5: the seed's wider shoulder adduction lets OpenSim wrap tricep_lon
     and tricep_lat the wrong way at poses no single-coordinate split separates, l_MT 0.2-1.3 m
     against ≤ 1.45 × the median for every physical path)."""
     meta = json.loads((OUT / f"{name}_meta.json").read_text())
-    train = np.load(OUT / f"{name}_train.npz", allow_pickle=False)
-    val = np.load(OUT / f"{name}_validation.npz", allow_pickle=False)
+    train = dict(np.load(OUT / f"{name}_train.npz", allow_pickle=False))
+    val = dict(np.load(OUT / f"{name}_validation.npz", allow_pickle=False))
     coords = meta["coordinates"]
+    # the exact straight joint-crossing segments; the polynomials fit the rest (module doc)
+    kinematics, segments_of = segment_kinematics(meta["osim"], coords, meta["muscles"])
+    if not segments:   # format 2: the polynomial alone (opensim-arm26)
+        kinematics, segments_of = {"bodies": [], "segments": []}, [[] for _ in meta["muscles"]]
+    kin = SegmentKinematics(kinematics, len(coords)) if kinematics["segments"] else None
+    for data in (train, val):
+        data["segment_lengths"] = np.zeros_like(data["lengths"])
+        data["segment_arms"] = np.zeros_like(data["moment_arms"])
+        if kin is not None:
+            seg_l, seg_g = kin.lengths_and_gradients(data["poses"])
+            for m, segs in enumerate(segments_of):
+                cols = [coords.index(c) for c in meta["spanning"][m]]
+                data["segment_lengths"][:, m] = seg_l[:, segs].sum(axis=1)
+                data["segment_arms"][:, m, cols] = -seg_g[:, segs][:, :, cols].sum(axis=1)
     lo, hi = np.array(meta["range_min"]), np.array(meta["range_max"])
     center, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
     muscles_out = []
@@ -181,8 +204,11 @@ def fit_model(name: str, max_length_ratio: float | None = None) -> dict:
                     c_p[k], h_p[k] = 0.5 * (a + b), 0.5 * (b - a)
 
             def arrays(data, sel):
+                """Scaled poses and the targets of the polynomial: OpenSim's l_MT and r less
+                the segments'."""
                 x = (data["poses"][sel][:, cols] - c_p) / h_p
-                return x, data["lengths"][sel, m], data["moment_arms"][sel, m][:, cols]
+                return (x, data["lengths"][sel, m] - data["segment_lengths"][sel, m],
+                        (data["moment_arms"][sel, m] - data["segment_arms"][sel, m])[:, cols])
 
             xt, lt, rt = arrays(train, st)
             xv, lv, rv = arrays(val_m, sv)
@@ -206,9 +232,10 @@ def fit_model(name: str, max_length_ratio: float | None = None) -> dict:
             if conds:
                 piece["conditions"] = conds
             pieces.append(piece)
-        muscles_out.append({"name": muscle, "coordinates": meta["spanning"][m], "pieces": pieces})
+        muscles_out.append({"name": muscle, "coordinates": meta["spanning"][m], "pieces": pieces}
+                           | ({"segments": segments_of[m]} if segments else {}))
     data = {
-        "format": FORMAT,
+        "format": FORMAT if segments else FORMATS[0],
         "model": name,
         "source": {k: meta[k] for k in ("osim", "osim_sha256", "opensim_version")},
         "sampling": {"command": ".venv-opensim/bin/python tools/opensim/path_samples.py",
@@ -230,6 +257,8 @@ def fit_model(name: str, max_length_ratio: float | None = None) -> dict:
         "range_max": hi.tolist(),
         "muscles": muscles_out,
     }
+    if segments:
+        data["kinematics"] = kinematics
     return data
 
 
@@ -240,12 +269,15 @@ def main() -> None:
     parser.add_argument("--max-length-ratio", type=float, default=None,
                         help="leave out samples with l_MT > this × the muscle's median (wrapping "
                              "failures; macaque-arm: 1.5)")
+    parser.add_argument("--no-segments", action="store_true",
+                        help="polynomial alone, format 2 (opensim-arm26: no joint-crossing "
+                             "segment passes close to zero length, and its fit predates them)")
     args = parser.parse_args()
     names = args.models or sorted(p.name[:-len("_meta.json")] for p in OUT.glob("*_meta.json"))
     DATA.mkdir(parents=True, exist_ok=True)
     for name in names:
         t0 = time.perf_counter()
-        data = fit_model(name, args.max_length_ratio)
+        data = fit_model(name, args.max_length_ratio, not args.no_segments)
         (DATA / f"{name}.json").write_text(json.dumps(data, separators=(",", ":")) + "\n")
         surrogate = PathSurrogate(data)
         print(f"{name}: fitted in {time.perf_counter() - t0:.1f} s")

@@ -2,9 +2,10 @@
 
 OpenSim's wrapped muscle paths (via points, conditional points, wrap ellipsoids, cylinders and
 tori) are replaced by one polynomial per muscle in the scaled coordinates of the joints it
-spans, fitted on samples OpenSim 4.6 computed from the .osim (``tools/opensim/``). The fitted
+spans (plus, format 3, the exact lengths of its straight joint-crossing segments, below),
+fitted on samples OpenSim 4.6 computed from the .osim (``tools/opensim/``). The fitted
 coefficients are package data, ``data/paths/<model>.json``. Moment arms are the exact
-derivative of the same polynomial (SPEC §4, P Appendix B):
+derivative of the same function (SPEC §4, P Appendix B):
 
     x_j = (q_j − c_j) / h_j         c, h: centre and half-width of the piece's domain (the
                                     .osim range, or a split piece's interval of it)
@@ -24,6 +25,14 @@ single coordinates, all of which must hold where it is in force:
 l_MT may then jump at a piece bound as OpenSim's does; the moment arm there is that of the
 piece in force.
 
+Joint-crossing straight segments (format 3): l_MT is the polynomial plus the exact lengths
+of the muscle's straight segments between consecutive fixed path points on bodies that move
+relative to each other (:mod:`.path_kinematics`, the model's own kinematics in the file's
+``kinematics`` block), and r adds their −∂|p_b − p_a|/∂q. Where two such points pass close to
+each other (shoulder muscles of the monkey arm) the segment's length is a cone in q, a jump of
+the moment arm no polynomial can follow; with the segments exact, the polynomial fits only
+the smooth rest (wrapping excess and the constant within-body segments).
+
 Everything is numpy, vectorized over the muscles (all terms of all muscles are evaluated at
 once) and over any leading batch axes of q. Units: q in rad, l_MT and r in m (m/rad).
 """
@@ -35,8 +44,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .path_kinematics import SegmentKinematics
+
 DATA_DIR = Path(__file__).resolve().parent / "data" / "paths"
-FORMAT = "muscle_model.path_surrogate/2"
+FORMAT = "muscle_model.path_surrogate/3"
+FORMATS = ("muscle_model.path_surrogate/2", FORMAT)   # 2: no segments
 _CHUNK = 16  # poses per evaluation block: (poses × coordinates × terms) temporaries stay in cache
 
 
@@ -140,8 +152,9 @@ class PathSurrogate:
     (not fitted there)."""
 
     def __init__(self, data: dict) -> None:
-        if data.get("format") != FORMAT:
-            raise ValueError(f"path surrogate format {data.get('format')!r}, expected {FORMAT!r}")
+        if data.get("format") not in FORMATS:
+            raise ValueError(f"path surrogate format {data.get('format')!r}, expected one of "
+                             f"{FORMATS}")
         self.model: str = data["model"]
         self.coordinates: tuple[str, ...] = tuple(data["coordinates"])
         self.range_min = np.asarray(data["range_min"], dtype=float)
@@ -179,6 +192,19 @@ class PathSurrogate:
         self._membership = np.zeros((len(piece_muscle), len(self.paths)))
         self._membership[np.arange(len(piece_muscle)), piece_muscle] = 1.0
         self._build_term_tables(scale, starts)
+        self._segments = None
+        if data.get("kinematics") and data["kinematics"]["segments"]:
+            self._segments = SegmentKinematics(data["kinematics"], n_c)
+            n_s = self._segments.n_segments
+            self._segment_membership = np.zeros((n_s, len(self.paths)))
+            self._segment_span = np.zeros((n_s, n_c))
+            for m, muscle in enumerate(data["muscles"]):
+                cols = [self.coordinates.index(c) for c in muscle["coordinates"]]
+                for k in muscle.get("segments", []):
+                    self._segment_membership[k, m] = 1.0
+                    self._segment_span[k, cols] = 1.0
+            if np.any(self._segment_membership.sum(axis=1) != 1):
+                raise ValueError(f"{self.model}: every segment must belong to one muscle")
 
     def _build_term_tables(self, scale: list, starts: list) -> None:
         """The nested (sum-factorized) form of every piece's polynomial, for :meth:`_evaluate`.
@@ -306,6 +332,9 @@ class PathSurrogate:
                     self._level_starts[d - 1], axis=-1)
             pieces = below[0]
             lengths[s:s + _CHUNK] = (pieces * mask) @ self._membership
+            if self._segments is not None:
+                seg_l, seg_g = self._segments.lengths_and_gradients(qs)
+                lengths[s:s + _CHUNK] += seg_l @ self._segment_membership
             if derivative:
                 dpieces = np.zeros((len(qs), n_p, n_c + 1))
                 for k in range(1, n_slots + 1):   # ∂/∂x of slot k: T' at depth k, T outside
@@ -319,6 +348,8 @@ class PathSurrogate:
                 # r = −∂l/∂q of the piece in force: (muscles × pieces) @ (pieces × coordinates)
                 arms[s:s + _CHUNK] = -(self._membership.T
                                        @ (dpieces[..., :n_c] * mask[..., None]))
+                if self._segments is not None:   # structural zeros off the spanning set
+                    arms[s:s + _CHUNK] -= self._segment_membership.T @ (seg_g * self._segment_span)
         lengths = lengths.reshape(batch + (n_m,))
         if derivative:
             return lengths, arms.reshape(batch + (n_m, n_c))

@@ -11,9 +11,11 @@ poses where OpenSim is consistent with itself (``consistent``: its computeMoment
 the central difference of its own getLength within 1 mm; where not, OpenSim's two numbers
 contradict r = −∂l/∂q and no surrogate can match both: INCONSISTENT lists how many poses
 that leaves out per muscle, and test_errors_on_all_poses bounds the errors there too).
-Muscles that do not meet the targets with a polynomial of the capped degree have their own
-bound in EXCEPTIONS with the reason; each bound is the achieved error × 1.1 rounded up to
-0.1 mm, so a worse fit fails.
+The surrogate is a polynomial plus the exact lengths of each muscle's straight joint-crossing
+segments (muscle_model.path_kinematics). Muscles that do not meet the targets have their own
+bound in EXCEPTIONS with the reason (wrap-side flips and contact switches on surfaces in the
+shoulder space); each bound is the achieved error × 1.1 rounded up to 0.1 mm, so a worse fit
+fails.
 """
 import json
 from pathlib import Path
@@ -30,45 +32,35 @@ MODELS = ("limblab-monkey-arm", "opensim-arm26", "macaque-arm")
 # (length RMS, length max, moment-arm RMS, moment-arm max), m
 TARGET = (0.5e-3, 2e-3, 1e-3, 3e-3)
 S_BOUND = 10.0  # m, bound on Σ_t |a_t| of every piece (test_moment_arms_are_minus_...)
-_SHOULDER = ("wrapping switches (surfaces the path starts or stops touching, or leaves on the "
-             "other side) along surfaces in the 3-D shoulder space, not at one coordinate's "
-             "value: no split; the polynomial smooths the jumps/kinks, so the moment arm misses "
-             "by up to the kink size near them")
-_ELBOW_AND_SHOULDER = _SHOULDER + " (4-5 spanning coordinates, degree capped at 8-10 by terms)"
-_SEVERAL = (_SHOULDER + "; the largest switches of the model: validation is best at degree 3 "
-            "and higher degrees oscillate between the switches")
-_WRIST = ("moment-arm maximum only, at a few poses: the path's wrapping over the radius' wrist "
-          "tori switches along surfaces in the 4-D elbow-forearm-wrist space (no split)")
+_SHOULDER = ("wrapping switches on the shoulder's wrap ellipsoids (SHOULDER_HUMERUS, THORAX: the "
+             "path flips to their other side, or starts/stops touching them) along surfaces in "
+             "the 3-D shoulder space, not at one coordinate's value: no split; OpenSim's moment "
+             "arm jumps there (tools/opensim/path_switches.py measures it) and the smooth "
+             "polynomial of the path less its exact straight segments misses it by up to about "
+             "half the jump next to the surface")
+_ELBOW_AND_SHOULDER = _SHOULDER + " (4-5 spanning coordinates, degree capped at 8 by terms)"
+_FLIP = ("the path flips to the other side of the SHOULDER_HUMERUS ellipsoid along a surface in "
+         "the 3-D shoulder space: OpenSim's moment arm jumps by 8-15 mm there and its l_MT by "
+         "up to 1 mm (tools/opensim/path_switches.py, 5 worst poses each); the smooth "
+         "polynomial misses by about half the moment-arm jump next to it (no piece by wrap side)")
 # (model, muscle): ((length RMS, length max, moment-arm RMS, moment-arm max) m, reason);
 # comment: achieved on the self-consistent held-out poses, mm
 EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {
-    ("limblab-monkey-arm", "bicep_lh"): ((0.0005, 0.0023, 0.0012, 0.0084), _ELBOW_AND_SHOULDER),  # 0.385 2.059 1.023 7.604 mm
-    ("limblab-monkey-arm", "bicep_sh"): ((0.0005, 0.0034, 0.0012, 0.0109), _ELBOW_AND_SHOULDER),  # 0.467 3.049 1.090 9.873 mm
-    ("limblab-monkey-arm", "coracobrachialis"): ((0.0007, 0.002, 0.0014, 0.0084), _SHOULDER),  # 0.582 1.839 1.213 7.616 mm
-    ("limblab-monkey-arm", "deltoid_ant"): ((0.0005, 0.002, 0.001, 0.0083), _SHOULDER),  # 0.118 0.894 0.582 7.530 mm
-    ("limblab-monkey-arm", "deltoid_med"): ((0.0026, 0.0077, 0.0038, 0.0162), _SEVERAL),  # 2.289 6.965 3.406 14.668 mm
-    ("limblab-monkey-arm", "dorsoepitrochlearis"): ((0.0008, 0.0038, 0.0026, 0.0177), _ELBOW_AND_SHOULDER),  # 0.716 3.423 2.347 16.087 mm
-    ("limblab-monkey-arm", "lat_dorsi_sup"): ((0.0005, 0.002, 0.001, 0.0077), _SHOULDER),  # 0.212 1.202 0.848 6.923 mm
-    ("limblab-monkey-arm", "lat_dorsi_inf"): ((0.0055, 0.0151, 0.0083, 0.0289), _SEVERAL),  # 4.958 13.664 7.544 26.231 mm
-    ("limblab-monkey-arm", "pectoralis_sup"): ((0.0005, 0.002, 0.001, 0.0076), _SHOULDER),  # 0.186 1.256 0.912 6.852 mm
-    ("limblab-monkey-arm", "pectoralis_inf"): ((0.0005, 0.0023, 0.0015, 0.0096), _SHOULDER),  # 0.313 2.004 1.283 8.674 mm
-    ("limblab-monkey-arm", "supraspinatus"): ((0.0005, 0.002, 0.001, 0.0064), _SHOULDER),  # 0.288 1.271 0.990 5.759 mm
-    ("limblab-monkey-arm", "teres_major"): ((0.0005, 0.002, 0.001, 0.0073), _SHOULDER),  # 0.200 1.316 0.888 6.576 mm
-    ("limblab-monkey-arm", "teres_minor"): ((0.0005, 0.002, 0.001, 0.0045), _SHOULDER),  # 0.232 1.461 0.488 4.041 mm
-    ("limblab-monkey-arm", "tricep_lon"): ((0.0005, 0.0023, 0.001, 0.0073), _ELBOW_AND_SHOULDER),  # 0.226 2.037 0.812 6.548 mm
+    ("limblab-monkey-arm", "bicep_lh"): ((0.0005, 0.002, 0.001, 0.0037), _ELBOW_AND_SHOULDER),  # 0.151 0.673 0.291 3.299 mm
+    ("limblab-monkey-arm", "bicep_sh"): ((0.0005, 0.002, 0.001, 0.0038), _ELBOW_AND_SHOULDER),  # 0.155 1.025 0.272 3.384 mm
+    ("limblab-monkey-arm", "coracobrachialis"): ((0.0005, 0.002, 0.001, 0.008), _SHOULDER),  # 0.057 0.667 0.284 7.245 mm
+    ("limblab-monkey-arm", "deltoid_ant"): ((0.0005, 0.002, 0.001, 0.0084), _SHOULDER),  # 0.118 0.897 0.582 7.555 mm
+    ("limblab-monkey-arm", "deltoid_med"): ((0.001, 0.0045, 0.0019, 0.011), _SHOULDER),  # 0.865 4.026 1.646 9.961 mm
+    ("limblab-monkey-arm", "lat_dorsi_inf"): ((0.0005, 0.002, 0.001, 0.0077), _SHOULDER),  # 0.122 1.284 0.301 6.922 mm
+    ("limblab-monkey-arm", "pectoralis_sup"): ((0.0005, 0.002, 0.001, 0.0077), _SHOULDER),  # 0.052 0.516 0.322 6.915 mm
+    ("limblab-monkey-arm", "pectoralis_inf"): ((0.0005, 0.002, 0.001, 0.0081), _SHOULDER),  # 0.041 0.700 0.279 7.358 mm
+    ("limblab-monkey-arm", "supraspinatus"): ((0.0005, 0.002, 0.001, 0.0062), _SHOULDER),  # 0.205 1.176 0.643 5.593 mm
+    ("limblab-monkey-arm", "teres_minor"): ((0.0005, 0.002, 0.001, 0.0045), _SHOULDER),  # 0.219 1.464 0.296 4.086 mm
     # macaque-arm: the limblab paths scaled (models/macaque-arm), sampled over the seed's
     # Table A.1 ranges (shoulder adduction to +90°, 40° more than the .osim's)
-    ("macaque-arm", "bicep_lh"): ((0.0005, 0.002, 0.001, 0.0039), _ELBOW_AND_SHOULDER),  # 0.207 0.876 0.524 3.531 mm
-    ("macaque-arm", "bicep_sh"): ((0.0005, 0.0025, 0.0013, 0.0089), _ELBOW_AND_SHOULDER),  # 0.426 2.247 1.110 8.047 mm
-    ("macaque-arm", "deltoid_ant"): ((0.0005, 0.0021, 0.0011, 0.0071), _SHOULDER),  # 0.304 1.880 0.981 6.401 mm
-    ("macaque-arm", "deltoid_med"): ((0.0005, 0.002, 0.001, 0.0071), _SHOULDER),  # 0.237 1.237 0.833 6.423 mm
-    ("macaque-arm", "dorsoepitrochlearis"): ((0.001, 0.008, 0.0031, 0.0373), _ELBOW_AND_SHOULDER),  # 0.842 7.215 2.802 33.877 mm
-    ("macaque-arm", "ext_carp_rad_brevis"): ((0.0005, 0.002, 0.001, 0.0052), _WRIST),  # 0.034 0.286 0.212 4.713 mm
-    ("macaque-arm", "ext_digitorum"): ((0.0005, 0.002, 0.001, 0.0034), _WRIST),  # 0.037 0.279 0.218 3.035 mm
-    ("macaque-arm", "pectoralis_sup"): ((0.0005, 0.0029, 0.002, 0.0176), _SHOULDER),  # 0.365 2.566 1.815 15.997 mm
-    ("macaque-arm", "pectoralis_inf"): ((0.0005, 0.0038, 0.0025, 0.0262), _SHOULDER),  # 0.387 3.446 2.250 23.816 mm
-    ("macaque-arm", "teres_major"): ((0.0005, 0.0024, 0.0015, 0.0153), _SHOULDER),  # 0.219 2.120 1.288 13.868 mm
-    ("macaque-arm", "tricep_lon"): ((0.0005, 0.0025, 0.0012, 0.0109), _ELBOW_AND_SHOULDER),  # 0.253 2.240 1.076 9.890 mm
+    ("macaque-arm", "deltoid_ant"): ((0.0005, 0.0031, 0.0011, 0.007), _FLIP),  # 0.371 2.755 0.946 6.302 mm
+    ("macaque-arm", "deltoid_med"): ((0.0005, 0.002, 0.001, 0.0068), _FLIP),  # 0.183 0.963 0.709 6.141 mm
+    ("macaque-arm", "pectoralis_sup"): ((0.0005, 0.002, 0.001, 0.008), _FLIP),  # 0.163 1.714 0.469 7.198 mm
 }
 # Held-out poses where OpenSim's computeMomentArm is not the central difference of its own
 # getLength (> 1 mm): wrap-surface solutions whose force direction is not the length's
@@ -104,20 +96,9 @@ INCONSISTENT = {
 # achieved in mm; tricep_lat is compared above elbow_flexion 0.4706 rad only (below it,
 # OpenSim's l_MT is 0.7-1.16 m: TRICEP_LAT_WRAP_FAILURE).
 LENGTH_ALL_POSES = {
-    ("limblab-monkey-arm", "bicep_lh"): (0.0005, 0.0023),  # 0.398 2.059 mm
-    ("limblab-monkey-arm", "bicep_sh"): (0.0005, 0.0034),  # 0.485 3.049 mm
-    ("limblab-monkey-arm", "coracobrachialis"): (0.0007, 0.002),  # 0.582 1.839 mm
-    ("limblab-monkey-arm", "deltoid_med"): (0.0026, 0.0078),  # 2.323 7.079 mm
-    ("limblab-monkey-arm", "dorsoepitrochlearis"): (0.0008, 0.0038),  # 0.716 3.423 mm
-    ("limblab-monkey-arm", "lat_dorsi_inf"): (0.0056, 0.0209),  # 5.000 18.991 mm
-    ("limblab-monkey-arm", "pectoralis_inf"): (0.0005, 0.0023),  # 0.313 2.004 mm
-    ("limblab-monkey-arm", "tricep_lon"): (0.0005, 0.0023),  # 0.281 2.037 mm
-    ("macaque-arm", "bicep_sh"): (0.0005, 0.0025),  # 0.426 2.247 mm
-    ("macaque-arm", "dorsoepitrochlearis"): (0.001, 0.008),  # 0.842 7.215 mm
-    ("macaque-arm", "pectoralis_sup"): (0.0005, 0.0029),  # 0.365 2.566 mm
-    ("macaque-arm", "pectoralis_inf"): (0.0005, 0.0038),  # 0.387 3.446 mm
-    ("macaque-arm", "teres_major"): (0.0005, 0.0024),  # 0.219 2.120 mm
-    ("macaque-arm", "tricep_lon"): (0.0005, 0.0025),  # 0.303 2.240 mm
+    ("limblab-monkey-arm", "deltoid_med"): (0.0011, 0.0045),  # 0.980 4.026 mm
+    ("limblab-monkey-arm", "lat_dorsi_inf"): (0.0005, 0.0133),  # 0.444 12.066 mm
+    ("macaque-arm", "deltoid_ant"): (0.0005, 0.0031),  # 0.371 2.755 mm
 }
 # elbow_flexion (rad) below which OpenSim wraps tricep_lat the wrong way (path_samples scan);
 # macaque-arm is the limblab arm scaled (models/macaque-arm), the failure moves with the scale
@@ -382,3 +363,23 @@ def test_exactly_one_piece_per_muscle_is_in_force(fitted):
             poses.append(q)
     q = np.concatenate(poses)
     np.testing.assert_array_equal(surrogate._piece_mask(q) @ surrogate._membership, 1.0)
+
+
+def test_segment_kinematics_of_a_hinge():
+    """A body turning about z by q (joint at the ground origin): the segment from the ground
+    point (1, 0, 0) to the body point (1, 0, 0) m has length 2 |sin(q/2)| m and gradient
+    cos(q/2) sign(q) (exact to rounding, 1e-12); a second coordinate that moves nothing has
+    gradient 0."""
+    from muscle_model.path_kinematics import SegmentKinematics
+    eye = np.eye(4).tolist()
+    kin = SegmentKinematics({
+        "bodies": [{"name": "link", "parent": -1, "before": eye, "after": eye,
+                    "rotations": [{"axis": [0, 0, 1], "coordinate": 0, "slope": 1.0,
+                                   "offset": 0.0}], "translation": [0, 0, 0]}],
+        "segments": [[-1, [1.0, 0.0, 0.0], 0, [1.0, 0.0, 0.0]]]}, n_coords=2)
+    q = np.array([[0.3, 5.0], [-1.2, 0.0], [2.5, -1.0]])
+    length, grad = kin.lengths_and_gradients(q)
+    np.testing.assert_allclose(length[:, 0], 2 * np.abs(np.sin(q[:, 0] / 2)), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(grad[:, 0, 0], np.cos(q[:, 0] / 2) * np.sign(q[:, 0]),
+                               rtol=0, atol=1e-12)
+    assert np.all(grad[:, 0, 1] == 0.0)

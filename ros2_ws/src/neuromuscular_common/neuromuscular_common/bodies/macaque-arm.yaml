@@ -60,84 +60,84 @@ muscles:
     spinal_row: null
     max_isometric_force: 30.0
     optimal_fibre_length: 0.00807709464746503
-    tendon_slack_length: 0.021311017
+    tendon_slack_length: 0.021299996
     pennation_at_optimal: 0.0
   - name: bicep_lh
     spindle_law: heaviside
     spinal_row: biceps
     max_isometric_force: 129.0
     optimal_fibre_length: 0.046
-    tendon_slack_length: 0.079058447
+    tendon_slack_length: 0.078523713
     pennation_at_optimal: 0.19198621771937624
   - name: bicep_sh
     spindle_law: heaviside
     spinal_row: biceps
     max_isometric_force: 39.0
     optimal_fibre_length: 0.065
-    tendon_slack_length: 0.046630808
+    tendon_slack_length: 0.045946493
     pennation_at_optimal: 0.0
   - name: brachialis
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 66.0
     optimal_fibre_length: 0.044000000000000004
-    tendon_slack_length: 0.019479358
+    tendon_slack_length: 0.019476718
     pennation_at_optimal: 0.0
   - name: brachioradialis
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 54.0
     optimal_fibre_length: 0.085
-    tendon_slack_length: 0.033619204
+    tendon_slack_length: 0.033572088
     pennation_at_optimal: 0.0
   - name: coracobrachialis
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 48.0
     optimal_fibre_length: 0.011000000000000001
-    tendon_slack_length: 0.042074621
+    tendon_slack_length: 0.042008505
     pennation_at_optimal: 0.22689280275926285
   - name: deltoid_ant
     spindle_law: heaviside
     spinal_row: deltoid
     max_isometric_force: 45.0
     optimal_fibre_length: 0.051
-    tendon_slack_length: 0.001319085
+    tendon_slack_length: 0.001538778
     pennation_at_optimal: 0.0
   - name: deltoid_med
     spindle_law: heaviside
     spinal_row: deltoid
     max_isometric_force: 114.0
     optimal_fibre_length: 0.026000000000000002
-    tendon_slack_length: 0.023967678
+    tendon_slack_length: 0.023949946
     pennation_at_optimal: 0.3839724354387525
   - name: deltoid_pos
     spindle_law: heaviside
     spinal_row: deltoid
     max_isometric_force: 33.0
     optimal_fibre_length: 0.044000000000000004
-    tendon_slack_length: 0.023865698
+    tendon_slack_length: 0.023874069
     pennation_at_optimal: 0.0
   - name: dorsoepitrochlearis
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 39.0
     optimal_fibre_length: 0.055
-    tendon_slack_length: 0.037643824
+    tendon_slack_length: 0.03482174
     pennation_at_optimal: 0.0
   - name: ext_carpi_rad_longus
     spindle_law: heaviside
     spinal_row: ext_carpi_radialis
     max_isometric_force: 123.0
     optimal_fibre_length: 0.047
-    tendon_slack_length: 0.092769493
+    tendon_slack_length: 0.092775974
     pennation_at_optimal: 0.0
   - name: ext_carp_rad_brevis
     spindle_law: heaviside
     spinal_row: ext_carpi_radialis
     max_isometric_force: 72.0
     optimal_fibre_length: 0.027000000000000003
-    tendon_slack_length: 0.103546631
+    tendon_slack_length: 0.103563486
     pennation_at_optimal: 0.20943951023931956
   - name: ext_carpi_ulnaris
     spindle_law: heaviside
@@ -165,7 +165,7 @@ muscles:
     spinal_row: null
     max_isometric_force: 30.0
     optimal_fibre_length: 0.0370032838276103
-    tendon_slack_length: 0.044965139
+    tendon_slack_length: 0.044907088
     pennation_at_optimal: 0.10995574
   - name: flex_carpi_radialis
     spindle_law: heaviside
@@ -179,7 +179,7 @@ muscles:
     spinal_row: flex_carpi_ulnaris
     max_isometric_force: 96.0
     optimal_fibre_length: 0.0362965593388659
-    tendon_slack_length: 0.080914696
+    tendon_slack_length: 0.080959479
     pennation_at_optimal: 0.21118484
   - name: flex_digit_profundus
     spindle_law: heaviside
@@ -200,14 +200,14 @@ muscles:
     spinal_row: null
     max_isometric_force: 30.0
     optimal_fibre_length: 0.0226956028598171
-    tendon_slack_length: 0.063256254
+    tendon_slack_length: 0.063331329
     pennation_at_optimal: 0.12095132
   - name: infraspinatus
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 183.0
     optimal_fibre_length: 0.024
-    tendon_slack_length: 0.032009709
+    tendon_slack_length: 0.031929625
     pennation_at_optimal: 0.13962634015954636
   - name: lat_dorsi_sup
     spindle_law: heaviside
@@ -228,7 +228,7 @@ muscles:
     spinal_row: null
     max_isometric_force: 42.0
     optimal_fibre_length: 0.106
-    tendon_slack_length: 0.007099193
+    tendon_slack_length: 0.007047317
     pennation_at_optimal: 0.0
   - name: palmaris_longus
     spindle_law: heaviside
@@ -270,7 +270,7 @@ muscles:
     spinal_row: null
     max_isometric_force: 384.0
     optimal_fibre_length: 0.018000000000000002
-    tendon_slack_length: 0.046378825
+    tendon_slack_length: 0.046312828
     pennation_at_optimal: 0.4188790204786391
   - name: supinator
     spindle_law: heaviside
@@ -284,42 +284,42 @@ muscles:
     spinal_row: null
     max_isometric_force: 111.0
     optimal_fibre_length: 0.028999999999999998
-    tendon_slack_length: 0.038063382
+    tendon_slack_length: 0.038040161
     pennation_at_optimal: 0.13962634015954636
   - name: teres_major
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 93.0
     optimal_fibre_length: 0.045
-    tendon_slack_length: 0.02447503
+    tendon_slack_length: 0.02451013
     pennation_at_optimal: 0.2792526803190927
   - name: teres_minor
     spindle_law: heaviside
     spinal_row: null
     max_isometric_force: 54.0
     optimal_fibre_length: 0.013000000000000001
-    tendon_slack_length: 0.036633516
+    tendon_slack_length: 0.036633111
     pennation_at_optimal: 0.17453292519943295
   - name: tricep_lat
     spindle_law: heaviside
     spinal_row: triceps
     max_isometric_force: 213.0
     optimal_fibre_length: 0.036000000000000004
-    tendon_slack_length: 0.079255252
+    tendon_slack_length: 0.079272374
     pennation_at_optimal: 0.47123889803846897
   - name: tricep_lon
     spindle_law: heaviside
     spinal_row: triceps
     max_isometric_force: 243.0
     optimal_fibre_length: 0.039
-    tendon_slack_length: 0.085727602
+    tendon_slack_length: 0.08564969
     pennation_at_optimal: 0.5061454830783556
   - name: tricep_sho
     spindle_law: heaviside
     spinal_row: triceps
     max_isometric_force: 99.0
     optimal_fibre_length: 0.039
-    tendon_slack_length: 0.051409578
+    tendon_slack_length: 0.05143268
     pennation_at_optimal: 0.4537856055185257
 controllers:
   excitation_pattern:
