@@ -103,9 +103,9 @@ def test_a_body_without_an_osim_model_is_refused() -> None:
 def test_nmloop_report_animation(arm_bag, tmp_path, capsys) -> None:
     """``nmloop report BAG --animation``: a bag outside a run directory (no params/) whose
     joints and muscles two bodies share (macaque-arm and limblab-arm) is an error naming
-    both and asking for --body (exit 1); with --body, arm.gif is written next to the figures."""
+    both and asking for --body (bad input: exit 2); with --body, arm.gif is written next to the figures."""
     out = tmp_path / "figs"
-    assert main(["report", str(arm_bag), "--out", str(out), "--animation"]) == 1
+    assert main(["report", str(arm_bag), "--out", str(out), "--animation"]) == 2
     err = capsys.readouterr().err
     assert "limblab-arm" in err and "macaque-arm" in err and "--body" in err
     assert main(["report", str(arm_bag), "--out", str(out), "--animation", "--fps", "10",
