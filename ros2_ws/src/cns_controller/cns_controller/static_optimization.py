@@ -19,8 +19,24 @@ and the cost of P 2.17 (exponent 2, "as generally recommended", P 2.2.4)
 
 subject to a_lo ≤ a ≤ a_hi. Reserves are penalized like an activation of ρ = τ_res/s
 (OpenSim's reserve-actuator convention: a small optimal torque s makes them expensive) and
-reported. c0 = 0: SLSQP (``scipy.optimize.minimize``), analytic gradients, warm-started; c0 > 0:
-a bounded linear least-squares problem, solved exactly by ``scipy.optimize.lsq_linear``.
+reported.
+
+Solvers. With reserves (s_j > 0) and c0 = 0 the reserves are free variables that appear in
+the equality only, so the equality *defines* them, ρ_j = (b − A a)_j / s_j with
+A = rᵀ diag(F_act), b = τ − rᵀ F_pass, and substituting turns the equality-constrained
+problem into the bounded least squares
+
+    min_a  Σ_m a_m² + Σ_j ((b − A a)_j / s_j)²,   a_lo ≤ a ≤ a_hi
+
+— the same problem, not an approximation of it: every a feasible in one is feasible in the
+other with the same cost, so the minimizers coincide and the torque equality holds to
+rounding (the reserves absorb what the muscles do not produce; their penalty 1/s² is the
+only thing that keeps them small). It is solved exactly by
+:mod:`.box_qp` (semismooth Newton on its m-variable dual; the optimal activations are
+a = clip(Aᵀρ/s, a_lo, a_hi)), warm-started from the previous sample's reserves.
+c0 > 0: the acceleration-penalty form, a bounded least squares in [a, ρ] (ρ unbounded),
+solved by the same routine. No reserves and c0 = 0 (OpenSim's setup, a hard equality with
+nothing to absorb it): SLSQP (``scipy.optimize.minimize``), analytic gradients, warm-started.
 
 OpenSim's StaticOptimization (``use_muscle_physiology`` true) is this problem with c0 = 0, no
 reserves unless the setup adds actuators, the muscles' capacities F_act from
@@ -36,11 +52,13 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import lsq_linear, minimize
+from scipy.optimize import minimize
 
 from muscle_model.hill_mtu import MTUParameters, rigid_tendon_state
 from muscle_model.path_surrogate import PathSurrogate, load_path_surrogate
 from neuromuscular_common.body import Body, BodyError
+
+from .box_qp import solve_box_qp
 
 #: Fields of a body's muscles that parameterize the MTUs (as muscle_model.hill_muscles).
 MTU_FIELDS = ("max_isometric_force", "optimal_fibre_length", "tendon_slack_length",
@@ -153,7 +171,8 @@ def solve_static_optimization(moment_arms: np.ndarray, active: np.ndarray, passi
         required: τ (n_j,), N·m, the torque the actuators must produce (inverse dynamics).
         lower, upper: activation bounds (scalars or (n_m,)).
         reserve_optimal_torque: s (n_j,) N·m per coordinate, or None for no reserves.
-        x0: warm start [a, ρ] (a previous solution's :func:`solution_vector`).
+        x0: warm start [a, ρ] (a previous solution's :func:`solution_vector`; the box QP
+            starts its dual from ρ).
         acceleration_weight: c0 of P 2.17 (0: torque equality; > 0: acceleration penalty,
             needs ``mass_matrix`` M(q) (n_j, n_j)); joint_weights: ω_j (default 1).
     """
@@ -177,10 +196,17 @@ def solve_static_optimization(moment_arms: np.ndarray, active: np.ndarray, passi
         w = np.ones(n_j) if joint_weights is None else np.asarray(joint_weights, dtype=float)
         m_inv = np.linalg.inv(np.asarray(mass_matrix, dtype=float))
         g = np.sqrt(acceleration_weight * w)[:, None] * m_inv
-        design = np.vstack([np.eye(n_m + n_r), g @ a_mat])
-        rhs = np.concatenate([np.zeros(n_m + n_r), g @ b])
-        sol = lsq_linear(design, rhs, bounds=(lo, hi), method="bvls", tol=1e-12)
-        x, ok = sol.x, bool(sol.success)
+        qp = solve_box_qp(g @ a_mat, g @ b, lo, hi)
+        x, ok = qp.x, qp.success
+    elif n_r:
+        if np.any(scale <= 0):
+            raise ValueError("reserve optimal torques must be > 0")
+        # the reserves eliminated: ρ = (b − A a)/s (module doc, "Solvers")
+        a_only = a_mat[:, :n_m]
+        warm = None if x0 is None else np.asarray(x0, dtype=float)[n_m:]   # y = ρ
+        qp = solve_box_qp(a_only / scale[:, None], b / scale, lo[:n_m], hi[:n_m], warm)
+        x = np.concatenate([qp.x, (b - a_only @ qp.x) / scale])
+        ok = qp.success
     else:
         start = np.clip(np.zeros(n_m + n_r) if x0 is None else np.asarray(x0, dtype=float),
                         lo, hi)
