@@ -9,7 +9,9 @@ Outputs, stamped k:
   as α drive (γ drive 0, amplification 1: the spindle path adds no reflex drive, as for
   ``excitation_pattern``); the muscle node integrates them into a_k+1;
 * /cns/reserve_torques — the reserve torque acting over step k (N·m per coordinate: the
-  one the static optimization chose at step k − 1 for t_k, 0 at k = 0); the plant adds it to
+  one the static optimization chose at step k − 1 for t_k; at k = 0 the start reserve that
+  makes the first step follow q̈_exp(0) with the muscles at ``initial_activation``,
+  :mod:`.computed_muscle_control`); the plant adds it to
   the muscle torques (its ``extra_torque_topic``), so the graph's loop is the loop of
   :func:`.computed_muscle_control.simulate_cmc`, and the bag reports it;
 * /cns/filtered_reference — q_exp, q̇_exp, q̈_exp at t_k (what the PD law of P 2.16 tracks).
@@ -85,10 +87,10 @@ class CMCController:
         self.cmc = ComputedMuscleControl(
             plant.rigid_body, MuscleSet.from_body(body), None, self.dt, values["kp"],
             values["kv"], reserve if reserve > 0 else None, *self.tau,
-            acceleration_weight=values["acceleration_weight"])
+            acceleration_weight=values["acceleration_weight"],
+            plant_step=lambda q, qd, tau, t: plant.step(q, qd, tau, self.dt, t))
         self.activation = clamp_activation(
             np.full(len(body.muscle_names), float(values["initial_activation"])), self.tau[2])
-        self._reserve = np.zeros(len(body.joint_names))
 
     def ready(self, stamp_ns: int) -> bool:
         """The reference frames step ``stamp_ns`` needs have all arrived."""
@@ -106,7 +108,7 @@ class CMCController:
             ctrl = self.cmc.step(t, state.position, state.velocity, a)
         except RuntimeError as exc:
             raise ValueError(str(exc)) from None
-        acting, self._reserve = self._reserve, ctrl.reserve_torque
+        acting = ctrl.acting_reserve
         self.activation = activation_step(ctrl.excitation, a, self.dt, *self.tau)
         q, qd, qdd = traj.at(t)
         n = len(ctrl.excitation)

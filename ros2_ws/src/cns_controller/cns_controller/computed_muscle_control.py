@@ -6,8 +6,20 @@ and the muscles' activations a_k:
 1. PD target accelerations (P 2.16), k_p = λ² = 100, k_v = 2λ = 20 (P footnote 14):
    q̈* = q̈_exp(t + T) + k_v (q̇_exp(t) − q̇) + k_p (q_exp(t) − q)   (:func:`pd_target_acceleration`);
 2. the torque the actuators must add at t + T (P 2.15 with the plant's passive torques, P 2.19):
-   τ* = M q̈* + C + G − τ_passive at the state predicted for t + T,
-   q_p = q + T q̇, q̇_p = q̇ + T q̈* (first order; the feedback absorbs the O(T²) error);
+   τ* = M q̈* + C + G − τ_passive at the state (q_p, q̇_p) predicted for t + T. The torque that
+   acts over the step from t to t + T is already fixed — the muscles at a_k in the current
+   state plus the reserve chosen one step earlier — so, given the plant's step
+   (``plant_step``), the prediction is one step of the plant itself under that torque
+   (the muscles' rigid-tendon torque rᵀ(a_k F_act + F_pass) at (q, q̇)). Without it:
+   q_p = q + T q̇, q̇_p = q̇ + T q̈* (first order: it assumes q̈* was reached over the step).
+   Why the plant step: the muscle forces fall with the shortening velocity (f_V), a damping
+   D = Σ_m F_act,m f_V'/v_max r r ᵀ that the lock-step exchange applies explicitly (held over
+   each step). A velocity error δ at t + T becomes a torque error −D δ over the next step,
+   δ ← (I − T M⁻¹ D) δ: on the macaque arm (hand and forearm inertias ~1e-5 kg m²) the
+   eigenvalues of T M⁻¹ D reach 3–7 at full activation (> 2: the error grows and alternates
+   step to step). Predicting t + T from the torque actually applied removes δ (to the
+   integrator's O(T²)), so the static optimization's forces are those the muscles will
+   produce;
 3. static optimization (P 2.17–2.18, :mod:`.static_optimization`) for the activations a_k+1
    at t + T: the muscles' rigid-tendon forces at (q_p, q̇_p), f_V at a_k (Thelen's f_V depends
    on a; linearized at the current value), passive fibre forces included — the forward
@@ -19,6 +31,13 @@ and the muscles' activations a_k:
    a_k+1 = clip(a_k + Δt (u − â_k)/τ(u, â_k), a_min, 1)): :func:`excitation_for_activation`
    gives the u that lands on a_k+1 exactly.
 
+Step 0 has no earlier step to have chosen its reserve: its reserve is the start reserve
+τ(q, q̇, q̈_exp(0)) − τ_muscle(a_0) (muscles at a_0 in the initial state), so the first step
+follows the reference whatever a_0 is (the graph starts every muscle at one scalar
+``initial_activation``; on the macaque arm a step without it kicks the forearm, inertia
+1.5e-5 kg m², to 7 rad/s). It is reported like every reserve. The prediction of 2 uses the
+rigid-tendon force law; with elastic tendons in the muscle model it is approximate.
+
 The forward simulation (P 2.19) then applies the muscle torques of a_k+1 and the reserve
 torques over the next step; :func:`simulate_cmc` runs this loop in process with the body's
 own plant (``arm_dynamics.plants.build_plant``) and muscles (``muscle_model`` kind
@@ -29,7 +48,7 @@ Units: rad, rad/s, rad/s², N·m, s; arrays in the body's joint / muscle order.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -103,7 +122,8 @@ class CMCStep:
     """One control step: excitation u_k and what it was computed from (body orders).
 
     target_activation a_k+1, target_acceleration q̈*, required_torque τ* (N·m), muscle_torque
-    and reserve_torque (N·m) of the static optimization at t + T.
+    and reserve_torque (N·m) of the static optimization at t + T; acting_reserve: the reserve
+    that acts over step k (the one chosen at k − 1; at k = 0 the start reserve, module doc).
     """
 
     excitation: np.ndarray
@@ -112,6 +132,7 @@ class CMCStep:
     required_torque: np.ndarray
     muscle_torque: np.ndarray
     reserve_torque: np.ndarray
+    acting_reserve: np.ndarray
 
 
 class ComputedMuscleControl:
@@ -121,14 +142,18 @@ class ComputedMuscleControl:
     what the plant adds); ``muscles``: the body's MTUs (:class:`.static_optimization.MuscleSet`);
     ``reference``: q_exp(t) (:class:`.inverse_dynamics.JointTrajectory`); ``dt``: the exchange
     step = control interval T, s; ``reserve_optimal_torque``: s per coordinate, N·m (None: no
-    reserves); ``acceleration_weight``: c0 of P 2.17 (0: the torque equality).
+    reserves); ``acceleration_weight``: c0 of P 2.17 (0: the torque equality);
+    ``plant_step``: (q, q̇, τ, t) → (q, q̇) one step T of the plant under τ held (the module
+    doc, 2; None: the first-order prediction).
     """
 
     def __init__(self, rigid_body: Any, muscles: MuscleSet, reference: JointTrajectory,
                  dt: float, kp: float = POSITION_GAIN, kv: float = VELOCITY_GAIN,
                  reserve_optimal_torque: float | None = RESERVE_OPTIMAL_TORQUE,
                  tau_act: float = TAU_ACTIVATION, tau_deact: float = TAU_DEACTIVATION,
-                 a_min: float = MIN_ACTIVATION, acceleration_weight: float = 0.0) -> None:
+                 a_min: float = MIN_ACTIVATION, acceleration_weight: float = 0.0,
+                 plant_step: Callable[[np.ndarray, np.ndarray, np.ndarray, float],
+                                      tuple[np.ndarray, np.ndarray]] | None = None) -> None:
         if dt <= 0:
             raise ValueError(f"control interval {dt} must be > 0")
         self.rb, self.muscles, self.reference = rigid_body, muscles, reference
@@ -139,10 +164,19 @@ class ComputedMuscleControl:
         self.tau_act, self.tau_deact, self.a_min = tau_act, tau_deact, a_min
         self.acceleration_weight = float(acceleration_weight)
         self._x0: np.ndarray | None = None
+        self.plant_step = plant_step
+        self._acting_reserve = np.zeros(n_j)   # the reserve acting over the current step
+        self._first = True
 
     def required_torque(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """τ = M q̈ + C + G − τ_passive(q, q̇): what muscles and reserves add (P 2.15, 2.19)."""
         return inverse_dynamics(self.rb, q, qd, qdd) - passive_torques(q, qd, self.rb.passive)
+
+    def muscle_torque(self, q: np.ndarray, qd: np.ndarray, activation: np.ndarray) -> np.ndarray:
+        """rᵀ (a F_act + F_pass), N·m: the rigid-tendon MTUs' joint torques at (q, q̇), a."""
+        l_mt, v_mt, r = self.muscles.geometry(q, qd)
+        f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, activation, True)
+        return r.T @ (np.asarray(activation, dtype=float) * f_act + f_pass)
 
     def static_activation(self, q: np.ndarray) -> np.ndarray:
         """Activations that hold pose q at rest (SO at q̇ = q̈ = 0), e.g. a(0) of a run."""
@@ -159,7 +193,17 @@ class ComputedMuscleControl:
         q_ref, qd_ref, _ = self.reference.at(t)
         qdd_next = self.reference.at(t + self.dt)[2]
         qdd_star = pd_target_acceleration(q_ref, qd_ref, qdd_next, q, qd, self.kp, self.kv)
-        q_p, qd_p = q + self.dt * qd, qd + self.dt * qdd_star
+        if self._first:
+            self._first = False
+            if self.reserve is not None:   # start reserve: step 0 as the CMC wants it
+                self._acting_reserve = (self.required_torque(q, qd, self.reference.at(t)[2])
+                                        - self.muscle_torque(q, qd, activation))
+        acting = self._acting_reserve
+        if self.plant_step is None:
+            q_p, qd_p = q + self.dt * qd, qd + self.dt * qdd_star
+        else:
+            q_p, qd_p = self.plant_step(q, qd, self.muscle_torque(q, qd, activation)
+                                        + self._acting_reserve, t)
         tau = self.required_torque(q_p, qd_p, qdd_star)
         l_mt, v_mt, r = self.muscles.geometry(q_p, qd_p)
         f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, activation, True)
@@ -172,9 +216,11 @@ class ComputedMuscleControl:
             raise RuntimeError(f"CMC at t = {t:.4f} s: static optimization failed (torque "
                                f"residual {so.residual.tolist()} N m); allow reserves")
         self._x0 = solution_vector(so, self.reserve)
+        self._acting_reserve = so.reserve_torque
         u = excitation_for_activation(so.activation, activation, self.dt, self.tau_act,
                                       self.tau_deact, self.a_min)
-        return CMCStep(u, so.activation, qdd_star, tau, so.muscle_torque, so.reserve_torque)
+        return CMCStep(u, so.activation, qdd_star, tau, so.muscle_torque, so.reserve_torque,
+                       acting)
 
 
 @dataclass(frozen=True)
@@ -217,13 +263,14 @@ def simulate_cmc(body: Body | str, reference: JointTrajectory, duration: float,
     cmc = ComputedMuscleControl(plant.rigid_body, MuscleSet.from_body(body), reference, step_size,
                                 tau_act=mvalues["activation_time_constant"],
                                 tau_deact=mvalues["deactivation_time_constant"],
-                                a_min=mvalues["min_activation"], **cmc_options)
+                                a_min=mvalues["min_activation"],
+                                plant_step=lambda q, qd, tau, t: plant.step(q, qd, tau,
+                                                                            step_size, t),
+                                **cmc_options)
     q, qd, _ = reference.at(0.0)
     q, qd = plant.initial_state(q, qd)
     muscles.activation = clamp_activation(cmc.static_activation(q), cmc.a_min)
     steps = int(round(duration / step_size))
-    n_j = len(q)
-    reserve = np.zeros(n_j) if cmc.reserve is None else np.zeros(n_j)
     rec: dict[str, list] = {k: [] for k in ("time", "position", "velocity", "reference_position",
                                             "activation", "excitation", "muscle_torque",
                                             "reserve_torque")}
@@ -232,6 +279,7 @@ def simulate_cmc(body: Body | str, reference: JointTrajectory, duration: float,
         muscles.kinematics(q, qd)
         a = muscles.activation.copy()
         ctrl = cmc.step(t, q, qd, a)
+        reserve = ctrl.acting_reserve
         out = muscles.forces(ctrl.excitation, np.zeros_like(a), np.zeros_like(a))
         for key, value in (("time", t), ("position", q), ("velocity", qd),
                            ("reference_position", reference.at(t)[0]), ("activation", a),
@@ -240,7 +288,6 @@ def simulate_cmc(body: Body | str, reference: JointTrajectory, duration: float,
             rec[key].append(np.array(value, dtype=float))
         if k < steps:
             q, qd = plant.step(q, qd, out.joint_torque + reserve, step_size, t)
-            reserve = ctrl.reserve_torque
     return CMCRun(*(np.array(rec[f]) for f in ("time", "position", "velocity",
                                                "reference_position", "activation", "excitation",
                                                "muscle_torque", "reserve_torque")))
