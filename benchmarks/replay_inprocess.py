@@ -1,10 +1,11 @@
 """In-process replay of a marker bag: wall time and the CMC acceptance figures.
 
-    .venv/bin/python benchmarks/replay_inprocess.py mocap-replay-macaque [DURATION_S]
+    .venv/bin/python benchmarks/replay_inprocess.py SCENARIO [DURATION_S|bag] [MARKER_BAG]
 
 Prints the load and run wall times, the per-step cost, q¹ − q⁰ RMS per joint (deg; q⁰ the IK
 frames interpolated onto the steps), reserve and muscle torque RMS per joint and their ratio,
-and the activation range (benchmarks/README.md, "Replay of a marker bag").
+(also from step 1 on: step 0's start reserve excluded), and the activation range
+(benchmarks/README.md, "Replay of a marker bag").
 """
 from __future__ import annotations
 
@@ -22,10 +23,10 @@ def rms(x: np.ndarray) -> np.ndarray:
     return np.sqrt(np.mean(np.asarray(x) ** 2, axis=0))
 
 
-def main(name: str, duration: float | None = None) -> None:
+def main(name: str, duration: float | None = None, bag: str | None = None) -> None:
     np.set_printoptions(precision=3, suppress=True, linewidth=200)
     t0 = time.perf_counter()
-    s = load_scenario(name)
+    s = load_scenario(name, markers_bag=bag)
     load = time.perf_counter() - t0
     if duration is not None:
         s.parameters[PLANT]["duration"] = duration
@@ -44,8 +45,11 @@ def main(name: str, duration: float | None = None) -> None:
     print("q1 - q0 RMS (deg)", np.rad2deg(rms(q1.position - q0s)))
     print("reserve RMS (N m)", rms(res), "\nmuscle RMS (N m) ", rms(mus))
     print("reserve / muscle ", rms(res) / rms(mus))
+    print("  from step 1 on ", rms(res[1:]) / rms(mus[1:]))
     print(f"activations in [{a.min():.4f}, {a.max():.4f}]")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], float(sys.argv[2]) if len(sys.argv) > 2 else None)
+    span = sys.argv[2] if len(sys.argv) > 2 else "bag"
+    main(sys.argv[1], None if span == "bag" else float(span),
+         sys.argv[3] if len(sys.argv) > 3 else None)

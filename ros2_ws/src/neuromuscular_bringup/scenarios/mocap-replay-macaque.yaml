@@ -19,6 +19,9 @@ parameters:
     initial_activation: 0.02
   cns_controller:
     initial_activation: 0.02
+    # reserves 10x dearer than arm26's 0.1 N m: the macaque forearm's muscles produce only
+    # ~0.01-0.5 N m, and at 0.1 a reserve was cheaper than a pronator (benchmarks/README.md)
+    reserve_optimal_torque: 0.01
 default_case: 1
 cases:
   1:
