@@ -44,7 +44,11 @@ Tendon (parameter ``tendon``):
   R(l_min) ≤ 0 (tendon slack at l_min) the fibre stays at l_min (P 2.10). l_MT,k+1 is not known
   yet when ``forces`` runs (the next ``kinematics`` call brings it): it is extrapolated,
   l_MT,k+1 ≈ l_MT,k + Δt v_MT,k (an input, not a state: the error is O(Δt²) and is not
-  integrated; the forces of step k+1 use the true l_MT,k+1). Deterministic, no wall clock.
+  integrated), and when the true l_MT,k+1 arrives (the next ``kinematics`` call) the root is
+  moved to it to first order, l_M,k+1 += (dl/dl_MT)(l_MT,k+1 − l_MT,extrapolated) with
+  dl/dl_MT = −(∂R/∂l_MT)/(∂R/∂l) at the root (∂R/∂l_MT = f_T'/l_s): without it a stiff tendon
+  (l_s of 1 mm: ~10⁶ N/m) turns the extrapolation's error, Δt² q̈ r, into a force error of
+  the order of F_max, which rings above a 1 ms step. Deterministic, no wall clock.
 * ``auto``: per muscle, rigid where :func:`.hill_mtu.tendon_is_rigid` holds (the tendon's
   stretch at F_max moves the fibre by ≤ 1 % of l_opt: l_s/l_opt ≤ 0.20 Millard, 0.25 Thelen),
   elastic otherwise.
@@ -103,20 +107,11 @@ def backward_euler_residual(l_mt: np.ndarray, fibre_length: np.ndarray,
     return (tendon_force(l_mt, l, params, c) - f_m * cos_a) / params.max_isometric_force
 
 
-def backward_euler_residual_and_slope(l_mt: np.ndarray, fibre_length: np.ndarray,
-                                      previous_fibre_length: np.ndarray, activation: np.ndarray,
-                                      dt: float, params: MTUParameters
-                                      ) -> tuple[np.ndarray, np.ndarray]:
-    """R(l)/F_max of :func:`backward_euler_residual` and its derivative dR/dl /F_max (1/m).
-
-    With l̃ = l/l_opt, ṽ = (l − l_prev)/(Δt v_max l_opt), l_T = l_MT − l cos α and
-    (constant height h) d(l cos α)/dl = 1/cos α, d cos α/dl = sin²α/(l cos α):
-
-        R  = f_T(l_T/l_s) − g cos α,     g = a f_L(l̃) f_V(ṽ, a) + f_PE(l̃)
-        R' = −f_T'/(l_s cos α) − g' cos α − g sin²α/(l cos α),
-        g' = (a f_L' f_V + f_PE')/l_opt + a f_L f_V'/(Δt v_max l_opt).
-
-    Valid for l above the pennation cap (l > h/sin α_max, which l ≥ l_min guarantees)."""
+def _backward_euler_terms(l_mt: np.ndarray, fibre_length: np.ndarray,
+                          previous_fibre_length: np.ndarray, activation: np.ndarray, dt: float,
+                          params: MTUParameters) -> tuple[np.ndarray, ...]:
+    """R(l)/F_max, dR/dl /F_max (1/m) and ∂R/∂l_MT /F_max = f_T'/l_s (1/m) at l (see
+    :func:`backward_euler_residual_and_slope` for the equations)."""
     c = params.curves
     l = np.asarray(fibre_length, dtype=float)
     a = np.asarray(activation, dtype=float)
@@ -134,6 +129,25 @@ def backward_euler_residual_and_slope(l_mt: np.ndarray, fibre_length: np.ndarray
     residual = f_t - g * cos_a
     slope = (-df_t / (params.tendon_slack_length * cos_a)
              - dg * cos_a - g * sin_a ** 2 / (l * cos_a))
+    return residual, slope, df_t / params.tendon_slack_length
+
+
+def backward_euler_residual_and_slope(l_mt: np.ndarray, fibre_length: np.ndarray,
+                                      previous_fibre_length: np.ndarray, activation: np.ndarray,
+                                      dt: float, params: MTUParameters
+                                      ) -> tuple[np.ndarray, np.ndarray]:
+    """R(l)/F_max of :func:`backward_euler_residual` and its derivative dR/dl /F_max (1/m).
+
+    With l̃ = l/l_opt, ṽ = (l − l_prev)/(Δt v_max l_opt), l_T = l_MT − l cos α and
+    (constant height h) d(l cos α)/dl = 1/cos α, d cos α/dl = sin²α/(l cos α):
+
+        R  = f_T(l_T/l_s) − g cos α,     g = a f_L(l̃) f_V(ṽ, a) + f_PE(l̃)
+        R' = −f_T'/(l_s cos α) − g' cos α − g sin²α/(l cos α),
+        g' = (a f_L' f_V + f_PE')/l_opt + a f_L f_V'/(Δt v_max l_opt).
+
+    Valid for l above the pennation cap (l > h/sin α_max, which l ≥ l_min guarantees)."""
+    residual, slope, _ = _backward_euler_terms(l_mt, fibre_length, previous_fibre_length,
+                                               activation, dt, params)
     return residual, slope
 
 
@@ -253,6 +267,9 @@ class HillMuscles:
         self._velocity_before = np.zeros(len(self._elastic_index))
         self._step: tuple | None = None
         self._pending: tuple | None = None     # (u, l_MT, v_MT) of a step not yet advanced
+        #: (l_MT,k+1 extrapolated, dl_M,k+1/dl_MT,k+1, l_M,k) of the last backward-Euler step,
+        #: until the true l_MT,k+1 corrects it (:meth:`kinematics`)
+        self._correction: tuple | None = None
 
     def _fibre(self, l_mt: np.ndarray, v_mt: np.ndarray, a: np.ndarray):
         """Per muscle: fibre length and velocity of the current state and the force F_T."""
@@ -282,6 +299,8 @@ class HillMuscles:
             ei = self._elastic_index
             self.fibre_length = equilibrium_fibre_length(l_mt[ei], self.activation[ei],
                                                          self._elastic_params)
+        if self._correction is not None:
+            self._correct_fibre_length(l_mt[self._elastic_index])
         # the step's fibre state and force: the state (a_k, l_M,k) does not change before
         # forces(), which reuses them
         l_m, v_m, f_t = self._fibre(l_mt, v_mt, self.activation)
@@ -326,9 +345,27 @@ class HillMuscles:
                                               self.activation[ei], self.dt,
                                               self._elastic_params,
                                               2.0 * self.fibre_velocity - self._velocity_before)
+            # the root's sensitivity to l_MT,k+1, dl/dl_MT = −(∂R/∂l_MT)/(∂R/∂l), for the
+            # correction to the true l_MT,k+1 (module doc)
+            _, slope, dr_dlmt = _backward_euler_terms(l_mt_next, new, self.fibre_length,
+                                                      self.activation[ei], self.dt,
+                                                      self._elastic_params)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                sensitivity = np.where(slope < 0.0, -dr_dlmt / slope, 0.0)
+            self._correction = (l_mt_next, sensitivity, self.fibre_length)
             self._velocity_before = self.fibre_velocity
             self.fibre_velocity = (new - self.fibre_length) / self.dt
             self.fibre_length = new
+
+    def _correct_fibre_length(self, l_mt: np.ndarray) -> None:
+        """l_M,k+1 of the backward-Euler step taken at the extrapolated l_MT,k+1, moved to the
+        true one to first order: l_M += (dl/dl_MT)(l_MT,k+1 − l_MT,extrapolated), at least
+        l_min (module doc); the fibre velocity of the step follows."""
+        predicted, sensitivity, before = self._correction
+        self._correction = None
+        self.fibre_length = np.maximum(self.fibre_length + sensitivity * (l_mt - predicted),
+                                       self._elastic_params.minimum_fibre_length)
+        self.fibre_velocity = (self.fibre_length - before) / self.dt
 
 
 HILL_MTU = ModelKind({
