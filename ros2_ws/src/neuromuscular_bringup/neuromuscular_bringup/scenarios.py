@@ -213,8 +213,6 @@ def _scenario_parameters(data: dict, path: Path, specs: list[NodeSpec], body_ref
     nodes = set(params)
     params[PLANT]["torque_topic"] = (topics.MUSCLE_JOINT_TORQUES
                                      if ROLES["muscles"].node in nodes else topics.CNS_JOINT_TORQUES)
-    if ROLES["sensors"].node in nodes:
-        params[ROLES["sensors"].node]["step_size"] = data["step_size"]
     if CNS in nodes:
         params[CNS].update(controller=controller,
                            reference_source=data.get("reference_source", "generator"))
@@ -255,6 +253,7 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
             if node not in params:
                 raise ScenarioError(f"{where}: unknown node {node!r}; nodes: {sorted(params)}")
             params[node].update(values or {})
+    _follow_exchange_step(params, body)
     scenario = Scenario(path.stem, case, str(cases[case].get("description", "")), body,
                         controller, specs, params, {}, path, tuple(cases))
     _check_consistency(scenario)
@@ -267,12 +266,30 @@ _DELAY_PARAMETERS = ("conduction_delay", "ia_conduction_delay", "ii_conduction_d
                      "ib_conduction_delay", "stretch_reflex_central_delay")
 
 
+def _follow_exchange_step(params: dict[str, dict[str, Any]], body: Any) -> None:
+    """The nodes that integrate or delay in steps (the spindle node's delay lines, a muscle
+    kind with a ``step_size``: hill_mtu's activation and fibre states) take the plant's
+    exchange step unless a layer set theirs (then it must be equal: _check_consistency)."""
+    from muscle_model.muscles import muscle_parameters
+
+    step = params[PLANT]["step_size"]
+    sensors, muscles = ROLES["sensors"].node, ROLES["muscles"].node
+    if sensors in params:
+        params[sensors].setdefault("step_size", step)
+    if muscles in params and "step_size" in muscle_parameters(body):
+        params[muscles].setdefault("step_size", step)
+
+
 def _check_consistency(s: Scenario) -> None:
     """Cross-node checks a single node cannot make."""
     plant = s.parameters[PLANT]
     spindle = s.parameters.get(ROLES["sensors"].node, {})
     if "step_size" in spindle and abs(float(spindle["step_size"]) - float(plant["step_size"])) > 1e-12:
         raise ScenarioError(f"spindle_reflex.step_size = {spindle['step_size']} differs from "
+                            f"arm_dynamics.step_size = {plant['step_size']}")
+    muscles = s.parameters.get(ROLES["muscles"].node, {})
+    if "step_size" in muscles and abs(float(muscles["step_size"]) - float(plant["step_size"])) > 1e-12:
+        raise ScenarioError(f"muscle_model.step_size = {muscles['step_size']} differs from "
                             f"arm_dynamics.step_size = {plant['step_size']}")
     for name in _DELAY_PARAMETERS:
         delay = float(spindle.get(name, 0.0))
