@@ -16,7 +16,7 @@ from neuromuscular_common.node_runtime import run
 from neuromuscular_common.body import load_body
 from neuromuscular_common.parameters import declare_all
 from neuromuscular_common.qos import lockstep_qos
-from neuromuscular_common.stamped_array import from_message, to_message
+from neuromuscular_common.stamped_array import ArrayMessage, from_message
 
 from .segments import MAPPER_PARAMETERS, segment_map_for
 
@@ -32,6 +32,7 @@ class MapperNode(Node):
         self.error: str | None = None
         qos = lockstep_qos()
         self.pub = self.create_publisher(Float64MultiArray, topics.SPINAL_ACTIVITY, qos)
+        self.msg: ArrayMessage | None = None     # made on the first step (the rates' fields)
         self.create_subscription(Float64MultiArray, topics.AFFERENT_RATES, self._on_rates, qos)
 
     def _on_rates(self, msg: Float64MultiArray) -> None:
@@ -41,7 +42,9 @@ class MapperNode(Node):
                           f"the body's {list(self.map.muscle_names)}")
             return
         activity = self.map.activity_table(rates.values)
-        self.pub.publish(to_message(rates.stamp_ns, self.map.segments, rates.fields, activity))
+        if self.msg is None or self.msg.fields != rates.fields:
+            self.msg = ArrayMessage(self.map.segments, rates.fields)
+        self.pub.publish(self.msg.fill(rates.stamp_ns, activity))
 
 
 def main(args=None) -> None:

@@ -20,7 +20,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
-from neuromuscular_common.joint_state import from_joint_state, set_time, to_joint_state
+from neuromuscular_common.joint_state import JointStateMessage, from_joint_state, set_time
 from neuromuscular_common.lockstep import LockstepBarrier, Participant
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.body import load_body
@@ -60,6 +60,9 @@ class PlantNode(Node):
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos)
         self.state_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos)
         self.progress_pub = self.create_publisher(Float64MultiArray, topics.PLANT_PROGRESS, qos)
+        # one message per publisher, refilled every step (the joint names are set once)
+        self.state_msg = JointStateMessage(self.joint_names)
+        self.clock_msg = Clock()
         participants = [Participant.parse(s) for s in p["lockstep_participants"] if s]
         if p["mode"] == "free_running":
             participants = []
@@ -108,11 +111,12 @@ class PlantNode(Node):
     # -- stepping -------------------------------------------------------------------------
     def _publish_state(self) -> None:
         stamp_ns = self.step * self.dt_ns
-        clock = Clock()
-        set_time(clock.clock, stamp_ns)
-        self.clock_pub.publish(clock)
         effort = self.plant.joint_effort(stamp_ns * 1e-9, self.q, self.qd, self.applied_torque)
-        self.state_pub.publish(to_joint_state(stamp_ns, self.joint_names, self.q, self.qd, effort))
+        self.state_pub.publish(self.state_msg.fill(stamp_ns, self.q, self.qd, effort))
+        # /clock after the state: no node of the lock-step loop reads it (they take the sim
+        # time from their inputs' stamps), so it stays off the step's critical path
+        set_time(self.clock_msg.clock, stamp_ns)
+        self.clock_pub.publish(self.clock_msg)
         self._last_progress_wall = time.monotonic()
         if self._progress_steps and self.step % self._progress_steps == 0:
             self._report_progress()

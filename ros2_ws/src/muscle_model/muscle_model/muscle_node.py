@@ -14,12 +14,12 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
-from neuromuscular_common.joint_state import from_joint_state, to_joint_state
+from neuromuscular_common.joint_state import JointStateMessage, from_joint_state
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.body import load_body
 from neuromuscular_common.parameters import declare_all
 from neuromuscular_common.qos import lockstep_qos
-from neuromuscular_common.stamped_array import from_message, to_message
+from neuromuscular_common.stamped_array import ArrayMessage, from_message
 from neuromuscular_common.step_sync import StepAssembler
 
 from .muscles import (KINEMATICS_FIELDS, MUSCLE_NODE_PARAMETERS, STATE_FIELDS, build_muscles,
@@ -36,6 +36,10 @@ class MuscleNode(Node):
         self.kinematics_pub = self.create_publisher(Float64MultiArray, topics.MUSCLE_KINEMATICS, qos)
         self.state_pub = self.create_publisher(Float64MultiArray, topics.MUSCLE_STATE, qos)
         self.torque_pub = self.create_publisher(JointState, topics.MUSCLE_JOINT_TORQUES, qos)
+        # one message per publisher, refilled every step (names and labels are set once)
+        self.kinematics_msg = ArrayMessage(self.model.muscle_names, KINEMATICS_FIELDS)
+        self.state_msg = ArrayMessage(self.model.muscle_names, STATE_FIELDS)
+        self.torque_msg = JointStateMessage(self.model.joint_names)
         self.joints = StepAssembler([topics.JOINT_STATES], self._on_joint_state)
         self.drive = StepAssembler([topics.REFLEX_DRIVE, topics.CNS_COMMAND, "kinematics"],
                                    self._on_drive)
@@ -63,16 +67,13 @@ class MuscleNode(Node):
                           f"muscle model's {list(self.model.joint_names)}")
             return
         table = kinematics_table(self.model, sample)
-        self.kinematics_pub.publish(to_message(stamp_ns, self.model.muscle_names,
-                                               KINEMATICS_FIELDS, table))
+        self.kinematics_pub.publish(self.kinematics_msg.fill(stamp_ns, table))
         self.drive.add("kinematics", stamp_ns, None)
 
     def _on_drive(self, stamp_ns: int, inputs: dict) -> None:
         out = forces_from(self.model, inputs[topics.CNS_COMMAND], inputs[topics.REFLEX_DRIVE])
-        self.state_pub.publish(to_message(stamp_ns, self.model.muscle_names, STATE_FIELDS,
-                                          out.state()))
-        self.torque_pub.publish(to_joint_state(stamp_ns, self.model.joint_names,
-                                               effort=out.joint_torque))
+        self.state_pub.publish(self.state_msg.fill(stamp_ns, out.state()))
+        self.torque_pub.publish(self.torque_msg.fill(stamp_ns, effort=out.joint_torque))
         # a kind whose state update is separate (hill_mtu) makes it now, while the plant steps
         advance = getattr(self.model, "advance", None)
         if advance is not None:

@@ -75,3 +75,20 @@ def from_joint_state(msg: Any, topic: str = "?") -> JointSample:
 
     return JointSample(time_to_ns(msg.header.stamp), names, arr(msg.position, "position"),
                        arr(msg.velocity, "velocity"), arr(msg.effort, "effort"))
+
+
+class JointStateMessage:
+    """One reusable ``sensor_msgs/JointState`` for a publisher of fixed joint names: the names
+    are set once, :meth:`fill` replaces the stamp and the arrays (the message equals
+    :func:`to_joint_state`'s; rclpy serializes on ``publish``, so it can be refilled)."""
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self.msg = to_joint_state(0, names)
+
+    def fill(self, stamp_ns: int, position: Sequence[float] = (), velocity: Sequence[float] = (),
+             effort: Sequence[float] = ()) -> Any:
+        set_time(self.msg.header.stamp, stamp_ns)
+        self.msg.position = _doubles(position)
+        self.msg.velocity = _doubles(velocity)
+        self.msg.effort = _doubles(effort)
+        return self.msg

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import topics
 from .joint_state import to_joint_state
-from .stamped_array import to_message
+from .stamped_array import ArrayMessage, to_message
 
 
 @dataclass(frozen=True)
@@ -61,9 +61,15 @@ class OutputPublishers:
             o.topic: node.create_publisher(
                 JointState if o.type == topics.JOINT_STATE_TYPE else Float64MultiArray, o.topic, qos)
             for o in outputs}
+        # array outputs: one message per publisher, refilled every step (labels set once)
+        self.messages = {o.topic: ArrayMessage(o.entities, o.fields) for o in outputs
+                         if o.type != topics.JOINT_STATE_TYPE}
 
     def publish(self, stamp_ns: int, values: Mapping[str, Any]) -> None:
         """Publish every output present in ``values`` (topic → value) for step ``stamp_ns``."""
         for topic, value in values.items():
-            self.publishers[topic].publish(
-                to_output_message(self.outputs[topic], stamp_ns, value, self.joint_names))
+            if topic in self.messages:
+                msg = self.messages[topic].fill(stamp_ns, np.atleast_2d(value))
+            else:
+                msg = to_output_message(self.outputs[topic], stamp_ns, value, self.joint_names)
+            self.publishers[topic].publish(msg)

@@ -138,3 +138,22 @@ def from_message(msg: Any, topic: str = "?") -> StampedArray:
         raise ValueError(f"{topic}: layout labels {dims[0].label!r}/{dims[1].label!r} do not "
                          f"match sizes {n}x{m}")
     return StampedArray(seconds_to_ns(data[0]), entities, fields, data[1:].reshape(n, m))
+
+
+class ArrayMessage:
+    """One reusable ``Float64MultiArray`` for a publisher whose entities and fields never
+    change: the layout (the labels) is filled once, :meth:`fill` replaces the stamp and the
+    values only. The message equals :func:`to_message`'s for the same arguments; rclpy
+    serializes on ``publish``, so the object can be refilled for the next step."""
+
+    def __init__(self, entities: Sequence[str], fields: Sequence[str]) -> None:
+        self.fields = tuple(fields)
+        self.shape = (len(entities), len(fields))
+        self.msg = to_message(0, entities, fields, np.zeros(self.shape))
+
+    def fill(self, stamp_ns: int, values: np.ndarray) -> Any:
+        values = np.asarray(values, dtype=np.float64)
+        if values.shape != self.shape:
+            raise ValueError(f"values have shape {values.shape}, expected {self.shape}")
+        self.msg.data = _stamped_data(stamp_ns, values)
+        return self.msg

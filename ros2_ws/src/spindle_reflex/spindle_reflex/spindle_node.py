@@ -16,7 +16,7 @@ from neuromuscular_common.node_runtime import run
 from neuromuscular_common.body import load_body
 from neuromuscular_common.parameters import declare_all
 from neuromuscular_common.qos import lockstep_qos
-from neuromuscular_common.stamped_array import from_message, to_message
+from neuromuscular_common.stamped_array import ArrayMessage, from_message
 from neuromuscular_common.step_sync import StepAssembler
 
 from .sensors import (DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensors, afferents_from,
@@ -35,6 +35,9 @@ class SpindleNode(Node):
         qos = lockstep_qos()
         self.drive_pub = self.create_publisher(Float64MultiArray, topics.REFLEX_DRIVE, qos)
         self.rates_pub = self.create_publisher(Float64MultiArray, topics.AFFERENT_RATES, qos)
+        # one message per publisher, refilled every step (the labels are set once)
+        self.drive_msg = ArrayMessage(self.sensors.muscle_names, DRIVE_FIELDS)
+        self.rates_msg = ArrayMessage(self.sensors.muscle_names, RATE_FIELDS)
         self.step_ns = int(round(values["step_size"] * 1e9))
         gate = [_AFFERENTS_DONE] if self.sensors.reflex_reads_afferents else []
         self.reflex_inputs = StepAssembler([topics.MUSCLE_KINEMATICS, topics.CNS_COMMAND, *gate],
@@ -60,11 +63,11 @@ class SpindleNode(Node):
     def _on_reflex_inputs(self, stamp_ns: int, inputs: dict) -> None:
         table = reflex_from(self.sensors, inputs[topics.MUSCLE_KINEMATICS],
                             inputs[topics.CNS_COMMAND])
-        self.drive_pub.publish(to_message(stamp_ns, self.sensors.muscle_names, DRIVE_FIELDS, table))
+        self.drive_pub.publish(self.drive_msg.fill(stamp_ns, table))
 
     def _on_muscle_state(self, stamp_ns: int, inputs: dict) -> None:
         table = afferents_from(self.sensors, inputs[topics.MUSCLE_STATE])
-        self.rates_pub.publish(to_message(stamp_ns, self.sensors.muscle_names, RATE_FIELDS, table))
+        self.rates_pub.publish(self.rates_msg.fill(stamp_ns, table))
         if self.sensors.reflex_reads_afferents:
             self.reflex_inputs.add(_AFFERENTS_DONE, stamp_ns + self.step_ns, None)
 
