@@ -32,3 +32,28 @@ def rk4_step_timed(acceleration: TimedAcceleration, t: float, q: np.ndarray, qd:
     q_next = q + dt / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q)
     qd_next = qd + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
     return q_next, qd_next
+
+
+def implicit_damper_correction(mass: np.ndarray, damping: np.ndarray, dt: float,
+                               q_explicit: np.ndarray, qd_explicit: np.ndarray,
+                               qd_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The step with the input torque evaluated at the step's end velocity (backward Euler on
+    a linear damper), from the step taken with it held.
+
+    The input of the step is τ_k − B (q̇_k+1 − q̇_k) instead of τ_k (B = −∂τ/∂q̇, symmetric,
+    positive semi-definite: the muscles' joint damping). A torque change δτ held over the step
+    changes, to first order in Δt with M frozen at the step's start, q̇_k+1 by Δt M⁻¹ δτ and
+    q_k+1 by Δt²/2 M⁻¹ δτ. With Δ_e = q̇_e − q̇_k the change of the step taken with τ_k held
+    (q_e, q̇_e) and Δ = q̇_k+1 − q̇_k:
+
+        Δ = Δ_e − Δt M⁻¹ B Δ   →   (M + Δt B) Δ = M Δ_e,
+        q̇_k+1 = q̇_k + Δ,   q_k+1 = q_e + (Δt/2)(Δ − Δ_e).
+
+    L-stable in the damper (its modes decay for any Δt) where holding τ_k is stable only for
+    Δt λ_max(M⁻¹B) ≲ 2; the correction is O(Δt) for a smooth motion (Δ = O(Δt)), so the
+    coupling stays first order, as the held torque is.
+    """
+    qd_start = np.asarray(qd_start, dtype=np.float64)
+    delta_e = np.asarray(qd_explicit) - qd_start
+    delta = np.linalg.solve(mass + dt * np.asarray(damping), mass @ delta_e)
+    return q_explicit + 0.5 * dt * (delta - delta_e), qd_start + delta

@@ -50,6 +50,9 @@ class PlantNode(Node):
         self.step = 0
         self.applied_torque = np.zeros(len(self.joint_names))
         self.torque_by_step: dict[int, np.ndarray] = {}
+        #: with ``damping_topic``: the muscles' B = −∂τ/∂q̇ per step (the step waits for it)
+        self.damping_by_step: dict[int, np.ndarray] = {}
+        self._damping_topic = p["damping_topic"]
         self.done = False
         self.error: str | None = None
         self.started = False
@@ -76,6 +79,9 @@ class PlantNode(Node):
         subscribed = {q.topic for q in participants} | {self._torque_topic}
         for topic in sorted(subscribed):
             self._subscribe(topic, qos)
+        if self._damping_topic:
+            self.create_subscription(Float64MultiArray, self._damping_topic, self._on_damping,
+                                     qos)
         self._last_progress_wall = time.monotonic()
         self._start_wall = time.monotonic()
         self._watchdog = self.create_timer(0.05, self._check)
@@ -108,6 +114,15 @@ class PlantNode(Node):
 
         self.create_subscription(msg_type, topic, callback, qos)
 
+    def _on_damping(self, msg: Float64MultiArray) -> None:
+        table = from_message(msg, self._damping_topic)
+        if table.entities != self.joint_names or table.fields != self.joint_names:
+            self.error = (f"{self._damping_topic}: joints {list(table.entities)} x "
+                          f"{list(table.fields)} are not the plant's {list(self.joint_names)}")
+            return
+        self.damping_by_step[table.stamp_ns // self.dt_ns] = table.values
+        self._advance()
+
     # -- stepping -------------------------------------------------------------------------
     def _publish_state(self) -> None:
         stamp_ns = self.step * self.dt_ns
@@ -139,11 +154,13 @@ class PlantNode(Node):
                              self.plant.output_values(self.q, self.qd, torque))
         self._outputs_sent = self.step
 
-    def _integrate(self, torque: np.ndarray) -> None:
+    def _integrate(self, torque: np.ndarray, damping: np.ndarray | None = None) -> None:
         self._publish_outputs(np.asarray(torque, dtype=np.float64))
         self.applied_torque = np.asarray(torque, dtype=np.float64)
+        extra = {} if damping is None else {"damping": damping}
         self.q, self.qd = self.plant.step(self.q, self.qd, self.applied_torque,
-                                          self.dt_ns * 1e-9, self.step * self.dt_ns * 1e-9)
+                                          self.dt_ns * 1e-9, self.step * self.dt_ns * 1e-9,
+                                          **extra)
         if not (np.all(np.isfinite(self.q)) and np.all(np.isfinite(self.qd))):
             self.error = f"state became non-finite at step {self.step + 1}: q={self.q}, qd={self.qd}"
         self.step += 1
@@ -164,12 +181,17 @@ class PlantNode(Node):
                     f"({self.last_step / wall:.0f} steps/s, real-time factor "
                     f"{self.last_step * self.dt_ns * 1e-9 / wall:.2f})")
                 return
+            damping = None
+            if self._damping_topic:
+                if self.step not in self.damping_by_step or self.step not in self.torque_by_step:
+                    return
+                damping = self.damping_by_step.pop(self.step)
             torque = self.torque_by_step.pop(self.step, None)
             if torque is None:
                 if self._torque_topic in self.barrier.topics:
                     return
                 torque = np.zeros(len(self.joint_names))
-            self._integrate(torque)
+            self._integrate(torque, damping)
             self._publish_state()
 
     def _free_running_step(self) -> None:

@@ -103,7 +103,8 @@ def _build_skeleton(body: Body, values: Mapping[str, Any]):
     except ParameterError as exc:
         raise ParameterError(f"body {body.name!r} (plant kind 'osim_skeleton'): {exc}") from None
     return skeleton_plant(model, values["ligament_stiffness"], values["damping"],
-                          bool(values["ligaments"]), bool(values["dampers"]), prescribed)
+                          bool(values["ligaments"]), bool(values["dampers"]), prescribed,
+                          values["max_substep"])
 
 
 OSIM_SKELETON = ModelKind({
@@ -113,6 +114,8 @@ OSIM_SKELETON = ModelKind({
                                 "N m/rad beyond the .osim coordinate ranges (SPEC §4; not in P: chosen)"),
     "damping": Param(SEED_DAMPING, check_non_negative,
                      "joint damper, N m s/rad (SPEC §4: 1.745e-4 N m s/deg)"),
+    "max_substep": Param(0.001, check_positive, "RK4 sub-steps of at most this inside the "
+                         "exchange step, s (the torque held over them)"),
     "ligaments": Param(True, None, "ligament springs beyond the joint limits on"),
     "dampers": Param(True, None, "joint dampers on"),
     "prescribed_joints": Param([""], check_string_list,
@@ -138,6 +141,9 @@ PLANT_NODE_PARAMETERS: dict[str, Param] = {
     "torque_topic": Param(topics.MUSCLE_JOINT_TORQUES,
                           check_choice(topics.MUSCLE_JOINT_TORQUES, topics.CNS_JOINT_TORQUES),
                           "JointState topic whose effort drives the plant"),
+    "damping_topic": Param("", check_choice("", topics.MUSCLE_JOINT_DAMPING),
+                           "joints x joints B = -dtau/dqdot of the step, applied implicitly "
+                           "with the torque ('' = none: the torque held explicitly)"),
     "step_size": Param(0.001, check_positive, "exchange step, s"),
     "duration": Param(2.0, check_positive, "run length, s (steps 0..duration/step_size)"),
     "initial_position": Param([0.0], check_float_list, "q(0) per joint, rad"),

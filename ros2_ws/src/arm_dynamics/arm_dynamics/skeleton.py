@@ -3,7 +3,12 @@
 The plant kind ``osim_skeleton`` (registry role ``plant``) reads the body's ``.osim`` file
 (:mod:`.osim`), builds its URDF and Pinocchio model (:mod:`.urdf`, :mod:`.rigid_body`) and
 integrates M(q) q̈ + C + G = τ + τ_ligament(q) + τ_damper(q̇) (SPEC §4, P 2.15, 2.19) with
-RK4 and the joint torque τ held over the exchange step, like every plant of the graph. Joint
+RK4 and the joint torque τ held over the exchange step, like every plant of the graph, in
+sub-steps of at most ``max_substep`` (1 ms: the light distal segments' ligament and damper
+modes need it; at a 1 ms exchange step one sub-step), and, when the muscles give their joint
+damping B = −∂τ/∂q̇ with the torque, the step's end corrected implicitly to
+τ − B (q̇_k+1 − q̇_k) (:func:`.integrators.implicit_damper_correction`; muscle_model's
+hill_mtu, "Coupling"). Joint
 state = the model's coordinates in its own order (rad, rad/s); effort = generalized force per
 coordinate (N m). Joints may be prescribed (``prescribed_*`` parameters, :mod:`.prescribed`):
 they follow their functions of time, the others the partitioned dynamics, and their effort is
@@ -21,11 +26,11 @@ import numpy as np
 
 from neuromuscular_common import search_path
 
-from .integrators import rk4_step, rk4_step_timed
+from .integrators import implicit_damper_correction, rk4_step, rk4_step_timed
 from .joint_plant import JointPlant
 from .osim import OsimModel, load_osim
 from .prescribed import PrescribedMotion, partitioned_acceleration, required_torque
-from .rigid_body import PassiveJoints, RigidBody, forward_dynamics, from_osim
+from .rigid_body import PassiveJoints, RigidBody, forward_dynamics, from_osim, mass_matrix
 
 MODEL_PATH_ENV = "NMLOOP_MODEL_PATH"
 
@@ -68,8 +73,10 @@ class SkeletonPlant(JointPlant):
     joint is the inverse-dynamics torque τ_ID at the state's time (:meth:`joint_effort`).
     """
 
-    def __init__(self, rigid_body: RigidBody, prescribed: PrescribedMotion | None = None) -> None:
+    def __init__(self, rigid_body: RigidBody, prescribed: PrescribedMotion | None = None,
+                 max_substep: float = 0.001) -> None:
         self.rigid_body = rigid_body
+        self.max_substep = float(max_substep)
         self.joint_names = rigid_body.coordinate_names
         self.prescribed = prescribed
 
@@ -85,15 +92,41 @@ class SkeletonPlant(JointPlant):
         return partitioned_acceleration(self.rigid_body, self.prescribed, t, q, qd, joint_torque)
 
     def step(self, position: np.ndarray, velocity: np.ndarray, joint_torque: np.ndarray,
-             dt: float, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (q, q̇) from time ``t`` by ``dt`` s with the joint torque held (RK4)."""
+             dt: float, t: float = 0.0, damping: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Advance (q, q̇) from time ``t`` by ``dt`` s with the joint torque held: RK4 in
+        n = ⌈dt/max_substep⌉ equal sub-steps.
+
+        ``damping``: the muscles' B = −∂τ/∂q̇ of the step (N m s/rad, joints × joints): the
+        free joints' step is then corrected to the torque at the step's end velocity,
+        τ − B (q̇_k+1 − q̇_k) (:func:`.integrators.implicit_damper_correction`, M = M(q_k)).
+        """
+        n = max(1, int(np.ceil(dt / self.max_substep - 1e-9)))
+        h = dt / n
         if self.prescribed is None:
-            return rk4_step(self.acceleration, position, velocity, joint_torque, dt)
+            q, qd = position, velocity
+            for i in range(n):
+                q, qd = rk4_step(self.acceleration, q, qd, joint_torque, h)
+            if damping is not None:
+                q, qd = implicit_damper_correction(mass_matrix(self.rigid_body, position),
+                                                   damping, dt, q, qd, velocity)
+            return q, qd
         if not self.prescribed.free.size:
             return self.prescribed.impose(t + dt, position, velocity)
-        q, qd = rk4_step_timed(self.prescribed_acceleration, t, position, velocity,
-                               joint_torque, dt)
-        return self.prescribed.impose(t + dt, q, qd)
+        q, qd = position, velocity
+        for i in range(n):
+            q, qd = rk4_step_timed(self.prescribed_acceleration, t + i * h, q, qd,
+                                   joint_torque, h)
+            q, qd = self.prescribed.impose(t + (i + 1) * h, q, qd)
+        if damping is not None:
+            f = self.prescribed.free
+            q0, qd0 = self.prescribed.impose(t, position, velocity)
+            ff = np.ix_(f, f)
+            q, qd = np.array(q), np.array(qd)
+            q[f], qd[f] = implicit_damper_correction(mass_matrix(self.rigid_body, q0)[ff],
+                                                     np.asarray(damping)[ff], dt, q[f], qd[f],
+                                                     qd0[f])
+        return q, qd
 
     def initial_state(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The given (q, q̇) with the prescribed joints' entries from their functions at t = 0."""
@@ -123,7 +156,8 @@ class SkeletonPlant(JointPlant):
 
 def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
                    ligaments: bool = True, dampers: bool = True,
-                   prescribed: PrescribedMotion | None = None) -> SkeletonPlant:
+                   prescribed: PrescribedMotion | None = None,
+                   max_substep: float = 0.001) -> SkeletonPlant:
     """The plant of ``model``: ligaments beyond the .osim coordinate ranges, dampers on every
     coordinate (SPEC §4), the joints of ``prescribed`` following their functions."""
     limits = joint_limits(model)
@@ -132,4 +166,4 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
     upper = np.array([limits[c][1] for c in model.coordinate_names])
     passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
                             np.full(n, float(damping)), ligaments, dampers)
-    return SkeletonPlant(from_osim(model, passive), prescribed)
+    return SkeletonPlant(from_osim(model, passive), prescribed, max_substep)

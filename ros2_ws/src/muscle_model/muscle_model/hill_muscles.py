@@ -53,6 +53,30 @@ Tendon (parameter ``tendon``):
   stretch at F_max moves the fibre by ≤ 1 % of l_opt: l_s/l_opt ≤ 0.20 Millard, 0.25 Thelen),
   elastic otherwise.
 
+Coupling to the plant (parameter ``joint_damping``, default on): the torque τ_k = rᵀ F_T is
+held by the plant over the exchange step Δt, but the MTU forces answer the joint motion within
+the step through the force-velocity curve (a damper F_max a f_L f_V'/(v_max l_opt) of 10²-10³
+N s/m on segments of a few grams through ~1 cm moment arms). Exchanged explicitly, that damper
+rings above Δt ≈ 2 ms on macaque-arm (benchmarks/README.md, "Exchange step"). So with the
+torques the kind gives the plant the step's joint damping matrix
+
+    B = −∂τ/∂q̇ = Σ_m c_m r_m r_mᵀ = rᵀ diag(c) r    (N m s/rad; v_MT = −r q̇, c_m = ∂F_T,m/∂v_MT,m ≥ 0)
+
+(:meth:`HillMuscles.forces`, ``MuscleOutput.joint_damping``), which the plant applies to the
+change of the joint velocity over the step, implicitly
+(:func:`arm_dynamics.integrators.implicit_damper_correction`). Per muscle
+(:func:`mtu_damping`):
+
+* rigid tendon: c = F_max a f_L(l̃) f_V'(ṽ) cos²α / (v_max l_opt) (F_T = F_MT cos α,
+  l̇_M = v_MT cos α); 0 where the tendon is slack;
+* elastic tendon: F_T answers l_MT through the backward-Euler step of the fibre, whose
+  consistent tangent is k = dF_T,k+1/dl_MT,k+1 = F_max (∂R/∂l_MT)(1 − (dl/dl_MT)/cos α),
+  dl/dl_MT = −(∂R/∂l_MT)/(∂R/∂l), ∂R/∂l_MT = f_T'/l_s (the tendon in series with the fibre,
+  whose slope ∂R/∂l holds the f-V damper a f_L f_V'/(Δt v_max l_opt)); a velocity change δv
+  over the step moves l_MT by Δt δv, so c = Δt k (for a stiff tendon c → the rigid tendon's c).
+
+Both at the current state (l_MT,k, v_MT,k, l_M,k, l̇_M,k, a_k).
+
 Afferent inputs (/muscle/state): fibre length and velocity, l_opt, F_max, activation a,
 force = F_T.
 """
@@ -70,8 +94,9 @@ from neuromuscular_common.registry import ModelKind
 from .activation import (MIN_ACTIVATION, TAU_ACTIVATION, TAU_DEACTIVATION,
                          activation_derivative, clamp_activation)
 from . import pennation
-from .hill_mtu import (MTUParameters, equilibrium_fibre_length, fibre_force, rigid_tendon_state,
-                       tendon_force, tendon_is_rigid)
+from .hill_mtu import (MTUParameters, equilibrium_fibre_length, fibre_force,
+                       rigid_tendon_fibre_length, rigid_tendon_state, tendon_force,
+                       tendon_is_rigid)
 from .muscles import MuscleOutput
 from .path_surrogate import load_path_surrogate
 
@@ -149,6 +174,37 @@ def backward_euler_residual_and_slope(l_mt: np.ndarray, fibre_length: np.ndarray
     residual, slope, _ = _backward_euler_terms(l_mt, fibre_length, previous_fibre_length,
                                                activation, dt, params)
     return residual, slope
+
+
+def mtu_damping(l_mt: np.ndarray, v_mt: np.ndarray, fibre_length: np.ndarray,
+                fibre_velocity: np.ndarray, activation: np.ndarray, dt: float,
+                params: MTUParameters, elastic: bool) -> np.ndarray:
+    """c = ∂F_T/∂v_MT over one exchange step, N s/m per muscle (module doc, "Coupling"):
+    rigid tendons F_max a f_L f_V' cos²α/(v_max l_opt) (0 if slack); elastic tendons Δt times
+    the backward-Euler step's consistent tangent dF_T,k+1/dl_MT,k+1. Never negative (a
+    descending f_L limb or f_PE's slope could make the tangent so: it is then 0, the explicit
+    hold)."""
+    l_mt = np.asarray(l_mt, dtype=float)
+    a = np.asarray(activation, dtype=float)
+    f_max = params.max_isometric_force
+    if elastic:
+        l = np.asarray(fibre_length, dtype=float)
+        _, slope, dr_dlmt = _backward_euler_terms(
+            l_mt, l, l - dt * np.asarray(fibre_velocity, dtype=float), a, dt, params)
+        cos_a = np.sqrt(1.0 - (params.height / l) ** 2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dl_dlmt = -dr_dlmt / slope
+            c = dt * f_max * dr_dlmt * (1.0 - dl_dlmt / cos_a)
+    else:
+        l = rigid_tendon_fibre_length(l_mt, params)
+        cos_a = np.cos(pennation.pennation_angle(l, params.height))
+        slack = l_mt - params.tendon_slack_length < l * cos_a * (1.0 - 1e-12)
+        l_n = l / params.optimal_fibre_length
+        v_n = np.asarray(v_mt, dtype=float) * cos_a / params.max_velocity
+        f_l, _, _, _, _, df_v, _, _ = params.curves.mtu_curves_with_derivatives(
+            l_n, v_n, a, np.ones_like(l_n))
+        c = np.where(slack, 0.0, f_max * a * f_l * df_v * cos_a ** 2 / params.max_velocity)
+    return np.where(np.isfinite(c), np.maximum(c, 0.0), 0.0)
 
 
 def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndarray,
@@ -248,6 +304,8 @@ class HillMuscles:
         self.activation = clamp_activation(np.full(len(self.muscle_names),
                                                    float(values["initial_activation"])), self.a_min)
         self.tendon = str(values.get("tendon", "rigid"))
+        #: give the plant B = −∂τ/∂q̇ with the torques (module doc, "Coupling")
+        self.provides_joint_damping = bool(values.get("joint_damping", True))
         n = len(self.muscle_names)
         if self.tendon == "rigid":
             elastic = np.zeros(n, dtype=bool)
@@ -318,13 +376,27 @@ class HillMuscles:
         l_mt, v_mt, r, l_m, v_m, f_t = self._step
         u = np.clip(np.asarray(alpha_drive) + np.asarray(reflex_drive), 0.0, 1.0)
         a = self.activation
+        damping = None
+        if self.provides_joint_damping:
+            damping = (r.T * self.damping(l_mt, v_mt, l_m, v_m, a)) @ r   # rᵀ diag(c) r
         out = MuscleOutput(force=f_t, activation=a.copy(), fibre_length=l_m,
                            fibre_velocity=v_m,
                            optimal_length=self.params.optimal_fibre_length.copy(),
                            max_isometric_force=self.params.max_isometric_force.copy(), drive=u,
-                           joint_torque=r.T @ f_t)
+                           joint_torque=r.T @ f_t, joint_damping=damping)
         self._pending = (u, l_mt, v_mt)
         return out
+
+    def damping(self, l_mt: np.ndarray, v_mt: np.ndarray, l_m: np.ndarray, v_m: np.ndarray,
+                a: np.ndarray) -> np.ndarray:
+        """c_m = ∂F_T/∂v_MT over the coming step per muscle, N s/m (:func:`mtu_damping`)."""
+        c = np.zeros(len(l_mt))
+        for index, params, elastic in ((self._rigid_index, self._rigid_params, False),
+                                       (self._elastic_index, self._elastic_params, True)):
+            if len(index):
+                c[index] = mtu_damping(l_mt[index], v_mt[index], l_m[index], v_m[index],
+                                       a[index], self.dt, params, elastic)
+        return c
 
     def advance(self) -> None:
         """The state from step k to k+1 after :meth:`forces` (no-op if already made):
@@ -384,5 +456,7 @@ HILL_MTU = ModelKind({
     "tendon": Param("rigid", check_choice(*TENDONS),
                     "rigid (l_T = l_s), elastic (fibre-length state, backward Euler) or auto "
                     "(per muscle: rigid where hill_mtu.tendon_is_rigid)"),
+    "joint_damping": Param(True, None, "send the plant B = -dtau/dqdot with the torques (semi-"
+                           "implicit coupling, module doc); false: the torque held explicitly"),
 }, HillMuscles, "P 2.3-2.10: Hill-type MTUs (rigid or elastic tendon) on an OpenSim model's "
    "path surrogate")

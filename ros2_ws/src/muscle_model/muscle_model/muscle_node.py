@@ -1,9 +1,10 @@
 """muscle_model_node: muscle geometry and force between the plant and the spinal cord.
 
 On /joint_states(k) it publishes /muscle/kinematics(k); once /reflex/drive(k) and
-/cns/command(k) have arrived it publishes /muscle/state(k) and /muscle/joint_torques(k), then
-(a kind with a separate state update, ``hill_mtu``) advances the model's state to k+1 while
-the plant computes its step.
+/cns/command(k) have arrived it publishes (``hill_mtu``) /muscle/joint_damping(k), then
+/muscle/joint_torques(k) — what the plant waits for — and then /muscle/state(k) (read by the
+afferents, off the step's critical path), then (a kind with a separate state update,
+``hill_mtu``) advances the model's state to k+1 while the plant computes its step.
 """
 from __future__ import annotations
 
@@ -40,6 +41,12 @@ class MuscleNode(Node):
         self.kinematics_msg = ArrayMessage(self.model.muscle_names, KINEMATICS_FIELDS)
         self.state_msg = ArrayMessage(self.model.muscle_names, STATE_FIELDS)
         self.torque_msg = JointStateMessage(self.model.joint_names)
+        # hill_mtu: B = −∂τ/∂q̇ of the step, for the plant's implicit coupling
+        self.damping_pub = self.damping_msg = None
+        if getattr(self.model, "provides_joint_damping", False):
+            self.damping_pub = self.create_publisher(Float64MultiArray,
+                                                     topics.MUSCLE_JOINT_DAMPING, qos)
+            self.damping_msg = ArrayMessage(self.model.joint_names, self.model.joint_names)
         self.joints = StepAssembler([topics.JOINT_STATES], self._on_joint_state)
         self.drive = StepAssembler([topics.REFLEX_DRIVE, topics.CNS_COMMAND, "kinematics"],
                                    self._on_drive)
@@ -72,8 +79,10 @@ class MuscleNode(Node):
 
     def _on_drive(self, stamp_ns: int, inputs: dict) -> None:
         out = forces_from(self.model, inputs[topics.CNS_COMMAND], inputs[topics.REFLEX_DRIVE])
-        self.state_pub.publish(self.state_msg.fill(stamp_ns, out.state()))
+        if self.damping_pub is not None:     # before the torque the plant steps on
+            self.damping_pub.publish(self.damping_msg.fill(stamp_ns, out.joint_damping))
         self.torque_pub.publish(self.torque_msg.fill(stamp_ns, effort=out.joint_torque))
+        self.state_pub.publish(self.state_msg.fill(stamp_ns, out.state()))
         # a kind whose state update is separate (hill_mtu) makes it now, while the plant steps
         advance = getattr(self.model, "advance", None)
         if advance is not None:

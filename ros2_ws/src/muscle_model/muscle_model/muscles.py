@@ -48,6 +48,10 @@ class MuscleOutput:
     max_isometric_force: np.ndarray
     drive: np.ndarray
     joint_torque: np.ndarray  # shape (n_joints,)
+    #: B = −∂τ/∂q̇ over the coming exchange step, (n_joints, n_joints), N m s/rad, for the
+    #: plant's semi-implicit coupling (hill_mtu: :meth:`.hill_muscles.HillMuscles.forces`);
+    #: None: the torque is held explicitly over the step
+    joint_damping: np.ndarray | None = None
 
     def state(self) -> np.ndarray:
         """The /muscle/state table, muscles x STATE_FIELDS."""

@@ -3,7 +3,8 @@
 It builds the models the nodes build, from the same parameter tables, and calls them in the
 order the lock-step graph computes them within a step:
 
-  CNS(k) → muscle kinematics(k) → spindle reflex(k) → muscle forces(k) → afferents(k)
+  CNS(k) → muscle kinematics(k) → spindle reflex(k) → muscle forces(k) (hill_mtu: and the
+  joint damping B(k) the plant applies implicitly) → afferents(k)
   → spinal map(k) → plant outputs(k) → plant step k → k+1
 
 (roles the scenario does not have are skipped), passing each stage the same stamped tables
@@ -185,6 +186,7 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
                          for topic, value in cns.step(t, state, ref).items()}
         torque = published[topics.CNS_JOINT_TORQUES].effort if topics.CNS_JOINT_TORQUES in published \
             else np.zeros(len(names))
+        damping = None
         if muscles is not None:
             command = published[topics.CNS_COMMAND]
             kinematics = out.array(topics.MUSCLE_KINEMATICS, stamp, muscles.muscle_names,
@@ -194,6 +196,9 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
             mo = forces_from(muscles, command, drive)
             muscle_state = out.array(topics.MUSCLE_STATE, stamp, muscles.muscle_names,
                                      STATE_FIELDS, mo.state())
+            if mo.joint_damping is not None:
+                damping = out.array(topics.MUSCLE_JOINT_DAMPING, stamp, names, names,
+                                    mo.joint_damping).values
             torque = out.joints(topics.MUSCLE_JOINT_TORQUES, stamp,
                                 JointValues(effort=mo.joint_torque)).effort
             rates = out.array(topics.AFFERENT_RATES, stamp, sensors.muscle_names, RATE_FIELDS,
@@ -206,5 +211,8 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
                 out.output(plant_outputs[topic], stamp, value)
         if k < steps:
             applied = np.array(torque, dtype=np.float64)
-            q, qd = plant.step(q, qd, applied, dt_ns * 1e-9, t)
+            if damping is None:
+                q, qd = plant.step(q, qd, applied, dt_ns * 1e-9, t)
+            else:
+                q, qd = plant.step(q, qd, applied, dt_ns * 1e-9, t, damping=damping)
     return InProcessRun(out.series())

@@ -313,6 +313,10 @@ def _complete_from_models(s: Scenario, recorded: Any) -> None:
         published.update(dict.fromkeys(o.topic for o in models.controller.outputs))
         if models.controller.can_follow_reference:
             published[topics.REFERENCE_JOINT_STATES] = None
+    if getattr(models.muscles, "provides_joint_damping", False):
+        # the muscles send B = −∂τ/∂q̇ with their torques; the plant waits for both
+        published[topics.MUSCLE_JOINT_DAMPING] = None
+        s.parameters[PLANT]["damping_topic"] = topics.MUSCLE_JOINT_DAMPING
     if recorded is not None:
         unknown = [t for t in recorded if t not in topics.ALL_TOPICS]
         if unknown:

@@ -69,3 +69,24 @@ def test_a_controller_the_body_does_not_support_is_refused(tmp_path):
 def test_unknown_scenarios_are_named():
     with pytest.raises(ScenarioError, match=r"unknown scenario 'forarm'; known: \[.*'forearm'"):
         load_scenario("forarm")
+
+
+def test_the_muscles_and_the_spindle_node_take_the_plants_exchange_step():
+    """hill_mtu integrates in the exchange step and the spindle node counts delays in it: both
+    follow the plant's step (the scenario's or a --set of it); a different one is an error.
+    The hill_mtu muscles of an arm send the plant their joint damping; the linear-Hill forearm's
+    do not."""
+    s = load_scenario("arm-bench", None, ["arm_dynamics.step_size=0.002"])
+    assert s.parameters["muscle_model"]["step_size"] == 0.002
+    assert s.parameters["spindle_reflex"]["step_size"] == 0.002
+    assert s.parameters["arm_dynamics"]["damping_topic"] == topics.MUSCLE_JOINT_DAMPING
+    assert topics.MUSCLE_JOINT_DAMPING in s.recorded_topics
+    with pytest.raises(ScenarioError, match="muscle_model.step_size = 0.001 differs"):
+        load_scenario("arm-bench", None, ["arm_dynamics.step_size=0.002",
+                                          "muscle_model.step_size=0.001"])
+    off = load_scenario("arm-bench", None, ["muscle_model.joint_damping=false"])
+    assert "damping_topic" not in off.parameters["arm_dynamics"]
+    assert topics.MUSCLE_JOINT_DAMPING not in off.recorded_topics
+    forearm = load_scenario("forearm")
+    assert "step_size" not in forearm.parameters["muscle_model"]     # linear Hill: no step
+    assert topics.MUSCLE_JOINT_DAMPING not in forearm.recorded_topics

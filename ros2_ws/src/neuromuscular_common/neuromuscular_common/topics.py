@@ -7,6 +7,7 @@ CNS_COMMAND = "/cns/command"  # muscles x [alpha_drive, stiffness, static_gain, 
 MUSCLE_KINEMATICS = "/muscle/kinematics"       # muscles x [length, velocity, stretch, stretch_velocity]
 MUSCLE_STATE = "/muscle/state"                 # muscles x [force, activation, fibre_length, ...]
 MUSCLE_JOINT_TORQUES = "/muscle/joint_torques"  # JointState effort: muscle torque per joint
+MUSCLE_JOINT_DAMPING = "/muscle/joint_damping"  # joints x joints: B = -dtau/dqdot, N m s/rad (hill_mtu)
 REFLEX_DRIVE = "/reflex/drive"                 # muscles x [spindle_output, ..., reflex_drive]
 AFFERENT_TYPES = ("ia", "ii", "ib")
 AFFERENT_RATES = "/afferents/rates"            # muscles x [ia, ii, ib], imp/s
@@ -35,6 +36,7 @@ def graph_topics() -> dict[str, str]:
         MUSCLE_KINEMATICS: ARRAY_TYPE,
         MUSCLE_STATE: ARRAY_TYPE,
         MUSCLE_JOINT_TORQUES: JOINT_STATE_TYPE,
+        MUSCLE_JOINT_DAMPING: ARRAY_TYPE,
         REFLEX_DRIVE: ARRAY_TYPE,
         AFFERENT_RATES: ARRAY_TYPE,
         SPINAL_ACTIVITY: ARRAY_TYPE,
