@@ -13,9 +13,9 @@ Bounds:
 * the solver's: the effort is RNEA at the exact prescribed q, q̇, q̈ and the closed forms
   are exact for the skeleton's parallel, vertical axes, so they agree to round-off: 1e-9 of
   the peak (measured ~1e-15); the damper case minus the undamped one is c q̇ to 1e-12 N·m;
-* the bag's elbow q̇ against the central difference of its q (dt = 1 ms): truncation
-  dt²/6·max|q'''| = 7.2e-5 of the peak velocity for this sigmoid (A/(8 s³) at its centre):
-  bound 1e-4.
+* the bag's elbow q̇ against the central difference of its q (dt = the scenario's exchange
+  step, 4 ms): truncation dt²/6·max|q'''| = 7.2e-5 (dt/1 ms)² of the peak velocity for this
+  sigmoid (A/(8 s³) at its centre): bound 1e-4 (dt/1 ms)² (1.6e-3 at 4 ms).
 
 Measured (macaque-arm, the seed's segments: upper arm 0.217 kg, 105.0 mm; forearm + hand
 0.212 kg, CoM 77.2 mm from the elbow, 7.0e-4 kg m² about it): peak closed-form torques 0.260 N m
@@ -53,16 +53,18 @@ def closed_form(case: str, js):
 
 
 def check_motion(js):
-    """401 stamps of 7 joints; the elbow flexes 60° from 30° with a bell-shaped velocity whose
-    peak is the sigmoid's (442 deg/s, P: ≈ 400), and q̇ is the derivative of q."""
-    assert js.position.shape == (401, 7)
+    """0.4 s of 7 joints at the scenario's step; the elbow flexes 60° from 30° with a
+    bell-shaped velocity whose peak is the sigmoid's (442 deg/s, P: ≈ 400, at 0.2 s: a sample
+    time), and q̇ is the derivative of q."""
+    dt = load_scenario(SCENARIO).step_size
+    assert js.position.shape == (int(round(0.4 / dt)) + 1, 7)
     e = js.names.index(ELBOW)
     q, v = js.position[:, e], js.velocity[:, e]
     assert np.rad2deg(q[-1] - q[0]) == pytest.approx(60.0, abs=0.5)
     assert np.rad2deg(v.max()) == pytest.approx(441.7, abs=0.1)
     assert js.times_s[np.argmax(v)] == pytest.approx(0.2, abs=1e-9)
     fd = (q[2:] - q[:-2]) / (js.times_s[2:] - js.times_s[:-2])
-    assert np.max(np.abs(fd - v[1:-1])) < 1e-4 * v.max()
+    assert np.max(np.abs(fd - v[1:-1])) < 1e-4 * (dt / 1e-3) ** 2 * v.max()
     others = [k for k in range(7) if k != e]
     assert np.all(js.position[:, others] == js.position[0, others])
 

@@ -6,7 +6,7 @@ Ia conduction + 16 ms central = 20 ms (spindle_reflex/README.md). The reflex par
 the graph's bag minus the force of the same run with the reflex gain 0 (case 2, in process:
 the graph equals the in-process run bit for bit, test_graph_equals_inprocess).
 
-Margins, from the model (1 ms step, P 2.3-2.4 activation by explicit Euler):
+Margins, from the model (the scenario's step, 2 ms; P 2.3-2.4 activation by explicit Euler):
 * before: both runs compute the same numbers until the reflex drive first differs from 0, so
   the reflex force is exactly 0 (no tolerance) through step k0 + d;
 * the first step with a reflex force is d_c + 1 steps after the first step at which the Ia
@@ -16,7 +16,8 @@ Margins, from the model (1 ms step, P 2.3-2.4 activation by explicit Euler):
   90° of elbow flexion both heads are long (l̃M 1.13, 1.10: Table 2.5's l_opt with the fitted
   l_s), so their Ia fires at rest and rises as soon as the fibres lengthen;
 * "rises": the biceps' reflex force (both heads: one muscle, Table 3.3) reaches 1 % of their
-  F_max within 20 ms of t0 + d. Measured: first reflex force 2 ms after t0 + d (both heads,
+  F_max within 20 ms of t0 + d. Measured at 2 ms: first reflex force 4 ms after t0 + d and 1 %
+  of F_max at 6 ms (benchmarks/arm_exchange_step.py); at 1 ms: first force 2 ms after t0 + d (both heads,
   the earliest the model allows), 1 % of F_max at 5 ms, peak reflex force 29.8 N (long head)
   and 10.6 N (short head) against 24.4 N and 3.8 N of passive force; the activation rises
   with τ_act(0.5 + 1.5 â) ≈ 5-6 ms (P 2.4). (On limblab-arm, whose heads are short at 90°
@@ -85,7 +86,7 @@ def test_biceps_force_rises_after_the_delay_and_within_the_delay_plus_20_ms(bag,
     ia = rates.values[:, heads, rates.fields.index("ia")]          # arriving at the cord
     passive = run_inprocess(load_scenario(NAME, "2")).field(topics.MUSCLE_STATE, "force")[:, heads]
     reflex = force - passive
-    assert np.all(passive[k0 + 50] > passive[k0]), "the imposed extension stretches both heads"
+    assert np.all(passive[k0 + round(0.05 / dt)] > passive[k0]), "the imposed extension stretches both heads"
     # not before the delay: exactly the gain-0 run's numbers through step k0 + d + 1
     np.testing.assert_array_equal(reflex[:k0 + d + 2], 0.0)
     for j, muscle in enumerate(muscles):

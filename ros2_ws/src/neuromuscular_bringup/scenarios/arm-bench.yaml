@@ -7,7 +7,10 @@ description: "benchmark: 39 elastic-tendon MTUs at constant excitation 0.2, 1 s 
 body: macaque-arm
 controller: excitation_pattern
 roles: [plant, muscles, sensors, cns]
-step_size: 0.001
+# 4 ms: the largest exchange step with the joint angles within 0.02 rad of a 0.25 ms run
+# (Thelen 0.012, Millard 0.018) and a 2.5x margin to the largest step tried that stays stable
+# (10 ms) (benchmarks/README.md, "Exchange step"; benchmarks/arm_exchange_step.py).
+step_size: 0.004
 duration: 1.0
 parameters:
   arm_dynamics:

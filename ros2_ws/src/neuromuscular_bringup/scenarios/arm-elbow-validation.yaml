@@ -16,7 +16,10 @@ description: "P 2.3.1: 60° horizontal elbow flexion over 0.2 s (prescribed), to
 body: macaque-arm
 controller: excitation_pattern
 roles: [plant, muscles, sensors, cns, mapper]
-step_size: 0.001
+# 4 ms: every joint is prescribed, so the torques are RNEA at the exact sampled motion and
+# match the closed forms to round-off at any step (benchmarks/arm_exchange_step.py: 4e-16 of
+# the peak at 1, 2 and 4 ms); the same step as the other macaque-arm scenarios.
+step_size: 0.004
 duration: 0.4
 parameters:
   arm_dynamics:

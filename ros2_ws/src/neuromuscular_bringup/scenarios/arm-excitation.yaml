@@ -9,7 +9,9 @@ description: "P ch. 2-3: the macaque arm's 39 MTUs driven by excitation time cou
 body: macaque-arm
 controller: excitation_pattern
 roles: [plant, muscles, sensors, cns, mapper]
-step_size: 0.001
+# 2 ms: the joint angles within 0.02 rad of a 0.5 ms run (0.013; 4 ms: 0.031) and the l̃M band
+# of the reach kept at 1, 2 and 4 ms (benchmarks/README.md, "Exchange step").
+step_size: 0.002
 duration: 1.0
 parameters:
   arm_dynamics:

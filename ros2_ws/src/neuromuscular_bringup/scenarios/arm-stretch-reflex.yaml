@@ -16,7 +16,11 @@ description: "K ch. 4's stretch reflex on P's arm: imposed elbow extension, bice
 body: macaque-arm
 controller: excitation_pattern
 roles: [plant, muscles, sensors, cns, mapper]
-step_size: 0.001
+# 2 ms: the delays (4, 8, 4, 16 ms) must be whole steps (1, 2 or 4 ms); at 2 and 4 ms the
+# acceptance holds (reflex force 0 through t0 + d, 1 % of F_max 6 ms / 8 ms after it, bound
+# 20 ms); 2 ms keeps one admissible step of margin and ten steps in the 20 ms window
+# (benchmarks/README.md, "Exchange step").
+step_size: 0.002
 duration: 0.3
 parameters:
   arm_dynamics:
