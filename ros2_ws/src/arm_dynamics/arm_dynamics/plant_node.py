@@ -115,6 +115,8 @@ class PlantNode(Node):
         self.create_subscription(msg_type, topic, callback, qos)
 
     def _on_damping(self, msg: Float64MultiArray) -> None:
+        if self.params["mode"] == "free_running":
+            return          # free running holds the latest torque explicitly (no pairing by step)
         table = from_message(msg, self._damping_topic)
         if table.entities != self.joint_names or table.fields != self.joint_names:
             self.error = (f"{self._damping_topic}: joints {list(table.entities)} x "

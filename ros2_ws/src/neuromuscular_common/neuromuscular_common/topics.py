@@ -36,7 +36,6 @@ def graph_topics() -> dict[str, str]:
         MUSCLE_KINEMATICS: ARRAY_TYPE,
         MUSCLE_STATE: ARRAY_TYPE,
         MUSCLE_JOINT_TORQUES: JOINT_STATE_TYPE,
-        MUSCLE_JOINT_DAMPING: ARRAY_TYPE,
         REFLEX_DRIVE: ARRAY_TYPE,
         AFFERENT_RATES: ARRAY_TYPE,
         SPINAL_ACTIVITY: ARRAY_TYPE,
@@ -45,6 +44,7 @@ def graph_topics() -> dict[str, str]:
 
 
 #: Every topic any scenario publishes, with its type (a scenario records its own subset).
-ALL_TOPICS = {**graph_topics(), CNS_JOINT_TORQUES: JOINT_STATE_TYPE, CNS_LYAPUNOV: ARRAY_TYPE,
+ALL_TOPICS = {**graph_topics(), MUSCLE_JOINT_DAMPING: ARRAY_TYPE,
+              CNS_JOINT_TORQUES: JOINT_STATE_TYPE, CNS_LYAPUNOV: ARRAY_TYPE,
               CNS_PLANE_CONTROL: ARRAY_TYPE, PLANT_REACTION: ARRAY_TYPE,
               PLANT_CONSTRAINT: ARRAY_TYPE, PLANT_PROGRESS: ARRAY_TYPE}
