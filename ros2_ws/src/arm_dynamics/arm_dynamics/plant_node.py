@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
-from neuromuscular_common.joint_state import from_joint_state, set_time, to_joint_state
+from neuromuscular_common.joint_state import JointStateMessage, from_joint_state, set_time
 from neuromuscular_common.lockstep import LockstepBarrier, Participant
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.body import load_body
@@ -52,6 +52,9 @@ class PlantNode(Node):
         self.applied_torque = np.zeros(len(self.joint_names))
         self.torque_by_step: dict[int, np.ndarray] = {}
         self.extra_by_step: dict[int, np.ndarray] = {}
+        #: with ``damping_topic``: the muscles' B = −∂τ/∂q̇ per step (the step waits for it)
+        self.damping_by_step: dict[int, np.ndarray] = {}
+        self._damping_topic = p["damping_topic"]
         self.done = False
         self.error: str | None = None
         self.started = False
@@ -62,6 +65,9 @@ class PlantNode(Node):
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos)
         self.state_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos)
         self.progress_pub = self.create_publisher(Float64MultiArray, topics.PLANT_PROGRESS, qos)
+        # one message per publisher, refilled every step (the joint names are set once)
+        self.state_msg = JointStateMessage(self.joint_names)
+        self.clock_msg = Clock()
         participants = [Participant.parse(s) for s in p["lockstep_participants"] if s]
         if p["mode"] == "free_running":
             participants = []
@@ -78,6 +84,9 @@ class PlantNode(Node):
             subscribed.add(self._extra_topic)
         for topic in sorted(subscribed):
             self._subscribe(topic, qos)
+        if self._damping_topic:
+            self.create_subscription(Float64MultiArray, self._damping_topic, self._on_damping,
+                                     qos)
         self._last_progress_wall = time.monotonic()
         self._start_wall = time.monotonic()
         self._watchdog = self.create_timer(0.05, self._check)
@@ -112,14 +121,26 @@ class PlantNode(Node):
 
         self.create_subscription(msg_type, topic, callback, qos)
 
+    def _on_damping(self, msg: Float64MultiArray) -> None:
+        if self.params["mode"] == "free_running":
+            return          # free running holds the latest torque explicitly (no pairing by step)
+        table = from_message(msg, self._damping_topic)
+        if table.entities != self.joint_names or table.fields != self.joint_names:
+            self.error = (f"{self._damping_topic}: joints {list(table.entities)} x "
+                          f"{list(table.fields)} are not the plant's {list(self.joint_names)}")
+            return
+        self.damping_by_step[table.stamp_ns // self.dt_ns] = table.values
+        self._advance()
+
     # -- stepping -------------------------------------------------------------------------
     def _publish_state(self) -> None:
         stamp_ns = self.step * self.dt_ns
-        clock = Clock()
-        set_time(clock.clock, stamp_ns)
-        self.clock_pub.publish(clock)
         effort = self.plant.joint_effort(stamp_ns * 1e-9, self.q, self.qd, self.applied_torque)
-        self.state_pub.publish(to_joint_state(stamp_ns, self.joint_names, self.q, self.qd, effort))
+        self.state_pub.publish(self.state_msg.fill(stamp_ns, self.q, self.qd, effort))
+        # /clock after the state: no node of the lock-step loop reads it (they take the sim
+        # time from their inputs' stamps), so it stays off the step's critical path
+        set_time(self.clock_msg.clock, stamp_ns)
+        self.clock_pub.publish(self.clock_msg)
         self._last_progress_wall = time.monotonic()
         if self._progress_steps and self.step % self._progress_steps == 0:
             self._report_progress()
@@ -145,11 +166,13 @@ class PlantNode(Node):
                              self.plant.output_values(self.q, self.qd, torque))
         self._outputs_sent = self.step
 
-    def _integrate(self, torque: np.ndarray) -> None:
+    def _integrate(self, torque: np.ndarray, damping: np.ndarray | None = None) -> None:
         self._publish_outputs(np.asarray(torque, dtype=np.float64))
         self.applied_torque = np.asarray(torque, dtype=np.float64)
+        extra = {} if damping is None else {"damping": damping}
         self.q, self.qd = self.plant.step(self.q, self.qd, self.applied_torque,
-                                          self.dt_ns * 1e-9, self.step * self.dt_ns * 1e-9)
+                                          self.dt_ns * 1e-9, self.step * self.dt_ns * 1e-9,
+                                          **extra)
         if not (np.all(np.isfinite(self.q)) and np.all(np.isfinite(self.qd))):
             self.error = f"state became non-finite at step {self.step + 1}: q={self.q}, qd={self.qd}"
         self.step += 1
@@ -172,6 +195,11 @@ class PlantNode(Node):
                 return
             if self._extra_topic and self.step not in self.extra_by_step:
                 return
+            damping = None
+            if self._damping_topic:
+                if self.step not in self.damping_by_step or self.step not in self.torque_by_step:
+                    return
+                damping = self.damping_by_step.pop(self.step)
             torque = self.torque_by_step.pop(self.step, None)
             if torque is None:
                 if self._torque_topic in self.barrier.topics:
@@ -179,7 +207,7 @@ class PlantNode(Node):
                 torque = np.zeros(len(self.joint_names))
             if self._extra_topic:
                 torque = np.asarray(torque, dtype=np.float64) + self.extra_by_step.pop(self.step)
-            self._integrate(torque)
+            self._integrate(torque, damping)
             self._publish_state()
 
     def _free_running_step(self) -> None:

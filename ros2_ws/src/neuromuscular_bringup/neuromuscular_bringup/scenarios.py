@@ -247,8 +247,6 @@ def _scenario_parameters(data: dict, path: Path, specs: list[NodeSpec], body_ref
     nodes = set(params)
     params[PLANT]["torque_topic"] = (topics.MUSCLE_JOINT_TORQUES
                                      if ROLES["muscles"].node in nodes else topics.CNS_JOINT_TORQUES)
-    if ROLES["sensors"].node in nodes:
-        params[ROLES["sensors"].node]["step_size"] = data["step_size"]
     if CNS in nodes:
         params[CNS].update(controller=controller,
                            reference_source=data.get("reference_source", "generator"))
@@ -325,6 +323,7 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
             raise ScenarioError(f"{path}: the role ik needs the role cns (computed_muscle_control)")
         bind(params, body, bag, PLANT, CNS, ROLES["ik"].node,
              data.get("duration") == "bag" and "duration" not in user.get(PLANT, {}))
+    _follow_exchange_step(params, body)
     scenario = Scenario(path.stem, case, str(cases[case].get("description", "")), body,
                         controller, specs, params, {}, path, tuple(cases),
                         bag.path if bag is not None else None,
@@ -347,6 +346,20 @@ def _number(s: Scenario, node: str, key: str, default: float | None = None) -> f
     return float(value)
 
 
+def _follow_exchange_step(params: dict[str, dict[str, Any]], body: Any) -> None:
+    """The nodes that integrate or delay in steps (the spindle node's delay lines, a muscle
+    kind with a ``step_size``: hill_mtu's activation and fibre states) take the plant's
+    exchange step unless a layer set theirs (then it must be equal: _check_consistency)."""
+    from muscle_model.muscles import muscle_parameters
+
+    step = params[PLANT]["step_size"]
+    sensors, muscles = ROLES["sensors"].node, ROLES["muscles"].node
+    if sensors in params:
+        params[sensors].setdefault("step_size", step)
+    if muscles in params and "step_size" in muscle_parameters(body):
+        params[muscles].setdefault("step_size", step)
+
+
 def _check_consistency(s: Scenario) -> None:
     """Cross-node checks a single node cannot make."""
     plant = s.parameters[PLANT]
@@ -365,6 +378,9 @@ def _check_consistency(s: Scenario) -> None:
                             "integrates the muscles' activation dynamics from the same start")
     if "step_size" in cns and abs(float(cns["step_size"]) - float(plant["step_size"])) > 1e-12:
         raise ScenarioError(f"cns_controller.step_size = {cns['step_size']} differs from "
+                            f"arm_dynamics.step_size = {plant['step_size']}")
+    if "step_size" in muscles and abs(float(muscles["step_size"]) - float(plant["step_size"])) > 1e-12:
+        raise ScenarioError(f"muscle_model.step_size = {muscles['step_size']} differs from "
                             f"arm_dynamics.step_size = {plant['step_size']}")
     for name in _DELAY_PARAMETERS:
         delay = _number(s, sensors, name, 0.0)
@@ -392,6 +408,10 @@ def _complete_from_models(s: Scenario, recorded: Any) -> None:
         published.update(dict.fromkeys(o.topic for o in models.controller.outputs))
         if models.controller.can_follow_reference:
             published[topics.REFERENCE_JOINT_STATES] = None
+    if getattr(models.muscles, "provides_joint_damping", False):
+        # the muscles send B = −∂τ/∂q̇ with their torques; the plant waits for both
+        published[topics.MUSCLE_JOINT_DAMPING] = None
+        s.parameters[PLANT]["damping_topic"] = topics.MUSCLE_JOINT_DAMPING
     if recorded is not None:
         if not isinstance(recorded, list):
             raise ScenarioError(f"{s.path}: 'recorded_topics' must be a list of topics, got "

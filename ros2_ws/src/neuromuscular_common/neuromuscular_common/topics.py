@@ -7,6 +7,7 @@ CNS_COMMAND = "/cns/command"  # muscles x [alpha_drive, stiffness, static_gain, 
 MUSCLE_KINEMATICS = "/muscle/kinematics"       # muscles x [length, velocity, stretch, stretch_velocity]
 MUSCLE_STATE = "/muscle/state"                 # muscles x [force, activation, fibre_length, ...]
 MUSCLE_JOINT_TORQUES = "/muscle/joint_torques"  # JointState effort: muscle torque per joint
+MUSCLE_JOINT_DAMPING = "/muscle/joint_damping"  # joints x joints: B = -dtau/dqdot, N m s/rad (hill_mtu)
 REFLEX_DRIVE = "/reflex/drive"                 # muscles x [spindle_output, ..., reflex_drive]
 AFFERENT_TYPES = ("ia", "ii", "ib")
 AFFERENT_RATES = "/afferents/rates"            # muscles x [ia, ii, ib], imp/s
@@ -50,7 +51,8 @@ def graph_topics() -> dict[str, str]:
 
 
 #: Every topic any scenario publishes, with its type (a scenario records its own subset).
-ALL_TOPICS = {**graph_topics(), CNS_JOINT_TORQUES: JOINT_STATE_TYPE, CNS_LYAPUNOV: ARRAY_TYPE,
+ALL_TOPICS = {**graph_topics(), MUSCLE_JOINT_DAMPING: ARRAY_TYPE,
+              CNS_JOINT_TORQUES: JOINT_STATE_TYPE, CNS_LYAPUNOV: ARRAY_TYPE,
               CNS_PLANE_CONTROL: ARRAY_TYPE, PLANT_REACTION: ARRAY_TYPE,
               PLANT_CONSTRAINT: ARRAY_TYPE, PLANT_PROGRESS: ARRAY_TYPE,
               MOCAP_MARKERS: ARRAY_TYPE, MOCAP_EMG: ARRAY_TYPE,
