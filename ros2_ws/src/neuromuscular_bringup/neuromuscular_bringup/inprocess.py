@@ -211,6 +211,8 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
             if mo.joint_damping is not None:
                 damping = out.array(topics.MUSCLE_JOINT_DAMPING, stamp, names, names,
                                     mo.joint_damping).values
+                if not pp.get("damping_topic"):  # published, not applied (scenarios.py)
+                    damping = None
             torque = out.joints(topics.MUSCLE_JOINT_TORQUES, stamp,
                                 JointValues(effort=mo.joint_torque)).effort
             rates = out.array(topics.AFFERENT_RATES, stamp, sensors.muscle_names, RATE_FIELDS,

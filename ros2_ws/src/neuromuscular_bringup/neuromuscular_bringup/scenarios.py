@@ -409,9 +409,11 @@ def _complete_from_models(s: Scenario, recorded: Any) -> None:
         if models.controller.can_follow_reference:
             published[topics.REFERENCE_JOINT_STATES] = None
     if getattr(models.muscles, "provides_joint_damping", False):
-        # the muscles send B = −∂τ/∂q̇ with their torques; the plant waits for both
+        # the muscles send B = −∂τ/∂q̇ with their torques; the plant waits for both, unless
+        # the scenario sets arm_dynamics.damping_topic: '' (the torque held explicitly over the
+        # step: the CMC replays, whose one-step plant prediction does not model B)
         published[topics.MUSCLE_JOINT_DAMPING] = None
-        s.parameters[PLANT]["damping_topic"] = topics.MUSCLE_JOINT_DAMPING
+        s.parameters[PLANT].setdefault("damping_topic", topics.MUSCLE_JOINT_DAMPING)
     if recorded is not None:
         if not isinstance(recorded, list):
             raise ScenarioError(f"{s.path}: 'recorded_topics' must be a list of topics, got "

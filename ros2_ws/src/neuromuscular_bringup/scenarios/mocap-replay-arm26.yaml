@@ -14,6 +14,10 @@ step_size: 0.001
 duration: bag
 markers_bag: bags/mocap/arm26-elbow-flex
 parameters:
+  arm_dynamics:
+    # the muscles' torque held explicitly over the 1 ms step: the CMC predicts the plant's
+    # step without the implicit force-velocity damping (/muscle/joint_damping, arm-bench)
+    damping_topic: ""
   muscle_model:
     initial_activation: 0.02
   cns_controller:
