@@ -309,16 +309,34 @@ def test_an_unwritable_output_dir_is_refused_before_anything_starts(tmp_path, co
     assert blocker.read_text() == "not a directory"
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only directories")
-def test_a_read_only_output_dir_is_refused(tmp_path):
+def test_a_read_only_output_dir_is_refused(tmp_path, monkeypatch, capsys):
+    """A directory mode 0500. Root writes there anyway (as CI may run), so for root the
+    refusal the kernel would give a user is injected at the probe write (EACCES)."""
+    import errno
+    import tempfile
+
+    from neuromuscular_bringup.cli import main
+
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o500)
+    if os.geteuid() == 0:
+        real = tempfile.TemporaryFile
+
+        def refuse_under_ro(*args, dir=None, **kwargs):
+            if dir is not None and Path(dir).is_relative_to(ro):
+                raise PermissionError(errno.EACCES, "Permission denied", str(dir))
+            return real(*args, dir=dir, **kwargs)
+
+        monkeypatch.setattr(tempfile, "TemporaryFile", refuse_under_ro)
     try:
-        r = nmloop("run", "forearm", "--out", str(ro / "run"), check=False)
+        code = main(["run", "forearm", "--out", str(ro / "run")])
     finally:
         ro.chmod(0o700)
-    _refused(r, 2, "nmloop run:", str(ro / "run"), "not writable")
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "nmloop run:" in err and str(ro / "run") in err and "not writable" in err, err
+    assert "Traceback" not in err
 
 
 # -------------------------------------------------------------------------------- --debug
