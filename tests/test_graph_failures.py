@@ -157,3 +157,35 @@ def test_ctrl_c_stops_the_graph_cleanly_and_keeps_the_bag(tmp_path):
     for pid in pids.values():
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
+
+
+def test_killing_nmloop_itself_ends_every_node_and_the_bag_recovers(tmp_path):
+    """``kill -9`` on nmloop (no chance to stop its children): every node gets SIGTERM from
+    the kernel (PR_SET_PDEATHSIG), so none outlives the graph, and the recorder closes or
+    leaves a bag that reads or recovers."""
+    from neuromuscular_bringup.bag_recovery import recover
+
+    out = tmp_path / "orphans"
+    proc = _start(out)
+    pids = _wait_for_sim_time(out, 0.3, proc)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.communicate(timeout=30)
+    alive = dict(pids)
+    deadline = time.monotonic() + 60.0  # a bound so a regression fails instead of hanging
+    while alive and time.monotonic() < deadline:
+        for name, pid in list(alive.items()):
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                del alive[name]
+        time.sleep(0.2)
+    for pid in alive.values():  # clean up before failing
+        os.kill(pid, signal.SIGKILL)
+    assert not alive, f"nodes outlived nmloop: {sorted(alive)}"
+    bag = out / "bag"
+    try:
+        stamps = read_joint_states(open_bag(bag), topics.JOINT_STATES).stamps_ns
+    except Exception:  # the recorder died mid-write: what recovery is for
+        recovered = recover(bag, None)
+        stamps = read_joint_states(open_bag(recovered.output), topics.JOINT_STATES).stamps_ns
+    assert len(stamps) >= 300

@@ -16,8 +16,10 @@ plant then exits with its error, which :meth:`GraphRun.wait` raises as the run's
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +45,24 @@ class GraphInputError(GraphError, BadInput):
 
 #: How a node's runtime prints the error it exits with (``neuromuscular_common.node_runtime``).
 _ERROR_MARKS = ("error: ", "parameter error: ", "bad input: ")
+
+
+def _end_with_parent(parent_pid: int) -> Callable[[], None] | None:
+    """A ``preexec_fn`` that makes a node receive SIGTERM when nmloop dies, however it dies
+    (``kill -9`` included: Linux's PR_SET_PDEATHSIG), so no node outlives its graph (each runs
+    in its own session, so a signal to nmloop's group does not reach it). None off Linux."""
+    if not sys.platform.startswith("linux"):
+        return None
+
+    def set_parent_death_signal() -> None:
+        import ctypes
+
+        pr_set_pdeathsig = 1
+        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM, 0, 0, 0)
+        if os.getppid() != parent_pid:  # nmloop already gone before the call took effect
+            os._exit(1)
+
+    return set_parent_death_signal
 
 
 def reported_error(name: str, log_text: str) -> str | None:
@@ -114,7 +134,8 @@ class GraphRun:
         cmd = [str(executable(package, exe)), "--ros-args", "--params-file", str(params_file)]
         with open(log, "wb") as out:
             popen = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env,
-                                     stdin=subprocess.DEVNULL, start_new_session=True)
+                                     stdin=subprocess.DEVNULL, start_new_session=True,
+                                     preexec_fn=_end_with_parent(os.getpid()))
         proc = Process(name, popen, log)
         self.processes.append(proc)
         return proc
