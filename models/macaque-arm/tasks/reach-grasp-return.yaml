@@ -7,9 +7,14 @@ description: >
   with significant changes of the shoulder adduction, shoulder flexion, elbow flexion and
   radial pronation, and the wrist locked (P: its markers do not allow monitoring it). Reaching
   raises the arm forward and abducts it (shoulder flexion 15 -> 55, adduction -5 -> -20 deg),
-  extends the elbow (100 -> 60) and pronates (20 -> 50); grasping the handle flexes the elbow
+  extends the elbow (100 -> 60) and pronates (20 -> 35); grasping the handle flexes the elbow
   and extends the shoulder (P 3.2: "a flexed elbow and an extended shoulder": elbow 60 -> 85,
   shoulder flexion 55 -> 45); returning goes back to the rest posture, held to the end.
+  Pronation ends at 35 deg, not 50: with the elbow at 60 deg the stretched biceps,
+  brachioradialis and ext_carpi_rad_longus supinate passively (0.045 N m at 35 deg, 0.091 N m
+  at 50 deg), and the model's pronating capacity (pronator_quad at 0.58 l_opt; pronator_teres's
+  moment arm changes sign near 40 deg) falls to 0.13 / 0.072 N m: at 50 deg the muscles cannot
+  hold the pose (cns_controller README, "CMC on the generated macaque tasks").
 model: macaque-arm/macaque-arm.osim
 rate_hz: 100
 duration_s: 4.5
@@ -40,7 +45,7 @@ joints:
   radial_pronation:
     start_deg: 20
     segments:
-      - {end_deg: 50, onset_s: 1.1, duration_s: 0.8, phase: reaching}
+      - {end_deg: 35, onset_s: 1.1, duration_s: 0.8, phase: reaching}
       - {end_deg: 20, onset_s: 3.1, duration_s: 1.0, phase: returning}
   wrist_flexion: {start_deg: 0}
   wrist_abduction: {start_deg: 0}
