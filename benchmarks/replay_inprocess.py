@@ -43,9 +43,11 @@ def main(name: str, duration: float | None = None, bag: str | None = None) -> No
           f"({1e3 * run / len(q1.times_s):.2f} ms per step)")
     print("joints", q1.names)
     print("q1 - q0 RMS (deg)", np.rad2deg(rms(q1.position - q0s)))
-    print("reserve RMS (N m)", rms(res), "\nmuscle RMS (N m) ", rms(mus))
-    print("reserve / muscle ", rms(res) / rms(mus))
-    print("  from step 1 on ", rms(res[1:]) / rms(mus[1:]))
+    g = {"float_kind": lambda v: f"{v:.2g}"}   # two significant digits: reserves reach 1e-6
+    print("reserve RMS (N m)", np.array2string(rms(res), formatter=g),
+          "\nmuscle RMS (N m) ", rms(mus))
+    print("reserve / muscle ", np.array2string(rms(res) / rms(mus), formatter=g))
+    print("  from step 1 on ", np.array2string(rms(res[1:]) / rms(mus[1:]), formatter=g))
     print(f"activations in [{a.min():.4f}, {a.max():.4f}]")
 
 

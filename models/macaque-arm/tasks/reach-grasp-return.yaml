@@ -13,7 +13,7 @@ description: >
   Pronation ends at 35 deg, not 50: with the elbow at 60 deg the stretched biceps,
   brachioradialis and ext_carpi_rad_longus supinate passively (0.045 N m at 35 deg, 0.091 N m
   at 50 deg), and the model's pronating capacity (pronator_quad at 0.58 l_opt; pronator_teres's
-  moment arm changes sign near 40 deg) falls to 0.13 / 0.072 N m: at 50 deg the muscles cannot
+  moment arm changes sign between 20 and 35 deg) falls to 0.13 / 0.072 N m: at 50 deg the muscles cannot
   hold the pose (cns_controller README, "CMC on the generated macaque tasks").
 model: macaque-arm/macaque-arm.osim
 rate_hz: 100

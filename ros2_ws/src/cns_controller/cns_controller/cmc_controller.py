@@ -11,7 +11,9 @@ Outputs, stamped k:
 * /cns/reserve_torques — the reserve torque acting over step k (N·m per coordinate: the
   one the static optimization chose at step k − 1 for t_k; at k = 0 the start reserve that
   makes the first step follow q̈_exp(0) with the muscles at ``initial_activation``,
-  :mod:`.computed_muscle_control`); the plant adds it to
+  :mod:`.computed_muscle_control`: 0 where the muscles can produce the torque when
+  ``initial_activation`` is the static optimization's, one value per muscle, as
+  ``nmloop replay`` sets it for ``static_optimization``); the plant adds it to
   the muscle torques (its ``extra_torque_topic``), so the graph's loop is the loop of
   :func:`.computed_muscle_control.simulate_cmc`, and the bag reports it;
 * /cns/filtered_reference — q_exp, q̇_exp, q̈_exp at t_k (what the PD law of P 2.16 tracks).
@@ -32,7 +34,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from arm_dynamics.plants import build_plant, plant_parameters
-from muscle_model.activation import clamp_activation
+from muscle_model.activation import check_initial_activation, initial_activations
 from muscle_model.muscles import muscle_parameters
 from neuromuscular_common import topics
 from neuromuscular_common.body import Body
@@ -89,8 +91,11 @@ class CMCController:
             values["kv"], reserve if reserve > 0 else None, *self.tau,
             acceleration_weight=values["acceleration_weight"],
             plant_step=lambda q, qd, tau, t: plant.step(q, qd, tau, self.dt, t))
-        self.activation = clamp_activation(
-            np.full(len(body.muscle_names), float(values["initial_activation"])), self.tau[2])
+        try:
+            self.activation = initial_activations(values["initial_activation"],
+                                                  len(body.muscle_names), self.tau[2])
+        except ValueError as exc:
+            raise ParameterError(f"parameter 'initial_activation': {exc}") from None
 
     def ready(self, stamp_ns: int) -> bool:
         """The reference frames step ``stamp_ns`` needs have all arrived."""
@@ -127,8 +132,9 @@ CMC_PARAMETERS: dict[str, Param] = {
                                     "(penalized as an activation; 0: no reserves)"),
     "acceleration_weight": Param(0.0, check_non_negative,
                                  "c0 of P 2.17 (0: the torque equality holds exactly)"),
-    "initial_activation": Param(0.01, check_non_negative,
-                                "a(0) of every muscle: the muscle node's initial_activation"),
+    "initial_activation": Param(0.01, check_initial_activation,
+                                "a(0), one value or one per muscle: the muscle node's "
+                                "initial_activation (nmloop replay: static_optimization)"),
     "lookahead_s": Param(DEFAULT_LOOKAHEAD_S, check_non_negative,
                          "reference frames needed ahead of t, s (the zero-phase filter's future)"),
     "window_s": Param(DEFAULT_WINDOW_S, check_positive, "filtered window length, s"),

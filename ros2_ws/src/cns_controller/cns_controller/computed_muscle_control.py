@@ -33,9 +33,12 @@ and the muscles' activations a_k:
 
 Step 0 has no earlier step to have chosen its reserve: its reserve is the start reserve
 τ(q, q̇, q̈_exp(0)) − τ_muscle(a_0) (muscles at a_0 in the initial state), so the first step
-follows the reference whatever a_0 is (the graph starts every muscle at one scalar
-``initial_activation``; on the macaque arm a step without it kicks the forearm, inertia
-1.5e-5 kg m², to 7 rad/s). It is reported like every reserve. The prediction of 2 uses the
+follows the reference whatever a_0 is (on the macaque arm a step without it kicks the
+forearm, inertia 1.5e-5 kg m², to 7 rad/s). It is reported like every reserve. With a_0 the
+static optimization at that state and q̈_exp(0) (:meth:`ComputedMuscleControl.static_activation`;
+:func:`simulate_cmc`, and ``nmloop replay`` with ``initial_activation: static_optimization``)
+it is that optimization's own reserve, 0 where the muscles can produce the torque; with one
+scalar a_0 for every muscle it makes up the difference. The prediction of 2 uses the
 rigid-tendon force law; with elastic tendons in the muscle model it is approximate.
 
 The forward simulation (P 2.19) then applies the muscle torques of a_k+1 and the reserve
@@ -178,12 +181,21 @@ class ComputedMuscleControl:
         f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, activation, True)
         return r.T @ (np.asarray(activation, dtype=float) * f_act + f_pass)
 
-    def static_activation(self, q: np.ndarray) -> np.ndarray:
-        """Activations that hold pose q at rest (SO at q̇ = q̈ = 0), e.g. a(0) of a run."""
-        zero = np.zeros_like(np.asarray(q, dtype=float))
-        l_mt, v_mt, r = self.muscles.geometry(q, zero)
+    def static_activation(self, q: np.ndarray, qd: np.ndarray | None = None,
+                          qdd: np.ndarray | None = None) -> np.ndarray:
+        """Activations of the static optimization (P 2.17–2.18) at (q, q̇, q̈) (default q̇ = q̈
+        = 0: those that hold pose q at rest), e.g. a(0) of a run.
+
+        At the run's first state and q̈_exp(0) the muscles at these activations produce the
+        torque step 0 needs, so the start reserve (module doc) is the static optimization's
+        own reserve there (0 where the muscles can produce the torque).
+        """
+        q = np.asarray(q, dtype=float)
+        qd = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
+        qdd = np.zeros_like(q) if qdd is None else np.asarray(qdd, dtype=float)
+        l_mt, v_mt, r = self.muscles.geometry(q, qd)
         f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, 1.0, True)
-        s = solve_static_optimization(r, f_act, f_pass, self.required_torque(q, zero, zero),
+        s = solve_static_optimization(r, f_act, f_pass, self.required_torque(q, qd, qdd),
                                       self.a_min, 1.0, self.reserve)
         return s.activation
 
@@ -247,8 +259,9 @@ def simulate_cmc(body: Body | str, reference: JointTrajectory, duration: float,
                  muscle_values: Mapping[str, Any] | None = None, **cmc_options: Any) -> CMCRun:
     """Run CMC in closed loop with the body's plant and ``hill_mtu`` muscles, in process.
 
-    Start: the reference's q, q̇ at t = 0, the activations that hold that pose
-    (:meth:`ComputedMuscleControl.static_activation`). Per step k: the muscles' kinematics
+    Start: the reference's q, q̇ at t = 0, the static optimization's activations at that
+    state and q̈_exp(0) (:meth:`ComputedMuscleControl.static_activation`: step 0's start
+    reserve is then that optimization's reserve, not the gap left by uniform activations). Per step k: the muscles' kinematics
     at (q_k, q̇_k) (their activation becomes a_k), u_k = CMC(t_k, q_k, q̇_k, a_k), the muscle
     torques of a_k plus the reserve chosen at k − 1, one plant step (RK4, torque held).
     ``plant_values``/``muscle_values`` override the body's kind parameters; ``cmc_options``
@@ -267,9 +280,9 @@ def simulate_cmc(body: Body | str, reference: JointTrajectory, duration: float,
                                 plant_step=lambda q, qd, tau, t: plant.step(q, qd, tau,
                                                                             step_size, t),
                                 **cmc_options)
-    q, qd, _ = reference.at(0.0)
+    q, qd, qdd = reference.at(0.0)
     q, qd = plant.initial_state(q, qd)
-    muscles.activation = clamp_activation(cmc.static_activation(q), cmc.a_min)
+    muscles.activation = clamp_activation(cmc.static_activation(q, qd, qdd), cmc.a_min)
     steps = int(round(duration / step_size))
     rec: dict[str, list] = {k: [] for k in ("time", "position", "velocity", "reference_position",
                                             "activation", "excitation", "muscle_torque",

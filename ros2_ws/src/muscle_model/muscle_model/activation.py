@@ -57,6 +57,32 @@ def activation_derivative(excitation: np.ndarray, activation: np.ndarray,
     return (u - a) / tau
 
 
+def check_initial_activation(name: str, value):
+    """A parameter ``initial_activation``: one a(0) ≥ 0 for every muscle, or a list of them
+    (one per muscle, body order: e.g. the static optimization at a replay's first state)."""
+    from neuromuscular_common.parameters import ParameterError
+    if isinstance(value, (list, tuple)):
+        if not value or any(isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= 0
+                            for v in value):
+            raise ParameterError(f"parameter '{name}' = {value!r} must be a number >= 0 or a "
+                                 "non-empty list of numbers >= 0 (one per muscle)")
+        return [float(v) for v in value]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+        raise ParameterError(f"parameter '{name}' = {value!r} must be a number >= 0 or a list "
+                             "of numbers >= 0 (one per muscle)")
+    return float(value)
+
+
+def initial_activations(value, n_muscles: int, a_min: float = MIN_ACTIVATION) -> np.ndarray:
+    """a(0) (n_muscles,) from an ``initial_activation`` value (:func:`check_initial_activation`),
+    clamped to [a_min, 1]; a list must have one value per muscle."""
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 1 and a.size != n_muscles:
+        raise ValueError(f"initial_activation has {a.size} values, expected {n_muscles} "
+                         "(one per muscle)")
+    return clamp_activation(np.broadcast_to(a, (n_muscles,)).copy(), a_min)
+
+
 def clamp_activation(activation: np.ndarray, a_min: float = MIN_ACTIVATION) -> np.ndarray:
     """a ∈ [a_min, 1] (P 2.1.2), to apply after each integration step."""
     return np.clip(np.asarray(activation, dtype=float), a_min, 1.0)

@@ -59,12 +59,13 @@ from typing import Any, Mapping
 import numpy as np
 
 from neuromuscular_common.body import Body, BodyError
-from neuromuscular_common.parameters import (Param, check_choice, check_non_negative,
-                                             check_positive, check_required)
+from neuromuscular_common.parameters import (Param, ParameterError, check_choice,
+                                             check_non_negative, check_positive, check_required)
 from neuromuscular_common.registry import ModelKind
 
 from .activation import (MIN_ACTIVATION, TAU_ACTIVATION, TAU_DEACTIVATION,
-                         activation_derivative, clamp_activation)
+                         activation_derivative, check_initial_activation, clamp_activation,
+                         initial_activations)
 from . import pennation
 from .hill_mtu import (MTUParameters, equilibrium_fibre_length, fibre_force, rigid_tendon_state,
                        tendon_force, tendon_is_rigid)
@@ -231,8 +232,11 @@ class HillMuscles:
         self.tau_act = float(values["activation_time_constant"])
         self.tau_deact = float(values["deactivation_time_constant"])
         self.a_min = float(values["min_activation"])
-        self.activation = clamp_activation(np.full(len(self.muscle_names),
-                                                   float(values["initial_activation"])), self.a_min)
+        try:
+            self.activation = initial_activations(values["initial_activation"],
+                                                  len(self.muscle_names), self.a_min)
+        except ValueError as exc:
+            raise ParameterError(f"parameter 'initial_activation': {exc}") from None
         self.tendon = str(values.get("tendon", "rigid"))
         n = len(self.muscle_names)
         if self.tendon == "rigid":
@@ -342,8 +346,8 @@ HILL_MTU = ModelKind({
     "deactivation_time_constant": Param(TAU_DEACTIVATION, check_positive,
                                         "τ_deact, s (P 2.4: 40 ms)"),
     "min_activation": Param(MIN_ACTIVATION, check_non_negative, "a_min (P 2.1.2: 0.01)"),
-    "initial_activation": Param(MIN_ACTIVATION, check_non_negative,
-                                "a(0), clamped to [a_min, 1]"),
+    "initial_activation": Param(MIN_ACTIVATION, check_initial_activation,
+                                "a(0), clamped to [a_min, 1]: one value, or one per muscle"),
     "tendon": Param("rigid", check_choice(*TENDONS),
                     "rigid (l_T = l_s), elastic (fibre-length state, backward Euler) or auto "
                     "(per muscle: rigid where hill_mtu.tendon_is_rigid)"),

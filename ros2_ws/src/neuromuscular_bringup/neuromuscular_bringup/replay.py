@@ -15,7 +15,11 @@ takes from the bag:
 * the plant's initial state: q_exp(0), q̇_exp(0) of the CMC's own first reference window —
   IK (the IK node's tracker, cold start, frame by frame) of the frames the step t = 0 needs,
   filtered as the CMC filters them (:mod:`cns_controller.lookahead_reference`), so the run
-  starts on its reference.
+  starts on its reference;
+* with ``cns_controller.initial_activation: static_optimization``, both the CMC's and the
+  muscle node's a(0): one value per muscle, the CMC's static optimization at that first
+  state and q̈_exp(0) (:func:`static_start`), so step 0 needs no start reserve where the
+  muscles can produce the torque (the uniform a(0) of a scalar needs one).
 
 The first frame must be stamped 0 (the importer writes it so).
 """
@@ -36,6 +40,8 @@ from neuromuscular_common.parameters import resolve
 
 from .bag_io import ArraySeries, BagError, open_bag, read_arrays
 
+#: ``cns_controller.initial_activation`` value asking the replay for :func:`static_start`.
+STATIC_START = "static_optimization"
 #: The topics a marker bag may hold that the replay plays (and records) as they are.
 INPUT_TOPICS = (topics.MOCAP_MARKERS, topics.MOCAP_EMG)
 
@@ -88,10 +94,11 @@ def load_marker_bag(path: Path | str) -> MarkerInput:
 
 
 def initial_state(body: Body, ik_values: dict[str, Any], cns_values: dict[str, Any],
-                  bag: MarkerInput) -> tuple[np.ndarray, np.ndarray]:
-    """(q_exp(0), q̇_exp(0)) of the CMC's first reference window (module doc)."""
+                  bag: MarkerInput) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q_exp(0), q̇_exp(0), q̈_exp(0)) of the CMC's first reference window (module doc)."""
     tracker = build_tracker(body, resolve(IK_NODE_PARAMETERS, ik_values, "inverse_kinematics"))
-    c = resolve(CMC_PARAMETERS, {k: v for k, v in cns_values.items() if k in CMC_PARAMETERS},
+    c = resolve(CMC_PARAMETERS, {k: v for k, v in cns_values.items()
+                                 if k in CMC_PARAMETERS and k != "initial_activation"},
                 "cns_controller")
     ref = LookaheadReference(bag.end_ns, c["lookahead_s"], c["window_s"],
                              c["cutoff_hz"] if c["cutoff_hz"] > 0 else None)
@@ -99,18 +106,54 @@ def initial_state(body: Body, ik_values: dict[str, Any], cns_values: dict[str, A
     for i in range(frames_due(m.stamps_ns, 0, ref.lookahead_ns)):
         q, _ = tracker.solve(m.entities, m.values[i])
         ref.add(int(m.stamps_ns[i]), q)
-    q0, qd0, _ = ref.trajectory(0).at(0.0)
-    return np.asarray(q0, dtype=float), np.asarray(qd0, dtype=float)
+    q0, qd0, qdd0 = ref.trajectory(0).at(0.0)
+    return tuple(np.asarray(v, dtype=float) for v in (q0, qd0, qdd0))
+
+
+def static_start(body: Body, cns_values: dict[str, Any], muscle_values: dict[str, Any],
+                 q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> list[float]:
+    """a(0) per muscle: the CMC's static optimization (P 2.17–2.18, its reserves) at the
+    plant's first state (q, q̇) and q̈_exp(0)
+    (:meth:`cns_controller.computed_muscle_control.ComputedMuscleControl.static_activation`),
+    so that step 0 needs no start reserve where the muscles can produce its torque."""
+    from arm_dynamics.plants import build_plant, plant_parameters
+    from cns_controller.computed_muscle_control import ComputedMuscleControl
+    from cns_controller.static_optimization import MuscleSet
+    from muscle_model.muscles import muscle_parameters
+
+    plant = build_plant(body, resolve(plant_parameters(body), {}, f"{body.path}: plant"))
+    c = resolve(CMC_PARAMETERS, {k: v for k, v in cns_values.items()
+                                 if k in CMC_PARAMETERS and k != "initial_activation"},
+                "cns_controller")
+    table = muscle_parameters(body)
+    m = resolve(table, {k: v for k, v in muscle_values.items()
+                        if k in table and k != "initial_activation"}, "muscle_model")
+    reserve = c["reserve_optimal_torque"]
+    cmc = ComputedMuscleControl(plant.rigid_body, MuscleSet.from_body(body), None,
+                                c["step_size"], reserve_optimal_torque=reserve if reserve > 0
+                                else None, a_min=m["min_activation"])
+    q, qd = plant.initial_state(q, qd)
+    return [float(v) for v in np.clip(cmc.static_activation(q, qd, qdd), m["min_activation"], 1.0)]
 
 
 def bind(params: dict[str, dict[str, Any]], body: Body, bag: MarkerInput, plant: str, cns: str,
-         ik: str, duration_from_bag: bool) -> None:
+         ik: str, duration_from_bag: bool, muscles: str | None = None) -> None:
     """Set the replay parameters the bag decides (module doc), in place."""
     step = float(params[plant]["step_size"])
     if duration_from_bag:
         params[plant]["duration"] = float(np.floor(bag.end_ns * 1e-9 / step + 1e-9) * step)
     params[cns]["reference_end_s"] = bag.end_ns * 1e-9
     params[cns]["step_size"] = step
-    q0, qd0 = initial_state(body, params[ik], params[cns], bag)
+    q0, qd0, qdd0 = initial_state(body, params[ik], params[cns], bag)
     params[plant]["initial_position"] = [float(v) for v in q0]
     params[plant]["initial_velocity"] = [float(v) for v in qd0]
+    if params[cns].get("initial_activation") == STATIC_START:
+        mv = params.get(muscles, {}) if muscles else {}
+        if mv.get("initial_activation", STATIC_START) != STATIC_START:
+            raise ReplayError(f"cns_controller.initial_activation is {STATIC_START}: leave "
+                              f"muscle_model.initial_activation unset or {STATIC_START} (it "
+                              f"is {mv['initial_activation']!r})")
+        a0 = static_start(body, params[cns], mv, q0, qd0, qdd0)
+        params[cns]["initial_activation"] = a0
+        if muscles:
+            params.setdefault(muscles, {})["initial_activation"] = list(a0)

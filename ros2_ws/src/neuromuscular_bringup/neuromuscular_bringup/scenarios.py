@@ -34,6 +34,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from neuromuscular_common import search_path, topics
@@ -324,7 +325,8 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
         if CNS not in params:
             raise ScenarioError(f"{path}: the role ik needs the role cns (computed_muscle_control)")
         bind(params, body, bag, PLANT, CNS, ROLES["ik"].node,
-             data.get("duration") == "bag" and "duration" not in user.get(PLANT, {}))
+             data.get("duration") == "bag" and "duration" not in user.get(PLANT, {}),
+             ROLES["muscles"].node)
     scenario = Scenario(path.stem, case, str(cases[case].get("description", "")), body,
                         controller, specs, params, {}, path, tuple(cases),
                         bag.path if bag is not None else None,
@@ -347,6 +349,15 @@ def _number(s: Scenario, node: str, key: str, default: float | None = None) -> f
     return float(value)
 
 
+def _same_activation(a: Any, b: Any) -> bool:
+    """Two ``initial_activation`` values (a number or one per muscle) are the same start."""
+    try:
+        return b is not None and np.array_equal(np.asarray(a, dtype=float),
+                                                np.asarray(b, dtype=float))
+    except (TypeError, ValueError):
+        return False
+
+
 def _check_consistency(s: Scenario) -> None:
     """Cross-node checks a single node cannot make."""
     plant = s.parameters[PLANT]
@@ -357,8 +368,8 @@ def _check_consistency(s: Scenario) -> None:
         raise ScenarioError(f"spindle_reflex.step_size = {spindle['step_size']} differs from "
                             f"arm_dynamics.step_size = {plant['step_size']}")
     cns, muscles = s.parameters.get(CNS, {}), s.parameters.get(ROLES["muscles"].node, {})
-    if "initial_activation" in cns and \
-            float(cns["initial_activation"]) != float(muscles.get("initial_activation", -1.0)):
+    if "initial_activation" in cns and not _same_activation(cns["initial_activation"],
+                                                            muscles.get("initial_activation")):
         raise ScenarioError(f"cns_controller.initial_activation = {cns['initial_activation']} "
                             f"must equal muscle_model.initial_activation = "
                             f"{muscles.get('initial_activation', '(its default)')}: the CMC "

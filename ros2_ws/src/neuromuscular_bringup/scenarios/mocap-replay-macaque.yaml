@@ -15,13 +15,15 @@ step_size: 0.001
 duration: bag
 markers_bag: bags/mocap/pyomeca-arm
 parameters:
-  muscle_model:
-    initial_activation: 0.02
   cns_controller:
-    initial_activation: 0.02
-    # reserves 10x dearer than arm26's 0.1 N m: the macaque forearm's muscles produce only
-    # ~0.01-0.5 N m, and at 0.1 a reserve was cheaper than a pronator (benchmarks/README.md)
-    reserve_optimal_torque: 0.01
+    # a(0) per muscle: the CMC's static optimization at the first state (nmloop replay sets
+    # it for the CMC and the muscle node), so step 0 needs no start reserve
+    initial_activation: static_optimization
+    # reserves 100x dearer than arm26's 0.1 N m: the macaque forearm's muscles produce only
+    # ~0.01-0.5 N m and the pronation needs ~0.003 N m RMS on the generated tasks; at 0.01 a
+    # reserve of 0.001 N m cost as little as one muscle at 0.1 and took 40-100 % of the
+    # pronation torque where the muscles could have produced it (cns_controller README)
+    reserve_optimal_torque: 0.001
 default_case: 1
 cases:
   1:
