@@ -15,6 +15,9 @@ from conftest import assert_bag_equals_inprocess
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
 SCENARIOS = sorted(available_scenarios())
+#: scenarios compared over a part of their run: the whole 5.79 s Vicon replay on 39 MTUs takes
+#: minutes per side (benchmarks/README.md); 0.5 s holds every stage and the CMC's start
+SPANS = {"mocap-replay-macaque": "arm_dynamics.duration=0.5"}
 
 
 def test_every_shipped_scenario_is_compared():
@@ -24,9 +27,11 @@ def test_every_shipped_scenario_is_compared():
 
 @pytest.mark.parametrize("name", SCENARIOS)
 def test_graph_equals_inprocess_on_every_recorded_topic(runs, name):
-    scenario = load_scenario(name)
+    span = [SPANS[name]] if name in SPANS else []
+    scenario = load_scenario(name, overrides=span)
     # runs shared with the other graph tests of the session (the forearm's case 1 is "case1")
-    key, args = ("case1", ("--case", "1")) if name == "forearm" else (name, ())
+    key, args = ("case1", ("--case", "1")) if name == "forearm" else \
+        (name, tuple(a for o in span for a in ("--set", o)))
     bag = open_bag(runs.get(key, *args, scenario=name) / "bag")
     compared = assert_bag_equals_inprocess(bag, run_inprocess(scenario))
     assert set(compared) == set(scenario.recorded_topics) - {topics.CLOCK}
