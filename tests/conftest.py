@@ -68,6 +68,11 @@ class RunCache:
         return self.runs[key]
 
 
+def rms(x, axis: int = 0) -> np.ndarray:
+    """Root mean square of ``x`` along ``axis`` (default: over time, per column)."""
+    return np.sqrt(np.mean(np.asarray(x) ** 2, axis=axis))
+
+
 def assert_bag_equals_inprocess(bag, run, skip=(topics.CLOCK,)) -> list[str]:
     """Every topic of ``bag`` holds exactly (bit for bit) what the in-process ``run`` computed
     for it; returns the topics compared. A recorded topic the run lacks is a failure."""

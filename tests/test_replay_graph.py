@@ -25,16 +25,12 @@ from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 from neuromuscular_common.body import load_body
 
-from conftest import ROOT, assert_bag_equals_inprocess, nmloop
+from conftest import ROOT, assert_bag_equals_inprocess, nmloop, rms
 
 pytestmark = pytest.mark.graph
 
 BAG = ROOT / "bags" / "mocap" / "arm26-elbow-flex"
 SCENARIO = "mocap-replay-arm26"
-
-
-def rms(x):
-    return np.sqrt(np.mean(np.asarray(x) ** 2, axis=0))
 
 
 @pytest.fixture(scope="module")

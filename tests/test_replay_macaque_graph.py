@@ -23,16 +23,12 @@ from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
-from conftest import ROOT, assert_bag_equals_inprocess, nmloop
+from conftest import ROOT, assert_bag_equals_inprocess, nmloop, rms
 
 pytestmark = pytest.mark.graph
 
 BAG = ROOT / "bags" / "mocap" / "pyomeca-arm"
 SPAN = "arm_dynamics.duration=0.5"
-
-
-def rms(x):
-    return np.sqrt(np.mean(np.asarray(x) ** 2, axis=0))
 
 
 @pytest.fixture(scope="module")
