@@ -358,8 +358,10 @@ def compare_emg(emg_times_s: np.ndarray, emg: np.ndarray, channels: Sequence[str
         activation_times_s, activation: (Ta,), (Ta, m) predicted activations of ``muscles``.
         base_times_s: (K,) the kinematic time base (uniform), s; the span compared is its
             part inside both recordings, after ``skip_initial_s`` from the later start.
-        mapping: :func:`load_emg_mapping`; channels it does not name, or whose muscles are not
-            among ``muscles``, are left out.
+        mapping: :func:`load_emg_mapping`; a channel it does not name but that is itself one
+            of ``muscles`` (``nmloop import`` names the channels its mapping lists after the
+            model's MTUs) is compared with that muscle; other channels, or whose muscles are
+            not among ``muscles``, are left out.
         max_forces: (m,) F_max, N (for ``max_force_weighted``).
 
     Returns:
@@ -380,6 +382,8 @@ def compare_emg(emg_times_s: np.ndarray, emg: np.ndarray, channels: Sequence[str
     out = []
     for c, label in enumerate(channels):
         entry = mapping.get(channel_key(label))
+        if entry is None and label in muscles:
+            entry = ChannelMapping(label, (label,))
         chosen = tuple(m for m in (entry.muscles if entry else ()) if m in muscles)
         if not chosen:
             continue

@@ -184,3 +184,20 @@ def test_compare_emg_recovers_a_known_delay_from_raw_emg() -> None:
     assert c.times_s[0] >= 0.05 - 1e-9                      # the seed's initial 0.05 s cut
     assert c.emg.max() == pytest.approx(1.0) and c.activation.max() == pytest.approx(1.0)
     assert set(c.as_dict()) >= {"peak", "lag_s", "centred_peak", "centred_lag_s", "muscles"}
+
+
+def test_a_channel_named_after_a_model_muscle_is_compared_with_it() -> None:
+    """``nmloop import`` names the EMG channels its mapping lists after the model's MTUs
+    (bags/mocap/pyomeca-arm: ``bicep_lh``, …): such a channel, absent from the label mapping,
+    is compared with that one muscle; a name that is neither a label nor a muscle is left out."""
+    rng = np.random.default_rng(4)
+    te = np.arange(0.0, 2.0, 0.0005)
+    raw = np.column_stack([(0.05 + burst(te, 0.8, 0.1)) * rng.standard_normal(te.size),
+                           rng.standard_normal(te.size)])
+    ta = np.arange(0.0, 2.0, 0.001)
+    a = np.column_stack([0.01 + 0.5 * burst(ta, 0.83, 0.1), 0.01 + 0.3 * burst(ta, 1.5, 0.1)])
+    out = ec.compare_emg(te, raw, ("bicep_lh", "not_a_muscle"), ta, a, ("bicep_lh", "bicep_sh"),
+                         np.arange(0.0, 2.0, DT), ec.load_emg_mapping(),
+                         max_forces=np.array([129.0, 39.0]))
+    assert [(c.channel, c.muscles) for c in out] == [("bicep_lh", ("bicep_lh",))]
+    assert out[0].lag_s == pytest.approx(0.03, abs=0.01) and out[0].peak > 0.95
