@@ -73,6 +73,18 @@ def rms(x, axis: int = 0) -> np.ndarray:
     return np.sqrt(np.mean(np.asarray(x) ** 2, axis=axis))
 
 
+def tracking_error_deg(bag) -> dict[str, float]:
+    """RMS of q¹ (/joint_states) − q⁰ (/reference/joint_states, interpolated on the steps) per
+    joint, degrees: the CMC's tracking in a replay bag."""
+    from neuromuscular_bringup.bag_io import read_joint_states
+
+    q1 = read_joint_states(bag, topics.JOINT_STATES)
+    q0 = read_joint_states(bag, topics.REFERENCE_JOINT_STATES)
+    q0_on_steps = np.column_stack([np.interp(q1.times_s, q0.times_s, q0.position[:, j])
+                                   for j in range(len(q0.names))])
+    return dict(zip(q1.names, np.rad2deg(rms(q1.position - q0_on_steps))))
+
+
 def assert_bag_equals_inprocess(bag, run, skip=(topics.CLOCK,)) -> list[str]:
     """Every topic of ``bag`` holds exactly (bit for bit) what the in-process ``run`` computed
     for it; returns the topics compared. A recorded topic the run lacks is a failure."""

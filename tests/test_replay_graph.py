@@ -25,7 +25,7 @@ from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 from neuromuscular_common.body import load_body
 
-from conftest import ROOT, assert_bag_equals_inprocess, nmloop, rms
+from conftest import ROOT, assert_bag_equals_inprocess, nmloop, rms, tracking_error_deg
 
 pytestmark = pytest.mark.graph
 
@@ -54,12 +54,8 @@ def test_the_bag_holds_every_stage(replay):
 
 
 def test_cmc_tracks_the_ik_angles_within_two_degrees(replay):
-    q1 = read_joint_states(replay, topics.JOINT_STATES)
-    q0 = read_joint_states(replay, topics.REFERENCE_JOINT_STATES)
-    q0_on_steps = np.column_stack([np.interp(q1.times_s, q0.times_s, q0.position[:, j])
-                                   for j in range(len(q0.names))])
-    err = np.rad2deg(rms(q1.position - q0_on_steps))
-    assert np.all(err < 2.0), dict(zip(q1.names, err))
+    err = tracking_error_deg(replay)
+    assert all(e < 2.0 for e in err.values()), err
 
 
 def test_reserves_stay_below_ten_percent_of_the_muscle_torques(replay):
