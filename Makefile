@@ -43,6 +43,13 @@ bench-arm: setup
 	for c in 1 2; do scripts/nmloop bench arm-bench --case $$c --duration 1 --repeats 3 --no-ring \
 	  --out benchmarks/results/arm-bench-case$$c-$$(date +%Y%m%d).json > /dev/null || exit 1; done
 
+# issue 9 part 5: cost per step against the number of muscles (2, 6, 39, a synthetic 100) and
+# of node processes (benchmarks/README.md, "How cost grows"); ~3 min on a quiet 2-core machine
+.PHONY: bench-growth
+bench-growth: setup
+	source ros2_ws/install/setup.bash && $(PY) benchmarks/cost_growth.py \
+	  --out benchmarks/results/cost-growth-$$(date +%Y%m%d).json
+
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
 	$(PY) scripts/write-lock /tmp/nmloop-lock.json requirements.lock
