@@ -63,6 +63,7 @@ from arm_inprocess import _timed  # noqa: E402  (benchmarks/, this script's dire
 from make_synthetic_body import (body_name, write_excitation_scenario,  # noqa: E402
                                  write_synthetic_body)
 
+import muscle_model.hill_muscles as hill_muscles  # noqa: E402
 import neuromuscular_bringup.inprocess as inprocess  # noqa: E402
 from neuromuscular_bringup.benchmark import _machine  # noqa: E402
 from neuromuscular_bringup.graph import GraphRun  # noqa: E402
@@ -86,6 +87,8 @@ FOREARM_GRAPHS = [("plant + recorder", ["plant"], True),
                   ("plant, muscles, sensors, CNS", ["plant", "muscles", "sensors", "cns"], False),
                   ("+ mapper", ["plant", "muscles", "sensors", "cns", "mapper"], False),
                   ("+ mapper + recorder", ["plant", "muscles", "sensors", "cns", "mapper"], True)]
+GRAPH_SHORT = ("P+R", "loop", "+M", "+M+R")   # the plot's labels of FOREARM_GRAPHS
+RESIDUAL = "backward_euler_residual_and_slope"   # hill_muscles' Newton residual (counted)
 PARTS = ("plant", "path_geometry", "muscle_solve", "sensors", "mapper", "cns", "rest")
 _CPU_LINE = re.compile(r"^\[(\S+)\] cpu ([0-9.]+) s$", re.M)
 _PROGRESS_LINE = re.compile(r"\bt = ([0-9.]+) s \(")
@@ -120,15 +123,25 @@ def _timed_models(totals: dict[str, float]):
     return build_timed
 
 
-def inprocess_parts(scenario: str, duration: float) -> dict[str, float]:
-    """CPU ms per step of each part (module doc), one run with the parts timed."""
+def inprocess_parts(scenario: str, duration: float) -> dict:
+    """CPU ms per step of each part (module doc), one run with the parts timed, and how many
+    times per step the fibre solve evaluated its residual (``RESIDUAL``)."""
     s = load_scenario(scenario, None, [f"{PLANT}.duration={duration}"])
     steps = int(round(s.duration / s.step_size)) + 1
     totals: dict[str, float] = {}
     patched = ("build_models", "kinematics_table", "forces_from", "reflex_from",
                "afferents_from")
     saved = {name: getattr(inprocess, name) for name in patched}
+    residual = getattr(hill_muscles, RESIDUAL, None)
+    calls = [0]
+
+    def counted(*args, **kwargs):
+        calls[0] += 1
+        return residual(*args, **kwargs)
+
     try:
+        if residual is not None:
+            setattr(hill_muscles, RESIDUAL, counted)
         inprocess.build_models = _timed_models(totals)
         _timed(inprocess, "kinematics_table", totals, "muscles")
         _timed(inprocess, "forces_from", totals, "muscles")
@@ -140,11 +153,48 @@ def inprocess_parts(scenario: str, duration: float) -> dict[str, float]:
     finally:
         for name, value in saved.items():
             setattr(inprocess, name, value)
+        if residual is not None:
+            setattr(hill_muscles, RESIDUAL, residual)
     parts = {k: totals.get(k, 0.0) for k in ("plant", "path_geometry", "sensors", "mapper", "cns")}
     parts["muscle_solve"] = totals.get("muscles", 0.0) - parts["path_geometry"]
     parts["rest"] = total - totals["build"] - sum(parts.values())
-    return {k: round(v / steps * 1e3, 4) for k, v in parts.items()} | {
-        "total": round(total / steps * 1e3, 4)}
+    parts["total"] = total - totals["build"]
+    return {"cpu_ms_per_step": {k: round(v / steps * 1e3, 4) for k, v in parts.items()},
+            # the elastic tendons' Newton: residual evaluations per step (its numpy-call count)
+            "residual_calls_per_step": round(calls[0] / steps, 2) if residual is not None
+            else None}
+
+
+def path_call_cost(scenario: str, batches: int = 5, calls: int = 200) -> dict | None:
+    """CPU ms per call of the body's path surrogate (``lengths_and_moment_arms`` at the
+    scenario's initial pose), the fastest of ``batches`` batches (the least disturbed by other
+    load), with and without its exact straight segments (format 3; the polynomial alone);
+    its polynomial terms and segments. None for a body without a path surrogate."""
+    from muscle_model.path_surrogate import load_path_surrogate
+
+    s = load_scenario(scenario)
+    if s.body.muscle_model is None or "paths" not in s.body.muscle_model.parameters:
+        return None
+    paths = load_path_surrogate(s.body.muscle_model.parameters["paths"])
+    q = np.asarray(s.parameters[PLANT]["initial_position"], dtype=float)
+
+    def fastest() -> float:
+        best = np.inf
+        for _ in range(batches):
+            start = time.process_time()
+            for _ in range(calls):
+                paths.lengths_and_moment_arms(q)
+            best = min(best, (time.process_time() - start) / calls * 1e3)
+        return round(best, 4)
+
+    segments = getattr(paths, "_segments", None)
+    out = {"terms": int(len(paths.coefficients)), "muscles": len(paths.muscles),
+           "segments": int(segments.n_segments) if segments is not None else 0,
+           "cpu_ms_per_call": fastest()}
+    if segments is not None:      # the same surrogate without its segments (private switch)
+        paths._segments = None
+        out["cpu_ms_per_call_polynomial_only"] = fastest()
+    return out
 
 
 def inprocess_per_step(scenario: str, duration: float, repeats: int) -> dict:
@@ -295,8 +345,8 @@ def muscle_rows(files: dict[str, str], args: argparse.Namespace) -> list[dict]:
                "load_average_before": os.getloadavg(),
                "in_process": inprocess_per_step(files[body], args.inprocess_duration,
                                                 args.repeats),
-               "in_process_parts_cpu_ms_per_step": inprocess_parts(files[body],
-                                                                    args.inprocess_duration),
+               "in_process_parts": inprocess_parts(files[body], args.inprocess_duration),
+               "path_geometry_per_call": path_call_cost(files[body]),
                "graph": graph_per_step(files[body], args.graph_duration, True, args.domain)}
         rows.append(row)
     return rows
@@ -336,24 +386,25 @@ def plot(result: dict, png: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib import ticker
 
-    fig, (a, g, b) = plt.subplots(1, 3, figsize=(18, 6.4))
+    fig, (a, g, b) = plt.subplots(1, 3, figsize=(18, 6.8))
     rows = result["muscles"]
     n = np.array([r["muscles"] for r in rows])
-    ticks = [f"{v}\n{r['body']}" for v, r in zip(n, rows)]
+    ticks = [f"{v}\n{r['body'].replace('-', '-' + chr(10))}" for v, r in zip(n, rows)]
     colors = dict(zip(PARTS, ("tab:green", "tab:orange", "tab:purple", "tab:brown",
                               "tab:pink", "tab:olive", "tab:gray")))
     a.plot(n, [r["in_process"]["cpu_ms_per_step"] for r in rows], "o-", color="k", lw=2,
            label="total CPU")
-    a.plot(n, [r["in_process"]["wall_ms_per_step"] for r in rows], "o--", color="k",
+    a.plot(n, [r["in_process"]["wall_ms_per_step"] for r in rows], "o--", color="k", mfc="w",
            label="total wall")
     for part in PARTS:
-        a.plot(n, [max(r["in_process_parts_cpu_ms_per_step"][part], 1e-3) for r in rows], "s-",
-               color=colors[part], label=f"CPU: {part.replace('_', ' ')}")
+        cpu = [max(r["in_process_parts"]["cpu_ms_per_step"][part], 1e-3) for r in rows]
+        a.plot(n, cpu, "s-", color=colors[part], label=f"CPU: {part.replace('_', ' ')}")
     a.set_title("in one process: time per step, by part")
 
     nodes = sorted({k for r in rows for k in r["graph"]["cpu_ms_per_step"]})
-    g.plot(n, [r["graph"]["wall_ms_per_step"] for r in rows], "o--", color="k",
+    g.plot(n, [r["graph"]["wall_ms_per_step"] for r in rows], "o--", color="k", mfc="w",
            label="wall per step")
     g.plot(n, [r["graph"]["cpu_ms_per_step_total"] for r in rows], "o-", color="k", lw=2,
            label="CPU per step, all processes")
@@ -371,26 +422,32 @@ def plot(result: dict, png: Path) -> None:
 
     rings = result["processes"]["relay_ring_events"]
     k = [r["processes"] for r in rings]
-    b.plot(k, [r["wall_ms_per_step"] for r in rings], "o--", color="tab:blue",
+    b.plot(k, [r["wall_ms_per_step"] for r in rings], "o--", color="tab:blue", mfc="w",
            label="relay ring (events), wall per step")
     b.plot(k, [r["cpu_ms_per_step"] or np.nan for r in rings], "o-", color="tab:blue",
            label="relay ring, CPU per step, all processes")
     graphs = result["processes"]["forearm_graph"]
     p = [x["processes"] for x in graphs]
-    b.plot(p, [x["wall_ms_per_step"] for x in graphs], "s--", color="k",
+    b.plot(p, [x["wall_ms_per_step"] for x in graphs], "s--", color="k", mfc="w",
            label="forearm graph, wall per step")
     b.plot(p, [x["cpu_ms_per_step_total"] for x in graphs], "s-", color="k",
            label="forearm graph, CPU per step, all processes")
-    for x in graphs:
-        b.annotate(x["label"], (x["processes"], x["cpu_ms_per_step_total"]), fontsize=7,
-                   xytext=(4, -10), textcoords="offset points")
+    for x, short in zip(graphs, GRAPH_SHORT):
+        b.annotate(short, (x["processes"], x["cpu_ms_per_step_total"]), fontsize=8,
+                   xytext=(5, -12), textcoords="offset points")
+    b.text(0.98, 0.03, "\n".join(f"{short}: {x['label']}" for x, short in zip(graphs, GRAPH_SHORT)),
+           transform=b.transAxes, ha="right", va="bottom", fontsize=7,
+           bbox={"facecolor": "w", "alpha": 0.8, "edgecolor": "0.8"})
     b.set_yscale("log")
     b.set_xlabel("number of processes (recorder included)")
     b.set_ylabel("time per 1 ms exchange step, ms (log scale)")
     b.set_title("against the number of processes")
     for ax in (a, g, b):
+        ax.yaxis.set_major_locator(ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(ticker.NullFormatter())
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     m = result["machine"]
     fig.suptitle(f"Cost per exchange step: {m['cpu_model']}, {m['cpus']} CPUs, {m['date']}, "
                  f"load average {result['load_average'][0]:.1f} → "
