@@ -22,7 +22,9 @@ sensors, CNS and mapper. For each body:
   surrogate's l_MT and moment arms, or the forearm's constant-moment-arm geometry), muscle
   solve (the rest of the muscle model: activation, fibre solve, forces, damping B), sensors
   (reflex drive and afferents), mapper (spinal segments), CNS, and the rest (the in-process
-  recording of every message, and the timers themselves);
+  recording of every message, and the timers themselves), and the elastic tendons' Newton
+  residual evaluations per step; and the path surrogate alone (``path_call_cost``): CPU per
+  call, with and without its straight segments;
 * as the graph, recorded (what ``nmloop run`` does), ``--graph-duration`` s: wall and CPU
   time per step of each node process in the run's steady part: every process's CPU time is
   read from /proc at each of the plant's progress lines, and the window runs from the first to
