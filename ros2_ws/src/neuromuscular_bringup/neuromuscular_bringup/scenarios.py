@@ -439,14 +439,17 @@ def _complete_from_models(s: Scenario, recorded: Any) -> None:
 
 def lockstep_participants(s: Scenario, with_recorder: bool = True,
                           extra: list[str] = ()) -> list[str]:
-    """The plant's ``lockstep_participants`` parameter for this graph."""
+    """The plant's ``lockstep_participants`` parameter for this graph.
+
+    A plant alone and unrecorded waits for nobody: ``[""]`` (a ROS parameter file cannot give
+    an empty list its string type; the plant skips empty entries)."""
     out = [f"{n.node}:{n.lockstep_topic}:{n.max_lag_steps}" for n in s.nodes if n.lockstep_topic]
     added = s.parameters[PLANT].get("extra_torque_topic")
     if added:   # e.g. CMC's reserve torques: the plant adds them at the same step
         out.append(f"{CNS}:{added}:0")
     if with_recorder:
         out.append(f"bag_recorder:{topics.RECORDER_PROGRESS}:{RECORDER_LAG_STEPS}")
-    return out + list(extra)
+    return out + list(extra) or [""]
 
 
 def write_parameter_file(path: Path, node: str, values: dict[str, Any]) -> Path:
