@@ -7,12 +7,17 @@ inverse-dynamics torque the motion needs) for every exchange step. In ``lockstep
 k to k+1 only when every lock-step participant has answered step k (within its allowed lag)
 and names the silent ones after ``lockstep_timeout`` seconds of wall time; in
 ``free_running`` mode it steps on a wall-clock timer at ``real_time_factor`` with the latest
-torque received (zero-order hold).
+torque received (zero-order hold). With ``pace`` > 0 (lockstep only) it also does not
+publish step k before k·step_size/pace wall seconds after step 0: it sleeps on a one-shot
+timer when the graph is ahead, and reports each step's lag behind that schedule
+(``neuromuscular_common.pacing``) — the same data as the unpaced run, on the wall clock.
 """
 from __future__ import annotations
 
+import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from rclpy.node import Node
@@ -26,7 +31,8 @@ from neuromuscular_common.lockstep import LockstepBarrier, Participant
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.body import load_body
 from neuromuscular_common.outputs import OutputPublishers
-from neuromuscular_common.parameters import check_length_matches, declare_all
+from neuromuscular_common.pacing import Pacer, report_lines
+from neuromuscular_common.parameters import ParameterError, check_length_matches, declare_all
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import from_message, to_message
 
@@ -95,6 +101,16 @@ class PlantNode(Node):
         if p["mode"] == "free_running":
             period = p["step_size"] / p["real_time_factor"]
             self._stepper = self.create_timer(period, self._free_running_step)
+        # paced lock-step: the wall-clock schedule, and the one-shot timer the plant sleeps on
+        # while the graph is ahead of it (armed per wait; no busy wait)
+        self.pacer: Pacer | None = None
+        self._held = False  # step computed, its publication waiting for its wall time
+        if p["pace"] > 0:
+            if p["mode"] != "lockstep":
+                raise ParameterError(f"parameter 'pace' = {p['pace']} applies to mode lockstep "
+                                     "(free_running steps at real_time_factor)")
+            self.pacer = Pacer(p["pace"], p["step_size"], self.last_step, p["pace_warn_lag"])
+            self._pace_timer = self.create_timer(1.0, self._on_pace_timer, autostart=False)
 
     # -- wiring ---------------------------------------------------------------------------
     def _subscribe(self, topic: str, qos) -> None:
@@ -137,11 +153,16 @@ class PlantNode(Node):
         stamp_ns = self.step * self.dt_ns
         effort = self.plant.joint_effort(stamp_ns * 1e-9, self.q, self.qd, self.applied_torque)
         self.state_pub.publish(self.state_msg.fill(stamp_ns, self.q, self.qd, effort))
+        self._last_progress_wall = time.monotonic()
+        if self.pacer is not None and self.pacer.published(self.step, self._last_progress_wall):
+            lag = self.pacer.lags[self.step]
+            self.get_logger().warning(
+                f"cannot keep pace {self.pacer.pace:g}: t = {stamp_ns * 1e-9:.3f} s published "
+                f"{lag * 1e3:.1f} ms late (warning threshold {self.pacer.warn_lag * 1e3:.0f} ms)")
         # /clock after the state: no node of the lock-step loop reads it (they take the sim
         # time from their inputs' stamps), so it stays off the step's critical path
         set_time(self.clock_msg.clock, stamp_ns)
         self.clock_pub.publish(self.clock_msg)
-        self._last_progress_wall = time.monotonic()
         if self._progress_steps and self.step % self._progress_steps == 0:
             self._report_progress()
 
@@ -178,7 +199,7 @@ class PlantNode(Node):
         self.step += 1
 
     def _advance(self) -> None:
-        while self.started and not self.done and not self.error:
+        while self.started and not self.done and not self.error and not self._held:
             final = self.step == self.last_step
             if final and self.step in self.torque_by_step:
                 self._publish_outputs(self.torque_by_step[self.step])  # the last step's outputs
@@ -192,6 +213,7 @@ class PlantNode(Node):
                     f"run complete: {self.last_step + 1} steps in {wall:.2f} s wall "
                     f"({self.last_step / wall:.0f} steps/s, real-time factor "
                     f"{self.last_step * self.dt_ns * 1e-9 / wall:.2f})")
+                self._report_pace()
                 return
             if self._extra_topic and self.step not in self.extra_by_step:
                 return
@@ -208,7 +230,47 @@ class PlantNode(Node):
             if self._extra_topic:
                 torque = np.asarray(torque, dtype=np.float64) + self.extra_by_step.pop(self.step)
             self._integrate(torque, damping)
+            if self._hold_until_due():
+                return
             self._publish_state()
+
+    # -- pacing (pace > 0) ----------------------------------------------------------------
+    def _hold_until_due(self) -> bool:
+        """Paced: if the step just computed is not due yet, hold it and arm the one-shot
+        timer for its wall time (True: held; :meth:`_on_pace_timer` publishes it)."""
+        if self.pacer is None:
+            return False
+        wait = self.pacer.wait_s(self.step, time.monotonic())
+        if wait <= 0.0:
+            return False
+        self._held = True
+        self._pace_timer.timer_period_ns = max(1, int(wait * 1e9))
+        self._pace_timer.reset()
+        return True
+
+    def _on_pace_timer(self) -> None:
+        self._pace_timer.cancel()
+        if not self._held or self.done or self.error:
+            return
+        self._held = False
+        if self._hold_until_due():   # woken early (timer rounding): sleep the rest
+            return
+        self._publish_state()
+        self._advance()
+
+    def _report_pace(self) -> None:
+        """Paced: write the lag report to ``pace_report`` (JSON; nmloop prints it), or log
+        it when there is no such file (a plant started by hand)."""
+        if self.pacer is None:
+            return
+        report = self.pacer.report()
+        if not self.params["pace_report"]:
+            for line in report_lines(report):
+                self.get_logger().info(line)
+            return
+        path = Path(self.params["pace_report"])
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(report, indent=2))
 
     def _free_running_step(self) -> None:
         if not self.started or self.done:
@@ -243,8 +305,8 @@ class PlantNode(Node):
                               f"{self.params['expected_subscribers']} /joint_states subscribers; "
                               f"no publisher yet from: {', '.join(missing) or 'none'}")
             return
-        if self.done or self.params["mode"] == "free_running":
-            return
+        if self.done or self.params["mode"] == "free_running" or self._held:
+            return      # (held: the plant itself is waiting for the step's wall time)
         unanswered = [p for p in self.barrier.participants if self.barrier.latest_step(p.topic) < 0]
         if unanswered:
             # Start-up: a participant that has not answered any step yet may still be

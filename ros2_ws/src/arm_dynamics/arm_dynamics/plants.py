@@ -162,6 +162,14 @@ PLANT_NODE_PARAMETERS: dict[str, Param] = {
                              "wall s to wait for the graph to be ready and to answer step 0"),
     "real_time_factor": Param(1.0, check_positive, "free_running: sim s per wall s"),
     "progress_every": Param(0.25, check_non_negative, "log progress every this many sim s"),
+    "pace": Param(0.0, check_non_negative,
+                  "lockstep: publish step k no earlier than (k-1)*step_size/pace wall s after "
+                  "step 1 (sim s per wall s; 0 = as fast as the graph answers)"),
+    "pace_warn_lag": Param(0.0, check_non_negative,
+                           "pace: warn when a step is published this many wall s late "
+                           "(0 = max(10*step_size/pace, 0.02))"),
+    "pace_report": Param("", None, "pace: write the lag report (JSON) to this file at the end "
+                                   "('' = log it)"),
 }
 
 

@@ -100,7 +100,10 @@ def cmd_run(args: argparse.Namespace, markers_bag: Path | None = None) -> int:
     from .graph import GraphError, GraphRun
     from .inprocess import resolved_parameters
 
-    scenario = load_scenario(args.scenario, args.case, args.set or [], markers_bag)
+    from .scenarios import PLANT
+
+    pace = [f"{PLANT}.pace={args.pace!r}"] if getattr(args, "pace", None) else []
+    scenario = load_scenario(args.scenario, args.case, [*(args.set or []), *pace], markers_bag)
     resolved_parameters(scenario)  # every parameter checked before any process starts
     if scenario.input_bag is not None:
         print(f"nmloop: replaying the marker bag {scenario.input_bag} "
@@ -126,15 +129,34 @@ def cmd_run(args: argparse.Namespace, markers_bag: Path | None = None) -> int:
             exc.add_note(note)
         raise
     print(f"nmloop: bag written to {run.bag_path}")
+    pace_report = _pace_report(run.pace_report_path)
     try:
         table, data = _summary(run.bag_path)
     except BagError as exc:
         raise RuntimeFailure(f"the run's bag is not readable: {exc}") from exc
     print(table)
+    if pace_report is not None:
+        data["pace"] = pace_report
     (out / "summary.json").write_text(json.dumps(data, indent=2))
     if not args.no_report:
         _report(run.bag_path, out / "figures")
     return 0
+
+
+def _pace_report(path: Path) -> dict | None:
+    """A paced run's lag report (the plant's ``pace.json``), printed: the summary line on
+    stdout, the warning of a run that could not keep up on stderr; None for an unpaced run."""
+    from neuromuscular_common.pacing import report_lines
+
+    if not path.exists():
+        return None
+    report = json.loads(path.read_text())
+    for line in report_lines(report):
+        if line.startswith("warning: "):
+            print(f"nmloop run: {line}", file=sys.stderr, flush=True)
+        else:
+            print(f"nmloop: {line} ({path})")
+    return report
 
 
 def _partial_note(bag: Path) -> str | None:
@@ -373,6 +395,16 @@ def _positive_seconds(text: str) -> float:
     return value
 
 
+def _pace(text: str) -> float:
+    """``--pace``: a positive finite number (argparse names the option in its error)."""
+    from neuromuscular_common.pacing import check_pace
+
+    try:
+        return check_pace(text, "")
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc).strip()) from None
+
+
 def cmd_import(args: argparse.Namespace) -> int:
     from .mocap.importer import import_capture
 
@@ -435,6 +467,12 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--startup-timeout", type=_positive_seconds, default=60.0,
                        help="start-up hang: wall seconds for every node to become ready "
                             "before the plant names the ones that did not (default 60)")
+        p.add_argument("--pace", type=_pace, default=None, metavar="P",
+                       help="paced lock-step: sim time no faster than P x the wall clock "
+                            "(1.0: real time; the plant sleeps when ahead), for graphs beside "
+                            "real-time ROS nodes; same data as unpaced; reports the lag (max, "
+                            "p99) and warns when the graph cannot keep up (pace.json, "
+                            "summary.json 'pace')")
         p.add_argument("--no-report", action="store_true", help="skip the PNG figures")
         p.add_argument("--quiet", action="store_true", help="no progress lines")
 

@@ -107,8 +107,8 @@ class GraphRun:
     Args:
         reference_bag: a bag whose /reference/joint_states drives the CNS (bag replay).
         record: record every graph topic into ``out_dir/bag``.
-        on_progress: called with each line the plant logs (its ROS logger: progress and
-            lock-step status).
+        on_progress: called with each line the plant logs (its ROS logger: progress,
+            lock-step status, and a paced run's lag warning and report).
     """
 
     scenario: Scenario
@@ -126,6 +126,11 @@ class GraphRun:
     @property
     def bag_path(self) -> Path:
         return self.out_dir / "bag"
+
+    @property
+    def pace_report_path(self) -> Path:
+        """Where a paced plant (``arm_dynamics.pace`` > 0) writes its lag report."""
+        return self.out_dir / "pace.json"
 
     # -- start ----------------------------------------------------------------------------
     def _spawn(self, name: str, package: str, exe: str, params_file: Path, env: dict) -> Process:
@@ -156,6 +161,7 @@ class GraphRun:
                                     + (1 if self.record else 0),
             "lockstep_timeout": self.lockstep_timeout,
             "startup_timeout": self.startup_timeout,
+            "pace_report": str(self.pace_report_path),
         }
         params = write_parameter_files(s, self.out_dir / "params", plant_extra)
         if self.record:
@@ -194,7 +200,7 @@ class GraphRun:
         except OSError:
             return seen
         for line in lines[seen:]:
-            if line.startswith("[INFO]") and f"[{PLANT}]" in line:
+            if line.startswith(("[INFO]", "[WARN]")) and f"[{PLANT}]" in line:
                 self.on_progress(line.split("]: ", 1)[-1])
         return len(lines)
 
