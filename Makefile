@@ -43,6 +43,12 @@ bench-arm: setup
 	for c in 1 2; do scripts/nmloop bench arm-bench --case $$c --duration 1 --repeats 3 --no-ring \
 	  --out benchmarks/results/arm-bench-case$$c-$$(date +%Y%m%d).json > /dev/null || exit 1; done
 
+# issue 9 part 3: paced lock-step, forearm case 1 unpaced and at --pace 1.0 and 0.25 (lag max/p99)
+.PHONY: bench-pace
+bench-pace: setup
+	source $(VENV)/bin/activate && source ros2_ws/install/setup.bash && \
+	  python benchmarks/paced_lag.py --out benchmarks/results/paced-lag-$$(date +%Y%m%d).json > /dev/null
+
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
 	$(PY) scripts/write-lock /tmp/nmloop-lock.json requirements.lock
