@@ -8,9 +8,10 @@ k to k+1 only when every lock-step participant has answered step k (within its a
 and names the silent ones after ``lockstep_timeout`` seconds of wall time; in
 ``free_running`` mode it steps on a wall-clock timer at ``real_time_factor`` with the latest
 torque received (zero-order hold). With ``pace`` > 0 (lockstep only) it also does not
-publish step k before k·step_size/pace wall seconds after step 0: it sleeps on a one-shot
-timer when the graph is ahead, and reports each step's lag behind that schedule
-(``neuromuscular_common.pacing``) — the same data as the unpaced run, on the wall clock.
+publish step k before (k − 1)·step_size/pace wall seconds after step 1 (the schedule starts
+once the graph has answered step 0): it sleeps on a one-shot timer when the graph is ahead,
+and reports each step's lag behind that schedule (``neuromuscular_common.pacing``) — the same
+data as the unpaced run, on the wall clock.
 """
 from __future__ import annotations
 
