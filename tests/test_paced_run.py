@@ -26,7 +26,7 @@ pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make
 
 SHORT = ("--case", "1", "--set", "arm_dynamics.duration=0.1")   # 100 steps at 1 ms
 EASY_PACE, EASY_WARN_LAG_S = 0.05, 3.0
-REPORT_KEYS = {"pace", "step_size_s", "steps", "warn_lag_s", "max_lag_s", "p99_lag_s",
+REPORT_KEYS = {"pace", "step_size_s", "steps", "warn_lag_s", "max_lag_s", "min_lag_s", "p99_lag_s",
                "mean_lag_s", "final_lag_s", "final_sim_behind_s", "steps_over_warn_lag",
                "kept_up", "behind_from_sim_s", "wall_s", "sim_s", "achieved_real_time_factor"}
 
@@ -81,15 +81,15 @@ def test_the_lag_report_is_written_and_well_formed(easy):
     assert re.search(r"lag max [\d.]+ ms, p99 [\d.]+ ms", line), line
 
 
-def test_an_easy_pace_keeps_up_without_a_warning_and_does_not_finish_early(easy):
+def test_an_easy_pace_keeps_up_without_a_warning_and_publishes_no_step_early(easy):
     out, proc = easy
     report = json.loads((out / "pace.json").read_text())
     assert report["kept_up"] and report["behind_from_sim_s"] is None
     assert "could not keep pace" not in proc.stderr + proc.stdout
-    # the plant's own wall time (its log) for steps 1..100: at least 99 steps x 20 ms
-    log = (out / "logs" / "arm_dynamics.log").read_text()
-    wall = float(re.search(r"run complete: \d+ steps in ([\d.]+) s wall", log).group(1))
-    assert wall >= 0.099 / EASY_PACE
+    # the plant slept: no step before its due time (lag >= 0), so steps 1..100 took at least
+    # 99 x 20 ms of wall (a lower bound: load can only make it longer)
+    assert report["min_lag_s"] >= 0.0
+    assert report["wall_s"] >= 0.099 / EASY_PACE
 
 
 def test_an_impossible_pace_warns_with_the_sim_time_it_fell_behind(impossible):

@@ -8,17 +8,19 @@ with one more condition on each step: the plant does not publish step k before t
 
 (``P`` sim seconds per wall second; 1.0 is real time). The schedule starts at step 1, once
 every node has answered step 0: the first answer is the graph's start-up handshake (nodes
-finishing their imports, DDS endpoints matching; hundreds of ms), not part of its pace. When the graph is ahead, the plant
-sleeps until ``due_k`` (a one-shot executor timer, no busy wait); when it is behind, it
-publishes as soon as the step is computed. The lag of step k is
+finishing their imports, DDS endpoints matching; hundreds of ms), not part of its pace. When
+the graph is ahead, the plant sleeps until ``due_k`` (a one-shot executor timer, no busy
+wait); when it is behind, it publishes as soon as the step is computed. The lag of step k is
 
-    lag_k = (wall time step k is published) − due_k ≥ 0          (lag_0 = lag_1 = 0)
+    lag_k = (wall time step k is published) − due_k               (lag_0 = lag_1 = 0)
 
-and the run reports its maximum and 99th percentile, the lag of the last step (how far the run
-ended behind the wall clock: ``lag × P`` sim seconds), and the sim time at which the lag first
-exceeded the warning threshold (``warn_lag``, wall seconds; by default the larger of 10 exchange
-steps of wall time, 10 · dt / P, and 20 ms: the jitter a real-time ROS peer at ≥ 50 Hz can
-absorb), the moment the graph could not keep up.
+which is ≥ 0 when the plant keeps the schedule (the report's ``min_lag_s`` shows it: a
+negative lag is a step published early). The run reports the lag's maximum and 99th
+percentile, the lag of the last step (how far the run ended behind the wall clock: ``lag × P``
+sim seconds), and the sim time at which the lag first exceeded the warning threshold
+(``warn_lag``, wall seconds; by default the larger of 10 exchange steps of wall time,
+10 · dt / P, and 20 ms: the jitter a real-time ROS peer at ≥ 50 Hz can absorb), the moment
+the graph could not keep up.
 
 No ROS here: :class:`Pacer` is driven by the plant node (``arm_dynamics/plant_node.py``) with
 ``time.monotonic()`` readings; :func:`report_lines` is what ``nmloop run`` prints.
@@ -78,6 +80,7 @@ class Pacer:
         #: the first step whose lag exceeded ``warn_lag`` (None: kept up so far)
         self.first_behind: int | None = None
         self._published = -1
+        self._last_wall: float | None = None   # wall time the newest step was published
 
     def due(self, step: int) -> float:
         """Wall time (the clock of ``now``) before which step ``step`` is not published:
@@ -97,9 +100,10 @@ class Pacer:
             raise ValueError(f"step {step} is outside the run's 0..{self.last_step}")
         if step == 1 and self.t0 is None:
             self.t0 = now - self.step_s / self.pace   # due_1 = t1: the schedule starts here
-        lag = 0.0 if step == 0 else max(0.0, now - self.due(step))
+        lag = 0.0 if step == 0 else now - self.due(step)
         self.lags[step] = lag
-        self._published = max(self._published, step)
+        if step >= self._published:
+            self._published, self._last_wall = step, now
         if self.first_behind is None and lag > self.warn_lag:
             self.first_behind = step
             return True
@@ -110,8 +114,8 @@ class Pacer:
         lags = self.lags[: self._published + 1]
         done = lags[~np.isnan(lags)]
         final = float(done[-1]) if done.size else 0.0
-        # wall and sim time from step 1 (the schedule's start) to the last step published
-        wall = (self.due(self._published) + final - self.due(1)) if self.t0 is not None else 0.0
+        # wall (measured) and sim time from step 1 (the schedule's start) to the newest step
+        wall = self._last_wall - self.due(1) if self.t0 is not None else 0.0
         sim = (self._published - 1) * self.step_s if self._published >= 1 else 0.0
         behind = self.first_behind
         return {
@@ -120,6 +124,7 @@ class Pacer:
             "steps": int(done.size),
             "warn_lag_s": self.warn_lag,
             "max_lag_s": float(done.max()) if done.size else 0.0,
+            "min_lag_s": float(done.min()) if done.size else 0.0,
             "p99_lag_s": float(np.percentile(done, 99)) if done.size else 0.0,
             "mean_lag_s": float(done.mean()) if done.size else 0.0,
             "final_lag_s": final,

@@ -49,6 +49,7 @@ def test_lags_max_p99_and_how_far_the_run_ended_behind():
     assert report["steps"] == 101
     assert report["max_lag_s"] == pytest.approx(0.010)
     assert report["p99_lag_s"] == 0.0         # one late step in 101: the max sees it, p99 not
+    assert report["min_lag_s"] == 0.0
     assert report["final_lag_s"] == 0.0 and report["final_sim_behind_s"] == 0.0
     assert report["steps_over_warn_lag"] == 1
     assert not report["kept_up"] and report["behind_from_sim_s"] == pytest.approx(0.050)
@@ -84,6 +85,18 @@ def test_a_run_that_kept_up_has_no_warning():
     assert report["max_lag_s"] == pytest.approx(0.001)
     assert report["achieved_real_time_factor"] == pytest.approx(0.019 / (0.076 + 0.001))
     assert all(math.isfinite(v) for v in (report["p99_lag_s"], report["mean_lag_s"]))
+
+
+def test_a_step_published_early_shows_as_a_negative_minimum_lag():
+    pacer = Pacer(0.5, 0.001, 3)
+    pacer.published(0, 0.0)
+    pacer.published(1, 1.0)
+    pacer.published(2, 1.001)                 # due at 1.002: 1 ms early
+    pacer.published(3, 1.004)
+    report = pacer.report()
+    assert report["min_lag_s"] == pytest.approx(-0.001)
+    assert report["wall_s"] == pytest.approx(0.004)   # measured: step 1 to step 3
+    assert report["kept_up"]
 
 
 def test_a_step_outside_the_run_is_refused():
