@@ -40,7 +40,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from muscle_model.path_kinematics import SegmentKinematics  # noqa: E402
 from muscle_model.path_surrogate import (FORMAT, FORMATS, PathSurrogate,  # noqa: E402
                                          chebyshev_terms, total_degree_exponents)
+from muscle_model.path_wrap import WrappedPaths  # noqa: E402
 from path_segments import segment_kinematics  # noqa: E402
+from path_wraps import DEFAULT_OBJECTS, wrap_kinematics  # noqa: E402
 
 OUT = REPO / "tools" / "opensim" / "out"
 DATA = REPO / "ros2_ws" / "src" / "muscle_model" / "muscle_model" / "data" / "paths"
@@ -52,6 +54,9 @@ MAX_DEGREE = 12
 WRAP_FAILURE = 0.1   # m: a jump of l_MT this large is a wrapping failure, not a split
 OUTLIER = 10e-3      # m: samples this far from the first fit are wrapping failures
 MAX_TERMS = 1300
+# a wrapped path's remainder (OpenSim's polyline on the surface, µm; its computeMomentArm's
+# departure from −∂l/∂q) is not a function a polynomial should chase: degree ≤ this
+MAX_DEGREE_WRAPPED = 2
 
 
 def errors(pred_l, pred_r, l, r) -> np.ndarray:
@@ -110,12 +115,12 @@ def wrap_failures(meta: dict, muscle: str, m: int, data) -> np.ndarray:
     return bad
 
 
-def select_degree(xt, lt, rt, xv, lv, rv, half):
+def select_degree(xt, lt, rt, xv, lv, rv, half, max_degree=MAX_DEGREE):
     """(score, degree, exponents, coefficients, validation errors) of the lowest degree
-    within SELECT, else of the best worst ratio error/target."""
+    within SELECT, else of the best worst ratio error/target, up to ``max_degree``."""
     n_eq = lt.size + rt.size
     best = None
-    for d in range(1, MAX_DEGREE + 1):
+    for d in range(1, max_degree + 1):
         exps = total_degree_exponents(xt.shape[1], d)
         if d > 1 and len(exps) > min(MAX_TERMS, n_eq // 10):
             break
@@ -146,7 +151,9 @@ def predict(x, exps, coef, half):
     return value @ coef, -(grad @ coef) / half
 
 
-def fit_model(name: str, max_length_ratio: float | None = None, segments: bool = True) -> dict:
+def fit_model(name: str, max_length_ratio: float | None = None, segments: bool = True,
+              wrap_objects: tuple[str, ...] = DEFAULT_OBJECTS,
+              only: tuple[str, ...] | None = None) -> dict:
     """The coefficients JSON of one model; ``max_length_ratio`` R: samples whose l_MT exceeds
     R × the muscle's median training l_MT are wrapping failures and left out (off by default;
     macaque-arm uses 1.5: the seed's wider shoulder adduction lets OpenSim wrap tricep_lon
@@ -156,25 +163,51 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
     train = dict(np.load(OUT / f"{name}_train.npz", allow_pickle=False))
     val = dict(np.load(OUT / f"{name}_validation.npz", allow_pickle=False))
     coords = meta["coordinates"]
-    # the exact straight joint-crossing segments; the polynomials fit the rest (module doc)
-    kinematics, segments_of = segment_kinematics(meta["osim"], coords, meta["muscles"])
+    # the exact straight joint-crossing segments and wrapped paths; the polynomials fit the
+    # rest (module doc)
+    wraps = wrap_kinematics(meta["osim"], coords, meta["muscles"], wrap_objects) if segments else []
+    wrapped = tuple(meta["muscles"][w["muscle"]] for w in wraps)
+    kinematics, segments_of = segment_kinematics(meta["osim"], coords, meta["muscles"], wrapped)
+    kinematics["wraps"] = wraps
     if not segments:   # format 2: the polynomial alone (opensim-arm26)
         kinematics, segments_of = {"bodies": [], "segments": []}, [[] for _ in meta["muscles"]]
-    kin = SegmentKinematics(kinematics, len(coords)) if kinematics["segments"] else None
+    kin = (SegmentKinematics(kinematics, len(coords))
+           if kinematics["segments"] or kinematics.get("wraps") else None)
+    wrap_paths = None
+    if wraps:
+        spans = [[coords.index(c) for c in meta["spanning"][w["muscle"]]] for w in wraps]
+        wrap_paths = WrappedPaths(wraps, kin, sorted({j for c in spans for j in c}))
     for data in (train, val):
         data["segment_lengths"] = np.zeros_like(data["lengths"])
         data["segment_arms"] = np.zeros_like(data["moment_arms"])
-        if kin is not None:
+        if kin is not None and kinematics["segments"]:
             seg_l, seg_g = kin.lengths_and_gradients(data["poses"])
             for m, segs in enumerate(segments_of):
                 cols = [coords.index(c) for c in meta["spanning"][m]]
                 data["segment_lengths"][:, m] = seg_l[:, segs].sum(axis=1)
                 data["segment_arms"][:, m, cols] = -seg_g[:, segs][:, :, cols].sum(axis=1)
+        if wrap_paths is not None:
+            wrap_l, wrap_g = wrap_paths.lengths_and_gradients(data["poses"])
+            for k, (w, cols) in enumerate(zip(wraps, spans)):
+                data["segment_lengths"][:, w["muscle"]] += wrap_l[:, k]
+                data["segment_arms"][:, w["muscle"], cols] -= wrap_g[:, k][:, cols]
     lo, hi = np.array(meta["range_min"]), np.array(meta["range_max"])
     center, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
     muscles_out = []
+    kept = {}
+    if only is not None:   # the other muscles' pieces from the packaged file (same samples)
+        old = json.loads((DATA / f"{name}.json").read_text())
+        if old["source"]["osim_sha256"] != meta["osim_sha256"] or old["sampling"]["seeds"] != meta["seeds"]:
+            raise ValueError(f"{name}: --only needs the packaged fit to come from the same "
+                             f".osim and seeds")
+        kept = {mu["name"]: mu["pieces"] for mu in old["muscles"] if mu["name"] not in only}
     for m, muscle in enumerate(meta["muscles"]):
         cols = [coords.index(c) for c in meta["spanning"][m]]
+        if muscle in kept:
+            muscles_out.append({"name": muscle, "coordinates": meta["spanning"][m],
+                                "pieces": kept[muscle]}
+                               | ({"segments": segments_of[m]} if segments else {}))
+            continue
         pieces_spec = piece_conditions(meta, muscle)
         pieces = []
         for conds in pieces_spec:
@@ -212,7 +245,8 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
 
             xt, lt, rt = arrays(train, st)
             xv, lv, rv = arrays(val_m, sv)
-            score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, h_p)
+            cap = MAX_DEGREE_WRAPPED if muscle in wrapped else MAX_DEGREE
+            score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, h_p, cap)
             # isolated wrapping failures: samples far from this fit are left out, then refit
             out_t = np.abs(predict(xt, exps, coef, h_p)[0] - lt) > OUTLIER
             out_v = np.abs(predict(xv, exps, coef, h_p)[0] - lv) > OUTLIER
@@ -221,7 +255,7 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
                 n_failed[1] += int(out_v.sum())
                 xt, lt, rt = xt[~out_t], lt[~out_t], rt[~out_t]
                 xv, lv, rv = xv[~out_v], lv[~out_v], rv[~out_v]
-                score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, h_p)
+                score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, h_p, cap)
             piece = {"degree": d, "n_terms": len(exps), "center": c_p.tolist(),
                      "half_width": h_p.tolist(), "exponents": exps.tolist(),
                      "coefficients": [float(v) for v in coef],
@@ -247,8 +281,11 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
         "fit": {"command": ".venv/bin/python tools/opensim/fit_paths.py",
                 "arm_weight": ARM_WEIGHT, "select_m": SELECT.tolist(),
                 "max_degree": MAX_DEGREE, "max_terms": MAX_TERMS,
+                "max_degree_wrapped": MAX_DEGREE_WRAPPED,
                 "wrap_failure_jump_m": WRAP_FAILURE, "outlier_m": OUTLIER,
                 "max_length_ratio": max_length_ratio,
+                "wrap_objects": list(wrap_objects) if segments else [],
+                "wrapped_paths": list(wrapped) if segments else [],
                 "length_limits_m": None if max_length_ratio is None else {
                     mu: float(max_length_ratio * np.median(train["lengths"][:, k]))
                     for k, mu in enumerate(meta["muscles"])}},
@@ -272,12 +309,20 @@ def main() -> None:
     parser.add_argument("--no-segments", action="store_true",
                         help="polynomial alone, format 2 (opensim-arm26: no joint-crossing "
                              "segment passes close to zero length, and its fit predates them)")
+    parser.add_argument("--wrap-objects", default=",".join(DEFAULT_OBJECTS),
+                        help="comma-separated WrapEllipsoids over which a muscle wrapping only "
+                             "one of them is computed exactly (path_wraps.py; '' for none)")
+    parser.add_argument("--only", default=None,
+                        help="comma-separated muscles to refit; the others' pieces are copied "
+                             "from the packaged file (what a full fit of the same samples gives)")
     args = parser.parse_args()
     names = args.models or sorted(p.name[:-len("_meta.json")] for p in OUT.glob("*_meta.json"))
     DATA.mkdir(parents=True, exist_ok=True)
     for name in names:
         t0 = time.perf_counter()
-        data = fit_model(name, args.max_length_ratio, not args.no_segments)
+        data = fit_model(name, args.max_length_ratio, not args.no_segments,
+                         tuple(o for o in args.wrap_objects.split(",") if o),
+                         None if args.only is None else tuple(args.only.split(",")))
         (DATA / f"{name}.json").write_text(json.dumps(data, separators=(",", ":")) + "\n")
         surrogate = PathSurrogate(data)
         print(f"{name}: fitted in {time.perf_counter() - t0:.1f} s")

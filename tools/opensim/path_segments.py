@@ -19,11 +19,10 @@ sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "arm_dynamics"))
 from arm_dynamics.osim import joint_frame_transforms, homogeneous, load_osim, rotation_about  # noqa: E402
 
 
-def segment_kinematics(osim_path: str | Path, coordinates: list[str],
-                       muscles: list[str]) -> tuple[dict, list[list[int]]]:
-    """({"bodies", "segments"}, per muscle the indices of its segments) of the model at
-    ``osim_path``; ``coordinates`` and ``muscles`` in the surrogate's order."""
-    model = load_osim(osim_path)
+def moving_bodies(model, coordinates: list[str], osim_path: str | Path = "<model>"):
+    """(bodies, base): the ``bodies`` list of the kinematics block (moving bodies in tree
+    order) and, per body name, (index of its moving ancestor, −1: ground; 4×4 transform from
+    the body's frame to that ancestor's) — welded bodies folded into their moving ancestor."""
     base: dict[str, tuple[int, np.ndarray]] = {model.ground: (-1, np.eye(4))}
     bodies: list[dict] = []
     pending = list(model.joints)
@@ -62,10 +61,23 @@ def segment_kinematics(osim_path: str | Path, coordinates: list[str],
             base[j.child_body] = (len(bodies) - 1, np.eye(4))
         if not progressed:
             raise ValueError(f"{osim_path}: joints not connected to ground")
+    return bodies, base
+
+
+def segment_kinematics(osim_path: str | Path, coordinates: list[str],
+                       muscles: list[str], skip: tuple[str, ...] = ()) -> tuple[dict, list[list[int]]]:
+    """({"bodies", "segments"}, per muscle the indices of its segments) of the model at
+    ``osim_path``; ``coordinates`` and ``muscles`` in the surrogate's order; muscles in
+    ``skip`` (whose whole path is computed exactly with its wrap, ``path_wraps.py``) get none."""
+    model = load_osim(osim_path)
+    bodies, base = moving_bodies(model, coordinates, osim_path)
     by_name = {m.name: m for m in model.muscles}
     segments: list[list] = []
     per_muscle: list[list[int]] = []
     for name in muscles:
+        if name in skip:
+            per_muscle.append([])
+            continue
         fixed = [p for p in by_name[name].path_points if p.kind == "PathPoint"]
         mine = []
         for a, b in zip(fixed[:-1], fixed[1:]):

@@ -119,6 +119,9 @@ class SegmentKinematics:
         weight = np.zeros((n_r, n_coords))                     # slope_k [c_k = j]
         driven = self._rot_coord >= 0
         weight[np.flatnonzero(driven), self._rot_coord[driven]] = self._rot_slope[driven]
+        # per body (shifted: 0 is ground), ∂(rotation k's angle)/∂q_j of the rotations that
+        # move it: a point x on body b moves as ∂x/∂q_j = Σ_k rates[b, k, j] ω_k × (x − o_k)
+        self.rates = moves[:, :, None] * weight                 # (n_b, n_rot, n_coords)
         # both endpoints of every segment stacked (a then b), gradient sign −1 for a
         self._ends_body = np.concatenate([self._body_a, self._body_b])
         self._ends_point = np.concatenate([self._point_a, self._point_b])
@@ -165,10 +168,11 @@ class SegmentKinematics:
         point = np.stack(points, axis=1) if points else np.zeros((n, 0, 3))
         return np.stack(rots, axis=1), np.stack(pos, axis=1), omega, point
 
-    def lengths_and_gradients(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def lengths_and_gradients(self, q: np.ndarray, frames=None) -> tuple[np.ndarray, np.ndarray]:
         """Segment lengths |p_b − p_a| (n, n_segments) m and their gradients ∂/∂q
-        (n, n_segments, n_coords) m/rad, at poses q (n, n_coords) rad (module doc)."""
-        rot, pos, omega, point = self.body_frames(q)
+        (n, n_segments, n_coords) m/rad, at poses q (n, n_coords) rad (module doc);
+        ``frames``: :meth:`body_frames` at q if already computed."""
+        rot, pos, omega, point = self.body_frames(q) if frames is None else frames
         n_s = self.n_segments
         ends = (np.einsum("nsij,sj->nsi", rot[:, self._ends_body], self._ends_point)
                 + pos[:, self._ends_body])                          # (n, 2 n_seg, 3): a, b

@@ -33,6 +33,13 @@ each other (shoulder muscles of the monkey arm) the segment's length is a cone i
 the moment arm no polynomial can follow; with the segments exact, the polynomial fits only
 the smooth rest (wrapping excess and the constant within-body segments).
 
+Wrapped paths (format 4): a muscle whose path wraps one WrapEllipsoid (the shoulder's
+SHOULDER_HUMERUS) has its whole path computed as OpenSim does (:mod:`.path_wrap`: the
+straight segments, the first one the ellipsoid meets wrapped over it), so the switches of
+the wrap (contact on and off, the side it takes) are in l_MT exactly; its polynomial fits
+only the micrometres left (OpenSim's polyline on the surface), and r adds the path's
+−∂l/∂q (complex step).
+
 Everything is numpy, vectorized over the muscles (all terms of all muscles are evaluated at
 once) and over any leading batch axes of q. Units: q in rad, l_MT and r in m (m/rad).
 """
@@ -45,10 +52,12 @@ from pathlib import Path
 import numpy as np
 
 from .path_kinematics import SegmentKinematics
+from .path_wrap import WrappedPaths
 
 DATA_DIR = Path(__file__).resolve().parent / "data" / "paths"
-FORMAT = "muscle_model.path_surrogate/3"
-FORMATS = ("muscle_model.path_surrogate/2", FORMAT)   # 2: no segments
+FORMAT = "muscle_model.path_surrogate/4"
+FORMATS = ("muscle_model.path_surrogate/2", "muscle_model.path_surrogate/3",
+           FORMAT)   # 2: no segments; 3: no wrapped paths
 _CHUNK = 16  # poses per evaluation block: (poses × coordinates × terms) temporaries stay in cache
 
 
@@ -193,8 +202,25 @@ class PathSurrogate:
         self._membership[np.arange(len(piece_muscle)), piece_muscle] = 1.0
         self._build_term_tables(scale, starts)
         self._segments = None
-        if data.get("kinematics") and data["kinematics"]["segments"]:
-            self._segments = SegmentKinematics(data["kinematics"], n_c)
+        self._kinematics = None
+        self._wraps = None
+        if data.get("kinematics") and (data["kinematics"]["segments"]
+                                       or data["kinematics"].get("wraps")):
+            self._kinematics = SegmentKinematics(data["kinematics"], n_c)
+        if self._kinematics is not None and data["kinematics"].get("wraps"):
+            wraps = data["kinematics"]["wraps"]
+            spans = [[self.coordinates.index(c) for c in data["muscles"][w["muscle"]]["coordinates"]]
+                     for w in wraps]
+            self._wraps = WrappedPaths(wraps, self._kinematics, sorted({j for s in spans for j in s}))
+            self._wrap_membership = np.zeros((len(wraps), len(self.paths)))
+            self._wrap_span = np.zeros((len(wraps), n_c))
+            for k, (w, cols) in enumerate(zip(wraps, spans)):
+                self._wrap_membership[k, w["muscle"]] = 1.0
+                self._wrap_span[k, cols] = 1.0
+            if np.any(self._wrap_membership.sum(axis=0) > 1):
+                raise ValueError(f"{self.model}: a muscle has two wrapped paths")
+        if self._kinematics is not None and data["kinematics"]["segments"]:
+            self._segments = self._kinematics
             n_s = self._segments.n_segments
             self._segment_membership = np.zeros((n_s, len(self.paths)))
             self._segment_span = np.zeros((n_s, n_c))
@@ -332,9 +358,13 @@ class PathSurrogate:
                     self._level_starts[d - 1], axis=-1)
             pieces = below[0]
             lengths[s:s + _CHUNK] = (pieces * mask) @ self._membership
+            frames = self._kinematics.body_frames(qs) if self._kinematics is not None else None
             if self._segments is not None:
-                seg_l, seg_g = self._segments.lengths_and_gradients(qs)
+                seg_l, seg_g = self._segments.lengths_and_gradients(qs, frames)
                 lengths[s:s + _CHUNK] += seg_l @ self._segment_membership
+            if self._wraps is not None:
+                wrap_l, wrap_g = self._wraps.lengths_and_gradients(qs, frames, derivative)
+                lengths[s:s + _CHUNK] += wrap_l @ self._wrap_membership
             if derivative:
                 dpieces = np.zeros((len(qs), n_p, n_c + 1))
                 for k in range(1, n_slots + 1):   # ∂/∂x of slot k: T' at depth k, T outside
@@ -350,6 +380,8 @@ class PathSurrogate:
                                        @ (dpieces[..., :n_c] * mask[..., None]))
                 if self._segments is not None:   # structural zeros off the spanning set
                     arms[s:s + _CHUNK] -= self._segment_membership.T @ (seg_g * self._segment_span)
+                if self._wraps is not None:
+                    arms[s:s + _CHUNK] -= self._wrap_membership.T @ (wrap_g * self._wrap_span)
         lengths = lengths.reshape(batch + (n_m,))
         if derivative:
             return lengths, arms.reshape(batch + (n_m, n_c))

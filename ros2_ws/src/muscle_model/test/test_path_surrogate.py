@@ -12,7 +12,10 @@ the central difference of its own getLength within 1 mm; where not, OpenSim's tw
 contradict r = −∂l/∂q and no surrogate can match both: INCONSISTENT lists how many poses
 that leaves out per muscle, and test_errors_on_all_poses bounds the errors there too).
 The surrogate is a polynomial plus the exact lengths of each muscle's straight joint-crossing
-segments (muscle_model.path_kinematics). Muscles that do not meet the targets have their own
+segments (muscle_model.path_kinematics), or, for the muscles wrapping SHOULDER_HUMERUS (after
+a constant THORAX wrap for the pectorales), the whole path with OpenSim's WrapEllipsoid
+reimplemented (muscle_model.path_wrap): macaque-arm's deltoid_ant, deltoid_med and
+pectoralis_sup, whose paths flip sides of that ellipsoid, meet the targets that way. Muscles that do not meet the targets have their own
 bound in EXCEPTIONS with the reason (wrap-side flips and contact switches on surfaces in the
 shoulder space); each bound is the achieved error × 1.1 rounded up to 0.1 mm, so a worse fit
 fails.
@@ -39,10 +42,6 @@ _SHOULDER = ("wrapping switches on the shoulder's wrap ellipsoids (SHOULDER_HUME
              "polynomial of the path less its exact straight segments misses it by up to about "
              "half the jump next to the surface")
 _ELBOW_AND_SHOULDER = _SHOULDER + " (4-5 spanning coordinates, degree capped at 8 by terms)"
-_FLIP = ("the path flips to the other side of the SHOULDER_HUMERUS ellipsoid along a surface in "
-         "the 3-D shoulder space: OpenSim's moment arm jumps by 8-15 mm there and its l_MT by "
-         "up to 1 mm (tools/opensim/path_switches.py, 5 worst poses each); the smooth "
-         "polynomial misses by about half the moment-arm jump next to it (no piece by wrap side)")
 # (model, muscle): ((length RMS, length max, moment-arm RMS, moment-arm max) m, reason);
 # comment: achieved on the self-consistent held-out poses, mm
 EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {
@@ -56,11 +55,6 @@ EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]]
     ("limblab-monkey-arm", "pectoralis_inf"): ((0.0005, 0.002, 0.001, 0.0081), _SHOULDER),  # 0.041 0.700 0.279 7.358 mm
     ("limblab-monkey-arm", "supraspinatus"): ((0.0005, 0.002, 0.001, 0.0062), _SHOULDER),  # 0.205 1.176 0.643 5.593 mm
     ("limblab-monkey-arm", "teres_minor"): ((0.0005, 0.002, 0.001, 0.0045), _SHOULDER),  # 0.219 1.464 0.296 4.086 mm
-    # macaque-arm: the limblab paths scaled (models/macaque-arm), sampled over the seed's
-    # Table A.1 ranges (shoulder adduction to +90°, 40° more than the .osim's)
-    ("macaque-arm", "deltoid_ant"): ((0.0005, 0.0031, 0.0011, 0.007), _FLIP),  # 0.371 2.755 0.946 6.302 mm
-    ("macaque-arm", "deltoid_med"): ((0.0005, 0.002, 0.001, 0.0068), _FLIP),  # 0.183 0.963 0.709 6.141 mm
-    ("macaque-arm", "pectoralis_sup"): ((0.0005, 0.002, 0.001, 0.008), _FLIP),  # 0.163 1.714 0.469 7.198 mm
 }
 # Held-out poses where OpenSim's computeMomentArm is not the central difference of its own
 # getLength (> 1 mm): wrap-surface solutions whose force direction is not the length's
@@ -98,7 +92,6 @@ INCONSISTENT = {
 LENGTH_ALL_POSES = {
     ("limblab-monkey-arm", "deltoid_med"): (0.0011, 0.0045),  # 0.980 4.026 mm
     ("limblab-monkey-arm", "lat_dorsi_inf"): (0.0005, 0.0133),  # 0.444 12.066 mm
-    ("macaque-arm", "deltoid_ant"): (0.0005, 0.0031),  # 0.371 2.755 mm
 }
 # elbow_flexion (rad) below which OpenSim wraps tricep_lat the wrong way (path_samples scan);
 # macaque-arm is the limblab arm scaled (models/macaque-arm), the failure moves with the scale

@@ -95,21 +95,21 @@ muscles:
     spinal_row: null
     max_isometric_force: 48.0
     optimal_fibre_length: 0.011000000000000001
-    tendon_slack_length: 0.042008505
+    tendon_slack_length: 0.042056342
     pennation_at_optimal: 0.22689280275926285
   - name: deltoid_ant
     spindle_law: heaviside
     spinal_row: deltoid
     max_isometric_force: 45.0
     optimal_fibre_length: 0.051
-    tendon_slack_length: 0.001538778
+    tendon_slack_length: 0.001464018
     pennation_at_optimal: 0.0
   - name: deltoid_med
     spindle_law: heaviside
     spinal_row: deltoid
     max_isometric_force: 114.0
     optimal_fibre_length: 0.026000000000000002
-    tendon_slack_length: 0.023949946
+    tendon_slack_length: 0.024170526
     pennation_at_optimal: 0.3839724354387525
   - name: deltoid_pos
     spindle_law: heaviside
@@ -284,7 +284,7 @@ muscles:
     spinal_row: null
     max_isometric_force: 111.0
     optimal_fibre_length: 0.028999999999999998
-    tendon_slack_length: 0.038040161
+    tendon_slack_length: 0.038014709
     pennation_at_optimal: 0.13962634015954636
   - name: teres_major
     spindle_law: heaviside
@@ -298,7 +298,7 @@ muscles:
     spinal_row: null
     max_isometric_force: 54.0
     optimal_fibre_length: 0.013000000000000001
-    tendon_slack_length: 0.036633111
+    tendon_slack_length: 0.036608692
     pennation_at_optimal: 0.17453292519943295
   - name: tricep_lat
     spindle_law: heaviside
