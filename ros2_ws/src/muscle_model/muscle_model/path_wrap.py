@@ -52,7 +52,7 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(FAN_NODES)
 
 def _dot(a, b):
     """a · b over the last axis, without conjugation (complex-step safe)."""
-    return np.sum(a * b, axis=-1)
+    return (a * b).sum(axis=-1)
 
 
 def _unit(v):
@@ -68,10 +68,12 @@ def _atan2(y, x):
     return np.arctan2(yr, xr) + 1j * (xr * yi - yr * xi) / (xr * xr + yr * yr)
 
 
+_NEXT, _AFTER = [1, 2, 0], [2, 0, 1]
+
+
 def _cross(a, b):
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    """a × b over the last axis (3), broadcasting."""
+    return a[..., _NEXT] * b[..., _AFTER] - a[..., _AFTER] * b[..., _NEXT]
 
 
 def closest_point(u, a):

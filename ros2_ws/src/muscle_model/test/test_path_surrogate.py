@@ -15,7 +15,8 @@ The surrogate is a polynomial plus the exact lengths of each muscle's straight j
 segments (muscle_model.path_kinematics), or, for the muscles wrapping SHOULDER_HUMERUS (after
 a constant THORAX wrap for the pectorales), the whole path with OpenSim's WrapEllipsoid
 reimplemented (muscle_model.path_wrap): macaque-arm's deltoid_ant, deltoid_med and
-pectoralis_sup, whose paths flip sides of that ellipsoid, meet the targets that way. Muscles that do not meet the targets have their own
+pectoralis_sup and limblab's eight shoulder exceptions (fitted with THORAX too), whose paths
+flip sides of those ellipsoids, meet the targets that way. Muscles that do not meet the targets have their own
 bound in EXCEPTIONS with the reason (wrap-side flips and contact switches on surfaces in the
 shoulder space); each bound is the achieved error × 1.1 rounded up to 0.1 mm, so a worse fit
 fails.
@@ -47,14 +48,6 @@ _ELBOW_AND_SHOULDER = _SHOULDER + " (4-5 spanning coordinates, degree capped at 
 EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {
     ("limblab-monkey-arm", "bicep_lh"): ((0.0005, 0.002, 0.001, 0.0037), _ELBOW_AND_SHOULDER),  # 0.151 0.673 0.291 3.299 mm
     ("limblab-monkey-arm", "bicep_sh"): ((0.0005, 0.002, 0.001, 0.0038), _ELBOW_AND_SHOULDER),  # 0.155 1.025 0.272 3.384 mm
-    ("limblab-monkey-arm", "coracobrachialis"): ((0.0005, 0.002, 0.001, 0.008), _SHOULDER),  # 0.057 0.667 0.284 7.245 mm
-    ("limblab-monkey-arm", "deltoid_ant"): ((0.0005, 0.002, 0.001, 0.0084), _SHOULDER),  # 0.118 0.897 0.582 7.555 mm
-    ("limblab-monkey-arm", "deltoid_med"): ((0.001, 0.0045, 0.0019, 0.011), _SHOULDER),  # 0.865 4.026 1.646 9.961 mm
-    ("limblab-monkey-arm", "lat_dorsi_inf"): ((0.0005, 0.002, 0.001, 0.0077), _SHOULDER),  # 0.122 1.284 0.301 6.922 mm
-    ("limblab-monkey-arm", "pectoralis_sup"): ((0.0005, 0.002, 0.001, 0.0077), _SHOULDER),  # 0.052 0.516 0.322 6.915 mm
-    ("limblab-monkey-arm", "pectoralis_inf"): ((0.0005, 0.002, 0.001, 0.0081), _SHOULDER),  # 0.041 0.700 0.279 7.358 mm
-    ("limblab-monkey-arm", "supraspinatus"): ((0.0005, 0.002, 0.001, 0.0062), _SHOULDER),  # 0.205 1.176 0.643 5.593 mm
-    ("limblab-monkey-arm", "teres_minor"): ((0.0005, 0.002, 0.001, 0.0045), _SHOULDER),  # 0.219 1.464 0.296 4.086 mm
 }
 # Held-out poses where OpenSim's computeMomentArm is not the central difference of its own
 # getLength (> 1 mm): wrap-surface solutions whose force direction is not the length's
@@ -90,8 +83,7 @@ INCONSISTENT = {
 # achieved in mm; tricep_lat is compared above elbow_flexion 0.4706 rad only (below it,
 # OpenSim's l_MT is 0.7-1.16 m: TRICEP_LAT_WRAP_FAILURE).
 LENGTH_ALL_POSES = {
-    ("limblab-monkey-arm", "deltoid_med"): (0.0011, 0.0045),  # 0.980 4.026 mm
-    ("limblab-monkey-arm", "lat_dorsi_inf"): (0.0005, 0.0133),  # 0.444 12.066 mm
+    ("limblab-monkey-arm", "lat_dorsi_inf"): (0.0005, 0.0121),  # 0.387 10.943 mm (one pose; 0.049 max on the self-consistent ones)
 }
 # elbow_flexion (rad) below which OpenSim wraps tricep_lat the wrong way (path_samples scan);
 # macaque-arm is the limblab arm scaled (models/macaque-arm), the failure moves with the scale
