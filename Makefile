@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench bench-arm lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm bench-wrap lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -42,6 +42,15 @@ bench: setup
 bench-arm: setup
 	for c in 1 2; do scripts/nmloop bench arm-bench --case $$c --duration 1 --repeats 3 --no-ring \
 	  --out benchmarks/results/arm-bench-case$$c-$$(date +%Y%m%d).json > /dev/null || exit 1; done
+
+# issue 7's exact shoulder wraps: path surrogate CPU time per call against the format-3 fit
+# (polynomial + straight segments, commit e5dd7e9), interleaved
+WRAP_BASELINE := e5dd7e9
+bench-wrap: setup
+	source ros2_ws/install/setup.bash && for m in macaque-arm limblab-monkey-arm; do \
+	  git show $(WRAP_BASELINE):ros2_ws/src/muscle_model/muscle_model/data/paths/$$m.json > /tmp/nmloop-$$m-format3.json && \
+	  $(PY) benchmarks/path_wraps.py --model $$m --baseline /tmp/nmloop-$$m-format3.json \
+	  --out benchmarks/results/path-wraps-$$m-$$(date +%Y%m%d).json > /dev/null || exit 1; done
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in

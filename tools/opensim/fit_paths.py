@@ -7,6 +7,11 @@ Reads ``tools/opensim/out/<model>_{train,validation}.npz`` and ``<model>_meta.js
 ``path_samples.py``) and writes ``ros2_ws/src/muscle_model/muscle_model/data/paths/<model>.json``
 (the coefficients ``muscle_model.path_surrogate`` loads) and prints the fit errors.
 
+Muscles wrapping the ``--wrap-objects`` ellipsoids (default SHOULDER_HUMERUS; ``path_wraps.py``)
+have their whole path computed exactly (``muscle_model.path_wrap``, format 4) and a polynomial
+of degree ≤ MAX_DEGREE_WRAPPED fits the remainder; ``--only`` refits named muscles and copies
+the others' pieces from the packaged file.
+
 The polynomials fit OpenSim's l_MT and r *less* those of the muscle's straight joint-crossing
 segments (``path_segments.py``: consecutive fixed path points on bodies that move relative to
 each other, lengths from the project's own kinematics), which the surrogate adds back exactly
@@ -195,7 +200,7 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
     center, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
     muscles_out = []
     kept = {}
-    if only is not None:   # the other muscles' pieces from the packaged file (same samples)
+    if only is not None:   # the other muscles' pieces from the packaged file (same .osim, seeds)
         old = json.loads((DATA / f"{name}.json").read_text())
         if old["source"]["osim_sha256"] != meta["osim_sha256"] or old["sampling"]["seeds"] != meta["seeds"]:
             raise ValueError(f"{name}: --only needs the packaged fit to come from the same "
@@ -314,7 +319,8 @@ def main() -> None:
                              "one of them is computed exactly (path_wraps.py; '' for none)")
     parser.add_argument("--only", default=None,
                         help="comma-separated muscles to refit; the others' pieces are copied "
-                             "from the packaged file (what a full fit of the same samples gives)")
+                             "from the packaged file (their fit targets do not depend on the "
+                             "wraps; a full fit is not re-run)")
     args = parser.parse_args()
     names = args.models or sorted(p.name[:-len("_meta.json")] for p in OUT.glob("*_meta.json"))
     DATA.mkdir(parents=True, exist_ok=True)
