@@ -1,6 +1,7 @@
 """The seed's macaque-arm body (issue 7 item 5): generated files, segments, limits, MTUs and
 the normalized fibre-length operating range over the reach workspace (P 2.1.3, P ch. 4)."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -31,6 +32,27 @@ OUTSIDE_BAND: dict[str, str] = {
 }
 
 
+_NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+
+
+def _last_digit(token: str) -> float:
+    """The value of one unit in the last printed digit of a number token."""
+    mantissa, _, exponent = token.lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    return 10.0 ** (int(exponent or 0) - decimals)
+
+
+def assert_same_up_to_rounding(committed: str, generated: str, where: str) -> None:
+    """The texts are equal except for numbers that differ by at most one unit in their last
+    printed digit or 1e-12 relative: what a 1-ulp difference of libm between CPUs (AMD and
+    Intel differ) can make of a full-precision or a rounded figure. Any other change fails."""
+    a, b = _NUMBER.split(committed), _NUMBER.split(generated)
+    assert a == b, f"{where}: the text differs apart from its numbers"
+    for x, y in zip(_NUMBER.findall(committed), _NUMBER.findall(generated)):
+        bound = max(1e-12 * abs(float(x)), min(_last_digit(x), _last_digit(y)) * (1 + 1e-9))
+        assert abs(float(x) - float(y)) <= bound, f"{where}: {x} != {y}"
+
+
 @pytest.fixture(scope="module")
 def derivation():
     return ma.load_derivation()
@@ -44,16 +66,19 @@ def generated(derivation):
 def test_the_model_file_is_what_the_derivation_makes(derivation):
     import json
     text, summary = ma.make_model(derivation, repository_models())
-    assert find_model_file(derivation["model_file"]).read_text(encoding="utf-8") == text
-    committed = json.loads((repository_models() / "macaque-arm" / "scale_factors.json").read_text())
-    assert committed == json.loads(json.dumps(summary))
+    model = find_model_file(derivation["model_file"])
+    assert_same_up_to_rounding(model.read_text(encoding="utf-8"), text, str(model))
+    factors = repository_models() / "macaque-arm" / "scale_factors.json"
+    assert_same_up_to_rounding(json.dumps(json.loads(factors.read_text()), sort_keys=True),
+                               json.dumps(summary, sort_keys=True), str(factors))
 
 
 def test_the_body_file_is_what_the_generator_makes(derivation, generated):
     body, _ = generated
     path = load_body("macaque-arm").path
-    assert yaml.safe_load(path.read_text(encoding="utf-8")) == body
-    assert path.read_text(encoding="utf-8") == ma.body_text(body, derivation)
+    assert yaml.safe_load(path.read_text(encoding="utf-8")).keys() == body.keys()
+    assert_same_up_to_rounding(path.read_text(encoding="utf-8"), ma.body_text(body, derivation),
+                               str(path))
 
 
 def test_the_docs_table_is_what_the_generator_makes(derivation, generated):
@@ -62,7 +87,8 @@ def test_the_docs_table_is_what_the_generator_makes(derivation, generated):
     models = repository_models()
     summary = json.loads((models / "macaque-arm" / "scale_factors.json").read_text())
     doc = models.parent / "docs" / "macaque-arm.md"
-    assert doc.read_text(encoding="utf-8") == ma.report_markdown(report, summary, derivation)
+    assert_same_up_to_rounding(doc.read_text(encoding="utf-8"),
+                               ma.report_markdown(report, summary, derivation), str(doc))
 
 
 def test_joint_names_equal_limblab_arms_and_limits_are_table_a1(derivation):
