@@ -24,7 +24,8 @@ setup(
         "console_scripts": [
             'nmloop = neuromuscular_bringup.cli:main',
             'bag_recorder = neuromuscular_bringup.recorder_node:main',
-            'bag_player = neuromuscular_bringup.player_node:main'
+            'bag_player = neuromuscular_bringup.player_node:main',
+            'floor_node = neuromuscular_bringup.floor_graph:main'
         ],
     },
 )

@@ -5,7 +5,10 @@
    plant measures it on /plant/progress (first to last step);
 2. the same case computed in one process without DDS (``inprocess.run_inprocess``), repeated
    ``repeats`` times (median reported);
-3. the transport floor (unless ``rings`` is off): a ring of trivial rclpy relays through 5
+3. the floor of the scenario's graph (unless ``floor`` is off; :mod:`.floor_graph`): the same
+   processes, topics, message sizes, readers, QoS, lock-step order and recorder with no
+   model work, recorded and unrecorded, and ``graph_over_floor`` (recorded, unrecorded);
+4. the transport floor (unless ``rings`` is off): a ring of trivial rclpy relays through 5
    processes (``relay_ring``), with the events and the single-threaded executor, and a
    2-process ring (the DDS round trip).
 Wall-clock figures; they depend on the machine and its load (run it on a quiet machine).
@@ -22,6 +25,7 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
+from .floor_graph import floor_scenario
 from .graph import GraphRun
 from .inprocess import run_inprocess
 from .relay_ring import run_ring
@@ -44,9 +48,13 @@ def _machine() -> dict:
 
 
 def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | None,
-               case: str | None = None, overrides: tuple[str, ...] = ()) -> dict:
-    """Steps/s of the lock-step graph as the plant measures it (first to last step)."""
+               case: str | None = None, overrides: tuple[str, ...] = (),
+               floor: bool = False) -> dict:
+    """Steps/s of the lock-step graph as the plant measures it (first to last step); with
+    ``floor``, of the scenario's floor graph (:func:`.floor_graph.floor_scenario`)."""
     s = load_scenario(scenario, case, [*overrides, f"{PLANT}.duration={duration}"])
+    if floor:
+        s = floor_scenario(s)
     out = Path(tempfile.mkdtemp(prefix="nmloop-bench-"))
     progress = PlantProgress(domain_id)
     try:
@@ -79,7 +87,8 @@ def inprocess_rate(scenario: str, duration: float, case: str | None = None,
 def run_benchmark(scenario: str, steps_duration: float = 2.0,
                   domain_id: int | None = None, out: Path | None = None,
                   case: str | None = None, overrides: tuple[str, ...] = (),
-                  rings: bool = True, repeats: int = 1) -> dict:
+                  rings: bool = True, repeats: int = 1, floor: bool = True,
+                  in_process: bool = True) -> dict:
     domain = domain_id if domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
     overrides = tuple(overrides)
     s = load_scenario(scenario, case, list(overrides))
@@ -90,9 +99,17 @@ def run_benchmark(scenario: str, steps_duration: float = 2.0,
     result["graph_recorded"] = graph_rate(scenario, steps_duration, True, domain, case, overrides)
     result["graph_unrecorded"] = graph_rate(scenario, steps_duration, False, domain, case,
                                             overrides)
-    result["in_process"] = inprocess_rate(scenario, steps_duration, case, overrides, repeats)
-    g, p = result["graph_recorded"]["steps_per_s"], result["in_process"]["steps_per_s"]
-    result["ratios"] = {"graph_over_in_process": g / p}
+    g = result["graph_recorded"]["steps_per_s"]
+    result["ratios"] = {}
+    if floor:
+        for kind, record in (("recorded", True), ("unrecorded", False)):
+            result[f"floor_{kind}"] = graph_rate(scenario, steps_duration, record, domain, case,
+                                                 overrides, floor=True)
+            result["ratios"][f"graph_over_floor_{kind}"] = (
+                result[f"graph_{kind}"]["steps_per_s"] / result[f"floor_{kind}"]["steps_per_s"])
+    if in_process:
+        result["in_process"] = inprocess_rate(scenario, steps_duration, case, overrides, repeats)
+        result["ratios"]["graph_over_in_process"] = g / result["in_process"]["steps_per_s"]
     if rings:
         ring_steps = 3000
         result["ring_5_events"] = run_ring(5, ring_steps, "events", domain)

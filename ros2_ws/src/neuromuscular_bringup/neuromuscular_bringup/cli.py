@@ -357,8 +357,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     result = run_benchmark(args.scenario, steps_duration=args.duration, domain_id=args.domain_id,
                            out=Path(args.out) if args.out else None, case=args.case,
-                           overrides=tuple(args.set), rings=not args.no_ring,
-                           repeats=args.repeats)
+                           overrides=tuple(args.set), rings=not (args.no_ring or args.floor_only),
+                           repeats=args.repeats, floor=not args.no_floor,
+                           in_process=not args.floor_only)
     print(json.dumps(result, indent=2))
     return 0
 
@@ -521,6 +522,11 @@ def build_parser() -> argparse.ArgumentParser:
                        help="skip the relay-ring transport floor")
     bench.add_argument("--repeats", type=int, default=1,
                        help="in-process runs (the median is reported)")
+    bench.add_argument("--no-floor", action="store_true",
+                       help="skip the scenario's floor graph (floor_graph.py)")
+    bench.add_argument("--floor-only", action="store_true",
+                       help="only the graph and its floor, recorded and unrecorded (no "
+                            "in-process run, no relay ring)")
     bench.set_defaults(func=cmd_bench)
 
     imp = command("import", help="a motion capture (C3D, TRC, mocap4r2 bag) into a "
