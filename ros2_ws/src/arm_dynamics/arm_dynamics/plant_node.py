@@ -21,6 +21,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
+from neuromuscular_common.cdr_stamps import cdr_array_stamp_ns, cdr_time_ns
 from neuromuscular_common.joint_state import JointStateMessage, from_joint_state, set_time
 from neuromuscular_common.lockstep import LockstepBarrier, Participant
 from neuromuscular_common.node_runtime import run
@@ -100,6 +101,17 @@ class PlantNode(Node):
     def _subscribe(self, topic: str, qos) -> None:
         msg_type = JointState if topics.ALL_TOPICS.get(topic) == topics.JOINT_STATE_TYPE \
             else Float64MultiArray
+        if topic not in (self._torque_topic, self._extra_topic):
+            # a participant the plant only counts (the CNS command, the lagged sinks, the
+            # recorder's progress): its step from the CDR bytes, never deserialized
+            stamp_of = cdr_time_ns if msg_type is JointState else cdr_array_stamp_ns
+
+            def counted(data: bytes, topic=topic):
+                self.barrier.record(topic, stamp_of(data))
+                self._advance()
+
+            self.create_subscription(msg_type, topic, counted, qos, raw=True)
+            return
 
         def callback(msg, topic=topic):
             if msg_type is JointState:

@@ -12,7 +12,6 @@ seconds. Every failure is a :class:`BagError` naming the file (and the topic).
 """
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
@@ -23,6 +22,8 @@ import numpy as np
 from neuromuscular_common.errors import BadInput
 from neuromuscular_common.joint_state import JointSample, from_joint_state
 from neuromuscular_common.qos import LOCKSTEP_DEPTH
+# the sim-time stamps of CDR bytes (cdr_time_ns, cdr_array_stamp_ns), re-exported here
+from neuromuscular_common.cdr_stamps import cdr_array_stamp_ns, cdr_time_ns  # noqa: F401
 from neuromuscular_common.stamped_array import (STAMP_OFFSET, StampedArray, from_message,
                                                 ns_to_seconds, seconds_to_ns)
 
@@ -480,51 +481,3 @@ def array_series(arrays: list[StampedArray]) -> ArraySeries:
     return ArraySeries(stamps * 1e-9, entities, fields, values, stamps)
 
 
-# ------------------------------------------------------------ sim-time stamps from CDR bytes
-
-def _endian(data: bytes) -> str:
-    if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
-        raise ValueError("not a CDR payload (bad encapsulation header)")
-    return "<" if data[1] == 1 else ">"
-
-
-def cdr_time_ns(data: bytes) -> int:
-    """Stamp (ns) of a CDR message whose first field is a ``std_msgs/Header`` or a
-    ``builtin_interfaces/Time`` (JointState ``header.stamp``, Clock ``clock``)."""
-    if len(data) < 12:
-        raise ValueError(f"CDR payload of {len(data)} bytes is too short for a stamp")
-    sec, nanosec = struct.unpack_from(_endian(data) + "iI", data, 4)
-    return sec * 1_000_000_000 + nanosec
-
-
-def cdr_array_stamp_ns(data: bytes) -> int:
-    """Stamp (ns) of a CDR ``Float64MultiArray`` following the stamped convention:
-    ``data[0]`` seconds with ``layout.data_offset == 1`` (ValueError otherwise)."""
-    end = _endian(data)
-    u32 = struct.Struct(end + "I")
-    pos = 4  # CDR alignment is relative to the end of the 4-byte encapsulation header
-
-    def align(p: int, n: int) -> int:
-        return p + (-(p - 4) % n)
-
-    def read_u32(p: int) -> tuple[int, int]:
-        p = align(p, 4)
-        return u32.unpack_from(data, p)[0], p + 4
-
-    try:
-        ndims, pos = read_u32(pos)
-        for _ in range(ndims):
-            length, pos = read_u32(pos)  # label (length includes the NUL)
-            pos += length
-            _, pos = read_u32(pos)       # size
-            _, pos = read_u32(pos)       # stride
-        data_offset, pos = read_u32(pos)
-        count, pos = read_u32(pos)
-        if data_offset != STAMP_OFFSET or count < STAMP_OFFSET:
-            raise ValueError(f"Float64MultiArray is not stamped (data_offset={data_offset}, "
-                             f"{count} data elements)")
-        pos = align(pos, 8)
-        (seconds,) = struct.unpack_from(end + "d", data, pos)
-    except struct.error as exc:
-        raise ValueError(f"truncated Float64MultiArray CDR payload: {exc}") from None
-    return seconds_to_ns(seconds)

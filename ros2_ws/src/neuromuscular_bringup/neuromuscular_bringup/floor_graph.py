@@ -23,9 +23,9 @@ What each node publishes and when is derived from the scenario, not written per 
   topic, muscles that send their joint damping);
 * the plant: ``arm_dynamics_node``'s barrier (:class:`~neuromuscular_common.lockstep.
   LockstepBarrier`, the same ``lockstep_participants`` and lags ``GraphRun`` gives the real
-  plant, plus its torque, damping and extra-torque topics), /joint_states then /clock per
-  step, its model's extra outputs, and /plant/progress (so the benchmark times it the same
-  way).
+  plant, plus its torque, damping and extra-torque topics; what it reads deserialized, what it
+  only counts raw), /joint_states then /clock per step, its model's extra outputs, and
+  /plant/progress (so the benchmark times it the same way).
 
 Roles the floor does not model (``ik``: a marker-bag replay, whose player feeds the CNS ahead
 of the loop) are refused with :class:`FloorError`.
@@ -261,6 +261,7 @@ def make_floor_node(name: str) -> Any:
     """The rclpy node of one floor process (the plant's, or a relay's by its rules)."""
     from rclpy.node import Node
 
+    from neuromuscular_common.cdr_stamps import cdr_array_stamp_ns, cdr_time_ns
     from neuromuscular_common.lockstep import LockstepBarrier, Participant
     from neuromuscular_common.qos import lockstep_qos
     from neuromuscular_common.step_sync import StepAssembler
@@ -346,17 +347,25 @@ def make_floor_node(name: str) -> Any:
                                                       topics.PLANT_PROGRESS, self.qos)
             for topic in sorted(set(self.barrier.topics) | set(self.seen)):
                 msgtype = topics.ALL_TOPICS.get(topic, topics.ARRAY_TYPE)
-                self.create_subscription(_message_class(msgtype), topic,
-                                         lambda msg, t=topic, m=msgtype: self._plant_input(t, m, msg),
-                                         self.qos)
+                if topic in self.seen:   # what the plant reads (torque, damping): deserialized
+                    self.create_subscription(
+                        _message_class(msgtype), topic,
+                        lambda msg, t=topic, m=msgtype: self._plant_input(t, _Stamper.read(msg, m)),
+                        self.qos)
+                else:                    # what it only counts: raw, as plant_node.py
+                    stamp_of = cdr_time_ns if msgtype == topics.JOINT_STATE_TYPE \
+                        else cdr_array_stamp_ns
+                    self.create_subscription(
+                        _message_class(msgtype), topic,
+                        lambda data, t=topic, f=stamp_of: self._plant_input(t, f(data)),
+                        self.qos, raw=True)
             self.step = 0
             self.started = False
             self.outputs_sent = -1
             self.start_wall = self.last_wall = self.first_wall = time.monotonic()
             self.create_timer(0.05, self._check)
 
-        def _plant_input(self, topic: str, msgtype: str, msg: Any) -> None:
-            stamp = _Stamper.read(msg, msgtype)
+        def _plant_input(self, topic: str, stamp: int) -> None:
             if topic in self.seen:
                 self.seen[topic].add(stamp // self.step_ns)
             if topic in self.barrier.topics:
@@ -371,8 +380,9 @@ def make_floor_node(name: str) -> Any:
 
         def _publish_state(self) -> None:
             stamp = self.step * self.step_ns
-            self._publish(topics.JOINT_STATES, stamp)
-            self._publish(topics.CLOCK, stamp)
+            for topic in (topics.JOINT_STATES, topics.CLOCK):   # the state first, as the plant
+                if topic in self.msgs:
+                    self._publish(topic, stamp)
             self.last_wall = time.monotonic()
             if self.progress_steps and self.step % self.progress_steps == 0:
                 self._progress()
