@@ -16,7 +16,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from . import topics
-from .joint_state import to_joint_state
+from .joint_state import JointStateMessage, to_joint_state
 from .stamped_array import ArrayMessage, to_message
 
 
@@ -61,9 +61,11 @@ class OutputPublishers:
             o.topic: node.create_publisher(
                 JointState if o.type == topics.JOINT_STATE_TYPE else Float64MultiArray, o.topic, qos)
             for o in outputs}
-        # array outputs: one message per publisher, refilled every step (labels set once)
+        # one message per publisher, refilled every step (labels and joint names set once)
         self.messages = {o.topic: ArrayMessage(o.entities, o.fields) for o in outputs
                          if o.type != topics.JOINT_STATE_TYPE}
+        self.joint_messages = {o.topic: JointStateMessage(self.joint_names) for o in outputs
+                               if o.type == topics.JOINT_STATE_TYPE}
 
     def publish(self, stamp_ns: int, values: Mapping[str, Any]) -> None:
         """Publish every output present in ``values`` (topic → value) for step ``stamp_ns``."""
@@ -71,5 +73,6 @@ class OutputPublishers:
             if topic in self.messages:
                 msg = self.messages[topic].fill(stamp_ns, np.atleast_2d(value))
             else:
-                msg = to_output_message(self.outputs[topic], stamp_ns, value, self.joint_names)
+                msg = self.joint_messages[topic].fill(stamp_ns, value.position, value.velocity,
+                                                      value.effort)
             self.publishers[topic].publish(msg)
