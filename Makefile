@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench bench-arm lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm bench-floor lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -42,6 +42,11 @@ bench: setup
 bench-arm: setup
 	for c in 1 2; do scripts/nmloop bench arm-bench --case $$c --duration 1 --repeats 3 --no-ring \
 	  --out benchmarks/results/arm-bench-case$$c-$$(date +%Y%m%d).json > /dev/null || exit 1; done
+
+# issue 9: the forearm graph against its floor (the same message pattern, no model work),
+# recorded and unrecorded: graph_over_floor_{recorded,unrecorded} in the JSON
+bench-floor: setup
+	scripts/nmloop bench forearm --floor-only --out benchmarks/results/floor-forearm-$$(date +%Y%m%d).json
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
