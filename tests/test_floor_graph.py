@@ -75,9 +75,13 @@ def test_floor_node_takes_its_name_from_the_parameter_file(tmp_path):
 
 
 @pytest.mark.graph
-def test_floor_bag_has_the_real_graphs_message_pattern(runs, tmp_path):
-    real = open_bag(runs.get("case1", "--case", "1") / "bag")
-    floor = floor_scenario(load_scenario("forearm", "1"))
+@pytest.mark.parametrize("name", ["forearm", "torso-lyapunov"])   # muscles; a torque CNS + plant outputs
+def test_floor_bag_has_the_real_graphs_message_pattern(runs, tmp_path, name):
+    # the real runs shared with the other graph tests (test_graph_equals_inprocess's keys)
+    key, args = ("case1", ("--case", "1")) if name == "forearm" else (name, ())
+    real = open_bag(runs.get(key, *args, scenario=name) / "bag")
+    scenario = load_scenario(name, "1" if name == "forearm" else None)
+    floor = floor_scenario(scenario)
     GraphRun(floor, tmp_path / "floor", domain_id=next_domain_id()).run()
     got, want = pattern(open_bag(tmp_path / "floor" / "bag")), pattern(real)
     assert set(got) == set(want)

@@ -154,6 +154,7 @@ def floor_specs(s: Scenario) -> dict[str, dict]:
                          "replay (role ik)")
     models = build_models(s)
     p = models.parameters[PLANT]
+    step_ns = int(round(p["step_size"] * 1e9))
     templates = message_templates(s)
     rules = node_rules(s, models)
     specs: dict[str, dict] = {}
@@ -167,9 +168,8 @@ def floor_specs(s: Scenario) -> dict[str, dict]:
                        "messages": {t: templates[t] for t in outputs},
                        "input_types": {t: topics.ALL_TOPICS[t] for r in node_rules_
                                        for t in r.inputs if parse_done(t) is None},
-                       "step_ns": int(round(p["step_size"] * 1e9))}
+                       "step_ns": step_ns}
     plant_outputs = [o.topic for o in getattr(models.plant, "outputs", ())]
-    step_ns = int(round(p["step_size"] * 1e9))
     specs[PLANT] = {
         "step_ns": step_ns,
         "last_step": int(round(p["duration"] / p["step_size"])),
