@@ -11,7 +11,7 @@
     nmloop report B --forward B2 --animation   # + q̃¹ of a forward run, arm.gif
     nmloop bag recover B [--out OUT]       # a readable bag (OUT, default B.recovered) from a dead writer's
     nmloop analyze BODY                    # the linear analysis the body registers
-    nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
+    nmloop bench SCENARIO                  # steps/s: graph, its floor, in-process, relay ring
     nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
     nmloop inspect BODY --muscle M --lmt L --activation A   # one MTU's equilibrium
     nmloop import FILE --mapping MAP --out BAG   # C3D / TRC / mocap4r2 bag → /mocap/markers bag
@@ -510,7 +510,7 @@ def build_parser() -> argparse.ArgumentParser:
     inspect.add_argument("--json", action="store_true", help="print JSON")
     inspect.set_defaults(func=cmd_inspect)
 
-    bench = command("bench", help="lock-step throughput: graph vs in-process vs ring")
+    bench = command("bench", help="lock-step throughput: graph vs its floor vs in-process vs ring")
     bench.add_argument("scenario", help="scenario name (nmloop list) or scenario file")
     bench.add_argument("--duration", type=float, default=2.0, help="sim seconds per graph run")
     bench.add_argument("--domain-id", type=int, default=None)
