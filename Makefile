@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench bench-arm bench-wrap lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm bench-wrap bench-floor lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -64,6 +64,11 @@ bench-wrap: setup
 	  git show $(WRAP_BASELINE):ros2_ws/src/muscle_model/muscle_model/data/paths/$$m.json > /tmp/nmloop-$$m-format3.json && \
 	  $(PY) benchmarks/path_wraps.py --model $$m --baseline /tmp/nmloop-$$m-format3.json \
 	  --out benchmarks/results/path-wraps-$$m-$$(date +%Y%m%d).json > /dev/null || exit 1; done
+
+# issue 9: the forearm graph against its floor (the same message pattern, no model work),
+# recorded and unrecorded: graph_over_floor_{recorded,unrecorded} in the JSON
+bench-floor: setup
+	scripts/nmloop bench forearm --floor-only --out benchmarks/results/floor-forearm-$$(date +%Y%m%d).json
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in

@@ -11,7 +11,7 @@
     nmloop report B --forward B2 --animation   # + q̃¹ of a forward run, arm.gif
     nmloop bag recover B [--out OUT]       # a readable bag (OUT, default B.recovered) from a dead writer's
     nmloop analyze BODY                    # the linear analysis the body registers
-    nmloop bench SCENARIO                  # steps/s: graph, in-process, relay ring
+    nmloop bench SCENARIO                  # steps/s: graph, its floor, in-process, relay ring
     nmloop inspect BODY [--q ...] [--json] # MTU lengths, moment arms, l~M at a pose
     nmloop inspect BODY --muscle M --lmt L --activation A   # one MTU's equilibrium
     nmloop import FILE --mapping MAP --out BAG   # C3D / TRC / mocap4r2 bag → /mocap/markers bag
@@ -379,8 +379,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     result = run_benchmark(args.scenario, steps_duration=args.duration, domain_id=args.domain_id,
                            out=Path(args.out) if args.out else None, case=args.case,
-                           overrides=tuple(args.set), rings=not args.no_ring,
-                           repeats=args.repeats)
+                           overrides=tuple(args.set), rings=not (args.no_ring or args.floor_only),
+                           repeats=args.repeats, floor=not args.no_floor,
+                           in_process=not args.floor_only)
     print(json.dumps(result, indent=2))
     return 0
 
@@ -547,7 +548,7 @@ def build_parser() -> argparse.ArgumentParser:
     inspect.add_argument("--json", action="store_true", help="print JSON")
     inspect.set_defaults(func=cmd_inspect)
 
-    bench = command("bench", help="lock-step throughput: graph vs in-process vs ring")
+    bench = command("bench", help="lock-step throughput: graph vs its floor vs in-process vs ring")
     bench.add_argument("scenario", help="scenario name (nmloop list) or scenario file")
     bench.add_argument("--duration", type=float, default=2.0, help="sim seconds per graph run")
     bench.add_argument("--domain-id", type=int, default=None)
@@ -559,6 +560,11 @@ def build_parser() -> argparse.ArgumentParser:
                        help="skip the relay-ring transport floor")
     bench.add_argument("--repeats", type=int, default=1,
                        help="in-process runs (the median is reported)")
+    bench.add_argument("--no-floor", action="store_true",
+                       help="skip the scenario's floor graph (floor_graph.py)")
+    bench.add_argument("--floor-only", action="store_true",
+                       help="only the graph and its floor, recorded and unrecorded (no "
+                            "in-process run, no relay ring)")
     bench.set_defaults(func=cmd_bench)
 
     imp = command("import", help="a motion capture (C3D, TRC, mocap4r2 bag) into a "
