@@ -36,7 +36,7 @@ from spindle_reflex.sensors import (DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS
                                     afferents_from, reflex_from)
 from neuromuscular_common.stamped_array import StampedArray
 
-from .bag_io import ArraySeries, JointSeries, array_series, joint_series
+from .bag_io import ArraySeries, JointSeries
 from cns_controller.lookahead_reference import frames_due
 
 from .scenarios import CNS, PLANT, ROLE_OF_NODE, Scenario
@@ -124,30 +124,69 @@ class InProcessRun:
         return self.joints().position
 
 
-class _Recorder:
-    """Collects the per-step messages of each topic as the nodes would publish them."""
+class _TopicBuffer:
+    """One topic's messages as preallocated arrays: stamps (T,) and one (T, *shape) array per
+    part (the values of a table; position, velocity, effort of a JointState), grown by
+    doubling when a topic gets more messages than ``capacity`` (a player's topics)."""
 
-    def __init__(self, joint_names: tuple[str, ...]) -> None:
+    def __init__(self, capacity: int, parts: dict[str, tuple[int, ...]]) -> None:
+        self.count = 0
+        self.stamps = np.empty(capacity, dtype=np.int64)
+        self.parts = {name: np.zeros((capacity, *shape)) for name, shape in parts.items()}
+
+    def next_row(self, stamp_ns: int) -> int:
+        """The row of the next message (stamped ``stamp_ns``), growing the buffers if full."""
+        k = self.count
+        if k == len(self.stamps):
+            grow = max(1, k)
+            self.stamps = np.concatenate([self.stamps, np.empty(grow, dtype=np.int64)])
+            self.parts = {name: np.concatenate([a, np.zeros((grow, *a.shape[1:]))])
+                          for name, a in self.parts.items()}
+        self.stamps[k] = stamp_ns
+        self.count = k + 1
+        return k
+
+    def filled(self, name: str) -> np.ndarray:
+        return self.parts[name][:self.count]
+
+
+class _Recorder:
+    """Collects the per-step messages of each topic as the nodes would publish them: each
+    message's values are copied into the topic's preallocated arrays (what the node's
+    message carries at that instant), and the stage reading the topic gets a view of them."""
+
+    def __init__(self, joint_names: tuple[str, ...], capacity: int) -> None:
         self.joint_names = joint_names
-        self.samples: dict[str, list] = {}
+        self.capacity = capacity
+        self.labels: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {}
+        self.buffers: dict[str, _TopicBuffer] = {}
 
     def array(self, topic: str, stamp_ns: int, entities, fields, values) -> StampedArray:
-        table = StampedArray(stamp_ns, tuple(entities), tuple(fields),
-                             np.array(np.atleast_2d(values), dtype=np.float64))
-        self.samples.setdefault(topic, []).append(table)
-        return table
+        buffer = self.buffers.get(topic)
+        if buffer is None:
+            self.labels[topic] = (tuple(entities), tuple(fields))
+            buffer = self.buffers[topic] = _TopicBuffer(
+                self.capacity, {"values": (len(entities), len(fields))})
+        entities, fields = self.labels[topic]
+        k = buffer.next_row(stamp_ns)
+        rows = buffer.parts["values"]
+        rows[k] = np.reshape(values, rows.shape[1:])  # the node's message checks this shape
+        return StampedArray(stamp_ns, entities, fields, rows[k])
 
     def joints(self, topic: str, stamp_ns: int, value: JointValues) -> JointSample:
-        n = len(self.joint_names)
-
-        def arr(v):
-            a = np.array(v, dtype=np.float64)
-            return a if a.size else np.zeros(n)
-
-        sample = JointSample(stamp_ns, self.joint_names, arr(value.position), arr(value.velocity),
-                             arr(value.effort))
-        self.samples.setdefault(topic, []).append(sample)
-        return sample
+        buffer = self.buffers.get(topic)
+        if buffer is None:
+            n = len(self.joint_names)
+            buffer = self.buffers[topic] = _TopicBuffer(
+                self.capacity, {"position": (n,), "velocity": (n,), "effort": (n,)})
+        k = buffer.next_row(stamp_ns)
+        parts = buffer.parts
+        position, velocity, effort = parts["position"], parts["velocity"], parts["effort"]
+        for rows, v in ((position, value.position), (velocity, value.velocity),
+                        (effort, value.effort)):
+            if len(v):  # an empty array reads as zeros (the rows start at 0)
+                rows[k] = v
+        return JointSample(stamp_ns, self.joint_names, position[k], velocity[k], effort[k])
 
     def output(self, output, stamp_ns: int, value: Any) -> Any:
         if output.type == topics.JOINT_STATE_TYPE:
@@ -155,8 +194,20 @@ class _Recorder:
         return self.array(output.topic, stamp_ns, output.entities, output.fields, value)
 
     def series(self) -> dict[str, JointSeries | ArraySeries]:
-        return {t: joint_series(v) if isinstance(v[0], JointSample) else array_series(v)
-                for t, v in self.samples.items()}
+        """Every topic as the series a bag reader returns (:func:`.bag_io.joint_series`,
+        :func:`.bag_io.array_series` of the same messages)."""
+        out: dict[str, JointSeries | ArraySeries] = {}
+        for topic, b in self.buffers.items():
+            stamps = b.stamps[:b.count].copy()
+            if topic in self.labels:
+                entities, fields = self.labels[topic]
+                out[topic] = ArraySeries(stamps * 1e-9, entities, fields,
+                                         b.filled("values").copy(), stamps)
+            else:
+                out[topic] = JointSeries(stamps * 1e-9, self.joint_names,
+                                         b.filled("position").copy(), b.filled("velocity").copy(),
+                                         b.filled("effort").copy(), stamps)
+        return out
 
 
 def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProcessRun:
@@ -169,9 +220,9 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
     pp = m.parameters[PLANT]
     plant, cns, muscles, sensors = m.plant, m.controller, m.muscles, m.sensors
     names = tuple(plant.joint_names)
-    out = _Recorder(names)
     dt_ns = int(round(pp["step_size"] * 1e9))
     steps = int(round(pp["duration"] / pp["step_size"]))
+    out = _Recorder(names, steps + 1)
     q, qd = plant.initial_state(np.array(pp["initial_position"]), np.array(pp["initial_velocity"]))
     applied = np.zeros(len(names))
     cns_outputs = {o.topic: o for o in cns.outputs} if cns is not None else {}
