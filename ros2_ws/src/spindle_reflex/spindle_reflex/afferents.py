@@ -96,14 +96,14 @@ DEFAULT_COEFFICIENTS = ProchazkaCoefficients()
 
 def _finite(name: str, value: ArrayLike) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} contains NaN or infinite values")
     return arr
 
 
 def _positive(name: str, value: ArrayLike) -> np.ndarray:
     arr = _finite(name, value)
-    if np.any(arr <= 0):
+    if not (arr > 0).all():
         raise ValueError(f"{name} must be > 0 everywhere, got minimum {arr.min()!r}")
     return arr
 
@@ -111,6 +111,33 @@ def _positive(name: str, value: ArrayLike) -> np.ndarray:
 def _clip(rate: np.ndarray) -> np.ndarray:
     """Rates are non-negative (P 3.4)."""
     return np.asarray(np.maximum(rate, 0.0))
+
+
+# The equations on checked inputs already in mm and mm/s (the public functions below check
+# and convert; :func:`afferent_rates` does so once for the three fibre types).
+
+def _ia_mm(v: np.ndarray, l_m: np.ndarray, l_opt: np.ndarray, a: np.ndarray,
+           c: ProchazkaCoefficients) -> np.ndarray:
+    """P 3.1 clipped by P 3.4: max(k_v sign(v)|v|^p_v + k_dI (l_M - l_opt) + k_nI a + const_I, 0)."""
+    rate = (
+        c.ia_velocity_gain * np.sign(v) * np.abs(v) ** c.ia_velocity_exponent
+        + c.ia_length_gain * (l_m - l_opt)
+        + c.ia_activation_gain * a
+        + c.ia_constant
+    )
+    return _clip(rate)
+
+
+def _ii_mm(l_m: np.ndarray, l_opt: np.ndarray, a: np.ndarray,
+           c: ProchazkaCoefficients) -> np.ndarray:
+    """P 3.3 clipped by P 3.4: max(k_dII (l_M - l_opt) + k_nII a + const_II, 0)."""
+    rate = c.ii_length_gain * (l_m - l_opt) + c.ii_activation_gain * a + c.ii_constant
+    return _clip(rate)
+
+
+def _ib(force: np.ndarray, f_max: np.ndarray, c: ProchazkaCoefficients) -> np.ndarray:
+    """P 3.2 clipped by P 3.4: max(k_F F_M / F_max, 0)."""
+    return _clip(c.ib_force_gain * force / f_max)
 
 
 def ia_rate(
@@ -146,14 +173,7 @@ def ia_rate(
     l_m = _finite("fibre_length", fibre_length) * _M_TO_MM
     l_opt = _positive("optimal_length", optimal_length) * _M_TO_MM
     a = _finite("activation", activation)
-    c = coeffs
-    rate = (
-        c.ia_velocity_gain * np.sign(v) * np.abs(v) ** c.ia_velocity_exponent
-        + c.ia_length_gain * (l_m - l_opt)
-        + c.ia_activation_gain * a
-        + c.ia_constant
-    )
-    return _clip(rate)
+    return _ia_mm(v, l_m, l_opt, a, coeffs)
 
 
 def ii_rate(
@@ -182,9 +202,7 @@ def ii_rate(
     l_m = _finite("fibre_length", fibre_length) * _M_TO_MM
     l_opt = _positive("optimal_length", optimal_length) * _M_TO_MM
     a = _finite("activation", activation)
-    c = coeffs
-    rate = c.ii_length_gain * (l_m - l_opt) + c.ii_activation_gain * a + c.ii_constant
-    return _clip(rate)
+    return _ii_mm(l_m, l_opt, a, coeffs)
 
 
 def ib_rate(
@@ -210,7 +228,7 @@ def ib_rate(
     """
     force = _finite("fibre_force", fibre_force)
     f_max = _positive("max_isometric_force", max_isometric_force)
-    return _clip(coeffs.ib_force_gain * force / f_max)
+    return _ib(force, f_max, coeffs)
 
 
 def afferent_rates(
@@ -224,12 +242,21 @@ def afferent_rates(
 ) -> dict[str, np.ndarray]:
     """All three fibre types at once (P 3.1-3.4), SI inputs as in :func:`ia_rate`/:func:`ib_rate`.
 
+    Each input is checked and converted to mm once (the same values as the three functions
+    separately, with the same errors).
+
     Returns
     -------
     {"ia": ia_rate(...), "ii": ii_rate(...), "ib": ib_rate(...)}, each in imp/s.
     """
+    v = _finite("fibre_velocity", fibre_velocity) * _M_TO_MM
+    l_m = _finite("fibre_length", fibre_length) * _M_TO_MM
+    l_opt = _positive("optimal_length", optimal_length) * _M_TO_MM
+    a = _finite("activation", activation)
+    force = _finite("fibre_force", fibre_force)
+    f_max = _positive("max_isometric_force", max_isometric_force)
     return {
-        "ia": ia_rate(fibre_velocity, fibre_length, optimal_length, activation, coeffs),
-        "ii": ii_rate(fibre_length, optimal_length, activation, coeffs),
-        "ib": ib_rate(fibre_force, max_isometric_force, coeffs),
+        "ia": _ia_mm(v, l_m, l_opt, a, coeffs),
+        "ii": _ii_mm(l_m, l_opt, a, coeffs),
+        "ib": _ib(force, f_max, coeffs),
     }
