@@ -7,6 +7,8 @@ from typing import Sequence
 
 import numpy as np
 
+from neuromuscular_common.stamped_array import column_table
+
 from .gain_programming import (DelayAmplification, DelayedHold, InternalModel,
                                VelocityGainSchedule, program_gains)
 
@@ -32,7 +34,7 @@ class CnsOutput:
 
     def command(self) -> np.ndarray:
         """The /cns/command table, muscles x COMMAND_FIELDS."""
-        return np.column_stack([getattr(self, f) for f in COMMAND_FIELDS])
+        return column_table(*(getattr(self, f) for f in COMMAND_FIELDS))
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from neuromuscular_common.body import Body, BodyError
 from neuromuscular_common.joint_state import JointSample
 from neuromuscular_common.parameters import Param, check_positive, check_required, with_defaults
 from neuromuscular_common.registry import ModelKind
-from neuromuscular_common.stamped_array import StampedArray
+from neuromuscular_common.stamped_array import StampedArray, column_table
 
 from .linear_hill import LinearHillParameters, linear_hill_force
 from .moment_arm_geometry import ConstantMomentArmGeometry, MuscleKinematics
@@ -55,7 +55,7 @@ class MuscleOutput:
 
     def state(self) -> np.ndarray:
         """The /muscle/state table, muscles x STATE_FIELDS."""
-        return np.column_stack([getattr(self, f) for f in STATE_FIELDS])
+        return column_table(*(getattr(self, f) for f in STATE_FIELDS))
 
 
 class LinearHillMuscles:
@@ -84,7 +84,7 @@ class LinearHillMuscles:
         """Muscle kinematics of the step (kept for :meth:`forces`), muscles x KINEMATICS_FIELDS."""
         self._position = np.asarray(position, dtype=np.float64)
         self._kinematics = k = self.geometry.kinematics(position, velocity)
-        return np.column_stack([k.length, k.velocity, k.stretch, k.stretch_velocity])
+        return column_table(k.length, k.velocity, k.stretch, k.stretch_velocity)
 
     def forces(self, alpha_drive: np.ndarray, stiffness: np.ndarray,
                reflex_drive: np.ndarray) -> MuscleOutput:
@@ -142,7 +142,7 @@ class TorsoMuscles:
         rate = muscle_length_rates(q, inverse_rate_matrix(q) @ qd)
         s, s_dot = angular_stretch(q, qd)
         self._state = (q, length, rate, s, s_dot)
-        return np.column_stack([length, rate, s, s_dot])
+        return column_table(length, rate, s, s_dot)
 
     def forces(self, alpha_drive: np.ndarray, stiffness: np.ndarray,
                reflex_drive: np.ndarray) -> MuscleOutput:

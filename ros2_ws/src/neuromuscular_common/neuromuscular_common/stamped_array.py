@@ -34,6 +34,15 @@ def ns_to_seconds(stamp_ns: int) -> float:
     return stamp_ns * 1e-9
 
 
+def column_table(*columns: np.ndarray) -> np.ndarray:
+    """The entity x field table (n, m) whose column j is ``columns[j]`` (each shape (n,)).
+
+    The values of ``np.column_stack(columns)`` (float64) without its per-call overhead, which
+    counts at one table per topic per step; the result is a transposed (column-major) view.
+    """
+    return np.array(columns, dtype=np.float64).T
+
+
 @dataclass(frozen=True)
 class StampedArray:
     """A labelled entity x field table at one sim time.

@@ -27,7 +27,7 @@ from neuromuscular_common.body import Body
 from neuromuscular_common.parameters import (Param, ParameterError, check_finite,
                                              check_non_negative, check_positive, check_required,
                                              check_string_list)
-from neuromuscular_common.stamped_array import StampedArray
+from neuromuscular_common.stamped_array import StampedArray, column_table
 from neuromuscular_common.topics import AFFERENT_TYPES
 
 from .afferents import ProchazkaCoefficients, afferent_rates
@@ -119,7 +119,7 @@ class SpinalSensors:
         drive = self.arc.drive(s.amplified_output)
         if self.stretch_reflex.active:
             drive = drive + self.stretch_reflex.drive()
-        return np.column_stack([s.spindle_output, s.delayed_output, s.amplified_output, drive])
+        return column_table(s.spindle_output, s.delayed_output, s.amplified_output, drive)
 
     def afferents(self, fibre_velocity: np.ndarray, fibre_length: np.ndarray,
                   optimal_length: np.ndarray, activation: np.ndarray, force: np.ndarray,
@@ -145,4 +145,4 @@ def afferents_from(sensors: SpinalSensors, state: StampedArray) -> np.ndarray:
     rates = sensors.afferents(state.column("fibre_velocity"), state.column("fibre_length"),
                               state.column("optimal_length"), state.column("activation"),
                               state.column("force"), state.column("max_isometric_force"))
-    return np.column_stack([rates[kind] for kind in RATE_FIELDS])
+    return column_table(*(rates[kind] for kind in RATE_FIELDS))
