@@ -145,6 +145,8 @@ class SegmentMap:
         weights.setflags(write=False)
         self.weights: np.ndarray = weights
         self._total = weights.sum(axis=1)  # (n_segments,)
+        self._projected = self._total > 0   # segments some modelled muscle projects to
+        self._divisor = np.where(self._projected, self._total, 1.0)  # no 0/0 for the others
 
     def activity(self, rates: ArrayLike) -> np.ndarray:
         """Segment activity a_i = sum_j w_ij f_j / sum_j w_ij (P 3.5), imp/s.
@@ -170,11 +172,10 @@ class SegmentMap:
                 f"rates must have shape ({n},) or (n_times, {n}) for {n} muscles, "
                 f"got shape {f.shape}"
             )
-        if not np.all(np.isfinite(f)):
+        if not np.isfinite(f).all():
             raise ValueError("rates contains NaN or infinite values")
         weighted = f @ self.weights.T  # (..., n_segments)
-        safe_total = np.where(self._total > 0, self._total, 1.0)
-        return np.where(self._total > 0, weighted / safe_total, 0.0)
+        return np.where(self._projected, weighted / self._divisor, 0.0)
 
     def activity_table(self, rates: ArrayLike) -> np.ndarray:
         """P 3.5 for several fibre types at once: rates (n_muscles, k) -> (n_segments, k).

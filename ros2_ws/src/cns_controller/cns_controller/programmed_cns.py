@@ -71,11 +71,13 @@ class ProgrammedCNS:
     _dynamic_gain: list = field(default_factory=list, init=False)
     _moved_toward: list = field(default_factory=list, init=False)
     _hold_gains: list = field(default_factory=list, init=False)
+    _gains: list = field(default_factory=list, init=False)
 
     def __post_init__(self) -> None:
         n = len(self.joints)
         self._target, self._onset, self._dynamic_gain = [None] * n, [0.0] * n, [0.0] * n
         self._moved_toward, self._hold_gains = [False] * n, [None] * n
+        self._gains = [None] * n   # program_gains of each joint's current target (K 4.11-4.15)
 
     @property
     def programs_hold(self) -> bool:
@@ -97,8 +99,7 @@ class ProgrammedCNS:
         ``position``/``velocity`` are the joints' θ (rad) and θ̇ (rad/s) at this step (the
         feedback the on-line Bsp law uses), in the order of :attr:`joints`.
         """
-        n = len(self.muscle_names)
-        out = CnsOutput(*(np.zeros(n) for _ in COMMAND_FIELDS))
+        out = CnsOutput(*np.zeros((len(COMMAND_FIELDS), len(self.muscle_names))))
         for j, joint in enumerate(self.joints):
             target_angle = float(target[j])
             if target_angle < 0.0:
@@ -107,7 +108,9 @@ class ProgrammedCNS:
             if self._target[j] is None or abs(target_angle - self._target[j]) > self.onset_tolerance:
                 self._target[j], self._onset[j], self._dynamic_gain[j] = target_angle, time, 0.0
                 self._moved_toward[j], self._hold_gains[j] = False, None
-            gains = program_gains(target_angle, joint.model)
+            if self._gains[j] is None or self._gains[j][0] != target_angle:  # a new target
+                self._gains[j] = (target_angle, program_gains(target_angle, joint.model))
+            gains = self._gains[j][1]
             since = time - self._onset[j]
             distance, rate = target_angle - float(position[j]), float(velocity[j])
             if self.programs_hold and self._hold_gains[j] is None:
@@ -121,11 +124,11 @@ class ProgrammedCNS:
                 amplification = self.amplification(since)
             else:
                 self._dynamic_gain[j], amplification = self._hold_gains[j]
-            pair = [joint.flexor, joint.extensor]
             out.alpha_drive[joint.extensor] = gains.extensor_command
             out.alpha_drive[joint.flexor] = gains.flexor_command
-            out.stiffness[pair] = gains.muscle_stiffness
-            out.static_gain[pair] = gains.spindle_position_gain
-            out.dynamic_gain[pair] = self._dynamic_gain[j]
-            out.delayed_gain[pair] = amplification
+            for muscle in (joint.flexor, joint.extensor):
+                out.stiffness[muscle] = gains.muscle_stiffness
+                out.static_gain[muscle] = gains.spindle_position_gain
+                out.dynamic_gain[muscle] = self._dynamic_gain[j]
+                out.delayed_gain[muscle] = amplification
         return out

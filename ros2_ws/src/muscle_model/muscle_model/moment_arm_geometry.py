@@ -49,6 +49,7 @@ class ConstantMomentArmGeometry:
                 or self.joint_of_muscle.shape != (n,)):
             raise ValueError(f"need one joint, moment arm and resting length per muscle "
                              f"({n} muscles: {list(self.muscle_names)})")
+        self._minus_moment_arms = -self.moment_arms   # −r_i of the stretch (K 4.3)
         #: R (n_joints, n_muscles): τ = R F.
         self.moment_arm_matrix = np.zeros((len(self.joint_names), n))
         self.moment_arm_matrix[self.joint_of_muscle, np.arange(n)] = self.moment_arms
@@ -57,8 +58,8 @@ class ConstantMomentArmGeometry:
         """Muscle kinematics from the joint angles θ (rad) and rates θ̇ (rad/s), (n_joints,)."""
         theta = np.asarray(position, dtype=np.float64)[self.joint_of_muscle]
         omega = np.asarray(velocity, dtype=np.float64)[self.joint_of_muscle]
-        stretch = -self.moment_arms * np.sin(theta)
-        stretch_velocity = -self.moment_arms * np.cos(theta) * omega
+        stretch = self._minus_moment_arms * np.sin(theta)                 # x = −r sin θ
+        stretch_velocity = self._minus_moment_arms * np.cos(theta) * omega  # ẋ = −r cos θ θ̇
         return MuscleKinematics(self.resting_lengths + stretch, stretch_velocity,
                                 stretch, stretch_velocity)
 

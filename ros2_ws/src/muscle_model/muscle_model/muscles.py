@@ -58,6 +58,12 @@ class MuscleOutput:
         return column_table(*(getattr(self, f) for f in STATE_FIELDS))
 
 
+def _constant(values: np.ndarray) -> np.ndarray:
+    """A per-muscle constant handed out every step (read-only: no step can change it)."""
+    values.setflags(write=False)
+    return values
+
+
 class LinearHillMuscles:
     """Linear Hill muscles with constant moment arms: K 4.1 geometry, K 4.3 force, K 4.7-4.8
     drive (the forearm's flexor/extensor pair; any number of muscles on any joints).
@@ -77,6 +83,7 @@ class LinearHillMuscles:
                                          bool(values["clip_negative_force"]))
         self.muscle_names = self.geometry.muscle_names
         self.joint_names = self.geometry.joint_names
+        self._max_force = _constant(np.full(len(self.muscle_names), self.hill.recruitment_gain))
         self._kinematics: MuscleKinematics | None = None
         self._position: np.ndarray | None = None
 
@@ -94,11 +101,10 @@ class LinearHillMuscles:
         k = self._kinematics
         drive = np.asarray(alpha_drive) + np.asarray(reflex_drive)
         force = linear_hill_force(drive, stiffness, k.stretch, k.stretch_velocity, self.hill)
-        n = len(self.muscle_names)
-        return MuscleOutput(force=force, activation=np.clip(drive, 0.0, 1.0),
+        return MuscleOutput(force=force, activation=drive.clip(0.0, 1.0),
                             fibre_length=k.length, fibre_velocity=k.velocity,
                             optimal_length=self.geometry.resting_lengths,
-                            max_isometric_force=np.full(n, self.hill.recruitment_gain),
+                            max_isometric_force=self._max_force,
                             drive=drive,
                             joint_torque=self.geometry.joint_torques(self._position, force))
 
@@ -126,9 +132,10 @@ class TorsoMuscles:
                             f"{list(self.muscle_names)} on joints {list(self.joint_names)}, in "
                             f"this order; the body lists {list(body.muscle_names)} on "
                             f"{list(body.joint_names)}")
-        self.resting_lengths = RESTING_LENGTHS.copy()
+        self.resting_lengths = _constant(RESTING_LENGTHS.copy())
         self.hill = LinearHillParameters(values["recruitment_gain"], values["viscosity"],
                                          bool(values["clip_negative_force"]))
+        self._max_force = _constant(np.full(len(self.muscle_names), self.hill.recruitment_gain))
         self._state: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def kinematics(self, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
@@ -155,11 +162,10 @@ class TorsoMuscles:
         q, length, rate, s, s_dot = self._state
         drive = np.asarray(alpha_drive) + np.asarray(reflex_drive)
         force = linear_hill_force(drive, stiffness, s, s_dot, self.hill)
-        n = len(self.muscle_names)
-        return MuscleOutput(force=force, activation=np.clip(drive, 0.0, 1.0),
+        return MuscleOutput(force=force, activation=drive.clip(0.0, 1.0),
                             fibre_length=length, fibre_velocity=rate,
                             optimal_length=self.resting_lengths,
-                            max_isometric_force=np.full(n, self.hill.recruitment_gain),
+                            max_isometric_force=self._max_force,
                             drive=drive,
                             joint_torque=body_torque_from_moment(q, muscle_moments(q, force)))
 

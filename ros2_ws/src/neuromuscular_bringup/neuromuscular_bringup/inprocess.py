@@ -170,7 +170,10 @@ class _Recorder:
         entities, fields = self.labels[topic]
         k = buffer.next_row(stamp_ns)
         rows = buffer.parts["values"]
-        rows[k] = np.reshape(values, rows.shape[1:])  # the node's message checks this shape
+        values = np.asarray(values, dtype=np.float64)
+        if values.shape != rows.shape[1:]:  # e.g. one row given as (m,); the size must match
+            values = values.reshape(rows.shape[1:])
+        rows[k] = values
         return StampedArray(stamp_ns, entities, fields, rows[k])
 
     def joints(self, topic: str, stamp_ns: int, value: JointValues) -> JointSample:

@@ -94,6 +94,10 @@ class ProchazkaCoefficients:
 DEFAULT_COEFFICIENTS = ProchazkaCoefficients()
 
 
+def _as_float(name: str, value: ArrayLike) -> np.ndarray:
+    return np.asarray(value, dtype=float)
+
+
 def _finite(name: str, value: ArrayLike) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if not np.isfinite(arr).all():
@@ -239,22 +243,30 @@ def afferent_rates(
     fibre_force: ArrayLike,
     max_isometric_force: ArrayLike,
     coeffs: ProchazkaCoefficients = DEFAULT_COEFFICIENTS,
+    checked: bool = False,
 ) -> dict[str, np.ndarray]:
     """All three fibre types at once (P 3.1-3.4), SI inputs as in :func:`ia_rate`/:func:`ib_rate`.
 
     Each input is checked and converted to mm once (the same values as the three functions
-    separately, with the same errors).
+    separately, with the same errors). ``checked=True``: the caller has checked every input
+    already (all finite, optimal_length and max_isometric_force > 0; e.g.
+    :func:`spindle_reflex.sensors.afferents_from` checks a whole /muscle/state table at once),
+    so the per-input checks are skipped.
 
     Returns
     -------
     {"ia": ia_rate(...), "ii": ii_rate(...), "ib": ib_rate(...)}, each in imp/s.
     """
-    v = _finite("fibre_velocity", fibre_velocity) * _M_TO_MM
-    l_m = _finite("fibre_length", fibre_length) * _M_TO_MM
-    l_opt = _positive("optimal_length", optimal_length) * _M_TO_MM
-    a = _finite("activation", activation)
-    force = _finite("fibre_force", fibre_force)
-    f_max = _positive("max_isometric_force", max_isometric_force)
+    if checked:
+        finite = positive = _as_float
+    else:
+        finite, positive = _finite, _positive
+    v = finite("fibre_velocity", fibre_velocity) * _M_TO_MM
+    l_m = finite("fibre_length", fibre_length) * _M_TO_MM
+    l_opt = positive("optimal_length", optimal_length) * _M_TO_MM
+    a = finite("activation", activation)
+    force = finite("fibre_force", fibre_force)
+    f_max = positive("max_isometric_force", max_isometric_force)
     return {
         "ia": _ia_mm(v, l_m, l_opt, a, coeffs),
         "ii": _ii_mm(l_m, l_opt, a, coeffs),

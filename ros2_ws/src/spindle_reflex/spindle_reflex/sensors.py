@@ -123,11 +123,12 @@ class SpinalSensors:
 
     def afferents(self, fibre_velocity: np.ndarray, fibre_length: np.ndarray,
                   optimal_length: np.ndarray, activation: np.ndarray, force: np.ndarray,
-                  max_isometric_force: np.ndarray) -> dict[str, np.ndarray]:
+                  max_isometric_force: np.ndarray, checked: bool = False) -> dict[str, np.ndarray]:
         """Ia, II, Ib rates (imp/s) arriving at the cord at this step (each through its
-        conduction delay), keyed by fibre type, each shape (n_muscles,)."""
+        conduction delay), keyed by fibre type, each shape (n_muscles,). ``checked``: the
+        inputs are known valid (:func:`.afferents.afferent_rates`)."""
         rates = afferent_rates(fibre_velocity, fibre_length, optimal_length, activation, force,
-                               max_isometric_force, self.coefficients)
+                               max_isometric_force, self.coefficients, checked)
         self.stretch_reflex.observe(rates["ia"])
         return self.conduction.push(rates)
 
@@ -140,9 +141,22 @@ def reflex_from(sensors: SpinalSensors, kinematics: StampedArray,
                           command.column("delayed_gain"))
 
 
+#: the /muscle/state fields the afferents read, in the order of SpinalSensors.afferents
+_AFFERENT_INPUTS = ("fibre_velocity", "fibre_length", "optimal_length", "activation", "force",
+                    "max_isometric_force")
+_POSITIVE_INPUTS = ("optimal_length", "max_isometric_force")
+
+
 def afferents_from(sensors: SpinalSensors, state: StampedArray) -> np.ndarray:
-    """/afferents/rates of a step (muscles × RATE_FIELDS, imp/s) from /muscle/state."""
-    rates = sensors.afferents(state.column("fibre_velocity"), state.column("fibre_length"),
-                              state.column("optimal_length"), state.column("activation"),
-                              state.column("force"), state.column("max_isometric_force"))
+    """/afferents/rates of a step (muscles × RATE_FIELDS, imp/s) from /muscle/state.
+
+    The table is checked at once (every value finite, optimal length and maximal force > 0);
+    a table that fails goes through the per-input checks of
+    :func:`.afferents.afferent_rates`, whose error names the bad input.
+    """
+    inputs = [state.column(name) for name in _AFFERENT_INPUTS]
+    values = state.values
+    positive = values[:, [state.fields.index(name) for name in _POSITIVE_INPUTS]]
+    valid = bool(np.isfinite(values).all() and (positive > 0).all())
+    rates = sensors.afferents(*inputs, checked=valid)
     return column_table(*(rates[kind] for kind in RATE_FIELDS))
