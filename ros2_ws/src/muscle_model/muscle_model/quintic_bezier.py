@@ -31,6 +31,8 @@ _BINOM5 = np.array([1.0, 5.0, 10.0, 10.0, 5.0, 1.0])
 _BINOM4 = np.array([1.0, 4.0, 6.0, 4.0, 1.0])
 U_TABLE_POINTS = 65            # X(u) samples per segment for the Newton start (error ~1e-5)
 NEWTON_ITERATIONS = 60         # at most; from the table's start 2-3 reach the tolerance
+_EPS = float(np.finfo(float).eps)
+_POWERS = np.arange(1.0, 6.0)  # d/du of the power form: c_j u^j → j c_j u^(j−1)
 
 #: Bernstein → power basis of degree 5: c_j = Σ_k C(5, j) C(j, k) (−1)^(j−k) P_k
 _BERNSTEIN_TO_POWER = np.array([[comb(5, j) * comb(j, k) * (-1) ** (j - k) if k <= j else 0
@@ -155,27 +157,30 @@ class SegmentedQuinticBezierCurve:
         s = np.arange(len(self.x_points))[:, None] + u
         return x.ravel(), s.ravel()
 
-    def _inversion_start(self, inside: np.ndarray):
-        """For points inside the domain: the segment's X and Y in power form, (..., 6) each,
-        the table's interpolated u and the tolerance on |X(u) − x|: 4 ε times the larger of
-        Σ_j |c_j| (the rounding bound of Horner's rule on [0, 1]) and max(|x_start|,
+    @cached_property
+    def _tolerance(self) -> np.ndarray:
+        """Per segment, the tolerance on |X(u) − x|: 4 ε times the rounding floor of X(u) − x
+        in power form, the larger of Σ_j |c_j| (Horner's rule on [0, 1]) and max(|x_start|,
         |x_end|, 1)."""
-        starts = self.x_points[:, 0]
-        idx = np.clip(np.searchsorted(starts, inside, side="right") - 1, 0, len(starts) - 1)
-        table_x, table_s = self._u_table
-        u = np.clip(np.interp(inside, table_x, table_s) - idx, 0.0, 1.0)
-        # the rounding floor of X(u) − x in power form: ε Σ_j |c_j| (u ≤ 1), at least ε max(|x|)
         floor = np.maximum(np.abs(self._x_power).sum(axis=-1),
                            max(abs(self.x_start), abs(self.x_end), 1.0))
-        return self._x_power[idx], self._y_power[idx], u, 4.0 * np.finfo(float).eps * floor[idx]
+        return 4.0 * _EPS * floor
+
+    def _inversion_start(self, inside: np.ndarray):
+        """For points inside the domain: the segment's X and Y in power form, (..., 6) each,
+        the table's interpolated u, the tolerance on |X(u) − x| (:attr:`_tolerance`) and the
+        segment index."""
+        starts = self.x_points[:, 0]
+        idx = (np.searchsorted(starts, inside, side="right") - 1).clip(0, len(starts) - 1)
+        table_x, table_s = self._u_table
+        u = np.clip(np.interp(inside, table_x, table_s) - idx, 0.0, 1.0)
+        return self._x_power[idx], self._y_power[idx], u, self._tolerance[idx], idx
 
     def _segment_and_u(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Segment index and Bézier parameter u with X_i(u) = x, for x inside the domain
         (:func:`solve_u` from the table's interpolated u)."""
         x = np.asarray(x, dtype=float)
-        starts = self.x_points[:, 0]
-        idx = np.clip(np.searchsorted(starts, x, side="right") - 1, 0, len(starts) - 1)
-        cx, _, u, tol = self._inversion_start(x)
+        cx, _, u, tol, idx = self._inversion_start(x)
         return idx, solve_u(cx, x, u, tol)
 
     def _extrapolate(self, x, left, right, y, d):
@@ -193,7 +198,7 @@ class SegmentedQuinticBezierCurve:
         x = np.asarray(x, dtype=float)
         left = x < self.x_start
         right = x > self.x_end
-        inside = np.clip(x, self.x_start, self.x_end)
+        inside = x.clip(self.x_start, self.x_end)
         return x, left, right, inside
 
     def value(self, x: np.ndarray) -> np.ndarray:
@@ -213,15 +218,14 @@ def solve_u(cx: np.ndarray, x: np.ndarray, u: np.ndarray, tol: np.ndarray) -> np
     """u ∈ [0, 1] with X(u) = x per point, X in power form ``cx`` (..., 6): Newton from ``u``
     kept in a bracket [lo, hi] (bisection if a step escapes it), until every
     |X(u) − x| ≤ ``tol`` or no step moves u by more than 4 ε."""
-    dcx = cx[..., 1:] * np.arange(1.0, 6.0)                         # dX/du in power form
+    dcx = cx[..., 1:] * _POWERS                                     # dX/du in power form
     lo = np.zeros_like(x)
     hi = np.ones_like(x)
-    eps = np.finfo(float).eps
     for _ in range(NEWTON_ITERATIONS):
         f = horner(cx, u) - x
         lo = np.where(f < 0.0, u, lo)
         hi = np.where(f > 0.0, u, hi)
-        if np.all(np.abs(f) <= tol):
+        if (np.abs(f) <= tol).all():
             break
         df = horner(dcx, u)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -229,9 +233,9 @@ def solve_u(cx: np.ndarray, x: np.ndarray, u: np.ndarray, tol: np.ndarray) -> np
         # a step onto a bracket end is the rounding floor, not an escape
         bad = ~np.isfinite(step) | (step < lo) | (step > hi)
         new = np.where(bad, 0.5 * (lo + hi), step)
-        moved = np.abs(new - u) > 4.0 * eps
+        moved = np.abs(new - u) > 4.0 * _EPS
         u = new
-        if not np.any(moved):
+        if not moved.any():
             break
     return u
 
@@ -249,10 +253,9 @@ def values_and_derivatives(curves, xs) -> list[tuple[np.ndarray, np.ndarray]]:
     tol = np.concatenate([np.ravel(b[3]) for b in begun])
     inside = np.concatenate([np.ravel(sp[3]) for sp in split])
     u = solve_u(cx, inside, u0, tol)
-    powers = np.arange(1.0, 6.0)
     y = horner(cy, u)
     with np.errstate(divide="ignore", invalid="ignore"):
-        d = horner(cy[:, 1:] * powers, u) / horner(cx[:, 1:] * powers, u)
+        d = horner(cy[:, 1:] * _POWERS, u) / horner(cx[:, 1:] * _POWERS, u)
     out, at = [], 0
     for curve, (x, left, right, _) in zip(curves, split):
         n = x.size
