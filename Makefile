@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench bench-arm lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm bench-inprocess lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -42,6 +42,12 @@ bench: setup
 bench-arm: setup
 	for c in 1 2; do scripts/nmloop bench arm-bench --case $$c --duration 1 --repeats 3 --no-ring \
 	  --out benchmarks/results/arm-bench-case$$c-$$(date +%Y%m%d).json > /dev/null || exit 1; done
+
+# issue 9 item 4, the library path: run_inprocess of forearm case 1 (vs OpenSim's 0.039 s), the
+# torso scenarios, arm-bench case 1 and arm-excitation (1 s) against the clock
+bench-inprocess: setup
+	source ros2_ws/install/setup.bash && $(PY) benchmarks/inprocess_speed.py \
+	  --out benchmarks/results/inprocess-$$(date +%Y%m%d).json
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
