@@ -3,6 +3,7 @@
 
     make bench-inprocess      # = python benchmarks/inprocess_speed.py --out benchmarks/results/inprocess-<date>.json
     python benchmarks/inprocess_speed.py [--repeats 7] [--profile 20] [--out FILE]
+    python benchmarks/inprocess_speed.py --baseline-src DIR [--only forearm ...] [--rounds 3]
 
 (needs the sourced environment: ``source .venv/bin/activate && source
 ros2_ws/install/setup.bash``.) One command, one run, every item at the scenario's own exchange
@@ -20,6 +21,9 @@ building alone (``build_models``), included in ``wall_s``. The real-time factor 
 time / wall time. ``--profile N`` adds the N top items (internal time) of a cProfile of
 forearm case 1, with the number of calls per step. The JSON records the machine, the date and
 the load average before and after (the machine is shared: read the figures with the load).
+``--baseline-src DIR`` compares, item by item, alternating runs of an earlier version
+(``git archive COMMIT ros2_ws/src | tar -x -C DIR``) with the current packages, so that
+both sides see the same load.
 """
 from __future__ import annotations
 
@@ -94,6 +98,43 @@ def profile_forearm(top: int) -> dict:
             "profiled_s": stats.total_tt, "top": items}
 
 
+def compare_with(baseline_src: Path, names: list[str] | None, rounds: int) -> list[dict]:
+    """Before/after on a shared machine: for each item, ``rounds`` alternating runs of this
+    script in subprocesses, one on the packages under ``baseline_src``/ros2_ws/src (e.g. a
+    ``git archive`` of an earlier commit), one on the current ones; medians of CPU and wall."""
+    import subprocess
+    import tempfile
+
+    here = Path(__file__).resolve().parents[1]
+    paths = {"baseline": baseline_src / "ros2_ws" / "src", "current": here / "ros2_ws" / "src"}
+    rows = []
+    for name, case, overrides in _items():
+        if names and name not in names:
+            continue
+        runs: dict[str, list[dict]] = {"baseline": [], "current": []}
+        for _ in range(rounds):
+            for side, src in paths.items():
+                env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+                    str(p) for p in sorted(src.iterdir()) if p.is_dir()))
+                with tempfile.NamedTemporaryFile(suffix=".json") as f:
+                    subprocess.run([sys.executable, __file__, "--only", name, "--repeats", "1",
+                                    "--profile", "0", "--out", f.name], env=env, check=True,
+                                   stdout=subprocess.DEVNULL)
+                    runs[side].append(json.loads(Path(f.name).read_text())["items"][0])
+        row = {"scenario": runs["current"][0]["scenario"], "rounds": rounds}
+        for side, items in runs.items():
+            row[side] = {"cpu_s": statistics.median(i["cpu_s"] for i in items),
+                         "wall_s": statistics.median(i["wall_s"] for i in items),
+                         "cpu_s_runs": [i["cpu_s"] for i in items],
+                         "load_average": [i["load_average"][0] for i in items]}
+        row["cpu_ratio"] = row["current"]["cpu_s"] / row["baseline"]["cpu_s"]
+        rows.append(row)
+        print(f"{row['scenario']:<22} cpu {row['baseline']['cpu_s']:.3f} → "
+              f"{row['current']['cpu_s']:.3f} s (× {row['cpu_ratio']:.2f}), runs "
+              f"{row['baseline']['cpu_s_runs']} / {row['current']['cpu_s_runs']}", flush=True)
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeats", type=int, default=7, help="runs per item (median reported)")
@@ -101,7 +142,17 @@ def main(argv: list[str] | None = None) -> int:
                     help="top N cProfile items of forearm case 1 (0: no profile)")
     ap.add_argument("--only", nargs="*", default=None, help="scenario names to time")
     ap.add_argument("--out", type=Path, help="JSON file to write")
+    ap.add_argument("--baseline-src", type=Path, metavar="DIR",
+                    help="instead: before/after, alternating runs of the packages under "
+                         "DIR/ros2_ws/src and the current ones (--rounds each)")
+    ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args(argv)
+    if args.baseline_src:
+        rows = compare_with(args.baseline_src, args.only, args.rounds)
+        if args.out:
+            args.out.write_text(json.dumps({"machine": _machine(), "baseline_src":
+                                            str(args.baseline_src), "items": rows}, indent=1) + "\n")
+        return 0
     result = {"machine": _machine(), "load_average_start": os.getloadavg(),
               "python_path": os.environ.get("PYTHONPATH", ""),
               "opensim_forearm_s": OPENSIM_FOREARM_S, "items": []}
