@@ -16,7 +16,7 @@ from neuromuscular_common.body import Body, BodyError
 from neuromuscular_common.joint_state import JointSample
 from neuromuscular_common.parameters import Param, check_positive, check_required, with_defaults
 from neuromuscular_common.registry import ModelKind
-from neuromuscular_common.stamped_array import StampedArray
+from neuromuscular_common.stamped_array import StampedArray, column_table
 
 from .linear_hill import LinearHillParameters, linear_hill_force
 from .moment_arm_geometry import ConstantMomentArmGeometry, MuscleKinematics
@@ -55,7 +55,13 @@ class MuscleOutput:
 
     def state(self) -> np.ndarray:
         """The /muscle/state table, muscles x STATE_FIELDS."""
-        return np.column_stack([getattr(self, f) for f in STATE_FIELDS])
+        return column_table(*(getattr(self, f) for f in STATE_FIELDS))
+
+
+def _constant(values: np.ndarray) -> np.ndarray:
+    """A per-muscle constant handed out every step (read-only: no step can change it)."""
+    values.setflags(write=False)
+    return values
 
 
 class LinearHillMuscles:
@@ -77,6 +83,7 @@ class LinearHillMuscles:
                                          bool(values["clip_negative_force"]))
         self.muscle_names = self.geometry.muscle_names
         self.joint_names = self.geometry.joint_names
+        self._max_force = _constant(np.full(len(self.muscle_names), self.hill.recruitment_gain))
         self._kinematics: MuscleKinematics | None = None
         self._position: np.ndarray | None = None
 
@@ -84,7 +91,7 @@ class LinearHillMuscles:
         """Muscle kinematics of the step (kept for :meth:`forces`), muscles x KINEMATICS_FIELDS."""
         self._position = np.asarray(position, dtype=np.float64)
         self._kinematics = k = self.geometry.kinematics(position, velocity)
-        return np.column_stack([k.length, k.velocity, k.stretch, k.stretch_velocity])
+        return column_table(k.length, k.velocity, k.stretch, k.stretch_velocity)
 
     def forces(self, alpha_drive: np.ndarray, stiffness: np.ndarray,
                reflex_drive: np.ndarray) -> MuscleOutput:
@@ -94,11 +101,10 @@ class LinearHillMuscles:
         k = self._kinematics
         drive = np.asarray(alpha_drive) + np.asarray(reflex_drive)
         force = linear_hill_force(drive, stiffness, k.stretch, k.stretch_velocity, self.hill)
-        n = len(self.muscle_names)
-        return MuscleOutput(force=force, activation=np.clip(drive, 0.0, 1.0),
+        return MuscleOutput(force=force, activation=drive.clip(0.0, 1.0),
                             fibre_length=k.length, fibre_velocity=k.velocity,
                             optimal_length=self.geometry.resting_lengths,
-                            max_isometric_force=np.full(n, self.hill.recruitment_gain),
+                            max_isometric_force=self._max_force,
                             drive=drive,
                             joint_torque=self.geometry.joint_torques(self._position, force))
 
@@ -126,9 +132,10 @@ class TorsoMuscles:
                             f"{list(self.muscle_names)} on joints {list(self.joint_names)}, in "
                             f"this order; the body lists {list(body.muscle_names)} on "
                             f"{list(body.joint_names)}")
-        self.resting_lengths = RESTING_LENGTHS.copy()
+        self.resting_lengths = _constant(RESTING_LENGTHS.copy())
         self.hill = LinearHillParameters(values["recruitment_gain"], values["viscosity"],
                                          bool(values["clip_negative_force"]))
+        self._max_force = _constant(np.full(len(self.muscle_names), self.hill.recruitment_gain))
         self._state: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def kinematics(self, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
@@ -142,7 +149,7 @@ class TorsoMuscles:
         rate = muscle_length_rates(q, inverse_rate_matrix(q) @ qd)
         s, s_dot = angular_stretch(q, qd)
         self._state = (q, length, rate, s, s_dot)
-        return np.column_stack([length, rate, s, s_dot])
+        return column_table(length, rate, s, s_dot)
 
     def forces(self, alpha_drive: np.ndarray, stiffness: np.ndarray,
                reflex_drive: np.ndarray) -> MuscleOutput:
@@ -155,11 +162,10 @@ class TorsoMuscles:
         q, length, rate, s, s_dot = self._state
         drive = np.asarray(alpha_drive) + np.asarray(reflex_drive)
         force = linear_hill_force(drive, stiffness, s, s_dot, self.hill)
-        n = len(self.muscle_names)
-        return MuscleOutput(force=force, activation=np.clip(drive, 0.0, 1.0),
+        return MuscleOutput(force=force, activation=drive.clip(0.0, 1.0),
                             fibre_length=length, fibre_velocity=rate,
                             optimal_length=self.resting_lengths,
-                            max_isometric_force=np.full(n, self.hill.recruitment_gain),
+                            max_isometric_force=self._max_force,
                             drive=drive,
                             joint_torque=body_torque_from_moment(q, muscle_moments(q, force)))
 

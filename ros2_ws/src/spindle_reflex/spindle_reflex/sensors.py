@@ -27,7 +27,7 @@ from neuromuscular_common.body import Body
 from neuromuscular_common.parameters import (Param, ParameterError, check_finite,
                                              check_non_negative, check_positive, check_required,
                                              check_string_list)
-from neuromuscular_common.stamped_array import StampedArray
+from neuromuscular_common.stamped_array import StampedArray, column_table
 from neuromuscular_common.topics import AFFERENT_TYPES
 
 from .afferents import ProchazkaCoefficients, afferent_rates
@@ -119,15 +119,16 @@ class SpinalSensors:
         drive = self.arc.drive(s.amplified_output)
         if self.stretch_reflex.active:
             drive = drive + self.stretch_reflex.drive()
-        return np.column_stack([s.spindle_output, s.delayed_output, s.amplified_output, drive])
+        return column_table(s.spindle_output, s.delayed_output, s.amplified_output, drive)
 
     def afferents(self, fibre_velocity: np.ndarray, fibre_length: np.ndarray,
                   optimal_length: np.ndarray, activation: np.ndarray, force: np.ndarray,
-                  max_isometric_force: np.ndarray) -> dict[str, np.ndarray]:
+                  max_isometric_force: np.ndarray, checked: bool = False) -> dict[str, np.ndarray]:
         """Ia, II, Ib rates (imp/s) arriving at the cord at this step (each through its
-        conduction delay), keyed by fibre type, each shape (n_muscles,)."""
+        conduction delay), keyed by fibre type, each shape (n_muscles,). ``checked``: the
+        inputs are known valid (:func:`.afferents.afferent_rates`)."""
         rates = afferent_rates(fibre_velocity, fibre_length, optimal_length, activation, force,
-                               max_isometric_force, self.coefficients)
+                               max_isometric_force, self.coefficients, checked)
         self.stretch_reflex.observe(rates["ia"])
         return self.conduction.push(rates)
 
@@ -140,9 +141,22 @@ def reflex_from(sensors: SpinalSensors, kinematics: StampedArray,
                           command.column("delayed_gain"))
 
 
+#: the /muscle/state fields the afferents read, in the order of SpinalSensors.afferents
+_AFFERENT_INPUTS = ("fibre_velocity", "fibre_length", "optimal_length", "activation", "force",
+                    "max_isometric_force")
+_POSITIVE_INPUTS = ("optimal_length", "max_isometric_force")
+
+
 def afferents_from(sensors: SpinalSensors, state: StampedArray) -> np.ndarray:
-    """/afferents/rates of a step (muscles × RATE_FIELDS, imp/s) from /muscle/state."""
-    rates = sensors.afferents(state.column("fibre_velocity"), state.column("fibre_length"),
-                              state.column("optimal_length"), state.column("activation"),
-                              state.column("force"), state.column("max_isometric_force"))
-    return np.column_stack([rates[kind] for kind in RATE_FIELDS])
+    """/afferents/rates of a step (muscles × RATE_FIELDS, imp/s) from /muscle/state.
+
+    The table is checked at once (every value finite, optimal length and maximal force > 0);
+    a table that fails goes through the per-input checks of
+    :func:`.afferents.afferent_rates`, whose error names the bad input.
+    """
+    inputs = [state.column(name) for name in _AFFERENT_INPUTS]
+    values = state.values
+    positive = values[:, [state.fields.index(name) for name in _POSITIVE_INPUTS]]
+    valid = bool(np.isfinite(values).all() and (positive > 0).all())
+    rates = sensors.afferents(*inputs, checked=valid)
+    return column_table(*(rates[kind] for kind in RATE_FIELDS))
