@@ -9,6 +9,29 @@ Acceleration = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 TimedAcceleration = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
+def substeps(dt: float, max_substep: float) -> tuple[int, float]:
+    """The plant's sub-steps inside an exchange step of ``dt`` s: n = ⌈dt / max_substep⌉
+    equal sub-steps of h = dt / n (n = 1, h = dt exactly, when dt ≤ max_substep).
+
+    Every plant kind integrates its exchange step this way, the input held over all n
+    sub-steps (the zero-order hold of :func:`rk4_step`); the 1e-9 guards a ratio that is a
+    whole number up to rounding (4 ms / 1 ms gives 4 sub-steps, not 5).
+    """
+    if max_substep <= 0.0:
+        raise ValueError(f"max_substep = {max_substep} must be > 0")
+    n = max(1, int(np.ceil(dt / max_substep - 1e-9)))
+    return n, dt / n
+
+
+def rk4_substeps(acceleration: Acceleration, q: np.ndarray, qd: np.ndarray, u: np.ndarray,
+                 dt: float, max_substep: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`rk4_step` over ``dt`` in the :func:`substeps` of at most ``max_substep``, u held."""
+    n, h = substeps(dt, max_substep)
+    for _ in range(n):
+        q, qd = rk4_step(acceleration, q, qd, u, h)
+    return q, qd
+
+
 def rk4_step(acceleration: Acceleration, q: np.ndarray, qd: np.ndarray, u: np.ndarray,
              dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Classical Runge-Kutta 4 on q̈ = acceleration(q, q̇, u), with u held constant.

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .integrators import rk4_step
+from .integrators import rk4_substeps
 from .joint_plant import JointPlant
 
 
@@ -50,12 +50,13 @@ class PendulumPlant(JointPlant):
 
     ``τ_muscle`` is the net muscle torque (a·Fe − a·Ff for K's pair) computed by the muscle
     model; ``F_ext`` a constant force per joint, perpendicular to the link at L_w, positive
-    when it resists extension (K 4.4 case 5).
+    when it resists extension (K 4.4 case 5). Each exchange step is integrated by RK4 in
+    sub-steps of at most ``max_substep`` s (:func:`.integrators.substeps`), the torque held.
     """
 
     def __init__(self, joint_names: tuple[str, ...],
                  params: PendulumParameters = PendulumParameters(),
-                 external_force: tuple[float, ...] = (0.0,)) -> None:
+                 external_force: tuple[float, ...] = (0.0,), max_substep: float = 0.001) -> None:
         self.joint_names = tuple(joint_names)
         n = len(self.joint_names)
         for name in ("inertia", "mass", "weight_lever_arm", "external_force_lever_arm"):
@@ -65,6 +66,9 @@ class PendulumPlant(JointPlant):
         if len(external_force) != n:
             raise ValueError(f"parameter 'external_force' has {len(external_force)} values, "
                              f"expected {n} (one per joint {list(self.joint_names)})")
+        if not max_substep > 0.0:
+            raise ValueError(f"parameter 'max_substep' = {max_substep} must be > 0")
+        self.max_substep = float(max_substep)
         self.params = params
         self.external_force = np.asarray(external_force, dtype=np.float64)
         self._gravity_moment = params.gravity_moment
@@ -79,6 +83,7 @@ class PendulumPlant(JointPlant):
 
     def step(self, position: np.ndarray, velocity: np.ndarray, joint_torque: np.ndarray,
              dt: float, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (θ, θ̇) by ``dt`` seconds with the muscle torque held over the step
-        (time-invariant: ``t`` is not used)."""
-        return rk4_step(self.acceleration, position, velocity, joint_torque, dt)
+        """Advance (θ, θ̇) by ``dt`` seconds with the muscle torque held over the step: RK4 in
+        ⌈dt/max_substep⌉ equal sub-steps (time-invariant: ``t`` is not used)."""
+        return rk4_substeps(self.acceleration, position, velocity, joint_torque, dt,
+                            self.max_substep)

@@ -25,13 +25,20 @@ from .torso import TorsoParameters, TorsoPlant
 from .torso_joints import TorsoJointPlant
 
 
+#: Every plant kind's sub-step (integrators.substeps): the exchange step ``step_size`` is
+#: integrated in ⌈step_size / max_substep⌉ equal RK4 sub-steps with the input held.
+MAX_SUBSTEP = Param(0.001, check_positive, "RK4 sub-steps of at most this inside the exchange "
+                    "step, s (the torque held over them; one sub-step when step_size <= it)")
+
+
 def _build_pendulum(body: Body, values: Mapping[str, Any]) -> PendulumPlant:
     params = PendulumParameters(inertia=tuple(values["inertia"]), mass=tuple(values["mass"]),
                                 gravity=values["gravity"],
                                 weight_lever_arm=tuple(values["weight_lever_arm"]),
                                 external_force_lever_arm=tuple(values["external_force_lever_arm"]))
     try:
-        return PendulumPlant(body.joint_names, params, tuple(values["external_force"]))
+        return PendulumPlant(body.joint_names, params, tuple(values["external_force"]),
+                             values["max_substep"])
     except ValueError as exc:
         raise ParameterError(str(exc)) from None
 
@@ -47,6 +54,7 @@ PENDULUM = ModelKind({
                             "F_ext per joint, N, + resists extension (K 4.4 case 5)"),
     "external_force_lever_arm": Param([0.30], float_list(positive=True),
                                       "joint to where F_ext acts, m (not in K: chosen)"),
+    "max_substep": MAX_SUBSTEP,
 }, _build_pendulum, "K 4.1: one independent link per joint under gravity")
 
 
@@ -64,7 +72,8 @@ def _build_torso(body: Body, values: Mapping[str, Any]) -> TorsoJointPlant:
         raise ParameterError(f"parameter 'restitution' = {values['restitution']} must be <= 1")
     return TorsoJointPlant(TorsoPlant(params, formulation=values["formulation"],
                                       self_rotation_stop=bool(values["self_rotation_stop"]),
-                                      restitution=values["restitution"]))
+                                      restitution=values["restitution"]),
+                           values["max_substep"])
 
 
 TORSO = ModelKind({
@@ -79,6 +88,7 @@ TORSO = ModelKind({
                          "eliminated (K 3.72) or reactions (K 3.57) equations of motion"),
     "self_rotation_stop": Param(False, None, "hard unilateral stop theta2 >= 0 (K 3.82-3.91)"),
     "restitution": Param(0.0, check_non_negative, "coefficient of restitution at the stop (0: plastic)"),
+    "max_substep": MAX_SUBSTEP,
 }, _build_torso, "K ch. 3: rigid torso on the hip, Euler angles, base reaction, θ2 stop")
 
 
@@ -114,8 +124,7 @@ OSIM_SKELETON = ModelKind({
                                 "N m/rad beyond the .osim coordinate ranges (SPEC §4; not in P: chosen)"),
     "damping": Param(SEED_DAMPING, check_non_negative,
                      "joint damper, N m s/rad (SPEC §4: 1.745e-4 N m s/deg)"),
-    "max_substep": Param(0.001, check_positive, "RK4 sub-steps of at most this inside the "
-                         "exchange step, s (the torque held over them)"),
+    "max_substep": MAX_SUBSTEP,
     "ligaments": Param(True, None, "ligament springs beyond the joint limits on"),
     "dampers": Param(True, None, "joint dampers on"),
     "prescribed_joints": Param([""], check_string_list,

@@ -26,7 +26,7 @@ import numpy as np
 
 from neuromuscular_common import search_path
 
-from .integrators import implicit_damper_correction, rk4_step, rk4_step_timed
+from .integrators import implicit_damper_correction, rk4_substeps, rk4_step_timed, substeps
 from .joint_plant import JointPlant
 from .osim import OsimModel, load_osim
 from .prescribed import PrescribedMotion, partitioned_acceleration, required_torque
@@ -101,12 +101,10 @@ class SkeletonPlant(JointPlant):
         free joints' step is then corrected to the torque at the step's end velocity,
         τ − B (q̇_k+1 − q̇_k) (:func:`.integrators.implicit_damper_correction`, M = M(q_k)).
         """
-        n = max(1, int(np.ceil(dt / self.max_substep - 1e-9)))
-        h = dt / n
+        n, h = substeps(dt, self.max_substep)
         if self.prescribed is None:
-            q, qd = position, velocity
-            for i in range(n):
-                q, qd = rk4_step(self.acceleration, q, qd, joint_torque, h)
+            q, qd = rk4_substeps(self.acceleration, position, velocity, joint_torque, dt,
+                                 self.max_substep)
             if damping is not None:
                 q, qd = implicit_damper_correction(mass_matrix(self.rigid_body, position),
                                                    damping, dt, q, qd, velocity)

@@ -18,6 +18,7 @@ from neuromuscular_common import topics
 from neuromuscular_common.outputs import Output
 
 from .euler import inverse_rate_matrix, rate_matrix
+from .integrators import substeps
 from .joint_plant import JointPlant
 from .torso import TorsoParameters, TorsoPlant
 
@@ -31,8 +32,11 @@ class TorsoJointPlant(JointPlant):
                Output(topics.PLANT_CONSTRAINT, entities=("theta2_stop",),
                       fields=("torque", "in_contact")))
 
-    def __init__(self, plant: TorsoPlant) -> None:
+    def __init__(self, plant: TorsoPlant, max_substep: float = 0.001) -> None:
+        if not max_substep > 0.0:
+            raise ValueError(f"parameter 'max_substep' = {max_substep} must be > 0")
         self.plant = plant
+        self.max_substep = float(max_substep)
 
     @property
     def params(self) -> TorsoParameters:
@@ -46,9 +50,13 @@ class TorsoJointPlant(JointPlant):
 
     def step(self, q: np.ndarray, qd: np.ndarray, torque: np.ndarray,
              dt: float, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """RK4 step of ``dt`` s with the body torque N held (see TorsoPlant.step;
-        time-invariant: ``t`` is not used)."""
-        x = self.plant.step(self.state(q, qd), torque, dt)
+        """Advance by ``dt`` s with the body torque N held: ⌈dt/max_substep⌉ equal RK4
+        sub-steps of TorsoPlant.step, each deciding the stop's contact mode at its start and
+        projecting onto the stop after it (time-invariant: ``t`` is not used)."""
+        n, h = substeps(dt, self.max_substep)
+        x = self.state(q, qd)
+        for _ in range(n):
+            x = self.plant.step(x, torque, h)
         theta = x[:3].copy()
         return theta, rate_matrix(theta) @ x[3:]
 
