@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from neuromuscular_bringup.bag_io import topics as bag_topics
+from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -66,6 +67,13 @@ class RunCache:
             nmloop("run", scenario, *args, "--out", str(out), "--no-report", "--quiet")
             self.runs[key] = out
         return self.runs[key]
+
+
+def run_length(name: str, case: str | None = None, overrides=()) -> tuple[float, int]:
+    """(exchange step in s, messages per topic = steps 0..N) of scenario ``name``'s run, from
+    its files (the tests read the step instead of assuming one)."""
+    s = load_scenario(name, case, list(overrides))
+    return s.step_size, int(round(s.duration / s.step_size)) + 1
 
 
 def rms(x, axis: int = 0) -> np.ndarray:

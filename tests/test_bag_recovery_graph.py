@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import NMLOOP, ROOT, graph_env, next_domain_id, nmloop
+from conftest import NMLOOP, ROOT, graph_env, next_domain_id, nmloop, run_length
 from neuromuscular_bringup.bag_io import open_bag, read_joint_states
 from neuromuscular_bringup.progress import RecorderProgress
 from neuromuscular_bringup.recorder_node import DISK_FULL_ENV, RECORDER_PARAMETERS
@@ -23,7 +23,7 @@ from neuromuscular_common import topics
 pytestmark = pytest.mark.graph
 
 FLUSH_EVERY_S = RECORDER_PARAMETERS["flush_every_s"].default
-STEP_S = 1e-3  # the forearm scenario's exchange step
+STEP_S = run_length("forearm", "1")[0]  # the forearm scenario's exchange step
 #: nmloop run has the recorder publish progress every 50 steps: at the kill it had written
 #: every topic up to [last progress, last progress + 50 steps)
 PROGRESS_PERIOD_S = 50 * STEP_S
@@ -54,7 +54,7 @@ def _finish(proc: subprocess.Popen, timeout: float = 120.0) -> tuple[int, str]:
 def _steps(bag: Path) -> np.ndarray:
     """The /joint_states stamps of a bag (rosbags), checked gap-free from step 0."""
     stamps = read_joint_states(open_bag(bag), topics.JOINT_STATES).stamps_ns
-    np.testing.assert_array_equal(stamps, np.arange(len(stamps)) * 1_000_000)
+    np.testing.assert_array_equal(stamps, np.arange(len(stamps)) * int(round(STEP_S * 1e9)))
     return stamps
 
 

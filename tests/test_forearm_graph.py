@@ -13,11 +13,15 @@ from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
-from conftest import assert_bag_equals_inprocess
+from conftest import assert_bag_equals_inprocess, run_length
 
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
-STEPS = 2001  # 2 s at 1 ms, steps 0..2000
+
+def steps(case):
+    """(exchange step s, messages per topic) of the forearm case: 2 s (case 4: 5 s) at the
+    scenario's step_size."""
+    return run_length("forearm", case)
 
 
 def joint(bag, topic=topics.JOINT_STATES):
@@ -35,7 +39,7 @@ def test_cases_1_and_2_reach_the_target_and_hold_it_with_the_flexor(runs, case, 
     bag = open_bag(runs.get(f"case{case}", "--case", case) / "bag")
     js = joint(bag)
     theta = js.position[:, 0]
-    assert len(theta) == STEPS
+    assert len(theta) == steps(case)[1]
     assert abs(theta[-1] - target) < 0.005                      # |θ(2 s) − θp| < 0.005 rad
     assert (theta.max() - target) / target < 0.02               # no overshoot beyond 2 %
     force, muscles = field(bag, topics.MUSCLE_STATE, "force")
@@ -49,9 +53,11 @@ def test_cases_1_and_2_reach_the_target_and_hold_it_with_the_flexor(runs, case, 
 
 def test_every_topic_has_every_step_stamped_in_sim_time(runs):
     bag = open_bag(runs.get("case1", "--case", "1") / "bag")
+    dt, count = steps("1")
+    dt_ns = int(round(dt * 1e9))
     counts = bag_topics(bag)
     for topic in topics.graph_topics():
-        assert counts[topic][1] == STEPS, topic
+        assert counts[topic][1] == count, topic
     for topic, (msgtype, _) in counts.items():
         if msgtype == topics.ARRAY_TYPE:
             stamps = read_arrays(bag, topic).stamps_ns
@@ -59,9 +65,9 @@ def test_every_topic_has_every_step_stamped_in_sim_time(runs):
             stamps = joint(bag, topic).stamps_ns
         else:
             continue
-        np.testing.assert_array_equal(stamps, np.arange(STEPS) * 1_000_000, err_msg=topic)
+        np.testing.assert_array_equal(stamps, np.arange(count) * dt_ns, err_msg=topic)
     bag_times = [t for t, _ in bag.raw[topics.JOINT_STATES]]
-    assert bag_times == list(np.arange(STEPS) * 1_000_000)     # bag time = sim time
+    assert bag_times == list(np.arange(count) * dt_ns)         # bag time = sim time
 
 
 def test_the_delayed_case_computes_exactly_what_the_models_compute_in_one_process(runs):
@@ -75,7 +81,8 @@ def test_the_delayed_case_computes_exactly_what_the_models_compute_in_one_proces
 def test_case_4_delay_makes_the_arm_fall_and_the_amplification_restores_the_hold(runs):
     js = joint(open_bag(runs.get("case4", "--case", "4") / "bag"))
     held = js.position[:, 0]
-    assert len(held) == 5001                                     # case 4 runs 5 s
+    dt, count = steps("4")
+    assert count == round(5.0 / dt) + 1 and len(held) == count  # case 4 runs 5 s
     assert abs(held[-1] - 0.2) < 0.01
     assert np.all(np.abs(held) < 0.25)
     after = js.stamps_ns >= 1_000_000_000                        # hold gains of the delayed loop:
@@ -88,7 +95,10 @@ def test_case_4_delay_makes_the_arm_fall_and_the_amplification_restores_the_hold
     i = drive.entities.index("biceps")
     ms = drive.values[:, i, drive.fields.index("spindle_output")]
     delayed = drive.values[:, i, drive.fields.index("delayed_output")]
-    np.testing.assert_array_equal(delayed[50:], ms[:-50])         # exactly 50 steps = 50 ms
+    d = round(0.050 / dt)                                        # 50 ms, a whole number of steps
+    assert d * dt == pytest.approx(0.050, abs=1e-12)
+    np.testing.assert_array_equal(delayed[d:], ms[:-d])          # exactly d steps = 50 ms
+    assert np.all(delayed[:d] == 0.0) and np.any(ms[:-d] != 0.0)
 
 
 def test_case_5_external_force_needs_more_triceps_and_ends_in_co_activation(runs):

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, run_length
 from neuromuscular_bringup.bag_io import open_bag, read_arrays, read_joint_states, topics as bag_topics
 from neuromuscular_common import topics
 
@@ -21,14 +21,16 @@ pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make
 
 GOLDEN = ROOT / "bags" / "golden" / "forearm_case4_300ms"
 RTOL, ATOL = 1e-9, 1e-12
+SPAN = "arm_dynamics.duration=0.3"
 
 
 def test_golden_bag_matches_message_by_message(runs):
-    run = runs.get("golden_case4", "--case", "4", "--set", "arm_dynamics.duration=0.3")
+    run = runs.get("golden_case4", "--case", "4", "--set", SPAN)
     new, old = open_bag(Path(run) / "bag"), open_bag(GOLDEN)
     assert bag_topics(new) == bag_topics(old)
+    _, steps = run_length("forearm", "4", [SPAN])   # 0.3 s at the forearm's default step
     for topic, (msgtype, count) in bag_topics(old).items():
-        assert count == 301, topic
+        assert count == steps, topic
         assert [t for t, _ in new.raw[topic]] == [t for t, _ in old.raw[topic]], topic
         if msgtype == topics.ARRAY_TYPE:
             a, b = read_arrays(new, topic), read_arrays(old, topic)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import NMLOOP, ROOT, graph_env, next_domain_id, nmloop
+from conftest import NMLOOP, ROOT, graph_env, next_domain_id, nmloop, run_length
 from neuromuscular_bringup.bag_io import open_bag, read_joint_states
 from neuromuscular_bringup.progress import PlantProgress
 from neuromuscular_common import topics
@@ -54,7 +54,8 @@ def _finish(proc: subprocess.Popen, timeout: float) -> tuple[int, str, float]:
 
 def _partial_steps(bag: Path) -> np.ndarray:
     stamps = read_joint_states(open_bag(bag), topics.JOINT_STATES).stamps_ns
-    np.testing.assert_array_equal(stamps, np.arange(len(stamps)) * 1_000_000)  # no gap
+    step_s, _ = run_length("forearm", "1")
+    np.testing.assert_array_equal(stamps, np.arange(len(stamps)) * int(round(step_s * 1e9)))  # no gap
     return stamps
 
 
@@ -70,7 +71,8 @@ def test_a_node_killed_mid_run_stops_the_graph_naming_it_and_the_partial_bag_is_
     assert "lock-step timeout" not in err and "not ready" not in err, err
     assert "spindle_reflex" in err and "SIGKILL" in err
     stamps = _partial_steps(out / "bag")
-    assert 500 <= len(stamps) < 2001
+    step_s, steps = run_length("forearm", "1")
+    assert round(0.5 / step_s) <= len(stamps) < steps   # killed at sim time >= 0.5 s of 2 s
     for name, pid in pids.items():  # every process of the graph is gone
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)

@@ -17,6 +17,8 @@ from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
+from conftest import run_length
+
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
 WEIGHT = 41.0 * 9.81  # N, Table 3.1 with g = 9.81
@@ -32,22 +34,23 @@ def array(bag, topic):
 
 # -- torso-lyapunov (K 3.8 case 1) -------------------------------------------------------------
 def test_lyapunov_graph_bag_has_positive_decreasing_v_and_reactions(runs):
-    """Graph run of 5 s at 2 ms (2501 steps): V > 0, V̇ ≤ 0 and V non-increasing (to 1e-6 J
+    """Graph run of 5 s at the scenario's step: V > 0, V̇ ≤ 0 and V non-increasing (to 1e-6 J
     per step: the torque is held over a step), reaction near the weight, θ(0) as K 3.8."""
     bag = bag_of(runs, "torso-lyapunov")
     js = read_joint_states(bag, topics.JOINT_STATES)
-    assert len(js.stamps_ns) == 2501
+    _, steps = run_length("torso-lyapunov")
+    assert len(js.stamps_ns) == steps
     np.testing.assert_array_equal(js.position[0], [-0.25, 0.0, 0.3])
     v = array(bag, topics.CNS_LYAPUNOV)
     assert np.all(v[:, 0] > 0.0) and np.all(v[:, 1] <= 0.0)
     assert np.all(np.diff(v[:, 0]) < 1e-6)
     assert v[-1, 0] < 0.01 * v[0, 0]
     reaction = array(bag, topics.PLANT_REACTION)
-    assert len(reaction) == 2501
+    assert len(reaction) == steps
     assert abs(reaction[-1, 1] - WEIGHT) < 0.02 * WEIGHT
     counts = bag_topics(bag)
     assert set(counts) == set(load_scenario("torso-lyapunov").recorded_topics)
-    assert all(c == 2501 for _, c in counts.values())
+    assert all(c == steps for _, c in counts.values())
 
 
 def test_lyapunov_case_1_settles_reactions_to_the_weight_in_process():
@@ -66,7 +69,7 @@ def test_lyapunov_case_1_settles_reactions_to_the_weight_in_process():
 
 # -- torso-hard and torso-soft (K 3.8 cases 3 and 2) -------------------------------------------
 def test_hard_stop_graph_keeps_theta2_on_its_side_with_a_pushing_torque(runs):
-    """Graph run of 3 s at 2 ms: θ2 ≥ −1e-6 throughout; τ ≥ 0, zero out of contact; the
+    """Graph run of 3 s: θ2 ≥ −1e-6 throughout; τ ≥ 0, zero out of contact; the
     initial press (≈ 37 N m; K ≈ 35 ft lb ≈ 47 N m) and contact lost and made again."""
     bag = bag_of(runs, "torso-hard")
     theta2 = read_joint_states(bag, topics.JOINT_STATES).position[:, 1]
@@ -97,7 +100,7 @@ def muscle_field(bag, topic, name):
 
 
 def test_sagittal_graph_reaches_the_target_and_the_rectus_shortens(runs):
-    """Graph run of 5 s at 2 ms: θ1 → 0.2 rad (steady-state error < 0.002), θ2 = θ3 = 0;
+    """Graph run of 5 s: θ1 → 0.2 rad (steady-state error < 0.002), θ2 = θ3 = 0;
     muscle lengths start at Table 5.4's resting lengths, rectus 0.33 → ≈0.30 m (Fig. 5.28);
     the stretched sacrospinalis holds the weight; exactly the in-process numbers."""
     bag = bag_of(runs, "torso-sagittal")
@@ -117,7 +120,7 @@ def test_sagittal_graph_reaches_the_target_and_the_rectus_shortens(runs):
 
 
 def test_3d_graph_holds_theta2_with_the_transverse_muscles(runs):
-    """Graph run of 5 s at 2 ms: θ1 = θ3 = 0.2 within 0.002, |θ2| < 0.01 throughout, held by a
+    """Graph run of 5 s: θ1 = θ3 = 0.2 within 0.002, |θ2| < 0.01 throughout, held by a
     transverse force of the order of 50 N (K 5.5 case 2)."""
     bag = bag_of(runs, "torso-3d")
     js = read_joint_states(bag, topics.JOINT_STATES)

@@ -39,10 +39,13 @@ def test_velocity_gain_rises_from_near_zero_to_the_fig_4_8_range(results):
 
 
 def test_case_4_without_amplification_falls_and_with_it_holds():
-    held = run_inprocess(load_scenario("forearm", "4")).position[:, 0]
+    scenario = load_scenario("forearm", "4")
+    js = run_inprocess(scenario).joints()
+    held = js.position[:, 0]
     fell = run_inprocess(load_scenario("forearm", "4", ["cns_controller.delayed_gain_initial=1.0"]))
     assert abs(held[-1] - 0.2) < 0.01
-    assert len(held) == 5001 and np.all(np.abs(held[1000:] - 0.2) < 0.01)  # 1 s to 5 s
+    assert js.times_s[-1] == pytest.approx(5.0) and len(held) == round(5.0 / scenario.step_size) + 1
+    assert np.all(np.abs(held[js.times_s >= 1.0] - 0.2) < 0.01)                # 1 s to 5 s
     assert np.abs(fell.position[:, 0]).max() > 0.5
 
 

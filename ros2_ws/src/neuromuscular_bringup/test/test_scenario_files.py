@@ -89,4 +89,7 @@ def test_the_muscles_and_the_spindle_node_take_the_plants_exchange_step():
     assert topics.MUSCLE_JOINT_DAMPING not in off.recorded_topics
     forearm = load_scenario("forearm")
     assert "step_size" not in forearm.parameters["muscle_model"]     # linear Hill: no step
+    for name in ("forearm", "torso-sagittal"):       # the packages' configs set no spindle step
+        s = load_scenario(name, None, ["arm_dynamics.step_size=0.0025"])
+        assert s.parameters["spindle_reflex"]["step_size"] == 0.0025, name
     assert topics.MUSCLE_JOINT_DAMPING not in forearm.recorded_topics

@@ -3,7 +3,8 @@ spindle_reflex:
   ros__parameters:
     body: forearm             # muscles, antagonist pairs and spindle laws: bodies/forearm.yaml
     conduction_delay: 0.0     # s; K 4.4 case 4: 0.05
-    step_size: 0.001          # must equal the plant's step_size
+    # step_size (the delay lines' unit) is not set here: in a scenario the node takes the
+    # plant's exchange step (nmloop); run alone, set it equal to the plant's (default 0.001 s)
     ia_velocity_gain: 4.3
     ia_velocity_exponent: 0.6
     ia_length_gain: 2.0

@@ -3,4 +3,5 @@ spindle_reflex:
   ros__parameters:
     body: torso               # muscles, pairs, spindle law K 5.9 per muscle: bodies/torso.yaml
     conduction_delay: 0.0
-    step_size: 0.002          # must equal the plant's step_size
+    # step_size (the delay lines' unit) is not set here: in a scenario the node takes the
+    # plant's exchange step (nmloop); run alone, set it equal to the plant's (default 0.001 s)
