@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench bench-arm lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm bench-xstep lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -42,6 +42,15 @@ bench: setup
 bench-arm: setup
 	for c in 1 2; do scripts/nmloop bench arm-bench --case $$c --duration 1 --repeats 3 --no-ring \
 	  --out benchmarks/results/arm-bench-case$$c-$$(date +%Y%m%d).json > /dev/null || exit 1; done
+
+# issue 9 part 2: every forearm and torso scenario's acceptance tests at each exchange step (in
+# process) → results/exchange-step-<date>.json, then the graphs' real-time factor at the defaults
+bench-xstep: setup
+	source ros2_ws/install/setup.bash && \
+	  $(PY) benchmarks/exchange_step.py --out benchmarks/results/exchange-step-$$(date +%Y%m%d).json
+	scripts/nmloop bench forearm --no-ring --out benchmarks/results/forearm-default-step-$$(date +%Y%m%d).json > /dev/null
+	for s in torso-sagittal torso-3d torso-lyapunov; do scripts/nmloop bench $$s --no-ring \
+	  --out benchmarks/results/$$s-default-step-$$(date +%Y%m%d).json > /dev/null || exit 1; done
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
