@@ -17,5 +17,6 @@ arm_dynamics:
     - bag_recorder:/nmloop/recorder_progress:400
     lockstep_timeout: 10.0
     mode: lockstep
-    step_size: 0.001
+    startup_timeout: 60.0
+    step_size: 0.005
     torque_topic: /muscle/joint_torques

@@ -11,4 +11,4 @@ spindle_reflex:
     ii_activation_gain: 20.0
     ii_constant: 10.0
     ii_length_gain: 13.5
-    step_size: 0.001
+    step_size: 0.005

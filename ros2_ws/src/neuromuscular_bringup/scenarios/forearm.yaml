@@ -6,7 +6,9 @@ description: "K ch. 4: forearm with biceps/triceps, stretch reflex and gain prog
 body: forearm
 controller: gain_programming
 roles: [plant, muscles, sensors, cns, mapper]
-step_size: 0.001
+step_size: 0.005           # s: the largest step with every K 4.4 acceptance and a margin (benchmarks/README.md,
+                           # "Exchange step by accuracy": they hold up to 6.25 ms, case 5 fails at 10 ms; a whole
+                           # divisor of case 4's 50 ms delay; within 0.004 rad of a 0.25 ms run)
 duration: 2.0
 reference_source: generator
 config: forearm

@@ -1,7 +1,8 @@
 # K 3.8 case 1: the torso as a constrained inverted pendulum under the Lyapunov law.
 description: "K ch. 3: torso, Lyapunov feedback torque (K 3.73)"
 body: torso
-step_size: 0.002           # s (README: against 1 ms the K ch. 3 trajectories differ by < 0.006 rad)
+step_size: 0.002           # s, 2 ms: V non-increasing (per step) holds at 2.5 ms and fails at 4 ms (half: 2 ms); 0.006 rad of a 0.5 ms run
+                           # (benchmarks/README.md, "Exchange step by accuracy")
 config: torso
 controller: lyapunov
 roles: [plant, cns]

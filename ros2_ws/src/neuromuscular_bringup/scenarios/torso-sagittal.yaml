@@ -2,7 +2,8 @@
 # muscles have no row in P's Table 3.3).
 description: "K ch. 5: torso with six muscles, sagittal movement θ1 0 → 0.2 rad"
 body: torso
-step_size: 0.002           # s (README: against 1 ms the K ch. 3 trajectories differ by < 0.006 rad)
+step_size: 0.010           # s, 10 ms: the acceptances hold up to 20 ms (the largest tried); within 0.008 rad of a 0.5 ms run
+                           # (benchmarks/README.md, "Exchange step by accuracy")
 config: torso
 controller: bias_pole_placement
 roles: [plant, muscles, sensors, cns]
