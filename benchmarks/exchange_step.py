@@ -22,8 +22,8 @@ Per scenario and step it reports each test's outcome (``pass`` or the assertion'
 ``refused`` when a model refuses the step, e.g. a conduction delay that is not a whole number
 of steps), and per case the largest joint-angle difference from the same case at the fine
 reference step (``--reference``, ms; 0.25 forearm, 0.5 torso) at their common sample times,
-and the step it suggests as the default (:func:`suggested_default`: the acceptances hold with
-a factor 2 in step to the first failure, and every case is within 0.02 rad of the reference).
+and the step it suggests as the default (:func:`suggested_default`: at most half the first
+step at which an acceptance fails or a case leaves 0.02 rad of the reference).
 The macaque/arm26
 scenarios are studied by :mod:`arm_exchange_step` (their acceptances are not test functions
 of this form); ``--scenarios arm`` runs that script's study with the same steps.
@@ -103,20 +103,23 @@ def _group(name: str) -> str:
 
 
 def suggested_default(rows: dict) -> str | None:
-    """The largest step tried at which (a) every acceptance holds at it and at every smaller
-    step, (b) the first step tried where one fails is at least twice as large (margin), and
-    (c) every case stays within ANGLE_BOUND_RAD of the reference run."""
+    """Half the first step tried at which an acceptance fails or a case leaves ANGLE_BOUND_RAD
+    of the reference run (half the largest step tried if none does), rounded down to a step
+    tried at which every acceptance holds (a factor 2 of margin on both)."""
     keys = sorted(rows, key=lambda k: float(k.split()[0]))
-    failing = [float(k.split()[0]) for k in keys if not rows[k]["acceptance"]]
-    limit = (min(failing) if failing else 2.0 * float(keys[-1].split()[0])) / 2.0
+
+    def bad(row) -> bool:
+        errors = row["angle_error_rad"].values()
+        return not row["acceptance"] or not all(isinstance(e, float) and e <= ANGLE_BOUND_RAD
+                                                for e in errors)
+
+    first_bad = [float(k.split()[0]) for k in keys if bad(rows[k])]
+    limit = (first_bad[0] if first_bad else float(keys[-1].split()[0])) / 2.0
     best = None
     for key in keys:
-        ms, row = float(key.split()[0]), rows[key]
-        if not row["acceptance"] or ms > limit + 1e-9:
+        if float(key.split()[0]) > limit + 1e-9 or bad(rows[key]):
             break
-        errors = row["angle_error_rad"].values()
-        if all(isinstance(e, float) and e <= ANGLE_BOUND_RAD for e in errors):
-            best = key
+        best = key
     return best
 
 
@@ -291,6 +294,8 @@ def study_scenario(name: str, steps_ms, reference_ms: float, extra: list[str]) -
                                                            reference.run(name, case))
             except (ParameterError, scenario_module.ScenarioError) as exc:
                 row["angle_error_rad"][key] = f"refused: {str(exc)[:100]}"
+            except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+                row["angle_error_rad"][key] = f"diverged: {str(exc)[:100]}"
         row["acceptance"] = all(v == "pass" for v in row["tests"].values())
         row["cpu_s"] = round(runs.cpu_s, 2)
         row["wall_s"] = round(time.perf_counter() - start, 1)
