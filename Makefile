@@ -48,9 +48,9 @@ bench-arm: setup
 bench-xstep: setup
 	source ros2_ws/install/setup.bash && \
 	  $(PY) benchmarks/exchange_step.py --out benchmarks/results/exchange-step-$$(date +%Y%m%d).json
-	scripts/nmloop bench forearm --no-ring --out benchmarks/results/forearm-default-step-$$(date +%Y%m%d).json > /dev/null
-	for s in torso-3d torso-lyapunov; do scripts/nmloop bench $$s --no-ring --duration 2 \
-	  --out benchmarks/results/$$s-default-step-$$(date +%Y%m%d).json > /dev/null || exit 1; done
+	scripts/nmloop bench forearm --no-ring --duration 10 --out benchmarks/results/forearm-default-step-10s-$$(date +%Y%m%d).json > /dev/null
+	for s in torso-3d torso-lyapunov; do scripts/nmloop bench $$s --no-ring --duration 10 \
+	  --out benchmarks/results/$$s-default-step-10s-$$(date +%Y%m%d).json > /dev/null || exit 1; done
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
