@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench bench-arm bench-wrap bench-floor bench-inprocess lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm bench-wrap bench-floor bench-inprocess bench-xstep lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -75,6 +75,15 @@ bench-floor: setup
 bench-inprocess: setup
 	source ros2_ws/install/setup.bash && $(PY) benchmarks/inprocess_speed.py \
 	  --out benchmarks/results/inprocess-$$(date +%Y%m%d).json
+
+# issue 9 part 2: every forearm and torso scenario's acceptance tests at each exchange step (in
+# process) → results/exchange-step-<date>.json, then the graphs' real-time factor at the defaults
+bench-xstep: setup
+	source ros2_ws/install/setup.bash && \
+	  $(PY) benchmarks/exchange_step.py --out benchmarks/results/exchange-step-$$(date +%Y%m%d).json
+	scripts/nmloop bench forearm --no-ring --duration 10 --out benchmarks/results/forearm-default-step-10s-$$(date +%Y%m%d).json > /dev/null
+	for s in torso-3d torso-lyapunov; do scripts/nmloop bench $$s --no-ring --duration 10 \
+	  --out benchmarks/results/$$s-default-step-10s-$$(date +%Y%m%d).json > /dev/null || exit 1; done
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
