@@ -44,9 +44,11 @@ def slsqp_reference(r, f_act, f_pass, tau, lo, hi, s):
                                  "jac": lambda x: norm[:, None] * a_mat}],
                    options={"ftol": 1e-14, "maxiter": 2000})
     # status 8 ("positive directional derivative"): no descent left at this ftol — accepted
-    # when the equality holds (the comparison below then decides)
-    assert res.success or (res.status == 8 and np.max(np.abs(a_mat @ res.x - b)) < 1e-8), \
-        res.message
+    # when the equality holds in the rows SLSQP sees (scaled to O(1): 1e-8 there is 1e-8 of a
+    # row's largest coefficient in torque units; unscaled, 1.08e-8 N·m failed one seed on AMD)
+    # — the comparison below then decides
+    assert res.success or (res.status == 8
+                           and np.max(np.abs(norm * (a_mat @ res.x - b))) < 1e-8), res.message
     return res.x[:n_m], s * res.x[n_m:]
 
 
