@@ -35,8 +35,12 @@ test: setup
 test-fast: setup
 	$(PY) -m pytest -q -m "not graph" $(PYTEST_ARGS)
 
+# every figure of benchmarks/README.md: the forearm at the issue's 1 ms step (graph, its floor,
+# in process, relay rings), then each part's own target (run one alone with make bench-<part>)
 bench: setup
-	scripts/nmloop bench forearm --out benchmarks/results/forearm-$$(date +%Y%m%d).json
+	scripts/nmloop bench forearm --set arm_dynamics.step_size=0.001 \
+	  --out benchmarks/results/forearm-1ms-$$(date +%Y%m%d).json > /dev/null
+	$(MAKE) bench-xstep bench-inprocess bench-pace bench-growth bench-arm bench-wrap
 
 # issue 7's arm benchmark: 1 s of 39 elastic-tendon MTUs, Thelen (case 1) and Millard (case 2)
 bench-arm: setup
@@ -68,7 +72,8 @@ bench-wrap: setup
 # issue 9: the forearm graph against its floor (the same message pattern, no model work),
 # recorded and unrecorded: graph_over_floor_{recorded,unrecorded} in the JSON
 bench-floor: setup
-	scripts/nmloop bench forearm --floor-only --out benchmarks/results/floor-forearm-$$(date +%Y%m%d).json
+	scripts/nmloop bench forearm --floor-only --set arm_dynamics.step_size=0.001 \
+	  --out benchmarks/results/floor-forearm-$$(date +%Y%m%d).json
 
 # issue 9 item 4, the library path: run_inprocess of forearm case 1 (vs OpenSim's 0.039 s), the
 # torso scenarios, arm-bench case 1 and arm-excitation (1 s) against the clock
