@@ -1,0 +1,136 @@
+"""Check OpenSim's multi-object wrapping reimplemented in numpy against held-out OpenSim samples.
+
+Builds, per pose, each named muscle's path points and wrap objects (WrapEllipsoids and
+WrapCylinders, in the PathWrapSet's order) in world coordinates from the model's own
+kinematics (the coefficients file's ``kinematics`` block) and the .osim, and evaluates
+``muscle_model.path_multiwrap.path_length`` (OpenSim's GeometryPath::applyWrapObjects, one
+pose at a time).
+
+Usage: ``python tools/opensim/multi_wrap_check.py limblab-monkey-arm bicep_lh bicep_sh``:
+the length and moment-arm (central difference, 1e-6 rad) errors against the held-out set on
+its self-consistent poses, printed in mm.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "muscle_model"))
+sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "arm_dynamics"))
+sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "neuromuscular_common"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from arm_dynamics.osim import homogeneous, load_osim, rotation_xyz_body_fixed  # noqa: E402
+from muscle_model.path_kinematics import SegmentKinematics  # noqa: E402
+from muscle_model.path_surrogate import DATA_DIR  # noqa: E402
+from muscle_model.path_multiwrap import path_length  # noqa: E402
+from path_segments import moving_bodies  # noqa: E402
+from path_wraps import read_path_wraps  # noqa: E402
+
+MODELS = {"limblab-monkey-arm": REPO / "models" / "limblab-monkey-arm" / "monkeyArm_current.osim"}
+HELDOUT = REPO / "ros2_ws" / "src" / "muscle_model" / "test" / "data" / "paths"
+def _floats(text):
+    return [float(v) for v in (text or "").split()]
+
+
+def read_wrap_objects(osim_path) -> dict[str, dict]:
+    """{name: {"kind" ("ellipsoid" | "cylinder"), "body", "rotation", "translation", "quadrant",
+    "radii" | "radius" and "length"}} of the model's WrapEllipsoids and WrapCylinders."""
+    out = {}
+    for body in ET.parse(osim_path).getroot().iter("Body"):
+        for tag, kind in (("WrapEllipsoid", "ellipsoid"), ("WrapCylinder", "cylinder")):
+            for w in body.iter(tag):
+                e = {"kind": kind, "body": body.get("name"),
+                     "rotation": _floats(w.findtext("xyz_body_rotation")) or [0.0] * 3,
+                     "translation": _floats(w.findtext("translation")) or [0.0] * 3,
+                     "quadrant": (w.findtext("quadrant") or "all").strip()}
+                if kind == "ellipsoid":
+                    e["radii"] = _floats(w.findtext("dimensions"))
+                else:
+                    e["radius"] = float(w.findtext("radius"))
+                    e["length"] = float(w.findtext("length"))
+                out[w.get("name")] = e
+    return out
+
+
+class MultiWrapPaths:
+    """Per-pose l_MT of named muscles of a model with all their wrap objects (module doc)."""
+
+    def __init__(self, model: str, muscles: list[str]) -> None:
+        data = json.loads((DATA_DIR / f"{model}.json").read_text())
+        self.coordinates = data["coordinates"]
+        self.kin = SegmentKinematics(data["kinematics"], len(self.coordinates))
+        osim = MODELS[model]
+        m = load_osim(osim)
+        _, base = moving_bodies(m, self.coordinates, osim)
+        objs = read_wrap_objects(osim)
+        wraps = read_path_wraps(osim)
+        by_name = {x.name: x for x in m.muscles}
+        self.paths = []
+        for name in muscles:
+            pts = []
+            for p in by_name[name].path_points:
+                if p.kind != "PathPoint":
+                    raise ValueError(f"{name}: path point kind {p.kind} not handled")
+                b, t = base[p.body]
+                pts.append((b + 1, (t @ np.append(p.location, 1.0))[:3]))
+            ob = []
+            for w in wraps[name]:
+                if w["range"] != [-1, -1]:
+                    raise ValueError(f"{name}: wrap range {w['range']} not handled")
+                e = objs[w["object"]]
+                b, t_body = base[e["body"]]
+                t = t_body @ homogeneous(rotation_xyz_body_fixed(np.asarray(e["rotation"])),
+                                         np.asarray(e["translation"]))
+                ob.append((e, b + 1, t, w["method"]))
+            self.paths.append((pts, ob))
+
+    def lengths(self, q: np.ndarray) -> np.ndarray:
+        rot, pos, _, _ = self.kin.body_frames(np.atleast_2d(q))
+        out = np.zeros((rot.shape[0], len(self.paths)))
+        for n in range(rot.shape[0]):
+            for j, (pts, ob) in enumerate(self.paths):
+                world = [rot[n, b] @ x + pos[n, b] for b, x in pts]
+                objects = []
+                for e, b, t, method in ob:
+                    tw = np.eye(4)
+                    tw[:3, :3] = rot[n, b] @ t[:3, :3]
+                    tw[:3, 3] = rot[n, b] @ t[:3, 3] + pos[n, b]
+                    objects.append((e, tw, method))
+                out[n, j] = path_length(world, objects)
+        return out
+
+
+def main(argv):
+    model, muscles = argv[0], argv[1:]
+    paths = MultiWrapPaths(model, muscles)
+    with np.load(HELDOUT / f"{model}_heldout.npz") as d:
+        data = {k: d[k] for k in d.files}
+    names = list(data["muscles"])
+    q = data["poses"]
+    lengths = paths.lengths(q)
+    h = 1e-6
+    for j, name in enumerate(muscles):
+        m = names.index(name)
+        ok = data["consistent"][:, m]
+        dl = (lengths[:, j] - data["lengths"][:, m])[ok]
+        spanning = [c for c in range(q.shape[1])
+                    if np.any(np.abs(data["moment_arms"][:, m, c]) > 1e-9)]
+        dr = []
+        for c in spanning:
+            e = np.zeros(q.shape[1])
+            e[c] = h
+            arm = -(paths.lengths(q + e)[:, j] - paths.lengths(q - e)[:, j]) / (2 * h)
+            dr.append((arm - data["moment_arms"][:, m, c])[ok])
+        dr = np.concatenate(dr)
+        print(f"{name}: {ok.sum()} poses; length RMS {np.sqrt(np.mean(dl ** 2)) * 1e3:.4f} "
+              f"max {np.abs(dl).max() * 1e3:.4f} mm; moment arm RMS "
+              f"{np.sqrt(np.mean(dr ** 2)) * 1e3:.4f} max {np.abs(dr).max() * 1e3:.4f} mm")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
