@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from arm_dynamics.osim import homogeneous, load_osim, rotation_xyz_body_fixed  # noqa: E402
 from muscle_model.path_kinematics import SegmentKinematics  # noqa: E402
 from muscle_model.path_surrogate import DATA_DIR  # noqa: E402
-from muscle_model.path_multiwrap import path_length  # noqa: E402
+from muscle_model.path_multiwrap import path_length, path_lengths  # noqa: E402
 from path_segments import moving_bodies  # noqa: E402
 from path_wraps import read_path_wraps  # noqa: E402
 
@@ -88,6 +88,44 @@ class MultiWrapPaths:
                                          np.asarray(e["translation"]))
                 ob.append((e, b + 1, t, w["method"]))
             self.paths.append((pts, ob))
+
+    def inputs(self, q: np.ndarray, velocity_of: int | None = None, h: float = 1e-30):
+        """Per muscle, the (points (n, N, 3), objects) of ``path_multiwrap.path_lengths`` at
+        poses q (n, n_coords); with ``velocity_of`` = j, complex-stepped by i h along
+        ∂/∂q_j (points' velocities Σ_k rates_kj ω_k × (x − o_k), objects' frames rotating
+        with their bodies)."""
+        rot, pos, omega, point = self.kin.body_frames(np.atleast_2d(q))
+        n = rot.shape[0]
+        out = []
+
+        def moved(x, b):       # x (n, 3) on body b: x + i h ∂x/∂q_j
+            if velocity_of is None:
+                return x
+            rates = self.kin.rates[b, :, velocity_of]
+            v = np.einsum("npi,p->ni", np.cross(omega, x[:, None, :] - point), rates)
+            return x + 1j * h * v
+
+        for pts, ob in self.paths:
+            world = np.stack([moved(np.einsum("nij,j->ni", rot[:, b], x) + pos[:, b], b)
+                              for b, x in pts], axis=1)
+            objects = []
+            for e, b, t, method in ob:
+                r = rot[:, b] @ t[:3, :3]
+                o = np.einsum("nij,j->ni", rot[:, b], t[:3, 3]) + pos[:, b]
+                if velocity_of is not None:
+                    rates = self.kin.rates[b, :, velocity_of]
+                    big = np.einsum("npi,p->ni", omega, rates)
+                    skew = np.zeros((n, 3, 3))
+                    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -big[:, 2], big[:, 1], -big[:, 0]
+                    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = big[:, 2], -big[:, 1], big[:, 0]
+                    r = r + 1j * h * (skew @ r)
+                    o = moved(o, b)
+                objects.append((e, r, o, method))
+            out.append((world, objects))
+        return out
+
+    def lengths_vectorized(self, q: np.ndarray) -> np.ndarray:
+        return np.stack([path_lengths(w, o) for w, o in self.inputs(q)], axis=1)
 
     def lengths(self, q: np.ndarray) -> np.ndarray:
         rot, pos, _, _ = self.kin.body_frames(np.atleast_2d(q))

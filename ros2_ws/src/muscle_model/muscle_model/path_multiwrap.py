@@ -103,3 +103,139 @@ def path_length(points: list[np.ndarray], objects: list[tuple[dict, np.ndarray, 
             order[0], order[1] = 1, 0
             path = [e for e in path if e[1] != 0]
     return total()
+
+
+def _dot(a, b):
+    return (a * b).sum(axis=-1)
+
+
+def _wrap_many(obj, method, p1, p2, single):
+    """:func:`_wrap` on segments (m, 3) at once, real or complex: (action (m,), r1, r2 (m, 3),
+    surface length (m,)); rows that do not wrap get r1 = p1, r2 = p2, surface 0."""
+    m = p1.shape[0]
+    if obj["kind"] == "cylinder":
+        a, length, r1, r2 = wrap_cylinder(p1, p2, obj["radius"], obj["length"],
+                                          obj["quadrant"], single)
+        w = (a == MANDATORY) | (a == WRAPPED)
+        surf = np.where(w, length - np.sqrt(_dot(p1 - r1, p1 - r1))
+                        - np.sqrt(_dot(r2 - p2, r2 - p2)), 0.0)
+        return a, r1, r2, surf
+    if obj["quadrant"] != "all":
+        raise ValueError(f"ellipsoid quadrant {obj['quadrant']!r} not implemented")
+    radii = np.asarray(obj["radii"], dtype=float)
+    inside = ((np.real(_dot(p1 / radii, p1 / radii)) - 1 < -1e-4)
+              | (np.real(_dot(p2 / radii, p2 / radii)) - 1 < -1e-4))
+    axial = method == "axial"
+    w, _ = wrap_ellipsoid(p1, p2, radii, axial)
+    w &= ~inside
+    action = np.where(inside, INSIDE, np.where(w, MANDATORY, NO_WRAP))
+    r1, r2 = p1.copy(), p2.copy()
+    surf = np.zeros(m, dtype=np.result_type(p1, p2))
+    rows = np.flatnonzero(w)
+    if len(rows):
+        t1, t2, length = wrap_tangent_points(p1[rows], p2[rows], radii, axial)
+        r1[rows], r2[rows] = t1, t2
+        surf[rows] = (length - np.sqrt(_dot(p1[rows] - t1, p1[rows] - t1))
+                      - np.sqrt(_dot(t2 - p2[rows], t2 - p2[rows])))
+    return action, r1, r2, surf
+
+
+def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.ndarray, str]]
+                 ) -> np.ndarray:
+    """:func:`path_length` vectorised over poses, real or complex (comparisons on real parts,
+    so the complex step of the lengths is their derivative): ``points`` (n, N, 3) world m,
+    ``objects`` [(object, rotation (n, 3, 3) of its frame in the world, origin (n, 3),
+    method)] in PathWrapSet order; l_MT (n,). The path is held as (n, N + 2K) slots, a tag
+    per slot (−1: a path point, k: a wrap point of object k, −2: empty)."""
+    n, n_pts, _ = points.shape
+    k_obj = len(objects)
+    slots = n_pts + 2 * k_obj
+    dtype = np.result_type(points, *[o[1] for o in objects], *[o[2] for o in objects])
+    pts = np.zeros((n, slots, 3), dtype)
+    pts[:, :n_pts] = points
+    tag = np.full((n, slots), -2)
+    tag[:, :n_pts] = -1
+    surf = np.zeros((n, k_obj), dtype)
+    order = np.tile(np.arange(k_obj), (n, 1))
+    last = np.full(n, np.inf)
+    done = np.zeros(n, bool)
+    single = k_obj == 1
+
+    def remove(sel, k):
+        keep = (tag[sel] != k) & (tag[sel] != -2)
+        idx = np.argsort(~keep, axis=1, kind="stable")
+        p = np.take_along_axis(pts[sel], idx[..., None], axis=1)
+        t = np.take_along_axis(tag[sel], idx, axis=1)
+        t[np.arange(slots)[None] >= keep.sum(axis=1)[:, None]] = -2
+        pts[sel], tag[sel] = p, t
+
+    def total():
+        a, b = pts[:, :-1], pts[:, 1:]
+        ta, tb = tag[:, :-1], tag[:, 1:]
+        on = (ta >= 0) & (ta == tb)
+        straight = np.sqrt(_dot(b - a, b - a))
+        wrapped = np.take_along_axis(surf, np.clip(ta, 0, None), axis=1)
+        seg = np.where(on, wrapped, np.where((ta == -2) | (tb == -2), 0.0, straight))
+        return seg.sum(axis=1)
+
+    for kk in range(8 if k_obj > 1 else 1):
+        result = np.zeros((n, k_obj), int)
+        for i in range(k_obj):
+            for k, (obj, rot, origin, method) in enumerate(objects):
+                sel = np.flatnonzero(~done & (order[:, i] == k))
+                if len(sel) == 0:
+                    continue
+                remove(sel, k)
+                p, t = pts[sel], tag[sel]
+                ta, tb = t[:, :-1], t[:, 1:]
+                valid = (ta != -2) & (tb != -2) & ~((ta >= 0) & (ta == tb))
+                r, o = rot[sel], origin[sel]
+                local = np.einsum("nji,nsj->nsi", r, p - o[:, None, :])
+                a, b = local[:, :-1], local[:, 1:]
+                vi = np.flatnonzero(valid.reshape(-1))
+                act = np.full(valid.size, NO_WRAP)
+                sf = np.zeros(valid.size, dtype)
+                r1, r2 = a.reshape(-1, 3).copy(), b.reshape(-1, 3).copy()
+                act[vi], r1[vi], r2[vi], sf[vi] = _wrap_many(
+                    obj, method, a.reshape(-1, 3)[vi], b.reshape(-1, 3)[vi], single)
+                act, sf = act.reshape(valid.shape), sf.reshape(valid.shape)
+                r1, r2 = r1.reshape(a.shape), r2.reshape(a.shape)
+                mand = act == MANDATORY
+                wr = act == WRAPPED
+                change = np.real(np.sqrt(_dot(a - r1, a - r1)) + sf
+                                 + np.sqrt(_dot(r2 - b, r2 - b)) - np.sqrt(_dot(b - a, b - a)))
+                first_m = np.argmax(mand, axis=1)
+                any_m = mand.any(axis=1)
+                best_w = np.argmin(np.where(wr, change, np.inf), axis=1)
+                any_w = wr.any(axis=1)
+                seg = np.where(any_m, first_m, best_w)
+                chosen = any_m | any_w
+                last_valid = valid.shape[1] - 1 - np.argmax(valid[:, ::-1], axis=1)
+                result[sel, i] = np.where(any_m, MANDATORY,
+                                          act[np.arange(len(sel)), last_valid])
+                c = np.flatnonzero(chosen)
+                if len(c) == 0:
+                    continue
+                s = seg[c]
+                w1 = np.einsum("nij,nj->ni", r[c], r1[c, s]) + o[c]
+                w2 = np.einsum("nij,nj->ni", r[c], r2[c, s]) + o[c]
+                j = np.arange(slots)[None]
+                src = np.where(j <= s[:, None], j, j - 2).clip(0, slots - 1)
+                pp = np.take_along_axis(p[c], src[..., None], axis=1)
+                tt = np.take_along_axis(t[c], src, axis=1)
+                pp[np.arange(len(c)), s + 1], pp[np.arange(len(c)), s + 2] = w1, w2
+                tt[np.arange(len(c)), s + 1] = k
+                tt[np.arange(len(c)), s + 2] = k
+                pts[sel[c]], tag[sel[c]] = pp, tt
+                surf[sel[c], k] = sf[c, s]
+        length = np.real(total())
+        done |= np.abs(length - last) < CONVERGED
+        last = np.where(done, last, length)
+        if kk == 0 and k_obj > 1:
+            swap = np.flatnonzero(~done & (result[:, 0] == NO_WRAP) & (result[:, 1] == INSIDE))
+            if len(swap):
+                order[swap, 0], order[swap, 1] = 1, 0
+                remove(swap, 0)
+        if done.all():
+            break
+    return total()

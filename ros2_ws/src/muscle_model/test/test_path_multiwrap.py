@@ -74,3 +74,34 @@ def test_biceps_lengths_are_opensims():
     for j, name in enumerate(["bicep_lh", "bicep_sh"]):
         err = np.abs(got[:, j] - ref[:, names.index(name)])
         assert err.max() < 5e-5, (name, err.max())
+
+
+@pytest.fixture(scope="module")
+def biceps():
+    sys.path.insert(0, str(REPO / "tools" / "opensim"))
+    from multi_wrap_check import HELDOUT, MultiWrapPaths
+    paths = MultiWrapPaths("limblab-monkey-arm", ["bicep_lh", "bicep_sh"])
+    with np.load(HELDOUT / "limblab-monkey-arm_heldout.npz") as d:
+        q = d["poses"][:60]
+    return paths, q
+
+
+def test_vectorised_equals_the_per_pose_reference(biceps):
+    paths, q = biceps
+    np.testing.assert_allclose(paths.lengths_vectorized(q), paths.lengths(q), rtol=0,
+                               atol=1e-15)
+
+
+def test_complex_step_is_the_finite_difference(biceps):
+    """∂l/∂q_j by complex step (points and wrap frames moved along ∂/∂q_j) against the
+    central difference of the lengths (h = 1e-6 rad: truncation and rounding ≲ 1e-10 m)."""
+    from muscle_model.path_multiwrap import path_lengths
+    paths, q = biceps
+    q = q[:30]
+    for j in range(q.shape[1]):
+        cs = np.stack([np.imag(path_lengths(w, o)) / 1e-30
+                       for w, o in paths.inputs(q, velocity_of=j)], axis=1)
+        e = np.zeros(q.shape[1])
+        e[j] = 1e-6
+        fd = (paths.lengths_vectorized(q + e) - paths.lengths_vectorized(q - e)) / 2e-6
+        assert np.abs(cs - fd).max() < 1e-8, j
