@@ -45,9 +45,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from muscle_model.path_kinematics import SegmentKinematics  # noqa: E402
 from muscle_model.path_surrogate import (FORMAT, FORMATS, PathSurrogate,  # noqa: E402
                                          chebyshev_terms, total_degree_exponents)
+from muscle_model.path_multiwrap import MultiWrappedPaths  # noqa: E402
 from muscle_model.path_wrap import WrappedPaths  # noqa: E402
 from path_segments import segment_kinematics  # noqa: E402
-from path_wraps import DEFAULT_OBJECTS, wrap_kinematics  # noqa: E402
+from path_wraps import DEFAULT_OBJECTS, multi_wrap_kinematics, wrap_kinematics  # noqa: E402
 
 OUT = REPO / "tools" / "opensim" / "out"
 DATA = REPO / "ros2_ws" / "src" / "muscle_model" / "muscle_model" / "data" / "paths"
@@ -158,12 +159,14 @@ def predict(x, exps, coef, half):
 
 def fit_model(name: str, max_length_ratio: float | None = None, segments: bool = True,
               wrap_objects: tuple[str, ...] = DEFAULT_OBJECTS,
-              only: tuple[str, ...] | None = None) -> dict:
+              only: tuple[str, ...] | None = None, multi_wrap: tuple[str, ...] = ()) -> dict:
     """The coefficients JSON of one model; ``max_length_ratio`` R: samples whose l_MT exceeds
     R × the muscle's median training l_MT are wrapping failures and left out (off by default;
     macaque-arm uses 1.5: the seed's wider shoulder adduction lets OpenSim wrap tricep_lon
     and tricep_lat the wrong way at poses no single-coordinate split separates, l_MT 0.2-1.3 m
-    against ≤ 1.45 × the median for every physical path)."""
+    against ≤ 1.45 × the median for every physical path). ``multi_wrap``: muscles whose whole
+    path is computed with all its wrap objects (``muscle_model.path_multiwrap``; limblab's
+    biceps over two WrapCylinders and SHOULDER_HUMERUS)."""
     meta = json.loads((OUT / f"{name}_meta.json").read_text())
     train = dict(np.load(OUT / f"{name}_train.npz", allow_pickle=False))
     val = dict(np.load(OUT / f"{name}_validation.npz", allow_pickle=False))
@@ -171,17 +174,26 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
     # the exact straight joint-crossing segments and wrapped paths; the polynomials fit the
     # rest (module doc)
     wraps = wrap_kinematics(meta["osim"], coords, meta["muscles"], wrap_objects) if segments else []
-    wrapped = tuple(meta["muscles"][w["muscle"]] for w in wraps)
+    wraps = [w for w in wraps if meta["muscles"][w["muscle"]] not in multi_wrap]
+    multi = (multi_wrap_kinematics(meta["osim"], coords, meta["muscles"], multi_wrap)
+             if segments and multi_wrap else [])
+    wrapped = tuple(meta["muscles"][w["muscle"]] for w in wraps + multi)
     kinematics, segments_of = segment_kinematics(meta["osim"], coords, meta["muscles"], wrapped)
     kinematics["wraps"] = wraps
+    if multi:
+        kinematics["multi_wraps"] = multi
     if not segments:   # format 2: the polynomial alone (opensim-arm26)
         kinematics, segments_of = {"bodies": [], "segments": []}, [[] for _ in meta["muscles"]]
     kin = (SegmentKinematics(kinematics, len(coords))
-           if kinematics["segments"] or kinematics.get("wraps") else None)
+           if kinematics["segments"] or kinematics.get("wraps") or multi else None)
     wrap_paths = None
     if wraps:
         spans = [[coords.index(c) for c in meta["spanning"][w["muscle"]]] for w in wraps]
         wrap_paths = WrappedPaths(wraps, kin, sorted({j for c in spans for j in c}))
+    multi_paths = None
+    if multi:
+        multi_spans = [[coords.index(c) for c in meta["spanning"][w["muscle"]]] for w in multi]
+        multi_paths = MultiWrappedPaths(multi, kin, sorted({j for c in multi_spans for j in c}))
     for data in (train, val):
         data["segment_lengths"] = np.zeros_like(data["lengths"])
         data["segment_arms"] = np.zeros_like(data["moment_arms"])
@@ -196,6 +208,11 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
             for k, (w, cols) in enumerate(zip(wraps, spans)):
                 data["segment_lengths"][:, w["muscle"]] += wrap_l[:, k]
                 data["segment_arms"][:, w["muscle"], cols] -= wrap_g[:, k][:, cols]
+        if multi_paths is not None:
+            multi_l, multi_g = multi_paths.lengths_and_gradients(data["poses"])
+            for k, (w, cols) in enumerate(zip(multi, multi_spans)):
+                data["segment_lengths"][:, w["muscle"]] += multi_l[:, k]
+                data["segment_arms"][:, w["muscle"], cols] -= multi_g[:, k][:, cols]
     lo, hi = np.array(meta["range_min"]), np.array(meta["range_max"])
     center, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
     muscles_out = []
@@ -317,6 +334,10 @@ def main() -> None:
     parser.add_argument("--wrap-objects", default=",".join(DEFAULT_OBJECTS),
                         help="comma-separated WrapEllipsoids over which a muscle wrapping only "
                              "one of them is computed exactly (path_wraps.py; '' for none)")
+    parser.add_argument("--multi-wrap", default="",
+                        help="comma-separated muscles whose whole path is computed with all its "
+                             "wrap objects, ellipsoids and cylinders (path_multiwrap; "
+                             "limblab-monkey-arm: bicep_lh,bicep_sh)")
     parser.add_argument("--only", default=None,
                         help="comma-separated muscles to refit; the others' pieces are copied "
                              "from the packaged file (their fit targets do not depend on the "
@@ -328,7 +349,8 @@ def main() -> None:
         t0 = time.perf_counter()
         data = fit_model(name, args.max_length_ratio, not args.no_segments,
                          tuple(o for o in args.wrap_objects.split(",") if o),
-                         None if args.only is None else tuple(args.only.split(",")))
+                         None if args.only is None else tuple(args.only.split(",")),
+                         tuple(o for o in args.multi_wrap.split(",") if o))
         (DATA / f"{name}.json").write_text(json.dumps(data, separators=(",", ":")) + "\n")
         surrogate = PathSurrogate(data)
         print(f"{name}: fitted in {time.perf_counter() - t0:.1f} s")

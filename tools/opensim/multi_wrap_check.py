@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import sys
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -29,34 +28,10 @@ from muscle_model.path_kinematics import SegmentKinematics  # noqa: E402
 from muscle_model.path_surrogate import DATA_DIR  # noqa: E402
 from muscle_model.path_multiwrap import path_length, path_lengths  # noqa: E402
 from path_segments import moving_bodies  # noqa: E402
-from path_wraps import read_path_wraps  # noqa: E402
+from path_wraps import read_path_wraps, read_wrap_objects  # noqa: E402
 
 MODELS = {"limblab-monkey-arm": REPO / "models" / "limblab-monkey-arm" / "monkeyArm_current.osim"}
 HELDOUT = REPO / "ros2_ws" / "src" / "muscle_model" / "test" / "data" / "paths"
-def _floats(text):
-    return [float(v) for v in (text or "").split()]
-
-
-def read_wrap_objects(osim_path) -> dict[str, dict]:
-    """{name: {"kind" ("ellipsoid" | "cylinder"), "body", "rotation", "translation", "quadrant",
-    "radii" | "radius" and "length"}} of the model's WrapEllipsoids and WrapCylinders."""
-    out = {}
-    for body in ET.parse(osim_path).getroot().iter("Body"):
-        for tag, kind in (("WrapEllipsoid", "ellipsoid"), ("WrapCylinder", "cylinder")):
-            for w in body.iter(tag):
-                e = {"kind": kind, "body": body.get("name"),
-                     "rotation": _floats(w.findtext("xyz_body_rotation")) or [0.0] * 3,
-                     "translation": _floats(w.findtext("translation")) or [0.0] * 3,
-                     "quadrant": (w.findtext("quadrant") or "all").strip()}
-                if kind == "ellipsoid":
-                    e["radii"] = _floats(w.findtext("dimensions"))
-                else:
-                    e["radius"] = float(w.findtext("radius"))
-                    e["length"] = float(w.findtext("length"))
-                out[w.get("name")] = e
-    return out
-
-
 class MultiWrapPaths:
     """Per-pose l_MT of named muscles of a model with all their wrap objects (module doc)."""
 

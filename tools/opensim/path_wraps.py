@@ -142,3 +142,64 @@ def _fixed_first_wrap(pts: list, wrap: dict, ellipsoid: dict, frame):
             return new, [s + 1], {"object": wrap["object"], "segment": s,
                                   "length_m": float(length[0])}
     return None
+
+
+def read_wrap_objects(osim_path) -> dict[str, dict]:
+    """{name: {"kind" ("ellipsoid" | "cylinder"), "body", "rotation", "translation", "quadrant",
+    "radii" | "radius" and "length"}} of the model's WrapEllipsoids and WrapCylinders."""
+    out = {}
+    for body in ET.parse(osim_path).getroot().iter("Body"):
+        for tag, kind in (("WrapEllipsoid", "ellipsoid"), ("WrapCylinder", "cylinder")):
+            for w in body.iter(tag):
+                e = {"kind": kind, "body": body.get("name"),
+                     "rotation": _floats(w.findtext("xyz_body_rotation")) or [0.0] * 3,
+                     "translation": _floats(w.findtext("translation")) or [0.0] * 3,
+                     "quadrant": (w.findtext("quadrant") or "all").strip()}
+                if kind == "ellipsoid":
+                    e["radii"] = _floats(w.findtext("dimensions"))
+                else:
+                    e["radius"] = float(w.findtext("radius"))
+                    e["length"] = float(w.findtext("length"))
+                out[w.get("name")] = e
+    return out
+
+
+def multi_wrap_kinematics(osim_path: str | Path, coordinates: list[str], muscles: list[str],
+                          names: tuple[str, ...]) -> list[dict]:
+    """The ``multi_wraps`` entries of the muscles ``names`` (``muscle_model.path_multiwrap.
+    MultiWrappedPaths``): {"muscle" (index in ``muscles``), "points": [[body, [x, y, z]], …],
+    "objects": [{"object", "kind", "quadrant", "method", "body", "transform", "radii" |
+    "radius" and "length"}, …] in PathWrapSet order}. ValueError for a path this does not
+    compute as OpenSim does (a conditional or moving path point, a wrap range, an ellipsoid
+    quadrant other than all)."""
+    model = load_osim(osim_path)
+    _, base = moving_bodies(model, coordinates, osim_path)
+    objects = read_wrap_objects(osim_path)
+    path_wraps = read_path_wraps(osim_path)
+    by_name = {m.name: m for m in model.muscles}
+    out = []
+    for name in names:
+        if name not in by_name:
+            raise ValueError(f"{osim_path}: no muscle {name!r} (--multi-wrap)")
+        pts = []
+        for p in by_name[name].path_points:
+            if p.kind != "PathPoint":
+                raise ValueError(f"{name}: path point of kind {p.kind}, only fixed ones")
+            b, t = base[p.body]
+            pts.append([b, (t @ np.append(p.location, 1.0))[:3].tolist()])
+        objs = []
+        for w in path_wraps.get(name, []):
+            if w["range"] != [-1, -1]:
+                raise ValueError(f"{name}: wrap {w['object']} range {w['range']}, only -1 -1")
+            e = objects[w["object"]]
+            if e["kind"] == "ellipsoid" and e["quadrant"] != "all":
+                raise ValueError(f"{name}: ellipsoid {w['object']} quadrant {e['quadrant']}")
+            b, t_body = base[e["body"]]
+            t = t_body @ homogeneous(rotation_xyz_body_fixed(np.asarray(e["rotation"])),
+                                     np.asarray(e["translation"]))
+            objs.append({"object": w["object"], "kind": e["kind"], "quadrant": e["quadrant"],
+                         "method": w["method"], "body": b, "transform": t.tolist()}
+                        | ({"radii": e["radii"]} if e["kind"] == "ellipsoid"
+                           else {"radius": e["radius"], "length": e["length"]}))
+        out.append({"muscle": muscles.index(name), "points": pts, "objects": objs})
+    return out

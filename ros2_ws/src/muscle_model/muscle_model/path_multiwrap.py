@@ -239,3 +239,85 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
         if done.all():
             break
     return total()
+
+
+COMPLEX_STEP = 1e-30       # rad: r = −Im l(q + i h e_j) / h, exact to rounding
+
+
+def _skew(w):
+    """[w]× (..., 3, 3) of vectors w (..., 3)."""
+    z = np.zeros(w.shape[:-1])
+    return np.stack([np.stack([z, -w[..., 2], w[..., 1]], -1),
+                     np.stack([w[..., 2], z, -w[..., 0]], -1),
+                     np.stack([-w[..., 1], w[..., 0], z], -1)], -2)
+
+
+class MultiWrappedPaths:
+    """l_MT and ∂l_MT/∂q of muscles whose whole path is computed with all its wrap objects
+    (:func:`path_lengths`), for the path surrogates (``kinematics.multi_wraps`` of a
+    coefficients file, written by ``tools/opensim/path_wraps.py``): per muscle its fixed path
+    points [[body, [x, y, z]], …] and its wrap objects in PathWrapSet order, each {"object",
+    "kind" ("ellipsoid": "radii"; "cylinder": "radius", "length"), "quadrant", "method",
+    "body", "transform" (4×4, object frame → body frame)}; bodies are those of ``kinematics``
+    (−1: ground). The gradient is the complex step of the whole computation along ∂/∂q_j of
+    the points and of the objects' frames, for each coordinate in ``columns``."""
+
+    def __init__(self, entries: list[dict], kinematics, columns: list[int]) -> None:
+        self.kinematics = kinematics
+        self.n_paths = len(entries)
+        self.columns = np.asarray(sorted(set(columns)), dtype=np.int64)
+        if len(self.columns) == 0:
+            raise ValueError("multi-wrapped paths: no coordinate moves them (columns is empty)")
+        self._paths = []
+        for e in entries:
+            if len(e["points"]) < 2:
+                raise ValueError(f"multi-wrapped path of muscle {e['muscle']}: "
+                                 f"{len(e['points'])} point(s), need 2")
+            bodies = np.asarray([b + 1 for b, _ in e["points"]])
+            points = np.asarray([x for _, x in e["points"]], dtype=float)
+            objects = []
+            for o in e["objects"]:
+                if o["kind"] not in ("ellipsoid", "cylinder"):
+                    raise ValueError(f"muscle {e['muscle']}: wrap object {o['object']} of kind "
+                                     f"{o['kind']!r}, expected 'ellipsoid' or 'cylinder'")
+                t = np.asarray(o["transform"], dtype=float)
+                objects.append((o, int(o["body"]) + 1, t[:3, :3], t[:3, 3], o["method"]))
+            self._paths.append((bodies, points, objects))
+
+    def lengths_and_gradients(self, q: np.ndarray, frames=None, derivative: bool = True):
+        """Path lengths (n, n_paths) m and (``derivative``, else None) ∂/∂q (n, n_paths,
+        n_coords) m/rad at poses q (n, n_coords) rad; ``frames``: the kinematics'
+        ``body_frames(q)`` if already computed. As WrappedPaths: the lengths are the real part
+        of the complex evaluation either way."""
+        q = np.asarray(q, dtype=float)
+        rot, pos, omega, point = self.kinematics.body_frames(q) if frames is None else frames
+        n, n_c, cols = q.shape[0], q.shape[1], self.columns
+        n_d = len(cols)
+        rates = self.kinematics.rates[:, :, cols]                     # (n_b, n_rot, n_dir)
+        lengths = np.zeros((n, self.n_paths))
+        grad = np.zeros((n, self.n_paths, n_c))
+        h = 1j * COMPLEX_STEP
+
+        for k, (bodies, points, objects) in enumerate(self._paths):
+            x = np.einsum("nkij,kj->nki", rot[:, bodies], points) + pos[:, bodies]   # (n, N, 3)
+            arm = x[:, :, None, :] - point[:, None, :, :]                          # (n, N, rot, 3)
+            vel = np.einsum("nkpi,kpd->ndki", np.cross(omega[:, None], arm), rates[bodies])
+            xc = (x[:, None] + h * vel).reshape(n * n_d, -1, 3)
+            objs = []
+            for o, b, r_t, p_t, method in objects:
+                r_o = rot[:, b] @ r_t
+                o_o = np.einsum("nij,j->ni", rot[:, b], p_t) + pos[:, b]
+                big = np.einsum("npi,pd->ndi", omega, rates[b])                  # Ω_j
+                v_o = np.einsum("npi,pd->ndi", np.cross(omega, o_o[:, None, :] - point),
+                                rates[b])
+                r_c = (r_o[:, None] + h * (_skew(big) @ r_o[:, None])).reshape(n * n_d, 3, 3)
+                o_c = (o_o[:, None] + h * v_o).reshape(n * n_d, 3)
+                objs.append((o, r_c, o_c, method))
+            lc = path_lengths(xc, objs).reshape(n, n_d)
+            lengths[:, k] = np.real(lc[:, 0])
+            grad[:, k, cols] = np.imag(lc) / COMPLEX_STEP
+        return lengths, (grad if derivative else None)
+
+    def lengths(self, q: np.ndarray) -> np.ndarray:
+        """Path lengths (n, n_paths) m at poses q (n, n_coords) rad."""
+        return self.lengths_and_gradients(q, derivative=False)[0]

@@ -38,7 +38,10 @@ SHOULDER_HUMERUS) has its whole path computed as OpenSim does (:mod:`.path_wrap`
 straight segments, the first one the ellipsoid meets wrapped over it), so the switches of
 the wrap (contact on and off, the side it takes) are in l_MT exactly; its polynomial fits
 only the micrometres left (OpenSim's polyline on the surface), and r adds the path's
-−∂l/∂q (complex step).
+−∂l/∂q (complex step). A muscle listed in ``kinematics.multi_wraps`` has its whole path
+computed with all its wrap objects, ellipsoids and cylinders, as OpenSim's GeometryPath
+applies them one after the other (:mod:`.path_multiwrap`, :mod:`.path_cylinder`), the same
+way.
 
 Everything is numpy, vectorized over the muscles (all terms of all muscles are evaluated at
 once) and over any leading batch axes of q. Units: q in rad, l_MT and r in m (m/rad).
@@ -52,6 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from .path_kinematics import SegmentKinematics
+from .path_multiwrap import MultiWrappedPaths
 from .path_wrap import WrappedPaths
 
 DATA_DIR = Path(__file__).resolve().parent / "data" / "paths"
@@ -204,8 +208,10 @@ class PathSurrogate:
         self._segments = None
         self._kinematics = None
         self._wraps = None
+        self._multi = None
         if data.get("kinematics") and (data["kinematics"]["segments"]
-                                       or data["kinematics"].get("wraps")):
+                                       or data["kinematics"].get("wraps")
+                                       or data["kinematics"].get("multi_wraps")):
             self._kinematics = SegmentKinematics(data["kinematics"], n_c)
         if self._kinematics is not None and data["kinematics"].get("wraps"):
             wraps = data["kinematics"]["wraps"]
@@ -218,6 +224,21 @@ class PathSurrogate:
                 self._wrap_membership[k, w["muscle"]] = 1.0
                 self._wrap_span[k, cols] = 1.0
             if np.any(self._wrap_membership.sum(axis=0) > 1):
+                raise ValueError(f"{self.model}: a muscle has two wrapped paths")
+        if self._kinematics is not None and data["kinematics"].get("multi_wraps"):
+            multi = data["kinematics"]["multi_wraps"]
+            spans = [[self.coordinates.index(c) for c in data["muscles"][w["muscle"]]["coordinates"]]
+                     for w in multi]
+            self._multi = MultiWrappedPaths(multi, self._kinematics,
+                                            sorted({j for s in spans for j in s}))
+            self._multi_membership = np.zeros((len(multi), len(self.paths)))
+            self._multi_span = np.zeros((len(multi), n_c))
+            for k, (w, cols) in enumerate(zip(multi, spans)):
+                self._multi_membership[k, w["muscle"]] = 1.0
+                self._multi_span[k, cols] = 1.0
+            both = self._multi_membership.sum(axis=0) + (
+                self._wrap_membership.sum(axis=0) if self._wraps is not None else 0.0)
+            if np.any(both > 1):
                 raise ValueError(f"{self.model}: a muscle has two wrapped paths")
         if self._kinematics is not None and data["kinematics"]["segments"]:
             self._segments = self._kinematics
@@ -365,6 +386,9 @@ class PathSurrogate:
             if self._wraps is not None:
                 wrap_l, wrap_g = self._wraps.lengths_and_gradients(qs, frames, derivative)
                 lengths[s:s + _CHUNK] += wrap_l @ self._wrap_membership
+            if self._multi is not None:
+                multi_l, multi_g = self._multi.lengths_and_gradients(qs, frames, derivative)
+                lengths[s:s + _CHUNK] += multi_l @ self._multi_membership
             if derivative:
                 dpieces = np.zeros((len(qs), n_p, n_c + 1))
                 for k in range(1, n_slots + 1):   # ∂/∂x of slot k: T' at depth k, T outside
@@ -382,6 +406,8 @@ class PathSurrogate:
                     arms[s:s + _CHUNK] -= self._segment_membership.T @ (seg_g * self._segment_span)
                 if self._wraps is not None:
                     arms[s:s + _CHUNK] -= self._wrap_membership.T @ (wrap_g * self._wrap_span)
+                if self._multi is not None:
+                    arms[s:s + _CHUNK] -= self._multi_membership.T @ (multi_g * self._multi_span)
         lengths = lengths.reshape(batch + (n_m,))
         if derivative:
             return lengths, arms.reshape(batch + (n_m, n_c))

@@ -16,7 +16,9 @@ segments (muscle_model.path_kinematics), or, for the muscles wrapping SHOULDER_H
 a constant THORAX wrap for the pectorales), the whole path with OpenSim's WrapEllipsoid
 reimplemented (muscle_model.path_wrap): macaque-arm's deltoid_ant, deltoid_med and
 pectoralis_sup and limblab's eight shoulder exceptions (fitted with THORAX too), whose paths
-flip sides of those ellipsoids, meet the targets that way. Muscles that do not meet the targets have their own
+flip sides of those ellipsoids, meet the targets that way; and limblab's bicep_lh and
+bicep_sh with all three of their wrap objects, two WrapCylinders and SHOULDER_HUMERUS
+(muscle_model.path_multiwrap, OpenSim's multi-object wrapping). Muscles that do not meet the targets have their own
 bound in EXCEPTIONS with the reason (wrap-side flips and contact switches on surfaces in the
 shoulder space); each bound is the achieved error × 1.1 rounded up to 0.1 mm, so a worse fit
 fails.
@@ -45,10 +47,10 @@ _SHOULDER = ("wrapping switches on the shoulder's wrap ellipsoids (SHOULDER_HUME
 _ELBOW_AND_SHOULDER = _SHOULDER + " (4-5 spanning coordinates, degree capped at 8 by terms)"
 # (model, muscle): ((length RMS, length max, moment-arm RMS, moment-arm max) m, reason);
 # comment: achieved on the self-consistent held-out poses, mm
-EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {
-    ("limblab-monkey-arm", "bicep_lh"): ((0.0005, 0.002, 0.001, 0.0037), _ELBOW_AND_SHOULDER),  # 0.151 0.673 0.291 3.299 mm
-    ("limblab-monkey-arm", "bicep_sh"): ((0.0005, 0.002, 0.001, 0.0038), _ELBOW_AND_SHOULDER),  # 0.155 1.025 0.272 3.384 mm
-}
+# (limblab bicep_lh, bicep_sh were here, 3.3 / 3.4 mm moment-arm max, until their paths over
+# ELBOW_EXTENSOR, BICEPS_SUP and SHOULDER_HUMERUS were computed with all three objects,
+# muscle_model.path_multiwrap: now 0.089 0.241 0.097 1.013 and 0.072 0.357 0.082 1.039 mm)
+EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {}
 # Held-out poses where OpenSim's computeMomentArm is not the central difference of its own
 # getLength (> 1 mm): wrap-surface solutions whose force direction is not the length's
 # gradient (tricep_sho, tricep_lat above elbow 2.02 rad; flex_digit_profundus, palmaris_longus,
