@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from .path_cylinder import INSIDE, MANDATORY, NO_WRAP, WRAPPED, wrap_cylinder
-from .path_wrap import wrap_ellipsoid, wrap_tangent_points
+from .path_wrap import _wrapped_length, wrap_ellipsoid, wrap_tangent_points
 
 MAX_PASSES = 8
 CONVERGED = 0.0005        # m, GeometryPath::applyWrapObjects
@@ -133,30 +133,41 @@ def _wrap_many(obj, method, p1, p2, single):
     surf = np.zeros(m, dtype=np.result_type(p1, p2))
     rows = np.flatnonzero(w)
     if len(rows):
-        t1, t2, length = wrap_tangent_points(p1[rows], p2[rows], radii, axial)
+        # wrap_tangent_points without its repeated wrap_ellipsoid check (rows wrap)
+        f = 3.0 / radii.sum()
+        a1, a2, ar = p1[rows] * f, p2[rows] * f, radii * f
+        length, t1, t2 = _wrapped_length(a1, a2, _dot(a1 / ar, a1 / ar) - 1.0,
+                                         _dot(a2 / ar, a2 / ar) - 1.0, ar,
+                                         np.full(len(rows), axial), points=True)
+        t1, t2, length = t1 / f, t2 / f, length / f
         r1[rows], r2[rows] = t1, t2
         surf[rows] = (length - np.sqrt(_dot(p1[rows] - t1, p1[rows] - t1))
                       - np.sqrt(_dot(t2 - p2[rows], t2 - p2[rows])))
     return action, r1, r2, surf
 
 
-def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.ndarray, str]]
+def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.ndarray, str]],
+                 n_points: np.ndarray | None = None, order: np.ndarray | None = None
                  ) -> np.ndarray:
     """:func:`path_length` vectorised over poses, real or complex (comparisons on real parts,
     so the complex step of the lengths is their derivative): ``points`` (n, N, 3) world m,
     ``objects`` [(object, rotation (n, 3, 3) of its frame in the world, origin (n, 3),
-    method)] in PathWrapSet order; l_MT (n,). The path is held as (n, N + 2K) slots, a tag
-    per slot (−1: a path point, k: a wrap point of object k, −2: empty)."""
+    method)] in PathWrapSet order; l_MT (n,). Several paths over the same objects in one
+    call: ``n_points`` (n,) the number of each row's points (the rest padding), ``order``
+    (n, K) each row's PathWrapSet order as indices into ``objects``. The path is held as
+    (n, N + 2K) slots, a tag per slot (−1: a path point, k: a wrap point of object k, −2:
+    empty)."""
     n, n_pts, _ = points.shape
     k_obj = len(objects)
     slots = n_pts + 2 * k_obj
     dtype = np.result_type(points, *[o[1] for o in objects], *[o[2] for o in objects])
     pts = np.zeros((n, slots, 3), dtype)
     pts[:, :n_pts] = points
-    tag = np.full((n, slots), -2)
-    tag[:, :n_pts] = -1
+    n_points = np.full(n, n_pts) if n_points is None else np.asarray(n_points)
+    tag = np.where(np.arange(slots)[None] < n_points[:, None], -1, -2)
     surf = np.zeros((n, k_obj), dtype)
-    order = np.tile(np.arange(k_obj), (n, 1))
+    order = np.tile(np.arange(k_obj), (n, 1)) if order is None else np.array(order)
+    first = order.copy()                      # PathWrapSet order: the swap's reference
     last = np.full(n, np.inf)
     done = np.zeros(n, bool)
     single = k_obj == 1
@@ -234,8 +245,11 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
         if kk == 0 and k_obj > 1:
             swap = np.flatnonzero(~done & (result[:, 0] == NO_WRAP) & (result[:, 1] == INSIDE))
             if len(swap):
-                order[swap, 0], order[swap, 1] = 1, 0
-                remove(swap, 0)
+                order[swap, 0], order[swap, 1] = first[swap, 1], first[swap, 0]
+                for k in range(k_obj):
+                    sub = swap[first[swap, 0] == k]
+                    if len(sub):
+                        remove(sub, k)
         if done.all():
             break
     return total()
@@ -268,21 +282,40 @@ class MultiWrappedPaths:
         self.columns = np.asarray(sorted(set(columns)), dtype=np.int64)
         if len(self.columns) == 0:
             raise ValueError("multi-wrapped paths: no coordinate moves them (columns is empty)")
-        self._paths = []
-        for e in entries:
+        self._groups = []     # paths over the same objects (any order), evaluated together
+        keys: dict[frozenset, list[int]] = {}
+        for i, e in enumerate(entries):
             if len(e["points"]) < 2:
                 raise ValueError(f"multi-wrapped path of muscle {e['muscle']}: "
                                  f"{len(e['points'])} point(s), need 2")
-            bodies = np.asarray([b + 1 for b, _ in e["points"]])
-            points = np.asarray([x for _, x in e["points"]], dtype=float)
-            objects = []
             for o in e["objects"]:
                 if o["kind"] not in ("ellipsoid", "cylinder"):
                     raise ValueError(f"muscle {e['muscle']}: wrap object {o['object']} of kind "
                                      f"{o['kind']!r}, expected 'ellipsoid' or 'cylinder'")
+            keys.setdefault(frozenset(self._key(o) for o in e["objects"]), []).append(i)
+        for rows in keys.values():
+            canon = entries[rows[0]]["objects"]
+            index = {self._key(o): k for k, o in enumerate(canon)}
+            n_pts = max(len(entries[i]["points"]) for i in rows)
+            bodies = np.zeros((len(rows), n_pts), np.int64)
+            points = np.zeros((len(rows), n_pts, 3))
+            for r, i in enumerate(rows):
+                pts = entries[i]["points"]
+                for k in range(n_pts):     # padding (an empty slot) repeats the last point
+                    b, x = pts[min(k, len(pts) - 1)]
+                    bodies[r, k], points[r, k] = b + 1, x
+            objects = []
+            for o in canon:
                 t = np.asarray(o["transform"], dtype=float)
                 objects.append((o, int(o["body"]) + 1, t[:3, :3], t[:3, 3], o["method"]))
-            self._paths.append((bodies, points, objects))
+            self._groups.append((np.asarray(rows), bodies, points, objects,
+                                 np.asarray([len(entries[i]["points"]) for i in rows]),
+                                 np.asarray([[index[self._key(o)] for o in entries[i]["objects"]]
+                                             for i in rows])))
+
+    @staticmethod
+    def _key(o: dict) -> tuple:
+        return (o["object"], o["body"], str(o["transform"]), o["method"])
 
     def lengths_and_gradients(self, q: np.ndarray, frames=None, derivative: bool = True):
         """Path lengths (n, n_paths) m and (``derivative``, else None) ∂/∂q (n, n_paths,
@@ -297,12 +330,13 @@ class MultiWrappedPaths:
         lengths = np.zeros((n, self.n_paths))
         grad = np.zeros((n, self.n_paths, n_c))
         h = 1j * COMPLEX_STEP
-
-        for k, (bodies, points, objects) in enumerate(self._paths):
-            x = np.einsum("nkij,kj->nki", rot[:, bodies], points) + pos[:, bodies]   # (n, N, 3)
-            arm = x[:, :, None, :] - point[:, None, :, :]                          # (n, N, rot, 3)
-            vel = np.einsum("nkpi,kpd->ndki", np.cross(omega[:, None], arm), rates[bodies])
-            xc = (x[:, None] + h * vel).reshape(n * n_d, -1, 3)
+        for rows, bodies, points, objects, n_points, order in self._groups:
+            n_r = len(rows)
+            x = np.einsum("nrkij,rkj->nrki", rot[:, bodies], points) + pos[:, bodies]
+            arm = x[:, :, :, None, :] - point[:, None, None, :, :]          # (n, r, k, rot, 3)
+            vel = np.einsum("nrkpi,rkpd->ndrki", np.cross(omega[:, None, None], arm),
+                            rates[bodies])
+            xc = (x[:, None] + h * vel).reshape(n * n_d * n_r, -1, 3)
             objs = []
             for o, b, r_t, p_t, method in objects:
                 r_o = rot[:, b] @ r_t
@@ -310,12 +344,14 @@ class MultiWrappedPaths:
                 big = np.einsum("npi,pd->ndi", omega, rates[b])                  # Ω_j
                 v_o = np.einsum("npi,pd->ndi", np.cross(omega, o_o[:, None, :] - point),
                                 rates[b])
-                r_c = (r_o[:, None] + h * (_skew(big) @ r_o[:, None])).reshape(n * n_d, 3, 3)
-                o_c = (o_o[:, None] + h * v_o).reshape(n * n_d, 3)
-                objs.append((o, r_c, o_c, method))
-            lc = path_lengths(xc, objs).reshape(n, n_d)
-            lengths[:, k] = np.real(lc[:, 0])
-            grad[:, k, cols] = np.imag(lc) / COMPLEX_STEP
+                r_c = r_o[:, None] + h * (_skew(big) @ r_o[:, None])           # (n, d, 3, 3)
+                o_c = o_o[:, None] + h * v_o
+                objs.append((o, np.repeat(r_c.reshape(n * n_d, 3, 3), n_r, axis=0),
+                             np.repeat(o_c.reshape(n * n_d, 3), n_r, axis=0), method))
+            lc = path_lengths(xc, objs, np.tile(n_points, n * n_d),
+                              np.tile(order, (n * n_d, 1))).reshape(n, n_d, n_r)
+            lengths[:, rows] = np.real(lc[:, 0])
+            grad[:, rows[:, None], cols[None, :]] = np.imag(lc).transpose(0, 2, 1) / COMPLEX_STEP
         return lengths, (grad if derivative else None)
 
     def lengths(self, q: np.ndarray) -> np.ndarray:
