@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench bench-arm bench-wrap lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm bench-wrap bench-cyl lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -64,6 +64,15 @@ bench-wrap: setup
 	  git show $(WRAP_BASELINE):ros2_ws/src/muscle_model/muscle_model/data/paths/$$m.json > /tmp/nmloop-$$m-format3.json && \
 	  $(PY) benchmarks/path_wraps.py --model $$m --baseline /tmp/nmloop-$$m-format3.json \
 	  --out benchmarks/results/path-wraps-$$m-$$(date +%Y%m%d).json > /dev/null || exit 1; done
+
+# limblab's path surrogate with the biceps over all three wrap objects (path_multiwrap)
+# against the fit before them (006817f: the biceps polynomial + their straight segments)
+CYL_BASELINE := 006817f
+bench-cyl: setup
+	source ros2_ws/install/setup.bash && \
+	  git show $(CYL_BASELINE):ros2_ws/src/muscle_model/muscle_model/data/paths/limblab-monkey-arm.json > /tmp/nmloop-limblab-before-multiwrap.json && \
+	  $(PY) benchmarks/path_wraps.py --model limblab-monkey-arm --baseline /tmp/nmloop-limblab-before-multiwrap.json \
+	  --out benchmarks/results/path-multiwrap-limblab-monkey-arm-$$(date +%Y%m%d).json > /dev/null
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in

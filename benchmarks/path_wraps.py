@@ -8,7 +8,9 @@
 exchange step), cycling over the first 200 held-out poses (wrapped and unwrapped shoulder
 paths alike), best of 5 rounds of 200 calls, CPU time (``time.process_time``: this process
 only, less sensitive to a loaded machine than wall time); and the part of it spent in
-``WrappedPaths.lengths_and_gradients`` (the WrapEllipsoid paths, ``muscle_model.path_wrap``).
+``WrappedPaths.lengths_and_gradients`` (the WrapEllipsoid paths, ``muscle_model.path_wrap``)
+and in ``MultiWrappedPaths.lengths_and_gradients`` (paths over several wrap objects,
+ellipsoids and cylinders, ``muscle_model.path_multiwrap``: limblab's biceps).
 ``--baseline``: the same for another coefficients file (e.g. the format-3 fit from git:
 ``git show <rev>:ros2_ws/src/muscle_model/muscle_model/data/paths/macaque-arm.json``),
 measured interleaved with the packaged one. One JSON object (machine, date, load average).
@@ -24,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from muscle_model.path_surrogate import PathSurrogate, load_path_surrogate
+from muscle_model.path_multiwrap import MultiWrappedPaths
 from muscle_model.path_wrap import WrappedPaths
 from neuromuscular_bringup.benchmark import _machine
 
@@ -32,31 +35,37 @@ HELDOUT = Path(__file__).resolve().parents[1] / "ros2_ws/src/muscle_model/test/d
 
 def _per_call_us(surrogate: PathSurrogate, poses: np.ndarray, rounds: int = 5) -> dict:
     """Best-of-rounds CPU µs per call, total and in the wrapped paths."""
-    spent = {"wraps": 0.0}
-    inner = WrappedPaths.lengths_and_gradients
+    spent = {"wraps": 0.0, "multi": 0.0}
+    inner = {"wraps": WrappedPaths.lengths_and_gradients,
+             "multi": MultiWrappedPaths.lengths_and_gradients}
 
-    def timed(self, *args, **kwargs):
-        start = time.process_time()
-        try:
-            return inner(self, *args, **kwargs)
-        finally:
-            spent["wraps"] += time.process_time() - start
+    def timer(key):
+        def timed(self, *args, **kwargs):
+            start = time.process_time()
+            try:
+                return inner[key](self, *args, **kwargs)
+            finally:
+                spent[key] += time.process_time() - start
+        return timed
 
-    WrappedPaths.lengths_and_gradients = timed
+    WrappedPaths.lengths_and_gradients = timer("wraps")
+    MultiWrappedPaths.lengths_and_gradients = timer("multi")
     try:
         best = None
         for _ in range(rounds):
-            spent["wraps"] = 0.0
+            spent["wraps"] = spent["multi"] = 0.0
             start = time.process_time()
             for q in poses:
                 surrogate.lengths_and_moment_arms(q)
             total = time.process_time() - start
             if best is None or total < best[0]:
-                best = (total, spent["wraps"])
+                best = (total, spent["wraps"], spent["multi"])
     finally:
-        WrappedPaths.lengths_and_gradients = inner
+        WrappedPaths.lengths_and_gradients = inner["wraps"]
+        MultiWrappedPaths.lengths_and_gradients = inner["multi"]
     return {"total_us": round(best[0] / len(poses) * 1e6, 1),
-            "wrapped_paths_us": round(best[1] / len(poses) * 1e6, 1)}
+            "wrapped_paths_us": round(best[1] / len(poses) * 1e6, 1),
+            "multi_wrapped_paths_us": round(best[2] / len(poses) * 1e6, 1)}
 
 
 def main() -> None:
@@ -69,7 +78,9 @@ def main() -> None:
         poses = d["poses"][:200]
     packaged = load_path_surrogate(args.model)
     result = {"machine": _machine(), "model": args.model, "poses": len(poses),
-              "wrapped_paths": len(packaged._wraps._groups[0][0]) if packaged._wraps else 0,
+              "wrapped_paths": (sum(len(g[0]) for g in packaged._wraps._groups)
+                                if packaged._wraps else 0),
+              "multi_wrapped_paths": packaged._multi.n_paths if packaged._multi else 0,
               "load_average_before": os.getloadavg()}
     baseline = PathSurrogate.load(args.baseline) if args.baseline else None
     runs = {"packaged": [], "baseline": []}
