@@ -63,7 +63,8 @@ def test_two_cylinders_on_one_segment_wrap_in_turn():
 
 def test_biceps_lengths_are_opensims():
     """bicep_lh, bicep_sh of limblab-monkey-arm on 60 held-out poses: OpenSim's getLength to
-    within 0.05 mm at every pose (measured 0.033 mm max on 100: the ellipsoid's polyline and
+    within 0.05 mm at every pose (measured 0.033 mm max on the first 100, 0.050 on all the
+    self-consistent ones: the ellipsoid's polyline and
     the cylinder's 0.1° tangency)."""
     sys.path.insert(0, str(REPO / "tools" / "opensim"))
     from multi_wrap_check import HELDOUT, MultiWrapPaths
