@@ -11,7 +11,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 OPENSIM_VENV := .venv-opensim
 
-.PHONY: setup build demo test test-fast bench bench-arm bench-wrap bench-floor bench-inprocess bench-xstep lock clean opensim-env
+.PHONY: setup build demo test test-fast bench bench-arm bench-wrap bench-cyl bench-floor bench-inprocess bench-xstep lock clean opensim-env
 
 setup: $(STAMP) build
 
@@ -40,7 +40,7 @@ test-fast: setup
 bench: setup
 	scripts/nmloop bench forearm --set arm_dynamics.step_size=0.001 \
 	  --out benchmarks/results/forearm-1ms-$$(date +%Y%m%d).json > /dev/null
-	$(MAKE) bench-xstep bench-inprocess bench-pace bench-growth bench-arm bench-wrap
+	$(MAKE) bench-xstep bench-inprocess bench-pace bench-growth bench-arm bench-wrap bench-cyl
 
 # issue 7's arm benchmark: 1 s of 39 elastic-tendon MTUs, Thelen (case 1) and Millard (case 2)
 bench-arm: setup
@@ -89,6 +89,15 @@ bench-xstep: setup
 	scripts/nmloop bench forearm --no-ring --duration 10 --out benchmarks/results/forearm-default-step-10s-$$(date +%Y%m%d).json > /dev/null
 	for s in torso-3d torso-lyapunov; do scripts/nmloop bench $$s --no-ring --duration 10 \
 	  --out benchmarks/results/$$s-default-step-10s-$$(date +%Y%m%d).json > /dev/null || exit 1; done
+
+# limblab's path surrogate with the biceps over all three wrap objects (path_multiwrap)
+# against the fit before them (006817f: the biceps polynomial + their straight segments)
+CYL_BASELINE := 006817f
+bench-cyl: setup
+	source ros2_ws/install/setup.bash && \
+	  git show $(CYL_BASELINE):ros2_ws/src/muscle_model/muscle_model/data/paths/limblab-monkey-arm.json > /tmp/nmloop-limblab-before-multiwrap.json && \
+	  $(PY) benchmarks/path_wraps.py --model limblab-monkey-arm --baseline /tmp/nmloop-limblab-before-multiwrap.json \
+	  --out benchmarks/results/path-multiwrap-limblab-monkey-arm-$$(date +%Y%m%d).json > /dev/null
 
 lock:
 	$(PY) -m pip install --quiet --dry-run --ignore-installed --report /tmp/nmloop-lock.json -r requirements.in
