@@ -37,7 +37,8 @@ def pattern(bag) -> dict[str, tuple[str, list[int], set[tuple]]]:
 
 
 def test_forearm_floor_rules_follow_the_nodes():
-    specs = floor_specs(load_scenario("forearm", "1"))
+    s = load_scenario("forearm", "1")
+    specs = floor_specs(s)
     muscles = specs["muscle_model"]["rules"]
     assert muscles[0] == {"inputs": [topics.JOINT_STATES], "outputs": [topics.MUSCLE_KINEMATICS]}
     assert set(muscles[1]["inputs"]) == {topics.REFLEX_DRIVE, topics.CNS_COMMAND,
@@ -48,7 +49,7 @@ def test_forearm_floor_rules_follow_the_nodes():
                                                              topics.REFERENCE_JOINT_STATES]
     assert specs["afferent_mapper"]["messages"][topics.SPINAL_ACTIVITY]["entities"] == \
         ["C5", "C6", "C7", "C8", "T1"]
-    assert specs["arm_dynamics"]["last_step"] == 2000
+    assert specs["arm_dynamics"]["last_step"] == round(2.0 / s.step_size)   # 2 s
 
 
 def test_floor_rules_take_the_model_flags():

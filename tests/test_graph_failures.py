@@ -52,6 +52,11 @@ def _finish(proc: subprocess.Popen, timeout: float) -> tuple[int, str, float]:
     return proc.returncode, err, time.monotonic() - start
 
 
+def _steps_of(sim_s: float) -> int:
+    """The number of exchange steps of forearm case 1 in sim_s seconds."""
+    return round(sim_s / run_length("forearm", "1")[0])
+
+
 def _partial_steps(bag: Path) -> np.ndarray:
     stamps = read_joint_states(open_bag(bag), topics.JOINT_STATES).stamps_ns
     step_s, _ = run_length("forearm", "1")
@@ -86,7 +91,7 @@ def test_a_silent_node_is_named_by_the_lockstep_timeout(tmp_path):
     code, err, took = _finish(proc, timeout=40)
     assert code == 1
     assert "lock-step timeout" in err and "cns_controller (no /cns/command" in err
-    assert len(_partial_steps(out / "bag")) > 300
+    assert len(_partial_steps(out / "bag")) > _steps_of(0.3)
 
 
 def test_unknown_parameter_and_absurd_values_are_refused_before_anything_starts(tmp_path):
@@ -155,7 +160,7 @@ def test_ctrl_c_stops_the_graph_cleanly_and_keeps_the_bag(tmp_path):
     os.kill(proc.pid, signal.SIGINT)  # what Ctrl-C in the terminal sends to nmloop
     code, err, _took = _finish(proc, timeout=30)
     assert code == 130 and "interrupted" in err
-    assert len(_partial_steps(out / "bag")) > 300
+    assert len(_partial_steps(out / "bag")) > _steps_of(0.3)
     for pid in pids.values():
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
@@ -190,4 +195,4 @@ def test_killing_nmloop_itself_ends_every_node_and_the_bag_recovers(tmp_path):
     except Exception:  # the recorder died mid-write: what recovery is for
         recovered = recover(bag, None)
         stamps = read_joint_states(open_bag(recovered.output), topics.JOINT_STATES).stamps_ns
-    assert len(stamps) >= 300
+    assert len(stamps) >= _steps_of(0.3)

@@ -24,7 +24,9 @@ from conftest import assert_bag_equals_inprocess, nmloop
 
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
-SHORT = ("--case", "1", "--set", "arm_dynamics.duration=0.1")   # 100 steps at 1 ms
+# 100 steps at 1 ms (the forearm's default step is 5 ms; 1 ms keeps the easy pace's bound and
+# the impossible pace's many steps over its warning)
+SHORT = ("--case", "1", "--set", "arm_dynamics.duration=0.1", "--set", "arm_dynamics.step_size=0.001")
 EASY_PACE, EASY_WARN_LAG_S = 0.05, 3.0
 REPORT_KEYS = {"pace", "step_size_s", "steps", "warn_lag_s", "max_lag_s", "min_lag_s", "p99_lag_s",
                "mean_lag_s", "final_lag_s", "final_sim_behind_s", "steps_over_warn_lag",
