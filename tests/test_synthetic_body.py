@@ -4,12 +4,13 @@ MTUs over the macaque arm's joints, and runs a few in-process steps with finite 
 from __future__ import annotations
 
 import importlib.util
+import json
 
 import numpy as np
 import pytest
 
 from conftest import ROOT
-from muscle_model.path_surrogate import load_path_surrogate
+from muscle_model.path_surrogate import DATA_DIR as PATHS_DIR, PathSurrogate, load_path_surrogate
 from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
@@ -82,3 +83,33 @@ def test_the_synthetic_body_runs_a_few_steps_in_process(body_dir, tmp_path):
 def test_too_few_mtus_is_refused_naming_the_value(tmp_path):
     with pytest.raises(ValueError, match="--mtus 20"):
         make_synthetic_body.write_synthetic_body(tmp_path, 20)
+
+
+@pytest.mark.parametrize("model", ["macaque-arm", "limblab-monkey-arm"])
+def test_unperturbed_copies_carry_their_source_path_exactly(model):
+    """With ε_r = 0 every copy's l_MT and r equal its source's at any pose: the straight
+    segments and the wrapped paths (macaque-arm: ``kinematics.wraps``; limblab-monkey-arm:
+    ``kinematics.multi_wraps``) follow the copy, not the index the source had."""
+    data = json.loads((PATHS_DIR / f"{model}.json").read_text())
+    assert any(data["kinematics"].get(k) for k in ("wraps", "multi_wraps")), model
+    names = [m["name"] for m in data["muscles"]]
+    plan = [(f"{n}_{j}", n, 0.0) for n in names for j in (1, 2)]
+    source = PathSurrogate(data)
+    copies = PathSurrogate(make_synthetic_body._perturbed_paths(data, plan))
+    rng = np.random.default_rng(1)
+    q = source.range_min + (source.range_max - source.range_min) * rng.uniform(size=(5, len(
+        source.coordinates)))
+    l_src, r_src = source.lengths_and_moment_arms(q)
+    l_new, r_new = copies.lengths_and_moment_arms(q)
+    for k, (name, src, _) in enumerate(plan):
+        j = names.index(src)
+        np.testing.assert_allclose(l_new[:, k], l_src[:, j], rtol=1e-12, atol=0, err_msg=name)
+        np.testing.assert_allclose(r_new[:, k], r_src[:, j], rtol=1e-9, atol=1e-15,
+                                   err_msg=name)
+
+
+def test_an_unknown_kinematics_block_is_refused_naming_it():
+    data = json.loads((PATHS_DIR / "macaque-arm.json").read_text())
+    data["kinematics"]["tori"] = []
+    with pytest.raises(ValueError, match="tori"):
+        make_synthetic_body._perturbed_paths(data, [("anconeus_1", "anconeus", 0.0)])

@@ -20,11 +20,16 @@ none: ARCHITECTURE.md, "Bodies are data"):
   (≥ 0), with ε_F ~ U(±0.1), ε_l ~ U(±0.02), ε_α ~ U(±0.02 rad) from ``numpy.random
   .default_rng(seed)``: the copies of a muscle share its force capacity (the arm's total
   F_max stays within ≈ 10 % of the macaque's, so the motion stays alike) but are not identical.
-* ``synthetic-<N>.paths.json``: its path surrogate (``muscle_model.path_surrogate`` format 3):
-  each copy gets its source's pieces with the polynomial's non-constant coefficients scaled by
+* ``synthetic-<N>.paths.json``: its path surrogate (``muscle_model.path_surrogate``, the
+  source's format): each copy gets its source's pieces with the polynomial's non-constant
+  coefficients scaled by
   (1 + ε_r), ε_r ~ U(±0.03) — moment arms within ≈ 3 % of the source's (l_MT(q) = a_0 +
   (1 + ε_r) Σ_{t>0} a_t Π T(x) + straight segments) — and its own copies of the source's
-  joint-crossing straight segments (each segment belongs to one muscle). Same coordinates,
+  joint-crossing straight segments (each segment belongs to one muscle). A source whose whole
+  path is computed with its wrap objects (format 4: ``kinematics.wraps``, one WrapEllipsoid;
+  ``kinematics.multi_wraps``, several) gives each copy its own copy of that entry, pointing at
+  the copy: the wrapped path is exact geometry and is copied exactly, like the straight
+  segments, and (1 + ε_r) scales only the polynomial of the remainder. Same coordinates,
   ranges and model kinematics as macaque-arm.json.
 
 :func:`write_excitation_scenario` writes the scenario the benchmark runs on every Hill-MTU body
@@ -63,18 +68,45 @@ def copies_per_muscle(n_source: int, n_mtus: int) -> list[int]:
     return [base + (1 if i < extra else 0) for i in range(n_source)]
 
 
+#: the ``kinematics`` blocks of a path surrogate (``muscle_model.path_surrogate``): the bodies,
+#: and the per-muscle entries each copy needs its own copy of (segments by index from the
+#: muscle; wrapped paths by their ``"muscle"`` index)
+KINEMATICS_SHARED = ("bodies",)
+KINEMATICS_PER_MUSCLE = ("segments", "wraps", "multi_wraps")
+
+
 def _perturbed_paths(paths: dict, plan: list[tuple[str, str, float]]) -> dict:
-    """The surrogate of the copies: plan = (copy name, source name, ε_r) per copy."""
+    """The surrogate of the copies: plan = (copy name, source name, ε_r) per copy (module doc).
+
+    Raises ValueError naming the block if the source's ``kinematics`` has one this function
+    does not know how to copy (a new per-muscle block would otherwise be left pointing at the
+    wrong muscles)."""
+    unknown = set(paths["kinematics"]) - set(KINEMATICS_SHARED) - set(KINEMATICS_PER_MUSCLE)
+    if unknown:
+        raise ValueError(f"{paths.get('model')}: kinematics block(s) {sorted(unknown)} not known "
+                         "to tools/make_synthetic_body.py (copy them per muscle in "
+                         "_perturbed_paths)")
     source = {m["name"]: m for m in paths["muscles"]}
+    source_index = {m["name"]: i for i, m in enumerate(paths["muscles"])}
     old_segments = paths["kinematics"]["segments"]
+    wrapped = {key: {} for key in ("wraps", "multi_wraps")}   # source index → its entry
+    for key, by_muscle in wrapped.items():
+        for entry in paths["kinematics"].get(key, []):
+            by_muscle[entry["muscle"]] = entry
     out = copy.deepcopy({k: v for k, v in paths.items() if k != "muscles"})
     out["model"] = body_name(len(plan))
     out["source"] = {"generated_by": "tools/make_synthetic_body.py", "from": f"{SOURCE}.json",
                      "original_source": paths.get("source")}
     segments, muscles = [], []
-    limits = paths.get("fit", {}).get("length_limits_m", {})
+    new_wrapped: dict[str, list[dict]] = {key: [] for key in wrapped}
+    limits = (paths.get("fit") or {}).get("length_limits_m") or {}
     new_limits = {}
     for name, src_name, eps in plan:
+        for key, by_muscle in wrapped.items():
+            if source_index[src_name] in by_muscle:
+                entry = copy.deepcopy(by_muscle[source_index[src_name]])
+                entry["muscle"] = len(muscles)
+                new_wrapped[key].append(entry)
         m = copy.deepcopy(source[src_name])
         m["name"] = name
         indices = []
@@ -91,6 +123,9 @@ def _perturbed_paths(paths: dict, plan: list[tuple[str, str, float]]) -> dict:
         if src_name in limits:
             new_limits[name] = limits[src_name]
     out["kinematics"]["segments"] = segments
+    for key, entries in new_wrapped.items():
+        if key in paths["kinematics"]:
+            out["kinematics"][key] = entries
     if "fit" in out and limits:
         out["fit"]["length_limits_m"] = new_limits
     out["muscles"] = muscles
