@@ -70,16 +70,22 @@ def read_path_wraps(osim_path: str | Path) -> dict[str, list[dict]]:
     return out
 
 
+def _model_wraps(osim_path: str | Path, coordinates: list[str], read_objects):
+    """What both kinds of entry are built from: the moving bodies' base frames, the wrap
+    objects (``read_objects(osim_path)``), each path's wraps and the muscles by name."""
+    model = load_osim(osim_path)
+    _, base = moving_bodies(model, coordinates, osim_path)
+    return (base, read_objects(osim_path), read_path_wraps(osim_path),
+            {m.name: m for m in model.muscles})
+
+
 def wrap_kinematics(osim_path: str | Path, coordinates: list[str], muscles: list[str],
                     objects: tuple[str, ...] = DEFAULT_OBJECTS) -> list[dict]:
     """The ``wraps`` entries (module doc), one per muscle computed exactly: {"muscle" (index
     in ``muscles``), "object", "method", "body" (moving body, −1 ground), "transform" (4×4,
     ellipsoid frame → that body's frame), "radii", "points": [[body, [x, y, z]], …]}."""
-    model = load_osim(osim_path)
-    _, base = moving_bodies(model, coordinates, osim_path)
-    ellipsoids = read_wrap_ellipsoids(osim_path)
-    path_wraps = read_path_wraps(osim_path)
-    by_name = {m.name: m for m in model.muscles}
+    base, ellipsoids, path_wraps, by_name = _model_wraps(osim_path, coordinates,
+                                                          read_wrap_ellipsoids)
     out = []
     def usable(w):
         e = ellipsoids.get(w["object"])
@@ -172,11 +178,7 @@ def multi_wrap_kinematics(osim_path: str | Path, coordinates: list[str], muscles
     "radius" and "length"}, …] in PathWrapSet order}. ValueError for a path this does not
     compute as OpenSim does (a conditional or moving path point, a wrap range, an ellipsoid
     quadrant other than all)."""
-    model = load_osim(osim_path)
-    _, base = moving_bodies(model, coordinates, osim_path)
-    objects = read_wrap_objects(osim_path)
-    path_wraps = read_path_wraps(osim_path)
-    by_name = {m.name: m for m in model.muscles}
+    base, objects, path_wraps, by_name = _model_wraps(osim_path, coordinates, read_wrap_objects)
     out = []
     for name in names:
         if name not in by_name:
