@@ -16,8 +16,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from . import topics
-from .joint_state import JointStateMessage, to_joint_state
-from .stamped_array import ArrayMessage, to_message
+from .joint_state import JointStateMessage
+from .stamped_array import ArrayMessage
 
 
 @dataclass(frozen=True)
@@ -37,14 +37,6 @@ class JointValues:
     position: Sequence[float] = ()
     velocity: Sequence[float] = ()
     effort: Sequence[float] = ()
-
-
-def to_output_message(output: Output, stamp_ns: int, value: Any,
-                      joint_names: Sequence[str]) -> Any:
-    """The ROS message of one output value (needs the message packages)."""
-    if output.type == topics.JOINT_STATE_TYPE:
-        return to_joint_state(stamp_ns, joint_names, value.position, value.velocity, value.effort)
-    return to_message(stamp_ns, output.entities, output.fields, np.atleast_2d(value))
 
 
 class OutputPublishers:
