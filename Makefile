@@ -86,8 +86,8 @@ bench-inprocess: setup
 bench-xstep: setup
 	source ros2_ws/install/setup.bash && \
 	  $(PY) benchmarks/exchange_step.py --out benchmarks/results/exchange-step-$$(date +%Y%m%d).json
-	scripts/nmloop bench forearm --no-ring --duration 10 --out benchmarks/results/forearm-default-step-10s-$$(date +%Y%m%d).json > /dev/null
-	for s in torso-3d torso-lyapunov; do scripts/nmloop bench $$s --no-ring --duration 10 \
+	scripts/nmloop bench forearm --no-ring --no-floor --duration 10 --out benchmarks/results/forearm-default-step-10s-$$(date +%Y%m%d).json > /dev/null
+	for s in torso-3d torso-lyapunov; do scripts/nmloop bench $$s --no-ring --no-floor --duration 10 \
 	  --out benchmarks/results/$$s-default-step-10s-$$(date +%Y%m%d).json > /dev/null || exit 1; done
 
 # limblab's path surrogate with the biceps over all three wrap objects (path_multiwrap)

@@ -15,6 +15,7 @@ Wall-clock figures; they depend on the machine and its load (run it on a quiet m
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
@@ -59,9 +60,13 @@ def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | No
     progress = PlantProgress(domain_id)
     try:
         GraphRun(s, out, domain_id=domain_id, record=record).run()
+    except BaseException:
+        with contextlib.suppress(RuntimeError):   # the graph's own error is the one to see
+            progress.close()
+        raise
     finally:
-        steps, wall = progress.close()[:2]
         shutil.rmtree(out, ignore_errors=True)
+    steps, wall = progress.close()[:2]
     return {"steps": steps, "wall_s": wall, "steps_per_s": steps / wall,
             "real_time_factor": steps * s.step_size / wall}
 
