@@ -55,7 +55,7 @@ def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | No
     ``floor``, of the scenario's floor graph (:func:`.floor_graph.floor_scenario`)."""
     s = load_scenario(scenario, case, [*overrides, f"{PLANT}.duration={duration}"])
     if floor:
-        s = floor_scenario(s)
+        s = floor_scenario(s, progress_listener=True)
     out = Path(tempfile.mkdtemp(prefix="nmloop-bench-"))
     progress = PlantProgress(domain_id)
     try:

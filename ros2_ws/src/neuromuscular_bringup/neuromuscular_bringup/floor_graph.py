@@ -184,10 +184,14 @@ def floor_specs(s: Scenario) -> dict[str, dict]:
     return specs
 
 
-def floor_scenario(s: Scenario) -> Scenario:
+def floor_scenario(s: Scenario, progress_listener: bool = False) -> Scenario:
     """``s`` with every node replaced by a ``floor_node`` of the same name (module
-    docstring); the recorded topics, duration and step are those of ``s``."""
+    docstring); the recorded topics, duration and step are those of ``s``. With
+    ``progress_listener`` (the benchmark's) the plant does not start before /plant/progress
+    has a subscriber: a floor run can end within a second, before DDS discovery would let a
+    listener hear it."""
     specs = floor_specs(s)
+    specs[PLANT]["progress_listener"] = progress_listener
     nodes = [replace(spec, package=PACKAGE, executable=EXECUTABLE) for spec in s.nodes]
     params: dict[str, dict[str, Any]] = {n.node: {"floor": json.dumps(specs[n.node])}
                                          for n in s.nodes}
@@ -334,6 +338,7 @@ def make_floor_node(name: str) -> Any:
                 ("step_size", 0.001), ("duration", 2.0))}
             self.params = p
             self.last_step, self.progress_steps = spec["last_step"], spec["progress_steps"]
+            self.progress_listener = spec.get("progress_listener", False)
             self.outputs = spec["outputs"]
             participants = [Participant.parse(x) for x in p["lockstep_participants"] if x]
             self.barrier = LockstepBarrier(participants, 0, self.step_ns)
@@ -429,7 +434,9 @@ def make_floor_node(name: str) -> Any:
             if not self.started:
                 ready = (self.pubs[topics.JOINT_STATES].get_subscription_count()
                          >= self.params["expected_subscribers"]
-                         and all(self.count_publishers(t) > 0 for t in self.barrier.topics))
+                         and all(self.count_publishers(t) > 0 for t in self.barrier.topics)
+                         and (not self.progress_listener
+                              or self.progress_pub.get_subscription_count() > 0))
                 if ready:
                     self.started = True
                     self.first_wall = self.last_wall = time.monotonic()
