@@ -320,19 +320,22 @@ class PlantNode(Node):
             return
         if self.done or self.params["mode"] == "free_running" or self._held:
             return      # (held: the plant itself is waiting for the step's wall time)
+        final = self.step == self.last_step
+        blocking = self.barrier.lagging(self.step, final=final)
         unanswered = [p for p in self.barrier.participants if self.barrier.latest_step(p.topic) < 0]
-        if unanswered:
+        if unanswered and all(self.barrier.latest_step(p.topic) < 0 for p in blocking):
             # Start-up: a participant that has not answered any step yet may still be
             # importing or matching its subscriptions on a busy machine; it gets the
-            # start-up budget, counted from the plant's start, not the lock-step timeout.
+            # start-up budget, counted from the plant's start, not the lock-step timeout —
+            # unless a participant that has answered is what holds this step back (a lagged
+            # sink such as the recorder not heard from yet must not hide a hung CNS).
             if now - self._start_wall > self.params["startup_timeout"]:
                 names = ", ".join(f"{p.node} (no {p.topic} yet)" for p in unanswered)
                 self.error = (f"graph did not answer its first step within "
                               f"{self.params['startup_timeout']} s of start-up: {names}")
             return
         if now - self._last_progress_wall > self.params["lockstep_timeout"]:
-            final = self.step == self.last_step
-            silent = self.barrier.lagging(self.step, final=final)
+            silent = blocking
             names = ", ".join(f"{p.node} (no {p.topic} for step {self.step - (0 if final else p.max_lag_steps)}, "
                               f"last {self.barrier.latest_step(p.topic)})" for p in silent)
             self.error = (f"lock-step timeout at t = {self.step * self.dt_ns * 1e-9:.3f} s: "
