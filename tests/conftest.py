@@ -125,3 +125,19 @@ def runs(tmp_path_factory) -> RunCache:
 
 
 sys.path.insert(0, str(ROOT / "tests"))
+
+
+def assert_spinal_maps_are_p3_5(bag, body_name: str) -> None:
+    """/spinal/activity of ``bag`` is P 3.5 recomputed offline from its /afferents/rates with
+    the body's segment map (rtol 1e-12: the same arithmetic; same stamps)."""
+    from afferent_mapper.segments import MAPPER_PARAMETERS, segment_map_for
+    from neuromuscular_bringup.bag_io import read_arrays
+    from neuromuscular_common.body import load_body
+
+    rates = read_arrays(bag, topics.AFFERENT_RATES)
+    maps = read_arrays(bag, topics.SPINAL_ACTIVITY)
+    smap = segment_map_for(load_body(body_name), MAPPER_PARAMETERS["segments"].default)
+    assert maps.entities == tuple(smap.segments)
+    np.testing.assert_array_equal(maps.stamps_ns, rates.stamps_ns)
+    offline = np.array([smap.activity_table(r) for r in rates.values])
+    np.testing.assert_allclose(maps.values, offline, rtol=1e-12, atol=1e-12)

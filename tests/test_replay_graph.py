@@ -18,14 +18,13 @@ import functools
 import numpy as np
 import pytest
 
-from afferent_mapper.segments import MAPPER_PARAMETERS, segment_map_for
 from neuromuscular_bringup.bag_io import open_bag, read_arrays, read_joint_states
 from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
-from neuromuscular_common.body import load_body
 
-from conftest import ROOT, assert_bag_equals_inprocess, nmloop, rms, tracking_error_deg
+from conftest import (ROOT, assert_bag_equals_inprocess, assert_spinal_maps_are_p3_5, nmloop, rms,
+                      tracking_error_deg)
 
 pytestmark = pytest.mark.graph
 
@@ -77,13 +76,7 @@ def test_activations_stay_in_bounds_and_rates_are_not_negative(replay):
 
 
 def test_spinal_maps_are_p3_5_of_the_recorded_afferents(replay):
-    rates = read_arrays(replay, topics.AFFERENT_RATES)
-    maps = read_arrays(replay, topics.SPINAL_ACTIVITY)
-    smap = segment_map_for(load_body("arm26"), MAPPER_PARAMETERS["segments"].default)
-    assert maps.entities == tuple(smap.segments)
-    np.testing.assert_array_equal(maps.stamps_ns, rates.stamps_ns)
-    offline = np.array([smap.activity_table(r) for r in rates.values])
-    np.testing.assert_allclose(maps.values, offline, rtol=1e-12, atol=1e-12)
+    assert_spinal_maps_are_p3_5(replay, "arm26")
 
 
 @functools.lru_cache(maxsize=None)

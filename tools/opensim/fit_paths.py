@@ -58,6 +58,7 @@ TARGETS = np.array([0.5e-3, 2e-3, 1e-3, 3e-3])
 SELECT = 0.3 * TARGETS
 MAX_DEGREE = 12
 WRAP_FAILURE = 0.1   # m: a jump of l_MT this large is a wrapping failure, not a split
+POINT_SWITCH_TOL = 1e-3  # rad: a split this close to a conditional point's bound is that switch
 OUTLIER = 10e-3      # m: samples this far from the first fit are wrapping failures
 MAX_TERMS = 1300
 # a wrapped path's remainder (OpenSim's polyline on the surface, µm; its computeMomentArm's
@@ -72,7 +73,17 @@ def errors(pred_l, pred_r, l, r) -> np.ndarray:
                      np.sqrt(np.mean(dr ** 2)), np.abs(dr).max()])
 
 
-def piece_conditions(meta: dict, muscle: str) -> list[list[dict]]:
+def is_failure(split: dict, failure_jump_m: float = WRAP_FAILURE) -> bool:
+    """A jump larger than ``failure_jump_m`` is a wrapping failure, not a split: WRAP_FAILURE,
+    or with --max-length-ratio r the smaller of it and (r − 1) × the muscle's median training
+    l_MT (a jump that takes the path past the length limit leaves no sample on its long side;
+    the anconeus of the subject-scaled macaque arm: 51 mm on 48 mm, its ulna point inside
+    the humerus' ELBOW_ANC cylinder below elbow 0.736 rad)."""
+    return split["kind"] == "jump" and split["size_m"] > failure_jump_m
+
+
+def piece_conditions(meta: dict, muscle: str,
+                     failure_jump_m: float = WRAP_FAILURE) -> list[list[dict]]:
     """The pieces of a muscle as lists of conditions: the product of its conditional path
     points (active / inactive) and of the intervals between its splits on each coordinate."""
     factors: list[list[dict]] = []
@@ -80,9 +91,14 @@ def piece_conditions(meta: dict, muscle: str) -> list[list[dict]]:
         factors.append([{"coordinate": c["coordinate"], "range": c["range"], "active": a}
                         for a in (True, False)])
     by_coord: dict[str, list[float]] = {}
+    bounds_of_points = [(c["coordinate"], b) for c in meta["conditional_points"].get(muscle, [])
+                        for b in c["range"]]
     for s in meta.get("splits", {}).get(muscle, []):
-        if s["kind"] == "jump" and s["size_m"] > WRAP_FAILURE:
+        if is_failure(s, failure_jump_m):
             continue
+        if any(c == s["coordinate"] and abs(b - s["at"]) < POINT_SWITCH_TOL
+               for c, b in bounds_of_points):
+            continue   # the conditional point's own switch, found by the scan: a bound already
         by_coord.setdefault(s["coordinate"], []).append(s["at"])
     for coord, at in by_coord.items():
         bounds = [None] + sorted(at) + [None]
@@ -108,13 +124,14 @@ def condition_mask(poses: np.ndarray, coords: list[str], conds: list[dict]) -> n
     return mask
 
 
-def wrap_failures(meta: dict, muscle: str, m: int, data) -> np.ndarray:
-    """Samples on the longer side of a jump larger than WRAP_FAILURE (the scan found it on
+def wrap_failures(meta: dict, muscle: str, m: int, data,
+                  failure_jump_m: float = WRAP_FAILURE) -> np.ndarray:
+    """Samples on the longer side of a jump that :func:`is_failure` (the scan found it on
     every line at one value of one coordinate): OpenSim's path wraps the wrong way there."""
     bad = np.zeros(len(data["poses"]), bool)
     coords = meta["coordinates"]
     for s in meta.get("splits", {}).get(muscle, []):
-        if s["kind"] == "jump" and s["size_m"] > WRAP_FAILURE:
+        if is_failure(s, failure_jump_m):
             below = data["poses"][:, coords.index(s["coordinate"])] <= s["at"]
             l = data["lengths"][:, m]
             bad |= below if np.median(l[below]) > np.median(l[~below]) else ~below
@@ -230,14 +247,16 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
                                 "pieces": kept[muscle]}
                                | ({"segments": segments_of[m]} if segments else {}))
             continue
-        pieces_spec = piece_conditions(meta, muscle)
+        failure_jump = WRAP_FAILURE if max_length_ratio is None else min(
+            WRAP_FAILURE, (max_length_ratio - 1.0) * float(np.median(train["lengths"][:, m])))
+        pieces_spec = piece_conditions(meta, muscle, failure_jump)
         pieces = []
         for conds in pieces_spec:
             def select(data):
                 return condition_mask(data["poses"], coords, conds)
 
-            failed_t = wrap_failures(meta, muscle, m, train)
-            failed_v = wrap_failures(meta, muscle, m, val)
+            failed_t = wrap_failures(meta, muscle, m, train, failure_jump)
+            failed_v = wrap_failures(meta, muscle, m, val, failure_jump)
             if max_length_ratio is not None:
                 limit = max_length_ratio * np.median(train["lengths"][:, m])
                 failed_t = failed_t | (train["lengths"][:, m] > limit)
@@ -304,7 +323,9 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
                 "arm_weight": ARM_WEIGHT, "select_m": SELECT.tolist(),
                 "max_degree": MAX_DEGREE, "max_terms": MAX_TERMS,
                 "max_degree_wrapped": MAX_DEGREE_WRAPPED,
-                "wrap_failure_jump_m": WRAP_FAILURE, "outlier_m": OUTLIER,
+                "wrap_failure_jump_m": WRAP_FAILURE,
+                "wrap_failure_rule": "a jump > min(wrap_failure_jump_m, (max_length_ratio - 1) "
+                                     "x median training l_MT) (is_failure)", "outlier_m": OUTLIER,
                 "max_length_ratio": max_length_ratio,
                 "wrap_objects": list(wrap_objects) if segments else [],
                 "wrapped_paths": list(wrapped) if segments else [],

@@ -42,11 +42,16 @@ MODELS = {
     "opensim-arm26": Path("/work/shared/models/opensim-arm26/arm26.osim"),
     # the seed's scaled arm (neuromuscular_bringup.macaque_arm), over its P Table A.1 ranges
     "macaque-arm": REPO / "models" / "macaque-arm" / "macaque-arm.osim",
+    # macaque-arm scaled to the pyomeca subject (nmloop scale; its surrogate is scaled, not
+    # fitted: only the held-out set is used, by test_subject_paths.py)
+    "macaque-arm-pyomeca": REPO / "ros2_ws" / "src" / "neuromuscular_common"
+    / "neuromuscular_common" / "bodies" / "macaque-arm-pyomeca.osim",
 }
 SIZES = {  # (train, validation, heldout) poses
     "limblab-monkey-arm": (5000, 1000, 800),
     "opensim-arm26": (4000, 1000, 500),
     "macaque-arm": (5000, 1000, 800),
+    "macaque-arm-pyomeca": (5000, 1000, 800),
 }
 SEEDS = {"train": 1, "validation": 2, "heldout": 3}
 OUT = REPO / "tools" / "opensim" / "out"

@@ -34,7 +34,9 @@ from muscle_model.path_surrogate import (DATA_DIR, PathSurrogate, available_mode
                                          total_degree_exponents)
 
 HELDOUT = Path(__file__).resolve().parent / "data" / "paths"
-MODELS = ("limblab-monkey-arm", "opensim-arm26", "macaque-arm")
+# macaque-arm-pyomeca: macaque-arm scaled to the human subject of data/vicon-pyomeca (nmloop
+# scale, docs/subjects.md), fitted on its own OpenSim samples like the others
+MODELS = ("limblab-monkey-arm", "opensim-arm26", "macaque-arm", "macaque-arm-pyomeca")
 # (length RMS, length max, moment-arm RMS, moment-arm max), m
 TARGET = (0.5e-3, 2e-3, 1e-3, 3e-3)
 S_BOUND = 10.0  # m, bound on Σ_t |a_t| of every piece (test_moment_arms_are_minus_...)
@@ -50,7 +52,15 @@ _ELBOW_AND_SHOULDER = _SHOULDER + " (4-5 spanning coordinates, degree capped at 
 # (limblab bicep_lh, bicep_sh were here, 3.3 / 3.4 mm moment-arm max, until their paths over
 # ELBOW_EXTENSOR, BICEPS_SUP and SHOULDER_HUMERUS were computed with all three objects,
 # muscle_model.path_multiwrap: now 0.089 0.241 0.097 1.013 and 0.072 0.357 0.082 1.039 mm)
-EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {}
+_SUBJECT = ("the subject-scaled arm is 2.94× the macaque's at the shoulder: the same wrapping "
+            "switches (" + _SHOULDER.split(" (")[0] + ") give moment-arm jumps 2.94× as large; "
+            "achieved ≤ the targets × 2.94")
+EXCEPTIONS: dict[tuple[str, str], tuple[tuple[float, float, float, float], str]] = {
+    # achieved 0.243 1.424 0.431 3.761, 0.183 1.019 0.287 3.084, 0.168 1.245 0.328 7.151 mm
+    ("macaque-arm-pyomeca", "bicep_lh"): ((0.5e-3, 2e-3, 1e-3, 4.2e-3), _SUBJECT),
+    ("macaque-arm-pyomeca", "bicep_sh"): ((0.5e-3, 2e-3, 1e-3, 3.4e-3), _SUBJECT),
+    ("macaque-arm-pyomeca", "lat_dorsi_inf"): ((0.5e-3, 2e-3, 1e-3, 7.9e-3), _SUBJECT),
+}
 # Held-out poses where OpenSim's computeMomentArm is not the central difference of its own
 # getLength (> 1 mm): wrap-surface solutions whose force direction is not the length's
 # gradient (tricep_sho, tricep_lat above elbow 2.02 rad; flex_digit_profundus, palmaris_longus,
@@ -79,6 +89,21 @@ INCONSISTENT = {
     ("macaque-arm", "tricep_lat"): 262,
     ("macaque-arm", "tricep_lon"): 202,
     ("macaque-arm", "tricep_sho"): 183,
+    ("macaque-arm-pyomeca", "bicep_lh"): 22,
+    ("macaque-arm-pyomeca", "bicep_sh"): 24,
+    ("macaque-arm-pyomeca", "deltoid_ant"): 7,
+    ("macaque-arm-pyomeca", "deltoid_med"): 28,
+    ("macaque-arm-pyomeca", "ext_carpi_ulnaris"): 1,
+    ("macaque-arm-pyomeca", "flex_carpi_radialis"): 1,
+    ("macaque-arm-pyomeca", "flex_carpi_ulnaris"): 9,
+    ("macaque-arm-pyomeca", "flex_digit_profundus"): 168,
+    ("macaque-arm-pyomeca", "flex_digit_superficialis"): 13,
+    ("macaque-arm-pyomeca", "palmaris_longus"): 231,
+    ("macaque-arm-pyomeca", "supraspinatus"): 38,
+    ("macaque-arm-pyomeca", "teres_minor"): 15,
+    ("macaque-arm-pyomeca", "tricep_lat"): 323,
+    ("macaque-arm-pyomeca", "tricep_lon"): 402,
+    ("macaque-arm-pyomeca", "tricep_sho"): 179,
     ("opensim-arm26", "TRIlong"): 147,
     ("opensim-arm26", "BIClong"): 5}
 # Length (RMS, max) bounds on *all* held-out poses, where above the targets (m), comment
@@ -86,12 +111,30 @@ INCONSISTENT = {
 # OpenSim's l_MT is 0.7-1.16 m: TRICEP_LAT_WRAP_FAILURE).
 LENGTH_ALL_POSES = {
     ("limblab-monkey-arm", "lat_dorsi_inf"): (0.0005, 0.0121),  # 0.387 10.943 mm (one pose; 0.049 max on the self-consistent ones)
+    # the subject-scaled arm (2.94× the macaque's at the shoulder, 1.8-2.8× distally)
+    ("macaque-arm-pyomeca", "bicep_lh"): (0.0005, 0.0044),         # 0.328 3.959 mm
+    ("macaque-arm-pyomeca", "bicep_sh"): (0.0005, 0.0045),         # 0.266 4.089 mm
+    ("macaque-arm-pyomeca", "palmaris_longus"): (0.0006, 0.0033),  # 0.524 2.984 mm
+    ("macaque-arm-pyomeca", "tricep_lon"): (0.0006, 0.0024),       # 0.489 2.149 mm
 }
 # elbow_flexion (rad) below which OpenSim wraps tricep_lat the wrong way (path_samples scan);
 # macaque-arm is the limblab arm scaled (models/macaque-arm), the failure moves with the scale
-WRAP_FAILURES = {("macaque-arm", "tricep_lat"): 83, ("macaque-arm", "tricep_lon"): 10}
+# (the subject-scaled arm: anconeus too, its ulna point inside the humerus' ELBOW_ANC cylinder
+# below elbow 0.736 rad, l_MT 0.099-… m against 0.048 m)
+WRAP_FAILURES = {("macaque-arm", "tricep_lat"): 83, ("macaque-arm", "tricep_lon"): 10,
+                 ("macaque-arm-pyomeca", "anconeus"): 148,
+                 ("macaque-arm-pyomeca", "tricep_lat"): 145,
+                 ("macaque-arm-pyomeca", "tricep_lon"): 56}
+# OpenSim's computeMomentArm on coordinates that do not move the path, nonzero at
+# self-consistent poses (test_non_spanning_moment_arms_are_zero), and the bound on all poses (m)
+NONZERO_NON_SPANNING = {("macaque-arm-pyomeca", "tricep_lat"): "ELBOW_ULNA torus",
+                        ("macaque-arm-pyomeca", "tricep_sho"): "ELBOW_ULNA torus"}
+NON_SPANNING_MAX = {"macaque-arm-pyomeca": 2.9e-3}
+# the surrogate's l_MT where OpenSim fails stays below this (m): on the physical branch
+PHYSICAL_MAX_LENGTH = {"macaque-arm": 0.16, "macaque-arm-pyomeca": 0.43}
 TRICEP_LAT_WRAP_FAILURE = {"limblab-monkey-arm": 0.4706087506517873,
-                           "macaque-arm": 0.5657714229371946}
+                           "macaque-arm": 0.5657714229371946,
+                           "macaque-arm-pyomeca": 0.7279232905906654}
 
 
 def _heldout(model):
@@ -171,14 +214,15 @@ def test_wrapping_failures_are_the_documented_ones(fitted):
     """Held-out poses left out as OpenSim wrapping failures (l_MT > max_length_ratio × median):
     macaque-arm's tricep_lat below elbow_flexion 0.5658 (the limblab failure, scaled) and
     tricep_lon at poses of the seed's wider shoulder adduction (l_MT 0.2-1.3 m against
-    0.07-0.15 m); the surrogate there stays on the physical branch (≤ 0.16 m)."""
+    0.07-0.15 m); the surrogate there stays on the physical branch (≤ 0.16 m; the
+    subject-scaled arm: ≤ 0.43 m, against OpenSim's 0.57-… m there and its median 0.36 m)."""
     model, surrogate, data, lengths, _ = fitted
     counts = {(model, n): int(data["failed"][:, m].sum()) for m, n in enumerate(surrogate.muscles)
               if data["failed"][:, m].any()}
     assert counts == {k: v for k, v in WRAP_FAILURES.items() if k[0] == model}
     for (_, name) in counts:
         m = surrogate.muscles.index(name)
-        assert np.all(lengths[data["failed"][:, m], m] < 0.16)
+        assert np.all(lengths[data["failed"][:, m], m] < PHYSICAL_MAX_LENGTH[model])
 
 
 def test_opensim_inconsistent_poses_are_the_documented_ones(fitted):
@@ -206,7 +250,8 @@ def test_lengths_on_all_heldout_poses(fitted):
 
 
 @pytest.mark.parametrize("model, physical", [("limblab-monkey-arm", (0.110, 0.120)),
-                                             ("macaque-arm", (0.092, 0.100))])
+                                             ("macaque-arm", (0.092, 0.100)),
+                                             ("macaque-arm-pyomeca", (0.285, 0.300))])
 def test_tricep_lat_wrapping_failure_is_not_reproduced(model, physical):
     """Below elbow_flexion 0.4706 rad (limblab; 0.5658 scaled) OpenSim 4.6 wraps tricep_lat
     the wrong way round its cylinder (l_MT 0.6-1.16 m against 0.117 m, 0.097 m scaled, just
@@ -227,15 +272,24 @@ def test_non_spanning_moment_arms_are_zero(fitted):
     rounding) where it is self-consistent, and the surrogate's is exactly 0 (no term has that
     coordinate). Where not (monkey tricep_lat and tricep_sho above elbow_flexion 2.02 rad,
     whose paths lie on humerus and ulna only) OpenSim's computeMomentArm gives up to 0.3 mm
-    on the shoulder coordinates."""
+    on the shoulder coordinates. On the subject-scaled arm, OpenSim gives those two muscles
+    shoulder moment arms of up to 2.9 mm above elbow_flexion 1.566 rad (where they wrap the
+    ulna's ELBOW_ULNA torus) at poses where its spanning moment arms are self-consistent:
+    NONZERO_NON_SPANNING, bounded but not zero."""
     model, surrogate, data, _, arms = fitted
     mask = np.zeros((len(surrogate.muscles), len(surrogate.coordinates)), bool)
     for m, p in enumerate(surrogate.paths):
         mask[m, [surrogate.coordinates.index(c) for c in p.coordinates]] = True
     off = np.abs(data["moment_arms"]) * ~mask[None]            # (poses, muscles, coords)
-    consistent = data["consistent"][:, :, None]
+    consistent = data["consistent"][:, :, None].copy()
+    for (mdl, name), _ in NONZERO_NON_SPANNING.items():
+        if mdl == model:
+            consistent[:, surrogate.muscles.index(name)] = False
     assert np.max(off * consistent) < 1e-12
-    assert np.max(off) < 0.35e-3
+    assert np.max(off) < NON_SPANNING_MAX.get(model, 0.35e-3)
+    for (mdl, name) in NONZERO_NON_SPANNING:
+        if mdl == model:
+            assert np.max(off[:, surrogate.muscles.index(name)]) > 1e-12   # still needed
     assert np.all(arms[:, ~mask] == 0.0)
 
 

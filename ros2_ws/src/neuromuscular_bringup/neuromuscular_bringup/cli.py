@@ -103,7 +103,8 @@ def cmd_run(args: argparse.Namespace, markers_bag: Path | None = None) -> int:
     from .scenarios import PLANT
 
     pace = [f"{PLANT}.pace={args.pace!r}"] if getattr(args, "pace", None) else []
-    scenario = load_scenario(args.scenario, args.case, [*(args.set or []), *pace], markers_bag)
+    scenario = load_scenario(args.scenario, args.case, [*(args.set or []), *pace], markers_bag,
+                             args.body)
     resolved_parameters(scenario)  # every parameter checked before any process starts
     if scenario.input_bag is not None:
         print(f"nmloop: replaying the marker bag {scenario.input_bag} "
@@ -435,6 +436,38 @@ def cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_scale(args: argparse.Namespace) -> int:
+    from .replay import ReplayError, load_marker_bag
+    from .subject import SubjectError, scale_body_to_subject
+
+    try:
+        markers = load_marker_bag(args.markers_bag).markers
+    except ReplayError as exc:
+        raise SubjectError(str(exc)) from None
+    experimental = {n: markers.values[:, i, :] for i, n in enumerate(markers.entities)}
+    # SubjectError is BadInput: main() prints it and exits 2
+    scaled = scale_body_to_subject(args.body, args.settings, experimental, markers.times_s,
+                                   args.name, args.out, source=str(args.markers_bag),
+                                   mass=args.mass, fmax_rule=args.fmax_rule,
+                                   manual=not args.no_manual, paths=args.paths)
+    s = scaled.summary
+    print(f"nmloop: {s['body']} scaled to the subject of {s['source']} ({s['frames']} frames): "
+          + ", ".join(f"{k} {v:.4g}" for k, v in s["measurement_factors"].items()))
+    r = s["path_length_ratio_at_default_pose"].values()
+    print(f"nmloop: path-length ratios {min(r):.3g}-{max(r):.3g}; F_max rule {s['fmax_rule']}; "
+          f"paths {s['paths']}")
+    if s["approximate_paths"]:
+        print(f"nmloop: warning: the scaled paths of {', '.join(s['approximate_paths'])} may "
+              "be approximate (wrap objects and path points on segments scaled differently); "
+              "for paths fitted on the scaled .osim see docs/subjects.md (--paths)")
+    beside = [p.name for p in (scaled.model_file, scaled.paths_file, scaled.summary_file)
+              if p.exists()]
+    print(f"nmloop: body {args.name} written to {scaled.body_file} (beside it: "
+          f"{', '.join(beside)}); use it with NMLOOP_BODY_PATH={Path(args.out).resolve()} "
+          f"and --body {args.name}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="nmloop", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -474,6 +507,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "real-time ROS nodes; same data as unpaced; reports the lag (max, "
                             "p99) and warns when the graph cannot keep up (pace.json, "
                             "summary.json 'pace')")
+        p.add_argument("--body", default=None,
+                       help="run the scenario on this body instead (name or file), e.g. one "
+                            "scaled to a subject by nmloop scale")
         p.add_argument("--no-report", action="store_true", help="skip the PNG figures")
         p.add_argument("--quiet", action="store_true", help="no progress lines")
 
@@ -590,6 +626,28 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--gaps", type=int, default=None,
                      help="number of gaps (default: the task's capture/gaps)")
     gen.set_defaults(func=cmd_generate)
+
+    scale = command("scale", help="a body scaled to a subject from a marker bag (OpenSim's "
+                    "Scale tool: marker-pair factors → segments, attachments, wraps, masses, "
+                    "paths, l_opt, l_s, F_max), written as a body directory")
+    scale.add_argument("markers_bag", help="the subject's marker bag (nmloop import)")
+    scale.add_argument("--body", required=True, help="the body to scale (nmloop list): an "
+                       "osim_skeleton body with hill_mtu muscles")
+    scale.add_argument("--settings", required=True, help="ScaleTool settings .xml (marker "
+                       "pairs, bodies, mass, time_range), e.g. data/vicon-pyomeca/scaleSettings.xml")
+    scale.add_argument("--name", required=True, help="the scaled body's name")
+    scale.add_argument("--out", required=True, help="directory for NAME.yaml, NAME.osim, "
+                       "NAME.paths.json, NAME.scale.json (none may exist)")
+    scale.add_argument("--mass", type=float, default=None,
+                       help="subject mass, kg (default: the settings' mass; ≤ 0 keeps densities)")
+    scale.add_argument("--fmax-rule", choices=("geometric", "none"), default="geometric",
+                       help="F_max × r² (geometric similarity, default) or kept (OpenSim)")
+    scale.add_argument("--no-manual", action="store_true",
+                       help="skip the settings' manual ScaleSet")
+    scale.add_argument("--paths", default=None,
+                       help="a path surrogate fitted on the scaled .osim (packaged name or "
+                            "JSON file, tools/opensim) instead of the body's scaled one")
+    scale.set_defaults(func=cmd_scale)
     return parser
 
 

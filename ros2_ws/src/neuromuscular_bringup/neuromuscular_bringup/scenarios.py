@@ -265,12 +265,14 @@ def _markers_bag(value: Any, path: Path) -> Path:
 
 
 def load_scenario(name: str, case: str | int | None = None, overrides: list[str] = (),
-                  markers_bag: Path | str | None = None) -> Scenario:
+                  markers_bag: Path | str | None = None, body: str | None = None) -> Scenario:
     """Assemble a scenario's nodes and merged parameters (no process is started).
 
     ``name``: a scenario name or file; ``case`` None: the scenario's default case;
     ``markers_bag``: for a replay scenario (role ``ik``), the marker bag to play instead of
-    its ``markers_bag`` (:mod:`.replay`).
+    its ``markers_bag`` (:mod:`.replay`); ``body``: a body (name, or file relative to the
+    working directory) instead of the scenario's, e.g. one scaled to a subject by
+    ``nmloop scale`` (same joints and muscles, other geometry and parameters).
     """
     path = find_scenario(name)
     data = _load_yaml(path) or {}
@@ -279,7 +281,8 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
     unknown = sorted(set(data) - _SCENARIO_KEYS)
     if unknown:
         raise ScenarioError(f"{path}: unknown key(s) {unknown}; a scenario has {sorted(_SCENARIO_KEYS)}")
-    body_ref = _body_reference(data.get("body"), path)
+    body_ref = (_body_reference(data.get("body"), path) if body is None
+                else _body_reference(body, Path.cwd() / "--body"))
     body = load_body(body_ref)
     roles = _roles(data, path)
     controller = str(data.get("controller") or body.default_controller)

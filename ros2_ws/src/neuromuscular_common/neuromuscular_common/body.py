@@ -9,6 +9,7 @@ One YAML file per body (``bodies/<name>.yaml`` of this package, or any path a us
     joints:                       # state order of the plant
       - {name: elbow, lower: -1.57, upper: 1.57}   # limits optional, rad
     plant: {kind: pendulum, parameters: {...}}     # arm_dynamics kind + its parameter defaults
+                                  # (a value "./file.ext": that file beside this one)
     muscles:                      # array order of every muscle-space topic; each name once
       kind: linear_hill           # muscle_model kind
       parameters: {...}           # that kind's parameter defaults
@@ -150,11 +151,23 @@ def _mapping(value: Any, path: Path, key: str) -> dict[str, Any]:
     return dict(value)
 
 
+def beside_body(value: Any, path: Path) -> Any:
+    """A model parameter naming a file beside the body file (``./<name>`` with a suffix, e.g.
+    ``./subject.osim``) as that file's absolute path; any other value unchanged.
+
+    This is how a body written into a directory of its own (``nmloop scale``) carries its
+    model and path-surrogate files: they are found wherever the directory is moved."""
+    if isinstance(value, str) and value.startswith("./") and Path(value).suffix:
+        return str((path.parent / value).resolve())
+    return value
+
+
 def _spec(value: Any, path: Path, key: str) -> ModelSpec:
     data = _mapping(value, path, key)
     if not isinstance(data.get("kind"), str) or not data["kind"]:
         raise BodyError(f"{path}: '{key}.kind' must name a model kind")
-    return ModelSpec(data["kind"], _mapping(data.get("parameters"), path, f"{key}.parameters"))
+    parameters = _mapping(data.get("parameters"), path, f"{key}.parameters")
+    return ModelSpec(data["kind"], {k: beside_body(v, path) for k, v in parameters.items()})
 
 
 def _names_unique(names: list[str], path: Path, what: str) -> None:

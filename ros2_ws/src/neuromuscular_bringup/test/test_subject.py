@@ -1,0 +1,183 @@
+"""nmloop scale (neuromuscular_bringup.subject, muscle_model.path_scaling): a body scaled to a
+subject from a marker bag, as OpenSim's Scale tool scales a model.
+
+- A uniform scale s of every body maps every path onto s × itself: the scaled surrogate's
+  l_MT(q) and r(q) are s × the unscaled ones (l to 1e-12 relative: the same arithmetic on
+  scaled numbers; r to 1e-10 of the largest moment arm: the wrapped paths' tangent points are
+  solved iteratively, measured 1.8e-15 m on 0.03 m).
+- The shipped body ``macaque-arm-pyomeca`` is what ``nmloop scale`` writes from
+  bags/mocap/pyomeca-arm and data/vicon-pyomeca/scaleSettings.xml with the paths fitted on its
+  .osim (``--paths macaque-arm-pyomeca``; numbers to 1e-12 relative: regenerated here and
+  compared field for field), and that fit is of this very .osim (its sha256).
+- Bad input names the file or the value: non-uniform or split factors, an existing output,
+  a settings file naming a marker the bag lacks.
+(How far the scaled surrogate is from OpenSim's lengths of the scaled model:
+test_subject_paths.py.)
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from arm_dynamics.osim import load_osim
+from arm_dynamics.skeleton import find_model_file
+from muscle_model.path_scaling import GROUND, scale_path_coefficients
+from muscle_model.path_surrogate import DATA_DIR, PathSurrogate
+from neuromuscular_bringup import subject
+from neuromuscular_bringup.replay import load_marker_bag
+from neuromuscular_common.body import BODIES_DIR, load_body
+
+REPO = Path(__file__).resolve().parents[4]
+BAG = REPO / "bags" / "mocap" / "pyomeca-arm"
+SETTINGS = REPO / "data" / "vicon-pyomeca" / "scaleSettings.xml"
+NAME = "macaque-arm-pyomeca"
+
+
+def _markers():
+    m = load_marker_bag(BAG).markers
+    return {n: m.values[:, i, :] for i, n in enumerate(m.entities)}, m.times_s
+
+
+def _poses(surrogate: PathSurrogate, n: int = 200) -> np.ndarray:
+    """Seeded uniform poses over the surrogate's coordinate ranges (rad)."""
+    rng = np.random.default_rng(11)
+    lo, hi = np.asarray(surrogate.range_min), np.asarray(surrogate.range_max)
+    return lo + rng.random((n, lo.size)) * (hi - lo)
+
+
+def test_a_uniform_scale_scales_every_length_and_moment_arm_by_itself():
+    data = json.loads((DATA_DIR / "macaque-arm.json").read_text())
+    s = 2.5
+    groups = {GROUND: s, **{b["name"]: s for b in data["kinematics"]["bodies"]}}
+    scaled = scale_path_coefficients(data, groups, {m["name"]: s for m in data["muscles"]},
+                                     "uniform")
+    before, after = PathSurrogate(data), PathSurrogate(scaled)
+    q = _poses(before)
+    l0, r0 = before.lengths_and_moment_arms(q)
+    l1, r1 = after.lengths_and_moment_arms(q)
+    np.testing.assert_allclose(l1, s * l0, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(r1, s * r0, rtol=0, atol=1e-10 * s * np.abs(r0).max())
+    assert data["kinematics"]["segments"][0] != scaled["kinematics"]["segments"][0]  # not aliased
+
+
+def test_the_shipped_subject_body_is_what_nmloop_scale_writes(tmp_path, monkeypatch):
+    markers, times = _markers()
+    monkeypatch.chdir(REPO)     # the command as docs/subjects.md gives it, from the repo root
+    out = subject.scale_body_to_subject("macaque-arm", "data/vicon-pyomeca/scaleSettings.xml",
+                                        markers, times, NAME, tmp_path,
+                                        source="bags/mocap/pyomeca-arm", paths=NAME)
+    assert not (tmp_path / f"{NAME}.paths.json").exists()   # the body names the packaged fit
+    for suffix in (".yaml", ".scale.json"):
+        fresh, shipped = tmp_path / f"{NAME}{suffix}", BODIES_DIR / f"{NAME}{suffix}"
+        load = json.loads if suffix.endswith("json") else yaml.safe_load
+        _assert_same(load(fresh.read_text()), load(shipped.read_text()), suffix)
+    assert (tmp_path / f"{NAME}.osim").read_text() == (BODIES_DIR / f"{NAME}.osim").read_text()
+    fit = json.loads((DATA_DIR / f"{NAME}.json").read_text())["source"]
+    assert fit["osim_sha256"] == hashlib.sha256((BODIES_DIR / f"{NAME}.osim").read_bytes()).hexdigest()
+    s = out.summary
+    assert s["paths"] == f"given: {NAME}" and s["approximate_paths"] == []
+    # every group's factor is its measurement's (the settings scale welded bodies together)
+    assert s["group_factors"]["ground"] == s["measurement_factors"]["humerus"]
+    assert s["group_factors"]["ulna1"] == s["measurement_factors"]["ulna"]
+    assert 1.5 < min(s["measurement_factors"].values()) < max(s["measurement_factors"].values()) < 3.5
+
+
+def _assert_same(a, b, where: str) -> None:
+    """Equal structure; numbers equal to 1e-12 relative (libm may differ in the last bit)."""
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for k in a:
+            _assert_same(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            _assert_same(x, y, f"{where}[{i}]")
+    elif isinstance(a, float) or isinstance(b, float):
+        assert a == pytest.approx(b, rel=1e-12, abs=1e-300), where
+    else:
+        assert a == b, where
+
+
+def test_the_subject_body_loads_with_its_files_beside_it():
+    body = load_body(NAME)
+    assert body.plant.parameters["model_file"] == str((BODIES_DIR / f"{NAME}.osim").resolve())
+    assert body.muscle_model.parameters["paths"] == NAME   # the packaged fit of its .osim
+    source = load_body("macaque-arm")
+    assert body.joint_names == source.joint_names and body.muscle_names == source.muscle_names
+    summary = json.loads((BODIES_DIR / f"{NAME}.scale.json").read_text())
+    for m, src in zip(body.muscles, source.muscles):
+        r = summary["path_length_ratio_at_default_pose"][m.name]
+        assert m.parameters["optimal_fibre_length"] == pytest.approx(
+            r * src.parameters["optimal_fibre_length"], rel=1e-12)
+        assert m.parameters["tendon_slack_length"] == pytest.approx(
+            r * src.parameters["tendon_slack_length"], rel=1e-12)
+        assert m.parameters["max_isometric_force"] == pytest.approx(      # geometric: × r²
+            r * r * src.parameters["max_isometric_force"], rel=1e-12)
+
+
+def test_the_path_length_ratio_is_that_of_the_surrogates_at_the_default_pose():
+    """l_opt and l_s follow OpenSim's Muscle::extendPostScale: × l_MT(scaled)/l_MT(unscaled)."""
+    summary = json.loads((BODIES_DIR / f"{NAME}.scale.json").read_text())
+    before = PathSurrogate.load("macaque-arm")
+    after = PathSurrogate.load(NAME)
+    model = load_osim(find_model_file("macaque-arm/macaque-arm.osim"))
+    default = {c.name: c.default_value for c in model.coordinates}
+    q0 = np.array([[default[c] for c in before.coordinates]])
+    ratio = after.lengths(q0)[0] / before.lengths(q0)[0]
+    for i, m in enumerate(before.muscles):
+        assert summary["path_length_ratio_at_default_pose"][m] == pytest.approx(ratio[i], rel=1e-12)
+
+
+def test_body_groups_fold_welds_into_the_moving_body():
+    model = load_osim(find_model_file("macaque-arm/macaque-arm.osim"))
+    groups = subject.body_groups(model)
+    assert groups == {"ground": "ground", "sternum": "ground", "clavicle": "ground",
+                      "scapula": "ground", "humerus": "humerus", "ulna1": "ulna1",
+                      "ulna": "ulna1", "radius_jcc": "radius_jcc", "radius": "radius_jcc",
+                      "radius1": "radius_jcc", "hand": "hand"}
+    kinematics = json.loads((DATA_DIR / "macaque-arm.json").read_text())["kinematics"]
+    assert set(groups.values()) == {GROUND, *(b["name"] for b in kinematics["bodies"])}
+
+
+def test_factors_the_surrogate_cannot_follow_are_refused_by_name():
+    groups = {"humerus": "humerus", "ulna1": "ulna1", "ulna": "ulna1"}
+    with pytest.raises(subject.SubjectError, match=r"s.xml: body 'humerus' is scaled by "
+                                                   r"\[2.0, 2.0, 1.0\]"):
+        subject.group_factors({"humerus": [2.0, 2.0, 1.0]}, groups, "s.xml")
+    with pytest.raises(subject.SubjectError, match=r"welded bodies \['ulna1', 'ulna'\].*'ulna'"):
+        subject.group_factors({"ulna1": [2.0] * 3, "ulna": [1.5] * 3}, groups, "s.xml")
+    assert subject.group_factors({"ulna1": [2.0] * 3, "ulna": [2.0] * 3}, groups, "s.xml") == \
+        {"humerus": 1.0, "ulna1": 2.0}
+
+
+def test_an_existing_output_is_refused_and_left_alone(tmp_path):
+    markers, times = _markers()
+    kept = tmp_path / f"{NAME}.paths.json"
+    kept.write_text("mine")
+    with pytest.raises(subject.SubjectError, match=f"{kept}.*never overwrites"):
+        subject.scale_body_to_subject("macaque-arm", SETTINGS, markers, times, NAME, tmp_path,
+                                      source="x")
+    assert kept.read_text() == "mine"
+    assert not (tmp_path / f"{NAME}.yaml").exists()
+
+
+def test_a_marker_the_bag_lacks_is_named_with_the_settings_file(tmp_path):
+    markers, times = _markers()
+    del markers["Marker_1"]
+    with pytest.raises(subject.SubjectError, match=r"scaleSettings.xml: Measurement 'hand': no "
+                                                   r"experimental marker 'Marker_1'"):
+        subject.scale_body_to_subject("macaque-arm", SETTINGS, markers, times, NAME, tmp_path,
+                                      source="x")
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_body_without_an_osim_skeleton_is_refused(tmp_path):
+    markers, times = _markers()
+    with pytest.raises(subject.SubjectError, match="forearm.*osim_skeleton body with hill_mtu"):
+        subject.scale_body_to_subject("forearm", SETTINGS, markers, times, NAME, tmp_path,
+                                      source="x")
