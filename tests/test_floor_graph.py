@@ -90,3 +90,14 @@ def test_floor_bag_has_the_real_graphs_message_pattern(runs, tmp_path, name):
         assert got[topic][0] == msgtype, topic
         assert got[topic][1] == stamps, f"{topic}: message count or stamps differ"
         assert got[topic][2] == shapes, f"{topic}: message sizes differ"
+
+
+@pytest.mark.graph
+def test_floor_plant_takes_the_real_plants_parameter_types(tmp_path):
+    """An integer duration (YAML ``1``), which the real plant takes as 1.0 s, runs the floor
+    too (the floor plant declares the real plant's parameters: it crashed on the int)."""
+    floor = floor_scenario(load_scenario("forearm", "1", ["arm_dynamics.duration=1"]))
+    GraphRun(floor, tmp_path / "floor", domain_id=next_domain_id()).run()
+    stamps = [t for t, _ in read_messages(open_bag(tmp_path / "floor" / "bag"), topics.JOINT_STATES)]
+    step = load_scenario("forearm", "1").parameters["arm_dynamics"]["step_size"]
+    assert len(stamps) == round(1 / step) + 1

@@ -332,10 +332,14 @@ def make_floor_node(name: str) -> Any:
 
         # -- the plant: the barrier -------------------------------------------------------
         def _init_plant(self, spec: dict) -> None:
-            p = {k: self.declare_parameter(k, v).value for k, v in (
-                ("lockstep_participants", [""]), ("expected_subscribers", 0),
-                ("lockstep_timeout", 10.0), ("startup_timeout", 30.0),
-                ("step_size", 0.001), ("duration", 2.0))}
+            from arm_dynamics.plants import PLANT_NODE_PARAMETERS
+            from neuromuscular_common.parameters import declare_all
+
+            # the real plant's declarations of the parameters the floor plant reads (types,
+            # int → float coercion, checks)
+            p = declare_all(self, {k: PLANT_NODE_PARAMETERS[k] for k in (
+                "lockstep_participants", "expected_subscribers", "lockstep_timeout",
+                "startup_timeout", "step_size", "duration")})
             self.params = p
             self.last_step, self.progress_steps = spec["last_step"], spec["progress_steps"]
             self.progress_listener = spec.get("progress_listener", False)
