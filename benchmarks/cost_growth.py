@@ -180,22 +180,19 @@ def path_call_cost(scenario: str, batches: int = 5, calls: int = 200) -> dict | 
     paths = load_path_surrogate(s.body.muscle_model.parameters["paths"])
     q = np.asarray(s.parameters[PLANT]["initial_position"], dtype=float)
 
-    def fastest() -> float:
+    def fastest(surrogate) -> float:
         best = np.inf
         for _ in range(batches):
             start = time.process_time()
             for _ in range(calls):
-                paths.lengths_and_moment_arms(q)
+                surrogate.lengths_and_moment_arms(q)
             best = min(best, (time.process_time() - start) / calls * 1e3)
         return round(best, 4)
 
-    segments = getattr(paths, "_segments", None)
     out = {"terms": int(len(paths.coefficients)), "muscles": len(paths.muscles),
-           "segments": int(segments.n_segments) if segments is not None else 0,
-           "cpu_ms_per_call": fastest()}
-    if segments is not None:      # the same surrogate without its segments (private switch)
-        paths._segments = None
-        out["cpu_ms_per_call_polynomial_only"] = fastest()
+           "segments": paths.n_straight_segments, "cpu_ms_per_call": fastest(paths)}
+    if paths.n_straight_segments:      # the same surrogate without its straight segments
+        out["cpu_ms_per_call_polynomial_only"] = fastest(paths.without_straight_segments())
     return out
 
 

@@ -48,6 +48,7 @@ once) and over any leading batch axes of q. Units: q in rad, l_MT and r in m (m/
 """
 from __future__ import annotations
 
+import copy
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -322,6 +323,19 @@ class PathSurrogate:
                 raise FileNotFoundError(f"no path surrogate {model_or_path!r}; packaged: "
                                         f"{', '.join(available_models())}")
         return cls(json.loads(path.read_text()))
+
+    @property
+    def n_straight_segments(self) -> int:
+        """Number of exact joint-crossing straight segments (format 3 and 4; 0 otherwise)."""
+        return 0 if self._segments is None else int(self._segments.n_segments)
+
+    def without_straight_segments(self) -> "PathSurrogate":
+        """A copy that leaves out the exact straight segments (their lengths and moment arms):
+        not a model of the paths, only for measuring what the segments cost
+        (``benchmarks/cost_growth.py``)."""
+        out = copy.copy(self)
+        out._segments = None
+        return out
 
     def degrees(self) -> dict[str, list[int]]:
         """Polynomial total degree of each muscle's pieces."""

@@ -424,3 +424,20 @@ def test_segment_kinematics_of_a_hinge():
     np.testing.assert_allclose(grad[:, 0, 0], np.cos(q[:, 0] / 2) * np.sign(q[:, 0]),
                                rtol=0, atol=1e-12)
     assert np.all(grad[:, 0, 1] == 0.0)
+
+
+def test_a_copy_without_straight_segments_leaves_the_surrogate_alone():
+    """``without_straight_segments`` (cost_growth.py's comparison) drops exactly the segments'
+    lengths, and the surrogate it was made from is unchanged."""
+    from muscle_model.path_kinematics import SegmentKinematics
+    surrogate = load_path_surrogate("macaque-arm")
+    data = json.loads((DATA_DIR / "macaque-arm.json").read_text())
+    q = _heldout("macaque-arm")["poses"][:20]
+    before = surrogate.lengths(q)
+    bare = surrogate.without_straight_segments()
+    assert surrogate.n_straight_segments == len(data["kinematics"]["segments"]) > 0
+    assert bare.n_straight_segments == 0
+    np.testing.assert_array_equal(surrogate.lengths(q), before)
+    seg, _ = SegmentKinematics(data["kinematics"], len(surrogate.coordinates)).lengths_and_gradients(q)
+    per_muscle = np.stack([seg[:, m.get("segments", [])].sum(axis=1) for m in data["muscles"]], axis=1)
+    np.testing.assert_allclose(before - bare.lengths(q), per_muscle, rtol=0, atol=1e-12)
