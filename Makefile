@@ -30,7 +30,7 @@ demo: setup
 	scripts/demo
 
 test: setup
-	$(PY) -m pytest -q $(PYTEST_ARGS)
+	$(PY) -m pytest -q --durations=25 $(PYTEST_ARGS)
 
 test-fast: setup
 	$(PY) -m pytest -q -m "not graph" $(PYTEST_ARGS)
