@@ -5,7 +5,8 @@
 Prints the load and run wall times, the per-step cost, q¹ − q⁰ RMS per joint (deg; q⁰ the IK
 frames interpolated onto the steps), reserve and muscle torque RMS per joint and their ratio,
 (also from step 1 on: step 0's start reserve excluded), and the activation range
-(benchmarks/README.md, "Replay of a marker bag").
+(benchmarks/README.md, "Replay of a marker bag"). :func:`acceptance_figures` is the same
+figures as numbers (benchmarks/replay_exchange_step.py, replay_stages.py).
 """
 from __future__ import annotations
 
@@ -14,13 +15,31 @@ import time
 
 import numpy as np
 
-from neuromuscular_bringup.inprocess import run_inprocess
+from neuromuscular_bringup.inprocess import InProcessRun, run_inprocess
 from neuromuscular_bringup.scenarios import PLANT, load_scenario
 from neuromuscular_common import topics
 
 
 def rms(x: np.ndarray) -> np.ndarray:
     return np.sqrt(np.mean(np.asarray(x) ** 2, axis=0))
+
+
+def acceptance_figures(r: InProcessRun, until_s: float | None = None) -> dict[str, np.ndarray]:
+    """Issue 8's CMC acceptance figures of a replay run, per joint (steps up to ``until_s``,
+    None: all): ``tracking_deg`` q¹ − q⁰ RMS (q⁰ the IK frames interpolated onto the steps),
+    ``reserve``/``muscle`` torque RMS (N m, every step from step 0; ``ratio`` their ratio,
+    ``ratio_from_step_1`` without step 0's start reserve), ``activation`` [min, max]."""
+    q1, q0 = r.joints(topics.JOINT_STATES), r.joints(topics.REFERENCE_JOINT_STATES)
+    n = len(q1.times_s) if until_s is None else int(np.searchsorted(q1.times_s, until_s + 1e-9))
+    q0s = np.column_stack([np.interp(q1.times_s[:n], q0.times_s, q0.position[:, j])
+                           for j in range(len(q0.names))])
+    res = r.joints(topics.CNS_RESERVE_TORQUES).effort[:n]
+    mus = r.joints(topics.MUSCLE_JOINT_TORQUES).effort[:n]
+    a = r.field(topics.MUSCLE_STATE, "activation")[:n]
+    return {"joints": np.array(q1.names), "tracking_deg": np.rad2deg(rms(q1.position[:n] - q0s)),
+            "reserve": rms(res), "muscle": rms(mus), "ratio": rms(res) / rms(mus),
+            "ratio_from_step_1": rms(res[1:]) / rms(mus[1:]),
+            "activation": np.array([a.min(), a.max()])}
 
 
 def main(name: str, duration: float | None = None, bag: str | None = None) -> None:
@@ -33,22 +52,18 @@ def main(name: str, duration: float | None = None, bag: str | None = None) -> No
     t0 = time.perf_counter()
     r = run_inprocess(s)
     run = time.perf_counter() - t0
-    q1, q0 = r.joints(topics.JOINT_STATES), r.joints(topics.REFERENCE_JOINT_STATES)
-    q0s = np.column_stack([np.interp(q1.times_s, q0.times_s, q0.position[:, j])
-                           for j in range(len(q0.names))])
-    res = r.joints(topics.CNS_RESERVE_TORQUES).effort
-    mus = r.joints(topics.MUSCLE_JOINT_TORQUES).effort
-    a = r.field(topics.MUSCLE_STATE, "activation")
-    print(f"{name}: load {load:.2f} s, run {run:.2f} s for {q1.times_s[-1]:.3f} s "
-          f"({1e3 * run / len(q1.times_s):.2f} ms per step)")
-    print("joints", q1.names)
-    print("q1 - q0 RMS (deg)", np.rad2deg(rms(q1.position - q0s)))
+    f = acceptance_figures(r)
+    times = r.joints(topics.JOINT_STATES).times_s
+    print(f"{name}: load {load:.2f} s, run {run:.2f} s for {times[-1]:.3f} s "
+          f"({1e3 * run / len(times):.2f} ms per step)")
+    print("joints", list(f["joints"]))
+    print("q1 - q0 RMS (deg)", f["tracking_deg"])
     g = {"float_kind": lambda v: f"{v:.2g}"}   # two significant digits: reserves reach 1e-6
-    print("reserve RMS (N m)", np.array2string(rms(res), formatter=g),
-          "\nmuscle RMS (N m) ", rms(mus))
-    print("reserve / muscle ", np.array2string(rms(res) / rms(mus), formatter=g))
-    print("  from step 1 on ", np.array2string(rms(res[1:]) / rms(mus[1:]), formatter=g))
-    print(f"activations in [{a.min():.4f}, {a.max():.4f}]")
+    print("reserve RMS (N m)", np.array2string(f["reserve"], formatter=g),
+          "\nmuscle RMS (N m) ", f["muscle"])
+    print("reserve / muscle ", np.array2string(f["ratio"], formatter=g))
+    print("  from step 1 on ", np.array2string(f["ratio_from_step_1"], formatter=g))
+    print(f"activations in [{f['activation'][0]:.4f}, {f['activation'][1]:.4f}]")
 
 
 if __name__ == "__main__":

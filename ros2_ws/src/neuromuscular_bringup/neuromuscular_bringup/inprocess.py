@@ -8,13 +8,15 @@ order the lock-step graph computes them within a step:
   → spinal map(k) → plant outputs(k) → plant step k → k+1
 
 (roles the scenario does not have are skipped), passing each stage the same stamped tables
-the nodes exchange. It records, per topic, exactly what the nodes publish, as the series a
+the nodes exchange. With ``timing``, :func:`run_inprocess` also adds up the wall time of each
+role's work (:data:`STAGES`) without changing a number. It records, per topic, exactly what the nodes publish, as the series a
 bag reader returns (:class:`~neuromuscular_bringup.bag_io.JointSeries`,
 :class:`~neuromuscular_bringup.bag_io.ArraySeries`), so a graph's bag can be compared with an
 in-process run topic by topic (the integration tests check it to the last bit).
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -124,6 +126,29 @@ class InProcessRun:
         return self.joints().position
 
 
+#: The stages :func:`run_inprocess` times: each role's model work, and ``recording`` (copying
+#: every message into the recorded series, what the graph's publishers and recorder do).
+STAGES = ("ik", "cns", "muscles", "sensors", "mapper", "plant", "recording")
+
+
+class _StageClock:
+    """Adds the wall time since its previous call to the stage named (``timing[stage]``, s);
+    with ``timing`` None it does nothing."""
+
+    def __init__(self, timing: dict[str, float] | None) -> None:
+        self.timing = timing
+        if timing is not None:
+            for stage in STAGES:
+                timing.setdefault(stage, 0.0)
+        self.last = time.perf_counter()
+
+    def __call__(self, stage: str) -> None:
+        if self.timing is not None:
+            now = time.perf_counter()
+            self.timing[stage] += now - self.last
+            self.last = now
+
+
 class _TopicBuffer:
     """One topic's messages as preallocated arrays: stamps (T,) and one (T, *shape) array per
     part (the values of a table; position, velocity, effort of a JointState), grown by
@@ -213,11 +238,14 @@ class _Recorder:
         return out
 
 
-def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProcessRun:
+def run_inprocess(s: Scenario, reference: JointSeries | None = None,
+                  timing: dict[str, float] | None = None) -> InProcessRun:
     """Run scenario ``s`` in this process.
 
     ``reference``: a recorded /reference/joint_states the CNS follows (as with a bag player;
     the controller must then have ``reference_source: topic``), else its own generator.
+    ``timing``: a dict that gets, per stage of :data:`STAGES`, the wall seconds of the run
+    spent in it (the models' building excluded); the results are the same with or without.
     """
     m = build_models(s)
     pp = m.parameters[PLANT]
@@ -233,35 +261,50 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
     if reference is not None and (cns is None or not cns.follows_reference):
         raise ValueError("a reference to follow needs a CNS with reference_source: topic")
     player = _MarkerPlayer(s, m, out) if s.input_bag is not None else None
+    clock = _StageClock(timing)
     for k in range(steps + 1):
         stamp = k * dt_ns
         t = stamp * 1e-9
-        state = out.joints(topics.JOINT_STATES, stamp,
-                           JointValues(q, qd, plant.joint_effort(t, q, qd, applied)))
+        effort = plant.joint_effort(t, q, qd, applied)
+        clock("plant")
+        state = out.joints(topics.JOINT_STATES, stamp, JointValues(q, qd, effort))
+        clock("recording")
         if player is not None:
-            player.tick(stamp)
+            player.tick(stamp, clock)
         ref = None
         if reference is not None:
             ref = out.joints(topics.REFERENCE_JOINT_STATES, stamp,
                              JointValues(reference.position[k], reference.velocity[k],
                                          reference.effort[k]))
         published = {}
+        clock("recording")
         if cns is not None:
+            values = cns.step(t, state, ref)
+            clock("cns")
             published = {topic: out.output(cns_outputs[topic], stamp, value)
-                         for topic, value in cns.step(t, state, ref).items()}
+                         for topic, value in values.items()}
+            clock("recording")
         torque = published[topics.CNS_JOINT_TORQUES].effort if topics.CNS_JOINT_TORQUES in published \
             else np.zeros(len(names))
         extra = pp.get("extra_torque_topic")
         damping = None
         if muscles is not None:
             command = published[topics.CNS_COMMAND]
+            table = kinematics_table(muscles, state)
+            clock("muscles")
             kinematics = out.array(topics.MUSCLE_KINEMATICS, stamp, muscles.muscle_names,
-                                   KINEMATICS_FIELDS, kinematics_table(muscles, state))
+                                   KINEMATICS_FIELDS, table)
+            clock("recording")
+            table = reflex_from(sensors, kinematics, command)
+            clock("sensors")
             drive = out.array(topics.REFLEX_DRIVE, stamp, sensors.muscle_names, DRIVE_FIELDS,
-                              reflex_from(sensors, kinematics, command))
+                              table)
+            clock("recording")
             mo = forces_from(muscles, command, drive)
+            table = mo.state()
+            clock("muscles")
             muscle_state = out.array(topics.MUSCLE_STATE, stamp, muscles.muscle_names,
-                                     STATE_FIELDS, mo.state())
+                                     STATE_FIELDS, table)
             if mo.joint_damping is not None:
                 damping = out.array(topics.MUSCLE_JOINT_DAMPING, stamp, names, names,
                                     mo.joint_damping).values
@@ -269,14 +312,23 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
                     damping = None
             torque = out.joints(topics.MUSCLE_JOINT_TORQUES, stamp,
                                 JointValues(effort=mo.joint_torque)).effort
+            clock("recording")
+            table = afferents_from(sensors, muscle_state)
+            clock("sensors")
             rates = out.array(topics.AFFERENT_RATES, stamp, sensors.muscle_names, RATE_FIELDS,
-                              afferents_from(sensors, muscle_state))
+                              table)
+            clock("recording")
             if m.segment_map is not None:
+                table = m.segment_map.activity_table(rates.values)
+                clock("mapper")
                 out.array(topics.SPINAL_ACTIVITY, stamp, m.segment_map.segments, RATE_FIELDS,
-                          m.segment_map.activity_table(rates.values))
+                          table)
+                clock("recording")
         if plant_outputs:
             for topic, value in plant.output_values(q, qd, torque).items():
+                clock("plant")
                 out.output(plant_outputs[topic], stamp, value)
+                clock("recording")
         if extra:
             torque = np.asarray(torque, dtype=np.float64) + published[extra].effort
         if k < steps:
@@ -285,7 +337,9 @@ def run_inprocess(s: Scenario, reference: JointSeries | None = None) -> InProces
                 q, qd = plant.step(q, qd, applied, dt_ns * 1e-9, t)
             else:
                 q, qd = plant.step(q, qd, applied, dt_ns * 1e-9, t, damping=damping)
+        clock("plant")
     series = out.series()
+    clock("recording")
     if player is not None:  # the recorder keeps, per topic, messages up to the first >= the end
         series.update({t: _until(series[t], steps * dt_ns) for t in player.topics})
     return InProcessRun(series)
@@ -305,16 +359,19 @@ class _MarkerPlayer:
         self.sent = {t: 0 for t in self.bag.series}
         self.topics = tuple(self.bag.series) + (topics.REFERENCE_JOINT_STATES,)
 
-    def tick(self, stamp: int) -> None:
+    def tick(self, stamp: int, clock: _StageClock) -> None:
         for topic, series in self.bag.series.items():
             due = frames_due(series.stamps_ns, stamp, self.lookahead_ns)
             for i in range(self.sent[topic], due):
                 frame = self.out.array(topic, int(series.stamps_ns[i]), series.entities,
                                        series.fields, series.values[i])
+                clock("recording")
                 if topic == topics.MOCAP_MARKERS:
                     q, _ = self.tracker.solve(frame.entities, frame.values)
+                    clock("ik")
                     self.cns.add_reference(self.out.joints(topics.REFERENCE_JOINT_STATES,
                                                            frame.stamp_ns, JointValues(q)))
+                    clock("recording")
             self.sent[topic] = max(self.sent[topic], due)
 
 
