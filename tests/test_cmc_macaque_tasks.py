@@ -5,9 +5,10 @@ the IK angles. Reserve torques stay < 10 % of the muscle torques (RMS per joint)
 activations stay in [0.01, 1]." Here in process: the shipped marker bags
 (bags/mocap/macaque-centre-out, bags/mocap/macaque-reach-grasp-return) → IK (P 2.14) per
 frame = q⁰ → :func:`cns_controller.computed_muscle_control.simulate_cmc` on q⁰ (low-passed at
-6 Hz, P 2.3.3, as the chain does), the plant and the 39 Hill MTUs of macaque-arm, step 1 ms,
-reserve_optimal_torque of the scenario mocap-replay-macaque (0.001 N m). The run starts from
-the static optimization's activations at the first pose (so step 0 needs no start reserve).
+6 Hz, P 2.3.3, as the chain does), the plant and the 39 Hill MTUs of macaque-arm, at the
+exchange step and reserve_optimal_torque of the scenario mocap-replay-macaque (0.001 N m).
+The run starts from the static optimization's activations at the first pose (so step 0 needs
+no start reserve).
 
 Tolerances (the acceptance's, nothing looser): q¹ − q⁰ (q⁰ interpolated onto the steps)
 < 2° RMS per joint; RMS reserve < 0.10 × RMS muscle torque per joint, over every step from
@@ -41,6 +42,11 @@ def reserve_optimal_torque() -> float:
     return float(s["parameters"]["cns_controller"]["reserve_optimal_torque"])
 
 
+def step_size() -> float:
+    """The scenario's exchange step = the CMC's control interval, s (the replay's)."""
+    return float(yaml.safe_load(SCENARIO.read_text(encoding="utf-8"))["step_size"])
+
+
 def rms(x: np.ndarray) -> np.ndarray:
     return np.sqrt(np.mean(np.asarray(x) ** 2, axis=0))
 
@@ -53,7 +59,7 @@ def acceptance_figures(name: str) -> dict[str, np.ndarray]:
     assert ik.success.all()
     t = markers.times_s - markers.times_s[0]
     run = simulate_cmc(body, JointTrajectory.from_samples(t, ik.position), float(t[-1]),
-                       reserve_optimal_torque=reserve_optimal_torque())
+                       step_size(), reserve_optimal_torque=reserve_optimal_torque())
     q0 = np.column_stack([np.interp(run.time, t, ik.position[:, j])
                           for j in range(ik.position.shape[1])])
     return {"joints": np.array(body.joint_names),

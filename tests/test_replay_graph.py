@@ -25,7 +25,8 @@ from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 from neuromuscular_common.body import load_body
 
-from conftest import ROOT, assert_bag_equals_inprocess, nmloop, rms, tracking_error_deg
+from conftest import (ROOT, assert_bag_equals_inprocess, nmloop, rms, run_length,
+                      tracking_error_deg)
 
 pytestmark = pytest.mark.graph
 
@@ -50,7 +51,7 @@ def test_the_bag_holds_every_stage(replay):
     counts = replay.topics()
     assert stages <= set(counts)
     assert counts[topics.MOCAP_MARKERS][1] == counts[topics.REFERENCE_JOINT_STATES][1] == 121
-    assert counts[topics.JOINT_STATES][1] == 1001
+    assert counts[topics.JOINT_STATES][1] == run_length(SCENARIO)[1]   # 1 s
 
 
 def test_cmc_tracks_the_ik_angles_within_two_degrees(replay):

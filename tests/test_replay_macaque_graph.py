@@ -23,7 +23,7 @@ from neuromuscular_bringup.inprocess import run_inprocess
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
-from conftest import ROOT, assert_bag_equals_inprocess, nmloop, tracking_error_deg
+from conftest import ROOT, assert_bag_equals_inprocess, nmloop, run_length, tracking_error_deg
 
 pytestmark = pytest.mark.graph
 
@@ -47,7 +47,7 @@ def test_the_bag_holds_every_stage(replay):
               topics.AFFERENT_RATES, topics.SPINAL_ACTIVITY}
     counts = replay.topics()
     assert stages <= set(counts), stages - set(counts)
-    assert counts[topics.JOINT_STATES][1] == 501
+    assert counts[topics.JOINT_STATES][1] == run_length("mocap-replay-macaque", None, [SPAN])[1]
 
 
 def test_cmc_tracks_the_ik_angles_within_two_degrees(replay):

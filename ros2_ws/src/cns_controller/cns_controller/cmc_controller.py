@@ -90,7 +90,8 @@ class CMCController:
             plant.rigid_body, MuscleSet.from_body(body), None, self.dt, values["kp"],
             values["kv"], reserve if reserve > 0 else None, *self.tau,
             acceleration_weight=values["acceleration_weight"],
-            plant_step=lambda q, qd, tau, t: plant.step(q, qd, tau, self.dt, t))
+            plant_step=lambda q, qd, tau, t: plant.step(q, qd, tau, self.dt, t),
+            mean_acceleration=values["mean_acceleration"])
         try:
             self.activation = initial_activations(values["initial_activation"],
                                                   len(body.muscle_names), self.tau[2])
@@ -132,6 +133,9 @@ CMC_PARAMETERS: dict[str, Param] = {
                                     "(penalized as an activation; 0: no reserves)"),
     "acceleration_weight": Param(0.0, check_non_negative,
                                  "c0 of P 2.17 (0: the torque equality holds exactly)"),
+    "mean_acceleration": Param(True, None,
+                               "the target q̈* is the mean acceleration of the plant's next step "
+                               "(on its own step, dampers included), not its initial one"),
     "initial_activation": Param(0.01, check_initial_activation,
                                 "a(0), one value or one per muscle: the muscle node's "
                                 "initial_activation (nmloop replay: static_optimization)"),

@@ -19,7 +19,14 @@ and the muscles' activations a_k:
    eigenvalues of T M⁻¹ D reach 3–7 at full activation (> 2: the error grows and alternates
    step to step). Predicting t + T from the torque actually applied removes δ (to the
    integrator's O(T²)), so the static optimization's forces are those the muscles will
-   produce;
+   produce. With the plant's step, τ* is then the torque that, held over the next step,
+   makes q̈* that step's mean acceleration — q̇(t + 2T) = q̇_p + T q̈* on the plant's own step
+   (:func:`mean_acceleration_torque`; ``mean_acceleration``, default on) — rather than its
+   acceleration at t + T only: the plant's joint dampers (SPEC §4, c = 0.01 N m s/rad) act
+   within the step, and on the macaque's forearm (I/c ≈ 1.5 ms) they took a large part of
+   the velocity change of a 1 ms step and most of a 5 ms one (the forward simulation then
+   drifted from the reference as T grew: benchmarks/README.md, "Exchange step of the
+   replays");
 3. static optimization (P 2.17–2.18, :mod:`.static_optimization`) for the activations a_k+1
    at t + T: the muscles' rigid-tendon forces at (q_p, q̇_p), f_V at a_k (Thelen's f_V depends
    on a; linearized at the current value), passive fibre forces included — the forward
@@ -74,6 +81,8 @@ VELOCITY_GAIN = 20.0
 #: Reserve actuators' optimal torque, N·m per coordinate (chosen: a reserve of 0.1 N·m costs
 #: as much as one muscle at full activation).
 RESERVE_OPTIMAL_TORQUE = 0.1
+#: Torque probe of :func:`mean_acceleration_torque`'s forward differences, N·m.
+MEAN_ACCELERATION_PROBE = 1e-6
 
 
 def pd_target_acceleration(q_ref: np.ndarray, qd_ref: np.ndarray, qdd_ref_next: np.ndarray,
@@ -101,6 +110,35 @@ def reachable_activation(activation: np.ndarray, dt: float, tau_act: float = TAU
     a = np.asarray(activation, dtype=float)
     return (activation_step(np.zeros_like(a), a, dt, tau_act, tau_deact, a_min),
             activation_step(np.ones_like(a), a, dt, tau_act, tau_deact, a_min))
+
+
+def mean_acceleration_torque(plant_step: Callable[[np.ndarray, np.ndarray, np.ndarray, float],
+                                                   tuple[np.ndarray, np.ndarray]],
+                             q: np.ndarray, qd: np.ndarray, torque: np.ndarray,
+                             qdd_target: np.ndarray, dt: float, t: float,
+                             probe: float = MEAN_ACCELERATION_PROBE) -> np.ndarray:
+    """The torque that, held over one plant step of Δt from (q, q̇) at t, makes the step's
+    mean acceleration the target: q̇(t + Δt) = q̇ + Δt q̈* (P 2.16's q̈* over the control
+    interval T = Δt, as OpenSim's CMC integrates its targets over the interval).
+
+    ``torque`` τ₀ = M q̈* + C + G − τ_passive at (q, q̇) (P 2.15) gives q̈* at the step's start
+    only: the plant's dampers (c = 0.01 N m s/rad, SPEC §4) and ligaments act within the step,
+    and on light segments they change the velocity on the scale of the step (the macaque's
+    forearm, 1.5e-5 kg m²: I/c = 1.5 ms). One Newton step on the plant's own step
+    (``plant_step``: (q, q̇, τ, t) → (q, q̇), τ held): τ = τ₀ + S⁻¹ (q̇ + Δt q̈* − q̇₁(τ₀)), with
+    S = ∂q̇₁/∂τ by forward differences of ``probe`` N m per coordinate (the step is linear in
+    τ but for M(q) and the ligaments' kinks over one step, so one step is enough).
+    """
+    tau0 = np.asarray(torque, dtype=float)
+    target = np.asarray(qd, dtype=float) + dt * np.asarray(qdd_target, dtype=float)
+    v0 = plant_step(q, qd, tau0, t)[1]
+    n = len(tau0)
+    sens = np.empty((n, n))
+    for j in range(n):
+        tau = tau0.copy()
+        tau[j] += probe
+        sens[:, j] = (plant_step(q, qd, tau, t)[1] - v0) / probe
+    return tau0 + np.linalg.solve(sens, target - v0)
 
 
 def excitation_for_activation(target: np.ndarray, activation: np.ndarray, dt: float,
@@ -147,7 +185,9 @@ class ComputedMuscleControl:
     step = control interval T, s; ``reserve_optimal_torque``: s per coordinate, N·m (None: no
     reserves); ``acceleration_weight``: c0 of P 2.17 (0: the torque equality);
     ``plant_step``: (q, q̇, τ, t) → (q, q̇) one step T of the plant under τ held (the module
-    doc, 2; None: the first-order prediction).
+    doc, 2; None: the first-order prediction); ``mean_acceleration`` (with ``plant_step``):
+    τ* makes q̈* the mean acceleration of the plant's next step, not its initial one (module
+    doc, 2; :func:`mean_acceleration_torque`).
     """
 
     def __init__(self, rigid_body: Any, muscles: MuscleSet, reference: JointTrajectory,
@@ -156,7 +196,8 @@ class ComputedMuscleControl:
                  tau_act: float = TAU_ACTIVATION, tau_deact: float = TAU_DEACTIVATION,
                  a_min: float = MIN_ACTIVATION, acceleration_weight: float = 0.0,
                  plant_step: Callable[[np.ndarray, np.ndarray, np.ndarray, float],
-                                      tuple[np.ndarray, np.ndarray]] | None = None) -> None:
+                                      tuple[np.ndarray, np.ndarray]] | None = None,
+                 mean_acceleration: bool = True) -> None:
         if dt <= 0:
             raise ValueError(f"control interval {dt} must be > 0")
         self.rb, self.muscles, self.reference = rigid_body, muscles, reference
@@ -168,6 +209,7 @@ class ComputedMuscleControl:
         self.acceleration_weight = float(acceleration_weight)
         self._x0: np.ndarray | None = None
         self.plant_step = plant_step
+        self.mean_acceleration = bool(mean_acceleration) and plant_step is not None
         self._acting_reserve = np.zeros(n_j)   # the reserve acting over the current step
         self._first = True
 
@@ -217,6 +259,9 @@ class ComputedMuscleControl:
             q_p, qd_p = self.plant_step(q, qd, self.muscle_torque(q, qd, activation)
                                         + self._acting_reserve, t)
         tau = self.required_torque(q_p, qd_p, qdd_star)
+        if self.mean_acceleration:
+            tau = mean_acceleration_torque(self.plant_step, q_p, qd_p, tau, qdd_star, self.dt,
+                                           t + self.dt)
         l_mt, v_mt, r = self.muscles.geometry(q_p, qd_p)
         f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, activation, True)
         lo, hi = reachable_activation(activation, self.dt, self.tau_act, self.tau_deact,
