@@ -10,12 +10,16 @@ description: "arm26: marker bag → IK → CMC → Hill MTUs → skeleton → Ia
 body: arm26
 controller: computed_muscle_control
 roles: [plant, ik, cns, muscles, sensors, mapper]
-step_size: 0.001
+# exchange step = the CMC's control interval, chosen by accuracy (benchmarks/README.md,
+# "Exchange step of the replays"; benchmarks/replay_exchange_step.py): every acceptance holds
+# up to 20 ms (q1 - q0 0.44 deg RMS, reserves 8 % there) and 5 ms stays within 0.003 rad of
+# the 0.5 ms run; 5 ms keeps the step below the bag's 8.3 ms frame interval (was 1 ms)
+step_size: 0.005
 duration: bag
 markers_bag: bags/mocap/arm26-elbow-flex
 parameters:
   arm_dynamics:
-    # the muscles' torque held explicitly over the 1 ms step: the CMC predicts the plant's
+    # the muscles' torque held explicitly over the exchange step: the CMC predicts the plant's
     # step without the implicit force-velocity damping (/muscle/joint_damping, arm-bench)
     damping_topic: ""
   muscle_model:

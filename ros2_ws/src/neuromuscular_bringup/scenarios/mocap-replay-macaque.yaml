@@ -11,12 +11,18 @@ description: "macaque-arm: marker bag → IK → CMC → 39 Hill MTUs → skelet
 body: macaque-arm
 controller: computed_muscle_control
 roles: [plant, ik, cns, muscles, sensors, mapper]
+# exchange step, chosen by accuracy (benchmarks/README.md, "Exchange step of the replays";
+# benchmarks/replay_exchange_step.py): the default bag, the pyomeca recording, leaves the
+# 0.5 ms run by 0.15 rad at 2 ms and diverges at 5 ms (its pronation sits in the -90 deg
+# limit's ligament, a ~180 Hz mode of the light forearm), so 1 ms (0.003 rad from 0.5 ms).
+# The generated macaque tasks meet every acceptance up to 5 ms (within 0.003 rad of 0.5 ms;
+# pronation 2.03 deg at 10 ms): --set arm_dynamics.step_size=0.005 for them
 step_size: 0.001
 duration: bag
 markers_bag: bags/mocap/pyomeca-arm
 parameters:
   arm_dynamics:
-    # the muscles' torque held explicitly over the 1 ms step: the CMC predicts the plant's
+    # the muscles' torque held explicitly over the exchange step: the CMC predicts the plant's
     # step without the implicit force-velocity damping (/muscle/joint_damping, arm-bench)
     damping_topic: ""
   cns_controller:
