@@ -114,3 +114,20 @@ $(OPENSIM_VENV)/.installed:
 	test -x $(OPENSIM_VENV)/bin/python || $(PYTHON) -m venv $(OPENSIM_VENV)
 	$(OPENSIM_VENV)/bin/python -m pip install --quiet --disable-pip-version-check opensim==4.6 numpy
 	touch $@
+
+# issue 8's replay benchmark: the full replay of the 4.5 s generated task and of the real Vicon
+# recording, in process (per stage) and as the graph (end to end, the plant's run, CPU per node),
+# at the scenario's step (1 ms), then the 4.5 s task at 5 ms (its accurate step); ~15 min
+.PHONY: bench-replay bench-replay-xstep
+bench-replay: setup
+	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_stages.py \
+	  --out benchmarks/results/replay-stages-$$(date +%Y%m%d).json
+	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_stages.py \
+	  --bags macaque-reach-grasp-return --set arm_dynamics.step_size=0.005 \
+	  --out benchmarks/results/replay-stages-5ms-$$(date +%Y%m%d).json
+
+# the replays' exchange step by accuracy (every marker bag at 0.5-20 ms, in process; ~15 min
+# on 2 quiet cores)
+bench-replay-xstep: setup
+	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_exchange_step.py --jobs 2 \
+	  --out benchmarks/results/replay-exchange-step-$$(date +%Y%m%d).json
