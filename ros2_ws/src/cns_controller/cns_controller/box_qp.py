@@ -22,7 +22,12 @@ positive definite (m × m), the Newton step is a descent direction of ψ, and a 
 (Armijo) line search on ψ makes it converge from any start, locally in finitely many steps
 once the bound sets are right (ψ is quadratic there). Stop: ‖F(y)‖∞ ≤ ``TOL`` (1 + ‖c‖∞).
 The primal x = clip(Bᵀy) is then feasible by construction and optimal to the same tolerance.
-Fallback (after ``MAX_ITERATIONS``): ``scipy.optimize.lsq_linear`` (BVLS) on [I; B] x ≈ [0; c].
+Fallback (after ``MAX_ITERATIONS``, or once the best ‖F(y)‖∞ has not halved for
+``STALL_ITERATIONS`` Newton steps): ``scipy.optimize.lsq_linear`` (BVLS) on [I; B] x ≈ [0; c],
+the same minimizer to BVLS's tolerance. (On the pyomeca recording's macaque replay, whose
+reserves are forced and B reaches 4e3, the Newton iteration stalls at ‖F‖ ≈ 1e1–1e3 on nearly
+every step: 100 iterations of ≈ 7 line-search evaluations each were ≈ 60 % of the replay's
+time before the fallback; benchmarks/README.md, "Replay benchmark per stage".)
 Warm start: the previous sample's y (for the static optimization, y are the reserve controls
 ρ = τ_res/s), usually one or two Newton steps from one 1 ms step to the next.
 """
@@ -37,6 +42,8 @@ from scipy.optimize import lsq_linear
 TOL = 1e-12
 #: Newton iterations allowed (each one m × m solve).
 MAX_ITERATIONS = 100
+#: Newton steps without halving the best ‖F(y)‖∞ after which the iteration is taken as stalled.
+STALL_ITERATIONS = 10
 #: Armijo constant and backtracking factor of the line search on ψ.
 ARMIJO = 1e-4
 BACKTRACK = 0.5
@@ -75,10 +82,14 @@ def solve_box_qp(b: np.ndarray, c: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     y = np.zeros(m) if y0 is None else np.array(y0, dtype=float).reshape(m)
     psi, grad, x, free = _dual(b, c, lo, hi, y)
     eye = np.eye(m)
+    best, best_it = np.inf, 0
     for it in range(MAX_ITERATIONS + 1):
-        if float(np.max(np.abs(grad), initial=0.0)) <= tol:
+        residual = float(np.max(np.abs(grad), initial=0.0))
+        if residual <= tol:
             return BoxQPResult(x, y, it, True)
-        if it == MAX_ITERATIONS:
+        if residual <= 0.5 * best:
+            best, best_it = residual, it
+        if it == MAX_ITERATIONS or it - best_it >= STALL_ITERATIONS:
             break
         bf = b[:, free]
         d = -np.linalg.solve(eye + bf @ bf.T, grad)
@@ -94,8 +105,8 @@ def solve_box_qp(b: np.ndarray, c: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                 break
             step *= BACKTRACK
         y, psi, grad, x, free = y_new, psi_new, grad_new, x_new, free_new
-    # not reached in practice (the tests count): BVLS on the stacked system [I; B] x ≈ [0; c]
+    # stalled or out of iterations: BVLS on the stacked system [I; B] x ≈ [0; c]
     sol = lsq_linear(np.vstack([np.eye(n), b]), np.concatenate([np.zeros(n), c]),
                      bounds=(lo, hi), method="bvls", tol=1e-12)
     x = np.clip(sol.x, lo, hi)
-    return BoxQPResult(x, c - b @ x, MAX_ITERATIONS, bool(sol.success))
+    return BoxQPResult(x, c - b @ x, it, bool(sol.success))
