@@ -24,7 +24,7 @@ from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
 from conftest import (ROOT, assert_bag_equals_inprocess, assert_spinal_maps_are_p3_5, nmloop, rms,
-                      tracking_error_deg)
+                      run_length, tracking_error_deg)
 
 pytestmark = pytest.mark.graph
 
@@ -49,7 +49,7 @@ def test_the_bag_holds_every_stage(replay):
     counts = replay.topics()
     assert stages <= set(counts)
     assert counts[topics.MOCAP_MARKERS][1] == counts[topics.REFERENCE_JOINT_STATES][1] == 121
-    assert counts[topics.JOINT_STATES][1] == 1001
+    assert counts[topics.JOINT_STATES][1] == run_length(SCENARIO)[1]   # 1 s
 
 
 def test_cmc_tracks_the_ik_angles_within_two_degrees(replay):
