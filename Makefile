@@ -116,12 +116,17 @@ $(OPENSIM_VENV)/.installed:
 	touch $@
 
 # issue 8's replay benchmark: the full replay of the 4.5 s generated task and of the real Vicon
-# recording, in process (per stage) and as the graph (end to end, the plant's run, CPU per node),
-# at the scenario's step (1 ms), then the 4.5 s task at 5 ms (its accurate step); ~15 min
+# recording on the arm scaled to its subject (--body macaque-arm-pyomeca), in process (per
+# stage) and as the graph (end to end, the plant's run, CPU per node): the task at the
+# scenario's step (1 ms), the recording on the subject at 5 ms and the task at 5 ms (their
+# accurate steps, bench-replay-xstep); ~10 min
 .PHONY: bench-replay bench-replay-xstep
 bench-replay: setup
 	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_stages.py \
-	  --out benchmarks/results/replay-stages-$$(date +%Y%m%d).json
+	  --bags macaque-reach-grasp-return --out benchmarks/results/replay-stages-$$(date +%Y%m%d).json
+	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_stages.py \
+	  --bags pyomeca-arm --body macaque-arm-pyomeca --set arm_dynamics.step_size=0.005 \
+	  --out benchmarks/results/replay-stages-pyomeca-subject-5ms-$$(date +%Y%m%d).json
 	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_stages.py \
 	  --bags macaque-reach-grasp-return --set arm_dynamics.step_size=0.005 \
 	  --out benchmarks/results/replay-stages-5ms-$$(date +%Y%m%d).json
@@ -131,3 +136,6 @@ bench-replay: setup
 bench-replay-xstep: setup
 	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_exchange_step.py --jobs 2 \
 	  --out benchmarks/results/replay-exchange-step-$$(date +%Y%m%d).json
+	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_exchange_step.py --jobs 2 \
+	  --bags pyomeca-arm --body macaque-arm-pyomeca --steps 0.5 1 2 5 10 \
+	  --out benchmarks/results/replay-exchange-step-pyomeca-subject-$$(date +%Y%m%d).json

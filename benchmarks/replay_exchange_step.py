@@ -18,8 +18,8 @@ sub-steps at ``max_substep`` 1 ms). Per bag and step it reports the acceptance f
   part of tests/test_arm26_opensim_reference.py): q¹ − q⁰ < 2° RMS per joint, reserves
   < 10 % of the muscle torques (RMS per joint, from step 0), activations in [0.01, 1];
 * the pyomeca recording (no reserve bound: the human pose lies outside the macaque's range):
-  q¹ − q⁰ < 2° RMS per joint over the first 0.5 s (what tests/test_replay_macaque_graph.py
-  asserts), activations in [0.01, 1], the run finite;
+  q¹ − q⁰ < 2° RMS per joint over the first 0.5 s (what tests/test_replay_subject_graph.py
+  asserts on the subject-scaled arm), activations in [0.01, 1], the run finite;
 * every bag: the largest joint-angle difference from the run at the reference step
   (``--reference``, default 0.5 ms) at the common sample times ≤ 0.02 rad (the rule of
   benchmarks/exchange_step.py). The same difference from the 1 ms run (the replays' step
@@ -59,7 +59,7 @@ REFERENCE_MS = 0.5
 OLD_MS = 1.0
 #: the largest joint-angle difference from the fine run a default may have, rad
 FINE_RUN_BOUND_RAD = 0.02
-#: pyomeca: the span over which tests/test_replay_macaque_graph.py asserts the tracking, s
+#: pyomeca: the span over which tests/test_replay_subject_graph.py asserts the tracking, s
 PYOMECA_TRACKING_SPAN_S = 0.5
 
 
@@ -67,14 +67,16 @@ def scenario_of(bag: str) -> str:
     return "mocap-replay-arm26" if bag.startswith("arm26") else "mocap-replay-macaque"
 
 
-def run_one(bag: str, step_ms: float, overrides: tuple[str, ...] = ()) -> dict:
-    """One whole replay in process at Δt = ``step_ms``: figures, checks, q¹ for the comparison."""
+def run_one(bag: str, step_ms: float, overrides: tuple[str, ...] = (),
+            body: str | None = None) -> dict:
+    """One whole replay in process at Δt = ``step_ms`` (on ``body`` instead of the scenario's,
+    if given): figures, checks, q¹ for the comparison."""
     t0 = time.perf_counter()
     out: dict = {"bag": bag, "step_ms": step_ms, "scenario": scenario_of(bag)}
     try:
         s = load_scenario(scenario_of(bag),
                           overrides=[*overrides, f"{PLANT}.step_size={step_ms * 1e-3}"],
-                          markers_bag=ROOT / "bags" / "mocap" / bag)
+                          markers_bag=ROOT / "bags" / "mocap" / bag, body=body)
         r = run_inprocess(s)
     except Exception as exc:  # refused or failed (e.g. the static optimization): reported
         out.update(outcome=f"{type(exc).__name__}: {exc}", wall_s=time.perf_counter() - t0)
@@ -157,10 +159,12 @@ def main() -> None:
     ap.add_argument("--reference", type=float, default=REFERENCE_MS, help="ms")
     ap.add_argument("--jobs", type=int, default=1, help="runs in parallel processes")
     ap.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE")
+    ap.add_argument("--body", default=None,
+                    help="run every bag on this body (e.g. macaque-arm-pyomeca for pyomeca-arm)")
     ap.add_argument("--out", type=Path)
     a = ap.parse_args()
     steps = sorted(set(a.steps) | {a.reference, OLD_MS})
-    jobs = [(b, dt, tuple(a.set)) for dt in steps for b in a.bags]
+    jobs = [(b, dt, tuple(a.set), a.body) for dt in steps for b in a.bags]
     jobs.sort(key=lambda j: (-(j[0] == "pyomeca-arm"), j[1]))   # the longest first
     load_before = os.getloadavg()
     with ProcessPoolExecutor(max_workers=max(1, a.jobs)) as pool:
@@ -168,7 +172,7 @@ def main() -> None:
     compare_to(runs, a.reference, True)
     compare_to(runs, OLD_MS, False)
     result = {"machine": {**_machine(), "nproc": os.cpu_count()}, "commit": _commit(),
-              "overrides": a.set, "reference_ms": a.reference,
+              "overrides": a.set, "body": a.body, "reference_ms": a.reference,
               "fine_run_bound_rad": FINE_RUN_BOUND_RAD, "load_average_before": load_before,
               "load_average_after": os.getloadavg(), "jobs": a.jobs, "bags": {}}
     for bag in a.bags:

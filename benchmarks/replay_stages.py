@@ -6,7 +6,7 @@ per stage, in process and as the multi-process graph.
     source .venv/bin/activate && source ros2_ws/install/setup.bash
     python benchmarks/replay_stages.py [--bags macaque-reach-grasp-return pyomeca-arm]
         [--no-graph] [--no-inprocess] [--profile 25] [--profile-span 0.5] [--domain 47]
-        [--set NODE.PARAM=VALUE ...] [--out FILE]
+        [--set NODE.PARAM=VALUE ...] [--body BODY] [--out FILE]
 
 Goals (issue 8): faster than real time in process; under 30 s as a graph.
 
@@ -70,12 +70,14 @@ POLL_S = 0.1
 TICKS = os.sysconf("SC_CLK_TCK")
 
 
-def in_process(bag: str, overrides: list[str], profile: int, profile_span: float) -> dict:
-    """The in-process replay of ``bags/mocap/BAG``: load, run, per-stage walls (module doc)."""
+def in_process(bag: str, overrides: list[str], profile: int, profile_span: float,
+               body: str | None = None) -> dict:
+    """The in-process replay of ``bags/mocap/BAG`` (on ``body`` if given): load, run,
+    per-stage walls (module doc)."""
     load = os.getloadavg()
     t0 = time.perf_counter()
     s = load_scenario(scenario_of(bag), overrides=overrides,
-                      markers_bag=ROOT / "bags" / "mocap" / bag)
+                      markers_bag=ROOT / "bags" / "mocap" / bag, body=body)
     load_s = time.perf_counter() - t0
     timing: dict[str, float] = {}
     t0, c0 = time.perf_counter(), time.process_time()
@@ -84,7 +86,8 @@ def in_process(bag: str, overrides: list[str], profile: int, profile_span: float
     steps = len(r.joints().stamps_ns) - 1
     sim = steps * s.step_size
     f = acceptance_figures(r)
-    out = {"scenario": s.name, "step_size_s": s.step_size, "steps": steps, "sim_s": sim,
+    out = {"scenario": s.name, "body": s.body.name, "step_size_s": s.step_size, "steps": steps,
+           "sim_s": sim,
            "load_s": load_s, "run_s": run_s, "cpu_s": cpu_s,
            "build_s": run_s - sum(timing.values()),
            "stages_s": {k: timing[k] for k in STAGES},
@@ -96,7 +99,7 @@ def in_process(bag: str, overrides: list[str], profile: int, profile_span: float
            "load_average_before": load, "load_average_after": os.getloadavg()}
     if profile:
         s = load_scenario(scenario_of(bag), overrides=[*overrides, f"{PLANT}.duration={profile_span}"],
-                          markers_bag=ROOT / "bags" / "mocap" / bag)
+                          markers_bag=ROOT / "bags" / "mocap" / bag, body=body)
         prof = cProfile.Profile()
         prof.enable()
         run_inprocess(s)
@@ -127,8 +130,9 @@ def _cpu_s(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / TICKS   # fields 14, 15 of proc(5)
 
 
-def as_graph(bag: str, overrides: list[str], domain: int) -> dict:
-    """``nmloop replay BAG`` end to end, the plant's run wall and every process' CPU."""
+def as_graph(bag: str, overrides: list[str], domain: int, body: str | None = None) -> dict:
+    """``nmloop replay BAG [--body BODY]`` end to end, the plant's run wall and every
+    process' CPU."""
     from neuromuscular_bringup.progress import PlantProgress
 
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
@@ -140,6 +144,8 @@ def as_graph(bag: str, overrides: list[str], domain: int) -> dict:
                "--out", str(out_dir), "--overwrite", "--no-report"]
         for o in overrides:
             cmd += ["--set", o]
+        if body:
+            cmd += ["--body", body]
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True)
@@ -165,7 +171,7 @@ def as_graph(bag: str, overrides: list[str], domain: int) -> dict:
         if proc.returncode != 0:
             raise RuntimeError(f"nmloop replay {bag} exited {proc.returncode}:\n{log[-3000:]}")
         s = load_scenario(scenario_of(bag), overrides=overrides,
-                          markers_bag=ROOT / "bags" / "mocap" / bag)
+                          markers_bag=ROOT / "bags" / "mocap" / bag, body=body)
     return {"command": " ".join(cmd[1:]), "domain_id": domain, "end_to_end_s": wall,
             "plant_run_s": plant_wall, "plant_steps": steps, "sim_s": steps * s.step_size,
             "step_size_s": s.step_size,
@@ -185,23 +191,25 @@ def main() -> None:
     ap.add_argument("--profile-span", type=float, default=0.5, help="s of the profiled run")
     ap.add_argument("--domain", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "0")))
     ap.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE")
+    ap.add_argument("--body", default=None, help="replay every bag on this body (e.g. "
+                    "macaque-arm-pyomeca: the real recording on the arm scaled to its subject)")
     ap.add_argument("--out", type=Path)
     a = ap.parse_args()
     result = {"machine": {**_machine(), "nproc": os.cpu_count()}, "commit": _commit(),
-              "overrides": a.set, "goals": {"in_process_real_time_factor": 1.0,
+              "overrides": a.set, "body": a.body, "goals": {"in_process_real_time_factor": 1.0,
                                             "graph_end_to_end_s": GOAL_GRAPH_S},
               "load_average_before": os.getloadavg(), "bags": {}}
     for bag in a.bags:
         entry = result["bags"][bag] = {}
         if not a.no_inprocess:
-            ip = entry["in_process"] = in_process(bag, a.set, a.profile, a.profile_span)
+            ip = entry["in_process"] = in_process(bag, a.set, a.profile, a.profile_span, a.body)
             ip["goal_met"] = ip["real_time_factor"] > 1.0
             stages = ", ".join(f"{k} {v:.1f}" for k, v in ip["stages_s"].items())
             print(f"{bag}: in process {ip['run_s']:.1f} s for {ip['sim_s']:.2f} s "
                   f"(load {ip['load_s']:.1f} s, {ip['real_time_factor']:.2f}× real time; "
                   f"build {ip['build_s']:.1f}, {stages} s), load avg {ip['load_average_after']}")
         if not a.no_graph:
-            g = entry["graph"] = as_graph(bag, a.set, a.domain)
+            g = entry["graph"] = as_graph(bag, a.set, a.domain, a.body)
             nodes = ", ".join(f"{k} {v:.1f}" for k, v in sorted(g["cpu_s"].items()))
             print(f"{bag}: graph {g['end_to_end_s']:.1f} s end to end, plant's run "
                   f"{g['plant_run_s']:.1f} s ({g['plant_real_time_factor']:.2f}×); CPU s: "

@@ -1,7 +1,8 @@
 """The real Vicon recording of a human arm on the macaque arm scaled to that subject (issue "From
 motion capture to spinal maps", item 3; docs/subjects.md): ``nmloop replay
-bags/mocap/pyomeca-arm --body macaque-arm-pyomeca`` as the multi-process graph over its first
-0.5 s, checked from the output bag alone; and ``nmloop scale`` from the command line.
+bags/mocap/pyomeca-arm --body macaque-arm-pyomeca --set arm_dynamics.step_size=0.005`` (the
+demo's run) as the multi-process graph over the whole 5.79 s recording, checked from the output
+bag alone; and ``nmloop scale`` from the command line.
 
 Tolerances: every stage is in the bag; q¹ within 2° RMS of q⁰ (the IK angles, interpolated
 onto the steps) per joint; activations in [0.01, 1] (±1e-12); the plant's torque is the
@@ -30,14 +31,16 @@ pytestmark = pytest.mark.graph
 
 BAG = ROOT / "bags" / "mocap" / "pyomeca-arm"
 BODY = "macaque-arm-pyomeca"
-SPAN = "arm_dynamics.duration=0.5"
+#: the demo's step: on the subject's arm the recording holds every check to 5 ms
+#: (benchmarks/results/replay-exchange-step-pyomeca-subject-*.json)
+STEP = "arm_dynamics.step_size=0.005"
 
 
 @pytest.fixture(scope="module")
 def replay(tmp_path_factory):
     out = tmp_path_factory.mktemp("replay") / "subject"
-    proc = nmloop("replay", str(BAG), "--body", BODY, "--set", SPAN, "--out", str(out),
-                  "--no-report", timeout=900)
+    proc = nmloop("replay", str(BAG), "--body", BODY, "--set", STEP,
+                  "--out", str(out), "--no-report", timeout=900)
     assert "scenario mocap-replay-macaque" in proc.stdout
     params = {p.stem: yaml.safe_load(p.read_text())[p.stem]["ros__parameters"]
               for p in (out / "params").glob("*.yaml")}
@@ -55,7 +58,8 @@ def test_the_run_is_on_the_subject_body_and_the_bag_holds_every_stage(replay):
               topics.AFFERENT_RATES, topics.SPINAL_ACTIVITY}
     counts = bag.topics()
     assert stages <= set(counts), stages - set(counts)
-    _, messages = run_length("mocap-replay-macaque", overrides=[SPAN])
+    _, messages = run_length("mocap-replay-macaque", overrides=[STEP])
+    assert messages == 1159        # the whole 5.79 s recording, end to end
     assert counts[topics.JOINT_STATES][1] == messages
 
 
@@ -79,7 +83,7 @@ def test_activations_rates_torques_and_maps(replay):
 
 @functools.lru_cache(maxsize=None)
 def _inprocess():
-    return run_inprocess(load_scenario("mocap-replay-macaque", overrides=[SPAN],
+    return run_inprocess(load_scenario("mocap-replay-macaque", overrides=[STEP],
                                        markers_bag=BAG, body=BODY))
 
 
