@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import INSTALL, NMLOOP, ROOT, graph_env, next_domain_id, nmloop
+from conftest import INSTALL, NMLOOP, ROOT, graph_env, next_domain_id, nmloop, run_length
 from neuromuscular_bringup.bag_io import BagWriter
+from neuromuscular_bringup.scenarios import RECORDER_LAG_STEPS
 from neuromuscular_common import topics
 
 GOLDEN = ROOT / "bags" / "golden" / "forearm_case4_300ms"
@@ -380,9 +381,14 @@ def test_a_node_that_hangs_mid_run_is_named_by_the_lockstep_timeout(tmp_path):
                              str(out), "--no-report", "--quiet"], cwd=ROOT,
                             env=graph_env(domain), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # under way = past the recorder's allowed lag: the plant got there only if the recorder
+    # reported progress, i.e. it had matched every publisher, the CNS's too (a recorder that
+    # had not yet matched the CNS when it was stopped waited on it as a start-up failure)
+    step, _ = run_length(TORSO)
+    under_way_s = (RECORDER_LAG_STEPS + 50) * step
     try:
-        # the run is under way (no time limit that could race start-up: until it ends)
-        reached = progress.wait_until(0.5, timeout_s=600, alive=lambda: proc.poll() is None)
+        # (no time limit that could race start-up: until it ends)
+        reached = progress.wait_until(under_way_s, timeout_s=600, alive=lambda: proc.poll() is None)
         progress.close(settle_s=0.0)
         assert reached and proc.poll() is None, proc.communicate()
         pids = json.loads((out / "processes.json").read_text())
