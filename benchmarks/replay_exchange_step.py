@@ -190,10 +190,15 @@ def main() -> None:
         default = suggested_default(mine)
         print(f"{bag}: suggested default {default} ms")
         result["bags"][bag] = {"runs": mine, "suggested_default_ms": default}
-    if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
-        print(f"wrote {a.out}")
+    write_result(a.out, result)
+
+
+def write_result(path: Path | None, result: dict) -> None:
+    """The benchmark's JSON into ``path`` (its directory made), if one was given."""
+    if path:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":

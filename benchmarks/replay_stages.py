@@ -56,7 +56,7 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from replay_exchange_step import _commit, scenario_of  # noqa: E402
+from replay_exchange_step import _commit, scenario_of, write_result  # noqa: E402
 from replay_inprocess import acceptance_figures  # noqa: E402
 
 from neuromuscular_bringup.benchmark import _machine  # noqa: E402
@@ -215,10 +215,7 @@ def main() -> None:
                   f"{g['plant_run_s']:.1f} s ({g['plant_real_time_factor']:.2f}×); CPU s: "
                   f"{nodes}; load avg {g['load_average_after']}")
     result["load_average_after"] = os.getloadavg()
-    if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
-        print(f"wrote {a.out}")
+    write_result(a.out, result)
 
 
 if __name__ == "__main__":
