@@ -411,18 +411,25 @@ def mesh_extent(osim_path: str | Path, body: str, axis: int = 1) -> float:
     return float(p.max() - p.min())
 
 
-def polyline_lengths(model: OsimModel, values: dict[str, float] | None = None) -> dict[str, float]:
-    """Per muscle, the length of the straight path through its active path points (m) at
-    coordinate ``values`` (default pose if None); wrap surfaces are not applied."""
+def active_path_points(model: OsimModel, values: dict[str, float] | None = None
+                       ) -> dict[str, list[tuple[str, np.ndarray]]]:
+    """Per muscle, its active path points in path order as (body, position in ground, m) at
+    coordinate ``values`` (default pose if None): fixed points, and conditional points whose
+    coordinate lies in their range."""
     q = {c.name: c.default_value for c in model.coordinates}
     q.update(values or {})
     x = body_transforms(model, q)
-    out = {}
-    for m in model.muscles:
-        pts = [x[p.body][:3, :3] @ p.location + x[p.body][:3, 3] for p in m.path_points
-               if p.coordinate is None or p.range[0] <= q[p.coordinate] <= p.range[1]]
-        out[m.name] = float(sum(np.linalg.norm(b - a) for a, b in zip(pts, pts[1:])))
-    return out
+    return {m.name: [(p.body, x[p.body][:3, :3] @ p.location + x[p.body][:3, 3])
+                     for p in m.path_points
+                     if p.coordinate is None or p.range[0] <= q[p.coordinate] <= p.range[1]]
+            for m in model.muscles}
+
+
+def polyline_lengths(model: OsimModel, values: dict[str, float] | None = None) -> dict[str, float]:
+    """Per muscle, the length of the straight path through its active path points (m) at
+    coordinate ``values`` (default pose if None); wrap surfaces are not applied."""
+    return {name: float(sum(np.linalg.norm(b - a) for (_, a), (_, b) in zip(pts, pts[1:])))
+            for name, pts in active_path_points(model, values).items()}
 
 
 def polyline_length_ratios(unscaled: OsimModel, scaled: OsimModel) -> dict[str, float]:

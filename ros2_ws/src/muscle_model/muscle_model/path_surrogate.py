@@ -316,13 +316,7 @@ class PathSurrogate:
     @classmethod
     def load(cls, model_or_path: str | Path) -> "PathSurrogate":
         """A packaged model by name (``available_models()``) or a coefficients JSON file."""
-        path = Path(model_or_path)
-        if not path.suffix:
-            path = DATA_DIR / f"{model_or_path}.json"
-            if not path.is_file():
-                raise FileNotFoundError(f"no path surrogate {model_or_path!r}; packaged: "
-                                        f"{', '.join(available_models())}")
-        return cls(json.loads(path.read_text()))
+        return cls(load_coefficients(model_or_path))
 
     @property
     def n_straight_segments(self) -> int:
@@ -438,6 +432,18 @@ class PathSurrogate:
     def lengths_and_moment_arms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Both at once (one evaluation of the Chebyshev terms)."""
         return self._evaluate(q, derivative=True)
+
+
+def load_coefficients(model_or_path: str | Path) -> dict:
+    """The parsed coefficients of a packaged model by name (``available_models()``) or of a
+    JSON file (FileNotFoundError naming the packaged ones for an unknown name)."""
+    path = Path(model_or_path)
+    if not path.suffix:
+        path = DATA_DIR / f"{model_or_path}.json"
+        if not path.is_file():
+            raise FileNotFoundError(f"no path surrogate {model_or_path!r}; packaged: "
+                                    f"{', '.join(available_models())}")
+    return json.loads(path.read_text())
 
 
 def load_path_surrogate(model_or_path: str | Path) -> PathSurrogate:

@@ -35,11 +35,10 @@ import yaml
 
 from arm_dynamics import osim_scaling as sc
 from arm_dynamics import scale_settings as ss
-from arm_dynamics.osim import OsimError, OsimModel, body_transforms, load_osim, parse_osim
+from arm_dynamics.osim import OsimError, OsimModel, load_osim, parse_osim
 from arm_dynamics.skeleton import find_model_file
 from muscle_model.path_scaling import GROUND, scale_path_coefficients
-from muscle_model.path_surrogate import DATA_DIR as PATHS_DIR
-from muscle_model.path_surrogate import PathSurrogate
+from muscle_model.path_surrogate import PathSurrogate, load_coefficients
 from neuromuscular_common.body import Body, BodyError, load_body
 from neuromuscular_common.errors import BadInput
 
@@ -98,15 +97,10 @@ def within_body_lengths(model: OsimModel, groups: Mapping[str, str]) -> dict[str
     """Per muscle, the summed length (m) of the straight segments between consecutive active
     path points of one group, at the default pose: the part of the path a scaling of that
     group alone scales exactly (the rest crosses joints and is computed exactly)."""
-    q = {c.name: c.default_value for c in model.coordinates}
-    x = body_transforms(model, q)
     out = {}
-    for m in model.muscles:
-        pts = [(groups[p.body], x[p.body][:3, :3] @ p.location + x[p.body][:3, 3])
-               for p in m.path_points
-               if p.coordinate is None or p.range[0] <= q[p.coordinate] <= p.range[1]]
-        out[m.name] = float(sum(np.linalg.norm(b - a) for (ga, a), (gb, b) in zip(pts, pts[1:])
-                                if ga == gb))
+    for name, pts in sc.active_path_points(model).items():
+        out[name] = float(sum(np.linalg.norm(b - a) for (ba, a), (bb, b) in zip(pts, pts[1:])
+                              if groups[ba] == groups[bb]))
     return out
 
 
@@ -124,11 +118,8 @@ def _default_pose(paths: PathSurrogate, model: OsimModel) -> np.ndarray:
 
 
 def _paths_data(value: str) -> dict:
-    path = Path(value)
-    if not path.suffix:
-        path = PATHS_DIR / f"{value}.json"
     try:
-        return json.loads(path.read_text())
+        return load_coefficients(value)
     except (OSError, ValueError) as exc:
         raise SubjectError(f"path surrogate {value!r}: {exc}") from None
 
