@@ -2,7 +2,8 @@
 
 * Puts each workspace package's source folder on sys.path, so the ROS-free model layers are
   importable without sourcing the colcon install (integration tests use the install).
-* Keeps DDS discovery on loopback and gives this test session its own ROS_DOMAIN_ID.
+* Keeps DDS discovery on loopback and gives this test session its own ROS_DOMAIN_ID (for the
+  tests' own rclpy nodes; the graphs nmloop runs choose theirs, tests/conftest.py).
 """
 import os
 import sys
@@ -14,7 +15,8 @@ for pkg in sorted((ROOT / "ros2_ws" / "src").iterdir()):
         sys.path.insert(0, str(pkg))
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_DOMAIN_ID", str(40 + os.getpid() % 50))
+# outside 1-100, where nmloop's runs choose their own domains (neuromuscular_bringup.isolation)
+os.environ.setdefault("ROS_DOMAIN_ID", str(130 + os.getpid() % 50))
 
 
 def pytest_collection_modifyitems(config, items):

@@ -1,7 +1,9 @@
 """Fixtures for the integration tests: run real multi-process graphs through scripts/nmloop.
 
-Each graph gets its own ROS_DOMAIN_ID (so parallel or leftover graphs never see each other)
-and loopback-only discovery. Runs of the same case are shared between tests of a session.
+Each graph gets a ROS domain of its own and loopback-only discovery: ``nmloop()`` runs
+without ROS_DOMAIN_ID, so nmloop chooses a free domain as it does for a user; a test that
+attaches its own nodes to a graph gives it an explicit one (:func:`next_domain_id`). Runs of
+the same case are shared between tests of a session.
 """
 from __future__ import annotations
 
@@ -33,21 +35,25 @@ def next_domain_id() -> int:
     return DOMAIN_BASE + next(_domains) % DOMAIN_SPAN
 
 
-def graph_env(domain_id: int) -> dict[str, str]:
-    """The environment of a sourced workspace (install/setup.bash), loopback-only, own domain."""
+def graph_env(domain_id: int | None) -> dict[str, str]:
+    """The environment of a sourced workspace (install/setup.bash), loopback-only, with
+    ``domain_id`` as ROS_DOMAIN_ID (None: none, so nmloop chooses the run's own domain)."""
     from neuromuscular_bringup.environment import ros_environment
 
     env = ros_environment(domain_id)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if domain_id is None:
+        env.pop("ROS_DOMAIN_ID", None)
     return env
 
 
 def nmloop(*args: str, timeout: float = 180.0, check: bool = True) -> subprocess.CompletedProcess:
-    """Run ``scripts/nmloop ARGS`` in its own domain; returns the completed process."""
+    """Run ``scripts/nmloop ARGS`` (its graph on a domain nmloop chooses); returns the
+    completed process."""
     if not (INSTALL / "neuromuscular_bringup").is_dir():
         pytest.fail("the workspace is not built: run the tests with `make test`")
     proc = subprocess.run([str(NMLOOP), *args], capture_output=True, text=True,
-                          timeout=timeout, env=graph_env(next_domain_id()), cwd=ROOT)
+                          timeout=timeout, env=graph_env(None), cwd=ROOT)
     if check and proc.returncode != 0:
         pytest.fail(f"nmloop {' '.join(args)} exited {proc.returncode}\n"
                     f"stdout:\n{proc.stdout}\nstderr:\n{proc.stderr}")
@@ -141,3 +147,24 @@ def assert_spinal_maps_are_p3_5(bag, body_name: str) -> None:
     np.testing.assert_array_equal(maps.stamps_ns, rates.stamps_ns)
     offline = np.array([smap.activity_table(r) for r in rates.values])
     np.testing.assert_allclose(maps.values, offline, rtol=1e-12, atol=1e-12)
+
+
+def assert_bags_match(new, old, rtol: float = 0.0, atol: float = 0.0) -> None:
+    """``new`` holds what ``old`` holds, message for message: the same topics, counts and
+    bag times, the same labels and joint names, values equal (within ``rtol``/``atol``;
+    0: bit for bit). Decoded, not byte-compared: the run id a message carries differs between
+    two runs, and CDR alignment padding is not initialized by the rmw."""
+    from neuromuscular_bringup.bag_io import read_arrays, read_joint_states
+
+    assert bag_topics(new) == bag_topics(old)
+    for topic, (msgtype, _) in bag_topics(old).items():
+        assert [t for t, _ in new.raw[topic]] == [t for t, _ in old.raw[topic]], topic
+        if msgtype == topics.ARRAY_TYPE:
+            a, b = read_arrays(new, topic), read_arrays(old, topic)
+            assert (a.entities, a.fields) == (b.entities, b.fields), topic
+            np.testing.assert_allclose(a.values, b.values, rtol=rtol, atol=atol, err_msg=topic)
+        elif msgtype == topics.JOINT_STATE_TYPE:
+            a, b = read_joint_states(new, topic), read_joint_states(old, topic)
+            assert a.names == b.names, topic
+            for x, y in ((a.position, b.position), (a.velocity, b.velocity), (a.effort, b.effort)):
+                np.testing.assert_allclose(x, y, rtol=rtol, atol=atol, err_msg=topic)

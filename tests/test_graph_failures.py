@@ -196,3 +196,45 @@ def test_killing_nmloop_itself_ends_every_node_and_the_bag_recovers(tmp_path):
         recovered = recover(bag, None)
         stamps = read_joint_states(open_bag(recovered.output), topics.JOINT_STATES).stamps_ns
     assert len(stamps) >= _steps_of(0.3)
+
+
+# ------------------------------------------- every wait of the supervisor is bounded (issue 16)
+
+def _run_hooked(tmp_path: Path, hook: str, node: str, *extra: str) -> tuple[int, str, Path]:
+    """``nmloop run forearm --case 1`` over 0.5 s with a test hook of node_runtime
+    (NMLOOP_TEST_HANG_AT_START / _AT_EXIT) set for ``node``; (exit code, stderr, out)."""
+    out = tmp_path / "run"
+    env = {**graph_env(None), hook: node}
+    r = subprocess.run([str(NMLOOP), "run", "forearm", "--case", "1", "--set",
+                        "arm_dynamics.duration=0.5", "--out", str(out), "--no-report", "--quiet",
+                        *extra], capture_output=True, text=True, timeout=300, env=env, cwd=ROOT)
+    pids = json.loads((out / "processes.json").read_text()) if (out / "processes.json").exists() else {}
+    for pid in pids.values():       # nothing of the graph outlives nmloop
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+    return r.returncode, r.stderr, out
+
+
+def test_a_plant_that_hangs_before_its_first_step_is_named_and_stopped(tmp_path):
+    # the plant hangs before its timers start, so it cannot name anyone: nmloop names it
+    code, err, _ = _run_hooked(tmp_path, "NMLOOP_TEST_HANG_AT_START", "arm_dynamics",
+                               "--startup-timeout", "2")
+    assert code == 1, err
+    assert "arm_dynamics (pid" in err and "did not start the run within 14 s" in err, err
+
+
+def test_a_plant_that_does_not_exit_after_its_last_step_is_killed_and_the_bag_kept(tmp_path):
+    code, err, out = _run_hooked(tmp_path, "NMLOOP_TEST_HANG_AT_EXIT", "arm_dynamics",
+                                 "--exit-timeout", "3")
+    assert code == 1, err
+    assert "arm_dynamics (pid" in err and "logged 'run complete' but did not exit within 3 s" in err
+    assert "SIGKILL" in err and "kept and readable" in err, err
+    assert len(_partial_steps(out / "bag")) == _steps_of(0.5) + 1     # every step is there
+
+
+def test_a_recorder_that_does_not_exit_after_closing_its_bag_is_killed_and_the_bag_kept(tmp_path):
+    code, err, out = _run_hooked(tmp_path, "NMLOOP_TEST_HANG_AT_EXIT", "bag_recorder",
+                                 "--exit-timeout", "3")
+    assert code == 1, err
+    assert "bag_recorder (pid" in err and "closed the bag but did not exit within 3 s" in err, err
+    assert len(_partial_steps(out / "bag")) == _steps_of(0.5) + 1

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 
-from rclpy.node import Node
+from neuromuscular_common.graph_node import GraphNode
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
@@ -21,7 +21,7 @@ from neuromuscular_common.stamped_array import ArrayMessage, from_message
 from .segments import MAPPER_PARAMETERS, segment_map_for
 
 
-class MapperNode(Node):
+class MapperNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("afferent_mapper")
         values = declare_all(self, MAPPER_PARAMETERS)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 
-from rclpy.node import Node
+from neuromuscular_common.graph_node import GraphNode
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -25,7 +25,7 @@ from neuromuscular_common.stamped_array import from_message
 from .ik_setup import IK_NODE_PARAMETERS, MARKER_FIELDS, build_tracker
 
 
-class InverseKinematicsNode(Node):
+class InverseKinematicsNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("inverse_kinematics")
         values = declare_all(self, IK_NODE_PARAMETERS)

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from rclpy.node import Node
+from neuromuscular_common.graph_node import GraphNode
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -29,7 +29,7 @@ from std_msgs.msg import Float64MultiArray
 from neuromuscular_common import topics
 from neuromuscular_common.cdr_stamps import cdr_array_stamp_ns, cdr_time_ns
 from neuromuscular_common.joint_state import JointStateMessage, from_joint_state, set_time
-from neuromuscular_common.lockstep import LockstepBarrier, Participant
+from neuromuscular_common.lockstep import COMPLETE_MARK, STARTED_MARK, LockstepBarrier, Participant
 from neuromuscular_common.node_runtime import run
 from neuromuscular_common.body import load_body
 from neuromuscular_common.outputs import OutputPublishers
@@ -41,7 +41,7 @@ from neuromuscular_common.stamped_array import from_message, to_message
 from .plants import PLANT_NODE_PARAMETERS, build_plant, plant_parameters
 
 
-class PlantNode(Node):
+class PlantNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("arm_dynamics")
         p = declare_all(self, PLANT_NODE_PARAMETERS)
@@ -223,7 +223,7 @@ class PlantNode(Node):
                 wall = time.monotonic() - self._first_step_wall
                 self._report_progress(wall)
                 self.get_logger().info(
-                    f"run complete: {self.last_step + 1} steps in {wall:.2f} s wall "
+                    f"{COMPLETE_MARK} {self.last_step + 1} steps in {wall:.2f} s wall "
                     f"({self.last_step / wall:.0f} steps/s, real-time factor "
                     f"{self.last_step * self.dt_ns * 1e-9 / wall:.2f})")
                 self._report_pace()
@@ -297,6 +297,18 @@ class PlantNode(Node):
         self._integrate(torque)
         self._publish_state()
 
+    def _another_plant(self) -> bool:
+        """Before step 0: a second publisher of /joint_states or /clock is another graph's
+        plant on this ROS domain; the run refuses to start (``error``)."""
+        for topic in (topics.JOINT_STATES, topics.CLOCK):
+            if self.count_publishers(topic) > 1:
+                others = self._run_check.describe_publishers(topic)
+                self.error = (f"another graph is on ROS domain {self.context.get_domain_id()}: "
+                              f"{topic} has {self.count_publishers(topic)} publishers "
+                              f"({others}); not starting")
+                return True
+        return False
+
     def _graph_ready(self) -> bool:
         if self.state_pub.get_subscription_count() < self.params["expected_subscribers"]:
             return False
@@ -305,9 +317,12 @@ class PlantNode(Node):
     def _check(self) -> None:
         now = time.monotonic()
         if not self.started:
+            if self._another_plant():
+                return
             if self._graph_ready():
                 self.started = True
                 self._first_step_wall = time.monotonic()
+                self.get_logger().info(f"graph ready: stepping from t = 0 ({STARTED_MARK})")
                 self._publish_state()
                 self._advance()
             elif now - self._start_wall > self.params["startup_timeout"]:

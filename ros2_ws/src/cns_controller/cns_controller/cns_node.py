@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 
-from rclpy.node import Node
+from neuromuscular_common.graph_node import GraphNode
 
 from neuromuscular_common.body import load_body
 from neuromuscular_common.node_runtime import run
@@ -23,7 +23,7 @@ from .controllers import CNS_NODE_PARAMETERS, build_controller, controller_param
 from .state_inputs import StateAndLookahead, StateAndReference
 
 
-class CnsNode(Node):
+class CnsNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("cns_controller")
         p = declare_all(self, CNS_NODE_PARAMETERS)

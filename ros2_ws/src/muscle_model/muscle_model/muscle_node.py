@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from rclpy.node import Node
+from neuromuscular_common.graph_node import GraphNode
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -27,7 +27,7 @@ from .muscles import (KINEMATICS_FIELDS, MUSCLE_NODE_PARAMETERS, STATE_FIELDS, b
                       forces_from, kinematics_table, muscle_parameters)
 
 
-class MuscleNode(Node):
+class MuscleNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("muscle_model")
         body = load_body(declare_all(self, MUSCLE_NODE_PARAMETERS)["body"])

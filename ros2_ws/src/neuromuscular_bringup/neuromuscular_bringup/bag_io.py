@@ -78,6 +78,8 @@ class BagWriter:
         path: the bag directory to create; it must not exist (never overwritten).
         topics: topic -> message type, e.g. ``{'/joint_states': 'sensor_msgs/msg/JointState'}``.
         storage: ``'mcap'`` (default) or ``'sqlite3'``.
+        custom_data: key → text for the bag's metadata (``custom_data`` of metadata.yaml;
+            nmloop's run record, ``nmloop.run``).
 
     The bag is complete only after :meth:`close` (MCAP writes its summary and sqlite3
     commits its transaction there; ``metadata.yaml`` is written last). Leaving the
@@ -94,7 +96,7 @@ class BagWriter:
     """
 
     def __init__(self, path: Union[str, Path], topics: Mapping[str, str],
-                 storage: str = "mcap") -> None:
+                 storage: str = "mcap", custom_data: Mapping[str, str] | None = None) -> None:
         from rosbags.rosbag2 import StoragePlugin, Writer
 
         self.path = Path(path)
@@ -115,6 +117,8 @@ class BagWriter:
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
         self.storage = storage
         self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=plugin)
+        for key, value in (custom_data or {}).items():
+            self._writer.set_custom_data(key, value)
         self._writer.open()
         self.storage_file = Path(self._writer.storage.path)  #: the .mcap / .db3 file
         qos = lockstep_offered_qos()
@@ -251,6 +255,7 @@ class BagContents:
     msgtypes: Mapping[str, str]
     raw: Mapping[str, list[tuple[int, bytes]]]
     msgdefs: Mapping[str, str] = field(default_factory=dict)
+    custom_data: Mapping[str, str] = field(default_factory=dict)  #: metadata.yaml custom_data
 
     def topics(self) -> dict[str, tuple[str, int]]:
         """topic -> (message type, message count)."""
@@ -348,12 +353,25 @@ def open_bag(path: Union[str, Path]) -> BagContents:
             raw: dict[str, list[tuple[int, bytes]]] = {t: [] for t in msgtypes}
             for connection, stamp, data in reader.messages():
                 raw[connection.topic].append((int(stamp), bytes(data)))
+            custom = _custom_data(path)
     except BagError:
         raise
     except Exception as exc:  # noqa: BLE001 - rosbags raises many types on corrupt files
         raise BagError(f"{path} is not a readable rosbag2 bag (corrupt or truncated?): "
                        f"{type(exc).__name__}: {exc}") from exc
-    return BagContents(path, msgtypes, raw, msgdefs)
+    return BagContents(path, msgtypes, raw, msgdefs, custom)
+
+
+def _custom_data(path: Path) -> dict[str, str]:
+    """``custom_data`` of a bag directory's metadata.yaml (rosbag2 ≥ 6); {} for a bare file."""
+    import yaml
+
+    if not path.is_dir():
+        return {}
+    meta = yaml.safe_load((path / "metadata.yaml").read_text()) or {}
+    info = meta.get("rosbag2_bagfile_information", {}) if isinstance(meta, dict) else {}
+    custom = info.get("custom_data") if isinstance(info, dict) else None
+    return {str(k): str(v) for k, v in custom.items()} if isinstance(custom, dict) else {}
 
 
 def _contents(source: BagSource) -> BagContents:

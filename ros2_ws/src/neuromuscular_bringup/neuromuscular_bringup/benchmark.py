@@ -28,6 +28,7 @@ from pathlib import Path
 
 from .floor_graph import floor_scenario
 from .graph import GraphRun
+from .isolation import DomainLease, reserve_domain
 from .inprocess import run_inprocess
 from .relay_ring import run_ring
 from .progress import PlantProgress
@@ -48,18 +49,19 @@ def _machine() -> dict:
             "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
 
 
-def graph_rate(scenario: str, duration: float, record: bool, domain_id: int | None,
+def graph_rate(scenario: str, duration: float, record: bool, lease: DomainLease,
                case: str | None = None, overrides: tuple[str, ...] = (),
                floor: bool = False) -> dict:
     """Steps/s of the lock-step graph as the plant measures it (first to last step); with
-    ``floor``, of the scenario's floor graph (:func:`.floor_graph.floor_scenario`)."""
+    ``floor``, of the scenario's floor graph (:func:`.floor_graph.floor_scenario`). The
+    graph runs on the leased domain (:func:`.isolation.reserve_domain`)."""
     s = load_scenario(scenario, case, [*overrides, f"{PLANT}.duration={duration}"])
     if floor:
         s = floor_scenario(s, progress_listener=True)
     out = Path(tempfile.mkdtemp(prefix="nmloop-bench-"))
-    progress = PlantProgress(domain_id)
+    progress = PlantProgress(lease.domain_id)
     try:
-        GraphRun(s, out, domain_id=domain_id, record=record).run()
+        GraphRun(s, out, lease=lease, record=record).run()
     except BaseException:
         with contextlib.suppress(RuntimeError):   # the graph's own error is the one to see
             progress.close()
@@ -94,21 +96,28 @@ def run_benchmark(scenario: str, steps_duration: float = 2.0,
                   case: str | None = None, overrides: tuple[str, ...] = (),
                   rings: bool = True, repeats: int = 1, floor: bool = True,
                   in_process: bool = True) -> dict:
-    domain = domain_id if domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0"))
-    overrides = tuple(overrides)
+    with reserve_domain(domain_id) as lease:
+        return _run_benchmark(scenario, steps_duration, lease, out, case, tuple(overrides),
+                              rings, repeats, floor, in_process)
+
+
+def _run_benchmark(scenario: str, steps_duration: float, lease: DomainLease, out: Path | None,
+                   case: str | None, overrides: tuple[str, ...], rings: bool, repeats: int,
+                   floor: bool, in_process: bool) -> dict:
+    domain = lease.domain_id
     s = load_scenario(scenario, case, list(overrides))
     result = {"machine": _machine(), "load_average": os.getloadavg(),
               "step_size_s": s.step_size, "duration_s": steps_duration,
               "scenario": f"{s.name} case {s.case}", "overrides": list(overrides),
               "nodes": [spec.node for spec in s.nodes]}
-    result["graph_recorded"] = graph_rate(scenario, steps_duration, True, domain, case, overrides)
-    result["graph_unrecorded"] = graph_rate(scenario, steps_duration, False, domain, case,
+    result["graph_recorded"] = graph_rate(scenario, steps_duration, True, lease, case, overrides)
+    result["graph_unrecorded"] = graph_rate(scenario, steps_duration, False, lease, case,
                                             overrides)
     g = result["graph_recorded"]["steps_per_s"]
     result["ratios"] = {}
     if floor:
         for kind, record in (("recorded", True), ("unrecorded", False)):
-            result[f"floor_{kind}"] = graph_rate(scenario, steps_duration, record, domain, case,
+            result[f"floor_{kind}"] = graph_rate(scenario, steps_duration, record, lease, case,
                                                  overrides, floor=True)
             result["ratios"][f"graph_over_floor_{kind}"] = (
                 result[f"graph_{kind}"]["steps_per_s"] / result[f"floor_{kind}"]["steps_per_s"])

@@ -41,7 +41,7 @@ from neuromuscular_common.errors import (EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_
                                          BadInput, RuntimeFailure)
 from neuromuscular_common.parameters import ParameterError
 
-from .environment import executable, ros_environment
+from .environment import end_with_parent, executable, ros_environment
 from .scenarios import ScenarioError, available_scenarios, load_scenario, write_parameter_file
 
 
@@ -99,6 +99,7 @@ def cmd_run(args: argparse.Namespace, markers_bag: Path | None = None) -> int:
     from .bag_io import BagError
     from .graph import GraphError, GraphRun
     from .inprocess import resolved_parameters
+    from .isolation import reserve_domain
 
     from .scenarios import PLANT
 
@@ -112,23 +113,25 @@ def cmd_run(args: argparse.Namespace, markers_bag: Path | None = None) -> int:
     reference = Path(args.bag).resolve() if args.bag else None
     if reference is not None:  # the bag the player will play, checked before it starts
         load_reference(reference, [topics.REFERENCE_JOINT_STATES])
-    out = _out_dir(args, scenario.default_out)
-    print(f"nmloop: {scenario.name} case {scenario.case}: {scenario.description}")
-    if reference:
-        print(f"nmloop: reference trajectory from {reference}")
-    run = GraphRun(scenario, out, storage=args.storage, domain_id=args.domain_id,
-                   reference_bag=reference, lockstep_timeout=args.lockstep_timeout,
-                   startup_timeout=args.startup_timeout,
-                   on_progress=None if args.quiet else (lambda line: print("  " + line, flush=True)))
-    try:
-        run.run()
-    except (GraphError, KeyboardInterrupt) as exc:
-        if isinstance(exc, KeyboardInterrupt):
-            exc.add_note("graph stopped")
-        note = _partial_note(run.bag_path)
-        if note:
-            exc.add_note(note)
-        raise
+    with reserve_domain(args.domain_id) as lease:   # before the output directory is touched
+        out = _out_dir(args, scenario.default_out)
+        print(f"nmloop: {scenario.name} case {scenario.case}: {scenario.description}")
+        if reference:
+            print(f"nmloop: reference trajectory from {reference}")
+        run = GraphRun(scenario, out, storage=args.storage, lease=lease,
+                       reference_bag=reference, lockstep_timeout=args.lockstep_timeout,
+                       startup_timeout=args.startup_timeout, exit_timeout=args.exit_timeout,
+                       on_progress=None if args.quiet else (lambda line: print("  " + line,
+                                                                               flush=True)))
+        try:
+            run.run()
+        except (GraphError, KeyboardInterrupt) as exc:
+            if isinstance(exc, KeyboardInterrupt):
+                exc.add_note("graph stopped")
+            note = _partial_note(run.bag_path)
+            if note:
+                exc.add_note(note)
+            raise
     print(f"nmloop: bag written to {run.bag_path}")
     pace_report = _pace_report(run.pace_report_path)
     try:
@@ -307,7 +310,8 @@ def cmd_record(args: argparse.Namespace) -> int:
     cmd = [str(executable("neuromuscular_bringup", "bag_recorder")), "--ros-args",
            "--params-file", str(params)]
     print(f"nmloop: recording {len(specs)} topics into {out} (Ctrl-C to stop)")
-    proc = subprocess.Popen(cmd, env=ros_environment(args.domain_id))
+    proc = subprocess.Popen(cmd, env=ros_environment(args.domain_id),
+                            preexec_fn=end_with_parent(os.getpid()))
     try:
         code = proc.wait()
     except KeyboardInterrupt:
@@ -494,13 +498,18 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--set", action="append", metavar="NODE.PARAM=VALUE",
                        help="override a node parameter (YAML value), repeatable")
         p.add_argument("--domain-id", type=int, default=None,
-                       help="ROS_DOMAIN_ID of the graph (default: the environment's)")
+                       help="ROS domain of the graph, to attach nodes of your own or nmloop "
+                            "record (default: ROS_DOMAIN_ID if set, else a free domain of "
+                            "the run's own); a second graph on it is refused")
         p.add_argument("--lockstep-timeout", type=_positive_seconds, default=10.0,
                        help="mid-run stall: wall seconds without a step's answer before the "
                             "plant names the silent node (default 10; a step takes ms)")
         p.add_argument("--startup-timeout", type=_positive_seconds, default=60.0,
                        help="start-up hang: wall seconds for every node to become ready "
                             "before the plant names the ones that did not (default 60)")
+        p.add_argument("--exit-timeout", type=_positive_seconds, default=15.0,
+                       help="wall seconds for the plant and the recorder to finish and exit "
+                            "after the last step before they are named and killed (default 15)")
         p.add_argument("--pace", type=_pace, default=None, metavar="P",
                        help="paced lock-step: sim time no faster than P x the wall clock "
                             "(1.0: real time; the plant sleeps when ahead), for graphs beside "

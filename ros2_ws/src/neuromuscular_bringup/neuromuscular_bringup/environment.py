@@ -12,7 +12,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 
 def workspace_root() -> Path:
@@ -77,6 +77,24 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
             + [x for x in env.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if x])
     env["PYTHONPATH"] = os.pathsep.join(paths + [x for x in env.get("PYTHONPATH", "").split(os.pathsep) if x])
     return env
+
+
+def end_with_parent(parent_pid: int) -> Callable[[], None] | None:
+    """A ``preexec_fn`` that makes a node receive SIGTERM when nmloop dies, however it dies
+    (``kill -9`` included: Linux's PR_SET_PDEATHSIG), so no node outlives its graph (each runs
+    in its own session, so a signal to nmloop's group does not reach it). None off Linux."""
+    if not sys.platform.startswith("linux"):
+        return None
+
+    def set_parent_death_signal() -> None:
+        import ctypes
+
+        pr_set_pdeathsig = 1
+        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM, 0, 0, 0)
+        if os.getppid() != parent_pid:  # nmloop already gone before the call took effect
+            os._exit(1)
+
+    return set_parent_death_signal
 
 
 def clean_shared_memory() -> None:

@@ -263,7 +263,7 @@ class _Stamper:
 
 def make_floor_node(name: str) -> Any:
     """The rclpy node of one floor process (the plant's, or a relay's by its rules)."""
-    from rclpy.node import Node
+    from neuromuscular_common.graph_node import GraphNode
 
     from neuromuscular_common.cdr_stamps import cdr_array_stamp_ns, cdr_time_ns
     from neuromuscular_common.lockstep import LockstepBarrier, Participant
@@ -271,7 +271,7 @@ def make_floor_node(name: str) -> Any:
     from neuromuscular_common.step_sync import StepAssembler
     from neuromuscular_common.stamped_array import to_message
 
-    class FloorNode(Node):
+    class FloorNode(GraphNode):
         def __init__(self) -> None:
             super().__init__(name)
             text = self.declare_parameter("floor", "").value

@@ -32,7 +32,7 @@ from __future__ import annotations
 import sys
 
 from rclpy.duration import Duration
-from rclpy.node import Node
+from neuromuscular_common.graph_node import GraphNode
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -95,7 +95,7 @@ PLAYER_PARAMETERS: dict[str, Param] = {
 }
 
 
-class BagPlayer(Node):
+class BagPlayer(GraphNode):
     """Publishes interpolated bag trajectories on every /clock tick; see the module docstring."""
 
     def __init__(self) -> None:

@@ -2,6 +2,10 @@
 
 Parameters:
     output (str, required): bag directory to create (never overwritten).
+    run_info (str): the run's record (JSON; nmloop gives it), kept in the bag's metadata.
+    run_id (str): the run whose messages are recorded; a message of another run stops the
+        recorder (exit 1; the bag so far is closed and readable). Empty: the run of the
+        first message (``nmloop record`` attached to a graph).
     storage (str): ``mcap`` (default) or ``sqlite3``.
     topics (str[]): ``'topic|msgtype'`` entries; default: every topic of the graph.
     until_s (float, s): -1 records until interrupted; >= 0 stops (exit 0) once every topic
@@ -22,7 +26,8 @@ Parameters:
 Subscriptions are serialized (``raw=True``, as ``ros2 bag record``) with ``lockstep_qos()``;
 messages are written in arrival order, stamped with their sim time (JointState
 ``header.stamp``, Clock ``clock``, stamped Float64MultiArray ``data[0]``; read straight from
-the CDR bytes). ``/nmloop/recorder_progress`` carries, stamped convention with no entities
+the CDR bytes). A recorder started with a run id (the run's own, by nmloop run) publishes
+``/nmloop/recorder_progress``, stamped convention with no entities
 and no fields, the latest sim time up to which every recorded topic has been written.
 SIGINT/SIGTERM end the recording between two writes and close the bag, so it is readable.
 A write that fails (a full disk: ENOSPC; sqlite3 "database or disk is full") ends the node
@@ -46,7 +51,7 @@ from typing import Any, Callable
 
 import numpy as np
 from rclpy.duration import Duration
-from rclpy.node import Node
+from neuromuscular_common.graph_node import GraphNode
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics as T
@@ -57,6 +62,7 @@ from neuromuscular_common.parameters import (Param, ParameterError, check_choice
 from neuromuscular_common.qos import lockstep_qos
 from neuromuscular_common.stamped_array import seconds_to_ns, to_message
 
+from .isolation import BAG_METADATA_KEY
 from .bag_io import (STORAGES, BagError, BagWriteError, BagWriter, cdr_array_stamp_ns,
                      cdr_time_ns)
 
@@ -113,6 +119,8 @@ RECORDER_PARAMETERS: dict[str, Param] = {
     "progress_every": Param(50, check_positive_int, "publish progress every N steps"),
     "flush_every_s": Param(0.1, check_non_negative, "flush the bag to its file every this "
                                                    "much fully recorded sim time, s (0: every step)"),
+    "run_info": Param("", None, "the run's record (JSON, nmloop), written into the bag's "
+                                "metadata as custom_data['nmloop.run']"),
 }
 
 
@@ -145,7 +153,7 @@ def inject_disk_full(writer: BagWriter, limit: int) -> None:
         storage.conn.execute(f"PRAGMA max_page_count = {max(limit // page_size, 8)}")
 
 
-class BagRecorder(Node):
+class BagRecorder(GraphNode):
     """Records the listed topics; see the module docstring."""
 
     def __init__(self) -> None:
@@ -170,7 +178,8 @@ class BagRecorder(Node):
         self._closed = False
 
         try:
-            self.writer = BagWriter(output, self.msgtypes, storage)
+            self.writer = BagWriter(output, self.msgtypes, storage,
+                                    {BAG_METADATA_KEY: p["run_info"]} if p["run_info"] else None)
         except BagError as exc:
             raise ParameterError(f"parameter 'output': {exc}") from None
         if os.environ.get(DISK_FULL_ENV):
@@ -255,6 +264,8 @@ class BagRecorder(Node):
 
     def _publish_progress(self, final: bool = False) -> None:
         if self._completed_ns is None or self._completed_ns == self._published_ns:
+            return
+        if not self.run_id:   # attached to a graph (nmloop record): its own recorder reports
             return
         self._progress.publish(to_message(self._completed_ns, [], [], np.zeros((0, 0))))
         self._published_ns = self._completed_ns

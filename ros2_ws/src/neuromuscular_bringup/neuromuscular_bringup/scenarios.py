@@ -464,11 +464,13 @@ def write_parameter_file(path: Path, node: str, values: dict[str, Any]) -> Path:
 
 
 def write_parameter_files(s: Scenario, directory: Path,
-                          plant_extra: dict[str, Any] | None = None) -> dict[str, Path]:
-    """One ROS 2 parameter file per node (``<dir>/<node>.yaml``); returns node → path."""
+                          plant_extra: dict[str, Any] | None = None,
+                          common: dict[str, Any] | None = None) -> dict[str, Path]:
+    """One ROS 2 parameter file per node (``<dir>/<node>.yaml``); returns node → path.
+    ``common``: parameters every node gets (the run id)."""
     paths = {}
     for spec in s.nodes:
-        values = dict(s.parameters[spec.node])
+        values = {**s.parameters[spec.node], **(common or {})}
         if spec.node == PLANT and plant_extra:
             values.update(plant_extra)
         paths[spec.node] = write_parameter_file(directory / f"{spec.node}.yaml", spec.node, values)

@@ -38,6 +38,10 @@ key                 content
                     ``max_abs_q1_minus_q0_deg`` (/joint_states − /reference/joint_states) and
                     ``…_q1tilde_minus_q1_deg`` (forward run − /joint_states), deg; only for a
                     motion-capture loop's bag
+``run``             the bag's run record (metadata ``custom_data["nmloop.run"]``,
+                    :mod:`.isolation`): ``run_id``, ``scenario``, ``case``, ``body``,
+                    ``parameters`` (sha256 of the node parameters), ``version`` (git
+                    describe), ``domain_id``, ``out``, ``pid``, ``started`` (UTC)
 =================== ======================================================================
 
 Before the single summary there were two; their keys map as: ``final_angle``,
@@ -49,6 +53,7 @@ renamed ``max_abs_velocity``, as the former ``max_abs_rate``), ``min_angle``/``m
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from typing import Any, Callable, Optional
 
@@ -58,6 +63,7 @@ from neuromuscular_common import topics
 
 from .bag_io import (ArraySeries, BagContents, BagError, BagSource, JointSeries, open_bag,
                      read_arrays, read_joint_states)
+from .isolation import BAG_METADATA_KEY
 from .mocap_loop import emg_comparisons, is_mocap_loop, loop_angles, reserve_use, tracking
 
 #: per-muscle statistics: (topic, field, ((summary key, statistic over time), ...))
@@ -95,10 +101,19 @@ class Summary:
     emg_comparison: dict[str, dict[str, Any]] = field(default_factory=dict)
     reserve: dict[str, dict[str, Any]] = field(default_factory=dict)
     tracking: dict[str, dict[str, float]] = field(default_factory=dict)
+    run: Optional[dict[str, Any]] = None   #: the run record of the bag's metadata (nmloop)
 
     def table(self) -> str:
-        """The printed summary: a joint table, a muscle table, then one line per section."""
-        lines = [f"run {self.duration:.3f} s"]
+        """The printed summary: the run, a joint table, a muscle table, then one line per
+        section."""
+        lines = []
+        if self.run:
+            r = self.run
+            case = f" case {r['case']}" if r.get("case") else ""
+            lines.append(f"run {r.get('run_id')}: {r.get('scenario')}{case} on body "
+                         f"{r.get('body') or '?'}, parameters {str(r.get('parameters'))[:19]}, "
+                         f"version {r.get('version')}, ROS domain {r.get('domain_id')}")
+        lines.append(f"run {self.duration:.3f} s")
         lines += _table("joint", self.joints, JOINT_COLUMNS)
         lines += _table("muscle", self.muscles, MUSCLE_COLUMNS)
         for kind, peak in self.peak_activity.items():
@@ -140,7 +155,7 @@ class Summary:
         sections = {"muscles": self.muscles, "peak_activity": self.peak_activity,
                     "reaction": self.reaction, "stop": self.stop, "lyapunov": self.lyapunov,
                     "emg_comparison": self.emg_comparison, "reserve": self.reserve,
-                    "tracking": self.tracking}
+                    "tracking": self.tracking, "run": self.run}
         return {"duration": self.duration, "joints": self.joints,
                 **{k: v for k, v in sections.items() if v}}
 
@@ -279,4 +294,18 @@ def summarize(bag_path: BagSource, forward: Optional[BagSource] = None,
                    emg_comparison={c.channel: c.as_dict()
                                    for c in emg_comparisons(bag, emg_mapping)},
                    reserve=reserve_use(bag),
-                   tracking=tracking(loop_angles(bag, q_forward)) if loop else {})
+                   tracking=tracking(loop_angles(bag, q_forward)) if loop else {},
+                   run=run_record(bag))
+
+
+def run_record(bag: BagContents) -> Optional[dict[str, Any]]:
+    """The run record nmloop's recorder wrote into the bag's metadata (``custom_data``,
+    :data:`.isolation.BAG_METADATA_KEY`), None for a bag without one."""
+    text = bag.custom_data.get(BAG_METADATA_KEY)
+    if not text:
+        return None
+    try:
+        record = json.loads(text)
+    except ValueError:
+        raise BagError(f"{bag.path}: metadata custom_data[{BAG_METADATA_KEY!r}] is not JSON") from None
+    return record if isinstance(record, dict) else None

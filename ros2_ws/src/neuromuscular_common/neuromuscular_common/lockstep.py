@@ -11,6 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable
 
+#: what the plant logs once the graph is ready and step 0 is out, and after its last step
+#: (nmloop's supervisor bounds its waits on them: neuromuscular_bringup.graph)
+STARTED_MARK = "lock-step started"
+COMPLETE_MARK = "run complete:"
+
 
 @dataclass(frozen=True)
 class Participant:

@@ -9,7 +9,10 @@ Ctrl-C/SIGTERM. An unexpected exception is a bug: it is printed with its traceba
 
 Test hook (tests only, never set in production): with ``NMLOOP_TEST_HANG_AT_START=<node
 name>`` in its environment, that node's process initializes rclpy and then hangs before
-creating its node, until SIGINT/SIGTERM (the start-up hang the graph must name).
+creating its node, until SIGINT/SIGTERM (the start-up hang the graph must name). With
+``NMLOOP_TEST_HANG_AT_EXIT=<node name>`` that node, once it has finished normally and closed
+(the recorder: its bag), hangs instead of exiting, deaf to SIGINT/SIGTERM, until SIGKILL (the
+hang at exit the graph must bound).
 """
 from __future__ import annotations
 
@@ -26,8 +29,9 @@ DISCOVERY_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 #: At a normal end, how long (s, all publishers together) to wait for the last messages to be
 #: acknowledged before the node is destroyed.
 FLUSH_BUDGET_S = 1.0
-#: TEST ONLY: the node named here hangs at start-up (see the module docstring).
+#: TEST ONLY: the node named here hangs at start-up / at exit (see the module docstring).
 TEST_HANG_AT_START_ENV = "NMLOOP_TEST_HANG_AT_START"
+TEST_HANG_AT_EXIT_ENV = "NMLOOP_TEST_HANG_AT_EXIT"
 
 
 def ensure_loopback_discovery() -> None:
@@ -140,6 +144,8 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
             # After a signal the graph is being torn down: whoever would acknowledge is
             # leaving too, so do not wait for acknowledgements that may never come.
             _flush_publishers(node, 0.0 if stop["signal"] is not None else FLUSH_BUDGET_S)
+            if os.environ.get(TEST_HANG_AT_EXIT_ENV) == name and code == 0:  # TEST ONLY
+                _hang_until_killed(name)
             node.destroy_node()
         rclpy.try_shutdown()
         if os.environ.get("NMLOOP_REPORT_CPU"):
@@ -148,6 +154,15 @@ def _run(factory: Callable[[], Any], name: str, args: list[str] | None) -> int:
             usage = resource.getrusage(resource.RUSAGE_SELF)
             print(f"[{name}] cpu {usage.ru_utime + usage.ru_stime:.3f} s", flush=True)
     return code
+
+
+def _hang_until_killed(name: str) -> None:
+    """TEST ONLY (``NMLOOP_TEST_HANG_AT_EXIT``): never return; only SIGKILL ends it."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    print(f"[{name}] test hook: hanging at exit", file=sys.stderr, flush=True)
+    while True:
+        time.sleep(1.0)
 
 
 def _flush_publishers(node: Any, budget_s: float) -> None:

@@ -7,7 +7,9 @@ Every ``std_msgs/Float64MultiArray`` on the graph is a stamped, labelled 2-D tab
 * ``layout.dim[1]``: ``label`` = the field names, comma-separated, ``size`` = number of
   fields, ``stride`` = number of fields;
 * ``layout.data_offset`` = 1 and ``data[0]`` = the sim time of the step, in seconds;
-* ``data[1:]`` = the values, row-major (entity-major): ``values[i, j]`` is field j of entity i.
+* ``data[1:]`` = the values, row-major (entity-major): ``values[i, j]`` is field j of entity i;
+* on the graph, ``layout.dim[2]`` (size 1) names the run the message belongs to
+  (:mod:`neuromuscular_common.run_identity`); a table without it reads the same.
 
 This module is ROS-agnostic in its core (:class:`StampedArray`) and converts to and from the
 message only in :func:`to_message` / :func:`from_message`, so the same code reads arrays out of
@@ -97,7 +99,7 @@ def fill_message(msg: Any, stamp_ns: int, entities: Sequence[str], fields: Seque
     if values.shape != (n, m):
         raise ValueError(f"values have shape {values.shape}, expected ({n}, {m}) for "
                          f"entities {list(entities)} x fields {list(fields)}")
-    d0, d1 = msg.layout.dim
+    d0, d1 = msg.layout.dim[:2]
     d0.label, d0.size, d0.stride = _join(entities, "entity"), n, n * m
     d1.label, d1.size, d1.stride = _join(fields, "field"), m, m
     msg.layout.data_offset = STAMP_OFFSET
@@ -133,9 +135,12 @@ def from_message(msg: Any, topic: str = "?") -> StampedArray:
         ValueError: naming ``topic`` when the layout does not follow the convention.
     """
     dims = list(msg.layout.dim)
+    if len(dims) == 3 and int(dims[2].size) == 1:
+        dims = dims[:2]   # the run dimension (neuromuscular_common.run_identity)
     if len(dims) != 2 or msg.layout.data_offset != STAMP_OFFSET:
         raise ValueError(f"{topic}: Float64MultiArray does not follow the stamped layout "
-                         f"(need 2 dims and data_offset={STAMP_OFFSET}, got {len(dims)} dims and "
+                         f"(need 2 dims (a third of size 1: the run) and "
+                         f"data_offset={STAMP_OFFSET}, got {len(msg.layout.dim)} dims and "
                          f"data_offset={msg.layout.data_offset})")
     n, m = int(dims[0].size), int(dims[1].size)
     data = np.asarray(msg.data, dtype=np.float64)

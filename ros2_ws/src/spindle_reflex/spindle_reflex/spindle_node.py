@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 
-from rclpy.node import Node
+from neuromuscular_common.graph_node import GraphNode
 from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_common import topics
@@ -26,7 +26,7 @@ from .sensors import (DRIVE_FIELDS, RATE_FIELDS, SENSOR_PARAMETERS, SpinalSensor
 _AFFERENTS_DONE = "afferents of the previous step"
 
 
-class SpindleNode(Node):
+class SpindleNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("spindle_reflex")
         values = declare_all(self, SENSOR_PARAMETERS)
