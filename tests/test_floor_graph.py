@@ -10,6 +10,7 @@ from neuromuscular_bringup.bag_io import open_bag, read_messages, topics as bag_
 from neuromuscular_bringup.floor_graph import (FloorError, done, floor_scenario, floor_specs,
                                                node_name_from_arguments)
 from neuromuscular_bringup.graph import GraphRun
+from neuromuscular_bringup.isolation import RunInfo
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common import topics
 
@@ -17,12 +18,14 @@ from conftest import next_domain_id
 
 
 def shape(msgtype: str, msg) -> tuple:
-    """What a message's size and layout are made of (not its values, not its stamp)."""
+    """What a message's size and layout are made of (not its values, not its stamp; the run
+    id by its length: two runs have two ids)."""
     if msgtype == topics.JOINT_STATE_TYPE:
         return (tuple(msg.name), len(msg.position), len(msg.velocity), len(msg.effort),
-                msg.header.frame_id)
+                len(msg.header.frame_id))
     if msgtype == topics.ARRAY_TYPE:
-        dims = tuple((d.label, d.size, d.stride) for d in msg.layout.dim)
+        dims = tuple((d.label if i < 2 else len(d.label), d.size, d.stride)
+                     for i, d in enumerate(msg.layout.dim))
         return dims, msg.layout.data_offset, len(msg.data)
     return (msgtype,)
 
@@ -83,7 +86,9 @@ def test_floor_bag_has_the_real_graphs_message_pattern(runs, tmp_path, name):
     real = open_bag(runs.get(key, *args, scenario=name) / "bag")
     scenario = load_scenario(name, "1" if name == "forearm" else None)
     floor = floor_scenario(scenario)
-    GraphRun(floor, tmp_path / "floor", domain_id=next_domain_id()).run()
+    # the floor runs under the real scenario's run label: run ids, and so messages, of one size
+    GraphRun(floor, tmp_path / "floor", domain_id=next_domain_id(),
+             run_info=RunInfo.for_scenario(scenario)).run()
     got, want = pattern(open_bag(tmp_path / "floor" / "bag")), pattern(real)
     assert set(got) == set(want)
     for topic, (msgtype, stamps, shapes) in want.items():

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from .floor_graph import floor_scenario
 from .graph import GraphRun
-from .isolation import DomainLease, reserve_domain
+from .isolation import DomainLease, RunInfo, reserve_domain
 from .inprocess import run_inprocess
 from .relay_ring import run_ring
 from .progress import PlantProgress
@@ -56,12 +56,13 @@ def graph_rate(scenario: str, duration: float, record: bool, lease: DomainLease,
     ``floor``, of the scenario's floor graph (:func:`.floor_graph.floor_scenario`). The
     graph runs on the leased domain (:func:`.isolation.reserve_domain`)."""
     s = load_scenario(scenario, case, [*overrides, f"{PLANT}.duration={duration}"])
+    info = RunInfo.for_scenario(s)   # the floor's messages carry a run id of the same size
     if floor:
         s = floor_scenario(s, progress_listener=True)
     out = Path(tempfile.mkdtemp(prefix="nmloop-bench-"))
     progress = PlantProgress(lease.domain_id)
     try:
-        GraphRun(s, out, lease=lease, record=record).run()
+        GraphRun(s, out, lease=lease, record=record, run_info=info).run()
     except BaseException:
         with contextlib.suppress(RuntimeError):   # the graph's own error is the one to see
             progress.close()

@@ -306,7 +306,7 @@ def cmd_record(args: argparse.Namespace) -> int:
     specs = [t if "|" in t else f"{t}|{known[t]}" for t in names]
     params = write_parameter_file(out.parent / f"{out.name}.recorder.yaml", "bag_recorder", {
         "output": str(out), "storage": args.storage, "topics": specs,
-        "until_s": float(args.until)})
+        "until_s": float(args.until), "publish_progress": False})
     cmd = [str(executable("neuromuscular_bringup", "bag_recorder")), "--ros-args",
            "--params-file", str(params)]
     print(f"nmloop: recording {len(specs)} topics into {out} (Ctrl-C to stop)")

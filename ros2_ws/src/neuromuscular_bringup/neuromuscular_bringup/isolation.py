@@ -69,10 +69,11 @@ def parameters_digest(parameters: dict[str, Any]) -> str:
 
 
 def new_run_id(label: str) -> str:
-    """A run id unique on the machine: ``<label>-<nmloop pid>-<8 hex>`` (label: the scenario,
-    with the case; commas and whitespace replaced)."""
+    """A run id unique on the machine: ``<label>-<12 hex>`` (label: the scenario with the
+    case, commas and whitespace replaced; the random part is of fixed length, so two runs
+    of one scenario send messages of one size)."""
     clean = "".join(c if c.isalnum() or c in "-_." else "_" for c in label) or "run"
-    return f"{clean}-{os.getpid()}-{random.SystemRandom().getrandbits(32):08x}"
+    return f"{clean}-{random.SystemRandom().getrandbits(48):012x}"
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,8 @@ Parameters:
 Subscriptions are serialized (``raw=True``, as ``ros2 bag record``) with ``lockstep_qos()``;
 messages are written in arrival order, stamped with their sim time (JointState
 ``header.stamp``, Clock ``clock``, stamped Float64MultiArray ``data[0]``; read straight from
-the CDR bytes). A recorder started with a run id (the run's own, by nmloop run) publishes
+the CDR bytes). With ``publish_progress`` (default; ``nmloop record`` turns it off, as the
+run's own recorder is the one the plant waits for) it publishes
 ``/nmloop/recorder_progress``, stamped convention with no entities
 and no fields, the latest sim time up to which every recorded topic has been written.
 SIGINT/SIGTERM end the recording between two writes and close the bag, so it is readable.
@@ -119,6 +120,8 @@ RECORDER_PARAMETERS: dict[str, Param] = {
     "progress_every": Param(50, check_positive_int, "publish progress every N steps"),
     "flush_every_s": Param(0.1, check_non_negative, "flush the bag to its file every this "
                                                    "much fully recorded sim time, s (0: every step)"),
+    "publish_progress": Param(True, None, "publish /nmloop/recorder_progress (false for a "
+                                          "recorder attached to a run: nmloop record)"),
     "run_info": Param("", None, "the run's record (JSON, nmloop), written into the bag's "
                                 "metadata as custom_data['nmloop.run']"),
 }
@@ -161,6 +164,7 @@ class BagRecorder(GraphNode):
         p = declare_all(self, RECORDER_PARAMETERS)
         output, storage, self.msgtypes = p["output"], p["storage"], p["topics"]
         until_s, self.progress_every = p["until_s"], p["progress_every"]
+        self._publishes_progress = p["publish_progress"]
         self._flush_every_ns = seconds_to_ns(p["flush_every_s"])
         self._flushed_ns: int | None = None
         self._until_ns = seconds_to_ns(until_s) if until_s >= 0 else None
@@ -265,7 +269,7 @@ class BagRecorder(GraphNode):
     def _publish_progress(self, final: bool = False) -> None:
         if self._completed_ns is None or self._completed_ns == self._published_ns:
             return
-        if not self.run_id:   # attached to a graph (nmloop record): its own recorder reports
+        if not self._publishes_progress:   # nmloop record: the run's own recorder reports
             return
         self._progress.publish(to_message(self._completed_ns, [], [], np.zeros((0, 0))))
         self._published_ns = self._completed_ns

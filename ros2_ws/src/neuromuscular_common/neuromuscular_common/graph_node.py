@@ -15,6 +15,7 @@ change:
 """
 from __future__ import annotations
 
+import time
 from typing import Any, Callable
 
 from rclpy.node import Node
@@ -42,6 +43,9 @@ class RunPublisher:
         return getattr(self._publisher, name)
 
 
+#: at most how long a node waits for discovery to name a foreign message's publisher (s)
+NAMING_WAIT_S = 2.0
+
 _STAMPERS = {JointState: set_joint_state_run_id, Float64MultiArray: set_array_run_id}
 _READERS = {JointState: joint_state_run_id, Float64MultiArray: array_run_id}
 _RAW_READERS = {JointState: cdr_joint_state_run_id, Float64MultiArray: cdr_array_run_id}
@@ -58,6 +62,7 @@ class GraphNode(Node):
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         self.error: str | None = None
         self._run_check: RunCheck | None = None   # set below; rclpy's own topics come first
+        self._foreign: ForeignMessage | None = None  # the first foreign message, being named
         super().__init__(node_name, **kwargs)
         run_id = self.declare_parameter(RUN_ID_PARAMETER, "").value
         try:
@@ -75,9 +80,25 @@ class GraphNode(Node):
         return [f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos]
 
     def refuse(self, exc: ForeignMessage) -> None:
-        """Stop the node on a foreign message (the first reason is the one reported)."""
-        if not self.error:
-            self.error = str(exc)
+        """Stop the node on a foreign message (the first one is the one reported). The
+        message is dropped at once; the error is set once discovery has named the topic's
+        publishers, or after :data:`NAMING_WAIT_S` (a fresh publisher's node name comes after
+        it), so that the error names who sent it."""
+        if self.error or self._foreign is not None:
+            return
+        self._foreign = exc
+        started = time.monotonic()
+
+        def name_them() -> None:
+            if self.error:
+                timer.cancel()
+                return
+            if self._run_check.publishers_named(exc.topic) \
+                    or time.monotonic() - started > NAMING_WAIT_S:
+                timer.cancel()
+                self.error = self._run_check.explain(exc)
+
+        timer = self.create_timer(0.05, name_them)
 
     # -- publishers -----------------------------------------------------------------------
     def create_publisher(self, msg_type: Any, topic: str, *args: Any, **kwargs: Any) -> Any:
@@ -96,7 +117,7 @@ class GraphNode(Node):
         check = self._run_check
         if msg_type is Clock:
             def checked(msg: Any) -> None:
-                if self.error:
+                if self.error or self._foreign is not None:
                     return
                 try:
                     check.check_single_publisher(topic, self.count_publishers(topic))
@@ -111,7 +132,7 @@ class GraphNode(Node):
                                                    **kwargs)
 
             def checked(msg: Any) -> None:
-                if self.error:
+                if self.error or self._foreign is not None:
                     return
                 try:
                     check.check(topic, read(msg))
@@ -119,7 +140,7 @@ class GraphNode(Node):
                     self.refuse(exc)
                     return
                 except ValueError as exc:
-                    self.refuse(ForeignMessage(f"{topic}: unreadable message: {exc}"))
+                    self.refuse(ForeignMessage(f"{topic}: unreadable message: {exc}", topic))
                     return
                 callback(msg)
         return super().create_subscription(msg_type, topic, checked, *args, raw=raw, **kwargs)

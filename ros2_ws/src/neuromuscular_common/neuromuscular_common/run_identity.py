@@ -28,6 +28,8 @@ RUN_LABEL_PREFIX = "run="
 RUN_ID_PARAMETER = "run_id"
 #: what an error shows for a message that carries no run id
 NO_RUN = "(none)"
+#: what the ROS graph calls a publisher whose node discovery has not named yet
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
 
 
 def check_run_id(run_id: str, what: str = f"parameter '{RUN_ID_PARAMETER}'") -> str:
@@ -115,7 +117,12 @@ def cdr_array_run_id(data: bytes) -> str | None:
 
 # -- the check ----------------------------------------------------------------------------
 class ForeignMessage(Exception):
-    """A message of another run; the message names the topic, the two runs, the publishers."""
+    """A message of another run (or of a second publisher of a run-less topic): ``str`` names
+    the topic and the two runs; :meth:`RunCheck.explain` adds the topic's publishers."""
+
+    def __init__(self, message: str, topic: str) -> None:
+        super().__init__(message)
+        self.topic = topic
 
 
 class RunCheck:
@@ -141,15 +148,22 @@ class RunCheck:
         if got != self.expected:
             raise ForeignMessage(
                 f"{topic}: received a message of another run ({got or NO_RUN!s}; this run is "
-                f"{self.expected or NO_RUN}), not used; publishers of {topic}: "
-                f"{self.describe_publishers(topic)}")
+                f"{self.expected or NO_RUN}), not used", topic)
 
     def check_single_publisher(self, topic: str, count: int) -> None:
         """For a topic whose type carries no run id (``/clock``): one publisher, the run's."""
         if count > 1:
             raise ForeignMessage(f"{topic}: {count} publishers on this ROS domain, where a run "
-                                 f"has one (another graph is on the domain); publishers of "
-                                 f"{topic}: {self.describe_publishers(topic)}")
+                                 f"has one (another graph is on the domain)", topic)
+
+    def explain(self, exc: ForeignMessage) -> str:
+        """The whole error line: the refusal and the topic's publishers."""
+        return f"{exc}; publishers of {exc.topic}: {self.describe_publishers(exc.topic)}"
+
+    def publishers_named(self, topic: str) -> bool:
+        """Discovery has told the names of all the topic's publishers (a node's name comes
+        after its publisher, so a fresh foreign publisher may still be unnamed)."""
+        return all(UNKNOWN_NODE not in n for n in self._publishers_of(topic))
 
     def describe_publishers(self, topic: str) -> str:
         names = self._publishers_of(topic)

@@ -72,7 +72,8 @@ def test_the_check_refuses_another_run_and_names_it_and_the_publishers():
     check.check("/cns/command", RUN)
     with pytest.raises(ForeignMessage) as err:
         check.check("/cns/command", "torso-3d-77-12345678")
-    text = str(err.value)
+    assert err.value.topic == "/cns/command"
+    text = check.explain(err.value)
     assert "/cns/command" in text and "torso-3d-77-12345678" in text and RUN in text
     assert "/cns_controller" in text and "/stray (2 nodes of that name)" in text
     with pytest.raises(ForeignMessage, match=r"\(none\)"):
@@ -95,8 +96,17 @@ def test_a_node_started_by_hand_adopts_the_first_run_it_hears():
 def test_a_clock_topic_with_two_publishers_is_refused():
     check = RunCheck(RUN, lambda topic: ["/arm_dynamics", "/arm_dynamics"])
     check.check_single_publisher("/clock", 1)
-    with pytest.raises(ForeignMessage, match=r"/clock: 2 publishers.*arm_dynamics \(2 nodes"):
+    with pytest.raises(ForeignMessage, match=r"/clock: 2 publishers") as err:
         check.check_single_publisher("/clock", 2)
+    assert "/arm_dynamics (2 nodes of that name)" in check.explain(err.value)
+
+
+def test_a_publisher_discovery_has_not_named_yet_is_told_apart():
+    names = ["/cns_controller", "_NODE_NAMESPACE_UNKNOWN_/_NODE_NAME_UNKNOWN_"]
+    check = RunCheck(RUN, lambda topic: names)
+    assert not check.publishers_named("/cns/command")
+    names[1] = "/stray_publisher"
+    assert check.publishers_named("/cns/command")
 
 
 @pytest.mark.parametrize("bad", ["a,b", "with space", "tab\there"])
