@@ -405,6 +405,12 @@ def test_a_node_that_hangs_mid_run_is_named_by_the_lockstep_timeout(tmp_path):
 
 # ----------------------------------------------------------------- the matrix stays listed
 
+#: the other test files whose tests the matrix lists (the sections that say so)
+ELSEWHERE = ("tests/test_graph_failures.py", "tests/test_run_isolation.py",
+             "ros2_ws/src/neuromuscular_bringup/test/test_isolation.py",
+             "ros2_ws/src/neuromuscular_common/test/test_run_identity.py")
+
+
 def test_docs_list_every_row_of_this_file_and_only_those():
     import re
 
@@ -412,4 +418,7 @@ def test_docs_list_every_row_of_this_file_and_only_those():
     listed = set(re.findall(r"`(test_\w+)", doc))
     here = {name for name in globals() if name.startswith("test_")} - {
         "test_docs_list_every_row_of_this_file_and_only_those"}
-    assert listed == here, f"only in docs: {listed - here}; only here: {here - listed}"
+    elsewhere = {name for path in ELSEWHERE
+                 for name in re.findall(r"^def (test_\w+)", (ROOT / path).read_text(), re.M)}
+    assert here <= listed, f"only here: {here - listed}"
+    assert listed <= here | elsewhere, f"only in docs: {listed - here - elsewhere}"
