@@ -8,7 +8,9 @@ SPEC §4 and ARCHITECTURE "Musculoskeletal models from OpenSim":
   (OpenSim 3: ``inertia_xx`` … ``inertia_yz``; OpenSim 4: ``<inertia>`` = Ixx Iyy Izz Ixy Ixz Iyz);
 * joints ``WeldJoint``, ``PinJoint`` (rotation about the joint frame's z) and ``CustomJoint``
   whose ``SpatialTransform`` rotations are each a ``Constant`` or a ``LinearFunction`` of one
-  coordinate with slope ±1 and translations are ``Constant``;
+  coordinate with slope ±1 and translations are ``Constant`` (what the URDF skeleton holds; with
+  ``urdf_skeleton=False`` any function of :mod:`arm_dynamics.osim_functions` of one coordinate,
+  on rotations and translations, see below);
 * joint frames: OpenSim 3 ``location_in_parent`` / ``orientation_in_parent`` (joint frame F in
   the parent body) and ``location`` / ``orientation`` (joint frame M in the child body);
   OpenSim 4 ``socket_parent_frame`` / ``socket_child_frame`` naming a ``PhysicalOffsetFrame``
@@ -24,6 +26,19 @@ a SpatialTransform, a coordinate-driven translation, ``reverse = true``) raises
 :class:`OsimError` naming the file and the element. XML parsing only (``xml.etree``); nothing
 is executed or unpickled.
 
+Functions on the axes: every :class:`TransformAxis` holds its function (``function``, an
+:class:`~arm_dynamics.osim_functions.OsimFunction` of its coordinate, a ``Constant`` if it has
+none). By default (``urdf_skeleton=True``) the reader refuses, as it always has and with the
+same messages, what the URDF skeleton (:mod:`arm_dynamics.urdf`, Pinocchio) cannot hold: a
+function other than a LinearFunction of slope ±1, a coordinate-driven translation, a
+coordinate driving more or less than one axis, a coordinate that is not rotational. With
+``urdf_skeleton=False`` those are read (a coordinate may drive several axes, through any
+supported function, and be translational or coupled: ``Coordinate.motion_type`` is then
+OpenSim 4.6's, derived from the axes); :func:`body_transforms` evaluates them, and
+:func:`require_urdf_skeleton` — which :func:`arm_dynamics.urdf.osim_to_urdf` calls — refuses
+them where the skeleton is built. Still refused in both modes: an axis of several coordinates,
+a non-Constant function on an axis without a coordinate, an unsupported function class.
+
 Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
 their axes, the translation p = Σ f_k a_k (k = translation1..3) in the parent joint frame F.
@@ -33,12 +48,15 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from neuromuscular_common.errors import BadInput
+
+from .osim_functions import (Constant, LinearFunction, OsimFunction, OsimFunctionError, function_element,
+                             parse_function)
 
 SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")
 MUSCLE_CLASSES = ("Thelen2003Muscle", "Schutte1993Muscle_Deprecated", "Millard2012EquilibriumMuscle",
@@ -75,8 +93,11 @@ class Coordinate:
 class TransformAxis:
     """One of the six axes of a SpatialTransform (or the single axis of a PinJoint).
 
-    ``kind`` is "rotation" or "translation"; the function value is
-    ``slope * q[coordinate] + offset`` (``coordinate`` None: the constant ``offset``).
+    ``kind`` is "rotation" or "translation"; ``function`` is the axis's function of
+    q[``coordinate``] (rad or m; ``coordinate`` None: a Constant). For a LinearFunction (and a
+    Constant) the value is ``slope * q[coordinate] + offset`` (``coordinate`` None: the constant
+    ``offset``); for any other function ``slope`` and ``offset`` are NaN: use
+    :meth:`displacement`.
     """
 
     name: str
@@ -85,6 +106,18 @@ class TransformAxis:
     coordinate: str | None
     slope: float
     offset: float
+    function: OsimFunction | None = None
+
+    @property
+    def is_linear(self) -> bool:
+        """The function is a Constant or a LinearFunction (``slope``, ``offset`` hold it)."""
+        return self.function is None or self.function.is_linear
+
+    def displacement(self, values: dict[str, float]) -> float:
+        """The axis's rotation angle (rad) or translation (m) at coordinate ``values``."""
+        if self.is_linear:
+            return self.offset + (self.slope * values[self.coordinate] if self.coordinate else 0.0)
+        return float(self.function.value(values[self.coordinate]))
 
 
 @dataclass(frozen=True)
@@ -210,7 +243,7 @@ def mobilizer_transform(joint: OsimJoint, values: dict[str, float]) -> np.ndarra
     rot = np.eye(3)
     p = np.zeros(3)
     for ax in joint.transform:
-        f = ax.offset + (ax.slope * values[ax.coordinate] if ax.coordinate else 0.0)
+        f = ax.displacement(values)
         if ax.kind == "rotation":
             rot = rot @ rotation_about(ax.axis, f)
         else:
@@ -305,17 +338,75 @@ def _read_coordinate(c: ET.Element, source: str, where: str) -> Coordinate:
 
 
 def _function_of(axis_elem: ET.Element) -> ET.Element | None:
-    wrapper = axis_elem.find("function")          # OpenSim 3: <function><LinearFunction>…
-    if wrapper is not None:
-        kids = list(wrapper)
-        return kids[0] if kids else None
-    for kid in axis_elem:                          # OpenSim 4: <LinearFunction name="function">
-        if kid.get("name") == "function":
-            return kid
-    return None
+    """OpenSim 3: <function><LinearFunction>…; OpenSim 4: <LinearFunction name="function">."""
+    return function_element(axis_elem, "function")
 
 
-def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: set[str]) -> TransformAxis:
+_UNSUPPORTED_FUNCTION = "unsupported function: only a LinearFunction of one coordinate (slope ±1) is supported"
+
+
+def _motion_type(coordinate: str, transform: tuple[TransformAxis, ...]) -> str:
+    """OpenSim 4.6's motion type of a CustomJoint coordinate (``CustomJoint::constructCoordinates``):
+    the last axis it drives through a LinearFunction of slope ±1 decides ("rotational" for
+    rotation1..3, "translational" for translation1..3); driving only other functions, "coupled"."""
+    mt = None
+    for ax in transform:
+        if ax.coordinate != coordinate:
+            continue
+        if isinstance(ax.function, LinearFunction) and ax.function.slope in (1.0, -1.0):
+            mt = "rotational" if ax.kind == "rotation" else "translational"
+        elif mt is None:
+            mt = "coupled"
+    return mt or "undefined"
+
+
+def _axis_function(fn: ET.Element, source: str, where: str) -> OsimFunction:
+    """The function element ``fn`` of a TransformAxis (errors as :class:`OsimError`)."""
+    try:
+        return parse_function(fn, source, where)
+    except OsimFunctionError as exc:
+        raise OsimError(str(exc)) from None
+
+
+def _urdf_axis_check(source: str, w: str, ax: TransformAxis) -> None:
+    """Refuse an axis the URDF skeleton cannot hold (``w`` = the axis's path in the file)."""
+    if ax.coordinate is None:
+        return
+    if ax.function is not None and not isinstance(ax.function, LinearFunction):   # None: built by hand
+        raise _err(source, f"{w}/{ax.function.tag}", _UNSUPPORTED_FUNCTION)
+    if abs(abs(ax.slope) - 1.0) > 1e-12:
+        raise _err(source, f"{w}/LinearFunction", f"slope {ax.slope}: only ±1 maps onto a URDF revolute joint")
+    if ax.kind == "translation":
+        raise _err(source, w, f"translation driven by coordinate {ax.coordinate!r}: only rotations may be "
+                              "coordinate-driven")
+
+
+def _urdf_joint_check(source: str, where: str, joint: OsimJoint) -> None:
+    """Refuse a joint's coordinates the URDF skeleton cannot hold (after its axes' checks)."""
+    if joint.type == "CustomJoint":
+        used = [a.coordinate for a in joint.transform if a.coordinate]
+        for c in joint.coordinates:
+            if used.count(c.name) != 1:
+                raise _err(source, f"{where}/Coordinate {c.name!r}",
+                           f"drives {used.count(c.name)} transform axes: exactly one is supported")
+    for c in joint.coordinates:
+        if c.motion_type != "rotational":
+            raise _err(source, f"{where}/Coordinate {c.name!r}", f"motion_type {c.motion_type}: only rotational")
+
+
+def require_urdf_skeleton(model: OsimModel) -> None:
+    """Raise :class:`OsimError` (the messages ``parse_osim`` gives by default) if a joint of
+    ``model`` has an axis or coordinate the URDF skeleton cannot hold (module docstring)."""
+    for j in model.joints:
+        where = f"{j.type} {j.name!r}"
+        if j.type == "CustomJoint":
+            for ax in j.transform:
+                _urdf_axis_check(model.source, f"{where}/SpatialTransform/TransformAxis {ax.name!r}", ax)
+        _urdf_joint_check(model.source, where, j)
+
+
+def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: set[str],
+                         urdf_skeleton: bool = True) -> TransformAxis:
     name = ta.get("name", "")
     w = f"{where}/TransformAxis {name!r}"
     kind = "rotation" if name.startswith("rotation") else "translation" if name.startswith("translation") else None
@@ -328,23 +419,25 @@ def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: s
         raise _err(source, w, f"driven by {len(coords)} coordinates {coords}: only one is supported")
     if not coords:
         if fn is None:
-            return TransformAxis(name, kind, axis, None, 0.0, 0.0)
+            return TransformAxis(name, kind, axis, None, 0.0, 0.0, Constant(0.0))
         if fn.tag != "Constant":
             raise _err(source, f"{w}/{fn.tag}", "an axis without a coordinate must be a Constant")
-        return TransformAxis(name, kind, axis, None, 0.0, _float(fn, "value", source, f"{w}/Constant"))
+        value = _float(fn, "value", source, f"{w}/Constant")
+        return TransformAxis(name, kind, axis, None, 0.0, value, Constant(value))
     if coords[0] not in coord_names:
         raise _err(source, w, f"coordinate {coords[0]!r} is not one of the joint's {sorted(coord_names)}")
     if fn is None or fn.tag != "LinearFunction":
-        tag = "no function" if fn is None else fn.tag
-        raise _err(source, f"{w}/{tag}", "unsupported function: only a LinearFunction of one coordinate "
-                                         "(slope ±1) is supported")
+        if urdf_skeleton:
+            raise _err(source, f"{w}/{'no function' if fn is None else fn.tag}", _UNSUPPORTED_FUNCTION)
+        if fn is None:
+            raise _err(source, w, f"coordinate {coords[0]!r} drives no function (missing <function>)")
+        return TransformAxis(name, kind, axis, coords[0], math.nan, math.nan, _axis_function(fn, source, w))
     slope, offset = _floats(fn.findtext("coefficients"), 2, source, f"{w}/LinearFunction/coefficients")
-    if abs(abs(slope) - 1.0) > 1e-12:
-        raise _err(source, f"{w}/LinearFunction", f"slope {slope}: only ±1 maps onto a URDF revolute joint")
-    if kind == "translation":
-        raise _err(source, w, f"translation driven by coordinate {coords[0]!r}: only rotations may be "
-                              "coordinate-driven")
-    return TransformAxis(name, kind, axis, coords[0], float(slope), float(offset))
+    ax = TransformAxis(name, kind, axis, coords[0], float(slope), float(offset),
+                       LinearFunction(float(slope), float(offset)))
+    if urdf_skeleton:
+        _urdf_axis_check(source, w, ax)
+    return ax
 
 
 def _offset_frames(j: ET.Element) -> dict[str, tuple[str, ET.Element]]:
@@ -378,7 +471,8 @@ def _resolve_frame_v4(j: ET.Element, socket: str, source: str, where: str, bodie
     raise _err(source, where, f"{socket} {ref!r} names neither a frame of the joint nor a body")
 
 
-def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bodies: set[str]) -> OsimJoint:
+def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bodies: set[str],
+                urdf_skeleton: bool = True) -> OsimJoint:
     name = j.get("name", "")
     where = f"{j.tag} {name!r}"
     if j.tag not in SUPPORTED_JOINTS:
@@ -408,24 +502,27 @@ def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bod
     elif j.tag == "PinJoint":
         if len(coords) != 1:
             raise _err(source, where, f"a PinJoint has one coordinate, got {len(coords)}")
-        transform = (TransformAxis("rotation1", "rotation", np.array([0.0, 0.0, 1.0]), coords[0].name, 1.0, 0.0),)
+        transform = (TransformAxis("rotation1", "rotation", np.array([0.0, 0.0, 1.0]), coords[0].name, 1.0, 0.0,
+                                   LinearFunction(1.0, 0.0)),)
     else:
         st = j.find("SpatialTransform")
         if st is None:
             raise _err(source, where, "missing <SpatialTransform>")
-        transform = tuple(_read_transform_axis(ta, source, f"{where}/SpatialTransform", names)
+        transform = tuple(_read_transform_axis(ta, source, f"{where}/SpatialTransform", names, urdf_skeleton)
                           for ta in st.findall("TransformAxis"))
+    if not urdf_skeleton:
+        # OpenSim 4 derives the motion types from the axes (an OpenSim 3 <motion_type> is not used)
         used = [a.coordinate for a in transform if a.coordinate]
         for c in coords:
-            if used.count(c.name) != 1:
-                raise _err(source, f"{where}/Coordinate {c.name!r}",
-                           f"drives {used.count(c.name)} transform axes: exactly one is supported")
-    for c in coords:
-        if c.motion_type != "rotational":
-            raise _err(source, f"{where}/Coordinate {c.name!r}", f"motion_type {c.motion_type}: only rotational")
+            if c.name not in used:
+                raise _err(source, f"{where}/Coordinate {c.name!r}", "drives no transform axis")
+        coords = tuple(replace(c, motion_type=_motion_type(c.name, transform)) for c in coords)
+    joint = OsimJoint(name, j.tag, parent, child, p_loc, p_ori, c_loc, c_ori, coords, transform)
+    if urdf_skeleton:
+        _urdf_joint_check(source, where, joint)
     if child not in bodies:
         raise _err(source, where, f"child body {child!r} is not a body")
-    return OsimJoint(name, j.tag, parent, child, p_loc, p_ori, c_loc, c_ori, coords, transform)
+    return joint
 
 
 def _read_path_point(p: ET.Element, version: int, source: str, where: str) -> PathPoint:
@@ -457,8 +554,12 @@ def _read_muscle(m: ET.Element, version: int, source: str) -> Muscle:
                   _float(m, "pennation_angle_at_optimal", source, where, 0.0), points, wraps)
 
 
-def parse_osim(text: str, source: str = "<string>") -> OsimModel:
-    """Parse the XML text of an .osim file; ``source`` names it in errors."""
+def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) -> OsimModel:
+    """Parse the XML text of an .osim file; ``source`` names it in errors.
+
+    ``urdf_skeleton`` True: refuse what the URDF skeleton cannot hold; False: read any supported
+    function of one coordinate on any axis (module docstring).
+    """
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
@@ -493,10 +594,10 @@ def parse_osim(text: str, source: str = "<string>") -> OsimModel:
                     raise _err(source, f"Body {b.get('name')!r}", f"a second body without a joint (ground is {ground!r})")
                 ground = b.get("name", "")
                 continue
-            joints.append(_read_joint(kids[0], version, source, b.get("name", ""), body_names))
+            joints.append(_read_joint(kids[0], version, source, b.get("name", ""), body_names, urdf_skeleton))
     else:
         for j in _objects(model.find("JointSet")):
-            joints.append(_read_joint(j, version, source, None, body_names))
+            joints.append(_read_joint(j, version, source, None, body_names, urdf_skeleton))
     markers = []
     for mk in _objects(model.find("MarkerSet")):
         w = f"Marker {mk.get('name')!r}"
@@ -514,8 +615,8 @@ def parse_osim(text: str, source: str = "<string>") -> OsimModel:
     return m
 
 
-def load_osim(path: str | Path) -> OsimModel:
-    """Read an .osim file (errors name the file)."""
+def load_osim(path: str | Path, urdf_skeleton: bool = True) -> OsimModel:
+    """Read an .osim file (errors name the file; ``urdf_skeleton`` as in :func:`parse_osim`)."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -523,4 +624,4 @@ def load_osim(path: str | Path) -> OsimModel:
         raise OsimError(f"{p}: no such .osim file") from None
     except OSError as exc:
         raise OsimError(f"{p}: cannot read: {exc}") from None
-    return parse_osim(text, str(p))
+    return parse_osim(text, str(p), urdf_skeleton)

@@ -18,6 +18,9 @@ of :mod:`arm_dynamics.osim`, X_GB = X_GP · X_PF · X_FM(q) · X_BM⁻¹):
 * limits: lower/upper = the coordinate's range (rad); ``effort`` / ``velocity`` are required by
   URDF but not in an .osim: the arguments below (not used by the dynamics here).
 
+A model read with ``urdf_skeleton=False`` whose axes hold other functions (splines,
+coordinate-driven translations, …) is refused here with the reader's default messages.
+
 Floats are written with ``repr`` (17 significant digits), so the URDF is exact to round-off.
 """
 from __future__ import annotations
@@ -27,7 +30,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .osim import OsimJoint, OsimModel, homogeneous, joint_frame_transforms, rotation_about
+from .osim import (OsimJoint, OsimModel, homogeneous, joint_frame_transforms, require_urdf_skeleton,
+                   rotation_about)
 
 
 def rpy_from_matrix(r: np.ndarray) -> np.ndarray:
@@ -75,7 +79,12 @@ def _joint_ops(joint: OsimJoint) -> list[tuple]:
 
 def osim_to_urdf(model: OsimModel, robot_name: str | None = None, effort_limit: float = 1000.0,
                  velocity_limit: float = 1000.0) -> str:
-    """The URDF text of ``model``'s skeleton (mapping in the module docstring)."""
+    """The URDF text of ``model``'s skeleton (mapping in the module docstring).
+
+    Raises :class:`~arm_dynamics.osim.OsimError` for a joint the mapping cannot hold (a
+    model read with ``urdf_skeleton=False``: :func:`~arm_dynamics.osim.require_urdf_skeleton`).
+    """
+    require_urdf_skeleton(model)
     coords = {c.name: c for c in model.coordinates}
     links: list[str] = []
     joints: list[str] = []
