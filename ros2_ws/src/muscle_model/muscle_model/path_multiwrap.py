@@ -2,8 +2,9 @@
 
 A reimplementation (not a copy) of OpenSim 4.6's ``GeometryPath::applyWrapObjects``
 (opensim-core, OpenSim/Simulation/Model/GeometryPath.cpp; Apache-2.0) for paths whose wrap
-objects are WrapEllipsoids (``path_wrap``, quadrant ``all``) and WrapCylinders
-(``path_cylinder``), with range −1 −1 (the whole path):
+objects are WrapEllipsoids (``path_wrap``, quadrant ``all``), WrapCylinders
+(``path_cylinder``), WrapSpheres (``path_sphere``) and WrapTori (``path_torus``), of any mix,
+with range −1 −1 (the whole path):
 
 - up to 8 passes (1 with a single wrap object); in each, every wrap object in the PathWrapSet's
   order: its two wrap points are removed from the current path, then each segment of the
@@ -23,7 +24,11 @@ from __future__ import annotations
 import numpy as np
 
 from .path_cylinder import INSIDE, MANDATORY, NO_WRAP, WRAPPED, wrap_cylinder
+from .path_sphere import wrap_sphere
+from .path_torus import wrap_torus
 from .path_wrap import _wrapped_length, wrap_ellipsoid, wrap_tangent_points
+
+KINDS = ("ellipsoid", "cylinder", "sphere", "torus")
 
 MAX_PASSES = 8
 CONVERGED = 0.0005        # m, GeometryPath::applyWrapObjects
@@ -31,8 +36,15 @@ CONVERGED = 0.0005        # m, GeometryPath::applyWrapObjects
 
 def _wrap(obj, method, p1, p2, single):
     """(action, r1, r2, surface length) of one segment p1 p2 over ``obj`` (its frame, (3,)):
-    ``obj`` {"kind": "cylinder", "radius", "length", "quadrant"} or {"kind": "ellipsoid",
-    "radii", "quadrant": "all"}; an ellipsoid wrap is MANDATORY (OpenSim's WrapEllipsoid)."""
+    ``obj`` {"kind": "cylinder", "radius", "length", "quadrant"}, {"kind": "ellipsoid",
+    "radii", "quadrant": "all"}, {"kind": "sphere", "radius", "quadrant"} or {"kind": "torus",
+    "inner_radius", "outer_radius", "quadrant"}; an ellipsoid wrap is MANDATORY (OpenSim's
+    WrapEllipsoid). Spheres and tori: :func:`_wrap_many` on the one segment."""
+    if obj["kind"] in ("sphere", "torus"):
+        a, r1, r2, surf = _wrap_many(obj, method, p1[None], p2[None], single)
+        if a[0] not in (MANDATORY, WRAPPED):
+            return int(a[0]), None, None, 0.0
+        return int(a[0]), r1[0], r2[0], float(surf[0])
     if obj["kind"] == "cylinder":
         a, length, r1, r2 = wrap_cylinder(p1[None], p2[None], obj["radius"], obj["length"],
                                           obj["quadrant"], single)
@@ -113,9 +125,15 @@ def _wrap_many(obj, method, p1, p2, single):
     """:func:`_wrap` on segments (m, 3) at once, real or complex: (action (m,), r1, r2 (m, 3),
     surface length (m,)); rows that do not wrap get r1 = p1, r2 = p2, surface 0."""
     m = p1.shape[0]
-    if obj["kind"] == "cylinder":
-        a, length, r1, r2 = wrap_cylinder(p1, p2, obj["radius"], obj["length"],
-                                          obj["quadrant"], single)
+    if obj["kind"] in ("cylinder", "sphere", "torus"):
+        if obj["kind"] == "cylinder":
+            a, length, r1, r2 = wrap_cylinder(p1, p2, obj["radius"], obj["length"],
+                                              obj["quadrant"], single)
+        elif obj["kind"] == "sphere":
+            a, length, r1, r2 = wrap_sphere(p1, p2, obj["radius"], obj["quadrant"])
+        else:
+            a, length, r1, r2 = wrap_torus(p1, p2, obj["inner_radius"], obj["outer_radius"],
+                                           obj["quadrant"], single)
         w = (a == MANDATORY) | (a == WRAPPED)
         surf = np.where(w, length - np.sqrt(_dot(p1 - r1, p1 - r1))
                         - np.sqrt(_dot(r2 - p2, r2 - p2)), 0.0)
@@ -271,7 +289,8 @@ class MultiWrappedPaths:
     (:func:`path_lengths`), for the path surrogates (``kinematics.multi_wraps`` of a
     coefficients file, written by ``tools/opensim/path_wraps.py``): per muscle its fixed path
     points [[body, [x, y, z]], …] and its wrap objects in PathWrapSet order, each {"object",
-    "kind" ("ellipsoid": "radii"; "cylinder": "radius", "length"), "quadrant", "method",
+    "kind" ("ellipsoid": "radii"; "cylinder": "radius", "length"; "sphere": "radius";
+    "torus": "inner_radius", "outer_radius"), "quadrant", "method",
     "body", "transform" (4×4, object frame → body frame)}; bodies are those of ``kinematics``
     (−1: ground). The gradient is the complex step of the whole computation along ∂/∂q_j of
     the points and of the objects' frames, for each coordinate in ``columns``."""
@@ -289,9 +308,9 @@ class MultiWrappedPaths:
                 raise ValueError(f"multi-wrapped path of muscle {e['muscle']}: "
                                  f"{len(e['points'])} point(s), need 2")
             for o in e["objects"]:
-                if o["kind"] not in ("ellipsoid", "cylinder"):
+                if o["kind"] not in KINDS:
                     raise ValueError(f"muscle {e['muscle']}: wrap object {o['object']} of kind "
-                                     f"{o['kind']!r}, expected 'ellipsoid' or 'cylinder'")
+                                     f"{o['kind']!r}, expected one of {KINDS}")
             keys.setdefault(frozenset(self._key(o) for o in e["objects"]), []).append(i)
         for rows in keys.values():
             canon = entries[rows[0]]["objects"]
