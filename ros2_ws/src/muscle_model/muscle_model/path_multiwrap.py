@@ -13,7 +13,15 @@ with range −1 −1 (the whole path):
   ``WRAPPED`` one that lengthens its segment least; its tangent points are inserted there;
 - the passes stop when the path length changes by < 0.5 mm;
 - after the first pass, if the first object did not wrap and the second had a point inside
-  (the result of the last segment tried, as OpenSim keeps it), the two swap places.
+  (the result of the last segment tried, as OpenSim keeps it), the two swap places;
+- OpenSim 4.6's stale wrap points: ``PathWrapPoint::setLocation`` does not invalidate the
+  point's cached ground location (``Point::getLocationInGround``), so every straight
+  distance to a wrap point (the length changes that choose a segment, the passes' lengths
+  and l_MT) uses where that point was first put at this pose — the first pass in which its
+  object wrapped — while the wrapping itself (``wrapPathSegment``: the local location) and
+  the surface lengths use where it is now. Reproduced (``STALE_WRAP_POINTS``): with it the
+  sphere-then-cylinder paths of ``test_path_sphere_torus.py`` are OpenSim's to 1e-8 m,
+  without it up to 2 mm off. One pass (a single wrap object) is not affected.
 
 One pose at a time in Python (real arguments): the reference the vectorised surrogate is to
 be checked against (``tools/opensim/multi_wrap_check.py`` compares it with OpenSim's held-out
@@ -32,6 +40,7 @@ KINDS = ("ellipsoid", "cylinder", "sphere", "torus")
 
 MAX_PASSES = 8
 CONVERGED = 0.0005        # m, GeometryPath::applyWrapObjects
+STALE_WRAP_POINTS = True  # OpenSim 4.6's cached wrap-point locations (module doc)
 
 
 def _wrap(obj, method, p1, p2, single):
@@ -69,14 +78,15 @@ def path_length(points: list[np.ndarray], objects: list[tuple[dict, np.ndarray, 
     """l_MT of a path with fixed points ``points`` (world, m) and wrap objects ``objects``
     [(object, 4×4 world transform of its frame, PathWrap method)] in PathWrapSet order."""
     single = len(objects) == 1
-    path = [(p, None) for p in points]               # (world point, wrap object index)
+    path = [(p, None, p) for p in points]   # (world point, wrap object index, cached point)
     surface = {}                                      # object index → wrapped surface length
+    frozen = {}                                       # (object, 0 | 1) → first location
     order = list(range(len(objects)))
     last = np.inf
 
     def total():
         s = 0.0
-        for (a, oa), (b, ob) in zip(path[:-1], path[1:]):
+        for (_, oa, a), (_, ob, b) in zip(path[:-1], path[1:]):
             s += surface[oa] if (oa is not None and oa == ob) else np.linalg.norm(b - a)
         return s
 
@@ -88,15 +98,16 @@ def path_length(points: list[np.ndarray], objects: list[tuple[dict, np.ndarray, 
             inv = np.linalg.inv(t_world)
             best, best_change = None, np.inf
             for s in range(len(path) - 1):
-                (a, oa), (b, ob) = path[s], path[s + 1]
+                (a, oa, ca), (b, ob, cb) = path[s], path[s + 1]
                 if oa is not None and oa == ob:
                     continue
                 pa, pb = (inv @ np.append(a, 1))[:3], (inv @ np.append(b, 1))[:3]
                 action, r1, r2, surf = _wrap(obj, method, pa, pb, single)
                 result[i] = action
                 if action in (MANDATORY, WRAPPED):
-                    change = (np.linalg.norm(pa - r1) + surf + np.linalg.norm(r2 - pb)
-                              - np.linalg.norm(pb - pa))
+                    qa, qb = (inv @ np.append(ca, 1))[:3], (inv @ np.append(cb, 1))[:3]
+                    change = (np.linalg.norm(qa - r1) + surf + np.linalg.norm(r2 - qb)
+                              - np.linalg.norm(qb - qa))
                     if action == MANDATORY or change < best_change:
                         best, best_change = (s, r1, r2, surf), change
                     if action == MANDATORY:
@@ -105,7 +116,9 @@ def path_length(points: list[np.ndarray], objects: list[tuple[dict, np.ndarray, 
                 s, r1, r2, surf = best
                 w1 = (t_world @ np.append(r1, 1))[:3]
                 w2 = (t_world @ np.append(r2, 1))[:3]
-                path = path[:s + 1] + [(w1, k), (w2, k)] + path[s + 1:]
+                c1, c2 = ((frozen.setdefault((k, 0), w1), frozen.setdefault((k, 1), w2))
+                          if STALE_WRAP_POINTS else (w1, w2))
+                path = path[:s + 1] + [(w1, k, c1), (w2, k, c2)] + path[s + 1:]
                 surface[k] = surf
         length = total()
         if abs(length - last) < CONVERGED:
@@ -181,6 +194,9 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
     dtype = np.result_type(points, *[o[1] for o in objects], *[o[2] for o in objects])
     pts = np.zeros((n, slots, 3), dtype)
     pts[:, :n_pts] = points
+    cpts = pts.copy()                         # the cached (stale) locations (module doc)
+    frozen = np.zeros((n, k_obj, 2, 3), dtype)
+    has_frozen = np.zeros((n, k_obj), bool)
     n_points = np.full(n, n_pts) if n_points is None else np.asarray(n_points)
     tag = np.where(np.arange(slots)[None] < n_points[:, None], -1, -2)
     surf = np.zeros((n, k_obj), dtype)
@@ -194,12 +210,13 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
         keep = (tag[sel] != k) & (tag[sel] != -2)
         idx = np.argsort(~keep, axis=1, kind="stable")
         p = np.take_along_axis(pts[sel], idx[..., None], axis=1)
+        cp = np.take_along_axis(cpts[sel], idx[..., None], axis=1)
         t = np.take_along_axis(tag[sel], idx, axis=1)
         t[np.arange(slots)[None] >= keep.sum(axis=1)[:, None]] = -2
-        pts[sel], tag[sel] = p, t
+        pts[sel], cpts[sel], tag[sel] = p, cp, t
 
     def total():
-        a, b = pts[:, :-1], pts[:, 1:]
+        a, b = cpts[:, :-1], cpts[:, 1:]
         ta, tb = tag[:, :-1], tag[:, 1:]
         on = (ta >= 0) & (ta == tb)
         straight = np.sqrt(_dot(b - a, b - a))
@@ -220,7 +237,9 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
                 valid = (ta != -2) & (tb != -2) & ~((ta >= 0) & (ta == tb))
                 r, o = rot[sel], origin[sel]
                 local = np.einsum("nji,nsj->nsi", r, p - o[:, None, :])
+                cached = np.einsum("nji,nsj->nsi", r, cpts[sel] - o[:, None, :])
                 a, b = local[:, :-1], local[:, 1:]
+                ca, cb = cached[:, :-1], cached[:, 1:]
                 vi = np.flatnonzero(valid.reshape(-1))
                 act = np.full(valid.size, NO_WRAP)
                 sf = np.zeros(valid.size, dtype)
@@ -231,8 +250,9 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
                 r1, r2 = r1.reshape(a.shape), r2.reshape(a.shape)
                 mand = act == MANDATORY
                 wr = act == WRAPPED
-                change = np.real(np.sqrt(_dot(a - r1, a - r1)) + sf
-                                 + np.sqrt(_dot(r2 - b, r2 - b)) - np.sqrt(_dot(b - a, b - a)))
+                change = np.real(np.sqrt(_dot(ca - r1, ca - r1)) + sf
+                                 + np.sqrt(_dot(r2 - cb, r2 - cb))
+                                 - np.sqrt(_dot(cb - ca, cb - ca)))
                 first_m = np.argmax(mand, axis=1)
                 any_m = mand.any(axis=1)
                 best_w = np.argmin(np.where(wr, change, np.inf), axis=1)
@@ -251,11 +271,20 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
                 j = np.arange(slots)[None]
                 src = np.where(j <= s[:, None], j, j - 2).clip(0, slots - 1)
                 pp = np.take_along_axis(p[c], src[..., None], axis=1)
+                cp = np.take_along_axis(cpts[sel[c]], src[..., None], axis=1)
                 tt = np.take_along_axis(t[c], src, axis=1)
-                pp[np.arange(len(c)), s + 1], pp[np.arange(len(c)), s + 2] = w1, w2
-                tt[np.arange(len(c)), s + 1] = k
-                tt[np.arange(len(c)), s + 2] = k
-                pts[sel[c]], tag[sel[c]] = pp, tt
+                rc = np.arange(len(c))
+                pp[rc, s + 1], pp[rc, s + 2] = w1, w2
+                if STALE_WRAP_POINTS:
+                    new = ~has_frozen[sel[c], k]
+                    frozen[sel[c][new], k, 0], frozen[sel[c][new], k, 1] = w1[new], w2[new]
+                    has_frozen[sel[c], k] = True
+                    cp[rc, s + 1], cp[rc, s + 2] = frozen[sel[c], k, 0], frozen[sel[c], k, 1]
+                else:
+                    cp[rc, s + 1], cp[rc, s + 2] = w1, w2
+                tt[rc, s + 1] = k
+                tt[rc, s + 2] = k
+                pts[sel[c]], cpts[sel[c]], tag[sel[c]] = pp, cp, tt
                 surf[sel[c], k] = sf[c, s]
         length = np.real(total())
         done |= np.abs(length - last) < CONVERGED

@@ -46,10 +46,20 @@ def test_two_cylinders_on_two_segments_add_their_wraps():
 def test_two_cylinders_on_one_segment_wrap_in_turn():
     """One segment over two parallel cylinders (planar, z = 0): after its passes the path goes
     tangent → arc → common tangent → arc → tangent, whose length is the closed form of the two
-    circles (the second wraps the segment from the first's second tangent point)."""
+    circles (the second wraps the segment from the first's second tangent point). That is the
+    ideal iteration; OpenSim 4.6's, with its stale wrap-point locations (path_multiwrap
+    module doc), differs by less than 1 mm here."""
     a, c = np.array([-0.04, 0.004, 0.0]), np.array([0.14, 0.004, 0.0])
     c2 = np.array([0.1, 0.0, 0.0])
-    length = path_length([a, c], [(CYL, _at([0, 0, 0]), "hybrid"), (CYL, _at(c2), "hybrid")])
+    import muscle_model.path_multiwrap as pm
+    objs = [(CYL, _at([0, 0, 0]), "hybrid"), (CYL, _at(c2), "hybrid")]
+    stale = path_length([a, c], objs)       # OpenSim 4.6: its first tangent points' cache
+    try:                                    # the ideal iteration (no stale wrap points)
+        pm.STALE_WRAP_POINTS = False
+        length = path_length([a, c], objs)
+    finally:
+        pm.STALE_WRAP_POINTS = True
+    assert 0 < abs(stale - length) < 1e-3
     # closed form: both circles of radius R at y = 0, points above; the path runs along
     # y = R between them (the common tangent), so: tangent from a to circle 1, arc to the top,
     # 0.1 straight, arc, tangent to c
