@@ -151,11 +151,14 @@ def _fixed_first_wrap(pts: list, wrap: dict, ellipsoid: dict, frame):
 
 
 def read_wrap_objects(osim_path) -> dict[str, dict]:
-    """{name: {"kind" ("ellipsoid" | "cylinder"), "body", "rotation", "translation", "quadrant",
-    "radii" | "radius" and "length"}} of the model's WrapEllipsoids and WrapCylinders."""
+    """{name: {"kind" ("ellipsoid" | "cylinder" | "sphere" | "torus"), "body", "rotation",
+    "translation", "quadrant", "radii" | "radius" and "length" | "radius" | "inner_radius" and
+    "outer_radius"}} of the model's WrapEllipsoids, WrapCylinders, WrapSpheres and WrapTori."""
     out = {}
-    for body in ET.parse(osim_path).getroot().iter("Body"):
-        for tag, kind in (("WrapEllipsoid", "ellipsoid"), ("WrapCylinder", "cylinder")):
+    root = ET.parse(osim_path).getroot()
+    for body in [*root.iter("Ground"), *root.iter("Body")]:
+        for tag, kind in (("WrapEllipsoid", "ellipsoid"), ("WrapCylinder", "cylinder"),
+                          ("WrapSphere", "sphere"), ("WrapTorus", "torus")):
             for w in body.iter(tag):
                 e = {"kind": kind, "body": body.get("name"),
                      "rotation": _floats(w.findtext("xyz_body_rotation")) or [0.0] * 3,
@@ -163,9 +166,13 @@ def read_wrap_objects(osim_path) -> dict[str, dict]:
                      "quadrant": (w.findtext("quadrant") or "all").strip()}
                 if kind == "ellipsoid":
                     e["radii"] = _floats(w.findtext("dimensions"))
+                elif kind == "torus":
+                    e["inner_radius"] = float(w.findtext("inner_radius"))
+                    e["outer_radius"] = float(w.findtext("outer_radius"))
                 else:
                     e["radius"] = float(w.findtext("radius"))
-                    e["length"] = float(w.findtext("length"))
+                    if kind == "cylinder":
+                        e["length"] = float(w.findtext("length"))
                 out[w.get("name")] = e
     return out
 
@@ -201,7 +208,7 @@ def multi_wrap_kinematics(osim_path: str | Path, coordinates: list[str], muscles
                                      np.asarray(e["translation"]))
             objs.append({"object": w["object"], "kind": e["kind"], "quadrant": e["quadrant"],
                          "method": w["method"], "body": b, "transform": t.tolist()}
-                        | ({"radii": e["radii"]} if e["kind"] == "ellipsoid"
-                           else {"radius": e["radius"], "length": e["length"]}))
+                        | {k: e[k] for k in ("radii", "radius", "length", "inner_radius",
+                                             "outer_radius") if k in e})
         out.append({"muscle": muscles.index(name), "points": pts, "objects": objs})
     return out
