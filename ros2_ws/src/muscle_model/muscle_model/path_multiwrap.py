@@ -19,9 +19,13 @@ with range −1 −1 (the whole path):
   distance to a wrap point (the length changes that choose a segment, the passes' lengths
   and l_MT) uses where that point was first put at this pose — the first pass in which its
   object wrapped — while the wrapping itself (``wrapPathSegment``: the local location) and
-  the surface lengths use where it is now. Reproduced (``STALE_WRAP_POINTS``): with it the
-  sphere-then-cylinder paths of ``test_path_sphere_torus.py`` are OpenSim's to 1e-8 m,
-  without it up to 2 mm off. One pass (a single wrap object) is not affected.
+  the surface lengths use where it is now. Reproduced when ``STALE_WRAP_POINTS`` is set:
+  with it the sphere-then-cylinder paths of ``test_path_sphere_torus.py`` are OpenSim's to
+  1.5e-6 m, without it up to 2 mm off. Off by default: with it the limblab biceps'
+  complex-step moment arms move up to 12.6 mm from OpenSim's computeMomentArm at some
+  held-out poses (test_path_surrogate), whose force directions do not follow the stale
+  points consistently; which to use for the surrogates is still open. One pass (a single
+  wrap object) is not affected either way.
 
 One pose at a time in Python (real arguments): the reference the vectorised surrogate is to
 be checked against (``tools/opensim/multi_wrap_check.py`` compares it with OpenSim's held-out
@@ -40,7 +44,7 @@ KINDS = ("ellipsoid", "cylinder", "sphere", "torus")
 
 MAX_PASSES = 8
 CONVERGED = 0.0005        # m, GeometryPath::applyWrapObjects
-STALE_WRAP_POINTS = True  # OpenSim 4.6's cached wrap-point locations (module doc)
+STALE_WRAP_POINTS = False  # True: OpenSim 4.6's cached wrap-point locations (module doc)
 
 
 def _wrap(obj, method, p1, p2, single):

@@ -53,12 +53,12 @@ def test_two_cylinders_on_one_segment_wrap_in_turn():
     c2 = np.array([0.1, 0.0, 0.0])
     import muscle_model.path_multiwrap as pm
     objs = [(CYL, _at([0, 0, 0]), "hybrid"), (CYL, _at(c2), "hybrid")]
-    stale = path_length([a, c], objs)       # OpenSim 4.6: its first tangent points' cache
-    try:                                    # the ideal iteration (no stale wrap points)
-        pm.STALE_WRAP_POINTS = False
-        length = path_length([a, c], objs)
-    finally:
+    length = path_length([a, c], objs)      # the ideal iteration (the default)
+    try:                                    # OpenSim 4.6: its first tangent points' cache
         pm.STALE_WRAP_POINTS = True
+        stale = path_length([a, c], objs)
+    finally:
+        pm.STALE_WRAP_POINTS = False
     assert 0 < abs(stale - length) < 1e-3
     # closed form: both circles of radius R at y = 0, points above; the path runs along
     # y = R between them (the common tangent), so: tangent from a to circle 1, arc to the top,

@@ -27,6 +27,16 @@ def reference():
     return json.loads(DATA.read_text())
 
 
+@pytest.fixture(autouse=True)
+def opensim_stale_wrap_points():
+    """These tests compare with OpenSim 4.6: its stale wrap-point locations on
+    (path_multiwrap.STALE_WRAP_POINTS, off by default)."""
+    import muscle_model.path_multiwrap as pm
+    pm.STALE_WRAP_POINTS = True
+    yield
+    pm.STALE_WRAP_POINTS = False
+
+
 def _skew(w):
     z = np.zeros(w.shape[:-1])
     return np.stack([np.stack([z, -w[..., 2], w[..., 1]], -1),
