@@ -29,11 +29,14 @@ build: $(STAMP)
 demo: setup
 	scripts/demo
 
+# both cores: a lock-step graph keeps about one busy at a time, so two test files run at once
+# (pytest-xdist, whole files per worker: a file's shared runs stay in one process)
+TEST_JOBS ?= 2
 test: setup
-	$(PY) -m pytest -q --durations=25 $(PYTEST_ARGS)
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile --durations=25 $(PYTEST_ARGS)
 
 test-fast: setup
-	$(PY) -m pytest -q -m "not graph" $(PYTEST_ARGS)
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile -m "not graph" $(PYTEST_ARGS)
 
 # every figure of benchmarks/README.md: the forearm at the issue's 1 ms step (graph, its floor,
 # in process, relay rings), then each part's own target (run one alone with make bench-<part>)

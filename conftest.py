@@ -15,8 +15,13 @@ for pkg in sorted((ROOT / "ros2_ws" / "src").iterdir()):
         sys.path.insert(0, str(pkg))
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-# outside 1-100, where nmloop's runs choose their own domains (neuromuscular_bringup.isolation)
-os.environ.setdefault("ROS_DOMAIN_ID", str(130 + os.getpid() % 50))
+# outside 1-100, where nmloop's runs choose their own domains (neuromuscular_bringup.isolation);
+# under pytest-xdist (make test: -n 2) each worker has its own
+_worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+if _worker.startswith("gw"):
+    os.environ["ROS_DOMAIN_ID"] = str(180 + int(_worker[2:]) % 50)
+else:
+    os.environ.setdefault("ROS_DOMAIN_ID", str(130 + os.getpid() % 50))
 
 
 def pytest_collection_modifyitems(config, items):

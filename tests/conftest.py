@@ -27,12 +27,16 @@ INSTALL = ROOT / "ros2_ws" / "install"
 #: run two test sessions side by side without their graphs seeing each other).
 DOMAIN_BASE = int(os.environ.get("NMLOOP_TEST_DOMAIN_BASE", "100"))
 DOMAIN_SPAN = 30
-_domains = itertools.count(os.getpid() % DOMAIN_SPAN)
+#: under pytest-xdist each worker takes its own share of the span
+_WORKERS = max(1, int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
+_WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0) % _WORKERS
+_SHARE = DOMAIN_SPAN // _WORKERS
+_domains = itertools.count(os.getpid() % _SHARE)
 
 
 def next_domain_id() -> int:
-    """A ROS_DOMAIN_ID for one graph (Linux allows 0-232)."""
-    return DOMAIN_BASE + next(_domains) % DOMAIN_SPAN
+    """An explicit ROS_DOMAIN_ID for a graph a test attaches to (Linux allows 0-232)."""
+    return DOMAIN_BASE + _WORKER * _SHARE + next(_domains) % _SHARE
 
 
 def graph_env(domain_id: int | None) -> dict[str, str]:

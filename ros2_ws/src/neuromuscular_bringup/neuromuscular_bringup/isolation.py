@@ -216,14 +216,15 @@ def explicit_domain(domain_id: int | None) -> int | None:
     return value
 
 
-def reserve_domain(domain_id: int | None = None) -> DomainLease:
-    """The run's domain (module docstring): the explicit one, or a free one of its own.
+def reserve_domain(domain_id: int | None = None, *, environment: bool = True) -> DomainLease:
+    """The run's domain (module docstring): the explicit one, or a free one of its own
+    (``environment=False``: ROS_DOMAIN_ID is not looked at).
 
     Raises:
         DomainInUse: the explicit domain is held by another run (exit 2), or every domain of
             :data:`AUTO_DOMAINS` is taken.
     """
-    explicit = explicit_domain(domain_id)
+    explicit = explicit_domain(domain_id) if environment or domain_id is not None else None
     if explicit is not None:
         sock = _bind(explicit)
         if sock is None:

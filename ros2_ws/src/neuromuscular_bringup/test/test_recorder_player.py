@@ -24,6 +24,7 @@ from std_msgs.msg import Float64MultiArray
 
 from neuromuscular_bringup import bag_io
 from neuromuscular_bringup.bag_io import BagWriter
+from neuromuscular_bringup.isolation import reserve_domain
 from neuromuscular_bringup.resample import interpolate
 from neuromuscular_common import topics as T
 from neuromuscular_common.joint_state import from_joint_state, set_time, to_joint_state
@@ -33,7 +34,9 @@ from neuromuscular_common.stamped_array import from_message, to_message
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
 SRC = Path(__file__).resolve().parents[2]
-DOMAIN = 1 + os.getpid() % 100
+#: a domain of this module's own, held while it runs (never one a graph run chose)
+_LEASE = reserve_domain(environment=False)
+DOMAIN = _LEASE.domain_id
 STEP_NS = 1_000_000
 JOINTS = ("shoulder", "elbow")
 MUSCLES, FIELDS = ("biceps", "triceps", "brachialis"), ("force", "activation")
