@@ -142,3 +142,9 @@ bench-replay-xstep: setup
 	source ros2_ws/install/setup.bash && $(PY) benchmarks/replay_exchange_step.py --jobs 2 \
 	  --bags pyomeca-arm --body macaque-arm-pyomeca --steps 0.5 1 2 5 10 \
 	  --out benchmarks/results/replay-exchange-step-pyomeca-subject-$$(date +%Y%m%d).json
+
+# issue 16: what carrying and checking the run id costs per message and per forearm step
+.PHONY: bench-runid
+bench-runid: setup
+	source ros2_ws/install/setup.bash && $(PY) benchmarks/run_id_cost.py \
+	  --out benchmarks/results/run-id-cost-$$(date +%Y%m%d).json
