@@ -1,7 +1,7 @@
 # The neuromuscular loop: two commands do everything on a fresh clone.
 #   make demo   set up (venv, pinned packages, colcon build) and run the five forearm cases
 #   make test   set up and run the whole test suite (what .ci/run calls)
-#   make test-fast  the unit tests only (no node processes), under a minute
+#   make test-fast  the unit tests only (no node processes), about 2 minutes
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
