@@ -21,7 +21,8 @@ SPEC §4 and ARCHITECTURE "Musculoskeletal models from OpenSim":
   path points incl. ``ConditionalPathPoint`` with its coordinate and range, and the names of
   the wrap objects on the path; the wrap geometry itself is not read).
 
-Anything else on a joint's kinematics (another joint type, a spline or a coupled coordinate in
+Anything else on a joint's kinematics (another joint type — see the end of this docstring for
+those read with ``urdf_skeleton=False`` —, a spline or a coupled coordinate in
 a SpatialTransform, a coordinate-driven translation, ``reverse = true``) raises
 :class:`OsimError` naming the file and the element. XML parsing only (``xml.etree``); nothing
 is executed or unpickled.
@@ -43,12 +44,36 @@ Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSi
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
 their axes, the translation p = Σ f_k a_k (k = translation1..3) in the parent joint frame F.
 The child body B is placed by X_GB = X_GP · X_PF · X_FM(q) · X_BM⁻¹.
+
+Other joint types, read only with ``urdf_skeleton=False`` (:data:`GENERAL_JOINTS`; with the
+default ``urdf_skeleton=True``, and in :func:`require_urdf_skeleton`, they are refused as
+unsupported joint types, as before). OpenSim 4.6 builds each on a Simbody mobilizer and sets
+Simbody to Euler angles, so the coordinates, in ``<coordinates>`` order, are (Rx, Ry, Rz are
+rotations about F's axes, body-fixed, i.e. R = Rx(q0) Ry(q1) Rz(q2)):
+
+* ``SliderJoint`` (``MobilizedBody::Slider``): q0 translational, p = (q0, 0, 0), R = I;
+* ``UniversalJoint`` (``Universal``): R = Rx(q0) Ry(q1), p = 0;
+* ``BallJoint`` (``Ball``): R = Rx(q0) Ry(q1) Rz(q2), p = 0;
+* ``FreeJoint`` (``Free``): R = Rx(q0) Ry(q1) Rz(q2), p = (q3, q4, q5) in F (q3..q5
+  translational) — these four are held as the equal CustomJoint axes in ``transform``;
+* ``EllipsoidJoint`` (``Ellipsoid``, property ``radii_x_y_z`` = r): R = Rx Ry Rz of q0..q2,
+  p = r ⊙ R·ẑ (Simbody's point on the ellipsoid, :func:`ellipsoid_transform`);
+* ``ScapulothoracicJoint`` (``ScapulothoracicJoint::extendAddToSystem``: an Ellipsoid, a Pin
+  and a Weld mobilizer through two massless bodies): coordinates abduction, elevation, upward
+  rotation, winging (all rotational); with r = ``thoracic_ellipsoid_radii_x_y_z``, (o_x, o_y)
+  = ``scapula_winging_axis_origin``, δ = ``scapula_winging_axis_direction`` and Z = Rz(π/2):
+  X_FM = Z · E(q0, q1, q2; radii (r_y, r_x, r_z)) · Z⁻¹ · W(q3), E the Ellipsoid's transform
+  above and W the rotation by q3 about the axis (−sin δ, cos δ, 0) through (o_x, o_y, 0)
+  (:func:`scapulothoracic_transform`).
+
+Their radii must be given, positive and finite (OpenSim's default is NaN); the winging axis
+origin and direction default to 0 as in OpenSim. A wrong number of coordinates is an error.
 """
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -58,7 +83,18 @@ from neuromuscular_common.errors import BadInput
 from .osim_functions import (Constant, LinearFunction, OsimFunction, OsimFunctionError, function_element,
                              parse_function)
 
-SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")
+SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")     #: what the URDF skeleton holds
+#: joint type → the motion types of its coordinates, in the order of its ``<coordinates>``
+#: (OpenSim 4.6's ``Coord`` enums), for the joints read only with ``urdf_skeleton=False``
+MOBILIZER_COORDINATES = {
+    "SliderJoint": ("translational",),
+    "UniversalJoint": ("rotational",) * 2,
+    "BallJoint": ("rotational",) * 3,
+    "FreeJoint": ("rotational",) * 3 + ("translational",) * 3,
+    "EllipsoidJoint": ("rotational",) * 3,
+    "ScapulothoracicJoint": ("rotational",) * 4,
+}
+GENERAL_JOINTS = SUPPORTED_JOINTS + tuple(MOBILIZER_COORDINATES)   #: what ``urdf_skeleton=False`` reads
 MUSCLE_CLASSES = ("Thelen2003Muscle", "Schutte1993Muscle_Deprecated", "Millard2012EquilibriumMuscle",
                   "Millard2012AccelerationMuscle", "DeGrooteFregly2016Muscle", "RigidTendonMuscle")
 
@@ -127,6 +163,14 @@ class OsimJoint:
     ``parent_location`` / ``parent_orientation`` give X_PF, ``child_location`` /
     ``child_orientation`` X_BM (m; body-fixed XYZ Euler angles, rad). ``transform`` holds the
     axes in SpatialTransform order (rotation1..3, translation1..3); empty for a WeldJoint.
+    ``type`` is the joint's OpenSim class; a SliderJoint, UniversalJoint, BallJoint or
+    FreeJoint holds the CustomJoint axes its mobilizer is equal to (module docstring), an
+    EllipsoidJoint and a ScapulothoracicJoint no axes but ``parameters``:
+
+    * EllipsoidJoint: ``"radii"`` (3,) m, the ellipsoid's semi-axes along F's x, y, z;
+    * ScapulothoracicJoint: ``"radii"`` (3,) m (``thoracic_ellipsoid_radii_x_y_z``, along the
+      parent frame's x, y, z), ``"winging_origin"`` (2,) m (``scapula_winging_axis_origin``)
+      and ``"winging_direction"`` (1,) rad (``scapula_winging_axis_direction``).
     """
 
     name: str
@@ -139,6 +183,7 @@ class OsimJoint:
     child_orientation: np.ndarray
     coordinates: tuple[Coordinate, ...]
     transform: tuple[TransformAxis, ...]
+    parameters: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -238,8 +283,40 @@ def joint_frame_transforms(joint: OsimJoint) -> tuple[np.ndarray, np.ndarray]:
             homogeneous(rotation_xyz_body_fixed(joint.child_orientation), joint.child_location))
 
 
+_RZ90 = homogeneous(np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), np.zeros(3))
+
+
+def ellipsoid_transform(radii: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """X_FM (4×4) of Simbody's ``MobilizedBody::Ellipsoid`` with Euler-angle coordinates.
+
+    ``angles`` (3,) rad: R_FM = Rx(a) Ry(b) Rz(c), body-fixed; the M origin is
+    ``radii`` (3,) m times M's z axis in F, element by element: a point on the ellipsoid
+    (Simbody's choice, not the point where the surface normal is Mz).
+    """
+    rot = rotation_xyz_body_fixed(angles)
+    return homogeneous(rot, np.asarray(radii, dtype=float) * rot[:, 2])
+
+
+def scapulothoracic_transform(radii: np.ndarray, winging_origin: np.ndarray, winging_direction: float,
+                              q: np.ndarray) -> np.ndarray:
+    """X_FM (4×4) of OpenSim 4.6's ScapulothoracicJoint at ``q`` (4,) rad = abduction,
+    elevation, upward rotation, winging (module docstring)."""
+    r = np.asarray(radii, dtype=float)
+    ell = _RZ90 @ ellipsoid_transform(np.array([r[1], r[0], r[2]]), q[:3]) @ _RZ90.T
+    d = np.array([-math.sin(winging_direction), math.cos(winging_direction), 0.0])
+    o = np.array([winging_origin[0], winging_origin[1], 0.0])
+    wing = rotation_about(d, q[3])
+    return ell @ homogeneous(wing, o - wing @ o)
+
+
 def mobilizer_transform(joint: OsimJoint, values: dict[str, float]) -> np.ndarray:
     """X_FM(q) of the joint for coordinate values ``values`` (module docstring), 4×4."""
+    if joint.type in ("EllipsoidJoint", "ScapulothoracicJoint"):
+        q = np.array([values[c.name] for c in joint.coordinates], dtype=float)
+        pm = joint.parameters
+        if joint.type == "EllipsoidJoint":
+            return ellipsoid_transform(pm["radii"], q)
+        return scapulothoracic_transform(pm["radii"], pm["winging_origin"], float(pm["winging_direction"][0]), q)
     rot = np.eye(3)
     p = np.zeros(3)
     for ax in joint.transform:
@@ -399,6 +476,8 @@ def require_urdf_skeleton(model: OsimModel) -> None:
     ``model`` has an axis or coordinate the URDF skeleton cannot hold (module docstring)."""
     for j in model.joints:
         where = f"{j.type} {j.name!r}"
+        if j.type not in SUPPORTED_JOINTS:
+            raise _err(model.source, where, _unsupported_joint(j.type, SUPPORTED_JOINTS))
         if j.type == "CustomJoint":
             for ax in j.transform:
                 _urdf_axis_check(model.source, f"{where}/SpatialTransform/TransformAxis {ax.name!r}", ax)
@@ -471,12 +550,64 @@ def _resolve_frame_v4(j: ET.Element, socket: str, source: str, where: str, bodie
     raise _err(source, where, f"{socket} {ref!r} names neither a frame of the joint nor a body")
 
 
+def _unsupported_joint(tag: str, supported: tuple[str, ...]) -> str:
+    return f"unsupported joint type {tag} (supported: {', '.join(supported)})"
+
+
+def _unit_axis(name: str, kind: str, axis: int, coordinate: str) -> TransformAxis:
+    return TransformAxis(name, kind, np.eye(3)[axis], coordinate, 1.0, 0.0, LinearFunction(1.0, 0.0))
+
+
+def _mobilizer_axes(tag: str, names: list[str]) -> tuple[TransformAxis, ...]:
+    """The CustomJoint axes equal to the mobilizer of a SliderJoint (translation along F's x),
+    UniversalJoint (Rx Ry), BallJoint (Rx Ry Rz) or FreeJoint (Rx Ry Rz, then p in F); none for
+    an EllipsoidJoint or a ScapulothoracicJoint (not axes: :func:`mobilizer_transform`)."""
+    if tag in ("EllipsoidJoint", "ScapulothoracicJoint"):
+        return ()
+    if tag == "SliderJoint":
+        return (_unit_axis("translation1", "translation", 0, names[0]),)
+    rot = tuple(_unit_axis(f"rotation{k + 1}", "rotation", k, names[k]) for k in range(min(3, len(names))))
+    if tag == "FreeJoint":
+        return rot + tuple(_unit_axis(f"translation{k + 1}", "translation", k, names[3 + k]) for k in range(3))
+    return rot
+
+
+def _positive(elem: ET.Element, tag: str, n: int, source: str, where: str) -> np.ndarray:
+    v = _floats(elem.findtext(tag), n, source, f"{where}/{tag}") if elem.find(tag) is not None else None
+    if v is None:
+        raise _err(source, where, f"missing <{tag}>")
+    if not np.all(np.isfinite(v)) or np.any(v <= 0.0):
+        raise _err(source, f"{where}/{tag}", f"the radii must be positive and finite, got {v.tolist()}")
+    return v
+
+
+def _finite(elem: ET.Element, tag: str, n: int, source: str, where: str) -> np.ndarray:
+    """Property ``tag`` of ``n`` numbers; OpenSim's default 0 when the file omits it."""
+    if elem.find(tag) is None:
+        return np.zeros(n)
+    v = _floats(elem.findtext(tag), n, source, f"{where}/{tag}")
+    if not np.all(np.isfinite(v)):
+        raise _err(source, f"{where}/{tag}", f"not finite: {v.tolist()}")
+    return v
+
+
+def _mobilizer_parameters(j: ET.Element, source: str, where: str) -> dict[str, np.ndarray]:
+    if j.tag == "EllipsoidJoint":
+        return {"radii": _positive(j, "radii_x_y_z", 3, source, where)}
+    if j.tag == "ScapulothoracicJoint":
+        return {"radii": _positive(j, "thoracic_ellipsoid_radii_x_y_z", 3, source, where),
+                "winging_origin": _finite(j, "scapula_winging_axis_origin", 2, source, where),
+                "winging_direction": _finite(j, "scapula_winging_axis_direction", 1, source, where)}
+    return {}
+
+
 def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bodies: set[str],
                 urdf_skeleton: bool = True) -> OsimJoint:
     name = j.get("name", "")
     where = f"{j.tag} {name!r}"
-    if j.tag not in SUPPORTED_JOINTS:
-        raise _err(source, where, f"unsupported joint type {j.tag} (supported: {', '.join(SUPPORTED_JOINTS)})")
+    supported = SUPPORTED_JOINTS if urdf_skeleton else GENERAL_JOINTS
+    if j.tag not in supported:
+        raise _err(source, where, _unsupported_joint(j.tag, supported))
     if _bool(j, "reverse"):
         raise _err(source, where, "reverse = true is not supported")
     if version < 40000:
@@ -495,7 +626,15 @@ def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bod
         coord_elems = list(ce) if ce is not None else []
     coords = tuple(_read_coordinate(c, source, where) for c in coord_elems)
     names = {c.name for c in coords}
-    if j.tag == "WeldJoint":
+    parameters: dict[str, np.ndarray] = {}
+    if j.tag in MOBILIZER_COORDINATES:
+        motion = MOBILIZER_COORDINATES[j.tag]
+        if len(coords) != len(motion):
+            raise _err(source, where, f"a {j.tag} has {len(motion)} coordinates, got {len(coords)}")
+        parameters = _mobilizer_parameters(j, source, where)
+        transform = _mobilizer_axes(j.tag, [c.name for c in coords])
+        coords = tuple(replace(c, motion_type=m) for c, m in zip(coords, motion))
+    elif j.tag == "WeldJoint":
         if coords:
             raise _err(source, where, "a WeldJoint has no coordinates")
         transform: tuple[TransformAxis, ...] = ()
@@ -510,14 +649,14 @@ def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bod
             raise _err(source, where, "missing <SpatialTransform>")
         transform = tuple(_read_transform_axis(ta, source, f"{where}/SpatialTransform", names, urdf_skeleton)
                           for ta in st.findall("TransformAxis"))
-    if not urdf_skeleton:
+    if not urdf_skeleton and j.tag not in MOBILIZER_COORDINATES:
         # OpenSim 4 derives the motion types from the axes (an OpenSim 3 <motion_type> is not used)
         used = [a.coordinate for a in transform if a.coordinate]
         for c in coords:
             if c.name not in used:
                 raise _err(source, f"{where}/Coordinate {c.name!r}", "drives no transform axis")
         coords = tuple(replace(c, motion_type=_motion_type(c.name, transform)) for c in coords)
-    joint = OsimJoint(name, j.tag, parent, child, p_loc, p_ori, c_loc, c_ori, coords, transform)
+    joint = OsimJoint(name, j.tag, parent, child, p_loc, p_ori, c_loc, c_ori, coords, transform, parameters)
     if urdf_skeleton:
         _urdf_joint_check(source, where, joint)
     if child not in bodies:
