@@ -13,8 +13,12 @@ direction are not zero). The model is written with ``Model.print`` to
 ``ros2_ws/src/arm_dynamics/test/data/joints/<JointType>.osim`` and read back; at the default
 pose and at random poses within the coordinate ranges (``realizePosition``, no constraints)
 the transform in ground (4×4) of every body is recorded in
-``ros2_ws/src/arm_dynamics/test/data/joint_reference.json``. The tests parse the .osim files
-with numpy only.
+``ros2_ws/src/arm_dynamics/test/data/joint_reference.json``. The EllipsoidJoint and
+ScapulothoracicJoint models are also scaled by OpenSim (``Model.scale``, the Scale tool's
+ModelScaler with manual factors :data:`SCALE_FACTORS`): their radii (and winging axis origin)
+after scaling and the body
+transforms of the scaled model at the same poses (``"scaled"``). The tests parse the .osim
+files with numpy only.
 """
 from __future__ import annotations
 
@@ -115,6 +119,46 @@ def reference(kind: str, rng: np.random.Generator) -> dict:
             "coordinates": [c.getName() for c in coords], "motion_types": motion, "poses": poses}
 
 
+SCALE_FACTORS = {"base": 1.3, "link": 0.8}     # uniform per body (the reader scales inertias uniformly)
+RADII = {"EllipsoidJoint": "radii_x_y_z", "ScapulothoracicJoint": "thoracic_ellipsoid_radii_x_y_z"}
+
+
+def _transforms(model: osim.Model, state, coords, q: dict[str, float]) -> dict:
+    for c in coords:
+        c.setValue(state, q[c.getName()], False)
+    model.realizePosition(state)
+    out = {"ground": _x(model.getGround().getTransformInGround(state))}
+    for name in ("base", "link"):
+        out[name] = _x(model.getBodySet().get(name).getTransformInGround(state))
+    return out
+
+
+def scaled(kind: str, poses: list[dict]) -> dict:
+    """OpenSim's scaling of the committed model of ``kind`` (module docstring)."""
+    model = osim.Model(str(MODELS / f"{kind}.osim"))
+    _KEEP.append(model)
+    state = model.initSystem()
+    scale_set = osim.ScaleSet()
+    for body, f in SCALE_FACTORS.items():
+        s = osim.Scale()
+        s.setSegmentName(body)
+        s.setScaleFactors(osim.Vec3(f, f, f))
+        s.setApply(True)
+        scale_set.cloneAndAppend(s)
+    model.scale(state, scale_set, False, -1.0)
+    state = model.initSystem()
+    joint = model.getJointSet().get(f"{kind.lower()}_joint")
+    radii = getattr(getattr(osim, kind).safeDownCast(joint), f"get_{RADII[kind]}")()
+    cs = model.getCoordinateSet()
+    coords = [cs.get(i) for i in range(cs.getSize())]
+    extra = {}
+    if kind == "ScapulothoracicJoint":
+        st = osim.ScapulothoracicJoint.safeDownCast(joint)
+        extra["winging_origin"] = [float(st.get_scapula_winging_axis_origin(i)) for i in range(2)]
+    return {"factors": SCALE_FACTORS, "radii": [float(radii.get(i)) for i in range(3)], **extra,
+            "poses": [{"q": p["q"], "X_GB": _transforms(model, state, coords, p["q"])} for p in poses]}
+
+
 KINDS = ("ScapulothoracicJoint", "SliderJoint", "UniversalJoint", "BallJoint", "FreeJoint", "EllipsoidJoint")
 
 
@@ -123,6 +167,8 @@ def main() -> None:
     rng = np.random.default_rng(20261222)
     data = {"opensim_version": osim.GetVersion(), "generator": "tools/opensim/joint_reference.py",
             "joints": {kind: reference(kind, rng) for kind in KINDS}}
+    for kind in RADII:
+        data["joints"][kind]["scaled"] = scaled(kind, data["joints"][kind]["poses"])
     OUT.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {OUT.relative_to(ROOT)}: {len(KINDS)} joint types, {N_POSES + 1} poses each")
 

@@ -7,7 +7,10 @@ factors s_B = (s_x, s_y, s_z) (bodies not named keep 1 1 1):
 * joint frames: a joint's frame in its parent body P is moved to s_P ⊙ p, its frame in the
   child body B to s_B ⊙ p (OpenSim 3: ``location_in_parent`` / ``location``; OpenSim 4: the
   ``translation`` of each ``PhysicalOffsetFrame`` by the factors of the body it is attached
-  to); orientations are unchanged;
+  to); orientations are unchanged; the ellipsoid radii of an ``EllipsoidJoint`` /
+  ``ScapulothoracicJoint`` → s_P ⊙ r, P the body of the parent frame, and then the
+  ScapulothoracicJoint's winging axis origin (o_x, o_y) → (s_C,x o_x, s_C,y o_y), C the child's
+  body (each only if that body has factors, as OpenSim's ``extendScale``);
 * markers, path points and conditional path points: location p on body B → s_B ⊙ p
   (a ``MovingPathPoint`` raises: its location is a function of a coordinate);
 * wrap objects on body B: translation → s_B ⊙ t; dimensions as OpenSim's ``WrapEllipsoid``,
@@ -191,6 +194,7 @@ def scale_tree(tree: ET.ElementTree, factors: Mapping[str, float | list[float]],
                 for tag, fac in (("location_in_parent", factor_of(s_of, parent)), ("location", s)):
                     if j.find(tag) is not None:
                         _set_vec(j, tag, fac * _vec(j.findtext(tag), 3, f"{where}/{tag}"))
+                _scale_joint_surface(j, s_of, parent, name, where)
     if version >= 40000:
         for j in _objects(model.find("JointSet")):
             frames = j.find("frames")
@@ -200,6 +204,8 @@ def scale_tree(tree: ET.ElementTree, factors: Mapping[str, float | list[float]],
                 body = _last(f.findtext("socket_parent"))
                 where = f"{source}: {j.get('name')!r}/{f.get('name')!r}/translation"
                 _set_vec(f, "translation", factor_of(s_of, body) * _vec(f.findtext("translation"), 3, where))
+            _scale_joint_surface(j, s_of, _joint_body(j, "socket_parent_frame"), _joint_body(j, "socket_child_frame"),
+                                 f"{source}: {j.tag} {j.get('name')!r}")
     for mk in _objects(model.find("MarkerSet")):
         body = _last(mk.findtext("socket_parent_frame") or mk.findtext("body"))
         where = f"{source}: Marker {mk.get('name')!r}/location"
@@ -223,6 +229,36 @@ def scale_tree(tree: ET.ElementTree, factors: Mapping[str, float | list[float]],
     if length_ratios is not None:
         scale_muscle_lengths(tree, length_ratios, source)
     return tree
+
+
+#: joint type → its ellipsoid radii property, scaled by the parent body's factors
+JOINT_RADII = {"EllipsoidJoint": "radii_x_y_z", "ScapulothoracicJoint": "thoracic_ellipsoid_radii_x_y_z"}
+WINGING_ORIGIN = "scapula_winging_axis_origin"
+
+
+def _joint_body(j: ET.Element, socket: str) -> str:
+    """The body an OpenSim 4 joint's parent or child frame (``socket``) is on."""
+    ref = _last(j.findtext(socket))
+    frames = j.find("frames")
+    for f in list(frames) if frames is not None else []:
+        if f.get("name") == ref:
+            return _last(f.findtext("socket_parent"))
+    return ref
+
+
+def _scale_joint_surface(j: ET.Element, s_of: Mapping[str, np.ndarray], parent: str, child: str,
+                         where: str) -> None:
+    """OpenSim 4.6's ``extendScale`` of an EllipsoidJoint / ScapulothoracicJoint: if the parent
+    body has factors s_P, the radii → s_P ⊙ r (in the parent frame's axes, its rotation
+    ignored as in OpenSim); then, for a ScapulothoracicJoint, if the child body has factors s_C,
+    the winging axis origin (o_x, o_y) → (s_C,x o_x, s_C,y o_y)."""
+    tag = JOINT_RADII.get(j.tag)
+    if tag is None or parent not in s_of:
+        return
+    if j.find(tag) is not None:
+        _set_vec(j, tag, s_of[parent] * _vec(j.findtext(tag), 3, f"{where}/{tag}"))
+    if j.tag == "ScapulothoracicJoint" and child in s_of and j.find(WINGING_ORIGIN) is not None:
+        _set_vec(j, WINGING_ORIGIN, s_of[child][:2] * _vec(j.findtext(WINGING_ORIGIN), 2, f"{where}/{WINGING_ORIGIN}"))
 
 
 def _multiply_mass(b: ET.Element, factor: float, source: str) -> None:

@@ -6,7 +6,10 @@ Each is checked against OpenSim 4.6 (``data/joint_reference.json`` and the model
 weld and the joint under test between rotated offset frames, the default and 12 random poses):
 every body's transform in ground within 1e-9 m and 1e-9 rad (the angle of R_ref⁻¹ R);
 measured at most 2.2e-16 m and 2.4e-16 rad (round-off). With the default ``urdf_skeleton=True`` and
-in the URDF they are refused with the message they have always had.
+in the URDF they are refused with the message they have always had. Scaled by
+:func:`arm_dynamics.osim_scaling.scale_tree`, an EllipsoidJoint's and a ScapulothoracicJoint's
+radii (and winging axis origin) and body transforms are OpenSim's ``Model.scale`` (1e-15
+relative, 1e-9 m).
 """
 from __future__ import annotations
 
@@ -20,6 +23,7 @@ import pytest
 
 from arm_dynamics.osim import (GENERAL_JOINTS, SUPPORTED_JOINTS, OsimError, body_transforms, mobilizer_transform,
                                parse_osim, require_urdf_skeleton)
+from arm_dynamics.osim_scaling import read_tree, scale_tree, tree_text
 from arm_dynamics.urdf import osim_to_urdf
 
 DATA = Path(__file__).parent / "data"
@@ -106,6 +110,21 @@ def test_refused_as_before_by_default_and_by_the_urdf(kind):
         require_urdf_skeleton(m)
     with pytest.raises(OsimError, match=message):
         osim_to_urdf(m)
+
+
+@pytest.mark.parametrize("kind", ["EllipsoidJoint", "ScapulothoracicJoint"])
+def test_scaling_scales_the_radii_as_opensim(kind):
+    ref = REF[kind]["scaled"]
+    tree = read_tree(DATA / REF[kind]["osim"])
+    m = parse_osim(tree_text(scale_tree(tree, ref["factors"], source=kind)), kind, urdf_skeleton=False)
+    (joint,) = [j for j in m.joints if j.type == kind]
+    np.testing.assert_allclose(joint.parameters["radii"], ref["radii"], rtol=1e-15, atol=0)
+    if kind == "ScapulothoracicJoint":       # OpenSim 4.6 scales it by the child's factors
+        np.testing.assert_allclose(joint.parameters["winging_origin"], ref["winging_origin"], rtol=1e-15, atol=0)
+    for pose in ref["poses"]:
+        x = body_transforms(m, pose["q"])
+        for body, x_ref in pose["X_GB"].items():
+            np.testing.assert_allclose(x[body], np.array(x_ref), rtol=0, atol=POS_TOL, err_msg=body)
 
 
 def _edit(kind: str, old: str, new: str) -> str:
