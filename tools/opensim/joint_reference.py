@@ -5,7 +5,7 @@ Run with the OpenSim venv (``make opensim-env``), never at run or test time:
     .venv-opensim/bin/python tools/opensim/joint_reference.py
 
 For each joint type (ScapulothoracicJoint, SliderJoint, UniversalJoint, BallJoint, FreeJoint,
-EllipsoidJoint) it builds a small model with OpenSim's API: a body ``base`` welded to ground
+EllipsoidJoint, GimbalJoint, PlanarJoint) it builds a small model with OpenSim's API: a body ``base`` welded to ground
 through offset frames, and a body ``link`` on ``base`` through the joint under test, whose
 parent and child frames are PhysicalOffsetFrames with non-trivial translations and rotations
 (for the ScapulothoracicJoint: unequal ellipsoid radii and a winging axis whose origin and
@@ -159,7 +159,8 @@ def scaled(kind: str, poses: list[dict]) -> dict:
             "poses": [{"q": p["q"], "X_GB": _transforms(model, state, coords, p["q"])} for p in poses]}
 
 
-KINDS = ("ScapulothoracicJoint", "SliderJoint", "UniversalJoint", "BallJoint", "FreeJoint", "EllipsoidJoint")
+KINDS = ("ScapulothoracicJoint", "SliderJoint", "UniversalJoint", "BallJoint", "FreeJoint", "EllipsoidJoint",
+         "GimbalJoint", "PlanarJoint")
 
 
 def main() -> None:

@@ -54,8 +54,11 @@ rotations about F's axes, body-fixed, i.e. R = Rx(q0) Ry(q1) Rz(q2)):
 * ``SliderJoint`` (``MobilizedBody::Slider``): q0 translational, p = (q0, 0, 0), R = I;
 * ``UniversalJoint`` (``Universal``): R = Rx(q0) Ry(q1), p = 0;
 * ``BallJoint`` (``Ball``): R = Rx(q0) Ry(q1) Rz(q2), p = 0;
+* ``GimbalJoint`` (``Gimbal``): R = Rx(q0) Ry(q1) Rz(q2), p = 0;
 * ``FreeJoint`` (``Free``): R = Rx(q0) Ry(q1) Rz(q2), p = (q3, q4, q5) in F (q3..q5
-  translational) — these four are held as the equal CustomJoint axes in ``transform``;
+  translational);
+* ``PlanarJoint`` (``Planar``): R = Rz(q0), p = (q1, q2, 0) in F (q1, q2 translational) —
+  these six are held as the equal CustomJoint axes in ``transform``;
 * ``EllipsoidJoint`` (``Ellipsoid``, property ``radii_x_y_z`` = r): R = Rx Ry Rz of q0..q2,
   p = r ⊙ R·ẑ (Simbody's point on the ellipsoid, :func:`ellipsoid_transform`);
 * ``ScapulothoracicJoint`` (``ScapulothoracicJoint::extendAddToSystem``: an Ellipsoid, a Pin
@@ -93,6 +96,8 @@ MOBILIZER_COORDINATES = {
     "FreeJoint": ("rotational",) * 3 + ("translational",) * 3,
     "EllipsoidJoint": ("rotational",) * 3,
     "ScapulothoracicJoint": ("rotational",) * 4,
+    "GimbalJoint": ("rotational",) * 3,
+    "PlanarJoint": ("rotational", "translational", "translational"),
 }
 GENERAL_JOINTS = SUPPORTED_JOINTS + tuple(MOBILIZER_COORDINATES)   #: what ``urdf_skeleton=False`` reads
 MUSCLE_CLASSES = ("Thelen2003Muscle", "Schutte1993Muscle_Deprecated", "Millard2012EquilibriumMuscle",
@@ -163,8 +168,9 @@ class OsimJoint:
     ``parent_location`` / ``parent_orientation`` give X_PF, ``child_location`` /
     ``child_orientation`` X_BM (m; body-fixed XYZ Euler angles, rad). ``transform`` holds the
     axes in SpatialTransform order (rotation1..3, translation1..3); empty for a WeldJoint.
-    ``type`` is the joint's OpenSim class; a SliderJoint, UniversalJoint, BallJoint or
-    FreeJoint holds the CustomJoint axes its mobilizer is equal to (module docstring), an
+    ``type`` is the joint's OpenSim class; a SliderJoint, UniversalJoint, BallJoint,
+    GimbalJoint, FreeJoint or PlanarJoint holds the CustomJoint axes its mobilizer is equal to
+    (module docstring), an
     EllipsoidJoint and a ScapulothoracicJoint no axes but ``parameters``:
 
     * EllipsoidJoint: ``"radii"`` (3,) m, the ellipsoid's semi-axes along F's x, y, z;
@@ -560,12 +566,16 @@ def _unit_axis(name: str, kind: str, axis: int, coordinate: str) -> TransformAxi
 
 def _mobilizer_axes(tag: str, names: list[str]) -> tuple[TransformAxis, ...]:
     """The CustomJoint axes equal to the mobilizer of a SliderJoint (translation along F's x),
-    UniversalJoint (Rx Ry), BallJoint (Rx Ry Rz) or FreeJoint (Rx Ry Rz, then p in F); none for
+    UniversalJoint (Rx Ry), BallJoint and GimbalJoint (Rx Ry Rz), FreeJoint (Rx Ry Rz, then p
+    in F) or PlanarJoint (Rz, then p = (x, y, 0) in F); none for
     an EllipsoidJoint or a ScapulothoracicJoint (not axes: :func:`mobilizer_transform`)."""
     if tag in ("EllipsoidJoint", "ScapulothoracicJoint"):
         return ()
     if tag == "SliderJoint":
         return (_unit_axis("translation1", "translation", 0, names[0]),)
+    if tag == "PlanarJoint":
+        return (_unit_axis("rotation1", "rotation", 2, names[0]), _unit_axis("translation1", "translation", 0, names[1]),
+                _unit_axis("translation2", "translation", 1, names[2]))
     rot = tuple(_unit_axis(f"rotation{k + 1}", "rotation", k, names[k]) for k in range(min(3, len(names))))
     if tag == "FreeJoint":
         return rot + tuple(_unit_axis(f"translation{k + 1}", "translation", k, names[3 + k]) for k in range(3))

@@ -1,5 +1,6 @@
 """The joint types arm_dynamics.osim reads with ``urdf_skeleton=False`` besides Weld/Pin/Custom:
-ScapulothoracicJoint, SliderJoint, UniversalJoint, BallJoint, FreeJoint, EllipsoidJoint.
+ScapulothoracicJoint, SliderJoint, UniversalJoint, BallJoint, FreeJoint, EllipsoidJoint,
+GimbalJoint, PlanarJoint.
 
 Each is checked against OpenSim 4.6 (``data/joint_reference.json`` and the models
 ``data/joints/<JointType>.osim``, made by ``tools/opensim/joint_reference.py``: two bodies, a
@@ -142,9 +143,10 @@ RADII = "<thoracic_ellipsoid_radii_x_y_z>0.070000000000000007 0.16 0.08999999999
 
 
 @pytest.mark.parametrize("text, message", [
-    (lambda: _edit("BallJoint", "<BallJoint name", "<GimbalJoint name").replace("</BallJoint>", "</GimbalJoint>"),
-     r"m\.osim: GimbalJoint 'balljoint_joint': unsupported joint type GimbalJoint \(supported: WeldJoint, PinJoint, "
-     r"CustomJoint, SliderJoint, UniversalJoint, BallJoint, FreeJoint, EllipsoidJoint, ScapulothoracicJoint\)$"),
+    (lambda: _edit("BallJoint", "<BallJoint name", "<ScrewJoint name").replace("</BallJoint>", "</ScrewJoint>"),
+     r"m\.osim: ScrewJoint 'balljoint_joint': unsupported joint type ScrewJoint \(supported: WeldJoint, PinJoint, "
+     r"CustomJoint, SliderJoint, UniversalJoint, BallJoint, FreeJoint, EllipsoidJoint, ScapulothoracicJoint, "
+     r"GimbalJoint, PlanarJoint\)$"),
     (lambda: _drop_coordinate("FreeJoint", "free_q5"),
      r"m\.osim: FreeJoint 'freejoint_joint': a FreeJoint has 6 coordinates, got 5$"),
     (lambda: _drop_coordinate("ScapulothoracicJoint", "scapula_winging"),
