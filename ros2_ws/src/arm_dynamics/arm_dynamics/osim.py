@@ -583,9 +583,10 @@ def _mobilizer_axes(tag: str, names: list[str]) -> tuple[TransformAxis, ...]:
 
 
 def _positive(elem: ET.Element, tag: str, n: int, source: str, where: str) -> np.ndarray:
-    v = _floats(elem.findtext(tag), n, source, f"{where}/{tag}") if elem.find(tag) is not None else None
-    if v is None:
+    """Property ``tag`` of ``n`` positive finite numbers (radii, m); required."""
+    if elem.find(tag) is None:
         raise _err(source, where, f"missing <{tag}>")
+    v = _floats(elem.findtext(tag), n, source, f"{where}/{tag}")
     if not np.all(np.isfinite(v)) or np.any(v <= 0.0):
         raise _err(source, f"{where}/{tag}", f"the radii must be positive and finite, got {v.tolist()}")
     return v
@@ -602,6 +603,7 @@ def _finite(elem: ET.Element, tag: str, n: int, source: str, where: str) -> np.n
 
 
 def _mobilizer_parameters(j: ET.Element, source: str, where: str) -> dict[str, np.ndarray]:
+    """``OsimJoint.parameters`` of joint element ``j`` (``where``: its path in the file)."""
     if j.tag == "EllipsoidJoint":
         return {"radii": _positive(j, "radii_x_y_z", 3, source, where)}
     if j.tag == "ScapulothoracicJoint":
