@@ -39,6 +39,22 @@ OpenSim 4.6's, derived from the axes); :func:`body_transforms` evaluates them, a
 them where the skeleton is built. Still refused in both modes: an axis of several coordinates,
 a non-Constant function on an axis without a coordinate, an unsupported function class.
 
+Constraints (``<ConstraintSet>``): by default none is read (as before; each is listed as
+(class, name) in ``OsimModel.unread_constraints``). With ``urdf_skeleton=False`` every
+``CoordinateCouplerConstraint`` is read into ``OsimModel.couplers`` (OpenSim 4.6's
+CoordinateCouplerConstraint: ``independent_coordinate_names``, ``dependent_coordinate_name``,
+``coupled_coordinates_function`` — any function of :mod:`arm_dynamics.osim_functions`, in
+either XML form —, ``scale_factor`` (1 if absent, OpenSim's default) and ``isEnforced`` (true if
+absent; OpenSim 3's ``isDisabled`` read as its negation)); the constraint is
+scale·f(q_independent) − q_dependent = 0. :func:`coupled_values` sets the dependent
+coordinates from the free ones (chains in dependency order), :func:`coupling_jacobian` gives
+∂q/∂q_free. Refused, naming the element: a coupler of several independent coordinates (it
+needs a function of several arguments, e.g. MultivariatePolynomialFunction, not supported), an
+unknown coordinate, a coordinate both dependent and independent, a missing function, two
+enforced couplers of one dependent coordinate, a cycle of couplers, and an enforced
+constraint of another class (a disabled one is listed in ``unread_constraints``). Booleans of
+the constraints are "true" / "false" (any case), anything else is refused.
+
 Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
 their axes, the translation p = Σ f_k a_k (k = translation1..3) in the parent joint frame F.
@@ -50,6 +66,7 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -178,8 +195,41 @@ class Muscle:
 
 
 @dataclass(frozen=True)
+class CoordinateCoupler:
+    """An enforced or disabled CoordinateCouplerConstraint (OpenSim 4.6 semantics).
+
+    q[``dependent``] = ``scale_factor`` · ``function``(q[``independent[0]``]) (rad or m, as the
+    coordinates are), the relation OpenSim's constraint C(q) = scale·f(q_i) − q_d = 0 imposes.
+    ``independent`` holds one name (a function of several coordinates is refused on reading);
+    ``enforced`` False (``isEnforced`` false, OpenSim 3's ``isDisabled`` true): the constraint
+    is off and the dependent coordinate is free.
+    """
+
+    name: str
+    independent: tuple[str, ...]
+    dependent: str
+    function: OsimFunction
+    scale_factor: float = 1.0
+    enforced: bool = True
+
+    def value(self, values: dict[str, float]) -> float:
+        """The dependent coordinate's value (rad or m) at coordinate ``values``."""
+        return self.scale_factor * float(self.function.value(values[self.independent[0]]))
+
+    def derivative(self, values: dict[str, float]) -> float:
+        """∂q_dependent/∂q_independent at coordinate ``values`` (scale · f')."""
+        return self.scale_factor * float(self.function.derivative(values[self.independent[0]], 1))
+
+
+@dataclass(frozen=True)
 class OsimModel:
-    """The model description read from one .osim file (bodies include ground, mass 0)."""
+    """The model description read from one .osim file (bodies include ground, mass 0).
+
+    ``couplers``: the CoordinateCouplerConstraints, in file order (read with
+    ``urdf_skeleton=False`` only); ``unread_constraints``: (class, name) of every constraint of
+    the ConstraintSet not read — all of them by default, the disabled ones of other classes
+    with ``urdf_skeleton=False`` — for an import report.
+    """
 
     name: str
     source: str
@@ -190,6 +240,8 @@ class OsimModel:
     joints: tuple[OsimJoint, ...]
     markers: tuple[Marker, ...]
     muscles: tuple[Muscle, ...]
+    couplers: tuple[CoordinateCoupler, ...] = ()
+    unread_constraints: tuple[tuple[str, str], ...] = ()
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -269,6 +321,123 @@ def body_transforms(model: OsimModel, values: dict[str, float] | None = None) ->
         if not progressed:
             raise OsimError(f"{model.source}: joints {[j.name for j in pending]} are not connected to ground")
     return out
+
+
+# ---------------------------------------------------------------- coupled coordinates
+
+class CouplingJacobian(NamedTuple):
+    """∂q/∂q_free of a model's coordinates: ``matrix`` (len(rows), len(columns)), ``rows`` every
+    coordinate (model order), ``columns`` the free ones (not the dependent coordinate of an
+    enforced coupler; model order). A free coordinate's row is its unit vector."""
+
+    rows: tuple[str, ...]
+    columns: tuple[str, ...]
+    matrix: np.ndarray
+
+
+def _coupler_where(c: CoordinateCoupler) -> str:
+    return f"ConstraintSet/CoordinateCouplerConstraint {c.name!r}"
+
+
+def coupler_order(model: OsimModel) -> tuple[CoordinateCoupler, ...]:
+    """The enforced couplers of ``model`` in dependency order (a coupler after those that set
+    its independent coordinate).
+
+    Raises
+    ------
+    OsimError
+        Two enforced couplers set the same dependent coordinate, or couplers form a cycle (the
+        message names the constraints of the cycle, in order).
+    """
+    enforced = [c for c in model.couplers if c.enforced]
+    by_dependent: dict[str, CoordinateCoupler] = {}
+    for c in enforced:
+        if c.dependent in by_dependent:
+            raise _err(model.source, _coupler_where(c),
+                       f"coordinate {c.dependent!r} is already the dependent coordinate of "
+                       f"CoordinateCouplerConstraint {by_dependent[c.dependent].name!r}: one coupler per "
+                       "dependent coordinate")
+        by_dependent[c.dependent] = c
+    done: set[str] = set()            # dependents already set
+    order: list[CoordinateCoupler] = []
+    pending = list(enforced)
+    while pending:
+        ready = [c for c in pending if all(i not in by_dependent or i in done for i in c.independent)]
+        if not ready:
+            start, seen = pending[0], []
+            c = start
+            while c not in seen:                     # walk back through the producers to the loop
+                seen.append(c)
+                c = by_dependent[next(i for i in c.independent if i in by_dependent and i not in done)]
+            cycle = seen[seen.index(c):][::-1]
+            raise OsimError(f"{model.source}: ConstraintSet: CoordinateCouplerConstraints "
+                            f"{[k.name for k in cycle]} form a cycle ("
+                            + " -> ".join([k.independent[0] for k in cycle] + [cycle[-1].dependent])
+                            + "): no coordinate of it is independent")
+        for c in ready:
+            order.append(c)
+            done.add(c.dependent)
+            pending.remove(c)
+    return tuple(order)
+
+
+def free_coordinates(model: OsimModel) -> tuple[str, ...]:
+    """The coordinates not set by an enforced coupler (model order): those a plant integrates."""
+    dependent = {c.dependent for c in model.couplers if c.enforced}
+    return tuple(n for n in model.coordinate_names if n not in dependent)
+
+
+def _coupled_start(model: OsimModel, values: dict[str, float] | None) -> tuple[dict[str, float], tuple]:
+    order = coupler_order(model)
+    by_dependent = {c.dependent: c for c in order}
+    names = set(model.coordinate_names)
+    q = {c.name: c.default_value for c in model.coordinates}
+    for k, v in (values or {}).items():
+        if k not in names:
+            raise OsimError(f"{model.source}: no coordinate {k!r} (coordinates: {list(model.coordinate_names)})")
+        if k in by_dependent:
+            raise _err(model.source, _coupler_where(by_dependent[k]),
+                       f"coordinate {k!r} is dependent: its value comes from the coupling, do not give it")
+        q[k] = float(v)
+    locked = {c.name for c in model.coordinates if c.locked}
+    for c in order:
+        if c.dependent in locked:
+            raise _err(model.source, _coupler_where(c),
+                       f"dependent coordinate {c.dependent!r} is locked: the coupling and the lock both set it")
+    return q, order
+
+
+def coupled_values(model: OsimModel, values: dict[str, float] | None = None) -> dict[str, float]:
+    """Every coordinate's value (rad or m) with each enforced coupler's dependent coordinate
+    set from its independent one, chains in dependency order (what OpenSim's ``assemble``
+    converges to when the free coordinates hold their values).
+
+    ``values``: free coordinates (missing ones take their ``default_value``). Raises
+    :class:`OsimError` for a name that is no coordinate, a dependent coordinate given, a locked
+    dependent coordinate, and for what :func:`coupler_order` refuses. Ranges are not applied
+    (a clamped dependent coordinate outside its range is not clamped).
+    """
+    q, order = _coupled_start(model, values)
+    for c in order:
+        q[c.dependent] = c.value(q)
+    return q
+
+
+def coupling_jacobian(model: OsimModel, values: dict[str, float] | None = None) -> CouplingJacobian:
+    """∂q/∂q_free at the free coordinate ``values`` (as :func:`coupled_values`), by the chain
+    rule through each coupler's derivative (scale · f').
+
+    A moment arm about a free coordinate, as OpenSim's ``computeMomentArm`` takes it (the
+    dependent speeds those the constraints impose), is r_free = Jᵀ r, r the moment arms about
+    every coordinate taken as if it were free (−∂L/∂q_k).
+    """
+    q, order = _coupled_start(model, values)
+    rows, cols = model.coordinate_names, free_coordinates(model)
+    grad = {n: np.eye(len(cols))[cols.index(n)] for n in cols}
+    for c in order:
+        q[c.dependent] = c.value(q)
+        grad[c.dependent] = c.derivative(q) * grad[c.independent[0]]
+    return CouplingJacobian(rows, cols, np.array([grad[n] for n in rows]).reshape(len(rows), len(cols)))
 
 
 # ---------------------------------------------------------------- XML reading
@@ -396,13 +565,19 @@ def _urdf_joint_check(source: str, where: str, joint: OsimJoint) -> None:
 
 def require_urdf_skeleton(model: OsimModel) -> None:
     """Raise :class:`OsimError` (the messages ``parse_osim`` gives by default) if a joint of
-    ``model`` has an axis or coordinate the URDF skeleton cannot hold (module docstring)."""
+    ``model`` has an axis or coordinate the URDF skeleton cannot hold, or an enforced coupler
+    sets a coordinate (module docstring)."""
     for j in model.joints:
         where = f"{j.type} {j.name!r}"
         if j.type == "CustomJoint":
             for ax in j.transform:
                 _urdf_axis_check(model.source, f"{where}/SpatialTransform/TransformAxis {ax.name!r}", ax)
         _urdf_joint_check(model.source, where, j)
+    for c in model.couplers:
+        if c.enforced:
+            raise _err(model.source, _coupler_where(c), f"coordinate {c.dependent!r} is coupled to "
+                                                        f"{list(c.independent)}: the URDF skeleton has no coupled "
+                                                        "coordinates")
 
 
 def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: set[str],
@@ -554,6 +729,82 @@ def _read_muscle(m: ET.Element, version: int, source: str) -> Muscle:
                   _float(m, "pennation_angle_at_optimal", source, where, 0.0), points, wraps)
 
 
+def _strict_bool(elem: ET.Element, tag: str, source: str, where: str, default: bool) -> bool:
+    """``<tag>`` of ``elem``: "true" / "false" (any case; ``default`` if absent), else an OsimError."""
+    t = elem.findtext(tag)
+    if t is None:
+        return default
+    v = t.strip().lower()
+    if v not in ("true", "false"):
+        raise _err(source, f"{where}/{tag}", f"expected true or false, got {t.strip()!r}")
+    return v == "true"
+
+
+def _constraint_enforced(e: ET.Element, source: str, where: str) -> bool:
+    """OpenSim 4's ``isEnforced`` (default true), or OpenSim 3's ``isDisabled`` negated."""
+    enforced = _strict_bool(e, "isEnforced", source, where, True)
+    if e.find("isDisabled") is not None:
+        disabled = _strict_bool(e, "isDisabled", source, where, False)
+        if e.find("isEnforced") is not None and enforced == disabled:
+            raise _err(source, where, f"isEnforced {str(enforced).lower()} and isDisabled "
+                                      f"{str(disabled).lower()} contradict each other")
+        enforced = not disabled
+    return enforced
+
+
+def _read_coupler(e: ET.Element, source: str, where: str, coordinates: tuple[str, ...]) -> CoordinateCoupler:
+    name = e.get("name", "")
+    independent = tuple((e.findtext("independent_coordinate_names") or "").split())
+    dependent = (e.findtext("dependent_coordinate_name") or "").strip()
+    enforced = _constraint_enforced(e, source, where)
+    if not independent:
+        raise _err(source, f"{where}/independent_coordinate_names", "no independent coordinate")
+    if not dependent:
+        raise _err(source, f"{where}/dependent_coordinate_name", "no dependent coordinate")
+    for n, prop in [(n, "independent_coordinate_names") for n in independent] + [(dependent, "dependent_coordinate_name")]:
+        if n not in coordinates:
+            raise _err(source, f"{where}/{prop}", f"{n!r} is not a coordinate of the model "
+                                                  f"(coordinates: {list(coordinates)})")
+    if dependent in independent:
+        raise _err(source, where, f"coordinate {dependent!r} is both dependent and independent")
+    fn = function_element(e, "coupled_coordinates_function")
+    if fn is None:
+        raise _err(source, where, "missing <coupled_coordinates_function>")
+    if len(independent) > 1:
+        raise _err(source, f"{where}/independent_coordinate_names",
+                   f"{len(independent)} independent coordinates {list(independent)}: only a coupling function "
+                   f"of one coordinate is supported (got {fn.tag})")
+    function = _axis_function(fn, source, f"{where}/coupled_coordinates_function")
+    scale = _float(e, "scale_factor", source, where, 1.0)
+    if not math.isfinite(scale):
+        raise _err(source, f"{where}/scale_factor", f"not finite: {scale}")
+    return CoordinateCoupler(name, independent, dependent, function, scale, enforced)
+
+
+SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint",)
+
+
+def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ...], urdf_skeleton: bool
+                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...]]:
+    """(couplers, unread (class, name)) of the model's ConstraintSet (OsimModel's docstring)."""
+    couplers, unread = [], []
+    for e in _objects(model.find("ConstraintSet")):
+        name = e.get("name", "")
+        if urdf_skeleton:                     # the constraints are not read (as before couplers were)
+            unread.append((e.tag, name))
+            continue
+        where = f"ConstraintSet/{e.tag} {name!r}"
+        if e.tag == "CoordinateCouplerConstraint":
+            couplers.append(_read_coupler(e, source, where, coordinates))
+        elif _constraint_enforced(e, source, where):
+            raise _err(source, where, f"unsupported constraint type {e.tag} (supported: "
+                                      f"{', '.join(SUPPORTED_CONSTRAINTS)}; a constraint with isEnforced false "
+                                      "is listed as unread)")
+        else:
+            unread.append((e.tag, name))
+    return tuple(couplers), tuple(unread)
+
+
 def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) -> OsimModel:
     """Parse the XML text of an .osim file; ``source`` names it in errors.
 
@@ -609,9 +860,12 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
     for f in _objects(model.find("ForceSet")):
         if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:
             muscles.append(_read_muscle(f, version, source))
+    coordinate_names = tuple(c.name for j in joints for c in j.coordinates)
+    couplers, unread = _read_constraints(model, source, coordinate_names, urdf_skeleton)
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
-                  tuple(markers), tuple(muscles))
+                  tuple(markers), tuple(muscles), couplers, unread)
     body_transforms(m)          # every joint reachable from ground
+    coupler_order(m)            # no coordinate set twice, no cycle
     return m
 
 
