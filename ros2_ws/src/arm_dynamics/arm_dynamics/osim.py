@@ -362,7 +362,7 @@ def coupler_order(model: OsimModel) -> tuple[CoordinateCoupler, ...]:
     order: list[CoordinateCoupler] = []
     pending = list(enforced)
     while pending:
-        ready = [c for c in pending if all(i not in by_dependent or i in done for i in c.independent)]
+        ready = [c for c in pending if all(i not in by_dependent or i in done for i in c.independent)][:1]
         if not ready:
             start, seen = pending[0], []
             c = start
@@ -370,6 +370,8 @@ def coupler_order(model: OsimModel) -> tuple[CoordinateCoupler, ...]:
                 seen.append(c)
                 c = by_dependent[next(i for i in c.independent if i in by_dependent and i not in done)]
             cycle = seen[seen.index(c):][::-1]
+            first = min(range(len(cycle)), key=lambda k: enforced.index(cycle[k]))     # from the first in the file
+            cycle = cycle[first:] + cycle[:first]
             raise OsimError(f"{model.source}: ConstraintSet: CoordinateCouplerConstraints "
                             f"{[k.name for k in cycle]} form a cycle ("
                             + " -> ".join([k.independent[0] for k in cycle] + [cycle[-1].dependent])
