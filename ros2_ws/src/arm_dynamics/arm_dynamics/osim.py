@@ -53,7 +53,11 @@ needs a function of several arguments, e.g. MultivariatePolynomialFunction, not 
 unknown coordinate, a coordinate both dependent and independent, a missing function, two
 enforced couplers of one dependent coordinate, a cycle of couplers, and an enforced
 constraint of another class (a disabled one is listed in ``unread_constraints``). Booleans of
-the constraints are "true" / "false" (any case), anything else is refused.
+the constraints are "true" / "false" (any case), anything else is refused; with
+``urdf_skeleton=False`` so are a coordinate's (``clamped``, ``locked``,
+``is_free_to_satisfy_constraints``, ``prescribed``), a missing ``range`` is OpenSim's
+(−10, 10), a range with lower > upper or a non-finite default is refused, and so is a
+coordinate prescribed by a function of time.
 
 Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
@@ -96,7 +100,16 @@ class OsimBody:
 
 @dataclass(frozen=True)
 class Coordinate:
-    """A generalized coordinate: ``range`` (lower, upper) in rad (m if translational)."""
+    """A generalized coordinate: ``range`` (lower, upper) in rad (m if translational).
+
+    As the file states them (OpenSim 4.6's defaults where a property is absent, which is how
+    OpenSim writes a default value: ``default_value`` 0, ``clamped`` / ``locked`` false; a
+    missing ``range`` is an error by default and OpenSim's (−10, 10) with
+    ``urdf_skeleton=False``). ``locked``: OpenSim holds the coordinate at its value (its
+    ``setValue`` refuses another); ``clamped``: OpenSim's ``setValue`` with constraints enforced
+    clips the value into ``range`` (this reader applies no range). ``free_to_satisfy_constraints``
+    is ``is_free_to_satisfy_constraints`` (read with ``urdf_skeleton=False``).
+    """
 
     name: str
     default_value: float
@@ -104,6 +117,7 @@ class Coordinate:
     clamped: bool
     locked: bool
     motion_type: str = "rotational"
+    free_to_satisfy_constraints: bool = False
 
 
 @dataclass(frozen=True)
@@ -401,6 +415,10 @@ def _coupled_start(model: OsimModel, values: dict[str, float] | None) -> tuple[d
             raise _err(model.source, _coupler_where(by_dependent[k]),
                        f"coordinate {k!r} is dependent: its value comes from the coupling, do not give it")
         q[k] = float(v)
+    for c in model.coordinates:
+        if c.locked and c.name in (values or {}) and q[c.name] != c.default_value:
+            raise OsimError(f"{model.source}: coordinate {c.name!r} is locked at its default_value "
+                            f"{c.default_value!r}: it cannot take {q[c.name]!r}")
     locked = {c.name for c in model.coordinates if c.locked}
     for c in order:
         if c.dependent in locked:
@@ -416,7 +434,9 @@ def coupled_values(model: OsimModel, values: dict[str, float] | None = None) -> 
 
     ``values``: free coordinates (missing ones take their ``default_value``). Raises
     :class:`OsimError` for a name that is no coordinate, a dependent coordinate given, a locked
-    dependent coordinate, and for what :func:`coupler_order` refuses. Ranges are not applied
+    coordinate given another value than its ``default_value`` (OpenSim keeps a locked
+    coordinate's value), a locked dependent coordinate, and for what :func:`coupler_order`
+    refuses. Ranges are not applied
     (a clamped dependent coordinate outside its range is not clamped).
     """
     q, order = _coupled_start(model, values)
@@ -500,12 +520,29 @@ def _read_body(b: ET.Element, version: int, source: str) -> OsimBody:
     return OsimBody(name, mass, com, _inertia_matrix(*i6))
 
 
-def _read_coordinate(c: ET.Element, source: str, where: str) -> Coordinate:
+OPENSIM_DEFAULT_RANGE = (-10.0, 10.0)    #: OpenSim 4.6's Coordinate range when the file states none
+
+
+def _read_coordinate(c: ET.Element, source: str, where: str, urdf_skeleton: bool = True) -> Coordinate:
     name = c.get("name", "")
-    rng = _floats(c.findtext("range"), 2, source, f"{where}/Coordinate {name!r}/range")
+    w = f"{where}/Coordinate {name!r}"
     motion = (c.findtext("motion_type") or "rotational").strip()
-    return Coordinate(name, _float(c, "default_value", source, where, 0.0), (float(rng[0]), float(rng[1])),
-                      _bool(c, "clamped"), _bool(c, "locked"), motion)
+    if urdf_skeleton:                     # as the URDF reader always has
+        rng = _floats(c.findtext("range"), 2, source, f"{w}/range")
+        return Coordinate(name, _float(c, "default_value", source, where, 0.0), (float(rng[0]), float(rng[1])),
+                          _bool(c, "clamped"), _bool(c, "locked"), motion)
+    rng = OPENSIM_DEFAULT_RANGE if c.find("range") is None else _floats(c.findtext("range"), 2, source, f"{w}/range")
+    if not np.all(np.isfinite(rng)) or rng[0] > rng[1]:
+        raise _err(source, f"{w}/range", f"expected finite lower <= upper, got {c.findtext('range')!r}")
+    default = _float(c, "default_value", source, w, 0.0)
+    if not math.isfinite(default):
+        raise _err(source, f"{w}/default_value", f"not finite: {default}")
+    if _strict_bool(c, "prescribed", source, w, False) and function_element(c, "prescribed_function") is not None:
+        # (OpenSim ignores prescribed = true without a prescribed_function)
+        raise _err(source, f"{w}/prescribed", "a coordinate prescribed by a function of time is not supported")
+    return Coordinate(name, default, (float(rng[0]), float(rng[1])), _strict_bool(c, "clamped", source, w, False),
+                      _strict_bool(c, "locked", source, w, False), motion,
+                      _strict_bool(c, "is_free_to_satisfy_constraints", source, w, False))
 
 
 def _function_of(axis_elem: ET.Element) -> ET.Element | None:
@@ -670,7 +707,7 @@ def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bod
         child, c_loc, c_ori = _resolve_frame_v4(j, "socket_child_frame", source, where, bodies)
         ce = j.find("coordinates")
         coord_elems = list(ce) if ce is not None else []
-    coords = tuple(_read_coordinate(c, source, where) for c in coord_elems)
+    coords = tuple(_read_coordinate(c, source, where, urdf_skeleton) for c in coord_elems)
     names = {c.name for c in coords}
     if j.tag == "WeldJoint":
         if coords:

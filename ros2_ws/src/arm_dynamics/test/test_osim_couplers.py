@@ -16,6 +16,10 @@ model's assembly_accuracy (1e-9) and again with 1e-13. Tolerances and what was m
 * moment arms about the free coordinates, Jᵀ·(−∂L/∂q) with ``coupling_jacobian``, against
   OpenSim's ``computeMomentArm``: 1e-8 m (measured 1.4e-10, the central difference's error);
   the Jacobian against a central difference of ``coupled_values``: 1e-8.
+
+Then small models built here: every error the coupler reader, ``coupler_order`` and
+``coupled_values`` give, the default reader's unchanged behaviour (constraints only listed),
+and coordinates' ``locked`` / ``clamped`` / ``default_value`` / ``range`` as the file states them.
 """
 from __future__ import annotations
 
@@ -272,3 +276,60 @@ def test_errors_of_coupled_values(model):
     selfish = replace(model, couplers=(CoordinateCoupler("loop", ("a",), "a", LinearFunction(1.0, 0.0)),))
     with pytest.raises(OsimError, match=r"CoordinateCouplerConstraints \['loop'\] form a cycle \(a -> a\)"):
         coupled_values(selfish, {})
+
+
+# ---------------------------------------------------------------- coordinates' own properties
+
+def _coordinate_q(text: str, old: str, new: str) -> str:
+    """``text`` with the XML of coordinate q's property ``old`` replaced by ``new``."""
+    at = text.index('<Coordinate name="q">')
+    end = text.index("</Coordinate>", at)
+    assert old in text[at:end], old
+    return text[:at] + text[at:end].replace(old, new) + text[end:]
+
+
+def test_coordinates_as_the_file_states_them():
+    text = mini("")
+    m = parse_osim(text, "m.osim", urdf_skeleton=False)
+    q = {c.name: c for c in m.coordinates}["q"]
+    assert (q.default_value, q.range, q.clamped, q.locked, q.free_to_satisfy_constraints) == \
+        (0.1, (-1.0, 1.0), False, False, False)
+    stated = _coordinate_q(text, "<locked>false</locked>", "<locked>TRUE</locked><clamped>true</clamped>"
+                           "<is_free_to_satisfy_constraints>true</is_free_to_satisfy_constraints>"
+                           "<prescribed>true</prescribed>")       # prescribed without a function: ignored
+    q = {c.name: c for c in parse_osim(stated, "m.osim", urdf_skeleton=False).coordinates}["q"]
+    assert (q.clamped, q.locked, q.free_to_satisfy_constraints) == (True, True, True)
+    # OpenSim writes no <range> when it is the default (-10, 10); the URDF reader keeps refusing it
+    no_range = _coordinate_q(text, "<range>-1 1</range>", "")
+    assert {c.name: c for c in parse_osim(no_range, "m.osim", urdf_skeleton=False).coordinates}["q"].range == \
+        (-10.0, 10.0)
+    with pytest.raises(OsimError, match=r"m\.osim: CustomJoint 'j_q'/Coordinate 'q'/range: expected 2 numbers, "
+                                        r"got None"):
+        parse_osim(no_range, "m.osim")
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("<locked>false</locked>", "<locked>1</locked>", r"Coordinate 'q'/locked: expected true or false, got '1'"),
+    ("<locked>false</locked>", "<clamped>yes</clamped>", r"Coordinate 'q'/clamped: expected true or false, got 'yes'"),
+    ("<range>-1 1</range>", "<range>1 -1</range>", r"Coordinate 'q'/range: expected finite lower <= upper, got '1 -1'"),
+    ("<range>-1 1</range>", "<range>-1 nan</range>", r"Coordinate 'q'/range: expected finite lower <= upper"),
+    ("<default_value>0.1</default_value>", "<default_value>inf</default_value>",
+     r"Coordinate 'q'/default_value: not finite: inf"),
+    ("<locked>false</locked>", "<prescribed>true</prescribed><prescribed_function><Constant><value>0</value>"
+                               "</Constant></prescribed_function>",
+     r"m\.osim: CustomJoint 'j_q'/Coordinate 'q'/prescribed: a coordinate prescribed by a function of time is "
+     r"not supported"),
+])
+def test_coordinate_errors_name_the_element(old, new, message):
+    text = _coordinate_q(mini(""), old, new)
+    with pytest.raises(OsimError, match=message):
+        parse_osim(text, "m.osim", urdf_skeleton=False)
+
+
+def test_a_locked_coordinate_keeps_its_default_value():
+    m = parse_osim(mini(coupler_xml("c", "q", "r"), locked="q"), "m.osim", urdf_skeleton=False)
+    assert coupled_values(m, {"q": 0.1})["r"] == 2 * 0.1 + 0.1          # its default_value: accepted
+    assert coupled_values(m, {"p": 0.5})["q"] == 0.1
+    with pytest.raises(OsimError, match=r"m\.osim: coordinate 'q' is locked at its default_value 0\.1: it cannot "
+                                        r"take 0\.3"):
+        coupled_values(m, {"q": 0.3})
