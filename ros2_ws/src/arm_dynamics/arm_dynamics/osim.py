@@ -53,7 +53,8 @@ needs a function of several arguments, e.g. MultivariatePolynomialFunction, not 
 unknown coordinate, a coordinate both dependent and independent, a missing function, two
 enforced couplers of one dependent coordinate, a cycle of couplers, and an enforced
 constraint of another class (a disabled one is listed in ``unread_constraints``). Booleans of
-the constraints are "true" / "false" (any case), anything else is refused; with
+the constraints are "true" / "false" (any case) or "1" / "0", as OpenSim reads them, anything
+else is refused (OpenSim warns and takes the default); with
 ``urdf_skeleton=False`` so are a coordinate's (``clamped``, ``locked``,
 ``is_free_to_satisfy_constraints``, ``prescribed``), a missing ``range`` is OpenSim's
 (−10, 10), a range with lower > upper or a non-finite default is refused, and so is a
@@ -769,14 +770,16 @@ def _read_muscle(m: ET.Element, version: int, source: str) -> Muscle:
 
 
 def _strict_bool(elem: ET.Element, tag: str, source: str, where: str, default: bool) -> bool:
-    """``<tag>`` of ``elem``: "true" / "false" (any case; ``default`` if absent), else an OsimError."""
+    """``<tag>`` of ``elem`` read as OpenSim 4.6 reads a bool: "true" / "false" in any case, or
+    "1" / "0" (``default`` if absent). OpenSim warns and takes the default for anything else;
+    here that is an OsimError."""
     t = elem.findtext(tag)
     if t is None:
         return default
     v = t.strip().lower()
-    if v not in ("true", "false"):
+    if v not in ("true", "false", "1", "0"):
         raise _err(source, f"{where}/{tag}", f"expected true or false, got {t.strip()!r}")
-    return v == "true"
+    return v in ("true", "1")
 
 
 def _constraint_enforced(e: ET.Element, source: str, where: str) -> bool:

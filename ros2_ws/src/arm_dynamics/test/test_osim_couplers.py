@@ -194,7 +194,7 @@ def test_both_function_forms_scale_factor_and_opensim3_is_disabled():
     assert jac.columns == ("p",)
     np.testing.assert_allclose(jac.matrix[:, 0], [1.0, float(spline.derivative(0.4)),
                                                   -0.5 * 2 * float(spline.derivative(0.4))], rtol=1e-15)
-    off = parse_osim(mini(coupler_xml("q_of_p", "p", "q", extra="<isDisabled>true</isDisabled>")), "m.osim",
+    off = parse_osim(mini(coupler_xml("q_of_p", "p", "q", extra="<isDisabled>1</isDisabled>")), "m.osim",
                      urdf_skeleton=False)
     assert not off.couplers[0].enforced and free_coordinates(off) == ("p", "q", "r")
     require_urdf_skeleton(off)                                 # a disabled coupler couples nothing
@@ -294,7 +294,7 @@ def test_coordinates_as_the_file_states_them():
     q = {c.name: c for c in m.coordinates}["q"]
     assert (q.default_value, q.range, q.clamped, q.locked, q.free_to_satisfy_constraints) == \
         (0.1, (-1.0, 1.0), False, False, False)
-    stated = _coordinate_q(text, "<locked>false</locked>", "<locked>TRUE</locked><clamped>true</clamped>"
+    stated = _coordinate_q(text, "<locked>false</locked>", "<locked>TRUE</locked><clamped> 1 </clamped>"
                            "<is_free_to_satisfy_constraints>true</is_free_to_satisfy_constraints>"
                            "<prescribed>true</prescribed>")       # prescribed without a function: ignored
     q = {c.name: c for c in parse_osim(stated, "m.osim", urdf_skeleton=False).coordinates}["q"]
@@ -309,7 +309,8 @@ def test_coordinates_as_the_file_states_them():
 
 
 @pytest.mark.parametrize("old, new, message", [
-    ("<locked>false</locked>", "<locked>1</locked>", r"Coordinate 'q'/locked: expected true or false, got '1'"),
+    ("<locked>false</locked>", "<locked>yes</locked>", r"Coordinate 'q'/locked: expected true or false, got 'yes'"),
+    ("<locked>false</locked>", "<locked>2</locked>", r"Coordinate 'q'/locked: expected true or false, got '2'"),
     ("<locked>false</locked>", "<clamped>yes</clamped>", r"Coordinate 'q'/clamped: expected true or false, got 'yes'"),
     ("<range>-1 1</range>", "<range>1 -1</range>", r"Coordinate 'q'/range: expected finite lower <= upper, got '1 -1'"),
     ("<range>-1 1</range>", "<range>-1 nan</range>", r"Coordinate 'q'/range: expected finite lower <= upper"),
