@@ -48,8 +48,9 @@ either XML form —, ``scale_factor`` (1 if absent, OpenSim's default) and ``isE
 absent; OpenSim 3's ``isDisabled`` read as its negation)); the constraint is
 scale·f(q_independent) − q_dependent = 0. :func:`coupled_values` sets the dependent
 coordinates from the free ones (chains in dependency order), :func:`coupling_jacobian` gives
-∂q/∂q_free. Refused, naming the element: a coupler of several independent coordinates (it
-needs a function of several arguments, e.g. MultivariatePolynomialFunction, not supported), an
+∂q/∂q_free. Refused, naming the element: a coupler of several independent coordinates
+(OpenSim 4.6 takes scale·f(q_1, …, q_N) − q_dependent, which needs a function of several
+arguments, e.g. a MultivariatePolynomialFunction: none is read here), an
 unknown coordinate, a coordinate both dependent and independent, a missing function, two
 enforced couplers of one dependent coordinate, a cycle of couplers, and an enforced
 constraint of another class (a disabled one is listed in ``unread_constraints``). Booleans of
@@ -109,7 +110,8 @@ class Coordinate:
     ``urdf_skeleton=False``). ``locked``: OpenSim holds the coordinate at its value (its
     ``setValue`` refuses another); ``clamped``: OpenSim's ``setValue`` with constraints enforced
     clips the value into ``range`` (this reader applies no range). ``free_to_satisfy_constraints``
-    is ``is_free_to_satisfy_constraints`` (read with ``urdf_skeleton=False``).
+    is ``is_free_to_satisfy_constraints`` (read with ``urdf_skeleton=False``): it only changes
+    which coordinates OpenSim's assembly holds to their values (none of it is modelled here).
     """
 
     name: str
@@ -815,7 +817,8 @@ def _read_coupler(e: ET.Element, source: str, where: str, coordinates: tuple[str
     if len(independent) > 1:
         raise _err(source, f"{where}/independent_coordinate_names",
                    f"{len(independent)} independent coordinates {list(independent)}: only a coupling function "
-                   f"of one coordinate is supported (got {fn.tag})")
+                   f"of one coordinate is supported (got {fn.tag}; OpenSim 4.6 evaluates it as a function of "
+                   "all of them, which no function read here is)")
     function = _axis_function(fn, source, f"{where}/coupled_coordinates_function")
     scale = _float(e, "scale_factor", source, where, 1.0)
     if not math.isfinite(scale):

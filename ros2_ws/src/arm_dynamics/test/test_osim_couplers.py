@@ -216,7 +216,8 @@ W = r"m\.osim: ConstraintSet/CoordinateCouplerConstraint 'c'"
     (coupler_xml("c", "p q", "r", "<coupled_coordinates_function><MultivariatePolynomialFunction/>"
                                   "</coupled_coordinates_function>"),
      W + r"/independent_coordinate_names: 2 independent coordinates \['p', 'q'\]: only a coupling function of one "
-         r"coordinate is supported \(got MultivariatePolynomialFunction\)"),
+         r"coordinate is supported \(got MultivariatePolynomialFunction; OpenSim 4\.6 evaluates it as a function "
+         r"of all of them, which no function read here is\)"),
     (coupler_xml("c", "", "r"), W + r"/independent_coordinate_names: no independent coordinate"),
     (coupler_xml("c", "p", ""), W + r"/dependent_coordinate_name: no dependent coordinate"),
     (coupler_xml("c", "x", "r"), W + r"/independent_coordinate_names: 'x' is not a coordinate of the model "
