@@ -48,9 +48,10 @@ either XML form —, ``scale_factor`` (1 if absent, OpenSim's default) and ``isE
 absent; OpenSim 3's ``isDisabled`` read as its negation)); the constraint is
 scale·f(q_independent) − q_dependent = 0. :func:`coupled_values` sets the dependent
 coordinates from the free ones (chains in dependency order), :func:`coupling_jacobian` gives
-∂q/∂q_free. Refused, naming the element: a coupler of several independent coordinates
-(OpenSim 4.6 takes scale·f(q_1, …, q_N) − q_dependent, which needs a function of several
-arguments, e.g. a MultivariatePolynomialFunction: none is read here), an
+∂q/∂q_free. A coupler of several independent coordinates takes, as OpenSim 4.6 does,
+scale·f(q_1, …, q_N) − q_dependent with f a MultivariatePolynomialFunction of N arguments (the
+only function of several arguments read). Refused, naming the element: another function
+of several coordinates, a dimension other than the number of independent coordinates, an
 unknown coordinate, a coordinate both dependent and independent, a missing function, two
 enforced couplers of one dependent coordinate, a cycle of couplers, and an enforced
 constraint of another class (a disabled one is listed in ``unread_constraints``). Booleans of
@@ -78,8 +79,8 @@ import numpy as np
 
 from neuromuscular_common.errors import BadInput
 
-from .osim_functions import (Constant, LinearFunction, OsimFunction, OsimFunctionError, function_element,
-                             parse_function)
+from .osim_functions import (Constant, LinearFunction, MultivariatePolynomialFunction, OsimFunction,
+                             OsimFunctionError, function_element, parse_function, parse_multivariate_function)
 
 SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")
 MUSCLE_CLASSES = ("Thelen2003Muscle", "Schutte1993Muscle_Deprecated", "Millard2012EquilibriumMuscle",
@@ -215,9 +216,10 @@ class Muscle:
 class CoordinateCoupler:
     """An enforced or disabled CoordinateCouplerConstraint (OpenSim 4.6 semantics).
 
-    q[``dependent``] = ``scale_factor`` · ``function``(q[``independent[0]``]) (rad or m, as the
-    coordinates are), the relation OpenSim's constraint C(q) = scale·f(q_i) − q_d = 0 imposes.
-    ``independent`` holds one name (a function of several coordinates is refused on reading);
+    q[``dependent``] = ``scale_factor`` · ``function``(q[``independent[0]``], …) (rad or m, as
+    the coordinates are), the relation OpenSim's constraint C(q) = scale·f(q_i…) − q_d = 0
+    imposes: an :class:`OsimFunction` of one independent coordinate, or a
+    :class:`MultivariatePolynomialFunction` of all of them, in ``independent`` order;
     ``enforced`` False (``isEnforced`` false, OpenSim 3's ``isDisabled`` true): the constraint
     is off and the dependent coordinate is free.
     """
@@ -225,17 +227,23 @@ class CoordinateCoupler:
     name: str
     independent: tuple[str, ...]
     dependent: str
-    function: OsimFunction
+    function: OsimFunction | MultivariatePolynomialFunction
     scale_factor: float = 1.0
     enforced: bool = True
 
     def value(self, values: dict[str, float]) -> float:
         """The dependent coordinate's value (rad or m) at coordinate ``values``."""
-        return self.scale_factor * float(self.function.value(values[self.independent[0]]))
+        x = [values[n] for n in self.independent]
+        if isinstance(self.function, MultivariatePolynomialFunction):
+            return self.scale_factor * float(self.function.value(*x))
+        return self.scale_factor * float(self.function.value(x[0]))
 
-    def derivative(self, values: dict[str, float]) -> float:
-        """∂q_dependent/∂q_independent at coordinate ``values`` (scale · f')."""
-        return self.scale_factor * float(self.function.derivative(values[self.independent[0]], 1))
+    def gradient(self, values: dict[str, float]) -> np.ndarray:
+        """∂q_dependent/∂q_k for k in ``independent`` at coordinate ``values`` (scale · ∇f), (N,)."""
+        x = [values[n] for n in self.independent]
+        if isinstance(self.function, MultivariatePolynomialFunction):
+            return self.scale_factor * np.array([float(self.function.derivative(k, *x)) for k in range(len(x))])
+        return self.scale_factor * np.array([float(self.function.derivative(x[0], 1))])
 
 
 @dataclass(frozen=True)
@@ -452,17 +460,43 @@ def coupling_jacobian(model: OsimModel, values: dict[str, float] | None = None) 
     """∂q/∂q_free at the free coordinate ``values`` (as :func:`coupled_values`), by the chain
     rule through each coupler's derivative (scale · f').
 
-    A moment arm about a free coordinate, as OpenSim's ``computeMomentArm`` takes it (the
-    dependent speeds those the constraints impose), is r_free = Jᵀ r, r the moment arms about
-    every coordinate taken as if it were free (−∂L/∂q_k).
+    Jᵀ r (r the moment arms about every coordinate taken as if it were free, −∂L/∂q_k) is
+    −∂L/∂q_free along the coupling; it is what OpenSim's ``computeMomentArm`` gives when every
+    coupler has one independent coordinate (in general see :func:`moment_arm_coupling`).
     """
     q, order = _coupled_start(model, values)
     rows, cols = model.coordinate_names, free_coordinates(model)
     grad = {n: np.eye(len(cols))[cols.index(n)] for n in cols}
     for c in order:
         q[c.dependent] = c.value(q)
-        grad[c.dependent] = c.derivative(q) * grad[c.independent[0]]
+        grad[c.dependent] = sum(g * grad[n] for g, n in zip(c.gradient(q), c.independent))
     return CouplingJacobian(rows, cols, np.array([grad[n] for n in rows]).reshape(len(rows), len(cols)))
+
+
+def moment_arm_coupling(model: OsimModel, coordinate: str, values: dict[str, float] | None = None) -> np.ndarray:
+    """The speeds (n,), model coordinate order, with which OpenSim's ``computeMomentArm`` about
+    ``coordinate`` weighs the moment arms about every coordinate (``MomentArmSolver::
+    computeCouplingVector``; ``coordinate`` free or dependent): the unit speed of ``coordinate`` projected (least squares, unit
+    weights: Simbody's ``projectU``) onto the speeds the enforced couplers allow, divided by the
+    speed of ``coordinate`` that remains. OpenSim's moment arm is then u·r, r the moment arms
+    about every coordinate taken as if it were free (−∂L/∂q_k).
+
+    With couplers of one independent coordinate, u of a free coordinate is its column of
+    :func:`coupling_jacobian` (the others stay still). A coupler of several independent
+    coordinates moves the other independent ones too: OpenSim's moment arm about one of them
+    includes the others' motion. (Locked coordinates other than ``coordinate``, whose speed
+    OpenSim holds at zero, are not modelled here.)
+    """
+    jac = coupling_jacobian(model, values)
+    if coordinate not in jac.rows:
+        raise OsimError(f"{model.source}: no coordinate {coordinate!r} (coordinates: {list(jac.rows)})")
+    k = jac.rows.index(coordinate)
+    j = jac.matrix
+    u = j @ np.linalg.solve(j.T @ j, j[k])
+    if not abs(u[k]) > 1e-12:
+        raise OsimError(f"{model.source}: coordinate {coordinate!r} cannot move under the couplers at this pose "
+                        f"(its projected speed is {u[k]:.3g})")
+    return u / u[k]
 
 
 # ---------------------------------------------------------------- XML reading
@@ -814,12 +848,19 @@ def _read_coupler(e: ET.Element, source: str, where: str, coordinates: tuple[str
     fn = function_element(e, "coupled_coordinates_function")
     if fn is None:
         raise _err(source, where, "missing <coupled_coordinates_function>")
-    if len(independent) > 1:
-        raise _err(source, f"{where}/independent_coordinate_names",
-                   f"{len(independent)} independent coordinates {list(independent)}: only a coupling function "
-                   f"of one coordinate is supported (got {fn.tag}; OpenSim 4.6 evaluates it as a function of "
-                   "all of them, which no function read here is)")
-    function = _axis_function(fn, source, f"{where}/coupled_coordinates_function")
+    fw = f"{where}/coupled_coordinates_function"
+    if len(independent) > 1 or fn.tag == "MultivariatePolynomialFunction":
+        # OpenSim 4.6 evaluates the function of all the independent coordinates, in their order
+        try:
+            function = parse_multivariate_function(fn, source, fw)
+        except OsimFunctionError as exc:
+            raise OsimError(f"{exc} ({len(independent)} independent coordinates {list(independent)})") from None
+        if function.dimension != len(independent):
+            raise _err(source, f"{fw}/{fn.tag}/dimension", f"{function.dimension} arguments for "
+                                                           f"{len(independent)} independent coordinates "
+                                                           f"{list(independent)}")
+    else:
+        function = _axis_function(fn, source, fw)
     scale = _float(e, "scale_factor", source, where, 1.0)
     if not math.isfinite(scale):
         raise _err(source, f"{where}/scale_factor", f"not finite: {scale}")

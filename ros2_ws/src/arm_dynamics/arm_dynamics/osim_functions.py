@@ -42,6 +42,11 @@ What each class does, and outside its x range (x₀ … xₙ₋₁, the knots):
 * :class:`MultiplierFunction` ``<function>`` (one function element inside, any of these)
   and ``<scale>``: ``scale·g(x)`` and ``scale·g⁽ᵏ⁾(x)``.
 
+And one function of several arguments, not an :class:`OsimFunction`:
+:class:`MultivariatePolynomialFunction` (``<coefficients>``, ``<dimension>``, ``<order>``),
+read by :func:`parse_multivariate_function` only (a CoordinateCouplerConstraint of several
+independent coordinates); :func:`parse_function` refuses it.
+
 A NaN argument gives NaN values (OpenSim's PiecewiseConstantFunction returns one knot's y
 for NaN, and its PiecewiseLinearFunction one slope; the derivatives of the other functions at
 NaN are as in OpenSim, e.g. a LinearFunction's slope).
@@ -423,6 +428,91 @@ class MultiplierFunction(OsimFunction):
         return self.function.derivative(x, order) * self.scale
 
 
+class MultivariatePolynomialFunction:
+    """OpenSim 4.6's MultivariatePolynomialFunction: a polynomial of ``dimension`` arguments
+    whose terms have exponent sums ≤ ``order``; not an :class:`OsimFunction` (it takes several
+    arguments; only a CoordinateCouplerConstraint of several coordinates reads one).
+
+    ``coefficients`` (C(dimension + order, order),) go with ``exponents``, OpenSim's term order
+    (``MultivariatePolynomial::generateCombinations``): the exponent of the first argument
+    outermost, each from 0, the last argument's varying fastest, every combination with sum
+    ≤ order — for dimension 2, order 2: 1, y, y², x, xy, x² ("ascending powers starting from
+    the last independent component"). OpenSim evaluates a Horner scheme of the same
+    polynomial; the direct sum here agrees to round-off. Derivatives of order 1 only (OpenSim's
+    ``getMaxDerivativeOrder`` is 1).
+    """
+
+    tag = "MultivariatePolynomialFunction"
+    max_derivative_order = 1
+
+    def __init__(self, coefficients, dimension: int, order: int):
+        self.dimension, self.order = int(dimension), int(order)
+        self.exponents = self.combinations(self.dimension, self.order)
+        self.coefficients = np.array(coefficients, dtype=np.float64)
+        if self.coefficients.shape != (len(self.exponents),):
+            raise ValueError(f"{self.tag}: {self.coefficients.size} coefficients, dimension {dimension} and order "
+                             f"{order} need {len(self.exponents)}")
+        self.coefficients.setflags(write=False)
+
+    @staticmethod
+    def combinations(dimension: int, order: int) -> tuple[tuple[int, ...], ...]:
+        """The exponent tuples of every term, in OpenSim's order (class docstring)."""
+        out: list[tuple[int, ...]] = []
+
+        def walk(current: tuple[int, ...], total: int) -> None:
+            if len(current) == dimension:
+                out.append(current)
+                return
+            for e in range(order - total + 1):
+                walk(current + (e,), total + e)
+        walk((), 0)
+        return tuple(out)
+
+    def _args(self, xs) -> list[np.ndarray]:
+        if len(xs) != self.dimension:
+            raise ValueError(f"{self.tag}: {len(xs)} arguments, dimension is {self.dimension}")
+        return list(np.broadcast_arrays(*[_as_array(x) for x in xs]))
+
+    def value(self, *xs) -> np.ndarray:
+        """f(x₁, …, x_N); the arguments broadcast together."""
+        a = self._args(xs)
+        out = np.zeros(a[0].shape)
+        for c, ex in zip(self.coefficients, self.exponents):
+            term = np.full(a[0].shape, c)
+            for x, e in zip(a, ex):
+                if e:
+                    term = term * x ** e
+            out = out + term
+        return out
+
+    def derivative(self, component: int, *xs) -> np.ndarray:
+        """∂f/∂x_``component`` (0-based) at (x₁, …, x_N)."""
+        a = self._args(xs)
+        if not 0 <= component < self.dimension:
+            raise ValueError(f"{self.tag}: component {component} of a function of {self.dimension} arguments")
+        out = np.zeros(a[0].shape)
+        for c, ex in zip(self.coefficients, self.exponents):
+            if ex[component] == 0:
+                continue
+            term = np.full(a[0].shape, c * ex[component])
+            for k, (x, e) in enumerate(zip(a, ex)):
+                e = e - 1 if k == component else e
+                if e:
+                    term = term * x ** e
+            out = out + term
+        return out
+
+    def __repr__(self) -> str:
+        return (f"MultivariatePolynomialFunction(coefficients={self.coefficients.tolist()}, "
+                f"dimension={self.dimension}, order={self.order})")
+
+    def __eq__(self, other) -> bool:
+        return (type(other) is type(self) and (self.dimension, self.order) == (other.dimension, other.order)
+                and np.array_equal(self.coefficients, other.coefficients))
+
+    __hash__ = None  # type: ignore[assignment]
+
+
 # ---------------------------------------------------------------- XML
 
 def function_element(holder: ET.Element, prop: str = "function") -> ET.Element | None:
@@ -527,6 +617,39 @@ def parse_function(elem: ET.Element, source: str = "<string>", where: str = "") 
     raise _err(source, w, f"unsupported function {tag} (supported: {', '.join(SUPPORTED_FUNCTIONS)})")
 
 
+def _integer(elem: ET.Element, tag: str, source: str, where: str, minimum: int) -> int:
+    text = (elem.findtext(tag) or "").strip()
+    if not text:
+        raise _err(source, where, f"missing <{tag}>")
+    try:
+        v = int(text)
+    except ValueError:
+        raise _err(source, f"{where}/{tag}", f"not an integer: {text!r}") from None
+    if v < minimum:
+        raise _err(source, f"{where}/{tag}", f"{v} < {minimum}")
+    return v
+
+
+def parse_multivariate_function(elem: ET.Element, source: str = "<string>",
+                                where: str = "") -> MultivariatePolynomialFunction:
+    """The MultivariatePolynomialFunction element ``elem`` (``<coefficients>``, ``<dimension>``,
+    ``<order>``); errors as :func:`parse_function` (another class, a count of coefficients that
+    does not match dimension and order)."""
+    tag = elem.tag
+    w = f"{where}/{tag}" if where else tag
+    if tag != "MultivariatePolynomialFunction":
+        raise _err(source, w, f"unsupported function {tag} for several arguments (supported: "
+                              "MultivariatePolynomialFunction)")
+    dimension = _integer(elem, "dimension", source, w, 1)
+    order = _integer(elem, "order", source, w, 0)
+    co = _numbers(elem, "coefficients", source, w)
+    need = len(MultivariatePolynomialFunction.combinations(dimension, order))
+    if co.size != need:
+        raise _err(source, f"{w}/coefficients", f"{co.size} coefficients: dimension {dimension} and order {order} "
+                                                f"need {need}")
+    return MultivariatePolynomialFunction(co, dimension, order)
+
+
 def parse_function_xml(text: str, source: str = "<string>", where: str = "") -> OsimFunction:
     """:func:`parse_function` of an XML string holding one function element."""
     try:
@@ -538,5 +661,6 @@ def parse_function_xml(text: str, source: str = "<string>", where: str = "") -> 
 
 __all__ = ["OsimFunction", "OsimFunctionError", "Constant", "LinearFunction", "PolynomialFunction",
            "SimmSpline", "PiecewiseLinearFunction", "PiecewiseConstantFunction", "MultiplierFunction",
-           "function_element", "parse_function", "parse_function_xml", "SUPPORTED_FUNCTIONS",
+           "MultivariatePolynomialFunction", "function_element", "parse_function", "parse_function_xml",
+           "parse_multivariate_function", "SUPPORTED_FUNCTIONS",
            "TINY_NUMBER", "ROUNDOFF_ERROR"]
