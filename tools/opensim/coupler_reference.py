@@ -14,7 +14,8 @@ file back and records in ``couplers_reference.json``:
   ``scale_factor`` 0.8 (a chain of two couplers: c = 0.8·lin(spline(a))); ``s`` (the translation
   of b4) to ``a`` through a PolynomialFunction; ``d`` (rotation of b5's child b6) to ``e``
   through a LinearFunction whose coupler is not enforced (``isEnforced`` false: ``d`` stays
-  free); one Thelen2003Muscle from ground over b1 to b4 (path points only);
+  free); ``m`` (rotation of b7 on b1) coupled to both ``a`` and ``e`` through a
+  MultivariatePolynomialFunction of dimension 2, order 2; one Thelen2003Muscle from ground over b1 to b4 (path points only);
 * at held-out pseudo-random poses (a fixed seed): the free coordinates ``a``, ``e``, ``d`` set
   with ``setValue(…, enforceConstraints=False)``, the dependent ones set to 0, then
   ``Model.assemble`` (OpenSim's assembly, ``assembly_accuracy`` as the model states it, 1e-9
@@ -43,7 +44,9 @@ N_POSES = 8
 C_SCALE = 0.8        #: scale_factor of the coupler c_of_b
 TIGHT_ACCURACY = 1e-13   #: a second run's assembly_accuracy, to measure the assembly's own error
 A_DEFAULT = 0.3      #: default_value of a (the default pose: initSystem assembles it)
-COORDINATE_OF = {"j1": "a", "j2": "b", "j3": "c", "j4": "s", "j5": "e", "j6": "d"}
+COORDINATE_OF = {"j1": "a", "j2": "b", "j3": "c", "j4": "s", "j5": "e", "j6": "d", "j7": "m"}
+#: the MultivariatePolynomialFunction of (a, e) coupling m: dimension 2, order 2 (terms 1, e, e², a, ae, a²)
+M_COEFFICIENTS = [0.05, 0.3, -0.2, 0.6, 0.25, -0.15]
 _KEEP: list = []     # OpenSim objects handed to owners: kept alive, never freed twice
 
 
@@ -109,7 +112,8 @@ def build() -> osim.Model:
     model.setName("couplers")
     bodies = {}
     for i, (m, com) in enumerate(((1.5, (0.0, -0.15, 0.0)), (1.2, (0.0, -0.12, 0.01)), (0.8, (0.01, -0.1, 0.0)),
-                                  (0.5, (0.0, -0.05, 0.0)), (0.7, (0.0, 0.1, 0.0)), (0.3, (0.0, 0.05, 0.0))),
+                                  (0.5, (0.0, -0.05, 0.0)), (0.7, (0.0, 0.1, 0.0)), (0.3, (0.0, 0.05, 0.0)),
+                                  (0.4, (0.02, 0.0, 0.05))),
                                  start=1):
         bodies[i] = osim.Body(f"b{i}", m, osim.Vec3(*com), osim.Inertia(0.01, 0.012, 0.009, 0.0, 0.0, 0.0))
         model.addBody(bodies[i])
@@ -127,11 +131,13 @@ def build() -> osim.Model:
                      (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
         custom_joint("j6", bodies[5], bodies[6], "d", "rotation", (1, 0, 0), (0.0, 0.2, 0.0), (0.0, 0.1, 0.0),
                      (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+        custom_joint("j7", bodies[1], bodies[7], "m", "rotation", (0, 1, 0), (0.03, -0.1, 0.05), (0.2, 0.0, 0.1),
+                     (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
     ]
     for j in joints:
         model.addJoint(j)
     ranges = {"a": (-1.2, 1.0), "b": (-2.0, 2.0), "c": (-2.0, 2.0), "s": (-0.2, 0.2), "e": (-1.0, 1.0),
-              "d": (-1.5, 1.5)}
+              "d": (-1.5, 1.5), "m": (-3.0, 3.0)}
     for j in joints:
         c = j.upd_coordinates(0)
         c.setName(COORDINATE_OF[j.getName()])
@@ -143,6 +149,8 @@ def build() -> osim.Model:
     model.addConstraint(coupler("c_of_b", ["b"], "c", osim.LinearFunction(-1.3, 0.25)))
     model.addConstraint(coupler("s_of_a", ["a"], "s", osim.PolynomialFunction(osim.Vector([0.02, -0.05, 0.03]))))
     model.addConstraint(coupler("d_of_e", ["e"], "d", osim.LinearFunction(2.0, 0.0), enforced=False))
+    model.addConstraint(coupler("m_of_ae", ["a", "e"], "m",
+                                osim.MultivariatePolynomialFunction(osim.Vector(M_COEFFICIENTS), 2, 2)))
     mus = osim.Thelen2003Muscle("m", 200.0, 0.1, 0.2, 0.0)
     mus.addNewPathPoint("origin", g, osim.Vec3(0.05, 1.05, 0.03))
     mus.addNewPathPoint("via", bodies[1], osim.Vec3(0.04, -0.2, 0.03))

@@ -3,19 +3,23 @@
 Reference: ``data/couplers.osim`` and ``data/couplers_reference.json``, made by
 ``tools/opensim/coupler_reference.py``: a chain whose coordinates b (SimmSpline of a, poses
 beyond the knots too), c (LinearFunction of b, scale_factor 0.8: a chain of two couplers) and
-the translation s (PolynomialFunction of a) are coupled, and a disabled coupler (d free);
-OpenSim's ``Model.assemble`` at 8 held-out poses of the free coordinates a, e, d, with the
-model's assembly_accuracy (1e-9) and again with 1e-13. Tolerances and what was measured:
+the translation s (PolynomialFunction of a) are coupled, m coupled to both a and e
+(MultivariatePolynomialFunction), and a disabled coupler (d free); OpenSim's
+``Model.assemble`` at 8 held-out poses of the free coordinates a, e, d, with the model's
+assembly_accuracy (1e-9) and again with 1e-13. Tolerances and what was measured:
 
-* dependent values from the free values OpenSim's assembly returned: 1e-12 (measured 6.1e-13;
-  with assembly_accuracy 1e-13: 1.1e-16); from the free values set before the assembly
-  (OpenSim's assembly moves them too, within its accuracy): 1e-9 (measured 8.1e-10; 1.9e-14 at
-  1e-13);
+* dependent values from the free values OpenSim's assembly returned: 1e-12 (measured 1.1e-14;
+  with assembly_accuracy 1e-13: 2.2e-16); from the free values set before the assembly
+  (OpenSim's assembly moves them too, within its accuracy): 1e-9 (measured 9.1e-10; 3.2e-13
+  at 1e-13, tolerance 1e-12); the default pose (initSystem's assembly): 1e-9 (5.4e-10);
 * body frames in ground ``body_transforms(model, coupled_values(...))``: 1e-6 m (measured
-  7.5e-13; 5.6e-16 at 1e-13); muscle lengths over path points: measured 3.8e-15 m;
-* moment arms about the free coordinates, Jᵀ·(−∂L/∂q) with ``coupling_jacobian``, against
-  OpenSim's ``computeMomentArm``: 1e-8 m (measured 1.4e-10, the central difference's error);
-  the Jacobian against a central difference of ``coupled_values``: 1e-8.
+  1.1e-14; 4.4e-16 at 1e-13); muscle lengths over path points: 1e-12 m (measured 2.2e-15);
+* moment arms about the free coordinates, u·(−∂L/∂q) with ``moment_arm_coupling``, against
+  OpenSim's ``computeMomentArm``: 1e-8 m (measured 1.8e-10, the central difference's error).
+  Jᵀ·(−∂L/∂q) with ``coupling_jacobian`` differs from OpenSim's by up to 0.029 m here: the
+  coupler of two coordinates makes OpenSim move e when it takes the moment arm about a; for d
+  (in no enforced coupler) the two agree. The Jacobian against a central difference of
+  ``coupled_values``: 1e-8.
 
 Then small models built here: every error the coupler reader, ``coupler_order`` and
 ``coupled_values`` give, the default reader's unchanged behaviour (constraints only listed),
@@ -30,9 +34,9 @@ import numpy as np
 import pytest
 
 from arm_dynamics.osim import (CoordinateCoupler, LinearFunction, OsimError, body_transforms, coupled_values,
-                               coupler_order, coupling_jacobian, free_coordinates, load_osim, parse_osim,
-                               require_urdf_skeleton)
-from arm_dynamics.osim_functions import PolynomialFunction, SimmSpline
+                               coupler_order, coupling_jacobian, free_coordinates, load_osim, moment_arm_coupling,
+                               parse_osim, require_urdf_skeleton)
+from arm_dynamics.osim_functions import MultivariatePolynomialFunction, PolynomialFunction, SimmSpline
 
 DATA = Path(__file__).parent / "data"
 H = 1e-6       # central-difference step (rad)
@@ -60,21 +64,24 @@ def _length(model, muscle, q: dict[str, float]) -> float:
 
 def test_couplers_are_read_as_opensim_states_them(model):
     by_name = {c.name: c for c in model.couplers}
-    assert list(by_name) == ["b_of_a", "c_of_b", "s_of_a", "d_of_e"] and model.unread_constraints == ()
-    b, c, s, d = by_name.values()
+    assert list(by_name) == ["b_of_a", "c_of_b", "s_of_a", "d_of_e", "m_of_ae"] and model.unread_constraints == ()
+    b, c, s, d, m = by_name.values()
     assert (b.independent, b.dependent, b.scale_factor, b.enforced) == (("a",), "b", 1.0, True)
     assert isinstance(b.function, SimmSpline) and isinstance(s.function, PolynomialFunction)
     assert c.function == LinearFunction(-1.3, 0.25) and c.scale_factor == 0.8
     assert not d.enforced
+    assert m.independent == ("a", "e") and m.function == MultivariatePolynomialFunction(
+        [0.05, 0.3, -0.2, 0.6, 0.25, -0.15], 2, 2)
+    assert m.function.exponents == ((0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (2, 0))
     assert free_coordinates(model) == ("a", "e", "d")
-    assert [k.name for k in coupler_order(model)] == ["b_of_a", "c_of_b", "s_of_a"]
+    assert [k.name for k in coupler_order(model)] == ["b_of_a", "c_of_b", "s_of_a", "m_of_ae"]
     assert model.coordinates[0].default_value == 0.3
     assert {k.name: k.motion_type for k in model.coordinates}["s"] == "translational"
 
 
 def test_dependent_values_match_opensim_assembly(model, ref):
     assert ref["assembly_accuracy"] == 1e-9
-    for key, given_tol in (("poses", 1e-9), ("poses_tight", 1e-13)):
+    for key, given_tol in (("poses", 1e-9), ("poses_tight", 1e-12)):
         for pose in ref[key]:
             want = pose["values"]
             got = coupled_values(model, _free(model, want))
@@ -130,10 +137,16 @@ def test_moment_arms_about_the_free_coordinates_match_compute_moment_arm(model, 
                 up[name] += H
                 down[name] -= H
                 r.append(-(_length(model, mus, up) - _length(model, mus, down)) / (2 * H))
-            r_free = jac.matrix.T @ np.array(r)
             want = pose["muscles"][mus.name]["moment_arm"]
+            r_free = jac.matrix.T @ np.array(r)
             for j, name in enumerate(jac.columns):
-                assert abs(r_free[j] - want[name]) <= 1e-8, (mus.name, name, r_free[j], want[name])
+                got = moment_arm_coupling(model, name, free) @ np.array(r)
+                assert abs(got - want[name]) <= 1e-8, (mus.name, name, got, want[name])
+                if name == "d":              # d is in no enforced coupler: OpenSim's is the Jacobian's
+                    assert abs(r_free[j] - want[name]) <= 1e-8
+            # m_of_ae couples a and e: OpenSim's moment arm about a moves e too (not Jᵀ r)
+            if mus.name == "m":
+                assert abs(want["e"]) > 1e-4 and r_free[jac.columns.index("e")] == 0.0
 
 
 # ---------------------------------------------------------------- small models built here
@@ -153,6 +166,9 @@ JOINT = """<CustomJoint name="j_{q}"><socket_parent_frame>{parent}</socket_paren
   <LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
  </SpatialTransform></CustomJoint>"""
 LIN2 = "<LinearFunction><coefficients>2 0.1</coefficients></LinearFunction>"
+MVP = ("<coupled_coordinates_function><MultivariatePolynomialFunction><coefficients>{co}</coefficients>"
+       "<dimension>{dim}</dimension><order>{order}</order></MultivariatePolynomialFunction>"
+       "</coupled_coordinates_function>")
 
 
 def coupler_xml(name: str, indep: str, dep: str, function: str = f"<coupled_coordinates_function>{LIN2}"
@@ -215,9 +231,21 @@ W = r"m\.osim: ConstraintSet/CoordinateCouplerConstraint 'c'"
 @pytest.mark.parametrize("constraints, message", [
     (coupler_xml("c", "p q", "r", "<coupled_coordinates_function><MultivariatePolynomialFunction/>"
                                   "</coupled_coordinates_function>"),
-     W + r"/independent_coordinate_names: 2 independent coordinates \['p', 'q'\]: only a coupling function of one "
-         r"coordinate is supported \(got MultivariatePolynomialFunction; OpenSim 4\.6 evaluates it as a function "
-         r"of all of them, which no function read here is\)"),
+     W + r"/coupled_coordinates_function/MultivariatePolynomialFunction: missing <dimension> \(2 independent "
+         r"coordinates \['p', 'q'\]\)"),
+    (coupler_xml("c", "p q", "r", f"<coupled_coordinates_function>{LIN2}</coupled_coordinates_function>"),
+     W + r"/coupled_coordinates_function/LinearFunction: unsupported function LinearFunction for several arguments "
+         r"\(supported: MultivariatePolynomialFunction\) \(2 independent coordinates \['p', 'q'\]\)"),
+    (coupler_xml("c", "p q", "r", MVP.format(co="1 2 3", dim=3, order=1)),
+     W + r"/coupled_coordinates_function/MultivariatePolynomialFunction/coefficients: 3 coefficients: dimension 3 "
+         r"and order 1 need 4"),
+    (coupler_xml("c", "p q", "r", MVP.format(co="1 2 3", dim=2, order=1.5)),
+     W + r"/coupled_coordinates_function/MultivariatePolynomialFunction/order: not an integer: '1\.5'"),
+    (coupler_xml("c", "p q", "r", MVP.format(co="1 2 3", dim=0, order=1)),
+     W + r"/coupled_coordinates_function/MultivariatePolynomialFunction/dimension: 0 < 1"),
+    (coupler_xml("c", "p", "r", MVP.format(co="1 2 3", dim=2, order=1)),
+     W + r"/coupled_coordinates_function/MultivariatePolynomialFunction/dimension: 2 arguments for 1 independent "
+         r"coordinates \['p'\]"),
     (coupler_xml("c", "", "r"), W + r"/independent_coordinate_names: no independent coordinate"),
     (coupler_xml("c", "p", ""), W + r"/dependent_coordinate_name: no dependent coordinate"),
     (coupler_xml("c", "x", "r"), W + r"/independent_coordinate_names: 'x' is not a coordinate of the model "
@@ -335,3 +363,46 @@ def test_a_locked_coordinate_keeps_its_default_value():
     with pytest.raises(OsimError, match=r"m\.osim: coordinate 'q' is locked at its default_value 0\.1: it cannot "
                                         r"take 0\.3"):
         coupled_values(m, {"q": 0.3})
+
+
+def test_a_coupler_of_two_coordinates_and_its_moment_arm_coupling():
+    # r = 0.5 + 2 q - p (terms 1, q, p): a MultivariatePolynomialFunction of (p, q), order 1
+    text = mini(coupler_xml("c", "p q", "r", MVP.format(co="0.5 2 -1", dim=2, order=1)))
+    m = parse_osim(text, "m.osim", urdf_skeleton=False)
+    assert coupled_values(m, {"p": 0.2, "q": -0.3})["r"] == pytest.approx(0.5 + 2 * -0.3 - 0.2, abs=1e-15)
+    jac = coupling_jacobian(m, {"p": 0.2, "q": -0.3})
+    np.testing.assert_allclose(jac.matrix, [[1, 0], [0, 1], [-1, 2]], rtol=0, atol=0)
+    # OpenSim's coupling for p: the least-squares speeds with u_p = 1 move q as well
+    u = moment_arm_coupling(m, "p", {"p": 0.2, "q": -0.3})
+    j = jac.matrix
+    want = j @ np.linalg.solve(j.T @ j, j[0])
+    np.testing.assert_allclose(u, want / want[0], rtol=1e-14)
+    assert u[1] != 0.0 and u[2] == pytest.approx(-1 + 2 * u[1], abs=1e-15)
+    # one independent coordinate per coupler: OpenSim's coupling is the Jacobian's column
+    chain = parse_osim(mini(coupler_xml("c1", "p", "q") + coupler_xml("c2", "q", "r")), "m.osim",
+                       urdf_skeleton=False)
+    np.testing.assert_allclose(moment_arm_coupling(chain, "p"), coupling_jacobian(chain).matrix[:, 0], rtol=1e-15)
+    with pytest.raises(OsimError, match=r"m\.osim: no coordinate 'x'"):
+        moment_arm_coupling(chain, "x")
+    # about a dependent coordinate too, as OpenSim: the chain moves along with it
+    u = moment_arm_coupling(chain, "q")
+    np.testing.assert_allclose(u, coupling_jacobian(chain).matrix[:, 0] / 2.0, rtol=1e-15)
+    flat = parse_osim(mini(coupler_xml("c", "p", "q", "<coupled_coordinates_function><LinearFunction><coefficients>"
+                                                      "0 0.1</coefficients></LinearFunction>"
+                                                      "</coupled_coordinates_function>")), "m.osim",
+                      urdf_skeleton=False)
+    with pytest.raises(OsimError, match=r"m\.osim: coordinate 'q' cannot move under the couplers at this pose "
+                                        r"\(its projected speed is 0\)"):
+        moment_arm_coupling(flat, "q")
+
+
+def test_multivariate_polynomial_terms_and_derivatives():
+    f = MultivariatePolynomialFunction([0.1, 0.2, -0.3, 0.4, 0.5, -0.6], 2, 2)
+    # OpenSim 4.6's calcValue / calcDerivative of this function (probed in the side venv)
+    assert f.value(0.3, -0.7) == pytest.approx(-0.226, abs=1e-15)
+    assert f.derivative(0, 0.3, -0.7) == pytest.approx(-0.31, abs=1e-15)
+    assert f.derivative(1, 0.3, -0.7) == pytest.approx(0.77, abs=1e-15)
+    assert f.value(1.1, 0.4) == pytest.approx(0.066, abs=1e-15)
+    assert MultivariatePolynomialFunction.combinations(3, 1) == ((0, 0, 0), (0, 0, 1), (0, 1, 0), (1, 0, 0))
+    with pytest.raises(ValueError, match=r"2 arguments, dimension is 3"):
+        MultivariatePolynomialFunction([1, 2, 3, 4], 3, 1).value(0.1, 0.2)
