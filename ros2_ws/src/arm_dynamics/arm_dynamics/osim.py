@@ -48,7 +48,9 @@ either XML form —, ``scale_factor`` (1 if absent, OpenSim's default) and ``isE
 absent; OpenSim 3's ``isDisabled`` read as its negation)); the constraint is
 scale·f(q_independent) − q_dependent = 0. :func:`coupled_values` sets the dependent
 coordinates from the free ones (chains in dependency order), :func:`coupling_jacobian` gives
-∂q/∂q_free. A coupler of several independent coordinates takes, as OpenSim 4.6 does,
+∂q/∂q_free and :func:`moment_arm_coupling` the speeds OpenSim's ``computeMomentArm`` weighs
+moment arms with (its column of the Jacobian unless a coupler has several independent
+coordinates). A coupler of several independent coordinates takes, as OpenSim 4.6 does,
 scale·f(q_1, …, q_N) − q_dependent with f a MultivariatePolynomialFunction of N arguments (the
 only function of several arguments read). Refused, naming the element: another function
 of several coordinates, a dimension other than the number of independent coordinates, an
