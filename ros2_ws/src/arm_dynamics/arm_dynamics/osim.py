@@ -112,7 +112,7 @@ class Coordinate:
     missing ``range`` is an error by default and OpenSim's (−10, 10) with
     ``urdf_skeleton=False``). ``locked``: OpenSim holds the coordinate at its value (its
     ``setValue`` refuses another); ``clamped``: OpenSim's ``setValue`` with constraints enforced
-    clips the value into ``range`` (this reader applies no range). ``free_to_satisfy_constraints``
+    and its assembly hold the value in ``range`` (:func:`coupled_values` does so too). ``free_to_satisfy_constraints``
     is ``is_free_to_satisfy_constraints`` (read with ``urdf_skeleton=False``): it only changes
     which coordinates OpenSim's assembly holds to their values (none of it is modelled here).
     """
@@ -432,6 +432,8 @@ def _coupled_start(model: OsimModel, values: dict[str, float] | None) -> tuple[d
         if c.locked and c.name in (values or {}) and q[c.name] != c.default_value:
             raise OsimError(f"{model.source}: coordinate {c.name!r} is locked at its default_value "
                             f"{c.default_value!r}: it cannot take {q[c.name]!r}")
+        if c.clamped and c.name not in by_dependent:      # OpenSim's assembly holds it in its range
+            q[c.name] = min(max(q[c.name], c.range[0]), c.range[1])
     locked = {c.name for c in model.coordinates if c.locked}
     for c in order:
         if c.dependent in locked:
@@ -440,21 +442,34 @@ def _coupled_start(model: OsimModel, values: dict[str, float] | None) -> tuple[d
     return q, order
 
 
+def _check_clamped(model: OsimModel, q: dict[str, float], order: tuple[CoordinateCoupler, ...]) -> None:
+    """Refuse a clamped dependent coordinate the coupling puts outside its range."""
+    coords = {c.name: c for c in model.coordinates}
+    for c in order:
+        k = coords[c.dependent]
+        if k.clamped and not k.range[0] <= q[k.name] <= k.range[1]:
+            raise _err(model.source, _coupler_where(c),
+                       f"the coupling gives {q[k.name]!r} to coordinate {k.name!r}, clamped to {list(k.range)}: "
+                       "OpenSim cannot assemble that pose (it moves the free coordinates instead)")
+
+
 def coupled_values(model: OsimModel, values: dict[str, float] | None = None) -> dict[str, float]:
     """Every coordinate's value (rad or m) with each enforced coupler's dependent coordinate
     set from its independent one, chains in dependency order (what OpenSim's ``assemble``
     converges to when the free coordinates hold their values).
 
-    ``values``: free coordinates (missing ones take their ``default_value``). Raises
-    :class:`OsimError` for a name that is no coordinate, a dependent coordinate given, a locked
-    coordinate given another value than its ``default_value`` (OpenSim keeps a locked
-    coordinate's value), a locked dependent coordinate, and for what :func:`coupler_order`
-    refuses. Ranges are not applied
-    (a clamped dependent coordinate outside its range is not clamped).
+    ``values``: free coordinates (missing ones take their ``default_value``); a clamped free
+    coordinate outside its range is held at the range's end, as OpenSim's assembly holds it.
+    Raises :class:`OsimError` for a name that is no coordinate, a dependent coordinate given, a
+    locked coordinate given another value than its ``default_value`` (OpenSim keeps a locked
+    coordinate's value), a locked dependent coordinate, a clamped dependent coordinate the
+    coupling puts outside its range (OpenSim's assembly fails, relaxes the constraints and
+    returns moved free coordinates and a pose that violates the coupler), and for what :func:`coupler_order` refuses.
     """
     q, order = _coupled_start(model, values)
     for c in order:
         q[c.dependent] = c.value(q)
+    _check_clamped(model, q, order)
     return q
 
 
@@ -466,12 +481,13 @@ def coupling_jacobian(model: OsimModel, values: dict[str, float] | None = None) 
     −∂L/∂q_free along the coupling; it is what OpenSim's ``computeMomentArm`` gives when every
     coupler has one independent coordinate (in general see :func:`moment_arm_coupling`).
     """
-    q, order = _coupled_start(model, values)
+    q, order = _coupled_start(model, values)       # (clamped free coordinates held in range)
     rows, cols = model.coordinate_names, free_coordinates(model)
     grad = {n: np.eye(len(cols))[cols.index(n)] for n in cols}
     for c in order:
         q[c.dependent] = c.value(q)
         grad[c.dependent] = sum(g * grad[n] for g, n in zip(c.gradient(q), c.independent))
+    _check_clamped(model, q, order)
     return CouplingJacobian(rows, cols, np.array([grad[n] for n in rows]).reshape(len(rows), len(cols)))
 
 
