@@ -24,7 +24,9 @@ file back and records in ``couplers_reference.json``:
   and its ``computeMomentArm`` about ``a`` and ``e`` (OpenSim's moment arm follows the
   coupling: the dependent speeds are those the constraints impose);
 * the same poses again with ``assembly_accuracy`` 1e-13 (``poses_tight``): how far the
-  default assembly is from the exact coupling.
+  default assembly is from the exact coupling;
+* ``clamped``: the assembly with a clamped free coordinate given outside its range, and with a
+  clamped dependent coordinate the coupling puts outside its range (``clamped_cases``).
 """
 from __future__ import annotations
 
@@ -197,6 +199,30 @@ def run(accuracy: float | None) -> tuple[osim.Model, dict[str, float], list[dict
     return model, default, poses
 
 
+def clamped_cases() -> list[dict]:
+    """OpenSim's assembly with a clamped coordinate: a free one given outside its range (a,
+    clamped to its range (-1.2, 1.0), given 1.25), and a dependent one the coupling would put
+    outside its range (b, clamped to (-0.1, 0.1), a given 0.8: OpenSim's assembly fails, relaxes
+    and moves a). The values after ``assemble``."""
+    out = []
+    for clamp, lo, hi, given in (("a", None, None, 1.25), ("b", -0.1, 0.1, 0.8)):
+        model = osim.Model(str(OSIM))
+        _KEEP.append(model)
+        c = model.getCoordinateSet().get(clamp)
+        if lo is not None:
+            c.setRangeMin(lo)
+            c.setRangeMax(hi)
+        c.setDefaultClamped(True)
+        state = model.initSystem()
+        cs = model.getCoordinateSet()
+        cs.get("a").setValue(state, given, False)
+        model.assemble(state)
+        out.append({"clamped": clamp, "range": [cs.get(clamp).getRangeMin(), cs.get(clamp).getRangeMax()],
+                    "given": {"a": given}, "values": {cs.get(i).getName(): float(cs.get(i).getValue(state))
+                                                      for i in range(cs.getSize())}})
+    return out
+
+
 def main() -> None:
     build().printToXML(str(OSIM))
     # the Python API has no scale_factor setter: the file states it (OpenSim reads it back)
@@ -210,7 +236,8 @@ def main() -> None:
     assert c_of_b.getPropertyByName("scale_factor").toString() == str(C_SCALE), "scale_factor not read"
     data = {"opensim_version": osim.GetVersion(), "generator": "tools/opensim/coupler_reference.py",
             "osim": OSIM.name, "assembly_accuracy": float(model.get_assembly_accuracy()), "default_pose": default,
-            "poses": poses, "tight_assembly_accuracy": TIGHT_ACCURACY, "poses_tight": tight}
+            "poses": poses, "tight_assembly_accuracy": TIGHT_ACCURACY, "poses_tight": tight,
+            "clamped": clamped_cases()}
     OUT.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {OSIM.relative_to(ROOT)} and {OUT.relative_to(ROOT)}: {len(poses)} poses")
 

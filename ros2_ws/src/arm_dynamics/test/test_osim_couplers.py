@@ -406,3 +406,41 @@ def test_multivariate_polynomial_terms_and_derivatives():
     assert MultivariatePolynomialFunction.combinations(3, 1) == ((0, 0, 0), (0, 0, 1), (0, 1, 0), (1, 0, 0))
     with pytest.raises(ValueError, match=r"2 arguments, dimension is 3"):
         MultivariatePolynomialFunction([1, 2, 3, 4], 3, 1).value(0.1, 0.2)
+
+
+def _clamp(text: str, name: str, rng: str | None) -> str:
+    """couplers.osim with coordinate ``name`` clamped (and its range set to ``rng``)."""
+    at = text.index(f'<Coordinate name="{name}">') + len(f'<Coordinate name="{name}">')
+    end = text.index("</Coordinate>", at)
+    block = text[at:end]
+    if rng is not None:
+        start = block.index("<range>")
+        block = block[:start] + f"<range>{rng}</range>" + block[block.index("</range>") + 8:]
+    return text[:at] + "<clamped>true</clamped>" + block + text[end:]
+
+
+def test_clamped_coordinates_as_opensim_assembles_them(ref):
+    """A clamped free coordinate outside its range is held at the range's end (OpenSim's
+    relaxed assembly reaches 1.5e-7 here: 1e-6); a clamped dependent coordinate the coupling
+    puts outside its range is refused (OpenSim's assembly fails, relaxes the constraints and
+    returns a moved a and a b = 0.1 that violates the coupler)."""
+    text = (DATA / "couplers.osim").read_text(encoding="utf-8")
+    free_case, dep_case = ref["clamped"]
+    m = parse_osim(_clamp(text, "a", None), "c.osim", urdf_skeleton=False)
+    got = coupled_values(m, free_case["given"])
+    assert got["a"] == 1.0 == free_case["values"]["a"]
+    for k, v in free_case["values"].items():
+        assert abs(got[k] - v) <= 1e-6, k
+    assert coupling_jacobian(m, free_case["given"]).matrix.shape == (7, 3)
+    m = parse_osim(_clamp(text, "b", "-0.1 0.1"), "c.osim", urdf_skeleton=False)
+    assert abs(dep_case["values"]["a"] - dep_case["given"]["a"]) > 0.5          # OpenSim moved a
+    for f in (coupled_values, coupling_jacobian):
+        with pytest.raises(OsimError, match=r"c\.osim: ConstraintSet/CoordinateCouplerConstraint 'b_of_a': the "
+                                            r"coupling gives 0\.68247\d+ to coordinate 'b', clamped to \[-0\.1, 0\.1\]: "
+                                            r"OpenSim cannot assemble that pose \(it moves the free coordinates "
+                                            r"instead\)"):
+            f(m, dep_case["given"])
+    assert abs(coupled_values(m, {"a": -0.3})["b"]) < 0.1                         # inside: as before
+    # what OpenSim's relaxed assembly returned does not even satisfy the coupler
+    b_of_a = next(c for c in m.couplers if c.name == "b_of_a")
+    assert abs(b_of_a.value(dep_case["values"]) - dep_case["values"]["b"]) > 0.05
