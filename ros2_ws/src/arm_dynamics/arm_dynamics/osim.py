@@ -40,6 +40,31 @@ OpenSim 4.6's, derived from the axes); :func:`body_transforms` evaluates them, a
 them where the skeleton is built. Still refused in both modes: an axis of several coordinates,
 a non-Constant function on an axis without a coordinate, an unsupported function class.
 
+Constraints (``<ConstraintSet>``): by default none is read (as before; each is listed as
+(class, name) in ``OsimModel.unread_constraints``). With ``urdf_skeleton=False`` every
+``CoordinateCouplerConstraint`` is read into ``OsimModel.couplers`` (OpenSim 4.6's
+CoordinateCouplerConstraint: ``independent_coordinate_names``, ``dependent_coordinate_name``,
+``coupled_coordinates_function`` — any function of :mod:`arm_dynamics.osim_functions`, in
+either XML form —, ``scale_factor`` (1 if absent, OpenSim's default) and ``isEnforced`` (true if
+absent; OpenSim 3's ``isDisabled`` read as its negation)); the constraint is
+scale·f(q_independent) − q_dependent = 0. :func:`coupled_values` sets the dependent
+coordinates from the free ones (chains in dependency order), :func:`coupling_jacobian` gives
+∂q/∂q_free and :func:`moment_arm_coupling` the speeds OpenSim's ``computeMomentArm`` weighs
+moment arms with (its column of the Jacobian unless a coupler has several independent
+coordinates). A coupler of several independent coordinates takes, as OpenSim 4.6 does,
+scale·f(q_1, …, q_N) − q_dependent with f a MultivariatePolynomialFunction of N arguments (the
+only function of several arguments read). Refused, naming the element: another function
+of several coordinates, a dimension other than the number of independent coordinates, an
+unknown coordinate, a coordinate both dependent and independent, a missing function, two
+enforced couplers of one dependent coordinate, a cycle of couplers, and an enforced
+constraint of another class (a disabled one is listed in ``unread_constraints``). Booleans of
+the constraints are "true" / "false" (any case) or "1" / "0", as OpenSim reads them, anything
+else is refused (OpenSim warns and takes the default); with
+``urdf_skeleton=False`` so are a coordinate's (``clamped``, ``locked``,
+``is_free_to_satisfy_constraints``, ``prescribed``), a missing ``range`` is OpenSim's
+(−10, 10), a range with lower > upper or a non-finite default is refused, and so is a
+coordinate prescribed by a function of time.
+
 Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
 their axes, the translation p = Σ f_k a_k (k = translation1..3) in the parent joint frame F.
@@ -78,13 +103,14 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from neuromuscular_common.errors import BadInput
 
-from .osim_functions import (Constant, LinearFunction, OsimFunction, OsimFunctionError, function_element,
-                             parse_function)
+from .osim_functions import (Constant, LinearFunction, MultivariatePolynomialFunction, OsimFunction,
+                             OsimFunctionError, function_element, parse_function, parse_multivariate_function)
 
 SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")     #: what the URDF skeleton holds
 #: joint type → the motion types of its coordinates, in the order of its ``<coordinates>``
@@ -120,7 +146,17 @@ class OsimBody:
 
 @dataclass(frozen=True)
 class Coordinate:
-    """A generalized coordinate: ``range`` (lower, upper) in rad (m if translational)."""
+    """A generalized coordinate: ``range`` (lower, upper) in rad (m if translational).
+
+    As the file states them (OpenSim 4.6's defaults where a property is absent, which is how
+    OpenSim writes a default value: ``default_value`` 0, ``clamped`` / ``locked`` false; a
+    missing ``range`` is an error by default and OpenSim's (−10, 10) with
+    ``urdf_skeleton=False``). ``locked``: OpenSim holds the coordinate at its value (its
+    ``setValue`` refuses another); ``clamped``: OpenSim's ``setValue`` with constraints enforced
+    and its assembly hold the value in ``range`` (:func:`coupled_values` does so too). ``free_to_satisfy_constraints``
+    is ``is_free_to_satisfy_constraints`` (read with ``urdf_skeleton=False``): it only changes
+    which coordinates OpenSim's assembly holds to their values (none of it is modelled here).
+    """
 
     name: str
     default_value: float
@@ -128,6 +164,7 @@ class Coordinate:
     clamped: bool
     locked: bool
     motion_type: str = "rotational"
+    free_to_satisfy_constraints: bool = False
 
 
 @dataclass(frozen=True)
@@ -229,8 +266,48 @@ class Muscle:
 
 
 @dataclass(frozen=True)
+class CoordinateCoupler:
+    """An enforced or disabled CoordinateCouplerConstraint (OpenSim 4.6 semantics).
+
+    q[``dependent``] = ``scale_factor`` · ``function``(q[``independent[0]``], …) (rad or m, as
+    the coordinates are), the relation OpenSim's constraint C(q) = scale·f(q_i…) − q_d = 0
+    imposes: an :class:`OsimFunction` of one independent coordinate, or a
+    :class:`MultivariatePolynomialFunction` of all of them, in ``independent`` order;
+    ``enforced`` False (``isEnforced`` false, OpenSim 3's ``isDisabled`` true): the constraint
+    is off and the dependent coordinate is free.
+    """
+
+    name: str
+    independent: tuple[str, ...]
+    dependent: str
+    function: OsimFunction | MultivariatePolynomialFunction
+    scale_factor: float = 1.0
+    enforced: bool = True
+
+    def value(self, values: dict[str, float]) -> float:
+        """The dependent coordinate's value (rad or m) at coordinate ``values``."""
+        x = [values[n] for n in self.independent]
+        if isinstance(self.function, MultivariatePolynomialFunction):
+            return self.scale_factor * float(self.function.value(*x))
+        return self.scale_factor * float(self.function.value(x[0]))
+
+    def gradient(self, values: dict[str, float]) -> np.ndarray:
+        """∂q_dependent/∂q_k for k in ``independent`` at coordinate ``values`` (scale · ∇f), (N,)."""
+        x = [values[n] for n in self.independent]
+        if isinstance(self.function, MultivariatePolynomialFunction):
+            return self.scale_factor * np.array([float(self.function.derivative(k, *x)) for k in range(len(x))])
+        return self.scale_factor * np.array([float(self.function.derivative(x[0], 1))])
+
+
+@dataclass(frozen=True)
 class OsimModel:
-    """The model description read from one .osim file (bodies include ground, mass 0)."""
+    """The model description read from one .osim file (bodies include ground, mass 0).
+
+    ``couplers``: the CoordinateCouplerConstraints, in file order (read with
+    ``urdf_skeleton=False`` only); ``unread_constraints``: (class, name) of every constraint of
+    the ConstraintSet not read — all of them by default, the disabled ones of other classes
+    with ``urdf_skeleton=False`` — for an import report.
+    """
 
     name: str
     source: str
@@ -241,6 +318,8 @@ class OsimModel:
     joints: tuple[OsimJoint, ...]
     markers: tuple[Marker, ...]
     muscles: tuple[Muscle, ...]
+    couplers: tuple[CoordinateCoupler, ...] = ()
+    unread_constraints: tuple[tuple[str, str], ...] = ()
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -354,6 +433,173 @@ def body_transforms(model: OsimModel, values: dict[str, float] | None = None) ->
     return out
 
 
+# ---------------------------------------------------------------- coupled coordinates
+
+class CouplingJacobian(NamedTuple):
+    """∂q/∂q_free of a model's coordinates: ``matrix`` (len(rows), len(columns)), ``rows`` every
+    coordinate (model order), ``columns`` the free ones (not the dependent coordinate of an
+    enforced coupler; model order). A free coordinate's row is its unit vector."""
+
+    rows: tuple[str, ...]
+    columns: tuple[str, ...]
+    matrix: np.ndarray
+
+
+def _coupler_where(c: CoordinateCoupler) -> str:
+    return f"ConstraintSet/CoordinateCouplerConstraint {c.name!r}"
+
+
+def coupler_order(model: OsimModel) -> tuple[CoordinateCoupler, ...]:
+    """The enforced couplers of ``model`` in dependency order (a coupler after those that set
+    its independent coordinate).
+
+    Raises
+    ------
+    OsimError
+        Two enforced couplers set the same dependent coordinate, or couplers form a cycle (the
+        message names the constraints of the cycle, in order).
+    """
+    enforced = [c for c in model.couplers if c.enforced]
+    by_dependent: dict[str, CoordinateCoupler] = {}
+    for c in enforced:
+        if c.dependent in by_dependent:
+            raise _err(model.source, _coupler_where(c),
+                       f"coordinate {c.dependent!r} is already the dependent coordinate of "
+                       f"CoordinateCouplerConstraint {by_dependent[c.dependent].name!r}: one coupler per "
+                       "dependent coordinate")
+        by_dependent[c.dependent] = c
+    done: set[str] = set()            # dependents already set
+    order: list[CoordinateCoupler] = []
+    pending = list(enforced)
+    while pending:
+        ready = [c for c in pending if all(i not in by_dependent or i in done for i in c.independent)][:1]
+        if not ready:
+            start, seen = pending[0], []
+            c = start
+            while c not in seen:                     # walk back through the producers to the loop
+                seen.append(c)
+                c = by_dependent[next(i for i in c.independent if i in by_dependent and i not in done)]
+            cycle = seen[seen.index(c):][::-1]
+            first = min(range(len(cycle)), key=lambda k: enforced.index(cycle[k]))     # from the first in the file
+            cycle = cycle[first:] + cycle[:first]
+            raise OsimError(f"{model.source}: ConstraintSet: CoordinateCouplerConstraints "
+                            f"{[k.name for k in cycle]} form a cycle ("
+                            + " -> ".join([k.independent[0] for k in cycle] + [cycle[-1].dependent])
+                            + "): no coordinate of it is independent")
+        for c in ready:
+            order.append(c)
+            done.add(c.dependent)
+            pending.remove(c)
+    return tuple(order)
+
+
+def free_coordinates(model: OsimModel) -> tuple[str, ...]:
+    """The coordinates not set by an enforced coupler (model order): those a plant integrates."""
+    dependent = {c.dependent for c in model.couplers if c.enforced}
+    return tuple(n for n in model.coordinate_names if n not in dependent)
+
+
+def _coupled_start(model: OsimModel, values: dict[str, float] | None) -> tuple[dict[str, float], tuple]:
+    order = coupler_order(model)
+    by_dependent = {c.dependent: c for c in order}
+    names = set(model.coordinate_names)
+    q = {c.name: c.default_value for c in model.coordinates}
+    for k, v in (values or {}).items():
+        if k not in names:
+            raise OsimError(f"{model.source}: no coordinate {k!r} (coordinates: {list(model.coordinate_names)})")
+        if k in by_dependent:
+            raise _err(model.source, _coupler_where(by_dependent[k]),
+                       f"coordinate {k!r} is dependent: its value comes from the coupling, do not give it")
+        q[k] = float(v)
+    for c in model.coordinates:
+        if c.locked and c.name in (values or {}) and q[c.name] != c.default_value:
+            raise OsimError(f"{model.source}: coordinate {c.name!r} is locked at its default_value "
+                            f"{c.default_value!r}: it cannot take {q[c.name]!r}")
+        if c.clamped and c.name not in by_dependent:      # OpenSim's assembly holds it in its range
+            q[c.name] = min(max(q[c.name], c.range[0]), c.range[1])
+    locked = {c.name for c in model.coordinates if c.locked}
+    for c in order:
+        if c.dependent in locked:
+            raise _err(model.source, _coupler_where(c),
+                       f"dependent coordinate {c.dependent!r} is locked: the coupling and the lock both set it")
+    return q, order
+
+
+def _check_clamped(model: OsimModel, q: dict[str, float], order: tuple[CoordinateCoupler, ...]) -> None:
+    """Refuse a clamped dependent coordinate the coupling puts outside its range."""
+    coords = {c.name: c for c in model.coordinates}
+    for c in order:
+        k = coords[c.dependent]
+        if k.clamped and not k.range[0] <= q[k.name] <= k.range[1]:
+            raise _err(model.source, _coupler_where(c),
+                       f"the coupling gives {q[k.name]!r} to coordinate {k.name!r}, clamped to {list(k.range)}: "
+                       "OpenSim cannot assemble that pose (it moves the free coordinates instead)")
+
+
+def coupled_values(model: OsimModel, values: dict[str, float] | None = None) -> dict[str, float]:
+    """Every coordinate's value (rad or m) with each enforced coupler's dependent coordinate
+    set from its independent one, chains in dependency order (what OpenSim's ``assemble``
+    converges to when the free coordinates hold their values).
+
+    ``values``: free coordinates (missing ones take their ``default_value``); a clamped free
+    coordinate outside its range is held at the range's end, as OpenSim's assembly holds it.
+    Raises :class:`OsimError` for a name that is no coordinate, a dependent coordinate given, a
+    locked coordinate given another value than its ``default_value`` (OpenSim keeps a locked
+    coordinate's value), a locked dependent coordinate, a clamped dependent coordinate the
+    coupling puts outside its range (OpenSim's assembly fails, relaxes the constraints and
+    returns moved free coordinates and a pose that violates the coupler), and for what :func:`coupler_order` refuses.
+    """
+    q, order = _coupled_start(model, values)
+    for c in order:
+        q[c.dependent] = c.value(q)
+    _check_clamped(model, q, order)
+    return q
+
+
+def coupling_jacobian(model: OsimModel, values: dict[str, float] | None = None) -> CouplingJacobian:
+    """∂q/∂q_free at the free coordinate ``values`` (as :func:`coupled_values`), by the chain
+    rule through each coupler's derivative (scale · f').
+
+    Jᵀ r (r the moment arms about every coordinate taken as if it were free, −∂L/∂q_k) is
+    −∂L/∂q_free along the coupling; it is what OpenSim's ``computeMomentArm`` gives when every
+    coupler has one independent coordinate (in general see :func:`moment_arm_coupling`).
+    """
+    q, order = _coupled_start(model, values)       # (clamped free coordinates held in range)
+    rows, cols = model.coordinate_names, free_coordinates(model)
+    grad = {n: np.eye(len(cols))[cols.index(n)] for n in cols}
+    for c in order:
+        q[c.dependent] = c.value(q)
+        grad[c.dependent] = sum(g * grad[n] for g, n in zip(c.gradient(q), c.independent))
+    _check_clamped(model, q, order)
+    return CouplingJacobian(rows, cols, np.array([grad[n] for n in rows]).reshape(len(rows), len(cols)))
+
+
+def moment_arm_coupling(model: OsimModel, coordinate: str, values: dict[str, float] | None = None) -> np.ndarray:
+    """The speeds (n,), model coordinate order, with which OpenSim's ``computeMomentArm`` about
+    ``coordinate`` weighs the moment arms about every coordinate (``MomentArmSolver::
+    computeCouplingVector``; ``coordinate`` free or dependent): the unit speed of ``coordinate`` projected (least squares, unit
+    weights: Simbody's ``projectU``) onto the speeds the enforced couplers allow, divided by the
+    speed of ``coordinate`` that remains. OpenSim's moment arm is then u·r, r the moment arms
+    about every coordinate taken as if it were free (−∂L/∂q_k).
+
+    With couplers of one independent coordinate, u of a free coordinate is its column of
+    :func:`coupling_jacobian` (the others stay still). A coupler of several independent
+    coordinates moves the other independent ones too: OpenSim's moment arm about one of them
+    includes the others' motion. (Locked coordinates other than ``coordinate``, whose speed
+    OpenSim holds at zero, are not modelled here.)
+    """
+    jac = coupling_jacobian(model, values)
+    if coordinate not in jac.rows:
+        raise OsimError(f"{model.source}: no coordinate {coordinate!r} (coordinates: {list(jac.rows)})")
+    k = jac.rows.index(coordinate)
+    j = jac.matrix
+    u = j @ np.linalg.solve(j.T @ j, j[k])
+    if not abs(u[k]) > 1e-12:
+        raise OsimError(f"{model.source}: coordinate {coordinate!r} cannot move under the couplers at this pose "
+                        f"(its projected speed is {u[k]:.3g})")
+    return u / u[k]
+
+
 # ---------------------------------------------------------------- XML reading
 
 def _err(source: str, element: str, message: str) -> OsimError:
@@ -412,12 +658,29 @@ def _read_body(b: ET.Element, version: int, source: str) -> OsimBody:
     return OsimBody(name, mass, com, _inertia_matrix(*i6))
 
 
-def _read_coordinate(c: ET.Element, source: str, where: str) -> Coordinate:
+OPENSIM_DEFAULT_RANGE = (-10.0, 10.0)    #: OpenSim 4.6's Coordinate range when the file states none
+
+
+def _read_coordinate(c: ET.Element, source: str, where: str, urdf_skeleton: bool = True) -> Coordinate:
     name = c.get("name", "")
-    rng = _floats(c.findtext("range"), 2, source, f"{where}/Coordinate {name!r}/range")
+    w = f"{where}/Coordinate {name!r}"
     motion = (c.findtext("motion_type") or "rotational").strip()
-    return Coordinate(name, _float(c, "default_value", source, where, 0.0), (float(rng[0]), float(rng[1])),
-                      _bool(c, "clamped"), _bool(c, "locked"), motion)
+    if urdf_skeleton:                     # as the URDF reader always has
+        rng = _floats(c.findtext("range"), 2, source, f"{w}/range")
+        return Coordinate(name, _float(c, "default_value", source, where, 0.0), (float(rng[0]), float(rng[1])),
+                          _bool(c, "clamped"), _bool(c, "locked"), motion)
+    rng = OPENSIM_DEFAULT_RANGE if c.find("range") is None else _floats(c.findtext("range"), 2, source, f"{w}/range")
+    if not np.all(np.isfinite(rng)) or rng[0] > rng[1]:
+        raise _err(source, f"{w}/range", f"expected finite lower <= upper, got {c.findtext('range')!r}")
+    default = _float(c, "default_value", source, w, 0.0)
+    if not math.isfinite(default):
+        raise _err(source, f"{w}/default_value", f"not finite: {default}")
+    if _strict_bool(c, "prescribed", source, w, False) and function_element(c, "prescribed_function") is not None:
+        # (OpenSim ignores prescribed = true without a prescribed_function)
+        raise _err(source, f"{w}/prescribed", "a coordinate prescribed by a function of time is not supported")
+    return Coordinate(name, default, (float(rng[0]), float(rng[1])), _strict_bool(c, "clamped", source, w, False),
+                      _strict_bool(c, "locked", source, w, False), motion,
+                      _strict_bool(c, "is_free_to_satisfy_constraints", source, w, False))
 
 
 def _function_of(axis_elem: ET.Element) -> ET.Element | None:
@@ -479,7 +742,8 @@ def _urdf_joint_check(source: str, where: str, joint: OsimJoint) -> None:
 
 def require_urdf_skeleton(model: OsimModel) -> None:
     """Raise :class:`OsimError` (the messages ``parse_osim`` gives by default) if a joint of
-    ``model`` has an axis or coordinate the URDF skeleton cannot hold (module docstring)."""
+    ``model`` has an axis or coordinate the URDF skeleton cannot hold, or an enforced coupler
+    sets a coordinate (module docstring)."""
     for j in model.joints:
         where = f"{j.type} {j.name!r}"
         if j.type not in SUPPORTED_JOINTS:
@@ -488,6 +752,11 @@ def require_urdf_skeleton(model: OsimModel) -> None:
             for ax in j.transform:
                 _urdf_axis_check(model.source, f"{where}/SpatialTransform/TransformAxis {ax.name!r}", ax)
         _urdf_joint_check(model.source, where, j)
+    for c in model.couplers:
+        if c.enforced:
+            raise _err(model.source, _coupler_where(c), f"coordinate {c.dependent!r} is coupled to "
+                                                        f"{list(c.independent)}: the URDF skeleton has no coupled "
+                                                        "coordinates")
 
 
 def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: set[str],
@@ -636,7 +905,7 @@ def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bod
         child, c_loc, c_ori = _resolve_frame_v4(j, "socket_child_frame", source, where, bodies)
         ce = j.find("coordinates")
         coord_elems = list(ce) if ce is not None else []
-    coords = tuple(_read_coordinate(c, source, where) for c in coord_elems)
+    coords = tuple(_read_coordinate(c, source, where, urdf_skeleton) for c in coord_elems)
     names = {c.name for c in coords}
     parameters: dict[str, np.ndarray] = {}
     if j.tag in MOBILIZER_COORDINATES:
@@ -705,6 +974,92 @@ def _read_muscle(m: ET.Element, version: int, source: str) -> Muscle:
                   _float(m, "pennation_angle_at_optimal", source, where, 0.0), points, wraps)
 
 
+def _strict_bool(elem: ET.Element, tag: str, source: str, where: str, default: bool) -> bool:
+    """``<tag>`` of ``elem`` read as OpenSim 4.6 reads a bool: "true" / "false" in any case, or
+    "1" / "0" (``default`` if absent). OpenSim warns and takes the default for anything else;
+    here that is an OsimError."""
+    t = elem.findtext(tag)
+    if t is None:
+        return default
+    v = t.strip().lower()
+    if v not in ("true", "false", "1", "0"):
+        raise _err(source, f"{where}/{tag}", f"expected true or false, got {t.strip()!r}")
+    return v in ("true", "1")
+
+
+def _constraint_enforced(e: ET.Element, source: str, where: str) -> bool:
+    """OpenSim 4's ``isEnforced`` (default true), or OpenSim 3's ``isDisabled`` negated."""
+    enforced = _strict_bool(e, "isEnforced", source, where, True)
+    if e.find("isDisabled") is not None:
+        disabled = _strict_bool(e, "isDisabled", source, where, False)
+        if e.find("isEnforced") is not None and enforced == disabled:
+            raise _err(source, where, f"isEnforced {str(enforced).lower()} and isDisabled "
+                                      f"{str(disabled).lower()} contradict each other")
+        enforced = not disabled
+    return enforced
+
+
+def _read_coupler(e: ET.Element, source: str, where: str, coordinates: tuple[str, ...]) -> CoordinateCoupler:
+    name = e.get("name", "")
+    independent = tuple((e.findtext("independent_coordinate_names") or "").split())
+    dependent = (e.findtext("dependent_coordinate_name") or "").strip()
+    enforced = _constraint_enforced(e, source, where)
+    if not independent:
+        raise _err(source, f"{where}/independent_coordinate_names", "no independent coordinate")
+    if not dependent:
+        raise _err(source, f"{where}/dependent_coordinate_name", "no dependent coordinate")
+    for n, prop in [(n, "independent_coordinate_names") for n in independent] + [(dependent, "dependent_coordinate_name")]:
+        if n not in coordinates:
+            raise _err(source, f"{where}/{prop}", f"{n!r} is not a coordinate of the model "
+                                                  f"(coordinates: {list(coordinates)})")
+    if dependent in independent:
+        raise _err(source, where, f"coordinate {dependent!r} is both dependent and independent")
+    fn = function_element(e, "coupled_coordinates_function")
+    if fn is None:
+        raise _err(source, where, "missing <coupled_coordinates_function>")
+    fw = f"{where}/coupled_coordinates_function"
+    if len(independent) > 1 or fn.tag == "MultivariatePolynomialFunction":
+        # OpenSim 4.6 evaluates the function of all the independent coordinates, in their order
+        try:
+            function = parse_multivariate_function(fn, source, fw)
+        except OsimFunctionError as exc:
+            raise OsimError(f"{exc} ({len(independent)} independent coordinates {list(independent)})") from None
+        if function.dimension != len(independent):
+            raise _err(source, f"{fw}/{fn.tag}/dimension", f"{function.dimension} arguments for "
+                                                           f"{len(independent)} independent coordinates "
+                                                           f"{list(independent)}")
+    else:
+        function = _axis_function(fn, source, fw)
+    scale = _float(e, "scale_factor", source, where, 1.0)
+    if not math.isfinite(scale):
+        raise _err(source, f"{where}/scale_factor", f"not finite: {scale}")
+    return CoordinateCoupler(name, independent, dependent, function, scale, enforced)
+
+
+SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint",)
+
+
+def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ...], urdf_skeleton: bool
+                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...]]:
+    """(couplers, unread (class, name)) of the model's ConstraintSet (OsimModel's docstring)."""
+    couplers, unread = [], []
+    for e in _objects(model.find("ConstraintSet")):
+        name = e.get("name", "")
+        if urdf_skeleton:                     # the constraints are not read (as before couplers were)
+            unread.append((e.tag, name))
+            continue
+        where = f"ConstraintSet/{e.tag} {name!r}"
+        if e.tag == "CoordinateCouplerConstraint":
+            couplers.append(_read_coupler(e, source, where, coordinates))
+        elif _constraint_enforced(e, source, where):
+            raise _err(source, where, f"unsupported constraint type {e.tag} (supported: "
+                                      f"{', '.join(SUPPORTED_CONSTRAINTS)}; a constraint with isEnforced false "
+                                      "is listed as unread)")
+        else:
+            unread.append((e.tag, name))
+    return tuple(couplers), tuple(unread)
+
+
 def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) -> OsimModel:
     """Parse the XML text of an .osim file; ``source`` names it in errors.
 
@@ -760,9 +1115,12 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
     for f in _objects(model.find("ForceSet")):
         if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:
             muscles.append(_read_muscle(f, version, source))
+    coordinate_names = tuple(c.name for j in joints for c in j.coordinates)
+    couplers, unread = _read_constraints(model, source, coordinate_names, urdf_skeleton)
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
-                  tuple(markers), tuple(muscles))
+                  tuple(markers), tuple(muscles), couplers, unread)
     body_transforms(m)          # every joint reachable from ground
+    coupler_order(m)            # no coordinate set twice, no cycle
     return m
 
 
