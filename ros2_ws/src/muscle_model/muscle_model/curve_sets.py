@@ -8,8 +8,12 @@ Millard's ignore the activation, Thelen's use it. The ``*_with_derivative`` func
 (value, derivative) from one evaluation (for Millard's curves one Bézier inversion x → u
 instead of two), for Newton iterations.
 
-``CURVE_SETS``: ``"thelen2003"`` (:mod:`muscle_model.thelen2003_curves`) and
-``"millard2012"`` (:mod:`muscle_model.millard2012_curves`), both with OpenSim 4.6 defaults.
+``CURVE_SETS``: ``"thelen2003"`` (:mod:`muscle_model.thelen2003_curves`),
+``"millard2012"`` (:mod:`muscle_model.millard2012_curves`) and ``"degroote2016"``
+(:mod:`muscle_model.degroote2016_curves`, OpenSim's DeGrooteFregly2016Muscle), all with
+OpenSim 4.6 defaults. :func:`degroote2016_curve_set` makes the De Groote–Fregly set of other
+properties (e.g. a file's ``active_force_width_scale``), to pass as ``curves=`` to the
+:mod:`muscle_model.hill_mtu` functions.
 """
 from __future__ import annotations
 
@@ -18,6 +22,7 @@ from typing import Callable
 
 import numpy as np
 
+from muscle_model import degroote2016_curves as _degroote
 from muscle_model import millard2012_curves as _millard
 from muscle_model import thelen2003_curves as _thelen
 
@@ -41,9 +46,11 @@ class CurveSet:
     force_velocity_inverse: VelocityCurve
     force_velocity_inverse_derivative: VelocityCurve
     min_active_norm_fibre_length: float
-    """Left end of the active force-length curve (Millard: 0.4441; Thelen's Gaussian: 0)."""
+    """Left end of the active force-length curve (Millard: 0.4441; Thelen's Gaussian: 0;
+    De Groote–Fregly: OpenSim's minimum normalized fibre length 0.2)."""
     tendon_strain_at_one_norm_force: float
-    """Tendon strain at F_T = F_max (Millard: 0.049; Thelen FmaxTendonStrain: 0.04)."""
+    """Tendon strain at F_T = F_max (Millard: 0.049; Thelen FmaxTendonStrain: 0.04;
+    De Groote–Fregly tendon_strain_at_one_norm_force: 0.049)."""
     active_force_length_with_derivative: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
     passive_force_length_with_derivative: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
     tendon_force_length_with_derivative: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -93,7 +100,47 @@ MILLARD2012 = CurveSet(
     _millard.tendon_force_length_with_derivative, _millard.force_velocity_with_derivative,
     _millard.mtu_curves_with_derivatives)
 
-CURVE_SETS: dict[str, CurveSet] = {c.name: c for c in (THELEN2003, MILLARD2012)}
+
+
+def degroote2016_curve_set(params: _degroote.DeGrooteFregly2016Parameters = _degroote.DEFAULT
+                           ) -> CurveSet:
+    """The De Groote–Fregly 2016 curves with the properties ``params`` (closed forms).
+
+    Named ``"degroote2016"`` with OpenSim's defaults, else ``"degroote2016(name=value, ...)"``
+    (the non-default properties), which is not a registered name: use the set directly.
+    Its minimum fibre length is OpenSim's 0.2 (where f_PE = 0; f_L has no end). Fibre damping
+    is not a curve (see :mod:`muscle_model.degroote2016_curves`).
+    """
+    p = params
+    extra = p.non_default()
+    name = "degroote2016" + ("(" + ", ".join(f"{k}={v}" for k, v in extra.items()) + ")"
+                             if extra else "")
+
+    def fix(f):
+        return lambda x: f(x, p)
+
+    return CurveSet(
+        name,
+        fix(_degroote.active_force_length), fix(_degroote.active_force_length_derivative),
+        fix(_degroote.passive_force_length), fix(_degroote.passive_force_length_derivative),
+        fix(_degroote.tendon_force_length), fix(_degroote.tendon_force_length_derivative),
+        _degroote.force_velocity, _degroote.force_velocity_derivative,
+        _degroote.force_velocity_inverse, _degroote.force_velocity_inverse_derivative,
+        _degroote.MIN_NORM_FIBER_LENGTH, p.tendon_strain_at_one_norm_force,
+        _with_derivative(fix(_degroote.active_force_length),
+                         fix(_degroote.active_force_length_derivative)),
+        _with_derivative(fix(_degroote.passive_force_length),
+                         fix(_degroote.passive_force_length_derivative)),
+        _with_derivative(fix(_degroote.tendon_force_length),
+                         fix(_degroote.tendon_force_length_derivative)),
+        _degroote.force_velocity_with_derivative,
+        lambda l_norm, v_norm, activation, lt_norm: _degroote.mtu_curves_with_derivatives(
+            l_norm, v_norm, activation, lt_norm, p))
+
+
+DEGROOTE2016 = degroote2016_curve_set()
+
+CURVE_SETS: dict[str, CurveSet] = {c.name: c for c in (THELEN2003, MILLARD2012, DEGROOTE2016)}
 
 
 def curve_set(name: str) -> CurveSet:
