@@ -50,7 +50,8 @@ class MTUParameters:
         tendon_slack_length: l_s, m.
         pennation_at_optimal: α0 at l_M = l_opt, rad (0 where Table 2.5 is blank).
         max_contraction_velocity: v_max in l_opt/s (OpenSim's default 10).
-        curve_set: name in ``curve_sets.CURVE_SETS`` ("millard2012" or "thelen2003").
+        curve_set: name in ``curve_sets.CURVE_SETS`` ("millard2012", "thelen2003" or
+            "degroote2016").
         min_norm_fibre_length: l_min/l_opt = 0.5 (SPEC, P 2.10).
         min_active_force_length: floor of f_L where P 2.9 divides by it (0.1, P 2.1.2).
         names: optional muscle names, in array order.

@@ -95,6 +95,7 @@ from .activation import (MIN_ACTIVATION, TAU_ACTIVATION, TAU_DEACTIVATION,
                          activation_derivative, check_initial_activation, clamp_activation,
                          initial_activations)
 from . import pennation
+from .curve_sets import CURVE_SETS
 from .hill_mtu import (MTUParameters, equilibrium_fibre_length, fibre_force,
                        rigid_tendon_fibre_length, rigid_tendon_state, tendon_force,
                        tendon_is_rigid)
@@ -447,8 +448,9 @@ class HillMuscles:
 HILL_MTU = ModelKind({
     "paths": Param("", check_required, "path surrogate of the body's model "
                    "(muscle_model/data/paths/<name>.json, or a JSON file)"),
-    "curve_set": Param("millard2012", check_choice("millard2012", "thelen2003"),
-                       "OpenSim's curve set (muscle_model.curve_sets)"),
+    "curve_set": Param("millard2012", check_choice(*CURVE_SETS),
+                       "OpenSim's curve set (muscle_model.curve_sets: millard2012, thelen2003, "
+                       "degroote2016)"),
     "step_size": Param(0.001, check_positive,
                        "exchange step, s (the activation update's; = the plant's)"),
     "activation_time_constant": Param(TAU_ACTIVATION, check_positive, "τ_act, s (P 2.4: 10 ms)"),

@@ -198,7 +198,7 @@ def test_auto_uses_the_rule_per_muscle():
     np.testing.assert_array_equal(a[-1].force, b[-1].force)     # arm26: no rigid tendon
 
 
-@pytest.mark.parametrize("curves", ["thelen2003", "millard2012"])
+@pytest.mark.parametrize("curves", ["thelen2003", "millard2012", "degroote2016"])
 def test_backward_euler_slope_is_the_derivative_of_the_residual(curves):
     """dR/dl of the Newton iteration against the central difference of R, on fibre lengths,
     velocities and activations across the curves' pieces (tolerance: the difference's
