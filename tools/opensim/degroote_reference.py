@@ -20,7 +20,11 @@ l̃_T ∈ [0.9, 1.2], f_T ∈ [−0.19, 6]):
 * ``calcTendonForceLengthInverseCurve`` and ``calcTendonForceLengthInverseCurveDerivative(1,
   l̃_T)``, which is dl̃_T/df_T at l̃_T = that inverse.
 
-It also records which out-of-range property values ``finalizeFromProperties`` refuses.
+It also records which out-of-range property values ``finalizeFromProperties`` refuses, and
+MTU states of a one-muscle model (``mtu_reference.OneMuscle``, explicit tendon dynamics,
+v_MT = 0) for two muscles, each with default and with non-default curve properties:
+``equilibrateMuscles`` at a few (l_MT, a), and states with the normalized tendon force set
+off equilibrium: fibre length, pennation, fibre velocity, f_V and tendon force.
 """
 from __future__ import annotations
 
@@ -29,6 +33,8 @@ from pathlib import Path
 
 import numpy as np
 import opensim as osim
+
+from mtu_reference import OneMuscle
 
 OUT = (Path(__file__).resolve().parents[2] / "ros2_ws" / "src" / "muscle_model" / "test" / "data"
        / "opensim_degroote_reference.json")
@@ -121,6 +127,51 @@ def refused() -> list[dict]:
     return out
 
 
+MTU_MUSCLES = {   # name → F_max, l_opt, l_s, α0, l_MT values (normal and stretched)
+    "long_tendon": (500.0, 0.1, 0.2, 0.1, (0.29, 0.305, 0.32)),
+    "short_tendon": (300.0, 0.08, 0.05, 0.0, (0.12, 0.13, 0.145)),
+}
+MTU_PROPERTY_SETS = ("default", "wide_stiff")
+
+
+def _dgf_factory(props):
+    def make(name, f_max, l_opt, l_s, alpha0):
+        m = muscle(props)
+        m.setName(name)
+        m.set_max_isometric_force(f_max)
+        m.set_optimal_fiber_length(l_opt)
+        m.set_tendon_slack_length(l_s)
+        m.set_pennation_angle_at_optimal(alpha0)
+        return m
+    return make
+
+
+def mtu_states() -> list[dict]:
+    rows = []
+    for set_name in MTU_PROPERTY_SETS:
+        for name, (f_max, l_opt, l_s, alpha0, l_mts) in MTU_MUSCLES.items():
+            one = OneMuscle(_dgf_factory(PROPERTY_SETS[set_name]), f_max, l_opt, l_s, alpha0)
+            for l_mt in l_mts:
+                for a in (0.05, 0.6, 1.0):
+                    for norm_tendon_force in (None, 0.2, 0.9):   # None: equilibrium
+                        mus, st = one.set(l_mt, a)
+                        if norm_tendon_force is not None:
+                            mus.setNormalizedTendonForce(st, norm_tendon_force)
+                            one.model.realizeDynamics(st)
+                        rows.append({
+                            "property_set": set_name, "muscle": name, "max_isometric_force": f_max,
+                            "optimal_fiber_length": l_opt, "tendon_slack_length": l_s,
+                            "pennation_angle_at_optimal": alpha0, "l_mt": l_mt, "activation": a,
+                            "equilibrium": norm_tendon_force is None,
+                            "norm_tendon_force": mus.getNormalizedTendonForce(st),
+                            "fibre_length": mus.getFiberLength(st),
+                            "pennation_angle": mus.getPennationAngle(st),
+                            "fibre_velocity": mus.getFiberVelocity(st),
+                            "force_velocity_multiplier": mus.getForceVelocityMultiplier(st),
+                            "tendon_force": mus.getTendonForce(st)})
+    return rows
+
+
 def main() -> None:
     osim.Logger.setLevelString("error")
     sets = {}
@@ -128,7 +179,7 @@ def main() -> None:
         m = muscle(props)
         sets[name] = {"properties": properties(m), **samples(m)}
     data = {"opensim_version": osim.GetVersion(), "central_difference_step": H,
-            "property_sets": sets, "refused": refused()}
+            "property_sets": sets, "refused": refused(), "mtu_states": mtu_states()}
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     print(f"wrote {OUT} ({OUT.stat().st_size} bytes)")

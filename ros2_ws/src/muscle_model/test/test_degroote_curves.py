@@ -164,3 +164,41 @@ def test_hill_mtu_uses_the_curve_set():
                                state.tendon_force, rtol=1e-9)
     v = hill_mtu.fibre_velocity(l_mt, state.fibre_length, 0.6, params)
     np.testing.assert_allclose(v, 0.0, atol=1e-8)
+
+
+def _mtu_rows(equilibrium: bool):
+    rows = [r for r in REF["mtu_states"] if r["equilibrium"] == equilibrium]
+    assert rows
+    for r in rows:
+        params = hill_mtu.MTUParameters(r["max_isometric_force"], r["optimal_fiber_length"],
+                                        r["tendon_slack_length"], r["pennation_angle_at_optimal"],
+                                        curve_set="degroote2016")
+        yield r, params, degroote2016_curve_set(_params(REF["property_sets"][r["property_set"]]))
+
+
+def test_hill_mtu_equilibrium_matches_opensims_muscle():
+    """OpenSim's equilibrateMuscles (bisection on the normalized tendon force, tolerance 1e-10)
+    and hill_mtu's (bisection on l_M, 1e-12 l_opt): measured ≤ 1.0e-11 l_opt in fibre length,
+    ≤ 7.6e-11 F_max in tendon force."""
+    for r, params, curves in _mtu_rows(True):
+        s = hill_mtu.equilibrium_state(r["l_mt"], r["activation"], params, curves)
+        assert abs(s.fibre_length[0] - r["fibre_length"]) < 1e-10 * r["optimal_fiber_length"]
+        assert abs(s.tendon_force[0] - r["tendon_force"]) < 1e-9 * r["max_isometric_force"]
+        assert abs(s.pennation_angle[0] - r["pennation_angle"]) < 1e-9
+
+
+def test_hill_mtu_fibre_velocity_matches_opensims_explicit_muscle():
+    """Off equilibrium (OpenSim's normalized tendon force set, its fibre length given to
+    hill_mtu): the explicit fibre velocity f_V⁻¹((f_T/cos α − f_PE)/(a f_L)) is OpenSim's to
+    ≤ 4.6e-13 relative where |ṽ| < 200, ≤ 9.6e-13 where a = 0.05 asks for f_V ≈ 18 and the sinh
+    inverse returns up to 10²⁶ m/s (OpenSim does not clamp it either; sinh multiplies the
+    rounding of its argument, ≈ 55 there); bound 2e-12. Tendon force ≤ 1.2e-14 F_max."""
+    for r, params, curves in _mtu_rows(False):
+        s = hill_mtu.elastic_tendon_state(r["l_mt"], r["fibre_length"], r["activation"],
+                                          params, curves)
+        np.testing.assert_allclose(s.fibre_velocity[0], r["fibre_velocity"], rtol=2e-12,
+                                   atol=1e-13)
+        np.testing.assert_allclose(s.force_velocity[0], r["force_velocity_multiplier"],
+                                   rtol=1e-12)
+        assert abs(s.tendon_force[0] - r["tendon_force"]) < 1e-13 * r["max_isometric_force"]
+        assert abs(s.pennation_angle[0] - r["pennation_angle"]) < 1e-15
