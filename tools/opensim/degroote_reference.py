@@ -24,7 +24,8 @@ It also records which out-of-range property values ``finalizeFromProperties`` re
 MTU states of a one-muscle model (``mtu_reference.OneMuscle``, explicit tendon dynamics,
 v_MT = 0) for two muscles, each with default and with non-default curve properties:
 ``equilibrateMuscles`` at a few (l_MT, a), and states with the normalized tendon force set
-off equilibrium: fibre length, pennation, fibre velocity, f_V and tendon force.
+off equilibrium: fibre length, pennation, fibre velocity, f_V and tendon force; and the same
+muscles with ``ignore_tendon_compliance`` (rigid tendon) at set l_MT and v_MT.
 """
 from __future__ import annotations
 
@@ -172,6 +173,28 @@ def mtu_states() -> list[dict]:
     return rows
 
 
+def rigid_tendon_states() -> list[dict]:
+    rows = []
+    for set_name in MTU_PROPERTY_SETS:
+        for name, (f_max, l_opt, l_s, alpha0, l_mts) in MTU_MUSCLES.items():
+            one = OneMuscle(_dgf_factory(PROPERTY_SETS[set_name]), f_max, l_opt, l_s, alpha0,
+                            rigid_tendon=True)
+            for l_mt in l_mts:
+                for v_mt in (-0.6, 0.0, 0.25):
+                    mus, st = one.set(l_mt, 0.7)
+                    one.coord.setSpeedValue(st, v_mt)
+                    one.model.realizeDynamics(st)
+                    rows.append({
+                        "property_set": set_name, "muscle": name, "max_isometric_force": f_max,
+                        "optimal_fiber_length": l_opt, "tendon_slack_length": l_s,
+                        "pennation_angle_at_optimal": alpha0, "l_mt": l_mt, "v_mt": v_mt,
+                        "activation": 0.7, "fibre_length": mus.getFiberLength(st),
+                        "fibre_velocity": mus.getFiberVelocity(st),
+                        "force_velocity_multiplier": mus.getForceVelocityMultiplier(st),
+                        "tendon_force": mus.getTendonForce(st)})
+    return rows
+
+
 def main() -> None:
     osim.Logger.setLevelString("error")
     sets = {}
@@ -179,7 +202,8 @@ def main() -> None:
         m = muscle(props)
         sets[name] = {"properties": properties(m), **samples(m)}
     data = {"opensim_version": osim.GetVersion(), "central_difference_step": H,
-            "property_sets": sets, "refused": refused(), "mtu_states": mtu_states()}
+            "property_sets": sets, "refused": refused(), "mtu_states": mtu_states(),
+            "rigid_tendon_states": rigid_tendon_states()}
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     print(f"wrote {OUT} ({OUT.stat().st_size} bytes)")

@@ -35,6 +35,14 @@ the curves' arguments (one value per muscle).
 
 Every function is numpy-vectorized and written in the order of OpenSim's operations, so values
 agree with OpenSim's to rounding (test_degroote_curves.py: ≤ 1e-12 relative).
+
+Used by :mod:`muscle_model.hill_mtu` (curve set ``degroote2016``): its explicit fibre velocity
+off equilibrium, its static equilibrium and its rigid tendon are OpenSim's (tests, to 1e-12),
+within these differences of the project's MTU, not of the curves: hill_mtu's state is the
+fibre length (OpenSim's: the normalized tendon force, bounded to [0, 5]), so a slack tendon
+gives a slightly negative f_T here; P 2.9 floors f_L at 0.1 and P 2.10 clamps l_M at
+0.5 l_opt (OpenSim neither); ``fiber_damping`` is not added to the fibre force; the muscle's
+own activation dynamics (tanh-smoothed, 15/60 ms) are not the project's.
 """
 from __future__ import annotations
 
