@@ -79,7 +79,8 @@ def samples(m) -> dict:
     lt_inv = [m.calcTendonForceLengthInverseCurve(float(f)) for f in F_TENDON]
     return {
         "norm_fiber_length": _floats(L_FIBRE),
-        "active_force_length": _floats(m.calcActiveForceLengthMultiplier(float(x)) for x in L_FIBRE),
+        "active_force_length": _floats(
+            m.calcActiveForceLengthMultiplier(float(x)) for x in L_FIBRE),
         "active_force_length_derivative": _floats(
             m.calcActiveForceLengthMultiplierDerivative(float(x)) for x in L_FIBRE),
         "passive_force_length": _floats(m.calcPassiveForceMultiplier(float(x)) for x in L_FIBRE),
@@ -106,7 +107,8 @@ def samples(m) -> dict:
 
 def properties(m) -> dict:
     return {"active_force_width_scale": m.get_active_force_width_scale(),
-            "passive_fiber_strain_at_one_norm_force": m.get_passive_fiber_strain_at_one_norm_force(),
+            "passive_fiber_strain_at_one_norm_force":
+                m.get_passive_fiber_strain_at_one_norm_force(),
             "tendon_strain_at_one_norm_force": m.get_tendon_strain_at_one_norm_force(),
             "fiber_damping": m.get_fiber_damping(),
             "ignore_passive_fiber_force": bool(m.get_ignore_passive_fiber_force()),

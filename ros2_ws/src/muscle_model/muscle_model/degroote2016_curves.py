@@ -171,7 +171,8 @@ def tendon_force_length(lt_norm, p: DeGrooteFregly2016Parameters = DEFAULT) -> n
 
 def tendon_force_length_derivative(lt_norm, p: DeGrooteFregly2016Parameters = DEFAULT
                                    ) -> np.ndarray:
-    """df_T/dl̃_T = c1 k_T e^(k_T (l̃_T − c2)) (OpenSim's ``calcTendonForceMultiplierDerivative``)."""
+    """df_T/dl̃_T = c1 k_T e^(k_T (l̃_T − c2)) (OpenSim's
+    ``calcTendonForceMultiplierDerivative``)."""
     k_t = p.tendon_stiffness_kT
     return C1 * k_t * np.exp(k_t * (_arg(lt_norm) - C2))
 

@@ -190,8 +190,8 @@ def test_hill_mtu_equilibrium_matches_opensims_muscle():
 def test_hill_mtu_fibre_velocity_matches_opensims_explicit_muscle():
     """Off equilibrium (OpenSim's normalized tendon force set, its fibre length given to
     hill_mtu): the explicit fibre velocity f_V⁻¹((f_T/cos α − f_PE)/(a f_L)) is OpenSim's to
-    ≤ 4.6e-13 relative where |ṽ| < 200, ≤ 9.6e-13 where a = 0.05 asks for f_V ≈ 18 and the sinh
-    inverse returns up to 10²⁶ m/s (OpenSim does not clamp it either; sinh multiplies the
+    ≤ 4.6e-13 relative where OpenSim's velocity is below 10⁴ m/s, ≤ 9.6e-13 where a = 0.05
+    asks for f_V ≈ 18 and the sinh inverse returns up to 10²⁶ m/s (OpenSim does not clamp it either; sinh multiplies the
     rounding of its argument, ≈ 55 there); bound 2e-12. Tendon force ≤ 1.2e-14 F_max."""
     for r, params, curves in _mtu_rows(False):
         s = hill_mtu.elastic_tendon_state(r["l_mt"], r["fibre_length"], r["activation"],
