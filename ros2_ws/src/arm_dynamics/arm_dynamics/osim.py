@@ -38,7 +38,11 @@ supported function, and be translational or coupled: ``Coordinate.motion_type`` 
 OpenSim 4.6's, derived from the axes); :func:`body_transforms` evaluates them, and
 :func:`require_urdf_skeleton` — which :func:`arm_dynamics.urdf.osim_to_urdf` calls — refuses
 them where the skeleton is built. Still refused in both modes: an axis of several coordinates,
-a non-Constant function on an axis without a coordinate, an unsupported function class.
+an unsupported function class; and a non-Constant function on an axis without a coordinate,
+except that ``urdf_skeleton=False`` reads a MultiplierFunction of a Constant there (nested
+ones too; OpenSim's scaling writes them): Simbody's FunctionBased mobilizer evaluates a
+coordinate-free axis's function with no argument, so only such argument-free functions have
+a value; it is the axis's ``offset`` (``slope`` 0) and ``function`` keeps what was read.
 
 Constraints (``<ConstraintSet>``): by default none is read (as before; each is listed as
 (class, name) in ``OsimModel.unread_constraints``). With ``urdf_skeleton=False`` every
@@ -109,8 +113,9 @@ import numpy as np
 
 from neuromuscular_common.errors import BadInput
 
-from .osim_functions import (Constant, LinearFunction, MultivariatePolynomialFunction, OsimFunction,
-                             OsimFunctionError, function_element, parse_function, parse_multivariate_function)
+from .osim_functions import (Constant, LinearFunction, MultiplierFunction, MultivariatePolynomialFunction,
+                             OsimFunction, OsimFunctionError, function_element, parse_function,
+                             parse_multivariate_function)
 
 SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")     #: what the URDF skeleton holds
 #: joint type → the motion types of its coordinates, in the order of its ``<coordinates>``
@@ -193,6 +198,8 @@ class TransformAxis:
 
     def displacement(self, values: dict[str, float]) -> float:
         """The axis's rotation angle (rad) or translation (m) at coordinate ``values``."""
+        if self.coordinate is None:         # a function of no argument: its value is ``offset``
+            return self.offset
         if self.is_linear:
             return self.offset + (self.slope * values[self.coordinate] if self.coordinate else 0.0)
         return float(self.function.value(values[self.coordinate]))
@@ -714,6 +721,15 @@ def _axis_function(fn: ET.Element, source: str, where: str) -> OsimFunction:
         raise OsimError(str(exc)) from None
 
 
+def _argument_free(f: OsimFunction) -> bool:
+    """A Constant, or a MultiplierFunction of one (nested): OpenSim's ``calcValue`` of such a
+    function reads no argument, so a coordinate-free axis may hold it (Simbody's FunctionBased
+    mobilizer calls it with an empty argument vector)."""
+    if isinstance(f, MultiplierFunction):
+        return _argument_free(f.function)
+    return isinstance(f, Constant)
+
+
 def _urdf_axis_check(source: str, w: str, ax: TransformAxis) -> None:
     """Refuse an axis the URDF skeleton cannot hold (``w`` = the axis's path in the file)."""
     if ax.coordinate is None:
@@ -775,7 +791,14 @@ def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: s
         if fn is None:
             return TransformAxis(name, kind, axis, None, 0.0, 0.0, Constant(0.0))
         if fn.tag != "Constant":
-            raise _err(source, f"{w}/{fn.tag}", "an axis without a coordinate must be a Constant")
+            if urdf_skeleton:
+                raise _err(source, f"{w}/{fn.tag}", "an axis without a coordinate must be a Constant")
+            f = _axis_function(fn, source, w)
+            if not _argument_free(f):
+                raise _err(source, f"{w}/{fn.tag}", "an axis without a coordinate must be a Constant, or a "
+                                                    "MultiplierFunction of one (OpenSim evaluates it with no "
+                                                    "argument)")
+            return TransformAxis(name, kind, axis, None, 0.0, float(f.value(0.0)), f)
         value = _float(fn, "value", source, f"{w}/Constant")
         return TransformAxis(name, kind, axis, None, 0.0, value, Constant(value))
     if coords[0] not in coord_names:

@@ -1,0 +1,65 @@
+"""Coordinate-free axes holding a MultiplierFunction of a Constant (what OpenSim's scaling
+writes; the thoracoscapular shoulder model has them) in the general reader, and the default
+reader's refusal of them unchanged.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from arm_dynamics.osim import OsimError, body_transforms, parse_osim
+from arm_dynamics.osim_functions import MultiplierFunction
+
+
+# ---------------------------------------------------------------- small models
+
+MINI = """<?xml version="1.0"?>
+<OpenSimDocument Version="40000"><Model name="mini"><Ground name="ground"/>
+ <BodySet><objects><Body name="link"><mass>1</mass><mass_center>0 0 0</mass_center>
+  <inertia>0.1 0.1 0.1 0 0 0</inertia>
+  <WrapObjectSet><objects><WrapSphere name="ball"><radius>0.02</radius></WrapSphere></objects></WrapObjectSet>
+ </Body></objects></BodySet>
+ <JointSet><objects><CustomJoint name="j">
+  <socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/link</socket_child_frame>
+  <coordinates><Coordinate name="q"><range>-1 1</range><default_value>0.2</default_value></Coordinate></coordinates>
+  <SpatialTransform>
+   <TransformAxis name="rotation1"><coordinates>q</coordinates><axis>0 0 1</axis>
+    <LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
+   <TransformAxis name="translation1"><coordinates></coordinates><axis>1 0 0</axis>{free}</TransformAxis>
+  </SpatialTransform></CustomJoint></objects></JointSet>
+ <ConstraintSet><objects><PointConstraint name="pc"><isEnforced>false</isEnforced></PointConstraint></objects></ConstraintSet>
+ <ForceSet><objects><Thelen2003Muscle name="m"><max_isometric_force>10</max_isometric_force>
+  <optimal_fiber_length>0.1</optimal_fiber_length><tendon_slack_length>0.2</tendon_slack_length>
+  <GeometryPath><PathPointSet><objects>
+   <PathPoint name="o"><socket_parent_frame>/ground</socket_parent_frame><location>0 0.1 0</location></PathPoint>
+   {point}
+  </objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+  <CoordinateActuator name="reserve"/></objects></ForceSet>
+ <ProbeSet><objects><JointInternalPowerProbe name="power"/></objects></ProbeSet>
+</Model></OpenSimDocument>"""
+FREE = ('<MultiplierFunction name="function"><function><MultiplierFunction><function><Constant><value>0.3</value>'
+        '</Constant></function><scale>2</scale></MultiplierFunction></function><scale>0.5</scale></MultiplierFunction>')
+SPLINE = "<SimmSpline><x>-1 0 1</x><y>0.01 0.02 0.05</y></SimmSpline>"
+
+
+def _mini(free=FREE, point=""):
+    return MINI.format(free=free, point=point)
+
+
+def test_a_coordinate_free_axis_may_hold_a_multiplier_of_a_constant():
+    m = parse_osim(_mini(point=""), "m.osim", urdf_skeleton=False)
+    ax = m.joints[0].transform[1]
+    assert ax.coordinate is None and ax.offset == pytest.approx(0.3) and isinstance(ax.function, MultiplierFunction)
+    x = body_transforms(m, {"q": 0.4})["link"]
+    np.testing.assert_allclose(x[:3, 3], [0.3, 0.0, 0.0], rtol=0, atol=1e-15)
+    # by default refused as before
+    with pytest.raises(OsimError, match=r"m\.osim: CustomJoint 'j'/SpatialTransform/TransformAxis 'translation1'/"
+                                        r"MultiplierFunction: an axis without a coordinate must be a Constant$"):
+        parse_osim(_mini(point=""), "m.osim")
+
+
+def test_a_coordinate_free_axis_of_an_argument_function_is_refused():
+    free = f'<MultiplierFunction name="function"><function>{SPLINE}</function><scale>2</scale></MultiplierFunction>'
+    with pytest.raises(OsimError, match=r"TransformAxis 'translation1'/MultiplierFunction: an axis without a "
+                                        r"coordinate must be a Constant, or a MultiplierFunction of one"):
+        parse_osim(_mini(free=free, point=""), "m.osim", urdf_skeleton=False)
