@@ -100,6 +100,14 @@ rotations about F's axes, body-fixed, i.e. R = Rx(q0) Ry(q1) Rz(q2)):
 
 Their radii must be given, positive and finite (OpenSim's default is NaN); the winging axis
 origin and direction default to 0 as in OpenSim. A wrong number of coordinates is an error.
+
+Muscle path points with ``urdf_skeleton=False`` also include ``MovingPathPoint`` (OpenSim 4.6
+``MovingPathPoint::getLocation``): the point in its body is (f_x(q), f_y(q), f_z(q)), the
+``x/y/z_location`` functions (default Constant 0) of the one coordinate q its
+``socket_x/y/z_coordinate`` name (OpenSim requires the same one for all three; none: each
+function at 0), q clamped to the coordinate's range; ``PathPoint.functions`` holds them,
+``location`` is NaN as in OpenSim, and :func:`path_point_location` evaluates any point. By
+default a MovingPathPoint is refused as before (unsupported path point type).
 """
 from __future__ import annotations
 
@@ -248,7 +256,13 @@ class Marker:
 @dataclass(frozen=True)
 class PathPoint:
     """A muscle path point on ``body`` (m, body frame); a ConditionalPathPoint is active while
-    ``coordinate`` lies in ``range``."""
+    ``coordinate`` lies in ``range``.
+
+    A ``MovingPathPoint`` (read only with ``urdf_skeleton=False``) has ``functions`` = the
+    ``x_location``, ``y_location``, ``z_location`` functions of its ``coordinate`` (None: of
+    no coordinate, each evaluated at 0) and ``location`` NaN, as OpenSim sets it: use
+    :func:`path_point_location`.
+    """
 
     name: str
     body: str
@@ -256,6 +270,15 @@ class PathPoint:
     kind: str = "PathPoint"
     coordinate: str | None = None
     range: tuple[float, float] | None = None
+    functions: tuple[OsimFunction, OsimFunction, OsimFunction] | None = None
+
+    def location_at(self, value: float = 0.0) -> np.ndarray:
+        """The point in its body (m) with its coordinate at ``value`` (already clamped to the
+        coordinate's range; ignored unless a MovingPathPoint)."""
+        if self.functions is None:
+            return np.asarray(self.location, dtype=float)
+        x = value if self.coordinate is not None else 0.0
+        return np.array([float(f.value(x)) for f in self.functions])
 
 
 @dataclass(frozen=True)
@@ -438,6 +461,19 @@ def body_transforms(model: OsimModel, values: dict[str, float] | None = None) ->
         if not progressed:
             raise OsimError(f"{model.source}: joints {[j.name for j in pending]} are not connected to ground")
     return out
+
+
+def path_point_location(model: OsimModel, point: PathPoint, values: dict[str, float] | None = None) -> np.ndarray:
+    """The path point's location in its body (m) at coordinate ``values`` (defaults where
+    missing). A MovingPathPoint's coordinate is clamped to its range first, as OpenSim 4.6's
+    ``MovingPathPoint::getLocation`` does; any other point: its ``location``."""
+    if point.functions is None or point.coordinate is None:
+        return point.location_at(0.0)
+    coord = next((c for c in model.coordinates if c.name == point.coordinate), None)
+    if coord is None:
+        raise OsimError(f"{model.source}: path point {point.name!r}: no coordinate {point.coordinate!r}")
+    q = (values or {}).get(coord.name, coord.default_value)
+    return point.location_at(min(max(q, coord.range[0]), coord.range[1]))
 
 
 # ---------------------------------------------------------------- coupled coordinates
@@ -968,12 +1004,41 @@ def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bod
     return joint
 
 
-def _read_path_point(p: ET.Element, version: int, source: str, where: str) -> PathPoint:
+def _read_moving_point(p: ET.Element, source: str, w: str, body: str) -> PathPoint:
+    """A MovingPathPoint (OpenSim 4.6 ``MovingPathPoint``): ``x_location``, ``y_location``,
+    ``z_location`` functions (OpenSim's default: Constant 0) of the coordinates its sockets
+    ``x/y/z_coordinate`` name (OpenSim 3: ``x_coordinate`` …), which must be the same one or
+    all absent, as OpenSim requires."""
+    coords = []
+    for a in "xyz":
+        c = (p.findtext(f"socket_{a}_coordinate") or p.findtext(f"{a}_coordinate") or "").strip()
+        coords.append(_socket_body(c) if c else None)
+    if len(set(coords)) != 1:
+        raise _err(source, w, f"x, y and z location depend on coordinates {coords}: OpenSim requires one "
+                              "coordinate for all three")
+    functions = []
+    for a in "xyz":
+        fe = function_element(p, f"{a}_location")
+        if fe is None:
+            if p.find(f"{a}_location") is not None:
+                raise _err(source, f"{w}/{a}_location", "no function in it")
+            functions.append(Constant(0.0))
+            continue
+        try:
+            functions.append(parse_function(fe, source, f"{w}/{a}_location"))
+        except OsimFunctionError as exc:
+            raise OsimError(str(exc)) from None
+    return PathPoint(p.get("name", ""), body, np.full(3, np.nan), p.tag, coords[0], None, tuple(functions))
+
+
+def _read_path_point(p: ET.Element, version: int, source: str, where: str, urdf_skeleton: bool = True) -> PathPoint:
     name = p.get("name", "")
     w = f"{where}/{p.tag} {name!r}"
+    body = _socket_body(p.findtext("socket_parent_frame") or p.findtext("body") or "")
+    if p.tag == "MovingPathPoint" and not urdf_skeleton:
+        return _read_moving_point(p, source, w, body)
     if p.tag not in ("PathPoint", "ConditionalPathPoint"):
         raise _err(source, w, f"unsupported path point type {p.tag}")
-    body = _socket_body(p.findtext("socket_parent_frame") or p.findtext("body") or "")
     loc = _floats(p.findtext("location"), 3, source, f"{w}/location")
     if p.tag == "PathPoint":
         return PathPoint(name, body, loc)
@@ -982,13 +1047,13 @@ def _read_path_point(p: ET.Element, version: int, source: str, where: str) -> Pa
     return PathPoint(name, _socket_body(body), loc, p.tag, _socket_body(coord), (float(rng[0]), float(rng[1])))
 
 
-def _read_muscle(m: ET.Element, version: int, source: str) -> Muscle:
+def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool = True) -> Muscle:
     name = m.get("name", "")
     where = f"{m.tag} {name!r}"
     gp = m.find("GeometryPath")
     if gp is None:
         raise _err(source, where, "missing <GeometryPath>")
-    points = tuple(_read_path_point(p, version, source, f"{where}/GeometryPath")
+    points = tuple(_read_path_point(p, version, source, f"{where}/GeometryPath", urdf_skeleton)
                    for p in _objects(gp.find("PathPointSet")))
     wraps = tuple((w.findtext("wrap_object") or "").strip() for w in _objects(gp.find("PathWrapSet")))
     return Muscle(name, m.tag, _float(m, "max_isometric_force", source, where),
@@ -1137,9 +1202,14 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
     muscles = []
     for f in _objects(model.find("ForceSet")):
         if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:
-            muscles.append(_read_muscle(f, version, source))
+            muscles.append(_read_muscle(f, version, source, urdf_skeleton))
     coordinate_names = tuple(c.name for j in joints for c in j.coordinates)
     couplers, unread = _read_constraints(model, source, coordinate_names, urdf_skeleton)
+    for mu in muscles:
+        for p in mu.path_points:
+            if p.functions is not None and p.coordinate is not None and p.coordinate not in coordinate_names:
+                raise _err(source, f"{mu.class_name} {mu.name!r}/GeometryPath/{p.kind} {p.name!r}",
+                           f"coordinate {p.coordinate!r} is not a coordinate of the model")
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
                   tuple(markers), tuple(muscles), couplers, unread)
     body_transforms(m)          # every joint reachable from ground

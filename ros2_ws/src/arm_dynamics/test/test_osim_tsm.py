@@ -1,14 +1,14 @@
-"""Coordinate-free axes holding a MultiplierFunction of a Constant (what OpenSim's scaling
-writes; the thoracoscapular shoulder model has them) in the general reader, and the default
-reader's refusal of them unchanged.
+"""The general reader's pieces the thoracoscapular shoulder model (TSM) needs, on small
+models: coordinate-free axes holding a MultiplierFunction of a Constant, MovingPathPoints;
+and that the default reader still refuses them with the messages it always gave.
 """
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from arm_dynamics.osim import OsimError, body_transforms, parse_osim
-from arm_dynamics.osim_functions import MultiplierFunction
+from arm_dynamics.osim import OsimError, body_transforms, parse_osim, path_point_location
+from arm_dynamics.osim_functions import Constant, MultiplierFunction, SimmSpline
 
 
 # ---------------------------------------------------------------- small models
@@ -40,9 +40,15 @@ MINI = """<?xml version="1.0"?>
 FREE = ('<MultiplierFunction name="function"><function><MultiplierFunction><function><Constant><value>0.3</value>'
         '</Constant></function><scale>2</scale></MultiplierFunction></function><scale>0.5</scale></MultiplierFunction>')
 SPLINE = "<SimmSpline><x>-1 0 1</x><y>0.01 0.02 0.05</y></SimmSpline>"
+MOVING = (f'<MovingPathPoint name="i"><socket_parent_frame>/bodyset/link</socket_parent_frame>'
+          f'<socket_x_coordinate>/jointset/j/{{x}}</socket_x_coordinate>'
+          f'<socket_y_coordinate>/jointset/j/q</socket_y_coordinate>'
+          f'<socket_z_coordinate>/jointset/j/q</socket_z_coordinate>'
+          f'<x_location>{SPLINE}</x_location><y_location><Constant><value>-0.04</value></Constant></y_location>'
+          f'</MovingPathPoint>')
 
 
-def _mini(free=FREE, point=""):
+def _mini(free=FREE, point=MOVING.format(x="q")):
     return MINI.format(free=free, point=point)
 
 
@@ -63,3 +69,29 @@ def test_a_coordinate_free_axis_of_an_argument_function_is_refused():
     with pytest.raises(OsimError, match=r"TransformAxis 'translation1'/MultiplierFunction: an axis without a "
                                         r"coordinate must be a Constant, or a MultiplierFunction of one"):
         parse_osim(_mini(free=free, point=""), "m.osim", urdf_skeleton=False)
+
+
+def test_a_moving_path_point_is_read_with_its_functions():
+    m = parse_osim(_mini(), "m.osim", urdf_skeleton=False)
+    (mu,) = m.muscles
+    pt = mu.path_points[1]
+    assert (pt.kind, pt.body, pt.coordinate) == ("MovingPathPoint", "link", "q")
+    assert isinstance(pt.functions[0], SimmSpline) and pt.functions[1] == Constant(-0.04)
+    assert pt.functions[2] == Constant(0.0)               # OpenSim's default z_location
+    spline = pt.functions[0]
+    np.testing.assert_allclose(path_point_location(m, pt, {"q": 0.5}), [spline.value(0.5), -0.04, 0.0])
+    np.testing.assert_allclose(path_point_location(m, pt), [spline.value(0.2), -0.04, 0.0])     # default q
+    np.testing.assert_allclose(path_point_location(m, pt, {"q": 3.0}), [0.05, -0.04, 0.0])      # clamped to 1
+
+
+def test_moving_path_point_errors_name_the_element():
+    with pytest.raises(OsimError, match=r"m\.osim: Thelen2003Muscle 'm'/GeometryPath/MovingPathPoint 'i': "
+                                        r"unsupported path point type MovingPathPoint$"):
+        parse_osim(_mini(free=""), "m.osim")                   # the default reader, as before
+    with pytest.raises(OsimError, match=r"GeometryPath/MovingPathPoint 'i': x, y and z location depend on "
+                                        r"coordinates \['p', 'q', 'q'\]"):
+        parse_osim(_mini(point=MOVING.format(x="p")), "m.osim", urdf_skeleton=False)
+    bad = MOVING.format(x="q").replace("/jointset/j/q", "/jointset/j/r")
+    with pytest.raises(OsimError, match=r"Thelen2003Muscle 'm'/GeometryPath/MovingPathPoint 'i': coordinate 'r' "
+                                        r"is not a coordinate of the model"):
+        parse_osim(_mini(point=bad), "m.osim", urdf_skeleton=False)
