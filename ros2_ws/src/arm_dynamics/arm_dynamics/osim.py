@@ -108,6 +108,13 @@ Muscle path points with ``urdf_skeleton=False`` also include ``MovingPathPoint``
 function at 0), q clamped to the coordinate's range; ``PathPoint.functions`` holds them,
 ``location`` is NaN as in OpenSim, and :func:`path_point_location` evaluates any point. By
 default a MovingPathPoint is refused as before (unsupported path point type).
+
+Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
+constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles (CoordinateActuator, springs, ligaments, …), the wrap objects of
+ground and the bodies (their geometry; a path keeps their names), the display geometry
+(``attached_geometry``) and ``components`` of ground and the bodies, and the objects of the
+ContactGeometrySet, ProbeSet, ControllerSet and ComponentSet. Frame axes display
+(``FrameGeometry``) and appearance are ignored without a listing.
 """
 from __future__ import annotations
 
@@ -350,6 +357,8 @@ class OsimModel:
     muscles: tuple[Muscle, ...]
     couplers: tuple[CoordinateCoupler, ...] = ()
     unread_constraints: tuple[tuple[str, str], ...] = ()
+    #: (element path, why) of what was read past: parts that do not move the bodies (module docstring)
+    skipped: tuple[tuple[str, str], ...] = ()
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -1148,6 +1157,39 @@ def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ..
     return tuple(couplers), tuple(unread)
 
 
+#: model sets read past, and why (their objects are listed in ``OsimModel.skipped``)
+_SKIPPED_SETS = {"ContactGeometrySet": "contact geometry (no contact forces are modelled)",
+                 "ProbeSet": "a probe (output only)",
+                 "ControllerSet": "a controller (the project's controllers drive the muscles)",
+                 "ComponentSet": "a model component this reader does not read"}
+
+
+def _skipped_elements(model: ET.Element, frames: list[ET.Element]) -> list[tuple[str, str]]:
+    """(element path, why) of the objects read past: forces other than muscles, wrap objects
+    (their geometry; paths keep their names), display geometry and components on ``frames``
+    (ground and the bodies), and the objects of :data:`_SKIPPED_SETS` (constraints are
+    ``couplers`` / ``unread_constraints``)."""
+    out = []
+    for f in _objects(model.find("ForceSet")):
+        if not (f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag):
+            out.append((f"ForceSet/{f.tag} {f.get('name', '')!r}", "a force this reader does not model"))
+    for b in frames:
+        bw = f"{b.tag} {b.get('name', '')!r}"
+        for w in _objects(b.find("WrapObjectSet")):
+            out.append((f"{bw}/WrapObjectSet/{w.tag} {w.get('name', '')!r}",
+                        "wrap geometry not read by this reader (muscle paths keep its name)"))
+        g_set, c_set = b.find("attached_geometry"), b.find("components")
+        for g in list(g_set) if g_set is not None else []:
+            out.append((f"{bw}/attached_geometry/{g.tag} {g.get('name', '')!r}", "display geometry"))
+        for c in list(c_set) if c_set is not None else []:
+            out.append((f"{bw}/components/{c.tag} {c.get('name', '')!r}",
+                        "not read: the joints, markers and path points read here name bodies or joint frames"))
+    for tag, why in _SKIPPED_SETS.items():
+        for o in _objects(model.find(tag)):
+            out.append((f"{tag}/{o.tag} {o.get('name', '')!r}", why))
+    return out
+
+
 def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) -> OsimModel:
     """Parse the XML text of an .osim file; ``source`` names it in errors.
 
@@ -1210,8 +1252,10 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
             if p.functions is not None and p.coordinate is not None and p.coordinate not in coordinate_names:
                 raise _err(source, f"{mu.class_name} {mu.name!r}/GeometryPath/{p.kind} {p.name!r}",
                            f"coordinate {p.coordinate!r} is not a coordinate of the model")
+    frames = [e for e in [model.find("Ground")] if e is not None] + body_elems
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
-                  tuple(markers), tuple(muscles), couplers, unread)
+                  tuple(markers), tuple(muscles), couplers, unread,
+                  skipped=tuple(_skipped_elements(model, frames)))
     body_transforms(m)          # every joint reachable from ground
     coupler_order(m)            # no coordinate set twice, no cycle
     return m

@@ -1,6 +1,7 @@
 """The general reader's pieces the thoracoscapular shoulder model (TSM) needs, on small
-models: coordinate-free axes holding a MultiplierFunction of a Constant, MovingPathPoints;
-and that the default reader still refuses them with the messages it always gave.
+models: coordinate-free axes holding a MultiplierFunction of a Constant, MovingPathPoints,
+the ``skipped`` list; and that the default reader still refuses them with the messages it
+always gave.
 """
 from __future__ import annotations
 
@@ -82,6 +83,11 @@ def test_a_moving_path_point_is_read_with_its_functions():
     np.testing.assert_allclose(path_point_location(m, pt, {"q": 0.5}), [spline.value(0.5), -0.04, 0.0])
     np.testing.assert_allclose(path_point_location(m, pt), [spline.value(0.2), -0.04, 0.0])     # default q
     np.testing.assert_allclose(path_point_location(m, pt, {"q": 3.0}), [0.05, -0.04, 0.0])      # clamped to 1
+    assert m.unread_constraints == (("PointConstraint", "pc"),)      # disabled: listed there, not here
+    assert dict(m.skipped) == {"ForceSet/CoordinateActuator 'reserve'": "a force this reader does not model",
+                               "Body 'link'/WrapObjectSet/WrapSphere 'ball'":
+                                   "wrap geometry not read by this reader (muscle paths keep its name)",
+                               "ProbeSet/JointInternalPowerProbe 'power'": "a probe (output only)"}
 
 
 def test_moving_path_point_errors_name_the_element():
