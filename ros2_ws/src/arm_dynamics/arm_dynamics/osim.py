@@ -69,6 +69,13 @@ else is refused (OpenSim warns and takes the default); with
 (−10, 10), a range with lower > upper or a non-finite default is refused, and so is a
 coordinate prescribed by a function of time.
 
+``PointConstraint`` (OpenSim 4.6: ``socket_body_1/2`` — a body or ground, not an offset frame —
+and ``location_body_1/2``, the point in each that must coincide in ground; ``isEnforced``) is
+read with ``urdf_skeleton=False`` into ``OsimModel.point_constraints``, enforced or not, but
+**not enforced**: :func:`body_transforms` is open-chain (OpenSim's kinematics without
+``assemble``) and :func:`point_constraint_gap` gives p₂ − p₁ in ground at a pose (the TSM's
+AC joint). By default it is unread, as before.
+
 Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
 their axes, the translation p = Σ f_k a_k (k = translation1..3) in the parent joint frame F.
@@ -337,6 +344,22 @@ class CoordinateCoupler:
 
 
 @dataclass(frozen=True)
+class PointConstraint:
+    """A PointConstraint (OpenSim 4.6 semantics): the point ``location_1`` (m) in ``body_1`` and
+    the point ``location_2`` in ``body_2`` coincide in ground (e.g. the TSM's acromioclavicular
+    joint ``AC``). Read, not enforced: :func:`body_transforms` is open-chain and nothing here
+    assembles; :func:`point_constraint_gap` measures how far a pose is from closing it.
+    ``enforced`` False: ``isEnforced`` false (OpenSim 3: ``isDisabled`` true)."""
+
+    name: str
+    body_1: str
+    body_2: str
+    location_1: np.ndarray
+    location_2: np.ndarray
+    enforced: bool = True
+
+
+@dataclass(frozen=True)
 class OsimModel:
     """The model description read from one .osim file (bodies include ground, mass 0).
 
@@ -359,6 +382,8 @@ class OsimModel:
     unread_constraints: tuple[tuple[str, str], ...] = ()
     #: (element path, why) of what was read past: parts that do not move the bodies (module docstring)
     skipped: tuple[tuple[str, str], ...] = ()
+    #: the PointConstraints (``urdf_skeleton=False`` only), in file order; not enforced
+    point_constraints: tuple[PointConstraint, ...] = ()
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -483,6 +508,16 @@ def path_point_location(model: OsimModel, point: PathPoint, values: dict[str, fl
         raise OsimError(f"{model.source}: path point {point.name!r}: no coordinate {point.coordinate!r}")
     q = (values or {}).get(coord.name, coord.default_value)
     return point.location_at(min(max(q, coord.range[0]), coord.range[1]))
+
+
+def point_constraint_gap(model: OsimModel, constraint: PointConstraint,
+                         values: dict[str, float] | None = None) -> np.ndarray:
+    """p₂ − p₁ (m, in ground) of a PointConstraint at coordinate ``values`` (defaults where
+    missing): zero where the pose closes it (open-chain kinematics, :func:`body_transforms`)."""
+    x = body_transforms(model, values)
+    p1 = x[constraint.body_1][:3, :3] @ constraint.location_1 + x[constraint.body_1][:3, 3]
+    p2 = x[constraint.body_2][:3, :3] @ constraint.location_2 + x[constraint.body_2][:3, 3]
+    return p2 - p1
 
 
 # ---------------------------------------------------------------- coupled coordinates
@@ -1133,13 +1168,32 @@ def _read_coupler(e: ET.Element, source: str, where: str, coordinates: tuple[str
     return CoordinateCoupler(name, independent, dependent, function, scale, enforced)
 
 
-SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint",)
+SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint", "PointConstraint")
 
 
-def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ...], urdf_skeleton: bool
-                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...]]:
-    """(couplers, unread (class, name)) of the model's ConstraintSet (OsimModel's docstring)."""
-    couplers, unread = [], []
+def _read_point_constraint(e: ET.Element, source: str, where: str, bodies: set[str]) -> PointConstraint:
+    """OpenSim 4's ``socket_body_1/2`` (a body or ground; OpenSim 3: ``body_1/2``) and
+    ``location_body_1/2`` (m, in that body)."""
+    names, locations = [], []
+    for k in (1, 2):
+        ref = (e.findtext(f"socket_body_{k}") or e.findtext(f"body_{k}") or "").strip()
+        body = _socket_body(ref)
+        if body not in bodies or ("/" in ref and not ref.startswith(("/bodyset/", "/ground"))):
+            raise _err(source, f"{where}/socket_body_{k}", f"{ref!r} is not a body or ground (a constraint on "
+                                                          "an offset frame is not read)")
+        names.append(body)
+        locations.append(_floats(e.findtext(f"location_body_{k}") or "0 0 0", 3, source,
+                                 f"{where}/location_body_{k}"))
+    return PointConstraint(e.get("name", ""), names[0], names[1], locations[0], locations[1],
+                           _constraint_enforced(e, source, where))
+
+
+def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ...], urdf_skeleton: bool,
+                      bodies: set[str] = frozenset()
+                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...], tuple[PointConstraint, ...]]:
+    """(couplers, unread (class, name), point constraints) of the model's ConstraintSet
+    (OsimModel's docstring)."""
+    couplers, unread, points = [], [], []
     for e in _objects(model.find("ConstraintSet")):
         name = e.get("name", "")
         if urdf_skeleton:                     # the constraints are not read (as before couplers were)
@@ -1148,13 +1202,15 @@ def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ..
         where = f"ConstraintSet/{e.tag} {name!r}"
         if e.tag == "CoordinateCouplerConstraint":
             couplers.append(_read_coupler(e, source, where, coordinates))
+        elif e.tag == "PointConstraint":
+            points.append(_read_point_constraint(e, source, where, bodies))
         elif _constraint_enforced(e, source, where):
             raise _err(source, where, f"unsupported constraint type {e.tag} (supported: "
                                       f"{', '.join(SUPPORTED_CONSTRAINTS)}; a constraint with isEnforced false "
                                       "is listed as unread)")
         else:
             unread.append((e.tag, name))
-    return tuple(couplers), tuple(unread)
+    return tuple(couplers), tuple(unread), tuple(points)
 
 
 #: model sets read past, and why (their objects are listed in ``OsimModel.skipped``)
@@ -1246,7 +1302,8 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
         if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:
             muscles.append(_read_muscle(f, version, source, urdf_skeleton))
     coordinate_names = tuple(c.name for j in joints for c in j.coordinates)
-    couplers, unread = _read_constraints(model, source, coordinate_names, urdf_skeleton)
+    couplers, unread, point_constraints = _read_constraints(model, source, coordinate_names, urdf_skeleton,
+                                                            body_names)
     for mu in muscles:
         for p in mu.path_points:
             if p.functions is not None and p.coordinate is not None and p.coordinate not in coordinate_names:
@@ -1255,7 +1312,7 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
     frames = [e for e in [model.find("Ground")] if e is not None] + body_elems
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
                   tuple(markers), tuple(muscles), couplers, unread,
-                  skipped=tuple(_skipped_elements(model, frames)))
+                  skipped=tuple(_skipped_elements(model, frames)), point_constraints=point_constraints)
     body_transforms(m)          # every joint reachable from ground
     coupler_order(m)            # no coordinate set twice, no cycle
     return m

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from arm_dynamics.osim import OsimError, body_transforms, parse_osim, path_point_location
+from arm_dynamics.osim import OsimError, body_transforms, parse_osim, path_point_location, point_constraint_gap
 from arm_dynamics.osim_functions import Constant, MultiplierFunction, SimmSpline
 
 
@@ -28,7 +28,9 @@ MINI = """<?xml version="1.0"?>
     <LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
    <TransformAxis name="translation1"><coordinates></coordinates><axis>1 0 0</axis>{free}</TransformAxis>
   </SpatialTransform></CustomJoint></objects></JointSet>
- <ConstraintSet><objects><PointConstraint name="pc"><isEnforced>false</isEnforced></PointConstraint></objects></ConstraintSet>
+ <ConstraintSet><objects><PointConstraint name="pc"><socket_body_1>/ground</socket_body_1>
+  <socket_body_2>{body_2}</socket_body_2><location_body_1>0.4 0 0</location_body_1>
+  <location_body_2>0.1 0 0</location_body_2></PointConstraint></objects></ConstraintSet>
  <ForceSet><objects><Thelen2003Muscle name="m"><max_isometric_force>10</max_isometric_force>
   <optimal_fiber_length>0.1</optimal_fiber_length><tendon_slack_length>0.2</tendon_slack_length>
   <GeometryPath><PathPointSet><objects>
@@ -49,8 +51,8 @@ MOVING = (f'<MovingPathPoint name="i"><socket_parent_frame>/bodyset/link</socket
           f'</MovingPathPoint>')
 
 
-def _mini(free=FREE, point=MOVING.format(x="q")):
-    return MINI.format(free=free, point=point)
+def _mini(free=FREE, point=MOVING.format(x="q"), body_2="/bodyset/link"):
+    return MINI.format(free=free, point=point, body_2=body_2)
 
 
 def test_a_coordinate_free_axis_may_hold_a_multiplier_of_a_constant():
@@ -83,7 +85,6 @@ def test_a_moving_path_point_is_read_with_its_functions():
     np.testing.assert_allclose(path_point_location(m, pt, {"q": 0.5}), [spline.value(0.5), -0.04, 0.0])
     np.testing.assert_allclose(path_point_location(m, pt), [spline.value(0.2), -0.04, 0.0])     # default q
     np.testing.assert_allclose(path_point_location(m, pt, {"q": 3.0}), [0.05, -0.04, 0.0])      # clamped to 1
-    assert m.unread_constraints == (("PointConstraint", "pc"),)      # disabled: listed there, not here
     assert dict(m.skipped) == {"ForceSet/CoordinateActuator 'reserve'": "a force this reader does not model",
                                "Body 'link'/WrapObjectSet/WrapSphere 'ball'":
                                    "wrap geometry not read by this reader (muscle paths keep its name)",
@@ -101,3 +102,18 @@ def test_moving_path_point_errors_name_the_element():
     with pytest.raises(OsimError, match=r"Thelen2003Muscle 'm'/GeometryPath/MovingPathPoint 'i': coordinate 'r' "
                                         r"is not a coordinate of the model"):
         parse_osim(_mini(point=bad), "m.osim", urdf_skeleton=False)
+
+
+def test_a_point_constraint_is_read_not_enforced():
+    m = parse_osim(_mini(), "m.osim", urdf_skeleton=False)
+    (pc,) = m.point_constraints
+    assert (pc.name, pc.body_1, pc.body_2, pc.enforced) == ("pc", "ground", "link", True)
+    assert m.unread_constraints == () and "ConstraintSet/PointConstraint 'pc'" not in dict(m.skipped)
+    np.testing.assert_allclose(point_constraint_gap(m, pc, {"q": 0.0}), [0.0, 0.0, 0.0], atol=1e-15)
+    # open-chain: the pose is not assembled, the gap is what the coordinates give
+    np.testing.assert_allclose(point_constraint_gap(m, pc, {"q": np.pi / 2}), [-0.1, 0.1, 0.0], atol=1e-15)
+    default = parse_osim(_mini(free="", point=""), "m.osim")     # by default unread, as before
+    assert default.point_constraints == () and default.unread_constraints == (("PointConstraint", "pc"),)
+    with pytest.raises(OsimError, match=r"m\.osim: ConstraintSet/PointConstraint 'pc'/socket_body_2: "
+                                        r"'/bodyset/link/offset' is not a body or ground"):
+        parse_osim(_mini(body_2="/bodyset/link/offset"), "m.osim", urdf_skeleton=False)
