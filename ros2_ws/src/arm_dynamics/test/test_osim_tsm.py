@@ -1,15 +1,125 @@
-"""The general reader's pieces the thoracoscapular shoulder model (TSM) needs, on small
-models: coordinate-free axes holding a MultiplierFunction of a Constant, MovingPathPoints,
-the ``skipped`` list; and that the default reader still refuses them with the messages it
-always gave.
+"""The thoracoscapular shoulder model (``models/tsm-shoulder``) in the general reader
+(``urdf_skeleton=False``), against OpenSim 4.6 (``data/tsm_reference.json``, made by
+``tools/opensim/tsm_reference.py``).
+
+The reference poses are open-chain: OpenSim set every coordinate without enforcing the AC
+PointConstraint and never assembled, which is what :func:`body_transforms` computes (the
+reader holds the constraint in ``OsimModel.point_constraints``, not enforced). Tolerance 1e-9 m / 1e-9 per rotation
+matrix entry for the body frames, 1e-9 m for markers and path points (MovingPathPoints
+included); measured: 4.4e-16 m and 7.8e-16 for the frames, 8.9e-16 m for markers and path
+points. The AC constraint's gap p₂ − p₁ matches OpenSim's at those poses (4.4e-16 m), and
+at OpenSim's assembled default pose it is closed (2.8e-17 m). Beyond its range a
+MovingPathPoint's coordinate is clamped, as OpenSim's.
+
+Also here: the reader's pieces the TSM needs, on small models — coordinate-free axes holding
+a MultiplierFunction of a Constant, MovingPathPoints, the ``skipped`` list, a PointConstraint —
+and that the default reader still refuses or leaves them unread as it always did.
 """
 from __future__ import annotations
+
+import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from arm_dynamics.osim import OsimError, body_transforms, parse_osim, path_point_location, point_constraint_gap
+from arm_dynamics.osim import (OsimError, body_transforms, load_osim, parse_osim, path_point_location,
+                               point_constraint_gap)
 from arm_dynamics.osim_functions import Constant, MultiplierFunction, SimmSpline
+from arm_dynamics.scale_settings import model_marker_positions
+
+ROOT = Path(__file__).resolve().parents[4]
+TSM = ROOT / "models/tsm-shoulder/TSM_subject_noWeight.osim"
+DATA = Path(__file__).parent / "data" / "tsm_reference.json"
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def ref() -> dict:
+    return json.loads(DATA.read_text(encoding="utf-8"))
+
+
+@pytest.fixture(scope="module")
+def tsm():
+    return load_osim(TSM, urdf_skeleton=False)
+
+
+def test_the_tsm_loads_in_the_general_reader(tsm, ref):
+    assert [j.type for j in tsm.joints] == ["CustomJoint", "CustomJoint", "ScapulothoracicJoint", "CustomJoint",
+                                           "CustomJoint", "CustomJoint", "WeldJoint"]
+    assert set(tsm.coordinate_names) == set(ref["coordinates"]) and len(tsm.coordinate_names) == 17
+    for c in tsm.coordinates:
+        assert c.range == tuple(ref["coordinates"][c.name]["range"])
+        assert c.default_value == ref["coordinates"][c.name]["default"]
+    assert len(tsm.markers) == 24 and len(tsm.muscles) == 33
+    # the scaled translations of the sternoclavicular joint: MultiplierFunctions of Constant 0
+    sc = next(j for j in tsm.joints if j.name == "sternoclavicular")
+    t1 = next(a for a in sc.transform if a.name == "translation1")
+    assert t1.coordinate is None and isinstance(t1.function, MultiplierFunction) and t1.offset == 0.0
+    moving = [p for mu in tsm.muscles for p in mu.path_points if p.kind == "MovingPathPoint"]
+    assert len(moving) == 5 and {p.coordinate for p in moving} == {"shoulder_elv"}
+    assert all(np.isnan(p.location).all() and p.functions is not None for p in moving)
+    (ac,) = tsm.point_constraints
+    assert (ac.name, ac.body_1, ac.body_2, ac.enforced) == ("AC", "clavicle", "scapula", True)
+    assert tsm.unread_constraints == () and tsm.couplers == ()
+    skipped = dict(tsm.skipped)
+    assert sum(k.startswith("ForceSet/CoordinateActuator") for k in skipped) == 17
+    assert "Body 'humerus'/WrapObjectSet/WrapSphere 'hhead'" in skipped
+
+
+def test_body_frames_markers_and_path_points_match_opensim(tsm, ref):
+    assert len(ref["poses"]) == 17
+    for pose in ref["poses"]:
+        x = body_transforms(tsm, pose["q"])
+        assert set(x) == set(pose["X_GB"])
+        for body, xr in pose["X_GB"].items():
+            np.testing.assert_allclose(x[body], np.array(xr), rtol=0, atol=TOL, err_msg=body)
+        markers = model_marker_positions(tsm, pose["q"])
+        assert set(markers) == set(pose["markers"])
+        for name, p in pose["markers"].items():
+            np.testing.assert_allclose(markers[name], p, rtol=0, atol=TOL, err_msg=name)
+        n = 0
+        for mu in tsm.muscles:
+            for pt in mu.path_points:
+                xb = x[pt.body]
+                g = xb[:3, :3] @ path_point_location(tsm, pt, pose["q"]) + xb[:3, 3]
+                np.testing.assert_allclose(g, pose["path_points"][f"{mu.name}/{pt.name}"], rtol=0, atol=TOL,
+                                           err_msg=f"{mu.name}/{pt.name}")
+                n += 1
+        assert n == len(pose["path_points"]) == 78
+
+
+def test_the_ac_gap_matches_opensim_and_closes_at_its_assembled_pose(tsm, ref):
+    (ac,) = tsm.point_constraints
+    for pose in ref["poses"]:
+        np.testing.assert_allclose(point_constraint_gap(tsm, ac, pose["q"]), pose["ac_gap"], rtol=0, atol=TOL)
+    assert max(np.linalg.norm(p["ac_gap"]) for p in ref["poses"]) > 0.01        # open chain: the loop is open
+    assembled = ref["assembled"]
+    gap = point_constraint_gap(tsm, ac, assembled["q"])
+    assert np.linalg.norm(gap) < assembled["assembly_accuracy"]              # measured 2.8e-17 m
+    np.testing.assert_allclose(gap, assembled["ac_gap"], rtol=0, atol=TOL)
+
+
+def test_a_moving_point_clamps_its_coordinate_to_its_range(tsm, ref):
+    beyond = ref["beyond_range"]
+    elv = next(c for c in tsm.coordinates if c.name == "shoulder_elv")
+    assert beyond["q"]["shoulder_elv"] > elv.range[1]
+    for mu in tsm.muscles:
+        for pt in mu.path_points:
+            key = f"{mu.name}/{pt.name}"
+            if pt.kind != "MovingPathPoint":
+                continue
+            want = beyond["moving_points"][key]["body"]
+            np.testing.assert_allclose(path_point_location(tsm, pt, beyond["q"]), want, rtol=0, atol=TOL)
+            # unclamped, the spline would have moved on: the check has teeth
+            assert np.abs(pt.location_at(beyond["q"]["shoulder_elv"]) - want).max() > 1e-5
+
+
+def test_the_default_reader_still_refuses_the_tsm():
+    with pytest.raises(OsimError, match=r"TSM_subject_noWeight\.osim: CustomJoint 'ground_thorax'/SpatialTransform/"
+                                        r"TransformAxis 'translation1': translation driven by coordinate "
+                                        r"'ground_thorax_tx': only rotations may be coordinate-driven$"):
+        load_osim(TSM)
 
 
 # ---------------------------------------------------------------- small models
