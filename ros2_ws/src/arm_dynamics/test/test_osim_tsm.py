@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from arm_dynamics.osim import (OsimError, body_transforms, load_osim, parse_osim, path_point_location,
-                               point_constraint_gap)
+                               point_constraint_gap, require_urdf_skeleton)
 from arm_dynamics.osim_functions import Constant, MultiplierFunction, SimmSpline
 from arm_dynamics.scale_settings import model_marker_positions
 
@@ -115,11 +115,16 @@ def test_a_moving_point_clamps_its_coordinate_to_its_range(tsm, ref):
             assert np.abs(pt.location_at(beyond["q"]["shoulder_elv"]) - want).max() > 1e-5
 
 
-def test_the_default_reader_still_refuses_the_tsm():
-    with pytest.raises(OsimError, match=r"TSM_subject_noWeight\.osim: CustomJoint 'ground_thorax'/SpatialTransform/"
-                                        r"TransformAxis 'translation1': translation driven by coordinate "
-                                        r"'ground_thorax_tx': only rotations may be coordinate-driven$"):
+TSM_REFUSAL = (r"TSM_subject_noWeight\.osim: CustomJoint 'ground_thorax'/SpatialTransform/TransformAxis "
+               r"'translation1': translation driven by coordinate 'ground_thorax_tx': only rotations may be "
+               r"coordinate-driven$")
+
+
+def test_the_default_reader_still_refuses_the_tsm(tsm):
+    with pytest.raises(OsimError, match=TSM_REFUSAL):
         load_osim(TSM)
+    with pytest.raises(OsimError, match=TSM_REFUSAL):      # and so does the URDF skeleton's check
+        require_urdf_skeleton(tsm)
 
 
 # ---------------------------------------------------------------- small models
