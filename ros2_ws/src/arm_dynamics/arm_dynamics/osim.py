@@ -38,7 +38,11 @@ supported function, and be translational or coupled: ``Coordinate.motion_type`` 
 OpenSim 4.6's, derived from the axes); :func:`body_transforms` evaluates them, and
 :func:`require_urdf_skeleton` — which :func:`arm_dynamics.urdf.osim_to_urdf` calls — refuses
 them where the skeleton is built. Still refused in both modes: an axis of several coordinates,
-a non-Constant function on an axis without a coordinate, an unsupported function class.
+an unsupported function class; and a non-Constant function on an axis without a coordinate,
+except that ``urdf_skeleton=False`` reads a MultiplierFunction of a Constant there (nested
+ones too; OpenSim's scaling writes them): Simbody's FunctionBased mobilizer evaluates a
+coordinate-free axis's function with no argument, so only such argument-free functions have
+a value; it is the axis's ``offset`` (``slope`` 0) and ``function`` keeps what was read.
 
 Constraints (``<ConstraintSet>``): by default none is read (as before; each is listed as
 (class, name) in ``OsimModel.unread_constraints``). With ``urdf_skeleton=False`` every
@@ -64,6 +68,13 @@ else is refused (OpenSim warns and takes the default); with
 ``is_free_to_satisfy_constraints``, ``prescribed``), a missing ``range`` is OpenSim's
 (−10, 10), a range with lower > upper or a non-finite default is refused, and so is a
 coordinate prescribed by a function of time.
+
+``PointConstraint`` (OpenSim 4.6: ``socket_body_1/2`` — a body or ground, not an offset frame —
+and ``location_body_1/2``, the point in each that must coincide in ground; ``isEnforced``) is
+read with ``urdf_skeleton=False`` into ``OsimModel.point_constraints``, enforced or not, but
+**not enforced**: :func:`body_transforms` is open-chain (OpenSim's kinematics without
+``assemble``) and :func:`point_constraint_gap` gives p₂ − p₁ in ground at a pose (the TSM's
+AC joint). By default it is unread, as before.
 
 Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
@@ -96,6 +107,21 @@ rotations about F's axes, body-fixed, i.e. R = Rx(q0) Ry(q1) Rz(q2)):
 
 Their radii must be given, positive and finite (OpenSim's default is NaN); the winging axis
 origin and direction default to 0 as in OpenSim. A wrong number of coordinates is an error.
+
+Muscle path points with ``urdf_skeleton=False`` also include ``MovingPathPoint`` (OpenSim 4.6
+``MovingPathPoint::getLocation``): the point in its body is (f_x(q), f_y(q), f_z(q)), the
+``x/y/z_location`` functions (default Constant 0) of the one coordinate q its
+``socket_x/y/z_coordinate`` name (OpenSim requires the same one for all three; none: each
+function at 0), q clamped to the coordinate's range; ``PathPoint.functions`` holds them,
+``location`` is NaN as in OpenSim, and :func:`path_point_location` evaluates any point. By
+default a MovingPathPoint is refused as before (unsupported path point type).
+
+Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
+constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles (CoordinateActuator, springs, ligaments, …), the wrap objects of
+ground and the bodies (their geometry; a path keeps their names), the display geometry
+(``attached_geometry``) and ``components`` of ground and the bodies, and the objects of the
+ContactGeometrySet, ProbeSet, ControllerSet and ComponentSet. Frame axes display
+(``FrameGeometry``) and appearance are ignored without a listing.
 """
 from __future__ import annotations
 
@@ -109,8 +135,9 @@ import numpy as np
 
 from neuromuscular_common.errors import BadInput
 
-from .osim_functions import (Constant, LinearFunction, MultivariatePolynomialFunction, OsimFunction,
-                             OsimFunctionError, function_element, parse_function, parse_multivariate_function)
+from .osim_functions import (Constant, LinearFunction, MultiplierFunction, MultivariatePolynomialFunction,
+                             OsimFunction, OsimFunctionError, function_element, parse_function,
+                             parse_multivariate_function)
 
 SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")     #: what the URDF skeleton holds
 #: joint type → the motion types of its coordinates, in the order of its ``<coordinates>``
@@ -193,6 +220,8 @@ class TransformAxis:
 
     def displacement(self, values: dict[str, float]) -> float:
         """The axis's rotation angle (rad) or translation (m) at coordinate ``values``."""
+        if self.coordinate is None:         # a function of no argument: its value is ``offset``
+            return self.offset
         if self.is_linear:
             return self.offset + (self.slope * values[self.coordinate] if self.coordinate else 0.0)
         return float(self.function.value(values[self.coordinate]))
@@ -241,7 +270,13 @@ class Marker:
 @dataclass(frozen=True)
 class PathPoint:
     """A muscle path point on ``body`` (m, body frame); a ConditionalPathPoint is active while
-    ``coordinate`` lies in ``range``."""
+    ``coordinate`` lies in ``range``.
+
+    A ``MovingPathPoint`` (read only with ``urdf_skeleton=False``) has ``functions`` = the
+    ``x_location``, ``y_location``, ``z_location`` functions of its ``coordinate`` (None: of
+    no coordinate, each evaluated at 0) and ``location`` NaN, as OpenSim sets it: use
+    :func:`path_point_location`.
+    """
 
     name: str
     body: str
@@ -249,6 +284,15 @@ class PathPoint:
     kind: str = "PathPoint"
     coordinate: str | None = None
     range: tuple[float, float] | None = None
+    functions: tuple[OsimFunction, OsimFunction, OsimFunction] | None = None
+
+    def location_at(self, value: float = 0.0) -> np.ndarray:
+        """The point in its body (m) with its coordinate at ``value`` (already clamped to the
+        coordinate's range; ignored unless a MovingPathPoint)."""
+        if self.functions is None:
+            return np.asarray(self.location, dtype=float)
+        x = value if self.coordinate is not None else 0.0
+        return np.array([float(f.value(x)) for f in self.functions])
 
 
 @dataclass(frozen=True)
@@ -300,6 +344,22 @@ class CoordinateCoupler:
 
 
 @dataclass(frozen=True)
+class PointConstraint:
+    """A PointConstraint (OpenSim 4.6 semantics): the point ``location_1`` (m) in ``body_1`` and
+    the point ``location_2`` in ``body_2`` coincide in ground (e.g. the TSM's acromioclavicular
+    joint ``AC``). Read, not enforced: :func:`body_transforms` is open-chain and nothing here
+    assembles; :func:`point_constraint_gap` measures how far a pose is from closing it.
+    ``enforced`` False: ``isEnforced`` false (OpenSim 3: ``isDisabled`` true)."""
+
+    name: str
+    body_1: str
+    body_2: str
+    location_1: np.ndarray
+    location_2: np.ndarray
+    enforced: bool = True
+
+
+@dataclass(frozen=True)
 class OsimModel:
     """The model description read from one .osim file (bodies include ground, mass 0).
 
@@ -320,6 +380,10 @@ class OsimModel:
     muscles: tuple[Muscle, ...]
     couplers: tuple[CoordinateCoupler, ...] = ()
     unread_constraints: tuple[tuple[str, str], ...] = ()
+    #: (element path, why) of what was read past: parts that do not move the bodies (module docstring)
+    skipped: tuple[tuple[str, str], ...] = ()
+    #: the PointConstraints (``urdf_skeleton=False`` only), in file order; not enforced
+    point_constraints: tuple[PointConstraint, ...] = ()
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -431,6 +495,29 @@ def body_transforms(model: OsimModel, values: dict[str, float] | None = None) ->
         if not progressed:
             raise OsimError(f"{model.source}: joints {[j.name for j in pending]} are not connected to ground")
     return out
+
+
+def path_point_location(model: OsimModel, point: PathPoint, values: dict[str, float] | None = None) -> np.ndarray:
+    """The path point's location in its body (m) at coordinate ``values`` (defaults where
+    missing). A MovingPathPoint's coordinate is clamped to its range first, as OpenSim 4.6's
+    ``MovingPathPoint::getLocation`` does; any other point: its ``location``."""
+    if point.functions is None or point.coordinate is None:
+        return point.location_at(0.0)
+    coord = next((c for c in model.coordinates if c.name == point.coordinate), None)
+    if coord is None:
+        raise OsimError(f"{model.source}: path point {point.name!r}: no coordinate {point.coordinate!r}")
+    q = (values or {}).get(coord.name, coord.default_value)
+    return point.location_at(min(max(q, coord.range[0]), coord.range[1]))
+
+
+def point_constraint_gap(model: OsimModel, constraint: PointConstraint,
+                         values: dict[str, float] | None = None) -> np.ndarray:
+    """p₂ − p₁ (m, in ground) of a PointConstraint at coordinate ``values`` (defaults where
+    missing): zero where the pose closes it (open-chain kinematics, :func:`body_transforms`)."""
+    x = body_transforms(model, values)
+    p1 = x[constraint.body_1][:3, :3] @ constraint.location_1 + x[constraint.body_1][:3, 3]
+    p2 = x[constraint.body_2][:3, :3] @ constraint.location_2 + x[constraint.body_2][:3, 3]
+    return p2 - p1
 
 
 # ---------------------------------------------------------------- coupled coordinates
@@ -714,6 +801,15 @@ def _axis_function(fn: ET.Element, source: str, where: str) -> OsimFunction:
         raise OsimError(str(exc)) from None
 
 
+def _argument_free(f: OsimFunction) -> bool:
+    """A Constant, or a MultiplierFunction of one (nested): OpenSim's ``calcValue`` of such a
+    function reads no argument, so a coordinate-free axis may hold it (Simbody's FunctionBased
+    mobilizer calls it with an empty argument vector)."""
+    if isinstance(f, MultiplierFunction):
+        return _argument_free(f.function)
+    return isinstance(f, Constant)
+
+
 def _urdf_axis_check(source: str, w: str, ax: TransformAxis) -> None:
     """Refuse an axis the URDF skeleton cannot hold (``w`` = the axis's path in the file)."""
     if ax.coordinate is None:
@@ -775,7 +871,14 @@ def _read_transform_axis(ta: ET.Element, source: str, where: str, coord_names: s
         if fn is None:
             return TransformAxis(name, kind, axis, None, 0.0, 0.0, Constant(0.0))
         if fn.tag != "Constant":
-            raise _err(source, f"{w}/{fn.tag}", "an axis without a coordinate must be a Constant")
+            if urdf_skeleton:
+                raise _err(source, f"{w}/{fn.tag}", "an axis without a coordinate must be a Constant")
+            f = _axis_function(fn, source, w)
+            if not _argument_free(f):
+                raise _err(source, f"{w}/{fn.tag}", "an axis without a coordinate must be a Constant, or a "
+                                                    "MultiplierFunction of one (OpenSim evaluates it with no "
+                                                    "argument)")
+            return TransformAxis(name, kind, axis, None, 0.0, float(f.value(0.0)), f)
         value = _float(fn, "value", source, f"{w}/Constant")
         return TransformAxis(name, kind, axis, None, 0.0, value, Constant(value))
     if coords[0] not in coord_names:
@@ -945,12 +1048,41 @@ def _read_joint(j: ET.Element, version: int, source: str, child: str | None, bod
     return joint
 
 
-def _read_path_point(p: ET.Element, version: int, source: str, where: str) -> PathPoint:
+def _read_moving_point(p: ET.Element, source: str, w: str, body: str) -> PathPoint:
+    """A MovingPathPoint (OpenSim 4.6 ``MovingPathPoint``): ``x_location``, ``y_location``,
+    ``z_location`` functions (OpenSim's default: Constant 0) of the coordinates its sockets
+    ``x/y/z_coordinate`` name (OpenSim 3: ``x_coordinate`` …), which must be the same one or
+    all absent, as OpenSim requires."""
+    coords = []
+    for a in "xyz":
+        c = (p.findtext(f"socket_{a}_coordinate") or p.findtext(f"{a}_coordinate") or "").strip()
+        coords.append(_socket_body(c) if c else None)
+    if len(set(coords)) != 1:
+        raise _err(source, w, f"x, y and z location depend on coordinates {coords}: OpenSim requires one "
+                              "coordinate for all three")
+    functions = []
+    for a in "xyz":
+        fe = function_element(p, f"{a}_location")
+        if fe is None:
+            if p.find(f"{a}_location") is not None:
+                raise _err(source, f"{w}/{a}_location", "no function in it")
+            functions.append(Constant(0.0))
+            continue
+        try:
+            functions.append(parse_function(fe, source, f"{w}/{a}_location"))
+        except OsimFunctionError as exc:
+            raise OsimError(str(exc)) from None
+    return PathPoint(p.get("name", ""), body, np.full(3, np.nan), p.tag, coords[0], None, tuple(functions))
+
+
+def _read_path_point(p: ET.Element, version: int, source: str, where: str, urdf_skeleton: bool = True) -> PathPoint:
     name = p.get("name", "")
     w = f"{where}/{p.tag} {name!r}"
+    body = _socket_body(p.findtext("socket_parent_frame") or p.findtext("body") or "")
+    if p.tag == "MovingPathPoint" and not urdf_skeleton:
+        return _read_moving_point(p, source, w, body)
     if p.tag not in ("PathPoint", "ConditionalPathPoint"):
         raise _err(source, w, f"unsupported path point type {p.tag}")
-    body = _socket_body(p.findtext("socket_parent_frame") or p.findtext("body") or "")
     loc = _floats(p.findtext("location"), 3, source, f"{w}/location")
     if p.tag == "PathPoint":
         return PathPoint(name, body, loc)
@@ -959,13 +1091,13 @@ def _read_path_point(p: ET.Element, version: int, source: str, where: str) -> Pa
     return PathPoint(name, _socket_body(body), loc, p.tag, _socket_body(coord), (float(rng[0]), float(rng[1])))
 
 
-def _read_muscle(m: ET.Element, version: int, source: str) -> Muscle:
+def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool = True) -> Muscle:
     name = m.get("name", "")
     where = f"{m.tag} {name!r}"
     gp = m.find("GeometryPath")
     if gp is None:
         raise _err(source, where, "missing <GeometryPath>")
-    points = tuple(_read_path_point(p, version, source, f"{where}/GeometryPath")
+    points = tuple(_read_path_point(p, version, source, f"{where}/GeometryPath", urdf_skeleton)
                    for p in _objects(gp.find("PathPointSet")))
     wraps = tuple((w.findtext("wrap_object") or "").strip() for w in _objects(gp.find("PathWrapSet")))
     return Muscle(name, m.tag, _float(m, "max_isometric_force", source, where),
@@ -1036,13 +1168,32 @@ def _read_coupler(e: ET.Element, source: str, where: str, coordinates: tuple[str
     return CoordinateCoupler(name, independent, dependent, function, scale, enforced)
 
 
-SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint",)
+SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint", "PointConstraint")
 
 
-def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ...], urdf_skeleton: bool
-                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...]]:
-    """(couplers, unread (class, name)) of the model's ConstraintSet (OsimModel's docstring)."""
-    couplers, unread = [], []
+def _read_point_constraint(e: ET.Element, source: str, where: str, bodies: set[str]) -> PointConstraint:
+    """OpenSim 4's ``socket_body_1/2`` (a body or ground; OpenSim 3: ``body_1/2``) and
+    ``location_body_1/2`` (m, in that body)."""
+    names, locations = [], []
+    for k in (1, 2):
+        ref = (e.findtext(f"socket_body_{k}") or e.findtext(f"body_{k}") or "").strip()
+        body = _socket_body(ref)
+        if body not in bodies or ("/" in ref and not ref.startswith(("/bodyset/", "/ground"))):
+            raise _err(source, f"{where}/socket_body_{k}", f"{ref!r} is not a body or ground (a constraint on "
+                                                          "an offset frame is not read)")
+        names.append(body)
+        locations.append(_floats(e.findtext(f"location_body_{k}") or "0 0 0", 3, source,
+                                 f"{where}/location_body_{k}"))
+    return PointConstraint(e.get("name", ""), names[0], names[1], locations[0], locations[1],
+                           _constraint_enforced(e, source, where))
+
+
+def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ...], urdf_skeleton: bool,
+                      bodies: set[str] = frozenset()
+                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...], tuple[PointConstraint, ...]]:
+    """(couplers, unread (class, name), point constraints) of the model's ConstraintSet
+    (OsimModel's docstring)."""
+    couplers, unread, points = [], [], []
     for e in _objects(model.find("ConstraintSet")):
         name = e.get("name", "")
         if urdf_skeleton:                     # the constraints are not read (as before couplers were)
@@ -1051,13 +1202,48 @@ def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ..
         where = f"ConstraintSet/{e.tag} {name!r}"
         if e.tag == "CoordinateCouplerConstraint":
             couplers.append(_read_coupler(e, source, where, coordinates))
+        elif e.tag == "PointConstraint":
+            points.append(_read_point_constraint(e, source, where, bodies))
         elif _constraint_enforced(e, source, where):
             raise _err(source, where, f"unsupported constraint type {e.tag} (supported: "
                                       f"{', '.join(SUPPORTED_CONSTRAINTS)}; a constraint with isEnforced false "
                                       "is listed as unread)")
         else:
             unread.append((e.tag, name))
-    return tuple(couplers), tuple(unread)
+    return tuple(couplers), tuple(unread), tuple(points)
+
+
+#: model sets read past, and why (their objects are listed in ``OsimModel.skipped``)
+_SKIPPED_SETS = {"ContactGeometrySet": "contact geometry (no contact forces are modelled)",
+                 "ProbeSet": "a probe (output only)",
+                 "ControllerSet": "a controller (the project's controllers drive the muscles)",
+                 "ComponentSet": "a model component this reader does not read"}
+
+
+def _skipped_elements(model: ET.Element, frames: list[ET.Element]) -> list[tuple[str, str]]:
+    """(element path, why) of the objects read past: forces other than muscles, wrap objects
+    (their geometry; paths keep their names), display geometry and components on ``frames``
+    (ground and the bodies), and the objects of :data:`_SKIPPED_SETS` (constraints are
+    ``couplers`` / ``unread_constraints``)."""
+    out = []
+    for f in _objects(model.find("ForceSet")):
+        if not (f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag):
+            out.append((f"ForceSet/{f.tag} {f.get('name', '')!r}", "a force this reader does not model"))
+    for b in frames:
+        bw = f"{b.tag} {b.get('name', '')!r}"
+        for w in _objects(b.find("WrapObjectSet")):
+            out.append((f"{bw}/WrapObjectSet/{w.tag} {w.get('name', '')!r}",
+                        "wrap geometry not read by this reader (muscle paths keep its name)"))
+        g_set, c_set = b.find("attached_geometry"), b.find("components")
+        for g in list(g_set) if g_set is not None else []:
+            out.append((f"{bw}/attached_geometry/{g.tag} {g.get('name', '')!r}", "display geometry"))
+        for c in list(c_set) if c_set is not None else []:
+            out.append((f"{bw}/components/{c.tag} {c.get('name', '')!r}",
+                        "not read: the joints, markers and path points read here name bodies or joint frames"))
+    for tag, why in _SKIPPED_SETS.items():
+        for o in _objects(model.find(tag)):
+            out.append((f"{tag}/{o.tag} {o.get('name', '')!r}", why))
+    return out
 
 
 def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) -> OsimModel:
@@ -1114,11 +1300,19 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
     muscles = []
     for f in _objects(model.find("ForceSet")):
         if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:
-            muscles.append(_read_muscle(f, version, source))
+            muscles.append(_read_muscle(f, version, source, urdf_skeleton))
     coordinate_names = tuple(c.name for j in joints for c in j.coordinates)
-    couplers, unread = _read_constraints(model, source, coordinate_names, urdf_skeleton)
+    couplers, unread, point_constraints = _read_constraints(model, source, coordinate_names, urdf_skeleton,
+                                                            body_names)
+    for mu in muscles:
+        for p in mu.path_points:
+            if p.functions is not None and p.coordinate is not None and p.coordinate not in coordinate_names:
+                raise _err(source, f"{mu.class_name} {mu.name!r}/GeometryPath/{p.kind} {p.name!r}",
+                           f"coordinate {p.coordinate!r} is not a coordinate of the model")
+    frames = [e for e in [model.find("Ground")] if e is not None] + body_elems
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
-                  tuple(markers), tuple(muscles), couplers, unread)
+                  tuple(markers), tuple(muscles), couplers, unread,
+                  skipped=tuple(_skipped_elements(model, frames)), point_constraints=point_constraints)
     body_transforms(m)          # every joint reachable from ground
     coupler_order(m)            # no coordinate set twice, no cycle
     return m
