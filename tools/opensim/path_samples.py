@@ -38,8 +38,8 @@ import opensim as osim
 
 REPO = Path(__file__).resolve().parents[2]
 MODELS = {
-    "limblab-monkey-arm": Path("/work/shared/models/limblab-monkey-arm/monkeyArm_current.osim"),
-    "opensim-arm26": Path("/work/shared/models/opensim-arm26/arm26.osim"),
+    "limblab-monkey-arm": REPO / "models" / "limblab-monkey-arm" / "monkeyArm_current.osim",
+    "opensim-arm26": REPO / "models" / "opensim-arm26" / "arm26.osim",
     # the seed's scaled arm (neuromuscular_bringup.macaque_arm), over its P Table A.1 ranges
     "macaque-arm": REPO / "models" / "macaque-arm" / "macaque-arm.osim",
     # macaque-arm scaled to the pyomeca subject (nmloop scale; its surrogate is scaled, not
