@@ -22,7 +22,7 @@ from neuromuscular_common import topics
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
 SCENARIOS = ["arm-excitation", "arm26-excitation"]
-SEGMENTS = ("C5", "C6", "C7", "C8", "T1")   # SPEC §5
+SEGMENTS = ("C5", "C6", "C7", "C8", "T1")   # P ch. 3
 FIBRES = ("ia", "ii", "ib")
 MACAQUE_ARM_TEST = (Path(__file__).resolve().parents[1] / "ros2_ws" / "src" / "neuromuscular_bringup"
                     / "test" / "test_macaque_arm.py")

@@ -12,10 +12,10 @@ It writes two files into OUT_DIR, made of existing kinds only (adding a body add
 none: ARCHITECTURE.md, "Bodies are data"):
 
 * ``synthetic-<N>.yaml``: the body. Joints and plant = ``macaque-arm``'s (``osim_skeleton`` on
-  models/macaque-arm/macaque-arm.osim, SPEC §4); muscles ``hill_mtu`` (P 2.3-2.10) on the
+  models/macaque-arm/macaque-arm.osim, P ch. 2); muscles ``hill_mtu`` (P 2.3-2.10) on the
   path surrogate below. Muscle i of the 39 (in the body's order) becomes n_i = N // 39 copies,
   one more for the first N mod 39, named ``<muscle>_<j>``; each copy keeps its source's spindle
-  law and spinal row (SPEC §5) and tendon slack length, and takes
+  law and spinal row (P ch. 3) and tendon slack length, and takes
   F_max = F_max,i / n_i (1 + ε_F), l_opt = l_opt,i (1 + ε_l) and α_opt = α_opt,i + ε_α
   (≥ 0), with ε_F ~ U(±0.1), ε_l ~ U(±0.02), ε_α ~ U(±0.02 rad) from ``numpy.random
   .default_rng(seed)``: the copies of a muscle share its force capacity (the arm's total

@@ -18,7 +18,7 @@ markers:
   Wrist_JC: Wrist_JC
   Pronation_Pt2: Pronation_Pt2
 frame:
-  # P 2.12-2.13 (SPEC §6's default): mm → m (the TRC's units), y and z swapped, z inverted
+  # P 2.12-2.13 (the default): mm → m (the TRC's units), y and z swapped, z inverted
   # (a left arm recorded, a right arm modelled), offset in the model frame (y up), m
   matrix: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]
   offset: [0.17, 0.25, 0.05]

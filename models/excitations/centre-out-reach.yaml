@@ -1,6 +1,6 @@
 # The built-in reach of `arm-excitation` (written to centre-out-reach.sto by
 # tools/excitations/reach_pattern.py; a test keeps the two equal). The seed's centre-out task
-# (SPEC §6: ≈ 1 s, shoulder and elbow flexion) as open-loop excitations with the triphasic
+# (P 2.2: ≈ 1 s, shoulder and elbow flexion) as open-loop excitations with the triphasic
 # shape of fast goal-directed movements (Hallett, Shahani & Young 1975, J Neurol Neurosurg
 # Psychiatry 38:1154): a first agonist burst accelerates, an antagonist burst brakes, a second
 # agonist burst and then a tonic agonist level hold the arm at the target against gravity.

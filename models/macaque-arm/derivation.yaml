@@ -1,5 +1,5 @@
 # How models/macaque-arm/macaque-arm.osim and the body neuromuscular_common/bodies/macaque-arm.yaml
-# are made from the limblab model (SPEC §4, P ch. 2). Read by neuromuscular_bringup.macaque_arm;
+# are made from the limblab model (P ch. 2). Read by neuromuscular_bringup.macaque_arm;
 # regenerate with   .venv/bin/python -m neuromuscular_bringup.macaque_arm   (see models/macaque-arm/README.md).
 name: macaque-arm
 source_model: limblab-monkey-arm/monkeyArm_current.osim
@@ -8,19 +8,19 @@ paths: macaque-arm
 curve_set: millard2012
 description: >-
   the seed's macaque right arm (P ch. 2): the limblab model scaled to P's segment lengths and
-  masses (SPEC §4), P Table A.1 joint limits, P Table 2.5's F_max, l_opt and pennation for its
+  masses (P ch. 2), P Table A.1 joint limits, P Table 2.5's F_max, l_opt and pennation for its
   21 MTUs with tendon slack lengths fitted to the reach workspace, the model's parameters for
   the other 18 (Millard 2012 curves)
 
-# Segments (SPEC §4, P Tables 2.2-2.3). length_m: the seed's length; measure: how the same length
+# Segments (P ch. 2, P Tables 2.2-2.3). length_m: the seed's length; measure: how the same length
 # is measured on the unscaled model; bodies: the bodies scaled (uniformly) by
 # factor = length_m / measured length. Massless helper frames go with their segment.
 #   joint_centres [A, B]: distance between the centres of joints A and B at the default pose
 #   mesh_extent body: extent of the body's bone mesh (Geometry/*.vtp) along the body's y axis
 #     (the long axis), for a bone that carries no distal joint (ulna: olecranon tip to styloid;
 #     hand: wrist centre to the tip of the longest finger)
-# mass_body: the body that gets the segment's mass_kg (SPEC §4) and inertia; com_fraction: centre of mass at this fraction of length_m from the body
-# origin (the proximal joint centre) along the body's -y axis (P Table 2.4, garbled; SPEC's
+# mass_body: the body that gets the segment's mass_kg (P ch. 2) and inertia; com_fraction: centre of mass at this fraction of length_m from the body
+# origin (the proximal joint centre) along the body's -y axis (P Table 2.4, garbled; our
 # reading); inertia: P 2.1-2.2 cylinder of this mass and length, radius from tissue density.
 segments:
   humerus:
@@ -51,7 +51,7 @@ segments:
     mass_body: hand
     mass_kg: 0.063
     com_fraction: 0.38
-# Fixed bodies with the seed's masses and zero inertia (SPEC §4); not scaled (the seed gives no
+# Fixed bodies with the seed's masses and zero inertia (P ch. 2); not scaled (the seed gives no
 # lengths for them), so the shoulder and the thorax/scapula attachments stay where they are.
 fixed_bodies:
   clavicle: 0.017
@@ -60,7 +60,7 @@ fixed_bodies:
 # segment's mass and length at soft-tissue density, r = sqrt(m / (rho pi l)).
 tissue_density_kg_m3: 1050.0
 
-# P Table A.1 (SPEC §4), degrees, replacing the .osim ranges.
+# P Table A.1 (P ch. 2), degrees, replacing the .osim ranges.
 joint_limits_deg:
   shoulder_adduction: [-100, 90]
   shoulder_rotation: [-20, 40]
@@ -70,11 +70,11 @@ joint_limits_deg:
   wrist_flexion: [-75, 90]
   wrist_abduction: [-60, 45]
 
-# P Table 2.5 (SPEC §4): l_opt cm, l_s cm, pennation deg, F_max N, with the model's muscle names.
+# P Table 2.5 (P ch. 2): l_opt cm, l_s cm, pennation deg, F_max N, with the model's muscle names.
 # Muscles split into several MTUs in the model share the seed's muscle: lat_dorsi_{sup,cen,inf}
 # (latissimus dorsi) and pectoralis_{sup,inf} (pectoralis major) each take the seed's l_opt,
 # l_s and pennation and F_max / (number of parts), so that the muscle's total force is the seed's.
-# tricep_sho, the model's short head, is taken as the seed's tricep medial (SPEC §4).
+# tricep_sho, the model's short head, is taken as the seed's tricep medial (P ch. 2).
 table_2_5:
   bicep_lh:             {l_opt_cm: 4.6,  l_s_cm: 7.9, pennation_deg: 11, f_max_n: 129}
   bicep_sh:             {l_opt_cm: 6.5,  l_s_cm: 5.3, pennation_deg: 0,  f_max_n: 39}
@@ -101,7 +101,7 @@ table_2_5:
   tricep_lon:           {l_opt_cm: 3.9,  l_s_cm: 6.6, pennation_deg: 29, f_max_n: 243}
   tricep_sho:           {l_opt_cm: 3.9,  l_s_cm: 2.9, pennation_deg: 26, f_max_n: 99}
 
-# SPEC §5 / P Table 3.3 rows the names do not give (afferent_mapper.segments.row_for_muscle
+# P ch. 3 / P Table 3.3 rows the names do not give (afferent_mapper.segments.row_for_muscle
 # gives the rest: bicep_* → biceps, tricep_* → triceps, deltoid_* → deltoid (= biceps' row),
 # the forearm muscles named in Table 3.3 → their row; every other muscle → null, no row).
 spinal_rows:

@@ -1,4 +1,4 @@
-"""Reference values of OpenSim 4.6's muscle curves, activation and equilibria (SPEC §4, P 2.3-2.10).
+"""Reference values of OpenSim 4.6's muscle curves, activation and equilibria (P ch. 2, P 2.3-2.10).
 
 Run with the OpenSim venv (``make opensim-env``), never at test time:
 

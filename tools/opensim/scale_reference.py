@@ -134,7 +134,7 @@ def main() -> None:
     state = model.initSystem()
     after = describe(model, state)
     opensim_scaled = at_poses(model, state, pose_list)
-    # the Scale tool's "preserve mass distribution" with a subject mass (SPEC §6), for the API
+    # the Scale tool's "preserve mass distribution" with a subject mass (P 2.2), for the API
     preserved = osim.Model(str(ORIGINAL))
     pstate = preserved.initSystem()
     preserved.scale(pstate, scale_set, True, PRESERVED_FINAL_MASS)

@@ -5,7 +5,7 @@ the frame's sim time) it solves P 2.14 for the body's coordinates
 (:class:`~arm_dynamics.inverse_kinematics.MarkerTracker`, warm-started at the previous frame)
 and publishes a JointState with the body's joint names, the positions, and the input's stamp.
 Only positions: velocities and accelerations need the zero-phase 6 Hz filter of the whole
-trajectory (SPEC §6), which a frame-by-frame node cannot apply.
+trajectory (P 2.2), which a frame-by-frame node cannot apply.
 """
 from __future__ import annotations
 

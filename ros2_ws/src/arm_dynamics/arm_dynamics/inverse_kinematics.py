@@ -1,4 +1,4 @@
-"""Inverse kinematics from marker positions (P 2.14, SPEC §6), ROS-free.
+"""Inverse kinematics from marker positions (P 2.14, P 2.2), ROS-free.
 
 Per frame, weighted least squares within the joint limits:
 

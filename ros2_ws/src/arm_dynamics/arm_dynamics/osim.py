@@ -2,7 +2,7 @@
 
 The subset read is what the two shipped models use (``models/limblab-monkey-arm``, OpenSim
 3.0 format, Version 30000; ``models/opensim-arm26``, OpenSim 4 format, Version 40000), see
-SPEC §4 and ARCHITECTURE "Musculoskeletal models from OpenSim":
+P ch. 2 and ARCHITECTURE "Musculoskeletal models from OpenSim":
 
 * bodies: mass, centre of mass and inertia about the centre of mass in the body frame
   (OpenSim 3: ``inertia_xx`` … ``inertia_yz``; OpenSim 4: ``<inertia>`` = Ixx Iyy Izz Ixy Ixz Iyz);

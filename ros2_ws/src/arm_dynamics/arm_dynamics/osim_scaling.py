@@ -1,7 +1,7 @@
 """Scale an OpenSim model's segments the way OpenSim's Scale tool does (XML in, XML out).
 
 What OpenSim 4.6 does in ``Model::scale(state, scaleSet, preserveMassDist=false)`` (the
-ScaleTool's ModelScaler with manual scale factors; SPEC §6 last paragraph), for per-body scale
+ScaleTool's ModelScaler with manual scale factors; P 2.2 last paragraph), for per-body scale
 factors s_B = (s_x, s_y, s_z) (bodies not named keep 1 1 1):
 
 * joint frames: a joint's frame in its parent body P is moved to s_P ⊙ p, its frame in the

@@ -1,4 +1,4 @@
-"""The seed's passive joint torques (SPEC §4): ligament springs beyond the limits, dampers.
+"""The seed's passive joint torques (P ch. 2): ligament springs beyond the limits, dampers.
 
 τ_passive = τ_ligament(q) + τ_damper(q̇), one value per coordinate:
 
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 SEED_DAMPING_PER_DEG = 1.745e-4
-"""SPEC §4 joint damper, N·m·s/deg."""
+"""P ch. 2 joint damper, N·m·s/deg."""
 SEED_DAMPING = SEED_DAMPING_PER_DEG * 180.0 / math.pi
 """The same in N·m·s/rad (0.0099982)."""
 DEFAULT_LIGAMENT_STIFFNESS = 20.0
@@ -43,7 +43,7 @@ class PassiveJoints:
 
 
 def ligament_torques(q: np.ndarray, p: PassiveJoints) -> np.ndarray:
-    """SPEC §4 ligaments: −k (q − upper) above the upper limit, −k (q − lower) below the lower, else 0."""
+    """P ch. 2 ligaments: −k (q − upper) above the upper limit, −k (q − lower) below the lower, else 0."""
     if not p.ligaments:
         return np.zeros_like(np.asarray(q, dtype=float))
     q = np.asarray(q, dtype=float)
@@ -51,7 +51,7 @@ def ligament_torques(q: np.ndarray, p: PassiveJoints) -> np.ndarray:
 
 
 def damper_torques(v: np.ndarray, p: PassiveJoints) -> np.ndarray:
-    """SPEC §4 dampers: −c q̇ on every joint."""
+    """P ch. 2 dampers: −c q̇ on every joint."""
     v = np.asarray(v, dtype=float)
     return -p.damping * v if p.dampers else np.zeros_like(v)
 

@@ -121,9 +121,9 @@ OSIM_SKELETON = ModelKind({
     "model_file": Param("", check_required, "the .osim file (absolute, or relative to "
                         "$NMLOOP_MODEL_PATH / the repository's models/)"),
     "ligament_stiffness": Param(DEFAULT_LIGAMENT_STIFFNESS, check_non_negative,
-                                "N m/rad beyond the .osim coordinate ranges (SPEC §4; not in P: chosen)"),
+                                "N m/rad beyond the .osim coordinate ranges (P ch. 2; not in P: chosen)"),
     "damping": Param(SEED_DAMPING, check_non_negative,
-                     "joint damper, N m s/rad (SPEC §4: 1.745e-4 N m s/deg)"),
+                     "joint damper, N m s/rad (P ch. 2: 1.745e-4 N m s/deg)"),
     "max_substep": MAX_SUBSTEP,
     "ligaments": Param(True, None, "ligament springs beyond the joint limits on"),
     "dampers": Param(True, None, "joint dampers on"),

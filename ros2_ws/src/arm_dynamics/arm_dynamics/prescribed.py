@@ -2,7 +2,7 @@
 
 A prescribed joint follows a given function of time q_p(t) whatever the torques; the other
 (free) joints follow the forward dynamics with the prescribed ones' motion as an input. With
-the equations of motion of SPEC §4 (P 2.15, 2.19) partitioned into free (f) and prescribed (p)
+the equations of motion of P ch. 2 (P 2.15, 2.19) partitioned into free (f) and prescribed (p)
 joints,
 
     M_ff q̈_f = τ_f + τ_passive,f − M_fp q̈_p − h_f,      h = C(q, q̇) + G(q),

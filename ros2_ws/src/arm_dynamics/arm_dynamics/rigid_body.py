@@ -1,11 +1,11 @@
 """Rigid-body dynamics of a URDF skeleton with Pinocchio (PyPI ``pin``), ROS-free.
 
-SPEC §4 (P 2.15, 2.19): M(q) q̈ + C(q, q̇) + G(q) = τ + τ_passive(q, q̇), with
+P ch. 2 (P 2.15, 2.19): M(q) q̈ + C(q, q̇) + G(q) = τ + τ_passive(q, q̇), with
 τ_passive = τ_ligament(q) + τ_damper(q̇):
 
-* ligaments: a linear spring active only beyond a joint limit (SPEC §4 "a spring active only
+* ligaments: a linear spring active only beyond a joint limit (P ch. 2 "a spring active only
   beyond a limit"), τ_lig,i = −k_i (q_i − upper_i) above, −k_i (q_i − lower_i) below, 0 inside;
-* dampers on every joint, always active (SPEC §4): τ_damp,i = −c_i q̇_i,
+* dampers on every joint, always active (P ch. 2): τ_damp,i = −c_i q̇_i,
   c = 1.745e−4 N·m·s/deg = 0.0099982 N·m·s/rad.
 
 Every array is in *coordinate order* (``RigidBody.coordinate_names``, the OpenSim order when

@@ -1,5 +1,5 @@
 """Segment scale factors from marker-pair distances, as OpenSim's Scale tool computes them
-from a ``scaleSettings.xml`` (SPEC §6 "Scaling a body to a subject"; issue item 3).
+from a ``scaleSettings.xml`` (P 2.2; docs/subjects.md; issue item 3).
 
 OpenSim's ``ModelScaler`` (the ScaleTool's scaling step), for each ``Measurement`` that
 applies: per marker pair (a, b), the experimental distance d_exp = the mean over the frames

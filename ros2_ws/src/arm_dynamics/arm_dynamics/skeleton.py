@@ -2,7 +2,7 @@
 
 The plant kind ``osim_skeleton`` (registry role ``plant``) reads the body's ``.osim`` file
 (:mod:`.osim`), builds its URDF and Pinocchio model (:mod:`.urdf`, :mod:`.rigid_body`) and
-integrates M(q) q̈ + C + G = τ + τ_ligament(q) + τ_damper(q̇) (SPEC §4, P 2.15, 2.19) with
+integrates M(q) q̈ + C + G = τ + τ_ligament(q) + τ_damper(q̇) (P ch. 2, P 2.15, 2.19) with
 RK4 and the joint torque τ held over the exchange step, like every plant of the graph, in
 sub-steps of at most ``max_substep`` (1 ms: the light distal segments' ligament and damper
 modes need it; at a 1 ms exchange step one sub-step), and, when the muscles give their joint
@@ -157,7 +157,7 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
                    prescribed: PrescribedMotion | None = None,
                    max_substep: float = 0.001) -> SkeletonPlant:
     """The plant of ``model``: ligaments beyond the .osim coordinate ranges, dampers on every
-    coordinate (SPEC §4), the joints of ``prescribed`` following their functions."""
+    coordinate (P ch. 2), the joints of ``prescribed`` following their functions."""
     limits = joint_limits(model)
     n = len(limits)
     lower = np.array([limits[c][0] for c in model.coordinate_names])

@@ -27,7 +27,7 @@ uses the physical N_g(θ) = ρ × Aᵀ(θ) G = −skew(R) Aᵀ(θ) G (it is what
 and it makes the upright equilibrium unstable, + m g ℓ sin θ in K 3.96/3.98), and the Lyapunov
 law (:mod:`cns_controller.lyapunov`) cancels exactly this term.
 
-Hard unilateral stop θ2 ≥ 0 (K 3.82-3.91, SPEC §2): the stop torque τ (N m) enters along
+Hard unilateral stop θ2 ≥ 0 (K 3.82-3.91, K ch. 3): the stop torque τ (N m) enters along
 Bᵀ(θ) d, d = [0, 1, 0] (K 3.83) — τ is the generalized force on θ2. In contact it keeps
 θ̈2 = dᵀ(Ḃ W + B Ẇ) = 0 (K 3.84-3.87):
     τ* = −[dᵀ B J0⁻¹ Bᵀ d]⁻¹ dᵀ (Ḃ W + B J0⁻¹ rhs),  rhs = −f0 + N_g + N
@@ -111,7 +111,7 @@ class TorsoParameters:
         """The base inertias J0 = diag(7.67, 0.299, 7.67) the seed used for its printed poles.
 
         K's Lyapunov poles (K 3.80-3.81) come out of s² + s + K1/J0 with the slug ft² numbers of
-        Table 3.1 (7.67, 0.299) taken as if they were kg m² (SPEC §2, *checked*). This
+        Table 3.1 (7.67, 0.299) taken as if they were kg m² (K ch. 3, *checked*). This
         constructor reproduces that slip: m, ℓ and g stay SI, only J0 takes those numbers.
         """
         return cls.from_base_inertia((7.67, 0.299, 7.67))
@@ -293,7 +293,7 @@ def eliminated_acceleration(theta: np.ndarray, body_rates: np.ndarray, body_torq
 
 def stop_torque_required(theta: np.ndarray, body_rates: np.ndarray, body_torque: np.ndarray,
                          params: TorsoParameters) -> float:
-    """τ* (N m) that keeps θ̈2 = 0 (SPEC §2 form of K 3.91), unclipped.
+    """τ* (N m) that keeps θ̈2 = 0 (K ch. 3 form of K 3.91), unclipped.
 
     τ* = −[dᵀ B J0⁻¹ Bᵀ d]⁻¹ dᵀ (Ḃ W + B J0⁻¹ rhs). Positive: the body presses on the stop.
     """

@@ -53,7 +53,7 @@ def test_both_models_load_with_what_their_readmes_list():
     shoulder = next(j for j in monkey.joints if j.name == "shoulder")
     rot = [(a.coordinate, tuple(a.axis)) for a in shoulder.transform if a.coordinate]
     assert rot == [("shoulder_adduction", (1, 0, 0)), ("shoulder_rotation", (0, 1, 0)),
-                   ("shoulder_flexion", (0, 0, 1))]                    # R_S = Rx Ry Rz (SPEC §4)
+                   ("shoulder_flexion", (0, 0, 1))]                    # R_S = Rx Ry Rz (P ch. 2)
     arm26 = load_osim(MODELS["opensim-arm26"])
     assert arm26.version == 40000 and arm26.coordinate_names == ("r_shoulder_elev", "r_elbow_flex")
     assert [m.name for m in arm26.muscles] == ["TRIlong", "TRIlat", "TRImed", "BIClong", "BICshort", "BRA"]

@@ -149,7 +149,7 @@ def test_uniform_factor_one_changes_nothing():
 
 
 def test_segment_lengths_of_the_derived_model():
-    """The derived model's segments have the seed's lengths (SPEC §4) measured as defined."""
+    """The derived model's segments have the seed's lengths (P ch. 2) measured as defined."""
     m = load_osim(find_model_file("macaque-arm/macaque-arm.osim"))
     humerus = np.linalg.norm(sc.joint_centre(m, "shoulder") - sc.joint_centre(m, "elbow"))
     radius = np.linalg.norm(sc.joint_centre(m, "ulnar_radial") - sc.joint_centre(m, "wrist"))

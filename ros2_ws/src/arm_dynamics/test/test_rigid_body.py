@@ -1,4 +1,4 @@
-"""Pinocchio rigid-body dynamics of the OpenSim skeletons (arm_dynamics.rigid_body), SPEC §4.
+"""Pinocchio rigid-body dynamics of the OpenSim skeletons (arm_dynamics.rigid_body), P ch. 2.
 
 OpenSim's numbers come from test/data/skeleton_reference_<model>.json (OpenSim 4.6,
 tools/opensim/skeleton_reference.py). Bounds:

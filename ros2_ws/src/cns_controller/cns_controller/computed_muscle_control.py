@@ -1,4 +1,4 @@
-"""Computed muscle control (P 2.16–2.19, SPEC §6): excitations that make the body track q_exp.
+"""Computed muscle control (P 2.16–2.19, P 2.2): excitations that make the body track q_exp.
 
 At every exchange step t_k (control interval T = the step Δt) with the plant state (q, q̇)
 and the muscles' activations a_k:
@@ -22,7 +22,7 @@ and the muscles' activations a_k:
    produce. With the plant's step, τ* is then the torque that, held over the next step,
    makes q̈* that step's mean acceleration — q̇(t + 2T) = q̇_p + T q̈* on the plant's own step
    (:func:`mean_acceleration_torque`; ``mean_acceleration``, default on) — rather than its
-   acceleration at t + T only: the plant's joint dampers (SPEC §4, c = 0.01 N m s/rad) act
+   acceleration at t + T only: the plant's joint dampers (P ch. 2, c = 0.01 N m s/rad) act
    within the step, and on the macaque's forearm (I/c ≈ 1.5 ms) they took a large part of
    the velocity change of a 1 ms step and most of a 5 ms one (the forward simulation then
    drifted from the reference as T grew: benchmarks/README.md, "Exchange step of the
@@ -122,7 +122,7 @@ def mean_acceleration_torque(plant_step: Callable[[np.ndarray, np.ndarray, np.nd
     interval T = Δt, as OpenSim's CMC integrates its targets over the interval).
 
     ``torque`` τ₀ = M q̈* + C + G − τ_passive at (q, q̇) (P 2.15) gives q̈* at the step's start
-    only: the plant's dampers (c = 0.01 N m s/rad, SPEC §4) and ligaments act within the step,
+    only: the plant's dampers (c = 0.01 N m s/rad, P ch. 2) and ligaments act within the step,
     and on light segments they change the velocity on the scale of the step (the macaque's
     forearm, 1.5e-5 kg m²: I/c = 1.5 ms). One Newton step on the plant's own step
     (``plant_step``: (q, q̇, τ, t) → (q, q̇), τ held): τ = τ₀ + S⁻¹ (q̇ + Δt q̈* − q̇₁(τ₀)), with

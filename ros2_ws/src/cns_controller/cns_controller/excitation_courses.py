@@ -1,6 +1,6 @@
 """Muscle excitation time courses u_m(t) read from a file or a bag (ROS-free).
 
-The input of the MTUs' activation dynamics (P 2.3-2.4, SPEC §4) is an excitation u in [0, 1]
+The input of the MTUs' activation dynamics (P 2.3-2.4, P ch. 2) is an excitation u in [0, 1]
 per muscle. An OpenSim user has it as a controls/excitation file of the ForwardTool; a ROS
 user as a recorded topic. Three sources, chosen by the path:
 

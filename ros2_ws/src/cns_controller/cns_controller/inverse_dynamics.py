@@ -1,7 +1,7 @@
 """Inverse dynamics of a joint trajectory (P 2.15), with OpenSim's coordinate processing.
 
 P 2.15: τ = M(q) q̈ + C(q, q̇) + G(q), per time sample, by Pinocchio's RNEA
-(:func:`arm_dynamics.rigid_body.inverse_dynamics`). P 2.3.3 (SPEC §6) low-passes the joint
+(:func:`arm_dynamics.rigid_body.inverse_dynamics`). P 2.3.3 (P 2.2) low-passes the joint
 angles at 6 Hz, zero phase, before muscle control; q̇ and q̈ then come from a spline of the
 filtered angles. To compare like for like with OpenSim's InverseDynamicsTool and
 AnalyzeTool/StaticOptimization (``lowpass_cutoff_frequency_for_coordinates`` = 6 in the arm26
@@ -32,7 +32,7 @@ from scipy.signal import lfilter, lfiltic
 from arm_dynamics.passive_joints import passive_torques
 from arm_dynamics.rigid_body import RigidBody, inverse_dynamics
 
-#: SPEC §6 / P 2.3.3: joint angles low-passed at 6 Hz (OpenSim's tools use the same here).
+#: P 2.2 / P 2.3.3: joint angles low-passed at 6 Hz (OpenSim's tools use the same here).
 CUTOFF_HZ = 6.0
 
 

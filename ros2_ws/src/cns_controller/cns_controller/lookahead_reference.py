@@ -1,6 +1,6 @@
 """The CMC's reference q_exp from inverse-kinematics frames that arrive ahead of the loop.
 
-P 2.3.3 (SPEC §6) low-passes the IK angles at 6 Hz, zero phase, before muscle control, and
+P 2.3.3 (P 2.2) low-passes the IK angles at 6 Hz, zero phase, before muscle control, and
 CMC (P 2.16) needs q_exp, q̇_exp and q̈_exp at the loop's time t. A zero-phase filter needs
 samples after t. In the replay graph the bag player knows the whole recording and publishes
 the marker frames ahead of the loop's sim time by a horizon H (``lookahead_s``); the IK node

@@ -18,7 +18,7 @@ Soft self-rotation constraint (K 3.99, case 2; also the feedback of case 3), see
     M1 = −K θ̇1 − [S12 + 2 C0 g + 2 C0 G0 sat(θ1 θ̇1)] θ1
     M3 = −K θ̇3 − [S22 + 2 C0 g + 2 C0 G0 sat(θ3 θ̇3)] θ3
     M2 = −K_ψ θ̇2 − S_ψ θ2       (the soft constraint on θ2 itself; its gains are not printed)
-sat(x) = 1 if x > 0 else 0. Reading of the garbled K 3.99 (SPEC §2): S12 = 53.24 N m,
+sat(x) = 1 if x > 0 else 0. Reading of the garbled K 3.99 (K ch. 3): S12 = 53.24 N m,
 S22 = 13.3 N m, K = 2.7 N m s, C0 = 22.6 (printed "0.52 slug-feet = 22.6 N-m"), G0 = 0.9 m/s²
 (3.0 ft/s²). The products 2 C0 g and 2 C0 G0 are taken with the printed numbers, g = 9.81:
 2 C0 g = 443.4 N m/rad, 2 C0 G0 = 40.7 N m/rad. (Units do not close — C0 = 0.52 slug ft is a

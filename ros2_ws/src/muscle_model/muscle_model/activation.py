@@ -1,4 +1,4 @@
-"""First-order activation dynamics of P 2.3-2.4 (SPEC §4), vectorized over muscles.
+"""First-order activation dynamics of P 2.3-2.4 (P ch. 2), vectorized over muscles.
 
 P 2.3: ȧ = (u − â)/τ with the normalized activation â = (a − a_min)/(1 − a_min);
 P 2.4: τ = τ_act (0.5 + 1.5 â) if u > â, else τ_deact/(0.5 + 1.5 â), τ_act = 10 ms,

@@ -1,6 +1,6 @@
 """Named sets of muscle curves, the pieces an MTU (P 2.5-2.9) is composed of.
 
-A ``CurveSet`` bundles the four curves of SPEC §4 — active force-length f_L, passive
+A ``CurveSet`` bundles the four curves of P ch. 2 — active force-length f_L, passive
 force-length f_PE, tendon force-length f_T, force-velocity f_V and its inverse — with their
 first derivatives, each a plain function of normalized arrays that can be evaluated on its
 own (like OpenSim's curve objects). Force-velocity functions take (ṽ or f, activation);

@@ -1,4 +1,4 @@
-"""Hill-type musculo-tendon units of P 2.1.2 (SPEC §4, eqs P 2.5-2.11), vectorized over muscles.
+"""Hill-type musculo-tendon units of P 2.1.2 (P ch. 2, eqs P 2.5-2.11), vectorized over muscles.
 
 A contractile element ‖ a passive fibre, in series with a tendon; massless. Composition:
 the curves of a :class:`~muscle_model.curve_sets.CurveSet` (``params.curve_set`` names it),
@@ -15,7 +15,7 @@ constant-thickness pennation (:mod:`muscle_model.pennation`) and, per variant:
   :func:`equilibrium_fibre_length` (what OpenSim's ``equilibrateMuscles`` computes).
 
 Units: m, m/s, N, rad; ṽ is l̇_M/(v_max l_opt), v_max in optimal lengths per second.
-Minimum fibre length l_min = max(0.5 l_opt (SPEC), h/sin α_max (pennation)); OpenSim's
+Minimum fibre length l_min = max(0.5 l_opt (P 2.10), h/sin α_max (pennation)); OpenSim's
 Millard2012EquilibriumMuscle clamps at max(0.4441 l_opt — the left end of its f_L curve —,
 h/sin α_max), Thelen2003Muscle at h/sin α_max only; ``min_norm_fibre_length`` sets the first
 term (0.4441 reproduces Millard's clamp).
@@ -52,7 +52,7 @@ class MTUParameters:
         max_contraction_velocity: v_max in l_opt/s (OpenSim's default 10).
         curve_set: name in ``curve_sets.CURVE_SETS`` ("millard2012", "thelen2003" or
             "degroote2016").
-        min_norm_fibre_length: l_min/l_opt = 0.5 (SPEC, P 2.10).
+        min_norm_fibre_length: l_min/l_opt = 0.5 (P 2.10).
         min_active_force_length: floor of f_L where P 2.9 divides by it (0.1, P 2.1.2).
         names: optional muscle names, in array order.
     """
@@ -238,7 +238,7 @@ def rigid_tendon_state(l_mt: np.ndarray, v_mt: np.ndarray, activation: np.ndarra
 
 def tendon_is_rigid(params: MTUParameters, max_fibre_shift: float = RIGID_FIBRE_SHIFT,
                     curves: CurveSet | None = None) -> np.ndarray:
-    """Per muscle: may the tendon be treated as rigid? (documented rule, SPEC silent)
+    """Per muscle: may the tendon be treated as rigid? (documented rule; the seeds are silent)
 
     A tendon stretches by ε_iso l_s at F_max (ε_iso = 0.049 Millard, 0.04 Thelen), which moves
     the fibre by about ε_iso l_s/l_opt optimal lengths. The tendon counts as rigid when that

@@ -3,7 +3,7 @@
 Per exchange step k (the muscle node's two calls, as for every muscle kind, and a third):
 
 * ``kinematics(q, q̇)``: l_MT(q) and the moment arms r(q) = −∂l_MT/∂q from the model's path
-  surrogate (:mod:`.path_surrogate`, SPEC §4 / P Appendix B), v_MT = −r·q̇; the fibre length
+  surrogate (:mod:`.path_surrogate`, P ch. 2 / P Appendix B), v_MT = −r·q̇; the fibre length
   and velocity of the rigid tendon (:func:`.hill_mtu.rigid_tendon_state`): the *stretch* the
   spindle pathway reads is the fibre's, x = l_M − l_opt (m), ẋ = l̇_M (m/s). With an
   elastic tendon the fibre length is the state l_M,k (on the first call: the static

@@ -1,4 +1,4 @@
-"""Millard 2012 equilibrium-muscle curves with OpenSim 4.6's defaults (SPEC §4, P 2.5-2.9).
+"""Millard 2012 equilibrium-muscle curves with OpenSim 4.6's defaults (P ch. 2, P 2.5-2.9).
 
 Each curve is built from its handful of parameters exactly as OpenSim's
 ``SmoothSegmentedFunctionFactory`` does (corner points → :mod:`muscle_model.quintic_bezier`)

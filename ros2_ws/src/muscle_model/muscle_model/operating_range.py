@@ -4,7 +4,7 @@ P 2.1.3: the tendon slack length "is generally adjustable in order to preserve t
 ranges of MTU stretching"; P ch. 4 footnote: keep l̃M = l_M/l_opt within 0.6-1.4. Issue 7
 asks for a documented fit of l_s that does it, keeping F_max, l_opt and pennation.
 
-Method (a range-centring fit; SPEC silent, chosen here): over poses q_k of a workspace, with
+Method (a range-centring fit; the seeds are silent, chosen here): over poses q_k of a workspace, with
 the muscle's l_MT(q_k) from the path surrogate, the rigid-tendon fibre length is
 (constant-thickness pennation, P 2.7 with l_T = l_s)
 

@@ -1,5 +1,5 @@
 """A path surrogate scaled to a subject, the way OpenSim's Scale tool scales the model's
-geometry (SPEC §6 "Scaling a body to a subject"; issue "From motion capture to spinal maps",
+geometry (P 2.2; docs/subjects.md; issue "From motion capture to spinal maps",
 item 3), without sampling OpenSim again.
 
 OpenSim scales a body B's path points, wrap objects and joint frames by its factors s_B

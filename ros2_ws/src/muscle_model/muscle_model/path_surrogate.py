@@ -5,7 +5,7 @@ tori) are replaced by one polynomial per muscle in the scaled coordinates of the
 spans (plus, format 3, the exact lengths of its straight joint-crossing segments, below),
 fitted on samples OpenSim 4.6 computed from the .osim (``tools/opensim/``). The fitted
 coefficients are package data, ``data/paths/<model>.json``. Moment arms are the exact
-derivative of the same function (SPEC §4, P Appendix B):
+derivative of the same function (P ch. 2, P Appendix B):
 
     x_j = (q_j − c_j) / h_j         c, h: centre and half-width of the piece's domain (the
                                     .osim range, or a split piece's interval of it)

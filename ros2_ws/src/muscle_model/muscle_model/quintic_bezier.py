@@ -1,6 +1,6 @@
 """C² segmented quintic Bézier curves, the representation of the Millard 2012 muscle curves.
 
-SPEC §4 asks for "the Millard 2012 equilibrium curves (C² quintic Bézier, OpenSim defaults)"
+P ch. 2 asks for "the Millard 2012 equilibrium curves (C² quintic Bézier, OpenSim defaults)"
 (P 2.1.2, footnote 5: "The C² continuity is enforced by using Bézier splines"). OpenSim builds
 every such curve from a few corner points with ``SegmentedQuinticBezierToolkit`` and evaluates
 it with ``SmoothSegmentedFunction``; this module is an independent reimplementation of that

@@ -1,6 +1,6 @@
 """Thelen 2003 muscle curves in closed form, as OpenSim 4.6's ``Thelen2003Muscle`` computes them.
 
-SPEC §4 (P 2.5-2.9) asks for "OpenSim-compatible Thelen 2003 curves (closed form)". The
+P ch. 2 (P 2.5-2.9) asks for "OpenSim-compatible Thelen 2003 curves (closed form)". The
 formulas are those of Thelen (2003, J. Biomech. Eng. 125, eqs 1-7) with OpenSim's additions:
 the exact toe constants of the tendon curve and the linear extrapolation of the
 force-velocity relation beyond ``fv_linear_extrap_threshold``·Flen (and below fv = 0).

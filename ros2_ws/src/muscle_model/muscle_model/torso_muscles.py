@@ -16,7 +16,7 @@ composes the two. Muscle order as in :mod:`muscle_model.torso_geometry`; arrays 
 Muscles only pull: a force that comes out negative is set to 0 (switchable). K 5.8 is linear
 and does not say; clipping is what makes the seed's linear model come out — at upright the
 shortened muscle of a pair is slack, so only the stretched one contributes K, B and the spindle
-gain, once each (the moment −(K x + K0 Ksp x) θ − (B x + K0 Bsp x) θ̇ of SPEC §3, not twice).
+gain, once each (the moment −(K x + K0 Ksp x) θ − (B x + K0 Bsp x) θ̇ of K ch. 5, not twice).
 """
 from __future__ import annotations
 

@@ -92,7 +92,7 @@ def test_fibre_velocity_matches_opensim_away_from_equilibrium(model):
 def test_fibre_at_minimum_length_does_not_shorten_further():
     p = params_of(["brachialis"], "millard2012")
     l_min = p.minimum_fibre_length
-    assert l_min == pytest.approx(0.5 * p.optimal_fibre_length)            # SPEC l_min
+    assert l_min == pytest.approx(0.5 * p.optimal_fibre_length)            # l_min of P 2.10
     slack = p.tendon_slack_length + 0.9 * l_min                            # tendon slack: fibre
     s = elastic_tendon_state(slack, 0.9 * l_min, 0.5, p)                   # would shorten
     assert s.fibre_length == pytest.approx(l_min)                          # state undershoot

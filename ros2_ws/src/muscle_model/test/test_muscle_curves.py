@@ -1,4 +1,4 @@
-"""Thelen 2003 and Millard 2012 curves against OpenSim 4.6 (SPEC §4, P 2.5-2.9).
+"""Thelen 2003 and Millard 2012 curves against OpenSim 4.6 (P ch. 2, P 2.5-2.9).
 
 Reference values: ``test/data/opensim_mtu_reference.json``, written by
 ``tools/opensim/mtu_reference.py`` with OpenSim 4.6 (not needed here).

@@ -5,7 +5,7 @@ The held-out sets (``test/data/paths/<model>_heldout.npz``, written by
 all coordinates, with a seed the fit never saw; OpenSim's l_MT (``getLength``) and moment
 arms (``computeMomentArm``) for every muscle and coordinate.
 
-Targets, per muscle over its spanning coordinates (SPEC §4; the brief of issue 7): length
+Targets, per muscle over its spanning coordinates (P ch. 2; the brief of issue 7): length
 RMS ≤ 0.5 mm and max ≤ 2 mm, moment-arm RMS ≤ 1 mm and max ≤ 3 mm (m/rad), on the held-out
 poses where OpenSim is consistent with itself (``consistent``: its computeMomentArm equals
 the central difference of its own getLength within 1 mm; where not, OpenSim's two numbers

@@ -1,4 +1,4 @@
-# EMG channel → model muscles, for the EMG comparison of `nmloop report` (SPEC §6, P 2.22;
+# EMG channel → model muscles, for the EMG comparison of `nmloop report` (P 2.2, P 2.22;
 # neuromuscular_bringup/emg_comparison.py).
 #
 # Keys are channel labels; a bag's /mocap/emg entity matches by the part of its label before

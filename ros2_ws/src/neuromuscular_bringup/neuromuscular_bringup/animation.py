@@ -8,7 +8,7 @@ read by :mod:`arm_dynamics.osim` and built into Pinocchio by :func:`arm_dynamics
 
 * the stick figure joins the origins of the bodies along each joint (parent → child, the
   shoulder at the scapula's origin, the elbow at ulna1's, the wrist at radius1's ...), and the
-  hand is drawn to twice its centre of mass from its origin (≈ its length; SPEC §4 puts the
+  hand is drawn to twice its centre of mass from its origin (≈ its length; P ch. 2 puts the
   hand CoM at ≈ 38 % of it);
 * a muscle is the polyline through its path points (OpenSim ``PathPoint`` fixed on a body;
   a ``ConditionalPathPoint`` only while its coordinate is in range), placed by the body frames.

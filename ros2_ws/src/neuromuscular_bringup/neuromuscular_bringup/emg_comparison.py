@@ -1,4 +1,4 @@
-"""EMG against predicted activation: the comparison of SPEC §6 and P 2.2 (ROS-free).
+"""EMG against predicted activation: the comparison of P 2.2 and P 2.2 (ROS-free).
 
 The steps, as the seed did them (P 2.2, "EMG Data", "Custom signal processing",
 "Comparison"), on plain arrays (times in s, shapes (T,) or (T, n), one column per channel or
@@ -13,7 +13,7 @@ muscle):
    the 20 Hz low-pass leaves the envelope's band (the activation dynamics of P 2.3-2.4 pass
    little above ≈ 10 Hz). Rectification ringing below 0 is clipped at 0.
 2. Activations (:func:`savgol_activation`): Savitzky–Golay filter, window 0.1 s, order 2
-   (SPEC §6; the seed: "window length .1s, i.e. 11 points at 100 Hz"): the window is
+   (P 2.2; the seed: "window length .1s, i.e. 11 points at 100 Hz"): the window is
    ``round(0.1 s / dt) + 1`` samples, made odd (11 at 100 Hz, 101 at 1 kHz).
 3. Both resampled on the kinematic time base (:func:`resample_onto`, linear, held outside
    the samples as :mod:`neuromuscular_bringup.resample` does); the seed filtered first, then
@@ -55,9 +55,9 @@ from scipy import signal
 SEED_HIGHPASS_HZ = 10.0    #: P 2.2 "EMG Data": high-pass at 10 Hz before rectification
 SEED_LOWPASS_HZ = 20.0     #: P 2.2 "EMG Data": low-pass at 20 Hz after rectification
 FILTER_ORDER = 4           #: Butterworth order of each pass (chosen; forward-backward)
-SG_WINDOW_S = 0.1          #: SPEC §6 / P 2.2: Savitzky–Golay window, s
-SG_ORDER = 2               #: SPEC §6 / P 2.2: Savitzky–Golay polynomial order
-MAX_LAG_S = 0.10           #: SPEC §6 / P 2.22: |Δt| ≤ 0.10 s
+SG_WINDOW_S = 0.1          #: P 2.2 / P 2.2: Savitzky–Golay window, s
+SG_ORDER = 2               #: P 2.2 / P 2.2: Savitzky–Golay polynomial order
+MAX_LAG_S = 0.10           #: P 2.2 / P 2.22: |Δt| ≤ 0.10 s
 SKIP_INITIAL_S = 0.05      #: P 2.2 Fig 2.17: "a starting time window of 0.05 s is cut"
 COMBINE_RULES = ("max_force_weighted", "mean", "max")
 UNIFORM_TOLERANCE = 1e-3   #: a time base is uniform if every step is within 0.1 % of the median
@@ -132,7 +132,7 @@ def sg_window_points(dt: float, window_s: float = SG_WINDOW_S) -> int:
 
 def savgol_activation(times_s: np.ndarray, activation: np.ndarray,
                       window_s: float = SG_WINDOW_S, order: int = SG_ORDER) -> np.ndarray:
-    """Savitzky–Golay filtered activations (SPEC §6; P 2.2 "Custom signal processing").
+    """Savitzky–Golay filtered activations (P 2.2; P 2.2 "Custom signal processing").
 
     Args:
         times_s: (T,) uniform sample times, s.

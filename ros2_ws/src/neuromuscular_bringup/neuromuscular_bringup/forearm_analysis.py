@@ -3,7 +3,7 @@
 The closed loop (plant K 4.1 + muscles K 4.3/4.7-4.8 + spindles K 4.4) is linearized
 numerically about the target θp, from the same model objects the nodes run: x = [θ, θ̇],
 ẋ = f(x), A = ∂f/∂x by central differences. K does not print the gains behind Table 4.2
-(SPEC §1); the ones used here (:data:`TABLE_4_2_GAINS`) are chosen to show its pattern,
+(K ch. 4); the ones used here (:data:`TABLE_4_2_GAINS`) are chosen to show its pattern,
 with the force clipping off (both muscles in their linear range at θp):
 overdamped with a very small time constant at F0 = 80000, overdamped at 8000, damped
 oscillatory at 4000 and 1000, unstable at 100.

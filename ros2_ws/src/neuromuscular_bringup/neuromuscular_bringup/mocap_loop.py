@@ -1,4 +1,4 @@
-"""The motion-capture loop of a bag (SPEC §6, P 2.2-2.3): what the report and the summary read
+"""The motion-capture loop of a bag (P 2.2-2.3): what the report and the summary read
 for P Figs 2.16-2.21, the reserve torques and the EMG comparison (ROS-free; rosbags).
 
 The chain's signals and where a bag holds them:
@@ -12,7 +12,7 @@ q̃¹            /forward/joint_states ``position`` in the same bag, else the /j
               --forward BAG2``); "FD"
 a             /muscle/state ``activation`` (and ``max_isometric_force`` for combining parts)
 reserve       /cns/reserve_torques ``effort`` per coordinate (N m) against
-              /muscle/joint_torques ``effort`` (SPEC §6: at least 10× below)
+              /muscle/joint_torques ``effort`` (P 2.2: at least 10× below)
 EMG           /mocap/emg ``emg`` per channel (raw analog as nmloop import writes it; ``envelope`` if already processed)
 kinematic     the /mocap/markers stamps, else /reference/joint_states', else /joint_states'
 time base
@@ -35,7 +35,7 @@ from .emg_comparison import EmgComparison, EmgError, compare_emg, load_emg_mappi
 
 LOOP_TOPICS = (topics.MOCAP_MARKERS, topics.MOCAP_EMG, topics.CNS_RESERVE_TORQUES,
                topics.FORWARD_JOINT_STATES)
-RESERVE_LIMIT = 0.1   #: SPEC §6 / P 2.4: reserve torques at least 10× below the muscle torques
+RESERVE_LIMIT = 0.1   #: P 2.2 / P 2.4: reserve torques at least 10× below the muscle torques
 EMG_FIELDS = ("emg", "envelope")  #: /mocap/emg raw as nmloop import writes it (filtered here) or already an envelope
 
 
@@ -96,7 +96,7 @@ def tracking(angles: LoopAngles) -> dict[str, dict[str, float]]:
 
 def reserve_use(bag: BagContents) -> dict[str, dict[str, Optional[float]]]:
     """Per coordinate of /cns/reserve_torques: ``max_abs_reserve`` and ``max_abs_muscle``
-    (N m, /muscle/joint_torques), ``ratio`` = their quotient (SPEC §6: ≤ 0.1) and
+    (N m, /muscle/joint_torques), ``ratio`` = their quotient (P 2.2: ≤ 0.1) and
     ``within_limit``; {} without reserve torques. The muscle entries are None without
     /muscle/joint_torques (or for a coordinate it lacks)."""
     if not bag.has_messages(topics.CNS_RESERVE_TORQUES):

@@ -28,7 +28,7 @@ activations.png     /muscle/state ``drive`` (excitation u) and ``activation`` a 
                     per muscle (heat maps of more than MAX_LINES); when a is not
                     the clipped u (activation dynamics)
 fibre_lengths.png   l̃M = ``fibre_length`` / ``optimal_length`` per muscle with    P 2.5-2.10,
-                    the 0.6-1.4 band (of more than MAX_LINES: the muscles leaving  SPEC §4
+                    the 0.6-1.4 band (of more than MAX_LINES: the muscles leaving  P ch. 2
                     it labelled, the others grey, plus a heat map); when the
                     fibre length is not /muscle/kinematics ``length`` (MTUs)
 reactions.png       /plant/reaction: vertical ``fy`` with its final value dotted, K 3.10-3.11
@@ -49,10 +49,10 @@ joint_loop.png      per joint (deg): q⁰ /reference/joint_states (IK), q¹     
                     /joint_states (CMC closed loop), q̃¹ /forward/joint_states or  2.19-2.21
                     the ``forward`` bag's /joint_states; for a motion-capture
                     loop's bag (:func:`.mocap_loop.is_mocap_loop`)
-activations_filtered /muscle/state ``activation`` Savitzky–Golay filtered (0.1 s,  SPEC §6, P 2.2
+activations_filtered /muscle/state ``activation`` Savitzky–Golay filtered (0.1 s,  P 2.2
 .png                order 2), raw faint (of many: the 8 largest + a heat map);
                     for a motion-capture loop's bag
-reserve_torques.png /cns/reserve_torques against /muscle/joint_torques per joint  SPEC §6, P 2.4
+reserve_torques.png /cns/reserve_torques against /muscle/joint_torques per joint  P 2.2, P 2.4
                     (N m), the ±0.1 × max|τ_muscle| band, the ratio in the title
 emg_activation.png  per EMG'd muscle: normalized EMG envelope, SG-filtered         P Fig 2.17,
                     activation and the activation shifted by the lag; title: peak  P 2.22
@@ -110,7 +110,7 @@ VERTICAL = "fy"  #: the vertical field of /plant/reaction (inertial axes, y up, 
 COINCIDENT = 1e-2  #: lines closer than this fraction of the panel's span are coincident
 LEGEND_INSIDE = 3  #: panels with more legend entries put every legend of the figure outside
 MAX_LINES = 8  #: a per-entity panel draws at most this many lines (the largest peaks)
-FIBRE_BAND = (0.6, 1.4)  #: the operating range of the normalized fibre length (SPEC §4)
+FIBRE_BAND = (0.6, 1.4)  #: the operating range of the normalized fibre length (P ch. 2)
 
 
 class _Run:
@@ -657,7 +657,7 @@ def _activations_filtered(run: _Run) -> plt.Figure:
             ax.plot(t[::s], a[::s, i], lw=0.6, alpha=0.35, color=line.get_color(), label="_")
     some = f" [the {len(shown)} of {len(names)} with the largest peaks]" if many else ""
     _setup(ax, "Activations a, Savitzky–Golay filtered (0.1 s, order 2; raw faint) "
-           f"(SPEC §6, P 2.2){some}", "a (-)")
+           f"(P 2.2){some}", "a (-)")
     if many:
         _heat_map(fig, axes[1], t[::s], names, filtered[::s],
                   "Savitzky–Golay filtered activation per muscle", "a (-)", "muscle", "magma",
@@ -685,7 +685,7 @@ def _reserve_torques(run: _Run) -> plt.Figure:
     handles, labels = max((ax.get_legend_handles_labels() for ax in axes), key=lambda h: len(h[0]))
     fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=9)
     fig.suptitle(f"Reserve use per joint: CMC reserve torques against the muscle torques "
-                 f"(SPEC §6: at most {RESERVE_LIMIT:g} × the muscles')", fontsize=11)
+                 f"(P 2.2: at most {RESERVE_LIMIT:g} × the muscles')", fontsize=11)
     for ax in axes:
         for line in [*ax.get_lines(), *ax.patches]:
             line.set_label("_" + line.get_label())

@@ -1,6 +1,6 @@
 """A body scaled to a subject from a marker recording: what ``nmloop scale`` writes (ROS-free).
 
-SPEC §6 "Scaling a body to a subject" (issue "From motion capture to spinal maps", item 3), as
+P 2.2; docs/subjects.md (issue "From motion capture to spinal maps", item 3), as
 OpenSim's Scale tool does it and the recording's own markers allow:
 
 1. segment factors from marker-pair distances, the mean over the recording's frames (in

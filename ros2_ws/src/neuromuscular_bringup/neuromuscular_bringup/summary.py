@@ -26,14 +26,14 @@ key                 content
 ``stop``            /plant/constraint: ``entity``, ``max_torque`` (N m), ``contact_fraction``
                     (of the steps), ``contact_switches`` (contact made or lost)
 ``lyapunov``        /cns/lyapunov: ``V_initial``, ``V_final`` (J), ``max_V_dot`` (W)
-``emg_comparison``  /mocap/emg against /muscle/state ``activation`` (SPEC §6, P 2.22;
+``emg_comparison``  /mocap/emg against /muscle/state ``activation`` (P 2.2, P 2.22;
                     :mod:`.emg_comparison`), per EMG channel that maps to muscles of the bag:
                     ``muscles``, ``combine``, ``peak`` (normalized peak cross-correlation),
                     ``lag_s`` (s, > 0: the activation later than the EMG), ``centred_peak``,
                     ``centred_lag_s`` (Pearson variant), ``max_lag_s`` (0.1), ``samples``
 ``reserve``         /cns/reserve_torques, per coordinate: ``max_abs_reserve``,
                     ``max_abs_muscle`` (N m, /muscle/joint_torques), ``ratio``,
-                    ``within_limit`` (ratio ≤ 0.1, SPEC §6)
+                    ``within_limit`` (ratio ≤ 0.1, P 2.2)
 ``tracking``        the loop's angles (:mod:`.mocap_loop`), per joint: ``rms_`` and
                     ``max_abs_q1_minus_q0_deg`` (/joint_states − /reference/joint_states) and
                     ``…_q1tilde_minus_q1_deg`` (forward run − /joint_states), deg; only for a

@@ -1,6 +1,6 @@
 # The seed's macaque arm (P ch. 2) as a passive plant: the skeleton of the limblab model,
 # released at rest from the pose below, under gravity, with the seed's joint dampers and the
-# ligament springs beyond the joint ranges (SPEC §4). No muscles yet (they come with the
+# ligament springs beyond the joint ranges (P ch. 2). No muscles yet (they come with the
 # Hill-type MTU kind); the scenario shows the 7-DoF Pinocchio plant in the graph.
 description: "P ch. 2: the macaque arm's skeleton released under gravity, dampers and ligaments (no muscles yet)"
 body: limblab-arm

@@ -4,7 +4,7 @@ Acceptance "Generated macaque markers": IK (P 2.14) on the generated markers, af
 ``nmloop import`` (TRC → Vicon frame back to the model frame, P 2.12-2.13, gaps filled),
 recovers the generating angles to < 0.5° RMS per joint without noise, and < 2° RMS per joint
 with the default noise (σ = 0.5 mm per axis, 3 gaps of 5 frames) once the IK angles are
-low-passed at 6 Hz, zero phase, as the chain does before muscle control (P 2.3.3, SPEC §6).
+low-passed at 6 Hz, zero phase, as the chain does before muscle control (P 2.3.3, P 2.2).
 Measured (seed 0): without noise ≤ 1e-4° (the TRC's 1e-6 mm); with the default noise, raw
 0.09-0.23° at the shoulder and elbow but 2.2° at the radial pronation and 1.0° at the wrist
 (markers 1-2 cm from those axes), filtered ≤ 0.95°. The filter alone moves the noise-free

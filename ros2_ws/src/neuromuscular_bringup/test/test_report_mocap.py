@@ -1,4 +1,4 @@
-"""report and summary of a motion-capture loop's bag (SPEC §6, P 2.2-2.3): a synthetic bag with
+"""report and summary of a motion-capture loop's bag (P 2.2-2.3): a synthetic bag with
 q⁰ (/reference/joint_states), q¹ (/joint_states), /mocap/markers, /mocap/emg (raw 2 kHz EMG
 with known delays to the activations), /muscle/state, /muscle/joint_torques and
 /cns/reserve_torques; q̃¹ from a second bag. The report must add the loop figures, the

@@ -22,6 +22,8 @@ from __future__ import annotations
 import struct
 from typing import Any, Callable
 
+from .cdr_stamps import _endian  # the one reader of the CDR encapsulation header
+
 #: label prefix of the run dimension of a stamped array
 RUN_LABEL_PREFIX = "run="
 #: the node parameter every graph node is started with
@@ -75,12 +77,6 @@ def joint_state_run_id(msg: Any) -> str:
 
 
 # -- on CDR bytes (raw subscriptions) ----------------------------------------------------
-def _endian(data: bytes) -> str:
-    if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
-        raise ValueError("not a CDR payload (bad encapsulation header)")
-    return "<" if data[1] == 1 else ">"
-
-
 def _cdr_string(data: bytes, pos: int, end: str) -> tuple[str, int]:
     pos += -(pos - 4) % 4
     (length,) = struct.unpack_from(end + "I", data, pos)

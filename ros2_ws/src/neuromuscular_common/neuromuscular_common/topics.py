@@ -20,7 +20,7 @@ CNS_LYAPUNOV = "/cns/lyapunov"                 # [lyapunov] x [V, V_dot] (K 3.74
 CNS_PLANE_CONTROL = "/cns/plane_control"       # planes x [reference_position, reference_velocity, bias, feedback, command]
 PLANT_REACTION = "/plant/reaction"             # [base] x [fx, fy, fz], N, inertial axes (K 3.57)
 PLANT_CONSTRAINT = "/plant/constraint"         # [theta2_stop] x [torque, in_contact], N m (K 3.83-3.91)
-# Motion capture (SPEC §6; nmloop import)
+# Motion capture (P 2.2; nmloop import)
 MOCAP_MARKERS = "/mocap/markers"               # model markers x [x, y, z], m, model frame
 MOCAP_EMG = "/mocap/emg"                       # EMG channels x [emg], as recorded (V), analog rate
 # Computed muscle control (P 2.16-2.19; nmloop replay of a marker bag)

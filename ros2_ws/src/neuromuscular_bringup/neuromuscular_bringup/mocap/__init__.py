@@ -1,4 +1,4 @@
-"""Motion capture into the graph (SPEC §6, P 2.2; issue "From motion capture to spinal maps").
+"""Motion capture into the graph (P 2.2; issue "From motion capture to spinal maps").
 
 ROS-free modules, one concept each:
 

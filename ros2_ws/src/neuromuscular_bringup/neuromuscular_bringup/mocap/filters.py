@@ -1,4 +1,4 @@
-"""The zero-phase low-pass of joint angles before muscle control (P 2.3.3, SPEC §6: 6 Hz).
+"""The zero-phase low-pass of joint angles before muscle control (P 2.3.3, P 2.2: 6 Hz).
 
 The seed names the cutoff (6 Hz) and zero phase but not the filter; chosen: a Butterworth of
 order 2 run forward and backward (``scipy.signal.filtfilt``, odd-extension

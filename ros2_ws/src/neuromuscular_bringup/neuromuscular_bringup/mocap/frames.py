@@ -1,4 +1,4 @@
-"""The capture frame → model frame transform (P 2.12–2.13, SPEC §6).
+"""The capture frame → model frame transform (P 2.12–2.13, P 2.2).
 
 P 2.12: x_model = 1e−3 · R · x_Vicon + (O_model − 1e−3 O_Vicon), R = [[1,0,0],[0,0,1],[0,−1,0]]
 (mm → m, y and z swapped, z inverted: a left arm recorded, a right arm modelled), with the

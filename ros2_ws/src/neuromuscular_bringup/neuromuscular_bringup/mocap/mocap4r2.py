@@ -1,4 +1,4 @@
-"""``mocap4r2_msgs`` (the mocap4r2 Vicon driver's messages) for rosbags, from their text (SPEC §6).
+"""``mocap4r2_msgs`` (the mocap4r2 Vicon driver's messages) for rosbags, from their message definitions (mocap4r2; P 2.2).
 
 The definitions are registered in a rosbags typestore with ``get_types_from_msg``, so bags
 recorded from the driver open without the package installed.
@@ -10,7 +10,7 @@ from typing import Any
 MARKERS_TYPE = "mocap4r2_msgs/msg/Markers"
 MARKER_TYPE = "mocap4r2_msgs/msg/Marker"
 
-#: SPEC §6, as the mocap4r2 driver defines them (translation in metres).
+#: as the mocap4r2 driver defines them (translation in metres).
 MARKERS_MSG = """std_msgs/Header header
 uint32 frame_number
 mocap4r2_msgs/Marker[] markers

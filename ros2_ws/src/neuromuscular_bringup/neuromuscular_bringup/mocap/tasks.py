@@ -1,5 +1,5 @@
 """Generated macaque tasks: Vicon-like marker data from chosen sigmoidal joint trajectories
-(P Appendix C; SPEC §6 "Tasks"; issue "From motion capture to spinal maps", item 2).
+(P Appendix C; P 2.2 "Tasks"; issue "From motion capture to spinal maps", item 2).
 
 The seed's recordings are not public, so a task is *data*: a YAML file
 (``models/macaque-arm/tasks/*.yaml``) of per-joint sigmoidal segments and named phases::

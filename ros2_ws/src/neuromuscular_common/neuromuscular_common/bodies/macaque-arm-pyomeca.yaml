@@ -4,7 +4,7 @@
 name: macaque-arm-pyomeca
 description: 'macaque-arm scaled to the subject of bags/mocap/pyomeca-arm (data/vicon-pyomeca/scaleSettings.xml;
   F_max rule geometric): the seed''s macaque right arm (P ch. 2): the limblab model scaled to P''s segment
-  lengths and masses (SPEC §4), P Table A.1 joint limits, P Table 2.5''s F_max, l_opt and pennation for
+  lengths and masses (P ch. 2), P Table A.1 joint limits, P Table 2.5''s F_max, l_opt and pennation for
   its 21 MTUs with tendon slack lengths fitted to the reach workspace, the model''s parameters for the
   other 18 (Millard 2012 curves)'
 joints:

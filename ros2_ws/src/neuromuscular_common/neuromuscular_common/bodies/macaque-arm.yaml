@@ -8,12 +8,12 @@
 #   Their tendon slack lengths are fitted (operating-range fit, docs/macaque-arm.md);
 #   the other 18 keep the scaled model's parameters (l_s fitted only where it left l̃M
 #   outside [0.6, 1.4] on the reach workspace).
-# spinal_row (SPEC §5, P Table 3.3): bicep_* → biceps, tricep_* → triceps, deltoid_* →
+# spinal_row (P ch. 3, P Table 3.3): bicep_* → biceps, tricep_* → triceps, deltoid_* →
 #   deltoid (biceps' row), ext_carpi_rad_longus / ext_carp_rad_brevis → ext_carpi_radialis,
 #   the forearm muscles named in Table 3.3 → their row; null = no row (zero weight).
 name: macaque-arm
 description: 'the seed''s macaque right arm (P ch. 2): the limblab model scaled to P''s segment lengths
-  and masses (SPEC §4), P Table A.1 joint limits, P Table 2.5''s F_max, l_opt and pennation for its 21
+  and masses (P ch. 2), P Table A.1 joint limits, P Table 2.5''s F_max, l_opt and pennation for its 21
   MTUs with tendon slack lengths fitted to the reach workspace, the model''s parameters for the other
   18 (Millard 2012 curves)'
 joints:
