@@ -233,8 +233,9 @@ def test_a_plant_that_does_not_exit_after_its_last_step_is_killed_and_the_bag_ke
 
 
 def test_a_recorder_that_does_not_exit_after_closing_its_bag_is_killed_and_the_bag_kept(tmp_path):
+    # 10 s: the same bound first lets the plant exit normally, which a busy machine can slow
     code, err, out = _run_hooked(tmp_path, "NMLOOP_TEST_HANG_AT_EXIT", "bag_recorder",
-                                 "--exit-timeout", "3")
+                                 "--exit-timeout", "10")
     assert code == 1, err
-    assert "bag_recorder (pid" in err and "closed the bag but did not exit within 3 s" in err, err
+    assert "bag_recorder (pid" in err and "closed the bag but did not exit within 10 s" in err, err
     assert len(_partial_steps(out / "bag")) == _steps_of(0.5) + 1
