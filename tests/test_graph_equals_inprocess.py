@@ -14,7 +14,11 @@ from conftest import assert_bag_equals_inprocess
 
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
-SCENARIOS = sorted(available_scenarios())
+#: the macaque-arm scenarios (39 MTUs each) are compared in test_graph_equals_inprocess_arm.py,
+#: so that pytest-xdist's --dist loadfile runs the two halves on two workers
+ARM_SCENARIOS = ("arm-bench", "arm-elbow-validation", "arm-excitation", "arm-passive",
+                 "arm-stretch-reflex")
+SCENARIOS = [s for s in sorted(available_scenarios()) if s not in ARM_SCENARIOS]
 #: scenarios compared over a part of their run: the whole 5.79 s Vicon replay on 39 MTUs takes
 #: minutes per side (benchmarks/README.md); 0.5 s holds every stage and the CMC's start
 SPANS = {"mocap-replay-macaque": "arm_dynamics.duration=0.5"}
@@ -22,11 +26,13 @@ SPANS = {"mocap-replay-macaque": "arm_dynamics.duration=0.5"}
 
 def test_every_shipped_scenario_is_compared():
     assert {"forearm", "torso-lyapunov", "torso-soft", "torso-hard", "torso-sagittal",
-            "torso-3d", "arm-passive", "arm-elbow-validation"} <= set(SCENARIOS)
+            "torso-3d"} <= set(SCENARIOS)
+    assert set(ARM_SCENARIOS) <= set(available_scenarios())
 
 
-@pytest.mark.parametrize("name", SCENARIOS)
-def test_graph_equals_inprocess_on_every_recorded_topic(runs, name):
+def compare_graph_with_inprocess(runs, name: str) -> None:
+    """The scenario's graph bag (shared with the session's other graph tests) equals its
+    in-process run on every recorded topic but /clock."""
     span = [SPANS[name]] if name in SPANS else []
     scenario = load_scenario(name, overrides=span)
     # runs shared with the other graph tests of the session (the forearm's case 1 is "case1")
@@ -35,3 +41,8 @@ def test_graph_equals_inprocess_on_every_recorded_topic(runs, name):
     bag = open_bag(runs.get(key, *args, scenario=name) / "bag")
     compared = assert_bag_equals_inprocess(bag, run_inprocess(scenario))
     assert set(compared) == set(scenario.recorded_topics) - {topics.CLOCK}
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_graph_equals_inprocess_on_every_recorded_topic(runs, name):
+    compare_graph_with_inprocess(runs, name)
