@@ -307,6 +307,10 @@ class Muscle:
     pennation_angle_at_optimal: float
     path_points: tuple[PathPoint, ...]
     wrap_objects: tuple[str, ...]
+    #: the muscle's own dynamics and curve properties (:class:`MuscleProperties`, OpenSim 4.6
+    #: defaults where the file has none); None for a class without a table
+    #: (:data:`MUSCLE_PROPERTY_DEFAULTS`)
+    properties: "MuscleProperties | None" = None
 
 
 @dataclass(frozen=True)
@@ -384,6 +388,9 @@ class OsimModel:
     skipped: tuple[tuple[str, str], ...] = ()
     #: the PointConstraints (``urdf_skeleton=False`` only), in file order; not enforced
     point_constraints: tuple[PointConstraint, ...] = ()
+    #: the ForceSet's CoordinateActuators (CMC's reserves) and CoordinateLimitForces, file order
+    coordinate_actuators: tuple[CoordinateActuator, ...] = ()
+    coordinate_limit_forces: tuple[CoordinateLimitForce, ...] = ()
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -1103,7 +1110,312 @@ def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool =
     return Muscle(name, m.tag, _float(m, "max_isometric_force", source, where),
                   _float(m, "optimal_fiber_length", source, where),
                   _float(m, "tendon_slack_length", source, where),
-                  _float(m, "pennation_angle_at_optimal", source, where, 0.0), points, wraps)
+                  _float(m, "pennation_angle_at_optimal", source, where, 0.0), points, wraps,
+                  read_muscle_properties(m, source, where))
+
+
+_DEFAULT_MAX_PENNATION = math.acos(0.1)        # OpenSim's maximum_pennation_angle default, rad
+
+#: OpenSim 4.6's defaults of the dynamics properties of each muscle class read with their own
+#: properties (``Thelen2003Muscle.cpp``, ``Millard2012EquilibriumMuscle.cpp``,
+#: ``Millard2012AccelerationMuscle.cpp`` — its activation constants on the
+#: ``MuscleFirstOrderActivationDynamicModel`` sub-object —, ``DeGrooteFregly2016Muscle.cpp``;
+#: read from default-constructed objects in the side venv). ``Schutte1993Muscle_Deprecated``
+#: is mapped to a Millard2012EquilibriumMuscle, as it always was: its ``max_contraction_velocity``
+#: and ``damping`` (as ``fiber_damping``) are read, its own activation and curve splines are not.
+MUSCLE_PROPERTY_DEFAULTS: dict[str, dict[str, float | bool]] = {
+    "Thelen2003Muscle": {
+        "max_contraction_velocity": 10.0, "activation_time_constant": 0.015,
+        "deactivation_time_constant": 0.05, "minimum_activation": 0.01,
+        "ignore_tendon_compliance": False, "ignore_activation_dynamics": False,
+        "fiber_damping": 0.0, "default_activation": 0.05,
+        "maximum_pennation_angle": _DEFAULT_MAX_PENNATION},
+    "Millard2012EquilibriumMuscle": {
+        "max_contraction_velocity": 10.0, "activation_time_constant": 0.01,
+        "deactivation_time_constant": 0.04, "minimum_activation": 0.01,
+        "ignore_tendon_compliance": False, "ignore_activation_dynamics": False,
+        "fiber_damping": 0.1, "default_activation": 0.05,
+        "maximum_pennation_angle": _DEFAULT_MAX_PENNATION},
+    "Millard2012AccelerationMuscle": {
+        "max_contraction_velocity": 10.0, "activation_time_constant": 0.01,
+        "deactivation_time_constant": 0.04, "minimum_activation": 0.01,
+        "ignore_tendon_compliance": False, "ignore_activation_dynamics": False,
+        "fiber_damping": 0.01, "default_activation": 0.0,
+        "maximum_pennation_angle": _DEFAULT_MAX_PENNATION},
+    "DeGrooteFregly2016Muscle": {
+        "max_contraction_velocity": 10.0, "activation_time_constant": 0.015,
+        "deactivation_time_constant": 0.06, "minimum_activation": 0.0,
+        "ignore_tendon_compliance": False, "ignore_activation_dynamics": False,
+        "fiber_damping": 0.0, "default_activation": 0.5,
+        "maximum_pennation_angle": _DEFAULT_MAX_PENNATION},
+}
+MUSCLE_PROPERTY_DEFAULTS["Schutte1993Muscle_Deprecated"] = dict(
+    MUSCLE_PROPERTY_DEFAULTS["Millard2012EquilibriumMuscle"])
+
+_MILLARD_CURVES: dict[str, float | None] = {
+    "ActiveForceLengthCurve/min_norm_active_fiber_length": 0.4441,
+    "ActiveForceLengthCurve/transition_norm_fiber_length": 0.73,
+    "ActiveForceLengthCurve/max_norm_active_fiber_length": 1.8123,
+    "ActiveForceLengthCurve/shallow_ascending_slope": 0.8616,
+    "ActiveForceLengthCurve/minimum_value": 0.1,
+    "ForceVelocityCurve/concentric_slope_at_vmax": 0.0,
+    "ForceVelocityCurve/concentric_slope_near_vmax": 0.25,
+    "ForceVelocityCurve/isometric_slope": 5.0,
+    "ForceVelocityCurve/eccentric_slope_at_vmax": 0.0,
+    "ForceVelocityCurve/eccentric_slope_near_vmax": 0.15,
+    "ForceVelocityCurve/max_eccentric_velocity_force_multiplier": 1.4,
+    "ForceVelocityCurve/concentric_curviness": 0.6,
+    "ForceVelocityCurve/eccentric_curviness": 0.9,
+    "FiberForceLengthCurve/strain_at_zero_force": 0.0,
+    "FiberForceLengthCurve/strain_at_one_norm_force": 0.7,
+    "FiberForceLengthCurve/stiffness_at_low_force": None,
+    "FiberForceLengthCurve/stiffness_at_one_norm_force": None,
+    "FiberForceLengthCurve/curviness": None,
+    "TendonForceLengthCurve/strain_at_one_norm_force": 0.049,
+    "TendonForceLengthCurve/stiffness_at_one_norm_force": None,
+    "TendonForceLengthCurve/norm_force_at_toe_end": None,
+    "TendonForceLengthCurve/curviness": None,
+}
+#: Per class, OpenSim 4.6's defaults of the curve properties read (``Curve/property`` for the
+#: Millard curve objects, the muscle's own property name otherwise); None: an optional
+#: property that is empty by default (OpenSim then fits it, see
+#: :mod:`muscle_model.millard2012_curves`).
+CURVE_PROPERTY_DEFAULTS: dict[str, dict[str, float | bool | str | None]] = {
+    "Thelen2003Muscle": {"FmaxTendonStrain": 0.04, "FmaxMuscleStrain": 0.6, "KshapeActive": 0.45,
+                         "KshapePassive": 5.0, "Af": 0.25, "Flen": 1.4,
+                         "fv_linear_extrap_threshold": 0.95},
+    "Millard2012EquilibriumMuscle": _MILLARD_CURVES,
+    "Millard2012AccelerationMuscle": _MILLARD_CURVES,
+    "Schutte1993Muscle_Deprecated": _MILLARD_CURVES,
+    "DeGrooteFregly2016Muscle": {"active_force_width_scale": 1.0,
+                                 "passive_fiber_strain_at_one_norm_force": 0.6,
+                                 "tendon_strain_at_one_norm_force": 0.049,
+                                 "ignore_passive_fiber_force": False,
+                                 "tendon_compliance_dynamics_mode": "explicit",
+                                 "default_normalized_tendon_force": 0.5,
+                                 "activation_dynamics_smoothing": 0.1},
+}
+#: The curve set (``muscle_model.curve_sets``) each class is simulated with.
+MUSCLE_CURVE_SET = {"Thelen2003Muscle": "thelen2003", "Millard2012EquilibriumMuscle": "millard2012",
+                    "Millard2012AccelerationMuscle": "millard2012",
+                    "Schutte1993Muscle_Deprecated": "millard2012",
+                    "DeGrooteFregly2016Muscle": "degroote2016"}
+#: Optional Millard properties OpenSim requires together (all given or all empty).
+_OPTIONAL_TOGETHER = (("FiberForceLengthCurve/stiffness_at_low_force",
+                       "FiberForceLengthCurve/stiffness_at_one_norm_force",
+                       "FiberForceLengthCurve/curviness"),
+                      ("TendonForceLengthCurve/stiffness_at_one_norm_force",
+                       "TendonForceLengthCurve/curviness"))
+
+
+@dataclass(frozen=True)
+class MuscleProperties:
+    """A muscle's own dynamics and curve properties, as OpenSim 4.6 would use them.
+
+    Every value is the file's, or the class's OpenSim 4.6 default where the file has none
+    (:data:`MUSCLE_PROPERTY_DEFAULTS`, :data:`CURVE_PROPERTY_DEFAULTS`). Units: v_max in
+    optimal fibre lengths per second, time constants s, angles rad, ``fiber_damping``
+    normalized (OpenSim's). ``curves``: (property, value) in the order of the class's table
+    (``Curve/property`` for the Millard curve objects; None = an empty optional property).
+    """
+
+    class_name: str
+    max_contraction_velocity: float = 10.0
+    activation_time_constant: float = 0.01
+    deactivation_time_constant: float = 0.04
+    minimum_activation: float = 0.01
+    ignore_tendon_compliance: bool = False
+    ignore_activation_dynamics: bool = False
+    fiber_damping: float = 0.0
+    default_activation: float = 0.05
+    maximum_pennation_angle: float = _DEFAULT_MAX_PENNATION
+    curves: tuple[tuple[str, float | bool | str | None], ...] = ()
+
+    @property
+    def curve_set(self) -> str:
+        """The curve set the class is simulated with (:data:`MUSCLE_CURVE_SET`)."""
+        return MUSCLE_CURVE_SET[self.class_name]
+
+    def curve_properties(self) -> dict[str, float | bool | str | None]:
+        """The curve properties, name → value."""
+        return dict(self.curves)
+
+    def non_default(self) -> dict[str, float | bool | str | None]:
+        """The properties (dynamics and curves) that differ from the class's OpenSim 4.6
+        defaults, name → value, in table order."""
+        out = {k: getattr(self, k) for k, d in MUSCLE_PROPERTY_DEFAULTS[self.class_name].items()
+               if getattr(self, k) != d}
+        defaults = CURVE_PROPERTY_DEFAULTS[self.class_name]
+        out.update({k: v for k, v in self.curves if v != defaults[k]})
+        return out
+
+
+def _property_value(elem: ET.Element, tag: str, default, source: str, where: str,
+                    allow_inf: bool = False):
+    """``<tag>`` of ``elem`` parsed like ``default`` (bool, str or float; a None default: an
+    optional float, None if empty); absent or empty → ``default``."""
+    if isinstance(default, bool):
+        return _strict_bool(elem, tag, source, where, default)
+    text = elem.findtext(tag)
+    if text is None or not text.strip():
+        return default
+    if isinstance(default, str):
+        return text.strip()
+    value = float(_floats(text, 1, source, f"{where}/{tag}")[0])
+    if math.isnan(value) or (math.isinf(value) and not allow_inf):
+        raise _err(source, f"{where}/{tag}", f"{text.strip()!r} is not finite; a finite number is "
+                   "supported")
+    return value
+
+
+def read_muscle_properties(m: ET.Element, source: str, where: str) -> MuscleProperties | None:
+    """The :class:`MuscleProperties` of a muscle element (None for a class without a table).
+
+    Checked as OpenSim 4.6 checks them (an OsimError naming the element otherwise):
+    v_max > 0, time constants > 0, 0 ≤ minimum_activation < 1, fiber_damping ≥ 0, the
+    optional Millard curve properties of one curve all given or all empty, DeGroote's
+    ``tendon_compliance_dynamics_mode`` "explicit" or "implicit"."""
+    cls = m.tag
+    if cls not in MUSCLE_PROPERTY_DEFAULTS:
+        return None
+    values = {}
+    act = m.find("MuscleFirstOrderActivationDynamicModel") if cls == \
+        "Millard2012AccelerationMuscle" else None
+    for k, d in MUSCLE_PROPERTY_DEFAULTS[cls].items():
+        tag = "damping" if (cls == "Schutte1993Muscle_Deprecated" and k == "fiber_damping") else k
+        if cls == "Schutte1993Muscle_Deprecated" and k not in ("max_contraction_velocity",
+                                                              "fiber_damping"):
+            values[k] = d                       # mapped: the Millard default
+            continue
+        owner = act if (act is not None and k in ("activation_time_constant",
+                                                  "deactivation_time_constant",
+                                                  "minimum_activation")) else m
+        values[k] = _property_value(owner, tag, d, source, where)
+    curves = []
+    for k, d in CURVE_PROPERTY_DEFAULTS[cls].items():
+        if cls == "Schutte1993Muscle_Deprecated":
+            curves.append((k, d))               # its splines are not read: Millard's curves
+            continue
+        if "/" in k:
+            obj, prop = k.split("/")
+            e = m.find(obj)
+            curves.append((k, d if e is None else _property_value(e, prop, d, source,
+                                                                  f"{where}/{obj}")))
+        else:
+            curves.append((k, _property_value(m, k, d, source, where)))
+    props = MuscleProperties(cls, curves=tuple(curves), **values)
+    for k, ok, rule in (("max_contraction_velocity", props.max_contraction_velocity > 0, "> 0"),
+                        ("activation_time_constant", props.activation_time_constant > 0, "> 0"),
+                        ("deactivation_time_constant", props.deactivation_time_constant > 0,
+                         "> 0"),
+                        ("minimum_activation", 0 <= props.minimum_activation < 1, "in [0, 1)"),
+                        ("fiber_damping", props.fiber_damping >= 0, ">= 0")):
+        if not ok:
+            raise _err(source, f"{where}/{k}", f"{getattr(props, k)!r} is not {rule}; OpenSim "
+                       f"4.6 supports a value {rule}")
+    c = props.curve_properties()
+    for group in _OPTIONAL_TOGETHER:
+        given = [k for k in group if c.get(k, None) is not None]
+        if given and len(given) != len(group) and group[0] in c:
+            missing = sorted(set(group) - set(given))
+            raise _err(source, f"{where}/{group[0].split('/')[0]}",
+                       f"{', '.join(g.split('/')[1] for g in given)} given without "
+                       f"{', '.join(g.split('/')[1] for g in missing)}; OpenSim 4.6 needs all "
+                       "of them or none (then fits them)")
+    mode = c.get("tendon_compliance_dynamics_mode")
+    if mode is not None and mode not in ("explicit", "implicit"):
+        raise _err(source, f"{where}/tendon_compliance_dynamics_mode",
+                   f"{mode!r}; supported: 'explicit', 'implicit'")
+    return props
+
+
+@dataclass(frozen=True)
+class CoordinateActuator:
+    """OpenSim's ``CoordinateActuator``: a generalized force u·optimal_force on ``coordinate``
+    (N m or N), the control u ∈ [min_control, max_control] (±inf by default); CMC's reserves."""
+
+    name: str
+    coordinate: str
+    optimal_force: float = 1.0
+    min_control: float = -math.inf
+    max_control: float = math.inf
+
+
+@dataclass(frozen=True)
+class CoordinateLimitForce:
+    """OpenSim's ``CoordinateLimitForce`` on ``coordinate`` (its properties, the file's units:
+    limits and transition in degrees for a rotational coordinate, stiffnesses per degree,
+    damping per degree/s; see :mod:`arm_dynamics.osim_forces`, which evaluates it)."""
+
+    name: str
+    coordinate: str
+    upper_stiffness: float = 1.0
+    upper_limit: float = 0.0
+    lower_stiffness: float = 1.0
+    lower_limit: float = 0.0
+    damping: float = 0.001
+    transition: float = 0.1
+    compute_dissipation_energy: bool = False
+
+
+#: The forces of the ForceSet read besides muscles, class → reader.
+READ_FORCES = ("CoordinateActuator", "CoordinateLimitForce")
+
+
+def _read_coordinate_actuator(f: ET.Element, source: str, where: str,
+                              coordinates: tuple[str, ...]) -> CoordinateActuator:
+    coordinate = (f.findtext("coordinate") or "").strip()
+    if coordinate not in coordinates:
+        raise _err(source, f"{where}/coordinate", f"{coordinate!r} is not a coordinate of the "
+                   f"model (it has {list(coordinates)})")
+    lo = _property_value(f, "min_control", -math.inf, source, where, allow_inf=True)
+    hi = _property_value(f, "max_control", math.inf, source, where, allow_inf=True)
+    a = CoordinateActuator(f.get("name", ""), coordinate,
+                           _property_value(f, "optimal_force", 1.0, source, where), lo, hi)
+    if not lo <= hi:
+        raise _err(source, where, f"min_control {lo} > max_control {hi}; min <= max is supported")
+    return a
+
+
+def _read_coordinate_limit_force(f: ET.Element, source: str, where: str,
+                                 coordinates: tuple[str, ...]) -> CoordinateLimitForce:
+    coordinate = (f.findtext("coordinate") or "").strip()
+    if coordinate not in coordinates:
+        raise _err(source, f"{where}/coordinate", f"{coordinate!r} is not a coordinate of the "
+                   f"model (it has {list(coordinates)})")
+    d = CoordinateLimitForce("", "")
+    kw = {k: _property_value(f, k, getattr(d, k), source, where)
+          for k in ("upper_stiffness", "upper_limit", "lower_stiffness", "lower_limit", "damping",
+                    "transition", "compute_dissipation_energy")}
+    c = CoordinateLimitForce(f.get("name", ""), coordinate, **kw)
+    for k in ("upper_stiffness", "lower_stiffness", "damping"):
+        if getattr(c, k) < 0:
+            raise _err(source, f"{where}/{k}", f"{getattr(c, k)} < 0; a value >= 0 is supported")
+    if not c.transition > 0:
+        raise _err(source, f"{where}/transition", f"{c.transition} is not > 0; OpenSim 4.6 "
+                   "supports a transition > 0")
+    if not c.lower_limit <= c.upper_limit:
+        raise _err(source, where, f"lower_limit {c.lower_limit} > upper_limit {c.upper_limit}; "
+                   "lower <= upper is supported")
+    return c
+
+
+def read_forces(model_elem: ET.Element, source: str, coordinates: tuple[str, ...]
+                ) -> tuple[tuple[CoordinateActuator, ...], tuple[CoordinateLimitForce, ...]]:
+    """The CoordinateActuators and CoordinateLimitForces of the ForceSet, in file order
+    (``appliesForce`` false: not read, listed in ``skipped``)."""
+    actuators, limits = [], []
+    for f in _objects(model_elem.find("ForceSet")):
+        if f.tag not in READ_FORCES:
+            continue
+        where = f"ForceSet/{f.tag} {f.get('name', '')!r}"
+        if not _strict_bool(f, "appliesForce", source, where, True):
+            continue
+        if f.tag == "CoordinateActuator":
+            actuators.append(_read_coordinate_actuator(f, source, where, coordinates))
+        else:
+            limits.append(_read_coordinate_limit_force(f, source, where, coordinates))
+    return tuple(actuators), tuple(limits)
 
 
 def _strict_bool(elem: ET.Element, tag: str, source: str, where: str, default: bool) -> bool:
@@ -1246,6 +1558,16 @@ def _skipped_elements(model: ET.Element, frames: list[ET.Element]) -> list[tuple
     return out
 
 
+def _with_forces(m: OsimModel, model_elem: ET.Element, source: str) -> OsimModel:
+    """``m`` with the CoordinateActuators and CoordinateLimitForces read (:func:`read_forces`)
+    and no longer listed in ``skipped``."""
+    actuators, limits = read_forces(model_elem, source, m.coordinate_names)
+    read = {f"ForceSet/CoordinateActuator {a.name!r}" for a in actuators} | \
+        {f"ForceSet/CoordinateLimitForce {c.name!r}" for c in limits}
+    return replace(m, coordinate_actuators=actuators, coordinate_limit_forces=limits,
+                   skipped=tuple(s for s in m.skipped if s[0] not in read))
+
+
 def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) -> OsimModel:
     """Parse the XML text of an .osim file; ``source`` names it in errors.
 
@@ -1315,7 +1637,7 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
                   skipped=tuple(_skipped_elements(model, frames)), point_constraints=point_constraints)
     body_transforms(m)          # every joint reachable from ground
     coupler_order(m)            # no coordinate set twice, no cycle
-    return m
+    return _with_forces(m, model, source)
 
 
 def load_osim(path: str | Path, urdf_skeleton: bool = True) -> OsimModel:

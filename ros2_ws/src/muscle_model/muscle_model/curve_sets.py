@@ -13,12 +13,14 @@ instead of two), for Newton iterations.
 (:mod:`muscle_model.degroote2016_curves`, OpenSim's DeGrooteFregly2016Muscle), all with
 OpenSim 4.6 defaults. :func:`degroote2016_curve_set` makes the De Groote–Fregly set of other
 properties (e.g. a file's ``active_force_width_scale``), to pass as ``curves=`` to the
-:mod:`muscle_model.hill_mtu` functions.
+:mod:`muscle_model.hill_mtu` functions; :func:`thelen2003_curve_set` the Thelen set of other
+properties, and :func:`curve_set_with_properties` any of the three from a muscle's .osim curve
+properties (one shared instance per distinct set: what the ``hill_mtu`` kind groups muscles by).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
+from dataclasses import dataclass, fields
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -139,6 +141,116 @@ def degroote2016_curve_set(params: _degroote.DeGrooteFregly2016Parameters = _deg
 
 
 DEGROOTE2016 = degroote2016_curve_set()
+
+
+def _millard_set(key: tuple) -> CurveSet:
+    """The Millard curve set of the non-default properties ``key``
+    (:func:`millard2012_curves.property_key`)."""
+    c = _millard._curves_of_key(key)
+    name = "millard2012(" + ", ".join(f"{k}={v}" for k, v in key) + ")"
+    afl, fpe, tfl, fv = (c["active_force_length"], c["fiber_force_length"],
+                         c["tendon_force_length"], c["force_velocity"])
+    inv = c["muscle_force_velocity_inverse"]
+    p = dict(_millard.PROPERTY_DEFAULTS)
+    p.update(key)
+    return CurveSet(
+        name, afl.value, afl.derivative, fpe.value, fpe.derivative, tfl.value, tfl.derivative,
+        lambda v, a=None: fv.value(v), lambda v, a=None: fv.derivative(v),
+        lambda f, a=None: inv.value(f), lambda f, a=None: inv.derivative(f),
+        p["ActiveForceLengthCurve/min_norm_active_fiber_length"],
+        p["TendonForceLengthCurve/strain_at_one_norm_force"],
+        afl.value_and_derivative, fpe.value_and_derivative, tfl.value_and_derivative,
+        lambda v, a=None: fv.value_and_derivative(v),
+        lambda l_norm, v_norm, activation, lt_norm: _millard.mtu_curves_of(
+            c, l_norm, v_norm, activation, lt_norm))
+
+
+def thelen2003_curve_set(params: _thelen.ThelenCurveParameters = _thelen.DEFAULT) -> CurveSet:
+    """The Thelen 2003 curves with the properties ``params`` (closed forms): the registered
+    ``"thelen2003"`` set for OpenSim's defaults, else ``"thelen2003(name=value, ...)"``."""
+    if params == _thelen.DEFAULT:
+        return THELEN2003
+    p = params
+    extra = {f.name: getattr(p, f.name) for f in fields(p)
+             if getattr(p, f.name) != getattr(_thelen.DEFAULT, f.name)}
+    name = "thelen2003(" + ", ".join(f"{k}={v}" for k, v in extra.items()) + ")"
+
+    def fix(f):
+        return lambda x: f(x, p)
+
+    def fix_v(f):
+        return lambda v, a: f(v, a, p)
+
+    def mtu(l_norm, v_norm, activation, lt_norm):
+        return (_thelen.active_force_length(l_norm, p),
+                _thelen.active_force_length_derivative(l_norm, p),
+                _thelen.passive_force_length(l_norm, p),
+                _thelen.passive_force_length_derivative(l_norm, p),
+                *_thelen.force_velocity_with_derivative(v_norm, activation, p),
+                _thelen.tendon_force_length(lt_norm, p),
+                _thelen.tendon_force_length_derivative(lt_norm, p))
+
+    return CurveSet(
+        name, fix(_thelen.active_force_length), fix(_thelen.active_force_length_derivative),
+        fix(_thelen.passive_force_length), fix(_thelen.passive_force_length_derivative),
+        fix(_thelen.tendon_force_length), fix(_thelen.tendon_force_length_derivative),
+        fix_v(_thelen.force_velocity), fix_v(_thelen.force_velocity_derivative),
+        fix_v(_thelen.force_velocity_inverse), fix_v(_thelen.force_velocity_inverse_derivative),
+        0.0, p.FmaxTendonStrain,
+        _with_derivative(fix(_thelen.active_force_length),
+                         fix(_thelen.active_force_length_derivative)),
+        _with_derivative(fix(_thelen.passive_force_length),
+                         fix(_thelen.passive_force_length_derivative)),
+        _with_derivative(fix(_thelen.tendon_force_length),
+                         fix(_thelen.tendon_force_length_derivative)),
+        fix_v(_thelen.force_velocity_with_derivative), mtu)
+
+
+_SHARED: dict[tuple, CurveSet] = {}
+
+
+def curve_set_with_properties(name: str, properties: Mapping[str, Any] | None = None
+                              ) -> CurveSet:
+    """The curve set ``name`` with a muscle's curve properties (.osim names: Millard's
+    ``Curve/property`` of :data:`millard2012_curves.PROPERTY_DEFAULTS`, Thelen's
+    :class:`~muscle_model.thelen2003_curves.ThelenCurveParameters` fields, De Groote–Fregly's
+    :class:`~muscle_model.degroote2016_curves.DeGrooteFregly2016Parameters` fields; other
+    DeGrooteFregly2016Muscle properties that are not curves are ignored). Absent properties are
+    OpenSim's defaults; with none that differs this is the registered set itself, so muscles of
+    default curves share :data:`CURVE_SETS`'s instance, and muscles of identical properties
+    share one instance (built once). A ValueError names an unknown property or curve set."""
+    props = dict(properties or {})
+    if name == "millard2012":
+        key = ("millard2012", _millard.property_key(props))
+        if not key[1]:
+            return MILLARD2012
+    elif name == "thelen2003":
+        known = {f.name for f in fields(_thelen.ThelenCurveParameters)}
+        unknown = sorted(set(props) - known)
+        if unknown:
+            raise ValueError(f"unknown Thelen 2003 curve properties {unknown}; known: "
+                             f"{sorted(known)}")
+        params = _thelen.ThelenCurveParameters(**{k: float(v) for k, v in props.items()})
+        if params == _thelen.DEFAULT:
+            return THELEN2003
+        key = ("thelen2003", params)
+    elif name == "degroote2016":
+        known = {f.name for f in fields(_degroote.DeGrooteFregly2016Parameters)} - {"fiber_damping"}
+        kw = {k: v for k, v in props.items() if k in known}
+        params = _degroote.DeGrooteFregly2016Parameters(**kw)
+        if not params.non_default():
+            return DEGROOTE2016
+        key = ("degroote2016", tuple(sorted(params.non_default().items())))
+    else:
+        raise ValueError(f"unknown curve set {name!r}; known: {sorted(CURVE_SETS)}")
+    if key not in _SHARED:
+        if name == "millard2012":
+            _SHARED[key] = _millard_set(key[1])
+        elif name == "thelen2003":
+            _SHARED[key] = thelen2003_curve_set(key[1])
+        else:
+            _SHARED[key] = degroote2016_curve_set(params)
+    return _SHARED[key]
 
 CURVE_SETS: dict[str, CurveSet] = {c.name: c for c in (THELEN2003, MILLARD2012, DEGROOTE2016)}
 

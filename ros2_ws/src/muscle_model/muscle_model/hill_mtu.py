@@ -51,7 +51,8 @@ class MTUParameters:
         pennation_at_optimal: α0 at l_M = l_opt, rad (0 where Table 2.5 is blank).
         max_contraction_velocity: v_max in l_opt/s (OpenSim's default 10).
         curve_set: name in ``curve_sets.CURVE_SETS`` ("millard2012", "thelen2003" or
-            "degroote2016").
+            "degroote2016"), or a :class:`~muscle_model.curve_sets.CurveSet` (one for all
+            the muscles of these parameters).
         min_norm_fibre_length: l_min/l_opt = 0.5 (P 2.10).
         min_active_force_length: floor of f_L where P 2.9 divides by it (0.1, P 2.1.2).
         names: optional muscle names, in array order.
@@ -62,7 +63,7 @@ class MTUParameters:
     tendon_slack_length: np.ndarray
     pennation_at_optimal: np.ndarray
     max_contraction_velocity: np.ndarray = 10.0
-    curve_set: str = "millard2012"
+    curve_set: str | CurveSet = "millard2012"
     min_norm_fibre_length: float = 0.5
     min_active_force_length: float = 0.1
     names: tuple[str, ...] = field(default=())
@@ -76,7 +77,8 @@ class MTUParameters:
             v = np.array(v)
             v.setflags(write=False)
             object.__setattr__(self, name, v)
-        curve_set(self.curve_set)                       # unknown name → KeyError now
+        if not isinstance(self.curve_set, CurveSet):
+            curve_set(self.curve_set)                   # unknown name → KeyError now
         if self.names and len(self.names) != self.n:
             raise ValueError(f"{len(self.names)} names for {self.n} muscles")
         if np.any(self.optimal_fibre_length <= 0) or np.any(self.max_isometric_force <= 0):
@@ -110,7 +112,10 @@ class MTUParameters:
 
     @property
     def curves(self) -> CurveSet:
-        """The named curve set."""
+        """The curve set: the named one, or the instance given (e.g. of a muscle's own
+        properties, :func:`muscle_model.curve_sets.curve_set_with_properties`)."""
+        if isinstance(self.curve_set, CurveSet):
+            return self.curve_set
         return curve_set(self.curve_set)
 
     def replace(self, **changes) -> "MTUParameters":

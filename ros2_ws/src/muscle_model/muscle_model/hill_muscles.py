@@ -95,7 +95,7 @@ from .activation import (MIN_ACTIVATION, TAU_ACTIVATION, TAU_DEACTIVATION,
                          activation_derivative, check_initial_activation, clamp_activation,
                          initial_activations)
 from . import pennation
-from .curve_sets import CURVE_SETS
+from .curve_sets import CURVE_SETS, curve_set, curve_set_with_properties
 from .hill_mtu import (MTUParameters, equilibrium_fibre_length, fibre_force,
                        rigid_tendon_fibre_length, rigid_tendon_state, tendon_force,
                        tendon_is_rigid)
@@ -275,9 +275,37 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
     return result
 
 
+#: Optional per-muscle keys of a body's muscle entries that override the kind's parameter of
+#: the same name for that muscle (what ``osim_bodies.body_description`` writes where a
+#: muscle's .osim properties differ from its class's defaults).
+PER_MUSCLE_OVERRIDES = ("curve_set", "tendon", "activation_time_constant",
+                        "deactivation_time_constant", "min_activation")
+#: Optional per-muscle keys without a kind parameter: v_max (l_opt/s, default 10) and the
+#: curve properties (.osim names, :func:`.curve_sets.curve_set_with_properties`).
+PER_MUSCLE_OPTIONAL = ("max_contraction_velocity", "curve_properties")
+
+
+class _Group:
+    """Muscles simulated together: one curve-set instance, one tendon model."""
+
+    def __init__(self, index: np.ndarray, elastic: bool, params: MTUParameters,
+                 position: np.ndarray):
+        self.index = index            # into the body's muscles
+        self.elastic = elastic
+        self.params = params
+        self.position = position      # elastic: into the elastic-state arrays
+
+
 class HillMuscles:
     """The MTUs of a body on its model's path surrogate, P 2.3-2.10: rigid, elastic (backward
-    Euler on the fibre length) or per-muscle ``auto`` tendons."""
+    Euler on the fibre length) or per-muscle ``auto`` tendons.
+
+    Per muscle, a body entry may override the kind's ``curve_set``, ``tendon``,
+    ``activation_time_constant``, ``deactivation_time_constant`` and ``min_activation`` and give
+    ``max_contraction_velocity`` and ``curve_properties`` (its .osim properties). Muscles of
+    identical curves share one :class:`~.curve_sets.CurveSet` instance
+    (:func:`~.curve_sets.curve_set_with_properties`); each (curve set, rigid/elastic) group is
+    evaluated vectorized, element by element as one group would be."""
 
     def __init__(self, body: Body, values: Mapping[str, Any]) -> None:
         self.muscle_names = body.muscle_names
@@ -296,34 +324,90 @@ class HillMuscles:
                             f"coordinates {list(self.paths.coordinates)}, the body's joints "
                             f"are {list(self.joint_names)}")
         self._rows = np.array([self.paths.muscles.index(m) for m in self.muscle_names])
+        n = len(self.muscle_names)
+        own = [m.parameters for m in body.muscles]
+
+        def per_muscle(key: str, default, check=None) -> list:
+            out = []
+            for m, p in zip(body.muscles, own):
+                v = p.get(key, default)
+                if check is not None and key in p:
+                    try:
+                        v = check(key, v)
+                    except ParameterError as exc:
+                        raise BodyError(f"{body.path}: muscle {m.name!r}: {exc}") from None
+                out.append(v)
+            return out
+
+        curves = []
+        for m, name, props in zip(body.muscles, per_muscle("curve_set", values["curve_set"],
+                                                           check_choice(*CURVE_SETS)),
+                                  per_muscle("curve_properties", None)):
+            try:
+                curves.append(curve_set_with_properties(name, props))
+            except (ValueError, TypeError) as exc:
+                raise BodyError(f"{body.path}: muscle {m.name!r}: curve_properties: "
+                                f"{exc}") from None
+        distinct: list = []
+        for c in curves:
+            if not any(c is d for d in distinct):
+                distinct.append(c)
+        one = len(distinct) == 1
+        base = values["curve_set"] if one and distinct[0] is curve_set(values["curve_set"]) \
+            else distinct[0]
+        v_max = per_muscle("max_contraction_velocity", 10.0, check_positive)
         self.params = MTUParameters(*(np.array(body.muscle_parameter(f), dtype=float)
                                       for f in MTU_FIELDS),
-                                    curve_set=values["curve_set"], names=self.muscle_names)
+                                    max_contraction_velocity=np.array(v_max, dtype=float),
+                                    curve_set=base, names=self.muscle_names)
         self.dt = float(values["step_size"])
-        self.tau_act = float(values["activation_time_constant"])
-        self.tau_deact = float(values["deactivation_time_constant"])
-        self.a_min = float(values["min_activation"])
+
+        def activation_constant(key: str, check):
+            v = per_muscle(key, values[key], check)
+            return float(values[key]) if all(key not in p for p in own) \
+                else np.array(v, dtype=float)
+
+        self.tau_act = activation_constant("activation_time_constant", check_positive)
+        self.tau_deact = activation_constant("deactivation_time_constant", check_positive)
+        self.a_min = activation_constant("min_activation", check_non_negative)
         try:
-            self.activation = initial_activations(values["initial_activation"],
-                                                  len(self.muscle_names), self.a_min)
+            self.activation = initial_activations(values["initial_activation"], n, self.a_min)
         except ValueError as exc:
             raise ParameterError(f"parameter 'initial_activation': {exc}") from None
         self.tendon = str(values.get("tendon", "rigid"))
+        tendons = per_muscle("tendon", self.tendon, check_choice(*TENDONS))
         #: give the plant B = −∂τ/∂q̇ with the torques (module doc, "Coupling")
         self.provides_joint_damping = bool(values.get("joint_damping", True))
-        n = len(self.muscle_names)
-        if self.tendon == "rigid":
-            elastic = np.zeros(n, dtype=bool)
-        elif self.tendon == "elastic":
-            elastic = np.ones(n, dtype=bool)
-        else:
-            elastic = ~tendon_is_rigid(self.params)
+        elastic = np.zeros(n, dtype=bool)
+        for c in distinct:
+            members = np.array([i for i in range(n) if curves[i] is c])
+            group_params = _subset(self.params, members).replace(curve_set=c) if not one \
+                else self.params
+            auto_elastic = ~tendon_is_rigid(group_params)
+            for j, i in enumerate(members if not one else range(n)):
+                elastic[i] = tendons[i] == "elastic" or (tendons[i] == "auto"
+                                                         and bool(auto_elastic[j]))
         #: per muscle: elastic tendon (fibre-length state) or rigid
         self.elastic = elastic
         self._elastic_index = np.flatnonzero(elastic)
         self._rigid_index = np.flatnonzero(~elastic)
-        self._elastic_params = _subset(self.params, self._elastic_index)
-        self._rigid_params = _subset(self.params, self._rigid_index)
+        self._groups: list[_Group] = []
+        for c in distinct:
+            for is_elastic in (False, True):
+                index = np.array([i for i in range(n) if curves[i] is c
+                                  and elastic[i] == is_elastic], dtype=int)
+                if not len(index):
+                    continue
+                gp = _subset(self.params, index)
+                if not one:
+                    gp = gp.replace(curve_set=c)
+                self._groups.append(_Group(index, is_elastic, gp,
+                                           np.searchsorted(self._elastic_index, index)))
+        self._elastic_groups = [g for g in self._groups if g.elastic]
+        #: l_min of the elastic muscles, in elastic-state order
+        self._elastic_min_length = np.zeros(len(self._elastic_index))
+        for g in self._elastic_groups:
+            self._elastic_min_length[g.position] = g.params.minimum_fibre_length
         #: elastic muscles: fibre length l_M,k (m) and the velocity that reached it (m/s)
         self.fibre_length: np.ndarray | None = None
         self.fibre_velocity = np.zeros(len(self._elastic_index))
@@ -336,17 +420,18 @@ class HillMuscles:
 
     def _fibre(self, l_mt: np.ndarray, v_mt: np.ndarray, a: np.ndarray):
         """Per muscle: fibre length and velocity of the current state and the force F_T."""
-        if self.tendon == "rigid":
+        if len(self._groups) == 1 and not self._groups[0].elastic:
             s = rigid_tendon_state(l_mt, v_mt, a, self.params)
             return s.fibre_length, s.fibre_velocity, s.tendon_force
         l_m, v_m, f_t = np.empty(len(l_mt)), np.empty(len(l_mt)), np.empty(len(l_mt))
-        ri, ei = self._rigid_index, self._elastic_index
-        if len(ri):
-            s = rigid_tendon_state(l_mt[ri], v_mt[ri], a[ri], self._rigid_params)
-            l_m[ri], v_m[ri], f_t[ri] = s.fibre_length, s.fibre_velocity, s.tendon_force
-        if len(ei):
-            l_m[ei], v_m[ei] = self.fibre_length, self.fibre_velocity
-            f_t[ei] = tendon_force(l_mt[ei], self.fibre_length, self._elastic_params)
+        for g in self._groups:
+            i = g.index
+            if g.elastic:
+                l_m[i], v_m[i] = self.fibre_length[g.position], self.fibre_velocity[g.position]
+                f_t[i] = tendon_force(l_mt[i], self.fibre_length[g.position], g.params)
+            else:
+                s = rigid_tendon_state(l_mt[i], v_mt[i], a[i], g.params)
+                l_m[i], v_m[i], f_t[i] = s.fibre_length, s.fibre_velocity, s.tendon_force
         return l_m, v_m, f_t
 
     def kinematics(self, position: np.ndarray, velocity: np.ndarray) -> np.ndarray:
@@ -359,9 +444,10 @@ class HillMuscles:
         l_mt, r = lengths[self._rows], arms[self._rows]
         v_mt = -(r @ np.asarray(velocity, dtype=np.float64))
         if self.fibre_length is None and len(self._elastic_index):
-            ei = self._elastic_index
-            self.fibre_length = equilibrium_fibre_length(l_mt[ei], self.activation[ei],
-                                                         self._elastic_params)
+            self.fibre_length = np.empty(len(self._elastic_index))
+            for g in self._elastic_groups:
+                self.fibre_length[g.position] = equilibrium_fibre_length(
+                    l_mt[g.index], self.activation[g.index], g.params)
         if self._correction is not None:
             self._correct_fibre_length(l_mt[self._elastic_index])
         # the step's fibre state and force: the state (a_k, l_M,k) does not change before
@@ -396,11 +482,10 @@ class HillMuscles:
                 a: np.ndarray) -> np.ndarray:
         """c_m = ∂F_T/∂v_MT over the coming step per muscle, N s/m (:func:`mtu_damping`)."""
         c = np.zeros(len(l_mt))
-        for index, params, elastic in ((self._rigid_index, self._rigid_params, False),
-                                       (self._elastic_index, self._elastic_params, True)):
-            if len(index):
-                c[index] = mtu_damping(l_mt[index], v_mt[index], l_m[index], v_m[index],
-                                       a[index], self.dt, params, elastic)
+        for g in self._groups:
+            i = g.index
+            c[i] = mtu_damping(l_mt[i], v_mt[i], l_m[i], v_m[i], a[i], self.dt, g.params,
+                               g.elastic)
         return c
 
     def advance(self) -> None:
@@ -418,17 +503,22 @@ class HillMuscles:
         ei = self._elastic_index
         if len(ei):
             l_mt_next = l_mt[ei] + self.dt * v_mt[ei]       # extrapolated input (module doc)
-            new = backward_euler_fibre_length(l_mt_next, self.fibre_length,
-                                              self.activation[ei], self.dt,
-                                              self._elastic_params,
-                                              2.0 * self.fibre_velocity - self._velocity_before)
-            # the root's sensitivity to l_MT,k+1, dl/dl_MT = −(∂R/∂l_MT)/(∂R/∂l), for the
-            # correction to the true l_MT,k+1 (module doc)
-            _, slope, dr_dlmt = _backward_euler_terms(l_mt_next, new, self.fibre_length,
-                                                      self.activation[ei], self.dt,
-                                                      self._elastic_params)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                sensitivity = np.where(slope < 0.0, -dr_dlmt / slope, 0.0)
+            expected = 2.0 * self.fibre_velocity - self._velocity_before
+            new = np.empty(len(ei))
+            sensitivity = np.empty(len(ei))
+            for g in self._elastic_groups:
+                p = g.position
+                new[p] = backward_euler_fibre_length(l_mt_next[p], self.fibre_length[p],
+                                                     self.activation[g.index], self.dt,
+                                                     g.params, expected[p])
+                # the root's sensitivity to l_MT,k+1, dl/dl_MT = −(∂R/∂l_MT)/(∂R/∂l), for the
+                # correction to the true l_MT,k+1 (module doc)
+                _, slope, dr_dlmt = _backward_euler_terms(l_mt_next[p], new[p],
+                                                          self.fibre_length[p],
+                                                          self.activation[g.index], self.dt,
+                                                          g.params)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    sensitivity[p] = np.where(slope < 0.0, -dr_dlmt / slope, 0.0)
             self._correction = (l_mt_next, sensitivity, self.fibre_length)
             self._velocity_before = self.fibre_velocity
             self.fibre_velocity = (new - self.fibre_length) / self.dt
@@ -441,7 +531,7 @@ class HillMuscles:
         predicted, sensitivity, before = self._correction
         self._correction = None
         self.fibre_length = np.maximum(self.fibre_length + sensitivity * (l_mt - predicted),
-                                       self._elastic_params.minimum_fibre_length)
+                                       self._elastic_min_length)
         self.fibre_velocity = (self.fibre_length - before) / self.dt
 
 

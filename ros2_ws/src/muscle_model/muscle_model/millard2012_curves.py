@@ -8,7 +8,9 @@ and can be evaluated on its own, like OpenSim's ``ActiveForceLengthCurve``,
 velocities by v_max (ṽ ∈ [−1, 1], > 0 lengthening), forces by F_max.
 
 The module-level functions (``active_force_length``, ``..._derivative``, …) evaluate the
-default curves; the ``*_curve`` builders take other parameters. The MTU (curve set
+default curves; the ``*_curve`` builders take other parameters and :func:`curves` builds
+all of them from a muscle's .osim curve properties (``Curve/property``, e.g. the TSM's
+``ActiveForceLengthCurve/minimum_value`` 0), once per distinct set. The MTU (curve set
 ``millard2012``) inverts f-v with ``muscle_force_velocity_inverse``, the curve OpenSim's
 Millard2012EquilibriumMuscle builds for itself (end slopes 0.125/0.075), not with a default
 ``ForceVelocityInverseCurve`` (end slopes 0.1/0.1).
@@ -16,6 +18,7 @@ Millard2012EquilibriumMuscle builds for itself (end slopes 0.125/0.075), not wit
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Mapping
 
 import numpy as np
 
@@ -202,6 +205,97 @@ def default_curves() -> dict[str, SegmentedQuinticBezierCurve]:
             "force_velocity": force_velocity_curve(),
             "force_velocity_inverse": force_velocity_inverse_curve(),
             "muscle_force_velocity_inverse": muscle_force_velocity_inverse_curve()}
+
+
+#: The properties of OpenSim's four Millard curve objects, as ``Curve/property`` (the .osim
+#: element path inside the muscle), with OpenSim 4.6's defaults; None: an optional property
+#: empty by default, which OpenSim then fits (the ``*_curve`` builders' None).
+PROPERTY_DEFAULTS: dict[str, float | None] = {
+    "ActiveForceLengthCurve/min_norm_active_fiber_length": 0.4441,
+    "ActiveForceLengthCurve/transition_norm_fiber_length": 0.73,
+    "ActiveForceLengthCurve/max_norm_active_fiber_length": 1.8123,
+    "ActiveForceLengthCurve/shallow_ascending_slope": 0.8616,
+    "ActiveForceLengthCurve/minimum_value": 0.1,
+    "ForceVelocityCurve/concentric_slope_at_vmax": 0.0,
+    "ForceVelocityCurve/concentric_slope_near_vmax": 0.25,
+    "ForceVelocityCurve/isometric_slope": 5.0,
+    "ForceVelocityCurve/eccentric_slope_at_vmax": 0.0,
+    "ForceVelocityCurve/eccentric_slope_near_vmax": 0.15,
+    "ForceVelocityCurve/max_eccentric_velocity_force_multiplier": 1.4,
+    "ForceVelocityCurve/concentric_curviness": 0.6,
+    "ForceVelocityCurve/eccentric_curviness": 0.9,
+    "FiberForceLengthCurve/strain_at_zero_force": 0.0,
+    "FiberForceLengthCurve/strain_at_one_norm_force": 0.7,
+    "FiberForceLengthCurve/stiffness_at_low_force": None,
+    "FiberForceLengthCurve/stiffness_at_one_norm_force": None,
+    "FiberForceLengthCurve/curviness": None,
+    "TendonForceLengthCurve/strain_at_one_norm_force": 0.049,
+    "TendonForceLengthCurve/stiffness_at_one_norm_force": None,
+    "TendonForceLengthCurve/norm_force_at_toe_end": None,
+    "TendonForceLengthCurve/curviness": None,
+}
+
+
+def property_key(properties: Mapping[str, float | None] | None) -> tuple:
+    """The non-default properties of ``properties`` as a sorted tuple of (name, value): the
+    key under which identical curves are shared (() for OpenSim's defaults). A ValueError
+    names an unknown property."""
+    unknown = sorted(set(properties or {}) - set(PROPERTY_DEFAULTS))
+    if unknown:
+        raise ValueError(f"unknown Millard curve properties {unknown}; known: "
+                         f"{sorted(PROPERTY_DEFAULTS)}")
+    return tuple(sorted((k, None if v is None else float(v))
+                        for k, v in (properties or {}).items() if v != PROPERTY_DEFAULTS[k]))
+
+
+@lru_cache(maxsize=None)
+def _curves_of_key(key: tuple) -> dict[str, SegmentedQuinticBezierCurve]:
+    if not key:
+        return default_curves()
+    p = {**PROPERTY_DEFAULTS, **dict(key)}
+
+    def of(curve: str, *names: str) -> list:
+        return [p[f"{curve}/{n}"] for n in names]
+
+    fv = of("ForceVelocityCurve", "concentric_slope_at_vmax", "concentric_slope_near_vmax",
+            "isometric_slope", "eccentric_slope_at_vmax", "eccentric_slope_near_vmax",
+            "max_eccentric_velocity_force_multiplier", "concentric_curviness",
+            "eccentric_curviness")
+    return {"active_force_length": active_force_length_curve(*of(
+                "ActiveForceLengthCurve", "min_norm_active_fiber_length",
+                "transition_norm_fiber_length", "max_norm_active_fiber_length",
+                "shallow_ascending_slope", "minimum_value")),
+            "fiber_force_length": fiber_force_length_curve(*of(
+                "FiberForceLengthCurve", "strain_at_zero_force", "strain_at_one_norm_force",
+                "stiffness_at_low_force", "stiffness_at_one_norm_force", "curviness")),
+            "tendon_force_length": tendon_force_length_curve(*of(
+                "TendonForceLengthCurve", "strain_at_one_norm_force",
+                "stiffness_at_one_norm_force", "norm_force_at_toe_end", "curviness")),
+            "force_velocity": force_velocity_curve(*fv),
+            "force_velocity_inverse": force_velocity_inverse_curve(
+                0.1, fv[1], fv[2], 0.1, *fv[4:]),
+            "muscle_force_velocity_inverse": muscle_force_velocity_inverse_curve(
+                fv[1], fv[2], fv[4], fv[5], fv[6], fv[7])}
+
+
+def curves(properties: Mapping[str, float | None] | None = None
+           ) -> dict[str, SegmentedQuinticBezierCurve]:
+    """The Millard curves of a muscle's curve properties (``Curve/property`` → value, as
+    :data:`PROPERTY_DEFAULTS`; absent: OpenSim's default), built once per distinct set:
+    :func:`default_curves` itself when none differs. Keys as :func:`default_curves`
+    (``force_velocity_inverse``: a ``ForceVelocityInverseCurve`` with end slopes 0.1 on the
+    muscle's f-v shape; ``muscle_force_velocity_inverse``: the one the muscle uses)."""
+    return _curves_of_key(property_key(properties))
+
+
+def mtu_curves_of(c: Mapping[str, SegmentedQuinticBezierCurve], l_norm: np.ndarray,
+                  v_norm: np.ndarray, activation: np.ndarray | None, lt_norm: np.ndarray
+                  ) -> tuple[np.ndarray, ...]:
+    """:func:`mtu_curves_with_derivatives` of the curves ``c`` (a :func:`curves` dict)."""
+    (f_l, df_l), (f_pe, df_pe), (f_v, df_v), (f_t, df_t) = values_and_derivatives(
+        (c["active_force_length"], c["fiber_force_length"], c["force_velocity"],
+         c["tendon_force_length"]), (l_norm, l_norm, v_norm, lt_norm))
+    return f_l, df_l, f_pe, df_pe, f_v, df_v, f_t, df_t
 
 
 def active_force_length(l_norm: np.ndarray) -> np.ndarray:
