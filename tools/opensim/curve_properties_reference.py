@@ -5,7 +5,8 @@ Run with the OpenSim venv (``make opensim-env``), never at test time:
 
     .venv-opensim/bin/python tools/opensim/curve_properties_reference.py
 
-writes ``ros2_ws/src/muscle_model/test/data/opensim_curve_properties_reference.json`` (numpy
+writes ``ros2_ws/src/muscle_model/test/data/opensim_curve_properties_reference.json`` and
+``ros2_ws/src/arm_dynamics/test/data/opensim_coordinate_limit_force_reference.json`` (numpy
 only at test time). What is sampled:
 
 * Millard 2012 curve objects (``ActiveForceLengthCurve``, ``ForceVelocityCurve``,
@@ -40,6 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from mtu_reference import OneMuscle  # noqa: E402
 
 OUT = ROOT / "ros2_ws/src/muscle_model/test/data/opensim_curve_properties_reference.json"
+OUT_FORCES = ROOT / "ros2_ws/src/arm_dynamics/test/data/opensim_coordinate_limit_force_reference.json"
 TSM = ROOT / "models/tsm-shoulder/TSM_subject_noWeight.osim"
 H = 1e-6
 
@@ -315,10 +317,12 @@ def main() -> None:
     data = {"opensim_version": osim.GetVersionAndDate(),
             "millard": {k: millard_set(v) for k, v in MILLARD_SETS.items()},
             "thelen": thelen_curves(THELEN_PROPERTIES),
-            "tsm_equilibria": tsm_equilibria(),
-            "coordinate_limit_force": limit_forces()}
+            "tsm_equilibria": tsm_equilibria()}
     OUT.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
-    print(f"wrote {OUT}")
+    forces = {"opensim_version": data["opensim_version"],
+              "coordinate_limit_force": limit_forces()}
+    OUT_FORCES.write_text(json.dumps(forces, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {OUT} and {OUT_FORCES}")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,12 @@ P ch. 2 and ARCHITECTURE "Musculoskeletal models from OpenSim":
 * coordinates (range, default value, clamped, locked), markers, muscles (class name,
   max_isometric_force, optimal_fiber_length, tendon_slack_length, pennation_angle_at_optimal,
   path points incl. ``ConditionalPathPoint`` with its coordinate and range, and the names of
-  the wrap objects on the path; the wrap geometry itself is not read).
+  the wrap objects on the path; the wrap geometry itself is not read), and per muscle its own
+  dynamics and curve properties (:class:`MuscleProperties`: v_max, activation constants,
+  minimum activation, tendon compliance, damping, the Millard curve objects' / Thelen's /
+  De Groote–Fregly's curve properties; OpenSim 4.6's class defaults where absent);
+* the ForceSet's ``CoordinateActuator`` (CMC's reserves) and ``CoordinateLimitForce``
+  (:func:`read_forces`; :mod:`arm_dynamics.osim_forces` evaluates the limit force).
 
 Anything else on a joint's kinematics (another joint type — see the end of this docstring for
 those read with ``urdf_skeleton=False`` —, a spline or a coupled coordinate in
@@ -117,7 +122,8 @@ function at 0), q clamped to the coordinate's range; ``PathPoint.functions`` hol
 default a MovingPathPoint is refused as before (unsupported path point type).
 
 Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
-constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles (CoordinateActuator, springs, ligaments, …), the wrap objects of
+constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles,
+CoordinateActuators and CoordinateLimitForces (springs, ligaments, …), the wrap objects of
 ground and the bodies (their geometry; a path keeps their names), the display geometry
 (``attached_geometry``) and ``components`` of ground and the bodies, and the objects of the
 ContactGeometrySet, ProbeSet, ControllerSet and ComponentSet. Frame axes display
@@ -1403,14 +1409,16 @@ def _read_coordinate_limit_force(f: ET.Element, source: str, where: str,
 def read_forces(model_elem: ET.Element, source: str, coordinates: tuple[str, ...]
                 ) -> tuple[tuple[CoordinateActuator, ...], tuple[CoordinateLimitForce, ...]]:
     """The CoordinateActuators and CoordinateLimitForces of the ForceSet, in file order
-    (``appliesForce`` false: not read, listed in ``skipped``)."""
+    (``appliesForce`` false or no ``coordinate``: not read, left in ``skipped``; a coordinate
+    the model does not have is an OsimError)."""
     actuators, limits = [], []
     for f in _objects(model_elem.find("ForceSet")):
         if f.tag not in READ_FORCES:
             continue
         where = f"ForceSet/{f.tag} {f.get('name', '')!r}"
-        if not _strict_bool(f, "appliesForce", source, where, True):
-            continue
+        if not _strict_bool(f, "appliesForce", source, where, True) or \
+                not (f.findtext("coordinate") or "").strip():
+            continue                    # disabled, or on no coordinate: listed in ``skipped``
         if f.tag == "CoordinateActuator":
             actuators.append(_read_coordinate_actuator(f, source, where, coordinates))
         else:

@@ -63,7 +63,7 @@ def test_the_tsm_loads_in_the_general_reader(tsm, ref):
     assert (ac.name, ac.body_1, ac.body_2, ac.enforced) == ("AC", "clavicle", "scapula", True)
     assert tsm.unread_constraints == () and tsm.couplers == ()
     skipped = dict(tsm.skipped)
-    assert sum(k.startswith("ForceSet/CoordinateActuator") for k in skipped) == 17
+    assert len(tsm.coordinate_actuators) == 17 and not any(k.startswith("ForceSet/") for k in skipped)
     assert "Body 'humerus'/WrapObjectSet/WrapSphere 'hhead'" in skipped
 
 
