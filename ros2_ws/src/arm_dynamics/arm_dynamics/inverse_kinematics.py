@@ -14,7 +14,9 @@ the previous frame's solution — what OpenSim's InverseKinematicsSolver does (i
 weighted problem with constraint_weight = ∞ and accuracy 1e-5).
 
 Units: positions m (model/ground frame), angles rad; arrays of coordinates in
-``RigidBody.coordinate_names`` order, markers in the order of the names passed.
+``RigidBody.coordinate_names`` order, markers in the order of the names passed. A general
+OpenSim body (``RigidBody.general``, :mod:`.osim_multibody`) fits its joints (the unlocked
+coordinates) with its own marker Jacobians; a coupler's dependent joint is fitted as if free.
 """
 from __future__ import annotations
 
@@ -62,6 +64,8 @@ def marker_indices(rb: RigidBody, names: Sequence[str]) -> np.ndarray:
 
 def coordinate_limits(rb: RigidBody) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) joint limits of the rigid body (the URDF's = the .osim ranges), rad."""
+    if rb.general is not None:
+        return rb.general.lower.copy(), rb.general.upper.copy()
     return (rb.model.lowerPositionLimit[rb.perm].copy(),
             rb.model.upperPositionLimit[rb.perm].copy())
 
@@ -75,16 +79,21 @@ class MarkerFit:
     def __init__(self, rb: RigidBody, frames: np.ndarray) -> None:
         self.rb = rb
         self.frame_ids = [int(rb.marker_frames[i]) for i in frames]
+        self.marker_rows = np.asarray(frames, dtype=int)
 
     def positions(self, q: np.ndarray) -> np.ndarray:
         """Marker positions x(q) in ground, (n_markers, 3), m."""
         rb = self.rb
+        if rb.general is not None:
+            return rb.general.marker_positions(q)[self.marker_rows]
         pin.framesForwardKinematics(rb.model, rb.data, rb.to_pin(q))
         return np.array([rb.data.oMf[f].translation for f in self.frame_ids])
 
     def positions_and_jacobians(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """x(q), (n_markers, 3), and ∂x/∂q, (n_markers, 3, n_coordinates)."""
         rb = self.rb
+        if rb.general is not None:
+            return rb.general.marker_positions_and_jacobians(q, self.frame_ids)
         qp = rb.to_pin(q)
         pin.computeJointJacobians(rb.model, rb.data, qp)
         pin.updateFramePlacements(rb.model, rb.data)

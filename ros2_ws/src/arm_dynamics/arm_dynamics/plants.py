@@ -93,17 +93,32 @@ TORSO = ModelKind({
 
 
 def _build_skeleton(body: Body, values: Mapping[str, Any]):
-    from .osim import OsimError, load_osim
+    """The ``osim_skeleton`` plant: the URDF path when the model fits it, else the general one
+    (:func:`.skeleton.plant_model`); the body's joints must be the plant's
+    (:func:`.skeleton.joint_names_of`: the coordinates, minus the locked ones on the general
+    path)."""
+    from .osim import OsimError
     from .prescribed import prescribed_motion
-    from .skeleton import find_model_file, skeleton_plant
+    from .skeleton import find_model_file, joint_names_of, plant_model, skeleton_plant
 
+    locked = [n for n in values["locked_coordinates"] if n]
+    if len(locked) != len(values["locked_coordinates"]) and values["locked_coordinates"] != [""]:
+        raise ParameterError(f"{body.path}: plant parameter 'locked_coordinates' = "
+                             f"{list(values['locked_coordinates'])} has an empty name")
     try:
-        model = load_osim(find_model_file(values["model_file"]))
+        model, general = plant_model(find_model_file(values["model_file"]), locked)
     except (OSError, OsimError) as exc:
         raise ParameterError(f"{body.path}: plant parameter 'model_file': {exc}") from None
-    if body.joint_names != model.coordinate_names:
-        raise ParameterError(f"{body.path}: joints {list(body.joint_names)} are not the "
+    unknown = [n for n in locked if n not in model.coordinate_names]
+    if unknown:
+        raise ParameterError(f"{body.path}: plant parameter 'locked_coordinates': {unknown} are not "
                              f"coordinates of {values['model_file']} {list(model.coordinate_names)}")
+    joints = joint_names_of(model, general, locked)
+    if body.joint_names != joints:
+        raise ParameterError(f"{body.path}: joints {list(body.joint_names)} are not the "
+                             f"coordinates of {values['model_file']} {list(joints)}"
+                             + (" (the unlocked ones)" if general and len(joints) < len(model.coordinate_names)
+                                else ""))
     try:
         prescribed = prescribed_motion(body.joint_names, values["prescribed_joints"],
                                        values["prescribed_function"],
@@ -112,9 +127,12 @@ def _build_skeleton(body: Body, values: Mapping[str, Any]):
                                        values["prescribed_amplitude"])
     except ParameterError as exc:
         raise ParameterError(f"body {body.name!r} (plant kind 'osim_skeleton'): {exc}") from None
-    return skeleton_plant(model, values["ligament_stiffness"], values["damping"],
-                          bool(values["ligaments"]), bool(values["dampers"]), prescribed,
-                          values["max_substep"])
+    try:
+        return skeleton_plant(model, values["ligament_stiffness"], values["damping"],
+                              bool(values["ligaments"]), bool(values["dampers"]), prescribed,
+                              values["max_substep"], general, locked)
+    except (ValueError, OsimError) as exc:
+        raise ParameterError(f"body {body.name!r} (plant kind 'osim_skeleton'): {exc}") from None
 
 
 OSIM_SKELETON = ModelKind({
@@ -127,6 +145,10 @@ OSIM_SKELETON = ModelKind({
     "max_substep": MAX_SUBSTEP,
     "ligaments": Param(True, None, "ligament springs beyond the joint limits on"),
     "dampers": Param(True, None, "joint dampers on"),
+    "locked_coordinates": Param([""], check_string_list,
+                                "coordinates held at their .osim default_value and left out of the "
+                                "joints (e.g. the TSM's ground_thorax_*; the .osim's locked ones "
+                                "always are; [''] = none)"),
     "prescribed_joints": Param([""], check_string_list,
                                "joints that follow a function of time instead of the dynamics "
                                "(OpenSim's prescribed coordinates; [''] = none)"),

@@ -13,10 +13,19 @@ built by :func:`from_osim`); Pinocchio's own joint order is hidden behind a perm
 Generalized forces are per coordinate (N·m for the revolute joints here). G(q) is the torque
 that holds the pose static (Pinocchio's ``computeGeneralizedGravity``; OpenSim's inverse
 dynamics at zero speed and acceleration). Markers are Pinocchio OP_FRAMEs on their bodies.
+
+A model the URDF skeleton cannot hold (read with ``urdf_skeleton=False``: coordinate-driven
+translations, spline axes, mobilizer joints, couplers, point constraints) is built by
+:func:`arm_dynamics.osim_multibody.general_rigid_body`: its RigidBody has ``general`` set (an
+:class:`~arm_dynamics.osim_multibody.OsimMultibody`) and every function here hands over to it,
+with the same arguments and array orders (its module docstring: the joints, the coordinate
+maps, the constrained forward dynamics). With ``general`` None (every URDF body) nothing
+changes.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -31,6 +40,10 @@ class RigidBody:
     """A Pinocchio model and data with the coordinate order and the marker frames.
 
     ``perm[i]`` is Pinocchio's q index of coordinate i (revolute joints only: nq = nv).
+    ``general``: None for a URDF body; for a general OpenSim model its
+    :class:`~arm_dynamics.osim_multibody.OsimMultibody` (then ``perm`` is the identity over the
+    joints and Pinocchio's variables are not the coordinates: use the functions of this module,
+    not ``to_pin``).
     """
 
     model: pin.Model
@@ -40,6 +53,7 @@ class RigidBody:
     markers: tuple[str, ...]
     marker_frames: np.ndarray
     passive: PassiveJoints
+    general: Any = None
 
     def to_pin(self, x: np.ndarray) -> np.ndarray:
         """Coordinate order → Pinocchio order."""
@@ -94,6 +108,8 @@ def from_osim(osim: OsimModel, passive: PassiveJoints | None = None) -> RigidBod
 
 def mass_matrix(rb: RigidBody, q: np.ndarray) -> np.ndarray:
     """M(q) by CRBA (symmetrized), coordinate order."""
+    if rb.general is not None:
+        return rb.general.mass_matrix(q)
     m = pin.crba(rb.model, rb.data, rb.to_pin(q))
     m = np.triu(m) + np.triu(m, 1).T
     return m[np.ix_(rb.perm, rb.perm)]
@@ -101,23 +117,31 @@ def mass_matrix(rb: RigidBody, q: np.ndarray) -> np.ndarray:
 
 def gravity_torques(rb: RigidBody, q: np.ndarray) -> np.ndarray:
     """G(q): the generalized forces that hold pose q static (RNEA at q̇ = q̈ = 0)."""
+    if rb.general is not None:
+        return rb.general.gravity_torques(q)
     return rb.from_pin(pin.computeGeneralizedGravity(rb.model, rb.data, rb.to_pin(q)))
 
 
 def inverse_dynamics(rb: RigidBody, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
     """τ = M(q) q̈ + C(q, q̇) + G(q) by RNEA (no passive torques)."""
+    if rb.general is not None:
+        return rb.general.inverse_dynamics(q, v, a)
     return rb.from_pin(pin.rnea(rb.model, rb.data, rb.to_pin(q), rb.to_pin(v), rb.to_pin(a)))
 
 
 def forward_dynamics(rb: RigidBody, q: np.ndarray, v: np.ndarray, tau: np.ndarray,
                      passive: bool = False) -> np.ndarray:
     """q̈ by ABA for applied τ (plus τ_passive(q, q̇) of ``rb.passive`` when ``passive``)."""
+    if rb.general is not None:
+        return rb.general.forward_dynamics(q, v, tau, passive)
     t = np.asarray(tau, dtype=float) + (passive_torques(q, v, rb.passive) if passive else 0.0)
     return rb.from_pin(pin.aba(rb.model, rb.data, rb.to_pin(q), rb.to_pin(v), rb.to_pin(t)))
 
 
 def energies(rb: RigidBody, q: np.ndarray, v: np.ndarray) -> tuple[float, float]:
     """(kinetic, potential) energy, J; potential = −Σ m g·c (zero at the ground origin)."""
+    if rb.general is not None:
+        return rb.general.energies(q, v)
     qp, vp = rb.to_pin(q), rb.to_pin(v)
     return (float(pin.computeKineticEnergy(rb.model, rb.data, qp, vp)),
             float(pin.computePotentialEnergy(rb.model, rb.data, qp)))
@@ -133,6 +157,8 @@ def _frame_id(rb: RigidBody, frame: str | int) -> int:
 
 def frame_placement(rb: RigidBody, q: np.ndarray, frame: str | int) -> np.ndarray:
     """X_G,frame (4×4) of a link, joint or marker frame at q."""
+    if rb.general is not None:
+        return rb.general.frame_placement(q, frame)
     fid = _frame_id(rb, frame)
     pin.framesForwardKinematics(rb.model, rb.data, rb.to_pin(q))
     return rb.data.oMf[fid].homogeneous.copy()
@@ -144,6 +170,8 @@ def frame_jacobian(rb: RigidBody, q: np.ndarray, frame: str | int,
 
     ``reference``: "local_world_aligned" (frame origin, world axes), "world" or "local".
     """
+    if rb.general is not None:
+        return rb.general.frame_jacobian(q, frame, reference)
     ref = {"local_world_aligned": pin.LOCAL_WORLD_ALIGNED, "world": pin.WORLD, "local": pin.LOCAL}[reference]
     fid = _frame_id(rb, frame)
     j = pin.computeFrameJacobian(rb.model, rb.data, rb.to_pin(q), fid, ref)
@@ -152,12 +180,14 @@ def frame_jacobian(rb: RigidBody, q: np.ndarray, frame: str | int,
 
 def marker_positions(rb: RigidBody, q: np.ndarray) -> np.ndarray:
     """Marker positions in ground, (n_markers, 3), m, in ``rb.markers`` order."""
+    if rb.general is not None:
+        return rb.general.marker_positions(q)
     pin.framesForwardKinematics(rb.model, rb.data, rb.to_pin(q))
     return np.array([rb.data.oMf[int(f)].translation for f in rb.marker_frames])
 
 
 def state_derivative(rb: RigidBody, x: np.ndarray, tau: np.ndarray, passive: bool = True) -> np.ndarray:
     """ẋ of x = [q, q̇] under τ held (for an integrator, e.g. ``integrators.rk4_step``)."""
-    n = rb.model.nv
+    n = len(rb.coordinate_names)
     q, v = x[:n], x[n:]
     return np.concatenate([v, forward_dynamics(rb, q, v, tau, passive)])

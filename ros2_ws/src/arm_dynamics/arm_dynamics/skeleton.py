@@ -14,6 +14,14 @@ coordinate (N m). Joints may be prescribed (``prescribed_*`` parameters, :mod:`.
 they follow their functions of time, the others the partitioned dynamics, and their effort is
 the inverse-dynamics torque the motion needs (:meth:`SkeletonPlant.joint_effort`).
 
+A model the URDF skeleton cannot hold (:func:`.osim.require_urdf_skeleton` refuses it read
+with ``urdf_skeleton=False``), one with an enforced PointConstraint or a locked coordinate (in
+the .osim or in the plant parameter ``locked_coordinates``) is built directly in Pinocchio
+(:mod:`.osim_multibody`): the joints are then the model's coordinates minus the locked ones
+(model order, the dependent coordinates of couplers included and computed from the others);
+with couplers or point constraints the plant (:class:`ConstrainedSkeletonPlant`) integrates
+the independent coordinates only. The shipped URDF-able bodies keep the URDF path unchanged.
+
 Model files: a relative ``model_file`` is looked up in the directories of
 ``$NMLOOP_MODEL_PATH`` and then in the repository's ``models/`` folder (the third-party models
 with their licences); an absolute path is used as is.
@@ -26,9 +34,10 @@ import numpy as np
 
 from neuromuscular_common import search_path
 
-from .integrators import implicit_damper_correction, rk4_substeps, rk4_step_timed, substeps
+from .integrators import implicit_damper_correction, rk4_step, rk4_substeps, rk4_step_timed, substeps
 from .joint_plant import JointPlant
-from .osim import OsimModel, load_osim
+from .osim import OsimError, OsimModel, load_osim, require_urdf_skeleton
+from .passive_joints import passive_torques
 from .prescribed import PrescribedMotion, partitioned_acceleration, required_torque
 from .rigid_body import PassiveJoints, RigidBody, forward_dynamics, from_osim, mass_matrix
 
@@ -152,12 +161,124 @@ class SkeletonPlant(JointPlant):
             self.prescribed.check_run(duration)
 
 
+class ConstrainedSkeletonPlant(SkeletonPlant):
+    """The skeleton of a general OpenSim model with enforced couplers or point constraints
+    (:mod:`.osim_multibody`): RK4 with the torque held on the independent coordinates s
+    (M_s s̈ = Cᵀ(τ + τ_passive) − h_s, the point constraints through their multipliers with
+    Baumgarte stabilisation, time constant :data:`.osim_multibody.BAUMGARTE_TIME`), and at
+    every sub-step's end the (s, ṡ) projected onto the point constraints
+    (:meth:`.osim_multibody.OsimMultibody.project_independent`); the dependent joints follow
+    the couplers. Joint vectors are over all the joints (dependent ones included; their
+    torques act through the coupling, Cᵀτ). No prescribed joints."""
+
+    def __init__(self, rigid_body: RigidBody, max_substep: float = 0.001) -> None:
+        super().__init__(rigid_body, None, max_substep)
+        self.multibody = rigid_body.general
+
+    def _independent_acceleration(self, s: np.ndarray, sd: np.ndarray, joint_torque: np.ndarray) -> np.ndarray:
+        from .osim_multibody import BAUMGARTE_TIME
+        mb = self.multibody
+        q, qd = mb.joints_from_independent(s, sd)
+        tau_all = np.zeros(len(mb.all_names))
+        tau_all[mb.joint_index] = joint_torque + passive_torques(q, qd, self.rigid_body.passive)
+        return mb.independent_acceleration(s, sd, tau_all, BAUMGARTE_TIME)
+
+    def acceleration(self, position: np.ndarray, velocity: np.ndarray,
+                     joint_torque: np.ndarray) -> np.ndarray:
+        """q̈ over the joints (rad/s² or m/s²) with the passive torques, constrained (c̈ = 0)."""
+        return forward_dynamics(self.rigid_body, position, velocity, joint_torque, True)
+
+    def step(self, position: np.ndarray, velocity: np.ndarray, joint_torque: np.ndarray,
+             dt: float, t: float = 0.0, damping: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Advance the joints' (q, q̇) by ``dt`` s, torque held (class docstring); ``damping``
+        (joints × joints) corrects the independent step implicitly with M_s = Jᵀ M J and
+        Cᵀ B C, then the state is projected again."""
+        mb = self.multibody
+        n, h = substeps(dt, self.max_substep)
+        torque = np.asarray(joint_torque, dtype=np.float64)
+        s0, sd0 = mb.independent(position), mb.independent(velocity)
+        s, sd = mb.project_independent(s0, sd0)
+        for _ in range(n):
+            s, sd = rk4_step(self._independent_acceleration, s, sd, torque, h)
+            s, sd = mb.project_independent(s, sd)
+        if damping is not None:
+            _, _, _, c = mb.coupled(s0, sd0)
+            cj = c[mb.joint_index]
+            ms = cj.T @ mass_matrix(self.rigid_body, mb.joints_from_independent(s0, sd0)[0]) @ cj
+            s, sd = implicit_damper_correction(ms, cj.T @ np.asarray(damping) @ cj, dt, s, sd, sd0)
+            s, sd = mb.project_independent(s, sd)
+        return mb.joints_from_independent(s, sd)
+
+    def initial_state(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The given (q, q̇) with the dependent joints from the couplers and the point
+        constraints closed (:meth:`.osim_multibody.OsimMultibody.project`; use
+        :meth:`.osim_multibody.OsimMultibody.assemble` for OpenSim's assembly of a pose)."""
+        q, qd = self.multibody.project(np.asarray(q, float), np.asarray(qd, float))
+        return q, qd
+
+
+def _urdf_able(model: OsimModel) -> bool:
+    """``model`` (read with ``urdf_skeleton=False``) fits the URDF path: the URDF skeleton holds
+    it, no enforced PointConstraint, no locked coordinate."""
+    try:
+        require_urdf_skeleton(model)
+    except OsimError:
+        return False
+    return not any(p.enforced for p in model.point_constraints) and not any(c.locked for c in model.coordinates)
+
+
+def plant_model(path: Path | str, locked: tuple[str, ...] | list[str] = ()) -> tuple[OsimModel, bool]:
+    """(model, general) of an .osim file for the plant: read with the default (URDF) reader and
+    ``general`` False when it fits the URDF path (:func:`_urdf_able`, no ``locked`` list),
+    else read with ``urdf_skeleton=False`` and ``general`` True. Raises OsimError."""
+    try:
+        general = load_osim(path, urdf_skeleton=False)
+    except OsimError:
+        return load_osim(path), False          # what the URDF reader holds (and always did)
+    if not locked and _urdf_able(general):
+        return load_osim(path), False
+    return general, True
+
+
+def joint_names_of(model: OsimModel, general: bool, locked: tuple[str, ...] | list[str] = ()) -> tuple[str, ...]:
+    """The plant's joints: the model's coordinates (URDF path), or those minus the locked ones
+    (the .osim's and ``locked``; model order)."""
+    if not general:
+        return model.coordinate_names
+    lock = set(locked) | {c.name for c in model.coordinates if c.locked}
+    return tuple(n for n in model.coordinate_names if n not in lock)
+
+
 def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
                    ligaments: bool = True, dampers: bool = True,
                    prescribed: PrescribedMotion | None = None,
-                   max_substep: float = 0.001) -> SkeletonPlant:
+                   max_substep: float = 0.001, general: bool = False,
+                   locked: tuple[str, ...] | list[str] = ()) -> SkeletonPlant:
     """The plant of ``model``: ligaments beyond the .osim coordinate ranges, dampers on every
-    coordinate (P ch. 2), the joints of ``prescribed`` following their functions."""
+    coordinate (P ch. 2), the joints of ``prescribed`` following their functions.
+
+    ``general`` (``model`` read with ``urdf_skeleton=False``): built by
+    :func:`.osim_multibody.general_rigid_body` with ``locked`` held, over its joints; a
+    :class:`ConstrainedSkeletonPlant` when it has couplers or point constraints (then
+    ``prescribed`` must be None: ValueError)."""
+    if general:
+        from .osim_multibody import general_rigid_body
+        rb = general_rigid_body(model, None, locked)
+        limits = joint_limits(model)
+        lower = np.array([limits[c][0] for c in rb.coordinate_names])
+        upper = np.array([limits[c][1] for c in rb.coordinate_names])
+        n = len(lower)
+        passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
+                                np.full(n, float(damping)), ligaments, dampers)
+        rb.passive = passive
+        rb.general.passive = passive
+        if rb.general.constrained:
+            if prescribed is not None:
+                raise ValueError(f"{model.source}: prescribed joints are not supported on a model with couplers "
+                                 "or point constraints")
+            return ConstrainedSkeletonPlant(rb, max_substep)
+        return SkeletonPlant(rb, prescribed, max_substep)
     limits = joint_limits(model)
     n = len(limits)
     lower = np.array([limits[c][0] for c in model.coordinate_names])
