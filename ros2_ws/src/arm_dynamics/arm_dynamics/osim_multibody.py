@@ -365,6 +365,12 @@ class OsimMultibody:
             bias[k] = x @ hess @ x
         return p, g, bias
 
+    def pin_configuration(self, q_joints: np.ndarray) -> np.ndarray:
+        """Pinocchio's configuration p = Φ(q) (n_pin,) of the joints' positions (locked
+        coordinates at their defaults, the joints as given)."""
+        q = self.full(q_joints)
+        return self.pin_map(q, np.zeros(len(q)))[0]
+
     def _joint_state(self, q_joints, v_joints=None):
         """(p, v_p, G restricted to the joints (n_pin, n_joints), Ġq̇) with the joints as given."""
         q = self.full(q_joints)
@@ -467,6 +473,15 @@ class OsimMultibody:
         q, _, _, _ = self.coupled(s)
         p, _, _ = self.pin_map(q, np.zeros(len(q)))
         return self._gap(p)
+
+    def constraint_velocity(self, q_joints: np.ndarray, v_joints: np.ndarray) -> np.ndarray:
+        """ṗ₂ − ṗ₁ (m/s, ground) of every enforced PointConstraint, (3 n_c,), at the joints'
+        (q, q̇) with the dependent coordinates from the couplers: J_c ṡ."""
+        s, sd = self.independent(q_joints), self.independent(v_joints)
+        if not self._pc_frames:
+            return np.zeros(0)
+        p, _, j, _, _, _, _ = self._state_terms(s, sd)
+        return self._constraint_jacobian(p, j)[1] @ sd
 
     def _gap(self, p):
         pin.framesForwardKinematics(self.model, self.data, p)

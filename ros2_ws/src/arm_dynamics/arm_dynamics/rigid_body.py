@@ -56,13 +56,21 @@ class RigidBody:
     general: Any = None
 
     def to_pin(self, x: np.ndarray) -> np.ndarray:
-        """Coordinate order → Pinocchio order."""
+        """Coordinate order → Pinocchio order. A general body (``general`` set): the Pinocchio
+        configuration Φ(q) of the joint positions ``x`` (positions only, not velocities), so
+        code that places frames with ``framesForwardKinematics(model, data, to_pin(q))`` works."""
+        if self.general is not None:
+            return self.general.pin_configuration(x)
         out = np.empty(self.model.nv)
         out[self.perm] = x
         return out
 
     def from_pin(self, x: np.ndarray) -> np.ndarray:
-        """Pinocchio order → coordinate order."""
+        """Pinocchio order → coordinate order (a URDF body only: a general body's Pinocchio
+        variables are not its coordinates, TypeError)."""
+        if self.general is not None:
+            raise TypeError("a general OpenSim body's Pinocchio variables are functions of its coordinates: "
+                            "use the functions of arm_dynamics.rigid_body")
         return np.asarray(x)[self.perm]
 
 

@@ -23,7 +23,7 @@ Tolerances and what sets them (measured values in the comments):
   10·that (measured 2.7e-10 rad);
 * the passive 1 s TSM run with the AC loop enforced (thorax locked, dampers and ligaments
   off): the loop is projected at every 1 ms sub-step to 1e-12 m: bound 1e-6 m (measured
-  1e-12 m); energy: RK4 is 4th order, so over 0.3 s the energy error falls 16× per halving of
+  1e-12 m), and its velocity (mass-weighted projection, exact up to round-off) 1e-9 m/s; energy: RK4 is 4th order, so over 0.3 s the energy error falls 16× per halving of
   the step (measured 9.7e-5 J at 2 ms, 6.1e-6 J at 1 ms: ratio 16); bound: ratio > 8 and
   |ΔE| over the 1 s run ≤ 1 % of the largest kinetic energy (measured 0.011 J of 2.8 J peak).
 """
@@ -229,25 +229,27 @@ def _passive_run(model, substep, duration, exchange=0.002):
     q, v = plant.initial_state(mb.assemble(), np.zeros(len(mb.joint_names)))
     e0 = sum(rbm.energies(plant.rigid_body, q, v))
     zero = np.zeros(len(q))
-    gap = drift = peak = 0.0
+    gap = drift = peak = speed = 0.0
     for _ in range(int(round(duration / exchange))):
         q, v = plant.step(q, v, zero, exchange)
         gap = max(gap, float(np.linalg.norm(mb.constraint_gap(q))))
+        speed = max(speed, float(np.linalg.norm(mb.constraint_velocity(q, v))))
         ke, pe = rbm.energies(plant.rigid_body, q, v)
         drift, peak = max(drift, abs(ke + pe - e0)), max(peak, ke)
-    return gap, drift, peak
+    return gap, drift, peak, speed
 
 
 def test_the_tsm_plant_keeps_the_ac_loop_closed_and_conserves_energy(tsm):
     plant = skeleton_plant(tsm, 0.0, 0.0, False, False, None, 0.001, True, THORAX)
     assert isinstance(plant, ConstrainedSkeletonPlant)
     assert plant.joint_names == tuple(n for n in tsm.coordinate_names if n not in THORAX)
-    gap, drift, peak = _passive_run(tsm, 0.001, 1.0)
+    gap, drift, peak, speed = _passive_run(tsm, 0.001, 1.0)
     assert gap < 1e-6
+    assert speed < 1e-9             # the velocities projected: J_c q̇ = 0 to round-off
     assert peak > 0.5                        # the arm falls and swings: energy is exchanged
     assert drift < 0.01 * peak, (drift, peak)
-    _, drift_2, _ = _passive_run(tsm, 0.002, 0.3)
-    _, drift_1, _ = _passive_run(tsm, 0.001, 0.3)
+    drift_2 = _passive_run(tsm, 0.002, 0.3)[1]
+    drift_1 = _passive_run(tsm, 0.001, 0.3)[1]
     assert drift_2 / drift_1 > 8.0, (drift_2, drift_1)      # RK4: 16 for a 4th-order error
 
 
@@ -281,6 +283,12 @@ def test_the_rigid_body_functions_hand_over_to_the_general_model(tsm):
     fd = (rbm.frame_placement(rb, q + dq, "hand")[:3, 3] - rbm.frame_placement(rb, q - dq, "hand")[:3, 3]) / (2 * h)
     assert np.abs(jac[:3, 3] - fd).max() < 1e-8
     assert rbm.energies(rb, q, v) == mb.energies(q, v)
+    import pinocchio as pin       # code placing frames itself (the animation) through to_pin
+    pin.framesForwardKinematics(rb.model, rb.data, rb.to_pin(q))
+    assert np.abs(rb.data.oMf[rb.model.getFrameId("scapula", pin.FrameType.BODY)].homogeneous
+                  - body_transforms(tsm, dict(zip(mb.joint_names, q)))["scapula"]).max() < 1e-12
+    with pytest.raises(TypeError):
+        rb.from_pin(np.zeros(rb.model.nv))
     assert rbm.state_derivative(rb, np.concatenate([q, v]), np.zeros(len(q))).shape == (22,)
 
 
