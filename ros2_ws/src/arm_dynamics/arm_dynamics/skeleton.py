@@ -198,7 +198,7 @@ class ConstrainedSkeletonPlant(SkeletonPlant):
         n, h = substeps(dt, self.max_substep)
         torque = np.asarray(joint_torque, dtype=np.float64)
         s0, sd0 = mb.independent(position), mb.independent(velocity)
-        s, sd = mb.project_independent(s0, sd0)
+        s, sd = s0, sd0                 # projected already: by initial_state and every step's end
         for _ in range(n):
             s, sd = rk4_step(self._independent_acceleration, s, sd, torque, h)
             s, sd = mb.project_independent(s, sd)
