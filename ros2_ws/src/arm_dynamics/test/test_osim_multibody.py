@@ -25,7 +25,10 @@ Tolerances and what sets them (measured values in the comments):
   off): the loop is projected at every 1 ms sub-step to 1e-12 m: bound 1e-6 m (measured
   1e-12 m), and its velocity (mass-weighted projection, exact up to round-off) 1e-9 m/s; energy: RK4 is 4th order, so over 0.3 s the energy error falls 16× per halving of
   the step (measured 9.7e-5 J at 2 ms, 6.1e-6 J at 1 ms: ratio 16); bound: ratio > 8 and
-  |ΔE| over the 1 s run ≤ 1 % of the largest kinetic energy (measured 0.011 J of 2.8 J peak).
+  |ΔE| over the 1 s run ≤ 1 % of the largest kinetic energy (measured 0.0081 J of 4.0 J peak).
+
+The TSM plant's step (1 ms, one RK4 sub-step, AC enforced, thorax locked: 11 joints) costs
+≈ 1.6 ms here (printed by ``test_the_plant_step_cost_of_the_tsm``).
 """
 from __future__ import annotations
 
@@ -312,13 +315,17 @@ def test_locked_coordinates_are_checked(tsm):
                                                                        if n not in THORAX)
 
 
-@pytest.mark.parametrize("path", ["opensim-arm26/arm26.osim", "macaque-arm/macaque-arm.osim",
-                                  "limblab-monkey-arm/monkeyArm_current.osim"])
+BODIES = ROOT / "ros2_ws/src/neuromuscular_common/neuromuscular_common/bodies"
+
+
+@pytest.mark.parametrize("path", [ROOT / "models/opensim-arm26/arm26.osim", ROOT / "models/macaque-arm/macaque-arm.osim",
+                                  ROOT / "models/limblab-monkey-arm/monkeyArm_current.osim",
+                                  BODIES / "macaque-arm-pyomeca.osim"], ids=lambda p: p.stem)
 def test_the_shipped_bodies_keep_the_urdf_path(path):
-    model, general = plant_model(ROOT / "models" / path)
+    model, general = plant_model(path)
     assert not general
     plant = skeleton_plant(model, 20.0, 0.01)
-    reference = rbm.from_osim(load_osim(ROOT / "models" / path))
+    reference = rbm.from_osim(load_osim(path))
     assert plant.rigid_body.general is None
     q = np.full(len(model.coordinate_names), 0.2)
     assert np.array_equal(rbm.gravity_torques(plant.rigid_body, q), rbm.gravity_torques(reference, q))
