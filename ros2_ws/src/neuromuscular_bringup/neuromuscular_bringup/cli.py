@@ -16,6 +16,8 @@
     nmloop inspect BODY --muscle M --lmt L --activation A   # one MTU's equilibrium
     nmloop import FILE --mapping MAP --out BAG   # C3D / TRC / mocap4r2 bag → /mocap/markers bag
     nmloop generate TASK --out FILE.trc    # a generated macaque task: Vicon-like markers + angles
+    nmloop model import FILE.osim --name NAME --out DIR   # your OpenSim model as a body directory
+    nmloop model check DIR/NAME.yaml       # its path validation table and what was left out
 
 Errors: an expected failure prints ``nmloop <command>: <message>`` (a few lines naming the
 file, topic, parameter or process) on stderr, no traceback, and exits 2 for bad input, 1 for
@@ -401,6 +403,16 @@ def _positive_seconds(text: str) -> float:
     return value
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive integer")
+    return value
+
+
 def _pace(text: str) -> float:
     """``--pace``: a positive finite number (argparse names the option in its error)."""
     from neuromuscular_common.pacing import check_pace
@@ -470,6 +482,44 @@ def cmd_scale(args: argparse.Namespace) -> int:
           f"{', '.join(beside)}); use it with NMLOOP_BODY_PATH={Path(args.out).resolve()} "
           f"and --body {args.name}")
     return 0
+
+
+def cmd_model_import(args: argparse.Namespace) -> int:
+    from .model_import import ProgressBar, import_model
+
+    # ModelImportError is an OsimError (BadInput): main() prints its one line and exits 2
+    result = import_model(args.file, args.name, args.out, locks=args.lock or (),
+                          drops=args.drop or (), n_samples=args.samples, seed=args.seed,
+                          progress=None if args.quiet else ProgressBar("paths"))
+    r = result.report
+    read = r["read"]
+    print(f"nmloop: {r['source']['file']}: {read['bodies']} bodies, {read['coordinates']} "
+          f"coordinates ({len(read['coordinates_locked'])} locked, "
+          f"{len(read['coordinates_coupled'])} coupled), "
+          + ", ".join(f"{n} {k}" for k, n in read["muscles"].items())
+          + f", {sum(read['wraps'].values())} wrap objects, {read['markers']} markers")
+    muscles = r["approximated"]["paths"]["muscles"]
+    failing = [m for m, e in muscles.items() if not e["pass"]]
+    print(f"nmloop: paths: {len(muscles) - len(failing)}/{len(muscles)} muscles within the "
+          "acceptance" + (f" (failing: {', '.join(failing)}; nmloop model check prints the "
+                          "table)" if failing else ""))
+    left = r["left_out"]
+    print(f"nmloop: left out: {len(left['dropped'])} dropped, {len(left['unread_constraints'])} "
+          f"unread constraint(s), {len(left['read_past'])} element(s) read past "
+          f"({Path(args.out) / (args.name + '.import.json')})")
+    print(f"nmloop: body {args.name} written to {result.body_file} (beside it: "
+          f"{', '.join(sorted(p.name for p in result.files if p.parent == result.body_file.parent and p != result.body_file))}); "
+          f"use it with --body {result.body_file} or NMLOOP_BODY_PATH="
+          f"{Path(args.out).resolve()} and --body {args.name}")
+    return 0
+
+
+def cmd_model_check(args: argparse.Namespace) -> int:
+    from .model_import import check_body
+
+    text, ok = check_body(args.body)
+    print(text)
+    return 0 if ok else 1
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -657,6 +707,33 @@ def build_parser() -> argparse.ArgumentParser:
                        help="a path surrogate fitted on the scaled .osim (packaged name or "
                             "JSON file, tools/opensim) instead of the body's scaled one")
     scale.set_defaults(func=cmd_scale)
+
+    model = command("model", help="your own OpenSim model as a body: import, check")
+    model_sub = model.add_subparsers(dest="model_command", required=True)
+    mimp = model_sub.add_parser("import", parents=[debug], help="an .osim as a body directory "
+                                "(NAME.yaml, the .osim, its meshes, NAME.urdf if URDF-able, "
+                                "NAME.paths.json, NAME.import.json); no OpenSim needed")
+    mimp.add_argument("file", help="the OpenSim model (.osim, OpenSim 3 or 4 format)")
+    mimp.add_argument("--name", required=True, help="the body's name (NAME.yaml, ...)")
+    mimp.add_argument("--out", required=True, help="directory for the body (no NAME.* may "
+                      "exist there: never overwritten)")
+    mimp.add_argument("--lock", action="append", metavar="COORD=VALUE",
+                      help="lock a coordinate at VALUE (rad or m, within its range), "
+                           "repeatable; e.g. the thorax translations")
+    mimp.add_argument("--drop", action="append", metavar="[KIND:]NAME",
+                      help="leave out a muscle, force, constraint or wrap object (KIND one of "
+                           "muscle, force, constraint, wrap; needed only when the name is not "
+                           "unique), repeatable; recorded in NAME.import.json")
+    mimp.add_argument("--samples", type=_positive_int, default=None, metavar="N",
+                      help="path samples of the surrogate fit (default: the fit's own)")
+    mimp.add_argument("--seed", type=int, default=0, help="random seed of the path samples "
+                      "(default 0; the same file and seed give the same files)")
+    mimp.add_argument("--quiet", action="store_true", help="no progress bar")
+    mimp.set_defaults(func=cmd_model_import, command_name="model import")
+    mcheck = model_sub.add_parser("check", parents=[debug], help="the validation table of an "
+                                  "imported body again (exit 1 if a muscle fails)")
+    mcheck.add_argument("body", help="DIR/NAME.yaml written by nmloop model import")
+    mcheck.set_defaults(func=cmd_model_check, command_name="model check")
     return parser
 
 

@@ -1,0 +1,717 @@
+"""``nmloop model import`` and ``nmloop model check``: a user's OpenSim model as a body
+directory of its own, with no OpenSim installed (issue "Bring your own OpenSim model").
+
+:func:`import_model` reads an ``.osim`` (XML only, :func:`arm_dynamics.osim.parse_osim` with
+``urdf_skeleton=False``: every element the project reads), applies the user's edits, and
+writes ``OUT/`` holding
+
+* ``NAME.yaml``: the body (:func:`neuromuscular_bringup.osim_bodies.body_description`), its
+  model file and path surrogate named ``./NAME.osim`` and ``./NAME.paths.json``, beside it
+  (:func:`neuromuscular_common.body.beside_body`), as ``nmloop scale`` writes one;
+* ``NAME.osim``: the source byte for byte, or, with ``--lock`` / ``--drop``, the source's XML
+  with those edits (comments and layout kept);
+* the meshes the model names (``mesh_file`` of OpenSim 4, ``geometry_file`` of OpenSim 3)
+  that exist beside the source or in its ``Geometry/`` (where OpenSim looks first), at the
+  same relative place, and the source directory's ``LICENSE*`` / ``COPYING*`` files;
+* ``NAME.urdf`` when the skeleton is URDF-able (:func:`arm_dynamics.urdf.osim_to_urdf`);
+* ``NAME.paths.json``: the path surrogate fitted on the model's own geometry
+  (``muscle_model.path_fit.import_paths``), with a progress bar;
+* ``NAME.import.json``: the import report (:func:`import_report`): what was read (counts),
+  what was approximated and how well (each muscle's path errors at held-out poses against
+  the acceptance of :data:`ACCEPTANCE_MM`), what was left out and why (elements read past,
+  unread constraints, the user's ``--drop``), the locks, the source's sha256, the project
+  version. No time stamp: the same file and options give the same bytes.
+
+Edits (OpenSim 4.6 semantics):
+
+* ``--lock COORD=VALUE`` sets the coordinate's ``default_value`` to VALUE (rad for a rotational
+  coordinate, m for a translational one) and ``locked`` true: OpenSim holds a locked
+  coordinate at its value (``Coordinate::setLocked``). The name must be a coordinate of the
+  model, VALUE finite and within its ``range``, and not a coupler's dependent coordinate
+  (the coupling sets it).
+* ``--drop [KIND:]NAME`` removes one element: a ``muscle`` or another ``force`` of the
+  ForceSet, a ``constraint`` of the ConstraintSet, or a ``wrap`` object of a body's (or
+  ground's) WrapObjectSet, together with the PathWraps of the muscle paths that name it
+  (each listed in the report). Without KIND the name must be unique among those kinds.
+
+Nothing is ever overwritten: an existing ``OUT/NAME.*`` is refused before any work. The body
+is written into a temporary directory beside ``OUT`` and moved into place at the end, so a
+failure at any step (a bad lock, an unsupported element, a truncated file, a muscle whose
+path cannot be computed) leaves no body: one line naming the file and the element
+(:class:`ModelImportError`, a :class:`~arm_dynamics.osim.OsimError`: exit 2).
+"""
+from __future__ import annotations
+
+import hashlib
+import inspect
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence, TextIO
+
+import yaml
+
+from arm_dynamics.osim import MUSCLE_CLASSES, OsimError, OsimModel, parse_osim
+from neuromuscular_common.errors import BadInput
+
+#: The acceptance of issue 17, per muscle at held-out poses (mm): (RMS, max) of the MTU
+#: length error and of every moment arm's error about every free coordinate.
+ACCEPTANCE_MM: dict[str, tuple[float, float]] = {"length": (0.5, 2.0), "moment_arm": (1.0, 3.0)}
+DROP_KINDS = ("muscle", "force", "constraint", "wrap")   #: what ``--drop`` removes
+REPORT_FORMAT = 1                                         #: NAME.import.json's format
+_HINT = ("nmloop model import --drop [KIND:]NAME leaves out a muscle, force, constraint or wrap "
+         "object, --lock COORD=VALUE fixes a coordinate")
+
+
+class ModelImportError(OsimError):
+    """A model that cannot be imported as asked; one line naming the file and the element."""
+
+
+@dataclass(frozen=True)
+class Drop:
+    """One element removed by ``--drop``: its kind, name, path in the file and what went
+    with it (the PathWraps naming a dropped wrap object)."""
+
+    kind: str
+    name: str
+    element: str
+    also: tuple[str, ...] = ()
+
+
+@dataclass
+class ImportResult:
+    """What :func:`import_model` wrote: the body file, every file beside it, the report."""
+
+    body_file: Path
+    files: list[Path]
+    report: dict = field(default_factory=dict)
+
+
+# ------------------------------------------------------------------ reading and editing
+
+def read_model_xml(path: Path) -> tuple[bytes, ET.Element]:
+    """The bytes of an .osim file and its XML tree (comments kept, for a faithful edited
+    copy); a truncated or malformed file is a :class:`ModelImportError` naming it, in the
+    form :func:`arm_dynamics.osim.parse_osim` uses."""
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ModelImportError(f"{path}: no such .osim file") from None
+    except OSError as exc:
+        raise ModelImportError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    parser = ET.XMLParser(target=ET.TreeBuilder(insert_comments=True))
+    try:
+        parser.feed(data)
+        root = parser.close()
+    except ET.ParseError as exc:
+        raise ModelImportError(f"{path}: not well-formed XML: {exc}") from None
+    return data, root
+
+
+def _model_element(root: ET.Element, source: str) -> ET.Element:
+    model = root.find("Model")
+    if root.tag != "OpenSimDocument" or model is None:
+        raise ModelImportError(f"{source}: {root.tag}: not an OpenSim model (the root element "
+                               "must be OpenSimDocument holding a Model)")
+    return model
+
+
+def _objects(parent: ET.Element | None) -> list[ET.Element]:
+    objs = parent.find("objects") if parent is not None else None
+    return [e for e in (objs if objs is not None else []) if isinstance(e.tag, str)]
+
+
+def _is_muscle(tag: str) -> bool:
+    """A ForceSet object that :func:`arm_dynamics.osim.parse_osim` reads as a muscle."""
+    return tag in MUSCLE_CLASSES or tag.endswith("Muscle") or "Muscle_" in tag
+
+
+def _frames(model: ET.Element) -> list[ET.Element]:
+    """Ground (OpenSim 4) and the bodies: the elements that hold WrapObjectSets."""
+    ground = model.find("Ground")
+    return ([ground] if ground is not None else []) + _objects(model.find("BodySet"))
+
+
+def droppable(model: ET.Element) -> dict[str, list[tuple[str, ET.Element, ET.Element]]]:
+    """Kind (:data:`DROP_KINDS`) → [(element path, element, its parent)] of what ``--drop``
+    can remove, in file order."""
+    out: dict[str, list[tuple[str, ET.Element, ET.Element]]] = {k: [] for k in DROP_KINDS}
+    for set_tag, kinds in (("ForceSet", ("muscle", "force")), ("ConstraintSet", ("constraint",))):
+        holder = model.find(set_tag)
+        parent = holder.find("objects") if holder is not None else None
+        for e in _objects(holder):
+            kind = kinds[0] if len(kinds) == 1 or _is_muscle(e.tag) else kinds[1]
+            out[kind].append((f"{set_tag}/{e.tag} {e.get('name', '')!r}", e, parent))
+    for f in _frames(model):
+        holder = f.find("WrapObjectSet")
+        parent = holder.find("objects") if holder is not None else None
+        for w in _objects(holder):
+            out["wrap"].append((f"{f.tag} {f.get('name', '')!r}/WrapObjectSet/{w.tag} "
+                                f"{w.get('name', '')!r}", w, parent))
+    return out
+
+
+def parse_drop(text: str) -> tuple[str | None, str]:
+    """``[KIND:]NAME`` → (kind or None, name); a ModelImportError for an unknown kind."""
+    kind, sep, name = text.partition(":")
+    if not sep:
+        return None, text
+    if kind not in DROP_KINDS:
+        raise ModelImportError(f"--drop {text!r}: unknown kind {kind!r}; give NAME or "
+                               f"KIND:NAME with KIND one of {list(DROP_KINDS)}")
+    return kind, name
+
+
+def apply_drops(model: ET.Element, drops: Sequence[str], source: str) -> list[Drop]:
+    """Remove each ``--drop`` element from the XML tree (module docstring); the removed
+    ones, in the order given."""
+    done: list[Drop] = []
+    for text in drops:
+        kind, name = parse_drop(text)
+        table = droppable(model)
+        hits = [(k, path, e, parent) for k in (DROP_KINDS if kind is None else (kind,))
+                for path, e, parent in table[k] if e.get("name") == name]
+        if not hits:
+            known = {k: [e.get("name") for _, e, _ in v] for k, v in table.items() if v}
+            raise ModelImportError(
+                f"{source}: --drop {text!r}: no {kind or ' or '.join(DROP_KINDS)} named {name!r} "
+                f"(the model has: " + "; ".join(f"{k} {', '.join(map(str, v))}"
+                                                for k, v in known.items()) + ")")
+        if len(hits) > 1:
+            raise ModelImportError(f"{source}: --drop {text!r}: {len(hits)} elements are named "
+                                   f"{name!r} ({', '.join(h[1] for h in hits)}): give "
+                                   "KIND:NAME")
+        k, path, elem, parent = hits[0]
+        parent.remove(elem)
+        also: list[str] = []
+        if k == "wrap":
+            also = _remove_path_wraps(model, name)
+        done.append(Drop(k, name, path, tuple(also)))
+    return done
+
+
+def _remove_path_wraps(model: ET.Element, wrap: str) -> list[str]:
+    """Remove every PathWrap naming the wrap object ``wrap`` from the muscle paths; their
+    element paths."""
+    removed = []
+    for f in _objects(model.find("ForceSet")):
+        for path_wrap_set in f.iter("PathWrapSet"):
+            parent = path_wrap_set.find("objects")
+            for pw in _objects(path_wrap_set):
+                if (pw.findtext("wrap_object") or "").strip() == wrap:
+                    parent.remove(pw)
+                    removed.append(f"ForceSet/{f.tag} {f.get('name', '')!r}/PathWrapSet/"
+                                   f"PathWrap {pw.get('name', '')!r}")
+    return removed
+
+
+def parse_lock(text: str) -> tuple[str, float]:
+    """``COORD=VALUE`` → (coordinate, value); a ModelImportError if it is not that form or
+    VALUE is not a finite number."""
+    name, sep, raw = text.partition("=")
+    try:
+        value = float(raw)
+    except ValueError:
+        value = math.nan
+    if not sep or not name or not math.isfinite(value):
+        raise ModelImportError(f"--lock {text!r}: not COORD=VALUE with VALUE a finite number "
+                               "(rad or m, the coordinate's unit)")
+    return name, value
+
+
+def check_locks(model: OsimModel, locks: Mapping[str, float]) -> None:
+    """Each lock names a coordinate of the model, within its range, that no enforced
+    coupler sets (ModelImportError naming the file and the coordinate otherwise)."""
+    coords = {c.name: c for c in model.coordinates}
+    dependent = {c.dependent: c.name for c in model.couplers if c.enforced}
+    for name, value in locks.items():
+        c = coords.get(name)
+        if c is None:
+            raise ModelImportError(f"{model.source}: --lock {name}={value:g}: no coordinate "
+                                   f"{name!r}; the coordinates are {', '.join(coords)}")
+        lo, hi = float(c.range[0]), float(c.range[1])
+        if not lo <= value <= hi:
+            unit = "m" if c.motion_type == "translational" else "rad"
+            raise ModelImportError(f"{model.source}: Coordinate {name!r}: --lock value {value:g} "
+                                   f"{unit} is outside its range [{lo:g}, {hi:g}] {unit}")
+        if name in dependent:
+            raise ModelImportError(f"{model.source}: Coordinate {name!r}: --lock on a coordinate "
+                                   f"the CoordinateCouplerConstraint {dependent[name]!r} sets; "
+                                   "lock its independent coordinate instead")
+
+
+def apply_locks(model: ET.Element, locks: Mapping[str, float]) -> None:
+    """Set ``default_value`` and ``locked`` of each locked coordinate in the XML tree."""
+    for c in model.iter("Coordinate"):
+        name = c.get("name")
+        if name not in locks:
+            continue
+        for tag, text in (("default_value", repr(float(locks[name]))), ("locked", "true")):
+            e = c.find(tag)
+            if e is None:
+                e = ET.SubElement(c, tag)
+            e.text = text
+
+
+def _xml_text(root: ET.Element) -> str:
+    return '<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+# ------------------------------------------------------------------ the report
+
+def read_counts(model: OsimModel, xml_model: ET.Element) -> dict:
+    """What was read: bodies (ground excluded), joints by type, coordinates (with the locked
+    and the coupled ones), constraints by class, muscles by class, other forces by class,
+    wrap objects by class, markers; from the model read and (the classes the reader reads
+    past) its XML."""
+    forces = Counter(e.tag for e in _objects(xml_model.find("ForceSet")) if not _is_muscle(e.tag))
+    wraps = Counter(w.tag for f in _frames(xml_model) for w in _objects(f.find("WrapObjectSet")))
+    constraints = Counter(e.tag for e in _objects(xml_model.find("ConstraintSet")))
+    return {
+        "bodies": len(model.bodies) - 1,
+        "joints": dict(sorted(Counter(j.type for j in model.joints).items())),
+        "coordinates": len(model.coordinates),
+        "coordinates_locked": [c.name for c in model.coordinates if c.locked],
+        "coordinates_coupled": [c.dependent for c in model.couplers if c.enforced],
+        "couplers": len(model.couplers),
+        "point_constraints": len(model.point_constraints),
+        "constraints": dict(sorted(constraints.items())),
+        "muscles": dict(sorted(Counter(m.class_name for m in model.muscles).items())),
+        "forces": dict(sorted(forces.items())),
+        "wraps": dict(sorted(wraps.items())),
+        "markers": len(model.markers),
+    }
+
+
+def left_out(model: OsimModel, drops: Sequence[Drop]) -> dict:
+    """What is not in the body, with why: the elements the reader reads past
+    (``OsimModel.skipped``), the constraints not read (``unread_constraints``), and the
+    ``--drop``'ed elements."""
+    return {
+        "read_past": [{"element": e, "why": why} for e, why in model.skipped],
+        "unread_constraints": [{"element": f"ConstraintSet/{cls} {name!r}",
+                                "why": "a disabled constraint (isEnforced false): not read"}
+                               for cls, name in model.unread_constraints],
+        "dropped": [{"element": d.element, "kind": d.kind, "why": "--drop", "also": list(d.also)}
+                    for d in drops],
+    }
+
+
+_ERROR_KEYS = (("length_rms_mm", "length", 0), ("length_max_mm", "length", 1),
+               ("moment_arm_rms_mm", "moment_arm", 0), ("moment_arm_max_mm", "moment_arm", 1))
+
+
+def path_errors(result: Mapping[str, Any], muscles: Sequence[str], source: str) -> dict:
+    """Per muscle, in model order: its path errors in mm (``length_rms_mm``,
+    ``length_max_mm``, ``moment_arm_rms_mm``, ``moment_arm_max_mm``) and ``pass`` against
+    :data:`ACCEPTANCE_MM`, from what ``import_paths`` returned: a mapping of the muscles
+    (under ``"muscles"`` or ``"validation"``, or the result itself), each with those keys in
+    mm or the same in m (``..._m``). A muscle without them is a ModelImportError: a body is
+    never written without its validation."""
+    table = result.get("muscles", result.get("validation", result))
+    if isinstance(table, list):
+        table = {m.get("name"): m for m in table if isinstance(m, Mapping)}
+    out = {}
+    for name in muscles:
+        row = table.get(name) if isinstance(table, Mapping) else None
+        if not isinstance(row, Mapping):
+            raise ModelImportError(f"{source}: muscle {name!r}: the path fit returned no "
+                                   "validation errors for it; no body written")
+        values = {}
+        for key, _, _ in _ERROR_KEYS:
+            if key in row:
+                values[key] = float(row[key])
+            elif key[:-3] + "_m" in row:
+                values[key] = 1e3 * float(row[key[:-3] + "_m"])
+            else:
+                raise ModelImportError(f"{source}: muscle {name!r}: the path fit returned no "
+                                       f"{key} (nor {key[:-3]}_m); no body written")
+        out[name] = {**values, "pass": muscle_passes(values)}
+    return out
+
+
+def muscle_passes(errors: Mapping[str, float]) -> bool:
+    """True if a muscle's errors (mm) are all within :data:`ACCEPTANCE_MM`."""
+    return all(math.isfinite(errors[k]) and errors[k] <= ACCEPTANCE_MM[what][i]
+               for k, what, i in _ERROR_KEYS)
+
+
+def project_version() -> str:
+    """The project's version (the neuromuscular_bringup package's)."""
+    try:
+        from importlib.metadata import version
+
+        return version("neuromuscular_bringup")
+    except Exception:  # noqa: BLE001 - an uninstalled checkout: its package.xml
+        xml = Path(__file__).resolve().parents[1] / "package.xml"
+        return ET.parse(xml).getroot().findtext("version", "unknown")
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+# ------------------------------------------------------------------ files beside the model
+
+def mesh_files(xml_model: ET.Element, source_dir: Path) -> tuple[list[str], list[str]]:
+    """(found, missing): the meshes the model names (``mesh_file``, ``geometry_file``), as
+    paths relative to the source directory (``Geometry/x.vtp`` if only there), sorted."""
+    found, missing = set(), set()
+    for e in xml_model.iter():
+        if e.tag not in ("mesh_file", "geometry_file") or not (e.text or "").strip():
+            continue
+        for name in e.text.split():
+            rel = Path(name)
+            if rel.is_absolute() or ".." in rel.parts:
+                missing.add(name)
+                continue
+            for candidate in (rel, Path("Geometry") / rel):
+                if (source_dir / candidate).is_file():
+                    found.add(candidate.as_posix())
+                    break
+            else:
+                missing.add(name)
+    return sorted(found), sorted(missing)
+
+
+def licence_files(source_dir: Path) -> list[str]:
+    """The licence files beside the source (``LICENSE*``, ``COPYING*``), sorted."""
+    return sorted(p.name for p in source_dir.iterdir()
+                  if p.is_file() and p.name.upper().startswith(("LICENSE", "LICENCE", "COPYING")))
+
+
+# ------------------------------------------------------------------ progress
+
+class ProgressBar:
+    """A text progress bar on a stream (``[#####-----] 12/33 name``, redrawn in place on a
+    terminal, a line per tenth otherwise); called as ``bar(done, total, label="")``."""
+
+    def __init__(self, what: str, stream: TextIO | None = None, width: int = 30) -> None:
+        self.what, self.stream, self.width = what, stream or sys.stderr, width
+        self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._last_tenth = -1
+
+    def __call__(self, done: int, total: int, label: str = "", *_: Any) -> None:
+        total = max(int(total), 1)
+        done = min(max(int(done), 0), total)
+        filled = self.width * done // total
+        line = (f"  {self.what} [{'#' * filled}{'-' * (self.width - filled)}] "
+                f"{done}/{total} {label}".rstrip())
+        if self._tty:
+            self.stream.write("\r" + line.ljust(self.width + 40) + ("\n" if done == total else ""))
+        elif (tenth := 10 * done // total) > self._last_tenth:
+            self._last_tenth = tenth
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+
+# ------------------------------------------------------------------ the import
+
+def body_files(out: Path, name: str) -> list[Path]:
+    """The files ``OUT/NAME.*`` that exist (an import refuses them all)."""
+    return sorted(p for p in out.glob(f"{glob_escape(name)}.*")) if out.is_dir() else []
+
+
+def glob_escape(text: str) -> str:
+    return "".join(f"[{c}]" if c in "*?[" else c for c in text)
+
+
+def _check_name(name: str) -> None:
+    if not name or name in (".", "..") or any(c in name for c in "/\\") or name.startswith("."):
+        raise ModelImportError(f"--name {name!r}: a body name is a file name without '/' "
+                               "(it names NAME.yaml, NAME.osim, ...)")
+
+
+def _curve_set(model: OsimModel) -> str:
+    """The body's curve set: Thelen 2003's when every muscle is a Thelen2003Muscle (arm26),
+    Millard 2012's otherwise (the shipped bodies' choice, osim_bodies.OSIM_BODIES)."""
+    classes = {m.class_name for m in model.muscles}
+    return "thelen2003" if classes == {"Thelen2003Muscle"} else "millard2012"
+
+
+def _fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int,
+               progress: Callable[..., None] | None, source: str) -> dict:
+    """The path surrogate step (``muscle_model.path_fit.import_paths``, imported here so the
+    rest of the import works without it); its result."""
+    try:
+        from muscle_model.path_fit import import_paths
+    except ImportError as exc:
+        raise ModelImportError(f"{source}: the path surrogate step muscle_model.path_fit."
+                               f"import_paths is not available ({exc}): no body written "
+                               "(a body is never written without its paths)") from None
+    accepted = inspect.signature(import_paths).parameters
+    kwargs = {k: v for k, v in (("n_samples", n_samples), ("seed", seed), ("progress", progress))
+              if k in accepted and v is not None}
+    result = import_paths(model, out_path, **kwargs)
+    if not out_path.is_file():
+        raise ModelImportError(f"{source}: the path fit wrote no {out_path.name}: no body written")
+    return result if isinstance(result, Mapping) else {}
+
+
+def import_model(source: str | Path, name: str, out: str | Path, *,
+                 locks: Sequence[str] = (), drops: Sequence[str] = (),
+                 n_samples: int | None = None, seed: int = 0,
+                 progress: Callable[..., None] | None = None,
+                 description: str | None = None) -> ImportResult:
+    """Import the OpenSim model ``source`` as the body ``name`` into the directory ``out``
+    (module docstring). ``locks``: ``COORD=VALUE`` texts; ``drops``: ``[KIND:]NAME`` texts;
+    ``n_samples`` (None: the fit's default) and ``seed``: the path fit's sample count and
+    random seed; ``progress``: called as ``progress(done, total, label)`` by the path step.
+    Raises :class:`ModelImportError` (nothing written) on any failure."""
+    src, out = Path(source), Path(out)
+    _check_name(name)
+    existing = body_files(out, name)
+    if existing:
+        raise ModelImportError(f"{existing[0]} exists: nmloop model import never overwrites; "
+                               "remove it or give another --name or --out")
+    if out.exists() and not out.is_dir():
+        raise ModelImportError(f"--out {out} is a file, not a directory")
+    data, root = read_model_xml(src)
+    xml_model = _model_element(root, str(src))
+    dropped = apply_drops(xml_model, drops, str(src))
+    lock_values: dict[str, float] = {}
+    for text in locks:
+        coord, value = parse_lock(text)
+        if coord in lock_values and lock_values[coord] != value:
+            raise ModelImportError(f"--lock {text!r}: coordinate {coord!r} is locked twice "
+                                   f"({lock_values[coord]:g} and {value:g})")
+        lock_values[coord] = value
+    edited = bool(dropped or lock_values)
+    try:
+        text = _xml_text(root) if edited else data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ModelImportError(f"{src}: not UTF-8 text: {exc}") from None
+    try:
+        model = parse_osim(text, str(src), urdf_skeleton=False)
+    except ModelImportError:
+        raise
+    except OsimError as exc:
+        raise ModelImportError(f"{exc} ({_HINT})") from None
+    check_locks(model, lock_values)
+    if lock_values:
+        apply_locks(xml_model, lock_values)
+        text = _xml_text(root)
+        model = parse_osim(text, str(src), urdf_skeleton=False)
+    copy = text.encode("utf-8") if edited else data
+    found, missing = mesh_files(xml_model, src.parent)
+    licences = licence_files(src.parent)
+
+    parent = out.resolve().parent
+    created = [d for d in (parent, *parent.parents) if not d.exists()]   # removed on failure
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.{name}.import-", dir=parent))
+    except OSError as exc:
+        raise ModelImportError(f"--out {out}: cannot write beside it: {exc.strerror or exc}") from None
+    try:
+        (tmp / f"{name}.osim").write_bytes(copy)
+        for rel in found:
+            (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(src.parent / rel, tmp / rel)
+        for lic in licences:
+            shutil.copyfile(src.parent / lic, tmp / lic)
+        urdf_note = _write_urdf(text, str(src), tmp / f"{name}.urdf", name)
+        result = _fit_paths(model, tmp / f"{name}.paths.json", n_samples, seed, progress, str(src))
+        errors = path_errors(result, [m.name for m in model.muscles], str(src))
+        report = import_report(model, xml_model, src, data, copy, name, dropped, lock_values,
+                               errors, n_samples, seed, found, missing, licences, urdf_note)
+        (tmp / f"{name}.import.json").write_text(json.dumps(report, indent=1) + "\n")
+        body = _body(model, name, src, description, report)
+        (tmp / f"{name}.yaml").write_text(_HEADER.format(source=src.name, name=name)
+                                          + yaml.safe_dump(body, sort_keys=False, width=100,
+                                                           allow_unicode=True))
+        files = _commit(tmp, out, name)
+    except BadInput as exc:      # OsimError, or a BadInput of the path step
+        _remove(tmp, created)
+        if isinstance(exc, ModelImportError):
+            raise
+        text = str(exc)
+        raise ModelImportError(text if text.startswith(str(src)) else f"{src}: {text}") from None
+    except BaseException:
+        _remove(tmp, created)
+        raise
+    return ImportResult(out / f"{name}.yaml", files, report)
+
+
+def _remove(tmp: Path, created: Sequence[Path]) -> None:
+    """Undo a failed import: the temporary directory and the directories it made (empty)."""
+    shutil.rmtree(tmp, ignore_errors=True)
+    for d in created:            # innermost first
+        try:
+            d.rmdir()
+        except OSError:
+            break
+
+
+def _write_urdf(text: str, source: str, path: Path, name: str) -> str | None:
+    """Write NAME.urdf if the skeleton is URDF-able (read as the URDF skeleton reads it);
+    None then, else why not."""
+    from arm_dynamics.urdf import osim_to_urdf
+
+    try:
+        urdf = osim_to_urdf(parse_osim(text, source), robot_name=name)
+    except OsimError as exc:
+        return str(exc)
+    path.write_text(urdf)
+    return None
+
+
+def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: bytes, copy: bytes,
+                  name: str, dropped: Sequence[Drop], locks: Mapping[str, float],
+                  errors: Mapping[str, dict], n_samples: int | None, seed: int,
+                  meshes: Sequence[str], missing: Sequence[str], licences: Sequence[str],
+                  urdf_note: str | None) -> dict:
+    """NAME.import.json's content (module docstring); deterministic."""
+    return {
+        "format": REPORT_FORMAT,
+        "name": name,
+        "source": {"file": src.name, "sha256": sha256(data), "bytes": len(data)},
+        "model_file": {"file": f"{name}.osim", "sha256": sha256(copy),
+                       "edited": copy != data},
+        "project_version": project_version(),
+        "read": read_counts(model, xml_model),
+        "locks": {k: float(v) for k, v in locks.items()},
+        "approximated": {
+            "paths": {"file": f"{name}.paths.json", "n_samples": n_samples, "seed": seed,
+                      "method": "muscle_model.path_fit.import_paths: the path surrogate "
+                                "fitted on the model's own path geometry, its errors at "
+                                "held-out poses (MTU length; moment arms about every free "
+                                "coordinate, coupled ones through the coupling)",
+                      "acceptance_mm": {k: {"rms": v[0], "max": v[1]}
+                                        for k, v in ACCEPTANCE_MM.items()},
+                      "muscles": dict(errors)},
+        },
+        "left_out": left_out(model, dropped),
+        "files": {"meshes": list(meshes), "meshes_missing": list(missing),
+                  "licences": list(licences),
+                  "urdf": None if urdf_note else f"{name}.urdf",
+                  "urdf_not_written": urdf_note},
+    }
+
+
+def _body(model: OsimModel, name: str, src: Path, description: str | None, report: dict) -> dict:
+    from .osim_bodies import body_description
+
+    read = report["read"]
+    text = description or (f"imported by nmloop model import from {src.name} (sha256 "
+                           f"{report['source']['sha256'][:12]}): {read['coordinates']} "
+                           f"coordinates, {len(model.muscles)} muscles")
+    return body_description(model, f"./{name}.osim", name, text, f"./{name}.paths.json",
+                            _curve_set(model))
+
+
+_HEADER = """# Generated by nmloop model import (neuromuscular_bringup.model_import) from {source}.
+# model_file and paths: "./<file>" is beside this file; what was read, approximated and left
+# out: {name}.import.json (nmloop model check {name}.yaml prints its validation table).
+"""
+
+
+def _commit(tmp: Path, out: Path, name: str) -> list[Path]:
+    """Move what ``tmp`` holds into ``out``: a rename of the whole directory when ``out`` does
+    not exist, file by file otherwise (after checking that none exists: a mesh already there
+    with the same bytes is kept, another is refused). The files now in ``out``."""
+    files = sorted(p.relative_to(tmp) for p in tmp.rglob("*") if p.is_file())
+    existing = body_files(out, name)
+    if existing:
+        raise ModelImportError(f"{existing[0]} exists: nmloop model import never overwrites")
+    if not out.exists():
+        os.rename(tmp, out)
+        return [out / f for f in files]
+    moves = []
+    for rel in files:
+        target = out / rel
+        if target.exists():
+            if target.is_file() and target.read_bytes() == (tmp / rel).read_bytes():
+                continue
+            raise ModelImportError(f"{target} exists (and differs from the model's): nmloop "
+                                   "model import never overwrites; give another --out")
+        moves.append(rel)
+    for rel in moves:
+        (out / rel).parent.mkdir(parents=True, exist_ok=True)
+        os.rename(tmp / rel, out / rel)
+    shutil.rmtree(tmp, ignore_errors=True)
+    return [out / f for f in files]
+
+
+# ------------------------------------------------------------------ nmloop model check
+
+def report_file(body_file: Path) -> Path:
+    """NAME.import.json beside NAME.yaml."""
+    return body_file.with_name(body_file.name.rsplit(".", 1)[0] + ".import.json")
+
+
+def check_body(body_file: str | Path) -> tuple[str, bool]:
+    """``nmloop model check``: re-read the body and its import report → (the validation table
+    and what was left out, as text; True if every muscle passes). The body must load, its
+    muscles must be the report's, and its model file must be the one imported (sha256)."""
+    from neuromuscular_common.body import load_body
+
+    path = Path(body_file)
+    body = load_body(str(path))
+    rpath = report_file(body.path)
+    try:
+        report = json.loads(rpath.read_text())
+    except FileNotFoundError:
+        raise ModelImportError(f"{rpath}: no import report beside {body.path.name} (a body "
+                               "written by nmloop model import has one)") from None
+    except (OSError, ValueError) as exc:
+        raise ModelImportError(f"{rpath}: not a readable import report: {exc}") from None
+    try:
+        muscles = report["approximated"]["paths"]["muscles"]
+        model_file = report["model_file"]
+    except (KeyError, TypeError):
+        raise ModelImportError(f"{rpath}: approximated/paths/muscles or model_file missing: not "
+                               "an import report of nmloop model import") from None
+    if list(muscles) != list(body.muscle_names):
+        raise ModelImportError(f"{rpath}: its muscles {list(muscles)} are not the body's "
+                               f"{list(body.muscle_names)} ({body.path})")
+    lines = validation_table(muscles)
+    osim = Path(str(body.plant.parameters.get("model_file", "")))
+    if osim.is_file() and sha256(osim.read_bytes()) != model_file.get("sha256"):
+        lines.append(f"warning: {osim} is not the model file imported (sha256 differs from "
+                     f"{rpath.name}'s)")
+    lines += left_out_lines(report.get("left_out") or {}, report.get("locks") or {})
+    ok = all(muscle_passes(m) for m in muscles.values())
+    return "\n".join(lines), ok
+
+
+def validation_table(muscles: Mapping[str, Mapping[str, float]]) -> list[str]:
+    """The per-muscle path error table (mm) with pass/fail against :data:`ACCEPTANCE_MM`."""
+    (lr, lm), (ar, am) = ACCEPTANCE_MM["length"], ACCEPTANCE_MM["moment_arm"]
+    width = max([len("muscle")] + [len(n) for n in muscles])
+    head = (f"{'muscle':<{width}}  {'length RMS':>10} {'max':>7}  {'moment arm RMS':>14} "
+            f"{'max':>7}  result")
+    lines = [f"path errors at held-out poses, mm (acceptance: length {lr:g} RMS / {lm:g} max, "
+             f"moment arms {ar:g} RMS / {am:g} max)", head, "-" * len(head)]
+    failed = []
+    for name, m in muscles.items():
+        ok = muscle_passes(m)
+        if not ok:
+            failed.append(name)
+        lines.append(f"{name:<{width}}  {m['length_rms_mm']:>10.3f} {m['length_max_mm']:>7.3f}  "
+                     f"{m['moment_arm_rms_mm']:>14.3f} {m['moment_arm_max_mm']:>7.3f}  "
+                     f"{'pass' if ok else 'FAIL'}")
+    lines.append(f"{len(muscles) - len(failed)}/{len(muscles)} muscles pass"
+                 + (f"; failing: {', '.join(failed)}" if failed else ""))
+    return lines
+
+
+def left_out_lines(left: Mapping[str, Any], locks: Mapping[str, float]) -> list[str]:
+    """What the import left out (and the locks), one line each."""
+    lines = []
+    if locks:
+        lines.append("locked: " + ", ".join(f"{k} = {v:g}" for k, v in locks.items()))
+    rows = ([("dropped (--drop)", d["element"] + (f" (with {len(d['also'])} PathWrap(s))"
+                                                  if d.get("also") else "")) for d in left.get("dropped", [])]
+            + [("not read", d["element"] + ": " + d["why"]) for d in left.get("unread_constraints", [])]
+            + [("read past", d["element"] + ": " + d["why"]) for d in left.get("read_past", [])])
+    lines.append(f"left out ({len(rows)}):" if rows else "left out: nothing")
+    lines += [f"  {kind}: {text}" for kind, text in rows]
+    return lines
