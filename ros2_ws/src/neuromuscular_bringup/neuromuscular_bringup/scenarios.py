@@ -328,6 +328,7 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
         bind(params, body, bag, PLANT, CNS, ROLES["ik"].node,
              data.get("duration") == "bag" and "duration" not in user.get(PLANT, {}),
              ROLES["muscles"].node)
+    _expand_per_body(params, body, path)
     _follow_exchange_step(params, body)
     scenario = Scenario(path.stem, case, str(cases[case].get("description", "")), body,
                         controller, specs, params, {}, path, tuple(cases),
@@ -336,6 +337,58 @@ def load_scenario(name: str, case: str | int | None = None, overrides: list[str]
     _check_consistency(scenario)
     _complete_from_models(scenario, data.get("recorded_topics"))
     return scenario
+
+
+#: Per-entity parameters a scenario for any body may give as one number, the same for every
+#: muscle or joint of the body it runs on (``body-excitation``): node → parameter → entity.
+#: A number there used to be refused (a list per entity is required), so no scenario that
+#: ran before means anything else now.
+SCALAR_PER_ENTITY: dict[str, dict[str, str]] = {
+    CNS: {"excitation": "muscle", "pulse_excitation": "muscle"},
+    PLANT: {"initial_velocity": "joint"},
+}
+#: ``arm_dynamics.initial_position: default_pose``: the body's default pose, each joint at its
+#: coordinate's ``default_value`` in the body's .osim (a locked one at its lock)
+DEFAULT_POSE = "default_pose"
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _expand_per_body(params: dict[str, dict[str, Any]], body: Body, path: Path) -> None:
+    """Expand the one-number forms of :data:`SCALAR_PER_ENTITY` to one value per muscle or
+    joint of ``body``, and ``initial_position: default_pose`` (:data:`DEFAULT_POSE`) to the
+    body's default pose, in place (before the parameter files are written: the graph and an
+    in-process run get the same lists)."""
+    counts = {"muscle": len(body.muscle_names), "joint": len(body.joint_names)}
+    for node, keys in SCALAR_PER_ENTITY.items():
+        for key, entity in keys.items():
+            value = params.get(node, {}).get(key)
+            if _is_number(value):
+                params[node][key] = [float(value)] * counts[entity]
+    if params[PLANT].get("initial_position") == DEFAULT_POSE:
+        params[PLANT]["initial_position"] = default_pose(body, path)
+
+
+def default_pose(body: Body, where: Path | str) -> list[float]:
+    """The default pose of an ``osim_skeleton`` body: per joint, in the body's joint order, its
+    coordinate's ``default_value`` in the body's .osim (rad or m)."""
+    from arm_dynamics.osim import load_osim
+    from arm_dynamics.skeleton import find_model_file
+
+    if body.plant.kind != "osim_skeleton":
+        raise ScenarioError(f"{where}: arm_dynamics.initial_position: {DEFAULT_POSE} needs a "
+                            f"body of plant kind osim_skeleton (an .osim's default values); "
+                            f"body {body.name!r} has {body.plant.kind!r}: give a list")
+    model = load_osim(find_model_file(str(body.plant.parameters["model_file"])),
+                      urdf_skeleton=False)
+    values = {c.name: float(c.default_value) for c in model.coordinates}
+    missing = [j for j in body.joint_names if j not in values]
+    if missing:
+        raise ScenarioError(f"{where}: {DEFAULT_POSE}: joints {missing} of body {body.name!r} "
+                            f"are not coordinates of {model.source}")
+    return [values[j] for j in body.joint_names]
 
 
 #: The spindle node's conduction delays (s), each checked against the run's length.
