@@ -408,7 +408,8 @@ def test_a_node_that_hangs_mid_run_is_named_by_the_lockstep_timeout(tmp_path):
 #: the other test files whose tests the matrix lists (the sections that say so)
 ELSEWHERE = ("tests/test_graph_failures.py", "tests/test_run_isolation.py",
              "ros2_ws/src/neuromuscular_bringup/test/test_isolation.py",
-             "ros2_ws/src/neuromuscular_common/test/test_run_identity.py")
+             "ros2_ws/src/neuromuscular_common/test/test_run_identity.py",
+             "ros2_ws/src/neuromuscular_bringup/test/test_model_import.py")
 
 
 def test_docs_list_every_row_of_this_file_and_only_those():

@@ -176,7 +176,7 @@ def test_a_muscle_whose_path_cannot_be_computed_leaves_no_body(tmp_path, capsys,
     assert nothing_written(tmp_path, out)
 
 
-def test_a_fit_without_a_muscles_errors_writes_no_body(tmp_path, capsys, stand_in_fit):
+def test_a_fit_without_errors_for_a_muscle_writes_no_body(tmp_path, capsys, stand_in_fit):
     stand_in_fit(errors={"length_rms_mm": 0.1})
     out = tmp_path / "body"
     code, _, err = run(capsys, "import", str(ARM26), "--name", "a", "--out", str(out))
