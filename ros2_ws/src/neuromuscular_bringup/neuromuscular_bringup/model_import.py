@@ -56,6 +56,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence, TextIO
 
+import numpy as np
 import yaml
 
 from arm_dynamics.osim import MUSCLE_CLASSES, OsimError, OsimModel, parse_osim
@@ -313,8 +314,9 @@ def path_errors(result: Mapping[str, Any], muscles: Sequence[str], source: str) 
     ``length_max_mm``, ``moment_arm_rms_mm``, ``moment_arm_max_mm``) and ``pass`` against
     :data:`ACCEPTANCE_MM`, from what ``import_paths`` returned: a mapping of the muscles
     (under ``"muscles"`` or ``"validation"``, or the result itself), each with those keys in
-    mm or the same in m (``..._m``). A muscle without them is a ModelImportError: a body is
-    never written without its validation."""
+    mm, or in m as ``..._m`` or bare (``length_rms``, …: ``path_fit.ERROR_KEYS``), and
+    optionally ``n`` (the held-out poses, kept as ``heldout_poses``). A muscle without them is
+    a ModelImportError: a body is never written without its validation."""
     table = result.get("muscles", result.get("validation", result))
     if isinstance(table, list):
         table = {m.get("name"): m for m in table if isinstance(m, Mapping)}
@@ -328,11 +330,13 @@ def path_errors(result: Mapping[str, Any], muscles: Sequence[str], source: str) 
         for key, _, _ in _ERROR_KEYS:
             if key in row:
                 values[key] = float(row[key])
-            elif key[:-3] + "_m" in row:
-                values[key] = 1e3 * float(row[key[:-3] + "_m"])
+            elif key[:-3] + "_m" in row or key[:-3] in row:
+                values[key] = 1e3 * float(row.get(key[:-3] + "_m", row.get(key[:-3])))
             else:
                 raise ModelImportError(f"{source}: muscle {name!r}: the path fit returned no "
-                                       f"{key} (nor {key[:-3]}_m); no body written")
+                                       f"{key} (nor {key[:-3]} in m); no body written")
+        if "n" in row:
+            values["heldout_poses"] = int(row["n"])
         out[name] = {**values, "pass": muscle_passes(values)}
     return out
 
@@ -436,6 +440,48 @@ def _curve_set(model: OsimModel) -> str:
     return "thelen2003" if classes == {"Thelen2003Muscle"} else "millard2012"
 
 
+def pose_sampler(model: OsimModel, max_draws: int = 20) -> Callable[[int, np.random.Generator], np.ndarray]:
+    """The poses the path fit samples, ``sample(n, rng)`` → (n, n_coords) in
+    ``model.coordinate_names`` order (rad or m): each free coordinate uniform in its range, a
+    locked one at its ``default_value`` (its lock), each enforced coupler's dependent
+    coordinate from its independent ones (:func:`arm_dynamics.osim.coupled_values`, as
+    OpenSim's ``assemble`` sets it). A pose whose coupling puts a clamped dependent coordinate
+    outside its range cannot be assembled by OpenSim; it is drawn again (rejection: the poses
+    are uniform over the assemblable set), a ModelImportError if fewer than one in
+    ``max_draws`` can be. PointConstraints are not projected: the poses are open-chain, a
+    superset of the assembled ones."""
+    from arm_dynamics.osim import coupled_values, free_coordinates
+
+    names = model.coordinate_names
+    coords = {c.name: c for c in model.coordinates}
+    free = [n for n in free_coordinates(model) if not coords[n].locked]
+    cols = [names.index(n) for n in free]
+    lo = np.array([coords[n].range[0] for n in free], float)
+    hi = np.array([coords[n].range[1] for n in free], float)
+    base = np.array([coords[n].default_value for n in names], float)
+    coupled = any(c.enforced for c in model.couplers)
+
+    def sample(n: int, rng: np.random.Generator) -> np.ndarray:
+        out: list[np.ndarray] = []
+        for _ in range(max_draws):
+            q = np.tile(base, (n, 1))
+            q[:, cols] = lo + rng.random((n, len(free))) * (hi - lo)
+            if not coupled:
+                return q
+            for row in q:
+                try:
+                    v = coupled_values(model, dict(zip(free, row[cols])))
+                except OsimError:
+                    continue                      # not assemblable: drawn again
+                out.append(np.array([v[c] for c in names]))
+                if len(out) == n:
+                    return np.array(out)
+        raise ModelImportError(f"{model.source}: fewer than 1 in {max_draws} poses uniform in "
+                               "the coordinate ranges satisfy the couplers with the clamped "
+                               "coordinates in range: narrow the ranges or --lock coordinates")
+    return sample
+
+
 def _fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int,
                progress: Callable[..., None] | None, source: str) -> dict:
     """The path surrogate step (``muscle_model.path_fit.import_paths``, imported here so the
@@ -447,7 +493,8 @@ def _fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: in
                                f"import_paths is not available ({exc}): no body written "
                                "(a body is never written without its paths)") from None
     accepted = inspect.signature(import_paths).parameters
-    kwargs = {k: v for k, v in (("n_samples", n_samples), ("seed", seed), ("progress", progress))
+    kwargs = {k: v for k, v in (("n_samples", n_samples), ("seed", seed), ("progress", progress),
+                                ("sample_poses", pose_sampler(model)))
               if k in accepted and v is not None}
     result = import_paths(model, out_path, **kwargs)
     if not out_path.is_file():
@@ -580,6 +627,9 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
         "locks": {k: float(v) for k, v in locks.items()},
         "approximated": {
             "paths": {"file": f"{name}.paths.json", "n_samples": n_samples, "seed": seed,
+                      "poses": "model_import.pose_sampler: free coordinates uniform in their "
+                               "ranges, locked ones at their lock, coupled ones from the "
+                               "couplers; open-chain (point constraints not projected)",
                       "method": "muscle_model.path_fit.import_paths: the path surrogate "
                                 "fitted on the model's own path geometry, its errors at "
                                 "held-out poses (MTU length; moment arms about every free "

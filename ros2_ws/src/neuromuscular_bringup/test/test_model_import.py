@@ -59,9 +59,10 @@ def stand_in_fit(monkeypatch):
     calls = []
 
     def install(errors=None, fail: Exception | None = None):
-        def import_paths(model, out_path, *, n_samples=None, seed=0, progress=None):
+        def import_paths(model, out_path, *, sample_poses=None, n_samples=None, seed=0,
+                         progress=None):
             calls.append({"muscles": [m.name for m in model.muscles], "n_samples": n_samples,
-                          "seed": seed})
+                          "seed": seed, "poses": sample_poses(5, np.random.default_rng(seed))})
             if progress is not None:
                 progress(0, len(model.muscles), "")
             if fail is not None:
@@ -153,6 +154,37 @@ def test_a_lock_on_a_coupled_coordinate_is_refused():
     with pytest.raises(mi.ModelImportError, match="CoordinateCouplerConstraint 'elbow_follows'"):
         mi.check_locks(model, {"r_elbow_flex": 1.0})
     mi.check_locks(model, {"r_shoulder_elev": 0.1})
+
+
+def test_the_fits_poses_hold_locks_follow_couplers_and_stay_in_range():
+    """pose_sampler: free coordinates uniform within their ranges, a locked one at its lock,
+    a coupled one at scale·f(independent) (OpenSim's CoordinateCouplerConstraint), the same
+    poses for the same seed."""
+    text = ARM26.read_text().replace(
+        "<ConstraintSet name=\"constraintset\">\n\t\t\t<objects />",
+        "<ConstraintSet name=\"constraintset\">\n\t\t\t<objects>"
+        "<CoordinateCouplerConstraint name=\"elbow_follows\">"
+        "<independent_coordinate_names>r_shoulder_elev</independent_coordinate_names>"
+        "<dependent_coordinate_name>r_elbow_flex</dependent_coordinate_name>"
+        "<coupled_coordinates_function><LinearFunction><coefficients>0.5 1</coefficients>"
+        "</LinearFunction></coupled_coordinates_function></CoordinateCouplerConstraint>"
+        "</objects>")
+    model = parse_osim(text, "coupled.osim", urdf_skeleton=False)
+    sample = mi.pose_sampler(model)
+    q = sample(400, np.random.default_rng(7))
+    names = model.coordinate_names
+    s, e = names.index("r_shoulder_elev"), names.index("r_elbow_flex")
+    lo, hi = {c.name: c.range for c in model.coordinates}["r_shoulder_elev"]
+    assert q.shape == (400, 2) and np.all((q[:, s] >= lo) & (q[:, s] <= hi))
+    np.testing.assert_allclose(q[:, e], 0.5 * q[:, s] + 1.0, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(sample(400, np.random.default_rng(7)), q)
+    _, root = mi.read_model_xml(TSM)
+    mi.apply_locks(root.find("Model"), {"ground_thorax_ty": 0.01})
+    tsm = parse_osim(mi._xml_text(root), str(TSM), urdf_skeleton=False)
+    q = mi.pose_sampler(tsm)(300, np.random.default_rng(1))
+    ranges = np.array([c.range for c in tsm.coordinates])
+    assert np.all(q[:, tsm.coordinate_names.index("ground_thorax_ty")] == 0.01)
+    assert np.all((q >= ranges[:, 0]) & (q <= ranges[:, 1]))
 
 
 def test_the_path_step_missing_is_an_error_and_no_body_is_written(tmp_path, capsys, monkeypatch):
@@ -252,7 +284,13 @@ def test_locks_are_written_into_the_copy_and_the_report(tmp_path, stand_in_fit):
     assert r["locks"] == locks
     assert r["read"]["coordinates_locked"] == [n for n in coords if n in locks]
     assert r["model_file"]["edited"] and r["source"]["sha256"] == mi.sha256(TSM.read_bytes())
-    assert calls == [{"muscles": [m.name for m in copy.muscles], "n_samples": 7, "seed": 3}]
+    assert [{k: v for k, v in c.items() if k != "poses"} for c in calls] == \
+        [{"muscles": [m.name for m in copy.muscles], "n_samples": 7, "seed": 3}]
+    poses = calls[0]["poses"]          # the fit samples the locked coordinates at their locks
+    names = copy.coordinate_names
+    for k, v in locks.items():
+        assert np.all(poses[:, names.index(k)] == v)
+    assert np.ptp(poses[:, names.index("shoulder_elv")]) > 0
     # the meshes the TSM names, from its Geometry/, and its licence; not URDF-able (the
     # ScapulothoracicJoint), said why
     geometry = sorted(p.name for p in (TSM.parent / "Geometry").iterdir())
@@ -356,13 +394,14 @@ def test_the_left_out_section_lists_what_was_read_past_and_dropped():
 
 
 def test_path_errors_take_mm_or_m_and_judge_the_acceptance():
-    result = {"muscles": {"a": {"length_rms_m": 0.0005, "length_max_m": 0.002,
-                                "moment_arm_rms_m": 0.001, "moment_arm_max_m": 0.003},
+    result = {"muscles": {"a": {"length_rms": 0.0005, "length_max": 0.002,     # m, path_fit's
+                                "moment_arm_rms": 0.001, "moment_arm_max_m": 0.003, "n": 250},
                           "b": {"length_rms_mm": 0.51, "length_max_mm": 1.0,
                                 "moment_arm_rms_mm": 0.1, "moment_arm_max_mm": 0.1}}}
     errors = mi.path_errors(result, ["a", "b"], "x.osim")
     assert errors["a"]["length_rms_mm"] == pytest.approx(0.5, rel=1e-12)
     assert errors["a"]["pass"] is True           # at the bounds: within
+    assert errors["a"]["heldout_poses"] == 250 and "heldout_poses" not in errors["b"]
     assert errors["b"]["pass"] is False          # 0.51 mm RMS > 0.5
     with pytest.raises(mi.ModelImportError, match="'c'"):
         mi.path_errors(result, ["a", "c"], "x.osim")
