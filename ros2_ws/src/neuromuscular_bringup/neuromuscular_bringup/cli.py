@@ -500,15 +500,18 @@ def cmd_model_import(args: argparse.Namespace) -> int:
           + f", {sum(read['wraps'].values())} wrap objects, {read['markers']} markers")
     muscles = r["approximated"]["paths"]["muscles"]
     failing = [m for m, e in muscles.items() if not e["pass"]]
+    shown = ", ".join(failing[:6]) + (f", … {len(failing) - 6} more" if len(failing) > 6 else "")
     print(f"nmloop: paths: {len(muscles) - len(failing)}/{len(muscles)} muscles within the "
-          "acceptance" + (f" (failing: {', '.join(failing)}; nmloop model check prints the "
-                          "table)" if failing else ""))
+          "acceptance" + (f" (failing: {shown}; nmloop model check prints the table)"
+                          if failing else ""))
     left = r["left_out"]
     print(f"nmloop: left out: {len(left['dropped'])} dropped, {len(left['unread_constraints'])} "
           f"unread constraint(s), {len(left['read_past'])} element(s) read past "
           f"({Path(args.out) / (args.name + '.import.json')})")
+    top = sorted({p.relative_to(result.body_file.parent).parts[0] + ("/" if p.parent !=
+                  result.body_file.parent else "") for p in result.files} - {result.body_file.name})
     print(f"nmloop: body {args.name} written to {result.body_file} (beside it: "
-          f"{', '.join(sorted(p.name for p in result.files if p.parent == result.body_file.parent and p != result.body_file))}); "
+          f"{', '.join(top)}); "
           f"use it with --body {result.body_file} or NMLOOP_BODY_PATH="
           f"{Path(args.out).resolve()} and --body {args.name}")
     return 0

@@ -241,6 +241,7 @@ def test_a_second_import_is_refused_and_another_name_goes_beside(tmp_path, capsy
     code, stdout, _ = run(capsys, "import", str(ARM26), "--name", "a", "--out", str(out),
                           "--quiet")
     assert code == 0, stdout
+    assert f"body a written to {out / 'a.yaml'}" in stdout and "6/6 muscles within" in stdout
     names = sorted(p.name for p in out.iterdir())
     assert names == ["a.import.json", "a.osim", "a.paths.json", "a.urdf", "a.yaml"]
     assert (out / "a.osim").read_bytes() == ARM26.read_bytes()
