@@ -386,8 +386,9 @@ def test_the_left_out_section_lists_what_was_read_past_and_dropped():
     text = TSM.read_text()
     actuators = re.findall(r"<CoordinateActuator name=\"([^\"]+)\"", text)
     past = [d["element"] for d in left["read_past"]]
-    assert [e for e in past if e.startswith("ForceSet/")] == \
-        [f"ForceSet/CoordinateActuator {a!r}" for a in actuators]
+    # the reserves are read (OsimModel.coordinate_actuators), not read past
+    assert [a.name for a in model.coordinate_actuators] == actuators and len(actuators) == 17
+    assert not [e for e in past if e.startswith("ForceSet/")]
     assert len(past) == len(model.skipped) and all(d["why"] for d in left["read_past"])
     assert left["dropped"] == [{"element": drop.element, "kind": "muscle", "why": "--drop",
                                 "also": []}]
