@@ -83,8 +83,9 @@ class MTUParameters:
             raise ValueError(f"{len(self.names)} names for {self.n} muscles")
         if np.any(self.optimal_fibre_length <= 0) or np.any(self.max_isometric_force <= 0):
             raise ValueError("optimal fibre length and max isometric force must be > 0")
-        if np.any(self.tendon_slack_length <= 0):
-            raise ValueError("tendon slack length must be > 0 (l_T is normalized by it)")
+        if np.any(self.tendon_slack_length < 0):
+            raise ValueError("tendon slack length must be >= 0 (0: a rigid tendon of no length, "
+                             "as OpenSim allows with ignore_tendon_compliance)")
         if np.any(self.pennation_at_optimal < 0) or np.any(
                 self.pennation_at_optimal >= pennation.MAX_PENNATION):
             raise ValueError("pennation at optimal length must be in [0, acos(0.1))")

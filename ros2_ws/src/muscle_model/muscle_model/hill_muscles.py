@@ -370,6 +370,8 @@ class HillMuscles:
         self.tau_act = activation_constant("activation_time_constant", check_positive)
         self.tau_deact = activation_constant("deactivation_time_constant", check_positive)
         self.a_min = activation_constant("min_activation", check_non_negative)
+        #: P 2.3 as printed compares u with â (seed), OpenSim's first-order model with a
+        self.normalized_activation = str(values.get("activation_model", "seed")) == "seed"
         try:
             self.activation = initial_activations(values["initial_activation"], n, self.a_min)
         except ValueError as exc:
@@ -387,6 +389,11 @@ class HillMuscles:
             for j, i in enumerate(members if not one else range(n)):
                 elastic[i] = tendons[i] == "elastic" or (tendons[i] == "auto"
                                                          and bool(auto_elastic[j]))
+        slack = [m for m, e, l_s in zip(self.muscle_names, elastic, self.params.tendon_slack_length)
+                 if e and l_s <= 0]
+        if slack:
+            raise BodyError(f"{body.path}: muscles {slack}: an elastic tendon needs a tendon slack "
+                            "length > 0 (l_T is normalized by it); give them tendon: rigid")
         #: per muscle: elastic tendon (fibre-length state) or rigid
         self.elastic = elastic
         self._elastic_index = np.flatnonzero(elastic)
@@ -498,7 +505,8 @@ class HillMuscles:
         self._pending = None
         a = self.activation
         self.activation = clamp_activation(
-            a + self.dt * activation_derivative(u, a, self.tau_act, self.tau_deact, self.a_min),
+            a + self.dt * activation_derivative(u, a, self.tau_act, self.tau_deact, self.a_min,
+                                                self.normalized_activation),
             self.a_min)
         ei = self._elastic_index
         if len(ei):
@@ -547,6 +555,9 @@ HILL_MTU = ModelKind({
     "deactivation_time_constant": Param(TAU_DEACTIVATION, check_positive,
                                         "τ_deact, s (P 2.4: 40 ms)"),
     "min_activation": Param(MIN_ACTIVATION, check_non_negative, "a_min (P 2.1.2: 0.01)"),
+    "activation_model": Param("seed", check_choice("seed", "opensim"),
+                              "seed: P 2.3-2.4 as printed (u compared with the normalized â); "
+                              "opensim: OpenSim's MuscleFirstOrderActivationDynamicModel (with a)"),
     "initial_activation": Param(MIN_ACTIVATION, check_initial_activation,
                                 "a(0), clamped to [a_min, 1]: one value, or one per muscle"),
     "tendon": Param("rigid", check_choice(*TENDONS),

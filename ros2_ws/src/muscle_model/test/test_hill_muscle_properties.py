@@ -7,12 +7,13 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pytest
 
 from muscle_model import hill_mtu
 from muscle_model.activation import activation_derivative, clamp_activation
 from muscle_model.curve_sets import THELEN2003, curve_set_with_properties
 from muscle_model.hill_muscles import HILL_MTU, HillMuscles
-from neuromuscular_common.body import load_body
+from neuromuscular_common.body import BodyError, load_body
 from neuromuscular_common.parameters import resolve
 
 BODY = load_body("arm26")
@@ -99,3 +100,34 @@ def test_without_per_muscle_properties_nothing_changes():
     m = muscles(BODY)
     assert len(m._groups) == 1 and m.params.curve_set == "thelen2003"
     assert isinstance(m.tau_act, float) and isinstance(m.a_min, float)
+
+
+def _settled_activation(activation_model: str, u: float = 0.2, steps: int = 2000) -> np.ndarray:
+    values = resolve(HILL_MTU.parameters, {**BODY.muscle_model.parameters,
+                                           "activation_model": activation_model})
+    m = HillMuscles(BODY, values)
+    q, qd = pose(0)
+    for _ in range(steps):                 # 2 s ≫ τ_act = 10 ms, τ_deact = 40 ms
+        m.kinematics(q, np.zeros_like(qd))
+        m.forces(np.full(NM, u), ZERO, ZERO)
+        m.advance()
+    return m.activation
+
+
+def test_opensims_activation_model_settles_at_the_excitation_the_seeds_above_it():
+    """OpenSim's first-order model compares u with a (a → u); P 2.3 as printed with
+    â = (a − a_min)/(1 − a_min) (a → a_min + (1 − a_min) u): 0.2 and 0.208 at a_min 0.01."""
+    np.testing.assert_allclose(_settled_activation("opensim"), 0.2, atol=1e-9)
+    np.testing.assert_allclose(_settled_activation("seed"), 0.01 + 0.99 * 0.2, atol=1e-9)
+
+
+def test_a_rigid_tendon_may_have_no_length_an_elastic_one_may_not():
+    """OpenSim allows tendon_slack_length 0 with ignore_tendon_compliance (the TSM's
+    SerratusAnterior_I): l_T = 0, the fibre is the MTU; an elastic tendon is normalized by l_s."""
+    none = {"tendon_slack_length": 0.0}
+    m = muscles(body_with({5: none}))
+    q, qd = pose(3)
+    k = m.kinematics(q, qd)
+    assert k[5, 0] > 0 and np.isfinite(k).all()
+    with pytest.raises(BodyError, match=r"\['BRA'\]: an elastic tendon needs a tendon slack length"):
+        muscles(body_with({5: {**none, "tendon": "elastic"}}))
