@@ -116,9 +116,21 @@ function at 0), q clamped to the coordinate's range; ``PathPoint.functions`` hol
 ``location`` is NaN as in OpenSim, and :func:`path_point_location` evaluates any point. By
 default a MovingPathPoint is refused as before (unsupported path point type).
 
+Wrap objects, read only with ``urdf_skeleton=False`` (by default they are listed in
+``skipped`` as before and a path keeps only their names): the ``WrapObjectSet`` of ground and
+of every body, into ``OsimModel.wrap_objects`` (:class:`WrapObject`, OpenSim 4.6's
+WrapSphere, WrapCylinder, WrapEllipsoid, WrapTorus with their ``translation``,
+``xyz_body_rotation``, ``active``, ``quadrant`` and dimensions, OpenSim's defaults where a
+property is absent), and every path's ``PathWrapSet`` into ``Muscle.path_wraps``
+(:class:`PathWrap`: ``wrap_object``, ``method`` hybrid / midpoint / axial, ``range``). Refused,
+naming the element: another wrap class (e.g. WrapDoubleCylinderObst), a quadrant OpenSim
+refuses, a non-positive or non-finite dimension, two wrap objects of one name, a PathWrap
+naming no wrap object of the model or with another method. The geometry is evaluated in
+``muscle_model.osim_paths``.
+
 Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
 constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles (CoordinateActuator, springs, ligaments, …), the wrap objects of
-ground and the bodies (their geometry; a path keeps their names), the display geometry
+ground and the bodies by default (their geometry; a path keeps their names), the display geometry
 (``attached_geometry``) and ``components`` of ground and the bodies, and the objects of the
 ContactGeometrySet, ProbeSet, ControllerSet and ComponentSet. Frame axes display
 (``FrameGeometry``) and appearance are ignored without a listing.
@@ -307,6 +319,65 @@ class Muscle:
     pennation_angle_at_optimal: float
     path_points: tuple[PathPoint, ...]
     wrap_objects: tuple[str, ...]
+    #: the PathWrapSet (``urdf_skeleton=False`` only; empty by default), in file order
+    path_wraps: tuple[PathWrap, ...] = ()
+
+
+#: OpenSim 4.6's wrap classes read with ``urdf_skeleton=False`` → their dimension properties
+WRAP_CLASSES = {"WrapSphere": ("radius",), "WrapCylinder": ("radius", "length"),
+                "WrapEllipsoid": ("dimensions",), "WrapTorus": ("inner_radius", "outer_radius")}
+#: OpenSim 4.6's defaults of those properties (``constructProperties`` of each class), m
+WRAP_DEFAULTS = {"radius": {"WrapSphere": 0.05, "WrapCylinder": 1.0}, "length": {"WrapCylinder": 1.0},
+                 "dimensions": {"WrapEllipsoid": (0.05, 0.05, 0.05)},
+                 "inner_radius": {"WrapTorus": 0.01}, "outer_radius": {"WrapTorus": 0.05}}
+#: WrapObject::extendFinalizeFromProperties: the quadrant names OpenSim accepts → canonical
+WRAP_QUADRANTS = {**{n: "all" for n in ("all", "ALL", "All", "Unassigned")},
+                  **{f"{s}{a}": f"{'-' if s == '-' else '+'}{a.lower()}"
+                     for a in "xyzXYZ" for s in ("", "+", "-")}}
+PATH_WRAP_METHODS = ("hybrid", "midpoint", "axial")     #: PathWrap's methods
+
+
+@dataclass(frozen=True)
+class WrapObject:
+    """A wrap object of ``body`` (or ground), OpenSim 4.6's WrapObject.
+
+    ``kind``: its class (:data:`WRAP_CLASSES`); the object frame W in the body is
+    X_BW = [R(``rotation``), ``translation``] (m; ``xyz_body_rotation``, body-fixed X-Y-Z
+    Euler angles, rad, as :func:`rotation_xyz_body_fixed`). ``quadrant``: "all", "+x", "-x",
+    "+y", "-y", "+z" or "-z" (OpenSim's accepted spellings made canonical; absent: "all").
+    ``active`` False: OpenSim's GeometryPath skips it. ``dimensions`` (m): WrapSphere
+    {"radius"}, WrapCylinder {"radius", "length"}, WrapEllipsoid {"radii": (3,)} (its
+    ``dimensions``), WrapTorus {"inner_radius", "outer_radius"}.
+    """
+
+    name: str
+    kind: str
+    body: str
+    translation: np.ndarray
+    rotation: np.ndarray
+    quadrant: str
+    active: bool
+    dimensions: dict[str, float | np.ndarray]
+
+    def transform(self) -> np.ndarray:
+        """X_BW (4×4): the object's frame in its body."""
+        return homogeneous(rotation_xyz_body_fixed(self.rotation), self.translation)
+
+
+@dataclass(frozen=True)
+class PathWrap:
+    """One entry of a path's PathWrapSet (OpenSim 4.6's PathWrap).
+
+    ``wrap_object`` names a :class:`WrapObject` of the model; ``method`` "hybrid", "midpoint"
+    or "axial" (used by a WrapEllipsoid only); ``range`` (start, end): 1-based indices of the
+    path points whose segments the object may wrap, a value < 1 meaning the first (start) or
+    last (end) point (``GeometryPath::applyWrapObjects``; −1 −1: the whole path).
+    """
+
+    name: str
+    wrap_object: str
+    method: str = "hybrid"
+    range: tuple[int, int] = (-1, -1)
 
 
 @dataclass(frozen=True)
@@ -384,6 +455,8 @@ class OsimModel:
     skipped: tuple[tuple[str, str], ...] = ()
     #: the PointConstraints (``urdf_skeleton=False`` only), in file order; not enforced
     point_constraints: tuple[PointConstraint, ...] = ()
+    #: the wrap objects of ground and the bodies (``urdf_skeleton=False`` only), in file order
+    wrap_objects: tuple[WrapObject, ...] = ()
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -400,6 +473,13 @@ class OsimModel:
     @property
     def coordinate_names(self) -> tuple[str, ...]:
         return tuple(c.name for c in self.coordinates)
+
+    def wrap_object(self, name: str) -> WrapObject:
+        """The wrap object called ``name`` (KeyError naming the file otherwise)."""
+        for w in self.wrap_objects:
+            if w.name == name:
+                return w
+        raise KeyError(f"{self.source}: no wrap object {name!r}")
 
 
 # ---------------------------------------------------------------- small geometry helpers
@@ -497,6 +577,85 @@ def body_transforms(model: OsimModel, values: dict[str, float] | None = None) ->
     return out
 
 
+def _rotations_about(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """:func:`rotation_about` for many angles (n,) rad: (n, 3, 3)."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    t = np.asarray(angles, dtype=float)[:, None, None]
+    return np.eye(3) + np.sin(t) * k + (1.0 - np.cos(t)) * (k @ k)
+
+
+def _homogeneous_many(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    t = np.zeros(rotation.shape[:-2] + (4, 4))
+    t[..., :3, :3], t[..., :3, 3], t[..., 3, 3] = rotation, translation, 1.0
+    return t
+
+
+def _ellipsoid_transforms(radii: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """:func:`ellipsoid_transform` at angles (n, 3): (n, 4, 4)."""
+    e = np.eye(3)
+    rot = _rotations_about(e[0], angles[:, 0]) @ _rotations_about(e[1], angles[:, 1]) @ _rotations_about(e[2], angles[:, 2])
+    return _homogeneous_many(rot, np.asarray(radii, dtype=float) * rot[:, :, 2])
+
+
+def mobilizer_transforms(joint: OsimJoint, values: dict[str, np.ndarray], n: int) -> np.ndarray:
+    """:func:`mobilizer_transform` at ``n`` poses at once: ``values`` maps each coordinate of
+    the joint to (n,) values; (n, 4, 4). The same kinematics (module docstring), vectorised
+    over poses; ``test_osim_paths.py`` checks it against :func:`body_transforms`."""
+    if joint.type in ("EllipsoidJoint", "ScapulothoracicJoint"):
+        q = np.stack([np.broadcast_to(values[c.name], (n,)) for c in joint.coordinates], axis=1).astype(float)
+        pm = joint.parameters
+        if joint.type == "EllipsoidJoint":
+            return _ellipsoid_transforms(pm["radii"], q)
+        r = np.asarray(pm["radii"], dtype=float)
+        ell = _RZ90 @ _ellipsoid_transforms(np.array([r[1], r[0], r[2]]), q[:, :3]) @ _RZ90.T
+        wd = float(pm["winging_direction"][0])
+        d = np.array([-math.sin(wd), math.cos(wd), 0.0])
+        o = np.array([pm["winging_origin"][0], pm["winging_origin"][1], 0.0])
+        wing = _rotations_about(d, q[:, 3])
+        return ell @ _homogeneous_many(wing, o - wing @ o)
+    rot = np.broadcast_to(np.eye(3), (n, 3, 3))
+    p = np.zeros((n, 3))
+    for ax in joint.transform:
+        if ax.coordinate is None:
+            f = np.full(n, ax.offset)
+        elif ax.is_linear:
+            f = ax.offset + ax.slope * np.broadcast_to(values[ax.coordinate], (n,))
+        else:
+            f = np.asarray(ax.function.value(np.broadcast_to(values[ax.coordinate], (n,)).astype(float)), dtype=float)
+        if ax.kind == "rotation":
+            rot = rot @ _rotations_about(ax.axis, f)
+        else:
+            p = p + f[:, None] * (ax.axis / np.linalg.norm(ax.axis))
+    return _homogeneous_many(rot, p)
+
+
+def body_transforms_many(model: OsimModel, q: np.ndarray) -> dict[str, np.ndarray]:
+    """:func:`body_transforms` at many poses: ``q`` (n, n_coords), every coordinate in
+    ``model.coordinate_names`` order (rad or m); X_GB (n, 4, 4) of every body. Vectorised over
+    poses (``body_transforms`` takes ~2 ms a pose on the TSM); the same kinematics."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    n = q.shape[0]
+    names = model.coordinate_names
+    if q.shape[1] != len(names):
+        raise OsimError(f"{model.source}: q has {q.shape[1]} columns, the model {len(names)} coordinates")
+    values = {c: q[:, i] for i, c in enumerate(names)}
+    out = {model.ground: np.broadcast_to(np.eye(4), (n, 4, 4))}
+    pending = list(model.joints)
+    while pending:
+        progressed = False
+        for j in list(pending):
+            if j.parent_body in out:
+                x_pf, x_bm = joint_frame_transforms(j)
+                out[j.child_body] = out[j.parent_body] @ x_pf @ mobilizer_transforms(j, values, n) @ np.linalg.inv(x_bm)
+                pending.remove(j)
+                progressed = True
+        if not progressed:
+            raise OsimError(f"{model.source}: joints {[j.name for j in pending]} are not connected to ground")
+    return out
+
+
 def path_point_location(model: OsimModel, point: PathPoint, values: dict[str, float] | None = None) -> np.ndarray:
     """The path point's location in its body (m) at coordinate ``values`` (defaults where
     missing). A MovingPathPoint's coordinate is clamped to its range first, as OpenSim 4.6's
@@ -508,6 +667,21 @@ def path_point_location(model: OsimModel, point: PathPoint, values: dict[str, fl
         raise OsimError(f"{model.source}: path point {point.name!r}: no coordinate {point.coordinate!r}")
     q = (values or {}).get(coord.name, coord.default_value)
     return point.location_at(min(max(q, coord.range[0]), coord.range[1]))
+
+
+def path_point_locations(model: OsimModel, point: PathPoint, q: np.ndarray) -> np.ndarray:
+    """:func:`path_point_location` at many poses: ``q`` (n, n_coords) every coordinate in
+    model order; (n, 3) m in the point's body (a MovingPathPoint's coordinate clamped to its
+    range, its functions evaluated on the column at once)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if point.functions is None or point.coordinate is None:
+        return np.broadcast_to(point.location_at(0.0), (q.shape[0], 3))
+    names = model.coordinate_names
+    if point.coordinate not in names:
+        raise OsimError(f"{model.source}: path point {point.name!r}: no coordinate {point.coordinate!r}")
+    coord = model.coordinates[names.index(point.coordinate)]
+    x = np.clip(q[:, names.index(point.coordinate)], coord.range[0], coord.range[1])
+    return np.stack([np.asarray(f.value(x), dtype=float) for f in point.functions], axis=1)
 
 
 def point_constraint_gap(model: OsimModel, constraint: PointConstraint,
@@ -1100,10 +1274,71 @@ def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool =
     points = tuple(_read_path_point(p, version, source, f"{where}/GeometryPath", urdf_skeleton)
                    for p in _objects(gp.find("PathPointSet")))
     wraps = tuple((w.findtext("wrap_object") or "").strip() for w in _objects(gp.find("PathWrapSet")))
+    path_wraps = () if urdf_skeleton else tuple(_read_path_wrap(w, source, f"{where}/GeometryPath/PathWrapSet")
+                                                for w in _objects(gp.find("PathWrapSet")))
     return Muscle(name, m.tag, _float(m, "max_isometric_force", source, where),
                   _float(m, "optimal_fiber_length", source, where),
                   _float(m, "tendon_slack_length", source, where),
-                  _float(m, "pennation_angle_at_optimal", source, where, 0.0), points, wraps)
+                  _float(m, "pennation_angle_at_optimal", source, where, 0.0), points, wraps, path_wraps)
+
+
+def _read_path_wrap(w: ET.Element, source: str, where: str) -> PathWrap:
+    """A PathWrap (OpenSim 4.6: ``wrap_object``, ``method`` default hybrid, ``range`` default
+    −1 −1); the wrap object's existence is checked by :func:`parse_osim`."""
+    name = w.get("name", "")
+    ww = f"{where}/{w.tag} {name!r}"
+    if w.tag != "PathWrap":
+        raise _err(source, ww, "unsupported PathWrapSet entry (supported: PathWrap)")
+    obj = (w.findtext("wrap_object") or "").strip()
+    if not obj:
+        raise _err(source, f"{ww}/wrap_object", "names no wrap object")
+    method = (w.findtext("method") or "hybrid").strip()
+    if method.lower() not in PATH_WRAP_METHODS:
+        raise _err(source, f"{ww}/method", f"{method!r}: supported {', '.join(PATH_WRAP_METHODS)}")
+    rng = (-1.0, -1.0) if w.find("range") is None else _floats(w.findtext("range"), 2, source, f"{ww}/range")
+    if not all(float(r).is_integer() for r in rng):
+        raise _err(source, f"{ww}/range", f"expected two integers (path point indices), got {w.findtext('range')!r}")
+    return PathWrap(name, obj, method.lower(), (int(rng[0]), int(rng[1])))
+
+
+def _read_wrap_object(w: ET.Element, body: str, source: str, where: str) -> WrapObject:
+    """A wrap object of ``body`` (``where``: its element path; :class:`WrapObject`)."""
+    name = w.get("name", "")
+    ww = f"{where}/{w.tag} {name!r}"
+    if w.tag not in WRAP_CLASSES:
+        raise _err(source, ww, f"unsupported wrap object class {w.tag} (supported: {', '.join(WRAP_CLASSES)})")
+    quadrant = (w.findtext("quadrant") or "Unassigned").strip()
+    if quadrant not in WRAP_QUADRANTS:
+        raise _err(source, f"{ww}/quadrant", f"{quadrant!r} is not a quadrant OpenSim accepts "
+                                             "(all, x, +x, -x, y, +y, -y, z, +z, -z, either case)")
+    dims: dict[str, float | np.ndarray] = {}
+    for prop in WRAP_CLASSES[w.tag]:
+        n = 3 if prop == "dimensions" else 1
+        default = WRAP_DEFAULTS[prop][w.tag]
+        v = (np.array(default, dtype=float).reshape(n) if w.find(prop) is None
+             else _floats(w.findtext(prop), n, source, f"{ww}/{prop}"))
+        if not np.all(np.isfinite(v)) or np.any(v <= 0.0):
+            raise _err(source, f"{ww}/{prop}", f"must be positive and finite, got {v.tolist()}")
+        dims["radii" if prop == "dimensions" else prop] = v if n == 3 else float(v[0])
+    if w.tag == "WrapTorus" and not dims["inner_radius"] < dims["outer_radius"]:
+        raise _err(source, ww, f"inner_radius {dims['inner_radius']} must be below outer_radius "
+                               f"{dims['outer_radius']}")
+    return WrapObject(name, w.tag, body, _finite(w, "translation", 3, source, ww),
+                      _finite(w, "xyz_body_rotation", 3, source, ww), WRAP_QUADRANTS[quadrant],
+                      _strict_bool(w, "active", source, ww, True), dims)
+
+
+def _read_wrap_objects(frames: list[ET.Element], source: str) -> tuple[WrapObject, ...]:
+    """The wrap objects of ``frames`` (ground and the bodies), in file order; names unique."""
+    out: list[WrapObject] = []
+    for b in frames:
+        bw = f"{b.tag} {b.get('name', '')!r}/WrapObjectSet"
+        for w in _objects(b.find("WrapObjectSet")):
+            obj = _read_wrap_object(w, b.get("name", ""), source, bw)
+            if any(o.name == obj.name for o in out):
+                raise _err(source, f"{bw}/{w.tag} {obj.name!r}", "a second wrap object of this name")
+            out.append(obj)
+    return tuple(out)
 
 
 def _strict_bool(elem: ET.Element, tag: str, source: str, where: str, default: bool) -> bool:
@@ -1220,9 +1455,9 @@ _SKIPPED_SETS = {"ContactGeometrySet": "contact geometry (no contact forces are 
                  "ComponentSet": "a model component this reader does not read"}
 
 
-def _skipped_elements(model: ET.Element, frames: list[ET.Element]) -> list[tuple[str, str]]:
+def _skipped_elements(model: ET.Element, frames: list[ET.Element], wraps_read: bool = False) -> list[tuple[str, str]]:
     """(element path, why) of the objects read past: forces other than muscles, wrap objects
-    (their geometry; paths keep their names), display geometry and components on ``frames``
+    unless ``wraps_read`` (their geometry; paths keep their names), display geometry and components on ``frames``
     (ground and the bodies), and the objects of :data:`_SKIPPED_SETS` (constraints are
     ``couplers`` / ``unread_constraints``)."""
     out = []
@@ -1231,7 +1466,7 @@ def _skipped_elements(model: ET.Element, frames: list[ET.Element]) -> list[tuple
             out.append((f"ForceSet/{f.tag} {f.get('name', '')!r}", "a force this reader does not model"))
     for b in frames:
         bw = f"{b.tag} {b.get('name', '')!r}"
-        for w in _objects(b.find("WrapObjectSet")):
+        for w in [] if wraps_read else _objects(b.find("WrapObjectSet")):
             out.append((f"{bw}/WrapObjectSet/{w.tag} {w.get('name', '')!r}",
                         "wrap geometry not read by this reader (muscle paths keep its name)"))
         g_set, c_set = b.find("attached_geometry"), b.find("components")
@@ -1310,9 +1545,18 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
                 raise _err(source, f"{mu.class_name} {mu.name!r}/GeometryPath/{p.kind} {p.name!r}",
                            f"coordinate {p.coordinate!r} is not a coordinate of the model")
     frames = [e for e in [model.find("Ground")] if e is not None] + body_elems
+    wrap_objects = () if urdf_skeleton else _read_wrap_objects(frames, source)
+    names = {w.name for w in wrap_objects}
+    for mu in muscles:
+        for pw in mu.path_wraps:
+            if pw.wrap_object not in names:
+                raise _err(source, f"{mu.class_name} {mu.name!r}/GeometryPath/PathWrapSet/PathWrap {pw.name!r}/"
+                                   "wrap_object", f"{pw.wrap_object!r} is not a wrap object of the model "
+                                                  f"(wrap objects: {sorted(names)})")
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
                   tuple(markers), tuple(muscles), couplers, unread,
-                  skipped=tuple(_skipped_elements(model, frames)), point_constraints=point_constraints)
+                  skipped=tuple(_skipped_elements(model, frames, not urdf_skeleton)),
+                  point_constraints=point_constraints, wrap_objects=wrap_objects)
     body_transforms(m)          # every joint reachable from ground
     coupler_order(m)            # no coordinate set twice, no cycle
     return m

@@ -64,7 +64,10 @@ def test_the_tsm_loads_in_the_general_reader(tsm, ref):
     assert tsm.unread_constraints == () and tsm.couplers == ()
     skipped = dict(tsm.skipped)
     assert sum(k.startswith("ForceSet/CoordinateActuator") for k in skipped) == 17
-    assert "Body 'humerus'/WrapObjectSet/WrapSphere 'hhead'" in skipped
+    # the wrap objects are read in the general reader (muscle_model.osim_paths uses them), not skipped
+    assert not any("WrapObjectSet" in k for k in skipped)
+    hhead = tsm.wrap_object("hhead")
+    assert (hhead.kind, hhead.body, hhead.quadrant, hhead.active) == ("WrapSphere", "humerus", "all", True)
 
 
 def test_body_frames_markers_and_path_points_match_opensim(tsm, ref):
@@ -200,10 +203,10 @@ def test_a_moving_path_point_is_read_with_its_functions():
     np.testing.assert_allclose(path_point_location(m, pt, {"q": 0.5}), [spline.value(0.5), -0.04, 0.0])
     np.testing.assert_allclose(path_point_location(m, pt), [spline.value(0.2), -0.04, 0.0])     # default q
     np.testing.assert_allclose(path_point_location(m, pt, {"q": 3.0}), [0.05, -0.04, 0.0])      # clamped to 1
+    # the general reader reads the wrap sphere (WrapObject), so it is not skipped
     assert dict(m.skipped) == {"ForceSet/CoordinateActuator 'reserve'": "a force this reader does not model",
-                               "Body 'link'/WrapObjectSet/WrapSphere 'ball'":
-                                   "wrap geometry not read by this reader (muscle paths keep its name)",
                                "ProbeSet/JointInternalPowerProbe 'power'": "a probe (output only)"}
+    assert m.wrap_object("ball").kind == "WrapSphere"
 
 
 def test_moving_path_point_errors_name_the_element():
