@@ -69,11 +69,11 @@ def _wrap(obj, method, p1, p2, single):
     radii = np.asarray(obj["radii"])
     if (np.sum((p1 / radii) ** 2) - 1 < -1e-4) or (np.sum((p2 / radii) ** 2) - 1 < -1e-4):
         return INSIDE, None, None, 0.0
-    axial = method == "axial"
-    w, _ = wrap_ellipsoid(p1[None], p2[None], radii, axial)
+    axial, midpoint = method == "axial", method == "midpoint"
+    w, _ = wrap_ellipsoid(p1[None], p2[None], radii, axial, midpoint)
     if not w[0]:
         return NO_WRAP, None, None, 0.0
-    r1, r2, length = wrap_tangent_points(p1[None], p2[None], radii, axial)
+    r1, r2, length = wrap_tangent_points(p1[None], p2[None], radii, axial, midpoint)
     return MANDATORY, r1[0], r2[0], (float(length[0]) - np.linalg.norm(p1 - r1[0])
                                      - np.linalg.norm(r2[0] - p2))
 
@@ -160,8 +160,8 @@ def _wrap_many(obj, method, p1, p2, single):
     radii = np.asarray(obj["radii"], dtype=float)
     inside = ((np.real(_dot(p1 / radii, p1 / radii)) - 1 < -1e-4)
               | (np.real(_dot(p2 / radii, p2 / radii)) - 1 < -1e-4))
-    axial = method == "axial"
-    w, _ = wrap_ellipsoid(p1, p2, radii, axial)
+    axial, midpoint = method == "axial", method == "midpoint"
+    w, _ = wrap_ellipsoid(p1, p2, radii, axial, midpoint)
     w &= ~inside
     action = np.where(inside, INSIDE, np.where(w, MANDATORY, NO_WRAP))
     r1, r2 = p1.copy(), p2.copy()
@@ -173,7 +173,8 @@ def _wrap_many(obj, method, p1, p2, single):
         a1, a2, ar = p1[rows] * f, p2[rows] * f, radii * f
         length, t1, t2 = _wrapped_length(a1, a2, _dot(a1 / ar, a1 / ar) - 1.0,
                                          _dot(a2 / ar, a2 / ar) - 1.0, ar,
-                                         np.full(len(rows), axial), points=True)
+                                         np.full(len(rows), axial), points=True,
+                                         midpoint=np.full(len(rows), midpoint))
         t1, t2, length = t1 / f, t2 / f, length / f
         r1[rows], r2[rows] = t1, t2
         surf[rows] = (length - np.sqrt(_dot(p1[rows] - t1, p1[rows] - t1))
@@ -182,8 +183,9 @@ def _wrap_many(obj, method, p1, p2, single):
 
 
 def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.ndarray, str]],
-                 n_points: np.ndarray | None = None, order: np.ndarray | None = None
-                 ) -> np.ndarray:
+                 n_points: np.ndarray | None = None, order: np.ndarray | None = None,
+                 ranges: np.ndarray | None = None, stale: bool | None = None,
+                 return_path: bool = False):
     """:func:`path_length` vectorised over poses, real or complex (comparisons on real parts,
     so the complex step of the lengths is their derivative): ``points`` (n, N, 3) world m,
     ``objects`` [(object, rotation (n, 3, 3) of its frame in the world, origin (n, 3),
@@ -191,7 +193,17 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
     call: ``n_points`` (n,) the number of each row's points (the rest padding), ``order``
     (n, K) each row's PathWrapSet order as indices into ``objects``. The path is held as
     (n, N + 2K) slots, a tag per slot (−1: a path point, k: a wrap point of object k, −2:
-    empty)."""
+    empty). ``ranges`` (n, K, 2) int, optional: per row and object (an index into
+    ``objects``) the first and last path point (0-based indices into the row's points) whose
+    segments the object may wrap, OpenSim's PathWrap ``range`` resolved to the active points
+    (``GeometryPath::applyWrapObjects``: only the segments of the current path between
+    those two points, wrap points of other objects included, are tried); first >= last: none
+    (an inactive wrap object: its result is NO_WRAP). None: the whole path. ``stale``: the
+    stale wrap points (module doc) on or off for this call (None: ``STALE_WRAP_POINTS``).
+    ``return_path``: also the final path, (l_MT, points (n, S, 3) where each slot is now,
+    cached points (n, S, 3) where the lengths take them, tags (n, S), path point index of each
+    slot (n, S), −1 for a wrap point or an empty slot)."""
+    stale = STALE_WRAP_POINTS if stale is None else stale
     n, n_pts, _ = points.shape
     k_obj = len(objects)
     slots = n_pts + 2 * k_obj
@@ -203,6 +215,7 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
     has_frozen = np.zeros((n, k_obj), bool)
     n_points = np.full(n, n_pts) if n_points is None else np.asarray(n_points)
     tag = np.where(np.arange(slots)[None] < n_points[:, None], -1, -2)
+    pid = np.where(tag == -1, np.arange(slots)[None], -1)      # the path point in each slot
     surf = np.zeros((n, k_obj), dtype)
     order = np.tile(np.arange(k_obj), (n, 1)) if order is None else np.array(order)
     first = order.copy()                      # PathWrapSet order: the swap's reference
@@ -216,6 +229,7 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
         p = np.take_along_axis(pts[sel], idx[..., None], axis=1)
         cp = np.take_along_axis(cpts[sel], idx[..., None], axis=1)
         t = np.take_along_axis(tag[sel], idx, axis=1)
+        pid[sel] = np.take_along_axis(pid[sel], idx, axis=1)
         t[np.arange(slots)[None] >= keep.sum(axis=1)[:, None]] = -2
         pts[sel], cpts[sel], tag[sel] = p, cp, t
 
@@ -239,6 +253,14 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
                 p, t = pts[sel], tag[sel]
                 ta, tb = t[:, :-1], t[:, 1:]
                 valid = (ta != -2) & (tb != -2) & ~((ta >= 0) & (ta == tb))
+                if ranges is not None:
+                    first_last = np.asarray(ranges)[sel, k]
+                    ps = pid[sel]
+                    start = np.argmax(ps == first_last[:, :1], axis=1)
+                    end = np.argmax(ps == first_last[:, 1:], axis=1)
+                    seg_i = np.arange(slots - 1)[None]
+                    valid &= ((seg_i >= start[:, None]) & (seg_i < end[:, None])
+                              & (first_last[:, :1] < first_last[:, 1:]))
                 r, o = rot[sel], origin[sel]
                 local = np.einsum("nji,nsj->nsi", r, p - o[:, None, :])
                 cached = np.einsum("nji,nsj->nsi", r, cpts[sel] - o[:, None, :])
@@ -277,9 +299,12 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
                 pp = np.take_along_axis(p[c], src[..., None], axis=1)
                 cp = np.take_along_axis(cpts[sel[c]], src[..., None], axis=1)
                 tt = np.take_along_axis(t[c], src, axis=1)
+                pi = np.take_along_axis(pid[sel[c]], src, axis=1)
                 rc = np.arange(len(c))
+                pi[rc, s + 1], pi[rc, s + 2] = -1, -1
+                pid[sel[c]] = pi
                 pp[rc, s + 1], pp[rc, s + 2] = w1, w2
-                if STALE_WRAP_POINTS:
+                if stale:
                     new = ~has_frozen[sel[c], k]
                     frozen[sel[c][new], k, 0], frozen[sel[c][new], k, 1] = w1[new], w2[new]
                     has_frozen[sel[c], k] = True
@@ -303,6 +328,8 @@ def path_lengths(points: np.ndarray, objects: list[tuple[dict, np.ndarray, np.nd
                         remove(sub, k)
         if done.all():
             break
+    if return_path:
+        return total(), pts, cpts, tag, pid
     return total()
 
 

@@ -25,7 +25,9 @@ a along x, y, z), all coordinates scaled by 3 / (a_x + a_y + a_z) as OpenSim doe
    normal's largest component (OpenSim: a polyline of int(|r1 − r2| / 1 mm) segments, ≤ 499;
    here a fixed ARC_SEGMENTS, so the length is smooth: they differ by micrometres).
 
-The wrapped segment's length is |p1 − r1| + surface length + |r2 − p2|. Every step is a
+PathWrap method ``midpoint`` (``midpoint=True``): c1 is the closest point of the middle of
+r1 r2 instead of step 2's, the rest as hybrid (WrapEllipsoid.cpp's ``else // method ==
+midpoint``). The wrapped segment's length is |p1 − r1| + surface length + |r2 − p2|. Every step is a
 smooth function of p1 and p2 between the switches of step 1 and of the Frans/fan blend, and
 is written for complex arguments too, so ``∂/∂q`` can be taken by complex step (no
 subtraction: exact to rounding). Comparisons use real parts. Units: m; shapes (..., 3).
@@ -189,16 +191,19 @@ def _surface_length(r1, r2, vs, vs4, a):
     return np.sum(np.sqrt(_dot(step, step)), axis=-1)
 
 
-def wrap_ellipsoid(p1, p2, radii, axial=False):
+def wrap_ellipsoid(p1, p2, radii, axial=False, midpoint=False):
     """(wrapped, length): whether OpenSim's WrapEllipsoid wraps the segment p1 p2 (in the
     ellipsoid's frame, m, (..., 3), real or complex) over the ellipsoid of semi-axes
     ``radii`` (3,) m with PathWrap method ``hybrid``, or ``axial`` where ``axial`` (bool,
     broadcast to (...)), and the segment's length, wrapped (|p1 − r1| + surface + |r2 − p2|)
-    or straight (module doc). The wrap itself is computed only where it wraps."""
+    or straight (module doc). The wrap itself is computed only where it wraps. ``midpoint``
+    (bool, broadcast to (...)): the PathWrap method ``midpoint`` there instead (OpenSim's
+    WrapEllipsoid: c1 is the ellipsoid point closest to the middle of r1 r2)."""
     radii = np.asarray(radii, dtype=float)
     factor = 3.0 / radii.sum()
     shape = np.broadcast_shapes(np.shape(p1), np.shape(p2))
     axial = np.broadcast_to(axial, shape[:-1]).reshape(-1)
+    midpoint = np.broadcast_to(midpoint, shape[:-1]).reshape(-1)
     p1 = np.broadcast_to(p1, shape).reshape(-1, 3) * factor
     p2 = np.broadcast_to(p2, shape).reshape(-1, 3) * factor
     a = radii * factor
@@ -219,14 +224,14 @@ def wrap_ellipsoid(p1, p2, radii, axial=False):
     w = np.flatnonzero(wrapped)
     if len(w):
         length = length.copy()
-        length[w] = _wrapped_length(p1[w], p2[w], p1e[w], p2e[w], a, axial[w])
+        length[w] = _wrapped_length(p1[w], p2[w], p1e[w], p2e[w], a, axial[w], midpoint=midpoint[w])
     return wrapped.reshape(shape[:-1]), (length / factor).reshape(shape[:-1])
 
 
-def wrap_tangent_points(p1, p2, radii, axial=False):
+def wrap_tangent_points(p1, p2, radii, axial=False, midpoint=False):
     """The tangent points (r1, r2) (n, 3) m and the wrapped length (n,) m of segments p1 p2
     (n, 3) that :func:`wrap_ellipsoid` wraps (ValueError if one does not)."""
-    wrapped, _ = wrap_ellipsoid(p1, p2, radii, axial)
+    wrapped, _ = wrap_ellipsoid(p1, p2, radii, axial, midpoint)
     if not np.all(wrapped):
         raise ValueError("wrap_tangent_points: a segment does not wrap the ellipsoid")
     radii = np.asarray(radii, dtype=float)
@@ -235,13 +240,16 @@ def wrap_tangent_points(p1, p2, radii, axial=False):
     a = radii * factor
     p1e, p2e = np.sum((p1 / a) ** 2, axis=-1) - 1.0, np.sum((p2 / a) ** 2, axis=-1) - 1.0
     length, t1, t2 = _wrapped_length(p1, p2, p1e, p2e, a,
-                                     np.broadcast_to(axial, p1.shape[:-1]), points=True)
+                                     np.broadcast_to(axial, p1.shape[:-1]), points=True,
+                                     midpoint=np.broadcast_to(midpoint, p1.shape[:-1]))
     return t1 / factor, t2 / factor, length / factor
 
 
-def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False):
+def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None):
     """|p1 − r1| + surface + |r2 − p2| of segments that wrap (normalised units, (n, 3);
-    ``axial`` (n,) bool: that method, else hybrid); with ``points`` also r1, r2."""
+    ``axial`` (n,) bool: that method, ``midpoint`` (n,) bool or None: that one (c1 the
+    closest point of the middle of r1 r2, WrapEllipsoid.cpp), else hybrid); with ``points``
+    also r1, r2."""
     d12 = p1 - p2
     f1, f2 = d12 / a, p2 / a
     qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
@@ -279,6 +287,9 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False):
             tt = ((mu_b[f[b]] - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN))[:, None]
             fan[b] = closest_point(tt * c1[f[b]] + (1 - tt) * fan[b], a)
         c1[f] = fan
+    if midpoint is not None and np.any(midpoint):
+        m = np.flatnonzero(midpoint)
+        c1[m] = closest_point(r1[m] + 0.5 * r12[m], a)
     # axial: the tangent points found from the intersections unless s_v lies between them
     start_r = (axial & ~((tr > 0) & (tr < 1)))[:, None]
     near1, near2 = np.where(start_r, r1, c1), np.where(start_r, r2, c1)
