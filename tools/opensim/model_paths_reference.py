@@ -46,16 +46,19 @@ SEED = 20261222
 
 def arm26_variant(text: str) -> str:
     """arm26 with its two constrained ellipsoids made unconstrained (quadrant all) and its
-    TRIlongglen cylinder inactive: every path then has wraps the reimplementation supports,
-    with a PathWrap ``range`` (BIClong's 2 3) and an inactive wrap object on a path (TRIlong's
-    third). The test applies the same text edits (``test_osim_paths.py``)."""
+    TRIlongglen cylinder inactive, TRIlat's PathWrap range 1 3: every path then has wraps the
+    reimplementation supports, with PathWrap ranges (BIClong's 2 3, TRIlat's first two
+    segments, away from the elbow where its cylinder wraps) and an inactive wrap object on a
+    path (TRIlong's third). The test applies the same text edits (``test_osim_paths.py``)."""
     for old, new in (("<quadrant>z</quadrant>", "<quadrant>all</quadrant>"),
                      ("<quadrant>-y</quadrant>", "<quadrant>all</quadrant>")):
         assert text.count(old) == 1, old
         text = text.replace(old, new)
     start = text.index('<WrapCylinder name="TRIlongglen">')
     k = text.index("<active>true</active>", start)
-    return text[:k] + "<active>false</active>" + text[k + len("<active>true</active>"):]
+    text = text[:k] + "<active>false</active>" + text[k + len("<active>true</active>"):]
+    k = text.index("<range>-1 -1</range>", text.index('<Thelen2003Muscle name="TRIlat">'))
+    return text[:k] + "<range>1 3</range>" + text[k + len("<range>-1 -1</range>"):]
 
 
 def _r(x: float) -> float:
