@@ -25,11 +25,16 @@ quadrants all, ±x, ±y), WrapSphere (``path_sphere``: all, ±x, ±y, ±z), Wrap
 naming the muscle's PathWrap: a WrapEllipsoid with a quadrant other than ``all`` (OpenSim's
 constrained-ellipsoid rules are not implemented; arm26's TRIlong and BIClong use them), a
 WrapCylinder with quadrant ±z, a wrap object twice on one path. A range with no active point
-inside it (OpenSim then stops wrapping the whole path at that pose) wraps nothing here. Not
-modelled: OpenSim's state (the previous wrap a WrapTorus or a degenerate WrapSphere falls back
-on, ``path_multiwrap.STALE_WRAP_POINTS`` off): every pose is computed afresh.
+inside it (OpenSim then stops wrapping the whole path at that pose) wraps nothing here.
 
-Moment arms: r_j = −∂l_MT/∂q_j, every coordinate independent (couplers ignored), by central
+OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
+(``stale_wrap_points=True``): with them the TSM's Infraspinatus and Subscapularis paths (a
+cylinder and a sphere or ellipsoid) are OpenSim's to 0.25 mm, without them up to 13.7 mm off.
+Not modelled: the rest of OpenSim's state (the previous wrap a WrapTorus or a degenerate
+WrapSphere falls back on): every pose is computed afresh.
+
+Moment arms (:meth:`ModelPaths.moment_arms`): r_j = −∂l_MT/∂q_j, every coordinate
+independent (couplers ignored), the derivative of :meth:`ModelPaths.lengths`, by central
 differences with step :data:`ROTATION_STEP` (rad) for a rotational or coupled coordinate,
 :data:`TRANSLATION_STEP` (m) for a translational one. The step: a point at distance d ≤ 1 m
 from a joint axis moves ≤ h·d = 10 µm, the truncation error h² |l'''|/6 is ≲ 1e-11 m for
@@ -38,9 +43,13 @@ from a joint axis moves ≤ h·d = 10 µm, the truncation error h² |l'''|/6 is 
 rounding (torus) so they add nothing larger. The active set of the ConditionalPathPoints is
 held at the unperturbed pose's (OpenSim's moment arm is that of the path at the pose).
 Within h of a wrap switch (a segment starting or ending to wrap, a Frans/fan blend limit)
-the difference straddles the switch, as any derivative there would. :func:`coupled_moment_arms`
-gives OpenSim's ``computeMomentArm`` about one coordinate through the enforced couplers
-(``osim.moment_arm_coupling``). Units: m, rad.
+the difference straddles the switch, as any derivative there would. OpenSim's own
+``computeMomentArm`` is not that derivative where a wrap is not a geodesic (its ellipsoid
+wraps, several objects on one path): it applies the tension at the path's points
+(:meth:`ModelPaths.force_moment_arms`, the same differences on the points' motion), and
+about a Ball-type mobilizer's Euler angle it is per unit angular speed
+(:func:`speed_matrix`); :func:`coupled_moment_arms` gives it about one coordinate through the
+enforced couplers (``osim.moment_arm_coupling``). Units: m, rad.
 """
 from __future__ import annotations
 
@@ -57,6 +66,7 @@ from .path_multiwrap import path_lengths
 ROTATION_STEP = 1e-5        # rad, central-difference step of a rotational / coupled coordinate
 TRANSLATION_STEP = 1e-5     # m, of a translational coordinate
 CONDITIONAL_TOLERANCE = 1e-5   # ConditionalPathPoint::isActive widens its range by this
+CHUNK = 200                 # poses evaluated together (larger batches run slower: memory)
 KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": "sphere",
         "WrapTorus": "torus"}
 
@@ -75,6 +85,8 @@ class ModelPaths:
 
     ``muscles``: the names to compute (default every muscle of the model, file order); an
     unknown name or an unsupported wrap (module docstring) is an :class:`OsimError`.
+    ``stale_wrap_points``: OpenSim 4.6's cached wrap-point locations (module docstring).
+    Poses are evaluated :data:`CHUNK` at a time.
     """
 
     def __init__(self, model: OsimModel, muscles: Sequence[str] | None = None,
@@ -116,9 +128,9 @@ class ModelPaths:
                 if (pw.wrap_object, pw.method) in key or any(k[0] == pw.wrap_object for k in key):
                     raise OsimError(f"{where}: wrap object {w.name!r} is on the path twice")
                 key.append((pw.wrap_object, pw.method))
-            groups.setdefault(tuple(sorted(key)), []).append(i)
+            groups.setdefault((tuple(sorted(key)), self._spanned_of(mu)), []).append(i)
         self._groups = []
-        for key, rows in groups.items():
+        for (key, _), rows in groups.items():      # muscles of one wrap set and one span together
             objects = [(_object_dict(model.wrap_object(o)), model.wrap_object(o), method)
                        for o, method in key]
             index = {o: k for k, (o, _) in enumerate(key)}
@@ -251,10 +263,18 @@ class ModelPaths:
             return np.real(res).reshape(n, m)
         return (np.real(res[0]).reshape(n, m), *[o.reshape((n, m) + o.shape[1:]) for o in res[1:]])
 
+    def _chunked(self, f, q: np.ndarray) -> np.ndarray:
+        q = self._check(q)
+        if q.shape[0] <= CHUNK:
+            return f(q)
+        return np.concatenate([f(q[k:k + CHUNK]) for k in range(0, q.shape[0], CHUNK)])
+
     def lengths(self, q: np.ndarray) -> np.ndarray:
         """l_MT (n_poses, n_muscles) m at poses ``q`` (n_poses, n_coords), every coordinate in
         ``coordinate_names`` order (rad or m)."""
-        q = self._check(q)
+        return self._chunked(self._lengths, q)
+
+    def _lengths(self, q: np.ndarray) -> np.ndarray:
         frames = osim.body_transforms_many(self.model, q)
         active = self._active(q)
         out = np.zeros((q.shape[0], len(self._muscles)))
@@ -266,7 +286,9 @@ class ModelPaths:
         """Moment arms (n_poses, n_muscles, n_coords) m: −∂l_MT/∂q_j at poses ``q``, every
         coordinate independent (module docstring: central differences, the active points
         held); 0 for a coordinate the muscle does not span."""
-        q = self._check(q)
+        return self._chunked(self._moment_arms, q)
+
+    def _moment_arms(self, q: np.ndarray) -> np.ndarray:
         n, n_c = q.shape
         active = self._active(q)
         out = np.zeros((n, len(self._muscles), n_c))
@@ -302,7 +324,9 @@ class ModelPaths:
         OpenSim's wraps over ellipsoids and over several objects are not, and their moment
         arms differ by millimetres (even about a coordinate that moves the whole path
         rigidly)."""
-        q = self._check(q)
+        return self._chunked(self._force_moment_arms, q)
+
+    def _force_moment_arms(self, q: np.ndarray) -> np.ndarray:
         n, n_c = q.shape
         active = self._active(q)
         frames = osim.body_transforms_many(self.model, q)

@@ -11,7 +11,7 @@ constraints disabled. Tolerances:
   algorithms up to their discretisation (OpenSim's ellipsoid surface a polyline of ~1 mm
   chords, here 16 arcs; the cylinder's 0.1° tangency; the torus's lmdif tolerance 1e-4),
   micrometres to a few tenths of a millimetre; the measured worst (TSM) is 0.25 mm in l_MT,
-  0.14 mm in a moment arm;
+  0.25 mm in a moment arm;
 * paths without wrap objects — 1 µm: straight segments between points placed by the same
   kinematics (exact to rounding) and central differences (truncation and rounding < 1e-10 m,
   ``osim_paths`` docstring); the reference has 10 significant digits.
@@ -114,7 +114,7 @@ def _check_model(key: str, paths: ModelPaths, skip: set[str] = frozenset()) -> t
 def test_tsm_lengths_and_moment_arms_match_opensim(tsm_paths):
     assert len(tsm_paths.muscle_names) == 33
     worst_l, worst_r = _check_model("tsm", tsm_paths)
-    assert worst_l < 0.5e-3 and worst_r < 0.5e-3      # measured 0.25 mm, 0.14 mm
+    assert worst_l < 0.5e-3 and worst_r < 0.5e-3      # measured 0.25 mm, 0.25 mm
     # OpenSim's moment arms about the scapula's Euler angles are per unit angular speed: taken
     # per unit angle rate (speed_matrix left out) they are centimetres off
     q, _, arms = _reference("tsm", tsm_paths)
@@ -306,3 +306,12 @@ def test_the_reader_refuses_what_it_cannot_compute():
     arm = re.sub(r'(<WrapDoubleCylinderObst name="TRI">.*?)</WrapCylinder>', r"\1</WrapDoubleCylinderObst>", arm,
                  count=1, flags=re.S)
     assert "Body 'r_humerus'/WrapObjectSet/WrapDoubleCylinderObst 'TRI'" in dict(parse_osim(arm, "a.osim").skipped)
+
+
+def test_large_batches_are_cut_into_chunks_with_the_same_numbers(tsm_paths, monkeypatch):
+    import muscle_model.osim_paths as op
+    q, _, _ = _reference("tsm", tsm_paths)
+    whole_l, whole_r = tsm_paths.lengths(q), tsm_paths.moment_arms(q[:4])
+    monkeypatch.setattr(op, "CHUNK", 3)
+    np.testing.assert_array_equal(tsm_paths.lengths(q), whole_l)
+    np.testing.assert_array_equal(tsm_paths.moment_arms(q[:4]), whole_r)
