@@ -131,7 +131,9 @@ property is absent), and every path's ``PathWrapSet`` into ``Muscle.path_wraps``
 naming the element: another wrap class (e.g. WrapDoubleCylinderObst), a quadrant OpenSim
 refuses, a non-positive or non-finite dimension, two wrap objects of one name, a PathWrap
 naming no wrap object of the model or with another method. The geometry is evaluated in
-``muscle_model.osim_paths``.
+``muscle_model.osim_paths``, over many poses at once with :func:`body_transforms_many` and
+:func:`path_point_locations` (the kinematics of :func:`body_transforms` and
+:func:`path_point_location`, vectorised; equal to them, ``test_osim_paths.py``).
 
 Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
 constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles,

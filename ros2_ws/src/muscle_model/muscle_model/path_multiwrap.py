@@ -4,7 +4,9 @@ A reimplementation (not a copy) of OpenSim 4.6's ``GeometryPath::applyWrapObject
 (opensim-core, OpenSim/Simulation/Model/GeometryPath.cpp; Apache-2.0) for paths whose wrap
 objects are WrapEllipsoids (``path_wrap``, quadrant ``all``), WrapCylinders
 (``path_cylinder``), WrapSpheres (``path_sphere``) and WrapTori (``path_torus``), of any mix,
-with range −1 −1 (the whole path):
+over the whole path (range −1 −1) or, in :func:`path_lengths`, over each PathWrap's range of
+path points (an inactive object: an empty range; ``muscle_model.osim_paths`` feeds it from an
+.osim file):
 
 - up to 8 passes (1 with a single wrap object); in each, every wrap object in the PathWrapSet's
   order: its two wrap points are removed from the current path, then each segment of the

@@ -315,3 +315,29 @@ def test_large_batches_are_cut_into_chunks_with_the_same_numbers(tsm_paths, monk
     monkeypatch.setattr(op, "CHUNK", 3)
     np.testing.assert_array_equal(tsm_paths.lengths(q), whole_l)
     np.testing.assert_array_equal(tsm_paths.moment_arms(q[:4]), whole_r)
+
+
+def test_moment_arms_through_couplers_match_opensims_compute_moment_arm():
+    """The coupler model of ``tools/opensim/coupler_reference.py`` (a chain of couplers, one
+    of two independent coordinates, a disabled one; two muscles without wraps): OpenSim's
+    computeMomentArm moves the dependent coordinates with the free one asked for. Its
+    ``poses_tight`` are assembled to 1e-13, so the coordinates are the coupling's; 1 µm."""
+    data_dir = ROOT / "ros2_ws/src/arm_dynamics/test/data"
+    ref = json.loads((data_dir / "couplers_reference.json").read_text(encoding="utf-8"))
+    model = load_osim(data_dir / "couplers.osim", urdf_skeleton=False)
+    paths = ModelPaths(model)
+    q = np.array([[p["values"][c] for c in paths.coordinate_names] for p in ref["poses_tight"]])
+    lengths = paths.lengths(q)
+    for j, name in enumerate(paths.muscle_names):
+        np.testing.assert_allclose(lengths[:, j], [p["muscles"][name]["length"] for p in ref["poses_tight"]],
+                                   rtol=0, atol=EXACT)
+    for c in ref["poses_tight"][0]["muscles"]["m"]["moment_arm"]:
+        got = coupled_moment_arms(paths, q, c)
+        for j, name in enumerate(paths.muscle_names):
+            want = [p["muscles"][name]["moment_arm"][c] for p in ref["poses_tight"]]
+            np.testing.assert_allclose(got[:, j], want, rtol=0, atol=EXACT)
+    # about a, treated independent, the moment arm misses the coupled coordinates' share
+    a = paths.coordinate_names.index("a")
+    j = paths.muscle_names.index("m")
+    want = np.array([p["muscles"]["m"]["moment_arm"]["a"] for p in ref["poses_tight"]])
+    assert np.abs(paths.moment_arms(q)[:, j, a] - want).max() > 1e-3
