@@ -19,12 +19,11 @@ and each path's PathWrapSet (``Muscle.path_wraps``). A path is OpenSim 4.6's Geo
 * l_MT is the length of the wrapped path.
 
 Wrap algorithms (checked against OpenSim in their own tests): WrapEllipsoid (``path_wrap``:
-quadrant ``all`` only; methods hybrid, midpoint, axial), WrapCylinder (``path_cylinder``:
+every quadrant; methods hybrid, midpoint, axial), WrapCylinder (``path_cylinder``:
 quadrants all, ±x, ±y), WrapSphere (``path_sphere``: all, ±x, ±y, ±z), WrapTorus
 (``path_torus``). Refused at construction with an :class:`~arm_dynamics.osim.OsimError`
-naming the muscle's PathWrap: a WrapEllipsoid with a quadrant other than ``all`` (OpenSim's
-constrained-ellipsoid rules are not implemented; arm26's TRIlong and BIClong use them), a
-WrapCylinder with quadrant ±z, a wrap object twice on one path. A range with no active point
+naming the muscle's PathWrap: a WrapCylinder with quadrant ±z, a wrap object twice on one
+path. A range with no active point
 inside it (OpenSim then stops wrapping the whole path at that pose) wraps nothing here.
 
 OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
@@ -119,9 +118,6 @@ class ModelPaths:
                 w = model.wrap_object(pw.wrap_object)
                 where = (f"{model.source}: {mu.class_name} {mu.name!r}/GeometryPath/PathWrapSet/"
                          f"PathWrap {pw.name!r}")
-                if w.kind == "WrapEllipsoid" and w.quadrant != "all":
-                    raise OsimError(f"{where}: wrap object {w.name!r} is a WrapEllipsoid with quadrant "
-                                    f"{w.quadrant}: only quadrant all is implemented for an ellipsoid")
                 if w.kind == "WrapCylinder" and w.quadrant not in CYLINDER_QUADRANTS:
                     raise OsimError(f"{where}: wrap object {w.name!r} is a WrapCylinder with quadrant "
                                     f"{w.quadrant}: supported {', '.join(CYLINDER_QUADRANTS)}")

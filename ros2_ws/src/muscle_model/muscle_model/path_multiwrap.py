@@ -2,7 +2,8 @@
 
 A reimplementation (not a copy) of OpenSim 4.6's ``GeometryPath::applyWrapObjects``
 (opensim-core, OpenSim/Simulation/Model/GeometryPath.cpp; Apache-2.0) for paths whose wrap
-objects are WrapEllipsoids (``path_wrap``, quadrant ``all``), WrapCylinders
+objects are WrapEllipsoids (``path_wrap``; a constrained quadrant in :func:`path_lengths`
+only), WrapCylinders
 (``path_cylinder``), WrapSpheres (``path_sphere``) and WrapTori (``path_torus``), of any mix,
 over the whole path (range −1 −1) or, in :func:`path_lengths`, over each PathWrap's range of
 path points (an inactive object: an empty range; ``muscle_model.osim_paths`` feeds it from an
@@ -38,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from .path_cylinder import INSIDE, MANDATORY, NO_WRAP, WRAPPED, wrap_cylinder
-from .path_sphere import wrap_sphere
+from .path_sphere import quadrant_axis, wrap_sphere
 from .path_torus import wrap_torus
 from .path_wrap import _wrapped_length, wrap_ellipsoid, wrap_tangent_points
 
@@ -157,8 +158,7 @@ def _wrap_many(obj, method, p1, p2, single):
         surf = np.where(w, length - np.sqrt(_dot(p1 - r1, p1 - r1))
                         - np.sqrt(_dot(r2 - p2, r2 - p2)), 0.0)
         return a, r1, r2, surf
-    if obj["quadrant"] != "all":
-        raise ValueError(f"ellipsoid quadrant {obj['quadrant']!r} not implemented")
+    quadrant = None if obj["quadrant"] == "all" else quadrant_axis(obj["quadrant"])
     radii = np.asarray(obj["radii"], dtype=float)
     inside = ((np.real(_dot(p1 / radii, p1 / radii)) - 1 < -1e-4)
               | (np.real(_dot(p2 / radii, p2 / radii)) - 1 < -1e-4))
@@ -176,7 +176,8 @@ def _wrap_many(obj, method, p1, p2, single):
         length, t1, t2 = _wrapped_length(a1, a2, _dot(a1 / ar, a1 / ar) - 1.0,
                                          _dot(a2 / ar, a2 / ar) - 1.0, ar,
                                          np.full(len(rows), axial), points=True,
-                                         midpoint=np.full(len(rows), midpoint))
+                                         midpoint=np.full(len(rows), midpoint),
+                                         quadrant=quadrant, factor=f)
         t1, t2, length = t1 / f, t2 / f, length / f
         r1[rows], r2[rows] = t1, t2
         surf[rows] = (length - np.sqrt(_dot(p1[rows] - t1, p1[rows] - t1))

@@ -25,7 +25,17 @@ a along x, y, z), all coordinates scaled by 3 / (a_x + a_y + a_z) as OpenSim doe
    normal's largest component (OpenSim: a polyline of int(|r1 − r2| / 1 mm) segments, ≤ 499;
    here a fixed ARC_SEGMENTS, so the length is smooth: they differ by micrometres).
 
-PathWrap method ``midpoint`` (``midpoint=True``): c1 is the closest point of the middle of
+A constrained ellipsoid (quadrant ±x, ±y, ±z: axis w, sign s; only through
+``path_multiwrap.path_lengths``, ``_wrapped_length(quadrant=…)``), as WrapEllipsoid.cpp: if
+c1 lies on the inactive side (sign c1_w ≠ s, sign(0) = +1), it is mirrored (c1_w → −c1_w;
+the tangent points start there) and, with the fan's weight f (1 for the fan alone, 1 − t in
+the Frans/fan blend, else 1 − (μ − 0.7073) / (0.9 − 0.7073), at most 1) if f > 0, moved to
+the closest point of (…, (1 − f) c1_w, …); then, where OpenSim's polyline has ≥ 2 chords
+(|r1 − r2| ≥ 2 mm, int(|r1 − r2| / 1 mm) ≤ 499 chords), the wrap is taken the far way round
+if its first chord turns back towards p1 or its last towards p2, its length that polyline's
+(arm26's TRIlonghh, quadrant +z, is OpenSim's to 0.06 mm, 7.5 mm without the rule; no
+reference pose so far takes the far-side branch). The segment still wraps only where its line
+meets the ellipsoid (MANDATORY). PathWrap method ``midpoint`` (``midpoint=True``): c1 is the closest point of the middle of
 r1 r2 instead of step 2's, the rest as hybrid (WrapEllipsoid.cpp's ``else // method ==
 midpoint``). The wrapped segment's length is |p1 − r1| + surface length + |r2 − p2|. Every step is a
 smooth function of p1 and p2 between the switches of step 1 and of the Frans/fan blend, and
@@ -166,6 +176,38 @@ def _tangent_point(p, vs, vs4, a, near):
     return np.where(pick[..., None], x1, x2)
 
 
+def _arc_points(r1, r2, vs, vs4, a, phi, far=None):
+    """OpenSim's CalcDistanceOnEllipsoid points: the ellipsoid points on the rays from a0 (the
+    plane's point on the axis of vs's largest component) at angles ``phi`` (n, k) from r1
+    towards r2, as fractions of the short angle φ0 between them (``far`` (n,) bool: of
+    −(2π − φ0), the long way); (n, k, 3)."""
+    rows = np.arange(r1.shape[0])
+    k = np.argmax(np.abs(np.real(vs)), axis=-1)
+    a0 = np.zeros(r1.shape, dtype=np.result_type(r1, vs))
+    a0[rows, k] = -vs4 / vs[rows, k]
+    ar1, ar2 = _unit(r1 - a0), _unit(r2 - a0)
+    vsz = _unit(_cross(ar1, ar2))
+    vsy = _cross(vsz, ar1)
+    phi0 = np.arccos(np.clip(_dot(ar1, ar2), -1.0, 1.0))
+    span = phi0 if far is None else np.where(far, -(2 * np.pi - phi0), phi0)
+    ang = span[:, None] * phi
+    ray = np.cos(ang)[..., None] * ar1[:, None, :] + np.sin(ang)[..., None] * vsy[:, None, :]
+    f1, f2 = ray / a, (a0 / a)[:, None, :]
+    qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
+    mu = (-qb + np.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+    return a0[:, None, :] + mu[..., None] * ray
+
+
+def _far_side(p1, p2, t1, t2, vs, vs4, a, n_seg):
+    """OpenSim's wrong-way test of a constrained ellipsoid's wrap (WrapEllipsoid::wrapLine,
+    after CalcDistanceOnEllipsoid): with its polyline of ``n_seg`` (n,) chords (≥ 2), the wrap
+    is redone the far way round if its first chord turns back towards p1, or its last
+    towards p2; (n,) bool."""
+    w = _arc_points(t1, t2, vs, vs4, a, np.stack([1.0 / n_seg, 1.0 - 1.0 / n_seg], axis=1))
+    return ((np.real(_dot(_unit(p1 - t1), _unit(w[:, 0] - t1))) > 0)
+            | (np.real(_dot(_unit(p2 - t2), _unit(w[:, 1] - t2))) > 0))
+
+
 def _surface_length(r1, r2, vs, vs4, a):
     """Length of the plane's curve on the ellipsoid from r1 to r2 the short way: ARC_SEGMENTS
     chords between the ellipsoid points on rays from a0 (the plane's point on the axis of
@@ -245,11 +287,13 @@ def wrap_tangent_points(p1, p2, radii, axial=False, midpoint=False):
     return t1 / factor, t2 / factor, length / factor
 
 
-def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None):
+def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, quadrant=None,
+                    factor=1.0):
     """|p1 − r1| + surface + |r2 − p2| of segments that wrap (normalised units, (n, 3);
     ``axial`` (n,) bool: that method, ``midpoint`` (n,) bool or None: that one (c1 the
     closest point of the middle of r1 r2, WrapEllipsoid.cpp), else hybrid); with ``points``
-    also r1, r2."""
+    also r1, r2. ``quadrant``: None (all) or (axis, sign) of a constrained ellipsoid, whose
+    rules (module doc) need ``factor``, the normalisation (3 / Σ radii, 1/m)."""
     d12 = p1 - p2
     f1, f2 = d12 / a, p2 / a
     qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
@@ -293,6 +337,28 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None):
     # axial: the tangent points found from the intersections unless s_v lies between them
     start_r = (axial & ~((tr > 0) & (tr < 1)))[:, None]
     near1, near2 = np.where(start_r, r1, c1), np.where(start_r, r2, c1)
+    if quadrant is not None:
+        # c1 on the inactive side: mirrored to the active one (the tangent points start
+        # there), then moved back towards the plane x_w = 0 by the fan's weight
+        w_axis, w_sign = quadrant
+        hybrid = ~axial & (np.zeros(len(rows), bool) if midpoint is None else ~midpoint)
+        weight = np.where(hybrid & (mr < MU_BLEND_MAX) & (mr <= MU_BLEND_MIN), 1.0,
+                          np.where(hybrid & (mr < MU_BLEND_MAX),
+                                   1.0 - (mr - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN),
+                                   1.0 - (np.where(hybrid, mr, np.real(mu_k)) - MU_BLEND_MIN)
+                                   / (MU_BLEND_MAX - MU_BLEND_MIN)))
+        weight = np.minimum(weight, 1.0)
+        flip = np.where(np.real(c1[:, w_axis]) >= 0, 1, -1) != w_sign
+        if np.any(flip):
+            c1 = c1.copy()
+            c1[flip, w_axis] = -c1[flip, w_axis]
+            near1 = np.where(flip[:, None], c1, near1)
+            near2 = np.where(flip[:, None], c1, near2)
+            adj = np.flatnonzero(flip & (weight > 0))
+            if len(adj):
+                moved = c1[adj].copy()
+                moved[:, w_axis] = moved[:, w_axis] * (1.0 - weight[adj])
+                c1[adj] = closest_point(moved, a)
     # (3) the plane through p1, p2, c1 and the tangent points
     vs = _unit(_cross(d12, p1 - c1))
     vs4 = -_dot(vs, c1)
@@ -301,8 +367,26 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None):
                         np.concatenate([vs4, vs4]), a, np.concatenate([near1, near2]))
     t1 = np.where((np.abs(np.real(p1e)) < 1e-4)[:, None], p1, tp[:n])   # on the surface
     t2 = np.where((np.abs(np.real(p2e)) < 1e-4)[:, None], p2, tp[n:])
-    length = (np.sqrt(_dot(p1 - t1, p1 - t1)) + _surface_length(t1, t2, vs, vs4, a)
-              + np.sqrt(_dot(p2 - t2, p2 - t2)))
+    surface = _surface_length(t1, t2, vs, vs4, a)
+    if quadrant is not None:
+        # OpenSim's polyline of int(|r1 − r2| / 1 mm) ≤ 499 chords; from 2 chords on, the
+        # wrong-way test; a far-side wrap's length is that polyline's, the long way round
+        n_seg = np.clip((np.real(np.sqrt(_dot(t1 - t2, t1 - t2))) / factor / 0.001).astype(int), 0, 499)
+        test = np.flatnonzero(n_seg >= 2)
+        if len(test):
+            far = _far_side(p1[test], p2[test], t1[test], t2[test], vs[test], vs4[test], a, n_seg[test])
+            fr = test[far]
+            if len(fr):
+                n_max = int(n_seg[fr].max())
+                k = np.arange(1, n_max)[None] / n_seg[fr][:, None]         # interior fractions
+                pts = _arc_points(t1[fr], t2[fr], vs[fr], vs4[fr], a, np.minimum(k, 1.0),
+                                  far=np.ones(len(fr), bool))
+                # (a row of fewer chords has its extra points at t2: chords of length 0)
+                pts = np.concatenate([t1[fr][:, None], pts, t2[fr][:, None]], axis=1)
+                step = np.diff(pts, axis=1)
+                surface = surface.copy()
+                surface[fr] = np.sqrt(_dot(step, step)).sum(axis=1)
+    length = (np.sqrt(_dot(p1 - t1, p1 - t1)) + surface + np.sqrt(_dot(p2 - t2, p2 - t2)))
     return (length, t1, t2) if points else length
 
 

@@ -203,14 +203,27 @@ def test_arm26_with_a_range_and_an_inactive_wrap_matches_opensim():
         assert np.abs(ModelPaths(changed).lengths(q)[:, j] - lengths[:, j]).max() > LENGTH_MAX
 
 
-def test_arm26_matches_opensim_and_refuses_its_constrained_ellipsoids():
+def test_arm26_matches_opensim_with_its_constrained_ellipsoids():
     model = load_osim(ARM26, urdf_skeleton=False)
+    assert (model.wrap_object("TRIlonghh").quadrant, model.wrap_object("BIClonghh").quadrant) == ("+z", "-y")
+    paths = ModelPaths(model)
+    worst_l, _ = _check_model("arm26", paths)
+    assert worst_l < 0.1e-3                                   # measured 0.055 mm (TRIlong)
+    # the quadrant matters: TRIlonghh taken as unconstrained puts TRIlong 7.5 mm off
+    q, lengths, _ = _reference("arm26", paths)
+    loose = replace(model, wrap_objects=tuple(replace(w, quadrant="all") if w.name == "TRIlonghh" else w
+                                              for w in model.wrap_objects))
+    j = paths.muscle_names.index("TRIlong")
+    assert np.abs(ModelPaths(loose).lengths(q)[:, j] - lengths[:, j]).max() > LENGTH_MAX
+
+
+def test_an_unsupported_cylinder_quadrant_is_refused():
+    text = ARM26.read_text(encoding="utf-8").replace("<quadrant>x</quadrant>", "<quadrant>-z</quadrant>")
+    model = parse_osim(text, "arm26.osim", urdf_skeleton=False)
     with pytest.raises(OsimError, match=r"arm26\.osim: Thelen2003Muscle 'TRIlong'/GeometryPath/PathWrapSet/"
-                                        r"PathWrap 'TRIlong-wrap-ellipsoid': wrap object 'TRIlonghh' is a "
-                                        r"WrapEllipsoid with quadrant \+z: only quadrant all"):
+                                        r"PathWrap 'TRIlong-wrap-cylinder2': wrap object 'TRIlongglen' is a "
+                                        r"WrapCylinder with quadrant -z: supported all, \+x, -x, \+y, -y"):
         ModelPaths(model)
-    paths = ModelPaths(model, [m.name for m in model.muscles if m.name not in ("TRIlong", "BIClong")])
-    _check_model("arm26", paths)
 
 
 # ------------------------------------------------------------------ batched kinematics
