@@ -26,6 +26,14 @@ naming the muscle's PathWrap: a WrapCylinder with quadrant ±z, a wrap object tw
 path. A range with no active point
 inside it (OpenSim then stops wrapping the whole path at that pose) wraps nothing here.
 
+Tangent points of an unconstrained WrapEllipsoid: OpenSim's ``calcTangentPoint`` iterates
+from c1 (or, axial, from the line's intersections) to one of the two tangent points in the
+wrapping plane; near an ellipsoid's tip that is not always the one nearest its start, which
+``path_wrap`` takes by default. Here (:data:`SHORTEST`) the pair of the shortest wrapped
+length is taken: it is OpenSim's at every reference pose (the limblab forearm muscles over
+RADIUS_SUP were up to 78 mm off with the nearest roots); a constrained ellipsoid keeps the
+nearest-root rule (OpenSim starts from the mirrored c1 there).
+
 OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
 (``stale_wrap_points=True``): with them the TSM's Infraspinatus and Subscapularis paths (a
 cylinder and a sphere or ellipsoid) are OpenSim's to 0.25 mm, without them up to 13.7 mm off.
@@ -65,6 +73,10 @@ from .path_multiwrap import path_lengths
 ROTATION_STEP = 1e-5        # rad, central-difference step of a rotational / coupled coordinate
 TRANSLATION_STEP = 1e-5     # m, of a translational coordinate
 CONDITIONAL_TOLERANCE = 1e-5   # ConditionalPathPoint::isActive widens its range by this
+#: ellipsoids: of the two tangent points from each end, the pair of the shortest wrap
+#: (``path_wrap._wrapped_length(shortest=True)``, unconstrained ellipsoids) rather than the
+#: roots nearest c1 (path_wrap's default; module docstring)
+SHORTEST = True
 CHUNK = 200                 # poses evaluated together (larger batches run slower: memory)
 KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": "sphere",
         "WrapTorus": "torus"}
@@ -72,7 +84,7 @@ KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": 
 
 def _object_dict(w: osim.WrapObject) -> dict:
     """The wrap object as ``path_multiwrap`` takes it ({"kind", dimensions, "quadrant"})."""
-    d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name}
+    d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name, "shortest_tangents": SHORTEST}
     for k, v in w.dimensions.items():
         d[k] = np.asarray(v, dtype=float) if k == "radii" else float(v)
     return d

@@ -177,7 +177,8 @@ def _wrap_many(obj, method, p1, p2, single):
                                          _dot(a2 / ar, a2 / ar) - 1.0, ar,
                                          np.full(len(rows), axial), points=True,
                                          midpoint=np.full(len(rows), midpoint),
-                                         quadrant=quadrant, factor=f)
+                                         quadrant=quadrant, factor=f,
+                                         shortest=bool(obj.get("shortest_tangents", False)))
         t1, t2, length = t1 / f, t2 / f, length / f
         r1[rows], r2[rows] = t1, t2
         surf[rows] = (length - np.sqrt(_dot(p1[rows] - t1, p1[rows] - t1))

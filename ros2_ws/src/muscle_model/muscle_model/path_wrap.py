@@ -161,6 +161,13 @@ def _fan_direction(r1, r12, a, extra=None):
 def _tangent_point(p, vs, vs4, a, near):
     """The point r of the ellipsoid in the plane vs · r + vs4 = 0 whose tangent line passes
     through p (r · p / a² = 1, the polar plane), of the two the one nearer ``near``."""
+    x1, x2 = _tangent_roots(p, vs, vs4, a)
+    pick = np.real(_dot(x1 - near, x1 - near)) <= np.real(_dot(x2 - near, x2 - near))
+    return np.where(pick[..., None], x1, x2)
+
+
+def _tangent_roots(p, vs, vs4, a):
+    """Both points of :func:`_tangent_point` (the two tangent points from p in the plane)."""
     n1 = p / (a * a)
     n11, n12, n22 = _dot(n1, n1), _dot(n1, vs), _dot(vs, vs)
     det = n11 * n22 - n12 * n12
@@ -171,9 +178,7 @@ def _tangent_point(p, vs, vs4, a, near):
     qa, qb, qc = _dot(d / a, d / a), 2.0 * _dot(r0 / a, d / a), _dot(r0 / a, r0 / a) - 1.0
     root = np.sqrt(np.where(np.real(qb * qb - 4 * qa * qc) > 0, qb * qb - 4 * qa * qc, 0.0))
     s1, s2 = (-qb + root) / (2 * qa), (-qb - root) / (2 * qa)
-    x1, x2 = r0 + s1[..., None] * d, r0 + s2[..., None] * d
-    pick = np.real(_dot(x1 - near, x1 - near)) <= np.real(_dot(x2 - near, x2 - near))
-    return np.where(pick[..., None], x1, x2)
+    return r0 + s1[..., None] * d, r0 + s2[..., None] * d
 
 
 def _arc_points(r1, r2, vs, vs4, a, phi, far=None):
@@ -288,12 +293,14 @@ def wrap_tangent_points(p1, p2, radii, axial=False, midpoint=False):
 
 
 def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, quadrant=None,
-                    factor=1.0):
+                    factor=1.0, shortest=False):
     """|p1 − r1| + surface + |r2 − p2| of segments that wrap (normalised units, (n, 3);
     ``axial`` (n,) bool: that method, ``midpoint`` (n,) bool or None: that one (c1 the
     closest point of the middle of r1 r2, WrapEllipsoid.cpp), else hybrid); with ``points``
     also r1, r2. ``quadrant``: None (all) or (axis, sign) of a constrained ellipsoid, whose
-    rules (module doc) need ``factor``, the normalisation (3 / Σ radii, 1/m)."""
+    rules (module doc) need ``factor``, the normalisation (3 / Σ radii, 1/m). ``shortest``
+    (unconstrained only): of the two tangent points from each end, the pair of the shortest
+    wrapped length instead of the roots nearest c1 (``muscle_model.osim_paths`` docstring)."""
     d12 = p1 - p2
     f1, f2 = d12 / a, p2 / a
     qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
@@ -368,6 +375,20 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, qua
     t1 = np.where((np.abs(np.real(p1e)) < 1e-4)[:, None], p1, tp[:n])   # on the surface
     t2 = np.where((np.abs(np.real(p2e)) < 1e-4)[:, None], p2, tp[n:])
     surface = _surface_length(t1, t2, vs, vs4, a)
+    if shortest and quadrant is None:
+        # of the two tangent points from each end, the pair of the shortest wrapped length
+        ra, rb = _tangent_roots(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
+                                np.concatenate([vs4, vs4]), a)
+        on1 = (np.abs(np.real(p1e)) < 1e-4)[:, None]
+        on2 = (np.abs(np.real(p2e)) < 1e-4)[:, None]
+        best = (np.sqrt(_dot(p1 - t1, p1 - t1)) + surface + np.sqrt(_dot(p2 - t2, p2 - t2)))
+        for c1_, c2_ in ((ra[:n], ra[n:]), (ra[:n], rb[n:]), (rb[:n], ra[n:]), (rb[:n], rb[n:])):
+            u1, u2 = np.where(on1, p1, c1_), np.where(on2, p2, c2_)
+            sf = _surface_length(u1, u2, vs, vs4, a)
+            ln = np.sqrt(_dot(p1 - u1, p1 - u1)) + sf + np.sqrt(_dot(p2 - u2, p2 - u2))
+            better = np.real(ln) < np.real(best) - 1e-12
+            t1, t2 = np.where(better[:, None], u1, t1), np.where(better[:, None], u2, t2)
+            surface, best = np.where(better, sf, surface), np.where(better, ln, best)
     if quadrant is not None:
         # OpenSim's polyline of int(|r1 − r2| / 1 mm) ≤ 499 chords; from 2 chords on, the
         # wrong-way test; a far-side wrap's length is that polyline's, the long way round

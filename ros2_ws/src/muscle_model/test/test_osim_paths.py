@@ -43,12 +43,11 @@ EXACT = 1e-6                                # m, paths without wrap objects
 #: limblab muscles whose OpenSim paths this reimplementation does not reproduce (measured):
 #: tricep_lat — OpenSim's WrapTorus gives 0.91 m and 1.09 m at two extended-elbow poses for a
 #: 0.12 m muscle (the torus's state-dependent "wrapped without wrap points", path_torus
-#: docstring); the others (wrap ellipsoids RADIUS_SUP, WRIST_*, axial and hybrid) — OpenSim's
-#: path stays within 0.5 mm of the straight line at poses where path_wrap wraps the first
-#: segment by up to 78 mm: open (not a reading question: the ellipsoid is placed as OpenSim
-#: places it, the same poses' other muscles match).
-LIMBLAB_DIVERGENT = {"tricep_lat", "ext_carpi_ulnaris", "flex_carpi_radialis", "flex_carpi_ulnaris",
-                     "flex_digit_superficialis"}
+#: docstring).
+LIMBLAB_DIVERGENT = {"tricep_lat"}
+#: limblab muscles over the RADIUS_SUP ellipsoid (axial) whose second tangent point, near the
+#: ellipsoid's tip, is not the root nearest c1 at some poses (osim_paths.SHORTEST)
+RADIUS_SUP_MUSCLES = ("ext_carpi_ulnaris", "flex_carpi_radialis", "flex_carpi_ulnaris", "flex_digit_superficialis")
 
 
 def arm26_variant(text: str) -> str:
@@ -171,7 +170,7 @@ def test_the_midpoint_method_is_read_and_used(tsm):
     assert err < 0.05e-3 < 0.1e-3 < err_hybrid      # measured 0.036 mm against 0.17 mm
 
 
-def test_limblab_matches_opensim_but_the_known_divergent_paths():
+def test_limblab_matches_opensim_but_the_known_divergent_path(monkeypatch):
     model = load_osim(LIMBLAB, urdf_skeleton=False)
     paths = ModelPaths(model)
     _check_model("limblab", paths, LIMBLAB_DIVERGENT)
@@ -179,6 +178,14 @@ def test_limblab_matches_opensim_but_the_known_divergent_paths():
     checked = [m for m in model.muscles if m.name not in LIMBLAB_DIVERGENT]
     kinds = {(model.wrap_object(pw.wrap_object).kind, pw.method) for m in checked for pw in m.path_wraps}
     assert {("WrapTorus", "hybrid"), ("WrapEllipsoid", "axial"), ("WrapCylinder", "hybrid")} <= kinds
+    # the tangent points of the shortest wrap (osim_paths.SHORTEST): with the roots nearest
+    # c1 instead (path_wrap's default) the RADIUS_SUP paths are up to 78 mm off
+    import muscle_model.osim_paths as op
+    q, lengths, _ = _reference("limblab", paths)
+    monkeypatch.setattr(op, "SHORTEST", False)
+    nearest = ModelPaths(model, RADIUS_SUP_MUSCLES).lengths(q)
+    for j, name in enumerate(RADIUS_SUP_MUSCLES):
+        assert np.abs(nearest[:, j] - lengths[:, paths.muscle_names.index(name)]).max() > LENGTH_MAX
     (name,) = [m.name for m in model.muscles if any(p.kind == "ConditionalPathPoint" for p in m.path_points)]
     (cond,) = paths.conditions(name)
     assert cond[0] in paths.spanned(name)
