@@ -20,7 +20,8 @@ realized state (OpenSim's wraps keep a previous wrap; the poses are far apart, a
 reimplementation assumes none).
 
 ``arm26_variant``: arm26 edited as :func:`arm26_variant` says (written to
-a temporary directory for OpenSim, not committed).
+a temporary directory for OpenSim, not committed); ``arm26_flipped`` as :func:`arm26_flipped`
+says.
 
 Written to ``ros2_ws/src/muscle_model/test/data/model_paths_reference.json`` (10 significant
 digits), read by ``test_osim_paths.py`` with numpy only.
@@ -39,9 +40,20 @@ OUT = ROOT / "ros2_ws/src/muscle_model/test/data/model_paths_reference.json"
 MODELS = {"tsm": "models/tsm-shoulder/TSM_subject_noWeight.osim",
           "arm26": "models/opensim-arm26/arm26.osim",
           "limblab": "models/limblab-monkey-arm/monkeyArm_current.osim",
-          "arm26_variant": "models/opensim-arm26/arm26.osim#variant"}
+          "arm26_variant": "models/opensim-arm26/arm26.osim#variant",
+          "arm26_flipped": "models/opensim-arm26/arm26.osim#flipped"}
 N_POSES = 20
 SEED = 20261222
+
+
+def arm26_flipped(text: str) -> str:
+    """arm26 with its two constrained ellipsoids' quadrants reversed (TRIlonghh z → -z,
+    BIClonghh -y → +y): their paths then wrap round the far side, OpenSim's wrong-way rule."""
+    for old, new in (("<quadrant>z</quadrant>", "<quadrant>-z</quadrant>"),
+                     ("<quadrant>-y</quadrant>", "<quadrant>+y</quadrant>")):
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    return text
 
 
 def arm26_variant(text: str) -> str:
@@ -66,9 +78,10 @@ def _r(x: float) -> float:
 
 
 def _model(path: str, disable: bool) -> tuple[osim.Model, object]:
-    if path.endswith("#variant"):
-        variant = Path(tempfile.mkdtemp()) / "arm26_variant.osim"
-        variant.write_text(arm26_variant((ROOT / path.split("#")[0]).read_text(encoding="utf-8")), encoding="utf-8")
+    if "#" in path:
+        edit = {"variant": arm26_variant, "flipped": arm26_flipped}[path.split("#")[1]]
+        variant = Path(tempfile.mkdtemp()) / "arm26_edited.osim"
+        variant.write_text(edit((ROOT / path.split("#")[0]).read_text(encoding="utf-8")), encoding="utf-8")
         model = osim.Model(str(variant))
     else:
         model = osim.Model(str(ROOT / path))

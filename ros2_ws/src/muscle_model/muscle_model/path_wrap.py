@@ -199,7 +199,8 @@ def _arc_points(r1, r2, vs, vs4, a, phi, far=None):
     ray = np.cos(ang)[..., None] * ar1[:, None, :] + np.sin(ang)[..., None] * vsy[:, None, :]
     f1, f2 = ray / a, (a0 / a)[:, None, :]
     qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
-    mu = (-qb + np.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+    with np.errstate(invalid="ignore"):       # a ray that misses the ellipsoid: NaN, as OpenSim's
+        mu = (-qb + np.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
     return a0[:, None, :] + mu[..., None] * ray
 
 
@@ -365,7 +366,11 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, qua
             if len(adj):
                 moved = c1[adj].copy()
                 moved[:, w_axis] = moved[:, w_axis] * (1.0 - weight[adj])
-                c1[adj] = closest_point(moved, a)
+                # a point on the plane x_w = 0 (weight 1): OpenSim's findClosestPoint keeps it
+                # there (the ellipse of that plane; semi-axis w PINNED as for Frans)
+                a_pin = np.repeat(a[None], len(adj), axis=0)
+                a_pin[:, w_axis] = np.where(weight[adj] >= 1.0, PINNED * a.max(), a[w_axis])
+                c1[adj] = closest_point(moved, a_pin)
     # (3) the plane through p1, p2, c1 and the tangent points
     vs = _unit(_cross(d12, p1 - c1))
     vs4 = -_dot(vs, c1)

@@ -50,6 +50,16 @@ LIMBLAB_DIVERGENT = {"tricep_lat"}
 RADIUS_SUP_MUSCLES = ("ext_carpi_ulnaris", "flex_carpi_radialis", "flex_carpi_ulnaris", "flex_digit_superficialis")
 
 
+def arm26_flipped(text: str) -> str:
+    """arm26 with its two constrained ellipsoids' quadrants reversed (TRIlonghh z → -z,
+    BIClonghh -y → +y): their paths then wrap round the far side, OpenSim's wrong-way rule."""
+    for old, new in (("<quadrant>z</quadrant>", "<quadrant>-z</quadrant>"),
+                     ("<quadrant>-y</quadrant>", "<quadrant>+y</quadrant>")):
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    return text
+
+
 def arm26_variant(text: str) -> str:
     """The edits of ``tools/opensim/model_paths_reference.py``'s ``arm26_variant``: both
     constrained ellipsoids made quadrant all, the TRIlongglen cylinder inactive, TRIlat's
@@ -222,6 +232,34 @@ def test_arm26_matches_opensim_with_its_constrained_ellipsoids():
                                               for w in model.wrap_objects))
     j = paths.muscle_names.index("TRIlong")
     assert np.abs(ModelPaths(loose).lengths(q)[:, j] - lengths[:, j]).max() > LENGTH_MAX
+
+
+#: arm26_flipped poses of BIClong not reproduced: OpenSim's length is NaN at pose 5 (so is
+#: this one); at poses 2 and 10 the first tangent point is OpenSim's and the second is the
+#: other root of the wrapping plane (OpenSim's calcTangentPoint iteration, not reproduced for
+#: a constrained ellipsoid), 14.5 and 20.5 mm longer
+FLIPPED_BICLONG_OPEN = {2, 5, 10}
+
+
+def test_far_side_wraps_of_constrained_ellipsoids_match_opensim(monkeypatch):
+    model = parse_osim(arm26_flipped(ARM26.read_text(encoding="utf-8")), "arm26_flipped.osim", urdf_skeleton=False)
+    paths = ModelPaths(model)
+    q, lengths, arms = _reference("arm26_flipped", paths)
+    got = paths.lengths(q)
+    r = _opensim_arms(paths, q)
+    j = paths.muscle_names.index("BIClong")
+    assert np.isnan(lengths[5, j]) and np.isnan(got[5, j])
+    keep = [i for i in range(len(q)) if i not in FLIPPED_BICLONG_OPEN]
+    for k, name in enumerate(paths.muscle_names):
+        rows = keep if name == "BIClong" else list(range(len(q)))
+        e, er = got[rows, k] - lengths[rows, k], r[rows, k] - arms[rows, k]
+        assert np.sqrt(np.mean(e ** 2)) <= LENGTH_RMS and np.abs(e).max() <= LENGTH_MAX, (name, e)
+        assert np.sqrt(np.mean(er ** 2)) <= ARM_RMS and np.abs(er).max() <= ARM_MAX, (name, er)
+    # without OpenSim's wrong-way rule (the far side) BIClong is 11-31 mm off at many poses
+    import muscle_model.path_wrap as pw
+    monkeypatch.setattr(pw, "_far_side", lambda p1, *rest: np.zeros(len(p1), bool))
+    near = ModelPaths(model, ["BIClong"]).lengths(q)[keep, 0]
+    assert np.sum(np.abs(near - lengths[keep, j]) > LENGTH_MAX) >= 5
 
 
 def test_an_unsupported_cylinder_quadrant_is_refused():
