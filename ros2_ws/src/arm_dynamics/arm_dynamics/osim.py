@@ -19,7 +19,8 @@ P ch. 2 and ARCHITECTURE "Musculoskeletal models from OpenSim":
 * coordinates (range, default value, clamped, locked), markers, muscles (class name,
   max_isometric_force, optimal_fiber_length, tendon_slack_length, pennation_angle_at_optimal,
   path points incl. ``ConditionalPathPoint`` with its coordinate and range, and the names of
-  the wrap objects on the path; the wrap geometry itself is not read), and per muscle its own
+  the wrap objects on the path; their geometry and the PathWrapSet only with
+  ``urdf_skeleton=False``, below), and per muscle its own
   dynamics and curve properties (:class:`MuscleProperties`: v_max, activation constants,
   minimum activation, tendon compliance, damping, the Millard curve objects' / Thelen's /
   De Groote–Fregly's curve properties; OpenSim 4.6's class defaults where absent);

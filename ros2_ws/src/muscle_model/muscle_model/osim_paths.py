@@ -52,7 +52,9 @@ held at the unperturbed pose's (OpenSim's moment arm is that of the path at the 
 Within h of a wrap switch (a segment starting or ending to wrap, a Frans/fan blend limit)
 the difference straddles the switch, as any derivative there would. OpenSim's own
 ``computeMomentArm`` is not that derivative where a wrap is not a geodesic (its ellipsoid
-wraps, several objects on one path): it applies the tension at the path's points
+wraps, several objects on one path; on the TSM's reference poses the two differ by up to
+93 mm, Rhomboideus_I over the Thorax ellipsoid, where OpenSim's length itself is smooth):
+it applies the tension at the path's points
 (:meth:`ModelPaths.force_moment_arms`, the same differences on the points' motion), and
 about a Ball-type mobilizer's Euler angle it is per unit angular speed
 (:func:`speed_matrix`); :func:`coupled_moment_arms` gives it about one coordinate through the
