@@ -31,8 +31,10 @@ from c1 (or, axial, from the line's intersections) to one of the two tangent poi
 wrapping plane; near an ellipsoid's tip that is not always the one nearest its start, which
 ``path_wrap`` takes by default. Here (:data:`SHORTEST`) the pair of the shortest wrapped
 length is taken: it is OpenSim's at every reference pose (the limblab forearm muscles over
-RADIUS_SUP were up to 78 mm off with the nearest roots); a constrained ellipsoid keeps the
-nearest-root rule (OpenSim starts from the mirrored c1 there).
+RADIUS_SUP were up to 78 mm off with the nearest roots), and the same pair as OpenSim's
+iteration (``path_wrap._iterated_tangent_point``, run on every reference pose to check);
+a constrained ellipsoid takes the root where that iteration ends (``path_wrap`` docstring:
+the shortest pair is wrong there, the path is held to its side).
 
 OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
 (``stale_wrap_points=True``): with them the TSM's Infraspinatus and Subscapularis paths (a

@@ -33,9 +33,12 @@ the Frans/fan blend, else 1 − (μ − 0.7073) / (0.9 − 0.7073), at most 1) i
 the closest point of (…, (1 − f) c1_w, …); then, where OpenSim's polyline has ≥ 2 chords
 (|r1 − r2| ≥ 2 mm, int(|r1 − r2| / 1 mm) ≤ 499 chords), the wrap is taken the far way round
 if its first chord turns back towards p1 or its last towards p2, its length that polyline's
-(arm26's TRIlonghh, quadrant +z, is OpenSim's to 0.06 mm, 7.5 mm without the rule; no
-reference pose so far takes the far-side branch). The segment still wraps only where its line
-meets the ellipsoid (MANDATORY). PathWrap method ``midpoint`` (``midpoint=True``): c1 is the closest point of the middle of
+(arm26's TRIlonghh, quadrant +z, is OpenSim's to 0.06 mm, 7.5 mm without the rule; with the
+quadrants reversed its BIClong takes the far side at half the reference poses and matches
+OpenSim). Of the two exact tangent points from each end, the one nearest where OpenSim's
+``calcTangentPoint`` iteration ends (:func:`_iterated_tangent_point`, per row in Python: slow,
+constrained ellipsoids only) — near a tip it is not the one nearest its start. The segment
+still wraps only where its line meets the ellipsoid (MANDATORY). PathWrap method ``midpoint`` (``midpoint=True``): c1 is the closest point of the middle of
 r1 r2 instead of step 2's, the rest as hybrid (WrapEllipsoid.cpp's ``else // method ==
 midpoint``). The wrapped segment's length is |p1 − r1| + surface length + |r2 − p2|. Every step is a
 smooth function of p1 and p2 between the switches of step 1 and of the Frans/fan blend, and
@@ -214,6 +217,60 @@ def _far_side(p1, p2, t1, t2, vs, vs4, a, n_seg):
             | (np.real(_dot(_unit(p2 - t2), _unit(w[:, 1] - t2))) > 0))
 
 
+def _iterated_tangent_point(p, start, vs, vs4, a):
+    """Where OpenSim's ``WrapEllipsoid::calcTangentPoint`` ends from ``start`` (one row, real,
+    normalised units, ellipsoid centre 0): its damped Gauss–Newton on the plane, the surface,
+    the tangency (ELLIPSOID_TINY 1e-8, ≤ 50 steps, each a damping search and a doubling line
+    search). Used only to tell which of the two exact tangent points OpenSim reaches."""
+    p, r, vs, a = (np.real(np.asarray(x, dtype=complex)).astype(float) for x in (p, start, vs, a))
+    vs4 = float(np.real(vs4))
+    a2 = a * a
+
+    def residual(r, d1):
+        nr = 2.0 * r / a2
+        return np.array([vs @ r + vs4, np.sum((r / a) ** 2) - 1.0, nr @ r + d1, nr @ p + d1])
+
+    d1 = -(2.0 * r / a2) @ r
+    ee = residual(r, d1)
+    ssq = ssqo = float(ee @ ee)
+    alpha = 0.01
+    for _ in range(50):
+        if ssq <= 1e-8:
+            break
+        jac = np.zeros((4, 4))
+        jac[:3, 0], jac[:3, 1], jac[:3, 2], jac[:3, 3] = vs, 2.0 * r / a2, 4.0 * r / a2, 2.0 * p / a2
+        jac[3] = [0.0, 0.0, 1.0, 1.0]
+        u1, u2 = p - r, p
+        pcos = (u1 / np.linalg.norm(u1)) @ (u2 / np.linalg.norm(u2))
+        dd = 1.0 - pcos ** 100 if pcos > 0.1 else 1.0
+        v = -jac @ ee
+        normal = jac @ jac.T
+        diag = np.diag(normal).copy()
+        vt = np.zeros(4)
+        for _ in range(1000):                  # damping raised until the residual drops
+            if ssq < ssqo:
+                break
+            np.fill_diagonal(normal, diag * (1.0 + alpha))
+            vt = dd * np.linalg.solve(normal, v) / 16.0
+            r, d1 = r + vt[:3], d1 + vt[3]
+            ee = residual(r, d1)
+            ssqo, ssq = ssq, float(ee @ ee)
+            alpha *= 4.0
+        alpha /= 8.0
+        fakt = 0.5
+        for _ in range(1000):                  # the step doubled while the residual drops
+            if ssq > ssqo:
+                break
+            fakt *= 2.0
+            r, d1 = r + vt[:3] * fakt, d1 + vt[3] * fakt
+            ee = residual(r, d1)
+            ssqo, ssq = ssq, float(ee @ ee)
+        r, d1 = r - vt[:3] * fakt, d1 - vt[3] * fakt
+        ee = residual(r, d1)
+        ssq = ssqo = float(ee @ ee)
+    return r
+
+
 def _surface_length(r1, r2, vs, vs4, a):
     """Length of the plane's curve on the ellipsoid from r1 to r2 the short way: ARC_SEGMENTS
     chords between the ellipsoid points on rays from a0 (the plane's point on the axis of
@@ -377,6 +434,16 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, qua
     n = len(rows)
     tp = _tangent_point(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
                         np.concatenate([vs4, vs4]), a, np.concatenate([near1, near2]))
+    if quadrant is not None:
+        # a constrained ellipsoid: the exact tangent point nearest where OpenSim's iteration
+        # from the start point ends (near a tip it is not always the one nearest the start)
+        ra, rb = _tangent_roots(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
+                                np.concatenate([vs4, vs4]), a)
+        pp, st = np.concatenate([p1, p2]), np.concatenate([near1, near2])
+        vv, v4 = np.concatenate([vs, vs]), np.concatenate([vs4, vs4])
+        end = np.array([_iterated_tangent_point(pp[i], st[i], vv[i], v4[i], a) for i in range(2 * n)])
+        pick = np.real(_dot(ra - end, ra - end)) <= np.real(_dot(rb - end, rb - end))
+        tp = np.where(pick[:, None], ra, rb)
     t1 = np.where((np.abs(np.real(p1e)) < 1e-4)[:, None], p1, tp[:n])   # on the surface
     t2 = np.where((np.abs(np.real(p2e)) < 1e-4)[:, None], p2, tp[n:])
     surface = _surface_length(t1, t2, vs, vs4, a)

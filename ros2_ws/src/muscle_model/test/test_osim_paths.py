@@ -234,11 +234,9 @@ def test_arm26_matches_opensim_with_its_constrained_ellipsoids():
     assert np.abs(ModelPaths(loose).lengths(q)[:, j] - lengths[:, j]).max() > LENGTH_MAX
 
 
-#: arm26_flipped poses of BIClong not reproduced: OpenSim's length is NaN at pose 5 (so is
-#: this one); at poses 2 and 10 the first tangent point is OpenSim's and the second is the
-#: other root of the wrapping plane (OpenSim's calcTangentPoint iteration, not reproduced for
-#: a constrained ellipsoid), 14.5 and 20.5 mm longer
-FLIPPED_BICLONG_OPEN = {2, 5, 10}
+#: the arm26_flipped pose where OpenSim's BIClong length is NaN (a far-side polyline ray that
+#: misses the ellipsoid; this one is NaN too)
+FLIPPED_BICLONG_OPEN = {5}
 
 
 def test_far_side_wraps_of_constrained_ellipsoids_match_opensim(monkeypatch):
@@ -255,11 +253,17 @@ def test_far_side_wraps_of_constrained_ellipsoids_match_opensim(monkeypatch):
         e, er = got[rows, k] - lengths[rows, k], r[rows, k] - arms[rows, k]
         assert np.sqrt(np.mean(e ** 2)) <= LENGTH_RMS and np.abs(e).max() <= LENGTH_MAX, (name, e)
         assert np.sqrt(np.mean(er ** 2)) <= ARM_RMS and np.abs(er).max() <= ARM_MAX, (name, er)
-    # without OpenSim's wrong-way rule (the far side) BIClong is 11-31 mm off at many poses
+    # without OpenSim's wrong-way rule (the far side) BIClong is 11-31 mm off at many poses;
+    # with the exact tangent point nearest its start rather than where OpenSim's iteration
+    # ends, 14.5 and 20.5 mm at poses 2 and 10
     import muscle_model.path_wrap as pw
     monkeypatch.setattr(pw, "_far_side", lambda p1, *rest: np.zeros(len(p1), bool))
     near = ModelPaths(model, ["BIClong"]).lengths(q)[keep, 0]
     assert np.sum(np.abs(near - lengths[keep, j]) > LENGTH_MAX) >= 5
+    monkeypatch.undo()
+    monkeypatch.setattr(pw, "_iterated_tangent_point", lambda p, start, *rest: start)
+    nearest = ModelPaths(model, ["BIClong"]).lengths(q)[:, 0]
+    assert np.sum(np.abs(nearest[keep] - lengths[keep, j]) > 10e-3) == 2
 
 
 def test_an_unsupported_cylinder_quadrant_is_refused():
