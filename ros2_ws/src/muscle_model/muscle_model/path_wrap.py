@@ -25,7 +25,22 @@ a along x, y, z), all coordinates scaled by 3 / (a_x + a_y + a_z) as OpenSim doe
    normal's largest component (OpenSim: a polyline of int(|r1 − r2| / 1 mm) segments, ≤ 499;
    here a fixed ARC_SEGMENTS, so the length is smooth: they differ by micrometres).
 
-The wrapped segment's length is |p1 − r1| + surface length + |r2 − p2|. Every step is a
+A constrained ellipsoid (quadrant ±x, ±y, ±z: axis w, sign s; only through
+``path_multiwrap.path_lengths``, ``_wrapped_length(quadrant=…)``), as WrapEllipsoid.cpp: if
+c1 lies on the inactive side (sign c1_w ≠ s, sign(0) = +1), it is mirrored (c1_w → −c1_w;
+the tangent points start there) and, with the fan's weight f (1 for the fan alone, 1 − t in
+the Frans/fan blend, else 1 − (μ − 0.7073) / (0.9 − 0.7073), at most 1) if f > 0, moved to
+the closest point of (…, (1 − f) c1_w, …); then, where OpenSim's polyline has ≥ 2 chords
+(|r1 − r2| ≥ 2 mm, int(|r1 − r2| / 1 mm) ≤ 499 chords), the wrap is taken the far way round
+if its first chord turns back towards p1 or its last towards p2, its length that polyline's
+(arm26's TRIlonghh, quadrant +z, is OpenSim's to 0.06 mm, 7.5 mm without the rule; with the
+quadrants reversed its BIClong takes the far side at half the reference poses and matches
+OpenSim). Of the two exact tangent points from each end, the one nearest where OpenSim's
+``calcTangentPoint`` iteration ends (:func:`_iterated_tangent_point`, per row in Python: slow,
+constrained ellipsoids only) — near a tip it is not the one nearest its start. The segment
+still wraps only where its line meets the ellipsoid (MANDATORY). PathWrap method ``midpoint`` (``midpoint=True``): c1 is the closest point of the middle of
+r1 r2 instead of step 2's, the rest as hybrid (WrapEllipsoid.cpp's ``else // method ==
+midpoint``). The wrapped segment's length is |p1 − r1| + surface length + |r2 − p2|. Every step is a
 smooth function of p1 and p2 between the switches of step 1 and of the Frans/fan blend, and
 is written for complex arguments too, so ``∂/∂q`` can be taken by complex step (no
 subtraction: exact to rounding). Comparisons use real parts. Units: m; shapes (..., 3).
@@ -149,6 +164,13 @@ def _fan_direction(r1, r12, a, extra=None):
 def _tangent_point(p, vs, vs4, a, near):
     """The point r of the ellipsoid in the plane vs · r + vs4 = 0 whose tangent line passes
     through p (r · p / a² = 1, the polar plane), of the two the one nearer ``near``."""
+    x1, x2 = _tangent_roots(p, vs, vs4, a)
+    pick = np.real(_dot(x1 - near, x1 - near)) <= np.real(_dot(x2 - near, x2 - near))
+    return np.where(pick[..., None], x1, x2)
+
+
+def _tangent_roots(p, vs, vs4, a):
+    """Both points of :func:`_tangent_point` (the two tangent points from p in the plane)."""
     n1 = p / (a * a)
     n11, n12, n22 = _dot(n1, n1), _dot(n1, vs), _dot(vs, vs)
     det = n11 * n22 - n12 * n12
@@ -159,9 +181,94 @@ def _tangent_point(p, vs, vs4, a, near):
     qa, qb, qc = _dot(d / a, d / a), 2.0 * _dot(r0 / a, d / a), _dot(r0 / a, r0 / a) - 1.0
     root = np.sqrt(np.where(np.real(qb * qb - 4 * qa * qc) > 0, qb * qb - 4 * qa * qc, 0.0))
     s1, s2 = (-qb + root) / (2 * qa), (-qb - root) / (2 * qa)
-    x1, x2 = r0 + s1[..., None] * d, r0 + s2[..., None] * d
-    pick = np.real(_dot(x1 - near, x1 - near)) <= np.real(_dot(x2 - near, x2 - near))
-    return np.where(pick[..., None], x1, x2)
+    return r0 + s1[..., None] * d, r0 + s2[..., None] * d
+
+
+def _arc_points(r1, r2, vs, vs4, a, phi, far=None):
+    """OpenSim's CalcDistanceOnEllipsoid points: the ellipsoid points on the rays from a0 (the
+    plane's point on the axis of vs's largest component) at angles ``phi`` (n, k) from r1
+    towards r2, as fractions of the short angle φ0 between them (``far`` (n,) bool: of
+    −(2π − φ0), the long way); (n, k, 3)."""
+    rows = np.arange(r1.shape[0])
+    k = np.argmax(np.abs(np.real(vs)), axis=-1)
+    a0 = np.zeros(r1.shape, dtype=np.result_type(r1, vs))
+    a0[rows, k] = -vs4 / vs[rows, k]
+    ar1, ar2 = _unit(r1 - a0), _unit(r2 - a0)
+    vsz = _unit(_cross(ar1, ar2))
+    vsy = _cross(vsz, ar1)
+    phi0 = np.arccos(np.clip(_dot(ar1, ar2), -1.0, 1.0))
+    span = phi0 if far is None else np.where(far, -(2 * np.pi - phi0), phi0)
+    ang = span[:, None] * phi
+    ray = np.cos(ang)[..., None] * ar1[:, None, :] + np.sin(ang)[..., None] * vsy[:, None, :]
+    f1, f2 = ray / a, (a0 / a)[:, None, :]
+    qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
+    with np.errstate(invalid="ignore"):       # a ray that misses the ellipsoid: NaN, as OpenSim's
+        mu = (-qb + np.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+    return a0[:, None, :] + mu[..., None] * ray
+
+
+def _far_side(p1, p2, t1, t2, vs, vs4, a, n_seg):
+    """OpenSim's wrong-way test of a constrained ellipsoid's wrap (WrapEllipsoid::wrapLine,
+    after CalcDistanceOnEllipsoid): with its polyline of ``n_seg`` (n,) chords (≥ 2), the wrap
+    is redone the far way round if its first chord turns back towards p1, or its last
+    towards p2; (n,) bool."""
+    w = _arc_points(t1, t2, vs, vs4, a, np.stack([1.0 / n_seg, 1.0 - 1.0 / n_seg], axis=1))
+    return ((np.real(_dot(_unit(p1 - t1), _unit(w[:, 0] - t1))) > 0)
+            | (np.real(_dot(_unit(p2 - t2), _unit(w[:, 1] - t2))) > 0))
+
+
+def _iterated_tangent_point(p, start, vs, vs4, a):
+    """Where OpenSim's ``WrapEllipsoid::calcTangentPoint`` ends from ``start`` (one row, real,
+    normalised units, ellipsoid centre 0): its damped Gauss–Newton on the plane, the surface,
+    the tangency (ELLIPSOID_TINY 1e-8, ≤ 50 steps, each a damping search and a doubling line
+    search). Used only to tell which of the two exact tangent points OpenSim reaches."""
+    p, r, vs, a = (np.real(np.asarray(x, dtype=complex)).astype(float) for x in (p, start, vs, a))
+    vs4 = float(np.real(vs4))
+    a2 = a * a
+
+    def residual(r, d1):
+        nr = 2.0 * r / a2
+        return np.array([vs @ r + vs4, np.sum((r / a) ** 2) - 1.0, nr @ r + d1, nr @ p + d1])
+
+    d1 = -(2.0 * r / a2) @ r
+    ee = residual(r, d1)
+    ssq = ssqo = float(ee @ ee)
+    alpha = 0.01
+    for _ in range(50):
+        if ssq <= 1e-8:
+            break
+        jac = np.zeros((4, 4))
+        jac[:3, 0], jac[:3, 1], jac[:3, 2], jac[:3, 3] = vs, 2.0 * r / a2, 4.0 * r / a2, 2.0 * p / a2
+        jac[3] = [0.0, 0.0, 1.0, 1.0]
+        u1, u2 = p - r, p
+        pcos = (u1 / np.linalg.norm(u1)) @ (u2 / np.linalg.norm(u2))
+        dd = 1.0 - pcos ** 100 if pcos > 0.1 else 1.0
+        v = -jac @ ee
+        normal = jac @ jac.T
+        diag = np.diag(normal).copy()
+        vt = np.zeros(4)
+        for _ in range(1000):                  # damping raised until the residual drops
+            if ssq < ssqo:
+                break
+            np.fill_diagonal(normal, diag * (1.0 + alpha))
+            vt = dd * np.linalg.solve(normal, v) / 16.0
+            r, d1 = r + vt[:3], d1 + vt[3]
+            ee = residual(r, d1)
+            ssqo, ssq = ssq, float(ee @ ee)
+            alpha *= 4.0
+        alpha /= 8.0
+        fakt = 0.5
+        for _ in range(1000):                  # the step doubled while the residual drops
+            if ssq > ssqo:
+                break
+            fakt *= 2.0
+            r, d1 = r + vt[:3] * fakt, d1 + vt[3] * fakt
+            ee = residual(r, d1)
+            ssqo, ssq = ssq, float(ee @ ee)
+        r, d1 = r - vt[:3] * fakt, d1 - vt[3] * fakt
+        ee = residual(r, d1)
+        ssq = ssqo = float(ee @ ee)
+    return r
 
 
 def _surface_length(r1, r2, vs, vs4, a):
@@ -189,16 +296,19 @@ def _surface_length(r1, r2, vs, vs4, a):
     return np.sum(np.sqrt(_dot(step, step)), axis=-1)
 
 
-def wrap_ellipsoid(p1, p2, radii, axial=False):
+def wrap_ellipsoid(p1, p2, radii, axial=False, midpoint=False):
     """(wrapped, length): whether OpenSim's WrapEllipsoid wraps the segment p1 p2 (in the
     ellipsoid's frame, m, (..., 3), real or complex) over the ellipsoid of semi-axes
     ``radii`` (3,) m with PathWrap method ``hybrid``, or ``axial`` where ``axial`` (bool,
     broadcast to (...)), and the segment's length, wrapped (|p1 − r1| + surface + |r2 − p2|)
-    or straight (module doc). The wrap itself is computed only where it wraps."""
+    or straight (module doc). The wrap itself is computed only where it wraps. ``midpoint``
+    (bool, broadcast to (...)): the PathWrap method ``midpoint`` there instead (OpenSim's
+    WrapEllipsoid: c1 is the ellipsoid point closest to the middle of r1 r2)."""
     radii = np.asarray(radii, dtype=float)
     factor = 3.0 / radii.sum()
     shape = np.broadcast_shapes(np.shape(p1), np.shape(p2))
     axial = np.broadcast_to(axial, shape[:-1]).reshape(-1)
+    midpoint = np.broadcast_to(midpoint, shape[:-1]).reshape(-1)
     p1 = np.broadcast_to(p1, shape).reshape(-1, 3) * factor
     p2 = np.broadcast_to(p2, shape).reshape(-1, 3) * factor
     a = radii * factor
@@ -219,14 +329,14 @@ def wrap_ellipsoid(p1, p2, radii, axial=False):
     w = np.flatnonzero(wrapped)
     if len(w):
         length = length.copy()
-        length[w] = _wrapped_length(p1[w], p2[w], p1e[w], p2e[w], a, axial[w])
+        length[w] = _wrapped_length(p1[w], p2[w], p1e[w], p2e[w], a, axial[w], midpoint=midpoint[w])
     return wrapped.reshape(shape[:-1]), (length / factor).reshape(shape[:-1])
 
 
-def wrap_tangent_points(p1, p2, radii, axial=False):
+def wrap_tangent_points(p1, p2, radii, axial=False, midpoint=False):
     """The tangent points (r1, r2) (n, 3) m and the wrapped length (n,) m of segments p1 p2
     (n, 3) that :func:`wrap_ellipsoid` wraps (ValueError if one does not)."""
-    wrapped, _ = wrap_ellipsoid(p1, p2, radii, axial)
+    wrapped, _ = wrap_ellipsoid(p1, p2, radii, axial, midpoint)
     if not np.all(wrapped):
         raise ValueError("wrap_tangent_points: a segment does not wrap the ellipsoid")
     radii = np.asarray(radii, dtype=float)
@@ -235,13 +345,20 @@ def wrap_tangent_points(p1, p2, radii, axial=False):
     a = radii * factor
     p1e, p2e = np.sum((p1 / a) ** 2, axis=-1) - 1.0, np.sum((p2 / a) ** 2, axis=-1) - 1.0
     length, t1, t2 = _wrapped_length(p1, p2, p1e, p2e, a,
-                                     np.broadcast_to(axial, p1.shape[:-1]), points=True)
+                                     np.broadcast_to(axial, p1.shape[:-1]), points=True,
+                                     midpoint=np.broadcast_to(midpoint, p1.shape[:-1]))
     return t1 / factor, t2 / factor, length / factor
 
 
-def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False):
+def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, quadrant=None,
+                    factor=1.0, shortest=False):
     """|p1 − r1| + surface + |r2 − p2| of segments that wrap (normalised units, (n, 3);
-    ``axial`` (n,) bool: that method, else hybrid); with ``points`` also r1, r2."""
+    ``axial`` (n,) bool: that method, ``midpoint`` (n,) bool or None: that one (c1 the
+    closest point of the middle of r1 r2, WrapEllipsoid.cpp), else hybrid); with ``points``
+    also r1, r2. ``quadrant``: None (all) or (axis, sign) of a constrained ellipsoid, whose
+    rules (module doc) need ``factor``, the normalisation (3 / Σ radii, 1/m). ``shortest``
+    (unconstrained only): of the two tangent points from each end, the pair of the shortest
+    wrapped length instead of the roots nearest c1 (``muscle_model.osim_paths`` docstring)."""
     d12 = p1 - p2
     f1, f2 = d12 / a, p2 / a
     qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
@@ -279,19 +396,90 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False):
             tt = ((mu_b[f[b]] - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN))[:, None]
             fan[b] = closest_point(tt * c1[f[b]] + (1 - tt) * fan[b], a)
         c1[f] = fan
+    if midpoint is not None and np.any(midpoint):
+        m = np.flatnonzero(midpoint)
+        c1[m] = closest_point(r1[m] + 0.5 * r12[m], a)
     # axial: the tangent points found from the intersections unless s_v lies between them
     start_r = (axial & ~((tr > 0) & (tr < 1)))[:, None]
     near1, near2 = np.where(start_r, r1, c1), np.where(start_r, r2, c1)
+    if quadrant is not None:
+        # c1 on the inactive side: mirrored to the active one (the tangent points start
+        # there), then moved back towards the plane x_w = 0 by the fan's weight
+        w_axis, w_sign = quadrant
+        hybrid = ~axial & (np.zeros(len(rows), bool) if midpoint is None else ~midpoint)
+        weight = np.where(hybrid & (mr < MU_BLEND_MAX) & (mr <= MU_BLEND_MIN), 1.0,
+                          np.where(hybrid & (mr < MU_BLEND_MAX),
+                                   1.0 - (mr - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN),
+                                   1.0 - (np.where(hybrid, mr, np.real(mu_k)) - MU_BLEND_MIN)
+                                   / (MU_BLEND_MAX - MU_BLEND_MIN)))
+        weight = np.minimum(weight, 1.0)
+        flip = np.where(np.real(c1[:, w_axis]) >= 0, 1, -1) != w_sign
+        if np.any(flip):
+            c1 = c1.copy()
+            c1[flip, w_axis] = -c1[flip, w_axis]
+            near1 = np.where(flip[:, None], c1, near1)
+            near2 = np.where(flip[:, None], c1, near2)
+            adj = np.flatnonzero(flip & (weight > 0))
+            if len(adj):
+                moved = c1[adj].copy()
+                moved[:, w_axis] = moved[:, w_axis] * (1.0 - weight[adj])
+                # a point on the plane x_w = 0 (weight 1): OpenSim's findClosestPoint keeps it
+                # there (the ellipse of that plane; semi-axis w PINNED as for Frans)
+                a_pin = np.repeat(a[None], len(adj), axis=0)
+                a_pin[:, w_axis] = np.where(weight[adj] >= 1.0, PINNED * a.max(), a[w_axis])
+                c1[adj] = closest_point(moved, a_pin)
     # (3) the plane through p1, p2, c1 and the tangent points
     vs = _unit(_cross(d12, p1 - c1))
     vs4 = -_dot(vs, c1)
     n = len(rows)
     tp = _tangent_point(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
                         np.concatenate([vs4, vs4]), a, np.concatenate([near1, near2]))
+    if quadrant is not None:
+        # a constrained ellipsoid: the exact tangent point nearest where OpenSim's iteration
+        # from the start point ends (near a tip it is not always the one nearest the start)
+        ra, rb = _tangent_roots(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
+                                np.concatenate([vs4, vs4]), a)
+        pp, st = np.concatenate([p1, p2]), np.concatenate([near1, near2])
+        vv, v4 = np.concatenate([vs, vs]), np.concatenate([vs4, vs4])
+        end = np.array([_iterated_tangent_point(pp[i], st[i], vv[i], v4[i], a) for i in range(2 * n)])
+        pick = np.real(_dot(ra - end, ra - end)) <= np.real(_dot(rb - end, rb - end))
+        tp = np.where(pick[:, None], ra, rb)
     t1 = np.where((np.abs(np.real(p1e)) < 1e-4)[:, None], p1, tp[:n])   # on the surface
     t2 = np.where((np.abs(np.real(p2e)) < 1e-4)[:, None], p2, tp[n:])
-    length = (np.sqrt(_dot(p1 - t1, p1 - t1)) + _surface_length(t1, t2, vs, vs4, a)
-              + np.sqrt(_dot(p2 - t2, p2 - t2)))
+    surface = _surface_length(t1, t2, vs, vs4, a)
+    if shortest and quadrant is None:
+        # of the two tangent points from each end, the pair of the shortest wrapped length
+        ra, rb = _tangent_roots(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
+                                np.concatenate([vs4, vs4]), a)
+        on1 = (np.abs(np.real(p1e)) < 1e-4)[:, None]
+        on2 = (np.abs(np.real(p2e)) < 1e-4)[:, None]
+        best = (np.sqrt(_dot(p1 - t1, p1 - t1)) + surface + np.sqrt(_dot(p2 - t2, p2 - t2)))
+        for c1_, c2_ in ((ra[:n], ra[n:]), (ra[:n], rb[n:]), (rb[:n], ra[n:]), (rb[:n], rb[n:])):
+            u1, u2 = np.where(on1, p1, c1_), np.where(on2, p2, c2_)
+            sf = _surface_length(u1, u2, vs, vs4, a)
+            ln = np.sqrt(_dot(p1 - u1, p1 - u1)) + sf + np.sqrt(_dot(p2 - u2, p2 - u2))
+            better = np.real(ln) < np.real(best) - 1e-12
+            t1, t2 = np.where(better[:, None], u1, t1), np.where(better[:, None], u2, t2)
+            surface, best = np.where(better, sf, surface), np.where(better, ln, best)
+    if quadrant is not None:
+        # OpenSim's polyline of int(|r1 − r2| / 1 mm) ≤ 499 chords; from 2 chords on, the
+        # wrong-way test; a far-side wrap's length is that polyline's, the long way round
+        n_seg = np.clip((np.real(np.sqrt(_dot(t1 - t2, t1 - t2))) / factor / 0.001).astype(int), 0, 499)
+        test = np.flatnonzero(n_seg >= 2)
+        if len(test):
+            far = _far_side(p1[test], p2[test], t1[test], t2[test], vs[test], vs4[test], a, n_seg[test])
+            fr = test[far]
+            if len(fr):
+                n_max = int(n_seg[fr].max())
+                k = np.arange(1, n_max)[None] / n_seg[fr][:, None]         # interior fractions
+                pts = _arc_points(t1[fr], t2[fr], vs[fr], vs4[fr], a, np.minimum(k, 1.0),
+                                  far=np.ones(len(fr), bool))
+                # (a row of fewer chords has its extra points at t2: chords of length 0)
+                pts = np.concatenate([t1[fr][:, None], pts, t2[fr][:, None]], axis=1)
+                step = np.diff(pts, axis=1)
+                surface = surface.copy()
+                surface[fr] = np.sqrt(_dot(step, step)).sum(axis=1)
+    length = (np.sqrt(_dot(p1 - t1, p1 - t1)) + surface + np.sqrt(_dot(p2 - t2, p2 - t2)))
     return (length, t1, t2) if points else length
 
 
