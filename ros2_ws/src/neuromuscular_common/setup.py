@@ -8,7 +8,11 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={package_name: ["bodies/*.yaml", "bodies/*.osim", "bodies/*.json"]},
+    package_data={package_name: ["bodies/*.yaml", "bodies/*.osim", "bodies/*.json",
+                                  # a body directory of its own (nmloop model import)
+                                  "bodies/*/*.yaml", "bodies/*/*.osim", "bodies/*/*.json",
+                                  "bodies/*/*.urdf", "bodies/*/LICENSE*",
+                                  "bodies/*/Geometry/*"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml", "README.md"]),

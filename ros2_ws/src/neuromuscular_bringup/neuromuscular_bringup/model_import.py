@@ -43,7 +43,6 @@ path cannot be computed) leaves no body: one line naming the file and the elemen
 from __future__ import annotations
 
 import hashlib
-import inspect
 import json
 import math
 import os
@@ -482,20 +481,101 @@ def pose_sampler(model: OsimModel, max_draws: int = 20) -> Callable[[int, np.ran
     return sample
 
 
+def body_joints(model: OsimModel) -> tuple[str, ...]:
+    """The body's joints: what the plant integrates and publishes
+    (:func:`arm_dynamics.skeleton.joint_names_of`): every coordinate of a model the URDF path
+    holds, else every coordinate but the locked ones (the .osim copy's, ``--lock``)."""
+    from arm_dynamics.skeleton import _urdf_able, joint_names_of
+
+    return joint_names_of(model, not _urdf_able(model))
+
+
+class BodyJointPaths:
+    """The model's exact paths (:class:`muscle_model.osim_paths.ModelPaths`) over the body's
+    joints (:func:`body_joints`), the locked coordinates held at their values: the interface
+    :func:`muscle_model.path_fit.import_paths` fits, so that the surrogate is over the joints
+    the muscle node receives. Moment arms are −∂l_MT/∂q_j of the exact lengths (coordinates
+    independent; the couplers and constraints act in the plant)."""
+
+    def __init__(self, model: OsimModel, joints: Sequence[str]) -> None:
+        from muscle_model.osim_paths import ModelPaths
+
+        self.exact = ModelPaths(model)
+        self.muscle_names = tuple(self.exact.muscle_names)
+        self.coordinate_names = tuple(joints)
+        names = model.coordinate_names
+        self._columns = np.array([names.index(j) for j in joints], dtype=int)
+        self._held = np.array([c.default_value for c in model.coordinates], dtype=float)
+
+    def full(self, q: np.ndarray) -> np.ndarray:
+        """(n, n_coords) every coordinate from (n, n_joints) joint values."""
+        out = np.tile(self._held, (len(q), 1))
+        out[:, self._columns] = q
+        return out
+
+    def spanned(self, muscle: str) -> tuple[str, ...]:
+        return tuple(c for c in self.exact.spanned(muscle) if c in self.coordinate_names)
+
+    def conditions(self, muscle: str) -> tuple[tuple[str, float, float], ...]:
+        # a condition on a held coordinate is constant: the path is the same at every pose
+        return tuple(c for c in self.exact.conditions(muscle) if c[0] in self.coordinate_names)
+
+    def lengths(self, q: np.ndarray) -> np.ndarray:
+        return self.exact.lengths(self.full(np.asarray(q, dtype=float)))
+
+    def moment_arms(self, q: np.ndarray) -> np.ndarray:
+        return self.exact.moment_arms(self.full(np.asarray(q, dtype=float)))[:, :, self._columns]
+
+
+def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int = 20
+                       ) -> Callable[[int, np.random.Generator], np.ndarray]:
+    """The fit's poses over the body's joints, ``sample(n, rng)`` → (n, n_joints):
+    :func:`pose_sampler`'s (free coordinates uniform in their ranges, couplers followed),
+    then, when the model has enforced PointConstraints (the TSM's AC joint), each projected
+    onto them with the least change of the independent coordinates
+    (:meth:`arm_dynamics.osim_multibody.OsimMultibody.project`, as OpenSim's ``assemble``):
+    the poses the plant can reach. A pose that cannot be closed is drawn again."""
+    names = model.coordinate_names
+    cols = [names.index(j) for j in joints]
+    open_chain = pose_sampler(model, max_draws)
+    if not any(pc.enforced for pc in model.point_constraints):
+        return lambda n, rng: open_chain(n, rng)[:, cols]
+    from arm_dynamics.osim_multibody import OsimMultibody
+
+    multibody = OsimMultibody(model)
+    if tuple(multibody.joint_names) != tuple(joints):
+        raise ModelImportError(f"{model.source}: the plant's joints {list(multibody.joint_names)} "
+                               f"are not the body's {list(joints)}")
+
+    def sample(n: int, rng: np.random.Generator) -> np.ndarray:
+        out: list[np.ndarray] = []
+        for _ in range(max_draws):
+            for row in open_chain(n, rng)[:, cols]:
+                try:
+                    out.append(multibody.project(row)[0])
+                except OsimError:
+                    continue                      # the loop cannot close there: drawn again
+                if len(out) == n:
+                    return np.array(out)
+        raise ModelImportError(f"{model.source}: fewer than 1 in {max_draws} poses uniform in "
+                               "the coordinate ranges close the PointConstraints: narrow the "
+                               "ranges or --lock coordinates")
+    return sample
+
+
 def _fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int,
                progress: Callable[..., None] | None, source: str) -> dict:
-    """The path surrogate step (``muscle_model.path_fit.import_paths``, imported here so the
-    rest of the import works without it); its result."""
-    try:
-        from muscle_model.path_fit import import_paths
-    except ImportError as exc:
-        raise ModelImportError(f"{source}: the path surrogate step muscle_model.path_fit."
-                               f"import_paths is not available ({exc}): no body written "
-                               "(a body is never written without its paths)") from None
-    accepted = inspect.signature(import_paths).parameters
-    kwargs = {k: v for k, v in (("n_samples", n_samples), ("seed", seed), ("progress", progress),
-                                ("sample_poses", pose_sampler(model)))
-              if k in accepted and v is not None}
+    """The path surrogate step: :func:`muscle_model.path_fit.import_paths` on the exact paths
+    over the body's joints (:class:`BodyJointPaths`, poses from :func:`joint_pose_sampler`);
+    its per-muscle validation."""
+    from muscle_model.path_fit import import_paths
+
+    joints = body_joints(model)
+    kwargs = {"seed": seed, "progress": progress,
+              "sample_poses": joint_pose_sampler(model, joints),
+              "paths": BodyJointPaths(model, joints)}
+    if n_samples is not None:
+        kwargs["n_samples"] = n_samples
     result = import_paths(model, out_path, **kwargs)
     if not out_path.is_file():
         raise ModelImportError(f"{source}: the path fit wrote no {out_path.name}: no body written")
@@ -647,14 +727,22 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
 
 
 def _body(model: OsimModel, name: str, src: Path, description: str | None, report: dict) -> dict:
+    """The body file: the model's joints (:func:`body_joints`), its muscles with their own
+    .osim properties (curves, tendon compliance, activation constants) and OpenSim's
+    activation dynamics — an imported body is the OpenSim model, not the seed's defaults."""
     from .osim_bodies import body_description
 
     read = report["read"]
     text = description or (f"imported by nmloop model import from {src.name} (sha256 "
                            f"{report['source']['sha256'][:12]}): {read['coordinates']} "
                            f"coordinates, {len(model.muscles)} muscles")
-    return body_description(model, f"./{name}.osim", name, text, f"./{name}.paths.json",
-                            _curve_set(model))
+    body = body_description(model, f"./{name}.osim", name, text, f"./{name}.paths.json",
+                            _curve_set(model), own_properties=True)
+    joints = set(body_joints(model))
+    body["joints"] = [j for j in body["joints"] if j["name"] in joints]
+    if "muscles" in body:
+        body["muscles"]["parameters"]["activation_model"] = "opensim"
+    return body
 
 
 _HEADER = """# Generated by nmloop model import (neuromuscular_bringup.model_import) from {source}.

@@ -60,7 +60,7 @@ def stand_in_fit(monkeypatch):
 
     def install(errors=None, fail: Exception | None = None):
         def import_paths(model, out_path, *, sample_poses=None, n_samples=None, seed=0,
-                         progress=None):
+                         progress=None, paths=None):
             calls.append({"muscles": [m.name for m in model.muscles], "n_samples": n_samples,
                           "seed": seed, "poses": sample_poses(5, np.random.default_rng(seed))})
             if progress is not None:
@@ -185,14 +185,6 @@ def test_the_fits_poses_hold_locks_follow_couplers_and_stay_in_range():
     ranges = np.array([c.range for c in tsm.coordinates])
     assert np.all(q[:, tsm.coordinate_names.index("ground_thorax_ty")] == 0.01)
     assert np.all((q >= ranges[:, 0]) & (q <= ranges[:, 1]))
-
-
-def test_the_path_step_missing_is_an_error_and_no_body_is_written(tmp_path, capsys, monkeypatch):
-    monkeypatch.setitem(sys.modules, "muscle_model.path_fit", None)   # import fails
-    out = tmp_path / "new" / "body"
-    code, _, err = run(capsys, "import", str(ARM26), "--name", "a", "--out", str(out))
-    assert_one_line_error(code, err, str(ARM26), "muscle_model.path_fit", "no body written")
-    assert not (tmp_path / "new").exists()      # not even the parent it would have made
 
 
 def test_a_muscle_whose_path_cannot_be_computed_leaves_no_body(tmp_path, capsys, stand_in_fit):

@@ -132,7 +132,7 @@ def body_directories() -> list[Path]:
 
 def available_bodies() -> dict[str, Path]:
     """Body name → description file, for every body on the search path (first one wins)."""
-    return search_path.named_files(body_directories())
+    return search_path.named_files(body_directories(), own_directories=True)
 
 
 def find_body(name_or_path: str) -> Path:
@@ -140,7 +140,8 @@ def find_body(name_or_path: str) -> Path:
     if not name_or_path:
         raise BodyError("parameter 'body' is required: a body name "
                         f"({sorted(available_bodies())}) or a path to a body file")
-    return search_path.find(name_or_path, body_directories(), "body", BodyError)
+    return search_path.find(name_or_path, body_directories(), "body", BodyError,
+                            own_directories=True)
 
 
 def _mapping(value: Any, path: Path, key: str) -> dict[str, Any]:
