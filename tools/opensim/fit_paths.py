@@ -24,11 +24,13 @@ inactive, and the intervals between the jumps/kinks at fixed values of one coord
 least squares of the tensor Chebyshev polynomials of total degree ≤ d in the spanning
 coordinates scaled to [−1, 1] over the piece's domain (the .osim range, or for a split piece its
 interval) on the
-training lengths *and* moment arms (rows l(q_i) and −∂l/∂q_j(q_i), the moment-arm rows
-weighted by ARM_WEIGHT, both in m), solved by numpy's SVD least squares with unit-norm columns.
-The degree kept is the lowest whose validation errors are within SELECT (0.3 × the test
-targets, a margin for poses not sampled); if none is up to MAX_DEGREE / MAX_TERMS, the one
-with the smallest worst ratio error/target. Deterministic: same samples, same coefficients.
+training lengths *and* moment arms: ``muscle_model.path_fit.fit_piece``, the project's one
+fitter (its module doc: the least squares, the ridge, the degree choice), with OPTIONS. The
+degree kept is the lowest whose validation errors are within 0.3 × the test targets (a margin
+for poses not sampled); if none is up to MAX_DEGREE / MAX_TERMS, the one with the smallest
+worst ratio error/target. Deterministic: same samples, same coefficients.
+(The packaged coefficients were fitted with numpy's SVD least squares before path_fit; a
+re-fit selects the same degrees on arm26 and its coefficients differ by the ridge's bias.)
 """
 from __future__ import annotations
 
@@ -40,11 +42,14 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "muscle_model"))
+for _pkg in ("muscle_model", "arm_dynamics", "neuromuscular_common"):   # path_segments reads the .osim
+    sys.path.insert(0, str(REPO / "ros2_ws" / "src" / _pkg))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from muscle_model.path_kinematics import SegmentKinematics  # noqa: E402
-from muscle_model.path_surrogate import (FORMAT, FORMATS, PathSurrogate,  # noqa: E402
-                                         chebyshev_terms, total_degree_exponents)
+from muscle_model.path_fit import (FitOptions, condition_mask, errors,  # noqa: E402
+                                   fit_piece, piece_json, piece_scaling, predict)
+from muscle_model.path_fit import piece_conditions as product_of_conditions  # noqa: E402
+from muscle_model.path_surrogate import FORMAT, FORMATS, PathSurrogate  # noqa: E402
 from muscle_model.path_multiwrap import MultiWrappedPaths  # noqa: E402
 from muscle_model.path_wrap import WrappedPaths  # noqa: E402
 from path_segments import segment_kinematics  # noqa: E402
@@ -52,25 +57,16 @@ from path_wraps import DEFAULT_OBJECTS, multi_wrap_kinematics, wrap_kinematics  
 
 OUT = REPO / "tools" / "opensim" / "out"
 DATA = REPO / "ros2_ws" / "src" / "muscle_model" / "muscle_model" / "data" / "paths"
-ARM_WEIGHT = 1.0
-# test targets (m): length RMS, length max, moment-arm RMS, moment-arm max
-TARGETS = np.array([0.5e-3, 2e-3, 1e-3, 3e-3])
-SELECT = 0.3 * TARGETS
 MAX_DEGREE = 12
 WRAP_FAILURE = 0.1   # m: a jump of l_MT this large is a wrapping failure, not a split
 POINT_SWITCH_TOL = 1e-3  # rad: a split this close to a conditional point's bound is that switch
 OUTLIER = 10e-3      # m: samples this far from the first fit are wrapping failures
 MAX_TERMS = 1300
+# test targets (m): length RMS, length max, moment-arm RMS, moment-arm max; stop at 0.3 × them
+OPTIONS = FitOptions(max_degree=MAX_DEGREE, max_terms=MAX_TERMS)
 # a wrapped path's remainder (OpenSim's polyline on the surface, µm; its computeMomentArm's
 # departure from −∂l/∂q) is not a function a polynomial should chase: degree ≤ this
 MAX_DEGREE_WRAPPED = 2
-
-
-def errors(pred_l, pred_r, l, r) -> np.ndarray:
-    """[length RMS, length max, moment-arm RMS, moment-arm max] (m); arms over all columns."""
-    dl, dr = pred_l - l, pred_r - r
-    return np.array([np.sqrt(np.mean(dl ** 2)), np.abs(dl).max(),
-                     np.sqrt(np.mean(dr ** 2)), np.abs(dr).max()])
 
 
 def is_failure(split: dict, failure_jump_m: float = WRAP_FAILURE) -> bool:
@@ -85,11 +81,10 @@ def is_failure(split: dict, failure_jump_m: float = WRAP_FAILURE) -> bool:
 def piece_conditions(meta: dict, muscle: str,
                      failure_jump_m: float = WRAP_FAILURE) -> list[list[dict]]:
     """The pieces of a muscle as lists of conditions: the product of its conditional path
-    points (active / inactive) and of the intervals between its splits on each coordinate."""
-    factors: list[list[dict]] = []
-    for c in meta["conditional_points"].get(muscle, []):
-        factors.append([{"coordinate": c["coordinate"], "range": c["range"], "active": a}
-                        for a in (True, False)])
+    points (active / inactive) and of the intervals between its splits on each coordinate
+    (``muscle_model.path_fit.piece_conditions``), less the wrapping failures and the splits
+    that are a conditional point's own switch."""
+    points = [(c["coordinate"], *c["range"]) for c in meta["conditional_points"].get(muscle, [])]
     by_coord: dict[str, list[float]] = {}
     bounds_of_points = [(c["coordinate"], b) for c in meta["conditional_points"].get(muscle, [])
                         for b in c["range"]]
@@ -100,28 +95,7 @@ def piece_conditions(meta: dict, muscle: str,
                for c, b in bounds_of_points):
             continue   # the conditional point's own switch, found by the scan: a bound already
         by_coord.setdefault(s["coordinate"], []).append(s["at"])
-    for coord, at in by_coord.items():
-        bounds = [None] + sorted(at) + [None]
-        factors.append([{"coordinate": coord, "interval": [bounds[i], bounds[i + 1]]}
-                        for i in range(len(bounds) - 1)])
-    pieces: list[list[dict]] = [[]]
-    for f in factors:
-        pieces = [p + [c] for p in pieces for c in f]
-    return pieces
-
-
-def condition_mask(poses: np.ndarray, coords: list[str], conds: list[dict]) -> np.ndarray:
-    """Poses where every condition holds (the semantics of ``PathSurrogate``)."""
-    mask = np.ones(len(poses), bool)
-    for c in conds:
-        q = poses[:, coords.index(c["coordinate"])]
-        if "range" in c:
-            inside = (q >= c["range"][0]) & (q <= c["range"][1])
-            mask &= inside if c["active"] else ~inside
-        else:
-            lo, hi = c["interval"]
-            mask &= (q > (-np.inf if lo is None else lo)) & (q <= (np.inf if hi is None else hi))
-    return mask
+    return product_of_conditions(points, by_coord)
 
 
 def wrap_failures(meta: dict, muscle: str, m: int, data,
@@ -136,42 +110,6 @@ def wrap_failures(meta: dict, muscle: str, m: int, data,
             l = data["lengths"][:, m]
             bad |= below if np.median(l[below]) > np.median(l[~below]) else ~below
     return bad
-
-
-def select_degree(xt, lt, rt, xv, lv, rv, half, max_degree=MAX_DEGREE):
-    """(score, degree, exponents, coefficients, validation errors) of the lowest degree
-    within SELECT, else of the best worst ratio error/target, up to ``max_degree``."""
-    n_eq = lt.size + rt.size
-    best = None
-    for d in range(1, max_degree + 1):
-        exps = total_degree_exponents(xt.shape[1], d)
-        if d > 1 and len(exps) > min(MAX_TERMS, n_eq // 10):
-            break
-        coef = fit_piece(xt, lt, rt, half, exps)
-        err = errors(*predict(xv, exps, coef, half), lv, rv)
-        score = float(np.max(err / TARGETS))
-        if best is None or score < best[0] or np.all(err <= SELECT):
-            best = (score, d, exps, coef, err)
-        if np.all(err <= SELECT):
-            break
-    return best
-
-
-def fit_piece(x, l, r, half, exps):
-    """Least-squares coefficients of the monomials ``exps`` in scaled coordinates x (n, s)
-    to lengths l (n,) and moment arms r (n, s) (r = −(1/h) ∂l/∂x)."""
-    value, grad = chebyshev_terms(x, exps, derivative=True)
-    rows = [value] + [-ARM_WEIGHT * grad[:, j, :] / half[j] for j in range(x.shape[1])]
-    a = np.concatenate(rows)
-    b = np.concatenate([l] + [ARM_WEIGHT * r[:, j] for j in range(x.shape[1])])
-    norm = np.linalg.norm(a, axis=0)
-    coef, *_ = np.linalg.lstsq(a / norm, b, rcond=None)
-    return coef / norm
-
-
-def predict(x, exps, coef, half):
-    value, grad = chebyshev_terms(x, exps, derivative=True)
-    return value @ coef, -(grad @ coef) / half
 
 
 def fit_model(name: str, max_length_ratio: float | None = None, segments: bool = True,
@@ -268,14 +206,7 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
             else:
                 val_m = val
 
-            c_p, h_p = center[cols].copy(), half[cols].copy()
-            for cond in conds:  # a split piece is scaled to its own interval
-                if "interval" in cond and coords.index(cond["coordinate"]) in cols:
-                    k = cols.index(coords.index(cond["coordinate"]))
-                    a, b = cond["interval"]
-                    a = lo[cols[k]] if a is None else max(a, lo[cols[k]])
-                    b = hi[cols[k]] if b is None else min(b, hi[cols[k]])
-                    c_p[k], h_p[k] = 0.5 * (a + b), 0.5 * (b - a)
+            c_p, h_p = piece_scaling(conds, cols, coords, lo, hi)  # a split piece: its interval
 
             def arrays(data, sel):
                 """Scaled poses and the targets of the polynomial: OpenSim's l_MT and r less
@@ -287,25 +218,18 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
             xt, lt, rt = arrays(train, st)
             xv, lv, rv = arrays(val_m, sv)
             cap = MAX_DEGREE_WRAPPED if muscle in wrapped else MAX_DEGREE
-            score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, h_p, cap)
+            fit = fit_piece(xt, lt, rt, xv, lv, rv, h_p, OPTIONS, cap)
             # isolated wrapping failures: samples far from this fit are left out, then refit
-            out_t = np.abs(predict(xt, exps, coef, h_p)[0] - lt) > OUTLIER
-            out_v = np.abs(predict(xv, exps, coef, h_p)[0] - lv) > OUTLIER
+            out_t = np.abs(predict(xt, fit.exponents, fit.coefficients, h_p)[0] - lt) > OUTLIER
+            out_v = np.abs(predict(xv, fit.exponents, fit.coefficients, h_p)[0] - lv) > OUTLIER
             if out_t.any() or out_v.any():
                 n_failed[0] += int(out_t.sum())
                 n_failed[1] += int(out_v.sum())
                 xt, lt, rt = xt[~out_t], lt[~out_t], rt[~out_t]
                 xv, lv, rv = xv[~out_v], lv[~out_v], rv[~out_v]
-                score, d, exps, coef, err = select_degree(xt, lt, rt, xv, lv, rv, h_p, cap)
-            piece = {"degree": d, "n_terms": len(exps), "center": c_p.tolist(),
-                     "half_width": h_p.tolist(), "exponents": exps.tolist(),
-                     "coefficients": [float(v) for v in coef],
-                     "validation_errors_m": {"length_rms": err[0], "length_max": err[1],
-                                             "moment_arm_rms": err[2], "moment_arm_max": err[3]},
-                     "n_train": int(len(lt)), "n_validation": int(len(lv)),
-                     "excluded_wrap_failures": {"train": n_failed[0], "validation": n_failed[1]}}
-            if conds:
-                piece["conditions"] = conds
+                fit = fit_piece(xt, lt, rt, xv, lv, rv, h_p, OPTIONS, cap)
+            piece = piece_json(fit, c_p, h_p, conds, len(lt), len(lv))
+            piece["excluded_wrap_failures"] = {"train": n_failed[0], "validation": n_failed[1]}
             pieces.append(piece)
         muscles_out.append({"name": muscle, "coordinates": meta["spanning"][m], "pieces": pieces}
                            | ({"segments": segments_of[m]} if segments else {}))
@@ -320,7 +244,9 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
                      "moment_arms_by_finite_difference":
                          meta.get("moment_arms_by_finite_difference", {})},
         "fit": {"command": ".venv/bin/python tools/opensim/fit_paths.py",
-                "arm_weight": ARM_WEIGHT, "select_m": SELECT.tolist(),
+                "fitter": "muscle_model.path_fit.fit_piece",
+                "arm_weight": OPTIONS.arm_weight, "ridge": OPTIONS.ridge,
+                "select_m": (OPTIONS.select * np.array(OPTIONS.targets)).tolist(),
                 "max_degree": MAX_DEGREE, "max_terms": MAX_TERMS,
                 "max_degree_wrapped": MAX_DEGREE_WRAPPED,
                 "wrap_failure_jump_m": WRAP_FAILURE,
