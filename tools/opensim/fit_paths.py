@@ -46,8 +46,8 @@ for _pkg in ("muscle_model", "arm_dynamics", "neuromuscular_common"):   # path_s
     sys.path.insert(0, str(REPO / "ros2_ws" / "src" / _pkg))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from muscle_model.path_kinematics import SegmentKinematics  # noqa: E402
-from muscle_model.path_fit import (FitOptions, condition_mask, errors,  # noqa: E402
-                                   fit_piece, piece_json, piece_scaling, predict)
+from muscle_model.path_fit import (FitOptions, condition_mask,  # noqa: E402
+                                   fit_piece, piece_json, piece_scaling, predict, split_values)
 from muscle_model.path_fit import piece_conditions as product_of_conditions  # noqa: E402
 from muscle_model.path_surrogate import FORMAT, FORMATS, PathSurrogate  # noqa: E402
 from muscle_model.path_multiwrap import MultiWrappedPaths  # noqa: E402
@@ -59,7 +59,6 @@ OUT = REPO / "tools" / "opensim" / "out"
 DATA = REPO / "ros2_ws" / "src" / "muscle_model" / "muscle_model" / "data" / "paths"
 MAX_DEGREE = 12
 WRAP_FAILURE = 0.1   # m: a jump of l_MT this large is a wrapping failure, not a split
-POINT_SWITCH_TOL = 1e-3  # rad: a split this close to a conditional point's bound is that switch
 OUTLIER = 10e-3      # m: samples this far from the first fit are wrapping failures
 MAX_TERMS = 1300
 # test targets (m): length RMS, length max, moment-arm RMS, moment-arm max; stop at 0.3 × them
@@ -85,17 +84,8 @@ def piece_conditions(meta: dict, muscle: str,
     (``muscle_model.path_fit.piece_conditions``), less the wrapping failures and the splits
     that are a conditional point's own switch."""
     points = [(c["coordinate"], *c["range"]) for c in meta["conditional_points"].get(muscle, [])]
-    by_coord: dict[str, list[float]] = {}
-    bounds_of_points = [(c["coordinate"], b) for c in meta["conditional_points"].get(muscle, [])
-                        for b in c["range"]]
-    for s in meta.get("splits", {}).get(muscle, []):
-        if is_failure(s, failure_jump_m):
-            continue
-        if any(c == s["coordinate"] and abs(b - s["at"]) < POINT_SWITCH_TOL
-               for c, b in bounds_of_points):
-            continue   # the conditional point's own switch, found by the scan: a bound already
-        by_coord.setdefault(s["coordinate"], []).append(s["at"])
-    return product_of_conditions(points, by_coord)
+    splits = split_values(meta.get("splits", {}).get(muscle, []), points, failure_jump_m)
+    return product_of_conditions(points, splits)
 
 
 def wrap_failures(meta: dict, muscle: str, m: int, data,
@@ -169,7 +159,6 @@ def fit_model(name: str, max_length_ratio: float | None = None, segments: bool =
                 data["segment_lengths"][:, w["muscle"]] += multi_l[:, k]
                 data["segment_arms"][:, w["muscle"], cols] -= multi_g[:, k][:, cols]
     lo, hi = np.array(meta["range_min"]), np.array(meta["range_max"])
-    center, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
     muscles_out = []
     kept = {}
     if only is not None:   # the other muscles' pieces from the packaged file (same .osim, seeds)

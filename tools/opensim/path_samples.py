@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -37,6 +38,8 @@ import numpy as np
 import opensim as osim
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "ros2_ws" / "src" / "muscle_model"))
+from muscle_model.path_fit import scan_splits  # noqa: E402
 MODELS = {
     "limblab-monkey-arm": REPO / "models" / "limblab-monkey-arm" / "monkeyArm_current.osim",
     "opensim-arm26": REPO / "models" / "opensim-arm26" / "arm26.osim",
@@ -199,99 +202,20 @@ class Sampler:
         return ok
 
 
-SCAN_POINTS = 301   # poses per line
-SCAN_LINES = 4      # base poses per coordinate
-SCAN_SEED = 4
-
-
 def scan_breaks(sampler: Sampler, lo: np.ndarray, hi: np.ndarray, spans: list[list[int]],
                 names: list[str], coord_names: list[str]) -> dict:
-    """Jumps and kinks of l_MT at a fixed value of one coordinate, whatever the others.
+    """Jumps and kinks of l_MT at a fixed value of one coordinate, whatever the others:
+    ``muscle_model.path_fit.scan_splits`` (the project's one scan, also run on the exact
+    paths at import) on OpenSim's ``getLength``. Returned per muscle under "splits":
+    [{"coordinate", "at", "kind", "size_m"}]; flags on some lines only under "unsplit"."""
+    def lengths(q: np.ndarray) -> np.ndarray:
+        return np.array([sampler.lengths(p) for p in q])
 
-    Along SCAN_LINES lines per coordinate (the others at seeded random values) l_MT is
-    sampled at SCAN_POINTS poses; a second difference above 20× the line's median and above
-    20 µm flags a jump or a kink (moment-arm change ≳ 2 mm) there. A location flagged on every
-    line within two steps is a threshold of that coordinate, refined by bisection on the first
-    line (a jump's on the length, a kink's on the slope, central difference FD_STEP). Returned per muscle:
-    [{"coordinate", "at", "kind", "size_m"}]; other flags (boundaries that move with the
-    other coordinates) are returned under "unsplit" for the report."""
-    rng = np.random.default_rng(SCAN_SEED)
-    out: dict = {"splits": {}, "unsplit": {}}
-    for j, cname in enumerate(coord_names):
-        muscles = [m for m, s in enumerate(spans) if j in s]
-        if not muscles:
-            continue
-        grid = np.linspace(lo[j], hi[j], SCAN_POINTS)
-        step = grid[1] - grid[0]
-        bases = lo + rng.random((SCAN_LINES, lo.size)) * (hi - lo)
-        lines = []
-        for base in bases:
-            poses = np.repeat(base[None], SCAN_POINTS, axis=0)
-            poses[:, j] = grid
-            lines.append(np.array([sampler.lengths(q) for q in poses]))
-        lines = np.array(lines)  # (lines, points, muscles)
-        for m in muscles:
-            flagged = []
-            for line in lines[:, :, m]:
-                d2 = np.abs(np.diff(line, 2))
-                hits = np.nonzero((d2 > 20 * np.median(d2)) & (d2 > 2e-5))[0] + 1
-                flagged.append(hits)
-            common = [i for i in flagged[0]
-                      if all(np.any(np.abs(f - i) <= 2) for f in flagged[1:])]
-            # one location per cluster of neighbouring flags
-            clusters: list[list[int]] = []
-            for i in common:
-                if clusters and i - clusters[-1][-1] <= 2:
-                    clusters[-1].append(i)
-                else:
-                    clusters.append([i])
-            for cl in clusters:
-                i0, i1 = cl[0] - 1, cl[-1] + 1
-                d1 = np.diff(lines[0, :, m])
-                k = i0 + int(np.argmax(np.abs(d1[i0:i1 + 1])))  # largest step: k → k+1
-                med = np.median(np.abs(d1))
-                jump = abs(d1[k]) > 5 * med + 2e-4
-                at = 0.5 * (grid[k] + grid[k + 1])
-                if jump:
-                    a, b = grid[k], grid[k + 1]
-                    la = sampler.lengths(_with(bases[0], j, a))[m]
-                    for _ in range(30):
-                        mid = 0.5 * (a + b)
-                        if abs(sampler.lengths(_with(bases[0], j, mid))[m] - la) < 0.5 * abs(d1[k]):
-                            a = mid
-                        else:
-                            b = mid
-                    at = 0.5 * (a + b)
-                else:  # a kink: bisect on which side's slope the midpoint's slope is nearer
-                    a, b = grid[max(k - 1, 0)], grid[min(k + 2, SCAN_POINTS - 1)]
+    def progress(done: int, total: int) -> None:
+        if done:
+            print(f"  scanned {coord_names[done - 1]}", flush=True)
 
-                    def slope(v: float) -> float:
-                        return (sampler.lengths(_with(bases[0], j, v + FD_STEP))[m]
-                                - sampler.lengths(_with(bases[0], j, v - FD_STEP))[m]) / (2 * FD_STEP)
-
-                    sa, sb = slope(a), slope(b)
-                    for _ in range(30):
-                        mid = 0.5 * (a + b)
-                        if abs(slope(mid) - sa) < abs(slope(mid) - sb):
-                            a = mid
-                        else:
-                            b = mid
-                    at = 0.5 * (a + b)
-                out["splits"].setdefault(names[m], []).append(
-                    {"coordinate": cname, "at": float(at), "kind": "jump" if jump else "kink",
-                     "size_m": float(abs(d1[k]) if jump else np.max(np.abs(
-                         np.diff(lines[0, :, m], 2)[i0 - 1:i1])) / step)})
-            rest = sum(len(f) for f in flagged) - len(common) * len(flagged)
-            if rest > 0:
-                out["unsplit"].setdefault(names[m], {})[cname] = int(rest)
-        print(f"  scanned {cname}", flush=True)
-    return out
-
-
-def _with(q: np.ndarray, j: int, value: float) -> np.ndarray:
-    q = q.copy()
-    q[j] = value
-    return q
+    return scan_splits(lengths, lo, hi, spans, names, coord_names, progress=progress)
 
 
 def sample_model(name: str, sets: tuple[str, ...] = ("train", "validation", "heldout")) -> None:

@@ -19,7 +19,9 @@ Pieces: a conditional path point (OpenSim's ``ConditionalPathPoint``: active whi
 lo ≤ q_c ≤ hi) gives one piece where it is active and one where it is not; a split at a fixed
 value of one coordinate (a wrapping switch found on every scanned line) gives the pieces
 lo < q_c ≤ hi between the splits; the pieces of a muscle are the product of those. Each piece
-is fitted on its own samples; a split piece is scaled to its own interval.
+is fitted on its own samples; a split piece is scaled to its own interval. The splits come
+from :func:`scan_splits` (lines along one coordinate at a time, the same scan
+``tools/opensim/path_samples.py`` runs on OpenSim's lengths).
 
 Least squares (rank-revealing, for poses on a manifold): the total-degree terms are ordered
 by degree (:func:`.path_surrogate.total_degree_exponents`), so the design of degree d is the
@@ -49,7 +51,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.linalg import cho_factor, cho_solve
 
 from .path_surrogate import FORMATS, PathSurrogate, chebyshev_terms, total_degree_exponents
 
@@ -129,6 +130,130 @@ def piece_conditions(points: Sequence[Condition] = (),
     return pieces
 
 
+POINT_SWITCH_TOL = 1e-3   # rad: a split this close to a conditional point's bound is that switch
+
+
+def split_values(found: Sequence[dict], points: Sequence[Condition] = (),
+                 failure_jump_m: float = math.inf) -> dict[str, list[float]]:
+    """The splits of one muscle for :func:`piece_conditions`, {coordinate: [values]}, from
+    those a scan found (:func:`scan_splits`: [{"coordinate", "at", "kind", "size_m"}]) less
+    jumps larger than ``failure_jump_m`` (a wrapping failure, not a split) and those within
+    POINT_SWITCH_TOL of one of its conditional points' bounds (that point's own switch,
+    already a piece bound)."""
+    bounds = [(c, b) for c, lo, hi in points for b in (lo, hi)]
+    out: dict[str, list[float]] = {}
+    for s in found:
+        if s["kind"] == "jump" and s["size_m"] > failure_jump_m:
+            continue
+        if any(c == s["coordinate"] and abs(b - s["at"]) < POINT_SWITCH_TOL for c, b in bounds):
+            continue
+        out.setdefault(s["coordinate"], []).append(s["at"])
+    return out
+
+
+SCAN_POINTS = 301   # poses per scanned line
+SCAN_LINES = 4      # base poses per coordinate
+SCAN_SEED = 4
+FD_STEP = 1e-6      # rad: central-difference step of the slopes a kink is bisected on
+
+
+def scan_splits(lengths: Callable[[np.ndarray], np.ndarray], range_min: Sequence[float],
+                range_max: Sequence[float], spans: Sequence[Sequence[int]],
+                muscles: Sequence[str], coordinates: Sequence[str],
+                bases: Callable[[int, np.random.Generator], np.ndarray] | None = None,
+                progress: Progress | None = None) -> dict:
+    """Jumps and kinks of l_MT at a fixed value of one coordinate, whatever the others (the
+    wrapping switches that become piece bounds).
+
+    ``lengths(q)``: (n, n_coords) → (n, n_muscles), m; ``spans``: per muscle the indices of
+    its spanned coordinates. Along SCAN_LINES lines per coordinate (the others at the values
+    of random base poses: ``bases(n, rng)``, default uniform in the ranges, seed SCAN_SEED)
+    l_MT is sampled at SCAN_POINTS poses; a second difference above 20× the line's median and
+    above 20 µm flags a jump or a kink (moment-arm change ≳ 2 mm) there. A location flagged on
+    every line within two steps is a threshold of that coordinate, refined by bisection on the
+    first line (a jump's on the length, a kink's on the slope, central difference FD_STEP).
+    Returned: {"splits": {muscle: [{"coordinate", "at", "kind", "size_m"}]}, "unsplit":
+    {muscle: {coordinate: flags}}} (flags not on every line: boundaries that move with the
+    other coordinates, for the report). ``progress(done, total)`` per coordinate."""
+    lo, hi = np.asarray(range_min, float), np.asarray(range_max, float)
+    rng = np.random.default_rng(SCAN_SEED)
+    out: dict = {"splits": {}, "unsplit": {}}
+
+    def at(base: np.ndarray, j: int, value: float, m: int) -> float:
+        q = base.copy()
+        q[j] = value
+        return float(np.asarray(lengths(q[None]))[0, m])
+
+    for j, cname in enumerate(coordinates):
+        if progress is not None:
+            progress(j, len(coordinates))
+        muscles_j = [m for m, s in enumerate(spans) if j in s]
+        if not muscles_j or hi[j] <= lo[j]:
+            continue
+        grid = np.linspace(lo[j], hi[j], SCAN_POINTS)
+        step = grid[1] - grid[0]
+        base_q = (lo + rng.random((SCAN_LINES, lo.size)) * (hi - lo) if bases is None
+                  else np.asarray(bases(SCAN_LINES, rng), float))
+        lines = []
+        for base in base_q:
+            poses = np.repeat(base[None], SCAN_POINTS, axis=0)
+            poses[:, j] = grid
+            lines.append(np.asarray(lengths(poses), float))
+        lines = np.array(lines)  # (lines, points, muscles)
+        for m in muscles_j:
+            flagged = []
+            for line in lines[:, :, m]:
+                d2 = np.abs(np.diff(line, 2))
+                flagged.append(np.nonzero((d2 > 20 * np.median(d2)) & (d2 > 2e-5))[0] + 1)
+            common = [i for i in flagged[0]
+                      if all(np.any(np.abs(f - i) <= 2) for f in flagged[1:])]
+            clusters: list[list[int]] = []       # one location per cluster of neighbouring flags
+            for i in common:
+                if clusters and i - clusters[-1][-1] <= 2:
+                    clusters[-1].append(i)
+                else:
+                    clusters.append([i])
+            for cl in clusters:
+                i0, i1 = cl[0] - 1, cl[-1] + 1
+                d1 = np.diff(lines[0, :, m])
+                k = i0 + int(np.argmax(np.abs(d1[i0:i1 + 1])))  # largest step: k → k+1
+                jump = abs(d1[k]) > 5 * np.median(np.abs(d1)) + 2e-4
+                if jump:
+                    a, b = grid[k], grid[k + 1]
+                    la = at(base_q[0], j, a, m)
+                    for _ in range(30):
+                        mid = 0.5 * (a + b)
+                        if abs(at(base_q[0], j, mid, m) - la) < 0.5 * abs(d1[k]):
+                            a = mid
+                        else:
+                            b = mid
+                else:  # a kink: bisect on which side's slope the midpoint's slope is nearer
+                    a, b = grid[max(k - 1, 0)], grid[min(k + 2, SCAN_POINTS - 1)]
+
+                    def slope(v: float) -> float:
+                        return (at(base_q[0], j, v + FD_STEP, m)
+                                - at(base_q[0], j, v - FD_STEP, m)) / (2 * FD_STEP)
+
+                    sa, sb = slope(a), slope(b)
+                    for _ in range(30):
+                        mid = 0.5 * (a + b)
+                        if abs(slope(mid) - sa) < abs(slope(mid) - sb):
+                            a = mid
+                        else:
+                            b = mid
+                out["splits"].setdefault(muscles[m], []).append(
+                    {"coordinate": cname, "at": float(0.5 * (a + b)),
+                     "kind": "jump" if jump else "kink",
+                     "size_m": float(abs(d1[k]) if jump else np.max(np.abs(
+                         np.diff(lines[0, :, m], 2)[i0 - 1:i1])) / step)})
+            rest = sum(len(f) for f in flagged) - len(common) * len(flagged)
+            if rest > 0:
+                out["unsplit"].setdefault(muscles[m], {})[cname] = int(rest)
+    if progress is not None:
+        progress(len(coordinates), len(coordinates))
+    return out
+
+
 def condition_mask(poses: np.ndarray, coordinates: Sequence[str], conditions: Sequence[dict]) -> np.ndarray:
     """(n,) bool: poses (n, n_coords) where every condition holds, with the semantics of
     :class:`.path_surrogate.PathSurrogate` (range: lo ≤ q ≤ hi; interval: lo < q ≤ hi)."""
@@ -200,6 +325,7 @@ def fit_piece(x: np.ndarray, l: np.ndarray, r: np.ndarray, x_val: np.ndarray, l_
     judged on the training samples); ``half`` (s,) the half-widths (∂/∂q = ∂/∂x / h);
     ``max_degree`` caps ``options.max_degree`` (e.g. for a remainder that is not a function a
     polynomial should chase)."""
+    from scipy.linalg import cho_factor, cho_solve   # here: the OpenSim venv scans, not fits
     x, l, r = np.asarray(x, float), np.asarray(l, float), np.asarray(r, float)
     if len(x_val) == 0:
         x_val, l_val, r_val = x, l, r
@@ -402,7 +528,7 @@ def import_paths(model, out_path: str | Path, *,
                  sample_poses: Callable[[int, np.random.Generator], np.ndarray] | None = None,
                  n_samples: int = 4000, seed: int = 0, progress: Progress | None = None,
                  n_heldout: int | None = None, options: FitOptions = FitOptions(),
-                 paths=None) -> dict[str, dict]:
+                 scan: bool = True, paths=None) -> dict[str, dict]:
     """Fit the path surrogate of an imported model from its exact paths, write it to
     ``out_path`` (format 2 JSON) and return the validation per muscle (:func:`validate`) on
     held-out poses the fit never saw.
@@ -412,10 +538,15 @@ def import_paths(model, out_path: str | Path, *,
     ``muscle_names``, ``coordinate_names``, ``spanned(muscle)``, ``conditions(muscle)`` and
     ``lengths(q)`` / ``moment_arms(q)`` of the exact geometry. ``sample_poses(n, rng)`` gives
     poses (n, n_coords) (the caller projects them onto the constraints); default uniform in
-    the ranges. Poses: ``n_samples`` to fit (every ``options.validation_every``-th chooses the
+    the ranges. With ``scan``, :func:`scan_splits` on the exact lengths (its base poses from
+    ``sample_poses``) finds the jumps and kinks at fixed values of one coordinate, which
+    become piece bounds (:func:`split_values`: not those at a conditional point's own bounds);
+    they and the flags not on every line are stored in the JSON's ``scan`` block. Poses:
+    ``n_samples`` to fit (every ``options.validation_every``-th chooses the
     degrees) and ``n_heldout`` (default max(200, n_samples // 4)) for the report, from two
     independent streams of ``seed`` (``numpy.random.SeedSequence(seed).spawn(2)``).
-    ``progress(done, total)`` counts batches of exact paths and fitted pieces. A non-finite
+    ``progress(done, total)``: total = coordinates scanned + batches of exact paths + muscles
+    fitted, done rising to it. A non-finite
     exact length or moment arm is an ``OsimError`` naming the file and the muscle."""
     from arm_dynamics.osim import OsimError
     if paths is None:
@@ -430,14 +561,19 @@ def import_paths(model, out_path: str | Path, *,
     fit_seq, held_seq = np.random.SeedSequence(seed).spawn(2)
     muscles = tuple(paths.muscle_names)
     conditions = [tuple(paths.conditions(mu)) for mu in muscles]
-    n_pieces = sum(max(1, len(piece_conditions(c))) for c in conditions)   # an upper bound
+    spanned = [tuple(paths.spanned(mu)) for mu in muscles]
+    n_scan = len(names) if scan else 0
     batches = -(-n_samples // _BATCH) + -(-n_heldout // _BATCH)
+    total = n_scan + batches + len(muscles)
     state = {"done": 0}
 
-    def tick(k: int = 1) -> None:
-        state["done"] += k
+    def report_progress(done: int) -> None:
+        state["done"] = max(state["done"], done)
         if progress is not None:
-            progress(state["done"], batches + n_pieces)
+            progress(state["done"], total)
+
+    def tick() -> None:
+        report_progress(state["done"] + 1)
 
     def exact(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         ls, rs = [], []
@@ -449,20 +585,36 @@ def import_paths(model, out_path: str | Path, *,
         bad = ~(np.isfinite(l) & np.all(np.isfinite(r), axis=2))
         if bad.any():
             i, m = np.argwhere(bad)[0]
-            raise OsimError(f"{Path(model.source).name}: ForceSet/{muscles[m]}/GeometryPath: "
+            cls = {mu.name: mu.class_name for mu in getattr(model, "muscles", ())}.get(
+                muscles[m], "Muscle")
+            raise OsimError(f"{model.source}: ForceSet/{cls} {muscles[m]!r}/GeometryPath: "
                             f"the exact path has no finite length or moment arm at q = "
                             f"{np.round(q[i], 6).tolist()} ({int(bad[:, m].sum())} of {len(q)} "
                             f"poses); lock or narrow the coordinates that reach there (--lock)")
         return l, r
 
     def poses(n: int, seq) -> np.ndarray:
-        q = np.asarray(sampler(n, np.random.default_rng(seq)), float)
+        rng = seq if isinstance(seq, np.random.Generator) else np.random.default_rng(seq)
+        q = np.asarray(sampler(n, rng), float)
         if q.shape != (n, len(names)):
             raise ValueError(f"sample_poses gave {q.shape}, expected ({n}, {len(names)})")
         return q
 
-    if progress is not None:
-        progress(0, batches + n_pieces)
+    report_progress(0)
+    found = {"splits": {}, "unsplit": {}}
+    if scan:
+        def scan_lengths(q: np.ndarray) -> np.ndarray:
+            l = np.asarray(paths.lengths(q), float)
+            if not np.all(np.isfinite(l)):
+                exact(q)      # the one-line error naming the muscle
+            return l
+
+        found = scan_splits(scan_lengths, lo, hi,
+                            [[names.index(c) for c in s] for s in spanned], muscles, names,
+                            bases=lambda n, rng: poses(n, rng),
+                            progress=lambda d, t: report_progress(d))
+    splits = [split_values(found["splits"].get(mu, []), conditions[m])
+              for m, mu in enumerate(muscles)]
     q = poses(n_samples, fit_seq)
     l, r = exact(q)
     q_h = poses(n_heldout, held_seq)
@@ -475,20 +627,18 @@ def import_paths(model, out_path: str | Path, *,
                          "exact_paths": "muscle_model.osim_paths.ModelPaths",
                          "sampler": "uniform" if sample_poses is None else "caller",
                          "n_samples": int(n_samples), "n_heldout": int(n_heldout),
-                         "seed": int(seed)}}
-    base = state["done"]
+                         "seed": int(seed)},
+            "scan": {"command": "muscle_model.path_fit.scan_splits" if scan else None,
+                     "splits": found["splits"], "unsplit": found["unsplit"]}}
+    base = n_scan + batches
 
-    def fit_progress(done: int, total: int) -> None:
-        state["done"] = base + done
-        if progress is not None:
-            progress(state["done"], batches + n_pieces)
+    def fit_progress(done: int, pieces: int) -> None:   # pieces → muscles, rounded down
+        report_progress(base + (done * len(muscles)) // max(pieces, 1))
 
-    data, _ = fit_surrogate(model.name, names, lo, hi, muscles,
-                            [tuple(paths.spanned(mu)) for mu in muscles], q, l, r,
-                            conditions=conditions, options=options, progress=fit_progress,
-                            info=info)
-    if progress is not None and state["done"] < batches + n_pieces:
-        progress(batches + n_pieces, batches + n_pieces)
+    data, _ = fit_surrogate(model.name, names, lo, hi, muscles, spanned, q, l, r,
+                            conditions=conditions, splits=splits, options=options,
+                            progress=fit_progress, info=info)
+    report_progress(total)
     report = validate(data, q_h, l_h, r_h, options.targets)
     write_json(data, out_path)
     return report

@@ -306,15 +306,17 @@ def test_arm26_refit_from_opensim_samples_meets_the_targets():
 # ---------------------------------------------------------------- import_paths
 
 class StandInPaths:
-    """The interface of ``muscle_model.osim_paths.ModelPaths`` over Chain paths (test only)."""
+    """The interface of ``muscle_model.osim_paths.ModelPaths`` over Chain paths (test only):
+    a conditional via point on d ∈ [0, 0.2], a plain path, and a kink at b = 0.1 (moment-arm
+    step 20 mm) that only the scan knows of."""
 
-    def __init__(self, model, chains=None) -> None:
+    def __init__(self, model) -> None:
         self.coordinate_names = ("a", "b", "c", "d")
-        self.muscle_names = ("via", "plain")
-        self._chains = chains or {
+        self.muscle_names = ("via", "plain", "kink")
+        self._chains = {
             "via": (Chain(3, 61, via=(2, 0.0, 0.2, [0.01, -0.05, 0.0])), (0, 1, 3)),
-            "plain": (Chain(2, 62), (2, 3))}
-        self.calls = 0
+            "plain": (Chain(2, 62), (2, 3)),
+            "kink": (Chain(3, 63, kink=(1, 0.1, 0.02)), (0, 1, 2))}
 
     def spanned(self, muscle):
         return tuple(self.coordinate_names[j] for j in self._chains[muscle][1])
@@ -323,11 +325,10 @@ class StandInPaths:
         return (("d", 0.0, 0.2),) if muscle == "via" else ()
 
     def lengths(self, q):
-        self.calls += 1
         return np.stack([c.length(q[:, list(cols)]) for c, cols in self._chains.values()], 1)
 
     def moment_arms(self, q):
-        r = np.zeros((len(q), 2, 4))
+        r = np.zeros((len(q), 3, 4))
         for m, (c, cols) in enumerate(self._chains.values()):
             r[:, m][:, list(cols)] = c.moment_arms(q[:, list(cols)])
         return r
@@ -337,24 +338,38 @@ def _model(tmp_path):
     osim = tmp_path / "standin.osim"
     osim.write_text("<OpenSimDocument/>\n")
     coordinates = tuple(Coordinate(name, 0.0, (-0.35, 0.35), False, False) for name in "abcd")
-    return types.SimpleNamespace(name="standin", source=str(osim), coordinates=coordinates)
+    muscles = (types.SimpleNamespace(name="plain", class_name="Millard2012EquilibriumMuscle"),)
+    return types.SimpleNamespace(name="standin", source=str(osim), coordinates=coordinates,
+                                 muscles=muscles)
 
 
 def test_import_paths_fits_writes_and_reports(tmp_path):
-    """import_paths on the exact paths: the JSON written loads, the held-out report is that of
-    the loaded surrogate and within the targets, progress reaches its total monotonically,
-    and a second import writes the same bytes."""
+    """import_paths on the exact paths: the scan finds the kink at b = 0.1 (within 2e-6 rad:
+    the bisection on slopes by central differences of step 1e-6 rad cannot tell sides
+    closer than that) and not the via point's switches at d = 0 and 0.2 (its own piece
+    bounds); the JSON written loads, the held-out report is that of the loaded surrogate and
+    within the targets, progress rises to its fixed total, and a second import writes the
+    same bytes."""
     model = _model(tmp_path)
     seen = []
     report = import_paths(model, tmp_path / "a.json", n_samples=1200, seed=3,
                           progress=lambda d, t: seen.append((d, t)), paths=StandInPaths(model))
-    assert set(report) == {"via", "plain"} and not _within(report), _within(report)
+    assert set(report) == {"via", "plain", "kink"} and not _within(report), _within(report)
     assert report["via"]["n"] == 300 and len(report["via"]["degrees"]) == 2
-    done = [d for d, _ in seen]
-    assert done == sorted(done) and seen[-1][0] == seen[-1][1] and seen[0][0] == 0
+    done, totals = [d for d, _ in seen], {t for _, t in seen}
+    assert done == sorted(done) and seen[0][0] == 0 and len(totals) == 1
+    assert seen[-1][0] == seen[-1][1] == 4 + 5 + 2 + 3   # coordinates, 256-pose batches, muscles
     data = json.loads((tmp_path / "a.json").read_text())
     assert data["sampling"]["seed"] == 3 and data["source"]["osim"] == "standin.osim"
-    assert PathSurrogate(data).muscles == ("via", "plain")
+    pieces = {m["name"]: m["pieces"] for m in data["muscles"]}
+    (bound,) = {p["conditions"][0]["interval"][1] for p in pieces["kink"][:1]}
+    assert len(pieces["kink"]) == 2 and abs(bound - 0.1) < 2e-6
+    assert [p["conditions"][0]["coordinate"] for p in pieces["via"]] == ["d", "d"]
+    assert "plain" not in data["scan"]["splits"]
+    found = data["scan"]["splits"]["via"]          # found, but the via point's own bounds
+    assert [s["kind"] for s in found] == ["jump", "jump"]
+    assert np.allclose([s["at"] for s in found], [0.0, 0.2], rtol=0, atol=1e-9)
+    assert PathSurrogate(data).muscles == ("via", "plain", "kink")
     import_paths(model, tmp_path / "b.json", n_samples=1200, seed=3, paths=StandInPaths(model))
     assert (tmp_path / "a.json").read_bytes() == (tmp_path / "b.json").read_bytes()
 
@@ -376,7 +391,7 @@ def test_import_paths_builds_model_paths_and_uses_the_callers_poses(tmp_path, mo
     assert not _within(report), _within(report)
     data = json.loads((tmp_path / "c.json").read_text())
     assert data["sampling"]["sampler"] == "caller"
-    with pytest.raises(ValueError, match=r"sample_poses gave \(10, 3\)"):
+    with pytest.raises(ValueError, match=r"sample_poses gave \(4, 3\), expected \(4, 4\)"):
         import_paths(model, tmp_path / "d.json", sample_poses=lambda n, rng: np.zeros((n, 3)),
                      n_samples=10)
 
@@ -392,6 +407,7 @@ def test_import_paths_refuses_a_path_with_no_length(tmp_path):
         return out
 
     paths.lengths = broken
-    with pytest.raises(OsimError, match=r"^standin.osim: ForceSet/plain/GeometryPath: .*--lock"):
+    with pytest.raises(OsimError, match=r"standin.osim: ForceSet/Millard2012EquilibriumMuscle "
+                                        r"'plain'/GeometryPath: the exact path .*--lock"):
         import_paths(model, tmp_path / "e.json", n_samples=300, paths=paths)
     assert not (tmp_path / "e.json").exists()
