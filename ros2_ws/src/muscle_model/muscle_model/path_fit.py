@@ -441,6 +441,22 @@ def fit_surrogate(model: str, coordinates: Sequence[str], range_min: Sequence[fl
             or moment_arms.shape != (len(q), n_m, n_c):
         raise ValueError(f"{model}: samples q {q.shape}, lengths {lengths.shape}, moment arms "
                          f"{moment_arms.shape}; expected (n, {n_c}), (n, {n_m}), (n, {n_m}, {n_c})")
+    known = set(coordinates)
+    for m, name in enumerate(muscles):
+        unknown = [c for c in spanned[m] if c not in known] + [
+            c[0] for c in (conditions[m] if conditions is not None else ()) if c[0] not in known] + [
+            c for c in (splits[m] if splits is not None else {}) if c not in known]
+        if unknown:
+            raise ValueError(f"{model}: muscle {name!r}: unknown coordinate(s) {unknown}; "
+                             f"the model's are {coordinates}")
+        if not any(hi[coordinates.index(c)] > lo[coordinates.index(c)] for c in spanned[m]):
+            raise ValueError(f"{model}: muscle {name!r} spans no coordinate with a range "
+                             f"({list(spanned[m])}): its length is constant, nothing to fit")
+    if np.any(hi < lo) or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        raise ValueError(f"{model}: coordinate ranges must be finite with min <= max")
+    for label, a in (("q", q), ("lengths", lengths), ("moment arms", moment_arms)):
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{model}: {label} not finite at {int(np.sum(~np.isfinite(a)))} entries")
     if validation is None:
         held = np.arange(len(q)) % options.validation_every == options.validation_every - 1
         validation = (q[held], lengths[held], moment_arms[held])

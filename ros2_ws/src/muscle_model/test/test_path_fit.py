@@ -265,11 +265,20 @@ def test_poses_on_a_manifold_do_not_blow_up():
     assert not _within(held), _within(held)
 
 
-def test_bad_sample_shapes_are_refused():
+def test_bad_input_is_refused():
     q = _uniform(50, 12)
+    l, r = np.full((50, 1), 0.1), np.zeros((50, 1, 4))
     with pytest.raises(ValueError, match=r"expected \(n, 4\), \(n, 1\), \(n, 1, 4\)"):
-        fit_surrogate("bad", COORDS, LO, HI, ["m"], [COORDS], q, np.zeros((50, 2)),
-                      np.zeros((50, 1, 4)))
+        fit_surrogate("bad", COORDS, LO, HI, ["m"], [COORDS], q, np.zeros((50, 2)), r)
+    with pytest.raises(ValueError, match=r"muscle 'm': unknown coordinate\(s\) \['e'\]"):
+        fit_surrogate("bad", COORDS, LO, HI, ["m"], [["a", "e"]], q, l, r)
+    with pytest.raises(ValueError, match=r"muscle 'm': unknown coordinate\(s\) \['x'\]"):
+        fit_surrogate("bad", COORDS, LO, HI, ["m"], [COORDS], q, l, r, conditions=[[("x", 0, 1)]])
+    with pytest.raises(ValueError, match="spans no coordinate with a range"):
+        fit_surrogate("bad", COORDS, LO, [0.35, -0.35, 0.35, 0.35], ["m"], [["b"]], q, l, r)
+    l[3] = np.nan
+    with pytest.raises(ValueError, match="lengths not finite at 1 entries"):
+        fit_surrogate("bad", COORDS, LO, HI, ["m"], [COORDS], q, l, r)
 
 
 # ---------------------------------------------------------------- arm26 from OpenSim samples
