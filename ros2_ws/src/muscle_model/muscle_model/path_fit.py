@@ -237,7 +237,8 @@ def scan_splits(lengths: Callable[[np.ndarray], np.ndarray], range_min: Sequence
                     sa, sb = slope(a), slope(b)
                     for _ in range(30):
                         mid = 0.5 * (a + b)
-                        if abs(slope(mid) - sa) < abs(slope(mid) - sb):
+                        sm = slope(mid)
+                        if abs(sm - sa) < abs(sm - sb):
                             a = mid
                         else:
                             b = mid
