@@ -39,6 +39,14 @@ ridge, so the solution is as stable as an SVD cutoff at √ridge. Deterministic:
 samples give the same coefficients, bit for bit (fixed chunk order, no randomness), and
 :func:`write_json` the same bytes.
 
+Limits: a polynomial per piece follows what is smooth between piece bounds at fixed values
+of one coordinate. A wrap that switches (contact on or off, side flips) along a surface in
+the space of several coordinates leaves a moment-arm jump no polynomial can follow; the scan
+records such boundaries under ``unsplit`` (flags on some lines only) and the validation
+shows the muscle above the targets. The packaged shoulder models handle those muscles with
+their exact wrapped path (formats 3 and 4, ``tools/opensim/fit_paths.py``), which this
+module does not write.
+
 Units: q in rad (m for translations), l and r in m (m/rad).
 """
 from __future__ import annotations
