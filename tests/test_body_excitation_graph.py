@@ -25,3 +25,18 @@ def test_body_excitation_graph_equals_inprocess_on_a_body_given(runs):
     compared = assert_bag_equals_inprocess(bag, run_inprocess(scenario))
     assert set(compared) == set(scenario.recorded_topics) - {topics.CLOCK}
     assert topics.CNS_COMMAND in compared and topics.MUSCLE_STATE in compared
+
+
+#: 20 steps: the exact paths of the TSM's 33 muscles cost ≈ 0.15 s a step in each process
+TSM_SPAN = "arm_dynamics.duration=0.02"
+
+
+def test_body_excitation_on_the_tsm_graph_equals_inprocess(runs):
+    """The imported thoracoscapular shoulder (general plant: ScapulothoracicJoint, the AC loop
+    closed; exact wrapped paths) as the graph: the same numbers as in process."""
+    out = runs.get("body-excitation-tsm", "--body", "tsm-shoulder", "--set", TSM_SPAN,
+                   scenario="body-excitation")
+    bag = open_bag(out / "bag")
+    scenario = load_scenario("body-excitation", body="tsm-shoulder", overrides=[TSM_SPAN])
+    compared = assert_bag_equals_inprocess(bag, run_inprocess(scenario))
+    assert set(compared) == set(scenario.recorded_topics) - {topics.CLOCK}

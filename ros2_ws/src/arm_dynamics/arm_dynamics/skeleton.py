@@ -211,10 +211,12 @@ class ConstrainedSkeletonPlant(SkeletonPlant):
         return mb.joints_from_independent(s, sd)
 
     def initial_state(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The given (q, q̇) with the dependent joints from the couplers and the point
-        constraints closed (:meth:`.osim_multibody.OsimMultibody.project`; use
-        :meth:`.osim_multibody.OsimMultibody.assemble` for OpenSim's assembly of a pose)."""
-        q, qd = self.multibody.project(np.asarray(q, float), np.asarray(qd, float))
+        """The given pose assembled as OpenSim's ``initSystem`` does before a simulation
+        (:meth:`.osim_multibody.OsimMultibody.assemble`: the point constraints closed with the
+        least change of the independent coordinates, the dependent joints from the couplers),
+        and q̇ projected onto the constraints (:meth:`.osim_multibody.OsimMultibody.project`)."""
+        q = self.multibody.assemble(np.asarray(q, float))
+        q, qd = self.multibody.project(q, np.asarray(qd, float))
         return q, qd
 
 

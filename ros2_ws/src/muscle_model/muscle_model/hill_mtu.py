@@ -64,13 +64,16 @@ class MTUParameters:
     pennation_at_optimal: np.ndarray
     max_contraction_velocity: np.ndarray = 10.0
     curve_set: str | CurveSet = "millard2012"
+    #: β: the fibre's damping force F_max β ṽ along the fibre (OpenSim's ``fiber_damping`` of
+    #: Millard2012EquilibriumMuscle, default 0.1 there, and DeGrooteFregly2016Muscle); 0: none
+    fibre_damping: np.ndarray = 0.0
     min_norm_fibre_length: float = 0.5
     min_active_force_length: float = 0.1
     names: tuple[str, ...] = field(default=())
 
     def __post_init__(self):
         arrays = ("max_isometric_force", "optimal_fibre_length", "tendon_slack_length",
-                  "pennation_at_optimal", "max_contraction_velocity")
+                  "pennation_at_optimal", "max_contraction_velocity", "fibre_damping")
         values = np.broadcast_arrays(*(np.atleast_1d(np.asarray(getattr(self, a), dtype=float))
                                        for a in arrays))
         for name, v in zip(arrays, values):
@@ -86,6 +89,8 @@ class MTUParameters:
         if np.any(self.tendon_slack_length < 0):
             raise ValueError("tendon slack length must be >= 0 (0: a rigid tendon of no length, "
                              "as OpenSim allows with ignore_tendon_compliance)")
+        if np.any(self.fibre_damping < 0):
+            raise ValueError("fibre damping must be >= 0")
         if np.any(self.pennation_at_optimal < 0) or np.any(
                 self.pennation_at_optimal >= pennation.MAX_PENNATION):
             raise ValueError("pennation at optimal length must be in [0, acos(0.1))")
@@ -152,13 +157,15 @@ def tendon_length(l_mt: np.ndarray, fibre_length: np.ndarray, params: MTUParamet
 
 def fibre_force(activation: np.ndarray, fibre_length: np.ndarray, fibre_velocity: np.ndarray,
                 params: MTUParameters, curves: CurveSet | None = None) -> np.ndarray:
-    """F_MT = F_max (a f_L(l̃_M) f_V(ṽ_M) + f_PE(l̃_M)) (P 2.5), N, along the fibre."""
+    """F_MT = F_max (a f_L(l̃_M) f_V(ṽ_M) + f_PE(l̃_M) + β ṽ_M) (P 2.5; β ṽ: OpenSim's
+    fibre damping, ``Millard2012EquilibriumMuscle::calcFiberForce``), N, along the fibre."""
     c = curves or params.curves
     l_n = np.asarray(fibre_length, dtype=float) / params.optimal_fibre_length
     v_n = np.asarray(fibre_velocity, dtype=float) / params.max_velocity
     a = np.asarray(activation, dtype=float)
     return params.max_isometric_force * (a * c.active_force_length(l_n) * c.force_velocity(v_n, a)
-                                         + c.passive_force_length(l_n))
+                                         + c.passive_force_length(l_n)
+                                         + params.fibre_damping * v_n)
 
 
 def tendon_force(l_mt: np.ndarray, fibre_length: np.ndarray, params: MTUParameters,
@@ -181,6 +188,10 @@ def elastic_tendon_state(l_mt: np.ndarray, fibre_length: np.ndarray, activation:
     ``ForceVelocityCurve``: |f_V(f_V⁻¹(f)) − f| ≤ 0.0063 on [0, 1.4], as in OpenSim, which
     also reports the demanded multiplier.)
     """
+    if np.any(params.fibre_damping != 0):
+        raise ValueError("elastic_tendon_state: P 2.9's explicit inverse has no fibre damping "
+                         "term; a damped fibre's velocity is the backward-Euler state's "
+                         "(hill_muscles.backward_euler_fibre_length)")
     c = curves or params.curves
     a = np.clip(np.asarray(activation, dtype=float), 0.0, 1.0)
     l_m = np.maximum(np.asarray(fibre_length, dtype=float), params.minimum_fibre_length)
@@ -236,7 +247,8 @@ def rigid_tendon_state(l_mt: np.ndarray, v_mt: np.ndarray, activation: np.ndarra
     f_l = c.active_force_length(l_n)
     f_pe = c.passive_force_length(l_n)
     f_v = c.force_velocity(v_n, a)
-    f_m = np.where(slack, 0.0, params.max_isometric_force * (a * f_l * f_v + f_pe))
+    f_m = np.where(slack, 0.0, params.max_isometric_force * (a * f_l * f_v + f_pe
+                                                             + params.fibre_damping * v_n))
     f_t = f_m * cos_a
     return MTUState(l_m, v_m, alpha, l_mt - l_m * cos_a, f_l, f_pe, f_v,
                     f_t / params.max_isometric_force, f_m, f_t, l_n, v_n)

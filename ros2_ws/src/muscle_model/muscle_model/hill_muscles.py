@@ -87,6 +87,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from neuromuscular_common.body import Body, BodyError
+from neuromuscular_common.errors import BadInput
 from neuromuscular_common.parameters import (Param, ParameterError, check_choice,
                                              check_non_negative, check_positive, check_required)
 from neuromuscular_common.registry import ModelKind
@@ -119,6 +120,7 @@ def _subset(params: MTUParameters, index: np.ndarray) -> MTUParameters:
         tendon_slack_length=params.tendon_slack_length[index],
         pennation_at_optimal=params.pennation_at_optimal[index],
         max_contraction_velocity=params.max_contraction_velocity[index],
+        fibre_damping=params.fibre_damping[index],
         names=tuple(params.names[i] for i in index) if params.names else ())
 
 
@@ -151,8 +153,9 @@ def _backward_euler_terms(l_mt: np.ndarray, fibre_length: np.ndarray,
     lt_n = (np.asarray(l_mt, dtype=float) - l * cos_a) / params.tendon_slack_length
     f_l, df_l, f_pe, df_pe, f_v, df_v, f_t, df_t = c.mtu_curves_with_derivatives(l_n, v_n, a,
                                                                               lt_n)
-    g = a * f_l * f_v + f_pe
-    dg = (a * df_l * f_v + df_pe) / l_opt + a * f_l * df_v * dv_dl
+    beta = params.fibre_damping
+    g = a * f_l * f_v + f_pe + beta * v_n
+    dg = (a * df_l * f_v + df_pe) / l_opt + (a * f_l * df_v + beta) * dv_dl
     residual = f_t - g * cos_a
     slope = (-df_t / (params.tendon_slack_length * cos_a)
              - dg * cos_a - g * sin_a ** 2 / (l * cos_a))
@@ -168,9 +171,11 @@ def backward_euler_residual_and_slope(l_mt: np.ndarray, fibre_length: np.ndarray
     With l̃ = l/l_opt, ṽ = (l − l_prev)/(Δt v_max l_opt), l_T = l_MT − l cos α and
     (constant height h) d(l cos α)/dl = 1/cos α, d cos α/dl = sin²α/(l cos α):
 
-        R  = f_T(l_T/l_s) − g cos α,     g = a f_L(l̃) f_V(ṽ, a) + f_PE(l̃)
+        R  = f_T(l_T/l_s) − g cos α,     g = a f_L(l̃) f_V(ṽ, a) + f_PE(l̃) + β ṽ
         R' = −f_T'/(l_s cos α) − g' cos α − g sin²α/(l cos α),
-        g' = (a f_L' f_V + f_PE')/l_opt + a f_L f_V'/(Δt v_max l_opt).
+        g' = (a f_L' f_V + f_PE')/l_opt + (a f_L f_V' + β)/(Δt v_max l_opt)
+
+    (β: the fibre damping, OpenSim's ``fiber_damping``; 0 by default).
 
     Valid for l above the pennation cap (l > h/sin α_max, which l ≥ l_min guarantees)."""
     residual, slope, _ = _backward_euler_terms(l_mt, fibre_length, previous_fibre_length,
@@ -205,7 +210,8 @@ def mtu_damping(l_mt: np.ndarray, v_mt: np.ndarray, fibre_length: np.ndarray,
         v_n = np.asarray(v_mt, dtype=float) * cos_a / params.max_velocity
         f_l, _, _, _, _, df_v, _, _ = params.curves.mtu_curves_with_derivatives(
             l_n, v_n, a, np.ones_like(l_n))
-        c = np.where(slack, 0.0, f_max * a * f_l * df_v * cos_a ** 2 / params.max_velocity)
+        c = np.where(slack, 0.0, f_max * (a * f_l * df_v + params.fibre_damping)
+                     * cos_a ** 2 / params.max_velocity)
     return np.where(np.isfinite(c), np.maximum(c, 0.0), 0.0)
 
 
@@ -280,9 +286,10 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
 #: muscle's .osim properties differ from its class's defaults).
 PER_MUSCLE_OVERRIDES = ("curve_set", "tendon", "activation_time_constant",
                         "deactivation_time_constant", "min_activation")
-#: Optional per-muscle keys without a kind parameter: v_max (l_opt/s, default 10) and the
-#: curve properties (.osim names, :func:`.curve_sets.curve_set_with_properties`).
-PER_MUSCLE_OPTIONAL = ("max_contraction_velocity", "curve_properties")
+#: Optional per-muscle keys without a kind parameter: v_max (l_opt/s, default 10), the fibre
+#: damping β (default 0) and the curve properties (.osim names,
+#: :func:`.curve_sets.curve_set_with_properties`).
+PER_MUSCLE_OPTIONAL = ("max_contraction_velocity", "fiber_damping", "curve_properties")
 
 
 class _Group:
@@ -296,13 +303,26 @@ class _Group:
         self.position = position      # elastic: into the elastic-state arrays
 
 
+def load_paths(paths: str, joints: tuple[str, ...]):
+    """The path model of ``paths``: a path surrogate (a packaged name or a JSON file,
+    :func:`~.path_surrogate.load_path_surrogate`), or an ``.osim`` file's exact paths over
+    ``joints`` (:class:`~.osim_paths.JointPaths`: OpenSim's lengths and moment arms, slow)."""
+    if str(paths).endswith(".osim"):
+        from arm_dynamics.osim import load_osim
+
+        from .osim_paths import JointPaths
+        return JointPaths(load_osim(paths, urdf_skeleton=False), joints)
+    return load_path_surrogate(paths)
+
+
 class HillMuscles:
     """The MTUs of a body on its model's path surrogate, P 2.3-2.10: rigid, elastic (backward
     Euler on the fibre length) or per-muscle ``auto`` tendons.
 
     Per muscle, a body entry may override the kind's ``curve_set``, ``tendon``,
     ``activation_time_constant``, ``deactivation_time_constant`` and ``min_activation`` and give
-    ``max_contraction_velocity`` and ``curve_properties`` (its .osim properties). Muscles of
+    ``max_contraction_velocity``, ``fiber_damping`` (β of the fibre force's β ṽ term) and
+    ``curve_properties`` (its .osim properties). Muscles of
     identical curves share one :class:`~.curve_sets.CurveSet` instance
     (:func:`~.curve_sets.curve_set_with_properties`); each (curve set, rigid/elastic) group is
     evaluated vectorized, element by element as one group would be."""
@@ -311,8 +331,8 @@ class HillMuscles:
         self.muscle_names = body.muscle_names
         self.joint_names = body.joint_names
         try:
-            self.paths = load_path_surrogate(values["paths"])
-        except (OSError, KeyError, ValueError) as exc:
+            self.paths = load_paths(values["paths"], self.joint_names)
+        except (OSError, KeyError, ValueError, BadInput) as exc:
             raise BodyError(f"{body.path}: muscle parameter 'paths' = {values['paths']!r}: "
                             f"{exc}") from None
         missing = [m for m in self.muscle_names if m not in self.paths.muscles]
@@ -356,9 +376,11 @@ class HillMuscles:
         base = values["curve_set"] if one and distinct[0] is curve_set(values["curve_set"]) \
             else distinct[0]
         v_max = per_muscle("max_contraction_velocity", 10.0, check_positive)
+        damping = per_muscle("fiber_damping", 0.0, check_non_negative)
         self.params = MTUParameters(*(np.array(body.muscle_parameter(f), dtype=float)
                                       for f in MTU_FIELDS),
                                     max_contraction_velocity=np.array(v_max, dtype=float),
+                                    fibre_damping=np.array(damping, dtype=float),
                                     curve_set=base, names=self.muscle_names)
         self.dt = float(values["step_size"])
 
@@ -545,7 +567,8 @@ class HillMuscles:
 
 HILL_MTU = ModelKind({
     "paths": Param("", check_required, "path surrogate of the body's model "
-                   "(muscle_model/data/paths/<name>.json, or a JSON file)"),
+                   "(muscle_model/data/paths/<name>.json, or a JSON file), or an .osim file: "
+                   "its exact paths (OpenSim's lengths and moment arms; slow)"),
     "curve_set": Param("millard2012", check_choice(*CURVE_SETS),
                        "OpenSim's curve set (muscle_model.curve_sets: millard2012, thelen2003, "
                        "degroote2016)"),

@@ -444,3 +444,67 @@ def coupled_moment_arms(paths: ModelPaths, q: np.ndarray, coordinate: str,
                   for row in q])
     v = np.einsum("nij,nj->ni", speed_matrix(model, q), u)
     return np.einsum("nmc,nc->nm", r, v)
+
+
+class JointPaths:
+    """A model's exact paths (:class:`ModelPaths`) over some of its coordinates — a body's
+    joints — with the others held at their ``default_value`` (the locked coordinates of an
+    imported body's ``.osim``). Two uses:
+
+    * the interface :func:`muscle_model.path_fit.import_paths` fits (``muscle_names``,
+      ``coordinate_names``, ``spanned``, ``conditions``, ``lengths``, ``moment_arms``), so that
+      the surrogate is over the joints the muscle node receives; ``moment_arms`` is
+      −∂l_MT/∂q_j of the exact lengths;
+    * a path model of the muscle kind ``hill_mtu`` (``paths: ./NAME.osim``): ``muscles``,
+      ``coordinates`` and :meth:`lengths_and_moment_arms` like a
+      :class:`~muscle_model.path_surrogate.PathSurrogate`, the moment arms OpenSim's
+      (:meth:`ModelPaths.force_moment_arms`: the generalized forces OpenSim applies per unit
+      tension). Exact but slow: every step computes every wrap in Python (≈ 0.2 s per step
+      for the TSM's 33 muscles), for checking a surrogate or a model whose surrogate misses
+      its targets.
+
+    Units: q in rad or m per coordinate, lengths m, moment arms m (m/rad)."""
+
+    def __init__(self, model: OsimModel, joints: Sequence[str]) -> None:
+        self.exact = ModelPaths(model)
+        self.muscle_names = tuple(self.exact.muscle_names)
+        self.muscles = self.muscle_names
+        self.coordinate_names = tuple(joints)
+        self.coordinates = self.coordinate_names
+        names = model.coordinate_names
+        unknown = [j for j in joints if j not in names]
+        if unknown:
+            raise osim.OsimError(f"{model.source}: joints {unknown} are not coordinates of the "
+                                 f"model ({list(names)})")
+        self._columns = np.array([names.index(j) for j in joints], dtype=int)
+        self._held = np.array([c.default_value for c in model.coordinates], dtype=float)
+
+    def full(self, q: np.ndarray) -> np.ndarray:
+        """(n, n_coords) every coordinate of the model from (n, n_joints) joint values."""
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        out = np.tile(self._held, (len(q), 1))
+        out[:, self._columns] = q
+        return out
+
+    def spanned(self, muscle: str) -> tuple[str, ...]:
+        return tuple(c for c in self.exact.spanned(muscle) if c in self.coordinate_names)
+
+    def conditions(self, muscle: str) -> tuple[tuple[str, float, float], ...]:
+        # a condition on a held coordinate is constant: the path is the same at every pose
+        return tuple(c for c in self.exact.conditions(muscle) if c[0] in self.coordinate_names)
+
+    def lengths(self, q: np.ndarray) -> np.ndarray:
+        return self.exact.lengths(self.full(q))
+
+    def moment_arms(self, q: np.ndarray) -> np.ndarray:
+        return self.exact.moment_arms(self.full(q))[:, :, self._columns]
+
+    def lengths_and_moment_arms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """l_MT (n_muscles,) and OpenSim's moment arms (n_muscles, n_joints) at one pose q
+        (n_joints,), or with a leading batch axis."""
+        full = self.full(q)
+        lengths = self.exact.lengths(full)
+        arms = self.exact.force_moment_arms(full)[:, :, self._columns]
+        if np.ndim(q) == 1:
+            return lengths[0], arms[0]
+        return lengths, arms

@@ -490,7 +490,8 @@ def cmd_model_import(args: argparse.Namespace) -> int:
     # ModelImportError is an OsimError (BadInput): main() prints its one line and exits 2
     result = import_model(args.file, args.name, args.out, locks=args.lock or (),
                           drops=args.drop or (), n_samples=args.samples, seed=args.seed,
-                          progress=None if args.quiet else ProgressBar("paths"))
+                          progress=None if args.quiet else ProgressBar("paths"),
+                          paths=args.paths)
     r = result.report
     read = r["read"]
     print(f"nmloop: {r['source']['file']}: {read['bodies']} bodies, {read['coordinates']} "
@@ -498,12 +499,17 @@ def cmd_model_import(args: argparse.Namespace) -> int:
           f"{len(read['coordinates_coupled'])} coupled), "
           + ", ".join(f"{n} {k}" for k, n in read["muscles"].items())
           + f", {sum(read['wraps'].values())} wrap objects, {read['markers']} markers")
-    muscles = r["approximated"]["paths"]["muscles"]
+    paths = r["approximated"]["paths"]
+    muscles = paths["muscles"]
     failing = [m for m, e in muscles.items() if not e["pass"]]
     shown = ", ".join(failing[:6]) + (f", … {len(failing) - 6} more" if len(failing) > 6 else "")
-    print(f"nmloop: paths: {len(muscles) - len(failing)}/{len(muscles)} muscles within the "
-          "acceptance" + (f" (failing: {shown}; nmloop model check prints the table)"
-                          if failing else ""))
+    if muscles:
+        print(f"nmloop: path surrogate: {len(muscles) - len(failing)}/{len(muscles)} muscles "
+              "within the acceptance" + (f" (failing: {shown}; nmloop model check prints the "
+                                         "table)" if failing else ""))
+    print(f"nmloop: paths: the body uses the {paths['used']} paths ({paths['file']})"
+          + (": exact geometry every step, slow (--paths surrogate to use the fit anyway)"
+             if paths["used"] == "exact" and muscles else ""))
     left = r["left_out"]
     print(f"nmloop: left out: {len(left['dropped'])} dropped, {len(left['unread_constraints'])} "
           f"unread constraint(s), {len(left['read_past'])} element(s) read past "
@@ -732,6 +738,10 @@ def build_parser() -> argparse.ArgumentParser:
     mimp.add_argument("--seed", type=int, default=0, help="random seed of the path samples "
                       "(default 0; the same file and seed give the same files)")
     mimp.add_argument("--quiet", action="store_true", help="no progress bar")
+    mimp.add_argument("--paths", choices=("auto", "surrogate", "exact"), default="auto",
+                      help="the muscles' path model: the fitted surrogate, the exact geometry "
+                           "of the .osim (slow, no fit), or auto (default): the surrogate if "
+                           "every muscle meets the acceptance, else exact")
     mimp.set_defaults(func=cmd_model_import, command_name="model import")
     mcheck = model_sub.add_parser("check", parents=[debug], help="the validation table of an "
                                   "imported body again (exit 1 if a muscle fails)")

@@ -15,7 +15,12 @@ writes ``OUT/`` holding
   same relative place, and the source directory's ``LICENSE*`` / ``COPYING*`` files;
 * ``NAME.urdf`` when the skeleton is URDF-able (:func:`arm_dynamics.urdf.osim_to_urdf`);
 * ``NAME.paths.json``: the path surrogate fitted on the model's own geometry
-  (``muscle_model.path_fit.import_paths``), with a progress bar;
+  (``muscle_model.path_fit.import_paths``), with a progress bar — when the body uses it.
+  ``--paths`` (:data:`PATH_MODELS`) chooses the muscles' path model: ``surrogate`` (the fit,
+  fast at run time), ``exact`` (no fit: ``paths: ./NAME.osim``, the model's own geometry
+  every step, :class:`muscle_model.osim_paths.JointPaths` — exact, ≈ 0.15 s a step for the
+  TSM) or ``auto`` (the default: the surrogate if every muscle meets :data:`ACCEPTANCE_MM`,
+  else the exact paths; the fit's errors are reported either way);
 * ``NAME.import.json``: the import report (:func:`import_report`): what was read (counts),
   what was approximated and how well (each muscle's path errors at held-out poses against
   the acceptance of :data:`ACCEPTANCE_MM`), what was left out and why (elements read past,
@@ -294,8 +299,11 @@ def left_out(model: OsimModel, drops: Sequence[Drop]) -> dict:
     """What is not in the body, with why: the elements the reader reads past
     (``OsimModel.skipped``), the constraints not read (``unread_constraints``), and the
     ``--drop``'ed elements."""
+    not_applied = [(f"ForceSet/CoordinateLimitForce {f.name!r}",
+                    "read (arm_dynamics.osim_forces evaluates it, checked against OpenSim) but "
+                    "not applied by the plant yet") for f in model.coordinate_limit_forces]
     return {
-        "read_past": [{"element": e, "why": why} for e, why in model.skipped],
+        "read_past": [{"element": e, "why": why} for e, why in (*model.skipped, *not_applied)],
         "unread_constraints": [{"element": f"ConstraintSet/{cls} {name!r}",
                                 "why": "a disabled constraint (isEnforced false): not read"}
                                for cls, name in model.unread_constraints],
@@ -490,43 +498,6 @@ def body_joints(model: OsimModel) -> tuple[str, ...]:
     return joint_names_of(model, not _urdf_able(model))
 
 
-class BodyJointPaths:
-    """The model's exact paths (:class:`muscle_model.osim_paths.ModelPaths`) over the body's
-    joints (:func:`body_joints`), the locked coordinates held at their values: the interface
-    :func:`muscle_model.path_fit.import_paths` fits, so that the surrogate is over the joints
-    the muscle node receives. Moment arms are −∂l_MT/∂q_j of the exact lengths (coordinates
-    independent; the couplers and constraints act in the plant)."""
-
-    def __init__(self, model: OsimModel, joints: Sequence[str]) -> None:
-        from muscle_model.osim_paths import ModelPaths
-
-        self.exact = ModelPaths(model)
-        self.muscle_names = tuple(self.exact.muscle_names)
-        self.coordinate_names = tuple(joints)
-        names = model.coordinate_names
-        self._columns = np.array([names.index(j) for j in joints], dtype=int)
-        self._held = np.array([c.default_value for c in model.coordinates], dtype=float)
-
-    def full(self, q: np.ndarray) -> np.ndarray:
-        """(n, n_coords) every coordinate from (n, n_joints) joint values."""
-        out = np.tile(self._held, (len(q), 1))
-        out[:, self._columns] = q
-        return out
-
-    def spanned(self, muscle: str) -> tuple[str, ...]:
-        return tuple(c for c in self.exact.spanned(muscle) if c in self.coordinate_names)
-
-    def conditions(self, muscle: str) -> tuple[tuple[str, float, float], ...]:
-        # a condition on a held coordinate is constant: the path is the same at every pose
-        return tuple(c for c in self.exact.conditions(muscle) if c[0] in self.coordinate_names)
-
-    def lengths(self, q: np.ndarray) -> np.ndarray:
-        return self.exact.lengths(self.full(np.asarray(q, dtype=float)))
-
-    def moment_arms(self, q: np.ndarray) -> np.ndarray:
-        return self.exact.moment_arms(self.full(np.asarray(q, dtype=float)))[:, :, self._columns]
-
-
 def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int = 20
                        ) -> Callable[[int, np.random.Generator], np.ndarray]:
     """The fit's poses over the body's joints, ``sample(n, rng)`` → (n, n_joints):
@@ -566,14 +537,16 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
 def _fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int,
                progress: Callable[..., None] | None, source: str) -> dict:
     """The path surrogate step: :func:`muscle_model.path_fit.import_paths` on the exact paths
-    over the body's joints (:class:`BodyJointPaths`, poses from :func:`joint_pose_sampler`);
+    over the body's joints (:class:`muscle_model.osim_paths.JointPaths`, poses from
+    :func:`joint_pose_sampler`);
     its per-muscle validation."""
+    from muscle_model.osim_paths import JointPaths
     from muscle_model.path_fit import import_paths
 
     joints = body_joints(model)
     kwargs = {"seed": seed, "progress": progress,
               "sample_poses": joint_pose_sampler(model, joints),
-              "paths": BodyJointPaths(model, joints)}
+              "paths": JointPaths(model, joints)}
     if n_samples is not None:
         kwargs["n_samples"] = n_samples
     result = import_paths(model, out_path, **kwargs)
@@ -582,11 +555,15 @@ def _fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: in
     return result if isinstance(result, Mapping) else {}
 
 
+#: the muscles' path models ``--paths`` chooses from (module docstring)
+PATH_MODELS = ("auto", "surrogate", "exact")
+
+
 def import_model(source: str | Path, name: str, out: str | Path, *,
                  locks: Sequence[str] = (), drops: Sequence[str] = (),
                  n_samples: int | None = None, seed: int = 0,
                  progress: Callable[..., None] | None = None,
-                 description: str | None = None) -> ImportResult:
+                 description: str | None = None, paths: str = "auto") -> ImportResult:
     """Import the OpenSim model ``source`` as the body ``name`` into the directory ``out``
     (module docstring). ``locks``: ``COORD=VALUE`` texts; ``drops``: ``[KIND:]NAME`` texts;
     ``n_samples`` (None: the fit's default) and ``seed``: the path fit's sample count and
@@ -594,6 +571,8 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
     Raises :class:`ModelImportError` (nothing written) on any failure."""
     src, out = Path(source), Path(out)
     _check_name(name)
+    if paths not in PATH_MODELS:
+        raise ModelImportError(f"--paths {paths!r}: one of {', '.join(PATH_MODELS)}")
     existing = body_files(out, name)
     if existing:
         raise ModelImportError(f"{existing[0]} exists: nmloop model import never overwrites; "
@@ -635,6 +614,9 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
     try:
         parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.{name}.import-", dir=parent))
+        umask = os.umask(0)
+        os.umask(umask)
+        tmp.chmod(0o777 & ~umask)         # mkdtemp's 0700 would make the body private
     except OSError as exc:
         raise ModelImportError(f"--out {out}: cannot write beside it: {exc.strerror or exc}") from None
     try:
@@ -645,10 +627,17 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         for lic in licences:
             shutil.copyfile(src.parent / lic, tmp / lic)
         urdf_note = _write_urdf(text, str(src), tmp / f"{name}.urdf", name)
-        result = _fit_paths(model, tmp / f"{name}.paths.json", n_samples, seed, progress, str(src))
-        errors = path_errors(result, [m.name for m in model.muscles], str(src))
+        errors: dict = {}
+        if paths != "exact":
+            surrogate = tmp / f"{name}.paths.json"
+            result = _fit_paths(model, surrogate, n_samples, seed, progress, str(src))
+            errors = path_errors(result, [m.name for m in model.muscles], str(src))
+            if paths == "auto" and not all(muscle_passes(e) for e in errors.values()):
+                surrogate.unlink()          # the body runs on the exact paths
+        used = "surrogate" if (tmp / f"{name}.paths.json").is_file() else "exact"
         report = import_report(model, xml_model, src, data, copy, name, dropped, lock_values,
-                               errors, n_samples, seed, found, missing, licences, urdf_note)
+                               errors, n_samples, seed, found, missing, licences, urdf_note,
+                               paths, used)
         (tmp / f"{name}.import.json").write_text(json.dumps(report, indent=1) + "\n")
         body = _body(model, name, src, description, report)
         (tmp / f"{name}.yaml").write_text(_HEADER.format(source=src.name, name=name)
@@ -679,11 +668,12 @@ def _remove(tmp: Path, created: Sequence[Path]) -> None:
 
 def _write_urdf(text: str, source: str, path: Path, name: str) -> str | None:
     """Write NAME.urdf if the skeleton is URDF-able (read as the URDF skeleton reads it);
-    None then, else why not."""
+    None then, else why not (naming the source by its file name: the report is the same
+    wherever the source was)."""
     from arm_dynamics.urdf import osim_to_urdf
 
     try:
-        urdf = osim_to_urdf(parse_osim(text, source), robot_name=name)
+        urdf = osim_to_urdf(parse_osim(text, Path(source).name), robot_name=name)
     except OsimError as exc:
         return str(exc)
     path.write_text(urdf)
@@ -694,7 +684,7 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
                   name: str, dropped: Sequence[Drop], locks: Mapping[str, float],
                   errors: Mapping[str, dict], n_samples: int | None, seed: int,
                   meshes: Sequence[str], missing: Sequence[str], licences: Sequence[str],
-                  urdf_note: str | None) -> dict:
+                  urdf_note: str | None, requested: str = "auto", used: str = "surrogate") -> dict:
     """NAME.import.json's content (module docstring); deterministic."""
     return {
         "format": REPORT_FORMAT,
@@ -706,10 +696,13 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
         "read": read_counts(model, xml_model),
         "locks": {k: float(v) for k, v in locks.items()},
         "approximated": {
-            "paths": {"file": f"{name}.paths.json", "n_samples": n_samples, "seed": seed,
-                      "poses": "model_import.pose_sampler: free coordinates uniform in their "
-                               "ranges, locked ones at their lock, coupled ones from the "
-                               "couplers; open-chain (point constraints not projected)",
+            "paths": {"requested": requested, "used": used,
+                      "file": f"{name}.paths.json" if used == "surrogate" else f"{name}.osim",
+                      "fitted": bool(errors), "n_samples": n_samples, "seed": seed,
+                      "poses": "model_import.joint_pose_sampler: the body's joints, free "
+                               "coordinates uniform in their ranges, locked ones at their "
+                               "lock, coupled ones from the couplers, then projected onto the "
+                               "enforced PointConstraints",
                       "method": "muscle_model.path_fit.import_paths: the path surrogate "
                                 "fitted on the model's own path geometry, its errors at "
                                 "held-out poses (MTU length; moment arms about every free "
@@ -728,18 +721,24 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
 
 def _body(model: OsimModel, name: str, src: Path, description: str | None, report: dict) -> dict:
     """The body file: the model's joints (:func:`body_joints`), its muscles with their own
-    .osim properties (curves, tendon compliance, activation constants) and OpenSim's
-    activation dynamics — an imported body is the OpenSim model, not the seed's defaults."""
+    .osim properties (curves, tendon compliance, activation constants), OpenSim's activation
+    dynamics, no seed ligaments or dampers — an imported body is the OpenSim model, not the
+    seed's defaults."""
     from .osim_bodies import body_description
 
     read = report["read"]
     text = description or (f"imported by nmloop model import from {src.name} (sha256 "
                            f"{report['source']['sha256'][:12]}): {read['coordinates']} "
                            f"coordinates, {len(model.muscles)} muscles")
-    body = body_description(model, f"./{name}.osim", name, text, f"./{name}.paths.json",
+    used = report["approximated"]["paths"]["used"]
+    body = body_description(model, f"./{name}.osim", name, text,
+                            f"./{name}.paths.json" if used == "surrogate" else f"./{name}.osim",
                             _curve_set(model), own_properties=True)
     joints = set(body_joints(model))
     body["joints"] = [j for j in body["joints"] if j["name"] in joints]
+    # OpenSim's model has no joint dampers and no ligaments beyond the ranges (P ch. 2's,
+    # the shipped bodies'): its own passive forces are its CoordinateLimitForces
+    body["plant"]["parameters"].update({"ligaments": False, "dampers": False})
     if "muscles" in body:
         body["muscles"]["parameters"]["activation_model"] = "opensim"
     return body
@@ -807,16 +806,25 @@ def check_body(body_file: str | Path) -> tuple[str, bool]:
     except (KeyError, TypeError):
         raise ModelImportError(f"{rpath}: approximated/paths/muscles or model_file missing: not "
                                "an import report of nmloop model import") from None
+    used = report["approximated"]["paths"].get("used", "surrogate")
+    if used == "exact" and not muscles:      # --paths exact: nothing approximated
+        lines = [f"paths: the exact geometry of {Path(str(body.plant.parameters.get('model_file', ''))).name} "
+                 "(no surrogate fitted: --paths exact)"]
+        lines += left_out_lines(report.get("left_out") or {}, report.get("locks") or {})
+        return "\n".join(lines), True
     if list(muscles) != list(body.muscle_names):
         raise ModelImportError(f"{rpath}: its muscles {list(muscles)} are not the body's "
                                f"{list(body.muscle_names)} ({body.path})")
     lines = validation_table(muscles)
+    if used == "exact":
+        lines.append("paths: the body uses the exact geometry of its .osim (the surrogate above "
+                     "missed the acceptance, --paths auto); nothing is approximated")
     osim = Path(str(body.plant.parameters.get("model_file", "")))
     if osim.is_file() and sha256(osim.read_bytes()) != model_file.get("sha256"):
         lines.append(f"warning: {osim} is not the model file imported (sha256 differs from "
                      f"{rpath.name}'s)")
     lines += left_out_lines(report.get("left_out") or {}, report.get("locks") or {})
-    ok = all(muscle_passes(m) for m in muscles.values())
+    ok = used == "exact" or all(muscle_passes(m) for m in muscles.values())
     return "\n".join(lines), ok
 
 

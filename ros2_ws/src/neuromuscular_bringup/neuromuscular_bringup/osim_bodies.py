@@ -29,7 +29,8 @@ _APPLIED_CURVES = {"millard2012": set(_MILLARD_PROPERTIES),
 _OWN_KEYS = {"max_contraction_velocity": ("max_contraction_velocity", 10.0),
              "activation_time_constant": ("activation_time_constant", TAU_ACTIVATION),
              "deactivation_time_constant": ("deactivation_time_constant", TAU_DEACTIVATION),
-             "minimum_activation": ("min_activation", MIN_ACTIVATION)}
+             "minimum_activation": ("min_activation", MIN_ACTIVATION),
+             "fiber_damping": ("fiber_damping", 0.0)}
 
 
 def own_muscle_entries(muscle: Muscle, curve_set: str, tendon: str = "elastic") -> dict:
@@ -41,8 +42,8 @@ def own_muscle_entries(muscle: Muscle, curve_set: str, tendon: str = "elastic") 
     ``tendon`` "rigid" / "elastic" from ``ignore_tendon_compliance`` where it is not the body's
     ``tendon``; v_max, τ_act, τ_deact and a_min where they differ from the kind's defaults
     (10 l_opt/s, 10 ms, 40 ms, 0.01; a Thelen muscle without its own time constants gets
-    OpenSim's class defaults 15/50 ms written). Not written (the kind does not model them):
-    fiber_damping, default_activation, ignore_activation_dynamics, maximum_pennation_angle and
+    OpenSim's class defaults 15/50 ms written), and ``fiber_damping`` where not 0 (Millard's
+    OpenSim default is 0.1). Not written (the kind does not model them): default_activation, ignore_activation_dynamics, maximum_pennation_angle and
     DeGroote's tendon_compliance_dynamics_mode, default_normalized_tendon_force,
     activation_dynamics_smoothing. {} for a class without a property table."""
     p = muscle.properties

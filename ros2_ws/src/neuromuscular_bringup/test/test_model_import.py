@@ -279,11 +279,17 @@ def test_locks_are_written_into_the_copy_and_the_report(tmp_path, stand_in_fit):
     assert r["model_file"]["edited"] and r["source"]["sha256"] == mi.sha256(TSM.read_bytes())
     assert [{k: v for k, v in c.items() if k != "poses"} for c in calls] == \
         [{"muscles": [m.name for m in copy.muscles], "n_samples": 7, "seed": 3}]
-    poses = calls[0]["poses"]          # the fit samples the locked coordinates at their locks
-    names = copy.coordinate_names
-    for k, v in locks.items():
-        assert np.all(poses[:, names.index(k)] == v)
-    assert np.ptp(poses[:, names.index("shoulder_elv")]) > 0
+    # the fit samples the body's joints (the locked coordinates are not joints) on poses that
+    # close the AC loop (projected with the plant's tolerance, 1e-12 m)
+    poses = calls[0]["poses"]
+    joints = mi.body_joints(copy)
+    assert joints == tuple(n for n in copy.coordinate_names if n not in locks)
+    assert poses.shape == (5, len(joints))
+    assert np.ptp(poses[:, joints.index("shoulder_elv")]) > 0
+    from arm_dynamics.osim_multibody import OsimMultibody
+    multibody = OsimMultibody(copy)
+    for row in poses:
+        assert np.linalg.norm(multibody.constraint_gap(row)) <= 1e-11
     # the meshes the TSM names, from its Geometry/, and its licence; not URDF-able (the
     # ScapulothoracicJoint), said why
     geometry = sorted(p.name for p in (TSM.parent / "Geometry").iterdir())
@@ -292,7 +298,7 @@ def test_locks_are_written_into_the_copy_and_the_report(tmp_path, stand_in_fit):
         assert (tmp_path / "tsm" / "Geometry" / g).read_bytes() == \
             (TSM.parent / "Geometry" / g).read_bytes()
     assert r["files"]["licences"] == ["LICENSE"] and (tmp_path / "tsm" / "LICENSE").exists()
-    assert r["files"]["urdf"] is None and r["files"]["urdf_not_written"].startswith(str(TSM))
+    assert r["files"]["urdf"] is None and r["files"]["urdf_not_written"].startswith(f"{TSM.name}: ")
     assert not (tmp_path / "tsm" / "tsm.urdf").exists()
 
 

@@ -4,9 +4,13 @@ every joint angle within 3° of OpenSim 4.6's forward simulation of the same mod
 (accuracy 1e-4) over the first 0.3 s; OpenSim's wall time is reported beside ours.
 
 The reference is ``test/data/tsm_forward_reference.json`` (tools/opensim/tsm_forward_reference.py,
-side venv). The body is ``tsm-shoulder`` (``nmloop model import`` of
+side venv). The body is the shipped ``tsm-shoulder`` (``nmloop model import`` of
 models/tsm-shoulder/TSM_subject_noWeight.osim with the six ``ground_thorax_*`` locked at their
-defaults): until it is shipped the test is skipped, saying so.
+defaults and ``--paths exact``: test_tsm_body.py keeps it equal to the command's output). What
+the match rests on, each measured by this comparison: OpenSim's assembly of the default pose
+(the plant's initial state), its Millard fibre damping (β = 0.1: without it the elbow and
+forearm drift 15-35° from OpenSim by 0.3 s), no seed ligaments or dampers, OpenSim's
+activation model and its force-based moment arms.
 """
 from __future__ import annotations
 
@@ -15,7 +19,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from neuromuscular_common import topics
 
@@ -42,12 +45,6 @@ def test_the_reference_is_opensims_run_of_the_acceptance():
 def test_body_excitation_on_the_tsm_follows_opensims_forward_simulation():
     from neuromuscular_bringup.inprocess import run_inprocess
     from neuromuscular_bringup.scenarios import load_scenario
-    from neuromuscular_common.body import BodyError, load_body
-
-    try:
-        load_body(BODY)
-    except BodyError as exc:
-        pytest.skip(f"body {BODY} not shipped yet ({exc})")
     ref = json.loads(REFERENCE.read_text())
     s = load_scenario("body-excitation", body=BODY)
     t0 = time.perf_counter()
