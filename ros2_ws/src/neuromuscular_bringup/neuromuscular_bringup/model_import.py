@@ -498,14 +498,23 @@ def body_joints(model: OsimModel) -> tuple[str, ...]:
     return joint_names_of(model, not _urdf_able(model))
 
 
-def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int = 20
+#: the largest change of a coordinate (rad or m) the projection onto the PointConstraints may
+#: make to a drawn pose: farther, the draw was far from the loop (projections of uniform draws
+#: over the TSM's ±π scapula ranges wind whole turns) and it is drawn again
+MAX_PROJECTION_CHANGE = 0.5
+
+
+def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int = 50
                        ) -> Callable[[int, np.random.Generator], np.ndarray]:
     """The fit's poses over the body's joints, ``sample(n, rng)`` → (n, n_joints):
     :func:`pose_sampler`'s (free coordinates uniform in their ranges, couplers followed),
     then, when the model has enforced PointConstraints (the TSM's AC joint), each projected
     onto them with the least change of the independent coordinates
     (:meth:`arm_dynamics.osim_multibody.OsimMultibody.project`, as OpenSim's ``assemble``):
-    the poses the plant can reach. A pose that cannot be closed is drawn again."""
+    the poses the plant can reach. A pose that cannot be closed, that the projection moves by
+    more than :data:`MAX_PROJECTION_CHANGE` in a coordinate, or that it leaves outside a
+    coordinate's range (where the surrogate's polynomials are not scaled to go) is drawn
+    again; a ModelImportError if fewer than one in ``max_draws`` is kept."""
     names = model.coordinate_names
     cols = [names.index(j) for j in joints]
     open_chain = pose_sampler(model, max_draws)
@@ -517,20 +526,28 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
     if tuple(multibody.joint_names) != tuple(joints):
         raise ModelImportError(f"{model.source}: the plant's joints {list(multibody.joint_names)} "
                                f"are not the body's {list(joints)}")
+    coords = {c.name: c for c in model.coordinates}
+    lower = np.array([coords[j].range[0] for j in joints], dtype=float)
+    upper = np.array([coords[j].range[1] for j in joints], dtype=float)
 
     def sample(n: int, rng: np.random.Generator) -> np.ndarray:
         out: list[np.ndarray] = []
         for _ in range(max_draws):
             for row in open_chain(n, rng)[:, cols]:
                 try:
-                    out.append(multibody.project(row)[0])
+                    q = multibody.project(row)[0]
                 except OsimError:
                     continue                      # the loop cannot close there: drawn again
+                if (np.abs(q - row).max() > MAX_PROJECTION_CHANGE
+                        or np.any(q < lower) or np.any(q > upper)):
+                    continue
+                out.append(q)
                 if len(out) == n:
                     return np.array(out)
         raise ModelImportError(f"{model.source}: fewer than 1 in {max_draws} poses uniform in "
-                               "the coordinate ranges close the PointConstraints: narrow the "
-                               "ranges or --lock coordinates")
+                               "the coordinate ranges close the PointConstraints within "
+                               f"{MAX_PROJECTION_CHANGE} of the draw and inside the ranges: "
+                               "narrow the ranges or --lock coordinates")
     return sample
 
 

@@ -288,8 +288,11 @@ def test_locks_are_written_into_the_copy_and_the_report(tmp_path, stand_in_fit):
     assert np.ptp(poses[:, joints.index("shoulder_elv")]) > 0
     from arm_dynamics.osim_multibody import OsimMultibody
     multibody = OsimMultibody(copy)
+    ranges = np.array([coords[j].range for j in joints])
     for row in poses:
         assert np.linalg.norm(multibody.constraint_gap(row)) <= 1e-11
+        assert np.all((row >= ranges[:, 0]) & (row <= ranges[:, 1]))   # where the fit scales
+
     # the meshes the TSM names, from its Geometry/, and its licence; not URDF-able (the
     # ScapulothoracicJoint), said why
     geometry = sorted(p.name for p in (TSM.parent / "Geometry").iterdir())
@@ -300,6 +303,23 @@ def test_locks_are_written_into_the_copy_and_the_report(tmp_path, stand_in_fit):
     assert r["files"]["licences"] == ["LICENSE"] and (tmp_path / "tsm" / "LICENSE").exists()
     assert r["files"]["urdf"] is None and r["files"]["urdf_not_written"].startswith(f"{TSM.name}: ")
     assert not (tmp_path / "tsm" / "tsm.urdf").exists()
+
+
+def test_projected_poses_stay_near_their_draws_and_in_range():
+    """Uniform draws over the TSM's ±π scapula ranges projected onto the AC loop wind whole
+    turns (the polynomial then extrapolates); the sampler keeps the poses the projection
+    moves by at most MAX_PROJECTION_CHANGE and that stay in the ranges."""
+    model = load_osim(TSM, urdf_skeleton=False)
+    joints = mi.body_joints(model)
+    rng = np.random.default_rng(7)
+    poses = mi.joint_pose_sampler(model, joints)(20, rng)
+    coords = {c.name: c for c in model.coordinates}
+    ranges = np.array([coords[j].range for j in joints])
+    assert np.all((poses >= ranges[:, 0]) & (poses <= ranges[:, 1]))
+    draws = mi.pose_sampler(model)(20, np.random.default_rng(7))[:, [model.coordinate_names.index(j) for j in joints]]
+    from arm_dynamics.osim_multibody import OsimMultibody
+    moved = [np.abs(OsimMultibody(model).project(d)[0] - d).max() for d in draws]
+    assert max(moved) > mi.MAX_PROJECTION_CHANGE      # what would be kept without the rule
 
 
 def test_drop_removes_a_wrap_with_its_path_wraps_and_a_muscle(tmp_path, stand_in_fit):
