@@ -22,6 +22,7 @@ from typing import Mapping
 
 import numpy as np
 
+from arm_dynamics.osim import CURVE_PROPERTY_DEFAULTS
 from muscle_model.quintic_bezier import (SegmentedQuinticBezierCurve, corner_control_points,
                                          scale_curviness, values_and_derivatives)
 
@@ -210,30 +211,8 @@ def default_curves() -> dict[str, SegmentedQuinticBezierCurve]:
 #: The properties of OpenSim's four Millard curve objects, as ``Curve/property`` (the .osim
 #: element path inside the muscle), with OpenSim 4.6's defaults; None: an optional property
 #: empty by default, which OpenSim then fits (the ``*_curve`` builders' None).
-PROPERTY_DEFAULTS: dict[str, float | None] = {
-    "ActiveForceLengthCurve/min_norm_active_fiber_length": 0.4441,
-    "ActiveForceLengthCurve/transition_norm_fiber_length": 0.73,
-    "ActiveForceLengthCurve/max_norm_active_fiber_length": 1.8123,
-    "ActiveForceLengthCurve/shallow_ascending_slope": 0.8616,
-    "ActiveForceLengthCurve/minimum_value": 0.1,
-    "ForceVelocityCurve/concentric_slope_at_vmax": 0.0,
-    "ForceVelocityCurve/concentric_slope_near_vmax": 0.25,
-    "ForceVelocityCurve/isometric_slope": 5.0,
-    "ForceVelocityCurve/eccentric_slope_at_vmax": 0.0,
-    "ForceVelocityCurve/eccentric_slope_near_vmax": 0.15,
-    "ForceVelocityCurve/max_eccentric_velocity_force_multiplier": 1.4,
-    "ForceVelocityCurve/concentric_curviness": 0.6,
-    "ForceVelocityCurve/eccentric_curviness": 0.9,
-    "FiberForceLengthCurve/strain_at_zero_force": 0.0,
-    "FiberForceLengthCurve/strain_at_one_norm_force": 0.7,
-    "FiberForceLengthCurve/stiffness_at_low_force": None,
-    "FiberForceLengthCurve/stiffness_at_one_norm_force": None,
-    "FiberForceLengthCurve/curviness": None,
-    "TendonForceLengthCurve/strain_at_one_norm_force": 0.049,
-    "TendonForceLengthCurve/stiffness_at_one_norm_force": None,
-    "TendonForceLengthCurve/norm_force_at_toe_end": None,
-    "TendonForceLengthCurve/curviness": None,
-}
+PROPERTY_DEFAULTS: dict[str, float | None] = dict(
+    CURVE_PROPERTY_DEFAULTS["Millard2012EquilibriumMuscle"])     # the reader's table, one copy
 
 
 def property_key(properties: Mapping[str, float | None] | None) -> tuple:
