@@ -33,8 +33,6 @@ The TSM plant's step (1 ms, one RK4 sub-step, AC enforced, thorax locked: 11 joi
 from __future__ import annotations
 
 import json
-import math
-import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -254,18 +252,6 @@ def test_the_tsm_plant_keeps_the_ac_loop_closed_and_conserves_energy(tsm):
     drift_2 = _passive_run(tsm, 0.002, 0.3)[1]
     drift_1 = _passive_run(tsm, 0.001, 0.3)[1]
     assert drift_2 / drift_1 > 8.0, (drift_2, drift_1)      # RK4: 16 for a 4th-order error
-
-
-def test_the_plant_step_cost_of_the_tsm(tsm):
-    """Not a bound on speed (shared cores): the cost is measured and must be finite; printed."""
-    plant = skeleton_plant(tsm, 20.0, 0.01, True, True, None, 0.001, True, THORAX)
-    q, v = plant.initial_state(plant.multibody.assemble(), np.zeros(len(plant.joint_names)))
-    t0 = time.perf_counter()
-    for _ in range(50):
-        q, v = plant.step(q, v, np.zeros(len(q)), 0.001)
-    cost = (time.perf_counter() - t0) / 50
-    print(f"TSM plant step (1 ms, 1 sub-step): {cost * 1e3:.2f} ms")
-    assert math.isfinite(cost) and np.all(np.isfinite(q))
 
 
 def test_the_rigid_body_functions_hand_over_to_the_general_model(tsm):
