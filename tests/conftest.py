@@ -70,11 +70,18 @@ class RunCache:
     def __init__(self, base: Path) -> None:
         self.base = base
         self.runs: dict[str, Path] = {}
+        self.failed: dict[str, str] = {}
 
     def get(self, key: str, *args: str, scenario: str = "forearm") -> Path:
+        if key in self.failed:        # the run's own error, not "output directory exists"
+            pytest.fail(f"the shared run {key!r} failed in an earlier test:\n{self.failed[key]}")
         if key not in self.runs:
             out = self.base / key
-            nmloop("run", scenario, *args, "--out", str(out), "--no-report", "--quiet")
+            try:
+                nmloop("run", scenario, *args, "--out", str(out), "--no-report", "--quiet")
+            except pytest.fail.Exception as exc:
+                self.failed[key] = str(exc)
+                raise
             self.runs[key] = out
         return self.runs[key]
 

@@ -44,6 +44,7 @@ from neuromuscular_common.errors import (EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_
 from neuromuscular_common.parameters import ParameterError
 
 from .environment import end_with_parent, executable, ros_environment
+from .graph import EXIT_TIMEOUT_S
 from .scenarios import ScenarioError, available_scenarios, load_scenario, write_parameter_file
 
 
@@ -566,9 +567,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--startup-timeout", type=_positive_seconds, default=60.0,
                        help="start-up hang: wall seconds for every node to become ready "
                             "before the plant names the ones that did not (default 60)")
-        p.add_argument("--exit-timeout", type=_positive_seconds, default=15.0,
+        p.add_argument("--exit-timeout", type=_positive_seconds, default=EXIT_TIMEOUT_S,
                        help="wall seconds for the plant and the recorder to finish and exit "
-                            "after the last step before they are named and killed (default 15)")
+                            "after the last step before they are named and killed (default "
+                            f"{EXIT_TIMEOUT_S:g}: it bounds a hang, not the work)")
         p.add_argument("--pace", type=_pace, default=None, metavar="P",
                        help="paced lock-step: sim time no faster than P x the wall clock "
                             "(1.0: real time; the plant sleeps when ahead), for graphs beside "

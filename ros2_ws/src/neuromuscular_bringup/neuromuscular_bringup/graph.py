@@ -40,8 +40,10 @@ from .scenarios import (CNS, PLANT, Scenario, lockstep_participants, write_param
 #: what the recorder prints once it has closed the bag
 RECORDER_CLOSED_MARK = "[bag_recorder] wrote "
 #: after the plant's "run complete": wall seconds for it to exit, and for the recorder to
-#: write its last step and exit (its flush budget is 1 s; these bound a hang, not the work)
-EXIT_TIMEOUT_S = 15.0
+#: write its last step and exit (its flush budget is 1 s; these bound a hang, not the work:
+#: 15 s was once exceeded by a recorder that had closed its bag, on a CI machine busy with two
+#: test workers)
+EXIT_TIMEOUT_S = 60.0
 
 
 class GraphError(RuntimeFailure):
