@@ -1,10 +1,13 @@
-"""The seed's passive joint torques (P ch. 2): ligament springs beyond the limits, dampers.
+"""The seed's passive joint torques (P ch. 2): ligament springs beyond the limits, dampers;
+and an OpenSim model's own CoordinateLimitForces.
 
-τ_passive = τ_ligament(q) + τ_damper(q̇), one value per coordinate:
+τ_passive = τ_ligament(q) + τ_damper(q̇) + τ_limit(q, q̇), one value per coordinate:
 
 * ligaments: a linear spring active only beyond a joint limit, τ_lig,i = −k_i (q_i − upper_i)
   above, −k_i (q_i − lower_i) below, 0 inside;
-* dampers on every joint, always active: τ_damp,i = −c_i q̇_i, c = 1.745e−4 N·m·s/deg.
+* dampers on every joint, always active: τ_damp,i = −c_i q̇_i, c = 1.745e−4 N·m·s/deg;
+* the model's ``CoordinateLimitForce``s (OpenSim's, :func:`.osim_forces.coordinate_limit_force`)
+  on the coordinates they name, when the plant is built from a model that has them.
 
 Plain numpy (no Pinocchio), so parameter tables can use the constants without loading it.
 """
@@ -31,7 +34,9 @@ class PassiveJoints:
     """Ligament (beyond-limit spring) and damper parameters, one value per coordinate.
 
     ``lower`` / ``upper``: limits, rad; ``stiffness``: N·m/rad beyond a limit; ``damping``:
-    N·m·s/rad. ``ligaments`` / ``dampers`` switch either off.
+    N·m·s/rad. ``ligaments`` / ``dampers`` switch either off. ``limit_forces``: (coordinate
+    index, :class:`~arm_dynamics.osim.CoordinateLimitForce`, rotational) of the model's own
+    limit forces (none by default).
     """
 
     lower: np.ndarray
@@ -40,6 +45,7 @@ class PassiveJoints:
     damping: np.ndarray
     ligaments: bool = True
     dampers: bool = True
+    limit_forces: tuple = ()
 
 
 def ligament_torques(q: np.ndarray, p: PassiveJoints) -> np.ndarray:
@@ -57,5 +63,13 @@ def damper_torques(v: np.ndarray, p: PassiveJoints) -> np.ndarray:
 
 
 def passive_torques(q: np.ndarray, v: np.ndarray, p: PassiveJoints) -> np.ndarray:
-    """τ_passive(q, q̇) = τ_ligament(q) + τ_damper(q̇)."""
-    return ligament_torques(q, p) + damper_torques(v, p)
+    """τ_passive(q, q̇) = τ_ligament(q) + τ_damper(q̇) (+ the model's limit forces)."""
+    tau = ligament_torques(q, p) + damper_torques(v, p)
+    if p.limit_forces:
+        from .osim_forces import coordinate_limit_force
+
+        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+        tau = np.array(tau, dtype=float)
+        for i, force, rotational in p.limit_forces:
+            tau[..., i] += coordinate_limit_force(force, q[..., i], v[..., i], rotational)
+    return tau

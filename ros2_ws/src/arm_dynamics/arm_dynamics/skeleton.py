@@ -1,4 +1,5 @@
-"""An OpenSim model's skeleton as a plant: Pinocchio dynamics with the seed's passive joints.
+"""An OpenSim model's skeleton as a plant: Pinocchio dynamics with the seed's passive joints
+(and the model's own CoordinateLimitForces).
 
 The plant kind ``osim_skeleton`` (registry role ``plant``) reads the body's ``.osim`` file
 (:mod:`.osim`), builds its URDF and Pinocchio model (:mod:`.urdf`, :mod:`.rigid_body`) and
@@ -272,7 +273,8 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
         upper = np.array([limits[c][1] for c in rb.coordinate_names])
         n = len(lower)
         passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
-                                np.full(n, float(damping)), ligaments, dampers)
+                                np.full(n, float(damping)), ligaments, dampers,
+                                limit_forces(model, rb.coordinate_names))
         rb.passive = passive
         rb.general.passive = passive
         if rb.general.constrained:
@@ -286,5 +288,15 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
     lower = np.array([limits[c][0] for c in model.coordinate_names])
     upper = np.array([limits[c][1] for c in model.coordinate_names])
     passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
-                            np.full(n, float(damping)), ligaments, dampers)
+                            np.full(n, float(damping)), ligaments, dampers,
+                            limit_forces(model, model.coordinate_names))
     return SkeletonPlant(from_osim(model, passive), prescribed, max_substep)
+
+
+def limit_forces(model: OsimModel, joints: tuple[str, ...]) -> tuple:
+    """The model's CoordinateLimitForces on the plant's joints, as
+    :attr:`.passive_joints.PassiveJoints.limit_forces` (one on a locked coordinate acts on
+    nothing that moves and is left out)."""
+    motion = {c.name: c.motion_type for c in model.coordinates}
+    return tuple((joints.index(f.coordinate), f, motion[f.coordinate] != "translational")
+                 for f in model.coordinate_limit_forces if f.coordinate in joints)

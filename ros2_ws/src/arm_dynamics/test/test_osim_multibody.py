@@ -341,3 +341,33 @@ def test_the_osim_skeleton_kind_builds_the_general_plant(tsm):
             **body.plant.parameters, "prescribed_joints": ["elbow_flexion"], "prescribed_function": ["constant"],
             "prescribed_start_time": [0.0], "prescribed_duration": [0.0], "prescribed_start": [0.0],
             "prescribed_amplitude": [0.0]}))
+
+
+def test_the_plant_applies_the_models_coordinate_limit_forces():
+    """A CoordinateLimitForce added to arm26's ForceSet (on the elbow, limits 10°..120°) acts in
+    the plant, URDF path and general path alike: q̈ with it − q̈ without it = M⁻¹ τ_limit(q, q̇),
+    τ_limit the function checked against OpenSim (test_osim_muscle_properties.py)."""
+    from arm_dynamics.osim import parse_osim
+    from arm_dynamics.osim_forces import coordinate_limit_force
+    from arm_dynamics.rigid_body import mass_matrix
+
+    text = (Path(__file__).resolve().parents[4] / "models/opensim-arm26/arm26.osim").read_text()
+    force = ("<CoordinateLimitForce name=\"elbow_limit\"><coordinate>r_elbow_flex</coordinate>"
+             "<upper_stiffness>2</upper_stiffness><upper_limit>120</upper_limit>"
+             "<lower_stiffness>3</lower_stiffness><lower_limit>10</lower_limit>"
+             "<damping>0.05</damping><transition>4</transition></CoordinateLimitForce>")
+    with_force = text.replace("<ForceSet name=\"forceset\">\n\t\t\t<objects>",
+                              "<ForceSet name=\"forceset\">\n\t\t\t<objects>" + force, 1)
+    assert with_force != text
+    q, v = np.array([0.3, np.deg2rad(125.0)]), np.array([0.2, 1.5])     # past the upper limit
+    for general in (False, True):
+        plants = [skeleton_plant(parse_osim(t, "arm26.osim", urdf_skeleton=not general), 20.0,
+                                 0.01, True, True, None, 0.001, general)
+                  for t in (text, with_force)]
+        assert len(plants[1].rigid_body.passive.limit_forces) == 1
+        f = parse_osim(with_force, "arm26.osim").coordinate_limit_forces[0]
+        tau = np.array([0.0, float(coordinate_limit_force(f, q[1], v[1]))])
+        assert tau[1] < 0                                                 # it pushes back
+        delta = plants[1].acceleration(q, v, np.zeros(2)) - plants[0].acceleration(q, v, np.zeros(2))
+        np.testing.assert_allclose(delta, np.linalg.solve(mass_matrix(plants[0].rigid_body, q), tau),
+                                   rtol=1e-9, atol=1e-9)

@@ -299,11 +299,8 @@ def left_out(model: OsimModel, drops: Sequence[Drop]) -> dict:
     """What is not in the body, with why: the elements the reader reads past
     (``OsimModel.skipped``), the constraints not read (``unread_constraints``), and the
     ``--drop``'ed elements."""
-    not_applied = [(f"ForceSet/CoordinateLimitForce {f.name!r}",
-                    "read (arm_dynamics.osim_forces evaluates it, checked against OpenSim) but "
-                    "not applied by the plant yet") for f in model.coordinate_limit_forces]
     return {
-        "read_past": [{"element": e, "why": why} for e, why in (*model.skipped, *not_applied)],
+        "read_past": [{"element": e, "why": why} for e, why in model.skipped],
         "unread_constraints": [{"element": f"ConstraintSet/{cls} {name!r}",
                                 "why": "a disabled constraint (isEnforced false): not read"}
                                for cls, name in model.unread_constraints],
