@@ -10,10 +10,10 @@ from neuromuscular_common.body import Body, BodyError
 from neuromuscular_common.parameters import (Param, ParameterError, check_float_list,
                                              check_required, check_string_list)
 
-from .inverse_kinematics import MarkerTracker
-from .osim import load_osim
+from .inverse_kinematics import MarkerTracker, coordinate_limits
+from .osim_multibody import general_rigid_body
 from .rigid_body import from_osim
-from .skeleton import find_model_file
+from .skeleton import find_model_file, plant_model
 
 MARKER_FIELDS = ("x", "y", "z")
 
@@ -50,12 +50,12 @@ def build_tracker(body: Body, values: Mapping[str, Any]) -> MarkerTracker:
     if body.plant.kind != "osim_skeleton" or not model_file:
         raise BodyError(f"{body.path}: inverse kinematics needs a plant of kind 'osim_skeleton' "
                         f"with a model_file, body {body.name!r} has {body.plant.kind!r}")
-    rb = from_osim(load_osim(find_model_file(model_file)))
+    model, general = plant_model(find_model_file(model_file))
+    rb = general_rigid_body(model) if general else from_osim(model)
     if rb.coordinate_names != body.joint_names:
         raise BodyError(f"{body.path}: joints {list(body.joint_names)} are not the model's "
                         f"coordinates {list(rb.coordinate_names)}")
-    lo = rb.model.lowerPositionLimit[rb.perm].copy()
-    hi = rb.model.upperPositionLimit[rb.perm].copy()
+    lo, hi = coordinate_limits(rb)
     for i, joint in enumerate(body.joints):
         lo[i] = lo[i] if joint.lower is None else joint.lower
         hi[i] = hi[i] if joint.upper is None else joint.upper

@@ -17,6 +17,12 @@ Units: positions m (model/ground frame), angles rad; arrays of coordinates in
 ``RigidBody.coordinate_names`` order, markers in the order of the names passed. A general
 OpenSim body (``RigidBody.general``, :mod:`.osim_multibody`) fits its joints (the unlocked
 coordinates) with its own marker Jacobians; a coupler's dependent joint is fitted as if free.
+Its enforced PointConstraints (the TSM's AC loop) are respected as OpenSim's IK respects them
+(constraint weight ∞): each frame's problem carries the loop's gap as residual rows of weight
+:data:`LOOP_WEIGHT` (m⁻¹ against the markers' 1), and its solution is then projected onto the
+loop with the least change of the coordinates (:meth:`.osim_multibody.OsimMultibody.project`,
+to 1e-12 m): a marker fit within ≈ (marker residual / LOOP_WEIGHT)² of the exactly
+constrained one.
 """
 from __future__ import annotations
 
@@ -34,6 +40,11 @@ X_TOL = 1e-10
 #: Relative cost-change and gradient tolerances.
 F_TOL = 1e-12
 G_TOL = 1e-12
+#: Weight of a PointConstraint's gap rows against the markers' unit weights (module doc).
+LOOP_WEIGHT = 1e3
+#: Central-difference step of the gap's Jacobian, rad or m (the gap is smooth; truncation
+#: ≈ h² · curvature ≈ 1e-14 m, rounding ≈ 1e-16 / h ≈ 1e-9 relative).
+LOOP_STEP = 1e-7
 
 
 @dataclass(frozen=True)
@@ -126,19 +137,31 @@ def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: n
             cache["value"] = fit.positions_and_jacobians(q)
         return cache["value"]
 
+    general = fit.rb.general
+    loop = general is not None and bool(general.point_constraints)
+
     def residual(q):
         x, _ = evaluate(q)
-        return (sw * (x - target)).ravel()
+        r = (sw * (x - target)).ravel()
+        return np.concatenate([r, LOOP_WEIGHT * general.constraint_gap(q)]) if loop else r
 
     def jacobian(q):
         _, jac = evaluate(q)
-        return (sw[:, :, None] * jac).reshape(-1, len(q))
+        j = (sw[:, :, None] * jac).reshape(-1, len(q))
+        if not loop:
+            return j
+        eye = np.eye(len(q)) * LOOP_STEP
+        jc = np.column_stack([(general.constraint_gap(q + e) - general.constraint_gap(q - e))
+                              / (2 * LOOP_STEP) for e in eye])
+        return np.vstack([j, LOOP_WEIGHT * jc])
 
     # least_squares needs a start strictly inside finite bounds
     span = upper - lower
     x0 = np.clip(q0, lower + 1e-9 * span, upper - 1e-9 * span)
     sol = least_squares(residual, x0, jac=jacobian, bounds=(lower, upper), method="trf",
                         x_scale="jac", xtol=X_TOL, ftol=F_TOL, gtol=G_TOL, max_nfev=200)
+    if loop:
+        return general.project(sol.x)[0], bool(sol.success)
     return sol.x, bool(sol.success)
 
 

@@ -293,6 +293,28 @@ def test_inverse_kinematics_fits_the_general_models_markers(tsm):
     assert result.rms_error[0] < 1e-8
 
 
+def test_inverse_kinematics_keeps_the_ac_loop_closed(tsm):
+    """With the AC PointConstraint enforced, IK of the markers of an assembled pose recovers
+    that pose and closes the loop (projected: 1e-12 m); markers displaced by up to 5 mm (a real
+    capture) still give a closed loop, and a marker fit no worse than the noise."""
+    from arm_dynamics.inverse_kinematics import solve_ik
+    rb = general_rigid_body(tsm, locked=THORAX)
+    mb = rb.general
+    # the TSM's 24 markers are on the thorax, clavicle, scapula and humerus: the elbow and the
+    # forearm are not seen, and stay where the fit starts (the default pose)
+    seen = np.array([n not in ("elbow_flexion", "pro_sup") for n in mb.joint_names])
+    q_true = mb.assemble(mb.q_default[mb.joint_index] + 0.1 * seen)
+    assert np.linalg.norm(mb.constraint_gap(q_true)) < 1e-11
+    names = list(rb.markers)
+    exact = rbm.marker_positions(rb, q_true)
+    noisy = exact + np.random.default_rng(4).uniform(-0.005, 0.005, exact.shape)
+    result = solve_ik(rb, names, np.stack([exact, noisy]), q0=mb.q_default[mb.joint_index])
+    np.testing.assert_allclose(result.position[0], q_true, atol=1e-6)   # solver tolerance
+    for q in result.position:
+        assert np.linalg.norm(mb.constraint_gap(q)) < 1e-11
+    assert result.rms_error[0] < 1e-7 and result.rms_error[1] < 0.005
+
+
 def test_locked_coordinates_are_checked(tsm):
     with pytest.raises(OsimError, match="not coordinates of the model"):
         OsimMultibody(tsm, ["no_such"])
