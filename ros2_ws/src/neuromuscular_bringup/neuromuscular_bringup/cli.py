@@ -490,7 +490,7 @@ def cmd_model_import(args: argparse.Namespace) -> int:
 
     # ModelImportError is an OsimError (BadInput): main() prints its one line and exits 2
     result = import_model(args.file, args.name, args.out, locks=args.lock or (),
-                          drops=args.drop or (), n_samples=args.samples, seed=args.seed,
+                          drops=args.drop or (), ranges=args.range or (), n_samples=args.samples, seed=args.seed,
                           progress=None if args.quiet else ProgressBar("paths"),
                           paths=args.paths)
     r = result.report
@@ -731,6 +731,10 @@ def build_parser() -> argparse.ArgumentParser:
     mimp.add_argument("--lock", action="append", metavar="COORD=VALUE",
                       help="lock a coordinate at VALUE (rad or m, within its range), "
                            "repeatable; e.g. the thorax translations")
+    mimp.add_argument("--range", action="append", metavar="COORD=LO:HI",
+                      help="set a coordinate's range (rad or m; its default inside), "
+                           "repeatable: where the path fit samples, e.g. the shoulder girdle "
+                           "near its default pose")
     mimp.add_argument("--drop", action="append", metavar="[KIND:]NAME",
                       help="leave out a muscle, force, constraint or wrap object (KIND one of "
                            "muscle, force, constraint, wrap; needed only when the name is not "

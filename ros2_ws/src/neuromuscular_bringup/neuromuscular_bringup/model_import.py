@@ -34,6 +34,11 @@ Edits (OpenSim 4.6 semantics):
   coordinate at its value (``Coordinate::setLocked``). The name must be a coordinate of the
   model, VALUE finite and within its ``range``, and not a coupler's dependent coordinate
   (the coupling sets it).
+* ``--range COORD=LO:HI`` sets the coordinate's ``range`` (rad or m): the motion the body is
+  for, where the path fit samples and its polynomials are scaled (the TSM's scapula
+  coordinates span ±π; a physiological neighbourhood of the default pose is what a
+  polynomial can follow). LO < HI, finite, the ``default_value`` (or the lock) inside; the
+  plant of an imported body has no ligaments, so the range does not change its dynamics.
 * ``--drop [KIND:]NAME`` removes one element: a ``muscle`` or another ``force`` of the
   ForceSet, a ``constraint`` of the ConstraintSet, or a ``wrap`` object of a body's (or
   ground's) WrapObjectSet, together with the PathWraps of the muscle paths that name it
@@ -229,6 +234,47 @@ def parse_lock(text: str) -> tuple[str, float]:
         raise ModelImportError(f"--lock {text!r}: not COORD=VALUE with VALUE a finite number "
                                "(rad or m, the coordinate's unit)")
     return name, value
+
+
+def parse_range(text: str) -> tuple[str, float, float]:
+    """``COORD=LO:HI`` → (coordinate, LO, HI); a ModelImportError if it is not that form or
+    LO < HI are not finite numbers."""
+    name, sep, raw = text.partition("=")
+    lo_text, colon, hi_text = raw.partition(":")
+    try:
+        lo, hi = float(lo_text), float(hi_text)
+    except ValueError:
+        lo = hi = math.nan
+    if not sep or not colon or not name or not (math.isfinite(lo) and math.isfinite(hi)) \
+            or not lo < hi:
+        raise ModelImportError(f"--range {text!r}: not COORD=LO:HI with LO < HI finite numbers "
+                               "(rad or m, the coordinate's unit)")
+    return name, lo, hi
+
+
+def check_ranges(model: OsimModel, ranges: Mapping[str, tuple[float, float]]) -> None:
+    """Each range names a coordinate of the model and holds its default value (ModelImportError
+    naming the file and the coordinate otherwise)."""
+    coords = {c.name: c for c in model.coordinates}
+    for name, (lo, hi) in ranges.items():
+        c = coords.get(name)
+        if c is None:
+            raise ModelImportError(f"{model.source}: --range {name}={lo:g}:{hi:g}: no coordinate "
+                                   f"{name!r}; the coordinates are {', '.join(coords)}")
+        if not lo <= c.default_value <= hi:
+            raise ModelImportError(f"{model.source}: Coordinate {name!r}: --range {lo:g}:{hi:g} "
+                                   f"leaves out its default value {c.default_value:g}")
+
+
+def apply_ranges(model: ET.Element, ranges: Mapping[str, tuple[float, float]]) -> None:
+    """Set ``range`` of each coordinate of ``ranges`` in the XML tree."""
+    for c in model.iter("Coordinate"):
+        if c.get("name") in ranges:
+            e = c.find("range")
+            if e is None:
+                e = ET.SubElement(c, "range")
+            lo, hi = ranges[c.get("name")]
+            e.text = f"{float(lo)!r} {float(hi)!r}"
 
 
 def check_locks(model: OsimModel, locks: Mapping[str, float]) -> None:
@@ -575,6 +621,7 @@ PATH_MODELS = ("auto", "surrogate", "exact")
 
 def import_model(source: str | Path, name: str, out: str | Path, *,
                  locks: Sequence[str] = (), drops: Sequence[str] = (),
+                 ranges: Sequence[str] = (),
                  n_samples: int | None = None, seed: int = 0,
                  progress: Callable[..., None] | None = None,
                  description: str | None = None, paths: str = "auto") -> ImportResult:
@@ -603,7 +650,13 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
             raise ModelImportError(f"--lock {text!r}: coordinate {coord!r} is locked twice "
                                    f"({lock_values[coord]:g} and {value:g})")
         lock_values[coord] = value
-    edited = bool(dropped or lock_values)
+    range_values: dict[str, tuple[float, float]] = {}
+    for text in ranges:
+        coord, lo, hi = parse_range(text)
+        if range_values.get(coord, (lo, hi)) != (lo, hi):
+            raise ModelImportError(f"--range {text!r}: coordinate {coord!r} is given two ranges")
+        range_values[coord] = (lo, hi)
+    edited = bool(dropped or lock_values or range_values)
     try:
         text = _xml_text(root) if edited else data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -614,9 +667,14 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         raise
     except OsimError as exc:
         raise ModelImportError(f"{exc} ({_HINT})") from None
+    check_ranges(model, range_values)
+    if range_values:
+        apply_ranges(xml_model, range_values)
+        model = parse_osim(_xml_text(root), str(src), urdf_skeleton=False)
     check_locks(model, lock_values)
     if lock_values:
         apply_locks(xml_model, lock_values)
+    if lock_values or range_values:
         text = _xml_text(root)
         model = parse_osim(text, str(src), urdf_skeleton=False)
     copy = text.encode("utf-8") if edited else data
@@ -651,7 +709,7 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         used = "surrogate" if (tmp / f"{name}.paths.json").is_file() else "exact"
         report = import_report(model, xml_model, src, data, copy, name, dropped, lock_values,
                                errors, n_samples, seed, found, missing, licences, urdf_note,
-                               paths, used)
+                               paths, used, range_values)
         (tmp / f"{name}.import.json").write_text(json.dumps(report, indent=1) + "\n")
         body = _body(model, name, src, description, report)
         (tmp / f"{name}.yaml").write_text(_HEADER.format(source=src.name, name=name)
@@ -698,7 +756,8 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
                   name: str, dropped: Sequence[Drop], locks: Mapping[str, float],
                   errors: Mapping[str, dict], n_samples: int | None, seed: int,
                   meshes: Sequence[str], missing: Sequence[str], licences: Sequence[str],
-                  urdf_note: str | None, requested: str = "auto", used: str = "surrogate") -> dict:
+                  urdf_note: str | None, requested: str = "auto", used: str = "surrogate",
+                  ranges: Mapping[str, tuple[float, float]] | None = None) -> dict:
     """NAME.import.json's content (module docstring); deterministic."""
     return {
         "format": REPORT_FORMAT,
@@ -709,6 +768,7 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
         "project_version": project_version(),
         "read": read_counts(model, xml_model),
         "locks": {k: float(v) for k, v in locks.items()},
+        "ranges": {k: [float(lo), float(hi)] for k, (lo, hi) in (ranges or {}).items()},
         "approximated": {
             "paths": {"requested": requested, "used": used,
                       "file": f"{name}.paths.json" if used == "surrogate" else f"{name}.osim",

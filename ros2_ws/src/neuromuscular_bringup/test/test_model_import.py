@@ -497,3 +497,34 @@ def test_progress_bar_lines_on_a_stream(tmp_path):
     assert lines[0].startswith("  paths [----------] 0/33")
     assert lines[-1] == "  paths [##########] 33/33 m33"
     assert len(lines) == 11                       # one per tenth, not one per muscle
+
+
+@pytest.mark.parametrize("text, message", [
+    ("elbow_flexion=0:x", "not COORD=LO:HI"),
+    ("elbow_flexion=1:0.5", "not COORD=LO:HI"),
+    ("no_such=0:1", "no coordinate 'no_such'"),
+    ("elbow_flexion=0.5:1.0", "--range 0.5:1 leaves out its default value"),
+])
+def test_a_bad_range_is_one_line_and_nothing_is_written(tmp_path, capsys, text, message):
+    out = tmp_path / "tsm"
+    code, _, err = run(capsys, "import", str(TSM), "--name", "tsm", "--out", str(out),
+                       "--range", text)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and message in err, err
+    assert nothing_written(tmp_path, out)
+
+
+def test_ranges_are_written_into_the_copy_and_the_fit_samples_within_them(tmp_path, stand_in_fit):
+    calls = stand_in_fit()
+    ranges = {"shoulder_elv": (0.1, 0.6), "plane_elv": (-0.2, 0.3)}
+    res = mi.import_model(TSM, "tsm", tmp_path / "tsm", n_samples=7,
+                          ranges=[f"{k}={lo}:{hi}" for k, (lo, hi) in ranges.items()])
+    copy = {c.name: c for c in load_osim(tmp_path / "tsm" / "tsm.osim",
+                                         urdf_skeleton=False).coordinates}
+    for k, (lo, hi) in ranges.items():
+        assert copy[k].range == (lo, hi)
+    assert res.report["ranges"] == {k: list(v) for k, v in ranges.items()}
+    joints = mi.body_joints(load_osim(tmp_path / "tsm" / "tsm.osim", urdf_skeleton=False))
+    poses = calls[0]["poses"]
+    for k, (lo, hi) in ranges.items():
+        col = poses[:, joints.index(k)]
+        assert np.all((col >= lo) & (col <= hi))
