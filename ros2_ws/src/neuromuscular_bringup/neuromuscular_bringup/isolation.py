@@ -186,15 +186,27 @@ class DomainLease:
         self.release()
 
 
-def holder_of(domain_id: int) -> str:
-    """Who holds ``domain_id``: the run its lease file names, or what is known."""
+#: wall seconds a refused run waits for the holder's lease file: a run binds the domain's port
+#: first and writes its lease once it knows its run record, a moment later (longer on a busy
+#: machine)
+LEASE_WAIT_S = 5.0
+
+
+def holder_of(domain_id: int, wait_s: float = LEASE_WAIT_S) -> str:
+    """Who holds ``domain_id``: the run its lease file names (waiting up to ``wait_s`` for a
+    holder that has bound the port but not yet written it), or what is known."""
     path = lease_dir() / f"{domain_id}.json"
-    try:
-        info = RunInfo.from_json(path.read_text())
-    except (OSError, ValueError, TypeError):
-        info = None
-    if info is not None and _pid_alive(info.pid):
-        return info.describe()
+    deadline = time.monotonic() + wait_s
+    while True:
+        try:
+            info = RunInfo.from_json(path.read_text())
+        except (OSError, ValueError, TypeError):
+            info = None
+        if info is not None and _pid_alive(info.pid):
+            return info.describe()
+        if time.monotonic() >= deadline:
+            break
+        time.sleep(0.05)
     return (f"a process that reserved it the way ROS's domain_coordinator does (local port "
             f"{PORT_BASE + domain_id} is bound: a launch test, or a run that left no record)")
 

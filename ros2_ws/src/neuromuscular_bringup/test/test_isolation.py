@@ -58,7 +58,7 @@ def test_a_domain_held_the_domain_coordinator_way_is_named_so(monkeypatch):
     s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     s.bind(("127.0.0.1", PORT_BASE + DOMAIN + 1))
     try:
-        assert "domain_coordinator" in holder_of(DOMAIN + 1)
+        assert "domain_coordinator" in holder_of(DOMAIN + 1, wait_s=0.0)
         with pytest.raises(DomainInUse, match=f"ROS domain {DOMAIN + 1} is in use"):
             reserve_domain(DOMAIN + 1)
     finally:
