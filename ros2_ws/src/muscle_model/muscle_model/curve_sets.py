@@ -104,6 +104,18 @@ MILLARD2012 = CurveSet(
 
 
 
+def _length_curves(module, p) -> tuple[tuple, tuple]:
+    """The force-length curves of a closed-form curve module whose functions take
+    (x, properties), fixed at the properties ``p``: (f_L, f_L', f_PE, f_PE', f_T, f_T') and
+    their three (value, derivative) functions, in :class:`CurveSet`'s order."""
+    curves = tuple(
+        (lambda x, f=getattr(module, c): f(x, p),
+         lambda x, f=getattr(module, c + "_derivative"): f(x, p))
+        for c in ("active_force_length", "passive_force_length", "tendon_force_length"))
+    return (tuple(f for pair in curves for f in pair),
+            tuple(_with_derivative(value, derivative) for value, derivative in curves))
+
+
 def degroote2016_curve_set(params: _degroote.DeGrooteFregly2016Parameters = _degroote.DEFAULT
                            ) -> CurveSet:
     """The De Groote–Fregly 2016 curves with the properties ``params`` (closed forms).
@@ -118,23 +130,13 @@ def degroote2016_curve_set(params: _degroote.DeGrooteFregly2016Parameters = _deg
     name = "degroote2016" + ("(" + ", ".join(f"{k}={v}" for k, v in extra.items()) + ")"
                              if extra else "")
 
-    def fix(f):
-        return lambda x: f(x, p)
-
+    lengths, with_derivatives = _length_curves(_degroote, p)
     return CurveSet(
-        name,
-        fix(_degroote.active_force_length), fix(_degroote.active_force_length_derivative),
-        fix(_degroote.passive_force_length), fix(_degroote.passive_force_length_derivative),
-        fix(_degroote.tendon_force_length), fix(_degroote.tendon_force_length_derivative),
+        name, *lengths,
         _degroote.force_velocity, _degroote.force_velocity_derivative,
         _degroote.force_velocity_inverse, _degroote.force_velocity_inverse_derivative,
         _degroote.MIN_NORM_FIBER_LENGTH, p.tendon_strain_at_one_norm_force,
-        _with_derivative(fix(_degroote.active_force_length),
-                         fix(_degroote.active_force_length_derivative)),
-        _with_derivative(fix(_degroote.passive_force_length),
-                         fix(_degroote.passive_force_length_derivative)),
-        _with_derivative(fix(_degroote.tendon_force_length),
-                         fix(_degroote.tendon_force_length_derivative)),
+        *with_derivatives,
         _degroote.force_velocity_with_derivative,
         lambda l_norm, v_norm, activation, lt_norm: _degroote.mtu_curves_with_derivatives(
             l_norm, v_norm, activation, lt_norm, p))
@@ -175,9 +177,6 @@ def thelen2003_curve_set(params: _thelen.ThelenCurveParameters = _thelen.DEFAULT
              if getattr(p, f.name) != getattr(_thelen.DEFAULT, f.name)}
     name = "thelen2003(" + ", ".join(f"{k}={v}" for k, v in extra.items()) + ")"
 
-    def fix(f):
-        return lambda x: f(x, p)
-
     def fix_v(f):
         return lambda v, a: f(v, a, p)
 
@@ -190,19 +189,12 @@ def thelen2003_curve_set(params: _thelen.ThelenCurveParameters = _thelen.DEFAULT
                 _thelen.tendon_force_length(lt_norm, p),
                 _thelen.tendon_force_length_derivative(lt_norm, p))
 
+    lengths, with_derivatives = _length_curves(_thelen, p)
     return CurveSet(
-        name, fix(_thelen.active_force_length), fix(_thelen.active_force_length_derivative),
-        fix(_thelen.passive_force_length), fix(_thelen.passive_force_length_derivative),
-        fix(_thelen.tendon_force_length), fix(_thelen.tendon_force_length_derivative),
+        name, *lengths,
         fix_v(_thelen.force_velocity), fix_v(_thelen.force_velocity_derivative),
         fix_v(_thelen.force_velocity_inverse), fix_v(_thelen.force_velocity_inverse_derivative),
-        0.0, p.FmaxTendonStrain,
-        _with_derivative(fix(_thelen.active_force_length),
-                         fix(_thelen.active_force_length_derivative)),
-        _with_derivative(fix(_thelen.passive_force_length),
-                         fix(_thelen.passive_force_length_derivative)),
-        _with_derivative(fix(_thelen.tendon_force_length),
-                         fix(_thelen.tendon_force_length_derivative)),
+        0.0, p.FmaxTendonStrain, *with_derivatives,
         fix_v(_thelen.force_velocity_with_derivative), mtu)
 
 
