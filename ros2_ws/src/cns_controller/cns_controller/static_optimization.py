@@ -55,7 +55,8 @@ import numpy as np
 from scipy.optimize import minimize
 
 from muscle_model.hill_mtu import MTUParameters, rigid_tendon_state
-from muscle_model.path_surrogate import PathSurrogate, load_path_surrogate
+from muscle_model.hill_muscles import load_paths
+from muscle_model.path_surrogate import PathSurrogate
 from neuromuscular_common.body import Body, BodyError
 
 from .box_qp import solve_box_qp
@@ -97,7 +98,9 @@ class MuscleSet:
         if spec is None or spec.kind != "hill_mtu":
             raise BodyError(f"{body.path}: static optimization needs muscle kind 'hill_mtu', "
                             f"body {body.name!r} has {spec.kind if spec else None!r}")
-        paths = load_path_surrogate(spec.parameters["paths"])
+        # the kind's own path model: a surrogate, an .osim's exact paths, or both per muscle
+        paths = load_paths(spec.parameters["paths"], body.joint_names,
+                           spec.parameters.get("exact_paths") or None)
         if tuple(paths.coordinates) != body.joint_names:
             raise BodyError(f"{body.path}: path surrogate coordinates {list(paths.coordinates)} "
                             f"are not the body's joints {list(body.joint_names)}")

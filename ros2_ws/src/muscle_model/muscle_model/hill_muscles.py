@@ -303,10 +303,23 @@ class _Group:
         self.position = position      # elastic: into the elastic-state arrays
 
 
-def load_paths(paths: str, joints: tuple[str, ...]):
+def load_paths(paths: str, joints: tuple[str, ...], exact_paths: str | None = None):
     """The path model of ``paths``: a path surrogate (a packaged name or a JSON file,
     :func:`~.path_surrogate.load_path_surrogate`), or an ``.osim`` file's exact paths over
-    ``joints`` (:class:`~.osim_paths.JointPaths`: OpenSim's lengths and moment arms, slow)."""
+    ``joints`` (:class:`~.osim_paths.JointPaths`: OpenSim's lengths and moment arms, slow).
+    With ``exact_paths`` (an ``.osim`` file) beside a surrogate: one model of both,
+    :class:`~.mixed_paths.MixedPaths` — the surrogate's muscles on the surrogate, the model's
+    other muscles on its exact paths."""
+    if exact_paths:
+        if not str(exact_paths).endswith(".osim"):
+            raise ValueError(f"exact_paths {exact_paths!r} must be an .osim file")
+        if str(paths).endswith(".osim"):
+            raise ValueError("exact_paths goes with a path surrogate in 'paths', not an .osim")
+        from arm_dynamics.osim import load_osim
+
+        from .mixed_paths import MixedPaths
+        return MixedPaths(load_path_surrogate(paths), load_osim(exact_paths, urdf_skeleton=False),
+                          joints)
     if str(paths).endswith(".osim"):
         from arm_dynamics.osim import load_osim
 
@@ -331,10 +344,13 @@ class HillMuscles:
         self.muscle_names = body.muscle_names
         self.joint_names = body.joint_names
         try:
-            self.paths = load_paths(values["paths"], self.joint_names)
+            self.paths = load_paths(values["paths"], self.joint_names,
+                                    values.get("exact_paths") or None)
         except (OSError, KeyError, ValueError, BadInput) as exc:
-            raise BodyError(f"{body.path}: muscle parameter 'paths' = {values['paths']!r}: "
-                            f"{exc}") from None
+            exact = (f" (exact_paths {values['exact_paths']!r})"
+                     if values.get("exact_paths") else "")
+            raise BodyError(f"{body.path}: muscle parameter 'paths' = {values['paths']!r}"
+                            f"{exact}: {exc}") from None
         missing = [m for m in self.muscle_names if m not in self.paths.muscles]
         if missing:
             raise BodyError(f"{body.path}: muscles {missing} have no path in the surrogate "
@@ -569,6 +585,9 @@ HILL_MTU = ModelKind({
     "paths": Param("", check_required, "path surrogate of the body's model "
                    "(muscle_model/data/paths/<name>.json, or a JSON file), or an .osim file: "
                    "its exact paths (OpenSim's lengths and moment arms; slow)"),
+    "exact_paths": Param("", None, "an .osim file beside a path surrogate in 'paths': the "
+                         "model's muscles the surrogate does not hold take its exact paths "
+                         "(muscle_model.mixed_paths; nmloop model import --paths auto)"),
     "curve_set": Param("millard2012", check_choice(*CURVE_SETS),
                        "OpenSim's curve set (muscle_model.curve_sets: millard2012, thelen2003, "
                        "degroote2016)"),

@@ -463,10 +463,15 @@ class JointPaths:
       for the TSM's 33 muscles), for checking a surrogate or a model whose surrogate misses
       its targets.
 
+    ``muscles``: the muscles computed (default every muscle of the model, file order;
+    :class:`ModelPaths`' ``muscles``), e.g. those of a body whose path surrogate misses the
+    acceptance (:class:`muscle_model.mixed_paths.MixedPaths`).
+
     Units: q in rad or m per coordinate, lengths m, moment arms m (m/rad)."""
 
-    def __init__(self, model: OsimModel, joints: Sequence[str]) -> None:
-        self.exact = ModelPaths(model)
+    def __init__(self, model: OsimModel, joints: Sequence[str],
+                 muscles: Sequence[str] | None = None) -> None:
+        self.exact = ModelPaths(model, muscles)
         self.muscle_names = tuple(self.exact.muscle_names)
         self.muscles = self.muscle_names
         self.coordinate_names = tuple(joints)

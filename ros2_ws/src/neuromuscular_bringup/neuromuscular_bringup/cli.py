@@ -508,9 +508,14 @@ def cmd_model_import(args: argparse.Namespace) -> int:
         print(f"nmloop: path surrogate: {len(muscles) - len(failing)}/{len(muscles)} muscles "
               "within the acceptance" + (f" (failing: {shown}; nmloop model check prints the "
                                          "table)" if failing else ""))
-    print(f"nmloop: paths: the body uses the {paths['used']} paths ({paths['file']})"
-          + (": exact geometry every step, slow (--paths surrogate to use the fit anyway)"
-             if paths["used"] == "exact" and muscles else ""))
+    if paths["used"] == "mixed":
+        print(f"nmloop: paths: the surrogate ({paths['file']}) for "
+              f"{len(paths['surrogate_muscles'])} muscles, the exact geometry "
+              f"({paths['exact_file']}, slower) for {', '.join(paths['exact_muscles'])}")
+    else:
+        print(f"nmloop: paths: the body uses the {paths['used']} paths ({paths['file']})"
+              + (": exact geometry every step, slow (--paths surrogate to use the fit anyway)"
+                 if paths["used"] == "exact" and muscles else ""))
     left = r["left_out"]
     print(f"nmloop: left out: {len(left['dropped'])} dropped, {len(left['unread_constraints'])} "
           f"unread constraint(s), {len(left['read_past'])} element(s) read past "
@@ -746,8 +751,9 @@ def build_parser() -> argparse.ArgumentParser:
     mimp.add_argument("--quiet", action="store_true", help="no progress bar")
     mimp.add_argument("--paths", choices=("auto", "surrogate", "exact"), default="auto",
                       help="the muscles' path model: the fitted surrogate, the exact geometry "
-                           "of the .osim (slow, no fit), or auto (default): the surrogate if "
-                           "every muscle meets the acceptance, else exact")
+                           "of the .osim (slow, no fit), or auto (default): per muscle, the "
+                           "surrogate where it meets the acceptance, the exact geometry where "
+                           "not (listed in NAME.import.json)")
     mimp.set_defaults(func=cmd_model_import, command_name="model import")
     mcheck = model_sub.add_parser("check", parents=[debug], help="the validation table of an "
                                   "imported body again (exit 1 if a muscle fails)")

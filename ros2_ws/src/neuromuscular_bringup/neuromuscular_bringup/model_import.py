@@ -19,8 +19,11 @@ writes ``OUT/`` holding
   ``--paths`` (:data:`PATH_MODELS`) chooses the muscles' path model: ``surrogate`` (the fit,
   fast at run time), ``exact`` (no fit: ``paths: ./NAME.osim``, the model's own geometry
   every step, :class:`muscle_model.osim_paths.JointPaths` — exact, ≈ 0.15 s a step for the
-  TSM) or ``auto`` (the default: the surrogate if every muscle meets :data:`ACCEPTANCE_MM`,
-  else the exact paths; the fit's errors are reported either way);
+  TSM) or ``auto`` (the default, per muscle: the surrogate for the muscles that meet
+  :data:`ACCEPTANCE_MM` — ``NAME.paths.json`` then holds only those — and the exact paths
+  of the model for the others, ``exact_paths: ./NAME.osim`` beside ``paths``,
+  :class:`muscle_model.mixed_paths.MixedPaths`; all surrogate or all exact when every or
+  no muscle passes; the fit's errors are reported either way, and which muscles use which);
 * ``NAME.import.json``: the import report (:func:`import_report`): what was read (counts),
   what was approximated and how well (each muscle's path errors at held-out poses against
   the acceptance of :data:`ACCEPTANCE_MM`), what was left out and why (elements read past,
@@ -594,6 +597,27 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
     return sample
 
 
+def path_model_used(requested: str, errors: Mapping[str, Mapping]) -> str:
+    """The body's path model: "exact" (``--paths exact``, or ``auto`` with no muscle within
+    :data:`ACCEPTANCE_MM`), "surrogate" (``--paths surrogate``, or ``auto`` with every muscle
+    within it) or "mixed" (``auto`` otherwise: the surrogate of the passing muscles, the exact
+    paths of the others, :class:`muscle_model.mixed_paths.MixedPaths`)."""
+    if requested != "auto":
+        return requested
+    passing = [muscle_passes(e) for e in errors.values()]
+    return "exact" if not any(passing) else "surrogate" if all(passing) else "mixed"
+
+
+def keep_passing(surrogate: Path, muscles: Sequence[str]) -> None:
+    """Rewrite the fitted surrogate ``surrogate`` with only ``muscles``
+    (:func:`muscle_model.mixed_paths.surrogate_subset`; the file's JSON layout,
+    ``path_fit.write_json``)."""
+    from muscle_model.mixed_paths import surrogate_subset
+    from muscle_model.path_fit import write_json
+
+    write_json(surrogate_subset(json.loads(surrogate.read_text()), muscles), surrogate)
+
+
 def _fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int,
                progress: Callable[..., None] | None, source: str) -> dict:
     """The path surrogate step: :func:`muscle_model.path_fit.import_paths` on the exact paths
@@ -704,9 +728,12 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
             surrogate = tmp / f"{name}.paths.json"
             result = _fit_paths(model, surrogate, n_samples, seed, progress, str(src))
             errors = path_errors(result, [m.name for m in model.muscles], str(src))
-            if paths == "auto" and not all(muscle_passes(e) for e in errors.values()):
+            passing = [m for m, e in errors.items() if muscle_passes(e)]
+            if paths == "auto" and not passing:
                 surrogate.unlink()          # the body runs on the exact paths
-        used = "surrogate" if (tmp / f"{name}.paths.json").is_file() else "exact"
+            elif paths == "auto" and len(passing) < len(errors):
+                keep_passing(surrogate, passing)    # the others take the exact paths
+        used = path_model_used(paths, errors)
         report = import_report(model, xml_model, src, data, copy, name, dropped, lock_values,
                                errors, n_samples, seed, found, missing, licences, urdf_note,
                                paths, used, range_values)
@@ -758,7 +785,11 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
                   meshes: Sequence[str], missing: Sequence[str], licences: Sequence[str],
                   urdf_note: str | None, requested: str = "auto", used: str = "surrogate",
                   ranges: Mapping[str, tuple[float, float]] | None = None) -> dict:
-    """NAME.import.json's content (module docstring); deterministic."""
+    """NAME.import.json's content (module docstring); deterministic. ``used``: the body's path
+    model (:func:`path_model_used`); ``surrogate_muscles`` / ``exact_muscles`` name the muscles
+    on each (model order)."""
+    on_surrogate = [m.name for m in model.muscles
+                    if used == "surrogate" or (used == "mixed" and muscle_passes(errors[m.name]))]
     return {
         "format": REPORT_FORMAT,
         "name": name,
@@ -771,7 +802,11 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
         "ranges": {k: [float(lo), float(hi)] for k, (lo, hi) in (ranges or {}).items()},
         "approximated": {
             "paths": {"requested": requested, "used": used,
-                      "file": f"{name}.paths.json" if used == "surrogate" else f"{name}.osim",
+                      "file": f"{name}.osim" if used == "exact" else f"{name}.paths.json",
+                      "exact_file": f"{name}.osim" if used in ("exact", "mixed") else None,
+                      "surrogate_muscles": on_surrogate,
+                      "exact_muscles": [m.name for m in model.muscles
+                                        if m.name not in on_surrogate],
                       "fitted": bool(errors), "n_samples": n_samples, "seed": seed,
                       "poses": "model_import.joint_pose_sampler: the body's joints, free "
                                "coordinates uniform in their ranges, locked ones at their "
@@ -806,7 +841,7 @@ def _body(model: OsimModel, name: str, src: Path, description: str | None, repor
                            f"coordinates, {len(model.muscles)} muscles")
     used = report["approximated"]["paths"]["used"]
     body = body_description(model, f"./{name}.osim", name, text,
-                            f"./{name}.paths.json" if used == "surrogate" else f"./{name}.osim",
+                            f"./{name}.osim" if used == "exact" else f"./{name}.paths.json",
                             _curve_set(model), own_properties=True)
     joints = set(body_joints(model))
     body["joints"] = [j for j in body["joints"] if j["name"] in joints]
@@ -814,6 +849,10 @@ def _body(model: OsimModel, name: str, src: Path, description: str | None, repor
     # the shipped bodies'): its own passive forces are its CoordinateLimitForces
     body["plant"]["parameters"].update({"ligaments": False, "dampers": False})
     if "muscles" in body:
+        if used == "mixed":           # the muscles the surrogate does not hold: exact paths
+            parameters = body["muscles"]["parameters"]
+            body["muscles"]["parameters"] = {"paths": parameters.pop("paths"),
+                                             "exact_paths": f"./{name}.osim", **parameters}
         body["muscles"]["parameters"]["activation_model"] = "opensim"
     return body
 
@@ -893,12 +932,17 @@ def check_body(body_file: str | Path) -> tuple[str, bool]:
     if used == "exact":
         lines.append("paths: the body uses the exact geometry of its .osim (the surrogate above "
                      "missed the acceptance, --paths auto); nothing is approximated")
+    elif used == "mixed":
+        exact = report["approximated"]["paths"].get("exact_muscles") or []
+        lines.append(f"paths: the surrogate for the {len(muscles) - len(exact)} muscles within "
+                     f"the acceptance, the exact geometry of its .osim for {', '.join(exact)} "
+                     "(--paths auto)")
     osim = Path(str(body.plant.parameters.get("model_file", "")))
     if osim.is_file() and sha256(osim.read_bytes()) != model_file.get("sha256"):
         lines.append(f"warning: {osim} is not the model file imported (sha256 differs from "
                      f"{rpath.name}'s)")
     lines += left_out_lines(report.get("left_out") or {}, report.get("locks") or {})
-    ok = used == "exact" or all(muscle_passes(m) for m in muscles.values())
+    ok = used in ("exact", "mixed") or all(muscle_passes(m) for m in muscles.values())
     return "\n".join(lines), ok
 
 
