@@ -492,7 +492,9 @@ def cmd_model_import(args: argparse.Namespace) -> int:
     result = import_model(args.file, args.name, args.out, locks=args.lock or (),
                           drops=args.drop or (), ranges=args.range or (), n_samples=args.samples, seed=args.seed,
                           progress=None if args.quiet else ProgressBar("paths"),
-                          paths=args.paths)
+                          paths=args.paths, description=args.description,
+                          spinal_rows=args.spinal_row or (), settings=args.set or (),
+                          curve_set=args.curve_set)
     r = result.report
     read = r["read"]
     print(f"nmloop: {r['source']['file']}: {read['bodies']} bodies, {read['coordinates']} "
@@ -754,6 +756,20 @@ def build_parser() -> argparse.ArgumentParser:
                            "of the .osim (slow, no fit), or auto (default): per muscle, the "
                            "surrogate where it meets the acceptance, the exact geometry where "
                            "not (listed in NAME.import.json)")
+    mimp.add_argument("--spinal-row", action="append", metavar="MUSCLE=ROW",
+                      help="the muscle's row of P Table 3.3 (afferent_mapper.segments; none: "
+                           "no row), repeatable; default the row its name gives, if any")
+    mimp.add_argument("--set", action="append", metavar="SECTION.PARAM=VALUE",
+                      help="a parameter of the body's plant kind (plant.*, osim_skeleton: "
+                           "e.g. plant.ligaments=true, plant.ligament_stiffness=500) or muscle "
+                           "kind (muscles.*, hill_mtu), VALUE in YAML, repeatable; replaces "
+                           "the import's (ligaments and dampers off, OpenSim's activation)")
+    mimp.add_argument("--description", default=None, metavar="TEXT",
+                      help="the body's description (default: the file imported and its counts)")
+    mimp.add_argument("--curve-set", default=None, metavar="NAME",
+                      help="every muscle on the curve set NAME (millard2012, thelen2003, "
+                           "degroote2016) with its defaults (default: each muscle its class's "
+                           "curves with its own .osim properties)")
     mimp.set_defaults(func=cmd_model_import, command_name="model import")
     mcheck = model_sub.add_parser("check", parents=[debug], help="the validation table of an "
                                   "imported body again (exit 1 if a muscle fails)")

@@ -47,6 +47,26 @@ Edits (OpenSim 4.6 semantics):
   ground's) WrapObjectSet, together with the PathWraps of the muscle paths that name it
   (each listed in the report). Without KIND the name must be unique among those kinds.
 
+The body's project choices, which the .osim does not hold (each recorded in the report's
+``body_options``; a bad value is one line, exit 2):
+
+* ``--spinal-row MUSCLE=ROW``: the muscle's row of P Table 3.3
+  (:data:`afferent_mapper.segments.TABLE_3_3`; ``none``: no row); a muscle not named takes
+  the row its name gives (``afferent_mapper.segments.row_for_muscle``), none if none does;
+* ``--set SECTION.PARAM=VALUE``: a parameter of the plant kind (``plant``: ``osim_skeleton``,
+  e.g. ``plant.ligaments=true``, ``plant.ligament_stiffness=500``) or of the muscle kind
+  (``muscles``: ``hill_mtu``, e.g. ``muscles.activation_model=seed``), VALUE in YAML, of the
+  parameter's type and passing its check; it replaces what the import writes (OpenSim's
+  semantics: ``ligaments: false``, ``dampers: false``, ``activation_model: opensim``); the
+  files and the curve set are the import's (``model_file``, ``paths``, ``exact_paths``,
+  ``curve_set``: refused);
+* ``--description TEXT``: the body's description (default: what was imported, from where);
+* ``--curve-set NAME``: every muscle on the curve set NAME (``millard2012``, ``thelen2003``,
+  ``degroote2016``) with NAME's OpenSim defaults where its class has another (their own curve
+  properties are the other set's: not written; listed as ``curve_set_replaces``); default:
+  ``thelen2003`` when every muscle is a Thelen2003Muscle, else ``millard2012``, and each
+  muscle its class's curves with its own properties.
+
 Nothing is ever overwritten: an existing ``OUT/NAME.*`` is refused before any work. The body
 is written into a temporary directory beside ``OUT`` and moved into place at the end, so a
 failure at any step (a bad lock, an unsupported element, a truncated file, a muscle whose
@@ -253,6 +273,78 @@ def parse_range(text: str) -> tuple[str, float, float]:
         raise ModelImportError(f"--range {text!r}: not COORD=LO:HI with LO < HI finite numbers "
                                "(rad or m, the coordinate's unit)")
     return name, lo, hi
+
+
+#: the sections ``--set SECTION.PARAM=VALUE`` sets, their role in the body file
+#: (:mod:`neuromuscular_common.registry`) and kind
+SET_SECTIONS = {"plant": ("plant", "osim_skeleton"), "muscles": ("muscles", "hill_mtu")}
+#: kind parameters the command itself writes (the files beside the body, the curve set)
+SET_BY_IMPORT = {"plant": {"model_file": "the body's NAME.osim"},
+                 "muscles": {"paths": "--paths", "exact_paths": "--paths",
+                             "curve_set": "--curve-set"}}
+
+
+def parse_set(text: str) -> tuple[str, str, Any]:
+    """``SECTION.PARAM=VALUE`` (SECTION ``plant`` or ``muscles``, VALUE in YAML) →
+    (section, parameter, value), checked against the kind's parameter table (its type and its
+    check, :mod:`neuromuscular_common.parameters`); a ModelImportError naming what is wrong."""
+    from neuromuscular_common.parameters import resolve
+    from neuromuscular_common.registry import kind
+
+    key, sep, raw = text.partition("=")
+    section, dot, param = key.partition(".")
+    if not sep or not dot or not param:
+        raise ModelImportError(f"--set {text!r}: not SECTION.PARAM=VALUE with SECTION one of "
+                               f"{list(SET_SECTIONS)}")
+    if section not in SET_SECTIONS:
+        raise ModelImportError(f"--set {text!r}: unknown section {section!r}; one of "
+                               f"{list(SET_SECTIONS)} (the plant's or the muscles' kind)")
+    role, kind_name = SET_SECTIONS[section]
+    table = kind(role, kind_name).parameters
+    if param not in table:
+        raise ModelImportError(f"--set {text!r}: the {section} kind {kind_name!r} has no "
+                               f"parameter {param!r}; it has {', '.join(sorted(table))}")
+    if param in SET_BY_IMPORT[section]:
+        raise ModelImportError(f"--set {text!r}: {section}.{param} is written by the import "
+                               f"({SET_BY_IMPORT[section][param]})")
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        raise ModelImportError(f"--set {text!r}: VALUE is not YAML") from None
+    default = table[param].default
+    numeric = isinstance(value, (int, float)) and not isinstance(value, bool)
+    same = (isinstance(value, bool) if isinstance(default, bool)
+            else numeric if isinstance(default, float)
+            else isinstance(value, int) and not isinstance(value, bool) if isinstance(default, int)
+            else isinstance(value, type(default)))
+    if not same:
+        raise ModelImportError(f"--set {text!r}: {section}.{param} takes a "
+                               f"{type(default).__name__} (its default {default!r})")
+    if isinstance(default, float):
+        value = float(value)
+    try:
+        resolve({param: table[param]}, {param: value})
+    except BadInput as exc:
+        raise ModelImportError(f"--set {text!r}: {exc}") from None
+    return section, param, value
+
+
+def parse_spinal_row(text: str) -> tuple[str, str | None]:
+    """``MUSCLE=ROW`` → (muscle, row of P Table 3.3, or None for ``none``: no row); a
+    ModelImportError if it is not that form or ROW is not a row of
+    :data:`afferent_mapper.segments.TABLE_3_3`."""
+    from afferent_mapper.segments import TABLE_3_3
+
+    muscle, sep, row = text.partition("=")
+    if not sep or not muscle or not row:
+        raise ModelImportError(f"--spinal-row {text!r}: not MUSCLE=ROW (ROW a row of P Table "
+                               "3.3, or none)")
+    if row.lower() in ("none", "null"):
+        return muscle, None
+    if row not in TABLE_3_3:
+        raise ModelImportError(f"--spinal-row {text!r}: {row!r} is not a row of P Table 3.3; "
+                               f"the rows are {', '.join(TABLE_3_3)} (or none)")
+    return muscle, row
 
 
 def check_ranges(model: OsimModel, ranges: Mapping[str, tuple[float, float]]) -> None:
@@ -648,16 +740,42 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
                  ranges: Sequence[str] = (),
                  n_samples: int | None = None, seed: int = 0,
                  progress: Callable[..., None] | None = None,
-                 description: str | None = None, paths: str = "auto") -> ImportResult:
+                 description: str | None = None, paths: str = "auto",
+                 spinal_rows: Sequence[str] = (), settings: Sequence[str] = (),
+                 curve_set: str | None = None) -> ImportResult:
     """Import the OpenSim model ``source`` as the body ``name`` into the directory ``out``
     (module docstring). ``locks``: ``COORD=VALUE`` texts; ``drops``: ``[KIND:]NAME`` texts;
     ``n_samples`` (None: the fit's default) and ``seed``: the path fit's sample count and
     random seed; ``progress``: called as ``progress(done, total, label)`` by the path step.
+    The body's project choices: ``description`` (the body's text; default what was imported),
+    ``spinal_rows`` (``MUSCLE=ROW`` texts: a muscle's P Table 3.3 row, ``none`` for none;
+    the others' from their names, ``afferent_mapper.segments.row_for_muscle``), ``settings``
+    (``SECTION.PARAM=VALUE`` texts: a plant or muscle kind parameter, :func:`parse_set`) and
+    ``curve_set`` (every muscle on one of ``muscle_model.curve_sets.CURVE_SETS``,
+    :func:`curve_set_override`); each recorded in the report's ``body_options``.
     Raises :class:`ModelImportError` (nothing written) on any failure."""
+    from muscle_model.curve_sets import CURVE_SETS
+
     src, out = Path(source), Path(out)
     _check_name(name)
     if paths not in PATH_MODELS:
         raise ModelImportError(f"--paths {paths!r}: one of {', '.join(PATH_MODELS)}")
+    if curve_set is not None and curve_set not in CURVE_SETS:
+        raise ModelImportError(f"--curve-set {curve_set!r}: one of {', '.join(CURVE_SETS)}")
+    if description is not None and not description.strip():
+        raise ModelImportError("--description: an empty text")
+    set_values: dict[str, dict[str, Any]] = {}
+    for text in settings:
+        section, param, value = parse_set(text)
+        if set_values.get(section, {}).get(param, value) != value:
+            raise ModelImportError(f"--set {text!r}: {section}.{param} is set twice")
+        set_values.setdefault(section, {})[param] = value
+    row_values: dict[str, str | None] = {}
+    for text in spinal_rows:
+        muscle, row = parse_spinal_row(text)
+        if row_values.get(muscle, row) != row:
+            raise ModelImportError(f"--spinal-row {text!r}: muscle {muscle!r} is given two rows")
+        row_values[muscle] = row
     existing = body_files(out, name)
     if existing:
         raise ModelImportError(f"{existing[0]} exists: nmloop model import never overwrites; "
@@ -702,6 +820,13 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         text = _xml_text(root)
         model = parse_osim(text, str(src), urdf_skeleton=False)
     copy = text.encode("utf-8") if edited else data
+    muscle_names = [m.name for m in model.muscles]
+    unknown = [m for m in row_values if m not in muscle_names]
+    if unknown:
+        raise ModelImportError(f"{src}: --spinal-row {unknown[0]}=...: no muscle {unknown[0]!r}; "
+                               f"the muscles are {', '.join(muscle_names)}")
+    if "muscles" in set_values and not model.muscles:
+        raise ModelImportError(f"{src}: --set muscles.*: the model has no muscles")
     found, missing = mesh_files(xml_model, src.parent)
     licences = licence_files(src.parent)
 
@@ -737,8 +862,11 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         report = import_report(model, xml_model, src, data, copy, name, dropped, lock_values,
                                errors, n_samples, seed, found, missing, licences, urdf_note,
                                paths, used, range_values)
+        report["body_options"] = {
+            "description": description, "spinal_rows": row_values, "set": set_values,
+            "curve_set": curve_set, "curve_set_replaces": curve_set_override(model, curve_set)}
         (tmp / f"{name}.import.json").write_text(json.dumps(report, indent=1) + "\n")
-        body = _body(model, name, src, description, report)
+        body = _body(model, name, src, description, report, row_values, set_values, curve_set)
         (tmp / f"{name}.yaml").write_text(_HEADER.format(source=src.name, name=name)
                                           + yaml.safe_dump(body, sort_keys=False, width=100,
                                                            allow_unicode=True))
@@ -828,11 +956,16 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
     }
 
 
-def _body(model: OsimModel, name: str, src: Path, description: str | None, report: dict) -> dict:
+def _body(model: OsimModel, name: str, src: Path, description: str | None, report: dict,
+          spinal_rows: Mapping[str, str | None] | None = None,
+          settings: Mapping[str, Mapping[str, Any]] | None = None,
+          curve_set: str | None = None) -> dict:
     """The body file: the model's joints (:func:`body_joints`), its muscles with their own
     .osim properties (curves, tendon compliance, activation constants), OpenSim's activation
     dynamics, no seed ligaments or dampers — an imported body is the OpenSim model, not the
-    seed's defaults."""
+    seed's defaults — then the user's choices: ``spinal_rows`` (muscle → P Table 3.3 row,
+    the others by name), ``settings`` (section → kind parameters, ``--set``) and
+    ``curve_set`` (every muscle on that curve set, :func:`curve_set_override`)."""
     from .osim_bodies import body_description
 
     read = report["read"]
@@ -842,7 +975,12 @@ def _body(model: OsimModel, name: str, src: Path, description: str | None, repor
     used = report["approximated"]["paths"]["used"]
     body = body_description(model, f"./{name}.osim", name, text,
                             f"./{name}.osim" if used == "exact" else f"./{name}.paths.json",
-                            _curve_set(model), own_properties=True)
+                            curve_set or _curve_set(model), dict(spinal_rows or {}),
+                            own_properties=True)
+    if curve_set and "muscles" in body:
+        for entry in body["muscles"]["list"]:
+            if entry.pop("curve_set", None) is not None:   # its class's curves: not applied
+                entry.pop("curve_properties", None)
     joints = set(body_joints(model))
     body["joints"] = [j for j in body["joints"] if j["name"] in joints]
     # OpenSim's model has no joint dampers and no ligaments beyond the ranges (P ch. 2's,
@@ -854,7 +992,21 @@ def _body(model: OsimModel, name: str, src: Path, description: str | None, repor
             body["muscles"]["parameters"] = {"paths": parameters.pop("paths"),
                                              "exact_paths": f"./{name}.osim", **parameters}
         body["muscles"]["parameters"]["activation_model"] = "opensim"
+    for section, values in (settings or {}).items():
+        if section in body:
+            body[section]["parameters"].update(values)
     return body
+
+
+def curve_set_override(model: OsimModel, curve_set: str | None) -> dict[str, str]:
+    """``--curve-set``: the muscles whose class's curve set
+    (:data:`arm_dynamics.osim.MUSCLE_CURVE_SET`) is not ``curve_set`` → that class's curve set.
+    They run on ``curve_set``'s curves with its defaults (their own curve properties are of
+    the other set and are not written); the report lists them."""
+    if not curve_set:
+        return {}
+    return {m.name: m.properties.curve_set for m in model.muscles
+            if m.properties is not None and m.properties.curve_set != curve_set}
 
 
 _HEADER = """# Generated by nmloop model import (neuromuscular_bringup.model_import) from {source}.

@@ -104,3 +104,69 @@ def test_auto_is_all_surrogate_or_all_exact_when_every_or_no_muscle_passes(
     params = yaml.safe_load((tmp_path / "b/a.yaml").read_text())["muscles"]["parameters"]
     assert "exact_paths" not in params
     assert params["paths"] == ("./a.osim" if failing else "./a.paths.json")
+
+
+# ---------------------------------------------------------------- (B) the body's project choices
+
+def test_spinal_rows_settings_description_and_curve_set_are_written_and_recorded(tmp_path, fit):
+    fit({m: PASS for m in ARM26_MUSCLES})
+    result = mi.import_model(
+        ARM26, "a", tmp_path / "b", description="my arm",
+        spinal_rows=["TRIlong=triceps", "BIClong=biceps", "BRA=none"],
+        settings=["plant.ligaments=true", "plant.ligament_stiffness=500",
+                  "muscles.activation_model=seed"], curve_set="millard2012")
+    body = yaml.safe_load((tmp_path / "b/a.yaml").read_text())
+    assert body["description"] == "my arm"
+    rows = {m["name"]: m["spinal_row"] for m in body["muscles"]["list"]}
+    # given ones, then the names' (TRIlat, TRImed, BICshort have no row by name in arm26)
+    from afferent_mapper.segments import row_for_muscle
+    assert rows == {"TRIlong": "triceps", "BIClong": "biceps", "BRA": None,
+                    **{m: row_for_muscle(m) for m in ("TRIlat", "TRImed", "BICshort")}}
+    plant = body["plant"]["parameters"]
+    assert plant["ligaments"] is True and plant["ligament_stiffness"] == 500.0
+    assert plant["dampers"] is False                       # the import's, not set
+    params = body["muscles"]["parameters"]
+    assert params["activation_model"] == "seed" and params["curve_set"] == "millard2012"
+    # Thelen muscles on Millard's curves: no per-muscle curve set, no Thelen curve properties
+    assert all("curve_set" not in m and "curve_properties" not in m
+               for m in body["muscles"]["list"])
+    options = result.report["body_options"]
+    assert options["spinal_rows"] == {"TRIlong": "triceps", "BIClong": "biceps", "BRA": None}
+    assert options["set"] == {"plant": {"ligaments": True, "ligament_stiffness": 500.0},
+                              "muscles": {"activation_model": "seed"}}
+    assert options["curve_set_replaces"] == {m: "thelen2003" for m in ARM26_MUSCLES}
+    assert load_body(str(tmp_path / "b/a.yaml")).muscle_names == ARM26_MUSCLES   # it loads
+    # without the choices: the .osim's semantics, the class's own curves and properties
+    fit({m: PASS for m in ARM26_MUSCLES})
+    plain = yaml.safe_load(mi.import_model(ARM26, "a", tmp_path / "c").body_file.read_text())
+    assert plain["plant"]["parameters"]["ligaments"] is False
+    assert plain["muscles"]["parameters"]["curve_set"] == "thelen2003"
+    assert plain["muscles"]["list"][0]["curve_properties"]["FmaxTendonStrain"] == 0.033
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--spinal-row", "TRIlong"], "not MUSCLE=ROW"),
+    (["--spinal-row", "TRIlong=tricep"], "'tricep' is not a row of P Table 3.3"),
+    (["--spinal-row", "biceps=biceps"], "no muscle 'biceps'; the muscles are TRIlong"),
+    (["--spinal-row", "BRA=biceps", "--spinal-row", "BRA=none"], "is given two rows"),
+    (["--set", "plant.ligament_stiffness"], "not SECTION.PARAM=VALUE"),
+    (["--set", "spindles.x=1"], "unknown section 'spindles'"),
+    (["--set", "plant.stiffness=1"], "has no parameter 'stiffness'"),
+    (["--set", "plant.ligament_stiffness=stiff"], "takes a float"),
+    (["--set", "plant.ligament_stiffness=-5"], "ligament_stiffness"),
+    (["--set", "plant.ligaments=1"], "takes a bool"),
+    (["--set", "muscles.activation_model=fast"], "must be one of ['seed', 'opensim']"),
+    (["--set", "muscles.paths=x.json"], "written by the import (--paths)"),
+    (["--set", "plant.model_file=x.osim"], "written by the import"),
+    (["--curve-set", "hill"], "--curve-set 'hill': one of thelen2003, millard2012"),
+    (["--description", " "], "--description: an empty text"),
+])
+def test_a_bad_choice_is_one_line_exit_2_and_nothing_is_written(tmp_path, capsys, fit, argv,
+                                                                message):
+    fit({m: PASS for m in ARM26_MUSCLES})
+    out = tmp_path / "b"
+    code, _, err = run(capsys, "import", str(ARM26), "--name", "a", "--out", str(out), "--quiet",
+                       *argv)
+    assert code == EXIT_BAD_INPUT
+    assert len(err.strip().splitlines()) == 1 and message in err, err
+    assert not out.exists()
