@@ -338,16 +338,28 @@ class ModelPaths:
         rigidly)."""
         return self._chunked(self._force_moment_arms, q)
 
-    def _force_moment_arms(self, q: np.ndarray) -> np.ndarray:
+    def lengths_and_force_moment_arms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`lengths`, :meth:`force_moment_arms`) at poses ``q`` from one evaluation of
+        the wrapped paths (the lengths are those the moment arms' path pass computes)."""
+        q = self._check(q)
+        parts = [self._force_moment_arms(q[k:k + CHUNK], with_lengths=True)
+                 for k in range(0, q.shape[0], CHUNK)]
+        return (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
+
+    def _force_moment_arms(self, q: np.ndarray, with_lengths: bool = False):
         n, n_c = q.shape
         active = self._active(q)
         frames = osim.body_transforms_many(self.model, q)
         out = np.zeros((n, len(self._muscles), n_c))
+        lengths = np.zeros((n, len(self._muscles)))
         for g, (rows, objects, *_rest) in enumerate(self._groups):
             cols = sorted({self.coordinate_names.index(c) for i in rows for c in self._movers[i]})
             if not cols:
+                if with_lengths:
+                    lengths[:, rows] = self._group_lengths(g, q, frames, active)
                 continue
-            _, pts, cpts, tag, pid = self._group_lengths(g, q, frames, active, path=True)
+            lengths[:, rows], pts, cpts, tag, pid = self._group_lengths(g, q, frames, active,
+                                                                        path=True)
             steps = self._steps[cols]
             shift = np.zeros((2 * len(cols), n_c))
             shift[np.arange(len(cols)), cols] = steps
@@ -391,7 +403,7 @@ class ModelPaths:
                 for c_i, c in enumerate(cols):
                     if c in span:
                         out[:, i, c] = r_all[c_i, :, r_i]
-        return out
+        return (lengths, out) if with_lengths else out
 
 
 #: joints whose first three coordinates are Euler angles of a Simbody Ball-type mobilizer
@@ -502,9 +514,8 @@ class JointPaths:
     def lengths_and_moment_arms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """l_MT (n_muscles,) and OpenSim's moment arms (n_muscles, n_joints) at one pose q
         (n_joints,), or with a leading batch axis."""
-        full = self.full(q)
-        lengths = self.exact.lengths(full)
-        arms = self.exact.force_moment_arms(full)[:, :, self._columns]
+        lengths, arms = self.exact.lengths_and_force_moment_arms(self.full(q))
+        arms = arms[:, :, self._columns]
         if np.ndim(q) == 1:
             return lengths[0], arms[0]
         return lengths, arms
