@@ -304,16 +304,15 @@ class ModelPaths:
         n, n_c = q.shape
         active = self._active(q)
         out = np.zeros((n, len(self._muscles), n_c))
+        qq_all, fr_all, every = self._shifted_frames(q, self._spanned)
         for g, (rows, *_rest) in enumerate(self._groups):
             cols = sorted({self.coordinate_names.index(c) for i in rows for c in self._spanned[i]})
             if not cols:
                 continue
             steps = self._steps[cols]
-            shift = np.zeros((2 * len(cols), n_c))
-            shift[np.arange(len(cols)), cols] = steps
-            shift[len(cols) + np.arange(len(cols)), cols] = -steps
-            qq = (q[None] + shift[:, None]).reshape(-1, n_c)
-            frames = osim.body_transforms_many(self.model, qq)
+            pick = np.array([every.index(c) for c in cols] + [len(every) + every.index(c) for c in cols])
+            qq = qq_all[pick].reshape(-1, n_c)
+            frames = {b: x[pick].reshape(-1, 4, 4) for b, x in fr_all.items()}
             act = [np.tile(a, (2 * len(cols), 1)) for a in active]
             ll = self._group_lengths(g, qq, frames, act).reshape(2, len(cols), n, len(rows))
             r = -(ll[0] - ll[1]) / (2 * steps[:, None, None])        # (cols, n, rows)
@@ -323,6 +322,20 @@ class ModelPaths:
                     if c in span:
                         out[:, i, c] = r[c_i, :, r_i]
         return out
+
+    def _shifted_frames(self, q: np.ndarray, coordinates: list[tuple[str, ...]]):
+        """The poses q shifted by ± one step (:data:`ROTATION_STEP`, :data:`TRANSLATION_STEP`)
+        of every coordinate of ``coordinates`` (per muscle), and the body frames there,
+        computed once for all groups: (poses (2 k, n, n_coords), frames {body: (2 k, n, 4, 4)},
+        the k coordinate indices, + shifts first)."""
+        n, n_c = q.shape
+        every = sorted({self.coordinate_names.index(c) for m in coordinates for c in m})
+        shift = np.zeros((2 * len(every), n_c))
+        shift[np.arange(len(every)), every] = self._steps[every]
+        shift[len(every) + np.arange(len(every)), every] = -self._steps[every]
+        qq = q[None] + shift[:, None]
+        frames = osim.body_transforms_many(self.model, qq.reshape(-1, n_c))
+        return qq, {b: x.reshape((2 * len(every), n, 4, 4)) for b, x in frames.items()}, every
 
     def force_moment_arms(self, q: np.ndarray) -> np.ndarray:
         """OpenSim's moment arms (n_poses, n_muscles, n_coords) m per coordinate rate, as its
@@ -352,6 +365,7 @@ class ModelPaths:
         frames = osim.body_transforms_many(self.model, q)
         out = np.zeros((n, len(self._muscles), n_c))
         lengths = np.zeros((n, len(self._muscles)))
+        qq_all, fr_all, every = self._shifted_frames(q, self._movers)
         for g, (rows, objects, *_rest) in enumerate(self._groups):
             cols = sorted({self.coordinate_names.index(c) for i in rows for c in self._movers[i]})
             if not cols:
@@ -361,11 +375,9 @@ class ModelPaths:
             lengths[:, rows], pts, cpts, tag, pid = self._group_lengths(g, q, frames, active,
                                                                         path=True)
             steps = self._steps[cols]
-            shift = np.zeros((2 * len(cols), n_c))
-            shift[np.arange(len(cols)), cols] = steps
-            shift[len(cols) + np.arange(len(cols)), cols] = -steps
-            qq = (q[None] + shift[:, None]).reshape(-1, n_c)
-            fr = osim.body_transforms_many(self.model, qq)
+            pick = np.array([every.index(c) for c in cols] + [len(every) + every.index(c) for c in cols])
+            qq = qq_all[pick].reshape(-1, n_c)
+            fr = {b: x[pick].reshape(-1, 4, 4) for b, x in fr_all.items()}
             n_s = 2 * len(cols)
             moved = np.zeros((n_s, n) + pts.shape[1:])              # (shift, n, rows, slots, 3)
             for r, i in enumerate(rows):
