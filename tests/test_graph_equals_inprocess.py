@@ -20,8 +20,11 @@ ARM_SCENARIOS = ("arm-bench", "arm-elbow-validation", "arm-excitation", "arm-pas
                  "arm-stretch-reflex")
 SCENARIOS = [s for s in sorted(available_scenarios()) if s not in ARM_SCENARIOS]
 #: scenarios compared over a part of their run: the whole 5.79 s Vicon replay on 39 MTUs takes
-#: minutes per side (benchmarks/README.md); 0.5 s holds every stage and the CMC's start
-SPANS = {"mocap-replay-macaque": "arm_dynamics.duration=0.5"}
+#: minutes per side (benchmarks/README.md); 0.5 s holds every stage and the CMC's start, and
+#: at the demo's 5 ms step (the 1 ms default changes no code path the graph adds: the same
+#: CMC window, delay lines and lock-step; test_replay_subject_graph.py compares the whole
+#: recording at 5 ms on the subject's body)
+SPANS = {"mocap-replay-macaque": ("arm_dynamics.duration=0.5", "arm_dynamics.step_size=0.005")}
 
 
 def test_every_shipped_scenario_is_compared():
@@ -33,7 +36,7 @@ def test_every_shipped_scenario_is_compared():
 def compare_graph_with_inprocess(runs, name: str) -> None:
     """The scenario's graph bag (shared with the session's other graph tests) equals its
     in-process run on every recorded topic but /clock."""
-    span = [SPANS[name]] if name in SPANS else []
+    span = list(SPANS.get(name, ()))
     scenario = load_scenario(name, overrides=span)
     # runs shared with the other graph tests of the session (the forearm's case 1 is "case1")
     key, args = ("case1", ("--case", "1")) if name == "forearm" else \

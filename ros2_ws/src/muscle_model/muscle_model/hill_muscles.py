@@ -447,6 +447,31 @@ class HillMuscles:
         #: until the true l_MT,k+1 corrects it (:meth:`kinematics`)
         self._correction: tuple | None = None
 
+    def parameters_of(self, muscle: str) -> MTUParameters:
+        """One muscle's parameters (n = 1) with its own curve set."""
+        i = self.muscle_names.index(muscle)
+        g = next(g for g in self._groups if i in g.index)
+        return _subset(g.params, np.flatnonzero(g.index == i))
+
+    def static_fibre_lengths(self, l_mt: np.ndarray, activation: float,
+                             every_tendon_elastic: bool = False) -> np.ndarray:
+        """Per muscle (body order), the fibre length (m) at rest at MTU lengths ``l_mt`` (m) and
+        one ``activation``: the static equilibrium (P 2.8, ṽ = 0) of an elastic tendon, l_T =
+        l_s for a rigid one; each muscle with its own curves and parameters.
+        ``every_tendon_elastic``: the elastic equilibrium also for the rigid-tendon muscles
+        whose l_s > 0 (what their fibres would do on a compliant tendon)."""
+        l_mt = np.asarray(l_mt, dtype=float)
+        out = rigid_tendon_fibre_length(l_mt, self.params)
+        for g in self._groups:
+            if not (g.elastic or every_tendon_elastic):
+                continue
+            k = np.flatnonzero(g.params.tendon_slack_length > 0)
+            if k.size:
+                out[g.index[k]] = equilibrium_fibre_length(
+                    l_mt[g.index[k]], np.full(k.size, float(activation)),
+                    g.params if k.size == len(g.index) else _subset(g.params, k))
+        return out
+
     def _fibre(self, l_mt: np.ndarray, v_mt: np.ndarray, a: np.ndarray):
         """Per muscle: fibre length and velocity of the current state and the force F_T."""
         if len(self._groups) == 1 and not self._groups[0].elastic:

@@ -647,7 +647,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "body at a pose, or one MTU's equilibrium at a length")
     inspect.add_argument("body", help="body name (nmloop list) or body file, with Hill MTUs")
     inspect.add_argument("--q", type=float, nargs="+", help="joint angles, rad, one per joint "
-                         "(default: the middle of each range)")
+                         "(default: an OpenSim body's default pose, else the middle of each range)")
     inspect.add_argument("--muscle", help="one muscle: its equilibrium at --lmt and --activation")
     inspect.add_argument("--lmt", type=float, help="MTU length, m (with --muscle)")
     inspect.add_argument("--activation", type=float, default=0.01, help="activation, 0..1")

@@ -15,7 +15,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from muscle_model.hill_mtu import equilibrium_state, rigid_tendon_fibre_length
+from muscle_model.hill_mtu import equilibrium_state, rigid_tendon_fibre_length, rigid_tendon_state
 from muscle_model.muscles import build_muscles, muscle_parameters
 from neuromuscular_common.body import Body, BodyError
 from neuromuscular_common.parameters import resolve
@@ -30,10 +30,21 @@ def hill_model(body: Body) -> Any:
     return build_muscles(body, resolve(muscle_parameters(body)))
 
 
+def default_inspection_pose(body: Body) -> np.ndarray:
+    """The pose ``inspect`` shows without ``--q``: an OpenSim body's default pose (each joint at
+    its coordinate's ``default_value``, as OpenSim shows a model it loads: on a model with
+    constraints, the pose its author made consistent), else the middle of each joint's range."""
+    if body.plant is not None and body.plant.kind == "osim_skeleton":
+        from .scenarios import default_pose
+
+        return np.array(default_pose(body, body.path))
+    return np.array([0.5 * (j.lower + j.upper) if j.lower is not None and j.upper is not None
+                     else 0.0 for j in body.joints])
+
+
 def _pose(body: Body, q: Sequence[float] | None) -> np.ndarray:
     if q is None:
-        return np.array([0.5 * (j.lower + j.upper) if j.lower is not None and j.upper is not None
-                         else 0.0 for j in body.joints])
+        return default_inspection_pose(body)
     q = np.asarray(q, dtype=float)
     if q.shape != (len(body.joints),) or not np.all(np.isfinite(q)):
         raise BodyError(f"--q needs {len(body.joints)} finite values, one per joint "
@@ -43,8 +54,9 @@ def _pose(body: Body, q: Sequence[float] | None) -> np.ndarray:
 
 def inspect_pose(body: Body, q: Sequence[float] | None = None,
                  activation: float = 0.01) -> dict[str, Any]:
-    """l_MT, moment arms and l̃_M of every MTU at pose ``q`` (rad; default: the middle of
-    each joint's range)."""
+    """l_MT, moment arms and l̃_M of every MTU at pose ``q`` (rad; default:
+    :func:`default_inspection_pose`), each MTU with its own curves; the equilibrium l̃_M is
+    the elastic tendon's (the rigid one where l_s = 0: no tendon to stretch)."""
     model = hill_model(body)
     pose = _pose(body, q)
     lengths, arms = model.paths.lengths_and_moment_arms(pose)
@@ -52,7 +64,8 @@ def inspect_pose(body: Body, q: Sequence[float] | None = None,
     l_mt, r = lengths[order], arms[order]
     p = model.params
     rigid = rigid_tendon_fibre_length(l_mt, p) / p.optimal_fibre_length
-    elastic = equilibrium_state(l_mt, np.full(p.n, float(activation)), p).norm_fibre_length
+    elastic = model.static_fibre_lengths(l_mt, activation,
+                                         every_tendon_elastic=True) / p.optimal_fibre_length
     return {"body": body.name, "joints": dict(zip(body.joint_names, pose.tolist())),
             "activation": float(activation),
             "muscles": {m: {"length": float(l_mt[i]),
@@ -63,7 +76,8 @@ def inspect_pose(body: Body, q: Sequence[float] | None = None,
 
 
 def inspect_muscle(body: Body, muscle: str, l_mt: float, activation: float) -> dict[str, Any]:
-    """One MTU at l_MT (m) and activation a: the elastic tendon's static equilibrium."""
+    """One MTU at l_MT (m) and activation a, with its own curves: the elastic tendon's
+    static equilibrium (the rigid tendon's state at rest where l_s = 0)."""
     model = hill_model(body)
     if muscle not in model.muscle_names:
         raise BodyError(f"{body.path}: no muscle {muscle!r}; muscles: {list(model.muscle_names)}")
@@ -71,9 +85,12 @@ def inspect_muscle(body: Body, muscle: str, l_mt: float, activation: float) -> d
         raise BodyError(f"--lmt = {l_mt} must be a positive length, m")
     if not 0.0 <= activation <= 1.0:
         raise BodyError(f"--activation = {activation} must be in [0, 1]")
-    i = model.muscle_names.index(muscle)
-    p = model.params
-    s = equilibrium_state(np.full(p.n, float(l_mt)), np.full(p.n, float(activation)), p)
+    p = model.parameters_of(muscle)
+    one, a = np.array([float(l_mt)]), np.array([float(activation)])
+    # l_s = 0: no tendon to stretch, the rigid tendon's state at rest
+    s = (equilibrium_state(one, a, p) if p.tendon_slack_length[0] > 0
+         else rigid_tendon_state(one, np.zeros(1), a, p))
+    i = 0
     pick = {name: float(getattr(s, name)[i]) for name in (
         "fibre_length", "norm_fibre_length", "pennation_angle", "tendon_length",
         "active_force_length", "passive_force_length", "tendon_force_length", "fibre_force",
@@ -84,7 +101,7 @@ def inspect_muscle(body: Body, muscle: str, l_mt: float, activation: float) -> d
                            "optimal_fibre_length": float(p.optimal_fibre_length[i]),
                            "tendon_slack_length": float(p.tendon_slack_length[i]),
                            "pennation_at_optimal": float(p.pennation_at_optimal[i]),
-                           "curve_set": p.curve_set},
+                           "curve_set": p.curves.name},
             "equilibrium": pick}
 
 

@@ -60,3 +60,25 @@ def test_the_command_prints_json_and_names_bad_input(capsys):
     assert "--q needs 2 finite values" in capsys.readouterr().err
     with pytest.raises(BodyError, match="inspect needs a body with Hill-type MTUs"):
         inspect_pose(load_body("forearm"))
+
+
+def test_an_imported_body_is_inspected_at_its_default_pose_with_its_own_muscles(recwarn):
+    """The TSM (an imported body: AC loop, muscles with l_s = 0 on rigid tendons, per-muscle
+    curves): without --q the pose is the model's default (the scapula's coordinates are only
+    consistent there, not at the middle of their ±π ranges); an l_s = 0 muscle's equilibrium
+    is its rigid state, with no division by l_s."""
+    from neuromuscular_bringup.scenarios import default_pose
+
+    body = load_body("tsm-shoulder")
+    result = inspect_pose(body)
+    assert list(result["joints"].values()) == default_pose(body, body.path)
+    zero = [m.name for m in body.muscles if m.parameters["tendon_slack_length"] == 0.0]
+    assert zero, "the TSM has muscles without tendon"
+    for m in zero:
+        d = result["muscles"][m]
+        assert d["norm_fibre_length_equilibrium"] == d["norm_fibre_length_rigid"]
+    one = inspect_muscle(body, zero[0], result["muscles"][zero[0]]["length"], 0.2)
+    assert one["equilibrium"]["tendon_length"] == 0.0
+    assert one["parameters"]["curve_set"].startswith("millard2012")   # with its own properties
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)], \
+        [str(w.message) for w in recwarn]
