@@ -45,7 +45,10 @@ def marker_weights(values: Mapping[str, Any]) -> dict[str, float]:
 
 def build_tracker(body: Body, values: Mapping[str, Any]) -> MarkerTracker:
     """The :class:`MarkerTracker` of a body whose plant is an OpenSim skeleton: the model's
-    markers, the body's joint limits (where given; else the model's ranges)."""
+    markers, the body's joint limits (where given; else the model's ranges). On a model with
+    enforced CoordinateCouplerConstraints the tracker fits the independent coordinates and
+    sets the dependent joints from their couplers (:func:`.inverse_kinematics.solve_frame`):
+    the limits of a dependent joint are not imposed."""
     model_file = body.plant.parameters.get("model_file")
     if body.plant.kind != "osim_skeleton" or not model_file:
         raise BodyError(f"{body.path}: inverse kinematics needs a plant of kind 'osim_skeleton' "

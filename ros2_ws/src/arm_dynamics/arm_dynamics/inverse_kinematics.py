@@ -16,7 +16,18 @@ weighted problem with constraint_weight = ∞ and accuracy 1e-5).
 Units: positions m (model/ground frame), angles rad; arrays of coordinates in
 ``RigidBody.coordinate_names`` order, markers in the order of the names passed. A general
 OpenSim body (``RigidBody.general``, :mod:`.osim_multibody`) fits its joints (the unlocked
-coordinates) with its own marker Jacobians; a coupler's dependent joint is fitted as if free.
+coordinates) with its own marker Jacobians. Its enforced CoordinateCouplerConstraints hold
+exactly, as OpenSim's IK holds them (OpenSim 4.6 ``InverseKinematicsSolver``, an
+``AssemblySolver``: the couplers are Simbody constraints, of weight ∞): the unknowns are the
+independent coordinates s only (:func:`coupled_parameters`), each dependent joint is its
+coupler's value q_d = scale·f(s), chains in dependency order
+(:meth:`.osim_multibody.OsimMultibody.coupled`, :func:`coupled_joints`), and the marker
+Jacobian is the chain rule ∂x/∂s = ∂x/∂q · ∂q/∂s (∂q_d/∂s = scale·∇f through the chain). The
+bounds are the independent coordinates' ranges; a dependent joint's range is not imposed
+(OpenSim's IK imposes a range only on a clamped coordinate, and a clamped dependent one the
+coupling puts outside its range makes OpenSim's assembly fail). Checked against OpenSim's IK
+in ``test/test_ik_couplers.py``: 1e-8 rad from OpenSim's optimum, the couplers to 1e-12. A
+body without couplers (the shipped ones) fits every joint, as before.
 Its enforced PointConstraints (the TSM's AC loop) are respected as OpenSim's IK respects them
 (constraint weight ∞): each frame's problem carries the loop's gap as residual rows of weight
 :data:`LOOP_WEIGHT` (m⁻¹ against the markers' 1), and its solution is then projected onto the
@@ -114,12 +125,33 @@ class MarkerFit:
         return x, jac[:, :, rb.perm]
 
 
+def coupled_parameters(rb: RigidBody) -> np.ndarray | None:
+    """Indices (joint order) of the independent coordinates IK fits on a body with enforced
+    CoordinateCouplerConstraints, or None when every joint is fitted (no coupler: the shipped
+    bodies, and general bodies without couplers)."""
+    general = rb.general
+    if general is None or len(general.independent_names) == len(general.joint_names):
+        return None
+    return general.independent_in_joints
+
+
+def coupled_joints(general, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(q (n_joints,), ∂q/∂s (n_joints, n_s)) at the independent coordinates s: the dependent
+    joints from their couplers, chains in dependency order (:meth:`.osim_multibody.OsimMultibody.coupled`)."""
+    q, _, _, c = general.coupled(s)
+    return q[general.joint_index], c[general.joint_index]
+
+
 def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: np.ndarray,
                 lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, bool]:
     """One frame of P 2.14: q minimizing Σ ω_i ‖x_i^exp − x_i(q)‖² in [lower, upper].
 
     ``observed``: (n_markers, 3) m, NaN rows = missing (weight 0); ``weights``: (n_markers,)
-    ≥ 0; ``q0``: start (clipped into the bounds). Returns (q, converged).
+    ≥ 0; ``q0``: start (clipped into the bounds); ``q0``, ``lower``, ``upper`` and the result
+    over every joint. On a body with couplers (:func:`coupled_parameters`) the unknowns are the
+    independent coordinates s (their bounds; ``q0``'s dependent entries unused), the
+    dependent joints q_d = scale·f(s) of their couplers and the Jacobian ∂x/∂q · ∂q/∂s (module
+    doc). Returns (q, converged).
     """
     observed = np.asarray(observed, dtype=float)
     present = np.all(np.isfinite(observed), axis=1)
@@ -129,29 +161,39 @@ def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: n
     sw = np.sqrt(w)[:, None]
     target = np.where(present[:, None], observed, 0.0)
     cache: dict[str, tuple] = {}
-
-    def evaluate(q):
-        key = q.tobytes()
-        if cache.get("key") != key:
-            cache["key"] = key
-            cache["value"] = fit.positions_and_jacobians(q)
-        return cache["value"]
-
     general = fit.rb.general
     loop = general is not None and bool(general.point_constraints)
+    free = coupled_parameters(fit.rb)
+    if free is not None:                 # unknowns s: the independent coordinates
+        lower, upper = np.asarray(lower, float)[free], np.asarray(upper, float)[free]
+        q0 = np.asarray(q0, float)[free]
 
-    def residual(q):
-        x, _ = evaluate(q)
-        r = (sw * (x - target)).ravel()
+    def joints(x):
+        """(q over the joints, ∂q/∂x or None when x is q)."""
+        return (x, None) if free is None else coupled_joints(general, x)
+
+    def evaluate(x):
+        key = x.tobytes()
+        if cache.get("key") != key:
+            q, dq = joints(x)
+            cache["key"] = key
+            cache["value"] = fit.positions_and_jacobians(q) + (q, dq)
+        return cache["value"]
+
+    def residual(x):
+        xm, _, q, _ = evaluate(x)
+        r = (sw * (xm - target)).ravel()
         return np.concatenate([r, LOOP_WEIGHT * general.constraint_gap(q)]) if loop else r
 
-    def jacobian(q):
-        _, jac = evaluate(q)
-        j = (sw[:, :, None] * jac).reshape(-1, len(q))
+    def jacobian(x):
+        _, jac, _, dq = evaluate(x)
+        if dq is not None:
+            jac = jac @ dq
+        j = (sw[:, :, None] * jac).reshape(-1, len(x))
         if not loop:
             return j
-        eye = np.eye(len(q)) * LOOP_STEP
-        jc = np.column_stack([(general.constraint_gap(q + e) - general.constraint_gap(q - e))
+        eye = np.eye(len(x)) * LOOP_STEP
+        jc = np.column_stack([(general.constraint_gap(joints(x + e)[0]) - general.constraint_gap(joints(x - e)[0]))
                               / (2 * LOOP_STEP) for e in eye])
         return np.vstack([j, LOOP_WEIGHT * jc])
 
@@ -160,9 +202,10 @@ def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: n
     x0 = np.clip(q0, lower + 1e-9 * span, upper - 1e-9 * span)
     sol = least_squares(residual, x0, jac=jacobian, bounds=(lower, upper), method="trf",
                         x_scale="jac", xtol=X_TOL, ftol=F_TOL, gtol=G_TOL, max_nfev=200)
+    q = joints(sol.x)[0]
     if loop:
-        return general.project(sol.x)[0], bool(sol.success)
-    return sol.x, bool(sol.success)
+        return general.project(q)[0], bool(sol.success)
+    return q, bool(sol.success)
 
 
 def solve_ik(rb: RigidBody, marker_names: Sequence[str], observed: np.ndarray,
