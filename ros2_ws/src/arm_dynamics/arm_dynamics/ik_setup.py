@@ -45,7 +45,8 @@ def marker_weights(values: Mapping[str, Any]) -> dict[str, float]:
 
 def build_tracker(body: Body, values: Mapping[str, Any]) -> MarkerTracker:
     """The :class:`MarkerTracker` of a body whose plant is an OpenSim skeleton: the model's
-    markers, the body's joint limits (where given; else the model's ranges). On a model with
+    markers, the body's joint limits (where given; else the model's ranges), the plant's
+    ``locked_coordinates`` held at their defaults as the plant holds them. On a model with
     enforced CoordinateCouplerConstraints the tracker fits the independent coordinates and
     sets the dependent joints from their couplers (:func:`.inverse_kinematics.solve_frame`):
     the limits of a dependent joint are not imposed."""
@@ -53,8 +54,10 @@ def build_tracker(body: Body, values: Mapping[str, Any]) -> MarkerTracker:
     if body.plant.kind != "osim_skeleton" or not model_file:
         raise BodyError(f"{body.path}: inverse kinematics needs a plant of kind 'osim_skeleton' "
                         f"with a model_file, body {body.name!r} has {body.plant.kind!r}")
-    model, general = plant_model(find_model_file(model_file))
-    rb = general_rigid_body(model) if general else from_osim(model)
+    # the plant's locked coordinates are no joints of the tracker either (plants._build_skeleton)
+    locked = [n for n in body.plant.parameters.get("locked_coordinates") or [] if n]
+    model, general = plant_model(find_model_file(model_file), locked)
+    rb = general_rigid_body(model, locked=locked) if general else from_osim(model)
     if rb.coordinate_names != body.joint_names:
         raise BodyError(f"{body.path}: joints {list(body.joint_names)} are not the model's "
                         f"coordinates {list(rb.coordinate_names)}")

@@ -174,3 +174,32 @@ def test_the_tracker_solves_a_coupled_body_frame_by_frame(rb, model, ref):
     q, ok = tracker.solve(ref["markers"][1:], observed[-1, 1:])      # b1_lat not seen
     assert ok and _coupler_residual(model, rb.coordinate_names, q) <= COUPLER_TOLERANCE
     assert np.abs(q - expected.position[-1]).max() < 1e-2
+
+
+def _body(path, joints, locked=()):
+    from neuromuscular_common.body import parse_body
+    return parse_body({"name": "b", "joints": [{"name": n} for n in joints],
+                       "plant": {"kind": "osim_skeleton",
+                                 "parameters": {"model_file": str(path), "locked_coordinates": list(locked)}}},
+                      Path("b.yaml"))
+
+
+def test_the_ik_node_set_up_builds_the_coupled_tracker_and_honours_locked_coordinates(rb, ref):
+    """build_tracker (the IK node's set-up) on a coupled model gives solve_ik's numbers; on a
+    body whose plant locks coordinates (the TSM's thorax) its joints are the unlocked ones."""
+    from arm_dynamics.ik_setup import IK_NODE_PARAMETERS, build_tracker
+    from neuromuscular_common.parameters import resolve
+    values = resolve(IK_NODE_PARAMETERS, {"body": "b", "weighted_markers": [n for n, w in zip(ref["markers"], ref["weights"])
+                                                                            if w != 1.0],
+                                          "marker_weights": [w for w in ref["weights"] if w != 1.0]})
+    tracker = build_tracker(_body(DATA / "couplers_markers.osim", rb.coordinate_names), values)
+    assert coupled_parameters(tracker.rb) is not None
+    tracker.q = rb.general.q_default[rb.general.joint_index]
+    expected = _solve(rb, ref)
+    for k, frame in enumerate(np.array(ref["observed"][:3])):
+        np.testing.assert_array_equal(tracker.solve(ref["markers"], frame)[0], expected.position[k])
+    tsm = DATA.parents[4] / "models/tsm-shoulder/TSM_subject_noWeight.osim"
+    thorax = [f"ground_thorax_{a}" for a in ("rot_x", "rot_y", "rot_z", "tx", "ty", "tz")]
+    names = [c.name for c in load_osim(tsm, urdf_skeleton=False).coordinates if c.name not in thorax]
+    tracker = build_tracker(_body(tsm, names, thorax), resolve(IK_NODE_PARAMETERS, {"body": "tsm"}))
+    assert tracker.rb.coordinate_names == tuple(names)
