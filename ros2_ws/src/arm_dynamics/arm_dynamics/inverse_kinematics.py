@@ -33,7 +33,8 @@ Its enforced PointConstraints (the TSM's AC loop) are respected as OpenSim's IK 
 :data:`LOOP_WEIGHT` (m⁻¹ against the markers' 1), and its solution is then projected onto the
 loop with the least change of the coordinates (:meth:`.osim_multibody.OsimMultibody.project`,
 to 1e-12 m): a marker fit within ≈ (marker residual / LOOP_WEIGHT)² of the exactly
-constrained one.
+constrained one. With couplers too, the gap rows and the projection act on the independent
+coordinates (OpenSim's IK of a loop with couplers: within 1.1e-7 rad, ``test_ik_couplers.py``).
 """
 from __future__ import annotations
 
@@ -172,6 +173,15 @@ def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: n
         """(q over the joints, ∂q/∂x or None when x is q)."""
         return (x, None) if free is None else coupled_joints(general, x)
 
+    def gap_at(x):
+        """A joint vector whose independent entries are x's (all the gap reads, the dependent
+        ones following from them inside ``constraint_gap``)."""
+        if free is None:
+            return x
+        q = np.zeros(len(general.joint_names))
+        q[free] = x
+        return q
+
     def evaluate(x):
         key = x.tobytes()
         if cache.get("key") != key:
@@ -193,7 +203,7 @@ def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: n
         if not loop:
             return j
         eye = np.eye(len(x)) * LOOP_STEP
-        jc = np.column_stack([(general.constraint_gap(joints(x + e)[0]) - general.constraint_gap(joints(x - e)[0]))
+        jc = np.column_stack([(general.constraint_gap(gap_at(x + e)) - general.constraint_gap(gap_at(x - e)))
                               / (2 * LOOP_STEP) for e in eye])
         return np.vstack([j, LOOP_WEIGHT * jc])
 

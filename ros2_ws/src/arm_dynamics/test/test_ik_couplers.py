@@ -20,6 +20,10 @@ Tolerances:
 * the couplers: our dependent coordinates are their couplers' values (evaluated by
   :meth:`arm_dynamics.osim.CoordinateCoupler.value`, chains in order) to 1e-12; OpenSim's
   1e-5 run violates them by up to 7e-7 (its constraint accuracy), its 1e-10 run by < 1e-12.
+
+A second reference (``ik_loop_coupler_reference.json``, same script) has couplers and a
+PointConstraint loop together (:func:`test_a_loop_with_couplers_is_opensims_ik` states its
+bound).
 """
 from __future__ import annotations
 
@@ -203,3 +207,57 @@ def test_the_ik_node_set_up_builds_the_coupled_tracker_and_honours_locked_coordi
     names = [c.name for c in load_osim(tsm, urdf_skeleton=False).coordinates if c.name not in thorax]
     tracker = build_tracker(_body(tsm, names, thorax), resolve(IK_NODE_PARAMETERS, {"body": "tsm"}))
     assert tracker.rb.coordinate_names == tuple(names)
+
+
+def test_a_loop_with_couplers_is_opensims_ik():
+    """``loop_couplers_markers.osim`` (``ik_loop_coupler_reference.json``): two chains from ground
+    joined at their tips by a PointConstraint, p2 = spline(p1) in one and q3 = 0.5·q1 in the
+    other; 5 independent coordinates, 2 left by the loop. Against OpenSim's IK at 1e-10 the bound
+    per frame adds to the solvers' √(2 ε F)/σ_min (σ_min now of the marker Jacobian within the
+    loop's null space) the loop penalty's offset ‖J_x‖ ‖r‖ / (W² σ_c²) (W = LOOP_WEIGHT, σ_c the
+    smallest singular value of the gap's Jacobian, r the weighted marker residual): ≈ 8e-7 rad,
+    measured 1.1e-7. The loop is closed to 1e-11 m (projection tolerance 1e-12 m; OpenSim's 1e-5
+    run: 6.5e-7 m), the couplers to 1e-12."""
+    from arm_dynamics.inverse_kinematics import LOOP_WEIGHT
+    lref = json.loads((DATA / "ik_loop_coupler_reference.json").read_text(encoding="utf-8"))
+    model = load_osim(DATA / "loop_couplers_markers.osim", urdf_skeleton=False)
+    rb = general_rigid_body(model)
+    mb, names, free = rb.general, rb.coordinate_names, coupled_parameters(rb)
+    assert mb.independent_names == ("p1", "p3", "p4", "q1", "q2") and len(mb.point_constraints) == 1
+    result = _solve(rb, lref)
+    assert result.success.all()
+    loose, tight = (_values(s["frames"], names) for s in lref["solutions"])
+    fit = MarkerFit(rb, marker_indices(rb, lref["markers"]))
+    w = np.array(lref["weights"])
+
+    def gap(s):
+        q = np.zeros(len(names))
+        q[free] = s
+        return mb.constraint_gap(q)
+
+    bound, slope = np.empty(len(tight)), 1.0
+    for k, q in enumerate(result.position):
+        s = q[free]
+        qj, dq = coupled_joints(mb, s)
+        x, jac = fit.positions_and_jacobians(qj)
+        jx = (np.sqrt(w)[:, None, None] * (jac @ dq)).reshape(-1, len(s))
+        r = (np.sqrt(w)[:, None] * (x - np.array(lref["observed"][k]))).ravel()
+        h = 1e-7
+        jc = np.column_stack([(gap(s + e) - gap(s - e)) / (2 * h) for e in np.eye(len(s)) * h])
+        null = np.linalg.svd(jc)[2][jc.shape[0]:].T
+        solver = np.sqrt(2 * 1e-10 * (r @ r)) / np.linalg.svd(jx @ null, compute_uv=False)[-1]
+        penalty = (np.linalg.norm(jx, 2) * np.linalg.norm(r)
+                   / (LOOP_WEIGHT ** 2 * np.linalg.svd(jc, compute_uv=False)[-1] ** 2))
+        bound[k] = solver + penalty
+        slope = max(slope, np.abs(dq).max())
+    assert bound.max() < 2e-6
+    per_coordinate = np.where(np.isin(np.arange(len(names)), free), 1.0, slope)
+    np.testing.assert_array_less(np.abs(result.position - tight), bound[:, None] * per_coordinate)
+    np.testing.assert_array_less(np.abs(result.position - loose),
+                                 np.abs(loose - tight) + bound[:, None] * per_coordinate)
+    assert max(np.linalg.norm(mb.constraint_gap(q)) for q in result.position) < 1e-11
+    assert _coupler_residual(model, names, result.position) <= COUPLER_TOLERANCE
+    assert max(max(f["point_constraint_gaps"].values()) for f in lref["solutions"][0]["frames"]) > 1e-8
+    # noise-free markers of OpenSim's assembled (closed) poses: recovered to the solver's step
+    exact = _solve(rb, {**lref, "observed": lref["exact_markers"][:3]})
+    np.testing.assert_allclose(exact.position, _values(lref["true"][:3], names), atol=1e-8)
