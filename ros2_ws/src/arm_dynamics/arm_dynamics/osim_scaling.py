@@ -11,8 +11,9 @@ factors s_B = (s_x, s_y, s_z) (bodies not named keep 1 1 1):
   ``ScapulothoracicJoint`` → s_P ⊙ r, P the body of the parent frame, and then the
   ScapulothoracicJoint's winging axis origin (o_x, o_y) → (s_C,x o_x, s_C,y o_y), C the child's
   body (each only if that body has factors, as OpenSim's ``extendScale``);
-* markers, path points and conditional path points: location p on body B → s_B ⊙ p
-  (a ``MovingPathPoint`` raises: its location is a function of a coordinate);
+* markers, path points and conditional path points: location p on body B → s_B ⊙ p; a
+  ``MovingPathPoint``'s x, y, z location functions × s_B's x, y, z (a MultiplierFunction's
+  scale multiplied, any other function wrapped in one, as OpenSim's ``extendScale``);
 * wrap objects on body B: translation → s_B ⊙ t; dimensions as OpenSim's ``WrapEllipsoid``,
   ``WrapCylinder``, ``WrapTorus`` (``extendScale``): with R the wrap frame's orientation in B
   and a_i = |R[:, i] ⊙ s_B| the scale of the wrap frame's axis i, an ellipsoid's semi-axis i
@@ -46,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .osim import OsimError, OsimModel, body_transforms, rotation_xyz_body_fixed
+from .osim import OsimError, OsimModel, body_transforms, path_point_location, rotation_xyz_body_fixed
 
 WRAP_CLASSES = ("WrapEllipsoid", "WrapCylinder", "WrapTorus", "WrapSphere")
 
@@ -115,6 +116,26 @@ def _bodies(model: ET.Element) -> list[ET.Element]:
 
 
 # ---------------------------------------------------------------- scale factors
+
+def _scale_moving_point(point: ET.Element, factor: np.ndarray, where: str) -> None:
+    """A MovingPathPoint's location functions × the body's factor per axis, as OpenSim's
+    ``MovingPathPoint::extendScale``: a ``MultiplierFunction``'s ``scale`` multiplied, any
+    other function wrapped in a MultiplierFunction of that scale (what OpenSim writes)."""
+    for axis, s in zip("xyz", factor):
+        holder = point.find(f"{axis}_location")
+        fn = next(iter(holder), None) if holder is not None else None
+        if fn is None:
+            raise OsimError(f"{where}/{axis}_location: no function to scale")
+        if fn.tag == "MultiplierFunction":
+            scale = fn.find("scale")
+            value = float(scale.text) if scale is not None and (scale.text or "").strip() else 1.0
+            _set_vec(fn, "scale", np.array([value * s]))
+        else:
+            holder.remove(fn)
+            wrapper = ET.SubElement(holder, "MultiplierFunction")
+            ET.SubElement(wrapper, "function").append(fn)
+            ET.SubElement(wrapper, "scale").text = _fmt(np.array([s]))
+
 
 def factor_of(factors: Mapping[str, np.ndarray], body: str) -> np.ndarray:
     """s_B of ``body`` (1 1 1 if not named)."""
@@ -216,9 +237,12 @@ def scale_tree(tree: ET.ElementTree, factors: Mapping[str, float | list[float]],
             continue
         for p in _objects(gp.find("PathPointSet")):
             where = f"{source}: {force.get('name')!r}/{p.tag} {p.get('name')!r}"
+            body = _last(p.findtext("socket_parent_frame") or p.findtext("body"))
+            if p.tag == "MovingPathPoint":
+                _scale_moving_point(p, factor_of(s_of, body), where)
+                continue
             if p.tag not in ("PathPoint", "ConditionalPathPoint"):
                 raise OsimError(f"{where}: scaling a {p.tag} is not supported")
-            body = _last(p.findtext("socket_parent_frame") or p.findtext("body"))
             _set_vec(p, "location", factor_of(s_of, body) * _vec(p.findtext("location"), 3, f"{where}/location"))
     if preserve_mass_distribution and final_mass is not None and final_mass > 0:
         total = sum(float(b.findtext("mass") or 0.0) for b in bodies)
@@ -455,9 +479,9 @@ def active_path_points(model: OsimModel, values: dict[str, float] | None = None
     q = {c.name: c.default_value for c in model.coordinates}
     q.update(values or {})
     x = body_transforms(model, q)
-    return {m.name: [(p.body, x[p.body][:3, :3] @ p.location + x[p.body][:3, 3])
+    return {m.name: [(p.body, x[p.body][:3, :3] @ path_point_location(model, p, q) + x[p.body][:3, 3])
                      for p in m.path_points
-                     if p.coordinate is None or p.range[0] <= q[p.coordinate] <= p.range[1]]
+                     if p.kind != "ConditionalPathPoint" or p.range[0] <= q[p.coordinate] <= p.range[1]]
             for m in model.muscles}
 
 

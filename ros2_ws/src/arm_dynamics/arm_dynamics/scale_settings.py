@@ -217,16 +217,19 @@ def scale_model_to_subject(osim_path: str | Path, settings: ScaleSettings,
     ``mass``: the subject's mass (kg; default the settings' ``mass``); with the settings'
     ``preserve_mass_distribution`` every body mass × mass / model mass, else densities kept."""
     from . import osim_scaling as sc
-    from .osim import load_osim, parse_osim
+    from .osim import parse_osim
+    from .skeleton import plant_model
 
-    original = load_osim(osim_path)
+    # as the plant reads it: a model of general joints (an imported body) read so
+    original, general = plant_model(osim_path)
     factors, measured = body_scale_factors(settings, original, experimental, times_s, manual)
     tree = sc.read_tree(osim_path)
     subject_mass = settings.mass if mass is None else float(mass)
     sc.scale_tree(tree, factors, None, str(osim_path),
                   preserve_mass_distribution=settings.preserve_mass_distribution,
                   final_mass=subject_mass if subject_mass > 0 else None)
-    ratios = sc.polyline_length_ratios(original, parse_osim(sc.tree_text(tree), "scaled"))
+    ratios = sc.polyline_length_ratios(original, parse_osim(sc.tree_text(tree), "scaled",
+                                                            urdf_skeleton=not general))
     sc.scale_muscle_lengths(tree, ratios, str(osim_path))
     return sc.tree_text(tree), {"measurements": measured, "body_factors": factors,
                                 "length_ratios": ratios, "mass_kg": subject_mass}

@@ -35,8 +35,8 @@ import yaml
 
 from arm_dynamics import osim_scaling as sc
 from arm_dynamics import scale_settings as ss
-from arm_dynamics.osim import OsimError, OsimModel, load_osim, parse_osim
-from arm_dynamics.skeleton import find_model_file
+from arm_dynamics.osim import OsimError, OsimModel, parse_osim
+from arm_dynamics.skeleton import find_model_file, plant_model
 from muscle_model.path_scaling import GROUND, scale_path_coefficients
 from muscle_model.path_surrogate import PathSurrogate, load_coefficients
 from neuromuscular_common.body import Body, BodyError, load_body
@@ -165,33 +165,23 @@ def scale_body_to_subject(body_name: str, settings_path: str | Path,
         settings = ss.load_scale_settings(settings_path)
         text, scaling = ss.scale_model_to_subject(osim_path, settings, markers, times_s,
                                                   manual=manual, mass=mass)
-        unscaled, scaled = load_osim(osim_path), parse_osim(text, f"{name}.osim")
+        unscaled, general = plant_model(osim_path)
+        scaled = parse_osim(text, f"{name}.osim", urdf_skeleton=not general)
     except (OSError, OsimError, KeyError) as exc:
         raise SubjectError(f"scaling body {body.name!r} with {settings_path}: {exc}") from None
     groups = body_groups(unscaled)
     factors = group_factors(scaling["body_factors"], groups, str(settings_path))
-    data = _paths_data(str(body.muscle_model.parameters["paths"]))
-    before = PathSurrogate(data)
-    if paths is None:
-        ratios_rem = remainder_ratios(unscaled, scaled, groups, scaling["length_ratios"])
-        try:
-            scaled_data = scale_path_coefficients(data, factors, ratios_rem, name)
-        except ValueError as exc:
-            raise SubjectError(f"{body.path}: {exc}") from None
-        paths_value, approximate = f"./{name}.paths.json", approximate_paths(
-            unscaled, wrap_object_bodies(osim_path), groups, factors, data)
+    own_paths = str(body.muscle_model.parameters["paths"])
+    ratios_rem, approximate, scaled_data = {}, [], None
+    if own_paths.endswith(".osim") and paths is None:
+        # exact paths: the scaled .osim is the scaled paths (every point and wrap object
+        # scaled with its body), the length ratio at the default pose the exact paths'
+        paths_value, paths_note = f"./{name}.osim", "exact: the scaled model's own paths"
+        length_ratio = exact_length_ratios(unscaled, scaled, body.joint_names)
     else:
-        scaled_data = _paths_data(paths)
-        ratios_rem, approximate = {}, []
-        paths_value = paths if not Path(paths).suffix else f"./{name}.paths.json"
-    after = PathSurrogate(scaled_data)
-    if after.coordinates != before.coordinates or not set(body.muscle_names) <= set(after.muscles):
-        raise SubjectError(f"path surrogate {paths!r}: coordinates {list(after.coordinates)} and "
-                           f"muscles {list(after.muscles)} are not those of body {body.name!r}")
-    q0 = _default_pose(before, unscaled)
-    l_before, l_after = before.lengths(q0[None])[0], after.lengths(q0[None])[0]
-    length_ratio = {m: float(l_after[after.muscles.index(m)] / l_before[i])
-                    for i, m in enumerate(before.muscles)}
+        paths_value, scaled_data, length_ratio, paths_note, ratios_rem, approximate = \
+            _scaled_surrogate(body, name, paths, osim_path, unscaled, scaled, groups, factors,
+                              scaling)
     body_data = _body_data(body, name, paths_value, length_ratio, fmax_rule, str(settings_path),
                            source)
     summary = {
@@ -202,21 +192,67 @@ def scale_body_to_subject(body_name: str, settings_path: str | Path,
         "body_factors": {k: [float(x) for x in v] for k, v in scaling["body_factors"].items()},
         "mass_kg": {b.name: float(b.mass) for b in scaled.bodies},
         "fmax_rule": fmax_rule,
-        "paths": ("scaled: muscle_model.path_scaling of " + str(body.muscle_model.parameters["paths"])
-                  if paths is None else f"given: {paths}"),
+        "paths": paths_note,
         "approximate_paths": approximate,
         "path_length_ratio_at_default_pose": length_ratio,
         "remainder_ratio": ratios_rem,
     }
     out.mkdir(parents=True, exist_ok=True)
     files[1].write_text(text)
-    if paths_value.startswith("./"):
+    if scaled_data is not None and paths_value.startswith("./"):
         files[2].write_text(json.dumps(scaled_data, separators=(",", ":")) + "\n")
     files[0].write_text(_HEADER.format(source=source, settings=settings_path, body=body.name)
                         + yaml.safe_dump(body_data, sort_keys=False, width=100,
                                                        allow_unicode=True))
     files[3].write_text(json.dumps(summary, indent=1) + "\n")
-    return ScaledBody(*files, summary)
+    return ScaledBody(files[0], files[1], files[2] if scaled_data is not None else files[1],
+                      files[3], summary)
+
+
+def exact_length_ratios(unscaled: OsimModel, scaled: OsimModel,
+                        joints: tuple[str, ...]) -> dict[str, float]:
+    """l_MT(scaled) / l_MT(unscaled) per muscle at each model's default pose, on the models'
+    exact paths (:class:`muscle_model.osim_paths.JointPaths` over ``joints``)."""
+    from muscle_model.osim_paths import JointPaths
+
+    lengths = []
+    for model in (unscaled, scaled):
+        jp = JointPaths(model, joints)
+        values = {c.name: c.default_value for c in model.coordinates}
+        lengths.append(dict(zip(jp.muscles, jp.lengths(np.array([values[j] for j in joints]))[0])))
+    return {m: float(lengths[1][m] / lengths[0][m]) for m in lengths[0]}
+
+
+def _scaled_surrogate(body: Body, name: str, paths: str | None, osim_path: Path,
+                      unscaled: OsimModel, scaled: OsimModel, groups: dict, factors: dict,
+                      scaling: dict):
+    """(paths value, scaled surrogate data, length ratios, summary note, remainder ratios,
+    approximate muscles) of a body on a path surrogate (module docstring, step 3)."""
+    data = _paths_data(str(body.muscle_model.parameters["paths"]))
+    before = PathSurrogate(data)
+    ratios_rem, approximate = {}, []
+    if paths is None:
+        ratios_rem = remainder_ratios(unscaled, scaled, groups, scaling["length_ratios"])
+        try:
+            scaled_data = scale_path_coefficients(data, factors, ratios_rem, name)
+        except ValueError as exc:
+            raise SubjectError(f"{body.path}: {exc}") from None
+        paths_value, approximate = f"./{name}.paths.json", approximate_paths(
+            unscaled, wrap_object_bodies(osim_path), groups, factors, data)
+    else:
+        scaled_data = _paths_data(paths)
+        paths_value = paths if not Path(paths).suffix else f"./{name}.paths.json"
+    after = PathSurrogate(scaled_data)
+    if after.coordinates != before.coordinates or not set(body.muscle_names) <= set(after.muscles):
+        raise SubjectError(f"path surrogate {paths!r}: coordinates {list(after.coordinates)} and "
+                           f"muscles {list(after.muscles)} are not those of body {body.name!r}")
+    q0 = _default_pose(before, unscaled)
+    l_before, l_after = before.lengths(q0[None])[0], after.lengths(q0[None])[0]
+    length_ratio = {m: float(l_after[after.muscles.index(m)] / l_before[i])
+                    for i, m in enumerate(before.muscles)}
+    note = ("scaled: muscle_model.path_scaling of " + str(body.muscle_model.parameters["paths"])
+            if paths is None else f"given: {paths}")
+    return paths_value, scaled_data, length_ratio, note, ratios_rem, approximate
 
 
 def wrap_object_bodies(osim_path: str | Path) -> dict[str, str]:

@@ -181,3 +181,45 @@ def test_a_body_without_an_osim_skeleton_is_refused(tmp_path):
     with pytest.raises(subject.SubjectError, match="forearm.*osim_skeleton body with hill_mtu"):
         subject.scale_body_to_subject("forearm", SETTINGS, markers, times, NAME, tmp_path,
                                       source="x")
+
+
+TSM_SETTINGS = """<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000"><ScaleTool name="uniform"><mass>-1</mass><ModelScaler>
+<apply>true</apply><scaling_order> measurements</scaling_order><MeasurementSet><objects>
+<Measurement name="all"><apply>true</apply>
+<MarkerPairSet><objects><MarkerPair><markers> ij EpL</markers></MarkerPair></objects></MarkerPairSet>
+<BodyScaleSet><objects>{}</objects></BodyScaleSet></Measurement>
+</objects></MeasurementSet></ModelScaler></ScaleTool></OpenSimDocument>"""
+
+
+def test_a_body_on_exact_paths_scales_with_its_model(tmp_path):
+    """An imported body on its model's exact paths (the TSM: ScapulothoracicJoint, ellipsoid
+    and cylinder wraps): every body scaled by s (one marker pair; the subject's markers are the
+    model's at its default pose × s) scales every path by s — the scaled .osim is the scaled
+    body's paths, so its l_MT at the default pose is s × the unscaled one (1e-9 relative: the
+    wraps' tangent points are solved to 1e-12 m-order tolerances), and l_opt, l_s follow."""
+    from arm_dynamics.scale_settings import model_marker_positions
+    from arm_dynamics.skeleton import plant_model
+
+    body = load_body("tsm-shoulder")
+    model, _ = plant_model(body.plant.parameters["model_file"])
+    bodies = [b.name for b in model.bodies] + ["ground"]
+    settings = tmp_path / "uniform.xml"
+    settings.write_text(TSM_SETTINGS.format("".join(
+        f'<BodyScale name="{b}"><axes> X Y Z</axes></BodyScale>' for b in bodies)))
+    s = 1.1
+    markers = {k: np.tile(s * np.asarray(v), (2, 1)) for k, v in model_marker_positions(model).items()}
+    out = subject.scale_body_to_subject("tsm-shoulder", settings, markers, np.array([0.0, 0.01]),
+                                        "tsm-s", tmp_path / "tsm-s", source="synthetic")
+    assert sorted(p.name for p in (tmp_path / "tsm-s").iterdir()) == \
+        ["tsm-s.osim", "tsm-s.scale.json", "tsm-s.yaml"]
+    assert out.summary["paths"].startswith("exact")
+    np.testing.assert_allclose(list(out.summary["measurement_factors"].values()), s, rtol=1e-12)
+    ratio = out.summary["path_length_ratio_at_default_pose"]
+    assert set(ratio) == set(body.muscle_names)
+    np.testing.assert_allclose(list(ratio.values()), s, rtol=1e-9)
+    scaled = load_body(str(out.body_file))
+    assert scaled.muscle_model.parameters["paths"] == str(out.model_file.resolve())
+    for old, new in zip(body.muscles, scaled.muscles):
+        for key in ("optimal_fibre_length", "tendon_slack_length"):
+            assert new.parameters[key] == pytest.approx(s * old.parameters[key], rel=1e-9)
