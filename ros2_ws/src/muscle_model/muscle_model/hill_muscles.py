@@ -282,7 +282,7 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
 
 
 #: Optional per-muscle keys of a body's muscle entries that override the kind's parameter of
-#: the same name for that muscle (what ``osim_bodies.body_description`` writes where a
+#: the same name for that muscle (what ``model_import.body_description`` writes where a
 #: muscle's .osim properties differ from its class's defaults).
 PER_MUSCLE_OVERRIDES = ("curve_set", "tendon", "activation_time_constant",
                         "deactivation_time_constant", "min_activation")

@@ -5,6 +5,7 @@ parameters (to rounding: the same elementwise arithmetic, so 1e-12 relative)."""
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +17,8 @@ from muscle_model.hill_muscles import HILL_MTU, HillMuscles
 from neuromuscular_common.body import BodyError, load_body
 from neuromuscular_common.parameters import resolve
 
-BODY = load_body("arm26")
+#: arm26 with the curve set's defaults on the OpenSim-sampled surrogate (test/data)
+BODY = load_body(str(Path(__file__).parent / "data" / "arm26-defaults.yaml"))
 NM, NJ = len(BODY.muscle_names), len(BODY.joint_names)
 ZERO = np.zeros(NM)
 ARM26_THELEN = {"FmaxTendonStrain": 0.033, "KshapeActive": 0.5, "KshapePassive": 4.0,

@@ -1,9 +1,11 @@
-"""The muscle kind ``hill_mtu`` (hill_muscles.HillMuscles) on the shipped body arm26: the rigid
+"""The muscle kind ``hill_mtu`` (hill_muscles.HillMuscles) on arm26 with the curve set's
+defaults (test/data/arm26-defaults.yaml, the body shipped before bodies/arm26/): the rigid
 tendon as before, the elastic tendon (fibre-length state, backward Euler) stable at 1 ms,
 converging to the static equilibrium, and close to the rigid one for a short tendon."""
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +16,8 @@ from muscle_model import hill_mtu
 from muscle_model.activation import normalized_activation
 from muscle_model.hill_muscles import HILL_MTU, HillMuscles
 
-BODY = load_body("arm26")
+#: arm26 with the curve set's defaults on the OpenSim-sampled surrogate (test/data)
+BODY = load_body(str(Path(__file__).parent / "data" / "arm26-defaults.yaml"))
 NM, NJ = len(BODY.muscle_names), len(BODY.joint_names)
 ZERO = np.zeros(NM)
 

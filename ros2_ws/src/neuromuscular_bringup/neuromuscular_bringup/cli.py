@@ -371,7 +371,7 @@ def cmd_list(args: argparse.Namespace) -> int:
             line = f"cannot load: {exc}"
         print(f"  {name:<20} {line}")
     print("bodies (body: NAME in a scenario or node parameter):")
-    for name, path in available_bodies().items():
+    for name, path in sorted(available_bodies().items()):     # files and body directories
         try:
             body = load_body(str(path))
             line = (f"{len(body.joints)} joint(s), {len(body.muscles)} muscle(s): "
@@ -494,7 +494,8 @@ def cmd_model_import(args: argparse.Namespace) -> int:
                           progress=None if args.quiet else ProgressBar("paths"),
                           paths=args.paths, description=args.description,
                           spinal_rows=args.spinal_row or (), settings=args.set or (),
-                          curve_set=args.curve_set)
+                          curve_set=args.curve_set,
+                          own_properties=not args.no_own_properties)
     r = result.report
     read = r["read"]
     print(f"nmloop: {r['source']['file']}: {read['bodies']} bodies, {read['coordinates']} "
@@ -770,6 +771,10 @@ def build_parser() -> argparse.ArgumentParser:
                       help="every muscle on the curve set NAME (millard2012, thelen2003, "
                            "degroote2016) with its defaults (default: each muscle its class's "
                            "curves with its own .osim properties)")
+    mimp.add_argument("--no-own-properties", action="store_true",
+                      help="the muscles on their curve set's defaults and the kind's tendon, "
+                           "none of their own .osim properties (curves, tendon compliance, "
+                           "time constants, v_max, damping; the seed's bodies' choice)")
     mimp.set_defaults(func=cmd_model_import, command_name="model import")
     mcheck = model_sub.add_parser("check", parents=[debug], help="the validation table of an "
                                   "imported body again (exit 1 if a muscle fails)")

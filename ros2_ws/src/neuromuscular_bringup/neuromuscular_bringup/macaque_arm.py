@@ -34,7 +34,7 @@ from muscle_model.operating_range import (MIN_TENDON_SLACK, fit_tendon_slack,
                                           workspace_poses)
 from muscle_model.path_surrogate import load_path_surrogate
 
-from .osim_bodies import body_description
+from .model_import import body_description
 
 DERIVATION = "macaque-arm/derivation.yaml"
 

@@ -5,7 +5,8 @@ directory of its own, with no OpenSim installed (issue "Bring your own OpenSim m
 ``urdf_skeleton=False``: every element the project reads), applies the user's edits, and
 writes ``OUT/`` holding
 
-* ``NAME.yaml``: the body (:func:`neuromuscular_bringup.osim_bodies.body_description`), its
+* ``NAME.yaml``: the body (:func:`body_description`, the one description of an .osim as a
+  body; ``macaque_arm`` uses it too), its
   model file and path surrogate named ``./NAME.osim`` and ``./NAME.paths.json``, beside it
   (:func:`neuromuscular_common.body.beside_body`), as ``nmloop scale`` writes one;
 * ``NAME.osim``: the source byte for byte, or, with ``--lock`` / ``--drop``, the source's XML
@@ -91,7 +92,13 @@ from typing import Any, Callable, Mapping, Sequence, TextIO
 import numpy as np
 import yaml
 
-from arm_dynamics.osim import MUSCLE_CLASSES, OsimError, OsimModel, parse_osim
+from afferent_mapper.segments import row_for_muscle
+from arm_dynamics.osim import (CURVE_PROPERTY_DEFAULTS, MUSCLE_CLASSES, Muscle, OsimError,
+                               OsimModel, parse_osim)
+from muscle_model.activation import MIN_ACTIVATION, TAU_ACTIVATION, TAU_DEACTIVATION
+from muscle_model.degroote2016_curves import DeGrooteFregly2016Parameters
+from muscle_model.millard2012_curves import PROPERTY_DEFAULTS as _MILLARD_PROPERTIES
+from muscle_model.thelen2003_curves import ThelenCurveParameters
 from neuromuscular_common.errors import BadInput
 
 #: The acceptance of issue 17, per muscle at held-out poses (mm): (RMS, max) of the MTU
@@ -125,6 +132,101 @@ class ImportResult:
     body_file: Path
     files: list[Path]
     report: dict = field(default_factory=dict)
+
+
+# ------------------------------------------------------------------ the body description
+
+#: the curve properties each curve set applies (:func:`muscle_model.curve_sets.curve_set_with_properties`)
+_APPLIED_CURVES = {"millard2012": set(_MILLARD_PROPERTIES),
+                   "thelen2003": {f for f in ThelenCurveParameters.__dataclass_fields__},
+                   "degroote2016": {f for f in DeGrooteFregly2016Parameters.__dataclass_fields__}
+                   - {"fiber_damping"}}
+
+#: .osim dynamics property → the hill_mtu per-muscle key it is written as, and the value the
+#: kind uses for a muscle without the key (its parameter defaults; v_max: MTUParameters' 10)
+_OWN_KEYS = {"max_contraction_velocity": ("max_contraction_velocity", 10.0),
+             "activation_time_constant": ("activation_time_constant", TAU_ACTIVATION),
+             "deactivation_time_constant": ("deactivation_time_constant", TAU_DEACTIVATION),
+             "minimum_activation": ("min_activation", MIN_ACTIVATION),
+             "fiber_damping": ("fiber_damping", 0.0)}
+
+
+def own_muscle_entries(muscle: Muscle, curve_set: str, tendon: str = "elastic") -> dict:
+    """The per-muscle ``hill_mtu`` keys of a muscle's own .osim properties
+    (``Muscle.properties``), only where they differ from what the kind would use without them:
+    ``curve_set`` where the class's (:data:`arm_dynamics.osim.MUSCLE_CURVE_SET`;
+    DeGrooteFregly2016Muscle → degroote2016) is not the body's ``curve_set``;
+    ``curve_properties`` (.osim names) where they differ from the class's OpenSim 4.6 defaults;
+    ``tendon`` "rigid" / "elastic" from ``ignore_tendon_compliance`` where it is not the body's
+    ``tendon``; v_max, τ_act, τ_deact and a_min where they differ from the kind's defaults
+    (10 l_opt/s, 10 ms, 40 ms, 0.01; a Thelen muscle without its own time constants gets
+    OpenSim's class defaults 15/50 ms written), and ``fiber_damping`` where not 0 (Millard's
+    OpenSim default is 0.1). Not written (the kind does not model them): default_activation, ignore_activation_dynamics, maximum_pennation_angle and
+    DeGroote's tendon_compliance_dynamics_mode, default_normalized_tendon_force,
+    activation_dynamics_smoothing. {} for a class without a property table."""
+    p = muscle.properties
+    if p is None:
+        return {}
+    out: dict = {}
+    if p.curve_set != curve_set:
+        out["curve_set"] = p.curve_set
+    own_tendon = "rigid" if p.ignore_tendon_compliance else "elastic"
+    if own_tendon != tendon:
+        out["tendon"] = own_tendon
+    for prop, (key, kind_default) in _OWN_KEYS.items():
+        if getattr(p, prop) != kind_default:
+            out[key] = float(getattr(p, prop))
+    defaults = CURVE_PROPERTY_DEFAULTS[p.class_name]
+    curves = {k: v for k, v in p.curves if v != defaults[k] and k in _APPLIED_CURVES[p.curve_set]}
+    if curves:
+        out["curve_properties"] = {k: (v if isinstance(v, (bool, str)) else float(v))
+                                   for k, v in curves.items()}
+    return out
+
+
+def body_description(model: OsimModel, model_file: str, name: str, description: str,
+                     paths: str | None = None, curve_set: str = "millard2012",
+                     spinal_rows: dict[str, str | None] | None = None,
+                     own_properties: bool = False, tendon: str = "elastic") -> dict:
+    """The project's body description (a body file's content) of an OpenSim model: its
+    coordinates as joints with their ranges, the plant kind ``osim_skeleton`` on the file and,
+    with ``paths`` (a path surrogate of the model's muscles), its muscles as Hill-type MTUs
+    (kind ``hill_mtu``: F_max, l_opt, l_s, pennation of the file; spindle law heaviside; the
+    P Table 3.3 row from ``spinal_rows``, else found from the name by
+    ``afferent_mapper.segments.row_for_muscle``, None for no row) and the controller kind
+    ``excitation_pattern`` with zero excitations (the default) and ``computed_muscle_control``
+    (P 2.16-2.19, for replays of motion capture on the model's markers).
+
+    ``own_properties``: also the muscles' own .osim properties (:func:`own_muscle_entries`),
+    the kind's ``tendon`` parameter set to ``tendon`` (OpenSim's default, a compliant tendon:
+    "elastic"). Off by default (``macaque_arm``: the seed's derived body, made with the curve
+    set's defaults); :func:`import_model` writes them."""
+    body = {"name": name, "description": description,
+            "joints": [{"name": c.name, "lower": float(c.range[0]), "upper": float(c.range[1])}
+                       for c in model.coordinates],
+            "plant": {"kind": "osim_skeleton", "parameters": {"model_file": model_file}}}
+    if paths is None:
+        return body
+    rows = spinal_rows or {}
+    kind_parameters = {"paths": paths, "curve_set": curve_set}
+    if own_properties:
+        kind_parameters["tendon"] = tendon
+    body["muscles"] = {
+        "kind": "hill_mtu", "parameters": kind_parameters,
+        "list": [{"name": m.name, "spindle_law": "heaviside",
+                  "spinal_row": rows[m.name] if m.name in rows else row_for_muscle(m.name),
+                  "max_isometric_force": float(m.max_isometric_force),
+                  "optimal_fibre_length": float(m.optimal_fiber_length),
+                  "tendon_slack_length": float(m.tendon_slack_length),
+                  "pennation_at_optimal": float(m.pennation_angle_at_optimal),
+                  **(own_muscle_entries(m, curve_set, tendon) if own_properties else {})}
+                 for m in model.muscles]}
+    n = len(model.muscles)
+    body["controllers"] = {"excitation_pattern": {"excitation": [0.0] * n,
+                                                  "pulse_excitation": [0.0] * n},
+                           "computed_muscle_control": {}}
+    body["default_controller"] = "excitation_pattern"
+    return body
 
 
 # ------------------------------------------------------------------ reading and editing
@@ -580,7 +682,7 @@ def _check_name(name: str) -> None:
 
 def _curve_set(model: OsimModel) -> str:
     """The body's curve set: Thelen 2003's when every muscle is a Thelen2003Muscle (arm26),
-    Millard 2012's otherwise (the shipped bodies' choice, osim_bodies.OSIM_BODIES)."""
+    Millard 2012's otherwise (limblab-arm's Schutte muscles)."""
     classes = {m.class_name for m in model.muscles}
     return "thelen2003" if classes == {"Thelen2003Muscle"} else "millard2012"
 
@@ -742,7 +844,7 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
                  progress: Callable[..., None] | None = None,
                  description: str | None = None, paths: str = "auto",
                  spinal_rows: Sequence[str] = (), settings: Sequence[str] = (),
-                 curve_set: str | None = None) -> ImportResult:
+                 curve_set: str | None = None, own_properties: bool = True) -> ImportResult:
     """Import the OpenSim model ``source`` as the body ``name`` into the directory ``out``
     (module docstring). ``locks``: ``COORD=VALUE`` texts; ``drops``: ``[KIND:]NAME`` texts;
     ``n_samples`` (None: the fit's default) and ``seed``: the path fit's sample count and
@@ -752,8 +854,10 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
     the others' from their names, ``afferent_mapper.segments.row_for_muscle``), ``settings``
     (``SECTION.PARAM=VALUE`` texts: a plant or muscle kind parameter, :func:`parse_set`) and
     ``curve_set`` (every muscle on one of ``muscle_model.curve_sets.CURVE_SETS``,
-    :func:`curve_set_override`); each recorded in the report's ``body_options``.
-    Raises :class:`ModelImportError` (nothing written) on any failure."""
+    :func:`curve_set_override`), ``own_properties`` (False, ``--no-own-properties``: the
+    muscles on their curve set's defaults with the kind's tendon, none of their own .osim
+    properties, :func:`body_description`'s ``own_properties``); each recorded in the report's
+    ``body_options``. Raises :class:`ModelImportError` (nothing written) on any failure."""
     from muscle_model.curve_sets import CURVE_SETS
 
     src, out = Path(source), Path(out)
@@ -864,9 +968,11 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
                                paths, used, range_values)
         report["body_options"] = {
             "description": description, "spinal_rows": row_values, "set": set_values,
-            "curve_set": curve_set, "curve_set_replaces": curve_set_override(model, curve_set)}
+            "curve_set": curve_set, "curve_set_replaces": curve_set_override(model, curve_set),
+            **({} if own_properties else {"own_properties": False})}
         (tmp / f"{name}.import.json").write_text(json.dumps(report, indent=1) + "\n")
-        body = _body(model, name, src, description, report, row_values, set_values, curve_set)
+        body = _body(model, name, src, description, report, row_values, set_values, curve_set,
+                     own_properties)
         (tmp / f"{name}.yaml").write_text(_HEADER.format(source=src.name, name=name)
                                           + yaml.safe_dump(body, sort_keys=False, width=100,
                                                            allow_unicode=True))
@@ -959,15 +1065,14 @@ def import_report(model: OsimModel, xml_model: ET.Element, src: Path, data: byte
 def _body(model: OsimModel, name: str, src: Path, description: str | None, report: dict,
           spinal_rows: Mapping[str, str | None] | None = None,
           settings: Mapping[str, Mapping[str, Any]] | None = None,
-          curve_set: str | None = None) -> dict:
+          curve_set: str | None = None, own_properties: bool = True) -> dict:
     """The body file: the model's joints (:func:`body_joints`), its muscles with their own
     .osim properties (curves, tendon compliance, activation constants), OpenSim's activation
     dynamics, no seed ligaments or dampers — an imported body is the OpenSim model, not the
     seed's defaults — then the user's choices: ``spinal_rows`` (muscle → P Table 3.3 row,
     the others by name), ``settings`` (section → kind parameters, ``--set``) and
-    ``curve_set`` (every muscle on that curve set, :func:`curve_set_override`)."""
-    from .osim_bodies import body_description
-
+    ``curve_set`` (every muscle on that curve set, :func:`curve_set_override`) and
+    ``own_properties`` (False: none of the muscles' own properties)."""
     read = report["read"]
     text = description or (f"imported by nmloop model import from {src.name} (sha256 "
                            f"{report['source']['sha256'][:12]}): {read['coordinates']} "
@@ -976,7 +1081,7 @@ def _body(model: OsimModel, name: str, src: Path, description: str | None, repor
     body = body_description(model, f"./{name}.osim", name, text,
                             f"./{name}.osim" if used == "exact" else f"./{name}.paths.json",
                             curve_set or _curve_set(model), dict(spinal_rows or {}),
-                            own_properties=True)
+                            own_properties=own_properties)
     if curve_set and "muscles" in body:
         for entry in body["muscles"]["list"]:
             if entry.pop("curve_set", None) is not None:   # its class's curves: not applied

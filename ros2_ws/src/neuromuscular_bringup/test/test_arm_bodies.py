@@ -1,24 +1,20 @@
-"""The OpenSim bodies (arm26, limblab-arm) in one process: generated body files; the skeleton
-plant kind (osim_skeleton) in arm-passive: dissipation by the seed's dampers, the ligaments;
-Hill-type MTUs on the path surrogates (hill_mtu) driven by excitations in arm26-excitation."""
+"""The OpenSim bodies (arm26, limblab-arm) in one process (their files, made by nmloop model
+import: test_osim_bodies.py); the skeleton plant kind (osim_skeleton) in arm-passive:
+dissipation by the seed's dampers, the ligaments; Hill-type MTUs on their path models
+(hill_mtu: the import's surrogate and, for the muscles it misses, the exact paths) driven by
+excitations in arm26-excitation."""
 import numpy as np
 import pytest
 import yaml
 
 from afferent_mapper.segments import TABLE_3_3, TABLE_3_3_SEGMENTS
 from arm_dynamics.rigid_body import energies
-from muscle_model.path_surrogate import load_path_surrogate
+from muscle_model.hill_muscles import load_paths
 from neuromuscular_bringup.inprocess import build_models, run_inprocess
-from neuromuscular_bringup.osim_bodies import OSIM_BODIES, shipped_body
 from neuromuscular_common import topics
 from neuromuscular_bringup.scenarios import load_scenario
 from neuromuscular_common.body import BodyError, load_body
 from neuromuscular_common.parameters import ParameterError
-
-
-@pytest.mark.parametrize("body", sorted(OSIM_BODIES))
-def test_the_osim_bodies_are_what_the_importer_makes_of_their_models(body):
-    assert yaml.safe_load(load_body(body).path.read_text()) == shipped_body(body)
 
 
 def test_the_macaque_muscles_map_to_their_table_3_3_rows_and_heads_to_their_muscle():
@@ -99,7 +95,8 @@ def test_joint_torques_are_the_moment_arms_times_the_tendon_forces():
     r = run_inprocess(load_scenario("arm26-excitation", 2))
     js, torques = r.joints(), r.joints(topics.MUSCLE_JOINT_TORQUES)
     state = r.arrays(topics.MUSCLE_STATE)
-    paths = load_path_surrogate("opensim-arm26")
+    spec = load_body("arm26").muscle_model.parameters     # the body's own path model
+    paths = load_paths(spec["paths"], js.names, spec.get("exact_paths") or None)
     order = [paths.muscles.index(m) for m in state.entities]
     for k in (0, 300, 700):
         arms = paths.moment_arms(js.position[k])[order]

@@ -23,7 +23,7 @@ import yaml
 from arm_dynamics.osim import load_osim, parse_osim
 from neuromuscular_bringup import model_import as mi
 from neuromuscular_bringup.cli import main
-from neuromuscular_bringup.osim_bodies import body_description
+from neuromuscular_bringup.model_import import body_description
 from neuromuscular_common.errors import EXIT_BAD_INPUT
 
 ROOT = Path(__file__).resolve().parents[4]

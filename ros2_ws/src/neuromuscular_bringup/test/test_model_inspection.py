@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from muscle_model.path_surrogate import load_path_surrogate
+from muscle_model.hill_muscles import load_paths
 from neuromuscular_bringup.cli import main
 from neuromuscular_bringup.model_inspection import inspect_muscle, inspect_pose
 from neuromuscular_common.body import BodyError, load_body
@@ -16,9 +16,13 @@ OPENSIM = {"TRIlong": (0.30077146751135386, -0.03746394575990245, -0.02158639694
            "BRA": (0.13363157590696834, 0.0, 0.015991501107813902)}
 
 
-def test_pose_lengths_and_moment_arms_are_the_path_surrogate_close_to_opensim():
-    result = inspect_pose(load_body("arm26"), [0.0, 1.0])
-    paths = load_path_surrogate("opensim-arm26")
+def test_pose_lengths_and_moment_arms_are_the_bodys_paths_close_to_opensim():
+    """The body's own path model (arm26: the surrogate nmloop model import fitted), within
+    2 mm / 3 mm of OpenSim here."""
+    body = load_body("arm26")
+    result = inspect_pose(body, [0.0, 1.0])
+    spec = body.muscle_model.parameters
+    paths = load_paths(spec["paths"], body.joint_names, spec.get("exact_paths") or None)
     lengths, arms = paths.lengths_and_moment_arms(np.array([0.0, 1.0]))
     for i, m in enumerate(paths.muscles):
         d = result["muscles"][m]

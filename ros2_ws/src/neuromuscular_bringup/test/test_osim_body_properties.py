@@ -7,16 +7,19 @@ from arm_dynamics.osim import load_osim
 from arm_dynamics.skeleton import find_model_file
 from muscle_model.curve_sets import curve_set_with_properties
 from muscle_model.hill_muscles import HILL_MTU, HillMuscles
-from neuromuscular_bringup.osim_bodies import OSIM_BODIES, body_description, shipped_body
+from neuromuscular_bringup.model_import import body_description
 from neuromuscular_common.body import parse_body
 from neuromuscular_common.parameters import resolve
 
 
-def test_own_properties_are_off_for_the_shipped_bodies():
-    for name in OSIM_BODIES:
-        for m in shipped_body(name)["muscles"]["list"]:
+def test_own_properties_are_off_by_default():
+    """(macaque_arm's derived body is made so, with the curve set's defaults.)"""
+    for source in ("opensim-arm26/arm26.osim", "limblab-monkey-arm/monkeyArm_current.osim"):
+        body = body_description(load_osim(find_model_file(source)), source, "b", "d", "p")
+        for m in body["muscles"]["list"]:
             assert not {"curve_properties", "tendon", "activation_time_constant",
                         "max_contraction_velocity"} & set(m)
+        assert "tendon" not in body["muscles"]["parameters"]
 
 
 def test_arm26_with_its_own_properties_gets_its_own_thelen_curves(tmp_path):

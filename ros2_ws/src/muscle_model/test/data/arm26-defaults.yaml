@@ -1,6 +1,9 @@
-# Generated from models/opensim-arm26/arm26.osim by neuromuscular_bringup.osim_bodies (test_arm_bodies.py
-# keeps it equal). Joints = the model's coordinates with their .osim ranges (rad).
-name: arm26
+# arm26 as the hill_mtu tests drive it: OpenSim's arm26 (models/opensim-arm26) with the curve
+# set's defaults (none of the muscles' own .osim properties, the kind's rigid tendon and seed
+# activation) on the OpenSim-sampled path surrogate opensim-arm26 — the body shipped as arm26
+# before it was re-made by nmloop model import (bodies/arm26/: these MTUs on the import's own fit).
+# (neuromuscular_bringup.model_import.body_description(..., own_properties=False) of the model.)
+name: arm26-defaults
 description: 'OpenSim arm26 (Holzbaur 2005; CC BY 3.0): shoulder and elbow of a human right arm, six Thelen
   2003 MTUs'
 joints:
