@@ -25,7 +25,13 @@ P ch. 2 and ARCHITECTURE "Musculoskeletal models from OpenSim":
   minimum activation, tendon compliance, damping, the Millard curve objects' / Thelen's /
   De Groote–Fregly's curve properties; OpenSim 4.6's class defaults where absent);
 * the ForceSet's ``CoordinateActuator`` (CMC's reserves) and ``CoordinateLimitForce``
-  (:func:`read_forces`; :mod:`arm_dynamics.osim_forces` evaluates the limit force).
+  (:func:`read_forces`; :mod:`arm_dynamics.osim_forces` evaluates the limit force);
+* its passive forces (:func:`read_passive_forces`, OpenSim 4.6's properties and defaults,
+  documented per class): ``SpringGeneralizedForce`` (:class:`SpringGeneralizedForce`) and, with
+  ``urdf_skeleton=False`` only and from OpenSim 4 files, ``Ligament``, ``PathSpring`` (their
+  GeometryPath read as a muscle's) and ``BushingForce`` (its two frames as a joint's, a
+  PhysicalOffsetFrame of its ``frames`` or a body); :mod:`arm_dynamics.osim_forces` evaluates
+  them, :mod:`arm_dynamics.model_forces` applies them in the plant.
 
 Anything else on a joint's kinematics (another joint type — see the end of this docstring for
 those read with ``urdf_skeleton=False`` —, a spline or a coupled coordinate in
@@ -138,7 +144,8 @@ naming no wrap object of the model or with another method. The geometry is evalu
 
 Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
 constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles,
-CoordinateActuators and CoordinateLimitForces (springs, ligaments, …), the wrap objects of
+CoordinateActuators, CoordinateLimitForces and the passive forces read (other springs, contact
+forces, …; a Ligament, PathSpring or BushingForce with the default reader), the wrap objects of
 ground and the bodies by default (their geometry; a path keeps their names), the display geometry
 (``attached_geometry``) and ``components`` of ground and the bodies, and the objects of the
 ContactGeometrySet, ProbeSet, ControllerSet and ComponentSet. Frame axes display
@@ -157,7 +164,7 @@ import numpy as np
 from neuromuscular_common.errors import BadInput
 
 from .osim_functions import (Constant, LinearFunction, MultiplierFunction, MultivariatePolynomialFunction,
-                             OsimFunction, OsimFunctionError, function_element, parse_function,
+                             OsimFunction, OsimFunctionError, SimmSpline, function_element, parse_function,
                              parse_multivariate_function)
 
 SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")     #: what the URDF skeleton holds
@@ -473,6 +480,18 @@ class OsimModel:
     #: the ForceSet's CoordinateActuators (CMC's reserves) and CoordinateLimitForces, file order
     coordinate_actuators: tuple[CoordinateActuator, ...] = ()
     coordinate_limit_forces: tuple[CoordinateLimitForce, ...] = ()
+    #: the ForceSet's passive forces (:func:`read_passive_forces`), file order; all but the
+    #: SpringGeneralizedForces read with ``urdf_skeleton=False`` only
+    ligaments: tuple["Ligament", ...] = ()
+    path_springs: tuple["PathSpring", ...] = ()
+    spring_generalized_forces: tuple["SpringGeneralizedForce", ...] = ()
+    bushing_forces: tuple["BushingForce", ...] = ()
+
+    @property
+    def has_body_forces(self) -> bool:
+        """True when the model has a force the URDF plant cannot apply (a Ligament, a
+        PathSpring or a BushingForce: they need the general reader's paths and frames)."""
+        return bool(self.ligaments or self.path_springs or self.bushing_forces)
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -1281,9 +1300,11 @@ def _read_path_point(p: ET.Element, version: int, source: str, where: str, urdf_
     return PathPoint(name, _socket_body(body), loc, p.tag, _socket_body(coord), (float(rng[0]), float(rng[1])))
 
 
-def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool = True) -> Muscle:
-    name = m.get("name", "")
-    where = f"{m.tag} {name!r}"
+def _read_geometry_path(m: ET.Element, version: int, source: str, where: str, urdf_skeleton: bool = True
+                        ) -> tuple[tuple[PathPoint, ...], tuple[str, ...], tuple[PathWrap, ...]]:
+    """(path points, wrap object names, PathWraps) of the ``<GeometryPath>`` of ``m`` (a muscle,
+    a Ligament, a PathSpring; ``where`` its element path); the PathWraps only with
+    ``urdf_skeleton=False``."""
     gp = m.find("GeometryPath")
     if gp is None:
         raise _err(source, where, "missing <GeometryPath>")
@@ -1292,6 +1313,13 @@ def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool =
     wraps = tuple((w.findtext("wrap_object") or "").strip() for w in _objects(gp.find("PathWrapSet")))
     path_wraps = () if urdf_skeleton else tuple(_read_path_wrap(w, source, f"{where}/GeometryPath/PathWrapSet")
                                                 for w in _objects(gp.find("PathWrapSet")))
+    return points, wraps, path_wraps
+
+
+def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool = True) -> Muscle:
+    name = m.get("name", "")
+    where = f"{m.tag} {name!r}"
+    points, wraps, path_wraps = _read_geometry_path(m, version, source, where, urdf_skeleton)
     return Muscle(name, m.tag, _float(m, "max_isometric_force", source, where),
                   _float(m, "optimal_fiber_length", source, where),
                   _float(m, "tendon_slack_length", source, where),
@@ -1602,8 +1630,120 @@ class CoordinateLimitForce:
     compute_dissipation_energy: bool = False
 
 
+#: OpenSim 4.6's default ``Ligament.force_length_curve`` (``Ligament::constructProperties``): a
+#: SimmSpline of l/resting_length → force/pcsa_force through these knots (0 up to 1, 2 beyond 1.6)
+LIGAMENT_CURVE_X = (-5.0, 0.998, 0.999, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.601, 1.602, 5.0)
+LIGAMENT_CURVE_Y = (0.0, 0.0, 0.0, 0.0, 0.035, 0.12, 0.26, 0.55, 1.17, 2.0, 2.0, 2.0, 2.0)
+
+
+def default_ligament_curve() -> OsimFunction:
+    """OpenSim 4.6's default Ligament force-length curve (:data:`LIGAMENT_CURVE_X` / ``_Y``)."""
+    return SimmSpline(LIGAMENT_CURVE_X, LIGAMENT_CURVE_Y)
+
+
+@dataclass(frozen=True)
+class Ligament:
+    """OpenSim 4.6's ``Ligament`` (``Ligament.cpp``), read with ``urdf_skeleton=False``.
+
+    A GeometryPath (``path_points``, ``path_wraps``, as a muscle's) with tension
+    T = pcsa_force · f(l / resting_length) when l > resting_length, 0 otherwise (N; l the path
+    length, m); ``force_length_curve`` f is any :mod:`arm_dynamics.osim_functions` function
+    (OpenSim's default: :func:`default_ligament_curve`). Defaults: OpenSim's, except that
+    ``resting_length`` must be given and > 0 (OpenSim's default 0 divides by zero).
+    :func:`arm_dynamics.osim_forces.ligament_tension` evaluates T; :meth:`as_path` hands the
+    path to the muscle-path geometry.
+    """
+
+    name: str
+    path_points: tuple[PathPoint, ...]
+    path_wraps: tuple[PathWrap, ...] = ()
+    resting_length: float = 0.0
+    pcsa_force: float = 0.0
+    force_length_curve: OsimFunction = field(default_factory=default_ligament_curve)
+
+    def as_path(self) -> Muscle:
+        """The path as a :class:`Muscle` of class ``Ligament`` (no MTU parameters: NaN), the
+        form ``muscle_model.osim_paths.ModelPaths`` computes paths of."""
+        return _path_only(self.name, "Ligament", self.path_points, self.path_wraps)
+
+
+@dataclass(frozen=True)
+class PathSpring:
+    """OpenSim 4.6's ``PathSpring`` (``PathSpring.cpp``), read with ``urdf_skeleton=False``:
+    tension T = stiffness · max(l − resting_length, 0) · (1 + dissipation · l̇) along its
+    GeometryPath (N; l m, l̇ m/s the path's lengthening speed; stiffness N/m, dissipation s/m).
+    OpenSim's defaults are NaN and it refuses them: all three must be given, ≥ 0.
+    :func:`arm_dynamics.osim_forces.path_spring_tension` evaluates T."""
+
+    name: str
+    path_points: tuple[PathPoint, ...]
+    path_wraps: tuple[PathWrap, ...] = ()
+    resting_length: float = math.nan
+    stiffness: float = math.nan
+    dissipation: float = math.nan
+
+    def as_path(self) -> Muscle:
+        """The path as a :class:`Muscle` of class ``PathSpring`` (see :meth:`Ligament.as_path`)."""
+        return _path_only(self.name, "PathSpring", self.path_points, self.path_wraps)
+
+
+def _path_only(name: str, class_name: str, points: tuple[PathPoint, ...], wraps: tuple[PathWrap, ...]) -> Muscle:
+    return Muscle(name, class_name, math.nan, math.nan, math.nan, 0.0, points,
+                  tuple(w.wrap_object for w in wraps), None, path_wraps=wraps)
+
+
+@dataclass(frozen=True)
+class SpringGeneralizedForce:
+    """OpenSim 4.6's ``SpringGeneralizedForce`` on ``coordinate``: the generalized force
+    τ = −stiffness (q − rest_length) − viscosity q̇ (N m or N; OpenSim's defaults 0, 0, 0),
+    :func:`arm_dynamics.osim_forces.spring_generalized_force`."""
+
+    name: str
+    coordinate: str
+    stiffness: float = 0.0
+    rest_length: float = 0.0
+    viscosity: float = 0.0
+
+
+@dataclass(frozen=True)
+class BushingForce:
+    """OpenSim 4.6's ``BushingForce`` (a ``TwoFrameLinker<Force, PhysicalFrame>``), read with
+    ``urdf_skeleton=False``.
+
+    ``socket_frame1`` / ``socket_frame2`` name a PhysicalOffsetFrame of its ``frames`` (on a
+    body or ground) or a body: frame F on ``body_1`` at X_B1F = [R(``orientation_1``),
+    ``translation_1``] and frame M on ``body_2`` likewise (m; body-fixed X-Y-Z angles, rad).
+    The deflection dq = (θ, p): θ the body-fixed X-Y-Z angles of R_FM, p the origin of M in F
+    (``TwoFrameLinker::computeDeflection``); the force in the deflection basis
+    f = −K ⊙ dq − D ⊙ dq̇ with K = (rotational_stiffness, translational_stiffness) (N m/rad,
+    N/m) and D = (rotational_damping, translational_damping) (N m s/rad, N s/m), all Vec3,
+    OpenSim's defaults 0. :func:`arm_dynamics.osim_forces.bushing_generalized_force`
+    applies it."""
+
+    name: str
+    body_1: str
+    translation_1: np.ndarray
+    orientation_1: np.ndarray
+    body_2: str
+    translation_2: np.ndarray
+    orientation_2: np.ndarray
+    rotational_stiffness: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    translational_stiffness: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotational_damping: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    translational_damping: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def frame_in_body(self, k: int) -> np.ndarray:
+        """X_B1F (``k`` 1) or X_B2M (``k`` 2), 4×4."""
+        t, o = (self.translation_1, self.orientation_1) if k == 1 else (self.translation_2, self.orientation_2)
+        return homogeneous(rotation_xyz_body_fixed(o), t)
+
+
 #: The forces of the ForceSet read besides muscles, class → reader.
 READ_FORCES = ("CoordinateActuator", "CoordinateLimitForce")
+#: The passive forces read by :func:`read_passive_forces` (the path-based ones and the bushing
+#: only with ``urdf_skeleton=False``)
+PASSIVE_FORCES = ("Ligament", "PathSpring", "SpringGeneralizedForce", "BushingForce")
+GENERAL_ONLY_FORCES = ("Ligament", "PathSpring", "BushingForce")
 
 
 def _read_coordinate_actuator(f: ET.Element, source: str, where: str,
@@ -1662,6 +1802,113 @@ def read_forces(model_elem: ET.Element, source: str, coordinates: tuple[str, ...
         else:
             limits.append(_read_coordinate_limit_force(f, source, where, coordinates))
     return tuple(actuators), tuple(limits)
+
+
+def _coordinate_of(f: ET.Element, source: str, where: str, coordinates: tuple[str, ...]) -> str:
+    coordinate = (f.findtext("coordinate") or "").strip()
+    if coordinate not in coordinates:
+        raise _err(source, f"{where}/coordinate", f"{coordinate!r} is not a coordinate of the "
+                   f"model (it has {list(coordinates)})")
+    return coordinate
+
+
+def _non_negative(f: ET.Element, tags: tuple[str, ...], source: str, where: str, defaults: dict,
+                  positive: tuple[str, ...] = ()) -> dict:
+    """The float properties ``tags`` (``defaults``; NaN: required), each ≥ 0 (> 0 if in ``positive``)."""
+    out = {}
+    for k in tags:
+        v = _property_value(f, k, defaults[k], source, where)
+        if math.isnan(v):
+            raise _err(source, f"{where}/{k}", "missing; OpenSim 4.6 requires it (its default is NaN)")
+        if v < 0 or (k in positive and v == 0):
+            raise _err(source, f"{where}/{k}", f"{v} is not {'> 0' if k in positive else '>= 0'}; "
+                       f"a value {'> 0' if k in positive else '>= 0'} is supported")
+        out[k] = v
+    return out
+
+
+def _vec3_property(f: ET.Element, tag: str, source: str, where: str) -> np.ndarray:
+    text = f.findtext(tag)
+    v = np.zeros(3) if text is None or not text.strip() else _floats(text, 3, source, f"{where}/{tag}")
+    if not np.all(np.isfinite(v)):
+        raise _err(source, f"{where}/{tag}", f"{text.strip()!r} is not finite")
+    return v
+
+
+def _read_ligament(f: ET.Element, version: int, source: str, where: str) -> Ligament:
+    points, _, wraps = _read_geometry_path(f, version, source, where, urdf_skeleton=False)
+    props = _non_negative(f, ("resting_length", "pcsa_force"), source, where,
+                          {"resting_length": 0.0, "pcsa_force": 0.0}, positive=("resting_length",))
+    fe = function_element(f, "force_length_curve")
+    if fe is None:
+        if f.find("force_length_curve") is not None:
+            raise _err(source, f"{where}/force_length_curve", "no function in it")
+        curve = default_ligament_curve()
+    else:
+        try:
+            curve = parse_function(fe, source, f"{where}/force_length_curve")
+        except OsimFunctionError as exc:
+            raise OsimError(str(exc)) from None
+    return Ligament(f.get("name", ""), points, wraps, props["resting_length"], props["pcsa_force"], curve)
+
+
+def _read_path_spring(f: ET.Element, version: int, source: str, where: str) -> PathSpring:
+    points, _, wraps = _read_geometry_path(f, version, source, where, urdf_skeleton=False)
+    nan = {k: math.nan for k in ("resting_length", "stiffness", "dissipation")}
+    return PathSpring(f.get("name", ""), points, wraps,
+                      **_non_negative(f, tuple(nan), source, where, nan))
+
+
+def _read_spring_generalized_force(f: ET.Element, source: str, where: str,
+                                   coordinates: tuple[str, ...]) -> SpringGeneralizedForce:
+    d = SpringGeneralizedForce("", "")
+    return SpringGeneralizedForce(f.get("name", ""), _coordinate_of(f, source, where, coordinates),
+                                  **{k: _property_value(f, k, getattr(d, k), source, where)
+                                     for k in ("stiffness", "rest_length", "viscosity")})
+
+
+def _read_bushing(f: ET.Element, source: str, where: str, bodies: set[str]) -> BushingForce:
+    frames = []
+    for k in (1, 2):
+        body, translation, orientation = _resolve_frame_v4(f, f"socket_frame{k}", source, where, bodies)
+        frames += [body, translation, orientation]
+    vecs = {k: _vec3_property(f, k, source, where) for k in
+            ("rotational_stiffness", "translational_stiffness", "rotational_damping", "translational_damping")}
+    return BushingForce(f.get("name", ""), *frames, **vecs)
+
+
+class PassiveForces(NamedTuple):
+    """The passive forces of a ForceSet (:func:`read_passive_forces`), each in file order."""
+
+    ligaments: tuple[Ligament, ...] = ()
+    path_springs: tuple[PathSpring, ...] = ()
+    spring_generalized_forces: tuple[SpringGeneralizedForce, ...] = ()
+    bushing_forces: tuple[BushingForce, ...] = ()
+
+
+def read_passive_forces(model_elem: ET.Element, source: str, coordinates: tuple[str, ...],
+                        bodies: set[str], version: int, urdf_skeleton: bool = True) -> PassiveForces:
+    """The Ligaments, PathSprings, SpringGeneralizedForces and BushingForces of the ForceSet
+    (each class's docstring). ``appliesForce`` false: not read (left in ``skipped``). With
+    ``urdf_skeleton`` True only the SpringGeneralizedForces (the others stay in ``skipped``,
+    as before). OpenSim 3 files (Version < 40000) are read for the SpringGeneralizedForces
+    only (the 3.x bushing and path formats differ)."""
+    out: dict[str, list] = {k: [] for k in PASSIVE_FORCES}
+    for f in _objects(model_elem.find("ForceSet")):
+        if f.tag not in PASSIVE_FORCES or (f.tag in GENERAL_ONLY_FORCES and (urdf_skeleton or version < 40000)):
+            continue
+        where = f"ForceSet/{f.tag} {f.get('name', '')!r}"
+        if not _strict_bool(f, "appliesForce", source, where, True):
+            continue
+        if f.tag == "Ligament":
+            out[f.tag].append(_read_ligament(f, version, source, where))
+        elif f.tag == "PathSpring":
+            out[f.tag].append(_read_path_spring(f, version, source, where))
+        elif f.tag == "SpringGeneralizedForce":
+            out[f.tag].append(_read_spring_generalized_force(f, source, where, coordinates))
+        else:
+            out[f.tag].append(_read_bushing(f, source, where, bodies))
+    return PassiveForces(*(tuple(out[k]) for k in PASSIVE_FORCES))
 
 
 def _strict_bool(elem: ET.Element, tag: str, source: str, where: str, default: bool) -> bool:
@@ -1804,13 +2051,36 @@ def _skipped_elements(model: ET.Element, frames: list[ET.Element], wraps_read: b
     return out
 
 
-def _with_forces(m: OsimModel, model_elem: ET.Element, source: str) -> OsimModel:
+def _with_forces(m: OsimModel, model_elem: ET.Element, source: str, urdf_skeleton: bool = True) -> OsimModel:
     """``m`` with the CoordinateActuators and CoordinateLimitForces read (:func:`read_forces`)
-    and no longer listed in ``skipped``."""
+    and the passive forces (:func:`read_passive_forces`), and those no longer listed in ``skipped``.
+    The paths of the Ligaments and PathSprings are checked as the muscles' are (coordinates of
+    their points, wrap objects of their PathWraps, two points at least)."""
     actuators, limits = read_forces(model_elem, source, m.coordinate_names)
+    passive = read_passive_forces(model_elem, source, m.coordinate_names, {b.name for b in m.bodies},
+                                  m.version, urdf_skeleton)
+    for f in passive.ligaments + passive.path_springs:
+        where = f"ForceSet/{type(f).__name__} {f.name!r}/GeometryPath"
+        if len(f.path_points) < 2:
+            raise _err(source, where, f"{len(f.path_points)} path point(s); a path of 2 or more is supported")
+        for p in f.path_points:
+            if p.coordinate is not None and p.coordinate not in m.coordinate_names:
+                raise _err(source, f"{where}/{p.kind} {p.name!r}", f"coordinate {p.coordinate!r} is not a "
+                                                                  "coordinate of the model")
+            if p.body not in {b.name for b in m.bodies}:
+                raise _err(source, f"{where}/{p.kind} {p.name!r}", f"body {p.body!r} is not a body of the model")
+        names = {w.name for w in m.wrap_objects}
+        for pw in f.path_wraps:
+            if pw.wrap_object not in names:
+                raise _err(source, f"{where}/PathWrapSet/PathWrap {pw.name!r}/wrap_object",
+                           f"{pw.wrap_object!r} is not a wrap object of the model (wrap objects: {sorted(names)})")
     read = {f"ForceSet/CoordinateActuator {a.name!r}" for a in actuators} | \
-        {f"ForceSet/CoordinateLimitForce {c.name!r}" for c in limits}
+        {f"ForceSet/CoordinateLimitForce {c.name!r}" for c in limits} | \
+        {f"ForceSet/{type(f).__name__} {f.name!r}" for group in passive for f in group}
     return replace(m, coordinate_actuators=actuators, coordinate_limit_forces=limits,
+                   ligaments=passive.ligaments, path_springs=passive.path_springs,
+                   spring_generalized_forces=passive.spring_generalized_forces,
+                   bushing_forces=passive.bushing_forces,
                    skipped=tuple(s for s in m.skipped if s[0] not in read))
 
 
@@ -1892,7 +2162,7 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
                   point_constraints=point_constraints, wrap_objects=wrap_objects)
     body_transforms(m)          # every joint reachable from ground
     coupler_order(m)            # no coordinate set twice, no cycle
-    return _with_forces(m, model, source)
+    return _with_forces(m, model, source, urdf_skeleton)
 
 
 def load_osim(path: str | Path, urdf_skeleton: bool = True) -> OsimModel:

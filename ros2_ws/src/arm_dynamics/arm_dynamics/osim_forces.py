@@ -1,5 +1,10 @@
 """Generalized forces of an OpenSim model's non-muscle forces (pure functions, ROS-free).
 
+Every generalized force here is conjugate to the coordinates' rates q̇ (power τ·q̇), the
+project's convention (:mod:`arm_dynamics.osim_multibody`); it is OpenSim's mobility force
+wherever OpenSim's generalized speed is q̇ (every coordinate but the Euler angles of a
+Ball / Ellipsoid / Free / Scapulothoracic mobilizer, where OpenSim's is τ_u = Nᵀ τ_q).
+
 :func:`coordinate_limit_force`: OpenSim 4.6's ``CoordinateLimitForce`` (``CoordinateLimitForce.cpp``,
 ``calcLimitForce``), read by :func:`arm_dynamics.osim.read_forces`. With w = π/180 for a
 rotational coordinate (the file's limits, transition, stiffnesses and damping are per degree),
@@ -13,12 +18,40 @@ S(t) = t³(10 − 15t + 6t²) (``SimTK::Function::Step``, 0 for t ≤ 0, 1 for t
 in N m (rotational, q in rad, q̇ in rad/s) or N (translational, m, m/s). OpenSim writes the
 damping factor as K_up(q)/K_up + K_low(q)/K_low, which is s_up + s_low (NaN in OpenSim if a
 stiffness is 0; here the step, so a zero stiffness still damps). Vectorized over (q, q̇).
+
+The passive forces of :func:`arm_dynamics.osim.read_passive_forces`:
+
+* :func:`spring_generalized_force`: ``SpringGeneralizedForce::computeForceMagnitude``,
+  τ = −k (q − q_rest) − c q̇ on its coordinate (``applyGeneralizedForce``).
+* :func:`ligament_tension`: ``Ligament::computeForce``, T = pcsa_force · f(l/resting_length)
+  for l > resting_length, else 0 (N); :func:`path_spring_tension`: ``PathSpring::getTension``,
+  T = k max(l − l_rest, 0)(1 + d l̇). A path force acts through its GeometryPath
+  (``GeometryPath::addInEquivalentForces``: T along every segment at the path's points), so
+  its generalized forces are :func:`path_generalized_forces`, τ_j = T r_j with r_j the path's
+  moment arm per unit rate of q_j (OpenSim's force-based one, −∂l/∂q_j where the path is a
+  geodesic; ``muscle_model.osim_paths.ModelPaths.force_moment_arms``), and its lengthening
+  speed l̇ = −Σ_j r_j q̇_j (``GeometryPath::getLengtheningSpeed``).
+* :func:`bushing_generalized_force`: ``BushingForce`` (OpenSim 4.6, a
+  ``TwoFrameLinker<Force, PhysicalFrame>``). F, M: the bushing's frames (X_GF = X_GB1 X_B1F,
+  X_GM = X_GB2 X_B2M), X_FM = X_GF⁻¹ X_GM; deflection dq = (θ, p), θ the body-fixed X-Y-Z
+  angles of R_FM (:func:`xyz_body_fixed_angles`, Simbody's ``convertRotationToBodyFixedXYZ``),
+  p = p_FM (``computeDeflection``); its rate dq̇ = (N(θ) ω_FM^M, R_GFᵀ(v_M − v_M*))
+  (``computeDeflectionRate``: ω_FM^M the angular velocity of M in F expressed in M, N =
+  :func:`arm_dynamics.euler.rate_matrix`, Simbody's ``calcNForBodyXYZInBodyFrame``; v_M the
+  velocity of M's origin, v_M* that of the point of body 1 at it). Force in the deflection
+  basis f = −K ⊙ dq − D ⊙ dq̇ (``calcStiffnessForce`` + ``calcDampingForce``), applied as
+  ``convertInternalForceToForcesOnFrames`` does: the moment R_GM Nᵀ f_θ on body 2 and its
+  negative on body 1, the force R_GF f_p on body 2 at M and its negative on body 1 at the
+  same point. Its generalized force, with J_ω and J_v(x) the angular and point Jacobians of
+  the bodies (∂/∂q̇): τ = (J_ω2 − J_ω1)ᵀ R_GM Nᵀ f_θ + (J_v2(M) − J_v1(M))ᵀ R_GF f_p, which is
+  (∂dq/∂q)ᵀ f: the force does the work of the deflection's potential.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .osim import CoordinateLimitForce
+from .euler import rate_matrix, skew
+from .osim import BushingForce, CoordinateLimitForce, Ligament, PathSpring, SpringGeneralizedForce
 
 
 def smooth_step(t: np.ndarray) -> np.ndarray:
@@ -58,3 +91,82 @@ def coordinate_limit_force_potential(force: CoordinateLimitForce, q: np.ndarray,
     inside = k * x ** 3 * (2.0 - 2.5 * x + (6.0 / 7.0) * x * x) * delta * delta
     beyond = k * (-(2.0 / 14.0) * width * width + 0.5 * delta * delta)
     return np.where(delta >= width, beyond, inside)
+
+
+def spring_generalized_force(force: SpringGeneralizedForce, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+    """τ = −stiffness (q − rest_length) − viscosity q̇ on the force's coordinate (N m for a
+    rotational coordinate in rad, rad/s; N for a translational one); any broadcasting shape."""
+    q = np.asarray(q, dtype=float)
+    qdot = np.asarray(qdot, dtype=float)
+    return -force.stiffness * (q - force.rest_length) - force.viscosity * qdot
+
+
+def ligament_tension(force: Ligament, length: np.ndarray) -> np.ndarray:
+    """T (N) at path length ``length`` (m, any shape): pcsa_force · f(l/resting_length) when
+    l > resting_length, else 0 (``Ligament::computeForce``)."""
+    length = np.asarray(length, dtype=float)
+    value = force.pcsa_force * np.asarray(force.force_length_curve.value(length / force.resting_length), float)
+    return np.where(length > force.resting_length, value, 0.0)
+
+
+def path_spring_tension(force: PathSpring, length: np.ndarray, lengthening_speed: np.ndarray) -> np.ndarray:
+    """T (N) = stiffness · max(l − resting_length, 0) · (1 + dissipation · l̇) (l m, l̇ m/s,
+    broadcasting; ``PathSpring::getTension``, negative when the path shortens faster than
+    1/dissipation, as in OpenSim)."""
+    length = np.asarray(length, dtype=float)
+    stretch = np.where(length > force.resting_length, length - force.resting_length, 0.0)
+    return force.stiffness * stretch * (1.0 + force.dissipation * np.asarray(lengthening_speed, dtype=float))
+
+
+def path_generalized_forces(tension: np.ndarray, moment_arms: np.ndarray) -> np.ndarray:
+    """τ (..., n_coords) = T r: a path's tension ``tension`` (..., N) through its moment arms
+    ``moment_arms`` (..., n_coords) m per unit coordinate rate (module docstring)."""
+    return np.asarray(tension, dtype=float)[..., None] * np.asarray(moment_arms, dtype=float)
+
+
+def xyz_body_fixed_angles(rotation: np.ndarray) -> np.ndarray:
+    """(a, b, c) rad with R = Rx(a) Ry(b) Rz(c) (``osim.rotation_xyz_body_fixed``'s inverse,
+    Simbody's ``convertRotationToBodyFixedXYZ``; b ∈ [−π/2, π/2]); ``rotation`` (..., 3, 3)."""
+    r = np.asarray(rotation, dtype=float)
+    a = np.arctan2(-r[..., 1, 2], r[..., 2, 2])
+    b = np.arctan2(r[..., 0, 2], np.hypot(r[..., 0, 0], r[..., 0, 1]))
+    c = np.arctan2(-r[..., 0, 1], r[..., 0, 0])
+    return np.stack([a, b, c], axis=-1)
+
+
+def bushing_deflection(force: BushingForce, x_gb1: np.ndarray, x_gb2: np.ndarray) -> np.ndarray:
+    """dq (6,) = (θ, p) of ``force`` with its bodies at X_GB1, X_GB2 (4×4) (module docstring)."""
+    x_fm = np.linalg.inv(x_gb1 @ force.frame_in_body(1)) @ (x_gb2 @ force.frame_in_body(2))
+    return np.concatenate([xyz_body_fixed_angles(x_fm[:3, :3]), x_fm[:3, 3]])
+
+
+def bushing_generalized_force(force: BushingForce, x_gb1: np.ndarray, x_gb2: np.ndarray,
+                              j1: np.ndarray, j2: np.ndarray, qdot: np.ndarray
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(τ (n,), dq (6,), dq̇ (6,)) of ``force`` (module docstring).
+
+    ``x_gb1``, ``x_gb2``: X_G,body (4×4) of its two bodies; ``j1``, ``j2``: their 6×n
+    Jacobians [linear velocity of the body origin; angular velocity], ground axes, with
+    respect to q̇ (``rigid_body.frame_jacobian(..., "local_world_aligned")``; zeros for
+    ground); ``qdot`` (n,). τ in N m per rad (or N per m) of each coordinate.
+    """
+    qdot = np.asarray(qdot, dtype=float)
+    x_gf = x_gb1 @ force.frame_in_body(1)
+    x_gm = x_gb2 @ force.frame_in_body(2)
+    x_fm = np.linalg.inv(x_gf) @ x_gm
+    theta = xyz_body_fixed_angles(x_fm[:3, :3])
+    r_gf, r_gm = x_gf[:3, :3], x_gm[:3, :3]
+    m = x_gm[:3, 3]
+    # point Jacobians at M: body 2's point M and the point of body 1 at M
+    jv2 = j2[:3] - skew(m - x_gb2[:3, 3]) @ j2[3:]
+    jv1 = j1[:3] - skew(m - x_gb1[:3, 3]) @ j1[3:]
+    jw = j2[3:] - j1[3:]
+    n = rate_matrix(theta)
+    j_theta = n @ r_gm.T @ jw                       # ∂θ/∂q
+    j_p = r_gf.T @ (jv2 - jv1)                      # ∂p/∂q
+    dq = np.concatenate([theta, x_fm[:3, 3]])
+    dqdot = np.concatenate([j_theta @ qdot, j_p @ qdot])
+    k = np.concatenate([force.rotational_stiffness, force.translational_stiffness])
+    d = np.concatenate([force.rotational_damping, force.translational_damping])
+    f = -k * dq - d * dqdot
+    return j_theta.T @ f[:3] + j_p.T @ f[3:], dq, dqdot

@@ -7,7 +7,9 @@ and an OpenSim model's own CoordinateLimitForces.
   above, −k_i (q_i − lower_i) below, 0 inside;
 * dampers on every joint, always active: τ_damp,i = −c_i q̇_i, c = 1.745e−4 N·m·s/deg;
 * the model's ``CoordinateLimitForce``s (OpenSim's, :func:`.osim_forces.coordinate_limit_force`)
-  on the coordinates they name, when the plant is built from a model that has them.
+  on the coordinates they name, when the plant is built from a model that has them;
+* the model's other passive forces (SpringGeneralizedForce, Ligament, PathSpring,
+  BushingForce: a :class:`.model_forces.ModelForces`), likewise.
 
 Plain numpy (no Pinocchio), so parameter tables can use the constants without loading it.
 """
@@ -15,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -36,7 +39,8 @@ class PassiveJoints:
     ``lower`` / ``upper``: limits, rad; ``stiffness``: N·m/rad beyond a limit; ``damping``:
     N·m·s/rad. ``ligaments`` / ``dampers`` switch either off. ``limit_forces``: (coordinate
     index, :class:`~arm_dynamics.osim.CoordinateLimitForce`, rotational) of the model's own
-    limit forces (none by default).
+    limit forces (none by default). ``model_forces``: None, or a callable τ(q, q̇) (joint
+    order; :class:`~arm_dynamics.model_forces.ModelForces`) of the model's other passive forces.
     """
 
     lower: np.ndarray
@@ -46,6 +50,7 @@ class PassiveJoints:
     ligaments: bool = True
     dampers: bool = True
     limit_forces: tuple = ()
+    model_forces: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None
 
 
 def ligament_torques(q: np.ndarray, p: PassiveJoints) -> np.ndarray:
@@ -63,7 +68,8 @@ def damper_torques(v: np.ndarray, p: PassiveJoints) -> np.ndarray:
 
 
 def passive_torques(q: np.ndarray, v: np.ndarray, p: PassiveJoints) -> np.ndarray:
-    """τ_passive(q, q̇) = τ_ligament(q) + τ_damper(q̇) (+ the model's limit forces)."""
+    """τ_passive(q, q̇) = τ_ligament(q) + τ_damper(q̇) (+ the model's limit forces and other
+    passive forces)."""
     tau = ligament_torques(q, p) + damper_torques(v, p)
     if p.limit_forces:
         from .osim_forces import coordinate_limit_force
@@ -72,4 +78,6 @@ def passive_torques(q: np.ndarray, v: np.ndarray, p: PassiveJoints) -> np.ndarra
         tau = np.array(tau, dtype=float)
         for i, force, rotational in p.limit_forces:
             tau[..., i] += coordinate_limit_force(force, q[..., i], v[..., i], rotational)
+    if p.model_forces is not None:
+        tau = tau + p.model_forces(q, v)
     return tau

@@ -1,5 +1,5 @@
 """An OpenSim model's skeleton as a plant: Pinocchio dynamics with the seed's passive joints
-(and the model's own CoordinateLimitForces).
+(and the model's own CoordinateLimitForces and passive forces, :mod:`.model_forces`).
 
 The plant kind ``osim_skeleton`` (registry role ``plant``) reads the body's ``.osim`` file
 (:mod:`.osim`), builds its URDF and Pinocchio model (:mod:`.urdf`, :mod:`.rigid_body`) and
@@ -17,7 +17,8 @@ the inverse-dynamics torque the motion needs (:meth:`SkeletonPlant.joint_effort`
 
 A model the URDF skeleton cannot hold (:func:`.osim.require_urdf_skeleton` refuses it read
 with ``urdf_skeleton=False``), one with an enforced PointConstraint or a locked coordinate (in
-the .osim or in the plant parameter ``locked_coordinates``) is built directly in Pinocchio
+the .osim or in the plant parameter ``locked_coordinates``), or one with a Ligament, PathSpring
+or BushingForce (the general reader's) is built directly in Pinocchio
 (:mod:`.osim_multibody`): the joints are then the model's coordinates minus the locked ones
 (model order, the dependent coordinates of couplers included and computed from the others);
 with couplers or point constraints the plant (:class:`ConstrainedSkeletonPlant`) integrates
@@ -223,12 +224,14 @@ class ConstrainedSkeletonPlant(SkeletonPlant):
 
 def _urdf_able(model: OsimModel) -> bool:
     """``model`` (read with ``urdf_skeleton=False``) fits the URDF path: the URDF skeleton holds
-    it, no enforced PointConstraint, no locked coordinate."""
+    it, no enforced PointConstraint, no locked coordinate, no Ligament, PathSpring or BushingForce
+    (read by the general reader only)."""
     try:
         require_urdf_skeleton(model)
     except OsimError:
         return False
-    return not any(p.enforced for p in model.point_constraints) and not any(c.locked for c in model.coordinates)
+    return not any(p.enforced for p in model.point_constraints) and not any(c.locked for c in model.coordinates) \
+        and not model.has_body_forces
 
 
 def plant_model(path: Path | str, locked: tuple[str, ...] | list[str] = ()) -> tuple[OsimModel, bool]:
@@ -274,7 +277,8 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
         n = len(lower)
         passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
                                 np.full(n, float(damping)), ligaments, dampers,
-                                limit_forces(model, rb.coordinate_names))
+                                limit_forces(model, rb.coordinate_names),
+                                model_forces(model, rb.coordinate_names, rb))
         rb.passive = passive
         rb.general.passive = passive
         if rb.general.constrained:
@@ -289,7 +293,8 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
     upper = np.array([limits[c][1] for c in model.coordinate_names])
     passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
                             np.full(n, float(damping)), ligaments, dampers,
-                            limit_forces(model, model.coordinate_names))
+                            limit_forces(model, model.coordinate_names),
+                            model_forces(model, model.coordinate_names))
     return SkeletonPlant(from_osim(model, passive), prescribed, max_substep)
 
 
@@ -300,3 +305,16 @@ def limit_forces(model: OsimModel, joints: tuple[str, ...]) -> tuple:
     motion = {c.name: c.motion_type for c in model.coordinates}
     return tuple((joints.index(f.coordinate), f, motion[f.coordinate] != "translational")
                  for f in model.coordinate_limit_forces if f.coordinate in joints)
+
+
+def model_forces(model: OsimModel, joints: tuple[str, ...], rigid_body: RigidBody | None = None):
+    """The model's SpringGeneralizedForces, Ligaments, PathSprings and BushingForces on the
+    plant's joints, as :attr:`.passive_joints.PassiveJoints.model_forces`
+    (:class:`.model_forces.ModelForces`), or None when it has none (the plant's arithmetic is
+    then what it was without them)."""
+    if not (model.spring_generalized_forces or model.has_body_forces):
+        return None
+    from .model_forces import ModelForces
+
+    forces = ModelForces(model, joints, rigid_body)
+    return forces if forces else None

@@ -811,7 +811,8 @@ def _body(model: OsimModel, name: str, src: Path, description: str | None, repor
     joints = set(body_joints(model))
     body["joints"] = [j for j in body["joints"] if j["name"] in joints]
     # OpenSim's model has no joint dampers and no ligaments beyond the ranges (P ch. 2's,
-    # the shipped bodies'): its own passive forces are its CoordinateLimitForces
+    # the shipped bodies'): its own passive forces are its CoordinateLimitForces, Ligaments,
+    # PathSprings, SpringGeneralizedForces and BushingForces (arm_dynamics.model_forces)
     body["plant"]["parameters"].update({"ligaments": False, "dampers": False})
     if "muscles" in body:
         body["muscles"]["parameters"]["activation_model"] = "opensim"

@@ -1,0 +1,235 @@
+"""OpenSim 4.6's passive forces — Ligament, PathSpring, SpringGeneralizedForce, BushingForce —
+read (``arm_dynamics.osim.read_passive_forces``), evaluated (``arm_dynamics.osim_forces``) and
+applied in the plant (``arm_dynamics.model_forces``), against OpenSim's own numbers
+(``data/passive_force_reference.json`` and the models ``data/passive_forces/*.osim``, written by
+``tools/opensim/passive_force_reference.py``: generalized forces τ = M (u̇_with − u̇_without)
+and u̇ at random states of a three-body pin chain, OpenSim's speeds = q̇ there).
+
+Tolerances:
+
+* closed-form forces (SpringGeneralizedForce, BushingForce): 1e-9 of the largest |τ| — the
+  reference is M Δu̇, exact to ~cond(M)·1e-16 relative; the bushing's kinematics
+  (Pinocchio's placements and Jacobians vs Simbody's) agree to round-off;
+* path forces: the path lengths to 1e-12 m (same points, same kinematics), the moment arms
+  are central differences of the path geometry (``ModelPaths``: error ≲ 2e-11 m), so
+  |Δτ| ≤ T·1e-10 m + 1e-9·max|τ| (T the tension);
+* plant accelerations (q̈ of the plant, ligaments and dampers off, vs OpenSim's u̇ with the
+  force and gravity): 1e-8 of the largest |u̇| plus the path-force bound through M⁻¹ — the
+  rigid-body dynamics agree with OpenSim's to round-off (test_osim_multibody.py).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from arm_dynamics.osim import (LIGAMENT_CURVE_X, LIGAMENT_CURVE_Y, OsimError, load_osim, parse_osim)
+from arm_dynamics.osim_forces import (bushing_deflection, bushing_generalized_force, ligament_tension,
+                                      path_generalized_forces, path_spring_tension, spring_generalized_force,
+                                      xyz_body_fixed_angles)
+from arm_dynamics.osim import rotation_xyz_body_fixed
+from arm_dynamics.osim_multibody import general_rigid_body
+from arm_dynamics.rigid_body import frame_jacobian, frame_placement, mass_matrix
+from arm_dynamics.skeleton import plant_model, skeleton_plant
+
+DATA = Path(__file__).resolve().parent / "data"
+REF = json.loads((DATA / "passive_force_reference.json").read_text())["forces"]
+PATH_KINDS = ("Ligament", "LigamentCurve", "PathSpring")
+MOMENT_ARM_ERROR = 1e-10      # m, bound on the central-difference moment arms (module docstring)
+
+
+def _model(kind: str):
+    return load_osim(DATA / REF[kind]["model"], urdf_skeleton=False)
+
+
+def _samples(kind: str):
+    for s in REF[kind]["samples"]:
+        yield np.array(s["q"]), np.array(s["qdot"]), s
+
+
+def _paths(model, force):
+    from muscle_model.osim_paths import ModelPaths
+
+    return ModelPaths(replace(model, muscles=(force.as_path(),)))
+
+
+# ---------------------------------------------------------------- reading
+def test_each_force_is_read_with_its_properties():
+    lig = _model("Ligament").ligaments[0]
+    p = REF["Ligament"]["properties"]
+    assert (lig.name, lig.resting_length, lig.pcsa_force) == ("lig", p["resting_length"], p["pcsa_force"])
+    assert [pt.body for pt in lig.path_points] == ["ground", "b1", "b2", "b3"]
+    # no force_length_curve in the file: OpenSim's default SimmSpline
+    np.testing.assert_array_equal(lig.force_length_curve.x, LIGAMENT_CURVE_X)
+    np.testing.assert_array_equal(lig.force_length_curve.y, LIGAMENT_CURVE_Y)
+    own = _model("LigamentCurve").ligaments[0].force_length_curve
+    np.testing.assert_array_equal(np.c_[own.x, own.y], REF["LigamentCurve"]["properties"]["force_length_curve"])
+    ps = _model("PathSpring").path_springs[0]
+    p = REF["PathSpring"]["properties"]
+    assert (ps.resting_length, ps.stiffness, ps.dissipation) == (p["resting_length"], p["stiffness"], p["dissipation"])
+    wrapped = _model("PathSpringWrap").path_springs[0]
+    assert [w.wrap_object for w in wrapped.path_wraps] == ["joint_cylinder"]
+    sg = _model("SpringGeneralizedForce").spring_generalized_forces[0]
+    p = REF["SpringGeneralizedForce"]["properties"]
+    assert (sg.coordinate, sg.stiffness, sg.rest_length, sg.viscosity) == \
+        (p["coordinate"], p["stiffness"], p["rest_length"], p["viscosity"])
+    b = _model("BushingForce").bushing_forces[0]
+    p = REF["BushingForce"]["properties"]
+    assert (b.body_1, b.body_2) == (p["frame1"][0], p["frame2"][0])
+    np.testing.assert_allclose(np.r_[b.translation_1, b.orientation_1, b.translation_2, b.orientation_2],
+                               np.r_[p["frame1"][1], p["frame1"][2], p["frame2"][1], p["frame2"][2]], rtol=1e-15)
+    for k in ("rotational_stiffness", "translational_stiffness", "rotational_damping", "translational_damping"):
+        np.testing.assert_array_equal(getattr(b, k), p[k])
+    for kind in REF:                                        # read, so not listed as read past
+        assert not [e for e, _ in _model(kind).skipped if e.startswith("ForceSet/")]
+
+
+def test_the_default_reader_keeps_path_forces_and_bushings_read_past():
+    """``urdf_skeleton=True`` (the URDF plant): SpringGeneralizedForce read, the rest skipped."""
+    m = load_osim(DATA / REF["BushingForce"]["model"])
+    assert m.bushing_forces == () and [e for e, _ in m.skipped] == ["ForceSet/BushingForce 'bushing'"]
+    assert len(load_osim(DATA / REF["SpringGeneralizedForce"]["model"]).spring_generalized_forces) == 1
+    assert load_osim(DATA / REF["Ligament"]["model"]).ligaments == ()
+
+
+def _edit(kind: str, old: str, new: str) -> str:
+    text = (DATA / REF[kind]["model"]).read_text()
+    assert old in text
+    return text.replace(old, new, 1)
+
+
+def test_defaults_and_bad_values():
+    text = _edit("SpringGeneralizedForce", "<stiffness>3</stiffness>", "")
+    f = parse_osim(text, "x.osim", urdf_skeleton=False).spring_generalized_forces[0]
+    assert f.stiffness == 0.0                                        # OpenSim's default
+    bad = [("Ligament", "<resting_length>0.94999999999999996</resting_length>", "<resting_length>0</resting_length>",
+            r"x.osim: ForceSet/Ligament 'lig'/resting_length: 0.0 is not > 0"),
+           ("PathSpring", "<stiffness>800</stiffness>", "",
+            r"x.osim: ForceSet/PathSpring 'spring'/stiffness: missing"),
+           ("PathSpring", "<dissipation>0.59999999999999998</dissipation>", "<dissipation>-1</dissipation>",
+            r"ForceSet/PathSpring 'spring'/dissipation: -1.0 is not >= 0"),
+           ("SpringGeneralizedForce", "<coordinate>q2</coordinate>", "<coordinate>nope</coordinate>",
+            r"ForceSet/SpringGeneralizedForce 'coordinate_spring'/coordinate: 'nope' is not a coordinate"),
+           ("BushingForce", "<socket_frame2>b2_offset</socket_frame2>", "<socket_frame2>nowhere</socket_frame2>",
+            r"ForceSet/BushingForce 'bushing': socket_frame2 'nowhere' names neither"),
+           ("BushingForce", "<rotational_stiffness>2 3 4</rotational_stiffness>",
+            "<rotational_stiffness>2 3</rotational_stiffness>", r"ForceSet/BushingForce 'bushing'/rotational_stiffness"),
+           ("PathSpringWrap", "<wrap_object>joint_cylinder</wrap_object>", "<wrap_object>nope</wrap_object>",
+            r"ForceSet/PathSpring 'wrapped_spring'/GeometryPath/PathWrapSet/PathWrap 'pathwrap'/wrap_object: 'nope'")]
+    for kind, old, new, message in bad:
+        with pytest.raises(OsimError, match=message):
+            parse_osim(_edit(kind, old, new), "x.osim", urdf_skeleton=False)
+    off = _edit("Ligament", "<resting_length>", "<appliesForce>false</appliesForce><resting_length>")
+    m = parse_osim(off, "x.osim", urdf_skeleton=False)
+    assert m.ligaments == () and [e for e, _ in m.skipped] == ["ForceSet/Ligament 'lig'"]
+
+
+# ---------------------------------------------------------------- the force laws vs OpenSim
+def test_spring_generalized_force_matches_opensim():
+    m = _model("SpringGeneralizedForce")
+    f = m.spring_generalized_forces[0]
+    i = m.coordinate_names.index(f.coordinate)
+    scale = max(np.abs(s["generalized_force"]).max() for s in REF["SpringGeneralizedForce"]["samples"])
+    for q, v, s in _samples("SpringGeneralizedForce"):
+        tau = np.zeros(len(q))
+        tau[i] = spring_generalized_force(f, q[i], v[i])
+        np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
+
+
+def test_bushing_force_matches_opensim():
+    m = _model("BushingForce")
+    f = m.bushing_forces[0]
+    rb = general_rigid_body(m)
+    scale = max(np.abs(s["generalized_force"]).max() for s in REF["BushingForce"]["samples"])
+    for q, v, s in _samples("BushingForce"):
+        x1, j1 = np.eye(4), np.zeros((6, len(q)))                  # frame1 is on ground
+        x2, j2 = frame_placement(rb, q, f.body_2), frame_jacobian(rb, q, f.body_2)
+        tau, dq, dqdot = bushing_generalized_force(f, x1, x2, j1, j2, v)
+        np.testing.assert_allclose(dq, s["deflection"], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(bushing_deflection(f, x1, x2), dq, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(dqdot, s["deflection_rate"], rtol=0, atol=1e-11)
+        np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
+
+
+def test_xyz_angles_invert_the_body_fixed_rotation():
+    angles = np.random.default_rng(3).uniform(-1.4, 1.4, (50, 3))
+    r = np.array([rotation_xyz_body_fixed(a) for a in angles])
+    np.testing.assert_allclose(xyz_body_fixed_angles(r), angles, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("kind", PATH_KINDS)
+def test_path_forces_match_opensim(kind):
+    m = _model(kind)
+    f = (m.ligaments + m.path_springs)[0]
+    paths = _paths(m, f)
+    rows = REF[kind]["samples"]
+    q, v = np.array([s["q"] for s in rows]), np.array([s["qdot"] for s in rows])
+    lengths = paths.lengths(q)[:, 0]
+    arms = paths.force_moment_arms(q)[:, 0]                        # (n, n_coords)
+    np.testing.assert_allclose(lengths, [s["length"] for s in rows], rtol=0, atol=1e-12)
+    speed = -(arms * v).sum(axis=1)
+    if kind.startswith("Ligament"):
+        tension = ligament_tension(f, lengths)
+    else:
+        np.testing.assert_allclose(speed, [s["lengthening_speed"] for s in rows], rtol=0, atol=1e-9)
+        tension = path_spring_tension(f, lengths, speed)
+    ref_t = np.array([s["tension"] for s in rows])
+    np.testing.assert_allclose(tension, ref_t, rtol=1e-9, atol=1e-9)
+    tau, ref = path_generalized_forces(tension, arms), np.array([s["generalized_force"] for s in rows])
+    scale = np.abs(ref).max()
+    assert np.all(np.abs(tau - ref) <= ref_t[:, None] * MOMENT_ARM_ERROR + 1e-9 * scale)
+    if kind == "LigamentCurve":
+        assert (ref_t == 0).any() and (ref_t > 0).any()              # slack and taut states both
+
+
+def test_path_spring_over_a_cylinder_tension_law():
+    """The PathSpring over a WrapCylinder: OpenSim's tension from its own l and l̇."""
+    f = _model("PathSpringWrap").path_springs[0]
+    rows = REF["PathSpringWrap"]["samples"]
+    t = path_spring_tension(f, np.array([s["length"] for s in rows]), np.array([s["lengthening_speed"] for s in rows]))
+    np.testing.assert_allclose(t, [s["tension"] for s in rows], rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.xfail(strict=True, reason="the project's WrapCylinder path is up to 3.6 mm shorter than "
+                                       "OpenSim 4.6's on this cylinder (path geometry, muscle_model.path_cylinder)")
+def test_path_spring_over_a_cylinder_length_matches_opensim():
+    m = _model("PathSpringWrap")
+    rows = REF["PathSpringWrap"]["samples"]
+    lengths = _paths(m, m.path_springs[0]).lengths(np.array([s["q"] for s in rows]))[:, 0]
+    assert np.abs(lengths - [s["length"] for s in rows]).max() < 0.5e-3
+
+
+# ---------------------------------------------------------------- in the plant
+@pytest.mark.parametrize("kind", PATH_KINDS + ("SpringGeneralizedForce", "BushingForce"))
+def test_the_plant_applies_the_force_as_opensim(kind):
+    """q̈ of the plant built from the .osim (ligaments and dampers off) = OpenSim's u̇ with the
+    force (gravity on); and the force's part of it is M⁻¹ τ_OpenSim."""
+    model, general = plant_model(DATA / REF[kind]["model"])
+    assert general == (kind != "SpringGeneralizedForce")    # path forces and bushings: the general path
+    plant = skeleton_plant(model, 0.0, 0.0, False, False, None, 0.001, general)
+    assert plant.rigid_body.passive.model_forces is not None
+    bare = replace(model, ligaments=(), path_springs=(), spring_generalized_forces=(), bushing_forces=())
+    without = skeleton_plant(bare, 0.0, 0.0, False, False, None, 0.001, general)
+    assert without.rigid_body.passive.model_forces is None
+    rows = REF[kind]["samples"]
+    scale = max(np.abs(s["udot"]).max() for s in rows)
+    for q, v, s in _samples(kind):
+        zero = np.zeros(len(q))
+        qdd = plant.acceleration(q, v, zero)
+        m_inv = np.linalg.inv(mass_matrix(plant.rigid_body, q))
+        path_bound = np.abs(m_inv).sum(axis=1) * s.get("tension", 0.0) * MOMENT_ARM_ERROR
+        np.testing.assert_array_less(np.abs(qdd - s["udot"]), 1e-8 * scale + path_bound)
+        delta = qdd - without.acceleration(q, v, zero)
+        np.testing.assert_array_less(np.abs(delta - m_inv @ s["generalized_force"]),
+                                     1e-8 * scale + path_bound)
+
+
+def test_a_body_without_these_forces_keeps_its_arithmetic():
+    """arm26 (no passive forces): no model_forces term, on either path (bit-identical plant)."""
+    path = Path(__file__).resolve().parents[4] / "models/opensim-arm26/arm26.osim"
+    for general in (False, True):
+        m = load_osim(path, urdf_skeleton=not general)
+        assert skeleton_plant(m, 20.0, 0.01, True, True, None, 0.001, general).rigid_body.passive.model_forces is None

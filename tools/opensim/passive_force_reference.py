@@ -1,0 +1,234 @@
+"""Reference generalized forces of OpenSim 4.6's passive forces for arm_dynamics.osim_forces.
+
+Run with the OpenSim venv (``make opensim-env``), never at run or test time:
+
+    .venv-opensim/bin/python tools/opensim/passive_force_reference.py
+
+One small model per force class (``Ligament`` with OpenSim's default force-length curve and
+``LigamentCurve``, a Ligament with its own SimmSpline, ``PathSpring``, ``PathSpringWrap``, a
+PathSpring over a WrapCylinder, ``SpringGeneralizedForce``,
+``BushingForce``), all on the same three-body chain built with OpenSim's API: ``b1`` on ground
+by a PinJoint about z, ``b2`` on ``b1`` by a PinJoint whose frames turn its axis to b1's x,
+``b3`` on ``b2`` by a PinJoint about b2's y, every joint frame a PhysicalOffsetFrame with a
+non-trivial translation (and rotation). Pin joints: OpenSim's generalized speeds are the
+coordinates' rates, so its mobility forces are the generalized forces conjugate to q̇. The
+model with its one force is written with ``Model.print`` to
+``ros2_ws/src/arm_dynamics/test/data/passive_forces/<Class>.osim`` and read back from that
+file, so OpenSim evaluates what the project reads.
+
+At :data:`N_STATES` random states (q in ±:data:`Q_RANGE` rad, q̇ in ±:data:`U_RANGE` rad/s,
+seeded) the force's generalized forces are τ = M (u̇_with − u̇_without): the accelerations
+(``realizeAcceleration``) with the force applied and with it switched off
+(``Force.setAppliesForce(state, False)``) at the same state, times the mass matrix
+(``SimbodyMatterSubsystem.calcM``); gravity, Coriolis and every other term cancel; and
+u̇_with itself (the model's forward dynamics with the force, gravity on). Per
+state also the path length, lengthening speed and tension (Ligament, PathSpring), the
+deflection and deflection rate (BushingForce). Written to
+``ros2_ws/src/arm_dynamics/test/data/passive_force_reference.json``; the tests read it with
+numpy only.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import opensim as osim
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / "ros2_ws/src/arm_dynamics/test/data"
+MODELS = DATA / "passive_forces"
+OUT = DATA / "passive_force_reference.json"
+N_STATES = 16
+Q_RANGE = 0.9          # rad
+U_RANGE = 1.5          # rad/s
+_KEEP: list = []       # OpenSim objects handed to owners: kept alive, never freed twice
+
+#: (parent, child, parent frame (translation, orientation), child frame, coordinate)
+JOINTS = (("ground", "b1", ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)), ((0.0, 0.25, 0.0), (0.0, 0.0, 0.0)), "q1"),
+          ("b1", "b2", ((0.01, -0.25, 0.02), (0.0, 1.5707963267948966, 0.0)),
+           ((0.0, 0.2, 0.0), (0.0, 1.5707963267948966, 0.0)), "q2"),
+          ("b2", "b3", ((0.0, -0.2, 0.0), (1.5707963267948966, 0.0, 0.0)),
+           ((0.02, 0.15, 0.0), (1.5707963267948966, 0.0, 0.0)), "q3"))
+BODIES = {"b1": (1.5, (0.0, 0.0, 0.01), (0.03, 0.01, 0.03)), "b2": (1.0, (0.01, 0.0, 0.0), (0.02, 0.008, 0.02)),
+          "b3": (0.6, (0.0, -0.02, 0.0), (0.01, 0.004, 0.01))}
+#: path points: (name, body, location m)
+LIGAMENT_PATH = (("origin", "ground", (0.04, 0.02, 0.03)), ("via", "b1", (0.03, -0.1, 0.03)),
+                 ("mid", "b2", (0.02, 0.05, 0.03)), ("insertion", "b3", (0.02, 0.0, 0.01)))
+SPRING_PATH = (("origin", "b1", (-0.03, 0.05, 0.0)), ("insertion", "b2", (-0.03, -0.05, 0.02)))
+LIGAMENT = {"resting_length": 0.95, "pcsa_force": 250.0}
+LIGAMENT_CURVE_RESTING_LENGTH = 1.05   # m, of "LigamentCurve" (its curve is steep near 1)
+#: the force-length curve (l/resting_length, force/pcsa_force) of "LigamentCurve" (SimmSpline knots)
+LIGAMENT_CURVE = ((0.95, 0.0), (1.0, 0.0), (1.02, 0.1), (1.04, 0.35), (1.06, 0.8), (1.1, 1.5))
+PATH_SPRING = {"resting_length": 0.45, "stiffness": 800.0, "dissipation": 0.6}
+#: "PathSpringWrap": b1 → b2 over a WrapCylinder on b1 along the b1-b2 joint axis (b1's x)
+WRAP_SPRING = {"resting_length": 0.15, "path": (("origin", "b1", (0.0, -0.1, 0.04)), ("insertion", "b2", (0.0, 0.1, 0.04))),
+               "radius": 0.03, "length": 0.1, "translation": (0.01, -0.25, 0.02), "rotation": (0.0, 1.5707963267948966, 0.0),
+               "quadrant": "-x"}
+SPRING_GF = {"coordinate": "q2", "stiffness": 3.0, "rest_length": 0.2, "viscosity": 0.4}
+BUSHING = {"frame1": ("ground", (0.02, -0.3, 0.01), (0.1, 0.2, -0.1)),
+           "frame2": ("b2", (0.0, 0.05, 0.02), (-0.2, 0.1, 0.3)),
+           "rotational_stiffness": (2.0, 3.0, 4.0), "translational_stiffness": (100.0, 200.0, 300.0),
+           "rotational_damping": (0.1, 0.2, 0.3), "translational_damping": (5.0, 6.0, 7.0)}
+
+
+#: the properties each model's force is built with, as recorded in the JSON
+PROPERTIES = {"Ligament": LIGAMENT,
+              "LigamentCurve": {**LIGAMENT, "resting_length": LIGAMENT_CURVE_RESTING_LENGTH,
+                                "force_length_curve": [list(p) for p in LIGAMENT_CURVE]},
+              "PathSpring": PATH_SPRING,
+              "PathSpringWrap": {**PATH_SPRING, "resting_length": WRAP_SPRING["resting_length"]},
+              "SpringGeneralizedForce": SPRING_GF,
+              "BushingForce": BUSHING}
+
+
+def _v3(v) -> osim.Vec3:
+    return osim.Vec3(*[float(x) for x in v])
+
+
+def skeleton(name: str) -> osim.Model:
+    """The three-body chain of the module docstring."""
+    model = osim.Model()
+    model.setName(name)
+    bodies = {"ground": model.getGround()}
+    for b, (mass, com, inertia) in BODIES.items():
+        body = osim.Body(b, mass, _v3(com), osim.Inertia(*inertia))
+        _KEEP.append(body)
+        model.addBody(body)
+        bodies[b] = body
+    for parent, child, (pl, po), (cl, co), coord in JOINTS:
+        j = osim.PinJoint(f"{parent}_{child}", bodies[parent], _v3(pl), _v3(po), bodies[child], _v3(cl), _v3(co))
+        j.updCoordinate().setName(coord)
+        j.updCoordinate().setRangeMin(-3.0)
+        j.updCoordinate().setRangeMax(3.0)
+        _KEEP.append(j)
+        model.addJoint(j)
+    return model
+
+
+def _path(force, model: osim.Model, points) -> None:
+    path = force.updGeometryPath()
+    for name, body, loc in points:
+        path.appendNewPathPoint(name, _frame(model, body), _v3(loc))
+
+
+def _frame(model: osim.Model, body: str) -> osim.PhysicalFrame:
+    return model.getGround() if body == "ground" else model.getBodySet().get(body)
+
+
+def _transform(translation, orientation) -> osim.Transform:
+    """[R, p] with R = Rx Ry Rz of the body-fixed X-Y-Z angles ``orientation``."""
+    r = osim.Rotation()
+    r.setRotationToBodyFixedXYZ(_v3(orientation))
+    return osim.Transform(r, _v3(translation))
+
+
+def build(kind: str) -> osim.Model:
+    model = skeleton(f"{kind.lower()}_reference")
+    if kind.startswith("Ligament"):
+        f = osim.Ligament()
+        f.setName("lig")
+        _path(f, model, LIGAMENT_PATH)
+        f.set_resting_length(LIGAMENT["resting_length"])
+        f.set_pcsa_force(LIGAMENT["pcsa_force"])
+        if kind == "LigamentCurve":
+            f.set_resting_length(LIGAMENT_CURVE_RESTING_LENGTH)
+            curve = osim.SimmSpline()
+            for x, y in LIGAMENT_CURVE:
+                curve.addPoint(x, y)
+            f.setForceLengthCurve(curve)
+    elif kind == "PathSpring":
+        f = osim.PathSpring("spring", PATH_SPRING["resting_length"], PATH_SPRING["stiffness"],
+                            PATH_SPRING["dissipation"])
+        _path(f, model, SPRING_PATH)
+    elif kind == "PathSpringWrap":
+        f = osim.PathSpring("wrapped_spring", WRAP_SPRING["resting_length"], PATH_SPRING["stiffness"],
+                            PATH_SPRING["dissipation"])
+        _path(f, model, WRAP_SPRING["path"])
+        cyl = osim.WrapCylinder()
+        cyl.setName("joint_cylinder")
+        cyl.set_radius(WRAP_SPRING["radius"])
+        cyl.set_length(WRAP_SPRING["length"])
+        cyl.set_translation(_v3(WRAP_SPRING["translation"]))
+        cyl.set_xyz_body_rotation(_v3(WRAP_SPRING["rotation"]))
+        cyl.set_quadrant(WRAP_SPRING["quadrant"])
+        model.getBodySet().get("b1").addWrapObject(cyl)
+        f.updGeometryPath().addPathWrap(cyl)
+    elif kind == "SpringGeneralizedForce":
+        f = osim.SpringGeneralizedForce(SPRING_GF["coordinate"])
+        f.setName("coordinate_spring")
+        f.setStiffness(SPRING_GF["stiffness"])
+        f.setRestLength(SPRING_GF["rest_length"])
+        f.setViscosity(SPRING_GF["viscosity"])
+    else:
+        (b1, t1, o1), (b2, t2, o2) = BUSHING["frame1"], BUSHING["frame2"]
+        f = osim.BushingForce("bushing", _frame(model, b1), _transform(t1, o1), _frame(model, b2),
+                              _transform(t2, o2),
+                              _v3(BUSHING["translational_stiffness"]), _v3(BUSHING["rotational_stiffness"]),
+                              _v3(BUSHING["translational_damping"]), _v3(BUSHING["rotational_damping"]))
+    _KEEP.append(f)
+    model.addForce(f)
+    model.finalizeConnections()
+    return model
+
+
+def _vec6(v) -> list[float]:
+    return [float(v.get(i)) for i in range(6)]
+
+
+def samples(kind: str, rng: np.random.Generator) -> dict:
+    MODELS.mkdir(parents=True, exist_ok=True)
+    path = MODELS / f"{kind}.osim"
+    build(kind).printToXML(str(path))
+    model = osim.Model(str(path))
+    state = model.initSystem()
+    force = model.getForceSet().get(0)
+    coords = [model.getCoordinateSet().get(i) for i in range(model.getNumCoordinates())]
+    names = [c.getName() for c in coords]
+    matter = model.getMatterSubsystem()
+    rows = []
+    for _ in range(N_STATES):
+        q = rng.uniform(-Q_RANGE, Q_RANGE, len(coords))
+        u = rng.uniform(-U_RANGE, U_RANGE, len(coords))
+        for c, qi, ui in zip(coords, q, u):
+            c.setValue(state, float(qi), False)
+            c.setSpeedValue(state, float(ui))
+        udot = []
+        for applies in (True, False):
+            force.setAppliesForce(state, applies)
+            model.realizeAcceleration(state)
+            udot.append(np.array([state.getUDot().get(i) for i in range(state.getNU())]))
+        force.setAppliesForce(state, True)
+        model.realizeAcceleration(state)
+        m = osim.Matrix()
+        matter.calcM(state, m)
+        mm = np.array([[m.get(i, j) for j in range(m.ncol())] for i in range(m.nrow())])
+        row = {"q": q.tolist(), "qdot": u.tolist(), "generalized_force": (mm @ (udot[0] - udot[1])).tolist(),
+               "udot": udot[0].tolist()}
+        if kind.startswith("Ligament"):
+            lig = osim.Ligament.safeDownCast(force)
+            row |= {"length": lig.getLength(state), "tension": lig.getTension(state)}
+        elif kind.startswith("PathSpring"):
+            ps = osim.PathSpring.safeDownCast(force)
+            row |= {"length": ps.getLength(state), "lengthening_speed": ps.getLengtheningSpeed(state),
+                    "tension": ps.getTension(state)}
+        elif kind == "BushingForce":
+            bf = osim.BushingForce.safeDownCast(force)
+            row |= {"deflection": _vec6(bf.computeDeflection(state)),
+                    "deflection_rate": _vec6(bf.computeDeflectionRate(state))}
+        rows.append(row)
+    return {"model": f"passive_forces/{kind}.osim", "coordinates": names, "samples": rows,
+            "properties": PROPERTIES[kind]}
+
+
+def main() -> None:
+    rng = np.random.default_rng(20261222)
+    out = {"opensim_version": osim.GetVersionAndDate(), "n_states": N_STATES,
+           "forces": {k: samples(k, rng) for k in ("Ligament", "LigamentCurve", "PathSpring", "PathSpringWrap", "SpringGeneralizedForce",
+                                                  "BushingForce")}}
+    OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {OUT}")
+
+
+if __name__ == "__main__":
+    main()
