@@ -23,7 +23,8 @@ seeded) the force's generalized forces are τ = M (u̇_with − u̇_without): th
 (``SimbodyMatterSubsystem.calcM``); gravity, Coriolis and every other term cancel; and
 u̇_with itself (the model's forward dynamics with the force, gravity on). Per
 state also the path length, lengthening speed and tension (Ligament, PathSpring), the
-deflection and deflection rate (BushingForce). Written to
+deflection and deflection rate (BushingForce). And a short forward simulation of each model
+(:func:`simulate`, accuracy 1e-8). Written to
 ``ros2_ws/src/arm_dynamics/test/data/passive_force_reference.json``; the tests read it with
 numpy only.
 """
@@ -40,6 +41,9 @@ DATA = ROOT / "ros2_ws/src/arm_dynamics/test/data"
 MODELS = DATA / "passive_forces"
 OUT = DATA / "passive_force_reference.json"
 N_STATES = 16
+SIM_Q0, SIM_U0 = (0.3, -0.4, 0.5), (0.5, -0.5, 1.0)     # rad, rad/s: the simulations' start
+SIM_TIMES = (0.1, 0.2)                                    # s
+SIM_ACCURACY = 1e-8
 Q_RANGE = 0.9          # rad
 U_RANGE = 1.5          # rad/s
 _KEEP: list = []       # OpenSim objects handed to owners: kept alive, never freed twice
@@ -218,7 +222,27 @@ def samples(kind: str, rng: np.random.Generator) -> dict:
                     "deflection_rate": _vec6(bf.computeDeflectionRate(state))}
         rows.append(row)
     return {"model": f"passive_forces/{kind}.osim", "coordinates": names, "samples": rows,
-            "properties": PROPERTIES[kind]}
+            "properties": PROPERTIES[kind], "simulation": simulate(model, coords)}
+
+
+def simulate(model: osim.Model, coords) -> dict:
+    """A forward simulation from (:data:`SIM_Q0`, :data:`SIM_U0`), gravity on, no controls:
+    ``Manager`` at accuracy :data:`SIM_ACCURACY`, (q, q̇) at :data:`SIM_TIMES`."""
+    state = model.initSystem()
+    for c, qi, ui in zip(coords, SIM_Q0, SIM_U0):
+        c.setValue(state, qi, False)
+        c.setSpeedValue(state, ui)
+    state.setTime(0.0)
+    manager = osim.Manager(model)
+    manager.setIntegratorAccuracy(SIM_ACCURACY)
+    manager.initialize(state)
+    out = {"q0": list(SIM_Q0), "qdot0": list(SIM_U0), "accuracy": SIM_ACCURACY, "times": list(SIM_TIMES),
+           "q": [], "qdot": []}
+    for t in SIM_TIMES:
+        state = manager.integrate(t)
+        out["q"].append([c.getValue(state) for c in coords])
+        out["qdot"].append([c.getSpeedValue(state) for c in coords])
+    return out
 
 
 def main() -> None:

@@ -15,7 +15,11 @@ Tolerances:
   |Δτ| ≤ T·1e-10 m + 1e-9·max|τ| (T the tension);
 * plant accelerations (q̈ of the plant, ligaments and dampers off, vs OpenSim's u̇ with the
   force and gravity): 1e-8 of the largest |u̇| plus the path-force bound through M⁻¹ — the
-  rigid-body dynamics agree with OpenSim's to round-off (test_osim_multibody.py).
+  rigid-body dynamics agree with OpenSim's to round-off (test_osim_multibody.py);
+* forward simulations (the plant's RK4 at 1 ms vs OpenSim's Manager at accuracy 1e-8, from
+  the same state, no controls): 1e-7 rad and 1e-6 rad/s — OpenSim's error control at 1e-8 per
+  step over ~10² steps; the plant's RK4 at 1 ms and at 0.5 ms agree to 1e-12 (measured), so
+  the difference is OpenSim's integration error (measured ≤ 4.2e-9 rad, 1.2e-8 rad/s).
 """
 from __future__ import annotations
 
@@ -233,3 +237,25 @@ def test_a_body_without_these_forces_keeps_its_arithmetic():
     for general in (False, True):
         m = load_osim(path, urdf_skeleton=not general)
         assert skeleton_plant(m, 20.0, 0.01, True, True, None, 0.001, general).rigid_body.passive.model_forces is None
+
+
+#: simulated to (s): the path models cost ~5 ms per acceleration, so 0.1 s of them
+SIM_UNTIL = {"SpringGeneralizedForce": 0.2, "BushingForce": 0.2, "Ligament": 0.1, "PathSpring": 0.1}
+
+
+@pytest.mark.parametrize("kind", sorted(SIM_UNTIL))
+def test_a_forward_simulation_follows_opensim(kind):
+    sim = REF[kind]["simulation"]
+    model, general = plant_model(DATA / REF[kind]["model"])
+    plant = skeleton_plant(model, 0.0, 0.0, False, False, None, 0.001, general)
+    q, v = np.array(sim["q0"]), np.array(sim["qdot0"])
+    steps = 0
+    for k, t in enumerate(sim["times"]):
+        if t > SIM_UNTIL[kind] + 1e-12:
+            break
+        while steps < round(t / 0.001):
+            q, v = plant.step(q, v, np.zeros(len(q)), 0.001)
+            steps += 1
+        np.testing.assert_allclose(q, sim["q"][k], rtol=0, atol=1e-7)
+        np.testing.assert_allclose(v, sim["qdot"][k], rtol=0, atol=1e-6)
+    assert steps >= 100
