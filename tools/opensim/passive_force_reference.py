@@ -7,7 +7,8 @@ Run with the OpenSim venv (``make opensim-env``), never at run or test time:
 One small model per force class (``Ligament`` with OpenSim's default force-length curve and
 ``LigamentCurve``, a Ligament with its own SimmSpline, ``PathSpring``, ``PathSpringWrap``, a
 PathSpring over a WrapCylinder, ``SpringGeneralizedForce``,
-``BushingForce``), all on the same three-body chain built with OpenSim's API: ``b1`` on ground
+``BushingForce`` with frame1 on ground and ``BushingBodies``, one between two moving bodies),
+all on the same three-body chain built with OpenSim's API: ``b1`` on ground
 by a PinJoint about z, ``b2`` on ``b1`` by a PinJoint whose frames turn its axis to b1's x,
 ``b3`` on ``b2`` by a PinJoint about b2's y, every joint frame a PhysicalOffsetFrame with a
 non-trivial translation (and rotation). Pin joints: OpenSim's generalized speeds are the
@@ -75,6 +76,11 @@ BUSHING = {"frame1": ("ground", (0.02, -0.3, 0.01), (0.1, 0.2, -0.1)),
            "rotational_stiffness": (2.0, 3.0, 4.0), "translational_stiffness": (100.0, 200.0, 300.0),
            "rotational_damping": (0.1, 0.2, 0.3), "translational_damping": (5.0, 6.0, 7.0)}
 
+#: "BushingBodies": between two moving bodies, b1 and b3 (frame2 at b3's origin)
+BUSHING_BODIES = {"frame1": ("b1", (0.01, -0.2, 0.03), (0.2, -0.1, 0.3)),
+                  "frame2": ("b3", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+                  "rotational_stiffness": (5.0, 1.0, 2.5), "translational_stiffness": (400.0, 50.0, 150.0),
+                  "rotational_damping": (0.3, 0.05, 0.2), "translational_damping": (2.0, 9.0, 4.0)}
 
 #: the properties each model's force is built with, as recorded in the JSON
 PROPERTIES = {"Ligament": LIGAMENT,
@@ -83,7 +89,8 @@ PROPERTIES = {"Ligament": LIGAMENT,
               "PathSpring": PATH_SPRING,
               "PathSpringWrap": {**PATH_SPRING, "resting_length": WRAP_SPRING["resting_length"]},
               "SpringGeneralizedForce": SPRING_GF,
-              "BushingForce": BUSHING}
+              "BushingForce": BUSHING,
+              "BushingBodies": BUSHING_BODIES}
 
 
 def _v3(v) -> osim.Vec3:
@@ -165,11 +172,12 @@ def build(kind: str) -> osim.Model:
         f.setRestLength(SPRING_GF["rest_length"])
         f.setViscosity(SPRING_GF["viscosity"])
     else:
-        (b1, t1, o1), (b2, t2, o2) = BUSHING["frame1"], BUSHING["frame2"]
+        props = BUSHING if kind == "BushingForce" else BUSHING_BODIES
+        (b1, t1, o1), (b2, t2, o2) = props["frame1"], props["frame2"]
         f = osim.BushingForce("bushing", _frame(model, b1), _transform(t1, o1), _frame(model, b2),
                               _transform(t2, o2),
-                              _v3(BUSHING["translational_stiffness"]), _v3(BUSHING["rotational_stiffness"]),
-                              _v3(BUSHING["translational_damping"]), _v3(BUSHING["rotational_damping"]))
+                              _v3(props["translational_stiffness"]), _v3(props["rotational_stiffness"]),
+                              _v3(props["translational_damping"]), _v3(props["rotational_damping"]))
     _KEEP.append(f)
     model.addForce(f)
     model.finalizeConnections()
@@ -216,7 +224,7 @@ def samples(kind: str, rng: np.random.Generator) -> dict:
             ps = osim.PathSpring.safeDownCast(force)
             row |= {"length": ps.getLength(state), "lengthening_speed": ps.getLengtheningSpeed(state),
                     "tension": ps.getTension(state)}
-        elif kind == "BushingForce":
+        elif kind.startswith("Bushing"):
             bf = osim.BushingForce.safeDownCast(force)
             row |= {"deflection": _vec6(bf.computeDeflection(state)),
                     "deflection_rate": _vec6(bf.computeDeflectionRate(state))}
@@ -249,7 +257,7 @@ def main() -> None:
     rng = np.random.default_rng(20261222)
     out = {"opensim_version": osim.GetVersionAndDate(), "n_states": N_STATES,
            "forces": {k: samples(k, rng) for k in ("Ligament", "LigamentCurve", "PathSpring", "PathSpringWrap", "SpringGeneralizedForce",
-                                                  "BushingForce")}}
+                                                  "BushingForce", "BushingBodies")}}
     OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"wrote {OUT}")
 

@@ -143,19 +143,37 @@ def test_spring_generalized_force_matches_opensim():
         np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
 
 
-def test_bushing_force_matches_opensim():
-    m = _model("BushingForce")
+def _frames(rb, q, body):
+    if body == "ground":
+        return np.eye(4), np.zeros((6, len(q)))
+    return frame_placement(rb, q, body), frame_jacobian(rb, q, body)
+
+
+@pytest.mark.parametrize("kind", ["BushingForce", "BushingBodies"])
+def test_bushing_force_matches_opensim(kind):
+    """Frame1 on ground (BushingForce) and on a moving body (BushingBodies, b1 to b3)."""
+    m = _model(kind)
     f = m.bushing_forces[0]
+    assert f.body_1 == REF[kind]["properties"]["frame1"][0]
     rb = general_rigid_body(m)
-    scale = max(np.abs(s["generalized_force"]).max() for s in REF["BushingForce"]["samples"])
-    for q, v, s in _samples("BushingForce"):
-        x1, j1 = np.eye(4), np.zeros((6, len(q)))                  # frame1 is on ground
-        x2, j2 = frame_placement(rb, q, f.body_2), frame_jacobian(rb, q, f.body_2)
+    scale = max(np.abs(s["generalized_force"]).max() for s in REF[kind]["samples"])
+    for q, v, s in _samples(kind):
+        (x1, j1), (x2, j2) = _frames(rb, q, f.body_1), _frames(rb, q, f.body_2)
         tau, dq, dqdot = bushing_generalized_force(f, x1, x2, j1, j2, v)
         np.testing.assert_allclose(dq, s["deflection"], rtol=0, atol=1e-12)
         np.testing.assert_allclose(bushing_deflection(f, x1, x2), dq, rtol=0, atol=1e-15)
         np.testing.assert_allclose(dqdot, s["deflection_rate"], rtol=0, atol=1e-11)
         np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
+
+
+def test_a_bushing_socket_may_name_a_body():
+    """socket_frame2 naming the body b3 itself: the body frame (as the zero offset frame)."""
+    m = _model("BushingBodies")
+    edited = parse_osim(_edit("BushingBodies", "<socket_frame2>b3_offset</socket_frame2>",
+                              "<socket_frame2>/bodyset/b3</socket_frame2>"), "x.osim", urdf_skeleton=False)
+    a, b = m.bushing_forces[0], edited.bushing_forces[0]
+    assert b.body_2 == "b3" and not b.translation_2.any() and not b.orientation_2.any()
+    np.testing.assert_array_equal(a.frame_in_body(2), b.frame_in_body(2))
 
 
 def test_xyz_angles_invert_the_body_fixed_rotation():
@@ -207,7 +225,7 @@ def test_path_spring_over_a_cylinder_length_matches_opensim():
 
 
 # ---------------------------------------------------------------- in the plant
-@pytest.mark.parametrize("kind", PATH_KINDS + ("SpringGeneralizedForce", "BushingForce"))
+@pytest.mark.parametrize("kind", PATH_KINDS + ("SpringGeneralizedForce", "BushingForce", "BushingBodies"))
 def test_the_plant_applies_the_force_as_opensim(kind):
     """q̈ of the plant built from the .osim (ligaments and dampers off) = OpenSim's u̇ with the
     force (gravity on); and the force's part of it is M⁻¹ τ_OpenSim."""
@@ -240,7 +258,8 @@ def test_a_body_without_these_forces_keeps_its_arithmetic():
 
 
 #: simulated to (s): the path models cost ~5 ms per acceleration, so 0.1 s of them
-SIM_UNTIL = {"SpringGeneralizedForce": 0.2, "BushingForce": 0.2, "Ligament": 0.1, "PathSpring": 0.1}
+SIM_UNTIL = {"SpringGeneralizedForce": 0.2, "BushingForce": 0.2, "BushingBodies": 0.2, "Ligament": 0.1,
+             "PathSpring": 0.1}
 
 
 @pytest.mark.parametrize("kind", sorted(SIM_UNTIL))
