@@ -8,7 +8,9 @@ One small model per force class (``Ligament`` with OpenSim's default force-lengt
 ``LigamentCurve``, a Ligament with its own SimmSpline, ``PathSpring``, ``PathSpringWrap``, a
 PathSpring over a WrapCylinder, ``SpringGeneralizedForce``,
 ``BushingForce`` with frame1 on ground and ``BushingBodies``, one between two moving bodies),
-all on the same three-body chain built with OpenSim's API: ``b1`` on ground
+and ``SpringBall``, a SpringGeneralizedForce on a BallJoint's second angle (of a one-body model:
+OpenSim's speeds u are there the angular velocity, q̇ = N u, and τ = M Δu̇ is per u); the
+others on the same three-body chain built with OpenSim's API: ``b1`` on ground
 by a PinJoint about z, ``b2`` on ``b1`` by a PinJoint whose frames turn its axis to b1's x,
 ``b3`` on ``b2`` by a PinJoint about b2's y, every joint frame a PhysicalOffsetFrame with a
 non-trivial translation (and rotation). Pin joints: OpenSim's generalized speeds are the
@@ -17,8 +19,8 @@ model with its one force is written with ``Model.print`` to
 ``ros2_ws/src/arm_dynamics/test/data/passive_forces/<Class>.osim`` and read back from that
 file, so OpenSim evaluates what the project reads.
 
-At :data:`N_STATES` random states (q in ±:data:`Q_RANGE` rad, q̇ in ±:data:`U_RANGE` rad/s,
-seeded) the force's generalized forces are τ = M (u̇_with − u̇_without): the accelerations
+At :data:`N_STATES` random states (q in ±:data:`Q_RANGE` rad, OpenSim's speeds u in
+±:data:`U_RANGE` rad/s, seeded; recorded as "qdot", which they are but on the BallJoint) the force's generalized forces are τ = M (u̇_with − u̇_without): the accelerations
 (``realizeAcceleration``) with the force applied and with it switched off
 (``Force.setAppliesForce(state, False)``) at the same state, times the mass matrix
 (``SimbodyMatterSubsystem.calcM``); gravity, Coriolis and every other term cancel; and
@@ -89,6 +91,7 @@ PROPERTIES = {"Ligament": LIGAMENT,
               "PathSpring": PATH_SPRING,
               "PathSpringWrap": {**PATH_SPRING, "resting_length": WRAP_SPRING["resting_length"]},
               "SpringGeneralizedForce": SPRING_GF,
+              "SpringBall": SPRING_GF,
               "BushingForce": BUSHING,
               "BushingBodies": BUSHING_BODIES}
 
@@ -134,8 +137,25 @@ def _transform(translation, orientation) -> osim.Transform:
     return osim.Transform(r, _v3(translation))
 
 
+def ball_model(name: str) -> osim.Model:
+    """"SpringBall": one body on ground by a BallJoint (OpenSim's speeds are then the angular
+    velocity of the body in the joint's parent frame, not q̇)."""
+    model = osim.Model()
+    model.setName(name)
+    mass, com, inertia = BODIES["b1"]
+    body = osim.Body("b1", mass, _v3(com), osim.Inertia(*inertia))
+    joint = osim.BallJoint("ball", model.getGround(), _v3((0.0, 0.0, 0.0)), _v3((0.2, -0.1, 0.3)),
+                           body, _v3((0.0, 0.2, 0.0)), _v3((0.0, 0.0, 0.0)))
+    for i in range(3):
+        joint.upd_coordinates(i).setName(f"q{i + 1}")
+    _KEEP.extend([body, joint])
+    model.addBody(body)
+    model.addJoint(joint)
+    return model
+
+
 def build(kind: str) -> osim.Model:
-    model = skeleton(f"{kind.lower()}_reference")
+    model = (ball_model if kind == "SpringBall" else skeleton)(f"{kind.lower()}_reference")
     if kind.startswith("Ligament"):
         f = osim.Ligament()
         f.setName("lig")
@@ -165,7 +185,7 @@ def build(kind: str) -> osim.Model:
         cyl.set_quadrant(WRAP_SPRING["quadrant"])
         model.getBodySet().get("b1").addWrapObject(cyl)
         f.updGeometryPath().addPathWrap(cyl)
-    elif kind == "SpringGeneralizedForce":
+    elif kind in ("SpringGeneralizedForce", "SpringBall"):
         f = osim.SpringGeneralizedForce(SPRING_GF["coordinate"])
         f.setName("coordinate_spring")
         f.setStiffness(SPRING_GF["stiffness"])
@@ -257,7 +277,7 @@ def main() -> None:
     rng = np.random.default_rng(20261222)
     out = {"opensim_version": osim.GetVersionAndDate(), "n_states": N_STATES,
            "forces": {k: samples(k, rng) for k in ("Ligament", "LigamentCurve", "PathSpring", "PathSpringWrap", "SpringGeneralizedForce",
-                                                  "BushingForce", "BushingBodies")}}
+                                                  "BushingForce", "BushingBodies", "SpringBall")}}
     OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"wrote {OUT}")
 

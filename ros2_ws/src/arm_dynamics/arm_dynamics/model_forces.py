@@ -13,7 +13,13 @@ force laws are :mod:`arm_dynamics.osim_forces`' (checked against OpenSim 4.6 in
   "muscles" (:meth:`~arm_dynamics.osim.Ligament.as_path`); l from ``lengths``, the moment arms
   per coordinate rate from ``force_moment_arms`` (OpenSim's ``addInEquivalentForces``), l̇ =
   −r·q̇. ``muscle_model`` depends on this package, so it is imported only when a model has a
-  path force (it is installed with it in the workspace).
+  path force or a SpringGeneralizedForce (it is installed with it in the workspace).
+* SpringGeneralizedForce on one of the three Euler angles of a Ball, Ellipsoid, Free or
+  Scapulothoracic joint: OpenSim applies it to the generalized speed u_i of that coordinate
+  (``applyGeneralizedForce``) and damps with u_i (``getSpeedValue``), u = W(q) q̇ the angular
+  velocity (``muscle_model.osim_paths.speed_matrix``, q̇ = W⁻¹ u): f = −k (q_i − q₀) − c u_i,
+  τ = Wᵀ e_i f in the q̇ basis. (The plant's CoordinateLimitForces,
+  :attr:`.passive_joints.PassiveJoints.limit_forces`, still act on q̇ there.)
 * Bushings: the bodies' placements and Jacobians of the plant's own
   :class:`~arm_dynamics.rigid_body.RigidBody` (Pinocchio; ``frame_placement``,
   ``frame_jacobian`` in ground axes), ground fixed.
@@ -44,6 +50,15 @@ class ModelForces:
         self._q_default = np.array([c.default_value for c in model.coordinates], dtype=float)
         self._springs = tuple((self.joints.index(f.coordinate), f) for f in model.spring_generalized_forces
                               if f.coordinate in self.joints)
+        # springs on an Euler angle of a Ball-type mobilizer act on OpenSim's speed u there
+        angular: set[str] = set()
+        if self._springs:
+            from muscle_model.osim_paths import ANGULAR_VELOCITY_JOINTS    # muscle_model depends on us
+
+            angular = {c.name for j in model.joints if j.type in ANGULAR_VELOCITY_JOINTS for c in j.coordinates[:3]}
+        self._speed_springs = tuple((names.index(f.coordinate), f) for _, f in self._springs
+                                    if f.coordinate in angular)
+        self._springs = tuple((i, f) for i, f in self._springs if f.coordinate not in angular)
         self._path_forces = model.ligaments + model.path_springs
         self._paths = None
         if self._path_forces:
@@ -62,7 +77,7 @@ class ModelForces:
         self.rigid_body = rigid_body
 
     def __bool__(self) -> bool:
-        return bool(self._springs or self._path_forces or self._bushings)
+        return bool(self._springs or self._speed_springs or self._path_forces or self._bushings)
 
     def full_state(self, q: np.ndarray, qdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) over every coordinate of the model: the joints', the others (locked) at
@@ -83,6 +98,14 @@ class ModelForces:
         tau = np.zeros(len(self.joints))
         for i, f in self._springs:
             tau[i] += spring_generalized_force(f, q[i], qdot[i])
+        if self._speed_springs:
+            from muscle_model.osim_paths import speed_matrix
+
+            q_all, v_all = self.full_state(q, qdot)
+            w = np.linalg.inv(speed_matrix(self.model, q_all[None])[0])     # u = W q̇
+            u = w @ v_all
+            for i, f in self._speed_springs:
+                tau += (w[i] * spring_generalized_force(f, q_all[i], u[i]))[self._index]
         if self._paths is not None:
             q_all, v_all = self.full_state(q, qdot)
             lengths = self._paths.lengths(q_all[None])[0]

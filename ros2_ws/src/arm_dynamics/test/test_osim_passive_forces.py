@@ -149,6 +149,29 @@ def _frames(rb, q, body):
     return frame_placement(rb, q, body), frame_jacobian(rb, q, body)
 
 
+def test_a_spring_on_a_ball_joint_acts_on_opensims_speed():
+    """SpringGeneralizedForce on a BallJoint's second angle: OpenSim's force is on u_2 (the
+    angular velocity's component), damped with u_2; the plant's τ_q = Wᵀ e₂ f is OpenSim's
+    τ_u = Nᵀ τ_q (q̇ = N u) and its q̈ is OpenSim's u̇ through q̈ = N u̇ + Ṅ u."""
+    from muscle_model.osim_paths import speed_matrix
+
+    model, general = plant_model(DATA / REF["SpringBall"]["model"])
+    assert general and model.joints[0].type == "BallJoint"
+    plant = skeleton_plant(model, 0.0, 0.0, False, False, None, 0.001, general)
+    forces = plant.rigid_body.passive.model_forces
+    scale = max(np.abs(s["generalized_force"]).max() for s in REF["SpringBall"]["samples"])
+    h = 1e-6
+    for q, u, s in _samples("SpringBall"):
+        n = speed_matrix(model, q[None])[0]
+        qdot = n @ u
+        np.testing.assert_allclose(n.T @ forces(q, qdot), s["generalized_force"], rtol=0, atol=1e-9 * scale)
+        # q̈ = N u̇ + Ṅ u, Ṅ by a central difference along q̇ (truncation ~h², rounding ~1e-16/h
+        # = 1e-10 per unit |u|; the plant's q̈ is OpenSim's to round-off otherwise)
+        n_dot = (speed_matrix(model, (q + h * qdot)[None])[0] - speed_matrix(model, (q - h * qdot)[None])[0]) / (2 * h)
+        np.testing.assert_allclose(plant.acceleration(q, qdot, np.zeros(3)), n @ s["udot"] + n_dot @ u,
+                                   rtol=0, atol=1e-8)
+
+
 @pytest.mark.parametrize("kind", ["BushingForce", "BushingBodies"])
 def test_bushing_force_matches_opensim(kind):
     """Frame1 on ground (BushingForce) and on a moving body (BushingBodies, b1 to b3)."""
