@@ -238,8 +238,9 @@ def test_path_spring_over_a_cylinder_tension_law():
     np.testing.assert_allclose(t, [s["tension"] for s in rows], rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="the project's WrapCylinder path is up to 3.6 mm shorter than "
-                                       "OpenSim 4.6's on this cylinder (path geometry, muscle_model.path_cylinder)")
+@pytest.mark.xfail(strict=True, reason="the project's single-WrapCylinder path is the geodesic here, up to "
+                                       "3.6 mm shorter than OpenSim 4.6's, whose helix carries most of the "
+                                       "ends' axial offset (muscle_model.path_cylinder, the slid points)")
 def test_path_spring_over_a_cylinder_length_matches_opensim():
     m = _model("PathSpringWrap")
     rows = REF["PathSpringWrap"]["samples"]
@@ -270,6 +271,24 @@ def test_the_plant_applies_the_force_as_opensim(kind):
         delta = qdd - without.acceleration(q, v, zero)
         np.testing.assert_array_less(np.abs(delta - m_inv @ s["generalized_force"]),
                                      1e-8 * scale + path_bound)
+
+
+def test_a_locked_coordinate_holds_its_default_under_a_path_force():
+    """A plant with q3 locked (at its default 0): the ligament's τ on q1, q2 is the full
+    model's at q3 = 0, and the plant takes it (its joints are q1, q2)."""
+    from arm_dynamics.model_forces import ModelForces
+
+    model = _model("Ligament")
+    assert model.coordinates[2].default_value == 0.0
+    full = ModelForces(model, model.coordinate_names)
+    two = ModelForces(model, ("q1", "q2"))
+    plant = skeleton_plant(model, 0.0, 0.0, False, False, None, 0.001, True, locked=("q3",))
+    assert plant.joint_names == ("q1", "q2")
+    for q, v, _ in _samples("Ligament"):
+        expected = full(np.r_[q[:2], 0.0], np.r_[v[:2], 0.0])[:2]
+        np.testing.assert_array_equal(two(q[:2], v[:2]), expected)
+        np.testing.assert_array_equal(plant.rigid_body.passive.model_forces(q[:2], v[:2]), expected)
+        assert np.abs(expected).max() > 0
 
 
 def test_a_body_without_these_forces_keeps_its_arithmetic():
