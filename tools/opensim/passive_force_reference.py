@@ -7,7 +7,8 @@ Run with the OpenSim venv (``make opensim-env``), never at run or test time:
 One small model per force class (``Ligament`` with OpenSim's default force-length curve and
 ``LigamentCurve``, a Ligament with its own SimmSpline, ``PathSpring``, ``PathSpringWrap``, a
 PathSpring over a WrapCylinder, ``SpringGeneralizedForce``,
-``BushingForce`` with frame1 on ground and ``BushingBodies``, one between two moving bodies),
+``BushingForce`` with frame1 on ground and ``BushingBodies``, one between two moving bodies,
+``PointToPointSpring``),
 and ``SpringBall``, a SpringGeneralizedForce on a BallJoint's second angle (of a one-body model:
 OpenSim's speeds u are there the angular velocity, q̇ = N u, and τ = M Δu̇ is per u); the
 others on the same three-body chain built with OpenSim's API: ``b1`` on ground
@@ -83,6 +84,9 @@ BUSHING_BODIES = {"frame1": ("b1", (0.01, -0.2, 0.03), (0.2, -0.1, 0.3)),
                   "frame2": ("b3", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
                   "rotational_stiffness": (5.0, 1.0, 2.5), "translational_stiffness": (400.0, 50.0, 150.0),
                   "rotational_damping": (0.3, 0.05, 0.2), "translational_damping": (2.0, 9.0, 4.0)}
+#: "PointToPointSpring": b1 to b3, rest length between the states' distances (pulls and pushes)
+P2P_SPRING = {"point1": ("b1", (0.02, -0.1, 0.03)), "point2": ("b3", (-0.01, 0.05, 0.02)),
+              "stiffness": 350.0, "rest_length": 0.64}
 
 #: the properties each model's force is built with, as recorded in the JSON
 PROPERTIES = {"Ligament": LIGAMENT,
@@ -93,7 +97,8 @@ PROPERTIES = {"Ligament": LIGAMENT,
               "SpringGeneralizedForce": SPRING_GF,
               "SpringBall": SPRING_GF,
               "BushingForce": BUSHING,
-              "BushingBodies": BUSHING_BODIES}
+              "BushingBodies": BUSHING_BODIES,
+              "PointToPointSpring": P2P_SPRING}
 
 
 def _v3(v) -> osim.Vec3:
@@ -191,6 +196,11 @@ def build(kind: str) -> osim.Model:
         f.setStiffness(SPRING_GF["stiffness"])
         f.setRestLength(SPRING_GF["rest_length"])
         f.setViscosity(SPRING_GF["viscosity"])
+    elif kind == "PointToPointSpring":
+        (b1, p1), (b2, p2) = P2P_SPRING["point1"], P2P_SPRING["point2"]
+        f = osim.PointToPointSpring(_frame(model, b1), _v3(p1), _frame(model, b2), _v3(p2),
+                                    P2P_SPRING["stiffness"], P2P_SPRING["rest_length"])
+        f.setName("p2p")
     else:
         props = BUSHING if kind == "BushingForce" else BUSHING_BODIES
         (b1, t1, o1), (b2, t2, o2) = props["frame1"], props["frame2"]
@@ -277,7 +287,8 @@ def main() -> None:
     rng = np.random.default_rng(20261222)
     out = {"opensim_version": osim.GetVersionAndDate(), "n_states": N_STATES,
            "forces": {k: samples(k, rng) for k in ("Ligament", "LigamentCurve", "PathSpring", "PathSpringWrap", "SpringGeneralizedForce",
-                                                  "BushingForce", "BushingBodies", "SpringBall")}}
+                                                  "BushingForce", "BushingBodies", "SpringBall",
+                                                  "PointToPointSpring")}}
     OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"wrote {OUT}")
 

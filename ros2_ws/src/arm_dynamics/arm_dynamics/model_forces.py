@@ -1,7 +1,7 @@
 """An OpenSim model's passive forces as generalized forces on a plant's joints (ROS-free).
 
-:class:`ModelForces` holds the SpringGeneralizedForces, Ligaments, PathSprings and
-BushingForces an :class:`~arm_dynamics.osim.OsimModel` has (:func:`arm_dynamics.osim.read_passive_forces`)
+:class:`ModelForces` holds the SpringGeneralizedForces, Ligaments, PathSprings,
+BushingForces and PointToPointSprings an :class:`~arm_dynamics.osim.OsimModel` has (:func:`arm_dynamics.osim.read_passive_forces`)
 and gives τ(q, q̇) (joint order) for :attr:`.passive_joints.PassiveJoints.model_forces`; the
 force laws are :mod:`arm_dynamics.osim_forces`' (checked against OpenSim 4.6 in
 ``test_osim_passive_forces.py``). All generalized forces are conjugate to q̇.
@@ -20,7 +20,7 @@ force laws are :mod:`arm_dynamics.osim_forces`' (checked against OpenSim 4.6 in
   velocity (``muscle_model.osim_paths.speed_matrix``, q̇ = W⁻¹ u): f = −k (q_i − q₀) − c u_i,
   τ = Wᵀ e_i f in the q̇ basis. (The plant's CoordinateLimitForces,
   :attr:`.passive_joints.PassiveJoints.limit_forces`, still act on q̇ there.)
-* Bushings: the bodies' placements and Jacobians of the plant's own
+* Bushings and PointToPointSprings: the bodies' placements and Jacobians of the plant's own
   :class:`~arm_dynamics.rigid_body.RigidBody` (Pinocchio; ``frame_placement``,
   ``frame_jacobian`` in ground axes), ground fixed.
 """
@@ -32,7 +32,8 @@ import numpy as np
 
 from .osim import OsimError, OsimModel
 from .osim_forces import (bushing_generalized_force, ligament_tension, path_generalized_forces,
-                          path_spring_tension, spring_generalized_force)
+                          path_spring_tension, point_to_point_spring_generalized_force,
+                          spring_generalized_force)
 
 
 class ModelForces:
@@ -72,12 +73,14 @@ class ModelForces:
                 seen.add(f.name)
             self._paths = ModelPaths(replace(model, muscles=tuple(f.as_path() for f in self._path_forces)))
         self._bushings = model.bushing_forces
-        if self._bushings and rigid_body is None:
-            raise ValueError(f"{model.source}: BushingForces need the plant's rigid body")
+        self._point_springs = model.point_to_point_springs
+        if (self._bushings or self._point_springs) and rigid_body is None:
+            raise ValueError(f"{model.source}: BushingForces and PointToPointSprings need the plant's rigid body")
         self.rigid_body = rigid_body
 
     def __bool__(self) -> bool:
-        return bool(self._springs or self._speed_springs or self._path_forces or self._bushings)
+        return bool(self._springs or self._speed_springs or self._path_forces or self._bushings
+                    or self._point_springs)
 
     def full_state(self, q: np.ndarray, qdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) over every coordinate of the model: the joints', the others (locked) at
@@ -115,16 +118,23 @@ class ModelForces:
                 t = (ligament_tension(f, lengths[k]) if k < len(self.model.ligaments)
                      else path_spring_tension(f, lengths[k], speeds[k]))
                 tau += path_generalized_forces(t, arms[k])[self._index]
-        if self._bushings:
+        if self._bushings or self._point_springs:
+            frames: dict = {}
+            for f in self._bushings:
+                (x1, j1), (x2, j2) = self._frame(frames, q, f.body_1), self._frame(frames, q, f.body_2)
+                tau += bushing_generalized_force(f, x1, x2, j1, j2, qdot)[0]
+            for f in self._point_springs:
+                (x1, j1), (x2, j2) = self._frame(frames, q, f.body1), self._frame(frames, q, f.body2)
+                tau += point_to_point_spring_generalized_force(f, x1, x2, j1, j2)[0]
+        return tau
+
+    def _frame(self, cache: dict, q: np.ndarray, body: str) -> tuple[np.ndarray, np.ndarray]:
+        """(X_G,body, its 6×n Jacobian [linear; angular] in ground axes) at joints q (ground:
+        identity and zeros), cached in ``cache``."""
+        if body not in cache:
             from .rigid_body import frame_jacobian, frame_placement
 
-            frames = {}
-            for f in self._bushings:
-                for body in (f.body_1, f.body_2):
-                    if body not in frames:
-                        frames[body] = ((np.eye(4), np.zeros((6, len(q)))) if body == self.model.ground else
-                                        (frame_placement(self.rigid_body, q, body),
-                                         frame_jacobian(self.rigid_body, q, body, "local_world_aligned")))
-                (x1, j1), (x2, j2) = frames[f.body_1], frames[f.body_2]
-                tau += bushing_generalized_force(f, x1, x2, j1, j2, qdot)[0]
-        return tau
+            cache[body] = ((np.eye(4), np.zeros((6, len(q)))) if body == self.model.ground else
+                           (frame_placement(self.rigid_body, q, body),
+                            frame_jacobian(self.rigid_body, q, body, "local_world_aligned")))
+        return cache[body]

@@ -29,8 +29,8 @@ P ch. 2 and ARCHITECTURE "Musculoskeletal models from OpenSim":
 * its passive forces (:func:`read_passive_forces`, OpenSim 4.6's properties and defaults,
   documented per class): ``SpringGeneralizedForce`` (:class:`SpringGeneralizedForce`) and, with
   ``urdf_skeleton=False`` only and from OpenSim 4 files, ``Ligament``, ``PathSpring`` (their
-  GeometryPath read as a muscle's) and ``BushingForce`` (its two frames as a joint's, a
-  PhysicalOffsetFrame of its ``frames`` or a body); :mod:`arm_dynamics.osim_forces` evaluates
+  GeometryPath read as a muscle's), ``BushingForce`` (its two frames as a joint's, a
+  PhysicalOffsetFrame of its ``frames`` or a body) and ``PointToPointSpring``; :mod:`arm_dynamics.osim_forces` evaluates
   them, :mod:`arm_dynamics.model_forces` applies them in the plant.
 
 Anything else on a joint's kinematics (another joint type — see the end of this docstring for
@@ -145,7 +145,8 @@ naming no wrap object of the model or with another method. The geometry is evalu
 Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
 constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles,
 CoordinateActuators, CoordinateLimitForces and the passive forces read (other springs, contact
-forces, …; a Ligament, PathSpring or BushingForce with the default reader), the wrap objects of
+forces, …; a Ligament, PathSpring, BushingForce or PointToPointSpring with the default reader),
+the wrap objects of
 ground and the bodies by default (their geometry; a path keeps their names), the display geometry
 (``attached_geometry``) and ``components`` of ground and the bodies, and the objects of the
 ContactGeometrySet, ProbeSet, ControllerSet and ComponentSet. Frame axes display
@@ -486,12 +487,14 @@ class OsimModel:
     path_springs: tuple["PathSpring", ...] = ()
     spring_generalized_forces: tuple["SpringGeneralizedForce", ...] = ()
     bushing_forces: tuple["BushingForce", ...] = ()
+    point_to_point_springs: tuple["PointToPointSpring", ...] = ()
 
     @property
     def has_body_forces(self) -> bool:
         """True when the model has a force the URDF plant cannot apply (a Ligament, a
-        PathSpring or a BushingForce: they need the general reader's paths and frames)."""
-        return bool(self.ligaments or self.path_springs or self.bushing_forces)
+        PathSpring, a BushingForce or a PointToPointSpring: they need the general reader's paths
+        and frames)."""
+        return bool(self.ligaments or self.path_springs or self.bushing_forces or self.point_to_point_springs)
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -1738,12 +1741,30 @@ class BushingForce:
         return homogeneous(rotation_xyz_body_fixed(o), t)
 
 
+@dataclass(frozen=True)
+class PointToPointSpring:
+    """OpenSim 4.6's ``PointToPointSpring`` (Simbody ``Force::TwoPointLinearSpring``), read with
+    ``urdf_skeleton=False``: between ``point1`` on ``body1`` and ``point2`` on ``body2`` (m, body
+    frames; ``socket_body1/2`` a body or ground), the force k (d − rest_length) along the line
+    (d the points' distance; pulls when stretched, pushes when compressed); OpenSim's defaults
+    stiffness 1 N/m, rest_length 0, points at the origins.
+    :func:`arm_dynamics.osim_forces.point_to_point_spring_generalized_force` applies it."""
+
+    name: str
+    body1: str
+    body2: str
+    point1: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    point2: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    stiffness: float = 1.0
+    rest_length: float = 0.0
+
+
 #: The forces of the ForceSet read besides muscles, class → reader.
 READ_FORCES = ("CoordinateActuator", "CoordinateLimitForce")
 #: The passive forces read by :func:`read_passive_forces` (the path-based ones and the bushing
 #: only with ``urdf_skeleton=False``)
-PASSIVE_FORCES = ("Ligament", "PathSpring", "SpringGeneralizedForce", "BushingForce")
-GENERAL_ONLY_FORCES = ("Ligament", "PathSpring", "BushingForce")
+PASSIVE_FORCES = ("Ligament", "PathSpring", "SpringGeneralizedForce", "BushingForce", "PointToPointSpring")
+GENERAL_ONLY_FORCES = ("Ligament", "PathSpring", "BushingForce", "PointToPointSpring")
 
 
 def _read_coordinate_actuator(f: ET.Element, source: str, where: str,
@@ -1877,6 +1898,21 @@ def _read_bushing(f: ET.Element, source: str, where: str, bodies: set[str]) -> B
     return BushingForce(f.get("name", ""), *frames, **vecs)
 
 
+def _read_point_to_point_spring(f: ET.Element, source: str, where: str, bodies: set[str]) -> PointToPointSpring:
+    names = []
+    for k in (1, 2):
+        ref = (f.findtext(f"socket_body{k}") or "").strip()
+        body = _socket_body(ref)
+        if body not in bodies or ("/" in ref and not ref.startswith(("/bodyset/", "/ground"))):
+            raise _err(source, f"{where}/socket_body{k}", f"{ref!r} is not a body or ground (a spring on "
+                                                          "an offset frame is not read)")
+        names.append(body)
+    d = PointToPointSpring("", "", "")
+    return PointToPointSpring(f.get("name", ""), *names, _vec3_property(f, "point1", source, where),
+                              _vec3_property(f, "point2", source, where),
+                              *(_property_value(f, k, getattr(d, k), source, where) for k in ("stiffness", "rest_length")))
+
+
 class PassiveForces(NamedTuple):
     """The passive forces of a ForceSet (:func:`read_passive_forces`), each in file order."""
 
@@ -1884,11 +1920,13 @@ class PassiveForces(NamedTuple):
     path_springs: tuple[PathSpring, ...] = ()
     spring_generalized_forces: tuple[SpringGeneralizedForce, ...] = ()
     bushing_forces: tuple[BushingForce, ...] = ()
+    point_to_point_springs: tuple[PointToPointSpring, ...] = ()
 
 
 def read_passive_forces(model_elem: ET.Element, source: str, coordinates: tuple[str, ...],
                         bodies: set[str], version: int, urdf_skeleton: bool = True) -> PassiveForces:
-    """The Ligaments, PathSprings, SpringGeneralizedForces and BushingForces of the ForceSet
+    """The Ligaments, PathSprings, SpringGeneralizedForces, BushingForces and PointToPointSprings
+    of the ForceSet
     (each class's docstring). ``appliesForce`` false: not read (left in ``skipped``). With
     ``urdf_skeleton`` True only the SpringGeneralizedForces (the others stay in ``skipped``,
     as before). OpenSim 3 files (Version < 40000) are read for the SpringGeneralizedForces
@@ -1906,6 +1944,8 @@ def read_passive_forces(model_elem: ET.Element, source: str, coordinates: tuple[
             out[f.tag].append(_read_path_spring(f, version, source, where))
         elif f.tag == "SpringGeneralizedForce":
             out[f.tag].append(_read_spring_generalized_force(f, source, where, coordinates))
+        elif f.tag == "PointToPointSpring":
+            out[f.tag].append(_read_point_to_point_spring(f, source, where, bodies))
         else:
             out[f.tag].append(_read_bushing(f, source, where, bodies))
     return PassiveForces(*(tuple(out[k]) for k in PASSIVE_FORCES))
@@ -2080,7 +2120,7 @@ def _with_forces(m: OsimModel, model_elem: ET.Element, source: str, urdf_skeleto
     return replace(m, coordinate_actuators=actuators, coordinate_limit_forces=limits,
                    ligaments=passive.ligaments, path_springs=passive.path_springs,
                    spring_generalized_forces=passive.spring_generalized_forces,
-                   bushing_forces=passive.bushing_forces,
+                   bushing_forces=passive.bushing_forces, point_to_point_springs=passive.point_to_point_springs,
                    skipped=tuple(s for s in m.skipped if s[0] not in read))
 
 

@@ -45,13 +45,17 @@ The passive forces of :func:`arm_dynamics.osim.read_passive_forces`:
   same point. Its generalized force, with J_ω and J_v(x) the angular and point Jacobians of
   the bodies (∂/∂q̇): τ = (J_ω2 − J_ω1)ᵀ R_GM Nᵀ f_θ + (J_v2(M) − J_v1(M))ᵀ R_GF f_p, which is
   (∂dq/∂q)ᵀ f: the force does the work of the deflection's potential.
+* :func:`point_to_point_spring_generalized_force`: ``PointToPointSpring`` (Simbody
+  ``Force::TwoPointLinearSpring``): with p1, p2 its points in ground, d = |p2 − p1|, û their
+  unit vector, τ = −k (d − d₀) (J_v2(p2) − J_v1(p1))ᵀ û (0 where d = 0, as Simbody).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .euler import rate_matrix, skew
-from .osim import BushingForce, CoordinateLimitForce, Ligament, PathSpring, SpringGeneralizedForce
+from .osim import (BushingForce, CoordinateLimitForce, Ligament, PathSpring, PointToPointSpring,
+                   SpringGeneralizedForce)
 
 
 def smooth_step(t: np.ndarray) -> np.ndarray:
@@ -170,3 +174,18 @@ def bushing_generalized_force(force: BushingForce, x_gb1: np.ndarray, x_gb2: np.
     d = np.concatenate([force.rotational_damping, force.translational_damping])
     f = -k * dq - d * dqdot
     return j_theta.T @ f[:3] + j_p.T @ f[3:], dq, dqdot
+
+
+def point_to_point_spring_generalized_force(force: PointToPointSpring, x_gb1: np.ndarray, x_gb2: np.ndarray,
+                                            j1: np.ndarray, j2: np.ndarray) -> tuple[np.ndarray, float]:
+    """(τ (n,), d m) of ``force`` with its bodies at X_GB1, X_GB2 (4×4) and their Jacobians
+    ``j1``, ``j2`` (as :func:`bushing_generalized_force` takes them; module docstring)."""
+    p1 = x_gb1[:3, :3] @ force.point1 + x_gb1[:3, 3]
+    p2 = x_gb2[:3, :3] @ force.point2 + x_gb2[:3, 3]
+    r = p2 - p1
+    d = float(np.linalg.norm(r))
+    if d == 0.0:
+        return np.zeros(j1.shape[1]), d
+    jv2 = j2[:3] - skew(p2 - x_gb2[:3, 3]) @ j2[3:]
+    jv1 = j1[:3] - skew(p1 - x_gb1[:3, 3]) @ j1[3:]
+    return -force.stiffness * (d - force.rest_length) * ((jv2 - jv1).T @ (r / d)), d

@@ -17,8 +17,8 @@ the inverse-dynamics torque the motion needs (:meth:`SkeletonPlant.joint_effort`
 
 A model the URDF skeleton cannot hold (:func:`.osim.require_urdf_skeleton` refuses it read
 with ``urdf_skeleton=False``), one with an enforced PointConstraint or a locked coordinate (in
-the .osim or in the plant parameter ``locked_coordinates``), or one with a Ligament, PathSpring
-or BushingForce (the general reader's) is built directly in Pinocchio
+the .osim or in the plant parameter ``locked_coordinates``), or one with a Ligament, PathSpring,
+BushingForce or PointToPointSpring (the general reader's) is built directly in Pinocchio
 (:mod:`.osim_multibody`): the joints are then the model's coordinates minus the locked ones
 (model order, the dependent coordinates of couplers included and computed from the others);
 with couplers or point constraints the plant (:class:`ConstrainedSkeletonPlant`) integrates
@@ -224,8 +224,8 @@ class ConstrainedSkeletonPlant(SkeletonPlant):
 
 def _urdf_able(model: OsimModel) -> bool:
     """``model`` (read with ``urdf_skeleton=False``) fits the URDF path: the URDF skeleton holds
-    it, no enforced PointConstraint, no locked coordinate, no Ligament, PathSpring or BushingForce
-    (read by the general reader only)."""
+    it, no enforced PointConstraint, no locked coordinate, no Ligament, PathSpring, BushingForce
+    or PointToPointSpring (read by the general reader only)."""
     try:
         require_urdf_skeleton(model)
     except OsimError:
@@ -308,7 +308,8 @@ def limit_forces(model: OsimModel, joints: tuple[str, ...]) -> tuple:
 
 
 def model_forces(model: OsimModel, joints: tuple[str, ...], rigid_body: RigidBody | None = None):
-    """The model's SpringGeneralizedForces, Ligaments, PathSprings and BushingForces on the
+    """The model's SpringGeneralizedForces, Ligaments, PathSprings, BushingForces and
+    PointToPointSprings on the
     plant's joints, as :attr:`.passive_joints.PassiveJoints.model_forces`
     (:class:`.model_forces.ModelForces`), or None when it has none (the plant's arithmetic is
     then what it was without them)."""

@@ -32,7 +32,8 @@ import pytest
 
 from arm_dynamics.osim import (LIGAMENT_CURVE_X, LIGAMENT_CURVE_Y, OsimError, load_osim, parse_osim)
 from arm_dynamics.osim_forces import (bushing_deflection, bushing_generalized_force, ligament_tension,
-                                      path_generalized_forces, path_spring_tension, spring_generalized_force,
+                                      path_generalized_forces, path_spring_tension,
+                                      point_to_point_spring_generalized_force, spring_generalized_force,
                                       xyz_body_fixed_angles)
 from arm_dynamics.osim import rotation_xyz_body_fixed
 from arm_dynamics.osim_multibody import general_rigid_body
@@ -189,6 +190,24 @@ def test_bushing_force_matches_opensim(kind):
         np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
 
 
+def test_point_to_point_spring_matches_opensim():
+    m = _model("PointToPointSpring")
+    f = m.point_to_point_springs[0]
+    p = REF["PointToPointSpring"]["properties"]
+    assert (f.body1, f.body2, f.stiffness, f.rest_length) == (p["point1"][0], p["point2"][0], p["stiffness"],
+                                                              p["rest_length"])
+    np.testing.assert_array_equal(np.r_[f.point1, f.point2], np.r_[p["point1"][1], p["point2"][1]])
+    rb = general_rigid_body(m)
+    scale = max(np.abs(s["generalized_force"]).max() for s in REF["PointToPointSpring"]["samples"])
+    stretched = []
+    for q, v, s in _samples("PointToPointSpring"):
+        (x1, j1), (x2, j2) = _frames(rb, q, f.body1), _frames(rb, q, f.body2)
+        tau, d = point_to_point_spring_generalized_force(f, x1, x2, j1, j2)
+        stretched.append(d > f.rest_length)
+        np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
+    assert any(stretched) and not all(stretched)             # it pulls and it pushes
+
+
 def test_a_bushing_socket_may_name_a_body():
     """socket_frame2 naming the body b3 itself: the body frame (as the zero offset frame)."""
     m = _model("BushingBodies")
@@ -249,7 +268,8 @@ def test_path_spring_over_a_cylinder_length_matches_opensim():
 
 
 # ---------------------------------------------------------------- in the plant
-@pytest.mark.parametrize("kind", PATH_KINDS + ("SpringGeneralizedForce", "BushingForce", "BushingBodies"))
+@pytest.mark.parametrize("kind", PATH_KINDS + ("SpringGeneralizedForce", "BushingForce", "BushingBodies",
+                                                "PointToPointSpring"))
 def test_the_plant_applies_the_force_as_opensim(kind):
     """q̈ of the plant built from the .osim (ligaments and dampers off) = OpenSim's u̇ with the
     force (gravity on); and the force's part of it is M⁻¹ τ_OpenSim."""
@@ -257,7 +277,8 @@ def test_the_plant_applies_the_force_as_opensim(kind):
     assert general == (kind != "SpringGeneralizedForce")    # path forces and bushings: the general path
     plant = skeleton_plant(model, 0.0, 0.0, False, False, None, 0.001, general)
     assert plant.rigid_body.passive.model_forces is not None
-    bare = replace(model, ligaments=(), path_springs=(), spring_generalized_forces=(), bushing_forces=())
+    bare = replace(model, ligaments=(), path_springs=(), spring_generalized_forces=(), bushing_forces=(),
+                   point_to_point_springs=())
     without = skeleton_plant(bare, 0.0, 0.0, False, False, None, 0.001, general)
     assert without.rigid_body.passive.model_forces is None
     rows = REF[kind]["samples"]
@@ -301,7 +322,7 @@ def test_a_body_without_these_forces_keeps_its_arithmetic():
 
 #: simulated to (s): the path models cost ~5 ms per acceleration, so 0.1 s of them
 SIM_UNTIL = {"SpringGeneralizedForce": 0.2, "BushingForce": 0.2, "BushingBodies": 0.2, "Ligament": 0.1,
-             "PathSpring": 0.1}
+             "PathSpring": 0.1, "PointToPointSpring": 0.2}
 
 
 @pytest.mark.parametrize("kind", sorted(SIM_UNTIL))
