@@ -201,8 +201,8 @@ def thelen2003_curve_set(params: _thelen.ThelenCurveParameters = _thelen.DEFAULT
 _SHARED: dict[tuple, CurveSet] = {}
 
 
-def curve_set_with_properties(name: str, properties: Mapping[str, Any] | None = None
-                              ) -> CurveSet:
+def curve_set_with_properties(name: str, properties: Mapping[str, Any] | None = None,
+                              fiber_damping: float = 0.0) -> CurveSet:
     """The curve set ``name`` with a muscle's curve properties (.osim names: Millard's
     ``Curve/property`` of :data:`millard2012_curves.PROPERTY_DEFAULTS`, Thelen's
     :class:`~muscle_model.thelen2003_curves.ThelenCurveParameters` fields, De Groote–Fregly's
@@ -210,9 +210,17 @@ def curve_set_with_properties(name: str, properties: Mapping[str, Any] | None = 
     DeGrooteFregly2016Muscle properties that are not curves are ignored). Absent properties are
     OpenSim's defaults; with none that differs this is the registered set itself, so muscles of
     default curves share :data:`CURVE_SETS`'s instance, and muscles of identical properties
-    share one instance (built once). A ValueError names an unknown property or curve set."""
+    share one instance (built once). A ValueError names an unknown property or curve set.
+
+    ``fiber_damping``: the muscle's normalized fibre damping β. A Millard muscle of
+    β ≥ 0.001 (:func:`millard2012_curves.uses_fiber_damping`) uses OpenSim's damped model,
+    whose curves differ: :func:`millard2012_curves.damped_model_properties` (f_L's floor and
+    the f-v end slopes capped at 0). Ignored for the other sets (their curves do not depend
+    on β); β = 0, the default, gives the curves of the properties as they are."""
     props = dict(properties or {})
     if name == "millard2012":
+        if _millard.uses_fiber_damping(fiber_damping):
+            props = _millard.damped_model_properties(props)
         key = ("millard2012", _millard.property_key(props))
         if not key[1]:
             return MILLARD2012

@@ -24,7 +24,12 @@ changes OpenSim made so that the curves pass through their key points:
 
 ``fiber_damping`` is not part of any curve: OpenSim adds a damping force
 ``fiber_damping`` · ṽ · F_max to the fibre force (default 0); it is kept in the parameters so
-that a muscle's properties travel together and are checked together.
+that a muscle's properties travel together and are checked together. In the MTU it is
+:class:`~muscle_model.hill_mtu.MTUParameters`' ``fibre_damping``: in the fibre force and so
+in the rigid tendon's force; OpenSim's explicit elastic-tendon dynamics (the default
+``tendon_compliance_dynamics_mode``) invert f_V without it
+(``DeGrooteFregly2016Muscle::calcFiberVelocityInfoHelper``), so the ``hill_mtu`` kind's
+elastic DeGroote muscles carry β = 0 (test_muscle_damping.py).
 
 OpenSim 4.6 defaults and admissible ranges (its ``extendFinalizeFromProperties``; an
 out-of-range value is a ``ValueError`` here, as it is an exception there):
@@ -41,8 +46,8 @@ off equilibrium, its static equilibrium and its rigid tendon are OpenSim's (test
 within these differences of the project's MTU, not of the curves: hill_mtu's state is the
 fibre length (OpenSim's: the normalized tendon force, bounded to [0, 5]), so a slack tendon
 gives a slightly negative f_T here; P 2.9 floors f_L at 0.1 and P 2.10 clamps l_M at
-0.5 l_opt (OpenSim neither); ``fiber_damping`` is not added to the fibre force; the muscle's
-own activation dynamics (tanh-smoothed, 15/60 ms) are not the project's.
+0.5 l_opt (OpenSim neither); the muscle's own activation dynamics (tanh-smoothed, 15/60 ms)
+are not the project's.
 """
 from __future__ import annotations
 

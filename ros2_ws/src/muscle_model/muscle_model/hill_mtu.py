@@ -56,6 +56,10 @@ class MTUParameters:
         min_norm_fibre_length: l_min/l_opt = 0.5 (P 2.10).
         min_active_force_length: floor of f_L where P 2.9 divides by it (0.1, P 2.1.2).
         names: optional muscle names, in array order.
+        maximum_pennation_angle: α_max, rad, per muscle (OpenSim's ``maximum_pennation_angle``
+            of Thelen2003Muscle and Millard2012EquilibriumMuscle, default acos(0.1)): the
+            pennation cap, which sets the fibre's lower bound h/sin α_max
+            (``MuscleFixedWidthPennationModel``); 0 < α_max < π/2 and α0 < α_max.
     """
 
     max_isometric_force: np.ndarray
@@ -70,10 +74,12 @@ class MTUParameters:
     min_norm_fibre_length: float = 0.5
     min_active_force_length: float = 0.1
     names: tuple[str, ...] = field(default=())
+    maximum_pennation_angle: np.ndarray = pennation.MAX_PENNATION
 
     def __post_init__(self):
         arrays = ("max_isometric_force", "optimal_fibre_length", "tendon_slack_length",
-                  "pennation_at_optimal", "max_contraction_velocity", "fibre_damping")
+                  "pennation_at_optimal", "max_contraction_velocity", "fibre_damping",
+                  "maximum_pennation_angle")
         values = np.broadcast_arrays(*(np.atleast_1d(np.asarray(getattr(self, a), dtype=float))
                                        for a in arrays))
         for name, v in zip(arrays, values):
@@ -91,9 +97,13 @@ class MTUParameters:
                              "as OpenSim allows with ignore_tendon_compliance)")
         if np.any(self.fibre_damping < 0):
             raise ValueError("fibre damping must be >= 0")
+        if np.any(self.maximum_pennation_angle <= 0) or np.any(
+                self.maximum_pennation_angle >= 0.5 * np.pi):
+            raise ValueError("maximum pennation angle must be in (0, pi/2) rad")
         if np.any(self.pennation_at_optimal < 0) or np.any(
-                self.pennation_at_optimal >= pennation.MAX_PENNATION):
-            raise ValueError("pennation at optimal length must be in [0, acos(0.1))")
+                self.pennation_at_optimal >= self.maximum_pennation_angle):
+            raise ValueError("pennation at optimal length must be in [0, maximum pennation "
+                             "angle) (default acos(0.1))")
 
     @property
     def n(self) -> int:
@@ -106,10 +116,18 @@ class MTUParameters:
         return pennation.parallelogram_height(self.optimal_fibre_length, self.pennation_at_optimal)
 
     @cached_property
+    def pennation_cap(self) -> float | np.ndarray:
+        """α_max for :mod:`muscle_model.pennation`: the default ``MAX_PENNATION`` itself (a
+        float) when no muscle has its own, else the per-muscle array."""
+        if np.all(self.maximum_pennation_angle == pennation.MAX_PENNATION):
+            return pennation.MAX_PENNATION
+        return self.maximum_pennation_angle
+
+    @cached_property
     def minimum_fibre_length(self) -> np.ndarray:
         """l_min = max(min_norm_fibre_length · l_opt, h/sin α_max) (m)."""
         return np.maximum(self.min_norm_fibre_length * self.optimal_fibre_length,
-                          pennation.minimum_fibre_length(self.height))
+                          pennation.minimum_fibre_length(self.height, self.pennation_cap))
 
     @cached_property
     def max_velocity(self) -> np.ndarray:
@@ -151,8 +169,8 @@ class MTUState:
 
 def tendon_length(l_mt: np.ndarray, fibre_length: np.ndarray, params: MTUParameters) -> np.ndarray:
     """l_T = l_MT − l_M cos α (P 2.7), m."""
-    return np.asarray(l_mt, dtype=float) - pennation.fibre_length_along_tendon(fibre_length,
-                                                                                params.height)
+    return np.asarray(l_mt, dtype=float) - pennation.fibre_length_along_tendon(
+        fibre_length, params.height, params.pennation_cap)
 
 
 def fibre_force(activation: np.ndarray, fibre_length: np.ndarray, fibre_velocity: np.ndarray,
@@ -195,7 +213,7 @@ def elastic_tendon_state(l_mt: np.ndarray, fibre_length: np.ndarray, activation:
     c = curves or params.curves
     a = np.clip(np.asarray(activation, dtype=float), 0.0, 1.0)
     l_m = np.maximum(np.asarray(fibre_length, dtype=float), params.minimum_fibre_length)
-    alpha = pennation.pennation_angle(l_m, params.height)
+    alpha = pennation.pennation_angle(l_m, params.height, params.pennation_cap)
     cos_a = np.cos(alpha)
     l_t = np.asarray(l_mt, dtype=float) - l_m * cos_a
     l_n = l_m / params.optimal_fibre_length
@@ -238,7 +256,7 @@ def rigid_tendon_state(l_mt: np.ndarray, v_mt: np.ndarray, activation: np.ndarra
     a = np.clip(np.asarray(activation, dtype=float), 0.0, 1.0)
     l_mt = np.asarray(l_mt, dtype=float)
     l_m = rigid_tendon_fibre_length(l_mt, params)
-    alpha = pennation.pennation_angle(l_m, params.height)
+    alpha = pennation.pennation_angle(l_m, params.height, params.pennation_cap)
     cos_a = np.cos(alpha)
     slack = l_mt - params.tendon_slack_length < l_m * cos_a * (1.0 - 1e-12)
     v_m = np.where(slack, 0.0, np.asarray(v_mt, dtype=float) * cos_a)
@@ -277,7 +295,7 @@ def equilibrium_residual(l_mt: np.ndarray, fibre_length: np.ndarray, activation:
     """(a f_L + f_PE) cos α − f_T at ṽ = 0 (f_V = 1): P 2.8 normalized by F_max."""
     c = curves or params.curves
     l_m = np.asarray(fibre_length, dtype=float)
-    alpha = pennation.pennation_angle(l_m, params.height)
+    alpha = pennation.pennation_angle(l_m, params.height, params.pennation_cap)
     l_n = l_m / params.optimal_fibre_length
     l_t = np.asarray(l_mt, dtype=float) - l_m * np.cos(alpha)
     return ((np.asarray(activation, dtype=float) * c.active_force_length(l_n)
@@ -319,7 +337,7 @@ def equilibrium_state(l_mt: np.ndarray, activation: np.ndarray, params: MTUParam
     c = curves or params.curves
     a = np.clip(np.asarray(activation, dtype=float), 0.0, 1.0) * np.ones(params.n)
     l_m = equilibrium_fibre_length(l_mt, a, params, c)
-    alpha = pennation.pennation_angle(l_m, params.height)
+    alpha = pennation.pennation_angle(l_m, params.height, params.pennation_cap)
     l_t = np.asarray(l_mt, dtype=float) - l_m * np.cos(alpha)
     l_n = l_m / params.optimal_fibre_length
     f_l, f_pe = c.active_force_length(l_n), c.passive_force_length(l_n)

@@ -53,6 +53,14 @@ Tendon (parameter ``tendon``):
   stretch at F_max moves the fibre by ≤ 1 % of l_opt: l_s/l_opt ≤ 0.20 Millard, 0.25 Thelen),
   elastic otherwise.
 
+Fibre damping (per-muscle ``fiber_damping`` β, OpenSim's normalized coefficient): the fibre
+force gains F_max β ṽ. As OpenSim 4.6 decides it per class: a Millard muscle of β < 0.001 is
+its undamped model (β = 0); of β ≥ 0.001 its damped model, on that model's curves
+(:func:`.millard2012_curves.damped_model_properties`: f_L's floor and the f-v end slopes
+capped at 0); a DeGroote–Fregly muscle's β acts on a rigid tendon only (its explicit
+elastic-tendon dynamics invert f_V without it). Per-muscle ``maximum_pennation_angle``: the
+pennation cap, so the fibre's lower bound h/sin α_max (:class:`.hill_mtu.MTUParameters`).
+
 Coupling to the plant (parameter ``joint_damping``, default on): the torque τ_k = rᵀ F_T is
 held by the plant over the exchange step Δt, but the MTU forces answer the joint motion within
 the step through the force-velocity curve (a damper F_max a f_L f_V'/(v_max l_opt) of 10²-10³
@@ -97,6 +105,7 @@ from .activation import (MIN_ACTIVATION, TAU_ACTIVATION, TAU_DEACTIVATION,
                          initial_activations)
 from . import pennation
 from .curve_sets import CURVE_SETS, curve_set, curve_set_with_properties
+from .millard2012_curves import uses_fiber_damping
 from .hill_mtu import (MTUParameters, equilibrium_fibre_length, fibre_force,
                        rigid_tendon_fibre_length, rigid_tendon_state, tendon_force,
                        tendon_is_rigid)
@@ -121,6 +130,7 @@ def _subset(params: MTUParameters, index: np.ndarray) -> MTUParameters:
         pennation_at_optimal=params.pennation_at_optimal[index],
         max_contraction_velocity=params.max_contraction_velocity[index],
         fibre_damping=params.fibre_damping[index],
+        maximum_pennation_angle=params.maximum_pennation_angle[index],
         names=tuple(params.names[i] for i in index) if params.names else ())
 
 
@@ -131,7 +141,7 @@ def backward_euler_residual(l_mt: np.ndarray, fibre_length: np.ndarray,
     broadcasting against (n_muscles,))."""
     c = params.curves
     l = np.asarray(fibre_length, dtype=float)
-    cos_a = np.cos(pennation.pennation_angle(l, params.height))
+    cos_a = np.cos(pennation.pennation_angle(l, params.height, params.pennation_cap))
     f_m = fibre_force(activation, l, (l - previous_fibre_length) / dt, params, c)
     return (tendon_force(l_mt, l, params, c) - f_m * cos_a) / params.max_isometric_force
 
@@ -204,7 +214,7 @@ def mtu_damping(l_mt: np.ndarray, v_mt: np.ndarray, fibre_length: np.ndarray,
             c = dt * f_max * dr_dlmt * (1.0 - dl_dlmt / cos_a)
     else:
         l = rigid_tendon_fibre_length(l_mt, params)
-        cos_a = np.cos(pennation.pennation_angle(l, params.height))
+        cos_a = np.cos(pennation.pennation_angle(l, params.height, params.pennation_cap))
         slack = l_mt - params.tendon_slack_length < l * cos_a * (1.0 - 1e-12)
         l_n = l / params.optimal_fibre_length
         v_n = np.asarray(v_mt, dtype=float) * cos_a / params.max_velocity
@@ -287,9 +297,11 @@ def backward_euler_fibre_length(l_mt: np.ndarray, previous_fibre_length: np.ndar
 PER_MUSCLE_OVERRIDES = ("curve_set", "tendon", "activation_time_constant",
                         "deactivation_time_constant", "min_activation")
 #: Optional per-muscle keys without a kind parameter: v_max (l_opt/s, default 10), the fibre
-#: damping β (default 0) and the curve properties (.osim names,
-#: :func:`.curve_sets.curve_set_with_properties`).
-PER_MUSCLE_OPTIONAL = ("max_contraction_velocity", "fiber_damping", "curve_properties")
+#: damping β (default 0), the curve properties (.osim names,
+#: :func:`.curve_sets.curve_set_with_properties`) and the maximum pennation angle (rad,
+#: default acos(0.1); :class:`.hill_mtu.MTUParameters`).
+PER_MUSCLE_OPTIONAL = ("max_contraction_velocity", "fiber_damping", "curve_properties",
+                       "maximum_pennation_angle")
 
 
 class _Group:
@@ -321,8 +333,9 @@ class HillMuscles:
 
     Per muscle, a body entry may override the kind's ``curve_set``, ``tendon``,
     ``activation_time_constant``, ``deactivation_time_constant`` and ``min_activation`` and give
-    ``max_contraction_velocity``, ``fiber_damping`` (β of the fibre force's β ṽ term) and
-    ``curve_properties`` (its .osim properties). Muscles of
+    ``max_contraction_velocity``, ``fiber_damping`` (β of the fibre force's β ṽ term; module
+    doc, "Fibre damping"), ``maximum_pennation_angle`` and ``curve_properties`` (its .osim
+    properties). Muscles of
     identical curves share one :class:`~.curve_sets.CurveSet` instance
     (:func:`~.curve_sets.curve_set_with_properties`); each (curve set, rigid/elastic) group is
     evaluated vectorized, element by element as one group would be."""
@@ -359,12 +372,17 @@ class HillMuscles:
                 out.append(v)
             return out
 
+        set_names = per_muscle("curve_set", values["curve_set"], check_choice(*CURVE_SETS))
+        damping = per_muscle("fiber_damping", 0.0, check_non_negative)
+        # OpenSim's Millard2012EquilibriumMuscle: β < 0.001 is set to 0 (its undamped model);
+        # β ≥ 0.001 is its damped model, whose curves differ (curve_set_with_properties)
+        damping = [0.0 if name == "millard2012" and not uses_fiber_damping(b) else b
+                   for name, b in zip(set_names, damping)]
         curves = []
-        for m, name, props in zip(body.muscles, per_muscle("curve_set", values["curve_set"],
-                                                           check_choice(*CURVE_SETS)),
-                                  per_muscle("curve_properties", None)):
+        for m, name, props, beta in zip(body.muscles, set_names,
+                                        per_muscle("curve_properties", None), damping):
             try:
-                curves.append(curve_set_with_properties(name, props))
+                curves.append(curve_set_with_properties(name, props, fiber_damping=beta))
             except (ValueError, TypeError) as exc:
                 raise BodyError(f"{body.path}: muscle {m.name!r}: curve_properties: "
                                 f"{exc}") from None
@@ -376,12 +394,18 @@ class HillMuscles:
         base = values["curve_set"] if one and distinct[0] is curve_set(values["curve_set"]) \
             else distinct[0]
         v_max = per_muscle("max_contraction_velocity", 10.0, check_positive)
-        damping = per_muscle("fiber_damping", 0.0, check_non_negative)
-        self.params = MTUParameters(*(np.array(body.muscle_parameter(f), dtype=float)
-                                      for f in MTU_FIELDS),
-                                    max_contraction_velocity=np.array(v_max, dtype=float),
-                                    fibre_damping=np.array(damping, dtype=float),
-                                    curve_set=base, names=self.muscle_names)
+        max_pennation = per_muscle("maximum_pennation_angle", pennation.MAX_PENNATION,
+                                   check_positive)
+        try:
+            self.params = MTUParameters(*(np.array(body.muscle_parameter(f), dtype=float)
+                                          for f in MTU_FIELDS),
+                                        max_contraction_velocity=np.array(v_max, dtype=float),
+                                        fibre_damping=np.array(damping, dtype=float),
+                                        curve_set=base, names=self.muscle_names,
+                                        maximum_pennation_angle=np.array(max_pennation,
+                                                                         dtype=float))
+        except ValueError as exc:
+            raise BodyError(f"{body.path}: muscles: {exc}") from None
         self.dt = float(values["step_size"])
 
         def activation_constant(key: str, check):
@@ -430,6 +454,12 @@ class HillMuscles:
                 gp = _subset(self.params, index)
                 if not one:
                     gp = gp.replace(curve_set=c)
+                if is_elastic and set_names[index[0]] == "degroote2016":
+                    # DeGrooteFregly2016Muscle's explicit tendon dynamics (its default mode):
+                    # ṽ = f_V⁻¹((f_T/cos α − f_PE)/(a f_L)), no damping term
+                    # (DeGrooteFregly2016Muscle.cpp, calcFiberVelocityInfoHelper); β acts only
+                    # on its rigid tendon
+                    gp = gp.replace(fibre_damping=np.zeros(len(index)))
                 self._groups.append(_Group(index, is_elastic, gp,
                                            np.searchsorted(self._elastic_index, index)))
         self._elastic_groups = [g for g in self._groups if g.elastic]

@@ -14,6 +14,11 @@ all of them from a muscle's .osim curve properties (``Curve/property``, e.g. the
 ``millard2012``) inverts f-v with ``muscle_force_velocity_inverse``, the curve OpenSim's
 Millard2012EquilibriumMuscle builds for itself (end slopes 0.125/0.075), not with a default
 ``ForceVelocityInverseCurve`` (end slopes 0.1/0.1).
+
+A muscle of ``fiber_damping`` ≥ 0.001 (OpenSim's default 0.1) uses OpenSim's damped model,
+whose curves differ from the file's: :func:`damped_model_properties` (f_L's floor and the f-v
+slopes at ±v_max capped at 0), applied by
+:func:`muscle_model.curve_sets.curve_set_with_properties` with the muscle's damping.
 """
 from __future__ import annotations
 
@@ -225,6 +230,45 @@ def property_key(properties: Mapping[str, float | None] | None) -> tuple:
                          f"{sorted(PROPERTY_DEFAULTS)}")
     return tuple(sorted((k, None if v is None else float(v))
                         for k, v in (properties or {}).items() if v != PROPERTY_DEFAULTS[k]))
+
+
+#: OpenSim's ``MIN_NONZERO_DAMPING_COEFFICIENT`` (Millard2012EquilibriumMuscle.cpp): a
+#: ``fiber_damping`` below it is set to 0 and the muscle uses its undamped model.
+MIN_NONZERO_DAMPING_COEFFICIENT = 0.001
+
+#: The curve properties OpenSim 4.6's damped model (and its rigid tendon) caps at 0
+#: (``Millard2012EquilibriumMuscle::extendFinalizeFromProperties``, "Parameter update for the
+#: damped-model"): f_L's floor and the f-v slopes at ±v_max, each set to 0 where it is > 0.
+DAMPED_MODEL_ZEROED = ("ActiveForceLengthCurve/minimum_value",
+                       "ForceVelocityCurve/concentric_slope_at_vmax",
+                       "ForceVelocityCurve/eccentric_slope_at_vmax")
+
+
+def uses_fiber_damping(fiber_damping: float) -> bool:
+    """Does a Millard2012EquilibriumMuscle of this ``fiber_damping`` (normalized, ≥ 0) use its
+    damped model? OpenSim: β ≥ :data:`MIN_NONZERO_DAMPING_COEFFICIENT` (0.001); below, β is
+    set to 0 and the undamped (classic Hill) model is used."""
+    return float(fiber_damping) >= MIN_NONZERO_DAMPING_COEFFICIENT
+
+
+def damped_model_properties(properties: Mapping[str, float | None] | None
+                            ) -> dict[str, float | None]:
+    """The curve properties (``Curve/property``, as :data:`PROPERTY_DEFAULTS`; absent: the
+    default) a Millard2012EquilibriumMuscle's damped model uses, OpenSim 4.6's
+    ``extendFinalizeFromProperties``: ``ActiveForceLengthCurve/minimum_value`` (default 0.1)
+    and the ``ForceVelocityCurve`` slopes at ±v_max, where > 0, become 0 — the damping term
+    β ṽ keeps the fibre velocity finite without them (Millard et al. 2013, eq. 8). The other
+    properties are unchanged. So the default damped muscle (β = 0.1) has f_L → 0 at the ends
+    of its active range, not 0.1 (test_muscle_damping.py, against OpenSim's curves in use).
+    (OpenSim applies the same update with ``ignore_tendon_compliance``; its undamped elastic
+    model raises f_L's floor to ≥ 0.1 and the f-v end slopes to ≥ half the near-v_max
+    slopes instead.)"""
+    out = dict(properties or {})
+    for k in DAMPED_MODEL_ZEROED:
+        value = out.get(k, PROPERTY_DEFAULTS[k])
+        if value is not None and value > 0.0:
+            out[k] = 0.0
+    return out
 
 
 @lru_cache(maxsize=None)

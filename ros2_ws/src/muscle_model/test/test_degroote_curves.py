@@ -204,12 +204,11 @@ def test_hill_mtu_fibre_velocity_matches_opensims_explicit_muscle():
         assert abs(s.pennation_angle[0] - r["pennation_angle"]) < 1e-15
 
 
-def test_hill_mtu_rigid_tendon_matches_opensim_but_for_fibre_damping():
+def test_hill_mtu_rigid_tendon_matches_opensim_with_its_fibre_damping():
     """OpenSim's muscle with ignore_tendon_compliance at set (l_MT, v_MT): hill_mtu's rigid
-    tendon gives its fibre length and velocity exactly and, with fiber_damping = 0, its tendon
-    force to ≤ 1.9e-16 F_max. With fiber_damping β > 0 OpenSim adds β ṽ F_max to the fibre
-    force, which hill_mtu does not model yet: the difference is that term along the tendon
-    (to ≤ 2.3e-16 F_max)."""
+    tendon gives its fibre length and velocity exactly and its tendon force, the fibre
+    damping β ṽ F_max included (MTUParameters.fibre_damping = the muscle's fiber_damping), to
+    ≤ 1e-15 F_max; without β the difference is that term along the tendon."""
     rows = REF["rigid_tendon_states"]
     assert {r["property_set"] for r in rows} == {"default", "wide_stiff"}
     for r in rows:
@@ -217,12 +216,16 @@ def test_hill_mtu_rigid_tendon_matches_opensim_but_for_fibre_damping():
                                         r["tendon_slack_length"], r["pennation_angle_at_optimal"],
                                         curve_set="degroote2016")
         p = _params(REF["property_sets"][r["property_set"]])
-        s = hill_mtu.rigid_tendon_state(r["l_mt"], r["v_mt"], r["activation"], params,
+        s = hill_mtu.rigid_tendon_state(r["l_mt"], r["v_mt"], r["activation"],
+                                        params.replace(fibre_damping=p.fiber_damping),
                                         degroote2016_curve_set(p))
         assert s.fibre_length[0] == r["fibre_length"]
         assert s.fibre_velocity[0] == r["fibre_velocity"]
+        assert abs(s.tendon_force[0] - r["tendon_force"]) < 1e-15 * r["max_isometric_force"]
+        undamped = hill_mtu.rigid_tendon_state(r["l_mt"], r["v_mt"], r["activation"], params,
+                                               degroote2016_curve_set(p))
         damping = (p.fiber_damping * s.norm_fibre_velocity[0] * r["max_isometric_force"]
                    * np.cos(s.pennation_angle[0]))
-        assert abs(s.tendon_force[0] + damping - r["tendon_force"]) \
+        assert abs(undamped.tendon_force[0] + damping - r["tendon_force"]) \
             < 1e-15 * r["max_isometric_force"]
     assert any(r["v_mt"] != 0 for r in rows if r["property_set"] == "wide_stiff")
