@@ -12,17 +12,23 @@ of ``mtu_reference.py`` (``OneMuscle``: the coordinate value is l_MT):
   β = 0.1 with the default curves; β = 0.05 with non-default curves whose
   ``ActiveForceLengthCurve/minimum_value`` and ``ForceVelocityCurve`` slopes at v_max are > 0;
   β = 0.0005, below OpenSim's MIN_NONZERO_DAMPING_COEFFICIENT 0.001, i.e. the undamped model;
-  and the same non-default curves with ``ignore_tendon_compliance``): after ``initSystem``
+  and, with ``ignore_tendon_compliance``, β = 0.1 with the default curves and β = 0 with
+  non-default ones): after ``initSystem``
   (``extendFinalizeFromProperties``) the curve properties the muscle uses (minimum value of
   f_L, the f-v end slopes, ``getUseFiberDamping``, the damping) and those curves' values
   (``calcValue``) on grids; states with the fibre-length state set (tendon stretched by a
   chosen strain, several fibre lengths and activations): OpenSim's fibre velocity (its Newton
   solve of the damped equilibrium, ``calcDampedNormFiberVelocity``), f_L, f_PE, f_V, fibre,
   damping and tendon forces, pennation; and ``equilibrateMuscles`` at zero velocity for
-  several (l_MT, a), down to fibres short enough that the f_L minimum value matters.
+  several (l_MT, a), down to fibres short enough that the f_L minimum value matters; with
+  the rigid tendon, states at set (l_MT, v_MT), fast shortening included (where the damped
+  fibre force would be compressive and OpenSim saturates it at 0).
 * ``DeGrooteFregly2016Muscle`` with β = 0.1 (explicit tendon dynamics, the default mode):
   states with the normalized tendon force set: fibre velocity, f_V, fibre and tendon force
   (the explicit model's fibre velocity inverts f_V without the damping term).
+* ``Thelen2003Muscle`` with non-default FmaxMuscleStrain, KshapePassive, FmaxTendonStrain
+  (:data:`THELEN_PROPERTIES`): f_PE at set fibre lengths (tendon slack) and the tendon force
+  at set tendon strains (``getPassiveForceMultiplier``, ``getTendonForce``).
 * ``Thelen2003Muscle`` and ``Millard2012EquilibriumMuscle`` with a non-default
   ``maximum_pennation_angle``: ``getMinimumFiberLength`` and ``equilibrateMuscles`` at
   MTU lengths short enough to put the fibre at that bound.
@@ -56,6 +62,7 @@ MILLARD_SETS = {
         "ForceVelocityCurve/max_eccentric_velocity_force_multiplier": 1.6,
         "TendonForceLengthCurve/strain_at_one_norm_force": 0.06}),
     "below_threshold": (0.0005, False, {}),
+    "rigid_damped": (0.1, True, {}),
     "curves_rigid_undamped": (0.0, True, {
         "ActiveForceLengthCurve/minimum_value": 0.2,
         "ForceVelocityCurve/concentric_slope_at_vmax": 0.1,
@@ -136,7 +143,7 @@ def millard_set(damping, rigid, props) -> dict:
         else:
             for x in (0.56, 0.8, 1.0, 1.5, 1.7):
                 l_mt = math.sqrt((x * l_opt) ** 2 - (l_opt * math.sin(alpha0)) ** 2) + l_s
-                for v_mt in (-0.3, 0.0, 0.2):
+                for v_mt in (-0.6, -0.3, 0.0, 0.2):
                     m, st = one.set(l_mt, 0.6)
                     one.coord.setSpeedValue(st, v_mt)
                     one.model.realizeDynamics(st)
@@ -235,11 +242,40 @@ def maximum_pennation() -> dict:
     return out
 
 
+THELEN_PROPERTIES = {"FmaxMuscleStrain": 0.45, "KshapePassive": 3.0, "FmaxTendonStrain": 0.05}
+
+
+def thelen_passive() -> dict:
+    f_max, l_opt, l_s = 1000.0, 0.1, 0.2
+
+    def make(name, f, lo, ls, al):
+        m = osim.Thelen2003Muscle(name, f, lo, ls, al)
+        for k, v in THELEN_PROPERTIES.items():
+            getattr(m, "set_" + k)(v)
+        return m
+
+    one = OneMuscle(make, f_max, l_opt, l_s, 0.0)
+    xs = np.linspace(0.9013, 1.8013, 37)
+    passive = []
+    for x in xs:
+        m, st = one.set(l_s + x * l_opt, 0.5, x * l_opt)          # tendon at slack
+        passive.append(m.getPassiveForceMultiplier(st))
+    strains = np.linspace(-0.005, 0.08, 35)
+    tendon = []
+    for e in strains:
+        m, st = one.set((1.0 + e) * l_s + l_opt, 0.5, l_opt)
+        tendon.append(m.getTendonForce(st) / f_max)
+    return {"properties": dict(THELEN_PROPERTIES), "norm_fiber_length": [float(x) for x in xs],
+            "passive_force_length": passive,
+            "norm_tendon_length": [float(1.0 + e) for e in strains], "tendon_force_length": tendon}
+
+
 def main() -> None:
     osim.Logger.setLevelString("error")
     data = {"opensim_version": osim.GetVersion(),
             "millard2012": {k: millard_set(*v) for k, v in MILLARD_SETS.items()},
-            "degroote2016": degroote_states(), "maximum_pennation": maximum_pennation()}
+            "degroote2016": degroote_states(), "maximum_pennation": maximum_pennation(),
+            "thelen2003": thelen_passive()}
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     print(f"wrote {OUT} ({OUT.stat().st_size} bytes)")

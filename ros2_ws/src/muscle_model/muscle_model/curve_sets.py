@@ -61,6 +61,10 @@ class CurveSet:
     mtu_curves_with_derivatives: Callable[..., tuple[np.ndarray, ...]]
     """(l̃_M, ṽ, a, l̃_T) → (f_L, f_L', f_PE, f_PE', f_V, f_V', f_T, f_T'): the four curves of
     an MTU and their derivatives in one evaluation (Millard: one Bézier inversion for all)."""
+    tensile_rigid_fibre: bool = False
+    """A rigid tendon's fibre force is saturated at 0 when the damping term β ṽ would make it
+    compressive (Millard: ``Millard2012EquilibriumMuscle::calcMuscleDynamicsInfo``; OpenSim's
+    DeGrooteFregly2016Muscle does not)."""
 
 
 def _with_derivative(value: Curve, derivative: Curve) -> Callable:
@@ -100,7 +104,7 @@ MILLARD2012 = CurveSet(
     0.4441, 0.049,
     _millard.active_force_length_with_derivative, _millard.passive_force_length_with_derivative,
     _millard.tendon_force_length_with_derivative, _millard.force_velocity_with_derivative,
-    _millard.mtu_curves_with_derivatives)
+    _millard.mtu_curves_with_derivatives, tensile_rigid_fibre=True)
 
 
 
@@ -164,7 +168,7 @@ def _millard_set(key: tuple) -> CurveSet:
         afl.value_and_derivative, fpe.value_and_derivative, tfl.value_and_derivative,
         lambda v, a=None: fv.value_and_derivative(v),
         lambda l_norm, v_norm, activation, lt_norm: _millard.mtu_curves_of(
-            c, l_norm, v_norm, activation, lt_norm))
+            c, l_norm, v_norm, activation, lt_norm), tensile_rigid_fibre=True)
 
 
 def thelen2003_curve_set(params: _thelen.ThelenCurveParameters = _thelen.DEFAULT) -> CurveSet:

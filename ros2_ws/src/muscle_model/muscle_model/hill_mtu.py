@@ -250,7 +250,10 @@ def rigid_tendon_state(l_mt: np.ndarray, v_mt: np.ndarray, activation: np.ndarra
     """The rigid-tendon MTU: l_M from l_MT, l̇_M = v_MT cos α, F_T = F_MT cos α (P 2.5).
 
     Where l_MT − l_s is shorter than the fibre can be along the tendon (l_M would fall below
-    l_min) the tendon is slack: force 0 and fibre velocity 0.
+    l_min) the tendon is slack: force 0 and fibre velocity 0. With fibre damping β > 0 and a
+    curve set whose rigid fibre is tensile only (``CurveSet.tensile_rigid_fibre``: Millard's),
+    a fibre force the damping term would make compressive is 0, as OpenSim's
+    Millard2012EquilibriumMuscle saturates it.
     """
     c = curves or params.curves
     a = np.clip(np.asarray(activation, dtype=float), 0.0, 1.0)
@@ -267,9 +270,18 @@ def rigid_tendon_state(l_mt: np.ndarray, v_mt: np.ndarray, activation: np.ndarra
     f_v = c.force_velocity(v_n, a)
     f_m = np.where(slack, 0.0, params.max_isometric_force * (a * f_l * f_v + f_pe
                                                              + params.fibre_damping * v_n))
+    if c.tensile_rigid_fibre:
+        f_m = np.where(saturated_rigid_fibre(f_m, params), 0.0, f_m)
     f_t = f_m * cos_a
     return MTUState(l_m, v_m, alpha, l_mt - l_m * cos_a, f_l, f_pe, f_v,
                     f_t / params.max_isometric_force, f_m, f_t, l_n, v_n)
+
+
+def saturated_rigid_fibre(fibre_force_n: np.ndarray, params: MTUParameters) -> np.ndarray:
+    """Per muscle: is a rigid tendon's fibre force (N) one the damping made compressive, so
+    saturated at 0 (Millard's rule, :func:`rigid_tendon_state`)? Only where β > 0: without
+    damping the fibre force is never negative."""
+    return (params.fibre_damping > 0.0) & (np.asarray(fibre_force_n) < 0.0)
 
 
 def tendon_is_rigid(params: MTUParameters, max_fibre_shift: float = RIGID_FIBRE_SHIFT,

@@ -107,8 +107,8 @@ from . import pennation
 from .curve_sets import CURVE_SETS, curve_set, curve_set_with_properties
 from .millard2012_curves import uses_fiber_damping
 from .hill_mtu import (MTUParameters, equilibrium_fibre_length, fibre_force,
-                       rigid_tendon_fibre_length, rigid_tendon_state, tendon_force,
-                       tendon_is_rigid)
+                       rigid_tendon_fibre_length, rigid_tendon_state,
+                       saturated_rigid_fibre, tendon_force, tendon_is_rigid)
 from .muscles import MuscleOutput
 from .path_surrogate import load_path_surrogate
 
@@ -218,10 +218,14 @@ def mtu_damping(l_mt: np.ndarray, v_mt: np.ndarray, fibre_length: np.ndarray,
         slack = l_mt - params.tendon_slack_length < l * cos_a * (1.0 - 1e-12)
         l_n = l / params.optimal_fibre_length
         v_n = np.asarray(v_mt, dtype=float) * cos_a / params.max_velocity
-        f_l, _, _, _, _, df_v, _, _ = params.curves.mtu_curves_with_derivatives(
+        curves = params.curves
+        f_l, _, f_pe, _, f_v, df_v, _, _ = curves.mtu_curves_with_derivatives(
             l_n, v_n, a, np.ones_like(l_n))
         c = np.where(slack, 0.0, f_max * (a * f_l * df_v + params.fibre_damping)
                      * cos_a ** 2 / params.max_velocity)
+        if curves.tensile_rigid_fibre:          # a saturated fibre force does not answer v
+            f_m = f_max * (a * f_l * f_v + f_pe + params.fibre_damping * v_n)
+            c = np.where(saturated_rigid_fibre(f_m, params), 0.0, c)
     return np.where(np.isfinite(c), np.maximum(c, 0.0), 0.0)
 
 

@@ -11,11 +11,13 @@ Reference values: ``test/data/opensim_muscle_damping_reference.json``, written b
   is its Newton solve of the damped equilibrium (tolerance 1e-10 F_max), so the project's
   force balance there is ≤ 1e-10 F_max and one backward-Euler step (the project's simulation
   law, :func:`muscle_model.hill_muscles.backward_euler_fibre_length`) from
-  l_M − Δt v_OpenSim lands on OpenSim's l_M to its own stopping rule; static equilibria.
+  l_M − Δt v_OpenSim lands on OpenSim's l_M to its own stopping rule; static equilibria; the
+  rigid tendon, whose damped fibre force OpenSim saturates at 0 rather than let it push.
 * DeGrooteFregly2016Muscle with β > 0: its explicit tendon dynamics invert f_V without the
   damping term (so the project's elastic DeGroote groups carry β = 0), its fibre force has it.
 * ``maximum_pennation_angle`` (Thelen2003Muscle, Millard2012EquilibriumMuscle): the fibre's
   lower bound h/sin α_max and equilibria that reach it.
+* Thelen2003Muscle's FmaxMuscleStrain, KshapePassive, FmaxTendonStrain non-default.
 
 Tolerances, each with the measured error (OpenSim 4.6, this machine) in the test's docstring.
 """
@@ -34,7 +36,7 @@ from muscle_model.curve_sets import (DEGROOTE2016, MILLARD2012, THELEN2003,
                                      curve_set_with_properties)
 from muscle_model.hill_muscles import (HILL_MTU, RESIDUAL_TOL, HillMuscles,
                                        backward_euler_fibre_length, backward_euler_residual,
-                                       backward_euler_residual_and_slope)
+                                       backward_euler_residual_and_slope, mtu_damping)
 from neuromuscular_common.body import BodyError, load_body
 from neuromuscular_common.parameters import resolve
 
@@ -173,6 +175,33 @@ def test_backward_euler_step_reproduces_opensims_damped_fibre_velocity():
         assert scaled < (RESIDUAL_TOL + OPENSIM_DAMPED_TOL) * 1.1, (set_name, name, r)
         worst = max(worst, scaled)
     assert worst > 0.0
+
+
+def test_millard_damped_rigid_tendon_matches_opensim():
+    """``ignore_tendon_compliance``, β = 0.1 (the damped model's curves), set (l_MT, v_MT)
+    with fast shortening: fibre length and velocity ≤ 1e-15 relative (measured 1.5e-16, 0),
+    fibre and tendon force ≤ 1e-12 F_max (measured 8.7e-15) — where a f_L f_V + f_PE + β ṽ < 0 OpenSim
+    saturates the fibre force at 0 and so does hill_mtu (Millard's tensile rigid fibre; 17 of
+    the 60 states here); the kind's damping coefficient c = ∂F_T/∂v_MT is 0 there."""
+    cs = _curves("rigid_damped")
+    saturated = 0
+    for e in MILLARD["rigid_damped"]["muscles"].values():
+        p = _params(e, cs, fibre_damping=e["fiber_damping"])
+        f_max = p.max_isometric_force[0]
+        for r in e["states"]:
+            l_mt, v_mt, a = _one(r["l_mt"]), _one(r["v_mt"]), _one(r["activation"])
+            s = hill_mtu.rigid_tendon_state(l_mt, v_mt, a, p)
+            np.testing.assert_allclose(s.fibre_length, r["fibre_length"], rtol=1e-15)
+            np.testing.assert_allclose(s.fibre_velocity, r["fibre_velocity"], rtol=1e-15,
+                                       atol=0)
+            assert abs(s.fibre_force[0] - r["fibre_force"]) < 1e-12 * f_max, r
+            assert abs(s.tendon_force[0] - r["tendon_force"]) < 1e-12 * f_max, r
+            if r["fibre_force"] == 0.0:
+                saturated += 1
+                assert s.tendon_force[0] == 0.0
+                assert mtu_damping(l_mt, v_mt, s.fibre_length, s.fibre_velocity, a, DT, p,
+                                   False)[0] == 0.0
+    assert saturated == 17
 
 
 def _static_slope(l_mt, l_m, a, p):
@@ -342,3 +371,19 @@ def test_maximum_pennation_angle_per_muscle_and_its_checks():
             _kind({0: {"maximum_pennation_angle": alpha0}})
     with pytest.raises(ValueError, match="maximum pennation"):
         hill_mtu.MTUParameters(1.0, 0.1, 0.1, 0.2, maximum_pennation_angle=0.1)
+
+
+# --- Thelen2003Muscle's FmaxMuscleStrain, KshapePassive, FmaxTendonStrain -------------------
+
+def test_thelen_passive_and_tendon_properties_match_opensim():
+    """Non-default FmaxMuscleStrain 0.45, KshapePassive 3, FmaxTendonStrain 0.05 (the file's
+    curve properties, curve_set_with_properties): f_PE at set fibre lengths and f_T at set
+    tendon strains vs Thelen2003Muscle's: bound 1e-12 (closed forms; measured ≤ 9.8e-15 and
+    ≤ 8.0e-15), and they differ from the default curves by > 0.05."""
+    t = REF["thelen2003"]
+    cs = curve_set_with_properties("thelen2003", t["properties"])
+    x, lt = np.array(t["norm_fiber_length"]), np.array(t["norm_tendon_length"])
+    assert np.max(np.abs(cs.passive_force_length(x) - t["passive_force_length"])) < 1e-12
+    assert np.max(np.abs(cs.tendon_force_length(lt) - t["tendon_force_length"])) < 1e-12
+    assert np.max(np.abs(THELEN2003.passive_force_length(x) - t["passive_force_length"])) > 0.05
+    assert np.max(np.abs(THELEN2003.tendon_force_length(lt) - t["tendon_force_length"])) > 0.05
