@@ -400,6 +400,12 @@ class HillMuscles:
         v_max = per_muscle("max_contraction_velocity", 10.0, check_positive)
         max_pennation = per_muscle("maximum_pennation_angle", pennation.MAX_PENNATION,
                                    check_positive)
+        for m, cap, alpha0 in zip(body.muscles, max_pennation,
+                                  body.muscle_parameter("pennation_at_optimal")):
+            if not float(alpha0) < float(cap) < 0.5 * np.pi:
+                raise BodyError(f"{body.path}: muscle {m.name!r}: maximum_pennation_angle = "
+                                f"{cap}: supported is pennation_at_optimal ({alpha0}) < "
+                                "maximum_pennation_angle < pi/2 rad")
         try:
             self.params = MTUParameters(*(np.array(body.muscle_parameter(f), dtype=float)
                                           for f in MTU_FIELDS),

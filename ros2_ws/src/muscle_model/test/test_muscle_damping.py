@@ -180,9 +180,10 @@ def test_backward_euler_step_reproduces_opensims_damped_fibre_velocity():
 def test_millard_damped_rigid_tendon_matches_opensim():
     """``ignore_tendon_compliance``, β = 0.1 (the damped model's curves), set (l_MT, v_MT)
     with fast shortening: fibre length and velocity ≤ 1e-15 relative (measured 1.5e-16, 0),
-    fibre and tendon force ≤ 1e-12 F_max (measured 8.7e-15) — where a f_L f_V + f_PE + β ṽ < 0 OpenSim
-    saturates the fibre force at 0 and so does hill_mtu (Millard's tensile rigid fibre; 17 of
-    the 60 states here); the kind's damping coefficient c = ∂F_T/∂v_MT is 0 there."""
+    fibre and tendon force ≤ 1e-12 F_max (measured 8.7e-15) — where a f_L f_V + f_PE + β ṽ < 0
+    OpenSim saturates the fibre force at 0 and so does hill_mtu (Millard's tensile rigid
+    fibre; 17 of the 60 states here); the kind's damping coefficient c = ∂F_T/∂v_MT is 0
+    there."""
     cs = _curves("rigid_damped")
     saturated = 0
     for e in MILLARD["rigid_damped"]["muscles"].values():
@@ -362,13 +363,12 @@ def test_maximum_pennation_angle_per_muscle_and_its_checks():
     np.testing.assert_array_equal(kind.params.maximum_pennation_angle,
                                   [0.7] + [pennation.MAX_PENNATION] * 5)
     assert _kind({}).params.pennation_cap is pennation.MAX_PENNATION
-    for bad in (1.6, 0.0):
-        with pytest.raises(BodyError, match="arm26"):
+    name = BODY.muscle_names[0]
+    for bad in (1.6, 0.0, -0.1):
+        with pytest.raises(BodyError, match=f"arm26.*{name}.*maximum_pennation_angle"):
             _kind({0: {"maximum_pennation_angle": bad}})
-    alpha0 = BODY.muscles[0].parameters["pennation_at_optimal"]
-    if alpha0 > 0:
-        with pytest.raises(BodyError, match="pennation"):
-            _kind({0: {"maximum_pennation_angle": alpha0}})
+    with pytest.raises(BodyError, match="pennation_at_optimal"):
+        _kind({0: {"pennation_at_optimal": 0.3, "maximum_pennation_angle": 0.3}})
     with pytest.raises(ValueError, match="maximum pennation"):
         hill_mtu.MTUParameters(1.0, 0.1, 0.1, 0.2, maximum_pennation_angle=0.1)
 
