@@ -8,7 +8,7 @@ One small model per force class (``Ligament`` with OpenSim's default force-lengt
 ``LigamentCurve``, a Ligament with its own SimmSpline, ``PathSpring``, ``PathSpringWrap``, a
 PathSpring over a WrapCylinder, ``SpringGeneralizedForce``,
 ``BushingForce`` with frame1 on ground and ``BushingBodies``, one between two moving bodies,
-``PointToPointSpring``),
+``PointToPointSpring``, ``CoordinateLimitForce`` on q2 with limits inside the sampled range),
 and ``SpringBall``, a SpringGeneralizedForce on a BallJoint's second angle (of a one-body model:
 OpenSim's speeds u are there the angular velocity, q̇ = N u, and τ = M Δu̇ is per u); the
 others on the same three-body chain built with OpenSim's API: ``b1`` on ground
@@ -87,6 +87,11 @@ BUSHING_BODIES = {"frame1": ("b1", (0.01, -0.2, 0.03), (0.2, -0.1, 0.3)),
 #: "PointToPointSpring": b1 to b3, rest length between the states' distances (pulls and pushes)
 P2P_SPRING = {"point1": ("b1", (0.02, -0.1, 0.03)), "point2": ("b3", (-0.01, 0.05, 0.02)),
               "stiffness": 350.0, "rest_length": 0.64}
+#: "CoordinateLimitForce" on q2 (OpenSim's units: degrees, N m/deg, N m s/deg): limits and
+#: transitions inside ±Q_RANGE, so the states are free, in a transition and past it (and the
+#: simulation, q2 from -23°, in the lower transition)
+LIMIT_FORCE = {"coordinate": "q2", "upper_limit": 25.0, "upper_stiffness": 0.3, "lower_limit": -15.0,
+               "lower_stiffness": 0.5, "damping": 0.02, "transition": 15.0}
 
 #: the properties each model's force is built with, as recorded in the JSON
 PROPERTIES = {"Ligament": LIGAMENT,
@@ -98,7 +103,8 @@ PROPERTIES = {"Ligament": LIGAMENT,
               "SpringBall": SPRING_GF,
               "BushingForce": BUSHING,
               "BushingBodies": BUSHING_BODIES,
-              "PointToPointSpring": P2P_SPRING}
+              "PointToPointSpring": P2P_SPRING,
+              "CoordinateLimitForce": LIMIT_FORCE}
 
 
 def _v3(v) -> osim.Vec3:
@@ -201,6 +207,11 @@ def build(kind: str) -> osim.Model:
         f = osim.PointToPointSpring(_frame(model, b1), _v3(p1), _frame(model, b2), _v3(p2),
                                     P2P_SPRING["stiffness"], P2P_SPRING["rest_length"])
         f.setName("p2p")
+    elif kind == "CoordinateLimitForce":
+        p = LIMIT_FORCE
+        f = osim.CoordinateLimitForce(p["coordinate"], p["upper_limit"], p["upper_stiffness"], p["lower_limit"],
+                                      p["lower_stiffness"], p["damping"], p["transition"])
+        f.setName("limit")
     else:
         props = BUSHING if kind == "BushingForce" else BUSHING_BODIES
         (b1, t1, o1), (b2, t2, o2) = props["frame1"], props["frame2"]
@@ -288,7 +299,7 @@ def main() -> None:
     out = {"opensim_version": osim.GetVersionAndDate(), "n_states": N_STATES,
            "forces": {k: samples(k, rng) for k in ("Ligament", "LigamentCurve", "PathSpring", "PathSpringWrap", "SpringGeneralizedForce",
                                                   "BushingForce", "BushingBodies", "SpringBall",
-                                                  "PointToPointSpring")}}
+                                                  "PointToPointSpring", "CoordinateLimitForce")}}
     OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"wrote {OUT}")
 

@@ -1,5 +1,5 @@
-"""OpenSim 4.6's passive forces — Ligament, PathSpring, SpringGeneralizedForce, BushingForce —
-read (``arm_dynamics.osim.read_passive_forces``), evaluated (``arm_dynamics.osim_forces``) and
+"""OpenSim 4.6's passive forces — CoordinateLimitForce, Ligament, PathSpring,
+SpringGeneralizedForce, BushingForce, PointToPointSpring — read (``arm_dynamics.osim.read_passive_forces``), evaluated (``arm_dynamics.osim_forces``) and
 applied in the plant (``arm_dynamics.model_forces``), against OpenSim's own numbers
 (``data/passive_force_reference.json`` and the models ``data/passive_forces/*.osim``, written by
 ``tools/opensim/passive_force_reference.py``: generalized forces τ = M (u̇_with − u̇_without)
@@ -7,7 +7,8 @@ and u̇ at random states of a three-body pin chain, OpenSim's speeds = q̇ there
 
 Tolerances:
 
-* closed-form forces (SpringGeneralizedForce, BushingForce): 1e-9 of the largest |τ| — the
+* closed-form forces (CoordinateLimitForce, SpringGeneralizedForce, BushingForce,
+  PointToPointSpring): 1e-9 of the largest |τ| — the
   reference is M Δu̇, exact to ~cond(M)·1e-16 relative; the bushing's kinematics
   (Pinocchio's placements and Jacobians vs Simbody's) agree to round-off;
 * path forces: the path lengths to 1e-12 m (same points, same kinematics), the moment arms
@@ -31,7 +32,8 @@ import numpy as np
 import pytest
 
 from arm_dynamics.osim import (LIGAMENT_CURVE_X, LIGAMENT_CURVE_Y, OsimError, load_osim, parse_osim)
-from arm_dynamics.osim_forces import (bushing_deflection, bushing_generalized_force, ligament_tension,
+from arm_dynamics.osim_forces import (bushing_deflection, bushing_generalized_force, coordinate_limit_force,
+                                      ligament_tension,
                                       path_generalized_forces, path_spring_tension,
                                       point_to_point_spring_generalized_force, spring_generalized_force,
                                       xyz_body_fixed_angles)
@@ -88,6 +90,9 @@ def test_each_force_is_read_with_its_properties():
                                np.r_[p["frame1"][1], p["frame1"][2], p["frame2"][1], p["frame2"][2]], rtol=1e-15)
     for k in ("rotational_stiffness", "translational_stiffness", "rotational_damping", "translational_damping"):
         np.testing.assert_array_equal(getattr(b, k), p[k])
+    lim = _model("CoordinateLimitForce").coordinate_limit_forces[0]
+    p = REF["CoordinateLimitForce"]["properties"]
+    assert {k: getattr(lim, k) for k in p} == p
     for kind in REF:                                        # read, so not listed as read past
         assert not [e for e, _ in _model(kind).skipped if e.startswith("ForceSet/")]
 
@@ -142,6 +147,21 @@ def test_spring_generalized_force_matches_opensim():
         tau = np.zeros(len(q))
         tau[i] = spring_generalized_force(f, q[i], v[i])
         np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
+
+
+def test_coordinate_limit_force_matches_opensim():
+    """On q2 of the chain (degrees in the file): free, in a transition and past a limit."""
+    m = _model("CoordinateLimitForce")
+    f = m.coordinate_limit_forces[0]
+    i = m.coordinate_names.index(f.coordinate)
+    scale = max(np.abs(s["generalized_force"]).max() for s in REF["CoordinateLimitForce"]["samples"])
+    active = []
+    for q, v, s in _samples("CoordinateLimitForce"):
+        tau = np.zeros(len(q))
+        tau[i] = coordinate_limit_force(f, q[i], v[i], rotational=True)
+        active.append(tau[i] != 0.0)
+        np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
+    assert any(active) and not all(active)
 
 
 def _frames(rb, q, body):
@@ -269,18 +289,21 @@ def test_path_spring_over_a_cylinder_length_matches_opensim():
 
 # ---------------------------------------------------------------- in the plant
 @pytest.mark.parametrize("kind", PATH_KINDS + ("SpringGeneralizedForce", "BushingForce", "BushingBodies",
-                                                "PointToPointSpring"))
+                                                "PointToPointSpring", "CoordinateLimitForce"))
 def test_the_plant_applies_the_force_as_opensim(kind):
     """q̈ of the plant built from the .osim (ligaments and dampers off) = OpenSim's u̇ with the
     force (gravity on); and the force's part of it is M⁻¹ τ_OpenSim."""
     model, general = plant_model(DATA / REF[kind]["model"])
-    assert general == (kind != "SpringGeneralizedForce")    # path forces and bushings: the general path
+    # the forces on bodies: the general path; the coordinate forces keep the URDF one
+    assert general == (kind not in ("SpringGeneralizedForce", "CoordinateLimitForce"))
     plant = skeleton_plant(model, 0.0, 0.0, False, False, None, 0.001, general)
-    assert plant.rigid_body.passive.model_forces is not None
+    passive = plant.rigid_body.passive
+    assert (passive.model_forces is not None) == (kind != "CoordinateLimitForce")
+    assert len(passive.limit_forces) == (kind == "CoordinateLimitForce")
     bare = replace(model, ligaments=(), path_springs=(), spring_generalized_forces=(), bushing_forces=(),
-                   point_to_point_springs=())
+                   point_to_point_springs=(), coordinate_limit_forces=())
     without = skeleton_plant(bare, 0.0, 0.0, False, False, None, 0.001, general)
-    assert without.rigid_body.passive.model_forces is None
+    assert without.rigid_body.passive.model_forces is None and not without.rigid_body.passive.limit_forces
     rows = REF[kind]["samples"]
     scale = max(np.abs(s["udot"]).max() for s in rows)
     for q, v, s in _samples(kind):
@@ -322,7 +345,7 @@ def test_a_body_without_these_forces_keeps_its_arithmetic():
 
 #: simulated to (s): the path models cost ~5 ms per acceleration, so 0.1 s of them
 SIM_UNTIL = {"SpringGeneralizedForce": 0.2, "BushingForce": 0.2, "BushingBodies": 0.2, "Ligament": 0.1,
-             "PathSpring": 0.1, "PointToPointSpring": 0.2}
+             "PathSpring": 0.1, "PointToPointSpring": 0.2, "CoordinateLimitForce": 0.2}
 
 
 @pytest.mark.parametrize("kind", sorted(SIM_UNTIL))
