@@ -143,9 +143,13 @@ naming no wrap object of the model or with another method. The geometry is evalu
 :func:`path_point_location`, vectorised; equal to them, ``test_osim_paths.py``).
 
 Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
-constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles,
-CoordinateActuators, CoordinateLimitForces and the passive forces read (other springs, contact
-forces, …; a Ligament, PathSpring, BushingForce or PointToPointSpring with the default reader),
+constraints have ``couplers`` and ``unread_constraints``, above): a force with ``appliesForce``
+false and the actuators no controller of the project drives (:data:`CONTROLLED_ACTUATORS`, a
+CoordinateActuator on no coordinate: OpenSim applies none of their force without a control);
+with the default reader also every other force but the muscles, CoordinateActuators,
+CoordinateLimitForces and SpringGeneralizedForces (a Ligament, PathSpring, BushingForce,
+PointToPointSpring, contact forces, …). The general reader refuses any other force that applies
+force (:class:`UnsupportedForce`, naming it: the body would silently differ from OpenSim's);
 the wrap objects of
 ground and the bodies by default (their geometry; a path keeps their names), the display geometry
 (``attached_geometry``) and ``components`` of ground and the bodies, and the objects of the
@@ -188,6 +192,17 @@ MUSCLE_CLASSES = ("Thelen2003Muscle", "Schutte1993Muscle_Deprecated", "Millard20
 
 class OsimError(BadInput):
     """An .osim file that is missing, malformed or uses an element this reader does not support."""
+
+
+class UnsupportedForce(OsimError):
+    """A force of the ForceSet the general reader (``urdf_skeleton=False``) does not model and
+    that applies force: ``element`` its path (``ForceSet/Class 'name'``), ``name`` its name
+    (what ``nmloop model import --drop force:NAME`` takes)."""
+
+    def __init__(self, message: str, element: str, name: str) -> None:
+        super().__init__(message)
+        self.element = element
+        self.name = name
 
 
 @dataclass(frozen=True)
@@ -2065,15 +2080,37 @@ _SKIPPED_SETS = {"ContactGeometrySet": "contact geometry (no contact forces are 
                  "ComponentSet": "a model component this reader does not read"}
 
 
+#: OpenSim 4.6's actuators read past: force = control × optimal force (or a body torque of the
+#: control), and no controller of the project drives them, so without a control OpenSim applies
+#: none of their force either (CoordinateActuators on a coordinate are read: the reserves)
+CONTROLLED_ACTUATORS = ("PointActuator", "TorqueActuator", "BodyActuator", "PointToPointActuator",
+                        "ActivationCoordinateActuator", "PathActuator", "CoordinateActuator")
+_DISABLED_FORCE = "appliesForce false: OpenSim applies no force"
+_ACTUATOR = "an actuator no controller drives here (OpenSim applies no force without a control)"
+_FORCE_NOT_READ = "a force this reader does not model"
+
+
+def _is_muscle_tag(tag: str) -> bool:
+    return tag in MUSCLE_CLASSES or tag.endswith("Muscle") or "Muscle_" in tag
+
+
+def _force_skipped_why(f: ET.Element) -> str:
+    """Why a force of the ForceSet not read is read past (module docstring)."""
+    if (f.findtext("appliesForce") or "true").strip().lower() in ("false", "0"):
+        return _DISABLED_FORCE
+    return _ACTUATOR if f.tag in CONTROLLED_ACTUATORS else _FORCE_NOT_READ
+
+
 def _skipped_elements(model: ET.Element, frames: list[ET.Element], wraps_read: bool = False) -> list[tuple[str, str]]:
-    """(element path, why) of the objects read past: forces other than muscles, wrap objects
+    """(element path, why) of the objects read past: forces other than muscles (why:
+    :func:`_force_skipped_why`), wrap objects
     unless ``wraps_read`` (their geometry; paths keep their names), display geometry and components on ``frames``
     (ground and the bodies), and the objects of :data:`_SKIPPED_SETS` (constraints are
     ``couplers`` / ``unread_constraints``)."""
     out = []
     for f in _objects(model.find("ForceSet")):
-        if not (f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag):
-            out.append((f"ForceSet/{f.tag} {f.get('name', '')!r}", "a force this reader does not model"))
+        if not _is_muscle_tag(f.tag):
+            out.append((f"ForceSet/{f.tag} {f.get('name', '')!r}", _force_skipped_why(f)))
     for b in frames:
         bw = f"{b.tag} {b.get('name', '')!r}"
         for w in [] if wraps_read else _objects(b.find("WrapObjectSet")):
@@ -2117,6 +2154,15 @@ def _with_forces(m: OsimModel, model_elem: ET.Element, source: str, urdf_skeleto
     read = {f"ForceSet/CoordinateActuator {a.name!r}" for a in actuators} | \
         {f"ForceSet/CoordinateLimitForce {c.name!r}" for c in limits} | \
         {f"ForceSet/{type(f).__name__} {f.name!r}" for group in passive for f in group}
+    if not urdf_skeleton:
+        for f in _objects(model_elem.find("ForceSet")):
+            where = f"ForceSet/{f.tag} {f.get('name', '')!r}"
+            if where in read or _is_muscle_tag(f.tag) or f.tag in CONTROLLED_ACTUATORS or \
+                    not _strict_bool(f, "appliesForce", source, where, True):
+                continue
+            raise UnsupportedForce(f"{source}: {where}: a force this reader does not model; the forces "
+                                   f"supported are the muscles, {', '.join(READ_FORCES + PASSIVE_FORCES)} "
+                                   "and actuators no controller drives (read past)", where, f.get("name", ""))
     return replace(m, coordinate_actuators=actuators, coordinate_limit_forces=limits,
                    ligaments=passive.ligaments, path_springs=passive.path_springs,
                    spring_generalized_forces=passive.spring_generalized_forces,

@@ -204,7 +204,8 @@ def test_a_moving_path_point_is_read_with_its_functions():
     np.testing.assert_allclose(path_point_location(m, pt), [spline.value(0.2), -0.04, 0.0])     # default q
     np.testing.assert_allclose(path_point_location(m, pt, {"q": 3.0}), [0.05, -0.04, 0.0])      # clamped to 1
     # the general reader reads the wrap sphere (WrapObject), so it is not skipped
-    assert dict(m.skipped) == {"ForceSet/CoordinateActuator 'reserve'": "a force this reader does not model",
+    assert dict(m.skipped) == {"ForceSet/CoordinateActuator 'reserve'":       # on no coordinate
+                               "an actuator no controller drives here (OpenSim applies no force without a control)",
                                "ProbeSet/JointInternalPowerProbe 'power'": "a probe (output only)"}
     assert m.wrap_object("ball").kind == "WrapSphere"
 

@@ -498,8 +498,10 @@ def cmd_model_import(args: argparse.Namespace) -> int:
     print(f"nmloop: {r['source']['file']}: {read['bodies']} bodies, {read['coordinates']} "
           f"coordinates ({len(read['coordinates_locked'])} locked, "
           f"{len(read['coordinates_coupled'])} coupled), "
-          + ", ".join(f"{n} {k}" for k, n in read["muscles"].items())
-          + f", {sum(read['wraps'].values())} wrap objects, {read['markers']} markers")
+          + ", ".join([f"{n} {k}" for k, n in read["muscles"].items()]
+                      + [f"{sum(read['wraps'].values())} wrap objects", f"{read['markers']} markers"]))
+    if read.get("passive_forces"):
+        print(f"nmloop: passive forces applied: {', '.join(read['passive_forces'])}")
     paths = r["approximated"]["paths"]
     muscles = paths["muscles"]
     failing = [m for m, e in muscles.items() if not e["pass"]]

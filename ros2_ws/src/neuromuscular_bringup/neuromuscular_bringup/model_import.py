@@ -21,7 +21,8 @@ writes ``OUT/`` holding
   every step, :class:`muscle_model.osim_paths.JointPaths` — exact, ≈ 0.15 s a step for the
   TSM) or ``auto`` (the default: the surrogate if every muscle meets :data:`ACCEPTANCE_MM`,
   else the exact paths; the fit's errors are reported either way);
-* ``NAME.import.json``: the import report (:func:`import_report`): what was read (counts),
+* ``NAME.import.json``: the import report (:func:`import_report`): what was read (counts, and
+  the passive forces the plant applies by element path: :func:`passive_forces`),
   what was approximated and how well (each muscle's path errors at held-out poses against
   the acceptance of :data:`ACCEPTANCE_MM`), what was left out and why (elements read past,
   unread constraints, the user's ``--drop``), the locks, the source's sha256, the project
@@ -48,7 +49,9 @@ Nothing is ever overwritten: an existing ``OUT/NAME.*`` is refused before any wo
 is written into a temporary directory beside ``OUT`` and moved into place at the end, so a
 failure at any step (a bad lock, an unsupported element, a truncated file, a muscle whose
 path cannot be computed) leaves no body: one line naming the file and the element
-(:class:`ModelImportError`, a :class:`~arm_dynamics.osim.OsimError`: exit 2).
+(:class:`ModelImportError`, a :class:`~arm_dynamics.osim.OsimError`: exit 2). A force the
+reader does not model (:class:`arm_dynamics.osim.UnsupportedForce`) is refused so, with
+``--drop force:NAME`` as the way around it.
 """
 from __future__ import annotations
 
@@ -68,7 +71,7 @@ from typing import Any, Callable, Mapping, Sequence, TextIO
 import numpy as np
 import yaml
 
-from arm_dynamics.osim import MUSCLE_CLASSES, OsimError, OsimModel, parse_osim
+from arm_dynamics.osim import MUSCLE_CLASSES, OsimError, OsimModel, UnsupportedForce, parse_osim
 from neuromuscular_common.errors import BadInput
 
 #: The acceptance of issue 17, per muscle at held-out poses (mm): (RMS, max) of the MTU
@@ -317,12 +320,25 @@ def _xml_text(root: ET.Element) -> str:
 
 # ------------------------------------------------------------------ the report
 
+def passive_forces(model: OsimModel) -> list[str]:
+    """The element paths (``ForceSet/Class 'name'``, file order within each class) of the
+    passive forces the body's plant applies: CoordinateLimitForces, SpringGeneralizedForces,
+    Ligaments, PathSprings, BushingForces, PointToPointSprings (``arm_dynamics.model_forces``)."""
+    groups = (model.coordinate_limit_forces, model.spring_generalized_forces, model.ligaments,
+              model.path_springs, model.bushing_forces, model.point_to_point_springs)
+    return [f"ForceSet/{type(f).__name__} {f.name!r}" for g in groups for f in g]
+
+
 def read_counts(model: OsimModel, xml_model: ET.Element) -> dict:
     """What was read: bodies (ground excluded), joints by type, coordinates (with the locked
-    and the coupled ones), constraints by class, muscles by class, other forces by class,
-    wrap objects by class, markers; from the model read and (the classes the reader reads
-    past) its XML."""
-    forces = Counter(e.tag for e in _objects(xml_model.find("ForceSet")) if not _is_muscle(e.tag))
+    and the coupled ones), constraints by class, muscles by class, the other forces read by
+    class (the CoordinateActuators and the passive forces; those read past are in
+    :func:`left_out`) and the passive forces the plant applies by element path
+    (:func:`passive_forces`), wrap objects by class, markers; from the model read and (the
+    classes the reader reads past) its XML."""
+    applied = passive_forces(model)
+    forces = Counter(["CoordinateActuator"] * len(model.coordinate_actuators)
+                     + [e.split(" ", 1)[0].split("/", 1)[1] for e in applied])
     wraps = Counter(w.tag for f in _frames(xml_model) for w in _objects(f.find("WrapObjectSet")))
     constraints = Counter(e.tag for e in _objects(xml_model.find("ConstraintSet")))
     return {
@@ -336,6 +352,7 @@ def read_counts(model: OsimModel, xml_model: ET.Element) -> dict:
         "constraints": dict(sorted(constraints.items())),
         "muscles": dict(sorted(Counter(m.class_name for m in model.muscles).items())),
         "forces": dict(sorted(forces.items())),
+        "passive_forces": applied,
         "wraps": dict(sorted(wraps.items())),
         "markers": len(model.markers),
     }
@@ -665,6 +682,8 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         model = parse_osim(text, str(src), urdf_skeleton=False)
     except ModelImportError:
         raise
+    except UnsupportedForce as exc:
+        raise ModelImportError(f"{exc} (nmloop model import --drop force:{exc.name} leaves it out)") from None
     except OsimError as exc:
         raise ModelImportError(f"{exc} ({_HINT})") from None
     check_ranges(model, range_values)
@@ -812,7 +831,8 @@ def _body(model: OsimModel, name: str, src: Path, description: str | None, repor
     body["joints"] = [j for j in body["joints"] if j["name"] in joints]
     # OpenSim's model has no joint dampers and no ligaments beyond the ranges (P ch. 2's,
     # the shipped bodies'): its own passive forces are its CoordinateLimitForces, Ligaments,
-    # PathSprings, SpringGeneralizedForces and BushingForces (arm_dynamics.model_forces)
+    # PathSprings, SpringGeneralizedForces, BushingForces and PointToPointSprings
+    # (arm_dynamics.model_forces; listed in the report, read/passive_forces)
     body["plant"]["parameters"].update({"ligaments": False, "dampers": False})
     if "muscles" in body:
         body["muscles"]["parameters"]["activation_model"] = "opensim"
