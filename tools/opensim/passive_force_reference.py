@@ -9,8 +9,9 @@ One small model per force class (``Ligament`` with OpenSim's default force-lengt
 PathSpring over a WrapCylinder, ``SpringGeneralizedForce``,
 ``BushingForce`` with frame1 on ground and ``BushingBodies``, one between two moving bodies,
 ``PointToPointSpring``, ``CoordinateLimitForce`` on q2 with limits inside the sampled range),
-and ``SpringBall``, a SpringGeneralizedForce on a BallJoint's second angle (of a one-body model:
-OpenSim's speeds u are there the angular velocity, q̇ = N u, and τ = M Δu̇ is per u); the
+and ``SpringBall`` and ``LimitBall``, a SpringGeneralizedForce and a CoordinateLimitForce on a
+BallJoint's second angle (of a one-body model: OpenSim's speeds u are there the angular
+velocity, q̇ = N u, and τ = M Δu̇ is per u); the
 others on the same three-body chain built with OpenSim's API: ``b1`` on ground
 by a PinJoint about z, ``b2`` on ``b1`` by a PinJoint whose frames turn its axis to b1's x,
 ``b3`` on ``b2`` by a PinJoint about b2's y, every joint frame a PhysicalOffsetFrame with a
@@ -104,7 +105,8 @@ PROPERTIES = {"Ligament": LIGAMENT,
               "BushingForce": BUSHING,
               "BushingBodies": BUSHING_BODIES,
               "PointToPointSpring": P2P_SPRING,
-              "CoordinateLimitForce": LIMIT_FORCE}
+              "CoordinateLimitForce": LIMIT_FORCE,
+              "LimitBall": LIMIT_FORCE}
 
 
 def _v3(v) -> osim.Vec3:
@@ -166,7 +168,7 @@ def ball_model(name: str) -> osim.Model:
 
 
 def build(kind: str) -> osim.Model:
-    model = (ball_model if kind == "SpringBall" else skeleton)(f"{kind.lower()}_reference")
+    model = (ball_model if kind.endswith("Ball") else skeleton)(f"{kind.lower()}_reference")
     if kind.startswith("Ligament"):
         f = osim.Ligament()
         f.setName("lig")
@@ -207,7 +209,7 @@ def build(kind: str) -> osim.Model:
         f = osim.PointToPointSpring(_frame(model, b1), _v3(p1), _frame(model, b2), _v3(p2),
                                     P2P_SPRING["stiffness"], P2P_SPRING["rest_length"])
         f.setName("p2p")
-    elif kind == "CoordinateLimitForce":
+    elif kind in ("CoordinateLimitForce", "LimitBall"):
         p = LIMIT_FORCE
         f = osim.CoordinateLimitForce(p["coordinate"], p["upper_limit"], p["upper_stiffness"], p["lower_limit"],
                                       p["lower_stiffness"], p["damping"], p["transition"])
@@ -299,7 +301,7 @@ def main() -> None:
     out = {"opensim_version": osim.GetVersionAndDate(), "n_states": N_STATES,
            "forces": {k: samples(k, rng) for k in ("Ligament", "LigamentCurve", "PathSpring", "PathSpringWrap", "SpringGeneralizedForce",
                                                   "BushingForce", "BushingBodies", "SpringBall",
-                                                  "PointToPointSpring", "CoordinateLimitForce")}}
+                                                  "PointToPointSpring", "CoordinateLimitForce", "LimitBall")}}
     OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"wrote {OUT}")
 

@@ -1,7 +1,8 @@
 """An OpenSim model's passive forces as generalized forces on a plant's joints (ROS-free).
 
 :class:`ModelForces` holds the SpringGeneralizedForces, Ligaments, PathSprings,
-BushingForces and PointToPointSprings an :class:`~arm_dynamics.osim.OsimModel` has (:func:`arm_dynamics.osim.read_passive_forces`)
+BushingForces and PointToPointSprings an :class:`~arm_dynamics.osim.OsimModel` has (and its
+CoordinateLimitForces on Ball-type Euler angles, below) (:func:`arm_dynamics.osim.read_passive_forces`)
 and gives τ(q, q̇) (joint order) for :attr:`.passive_joints.PassiveJoints.model_forces`; the
 force laws are :mod:`arm_dynamics.osim_forces`' (checked against OpenSim 4.6 in
 ``test_osim_passive_forces.py``). All generalized forces are conjugate to q̇.
@@ -14,12 +15,13 @@ force laws are :mod:`arm_dynamics.osim_forces`' (checked against OpenSim 4.6 in
   per coordinate rate from ``force_moment_arms`` (OpenSim's ``addInEquivalentForces``), l̇ =
   −r·q̇. ``muscle_model`` depends on this package, so it is imported only when a model has a
   path force or a SpringGeneralizedForce (it is installed with it in the workspace).
-* SpringGeneralizedForce on one of the three Euler angles of a Ball, Ellipsoid, Free or
-  Scapulothoracic joint: OpenSim applies it to the generalized speed u_i of that coordinate
-  (``applyGeneralizedForce``) and damps with u_i (``getSpeedValue``), u = W(q) q̇ the angular
-  velocity (``muscle_model.osim_paths.speed_matrix``, q̇ = W⁻¹ u): f = −k (q_i − q₀) − c u_i,
-  τ = Wᵀ e_i f in the q̇ basis. (The plant's CoordinateLimitForces,
-  :attr:`.passive_joints.PassiveJoints.limit_forces`, still act on q̇ there.)
+* SpringGeneralizedForce or CoordinateLimitForce on one of the three Euler angles of a Ball,
+  Ellipsoid, Free or Scapulothoracic joint (:func:`speed_coordinates`): OpenSim applies it to
+  the generalized speed u_i of that coordinate (``applyGeneralizedForce``) and damps with u_i
+  (``getSpeedValue``), u = W(q) q̇ the angular velocity
+  (``muscle_model.osim_paths.speed_matrix``, q̇ = W⁻¹ u): f = f(q_i, u_i) (e.g.
+  −k (q_i − q₀) − c u_i), τ = Wᵀ e_i f in the q̇ basis. The CoordinateLimitForces on the other
+  coordinates are the plant's :attr:`.passive_joints.PassiveJoints.limit_forces` (on q̇ = u).
 * Bushings and PointToPointSprings: the bodies' placements and Jacobians of the plant's own
   :class:`~arm_dynamics.rigid_body.RigidBody` (Pinocchio; ``frame_placement``,
   ``frame_jacobian`` in ground axes), ground fixed.
@@ -31,9 +33,22 @@ from dataclasses import replace
 import numpy as np
 
 from .osim import OsimError, OsimModel
-from .osim_forces import (bushing_generalized_force, ligament_tension, path_generalized_forces,
+from .osim_forces import (bushing_generalized_force, coordinate_limit_force, ligament_tension,
+                          path_generalized_forces,
                           path_spring_tension, point_to_point_spring_generalized_force,
                           spring_generalized_force)
+
+
+def speed_coordinates(model: OsimModel) -> set[str]:
+    """The coordinates whose generalized speed in OpenSim is an angular velocity component, not
+    q̇: the three Euler angles of the joints of ``muscle_model.osim_paths.ANGULAR_VELOCITY_JOINTS``
+    (imported only for a model with such a joint: muscle_model depends on this package)."""
+    types = ("EllipsoidJoint", "ScapulothoracicJoint", "BallJoint", "FreeJoint")
+    if not any(j.type in types for j in model.joints):
+        return set()
+    from muscle_model.osim_paths import ANGULAR_VELOCITY_JOINTS
+
+    return {c.name for j in model.joints if j.type in ANGULAR_VELOCITY_JOINTS for c in j.coordinates[:3]}
 
 
 class ModelForces:
@@ -51,15 +66,14 @@ class ModelForces:
         self._q_default = np.array([c.default_value for c in model.coordinates], dtype=float)
         self._springs = tuple((self.joints.index(f.coordinate), f) for f in model.spring_generalized_forces
                               if f.coordinate in self.joints)
-        # springs on an Euler angle of a Ball-type mobilizer act on OpenSim's speed u there
-        angular: set[str] = set()
-        if self._springs:
-            from muscle_model.osim_paths import ANGULAR_VELOCITY_JOINTS    # muscle_model depends on us
-
-            angular = {c.name for j in model.joints if j.type in ANGULAR_VELOCITY_JOINTS for c in j.coordinates[:3]}
+        # springs and limit forces on an Euler angle of a Ball-type mobilizer act on OpenSim's
+        # speed u there
+        angular = speed_coordinates(model) if (self._springs or model.coordinate_limit_forces) else set()
         self._speed_springs = tuple((names.index(f.coordinate), f) for _, f in self._springs
                                     if f.coordinate in angular)
         self._springs = tuple((i, f) for i, f in self._springs if f.coordinate not in angular)
+        self._speed_limits = tuple((names.index(f.coordinate), f) for f in model.coordinate_limit_forces
+                                   if f.coordinate in angular and f.coordinate in self.joints)
         self._path_forces = model.ligaments + model.path_springs
         self._paths = None
         if self._path_forces:
@@ -79,8 +93,8 @@ class ModelForces:
         self.rigid_body = rigid_body
 
     def __bool__(self) -> bool:
-        return bool(self._springs or self._speed_springs or self._path_forces or self._bushings
-                    or self._point_springs)
+        return bool(self._springs or self._speed_springs or self._speed_limits or self._path_forces
+                    or self._bushings or self._point_springs)
 
     def full_state(self, q: np.ndarray, qdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q̇) over every coordinate of the model: the joints', the others (locked) at
@@ -101,7 +115,7 @@ class ModelForces:
         tau = np.zeros(len(self.joints))
         for i, f in self._springs:
             tau[i] += spring_generalized_force(f, q[i], qdot[i])
-        if self._speed_springs:
+        if self._speed_springs or self._speed_limits:
             from muscle_model.osim_paths import speed_matrix
 
             q_all, v_all = self.full_state(q, qdot)
@@ -109,6 +123,8 @@ class ModelForces:
             u = w @ v_all
             for i, f in self._speed_springs:
                 tau += (w[i] * spring_generalized_force(f, q_all[i], u[i]))[self._index]
+            for i, f in self._speed_limits:             # Euler angles: rotational
+                tau += (w[i] * coordinate_limit_force(f, q_all[i], u[i], rotational=True))[self._index]
         if self._paths is not None:
             q_all, v_all = self.full_state(q, qdot)
             lengths = self._paths.lengths(q_all[None])[0]

@@ -301,19 +301,25 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
 def limit_forces(model: OsimModel, joints: tuple[str, ...]) -> tuple:
     """The model's CoordinateLimitForces on the plant's joints, as
     :attr:`.passive_joints.PassiveJoints.limit_forces` (one on a locked coordinate acts on
-    nothing that moves and is left out)."""
+    nothing that moves and is left out; one on a Ball-type joint's Euler angle acts on
+    OpenSim's speed there and is :func:`model_forces`')."""
+    if not model.coordinate_limit_forces:
+        return ()
+    from .model_forces import speed_coordinates
+
     motion = {c.name: c.motion_type for c in model.coordinates}
+    angular = speed_coordinates(model)
     return tuple((joints.index(f.coordinate), f, motion[f.coordinate] != "translational")
-                 for f in model.coordinate_limit_forces if f.coordinate in joints)
+                 for f in model.coordinate_limit_forces if f.coordinate in joints and f.coordinate not in angular)
 
 
 def model_forces(model: OsimModel, joints: tuple[str, ...], rigid_body: RigidBody | None = None):
     """The model's SpringGeneralizedForces, Ligaments, PathSprings, BushingForces and
-    PointToPointSprings on the
+    PointToPointSprings (and CoordinateLimitForces on a Ball-type joint's Euler angle) on the
     plant's joints, as :attr:`.passive_joints.PassiveJoints.model_forces`
     (:class:`.model_forces.ModelForces`), or None when it has none (the plant's arithmetic is
     then what it was without them)."""
-    if not (model.spring_generalized_forces or model.has_body_forces):
+    if not (model.spring_generalized_forces or model.has_body_forces or model.coordinate_limit_forces):
         return None
     from .model_forces import ModelForces
 

@@ -170,19 +170,23 @@ def _frames(rb, q, body):
     return frame_placement(rb, q, body), frame_jacobian(rb, q, body)
 
 
-def test_a_spring_on_a_ball_joint_acts_on_opensims_speed():
-    """SpringGeneralizedForce on a BallJoint's second angle: OpenSim's force is on u_2 (the
-    angular velocity's component), damped with u_2; the plant's τ_q = Wᵀ e₂ f is OpenSim's
-    τ_u = Nᵀ τ_q (q̇ = N u) and its q̈ is OpenSim's u̇ through q̈ = N u̇ + Ṅ u."""
+@pytest.mark.parametrize("kind", ["SpringBall", "LimitBall"])
+def test_a_force_on_a_ball_joint_acts_on_opensims_speed(kind):
+    """SpringGeneralizedForce / CoordinateLimitForce on a BallJoint's second angle: OpenSim's
+    force is on u_2 (the angular velocity's component), damped with u_2; the plant's
+    τ_q = Wᵀ e₂ f is OpenSim's τ_u = Nᵀ τ_q (q̇ = N u) and its q̈ is OpenSim's u̇ through
+    q̈ = N u̇ + Ṅ u."""
     from muscle_model.osim_paths import speed_matrix
 
-    model, general = plant_model(DATA / REF["SpringBall"]["model"])
+    model, general = plant_model(DATA / REF[kind]["model"])
     assert general and model.joints[0].type == "BallJoint"
     plant = skeleton_plant(model, 0.0, 0.0, False, False, None, 0.001, general)
     forces = plant.rigid_body.passive.model_forces
-    scale = max(np.abs(s["generalized_force"]).max() for s in REF["SpringBall"]["samples"])
+    assert not plant.rigid_body.passive.limit_forces          # not on q̇
+    scale = max(np.abs(s["generalized_force"]).max() for s in REF[kind]["samples"])
+    assert scale > 1.0
     h = 1e-6
-    for q, u, s in _samples("SpringBall"):
+    for q, u, s in _samples(kind):
         n = speed_matrix(model, q[None])[0]
         qdot = n @ u
         np.testing.assert_allclose(n.T @ forces(q, qdot), s["generalized_force"], rtol=0, atol=1e-9 * scale)
