@@ -8,7 +8,9 @@ One small model per force class (``Ligament`` with OpenSim's default force-lengt
 ``LigamentCurve``, a Ligament with its own SimmSpline, ``PathSpring``, ``PathSpringWrap``, a
 PathSpring over a WrapCylinder, ``SpringGeneralizedForce``,
 ``BushingForce`` with frame1 on ground and ``BushingBodies``, one between two moving bodies,
-``PointToPointSpring``, ``CoordinateLimitForce`` on q2 with limits inside the sampled range),
+``PointToPointSpring``, ``CoordinateLimitForce`` on q2 with limits inside the sampled range,
+``ExpressionBushing``, an ExpressionBasedBushingForce between two moving bodies with nonlinear,
+coupled Lepton expressions),
 and ``SpringBall`` and ``LimitBall``, a SpringGeneralizedForce and a CoordinateLimitForce on a
 BallJoint's second angle (of a one-body model: OpenSim's speeds u are there the angular
 velocity, q̇ = N u, and τ = M Δu̇ is per u); the
@@ -88,6 +90,18 @@ BUSHING_BODIES = {"frame1": ("b1", (0.01, -0.2, 0.03), (0.2, -0.1, 0.3)),
 #: "PointToPointSpring": b1 to b3, rest length between the states' distances (pulls and pushes)
 P2P_SPRING = {"point1": ("b1", (0.02, -0.1, 0.03)), "point2": ("b3", (-0.01, 0.05, 0.02)),
               "stiffness": 350.0, "rest_length": 0.64}
+#: "ExpressionBushing": an ExpressionBasedBushingForce, b1 to b3, its six expressions of the
+#: deflections (Lepton syntax, no whitespace: OpenSim strips it) and its dampings
+EXPRESSION_BUSHING = {"frame1": ("b1", (0.01, -0.2, 0.03), (0.2, -0.1, 0.3)),
+                      "frame2": ("b3", (0.02, 0.1, -0.01), (-0.1, 0.2, 0.1)),
+                      "Mx_expression": "1.5*theta_x+0.8*theta_x^3",
+                      "My_expression": "2*sin(theta_y)+0.3*theta_x*theta_y",
+                      "Mz_expression": "0.5*theta_z+step(theta_z)*square(theta_z)",
+                      "Fx_expression": "120*delta_x+4000*delta_x^3",
+                      "Fy_expression": "-delta_y^2*30+80*delta_y+exp(delta_y)-1-20*delta_x*delta_y",
+                      # -delta_y^2*30: (-(delta_y^2))*30, unary minus binds below ^ and above *
+                      "Fz_expression": "150*delta_z+sqrt(delta_z^2+1e-4)-0.01",
+                      "rotational_damping": (0.1, 0.15, 0.2), "translational_damping": (3.0, 4.0, 5.0)}
 #: "CoordinateLimitForce" on q2 (OpenSim's units: degrees, N m/deg, N m s/deg): limits and
 #: transitions inside ±Q_RANGE, so the states are free, in a transition and past it (and the
 #: simulation, q2 from -23°, in the lower transition)
@@ -106,7 +120,8 @@ PROPERTIES = {"Ligament": LIGAMENT,
               "BushingBodies": BUSHING_BODIES,
               "PointToPointSpring": P2P_SPRING,
               "CoordinateLimitForce": LIMIT_FORCE,
-              "LimitBall": LIMIT_FORCE}
+              "LimitBall": LIMIT_FORCE,
+              "ExpressionBushing": EXPRESSION_BUSHING}
 
 
 def _v3(v) -> osim.Vec3:
@@ -209,6 +224,15 @@ def build(kind: str) -> osim.Model:
         f = osim.PointToPointSpring(_frame(model, b1), _v3(p1), _frame(model, b2), _v3(p2),
                                     P2P_SPRING["stiffness"], P2P_SPRING["rest_length"])
         f.setName("p2p")
+    elif kind == "ExpressionBushing":
+        p = EXPRESSION_BUSHING
+        (b1, t1, o1), (b2, t2, o2) = p["frame1"], p["frame2"]
+        f = osim.ExpressionBasedBushingForce("expression_bushing", _frame(model, b1), _v3(t1), _v3(o1),
+                                             _frame(model, b2), _v3(t2), _v3(o2))
+        for axis in ("Mx", "My", "Mz", "Fx", "Fy", "Fz"):
+            getattr(f, f"set{axis}Expression")(p[f"{axis}_expression"])
+        f.set_rotational_damping(_v3(p["rotational_damping"]))
+        f.set_translational_damping(_v3(p["translational_damping"]))
     elif kind in ("CoordinateLimitForce", "LimitBall"):
         p = LIMIT_FORCE
         f = osim.CoordinateLimitForce(p["coordinate"], p["upper_limit"], p["upper_stiffness"], p["lower_limit"],
@@ -271,6 +295,12 @@ def samples(kind: str, rng: np.random.Generator) -> dict:
             bf = osim.BushingForce.safeDownCast(force)
             row |= {"deflection": _vec6(bf.computeDeflection(state)),
                     "deflection_rate": _vec6(bf.computeDeflectionRate(state))}
+        elif kind == "ExpressionBushing":
+            eb = osim.ExpressionBasedBushingForce.safeDownCast(force)
+            row |= {"deflection": _vec6(eb.computeDeflection(state)),
+                    "deflection_rate": _vec6(eb.computeDeflectionRate(state)),
+                    "stiffness_force": _vec6(eb.calcStiffnessForce(state)),
+                    "damping_force": _vec6(eb.calcDampingForce(state))}
         rows.append(row)
     return {"model": f"passive_forces/{kind}.osim", "coordinates": names, "samples": rows,
             "properties": PROPERTIES[kind], "simulation": simulate(model, coords)}
@@ -301,7 +331,8 @@ def main() -> None:
     out = {"opensim_version": osim.GetVersionAndDate(), "n_states": N_STATES,
            "forces": {k: samples(k, rng) for k in ("Ligament", "LigamentCurve", "PathSpring", "PathSpringWrap", "SpringGeneralizedForce",
                                                   "BushingForce", "BushingBodies", "SpringBall",
-                                                  "PointToPointSpring", "CoordinateLimitForce", "LimitBall")}}
+                                                  "PointToPointSpring", "CoordinateLimitForce", "LimitBall",
+                                                  "ExpressionBushing")}}
     OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"wrote {OUT}")
 

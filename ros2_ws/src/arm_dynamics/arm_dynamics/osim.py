@@ -29,8 +29,9 @@ P ch. 2 and ARCHITECTURE "Musculoskeletal models from OpenSim":
 * its passive forces (:func:`read_passive_forces`, OpenSim 4.6's properties and defaults,
   documented per class): ``SpringGeneralizedForce`` (:class:`SpringGeneralizedForce`) and, with
   ``urdf_skeleton=False`` only and from OpenSim 4 files, ``Ligament``, ``PathSpring`` (their
-  GeometryPath read as a muscle's), ``BushingForce`` (its two frames as a joint's, a
-  PhysicalOffsetFrame of its ``frames`` or a body) and ``PointToPointSpring``; :mod:`arm_dynamics.osim_forces` evaluates
+  GeometryPath read as a muscle's), ``BushingForce`` and ``ExpressionBasedBushingForce`` (its
+  two frames as a joint's, a PhysicalOffsetFrame of its ``frames`` or a body; the latter's
+  expressions by :mod:`arm_dynamics.lepton`, into ``bushing_forces``) and ``PointToPointSpring``; :mod:`arm_dynamics.osim_forces` evaluates
   them, :mod:`arm_dynamics.model_forces` applies them in the plant.
 
 Anything else on a joint's kinematics (another joint type — see the end of this docstring for
@@ -1755,6 +1756,34 @@ class BushingForce:
         t, o = (self.translation_1, self.orientation_1) if k == 1 else (self.translation_2, self.orientation_2)
         return homogeneous(rotation_xyz_body_fixed(o), t)
 
+    def stiffness_force(self, dq: np.ndarray) -> np.ndarray:
+        """f_k (6,) at deflection ``dq`` (6,), the force in the deflection basis being
+        f = −f_k − D ⊙ dq̇: K ⊙ dq here."""
+        return np.concatenate([self.rotational_stiffness, self.translational_stiffness]) * dq
+
+
+#: the deflection variables of an ExpressionBasedBushingForce's expressions, in dq's order
+BUSHING_VARIABLES = ("theta_x", "theta_y", "theta_z", "delta_x", "delta_y", "delta_z")
+#: its expression properties, in dq's order (moments about M's axes, forces along F's)
+BUSHING_EXPRESSIONS = ("Mx_expression", "My_expression", "Mz_expression", "Fx_expression", "Fy_expression",
+                       "Fz_expression")
+
+
+@dataclass(frozen=True)
+class ExpressionBasedBushingForce(BushingForce):
+    """OpenSim 4.6's ``ExpressionBasedBushingForce`` (a ``TwoFrameLinker`` as
+    :class:`BushingForce`, its frames read alike): the stiffness force f_k (6,) is its six
+    Lepton expressions of the deflection (``Mx_expression`` … ``Fz_expression`` of
+    :data:`BUSHING_VARIABLES`; :mod:`arm_dynamics.lepton`; OpenSim's default "0.0"), and
+    f = −f_k − D ⊙ dq̇ (``calcStiffnessForce`` is −f_k, ``calcDampingForce`` −D ⊙ dq̇); no
+    stiffness vectors (zero here). ``expressions``: the six parsed expressions."""
+
+    expressions: tuple = ()
+
+    def stiffness_force(self, dq: np.ndarray) -> np.ndarray:
+        values = dict(zip(BUSHING_VARIABLES, np.asarray(dq, dtype=float)))
+        return np.array([float(e(values)) for e in self.expressions])
+
 
 @dataclass(frozen=True)
 class PointToPointSpring:
@@ -1779,7 +1808,9 @@ READ_FORCES = ("CoordinateActuator", "CoordinateLimitForce")
 #: The passive forces read by :func:`read_passive_forces` (the path-based ones and the bushing
 #: only with ``urdf_skeleton=False``)
 PASSIVE_FORCES = ("Ligament", "PathSpring", "SpringGeneralizedForce", "BushingForce", "PointToPointSpring")
-GENERAL_ONLY_FORCES = ("Ligament", "PathSpring", "BushingForce", "PointToPointSpring")
+GENERAL_ONLY_FORCES = ("Ligament", "PathSpring", "BushingForce", "PointToPointSpring", "ExpressionBasedBushingForce")
+#: classes read into another class's group of :class:`PassiveForces` (file order kept)
+_PASSIVE_GROUP = {"ExpressionBasedBushingForce": "BushingForce"}
 
 
 def _read_coordinate_actuator(f: ET.Element, source: str, where: str,
@@ -1908,6 +1939,18 @@ def _read_bushing(f: ET.Element, source: str, where: str, bodies: set[str]) -> B
     for k in (1, 2):
         body, translation, orientation = _resolve_frame_v4(f, f"socket_frame{k}", source, where, bodies)
         frames += [body, translation, orientation]
+    if f.tag == "ExpressionBasedBushingForce":
+        from .lepton import LeptonError, parse
+
+        expressions = []
+        for k in BUSHING_EXPRESSIONS:
+            text = f.findtext(k)
+            try:
+                expressions.append(parse("0.0" if text is None else text, BUSHING_VARIABLES))
+            except LeptonError as exc:
+                raise _err(source, f"{where}/{k}", str(exc)) from None
+        vecs = {k: _vec3_property(f, k, source, where) for k in ("rotational_damping", "translational_damping")}
+        return ExpressionBasedBushingForce(f.get("name", ""), *frames, **vecs, expressions=tuple(expressions))
     vecs = {k: _vec3_property(f, k, source, where) for k in
             ("rotational_stiffness", "translational_stiffness", "rotational_damping", "translational_damping")}
     return BushingForce(f.get("name", ""), *frames, **vecs)
@@ -1940,15 +1983,16 @@ class PassiveForces(NamedTuple):
 
 def read_passive_forces(model_elem: ET.Element, source: str, coordinates: tuple[str, ...],
                         bodies: set[str], version: int, urdf_skeleton: bool = True) -> PassiveForces:
-    """The Ligaments, PathSprings, SpringGeneralizedForces, BushingForces and PointToPointSprings
-    of the ForceSet
+    """The Ligaments, PathSprings, SpringGeneralizedForces, BushingForces (and
+    ExpressionBasedBushingForces, in file order among them) and PointToPointSprings of the ForceSet
     (each class's docstring). ``appliesForce`` false: not read (left in ``skipped``). With
     ``urdf_skeleton`` True only the SpringGeneralizedForces (the others stay in ``skipped``,
     as before). OpenSim 3 files (Version < 40000) are read for the SpringGeneralizedForces
     only (the 3.x bushing and path formats differ)."""
     out: dict[str, list] = {k: [] for k in PASSIVE_FORCES}
     for f in _objects(model_elem.find("ForceSet")):
-        if f.tag not in PASSIVE_FORCES or (f.tag in GENERAL_ONLY_FORCES and (urdf_skeleton or version < 40000)):
+        if f.tag not in PASSIVE_FORCES + tuple(_PASSIVE_GROUP) or \
+                (f.tag in GENERAL_ONLY_FORCES and (urdf_skeleton or version < 40000)):
             continue
         where = f"ForceSet/{f.tag} {f.get('name', '')!r}"
         if not _strict_bool(f, "appliesForce", source, where, True):
@@ -1962,7 +2006,7 @@ def read_passive_forces(model_elem: ET.Element, source: str, coordinates: tuple[
         elif f.tag == "PointToPointSpring":
             out[f.tag].append(_read_point_to_point_spring(f, source, where, bodies))
         else:
-            out[f.tag].append(_read_bushing(f, source, where, bodies))
+            out[_PASSIVE_GROUP.get(f.tag, f.tag)].append(_read_bushing(f, source, where, bodies))
     return PassiveForces(*(tuple(out[k]) for k in PASSIVE_FORCES))
 
 
@@ -2160,9 +2204,14 @@ def _with_forces(m: OsimModel, model_elem: ET.Element, source: str, urdf_skeleto
             if where in read or _is_muscle_tag(f.tag) or f.tag in CONTROLLED_ACTUATORS or \
                     not _strict_bool(f, "appliesForce", source, where, True):
                 continue
+            if f.tag in GENERAL_ONLY_FORCES:           # only an OpenSim 3 file's are not read
+                raise UnsupportedForce(f"{source}: {where}: an OpenSim 3 file's {f.tag} is not read (those of "
+                                       "OpenSim 4 files are: open and save the model in OpenSim 4)",
+                                       where, f.get("name", ""))
             raise UnsupportedForce(f"{source}: {where}: a force this reader does not model; the forces "
-                                   f"supported are the muscles, {', '.join(READ_FORCES + PASSIVE_FORCES)} "
-                                   "and actuators no controller drives (read past)", where, f.get("name", ""))
+                                   f"supported are the muscles, {', '.join(READ_FORCES + PASSIVE_FORCES)}, "
+                                   "ExpressionBasedBushingForce and actuators no controller drives (read past)",
+                                   where, f.get("name", ""))
     return replace(m, coordinate_actuators=actuators, coordinate_limit_forces=limits,
                    ligaments=passive.ligaments, path_springs=passive.path_springs,
                    spring_generalized_forces=passive.spring_generalized_forces,

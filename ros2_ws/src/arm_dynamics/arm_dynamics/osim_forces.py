@@ -39,7 +39,9 @@ The passive forces of :func:`arm_dynamics.osim.read_passive_forces`:
   (``computeDeflectionRate``: ω_FM^M the angular velocity of M in F expressed in M, N =
   :func:`arm_dynamics.euler.rate_matrix`, Simbody's ``calcNForBodyXYZInBodyFrame``; v_M the
   velocity of M's origin, v_M* that of the point of body 1 at it). Force in the deflection
-  basis f = −K ⊙ dq − D ⊙ dq̇ (``calcStiffnessForce`` + ``calcDampingForce``), applied as
+  basis f = −K ⊙ dq − D ⊙ dq̇ (``calcStiffnessForce`` + ``calcDampingForce``; an
+  ``ExpressionBasedBushingForce`` has its Lepton expressions f_k(dq) for K ⊙ dq:
+  ``BushingForce.stiffness_force``), applied as
   ``convertInternalForceToForcesOnFrames`` does: the moment R_GM Nᵀ f_θ on body 2 and its
   negative on body 1, the force R_GF f_p on body 2 at M and its negative on body 1 at the
   same point. Its generalized force, with J_ω and J_v(x) the angular and point Jacobians of
@@ -170,9 +172,8 @@ def bushing_generalized_force(force: BushingForce, x_gb1: np.ndarray, x_gb2: np.
     j_p = r_gf.T @ (jv2 - jv1)                      # ∂p/∂q
     dq = np.concatenate([theta, x_fm[:3, 3]])
     dqdot = np.concatenate([j_theta @ qdot, j_p @ qdot])
-    k = np.concatenate([force.rotational_stiffness, force.translational_stiffness])
     d = np.concatenate([force.rotational_damping, force.translational_damping])
-    f = -k * dq - d * dqdot
+    f = -force.stiffness_force(dq) - d * dqdot      # −K ⊙ dq, or an ExpressionBasedBushingForce's −f_k
     return j_theta.T @ f[:3] + j_p.T @ f[3:], dq, dqdot
 
 

@@ -1,5 +1,5 @@
 """OpenSim 4.6's passive forces — CoordinateLimitForce, Ligament, PathSpring,
-SpringGeneralizedForce, BushingForce, PointToPointSpring — read (``arm_dynamics.osim.read_passive_forces``), evaluated (``arm_dynamics.osim_forces``) and
+SpringGeneralizedForce, BushingForce, ExpressionBasedBushingForce, PointToPointSpring — read (``arm_dynamics.osim.read_passive_forces``), evaluated (``arm_dynamics.osim_forces``) and
 applied in the plant (``arm_dynamics.model_forces``), against OpenSim's own numbers
 (``data/passive_force_reference.json`` and the models ``data/passive_forces/*.osim``, written by
 ``tools/opensim/passive_force_reference.py``: generalized forces τ = M (u̇_with − u̇_without)
@@ -8,7 +8,7 @@ and u̇ at random states of a three-body pin chain, OpenSim's speeds = q̇ there
 Tolerances:
 
 * closed-form forces (CoordinateLimitForce, SpringGeneralizedForce, BushingForce,
-  PointToPointSpring): 1e-9 of the largest |τ| — the
+  ExpressionBasedBushingForce, PointToPointSpring): 1e-9 of the largest |τ| — the
   reference is M Δu̇, exact to ~cond(M)·1e-16 relative; the bushing's kinematics
   (Pinocchio's placements and Jacobians vs Simbody's) agree to round-off;
 * path forces: the path lengths to 1e-12 m (same points, same kinematics), the moment arms
@@ -127,6 +127,11 @@ def test_defaults_and_bad_values():
             r"ForceSet/BushingForce 'bushing': socket_frame2 'nowhere' names neither"),
            ("BushingForce", "<rotational_stiffness>2 3 4</rotational_stiffness>",
             "<rotational_stiffness>2 3</rotational_stiffness>", r"ForceSet/BushingForce 'bushing'/rotational_stiffness"),
+           ("ExpressionBushing", "<Fy_expression>", "<Fy_expression>2*theta_w+",
+            r"ForceSet/ExpressionBasedBushingForce 'expression_bushing'/Fy_expression: '2\*theta_w\+.*': "
+            r"unknown variable 'theta_w'"),
+           ("ExpressionBushing", "<Mz_expression>", "<Mz_expression>sinh(1,2)+",
+            r"/Mz_expression: 'sinh\(1,2\)\+.*': sinh takes 1 argument"),
            ("PathSpringWrap", "<wrap_object>joint_cylinder</wrap_object>", "<wrap_object>nope</wrap_object>",
             r"ForceSet/PathSpring 'wrapped_spring'/GeometryPath/PathWrapSet/PathWrap 'pathwrap'/wrap_object: 'nope'")]
     for kind, old, new, message in bad:
@@ -197,12 +202,15 @@ def test_a_force_on_a_ball_joint_acts_on_opensims_speed(kind):
                                    rtol=0, atol=1e-8)
 
 
-@pytest.mark.parametrize("kind", ["BushingForce", "BushingBodies"])
+@pytest.mark.parametrize("kind", ["BushingForce", "BushingBodies", "ExpressionBushing"])
 def test_bushing_force_matches_opensim(kind):
-    """Frame1 on ground (BushingForce) and on a moving body (BushingBodies, b1 to b3)."""
+    """Frame1 on ground (BushingForce) and on a moving body (BushingBodies, b1 to b3); an
+    ExpressionBasedBushingForce b1 to b3 (ExpressionBushing: its stiffness force, −f_k, is
+    OpenSim's ``calcStiffnessForce``)."""
     m = _model(kind)
     f = m.bushing_forces[0]
     assert f.body_1 == REF[kind]["properties"]["frame1"][0]
+    assert (type(f).__name__ == "ExpressionBasedBushingForce") == (kind == "ExpressionBushing")
     rb = general_rigid_body(m)
     scale = max(np.abs(s["generalized_force"]).max() for s in REF[kind]["samples"])
     for q, v, s in _samples(kind):
@@ -212,6 +220,10 @@ def test_bushing_force_matches_opensim(kind):
         np.testing.assert_allclose(bushing_deflection(f, x1, x2), dq, rtol=0, atol=1e-15)
         np.testing.assert_allclose(dqdot, s["deflection_rate"], rtol=0, atol=1e-11)
         np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
+        if "stiffness_force" in s:
+            ref = np.array(s["stiffness_force"])
+            np.testing.assert_allclose(-f.stiffness_force(np.array(s["deflection"])), ref,
+                                       rtol=0, atol=1e-12 * np.abs(ref).max())
 
 
 def test_point_to_point_spring_matches_opensim():
@@ -293,7 +305,7 @@ def test_path_spring_over_a_cylinder_length_matches_opensim():
 
 # ---------------------------------------------------------------- in the plant
 @pytest.mark.parametrize("kind", PATH_KINDS + ("SpringGeneralizedForce", "BushingForce", "BushingBodies",
-                                                "PointToPointSpring", "CoordinateLimitForce"))
+                                                "ExpressionBushing", "PointToPointSpring", "CoordinateLimitForce"))
 def test_the_plant_applies_the_force_as_opensim(kind):
     """q̈ of the plant built from the .osim (ligaments and dampers off) = OpenSim's u̇ with the
     force (gravity on); and the force's part of it is M⁻¹ τ_OpenSim."""
@@ -349,7 +361,8 @@ def test_a_body_without_these_forces_keeps_its_arithmetic():
 
 #: simulated to (s): the path models cost ~5 ms per acceleration, so 0.1 s of them
 SIM_UNTIL = {"SpringGeneralizedForce": 0.2, "BushingForce": 0.2, "BushingBodies": 0.2, "Ligament": 0.1,
-             "PathSpring": 0.1, "PointToPointSpring": 0.2, "CoordinateLimitForce": 0.2}
+             "PathSpring": 0.1, "PointToPointSpring": 0.2, "CoordinateLimitForce": 0.2,
+             "ExpressionBushing": 0.2}
 
 
 @pytest.mark.parametrize("kind", sorted(SIM_UNTIL))
@@ -368,3 +381,24 @@ def test_a_forward_simulation_follows_opensim(kind):
         np.testing.assert_allclose(q, sim["q"][k], rtol=0, atol=1e-7)
         np.testing.assert_allclose(v, sim["qdot"][k], rtol=0, atol=1e-6)
     assert steps >= 100
+
+
+@pytest.mark.parametrize("kind", ["SpringBall", "LimitBall"])
+def test_a_forward_simulation_on_a_ball_joint_follows_opensim(kind):
+    """As above on the BallJoint, whose OpenSim speeds are u = W q̇ (q̇₀ = N u₀; u compared)."""
+    from muscle_model.osim_paths import speed_matrix
+
+    sim = REF[kind]["simulation"]
+    model, general = plant_model(DATA / REF[kind]["model"])
+    plant = skeleton_plant(model, 0.0, 0.0, False, False, None, 0.001, general)
+    q = np.array(sim["q0"])
+    v = speed_matrix(model, q[None])[0] @ np.array(sim["qdot0"])
+    steps = 0
+    for k, t in enumerate(sim["times"]):
+        while steps < round(t / 0.001):
+            q, v = plant.step(q, v, np.zeros(len(q)), 0.001)
+            steps += 1
+        np.testing.assert_allclose(q, sim["q"][k], rtol=0, atol=1e-7)
+        np.testing.assert_allclose(np.linalg.solve(speed_matrix(model, q[None])[0], v), sim["qdot"][k],
+                                   rtol=0, atol=1e-6)
+    assert steps == 200

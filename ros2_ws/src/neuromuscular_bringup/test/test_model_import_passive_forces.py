@@ -1,6 +1,6 @@
 """The import report of a model with OpenSim's passive forces (issue 17 item 2):
-CoordinateLimitForce, Ligament, PathSpring, SpringGeneralizedForce, BushingForce and
-PointToPointSpring are read (counted under ``read.forces``, named under
+CoordinateLimitForce, Ligament, PathSpring, SpringGeneralizedForce, BushingForce,
+ExpressionBasedBushingForce and PointToPointSpring are read (counted under ``read.forces``, named under
 ``read.passive_forces``), not listed as read past; an actuator no controller drives and a
 disabled force are read past with why; any other force is one error line naming it and the
 ``--drop`` way around it, with nothing written. The models are arm_dynamics' reference models
@@ -19,15 +19,19 @@ from neuromuscular_bringup.cli import main
 from neuromuscular_common.errors import EXIT_BAD_INPUT
 
 DATA = Path(__file__).resolve().parents[2] / "arm_dynamics/test/data/passive_forces"
-CLASSES = {"CoordinateLimitForce": "limit", "Ligament": "lig", "PathSpring": "spring",
-           "SpringGeneralizedForce": "coordinate_spring", "BushingForce": "bushing",
-           "PointToPointSpring": "p2p"}
+#: reference model → (its force's class, name)
+CLASSES = {"CoordinateLimitForce": ("CoordinateLimitForce", "limit"), "Ligament": ("Ligament", "lig"),
+           "PathSpring": ("PathSpring", "spring"),
+           "SpringGeneralizedForce": ("SpringGeneralizedForce", "coordinate_spring"),
+           "BushingForce": ("BushingForce", "bushing"),
+           "ExpressionBushing": ("ExpressionBasedBushingForce", "expression_bushing"),
+           "PointToPointSpring": ("PointToPointSpring", "p2p")}
 SPRING = DATA / "SpringGeneralizedForce.osim"
 
 
 def test_passive_forces_are_read_not_read_past():
-    for cls, name in CLASSES.items():
-        path = DATA / f"{cls}.osim"
+    for kind, (cls, name) in CLASSES.items():
+        path = DATA / f"{kind}.osim"
         model = load_osim(path, urdf_skeleton=False)
         xml_model = ET.parse(path).getroot().find("Model")
         read = mi.read_counts(model, xml_model)
