@@ -326,13 +326,54 @@ def simulate(model: osim.Model, coords) -> dict:
     return out
 
 
+#: expressions covering Lepton's operators and functions (arm_dynamics.lepton.FUNCTIONS), six
+#: per ExpressionBasedBushingForce, arguments kept inside the functions' domains
+LEPTON_SETS = (("sqrt(2+theta_x)", "exp(theta_y)", "log(2+theta_z)", "sin(delta_x)", "cos(delta_y)", "tan(0.5*delta_z)"),
+               ("sec(theta_x)", "csc(1+theta_y^2)", "cot(1+theta_z^2)", "asin(0.5*delta_x)", "acos(0.5*delta_y)",
+                "atan(delta_z)"),
+               ("sinh(theta_x)", "cosh(theta_y)", "tanh(theta_z)", "erf(delta_x)", "erfc(delta_y)", "step(delta_z)"),
+               ("delta(theta_x-theta_x)+delta(theta_x)", "square(theta_y)", "cube(theta_z)", "recip(2+delta_x)",
+                "min(delta_x,delta_y)", "max(delta_y,delta_z)"),
+               ("abs(theta_x)", "-theta_y^2", "2^3^0.5-theta_x/theta_y/2", "-(delta_x+1)^-2*3", "1e-1*delta_y-2.5e+0",
+                "delta_z*-2"))
+
+
+def lepton_samples(n: int = 6) -> list[dict]:
+    """Per set of :data:`LEPTON_SETS`: an ExpressionBasedBushingForce ground → b3 of the chain
+    with those expressions, at ``n`` random states: its deflection and ``calcStiffnessForce``
+    (−f_k)."""
+    rng = np.random.default_rng(17)
+    out = []
+    for k, exprs in enumerate(LEPTON_SETS):
+        model = skeleton(f"lepton_{k}")
+        f = osim.ExpressionBasedBushingForce("lepton", model.getGround(), _v3((0.0, -0.5, 0.0)), _v3((0.0, 0.0, 0.0)),
+                                             model.getBodySet().get("b3"), _v3((0.0, 0.0, 0.0)), _v3((0.0, 0.0, 0.0)))
+        for axis, e in zip(("Mx", "My", "Mz", "Fx", "Fy", "Fz"), exprs):
+            getattr(f, f"set{axis}Expression")(e)
+        _KEEP.append(f)
+        model.addForce(f)
+        model.finalizeConnections()
+        state = model.initSystem()
+        coords = [model.getCoordinateSet().get(i) for i in range(model.getNumCoordinates())]
+        rows = []
+        for _ in range(n):
+            for c in coords:
+                c.setValue(state, float(rng.uniform(-Q_RANGE, Q_RANGE)), False)
+            model.realizeVelocity(state)
+            rows.append({"deflection": _vec6(f.computeDeflection(state)),
+                         "stiffness_force": _vec6(f.calcStiffnessForce(state))})
+        out.append({"expressions": list(exprs), "samples": rows})
+    return out
+
+
 def main() -> None:
     rng = np.random.default_rng(20261222)
     out = {"opensim_version": osim.GetVersionAndDate(), "n_states": N_STATES,
            "forces": {k: samples(k, rng) for k in ("Ligament", "LigamentCurve", "PathSpring", "PathSpringWrap", "SpringGeneralizedForce",
                                                   "BushingForce", "BushingBodies", "SpringBall",
                                                   "PointToPointSpring", "CoordinateLimitForce", "LimitBall",
-                                                  "ExpressionBushing")}}
+                                                  "ExpressionBushing")},
+           "lepton": lepton_samples()}
     OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"wrote {OUT}")
 

@@ -1,13 +1,16 @@
 """OpenSim's Lepton expressions (the ``*_expression`` properties of ExpressionBased forces),
 parsed once and evaluated in numpy (ROS-free).
 
-Lepton's grammar (OpenSim 4.6's ``Lepton::Parser``): numbers (``1``, ``2.5``, ``1e-4``),
-variables, ``+ - * /``, ``^`` (power, right-associative, above unary minus: ``-x^2`` is
-−(x²)), parentheses and the functions of :data:`FUNCTIONS` (``step(x)`` 1 for x ≥ 0 else 0,
-``delta(x)`` 1 at 0, ``square``, ``cube``, ``recip``, ``select(x, a, b)`` a if x ≠ 0 else b,
-the usual elementary functions); OpenSim removes whitespace first. The expression is
-translated to a Python expression tree (``^`` → ``**``) and only these nodes are accepted, so
-anything else (another name, ``**``, an attribute, a string) is a :class:`LeptonError`.
+Lepton's grammar (OpenSim 4.6's ``Lepton::Parser``): numbers (``1``, ``2.5``, ``.5``,
+``1e-4``), variables, ``+ - * /``, unary minus (no unary plus), ``^`` (power,
+right-associative, above unary minus: ``-x^2`` is −(x²)), parentheses and the functions of
+:data:`FUNCTIONS` (``step(x)`` 1 for x ≥ 0 else 0, ``delta(x)`` 1 at 0, ``square``, ``cube``,
+``recip``, ``min``, ``max``, ``abs``, the usual elementary functions; OpenSim 4.6 has no
+``floor``, ``ceil``, ``select`` or ``atan2``); OpenSim removes whitespace first. The
+expression is translated to a Python expression tree (``^`` → ``**``) and only these nodes
+are accepted, so anything else (another name, ``**``, an attribute, a string) is a
+:class:`LeptonError`; an unknown variable too (OpenSim fails on it when it evaluates).
+Checked against OpenSim 4.6 (``test_osim_passive_forces.py``, every function and operator).
 """
 from __future__ import annotations
 
@@ -24,15 +27,13 @@ FUNCTIONS: dict[str, tuple[int, Callable]] = {
     "sin": (1, np.sin), "cos": (1, np.cos), "tan": (1, np.tan),
     "sec": (1, lambda x: 1.0 / np.cos(x)), "csc": (1, lambda x: 1.0 / np.sin(x)),
     "cot": (1, lambda x: 1.0 / np.tan(x)),
-    "asin": (1, np.arcsin), "acos": (1, np.arccos), "atan": (1, np.arctan), "atan2": (2, np.arctan2),
+    "asin": (1, np.arcsin), "acos": (1, np.arccos), "atan": (1, np.arctan),
     "sinh": (1, np.sinh), "cosh": (1, np.cosh), "tanh": (1, np.tanh),
     "erf": (1, special.erf), "erfc": (1, special.erfc),
     "step": (1, lambda x: np.where(np.asarray(x) >= 0.0, 1.0, 0.0)),
     "delta": (1, lambda x: np.where(np.asarray(x) == 0.0, 1.0, 0.0)),
     "square": (1, np.square), "cube": (1, lambda x: np.asarray(x) ** 3), "recip": (1, lambda x: 1.0 / np.asarray(x)),
     "min": (2, np.minimum), "max": (2, np.maximum), "abs": (1, np.abs),
-    "floor": (1, np.floor), "ceil": (1, np.ceil),
-    "select": (3, lambda x, a, b: np.where(np.asarray(x) != 0.0, a, b)),
 }
 _BINARY = {ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply, ast.Div: np.divide, ast.Pow: np.power}
 
@@ -79,7 +80,7 @@ def _check(node: ast.AST, src: str, variables: tuple[str, ...]) -> None:
     elif isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
         _check(node.left, src, variables)
         _check(node.right, src, variables)
-    elif isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+    elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         _check(node.operand, src, variables)
     elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
         if node.func.id not in FUNCTIONS:
@@ -101,6 +102,5 @@ def _eval(node: ast.AST, values: Mapping[str, np.ndarray | float]) -> np.ndarray
     if isinstance(node, ast.BinOp):
         return _BINARY[type(node.op)](_eval(node.left, values), _eval(node.right, values))
     if isinstance(node, ast.UnaryOp):
-        v = _eval(node.operand, values)
-        return -v if isinstance(node.op, ast.USub) else v
+        return -_eval(node.operand, values)
     return FUNCTIONS[node.func.id][1](*(_eval(a, values) for a in node.args))

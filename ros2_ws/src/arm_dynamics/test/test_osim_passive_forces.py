@@ -43,7 +43,8 @@ from arm_dynamics.rigid_body import frame_jacobian, frame_placement, mass_matrix
 from arm_dynamics.skeleton import plant_model, skeleton_plant
 
 DATA = Path(__file__).resolve().parent / "data"
-REF = json.loads((DATA / "passive_force_reference.json").read_text())["forces"]
+_DATA = json.loads((DATA / "passive_force_reference.json").read_text())
+REF, LEPTON = _DATA["forces"], _DATA["lepton"]
 PATH_KINDS = ("Ligament", "LigamentCurve", "PathSpring")
 MOMENT_ARM_ERROR = 1e-10      # m, bound on the central-difference moment arms (module docstring)
 
@@ -242,6 +243,32 @@ def test_point_to_point_spring_matches_opensim():
         stretched.append(d > f.rest_length)
         np.testing.assert_allclose(tau, s["generalized_force"], rtol=0, atol=1e-9 * scale)
     assert any(stretched) and not all(stretched)             # it pulls and it pushes
+
+
+def test_lepton_expressions_evaluate_as_opensims():
+    """Every operator and function of arm_dynamics.lepton against OpenSim 4.6's Lepton (an
+    ExpressionBasedBushingForce's calcStiffnessForce = −f_k at its deflection), and what OpenSim's
+    parser refuses is refused."""
+    import re
+
+    from arm_dynamics.lepton import FUNCTIONS, LeptonError, parse
+    from arm_dynamics.osim import BUSHING_VARIABLES
+
+    for group in LEPTON:
+        exprs = [parse(e, BUSHING_VARIABLES) for e in group["expressions"]]
+        for s in group["samples"]:
+            values = dict(zip(BUSHING_VARIABLES, s["deflection"]))
+            got = -np.array([float(e(values)) for e in exprs])
+            np.testing.assert_allclose(got, s["stiffness_force"], rtol=1e-13, atol=1e-15)
+    text = " ".join(e for g in LEPTON for e in g["expressions"])
+    assert {f for f in FUNCTIONS if re.search(rf"(?<![a-z]){f}\(", text)} == set(FUNCTIONS)
+    assert "-theta_y^2" in text and "2^3^0.5" in text          # unary minus below ^, ^ right-assoc
+    for bad, why in [("+delta_z", "not a Lepton expression"), ("floor(theta_x)", "unknown function 'floor'"),
+                     ("sin(1,2)", "sin takes 1 argument"), ("theta_x**2", "'\\*\\*' is not Lepton"),
+                     ("sqrt(theta_x", "not a Lepton expression"), ("x", "unknown variable 'x'"),
+                     ("theta_x.real", "not a Lepton expression"), ("'a'", "is not a number"), ("", "empty")]:
+        with pytest.raises(LeptonError, match=why):
+            parse(bad, BUSHING_VARIABLES)
 
 
 def test_a_bushing_socket_may_name_a_body():
