@@ -19,8 +19,11 @@ Tolerances:
   rigid-body dynamics agree with OpenSim's to round-off (test_osim_multibody.py);
 * forward simulations (the plant's RK4 at 1 ms vs OpenSim's Manager at accuracy 1e-8, from
   the same state, no controls): 1e-7 rad and 1e-6 rad/s — OpenSim's error control at 1e-8 per
-  step over ~10² steps; the plant's RK4 at 1 ms and at 0.5 ms agree to 1e-12 (measured), so
-  the difference is OpenSim's integration error (measured ≤ 4.2e-9 rad, 1.2e-8 rad/s).
+  step over ~10² steps; the plant's RK4 at 1 ms and at 0.5 ms agree to ≤ 2e-10 rad and
+  1.2e-9 rad/s (measured), so the difference is OpenSim's integration error (measured
+  ≤ 5e-9 rad, 5e-8 rad/s, but 1.5e-8 rad, 3.6e-7 rad/s at 0.1 s on the
+  ExpressionBasedBushingForce with its cubic stiffnesses, where the plant at 1, 0.5 and
+  0.25 ms agrees to 3e-10 rad, 7e-9 rad/s).
 """
 from __future__ import annotations
 
