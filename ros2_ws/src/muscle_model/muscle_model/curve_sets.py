@@ -61,6 +61,10 @@ class CurveSet:
     mtu_curves_with_derivatives: Callable[..., tuple[np.ndarray, ...]]
     """(l̃_M, ṽ, a, l̃_T) → (f_L, f_L', f_PE, f_PE', f_V, f_V', f_T, f_T'): the four curves of
     an MTU and their derivatives in one evaluation (Millard: one Bézier inversion for all)."""
+    tensile_rigid_fibre: bool = False
+    """A rigid tendon's fibre force is saturated at 0 when the damping term β ṽ would make it
+    compressive (Millard: ``Millard2012EquilibriumMuscle::calcMuscleDynamicsInfo``; OpenSim's
+    DeGrooteFregly2016Muscle does not)."""
 
 
 def _with_derivative(value: Curve, derivative: Curve) -> Callable:
@@ -100,7 +104,7 @@ MILLARD2012 = CurveSet(
     0.4441, 0.049,
     _millard.active_force_length_with_derivative, _millard.passive_force_length_with_derivative,
     _millard.tendon_force_length_with_derivative, _millard.force_velocity_with_derivative,
-    _millard.mtu_curves_with_derivatives)
+    _millard.mtu_curves_with_derivatives, tensile_rigid_fibre=True)
 
 
 
@@ -164,7 +168,7 @@ def _millard_set(key: tuple) -> CurveSet:
         afl.value_and_derivative, fpe.value_and_derivative, tfl.value_and_derivative,
         lambda v, a=None: fv.value_and_derivative(v),
         lambda l_norm, v_norm, activation, lt_norm: _millard.mtu_curves_of(
-            c, l_norm, v_norm, activation, lt_norm))
+            c, l_norm, v_norm, activation, lt_norm), tensile_rigid_fibre=True)
 
 
 def thelen2003_curve_set(params: _thelen.ThelenCurveParameters = _thelen.DEFAULT) -> CurveSet:
@@ -201,8 +205,8 @@ def thelen2003_curve_set(params: _thelen.ThelenCurveParameters = _thelen.DEFAULT
 _SHARED: dict[tuple, CurveSet] = {}
 
 
-def curve_set_with_properties(name: str, properties: Mapping[str, Any] | None = None
-                              ) -> CurveSet:
+def curve_set_with_properties(name: str, properties: Mapping[str, Any] | None = None,
+                              fiber_damping: float = 0.0) -> CurveSet:
     """The curve set ``name`` with a muscle's curve properties (.osim names: Millard's
     ``Curve/property`` of :data:`millard2012_curves.PROPERTY_DEFAULTS`, Thelen's
     :class:`~muscle_model.thelen2003_curves.ThelenCurveParameters` fields, De Groote–Fregly's
@@ -210,9 +214,17 @@ def curve_set_with_properties(name: str, properties: Mapping[str, Any] | None = 
     DeGrooteFregly2016Muscle properties that are not curves are ignored). Absent properties are
     OpenSim's defaults; with none that differs this is the registered set itself, so muscles of
     default curves share :data:`CURVE_SETS`'s instance, and muscles of identical properties
-    share one instance (built once). A ValueError names an unknown property or curve set."""
+    share one instance (built once). A ValueError names an unknown property or curve set.
+
+    ``fiber_damping``: the muscle's normalized fibre damping β. A Millard muscle of
+    β ≥ 0.001 (:func:`millard2012_curves.uses_fiber_damping`) uses OpenSim's damped model,
+    whose curves differ: :func:`millard2012_curves.damped_model_properties` (f_L's floor and
+    the f-v end slopes capped at 0). Ignored for the other sets (their curves do not depend
+    on β); β = 0, the default, gives the curves of the properties as they are."""
     props = dict(properties or {})
     if name == "millard2012":
+        if _millard.uses_fiber_damping(fiber_damping):
+            props = _millard.damped_model_properties(props)
         key = ("millard2012", _millard.property_key(props))
         if not key[1]:
             return MILLARD2012
