@@ -455,6 +455,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
 def cmd_scale(args: argparse.Namespace) -> int:
     from .replay import ReplayError, load_marker_bag
+    from .model_import import ProgressBar
     from .subject import SubjectError, scale_body_to_subject
 
     try:
@@ -466,13 +467,18 @@ def cmd_scale(args: argparse.Namespace) -> int:
     scaled = scale_body_to_subject(args.body, args.settings, experimental, markers.times_s,
                                    args.name, args.out, source=str(args.markers_bag),
                                    mass=args.mass, fmax_rule=args.fmax_rule,
-                                   manual=not args.no_manual, paths=args.paths)
+                                   manual=not args.no_manual, paths=args.paths,
+                                   progress=ProgressBar("paths"))
     s = scaled.summary
     print(f"nmloop: {s['body']} scaled to the subject of {s['source']} ({s['frames']} frames): "
           + ", ".join(f"{k} {v:.4g}" for k, v in s["measurement_factors"].items()))
     r = s["path_length_ratio_at_default_pose"].values()
     print(f"nmloop: path-length ratios {min(r):.3g}-{max(r):.3g}; F_max rule {s['fmax_rule']}; "
           f"paths {s['paths']}")
+    if s.get("path_fit", {}).get("outside_acceptance"):
+        print(f"nmloop: warning: the surrogate fitted on the scaled model misses the acceptance "
+              f"for {', '.join(s['path_fit']['outside_acceptance'])} (errors: the .scale.json's "
+              "path_fit)")
     if s["approximate_paths"]:
         print(f"nmloop: warning: the scaled paths of {', '.join(s['approximate_paths'])} may "
               "be approximate (wrap objects and path points on segments scaled differently); "

@@ -710,7 +710,7 @@ def keep_passing(surrogate: Path, muscles: Sequence[str]) -> None:
     write_json(surrogate_subset(json.loads(surrogate.read_text()), muscles), surrogate)
 
 
-def _fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int,
+def fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int,
                progress: Callable[..., None] | None, source: str) -> dict:
     """The path surrogate step: :func:`muscle_model.path_fit.import_paths` on the exact paths
     over the body's joints (:class:`muscle_model.osim_paths.JointPaths`, poses from
@@ -851,7 +851,7 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         errors: dict = {}
         if paths != "exact":
             surrogate = tmp / f"{name}.paths.json"
-            result = _fit_paths(model, surrogate, n_samples, seed, progress, str(src))
+            result = fit_paths(model, surrogate, n_samples, seed, progress, str(src))
             errors = path_errors(result, [m.name for m in model.muscles], str(src))
             passing = [m for m, e in errors.items() if muscle_passes(e)]
             if paths == "auto" and not passing:

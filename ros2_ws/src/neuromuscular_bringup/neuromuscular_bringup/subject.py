@@ -25,6 +25,7 @@ to use the body by name. Nothing is overwritten: an existing file is refused.
 from __future__ import annotations
 
 import json
+import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -135,7 +136,7 @@ def scale_body_to_subject(body_name: str, settings_path: str | Path,
                           markers: Mapping[str, np.ndarray], times_s: np.ndarray, name: str,
                           out_dir: str | Path, *, source: str, mass: float | None = None,
                           fmax_rule: str = "geometric", manual: bool = True,
-                          paths: str | None = None) -> ScaledBody:
+                          paths: str | None = None, progress=None) -> ScaledBody:
     """Scale the body ``body_name`` (plant ``osim_skeleton``, muscles ``hill_mtu``) to the
     subject whose markers (model marker name → (T, 3) m in the model frame, at ``times_s``)
     are given, by the ScaleTool settings ``settings_path``; write it as ``name`` into
@@ -146,7 +147,10 @@ def scale_body_to_subject(body_name: str, settings_path: str | Path,
     first run) to use instead of scaling the body's; the body names it (a file is copied
     beside it). Without it, the muscles whose scaled surrogate is approximate (wrap objects
     and path points on groups of different factors, outside the surrogate's exact parts) are
-    listed in the summary's ``approximate_paths``."""
+    listed in the summary's ``approximate_paths``. A surrogate fitted at import (``nmloop model
+    import``) is fitted again on the scaled .osim (:func:`_refitted_surrogate`; minutes, with
+    ``progress(done, total)``); a body on mixed paths names the scaled .osim as its
+    ``exact_paths`` too."""
     body = _load(body_name)
     if body.plant.kind != "osim_skeleton" or body.muscle_model is None \
             or body.muscle_model.kind != "hill_mtu":
@@ -172,18 +176,33 @@ def scale_body_to_subject(body_name: str, settings_path: str | Path,
     groups = body_groups(unscaled)
     factors = group_factors(scaling["body_factors"], groups, str(settings_path))
     own_paths = str(body.muscle_model.parameters["paths"])
-    ratios_rem, approximate, scaled_data = {}, [], None
+    mixed = body.muscle_model.parameters.get("exact_paths") is not None and paths is None
+    ratios_rem, approximate, scaled_data, path_fit = {}, [], None, None
     if own_paths.endswith(".osim") and paths is None:
         # exact paths: the scaled .osim is the scaled paths (every point and wrap object
         # scaled with its body), the length ratio at the default pose the exact paths'
         paths_value, paths_note = f"./{name}.osim", "exact: the scaled model's own paths"
         length_ratio = exact_length_ratios(unscaled, scaled, body.joint_names)
     else:
-        paths_value, scaled_data, length_ratio, paths_note, ratios_rem, approximate = \
-            _scaled_surrogate(body, name, paths, osim_path, unscaled, scaled, groups, factors,
-                              scaling)
+        data = _paths_data(own_paths) if paths is None else None
+        if data is not None and not data.get("kinematics"):
+            # a surrogate fitted at import: fitted again on the scaled model, l_MT ratios of
+            # the exact paths (OpenSim's extendPostScale takes the model's own path lengths)
+            scaled_data, path_fit = _refitted_surrogate(body, name, text, data, progress)
+            paths_value = f"./{name}.paths.json"
+            paths_note = (f"fitted: muscle_model.path_fit on {name}.osim, the scaled model's own "
+                          "paths, as nmloop model import fits them")
+            length_ratio = exact_length_ratios(unscaled, scaled, body.joint_names)
+        else:
+            paths_value, scaled_data, length_ratio, paths_note, ratios_rem, approximate = \
+                _scaled_surrogate(body, name, paths, osim_path, unscaled, scaled, groups,
+                                  factors, scaling, mixed)
+        if mixed:       # the muscles the surrogate does not hold: the scaled model's paths
+            exact = exact_length_ratios(unscaled, scaled, body.joint_names)
+            length_ratio = {m: length_ratio.get(m, exact[m]) for m in body.muscle_names}
+            paths_note += f"; exact: the scaled model's own paths for the others ({name}.osim)"
     body_data = _body_data(body, name, paths_value, length_ratio, fmax_rule, str(settings_path),
-                           source)
+                           source, f"./{name}.osim" if mixed else None)
     summary = {
         "source": source, "body": body.name, "settings": str(settings_path),
         "frames": int(len(times_s)), "time_s": [float(times_s[0]), float(times_s[-1])],
@@ -197,6 +216,8 @@ def scale_body_to_subject(body_name: str, settings_path: str | Path,
         "path_length_ratio_at_default_pose": length_ratio,
         "remainder_ratio": ratios_rem,
     }
+    if path_fit is not None:
+        summary["path_fit"] = path_fit
     out.mkdir(parents=True, exist_ok=True)
     files[1].write_text(text)
     if scaled_data is not None and paths_value.startswith("./"):
@@ -225,9 +246,11 @@ def exact_length_ratios(unscaled: OsimModel, scaled: OsimModel,
 
 def _scaled_surrogate(body: Body, name: str, paths: str | None, osim_path: Path,
                       unscaled: OsimModel, scaled: OsimModel, groups: dict, factors: dict,
-                      scaling: dict):
+                      scaling: dict, mixed: bool = False):
     """(paths value, scaled surrogate data, length ratios, summary note, remainder ratios,
-    approximate muscles) of a body on a path surrogate (module docstring, step 3)."""
+    approximate muscles) of a body on a path surrogate (module docstring, step 3); ``mixed``:
+    the surrogate holds some of the body's muscles, the others are on ``exact_paths``
+    (``muscle_model.mixed_paths``), and the length ratios are those of its muscles."""
     data = _paths_data(str(body.muscle_model.parameters["paths"]))
     before = PathSurrogate(data)
     ratios_rem, approximate = {}, []
@@ -243,7 +266,8 @@ def _scaled_surrogate(body: Body, name: str, paths: str | None, osim_path: Path,
         scaled_data = _paths_data(paths)
         paths_value = paths if not Path(paths).suffix else f"./{name}.paths.json"
     after = PathSurrogate(scaled_data)
-    if after.coordinates != before.coordinates or not set(body.muscle_names) <= set(after.muscles):
+    held = set(before.muscles) if mixed else set(body.muscle_names)
+    if after.coordinates != before.coordinates or not held <= set(after.muscles):
         raise SubjectError(f"path surrogate {paths!r}: coordinates {list(after.coordinates)} and "
                            f"muscles {list(after.muscles)} are not those of body {body.name!r}")
     q0 = _default_pose(before, unscaled)
@@ -253,6 +277,40 @@ def _scaled_surrogate(body: Body, name: str, paths: str | None, osim_path: Path,
     note = ("scaled: muscle_model.path_scaling of " + str(body.muscle_model.parameters["paths"])
             if paths is None else f"given: {paths}")
     return paths_value, scaled_data, length_ratio, note, ratios_rem, approximate
+
+
+def _refitted_surrogate(body: Body, name: str, scaled_text: str, data: dict,
+                        progress=None) -> tuple[dict, dict]:
+    """(surrogate data, summary note) of a body whose surrogate ``data`` was fitted at import
+    (``nmloop model import``: a polynomial of the model's whole paths, no ``kinematics`` block
+    of the parts the factors scale): fitted again, the way the import fitted it
+    (``model_import.fit_paths``: the same number of samples and seed, from the body's
+    ``NAME.import.json`` when it is beside it), on the scaled model's own geometry
+    (``scaled_text``); it holds the muscles ``data`` holds (a mixed body keeps its split).
+    The record (the scale summary's ``path_fit``) holds the fit's errors (mm) per muscle at
+    its held-out poses and the muscles outside the acceptance."""
+    from .model_import import fit_paths, keep_passing, muscle_passes, path_errors
+
+    report = body.path.with_name(f"{body.path.stem}.import.json")
+    fitted = {}
+    if report.is_file():
+        fitted = json.loads(report.read_text()).get("approximated", {}).get("paths", {})
+    try:
+        model = parse_osim(scaled_text, f"{name}.osim", urdf_skeleton=False)
+    except OsimError as exc:
+        raise SubjectError(f"scaling body {body.name!r}: {exc}") from None
+    muscles = [m["name"] for m in data["muscles"]]
+    with tempfile.TemporaryDirectory(prefix="nmloop-scale-") as tmp:
+        out = Path(tmp) / f"{name}.paths.json"
+        result = fit_paths(model, out, fitted.get("n_samples"), int(fitted.get("seed") or 0),
+                           progress, f"{name}.osim")
+        if set(muscles) != {m.name for m in model.muscles}:
+            keep_passing(out, muscles)
+        refit = json.loads(out.read_text())
+    errors = path_errors(result, muscles, f"{name}.osim")
+    failing = [m for m, e in errors.items() if not muscle_passes(e)]
+    return refit, {"n_samples": fitted.get("n_samples"), "seed": int(fitted.get("seed") or 0),
+                   "errors_mm": errors, "outside_acceptance": failing}
 
 
 def wrap_object_bodies(osim_path: str | Path) -> dict[str, str]:
@@ -275,6 +333,8 @@ def approximate_paths(model: OsimModel, wrap_bodies: Mapping[str, str],
         exact.setdefault(muscles[w["muscle"]], set()).update(o["object"] for o in w["objects"])
     out = []
     for m in model.muscles:
+        if m.name not in muscles:       # not the surrogate's (mixed paths: the exact model's)
+            continue
         left = [o for o in m.wrap_objects if o not in exact.get(m.name, set())]
         bodies = {p.body for p in m.path_points} | {wrap_bodies.get(o, "") for o in left}
         if left and len({factors[groups[b]] for b in bodies if b in groups}) > 1:
@@ -296,14 +356,17 @@ def _load(body_name: str) -> Body:
 
 
 def _body_data(body: Body, name: str, paths: str, length_ratio: Mapping[str, float],
-               fmax_rule: str, settings: str, source: str) -> dict:
-    """The scaled body's description: the source's, with its files and MTUs scaled."""
+               fmax_rule: str, settings: str, source: str, exact_paths: str | None = None) -> dict:
+    """The scaled body's description: the source's, with its files and MTUs scaled
+    (``exact_paths``: the scaled model, for a body on mixed paths)."""
     data = yaml.safe_load(body.path.read_text())
     data["name"] = name
     data["description"] = (f"{body.name} scaled to the subject of {source} ({settings}; "
                            f"F_max rule {fmax_rule}): {data.get('description', '')}")
     data["plant"]["parameters"]["model_file"] = f"./{name}.osim"
     data["muscles"]["parameters"]["paths"] = paths
+    if exact_paths is not None:
+        data["muscles"]["parameters"]["exact_paths"] = exact_paths
     data["muscles"]["list"] = ss.scale_mtu_parameters(data["muscles"]["list"], length_ratio,
                                                       fmax_rule)
     return data

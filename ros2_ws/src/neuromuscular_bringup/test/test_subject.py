@@ -223,3 +223,77 @@ def test_a_body_on_exact_paths_scales_with_its_model(tmp_path):
     for old, new in zip(body.muscles, scaled.muscles):
         for key in ("optimal_fibre_length", "tendon_slack_length"):
             assert new.parameters[key] == pytest.approx(s * old.parameters[key], rel=1e-9)
+
+
+def test_an_imported_body_on_mixed_paths_refits_its_surrogate_on_the_scaled_model(
+        tmp_path, monkeypatch):
+    """An imported body on mixed paths (``--paths auto``: a surrogate for four of arm26's
+    muscles, the model's exact paths for TRIlong and BIClong), scaled uniformly by s: the
+    surrogate fitted at import holds no parts the factors could scale, so the scale fits it
+    again as the import did (same samples and seed, from the body's import report) on the
+    scaled .osim, keeping the four; the two name the scaled .osim as ``exact_paths``; every
+    MTU's l_opt and l_s follow the exact paths' l_MT ratio, s to 1e-9 (the wraps' tangent
+    points are solved to 1e-12 m-order tolerances). The fit is a stand-in recording what it
+    is asked (the fit itself: muscle_model's test_path_fit.py)."""
+    import sys
+    import types
+
+    import muscle_model.path_fit as real
+    from arm_dynamics.scale_settings import model_marker_positions
+    from arm_dynamics.skeleton import plant_model
+    from neuromuscular_bringup import model_import as mi
+
+    asked = []
+
+    def import_paths(model, out_path, **kwargs):     # the packaged arm26 fit, two failing
+        asked.append((model, kwargs["seed"], kwargs.get("n_samples")))
+        real.write_json(json.loads((DATA_DIR / "opensim-arm26.json").read_text()), out_path)
+        bad = {"length_rms_mm": 0.9, "length_max_mm": 2.4, "moment_arm_rms_mm": 0.2,
+               "moment_arm_max_mm": 0.5}
+        good = {"length_rms_mm": 0.1, "length_max_mm": 0.3, "moment_arm_rms_mm": 0.2,
+                "moment_arm_max_mm": 0.5}
+        return {"muscles": {m.name: dict(bad if m.name in ("TRIlong", "BIClong") else good)
+                            for m in model.muscles}}
+
+    fit = types.ModuleType("muscle_model.path_fit")
+    fit.import_paths, fit.write_json = import_paths, real.write_json
+    monkeypatch.setitem(sys.modules, "muscle_model.path_fit", fit)
+    mi.import_model(REPO / "models/opensim-arm26/arm26.osim", "a", tmp_path / "a",
+                    n_samples=500, seed=7)
+    body = load_body(str(tmp_path / "a/a.yaml"))
+    assert body.muscle_model.parameters["exact_paths"] == str((tmp_path / "a/a.osim").resolve())
+
+    model, _ = plant_model(body.plant.parameters["model_file"])
+    settings = tmp_path / "uniform.xml"
+    settings.write_text(TSM_SETTINGS.replace(" ij EpL", " r_acromion r_humerus_epicondyle")
+                        .format("".join(f'<BodyScale name="{b}"><axes> X Y Z</axes></BodyScale>'
+                                        for b in [b.name for b in model.bodies] + ["ground"])))
+    s = 1.1
+    markers = {k: np.tile(s * np.asarray(v), (2, 1)) for k, v in model_marker_positions(model).items()}
+    out = subject.scale_body_to_subject(str(tmp_path / "a/a.yaml"), settings, markers,
+                                        np.array([0.0, 0.01]), "a-s", tmp_path / "a-s",
+                                        source="synthetic")
+    assert sorted(p.name for p in (tmp_path / "a-s").iterdir()) == \
+        ["a-s.osim", "a-s.paths.json", "a-s.scale.json", "a-s.yaml"]
+    # the fit was asked of the scaled model, as the import asked it
+    fitted, seed, n = asked[-1]
+    assert (seed, n) == (7, 500) and len(asked) == 2
+    elbow = {j.name: j for j in model.joints}["r_elbow"].parent_location
+    np.testing.assert_allclose({j.name: j for j in fitted.joints}["r_elbow"].parent_location,
+                               s * np.asarray(elbow), rtol=1e-12)
+    # the refit's errors are those of the muscles it holds (the stand-in's: within)
+    assert list(out.summary["path_fit"]["errors_mm"]) == ["TRIlat", "TRImed", "BICshort", "BRA"]
+    assert out.summary["path_fit"]["outside_acceptance"] == []
+    assert out.summary["paths"].startswith("fitted:")
+    ratio = out.summary["path_length_ratio_at_default_pose"]
+    assert list(ratio) == list(body.muscle_names)
+    np.testing.assert_allclose(list(ratio.values()), s, rtol=1e-9)
+    scaled = load_body(str(out.body_file))
+    params = scaled.muscle_model.parameters
+    assert params["paths"] == str((tmp_path / "a-s/a-s.paths.json").resolve())
+    assert params["exact_paths"] == str(out.model_file.resolve())
+    assert [m["name"] for m in json.loads(out.paths_file.read_text())["muscles"]] == \
+        ["TRIlat", "TRImed", "BICshort", "BRA"]
+    for old, new in zip(body.muscles, scaled.muscles):
+        for key in ("optimal_fibre_length", "tendon_slack_length"):
+            assert new.parameters[key] == pytest.approx(s * old.parameters[key], rel=1e-9)
