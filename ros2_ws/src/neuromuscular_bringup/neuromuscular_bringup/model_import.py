@@ -1096,6 +1096,7 @@ def check_body(body_file: str | Path) -> tuple[str, bool]:
     if used == "exact" and not muscles:      # --paths exact: nothing approximated
         lines = [f"paths: the exact geometry of {Path(str(body.plant.parameters.get('model_file', ''))).name} "
                  "(no surrogate fitted: --paths exact)"]
+        lines += passive_force_lines(report)
         lines += left_out_lines(report.get("left_out") or {}, report.get("locks") or {})
         return "\n".join(lines), True
     if list(muscles) != list(body.muscle_names):
@@ -1114,6 +1115,7 @@ def check_body(body_file: str | Path) -> tuple[str, bool]:
     if osim.is_file() and sha256(osim.read_bytes()) != model_file.get("sha256"):
         lines.append(f"warning: {osim} is not the model file imported (sha256 differs from "
                      f"{rpath.name}'s)")
+    lines += passive_force_lines(report)
     lines += left_out_lines(report.get("left_out") or {}, report.get("locks") or {})
     ok = used in ("exact", "mixed") or all(muscle_passes(m) for m in muscles.values())
     return "\n".join(lines), ok
@@ -1138,6 +1140,13 @@ def validation_table(muscles: Mapping[str, Mapping[str, float]]) -> list[str]:
     lines.append(f"{len(muscles) - len(failed)}/{len(muscles)} muscles pass"
                  + (f"; failing: {', '.join(failed)}" if failed else ""))
     return lines
+
+
+def passive_force_lines(report: Mapping[str, Any]) -> list[str]:
+    """The passive forces the body's plant applies (``read.passive_forces``), one line; none
+    for a body without them (or a report from before they were listed)."""
+    forces = (report.get("read") or {}).get("passive_forces") or []
+    return [f"passive forces applied: {', '.join(forces)}"] if forces else []
 
 
 def left_out_lines(left: Mapping[str, Any], locks: Mapping[str, float]) -> list[str]:

@@ -95,3 +95,5 @@ def test_the_report_of_an_import_lists_the_forces_applied(tmp_path, capsys):
     report = json.loads((out / "b.import.json").read_text())
     assert report["read"]["passive_forces"] == ["ForceSet/BushingForce 'bushing'"]
     assert (out / "b.osim").read_bytes() == (DATA / "BushingForce.osim").read_bytes()   # the body's plant reads it
+    # and nmloop model check prints them
+    assert mi.passive_force_lines(report) == ["passive forces applied: ForceSet/BushingForce 'bushing'"]
