@@ -429,8 +429,9 @@ def test_path_errors_take_mm_or_m_and_judge_the_acceptance():
 
 # ---------------------------------------------------------------- nmloop model check
 
-def _checked_body(tmp_path: Path, errors: dict, left: dict | None = None) -> Path:
-    """An arm26 body (its packaged paths) with an import report of the given errors."""
+def _checked_body(tmp_path: Path, errors: dict, left: dict | None = None, read: dict | None = None) -> Path:
+    """An arm26 body (its packaged paths) with an import report of the given errors (and
+    ``read`` section, if given)."""
     model = load_osim(ARM26)
     body = body_description(model, str(ARM26), "c", "check test", "opensim-arm26", "thelen2003")
     path = tmp_path / "c.yaml"
@@ -439,6 +440,8 @@ def _checked_body(tmp_path: Path, errors: dict, left: dict | None = None) -> Pat
               "locks": {"r_shoulder_elev": 0.0},
               "approximated": {"paths": {"muscles": errors}},
               "left_out": left or {"read_past": [], "unread_constraints": [], "dropped": []}}
+    if read is not None:
+        report["read"] = read
     (tmp_path / "c.import.json").write_text(json.dumps(report))
     return path
 
@@ -456,8 +459,10 @@ def test_model_check_prints_the_table_and_exits_1_when_a_muscle_fails(tmp_path, 
             "unread_constraints": [],
             "dropped": [{"element": "ForceSet/Thelen2003Muscle 'z'", "kind": "muscle",
                          "why": "--drop", "also": []}]}
-    code, out, _ = run(capsys, "check", str(_checked_body(tmp_path, errors, left)))
+    read = {"passive_forces": ["ForceSet/CoordinateLimitForce 'elbow'", "ForceSet/Ligament 'l'"]}
+    code, out, _ = run(capsys, "check", str(_checked_body(tmp_path, errors, left, read)))
     assert code == 1
+    assert "passive forces applied: ForceSet/CoordinateLimitForce 'elbow', ForceSet/Ligament 'l'" in out
     rows = {line.split()[0]: line for line in out.splitlines() if line.split()
             and line.split()[0] in ARM26_MUSCLES}
     assert set(rows) == set(ARM26_MUSCLES)
