@@ -28,13 +28,15 @@ bounds are the independent coordinates' ranges; a dependent joint's range is not
 coupling puts outside its range makes OpenSim's assembly fail). Checked against OpenSim's IK
 in ``test/test_ik_couplers.py``: 1e-8 rad from OpenSim's optimum, the couplers to 1e-12. A
 body without couplers (the shipped ones) fits every joint, as before.
-Its enforced PointConstraints (the TSM's AC loop) are respected as OpenSim's IK respects them
-(constraint weight ∞): each frame's problem carries the loop's gap as residual rows of weight
-:data:`LOOP_WEIGHT` (m⁻¹ against the markers' 1), and its solution is then projected onto the
-loop with the least change of the coordinates (:meth:`.osim_multibody.OsimMultibody.project`,
-to 1e-12 m): a marker fit within ≈ (marker residual / LOOP_WEIGHT)² of the exactly
+Its enforced PointConstraints (the TSM's AC loop) and WeldConstraints are respected as
+OpenSim's IK respects them (constraint weight ∞): each frame's problem carries the loops' gaps
+(:meth:`.osim_multibody.OsimMultibody.constraint_gap`: m, and a weld's orientation rows in rad)
+as residual rows of weight :data:`LOOP_WEIGHT` (m⁻¹ or rad⁻¹ against the markers' 1), and its
+solution is then projected onto the loops with the least change of the coordinates
+(:meth:`.osim_multibody.OsimMultibody.project`, to 1e-12): a marker fit within ≈ (marker residual / LOOP_WEIGHT)² of the exactly
 constrained one. With couplers too, the gap rows and the projection act on the independent
-coordinates (OpenSim's IK of a loop with couplers: within 1.1e-7 rad, ``test_ik_couplers.py``).
+coordinates (OpenSim's IK of a loop with couplers: within 1.1e-7 rad, ``test_ik_couplers.py``;
+of a welded loop: ``test_osim_weld.py``).
 """
 from __future__ import annotations
 
@@ -52,7 +54,7 @@ X_TOL = 1e-10
 #: Relative cost-change and gradient tolerances.
 F_TOL = 1e-12
 G_TOL = 1e-12
-#: Weight of a PointConstraint's gap rows against the markers' unit weights (module doc).
+#: Weight of a loop constraint's gap rows against the markers' unit weights (module doc).
 LOOP_WEIGHT = 1e3
 #: Central-difference step of the gap's Jacobian, rad or m (the gap is smooth; truncation
 #: ≈ h² · curvature ≈ 1e-14 m, rounding ≈ 1e-16 / h ≈ 1e-9 relative).
@@ -163,7 +165,7 @@ def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: n
     target = np.where(present[:, None], observed, 0.0)
     cache: dict[str, tuple] = {}
     general = fit.rb.general
-    loop = general is not None and bool(general.point_constraints)
+    loop = general is not None and general.closes_loops
     free = coupled_parameters(fit.rb)
     if free is not None:                 # unknowns s: the independent coordinates
         lower, upper = np.asarray(lower, float)[free], np.asarray(upper, float)[free]

@@ -80,7 +80,13 @@ and ``location_body_1/2``, the point in each that must coincide in ground; ``isE
 read with ``urdf_skeleton=False`` into ``OsimModel.point_constraints``, enforced or not, but
 **not enforced**: :func:`body_transforms` is open-chain (OpenSim's kinematics without
 ``assemble``) and :func:`point_constraint_gap` gives p₂ − p₁ in ground at a pose (the TSM's
-AC joint). By default it is unread, as before.
+AC joint). By default it is unread, as before. ``WeldConstraint`` (OpenSim 4.6, a
+``TwoFrameLinker``: ``socket_frame1/2`` — a body, ground or a PhysicalOffsetFrame, resolved by
+its component path to its base body and X_body,frame — that must coincide in position and
+orientation; OpenSim 3: ``body_1/2``, ``location_body_1/2``, ``orientation_body_1/2``) is read
+the same way into ``OsimModel.weld_constraints`` (:class:`WeldConstraint`). Both are enforced
+by :mod:`arm_dynamics.osim_multibody`; any other enforced constraint class is an error naming
+its element.
 
 Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
@@ -444,6 +450,26 @@ class PointConstraint:
 
 
 @dataclass(frozen=True)
+class WeldConstraint:
+    """A WeldConstraint (OpenSim 4.6 ``WeldConstraint``, a ``TwoFrameLinker``; Simbody
+    ``Constraint::Weld``): the frames F1 and F2 coincide — their origins in ground are equal and
+    their orientations too (6 conditions). F1 is the frame ``offset_1`` (4×4 X_body1,F1, m) of
+    ``body_1``, F2 is ``offset_2`` of ``body_2``: the frames the sockets ``socket_frame1`` /
+    ``socket_frame2`` name (a body, ground, or a PhysicalOffsetFrame — of the constraint's own
+    ``<frames>``, of a joint's ``<frames>``, or of a body's ``<components>`` — resolved to its
+    base body: ``PhysicalFrame::findTransformInBaseFrame``). Read with ``urdf_skeleton=False``;
+    enforced by :mod:`arm_dynamics.osim_multibody`. ``enforced`` False: ``isEnforced`` false
+    (OpenSim 3: ``isDisabled`` true)."""
+
+    name: str
+    body_1: str
+    body_2: str
+    offset_1: np.ndarray
+    offset_2: np.ndarray
+    enforced: bool = True
+
+
+@dataclass(frozen=True)
 class OsimModel:
     """The model description read from one .osim file (bodies include ground, mass 0).
 
@@ -466,8 +492,10 @@ class OsimModel:
     unread_constraints: tuple[tuple[str, str], ...] = ()
     #: (element path, why) of what was read past: parts that do not move the bodies (module docstring)
     skipped: tuple[tuple[str, str], ...] = ()
-    #: the PointConstraints (``urdf_skeleton=False`` only), in file order; not enforced
+    #: the PointConstraints (``urdf_skeleton=False`` only), in file order; not enforced here
     point_constraints: tuple[PointConstraint, ...] = ()
+    #: the WeldConstraints (``urdf_skeleton=False`` only), in file order; not enforced here
+    weld_constraints: tuple[WeldConstraint, ...] = ()
     #: the wrap objects of ground and the bodies (``urdf_skeleton=False`` only), in file order
     wrap_objects: tuple[WrapObject, ...] = ()
     #: the ForceSet's CoordinateActuators (CMC's reserves) and CoordinateLimitForces, file order
@@ -1726,7 +1754,7 @@ def _read_coupler(e: ET.Element, source: str, where: str, coordinates: tuple[str
     return CoordinateCoupler(name, independent, dependent, function, scale, enforced)
 
 
-SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint", "PointConstraint")
+SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint", "PointConstraint", "WeldConstraint")
 
 
 def _read_point_constraint(e: ET.Element, source: str, where: str, bodies: set[str]) -> PointConstraint:
@@ -1746,12 +1774,113 @@ def _read_point_constraint(e: ET.Element, source: str, where: str, bodies: set[s
                            _constraint_enforced(e, source, where))
 
 
+def _frame_elements(model: ET.Element) -> dict[tuple[str, ...], ET.Element]:
+    """Every PhysicalOffsetFrame (or other frame element) a component path can name: the
+    ``<frames>`` of each joint (/jointset/J/F) and constraint (/constraintset/C/F), the
+    ``<components>`` of each body (/bodyset/B/F) and of ground (/ground/F)."""
+    out: dict[tuple[str, ...], ET.Element] = {}
+    for set_tag, set_name, child in (("JointSet", "jointset", "frames"), ("ConstraintSet", "constraintset", "frames"),
+                                     ("BodySet", "bodyset", "components")):
+        for owner in _objects(model.find(set_tag)):
+            holder = owner.find(child)
+            for f in list(holder) if holder is not None else []:
+                out[(set_name, owner.get("name", ""), f.get("name", ""))] = f
+    ground = model.find("Ground")
+    holder = ground.find("components") if ground is not None else None
+    for f in list(holder) if holder is not None else []:
+        out[("ground", f.get("name", ""))] = f
+    return out
+
+
+def _component_path(ref: str, owner: tuple[str, ...]) -> tuple[str, ...] | None:
+    """OpenSim's ComponentPath: absolute ("/a/b") from the model, else relative to ``owner``
+    ("f", "../f", "./f"); None if it climbs above the model."""
+    ref = ref.strip()
+    parts = [] if ref.startswith("/") else list(owner)
+    for p in ref.split("/"):
+        if p in ("", "."):
+            continue
+        if p == "..":
+            if not parts:
+                return None
+            parts.pop()
+            continue
+        parts.append(p)
+    return tuple(parts)
+
+
+def _resolve_physical_frame(ref: str, owner: tuple[str, ...], frames: dict[tuple[str, ...], ET.Element],
+                            bodies: set[str], ground: str, source: str, where: str,
+                            depth: int = 0) -> tuple[str, np.ndarray]:
+    """(base body, X_body,frame 4×4) of the frame ``ref`` names (a socket of the component at
+    path ``owner``): a body, ground, or a PhysicalOffsetFrame — its ``socket_parent`` resolved
+    the same way (chains of offset frames compose: ``findTransformInBaseFrame``)."""
+    path = _component_path(ref, owner)
+    if path is None:
+        raise _err(source, where, f"{ref!r} climbs above the model (relative to /{'/'.join(owner)})")
+    if path in (("ground",), (ground,)):
+        return ground, np.eye(4)
+    if len(path) == 2 and path[0] == "bodyset" and path[1] in bodies:
+        return path[1], np.eye(4)
+    f = frames.get(path)
+    if f is None and "/" not in ref.strip() and ref.strip() in bodies:
+        return ref.strip(), np.eye(4)            # a bare body name (no frame of the owner is called so)
+    if f is None:
+        raise _err(source, where, f"{ref!r} names no body, ground or offset frame of the model (a frame of the "
+                                  "constraint's <frames>, a joint's <frames> or a body's <components>)")
+    fwhere = f"{where}/{f.tag} {f.get('name', '')!r}"
+    if f.tag != "PhysicalOffsetFrame":
+        raise _err(source, fwhere, "only PhysicalOffsetFrame frames are supported")
+    if depth > 20:
+        raise _err(source, fwhere, "offset frames nested more than 20 deep (a cycle?)")
+    parent = (f.findtext("socket_parent") or "").strip()
+    if not parent:
+        raise _err(source, fwhere, "missing <socket_parent>")
+    body, x_bp = _resolve_physical_frame(parent, path, frames, bodies, ground, source, fwhere, depth + 1)
+    x_pf = homogeneous(rotation_xyz_body_fixed(_floats(f.findtext("orientation") or "0 0 0", 3, source,
+                                                       f"{fwhere}/orientation")),
+                       _floats(f.findtext("translation") or "0 0 0", 3, source, f"{fwhere}/translation"))
+    return body, x_bp @ x_pf
+
+
+def _read_weld_constraint(e: ET.Element, source: str, where: str, bodies: set[str], ground: str,
+                          frames: dict[tuple[str, ...], ET.Element]) -> WeldConstraint:
+    """OpenSim 4's ``socket_frame1/2`` (resolved by :func:`_resolve_physical_frame`, relative
+    paths from the constraint /constraintset/<name>), or OpenSim 3's ``body_1/2`` with
+    ``location_body_1/2`` (m) and ``orientation_body_1/2`` (rad, body-fixed X-Y-Z) — the frame
+    OpenSim 4's ``updateFromXMLNode`` makes of them."""
+    name = e.get("name", "")
+    owner = ("constraintset", name)
+    out = []
+    for k in (1, 2):
+        ref = (e.findtext(f"socket_frame{k}") or "").strip()
+        if ref:
+            out.append(_resolve_physical_frame(ref, owner, frames, bodies, ground, source,
+                                               f"{where}/socket_frame{k}"))
+            continue
+        body = _socket_body(e.findtext(f"body_{k}") or "")
+        if not body:
+            raise _err(source, where, f"missing <socket_frame{k}> (OpenSim 3: <body_{k}>)")
+        if body not in bodies:
+            raise _err(source, f"{where}/body_{k}", f"{body!r} is not a body or ground")
+        x = homogeneous(rotation_xyz_body_fixed(_floats(e.findtext(f"orientation_body_{k}") or "0 0 0", 3, source,
+                                                        f"{where}/orientation_body_{k}")),
+                        _floats(e.findtext(f"location_body_{k}") or "0 0 0", 3, source, f"{where}/location_body_{k}"))
+        out.append((body, x))
+    (b1, x1), (b2, x2) = out
+    if b1 == b2:
+        raise _err(source, where, f"both frames are on {b1!r}: a weld of a body to itself constrains nothing")
+    return WeldConstraint(name, b1, b2, x1, x2, _constraint_enforced(e, source, where))
+
+
 def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ...], urdf_skeleton: bool,
-                      bodies: set[str] = frozenset()
-                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...], tuple[PointConstraint, ...]]:
-    """(couplers, unread (class, name), point constraints) of the model's ConstraintSet
-    (OsimModel's docstring)."""
-    couplers, unread, points = [], [], []
+                      bodies: set[str] = frozenset(), ground: str = "ground"
+                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...], tuple[PointConstraint, ...],
+                                 tuple[WeldConstraint, ...]]:
+    """(couplers, unread (class, name), point constraints, weld constraints) of the model's
+    ConstraintSet (OsimModel's docstring)."""
+    couplers, unread, points, welds = [], [], [], []
+    frames: dict[tuple[str, ...], ET.Element] | None = None
     for e in _objects(model.find("ConstraintSet")):
         name = e.get("name", "")
         if urdf_skeleton:                     # the constraints are not read (as before couplers were)
@@ -1762,13 +1891,17 @@ def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ..
             couplers.append(_read_coupler(e, source, where, coordinates))
         elif e.tag == "PointConstraint":
             points.append(_read_point_constraint(e, source, where, bodies))
+        elif e.tag == "WeldConstraint":
+            if frames is None:
+                frames = _frame_elements(model)
+            welds.append(_read_weld_constraint(e, source, where, bodies, ground, frames))
         elif _constraint_enforced(e, source, where):
             raise _err(source, where, f"unsupported constraint type {e.tag} (supported: "
                                       f"{', '.join(SUPPORTED_CONSTRAINTS)}; a constraint with isEnforced false "
                                       "is listed as unread)")
         else:
             unread.append((e.tag, name))
-    return tuple(couplers), tuple(unread), tuple(points)
+    return tuple(couplers), tuple(unread), tuple(points), tuple(welds)
 
 
 #: model sets read past, and why (their objects are listed in ``OsimModel.skipped``)
@@ -1870,8 +2003,8 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
         if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:
             muscles.append(_read_muscle(f, version, source, urdf_skeleton))
     coordinate_names = tuple(c.name for j in joints for c in j.coordinates)
-    couplers, unread, point_constraints = _read_constraints(model, source, coordinate_names, urdf_skeleton,
-                                                            body_names)
+    couplers, unread, point_constraints, weld_constraints = _read_constraints(model, source, coordinate_names,
+                                                                              urdf_skeleton, body_names, ground)
     for mu in muscles:
         for p in mu.path_points:
             if p.functions is not None and p.coordinate is not None and p.coordinate not in coordinate_names:
@@ -1889,7 +2022,8 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
                   tuple(markers), tuple(muscles), couplers, unread,
                   skipped=tuple(_skipped_elements(model, frames, not urdf_skeleton)),
-                  point_constraints=point_constraints, wrap_objects=wrap_objects)
+                  point_constraints=point_constraints, weld_constraints=weld_constraints,
+                  wrap_objects=wrap_objects)
     body_transforms(m)          # every joint reachable from ground
     coupler_order(m)            # no coordinate set twice, no cycle
     return _with_forces(m, model, source)

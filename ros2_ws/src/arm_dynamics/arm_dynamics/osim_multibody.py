@@ -4,7 +4,7 @@ directly (no URDF), ROS-free.
 For a model read with ``urdf_skeleton=False`` (:func:`arm_dynamics.osim.load_osim`) whose
 kinematics the URDF skeleton cannot hold — coordinate-driven translations, any OpenSim
 function on an axis, the mobilizer joints (Slider … Ellipsoid, ScapulothoracicJoint),
-CoordinateCouplerConstraints, PointConstraints — the same public functions as
+CoordinateCouplerConstraints, PointConstraints, WeldConstraints — the same public functions as
 :mod:`arm_dynamics.rigid_body` (``mass_matrix``, ``gravity_torques``, ``inverse_dynamics``,
 ``forward_dynamics``, ``frame_placement``, ``frame_jacobian``, ``marker_positions``,
 ``energies``) work on the :class:`~arm_dynamics.rigid_body.RigidBody` that
@@ -56,12 +56,25 @@ Arrays of the RigidBody functions are in joint order. ``mass_matrix``, ``gravity
 and ``inverse_dynamics`` are the open-chain (unconstrained) ones, the joints taken as they are
 given (a dependent coordinate as if free: M_joints = Gᵀ M_pin G); ``forward_dynamics`` is the
 constrained one: a generalized force on every joint acts through Cᵀ on the independent
-coordinates, M_s = Jᵀ M_pin J (J = G C), and the enforced PointConstraints (p₂ = p₁ in
-ground, OpenSim 4.6 ``PointConstraint``; Simbody ``Constraint::Ball``) hold through their
+coordinates, M_s = Jᵀ M_pin J (J = G C), and the enforced loop constraints hold through their
 Lagrange multipliers (KKT, the constraint Jacobian from Pinocchio's frame Jacobians), with the
-dependent joints' accelerations filled from the couplers.
+dependent joints' accelerations filled from the couplers. The loop constraints' rows, points
+first (:meth:`OsimMultibody.constraint_gap`):
 
-Point constraints in the plant (:class:`ConstrainedSkeletonPlant` in :mod:`.skeleton`):
+* a PointConstraint (OpenSim 4.6 ``PointConstraint``; Simbody ``Constraint::Ball``): 3 rows,
+  p₂ − p₁ = 0 in ground, the Jacobian the points' linear frame Jacobians;
+* a WeldConstraint (OpenSim 4.6 ``WeldConstraint``; Simbody ``Constraint::Weld``: frame F2
+  coincides with F1): 6 rows, the frames' origins p₂ − p₁ = 0 (as a point) and their
+  orientations θ = log(R₂R₁ᵀ) = 0 (the rotation vector in ground), the Jacobian's angular rows
+  ω₂ − ω₁ (the angular frame Jacobians, LOCAL_WORLD_ALIGNED), their bias α₂ − α₁ (the frames'
+  angular accelerations at s̈ = 0). The exact rows are ∂θ/∂s = J_log(θ)(J_ω₂ − R J_ω₁) with
+  R = R₂R₁ᵀ (both factors I at θ = 0), so on the constraint the rows and the accelerations
+  are the exact constrained ones; off it (Baumgarte, projection, assembly) the rows differ
+  by O(‖θ‖): Gauss-Newton keeps its quadratic rate, the projection's fixed point is exact
+  closure, and the assembly's (gap = 0, s − s₀ in the rows' span, taken at θ = 0) is the
+  exact least-change pose.
+
+Loop constraints in the plant (:class:`ConstrainedSkeletonPlant` in :mod:`.skeleton`):
 Baumgarte stabilisation in the accelerations (c̈ + 2/τ_b ċ + 1/τ_b² c = 0) and at every
 sub-step's end a projection of the positions (Gauss-Newton, least change of the independent
 coordinates) and of the velocities (mass-weighted: the constraint impulse). :meth:`OsimMultibody.assemble`
@@ -82,9 +95,10 @@ from .osim import (OsimError, OsimJoint, OsimModel, coupler_order, homogeneous, 
 from .osim_functions import LinearFunction, MultivariatePolynomialFunction
 from .passive_joints import PassiveJoints, passive_torques
 
-#: Point-constraint projection: ‖gap‖ at which the position projection stops, m
+#: Loop-constraint projection: ‖gap‖ at which the position projection stops, m (and rad: a
+#: weld's orientation rows)
 PROJECTION_TOLERANCE = 1e-12
-#: Baumgarte time constant of the point-constraint stabilisation in the plant, s
+#: Baumgarte time constant of the loop-constraint stabilisation in the plant, s
 BAUMGARTE_TIME = 0.01
 
 # Each Pinocchio DoF: its kind, axis (unit, in the joint frame before it) and its map
@@ -241,15 +255,20 @@ class OsimMultibody:
         self._couplers = [(c, tuple(index[n] for n in c.independent), index[c.dependent]) for c in self.order]
         self._build(index)
         self.point_constraints = tuple(pc for pc in osim.point_constraints if pc.enforced)
-        self._pc_frames = []
+        self.weld_constraints = tuple(w for w in osim.weld_constraints if w.enforced)
+        # the loop constraints' rows: (weld?, frame a, frame b) — a point: 3 rows p_b − p_a; a
+        # weld: 6 rows, p_b − p_a then the orientation (module docstring); points first
+        self._loops: list[tuple[bool, int, int]] = []
         for pc in self.point_constraints:
             ids = []
             for body, loc in ((pc.body_1, pc.location_1), (pc.body_2, pc.location_2)):
-                bf = self.model.frames[self.body_frame[body]]
-                ids.append(self.model.addFrame(pin.Frame(f"{pc.name}/{body}", bf.parentJoint, self.body_frame[body],
-                                                         bf.placement * pin.SE3(np.eye(3), np.asarray(loc, float)),
-                                                         pin.FrameType.OP_FRAME)))
-            self._pc_frames.append(tuple(ids))
+                ids.append(self._offset_frame(f"{pc.name}/{body}", body, pin.SE3(np.eye(3), np.asarray(loc, float))))
+            self._loops.append((False, ids[0], ids[1]))
+        for w in self.weld_constraints:
+            ids = [self._offset_frame(f"{w.name}/frame{k}", body, _se3(x))
+                   for k, (body, x) in enumerate(((w.body_1, w.offset_1), (w.body_2, w.offset_2)), start=1)]
+            self._loops.append((True, ids[0], ids[1]))
+        self.loop_names = tuple(c.name for c in self.point_constraints + self.weld_constraints)
         self.marker_names = tuple(m.name for m in osim.markers)
         self.marker_frames = []
         for mk in osim.markers:
@@ -263,11 +282,22 @@ class OsimMultibody:
         self.upper = np.array([coords[n].range[1] for n in self.joint_names])
         self.passive = passive
 
+    def _offset_frame(self, name: str, body: str, x_body_frame: pin.SE3) -> int:
+        """A Pinocchio OP_FRAME fixed in ``body`` at X_body,frame; its id."""
+        bf = self.model.frames[self.body_frame[body]]
+        return self.model.addFrame(pin.Frame(name, bf.parentJoint, self.body_frame[body], bf.placement * x_body_frame,
+                                             pin.FrameType.OP_FRAME))
+
     @property
     def constrained(self) -> bool:
-        """The model has enforced couplers or point constraints (the plant integrates the
+        """The model has enforced couplers, point or weld constraints (the plant integrates the
         independent coordinates and projects)."""
-        return bool(self._couplers or self._pc_frames)
+        return bool(self._couplers or self._loops)
+
+    @property
+    def closes_loops(self) -> bool:
+        """The model has enforced PointConstraints or WeldConstraints (rows of :meth:`constraint_gap`)."""
+        return bool(self._loops)
 
     # ------------------------------------------------------------ construction
     def _build(self, index: dict[str, int]) -> None:
@@ -467,56 +497,93 @@ class OsimMultibody:
         return p, j @ sd, j, g @ qdd0 + bias, c, q, qd
 
     def constraint_gap(self, q_joints: np.ndarray) -> np.ndarray:
-        """p₂ − p₁ (m, ground) of every enforced PointConstraint, (3 n_c,), at the joints' q
-        with the dependent coordinates from the couplers."""
+        """The loop constraints' gaps at the joints' q with the dependent coordinates from the
+        couplers, (3 n_point + 6 n_weld,): p₂ − p₁ (m, ground) of every enforced
+        PointConstraint, then of every enforced WeldConstraint p₂ − p₁ (m, ground, the frames'
+        origins) and θ = log(R₂R₁ᵀ) (rad, ground: the rotation vector taking frame 1's
+        orientation to frame 2's)."""
         s = self.independent(q_joints)
         q, _, _, _ = self.coupled(s)
         p, _, _ = self.pin_map(q, np.zeros(len(q)))
         return self._gap(p)
 
+    def loop_gaps(self, q_joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(‖p₂ − p₁‖ (m) of every enforced PointConstraint then WeldConstraint, (n_point +
+        n_weld,); ‖θ‖ (rad, the angle between the weld frames) of every enforced WeldConstraint,
+        (n_weld,)) at the joints' q (:meth:`constraint_gap`)."""
+        gap = self.constraint_gap(q_joints)
+        pos, ang, k = [], [], 0
+        for weld, _, _ in self._loops:
+            pos.append(float(np.linalg.norm(gap[k:k + 3])))
+            if weld:
+                ang.append(float(np.linalg.norm(gap[k + 3:k + 6])))
+            k += 6 if weld else 3
+        return np.array(pos), np.array(ang)
+
     def constraint_velocity(self, q_joints: np.ndarray, v_joints: np.ndarray) -> np.ndarray:
-        """ṗ₂ − ṗ₁ (m/s, ground) of every enforced PointConstraint, (3 n_c,), at the joints'
-        (q, q̇) with the dependent coordinates from the couplers: J_c ṡ."""
+        """J_c ṡ at the joints' (q, q̇) with the dependent coordinates from the couplers, rows as
+        :meth:`constraint_gap`: ṗ₂ − ṗ₁ (m/s, ground) of every point and weld, and a weld's
+        ω₂ − ω₁ (rad/s, ground)."""
         s, sd = self.independent(q_joints), self.independent(v_joints)
-        if not self._pc_frames:
+        if not self._loops:
             return np.zeros(0)
         p, _, j, _, _, _, _ = self._state_terms(s, sd)
         return self._constraint_jacobian(p, j)[1] @ sd
 
+    def _frame_gap(self, weld: bool, a: int, b: int) -> np.ndarray:
+        """One loop constraint's gap rows from ``self.data.oMf`` (placements computed)."""
+        xa, xb = self.data.oMf[a], self.data.oMf[b]
+        d = xb.translation - xa.translation
+        return np.concatenate([d, pin.log3(xb.rotation @ xa.rotation.T)]) if weld else d
+
     def _gap(self, p):
         pin.framesForwardKinematics(self.model, self.data, p)
-        return np.concatenate([self.data.oMf[b].translation - self.data.oMf[a].translation
-                               for a, b in self._pc_frames]) if self._pc_frames else np.zeros(0)
+        return np.concatenate([self._frame_gap(*c) for c in self._loops]) if self._loops else np.zeros(0)
 
     def _constraint_jacobian(self, p, j):
-        """(gap (3n_c,), ∂gap/∂s (3n_c, n_s)) at Pinocchio p (kinematics computed here)."""
+        """(gap (n_rows,), J_c (n_rows, n_s)) at Pinocchio p (kinematics computed here): the
+        rows of the frames' LOCAL_WORLD_ALIGNED Jacobians, linear (a point; a weld's position)
+        and angular (a weld's orientation: ∂θ/∂t = ω₂ − ω₁ on the constraint, where θ = 0;
+        off it, the rows' span is ∂θ/∂s's, so the projection and assembly converge to the
+        same exact closure)."""
         pin.computeJointJacobians(self.model, self.data, p)
         pin.updateFramePlacements(self.model, self.data)
         rows, gaps = [], []
-        for a, b in self._pc_frames:
-            ja = pin.getFrameJacobian(self.model, self.data, a, pin.LOCAL_WORLD_ALIGNED)[:3]
-            jb = pin.getFrameJacobian(self.model, self.data, b, pin.LOCAL_WORLD_ALIGNED)[:3]
+        for weld, a, b in self._loops:
+            n = 6 if weld else 3
+            ja = pin.getFrameJacobian(self.model, self.data, a, pin.LOCAL_WORLD_ALIGNED)[:n]
+            jb = pin.getFrameJacobian(self.model, self.data, b, pin.LOCAL_WORLD_ALIGNED)[:n]
             rows.append((jb - ja) @ j)
-            gaps.append(self.data.oMf[b].translation - self.data.oMf[a].translation)
+            gaps.append(self._frame_gap(weld, a, b))
         return np.concatenate(gaps), np.vstack(rows)
+
+    def _constraint_bias(self) -> np.ndarray:
+        """J̇_c ṡ + J_c κ of the loop rows (the rows' acceleration at s̈ = 0) from the frames'
+        LOCAL_WORLD_ALIGNED classical accelerations (forwardKinematics at (p, v_p, κ) done):
+        linear for a point and a weld's position, a weld's α₂ − α₁."""
+        out = []
+        for weld, a, b in self._loops:
+            acc_a = pin.getFrameClassicalAcceleration(self.model, self.data, a, pin.LOCAL_WORLD_ALIGNED)
+            acc_b = pin.getFrameClassicalAcceleration(self.model, self.data, b, pin.LOCAL_WORLD_ALIGNED)
+            out.append(acc_b.linear - acc_a.linear)
+            if weld:
+                out.append(acc_b.angular - acc_a.angular)
+        return np.concatenate(out)
 
     def independent_acceleration(self, s: np.ndarray, sd: np.ndarray, tau_all: np.ndarray,
                                  baumgarte: float | None = None) -> np.ndarray:
         """s̈ under generalized forces ``tau_all`` on every coordinate (model order, conjugate
-        to q̇; locked entries ignored): M_s s̈ = Cᵀτ − Jᵀ rnea(p, v_p, κ) (+ the point
+        to q̇; locked entries ignored): M_s s̈ = Cᵀτ − Jᵀ rnea(p, v_p, κ) (+ the point and weld
         constraints' forces, KKT, c̈ = −2ċ/τ_b − c/τ_b² with τ_b = ``baumgarte`` s, None: c̈ = 0)."""
         p, vp, j, kappa, c, _, _ = self._state_terms(s, sd)
         m = _symmetric(pin.crba(self.model, self.data, p))
         ms = j.T @ m @ j
         rhs = c.T @ tau_all - j.T @ pin.rnea(self.model, self.data, p, vp, kappa)
-        if not self._pc_frames:
+        if not self._loops:
             return np.linalg.solve(ms, rhs)
         gap, jc = self._constraint_jacobian(p, j)
         pin.forwardKinematics(self.model, self.data, p, vp, kappa)
-        gamma = np.concatenate([pin.getFrameClassicalAcceleration(self.model, self.data, b, pin.LOCAL_WORLD_ALIGNED).linear
-                                - pin.getFrameClassicalAcceleration(self.model, self.data, a, pin.LOCAL_WORLD_ALIGNED).linear
-                                for a, b in self._pc_frames])
-        target = -gamma
+        target = -self._constraint_bias()
         if baumgarte is not None:
             target = target - 2.0 / baumgarte * (jc @ sd) - gap / baumgarte ** 2
         n, k = ms.shape[0], jc.shape[0]
@@ -547,12 +614,12 @@ class OsimMultibody:
     def project_independent(self, s: np.ndarray, sd: np.ndarray | None = None,
                             tolerance: float = PROJECTION_TOLERANCE, max_iterations: int = 50
                             ) -> tuple[np.ndarray, np.ndarray | None]:
-        """The independent (s, ṡ) projected onto the point constraints: positions by
+        """The independent (s, ṡ) projected onto the loop constraints: positions by
         Gauss-Newton (least change of s, unit weights) to ‖gap‖ ≤ ``tolerance`` m, then
         velocities mass-weighted, ṡ − M_s⁻¹J_cᵀ(J_c M_s⁻¹ J_cᵀ)⁻¹J_c ṡ (the constraint
         impulse: the least kinetic energy removed). Raises :class:`OsimError` if the positions
-        do not converge. Without point constraints: (s, ṡ) unchanged."""
-        if not self._pc_frames:
+        do not converge. Without point or weld constraints: (s, ṡ) unchanged."""
+        if not self._loops:
             return s, sd
         s = np.array(s, dtype=float)
         for _ in range(max_iterations):
@@ -562,9 +629,8 @@ class OsimMultibody:
                 break
             s = s - np.linalg.lstsq(jc, gap, rcond=None)[0]
         else:
-            raise OsimError(f"{self.osim.source}: the point constraints "
-                            f"{[pc.name for pc in self.point_constraints]} cannot be closed: gap "
-                            f"{np.linalg.norm(gap):.3g} m after {max_iterations} iterations")
+            raise OsimError(f"{self.osim.source}: the loop constraints {list(self.loop_names)} cannot be closed: "
+                            f"gap {np.linalg.norm(gap):.3g} (m, rad) after {max_iterations} iterations")
         if sd is None:
             return s, None
         m = _symmetric(pin.crba(self.model, self.data, p))
@@ -575,7 +641,7 @@ class OsimMultibody:
 
     def project(self, q_joints: np.ndarray, v_joints: np.ndarray | None = None,
                 tolerance: float = PROJECTION_TOLERANCE) -> tuple[np.ndarray, np.ndarray | None]:
-        """The joints' (q, q̇) projected onto the point constraints (:meth:`project_independent`),
+        """The joints' (q, q̇) projected onto the loop constraints (:meth:`project_independent`),
         the dependent joints from the couplers."""
         s, sd = self.project_independent(self.independent(q_joints),
                                          None if v_joints is None else self.independent(v_joints), tolerance)
@@ -583,13 +649,13 @@ class OsimMultibody:
         return q, (qd if sd is not None else None)
 
     def assemble(self, q_joints: np.ndarray | None = None, tolerance: float = PROJECTION_TOLERANCE) -> np.ndarray:
-        """A pose (joint order) that closes the point constraints with the least change
+        """A pose (joint order) that closes the point and weld constraints with the least change
         Σ (s − s₀)² of the independent coordinates from ``q_joints`` (default: the model's
         default pose), as OpenSim 4.6's ``Model::assemble`` (unit coordinate weights):
         Gauss-Newton on the KKT conditions of min ½‖s − s₀‖² s.t. gap(s) = 0."""
         q0 = self.q_default[self.joint_index] if q_joints is None else np.asarray(q_joints, float)
         s0 = self.independent(q0)
-        if not self._pc_frames:
+        if not self._loops:
             return self.joints_from_independent(s0, np.zeros(len(s0)))[0]
         s = s0.copy()
         for _ in range(100):
@@ -604,8 +670,8 @@ class OsimMultibody:
                 break
         else:
             if np.linalg.norm(gap) > tolerance:
-                raise OsimError(f"{self.osim.source}: assembly of {[pc.name for pc in self.point_constraints]} "
-                                f"failed: gap {np.linalg.norm(gap):.3g} m")
+                raise OsimError(f"{self.osim.source}: assembly of {list(self.loop_names)} "
+                                f"failed: gap {np.linalg.norm(gap):.3g} (m, rad)")
         return self.joints_from_independent(s, np.zeros(len(s)))[0]
 
 

@@ -16,11 +16,12 @@ they follow their functions of time, the others the partitioned dynamics, and th
 the inverse-dynamics torque the motion needs (:meth:`SkeletonPlant.joint_effort`).
 
 A model the URDF skeleton cannot hold (:func:`.osim.require_urdf_skeleton` refuses it read
-with ``urdf_skeleton=False``), one with an enforced PointConstraint or a locked coordinate (in
+with ``urdf_skeleton=False``), one with an enforced PointConstraint or WeldConstraint or a
+locked coordinate (in
 the .osim or in the plant parameter ``locked_coordinates``) is built directly in Pinocchio
 (:mod:`.osim_multibody`): the joints are then the model's coordinates minus the locked ones
 (model order, the dependent coordinates of couplers included and computed from the others);
-with couplers or point constraints the plant (:class:`ConstrainedSkeletonPlant`) integrates
+with couplers, point or weld constraints the plant (:class:`ConstrainedSkeletonPlant`) integrates
 the independent coordinates only. The shipped URDF-able bodies keep the URDF path unchanged.
 
 Model files: a relative ``model_file`` is looked up in the directories of
@@ -163,11 +164,12 @@ class SkeletonPlant(JointPlant):
 
 
 class ConstrainedSkeletonPlant(SkeletonPlant):
-    """The skeleton of a general OpenSim model with enforced couplers or point constraints
-    (:mod:`.osim_multibody`): RK4 with the torque held on the independent coordinates s
-    (M_s s̈ = Cᵀ(τ + τ_passive) − h_s, the point constraints through their multipliers with
-    Baumgarte stabilisation, time constant :data:`.osim_multibody.BAUMGARTE_TIME`), and at
-    every sub-step's end the (s, ṡ) projected onto the point constraints
+    """The skeleton of a general OpenSim model with enforced couplers, point or weld
+    constraints (:mod:`.osim_multibody`): RK4 with the torque held on the independent
+    coordinates s (M_s s̈ = Cᵀ(τ + τ_passive) − h_s, the point and weld constraints through
+    their multipliers with Baumgarte stabilisation, time constant
+    :data:`.osim_multibody.BAUMGARTE_TIME`), and at every sub-step's end the (s, ṡ) projected
+    onto the point and weld constraints
     (:meth:`.osim_multibody.OsimMultibody.project_independent`); the dependent joints follow
     the couplers. Joint vectors are over all the joints (dependent ones included; their
     torques act through the coupling, Cᵀτ). No prescribed joints."""
@@ -213,7 +215,7 @@ class ConstrainedSkeletonPlant(SkeletonPlant):
 
     def initial_state(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The given pose assembled as OpenSim's ``initSystem`` does before a simulation
-        (:meth:`.osim_multibody.OsimMultibody.assemble`: the point constraints closed with the
+        (:meth:`.osim_multibody.OsimMultibody.assemble`: the point and weld constraints closed with the
         least change of the independent coordinates, the dependent joints from the couplers),
         and q̇ projected onto the constraints (:meth:`.osim_multibody.OsimMultibody.project`)."""
         q = self.multibody.assemble(np.asarray(q, float))
@@ -223,12 +225,13 @@ class ConstrainedSkeletonPlant(SkeletonPlant):
 
 def _urdf_able(model: OsimModel) -> bool:
     """``model`` (read with ``urdf_skeleton=False``) fits the URDF path: the URDF skeleton holds
-    it, no enforced PointConstraint, no locked coordinate."""
+    it, no enforced PointConstraint or WeldConstraint, no locked coordinate."""
     try:
         require_urdf_skeleton(model)
     except OsimError:
         return False
-    return not any(p.enforced for p in model.point_constraints) and not any(c.locked for c in model.coordinates)
+    return (not any(p.enforced for p in model.point_constraints + model.weld_constraints)
+            and not any(c.locked for c in model.coordinates))
 
 
 def plant_model(path: Path | str, locked: tuple[str, ...] | list[str] = ()) -> tuple[OsimModel, bool]:
@@ -263,7 +266,7 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
 
     ``general`` (``model`` read with ``urdf_skeleton=False``): built by
     :func:`.osim_multibody.general_rigid_body` with ``locked`` held, over its joints; a
-    :class:`ConstrainedSkeletonPlant` when it has couplers or point constraints (then
+    :class:`ConstrainedSkeletonPlant` when it has couplers, point or weld constraints (then
     ``prescribed`` must be None: ValueError)."""
     if general:
         from .osim_multibody import general_rigid_body

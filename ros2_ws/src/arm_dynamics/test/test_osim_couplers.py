@@ -220,9 +220,9 @@ def test_both_function_forms_scale_factor_and_opensim3_is_disabled():
 
 
 def test_a_disabled_constraint_of_another_class_is_listed():
-    m = parse_osim(mini('<WeldConstraint name="ac"><isEnforced>false</isEnforced></WeldConstraint>'), "m.osim",
-                   urdf_skeleton=False)
-    assert m.unread_constraints == (("WeldConstraint", "ac"),) and m.couplers == ()
+    m = parse_osim(mini('<ConstantDistanceConstraint name="ac"><isEnforced>false</isEnforced>'
+                        '</ConstantDistanceConstraint>'), "m.osim", urdf_skeleton=False)
+    assert m.unread_constraints == (("ConstantDistanceConstraint", "ac"),) and m.couplers == ()
 
 
 W = r"m\.osim: ConstraintSet/CoordinateCouplerConstraint 'c'"
@@ -266,9 +266,10 @@ W = r"m\.osim: ConstraintSet/CoordinateCouplerConstraint 'c'"
      W + r"/isEnforced: expected true or false, got 'yes'"),
     (coupler_xml("c", "p", "q", extra="<isEnforced>true</isEnforced><isDisabled>true</isDisabled>"),
      W + r": isEnforced true and isDisabled true contradict each other"),
-    ('<WeldConstraint name="ac"/>', r"m\.osim: ConstraintSet/WeldConstraint 'ac': unsupported constraint type "
-                                    r"WeldConstraint \(supported: CoordinateCouplerConstraint, PointConstraint; a "
-                                    r"constraint with isEnforced false is listed as unread\)"),
+    ('<ConstantDistanceConstraint name="ac"/>',
+     r"m\.osim: ConstraintSet/ConstantDistanceConstraint 'ac': unsupported constraint type "
+     r"ConstantDistanceConstraint \(supported: CoordinateCouplerConstraint, PointConstraint, WeldConstraint; a "
+     r"constraint with isEnforced false is listed as unread\)"),
     (coupler_xml("c1", "p", "q") + coupler_xml("c", "r", "q"),
      W + r": coordinate 'q' is already the dependent coordinate of CoordinateCouplerConstraint 'c1': one coupler "
          r"per dependent coordinate"),
