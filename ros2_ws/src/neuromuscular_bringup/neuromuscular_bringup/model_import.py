@@ -498,7 +498,7 @@ def pose_sampler(model: OsimModel, max_draws: int = 20) -> Callable[[int, np.ran
     OpenSim's ``assemble`` sets it). A pose whose coupling puts a clamped dependent coordinate
     outside its range cannot be assembled by OpenSim; it is drawn again (rejection: the poses
     are uniform over the assemblable set), a ModelImportError if fewer than one in
-    ``max_draws`` can be. PointConstraints are not projected: the poses are open-chain, a
+    ``max_draws`` can be. Point and weld constraints are not projected: the poses are open-chain, a
     superset of the assembled ones."""
     from arm_dynamics.osim import coupled_values, free_coordinates
 
@@ -541,7 +541,7 @@ def body_joints(model: OsimModel) -> tuple[str, ...]:
     return joint_names_of(model, not _urdf_able(model))
 
 
-#: the largest change of a coordinate (rad or m) the projection onto the PointConstraints may
+#: the largest change of a coordinate (rad or m) the projection onto the loop constraints may
 #: make to a drawn pose: farther, the draw was far from the loop (projections of uniform draws
 #: over the TSM's ±π scapula ranges wind whole turns) and it is drawn again
 MAX_PROJECTION_CHANGE = 0.5
@@ -551,8 +551,8 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
                        ) -> Callable[[int, np.random.Generator], np.ndarray]:
     """The fit's poses over the body's joints, ``sample(n, rng)`` → (n, n_joints):
     :func:`pose_sampler`'s (free coordinates uniform in their ranges, couplers followed),
-    then, when the model has enforced PointConstraints (the TSM's AC joint), each projected
-    onto them with the least change of the independent coordinates
+    then, when the model has enforced PointConstraints (the TSM's AC joint) or
+    WeldConstraints, each projected onto them with the least change of the independent coordinates
     (:meth:`arm_dynamics.osim_multibody.OsimMultibody.project`, as OpenSim's ``assemble``):
     the poses the plant can reach. A pose that cannot be closed, that the projection moves by
     more than :data:`MAX_PROJECTION_CHANGE` in a coordinate, or that it leaves outside a
@@ -561,7 +561,7 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
     names = model.coordinate_names
     cols = [names.index(j) for j in joints]
     open_chain = pose_sampler(model, max_draws)
-    if not any(pc.enforced for pc in model.point_constraints):
+    if not any(c.enforced for c in model.point_constraints + model.weld_constraints):
         return lambda n, rng: open_chain(n, rng)[:, cols]
     from arm_dynamics.osim_multibody import OsimMultibody
 
@@ -588,7 +588,7 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
                 if len(out) == n:
                     return np.array(out)
         raise ModelImportError(f"{model.source}: fewer than 1 in {max_draws} poses uniform in "
-                               "the coordinate ranges close the PointConstraints within "
+                               "the coordinate ranges close the point and weld constraints within "
                                f"{MAX_PROJECTION_CHANGE} of the draw and inside the ranges: "
                                "narrow the ranges or --lock coordinates")
     return sample

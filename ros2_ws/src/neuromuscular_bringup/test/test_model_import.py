@@ -322,6 +322,28 @@ def test_projected_poses_stay_near_their_draws_and_in_range():
     assert max(moved) > mi.MAX_PROJECTION_CHANGE      # what would be kept without the rule
 
 
+def test_the_poses_of_a_welded_loop_are_projected_onto_the_weld():
+    """A WeldConstraint closes a loop as a PointConstraint does: the fit's poses are the
+    plant's, the weld closed (arm_dynamics' two welded chains, ranges ±0.3 rad about the
+    defaults so that the projections stay near their draws)."""
+    from arm_dynamics.osim_multibody import PROJECTION_TOLERANCE, OsimMultibody
+
+    text = (ROOT / "ros2_ws/src/arm_dynamics/test/data/weld_loop.osim").read_text(encoding="utf-8")
+    text, n = re.subn(r"(<default_value>([^<]+)</default_value>\s*<!--[^>]*-->\s*)<range>-3 3</range>",
+                      lambda m: f"{m.group(1)}<range>{float(m.group(2)) - 0.3} {float(m.group(2)) + 0.3}</range>",
+                      text)
+    assert n == 8
+    model = parse_osim(text, "w.osim", urdf_skeleton=False)
+    joints = mi.body_joints(model)
+    poses = mi.joint_pose_sampler(model, joints)(10, np.random.default_rng(3))
+    mb = OsimMultibody(model)
+    assert max(np.linalg.norm(mb.constraint_gap(q)) for q in poses) <= PROJECTION_TOLERANCE
+    ranges = np.array([{c.name: c for c in model.coordinates}[j].range for j in joints])
+    assert np.all((poses >= ranges[:, 0]) & (poses <= ranges[:, 1]))
+    draws = mi.pose_sampler(model)(10, np.random.default_rng(3))
+    assert min(np.linalg.norm(mb.constraint_gap(d)) for d in draws) > 0.1     # open without the projection
+
+
 def test_drop_removes_a_wrap_with_its_path_wraps_and_a_muscle(tmp_path, stand_in_fit):
     stand_in_fit()
     text = ARM26.read_text()
