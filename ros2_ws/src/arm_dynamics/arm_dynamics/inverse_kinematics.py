@@ -33,8 +33,8 @@ OpenSim's IK respects them (constraint weight ∞): each frame's problem carries
 (:meth:`.osim_multibody.OsimMultibody.constraint_gap`: m, and a weld's orientation rows in rad)
 as residual rows of weight :data:`LOOP_WEIGHT` (m⁻¹ or rad⁻¹ against the markers' 1), and its
 solution is then projected onto the loops with the least change of the coordinates
-(:meth:`.osim_multibody.OsimMultibody.project`, to 1e-12): a marker fit within ≈ (marker residual / LOOP_WEIGHT)² of the exactly
-constrained one. With couplers too, the gap rows and the projection act on the independent
+(:meth:`.osim_multibody.OsimMultibody.project`, to 1e-12): a marker fit within
+≈ (marker residual / LOOP_WEIGHT)² of the exactly constrained one. With couplers too, the gap rows and the projection act on the independent
 coordinates (OpenSim's IK of a loop with couplers: within 1.1e-7 rad, ``test_ik_couplers.py``;
 of a welded loop: ``test_osim_weld.py``).
 """

@@ -24,7 +24,8 @@ Tolerances:
 * IK against OpenSim's IK at accuracy 1e-10 (constraint weight ∞): the bound of
   ``test_ik_couplers.test_a_loop_with_couplers_is_opensims_ik`` (the solvers' cost tolerance
   through the marker Jacobian in the loop's null space, plus the LOOP_WEIGHT penalty's offset),
-  computed per frame; the weld closed after the projection to 1e-11.
+  computed per frame (≈ 8e-7 rad here; measured 2e-8); the weld closed after the projection
+  to 1e-11 (measured 5e-16); noise-free markers recovered to 1e-8 (measured 2e-14).
 """
 from __future__ import annotations
 
@@ -212,7 +213,8 @@ def test_the_ik_keeps_the_weld_closed_and_is_opensims(ref):
         _, jc = mb._constraint_jacobian(mb.pin_configuration(q), np.eye(len(q)))
         null = np.linalg.svd(jc)[2][jc.shape[0]:].T
         solver = np.sqrt(2 * ik["accuracy"] * (r @ r)) / np.linalg.svd(jx @ null, compute_uv=False)[-1]
-        penalty = np.linalg.norm(jx, 2) * np.linalg.norm(r) / (LOOP_WEIGHT ** 2 * np.linalg.svd(jc, compute_uv=False)[-1] ** 2)
+        sigma_c = np.linalg.svd(jc, compute_uv=False)[-1]
+        penalty = np.linalg.norm(jx, 2) * np.linalg.norm(r) / (LOOP_WEIGHT ** 2 * sigma_c ** 2)
         bound[k] = solver + penalty
         pos, ang = mb.loop_gaps(q)
         assert pos.max() < 1e-11 and ang.max() < 1e-11
