@@ -381,6 +381,19 @@ def test_a_locked_coordinate_holds_its_default_under_a_path_force():
         assert np.abs(expected).max() > 0
 
 
+def test_the_plant_refuses_a_force_it_would_not_apply(tmp_path):
+    """A SpringGeneralizedForce renamed HuntCrossleyForce: the general reader refuses it, and the
+    plant does not fall back on the URDF reader, which would read it past."""
+    from arm_dynamics.osim import UnsupportedForce
+
+    path = tmp_path / "contact.osim"
+    path.write_text((DATA / REF["SpringGeneralizedForce"]["model"]).read_text()
+                    .replace("SpringGeneralizedForce", "HuntCrossleyForce"))
+    assert [e for e, _ in load_osim(path).skipped] == ["ForceSet/HuntCrossleyForce 'coordinate_spring'"]
+    with pytest.raises(UnsupportedForce, match=r"contact\.osim: ForceSet/HuntCrossleyForce 'coordinate_spring': "):
+        plant_model(path)
+
+
 def test_a_body_without_these_forces_keeps_its_arithmetic():
     """arm26 (no passive forces): no model_forces term, on either path (bit-identical plant)."""
     path = Path(__file__).resolve().parents[4] / "models/opensim-arm26/arm26.osim"
