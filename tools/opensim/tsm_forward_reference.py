@@ -3,7 +3,7 @@ excitation: the reference that issue 17's ``body-excitation`` acceptance compare
 
 Run with the OpenSim venv (``make opensim-env``), never at run or test time:
 
-    .venv-opensim/bin/python tools/opensim/tsm_forward_reference.py
+    .venv-opensim/bin/python tools/opensim/tsm_forward_reference.py [OUT.json]
 
 What it simulates (the same model and input as ``nmloop run body-excitation --body
 tsm-shoulder``):
@@ -44,7 +44,7 @@ DURATION = 0.3
 REPORT_EVERY = 0.01
 
 
-def main() -> None:
+def main(out_path: Path = OUT) -> None:
     osim.Logger.setLevelString("warn")
     t_setup = time.perf_counter()
     model = osim.Model(str(MODEL))
@@ -105,13 +105,14 @@ def main() -> None:
         "initial": initial,
         "times_s": times, "q": q,
     }
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps(out, indent=1) + "\n")
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    out_path.write_text(json.dumps(out, indent=1) + "\n")
     moved = {n: q[-1][i] - q[0][i] for i, n in enumerate(names)}
-    print(f"wrote {OUT}: {len(times)} reports, {wall:.2f} s wall (integration), "
+    print(f"wrote {out_path}: {len(times)} reports, {wall:.2f} s wall (integration), "
           f"{wall_total:.2f} s with set-up")
     print("change over the run:", {n: round(v, 4) for n, v in moved.items()})
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else OUT)   # another file: benchmarks/tsm_forward.py
