@@ -1,5 +1,5 @@
 """An OpenSim model's skeleton as a plant: Pinocchio dynamics with the seed's passive joints
-(and the model's own CoordinateLimitForces).
+(and the model's own CoordinateLimitForces and passive forces, :mod:`.model_forces`).
 
 The plant kind ``osim_skeleton`` (registry role ``plant``) reads the body's ``.osim`` file
 (:mod:`.osim`), builds its URDF and Pinocchio model (:mod:`.urdf`, :mod:`.rigid_body`) and
@@ -16,11 +16,13 @@ they follow their functions of time, the others the partitioned dynamics, and th
 the inverse-dynamics torque the motion needs (:meth:`SkeletonPlant.joint_effort`).
 
 A model the URDF skeleton cannot hold (:func:`.osim.require_urdf_skeleton` refuses it read
-with ``urdf_skeleton=False``), one with an enforced PointConstraint or a locked coordinate (in
-the .osim or in the plant parameter ``locked_coordinates``) is built directly in Pinocchio
+with ``urdf_skeleton=False``), one with an enforced PointConstraint or WeldConstraint or a
+locked coordinate (in
+the .osim or in the plant parameter ``locked_coordinates``), or one with a Ligament, PathSpring,
+BushingForce or PointToPointSpring (the general reader's) is built directly in Pinocchio
 (:mod:`.osim_multibody`): the joints are then the model's coordinates minus the locked ones
 (model order, the dependent coordinates of couplers included and computed from the others);
-with couplers or point constraints the plant (:class:`ConstrainedSkeletonPlant`) integrates
+with couplers, point or weld constraints the plant (:class:`ConstrainedSkeletonPlant`) integrates
 the independent coordinates only. The shipped URDF-able bodies keep the URDF path unchanged.
 
 Model files: a relative ``model_file`` is looked up in the directories of
@@ -37,7 +39,7 @@ from neuromuscular_common import search_path
 
 from .integrators import implicit_damper_correction, rk4_step, rk4_substeps, rk4_step_timed, substeps
 from .joint_plant import JointPlant
-from .osim import OsimError, OsimModel, load_osim, require_urdf_skeleton
+from .osim import OsimError, OsimModel, UnsupportedForce, load_osim, require_urdf_skeleton
 from .passive_joints import passive_torques
 from .prescribed import PrescribedMotion, partitioned_acceleration, required_torque
 from .rigid_body import PassiveJoints, RigidBody, forward_dynamics, from_osim, mass_matrix
@@ -163,11 +165,12 @@ class SkeletonPlant(JointPlant):
 
 
 class ConstrainedSkeletonPlant(SkeletonPlant):
-    """The skeleton of a general OpenSim model with enforced couplers or point constraints
-    (:mod:`.osim_multibody`): RK4 with the torque held on the independent coordinates s
-    (M_s s̈ = Cᵀ(τ + τ_passive) − h_s, the point constraints through their multipliers with
-    Baumgarte stabilisation, time constant :data:`.osim_multibody.BAUMGARTE_TIME`), and at
-    every sub-step's end the (s, ṡ) projected onto the point constraints
+    """The skeleton of a general OpenSim model with enforced couplers, point or weld
+    constraints (:mod:`.osim_multibody`): RK4 with the torque held on the independent
+    coordinates s (M_s s̈ = Cᵀ(τ + τ_passive) − h_s, the point and weld constraints through
+    their multipliers with Baumgarte stabilisation, time constant
+    :data:`.osim_multibody.BAUMGARTE_TIME`), and at every sub-step's end the (s, ṡ) projected
+    onto the point and weld constraints
     (:meth:`.osim_multibody.OsimMultibody.project_independent`); the dependent joints follow
     the couplers. Joint vectors are over all the joints (dependent ones included; their
     torques act through the coupling, Cᵀτ). No prescribed joints."""
@@ -213,7 +216,7 @@ class ConstrainedSkeletonPlant(SkeletonPlant):
 
     def initial_state(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The given pose assembled as OpenSim's ``initSystem`` does before a simulation
-        (:meth:`.osim_multibody.OsimMultibody.assemble`: the point constraints closed with the
+        (:meth:`.osim_multibody.OsimMultibody.assemble`: the point and weld constraints closed with the
         least change of the independent coordinates, the dependent joints from the couplers),
         and q̇ projected onto the constraints (:meth:`.osim_multibody.OsimMultibody.project`)."""
         q = self.multibody.assemble(np.asarray(q, float))
@@ -223,20 +226,26 @@ class ConstrainedSkeletonPlant(SkeletonPlant):
 
 def _urdf_able(model: OsimModel) -> bool:
     """``model`` (read with ``urdf_skeleton=False``) fits the URDF path: the URDF skeleton holds
-    it, no enforced PointConstraint, no locked coordinate."""
+    it, no enforced PointConstraint or WeldConstraint, no locked coordinate, no Ligament,
+    PathSpring, BushingForce or PointToPointSpring (read by the general reader only)."""
     try:
         require_urdf_skeleton(model)
     except OsimError:
         return False
-    return not any(p.enforced for p in model.point_constraints) and not any(c.locked for c in model.coordinates)
+    return (not any(p.enforced for p in model.point_constraints + model.weld_constraints)
+            and not any(c.locked for c in model.coordinates) and not model.has_body_forces)
 
 
 def plant_model(path: Path | str, locked: tuple[str, ...] | list[str] = ()) -> tuple[OsimModel, bool]:
     """(model, general) of an .osim file for the plant: read with the default (URDF) reader and
     ``general`` False when it fits the URDF path (:func:`_urdf_able`, no ``locked`` list),
-    else read with ``urdf_skeleton=False`` and ``general`` True. Raises OsimError."""
+    else read with ``urdf_skeleton=False`` and ``general`` True. Raises OsimError; a force
+    neither reader models (:class:`.osim.UnsupportedForce`) is one, not read past by the URDF
+    reader: the plant would silently lack it."""
     try:
         general = load_osim(path, urdf_skeleton=False)
+    except UnsupportedForce:
+        raise
     except OsimError:
         return load_osim(path), False          # what the URDF reader holds (and always did)
     if not locked and _urdf_able(general):
@@ -263,7 +272,7 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
 
     ``general`` (``model`` read with ``urdf_skeleton=False``): built by
     :func:`.osim_multibody.general_rigid_body` with ``locked`` held, over its joints; a
-    :class:`ConstrainedSkeletonPlant` when it has couplers or point constraints (then
+    :class:`ConstrainedSkeletonPlant` when it has couplers, point or weld constraints (then
     ``prescribed`` must be None: ValueError)."""
     if general:
         from .osim_multibody import general_rigid_body
@@ -274,7 +283,8 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
         n = len(lower)
         passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
                                 np.full(n, float(damping)), ligaments, dampers,
-                                limit_forces(model, rb.coordinate_names))
+                                limit_forces(model, rb.coordinate_names),
+                                model_forces(model, rb.coordinate_names, rb))
         rb.passive = passive
         rb.general.passive = passive
         if rb.general.constrained:
@@ -289,14 +299,35 @@ def skeleton_plant(model: OsimModel, ligament_stiffness: float, damping: float,
     upper = np.array([limits[c][1] for c in model.coordinate_names])
     passive = PassiveJoints(lower, upper, np.full(n, float(ligament_stiffness)),
                             np.full(n, float(damping)), ligaments, dampers,
-                            limit_forces(model, model.coordinate_names))
+                            limit_forces(model, model.coordinate_names),
+                            model_forces(model, model.coordinate_names))
     return SkeletonPlant(from_osim(model, passive), prescribed, max_substep)
 
 
 def limit_forces(model: OsimModel, joints: tuple[str, ...]) -> tuple:
     """The model's CoordinateLimitForces on the plant's joints, as
     :attr:`.passive_joints.PassiveJoints.limit_forces` (one on a locked coordinate acts on
-    nothing that moves and is left out)."""
+    nothing that moves and is left out; one on a Ball-type joint's Euler angle acts on
+    OpenSim's speed there and is :func:`model_forces`')."""
+    if not model.coordinate_limit_forces:
+        return ()
+    from .model_forces import speed_coordinates
+
     motion = {c.name: c.motion_type for c in model.coordinates}
+    angular = speed_coordinates(model)
     return tuple((joints.index(f.coordinate), f, motion[f.coordinate] != "translational")
-                 for f in model.coordinate_limit_forces if f.coordinate in joints)
+                 for f in model.coordinate_limit_forces if f.coordinate in joints and f.coordinate not in angular)
+
+
+def model_forces(model: OsimModel, joints: tuple[str, ...], rigid_body: RigidBody | None = None):
+    """The model's SpringGeneralizedForces, Ligaments, PathSprings, BushingForces and
+    PointToPointSprings (and CoordinateLimitForces on a Ball-type joint's Euler angle) on the
+    plant's joints, as :attr:`.passive_joints.PassiveJoints.model_forces`
+    (:class:`.model_forces.ModelForces`), or None when it has none (the plant's arithmetic is
+    then what it was without them)."""
+    if not (model.spring_generalized_forces or model.has_body_forces or model.coordinate_limit_forces):
+        return None
+    from .model_forces import ModelForces
+
+    forces = ModelForces(model, joints, rigid_body)
+    return forces if forces else None
