@@ -297,3 +297,63 @@ def test_an_imported_body_on_mixed_paths_refits_its_surrogate_on_the_scaled_mode
     for old, new in zip(body.muscles, scaled.muscles):
         for key in ("optimal_fibre_length", "tendon_slack_length"):
             assert new.parameters[key] == pytest.approx(s * old.parameters[key], rel=1e-9)
+
+
+def test_the_shipped_arm26_scales_with_its_surrogate_fitted_again(tmp_path, monkeypatch):
+    """``nmloop scale`` on the shipped arm26 (made by ``nmloop model import --paths
+    surrogate``, test_osim_bodies.py: a surrogate fitted at import for all six muscles, no
+    exact_paths): scaled uniformly by s, the fit is asked again, of the scaled model, with
+    the import report's samples and seed, and holds the six; the scaled body names it and no
+    exact paths, keeps the shipped body's choices (seed activation, rigid tendon, ligament
+    stiffness) and scales l_opt, l_s by the exact paths' l_MT ratio (s to 1e-9). The fit is
+    a stand-in returning the shipped surrogate (the fit itself: test_path_fit.py)."""
+    import sys
+    import types
+
+    import muscle_model.path_fit as real
+    from arm_dynamics.scale_settings import model_marker_positions
+    from arm_dynamics.skeleton import plant_model
+
+    body = load_body("arm26")
+    shipped = body.path.parent
+    fitted = json.loads((shipped / "arm26.import.json").read_text())["approximated"]["paths"]
+    asked = []
+
+    def import_paths(model, out_path, **kwargs):
+        asked.append((model, kwargs["seed"], kwargs.get("n_samples")))
+        real.write_json(json.loads((shipped / "arm26.paths.json").read_text()), out_path)
+        return {"muscles": {m.name: {"length_rms_mm": 0.1, "length_max_mm": 0.3,
+                                     "moment_arm_rms_mm": 0.2, "moment_arm_max_mm": 0.5}
+                            for m in model.muscles}}
+
+    fit = types.ModuleType("muscle_model.path_fit")
+    fit.import_paths, fit.write_json = import_paths, real.write_json
+    monkeypatch.setitem(sys.modules, "muscle_model.path_fit", fit)
+    model, _ = plant_model(body.plant.parameters["model_file"])
+    settings = tmp_path / "uniform.xml"
+    settings.write_text(TSM_SETTINGS.replace(" ij EpL", " r_acromion r_humerus_epicondyle")
+                        .format("".join(f'<BodyScale name="{b}"><axes> X Y Z</axes></BodyScale>'
+                                        for b in [b.name for b in model.bodies] + ["ground"])))
+    s = 1.1
+    markers = {k: np.tile(s * np.asarray(v), (2, 1)) for k, v in model_marker_positions(model).items()}
+    out = subject.scale_body_to_subject("arm26", settings, markers, np.array([0.0, 0.01]),
+                                        "arm26-s", tmp_path / "arm26-s", source="synthetic")
+    assert sorted(p.name for p in (tmp_path / "arm26-s").iterdir()) == \
+        ["arm26-s.osim", "arm26-s.paths.json", "arm26-s.scale.json", "arm26-s.yaml"]
+    ((scaled_model, seed, n),) = asked
+    assert (seed, n) == (fitted["seed"], fitted["n_samples"])
+    elbow = {j.name: j for j in model.joints}["r_elbow"].parent_location
+    np.testing.assert_allclose({j.name: j for j in scaled_model.joints}["r_elbow"].parent_location,
+                               s * np.asarray(elbow), rtol=1e-12)
+    assert out.summary["paths"].startswith("fitted:")
+    assert list(out.summary["path_fit"]["errors_mm"]) == list(body.muscle_names)
+    ratio = out.summary["path_length_ratio_at_default_pose"]
+    np.testing.assert_allclose([ratio[m] for m in body.muscle_names], s, rtol=1e-9)
+    scaled = load_body(str(out.body_file))
+    params = scaled.muscle_model.parameters
+    assert params["paths"] == str(out.paths_file.resolve()) and "exact_paths" not in params
+    assert params["activation_model"] == "seed" and "tendon" not in params
+    assert scaled.plant.parameters["ligament_stiffness"] == 500.0
+    for old, new in zip(body.muscles, scaled.muscles):
+        for key in ("optimal_fibre_length", "tendon_slack_length"):
+            assert new.parameters[key] == pytest.approx(s * old.parameters[key], rel=1e-9)
