@@ -371,7 +371,7 @@ def cmd_list(args: argparse.Namespace) -> int:
             line = f"cannot load: {exc}"
         print(f"  {name:<20} {line}")
     print("bodies (body: NAME in a scenario or node parameter):")
-    for name, path in sorted(available_bodies().items()):     # files and body directories
+    for name, path in sorted(available_bodies().items(), key=lambda kv: kv[1].name):
         try:
             body = load_body(str(path))
             line = (f"{len(body.joints)} joint(s), {len(body.muscles)} muscle(s): "
