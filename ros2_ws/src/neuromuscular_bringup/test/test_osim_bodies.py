@@ -9,9 +9,9 @@ their models (issue 17 item 4), with the project's choices given as options (:da
 body directories are shipped without the mesh copies (``Geometry/``: the repository has them
 beside the models, and no part of the loop reads them).
 
-The import fits the path surrogate on the model's own geometry (measured: arm26 97 s,
-limblab-arm 238 s of CPU; run again, each wrote the shipped files byte for byte): too slow for
-the unit tests. So the tests here are
+The import fits the path surrogate on the model's own geometry (measured: arm26 ≈ 100 s,
+limblab-arm 238 s of CPU; run again, each fit wrote the committed NAME.paths.json and errors
+byte for byte): too slow for the unit tests. So the tests here are
 
 * every file but the fit's: the command run again with its path step replaying the committed
   fit (``NAME.paths.json`` and the errors of ``NAME.import.json``, after checking that the
