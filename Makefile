@@ -20,7 +20,10 @@ $(STAMP): requirements.lock
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.lock
 	touch $(STAMP)
 
+# from scratch every time (a few seconds): colcon never deletes an installed file whose source
+# was moved or removed, and a stale body or scenario in install/ would shadow the new one
 build: $(STAMP)
+	rm -rf ros2_ws/build ros2_ws/install
 	cd ros2_ws && source ../$(VENV)/bin/activate && \
 	  colcon build --event-handlers console_cohesion- summary- 2>&1 | grep -v -i "deprecat\|^  \*\*\|^\s*$$\|setuptools\|easy_install\|SetuptoolsDeprecationWarning\|!!\|\*\*\*\*\*\*\*\*" || true
 	@test -x ros2_ws/install/neuromuscular_bringup/lib/neuromuscular_bringup/nmloop || \

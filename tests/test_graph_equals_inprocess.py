@@ -3,6 +3,8 @@ compute in one process, on every recorded topic, bit for bit (lock-step over DDS
 array convention and the delay lines change no number)."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from neuromuscular_bringup.bag_io import open_bag
@@ -18,19 +20,23 @@ pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make
 #: so that pytest-xdist's --dist loadfile runs the two halves on two workers
 ARM_SCENARIOS = ("arm-bench", "arm-elbow-validation", "arm-excitation", "arm-passive",
                  "arm-stretch-reflex")
-SCENARIOS = [s for s in sorted(available_scenarios()) if s not in ARM_SCENARIOS]
-#: scenarios compared over a part of their run: the whole 5.79 s Vicon replay on 39 MTUs takes
-#: minutes per side (benchmarks/README.md); 0.5 s holds every stage and the CMC's start, and
-#: at the demo's 5 ms step (the 1 ms default changes no code path the graph adds: the same
-#: CMC window, delay lines and lock-step; test_replay_subject_graph.py compares the whole
-#: recording at 5 ms on the subject's body)
-SPANS = {"mocap-replay-macaque": ("arm_dynamics.duration=0.5", "arm_dynamics.step_size=0.005")}
+#: scenarios whose graph is compared with their in-process run by another file: the Vicon
+#: replay (39 MTUs, IK, CMC) over the whole 5.79 s recording at the demo's 5 ms step on the
+#: subject's scaled arm, test_replay_subject_graph.py (a run here would repeat that comparison
+#: on a part of it, the same code paths: CMC window, delay lines, lock-step)
+ELSEWHERE = {"mocap-replay-macaque": "test_replay_subject_graph.py"}
+SCENARIOS = [s for s in sorted(available_scenarios()) if s not in ARM_SCENARIOS + tuple(ELSEWHERE)]
+SPANS: dict[str, tuple[str, ...]] = {}    #: scenario → overrides that shorten its compared run
 
 
 def test_every_shipped_scenario_is_compared():
     assert {"forearm", "torso-lyapunov", "torso-soft", "torso-hard", "torso-sagittal",
             "torso-3d"} <= set(SCENARIOS)
     assert set(ARM_SCENARIOS) <= set(available_scenarios())
+    here = Path(__file__).parent
+    for name, where in ELSEWHERE.items():
+        text = (here / where).read_text()
+        assert f'"{name}"' in text and "assert_bag_equals_inprocess" in text, (name, where)
 
 
 def compare_graph_with_inprocess(runs, name: str) -> None:

@@ -19,12 +19,19 @@ from neuromuscular_common import topics
 pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make test-fast skips them)
 
 
+#: the runs here are stopped (a signal, a kill) once they pass 0.3-0.5 s of sim time: 60 s
+#: rather than the case's 2 s, so that on a busy machine the run cannot end on its own
+#: between the progress message and the signal
+RUN_S = "arm_dynamics.duration=60"
+
+
 def _start(out: Path, *extra: str) -> subprocess.Popen:
-    """Start ``nmloop run forearm --case 1`` in its own domain, listening to its progress."""
+    """Start ``nmloop run forearm --case 1`` (:data:`RUN_S` long) in its own domain, listening
+    to its progress."""
     domain = next_domain_id()
     progress = PlantProgress(domain)
     proc = subprocess.Popen([str(NMLOOP), "run", "forearm", "--case", "1", "--out", str(out),
-                             "--no-report", "--quiet", *extra], cwd=ROOT,
+                             "--no-report", "--quiet", "--set", RUN_S, *extra], cwd=ROOT,
                             env=graph_env(domain), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     proc.progress = progress
@@ -77,7 +84,7 @@ def test_a_node_killed_mid_run_stops_the_graph_naming_it_and_the_partial_bag_is_
     assert "spindle_reflex" in err and "SIGKILL" in err
     stamps = _partial_steps(out / "bag")
     step_s, steps = run_length("forearm", "1")
-    assert round(0.5 / step_s) <= len(stamps) < steps   # killed at sim time >= 0.5 s of 2 s
+    assert round(0.5 / step_s) <= len(stamps) < 30 * steps   # killed at sim time >= 0.5 s of 60 s
     for name, pid in pids.items():  # every process of the graph is gone
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
