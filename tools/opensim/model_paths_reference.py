@@ -23,8 +23,18 @@ reimplementation assumes none).
 a temporary directory for OpenSim, not committed); ``arm26_flipped`` as :func:`arm26_flipped`
 says.
 
+``tsm_heldout``: the TSM at :data:`BULK_PICK`'s poses of the bulk stream (``pose_indices``).
+
 Written to ``ros2_ws/src/muscle_model/test/data/model_paths_reference.json`` (10 significant
 digits), read by ``test_osim_paths.py`` with numpy only.
+
+A bulk check's input (not committed), the TSM at the first N poses of that stream (lengths;
+moment arms at the first N_ARMS, ≈ 0.1 s a pose)::
+
+    .venv-opensim/bin/python tools/opensim/model_paths_reference.py --bulk N OUT.npz [N_ARMS]
+
+OpenSim's ``computeMomentArm`` keeps state between calls: in one bulk run TrapeziusClavicle_S's
+moment arms were NaN from a degenerate pose (611) on; compare only finite values.
 """
 from __future__ import annotations
 
@@ -44,6 +54,18 @@ MODELS = {"tsm": "models/tsm-shoulder/TSM_subject_noWeight.osim",
           "arm26_flipped": "models/opensim-arm26/arm26.osim#flipped"}
 N_POSES = 20
 SEED = 20261222
+#: held-out TSM poses (``tsm_heldout``): poses of the bulk stream (:func:`bulk`, seed
+#: :data:`BULK_SEED`) by index. The first 12 of the stream (random draws, not chosen), then
+#: the worst pose of every muscle that a bulk check found outside the acceptance (5000 poses'
+#: lengths, the first 2000's moment arms, against ``ModelPaths`` of 2026-12-22): l_MT of
+#: SerratusAnterior_M (2029), Infraspinatus_I (100), SerratusAnterior_I (3029),
+#: Subscapularis_I (2446), Infraspinatus_S (3211), TeresMajor (3737), PectoralisMinor
+#: (4299), TrapeziusScapula_I (4390), LatissimusDorsi_M (4741); moment arms of
+#: SerratusAnterior_M (90), TeresMajor (342), SerratusAnterior_I (1171), Infraspinatus_S
+#: (1698). ``test_osim_paths.py`` reads the known divergences from there.
+BULK_SEED = 20261223
+BULK_PICK: tuple[int, ...] = tuple(range(12)) + (90, 100, 342, 1171, 1698, 2029, 2446, 3029, 3211,
+                                                 3737, 4299, 4390, 4741)
 
 
 def arm26_flipped(text: str) -> str:
@@ -92,32 +114,84 @@ def _model(path: str, disable: bool) -> tuple[osim.Model, object]:
     return model, model.initSystem()
 
 
-def reference(path: str, rng: np.random.Generator) -> dict:
-    model, state = _model(path, disable=False)
-    coords = [model.getCoordinateSet().get(i) for i in range(model.getCoordinateSet().getSize())]
-    names = [c.getName() for c in coords]
-    free_model, free_state = _model(path, disable=True)
-    free_coords = [free_model.getCoordinateSet().get(n) for n in names]
-    muscles = [free_model.getMuscles().get(i) for i in range(free_model.getMuscles().getSize())]
-    poses = []
-    for _ in range(N_POSES):
-        state = model.initializeState()
-        for c in coords:
-            if not c.getLocked(state):
-                c.setValue(state, float(rng.uniform(c.getRangeMin(), c.getRangeMax())), False)
-        model.assemble(state)
-        q = [float(c.getValue(state)) for c in coords]
-        s = free_model.initializeState()
-        for c, v in zip(free_coords, q):
+class _Poses:
+    """A model twice (constraints on to assemble, off to measure) and its random poses."""
+
+    def __init__(self, path: str):
+        self.model, _ = _model(path, disable=False)
+        self.coords = [self.model.getCoordinateSet().get(i)
+                       for i in range(self.model.getCoordinateSet().getSize())]
+        self.names = [c.getName() for c in self.coords]
+        self.free_model, _ = _model(path, disable=True)
+        self.free_coords = [self.free_model.getCoordinateSet().get(n) for n in self.names]
+        self.muscles = [self.free_model.getMuscles().get(i)
+                        for i in range(self.free_model.getMuscles().getSize())]
+        state = self.model.initializeState()
+        self.locked = [c.getLocked(state) for c in self.coords]      # as every fresh state has
+
+    def draw(self, rng: np.random.Generator) -> list[float | None]:
+        """One random pose: every unlocked coordinate uniform within its range (None: locked)."""
+        return [None if lock else float(rng.uniform(c.getRangeMin(), c.getRangeMax()))
+                for c, lock in zip(self.coords, self.locked)]
+
+    def measure(self, drawn: list[float | None], arms: bool = True):
+        """(assembled q, lengths, moment arms or None) at a drawn pose."""
+        state = self.model.initializeState()
+        for c, v in zip(self.coords, drawn):
+            if v is not None:
+                c.setValue(state, v, False)
+        self.model.assemble(state)
+        q = [float(c.getValue(state)) for c in self.coords]
+        s = self.free_model.initializeState()
+        for c, v in zip(self.free_coords, q):
             c.setValue(s, v, False)
-        free_model.realizePosition(s)
-        lengths = [_r(m.getGeometryPath().getLength(s)) for m in muscles]
-        arms = [[_r(m.computeMomentArm(s, c)) for c in free_coords] for m in muscles]
-        poses.append({"q": q, "lengths": lengths, "moment_arms": arms})
-    return {"model": path, "coordinates": names, "muscles": [m.getName() for m in muscles],
+        self.free_model.realizePosition(s)
+        lengths = [m.getGeometryPath().getLength(s) for m in self.muscles]
+        r = [[m.computeMomentArm(s, c) for c in self.free_coords] for m in self.muscles] if arms else None
+        return q, lengths, r
+
+
+def reference(path: str, rng: np.random.Generator, pick: tuple[int, ...] | None = None) -> dict:
+    """The model's reference: :data:`N_POSES` poses drawn from ``rng``, or with ``pick`` those
+    poses (by index) of a stream drawn from ``rng``."""
+    ps = _Poses(path)
+    if pick is None:
+        drawn = [ps.draw(rng) for _ in range(N_POSES)]
+    else:
+        stream = [ps.draw(rng) for _ in range(max(pick) + 1)]
+        drawn = [stream[k] for k in pick]
+    poses = []
+    for d in drawn:
+        q, lengths, arms = ps.measure(d)
+        poses.append({"q": q, "lengths": [_r(x) for x in lengths],
+                      "moment_arms": [[_r(x) for x in row] for row in arms]})
+    model, names, muscles = ps.model, ps.names, ps.muscles
+    out = {"model": path, "coordinates": names, "muscles": [m.getName() for m in muscles],
             "constraints": [model.getConstraintSet().get(i).getConcreteClassName()
                             for i in range(model.getConstraintSet().getSize())],
             "assembly_accuracy": float(model.get_assembly_accuracy()), "poses": poses}
+    if pick is not None:
+        out["pose_indices"] = list(pick)
+    return out
+
+
+def bulk(n: int, out: str, n_arms: int) -> None:
+    """The TSM's lengths at the first ``n`` poses of the bulk stream (seed :data:`BULK_SEED`)
+    and its moment arms at the first ``n_arms``, to ``out`` (.npz: q, lengths, moment_arms;
+    a check's input, not committed)."""
+    m = _Poses(MODELS["tsm"])
+    rng = np.random.default_rng(BULK_SEED)
+    qs, ls, rs = [], [], []
+    for k in range(n):
+        q, lengths, arms = m.measure(m.draw(rng), arms=k < n_arms)
+        qs.append(q)
+        ls.append(lengths)
+        if arms is not None:
+            rs.append(arms)
+        if k % 500 == 499:
+            print(f"{k + 1} poses", flush=True)
+    np.savez(out, q=np.array(qs), lengths=np.array(ls), moment_arms=np.array(rs),
+             coordinates=np.array(m.names), muscles=np.array([x.getName() for x in m.muscles]))
 
 
 def main() -> None:
@@ -132,9 +206,14 @@ def main() -> None:
         data["models"][key] = reference(path, rng)
         print(f"{key}: {len(data['models'][key]['muscles'])} muscles, "
               f"{len(data['models'][key]['coordinates'])} coordinates", flush=True)
+    data["models"]["tsm_heldout"] = reference(MODELS["tsm"], np.random.default_rng(BULK_SEED), BULK_PICK)
     OUT.write_text(json.dumps(data, separators=(",", ":")) + "\n", encoding="utf-8")
     print(f"wrote {OUT.relative_to(ROOT)} ({OUT.stat().st_size} bytes)")
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+    if len(sys.argv) > 1 and sys.argv[1] == "--bulk":
+        bulk(int(sys.argv[2]), sys.argv[3], int(sys.argv[4]) if len(sys.argv) > 4 else 0)
+    else:
+        main()

@@ -4,7 +4,9 @@ general reader's wrap objects and PathWraps (``arm_dynamics.osim``).
 
 Reference: 20 random poses per model, assembled by OpenSim (the TSM's AC PointConstraint
 closed), every muscle's ``getLength`` and ``computeMomentArm`` about every coordinate with the
-constraints disabled. Tolerances:
+constraints disabled; for the TSM also 25 held-out poses of a bulk stream (``tsm_heldout``:
+12 random ones and the worst of a 5000-pose bulk check, ``model_paths_reference.py --bulk``).
+Tolerances:
 
 * whole wrapped paths — the brief's acceptance, l_MT 0.5 mm RMS / 2 mm max per muscle, moment
   arms 1 mm RMS / 3 mm max per muscle and coordinate set: the wrap modules are OpenSim's
@@ -45,6 +47,26 @@ EXACT = 1e-6                                # m, paths without wrap objects
 #: 0.12 m muscle (the torus's state-dependent "wrapped without wrap points", path_torus
 #: docstring).
 LIMBLAB_DIVERGENT = {"tricep_lat"}
+#: TSM muscles outside the acceptance (l_MT > 2 mm or a moment arm > 3 mm off) at some poses of
+#: a bulk check (5000 random poses' lengths, 2000's moment arms, against OpenSim 4.6), with
+#: those poses' indices in the bulk stream (``tsm_heldout``'s ``pose_indices``) and the measured
+#: errors (mm, l_MT / worst moment arm): 9 of 33 muscles at 0.02-0.1 % of the poses each; the
+#: paths over one Thorax ellipsoid, and the cylinder-then-ellipsoid / -sphere paths (OpenSim's
+#: passes choose another segment for the cylinder; its spiral tangency iteration does not
+#: explain it: at bulk pose 4416 the Subscapularis_I cylinder's first tangent points are
+#: OpenSim's to 20 µm with the geodesic, 0.1 mm off with that iteration).
+TSM_DIVERGENT = {
+    "TrapeziusScapula_I": {4390},          # 39.5 / 16.7
+    "SerratusAnterior_I": {1171, 3029},    # 20.4 / 270; 58.2 / 184 (midpoint method)
+    "SerratusAnterior_M": {90, 2029},      # 10.5 / 5.0; 14.1 / 330
+    "LatissimusDorsi_M": {4741},           # 33.5 / 132
+    "PectoralisMinor": {4299},             # 19.1 / 174
+    "TeresMajor": {342, 3737},             # 3.9 / 8.0; 3290 (OpenSim 3.4 m) / 162
+    "Infraspinatus_I": {100},              # 8.6 / 43.1 (cylinder, then ellipsoid)
+    "Infraspinatus_S": {1698, 3211},       # 8.0 / 42.0; 50.6 / 27.6
+    "Subscapularis_I": {2446},             # 6.4 / 10.9 (cylinder, then sphere)
+}
+TSM_RANDOM = 12                            # the first poses of tsm_heldout: random draws
 #: limblab muscles over the RADIUS_SUP ellipsoid (axial) whose second tangent point, near the
 #: ellipsoid's tip, is not the root nearest c1 at some poses (osim_paths.SHORTEST)
 RADIUS_SUP_MUSCLES = ("ext_carpi_ulnaris", "flex_carpi_radialis", "flex_carpi_ulnaris", "flex_digit_superficialis")
@@ -128,6 +150,25 @@ def test_tsm_lengths_and_moment_arms_match_opensim(tsm_paths):
     # per unit angle rate (speed_matrix left out) they are centimetres off
     q, _, arms = _reference("tsm", tsm_paths)
     assert np.abs(tsm_paths.force_moment_arms(q) - arms).max() > 0.01
+
+
+def test_tsm_heldout_poses_match_opensim_but_the_known_divergences(tsm_paths):
+    q, lengths, arms = _reference("tsm_heldout", tsm_paths)
+    index = REF["models"]["tsm_heldout"]["pose_indices"]
+    assert index[:TSM_RANDOM] == list(range(TSM_RANDOM)) and len(q) == len(index)
+    e_l = tsm_paths.lengths(q) - lengths
+    e_r = _opensim_arms(tsm_paths, q) - arms
+    # every muscle within the acceptance at the random poses
+    rand = slice(0, TSM_RANDOM)
+    assert np.sqrt(np.mean(e_l[rand] ** 2, axis=0)).max() <= LENGTH_RMS
+    assert np.abs(e_l[rand]).max() <= LENGTH_MAX
+    assert np.sqrt(np.mean(e_r[rand] ** 2, axis=(0, 2))).max() <= ARM_RMS
+    assert np.abs(e_r[rand]).max() <= ARM_MAX
+    # at the bulk check's worst poses: out of the acceptance exactly where it was measured
+    out = (np.abs(e_l) > LENGTH_MAX) | (np.abs(e_r).max(axis=2) > ARM_MAX)
+    got = {name: {index[k] for k in np.flatnonzero(out[:, j])}
+           for j, name in enumerate(tsm_paths.muscle_names) if out[:, j].any()}
+    assert got == TSM_DIVERGENT
 
 
 def test_unwrapped_paths_are_exact_and_their_two_moment_arms_agree(tsm, tsm_paths):
