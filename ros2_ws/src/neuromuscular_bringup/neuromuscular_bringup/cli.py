@@ -455,6 +455,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
 def cmd_scale(args: argparse.Namespace) -> int:
     from .replay import ReplayError, load_marker_bag
+    from .model_import import ProgressBar
     from .subject import SubjectError, scale_body_to_subject
 
     try:
@@ -466,13 +467,18 @@ def cmd_scale(args: argparse.Namespace) -> int:
     scaled = scale_body_to_subject(args.body, args.settings, experimental, markers.times_s,
                                    args.name, args.out, source=str(args.markers_bag),
                                    mass=args.mass, fmax_rule=args.fmax_rule,
-                                   manual=not args.no_manual, paths=args.paths)
+                                   manual=not args.no_manual, paths=args.paths,
+                                   progress=ProgressBar("paths"))
     s = scaled.summary
     print(f"nmloop: {s['body']} scaled to the subject of {s['source']} ({s['frames']} frames): "
           + ", ".join(f"{k} {v:.4g}" for k, v in s["measurement_factors"].items()))
     r = s["path_length_ratio_at_default_pose"].values()
     print(f"nmloop: path-length ratios {min(r):.3g}-{max(r):.3g}; F_max rule {s['fmax_rule']}; "
           f"paths {s['paths']}")
+    if s.get("path_fit", {}).get("outside_acceptance"):
+        print(f"nmloop: warning: the surrogate fitted on the scaled model misses the acceptance "
+              f"for {', '.join(s['path_fit']['outside_acceptance'])} (errors: the .scale.json's "
+              "path_fit)")
     if s["approximate_paths"]:
         print(f"nmloop: warning: the scaled paths of {', '.join(s['approximate_paths'])} may "
               "be approximate (wrap objects and path points on segments scaled differently); "
@@ -492,7 +498,9 @@ def cmd_model_import(args: argparse.Namespace) -> int:
     result = import_model(args.file, args.name, args.out, locks=args.lock or (),
                           drops=args.drop or (), ranges=args.range or (), n_samples=args.samples, seed=args.seed,
                           progress=None if args.quiet else ProgressBar("paths"),
-                          paths=args.paths)
+                          paths=args.paths, description=args.description,
+                          spinal_rows=args.spinal_row or (), settings=args.set or (),
+                          curve_set=args.curve_set)
     r = result.report
     read = r["read"]
     print(f"nmloop: {r['source']['file']}: {read['bodies']} bodies, {read['coordinates']} "
@@ -508,9 +516,14 @@ def cmd_model_import(args: argparse.Namespace) -> int:
         print(f"nmloop: path surrogate: {len(muscles) - len(failing)}/{len(muscles)} muscles "
               "within the acceptance" + (f" (failing: {shown}; nmloop model check prints the "
                                          "table)" if failing else ""))
-    print(f"nmloop: paths: the body uses the {paths['used']} paths ({paths['file']})"
-          + (": exact geometry every step, slow (--paths surrogate to use the fit anyway)"
-             if paths["used"] == "exact" and muscles else ""))
+    if paths["used"] == "mixed":
+        print(f"nmloop: paths: the surrogate ({paths['file']}) for "
+              f"{len(paths['surrogate_muscles'])} muscles, the exact geometry "
+              f"({paths['exact_file']}, slower) for {', '.join(paths['exact_muscles'])}")
+    else:
+        print(f"nmloop: paths: the body uses the {paths['used']} paths ({paths['file']})"
+              + (": exact geometry every step, slow (--paths surrogate to use the fit anyway)"
+                 if paths["used"] == "exact" and muscles else ""))
     left = r["left_out"]
     print(f"nmloop: left out: {len(left['dropped'])} dropped, {len(left['unread_constraints'])} "
           f"unread constraint(s), {len(left['read_past'])} element(s) read past "
@@ -746,8 +759,23 @@ def build_parser() -> argparse.ArgumentParser:
     mimp.add_argument("--quiet", action="store_true", help="no progress bar")
     mimp.add_argument("--paths", choices=("auto", "surrogate", "exact"), default="auto",
                       help="the muscles' path model: the fitted surrogate, the exact geometry "
-                           "of the .osim (slow, no fit), or auto (default): the surrogate if "
-                           "every muscle meets the acceptance, else exact")
+                           "of the .osim (slow, no fit), or auto (default): per muscle, the "
+                           "surrogate where it meets the acceptance, the exact geometry where "
+                           "not (listed in NAME.import.json)")
+    mimp.add_argument("--spinal-row", action="append", metavar="MUSCLE=ROW",
+                      help="the muscle's row of P Table 3.3 (afferent_mapper.segments; none: "
+                           "no row), repeatable; default the row its name gives, if any")
+    mimp.add_argument("--set", action="append", metavar="SECTION.PARAM=VALUE",
+                      help="a parameter of the body's plant kind (plant.*, osim_skeleton: "
+                           "e.g. plant.ligaments=true, plant.ligament_stiffness=500) or muscle "
+                           "kind (muscles.*, hill_mtu), VALUE in YAML, repeatable; replaces "
+                           "the import's (ligaments and dampers off, OpenSim's activation)")
+    mimp.add_argument("--description", default=None, metavar="TEXT",
+                      help="the body's description (default: the file imported and its counts)")
+    mimp.add_argument("--curve-set", default=None, metavar="NAME",
+                      help="every muscle on the curve set NAME (millard2012, thelen2003, "
+                           "degroote2016) with its defaults (default: each muscle its class's "
+                           "curves with its own .osim properties)")
     mimp.set_defaults(func=cmd_model_import, command_name="model import")
     mcheck = model_sub.add_parser("check", parents=[debug], help="the validation table of an "
                                   "imported body again (exit 1 if a muscle fails)")
