@@ -29,12 +29,13 @@ inside it (OpenSim then stops wrapping the whole path at that pose) wraps nothin
 Tangent points of an unconstrained WrapEllipsoid: OpenSim's ``calcTangentPoint`` iterates
 from c1 (or, axial, from the line's intersections) to one of the two tangent points in the
 wrapping plane; near an ellipsoid's tip that is not always the one nearest its start, which
-``path_wrap`` takes by default. Here (:data:`SHORTEST`) the pair of the shortest wrapped
-length is taken: it is OpenSim's at every reference pose (the limblab forearm muscles over
-RADIUS_SUP were up to 78 mm off with the nearest roots), and the same pair as OpenSim's
-iteration (``path_wrap._iterated_tangent_point``, run on every reference pose to check);
-a constrained ellipsoid takes the root where that iteration ends (``path_wrap`` docstring:
-the shortest pair is wrong there, the path is held to its side).
+``path_wrap`` takes by default. Here (:data:`ITERATED_TANGENTS`), as for a constrained
+ellipsoid, the exact root nearest where that iteration ends (``path_wrap.
+_iterated_tangent_point``, vectorised): with the roots nearest c1 the limblab forearm
+muscles over RADIUS_SUP are up to 78 mm off; with the pair of the shortest wrapped length
+(taken here before) the TSM's Thorax paths were up to 58 mm off at 0.02-0.1 % of random
+poses (SerratusAnterior, LatissimusDorsi_M, PectoralisMinor: OpenSim's iteration ends on
+the longer root there).
 
 OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
 (``stale_wrap_points=True``): with them the TSM's Infraspinatus and Subscapularis paths (a
@@ -77,10 +78,10 @@ from .path_multiwrap import path_lengths
 ROTATION_STEP = 1e-5        # rad, central-difference step of a rotational / coupled coordinate
 TRANSLATION_STEP = 1e-5     # m, of a translational coordinate
 CONDITIONAL_TOLERANCE = 1e-5   # ConditionalPathPoint::isActive widens its range by this
-#: ellipsoids: of the two tangent points from each end, the pair of the shortest wrap
-#: (``path_wrap._wrapped_length(shortest=True)``, unconstrained ellipsoids) rather than the
-#: roots nearest c1 (path_wrap's default; module docstring)
-SHORTEST = True
+#: unconstrained ellipsoids: of the two tangent points from each end, the one where OpenSim's
+#: ``calcTangentPoint`` iteration ends (``path_wrap._wrapped_length(iterated=True)``) rather
+#: than the root nearest c1 (path_wrap's default; module docstring)
+ITERATED_TANGENTS = True
 CHUNK = 200                 # poses evaluated together (larger batches run slower: memory)
 KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": "sphere",
         "WrapTorus": "torus"}
@@ -88,7 +89,7 @@ KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": 
 
 def _object_dict(w: osim.WrapObject) -> dict:
     """The wrap object as ``path_multiwrap`` takes it ({"kind", dimensions, "quadrant"})."""
-    d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name, "shortest_tangents": SHORTEST}
+    d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name, "iterated_tangents": ITERATED_TANGENTS}
     for k, v in w.dimensions.items():
         d[k] = np.asarray(v, dtype=float) if k == "radii" else float(v)
     return d

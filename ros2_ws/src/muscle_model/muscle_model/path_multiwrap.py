@@ -178,7 +178,7 @@ def _wrap_many(obj, method, p1, p2, single):
                                          np.full(len(rows), axial), points=True,
                                          midpoint=np.full(len(rows), midpoint),
                                          quadrant=quadrant, factor=f,
-                                         shortest=bool(obj.get("shortest_tangents", False)))
+                                         iterated=bool(obj.get("iterated_tangents", False)))
         t1, t2, length = t1 / f, t2 / f, length / f
         r1[rows], r2[rows] = t1, t2
         surf[rows] = (length - np.sqrt(_dot(p1[rows] - t1, p1[rows] - t1))

@@ -218,56 +218,71 @@ def _far_side(p1, p2, t1, t2, vs, vs4, a, n_seg):
 
 
 def _iterated_tangent_point(p, start, vs, vs4, a):
-    """Where OpenSim's ``WrapEllipsoid::calcTangentPoint`` ends from ``start`` (one row, real,
-    normalised units, ellipsoid centre 0): its damped Gauss–Newton on the plane, the surface,
-    the tangency (ELLIPSOID_TINY 1e-8, ≤ 50 steps, each a damping search and a doubling line
-    search). Used only to tell which of the two exact tangent points OpenSim reaches."""
-    p, r, vs, a = (np.real(np.asarray(x, dtype=complex)).astype(float) for x in (p, start, vs, a))
-    vs4 = float(np.real(vs4))
+    """Where OpenSim's ``WrapEllipsoid::calcTangentPoint`` ends from ``start`` (rows (n, 3),
+    real parts, normalised units, ellipsoid centre 0; ``vs4`` (n,)): its damped Gauss–Newton
+    on the plane, the surface, the tangency (ELLIPSOID_TINY 1e-8, ≤ 50 steps, each a damping
+    search and a doubling line search), every row on its own (a row's loops stop when its own
+    test does). Used only to tell which of the two exact tangent points OpenSim reaches."""
+    p, r, vs = (np.real(np.asarray(x)).astype(float).reshape(-1, 3) for x in (p, start, vs))
+    vs4 = np.real(np.asarray(vs4)).astype(float).reshape(-1)
+    a = np.real(np.asarray(a)).astype(float)
     a2 = a * a
+    n = p.shape[0]
 
-    def residual(r, d1):
+    def residual(r, d1, pp, vv, v4):
         nr = 2.0 * r / a2
-        return np.array([vs @ r + vs4, np.sum((r / a) ** 2) - 1.0, nr @ r + d1, nr @ p + d1])
+        return np.stack([_dot(vv, r) + v4, _dot(r / a, r / a) - 1.0, _dot(nr, r) + d1,
+                         _dot(nr, pp) + d1], axis=-1)
 
-    d1 = -(2.0 * r / a2) @ r
-    ee = residual(r, d1)
-    ssq = ssqo = float(ee @ ee)
-    alpha = 0.01
+    d1 = -_dot(2.0 * r / a2, r)
+    ee = residual(r, d1, p, vs, vs4)
+    ssq = _dot(ee, ee)
+    ssqo = ssq.copy()
+    alpha = np.full(n, 0.01)
+    u2 = p / np.sqrt(_dot(p, p))[:, None]
     for _ in range(50):
-        if ssq <= 1e-8:
+        act = np.flatnonzero(ssq > 1e-8)
+        if len(act) == 0:
             break
-        jac = np.zeros((4, 4))
-        jac[:3, 0], jac[:3, 1], jac[:3, 2], jac[:3, 3] = vs, 2.0 * r / a2, 4.0 * r / a2, 2.0 * p / a2
-        jac[3] = [0.0, 0.0, 1.0, 1.0]
-        u1, u2 = p - r, p
-        pcos = (u1 / np.linalg.norm(u1)) @ (u2 / np.linalg.norm(u2))
-        dd = 1.0 - pcos ** 100 if pcos > 0.1 else 1.0
-        v = -jac @ ee
-        normal = jac @ jac.T
-        diag = np.diag(normal).copy()
-        vt = np.zeros(4)
+        ra, pa, va = r[act], p[act], vs[act]
+        jac = np.zeros((len(act), 4, 4))
+        jac[:, :3, 0], jac[:, :3, 1], jac[:, :3, 2], jac[:, :3, 3] = va, 2.0 * ra / a2, 4.0 * ra / a2, 2.0 * pa / a2
+        jac[:, 3] = [0.0, 0.0, 1.0, 1.0]
+        u1 = pa - ra
+        pcos = _dot(u1 / np.sqrt(_dot(u1, u1))[:, None], u2[act])
+        dd = np.where(pcos > 0.1, 1.0 - np.where(pcos > 0.1, pcos, 0.0) ** 100, 1.0)
+        v = -np.einsum("nij,nj->ni", jac, ee[act])
+        normal = jac @ jac.transpose(0, 2, 1)
+        diag = np.diagonal(normal, axis1=1, axis2=2).copy()
+        vt = np.zeros((len(act), 4))
+        idx = np.arange(4)
         for _ in range(1000):                  # damping raised until the residual drops
-            if ssq < ssqo:
+            m = np.flatnonzero(ssq[act] >= ssqo[act])
+            if len(m) == 0:
                 break
-            np.fill_diagonal(normal, diag * (1.0 + alpha))
-            vt = dd * np.linalg.solve(normal, v) / 16.0
-            r, d1 = r + vt[:3], d1 + vt[3]
-            ee = residual(r, d1)
-            ssqo, ssq = ssq, float(ee @ ee)
-            alpha *= 4.0
-        alpha /= 8.0
-        fakt = 0.5
+            g = act[m]
+            nm = normal[m].copy()
+            nm[:, idx, idx] = diag[m] * (1.0 + alpha[g])[:, None]
+            vt[m] = dd[m, None] * np.linalg.solve(nm, v[m][..., None])[..., 0] / 16.0
+            r[g], d1[g] = r[g] + vt[m, :3], d1[g] + vt[m, 3]
+            ee[g] = residual(r[g], d1[g], p[g], vs[g], vs4[g])
+            ssqo[g], ssq[g] = ssq[g], _dot(ee[g], ee[g])
+            alpha[g] *= 4.0
+        alpha[act] /= 8.0
+        fakt = np.full(len(act), 0.5)
         for _ in range(1000):                  # the step doubled while the residual drops
-            if ssq > ssqo:
+            m = np.flatnonzero(ssq[act] <= ssqo[act])
+            if len(m) == 0:
                 break
-            fakt *= 2.0
-            r, d1 = r + vt[:3] * fakt, d1 + vt[3] * fakt
-            ee = residual(r, d1)
-            ssqo, ssq = ssq, float(ee @ ee)
-        r, d1 = r - vt[:3] * fakt, d1 - vt[3] * fakt
-        ee = residual(r, d1)
-        ssq = ssqo = float(ee @ ee)
+            g = act[m]
+            fakt[m] *= 2.0
+            r[g], d1[g] = r[g] + vt[m, :3] * fakt[m, None], d1[g] + vt[m, 3] * fakt[m]
+            ee[g] = residual(r[g], d1[g], p[g], vs[g], vs4[g])
+            ssqo[g], ssq[g] = ssq[g], _dot(ee[g], ee[g])
+        r[act], d1[act] = r[act] - vt[:, :3] * fakt[:, None], d1[act] - vt[:, 3] * fakt
+        ee[act] = residual(r[act], d1[act], p[act], vs[act], vs4[act])
+        ssq[act] = _dot(ee[act], ee[act])
+        ssqo[act] = ssq[act]
     return r
 
 
@@ -351,14 +366,15 @@ def wrap_tangent_points(p1, p2, radii, axial=False, midpoint=False):
 
 
 def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, quadrant=None,
-                    factor=1.0, shortest=False):
+                    factor=1.0, iterated=False):
     """|p1 − r1| + surface + |r2 − p2| of segments that wrap (normalised units, (n, 3);
     ``axial`` (n,) bool: that method, ``midpoint`` (n,) bool or None: that one (c1 the
     closest point of the middle of r1 r2, WrapEllipsoid.cpp), else hybrid); with ``points``
     also r1, r2. ``quadrant``: None (all) or (axis, sign) of a constrained ellipsoid, whose
-    rules (module doc) need ``factor``, the normalisation (3 / Σ radii, 1/m). ``shortest``
-    (unconstrained only): of the two tangent points from each end, the pair of the shortest
-    wrapped length instead of the roots nearest c1 (``muscle_model.osim_paths`` docstring)."""
+    rules (module doc) need ``factor``, the normalisation (3 / Σ radii, 1/m). ``iterated``:
+    of the two tangent points from each end, the one nearest where OpenSim's iteration ends
+    (:func:`_iterated_tangent_point`, as a constrained ellipsoid always takes them) instead
+    of the root nearest c1 (``muscle_model.osim_paths`` docstring)."""
     d12 = p1 - p2
     f1, f2 = d12 / a, p2 / a
     qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
@@ -434,33 +450,20 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, qua
     n = len(rows)
     tp = _tangent_point(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
                         np.concatenate([vs4, vs4]), a, np.concatenate([near1, near2]))
-    if quadrant is not None:
-        # a constrained ellipsoid: the exact tangent point nearest where OpenSim's iteration
-        # from the start point ends (near a tip it is not always the one nearest the start)
+    if quadrant is not None or iterated:
+        # the exact tangent point nearest where OpenSim's iteration from the start point ends
+        # (near a tip, or where the start lies between the two, not always the one nearest
+        # the start)
         ra, rb = _tangent_roots(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
                                 np.concatenate([vs4, vs4]), a)
         pp, st = np.concatenate([p1, p2]), np.concatenate([near1, near2])
         vv, v4 = np.concatenate([vs, vs]), np.concatenate([vs4, vs4])
-        end = np.array([_iterated_tangent_point(pp[i], st[i], vv[i], v4[i], a) for i in range(2 * n)])
+        end = _iterated_tangent_point(pp, st, vv, v4, a)
         pick = np.real(_dot(ra - end, ra - end)) <= np.real(_dot(rb - end, rb - end))
         tp = np.where(pick[:, None], ra, rb)
     t1 = np.where((np.abs(np.real(p1e)) < 1e-4)[:, None], p1, tp[:n])   # on the surface
     t2 = np.where((np.abs(np.real(p2e)) < 1e-4)[:, None], p2, tp[n:])
     surface = _surface_length(t1, t2, vs, vs4, a)
-    if shortest and quadrant is None:
-        # of the two tangent points from each end, the pair of the shortest wrapped length
-        ra, rb = _tangent_roots(np.concatenate([p1, p2]), np.concatenate([vs, vs]),
-                                np.concatenate([vs4, vs4]), a)
-        on1 = (np.abs(np.real(p1e)) < 1e-4)[:, None]
-        on2 = (np.abs(np.real(p2e)) < 1e-4)[:, None]
-        best = (np.sqrt(_dot(p1 - t1, p1 - t1)) + surface + np.sqrt(_dot(p2 - t2, p2 - t2)))
-        for c1_, c2_ in ((ra[:n], ra[n:]), (ra[:n], rb[n:]), (rb[:n], ra[n:]), (rb[:n], rb[n:])):
-            u1, u2 = np.where(on1, p1, c1_), np.where(on2, p2, c2_)
-            sf = _surface_length(u1, u2, vs, vs4, a)
-            ln = np.sqrt(_dot(p1 - u1, p1 - u1)) + sf + np.sqrt(_dot(p2 - u2, p2 - u2))
-            better = np.real(ln) < np.real(best) - 1e-12
-            t1, t2 = np.where(better[:, None], u1, t1), np.where(better[:, None], u2, t2)
-            surface, best = np.where(better, sf, surface), np.where(better, ln, best)
     if quadrant is not None:
         # OpenSim's polyline of int(|r1 − r2| / 1 mm) ≤ 499 chords; from 2 chords on, the
         # wrong-way test; a far-side wrap's length is that polyline's, the long way round

@@ -50,25 +50,21 @@ LIMBLAB_DIVERGENT = {"tricep_lat"}
 #: TSM muscles outside the acceptance (l_MT > 2 mm or a moment arm > 3 mm off) at some poses of
 #: a bulk check (5000 random poses' lengths, 2000's moment arms, against OpenSim 4.6), with
 #: those poses' indices in the bulk stream (``tsm_heldout``'s ``pose_indices``) and the measured
-#: errors (mm, l_MT / worst moment arm): 9 of 33 muscles at 0.02-0.1 % of the poses each; the
-#: paths over one Thorax ellipsoid, and the cylinder-then-ellipsoid / -sphere paths (OpenSim's
-#: passes choose another segment for the cylinder; its spiral tangency iteration does not
-#: explain it: at bulk pose 4416 the Subscapularis_I cylinder's first tangent points are
-#: OpenSim's to 20 µm with the geodesic, 0.1 mm off with that iteration).
+#: errors (mm, l_MT / worst moment arm). No longer here, since the ellipsoid's tangent points
+#: are those where OpenSim's iteration ends (osim_paths.ITERATED_TANGENTS; with the pair of the
+#: shortest wrap they were 8.6-58 mm off): SerratusAnterior_I {1171, 3029},
+#: SerratusAnterior_M {2029}, LatissimusDorsi_M {4741}, PectoralisMinor {4299},
+#: Infraspinatus_I {100}, Infraspinatus_S {1698}.
 TSM_DIVERGENT = {
     "TrapeziusScapula_I": {4390},          # 39.5 / 16.7
-    "SerratusAnterior_I": {1171, 3029},    # 20.4 / 270; 58.2 / 184 (midpoint method)
-    "SerratusAnterior_M": {90, 2029},      # 10.5 / 5.0; 14.1 / 330
-    "LatissimusDorsi_M": {4741},           # 33.5 / 132
-    "PectoralisMinor": {4299},             # 19.1 / 174
+    "SerratusAnterior_M": {90},            # 10.5 / 5.0
     "TeresMajor": {342, 3737},             # 3.9 / 8.0; 3290 (OpenSim 3.4 m) / 162
-    "Infraspinatus_I": {100},              # 8.6 / 43.1 (cylinder, then ellipsoid)
-    "Infraspinatus_S": {1698, 3211},       # 8.0 / 42.0; 50.6 / 27.6
+    "Infraspinatus_S": {3211},             # 50.6 / 27.6 (cylinder, then ellipsoid)
     "Subscapularis_I": {2446},             # 6.4 / 10.9 (cylinder, then sphere)
 }
 TSM_RANDOM = 12                            # the first poses of tsm_heldout: random draws
 #: limblab muscles over the RADIUS_SUP ellipsoid (axial) whose second tangent point, near the
-#: ellipsoid's tip, is not the root nearest c1 at some poses (osim_paths.SHORTEST)
+#: ellipsoid's tip, is not the root nearest c1 at some poses (osim_paths.ITERATED_TANGENTS)
 RADIUS_SUP_MUSCLES = ("ext_carpi_ulnaris", "flex_carpi_radialis", "flex_carpi_ulnaris", "flex_digit_superficialis")
 
 
@@ -229,11 +225,11 @@ def test_limblab_matches_opensim_but_the_known_divergent_path(monkeypatch):
     checked = [m for m in model.muscles if m.name not in LIMBLAB_DIVERGENT]
     kinds = {(model.wrap_object(pw.wrap_object).kind, pw.method) for m in checked for pw in m.path_wraps}
     assert {("WrapTorus", "hybrid"), ("WrapEllipsoid", "axial"), ("WrapCylinder", "hybrid")} <= kinds
-    # the tangent points of the shortest wrap (osim_paths.SHORTEST): with the roots nearest
-    # c1 instead (path_wrap's default) the RADIUS_SUP paths are up to 78 mm off
+    # the tangent points where OpenSim's iteration ends (osim_paths.ITERATED_TANGENTS): with the
+    # roots nearest c1 instead (path_wrap's default) the RADIUS_SUP paths are up to 78 mm off
     import muscle_model.osim_paths as op
     q, lengths, _ = _reference("limblab", paths)
-    monkeypatch.setattr(op, "SHORTEST", False)
+    monkeypatch.setattr(op, "ITERATED_TANGENTS", False)
     nearest = ModelPaths(model, RADIUS_SUP_MUSCLES).lengths(q)
     for j, name in enumerate(RADIUS_SUP_MUSCLES):
         assert np.abs(nearest[:, j] - lengths[:, paths.muscle_names.index(name)]).max() > LENGTH_MAX
