@@ -35,7 +35,10 @@ _iterated_tangent_point``, vectorised): with the roots nearest c1 the limblab fo
 muscles over RADIUS_SUP are up to 78 mm off; with the pair of the shortest wrapped length
 (taken here before) the TSM's Thorax paths were up to 58 mm off at 0.02-0.1 % of random
 poses (SerratusAnterior, LatissimusDorsi_M, PectoralisMinor: OpenSim's iteration ends on
-the longer root there).
+the longer root there). The fan of the hybrid method (:data:`EXACT_FAN`): OpenSim's sum of
+its 298 blades, not the quadrature ``path_wrap`` uses by default (where the blades turn
+within a few samples, near the ellipsoid's centre, that is 10-40 mm off at 0.04 % of
+random TSM poses: TrapeziusScapula_I, SerratusAnterior_M); 2.5× the time of a length.
 
 OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
 (``stale_wrap_points=True``): with them the TSM's Infraspinatus and Subscapularis paths (a
@@ -82,6 +85,9 @@ CONDITIONAL_TOLERANCE = 1e-5   # ConditionalPathPoint::isActive widens its range
 #: ``calcTangentPoint`` iteration ends (``path_wrap._wrapped_length(iterated=True)``) rather
 #: than the root nearest c1 (path_wrap's default; module docstring)
 ITERATED_TANGENTS = True
+#: the hybrid ellipsoid wrap's fan by OpenSim's own 298-sample sum
+#: (``path_wrap._fan_direction(exact=True)``) rather than its quadrature (module docstring)
+EXACT_FAN = True
 CHUNK = 200                 # poses evaluated together (larger batches run slower: memory)
 KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": "sphere",
         "WrapTorus": "torus"}
@@ -89,7 +95,8 @@ KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": 
 
 def _object_dict(w: osim.WrapObject) -> dict:
     """The wrap object as ``path_multiwrap`` takes it ({"kind", dimensions, "quadrant"})."""
-    d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name, "iterated_tangents": ITERATED_TANGENTS}
+    d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name, "iterated_tangents": ITERATED_TANGENTS,
+         "exact_fan": EXACT_FAN}
     for k, v in w.dimensions.items():
         d[k] = np.asarray(v, dtype=float) if k == "radii" else float(v)
     return d

@@ -178,7 +178,8 @@ def _wrap_many(obj, method, p1, p2, single):
                                          np.full(len(rows), axial), points=True,
                                          midpoint=np.full(len(rows), midpoint),
                                          quadrant=quadrant, factor=f,
-                                         iterated=bool(obj.get("iterated_tangents", False)))
+                                         iterated=bool(obj.get("iterated_tangents", False)),
+                                         exact_fan=bool(obj.get("exact_fan", False)))
         t1, t2, length = t1 / f, t2 / f, length / f
         r1[rows], r2[rows] = t1, t2
         surf[rows] = (length - np.sqrt(_dot(p1[rows] - t1, p1[rows] - t1))

@@ -132,12 +132,69 @@ def closest_point(u, a):
     return (a2 * u.T / (t + a2)).T
 
 
-def _fan_direction(r1, r12, a, extra=None):
+def opensim_closest_point(u, a):
+    """OpenSim's ``WrapEllipsoid::findClosestPoint`` (general case: Eberly's Newton on the
+    polynomial P²Q²R² − a²u²Q²R² − b²v²P²R² − c²w²P²Q², P = t + a², …, from t = 0 for a point
+    inside, t = max a · |u| outside; converged where |f| < 1e-9, at most 64 steps), (n, 3)
+    points u, semi-axes a (3,); (closest points (n, 3), converged (n,) bool). Inside the
+    ellipsoid the polynomial's Newton can end on a root below −min a² (a stationary point of
+    the distance, not the closest one), as OpenSim's does: the fan's blades near the centre."""
+    ur = np.real(u)
+    a2 = np.real(a) ** 2
+    u2 = ur * ur
+    a2u2 = a2 * u2
+    inside = _dot(ur / np.real(a), ur / np.real(a)) < 1.0
+    t = np.where(inside, 0.0, np.real(a).max() * np.sqrt(_dot(ur, ur)))
+    done = np.zeros(t.shape, bool)
+    t_end = t.copy()
+    for _ in range(64):
+        p, q, r = t + a2[0], t + a2[1], t + a2[2]
+        p2, q2, r2 = p * p, q * q, r * r
+        f = p2 * q2 * r2 - a2u2[:, 0] * q2 * r2 - a2u2[:, 1] * p2 * r2 - a2u2[:, 2] * p2 * q2
+        new = ~done & (np.abs(f) < 1e-9)
+        t_end = np.where(new, t, t_end)
+        done |= new
+        if done.all():
+            break
+        pq, pr, qr, pqr = p * q, p * r, q * r, p * q * r
+        fp = 2.0 * (pqr * (qr + pr + pq) - a2u2[:, 0] * qr * (q + r) - a2u2[:, 1] * pr * (p + r)
+                    - a2u2[:, 2] * pq * (p + q))
+        t = np.where(done, t, t - f / fp)
+    t_end = t_end[:, None]
+    if np.iscomplexobj(u) or np.iscomplexobj(a):
+        # t's first-order imaginary part: one Newton step of g = Σ (a u / (t + a²))² − 1
+        aa = a * a
+        inv = 1.0 / (t_end + aa)
+        w = (a * u) ** 2 * inv * inv
+        g = w.sum(axis=-1, keepdims=True) - 1.0
+        t_end = t_end + 1j * np.imag(g / (2.0 * np.real((w * inv).sum(axis=-1, keepdims=True))))
+        return aa * u / (t_end + aa), done
+    return a2 * ur / (t_end + a2), done
+
+
+def _fan_direction(r1, r12, a, extra=None, exact=False):
     """Unit mean of the fan blades unit(closest(s) − s) over s = r1 + τ r12, τ over
     [0.5, 298.5] / 300 (OpenSim's 298 samples as a midpoint rule), by Gauss–Legendre on the
-    pieces either side of τ where s crosses the plane of the smallest semi-axis, (n, 3).
-    ``extra``: (points (m, 3), semi-axes (m, 3)) whose closest points are computed in the same
-    batch, returned second."""
+    pieces either side of τ where s crosses the plane of the smallest semi-axis, (n, 3);
+    ``exact``: OpenSim's own sum over its 298 samples τ = i / 300, i = 1 … 298 (19× the
+    closest points; where s passes near the ellipsoid's centre the blades turn within a few
+    samples and the quadrature's plane is off: the TSM's TrapeziusScapula_I 40 mm at one
+    random pose). ``extra``: (points (m, 3), semi-axes (m, 3)) whose closest points are
+    computed in the same batch, returned second."""
+    n = r1.shape[0]
+    if exact:
+        taus = np.broadcast_to(np.arange(1, FAN_SAMPLES - 1) / FAN_SAMPLES, (n, FAN_SAMPLES - 2))
+        s = (r1[:, None, :] + taus[:, :, None] * r12[:, None, :]).reshape(-1, 3)
+        c, ok = opensim_closest_point(s, a)
+        c, ok = c.reshape(n, -1, 3), ok.reshape(n, -1)
+        if not ok.all():
+            # OpenSim leaves the output as it was: the previous blade's point (the first
+            # blade's: the true closest point)
+            c[:, 0] = np.where(ok[:, :1], c[:, 0], closest_point(s.reshape(n, -1, 3)[:, 0], a))
+            last = np.maximum.accumulate(np.where(ok, np.arange(ok.shape[1])[None], 0), axis=1)
+            c = np.take_along_axis(c, last[..., None], axis=1)
+        other = None if extra is None else closest_point(*extra)
+        return _unit(_unit(c - s.reshape(n, -1, 3)).sum(axis=1)), other
     lo, hi = 0.5 / FAN_SAMPLES, (FAN_SAMPLES - 1.5) / FAN_SAMPLES
     j = int(np.argmin(a))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -366,7 +423,7 @@ def wrap_tangent_points(p1, p2, radii, axial=False, midpoint=False):
 
 
 def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, quadrant=None,
-                    factor=1.0, iterated=False):
+                    factor=1.0, iterated=False, exact_fan=False):
     """|p1 − r1| + surface + |r2 − p2| of segments that wrap (normalised units, (n, 3);
     ``axial`` (n,) bool: that method, ``midpoint`` (n,) bool or None: that one (c1 the
     closest point of the middle of r1 r2, WrapEllipsoid.cpp), else hybrid); with ``points``
@@ -374,7 +431,8 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, qua
     rules (module doc) need ``factor``, the normalisation (3 / Σ radii, 1/m). ``iterated``:
     of the two tangent points from each end, the one nearest where OpenSim's iteration ends
     (:func:`_iterated_tangent_point`, as a constrained ellipsoid always takes them) instead
-    of the root nearest c1 (``muscle_model.osim_paths`` docstring)."""
+    of the root nearest c1 (``muscle_model.osim_paths`` docstring). ``exact_fan``: the fan's
+    direction by OpenSim's 298-sample sum (:func:`_fan_direction`)."""
     d12 = p1 - p2
     f1, f2 = d12 / a, p2 / a
     qa, qb, qc = _dot(f1, f1), 2.0 * _dot(f1, f2), _dot(f2, f2) - 1.0
@@ -405,7 +463,7 @@ def _wrapped_length(p1, p2, p1e, p2e, a, axial, points=False, midpoint=None, qua
     if len(f) == 0:
         c1 = closest_point(sv, a_frans)
     else:
-        direction, c1 = _fan_direction(r1[f], r12[f], a, (sv, a_frans))
+        direction, c1 = _fan_direction(r1[f], r12[f], a, (sv, a_frans), exact_fan)
         fan = closest_point(r1[f] + 0.5 * r12[f] + direction, a)
         b = np.flatnonzero(mr[f] > MU_BLEND_MIN)                   # fan and Frans blended
         if len(b):

@@ -54,12 +54,12 @@ LIMBLAB_DIVERGENT = {"tricep_lat"}
 #: are those where OpenSim's iteration ends (osim_paths.ITERATED_TANGENTS; with the pair of the
 #: shortest wrap they were 8.6-58 mm off): SerratusAnterior_I {1171, 3029},
 #: SerratusAnterior_M {2029}, LatissimusDorsi_M {4741}, PectoralisMinor {4299},
-#: Infraspinatus_I {100}, Infraspinatus_S {1698}.
+#: Infraspinatus_I {100}, Infraspinatus_S {1698}; since the hybrid fan is OpenSim's sum of its
+#: 298 blades with OpenSim's closest points (osim_paths.EXACT_FAN; 10.5-40 mm off with the
+#: quadrature of the true closest points): TrapeziusScapula_I {4390}, SerratusAnterior_M {90}.
 TSM_DIVERGENT = {
-    "TrapeziusScapula_I": {4390},          # 39.5 / 16.7
-    "SerratusAnterior_M": {90},            # 10.5 / 5.0
     "TeresMajor": {342, 3737},             # 3.9 / 8.0; 3290 (OpenSim 3.4 m) / 162
-    "Infraspinatus_S": {3211},             # 50.6 / 27.6 (cylinder, then ellipsoid)
+    "Infraspinatus_S": {3211},             # 49.5 / 26.9 (cylinder, then ellipsoid)
     "Subscapularis_I": {2446},             # 6.4 / 10.9 (cylinder, then sphere)
 }
 TSM_RANDOM = 12                            # the first poses of tsm_heldout: random draws
