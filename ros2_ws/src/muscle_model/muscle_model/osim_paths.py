@@ -36,9 +36,10 @@ muscles over RADIUS_SUP are up to 78 mm off; with the pair of the shortest wrapp
 (taken here before) the TSM's Thorax paths were up to 58 mm off at 0.02-0.1 % of random
 poses (SerratusAnterior, LatissimusDorsi_M, PectoralisMinor: OpenSim's iteration ends on
 the longer root there). The fan of the hybrid method (:data:`EXACT_FAN`): OpenSim's sum of
-its 298 blades, not the quadrature ``path_wrap`` uses by default (where the blades turn
+its 298 blades with OpenSim's closest points (``path_wrap.opensim_closest_point``), not the
+quadrature of the true closest points ``path_wrap`` uses by default (where the blades turn
 within a few samples, near the ellipsoid's centre, that is 10-40 mm off at 0.04 % of
-random TSM poses: TrapeziusScapula_I, SerratusAnterior_M); 2.5× the time of a length.
+random TSM poses: TrapeziusScapula_I, SerratusAnterior_M); ≈ 1.5× the time of a length.
 
 OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
 (``stale_wrap_points=True``): with them the TSM's Infraspinatus and Subscapularis paths (a

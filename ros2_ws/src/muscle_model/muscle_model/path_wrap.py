@@ -16,7 +16,10 @@ a along x, y, z), all coordinates scaled by 3 / (a_x + a_y + a_z) as OpenSim doe
      ellipsoid points (OpenSim sums 298 samples; here the same integral by Gauss–Legendre on
      the pieces either side of the plane x_j = 0 of the smallest semi-axis j, where the
      closest point of an interior point jumps), c1 = the closest point of mid + that unit
-     vector (used alone for μ_k ≤ 0.7073, blended with Frans's between).
+     vector (used alone for μ_k ≤ 0.7073, blended with Frans's between). With
+     ``exact_fan`` (``_wrapped_length``) OpenSim's own sum of the 298 blades, each with
+     OpenSim's closest point (:func:`opensim_closest_point`: inside the ellipsoid its Newton
+     can end on another stationary point of the distance).
 3. The tangent points r1, r2 from p1, p2 in that plane, on c1's side (OpenSim iterates from
    c1 to 1e-8 in its normalised units; solved exactly here: the plane, the polar plane
    r · (p/a²) = 1 of p and the ellipsoid, a quadratic).
