@@ -20,7 +20,10 @@ the origin, radius R, length L centred on z = 0), for a segment p1 p2:
 4. OpenSim slides r1, r2 along the axis to the plane through p1, p2 and an apex point of the
    cylinder (``_slide``); ``NO_WRAP`` if both slid points are beyond ±L/2 in z.
 5. The length on the surface: the helix from r1 to r2 through the angle θ between their
-   radial directions (2π − θ for long_wrap). With one wrap object on the path (OpenSim's
+   radial directions, OpenSim 4.6's (``_make_spiral_path``): θ = atan2((u × v) · ẑ, u · v)
+   signed, its magnitude, or for long_wrap 2π − θ, which is 2π + |θ| (more than a turn) where
+   u → v turns clockwise (the TSM's TeresMajor over Tmajscapula: OpenSim's lengths to
+   0.01 mm with it, 3.9 mm off with 2π − |θ|). With one wrap object on the path (OpenSim's
    ``singleWrap``) OpenSim keeps the slid points: length |p1 − r1| + √((Rθ)² + Δz²) +
    |r2 − p2|. With several, it moves r1, r2 along the axis until the lines p1 r1 and r2 p2
    are tangent to the helix (to 0.1°): the geodesic, which unrolled onto the plane is a
@@ -68,13 +71,14 @@ def _sign(x):
     return np.where(np.real(x) >= 0, 1, -1)
 
 
-def _angle(u, v):
+def _angle(u, v, signed: bool = False):
     """The angle in [0, π] between vectors u, v (..., 3) normal to z: atan2(|u × v|, u · v),
-    complex-step safe (the sign of the real z cross product makes |·| analytic)."""
+    complex-step safe (the sign of the real z cross product makes |·| analytic); ``signed``:
+    the angle from u to v about +z, in (−π, π]: atan2((u × v) · ẑ, u · v)."""
     cz = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
     c = _dot(u, v)
     s = np.where(np.real(cz) < 0, -1.0, 1.0)
-    cz = cz * s
+    cz = cz if signed else cz * s
     if not np.iscomplexobj(cz) and not np.iscomplexobj(c):
         return np.arctan2(cz, c)
     xr, yr, xi, yi = np.real(c), np.real(cz), np.imag(c), np.imag(cz)
@@ -235,8 +239,11 @@ def _wrap_rows(p1, p2, radius, length, axis, sign, single_wrap):
         sum_musc = (r1 - p1) + (r2 - p2)
         sum_r = (r1 - ax1) + (r2 - ax2)
         long_wrap = np.real(_dot(sum_r, sum_musc)) < 0
-    theta = _angle(r1 - ax1, r2 - ax2)
-    theta = np.where(long_wrap, 2 * np.pi - theta, theta)
+    # OpenSim 4.6's _make_spiral_path: θ = atan2((u × v) · ẑ, u · v), signed, and for a long
+    # wrap 2π − θ: where u → v turns clockwise that is 2π + |θ|, more than a turn
+    theta = _angle(r1 - ax1, r2 - ax2, signed=True)
+    theta = np.where(long_wrap, 2 * np.pi - theta, np.abs(theta) if not np.iscomplexobj(theta)
+                     else theta * np.where(np.real(theta) < 0, -1.0, 1.0))
     s1, s2 = _slide(p1, p2, r1, r2, rho1, rho2, radius, far)
     half = 0.5 * length
     beyond = lambda z: (np.real(z) < -half) | (np.real(z) > half)      # noqa: E731

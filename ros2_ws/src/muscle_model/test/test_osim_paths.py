@@ -57,9 +57,17 @@ LIMBLAB_DIVERGENT = {"tricep_lat"}
 #: Infraspinatus_I {100}, Infraspinatus_S {1698}; since the hybrid fan is OpenSim's sum of its
 #: 298 blades with OpenSim's closest points (osim_paths.EXACT_FAN; 10.5-40 mm off with the
 #: quadrature of the true closest points): TrapeziusScapula_I {4390}, SerratusAnterior_M {90}.
+#: Since the cylinder's helix angle is OpenSim 4.6's (signed, 2π − θ for a long wrap, so more
+#: than a turn where it turns clockwise; path_cylinder step 5): TeresMajor {342} (3.9 mm).
+#: Left, OpenSim's own failures and ill-conditioned passes (not a semantic difference found):
 TSM_DIVERGENT = {
-    "TeresMajor": {342, 3737},             # 3.9 / 8.0; 3290 (OpenSim 3.4 m) / 162
-    "Infraspinatus_S": {3211},             # 49.5 / 26.9 (cylinder, then ellipsoid)
+    # OpenSim's path is 3.46 m for a 0.17 m muscle (its wrap points ~1 m off the body)
+    "TeresMajor": {3737},                  # 3291 / 160
+    # OpenSim's first Ellipsoid wrap point is 3 um inside the cylinder (ours 0.4 mm outside),
+    # so its second pass drops the cylinder; ours alternates cylinder / ellipsoid for 8 passes
+    "Infraspinatus_S": {3211},             # 49.5 / 26.9
+    # the passes do not converge (8 passes, the length creeping 26 mm and back), so the
+    # result depends on micrometres of every pass's wrap
     "Subscapularis_I": {2446},             # 6.4 / 10.9 (cylinder, then sphere)
 }
 TSM_RANDOM = 12                            # the first poses of tsm_heldout: random draws
