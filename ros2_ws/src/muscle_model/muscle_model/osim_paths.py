@@ -41,6 +41,12 @@ quadrature of the true closest points ``path_wrap`` uses by default (where the b
 within a few samples, near the ellipsoid's centre, that is 10-40 mm off at 0.04 % of
 random TSM poses: TrapeziusScapula_I, SerratusAnterior_M); ≈ 1.5× the time of a length.
 
+A WrapCylinder on a path with other wrap objects (:data:`SPIRAL_ITERATION`): OpenSim's own
+tangency iteration of its helix (``path_cylinder`` step 6), not the geodesic: where the
+passes do not settle, micrometres of a tangent point decide which segment the next object
+wraps (the TSM's Infraspinatus, Subscapularis, TeresMajor: up to 50 mm off with the geodesic,
+OpenSim's to 0.09 mm on 5000 random poses with the iteration).
+
 OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
 (``stale_wrap_points=True``): with them the TSM's Infraspinatus and Subscapularis paths (a
 cylinder and a sphere or ellipsoid) are OpenSim's to 0.25 mm, without them up to 13.7 mm off.
@@ -89,6 +95,9 @@ ITERATED_TANGENTS = True
 #: the hybrid ellipsoid wrap's fan by OpenSim's own 298-sample sum
 #: (``path_wrap._fan_direction(exact=True)``) rather than its quadrature (module docstring)
 EXACT_FAN = True
+#: cylinders on a path with other wrap objects: OpenSim's tangency iteration (its tangent
+#: points), not the geodesic (``path_cylinder`` step 6; module docstring)
+SPIRAL_ITERATION = True
 CHUNK = 200                 # poses evaluated together (larger batches run slower: memory)
 KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": "sphere",
         "WrapTorus": "torus"}
@@ -97,7 +106,7 @@ KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": 
 def _object_dict(w: osim.WrapObject) -> dict:
     """The wrap object as ``path_multiwrap`` takes it ({"kind", dimensions, "quadrant"})."""
     d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name, "iterated_tangents": ITERATED_TANGENTS,
-         "exact_fan": EXACT_FAN}
+         "exact_fan": EXACT_FAN, "spiral_iteration": SPIRAL_ITERATION}
     for k, v in w.dimensions.items():
         d[k] = np.asarray(v, dtype=float) if k == "radii" else float(v)
     return d
@@ -234,10 +243,11 @@ class ModelPaths:
         return np.take_along_axis(g_pts, idx[..., None], axis=1)
 
     def _group_lengths(self, g: int, q: np.ndarray, frames: dict, active: list[np.ndarray],
-                       path: bool = False):
+                       path: bool = False, smooth: bool = False):
         """l_MT (n, len(rows)) of group ``g``'s muscles at poses q with body transforms
         ``frames`` and active points ``active`` (per muscle); with ``path`` also
-        ``path_lengths``'s final path, each (n, rows, ...)."""
+        ``path_lengths``'s final path, each (n, rows, ...). ``smooth``: the
+        cylinders' geodesic instead of OpenSim's spiral iteration (for differences, :meth:`moment_arms`)."""
         rows, objects, order, ranges, active_obj = self._groups[g]
         n, m = q.shape[0], len(rows)
         p_max = max(len(self._muscles[i].path_points) for i in rows)
@@ -276,6 +286,8 @@ class ModelPaths:
         objs = []
         for o, w, method in objects:
             x = frames[w.body] @ w.transform()
+            if smooth and o.get("spiral_iteration"):
+                o = {**o, "spiral_iteration": False}
             objs.append((o, np.repeat(x[:, :3, :3], m, axis=0), np.repeat(x[:, :3, 3], m, axis=0), method))
         res = path_lengths(points, objs, n_points, np.tile(order, (n, 1)),
                            first_last.reshape(n * m, len(objects), 2), stale=self.stale_wrap_points,
@@ -306,7 +318,10 @@ class ModelPaths:
     def moment_arms(self, q: np.ndarray) -> np.ndarray:
         """Moment arms (n_poses, n_muscles, n_coords) m: −∂l_MT/∂q_j at poses ``q``, every
         coordinate independent (module docstring: central differences, the active points
-        held); 0 for a coordinate the muscle does not span."""
+        held); 0 for a coordinate the muscle does not span. A WrapCylinder on a path with
+        other wrap objects is differentiated as its geodesic (:data:`SPIRAL_ITERATION`: OpenSim's
+        iteration stops at 0.1° and counts 2 mm chords, so its length steps by micrometres and
+        its difference quotient over 1e-5 was up to 70 mm off on the TSM)."""
         return self._chunked(self._moment_arms, q)
 
     def _moment_arms(self, q: np.ndarray) -> np.ndarray:
@@ -323,7 +338,7 @@ class ModelPaths:
             qq = qq_all[pick].reshape(-1, n_c)
             frames = {b: x[pick].reshape(-1, 4, 4) for b, x in fr_all.items()}
             act = [np.tile(a, (2 * len(cols), 1)) for a in active]
-            ll = self._group_lengths(g, qq, frames, act).reshape(2, len(cols), n, len(rows))
+            ll = self._group_lengths(g, qq, frames, act, smooth=True).reshape(2, len(cols), n, len(rows))
             r = -(ll[0] - ll[1]) / (2 * steps[:, None, None])        # (cols, n, rows)
             for r_i, i in enumerate(rows):
                 span = {self.coordinate_names.index(c) for c in self._spanned[i]}

@@ -30,6 +30,24 @@ the origin, radius R, length L centred on z = 0), for a segment p1 p2:
    straight line, so length = √((d1 + Rθ + d2)² + (z2 − z1)²) with d1 = √(ρ1² − R²) the
    tangent lengths in the plane normal to the axis (ρ: distance from the axis), exact here
    (OpenSim's 0.1° tangency changes the length only to second order).
+6. ``spiral_iteration`` (several wrap objects; real arguments): instead of the geodesic,
+   OpenSim's own iteration (``_make_spiral_path``, ``_adjust_tangent_point``), for where the
+   tangent points end matters (``path_multiwrap``: the other objects then wrap the segments
+   to them, and OpenSim's stale wrap points keep a first pass's): the helix from r1 to r2 is
+   cut into n = int(length / 2 mm) chords; if n ≥ 2, r1 is slid along the axis (z += 1.5
+   (z* − z), z* the point of its axial line nearest the line from p1 through the first
+   chord's end) when the angles to the axis of p1 → r1 and of that chord differ by more
+   than :data:`TANGENCY_THRESHOLD`, then r2 likewise against the last chord's start — a
+   point of the helix rotated from the r1 just adjusted (OpenSim's wrap-point lambda reads
+   the current r1; θ and Δz stay the pass's) — and the helix is rebuilt from the slid
+   points, at most :data:`MAX_SPIRAL_ITERATIONS` times; with n < 2 (a helix shorter than
+   4 mm) the slid points of step 4 are kept. The length is |p1 − r1| + helix + |r2 − p2|
+   with the last r1, r2. Those points are up to millimetres from the geodesic's (a chord is
+   not the helix' tangent; the over-relaxed steps stop at 0.1°), and where the passes do
+   not settle that decides the path: on 5000 random TSM poses the paths over a cylinder
+   and an ellipsoid or sphere (Infraspinatus, Subscapularis, TeresMajor) are OpenSim's to
+   0.09 mm with it, up to 50 mm off with the geodesic. The length is piecewise (the chord
+   count, the 0.1° stop): differences of it across a step of 1e-5 are noise.
 
 Every step is smooth in p1, p2 between the switches of the rules and written for complex
 arguments (comparisons on real parts), so ∂/∂q can be taken by complex step. Units: m.
@@ -42,6 +60,10 @@ NO_WRAP, WRAPPED, MANDATORY, INSIDE = 0, 1, 2, 3     # OpenSim's WrapObject::Wra
 QUADRANTS = {"all": (None, 0), "+x": (0, 1), "-x": (0, -1), "+y": (1, 1), "-y": (1, -1)}
 LINE_EPSILON = 1e-5       # WrapMath::IntersectLineSegPlane
 SLIDE_REACH = 10.0        # m: OpenSim slides r1, r2 within ±10 along the axis
+SPIRAL_CHORD = 0.002      # m: _make_spiral_path's chord length (n = int(length / chord))
+TANGENCY_THRESHOLD = np.radians(0.1)   # rad, WrapCylinder.cpp's TANGENCY_THRESHOLD
+MAX_SPIRAL_ITERATIONS = 100            # WrapCylinder.cpp's MAX_ITERATIONS
+TANGENT_RELAXATION = 1.5  # _adjust_tangent_point: r += 1.5 (intersection − r)
 
 
 def _dot(a, b):
@@ -157,13 +179,18 @@ def _slide(p1, p2, r1, r2, rho1, rho2, radius, far):
 
 
 def wrap_cylinder(p1, p2, radius: float, length: float, quadrant: str = "all",
-                  single_wrap: bool = False):
+                  single_wrap: bool = False, spiral_iteration: bool = False):
     """(action, length, r1, r2) of OpenSim's WrapCylinder on segments p1 p2 (..., 3) m in the
     cylinder's frame (real or complex): the WrapAction (NO_WRAP, WRAPPED, MANDATORY, INSIDE;
     the segment is wrapped where WRAPPED or MANDATORY), the segment's length (wrapped:
     |p1 − r1| + surface + |r2 − p2|; else straight) and the tangent points (wrapped rows;
     elsewhere p1, p2). ``single_wrap``: the path has this one wrap object (OpenSim then keeps
-    the slid tangent points, module doc step 5)."""
+    the slid tangent points, module doc step 5). ``spiral_iteration`` (used without
+    ``single_wrap``; real arguments only): OpenSim's tangency iteration instead of the
+    geodesic (module doc step 6)."""
+    if spiral_iteration and (np.iscomplexobj(p1) or np.iscomplexobj(p2)):
+        raise ValueError("wrap_cylinder: spiral_iteration takes real points (its stopping "
+                         "rules are not differentiable)")
     if quadrant not in QUADRANTS:
         raise ValueError(f"wrap_cylinder: quadrant {quadrant!r}, expected one of "
                          f"{tuple(QUADRANTS)}")
@@ -207,7 +234,8 @@ def wrap_cylinder(p1, p2, radius: float, length: float, quadrant: str = "all",
     r1_out, r2_out = p1.copy(), p2.copy()
     rows = np.flatnonzero((action == WRAPPED) | (action == MANDATORY))
     if len(rows):
-        ok, lw, r1, r2 = _wrap_rows(p1[rows], p2[rows], radius, length, axis, sign, single_wrap)
+        ok, lw, r1, r2 = _wrap_rows(p1[rows], p2[rows], radius, length, axis, sign, single_wrap,
+                                    spiral_iteration)
         action[rows[~ok]] = NO_WRAP
         out_len[rows[ok]] = lw[ok]
         r1_out[rows[ok]], r2_out[rows[ok]] = r1[ok], r2[ok]
@@ -215,8 +243,71 @@ def wrap_cylinder(p1, p2, radius: float, length: float, quadrant: str = "all",
             r1_out.reshape(shape), r2_out.reshape(shape))
 
 
-def _wrap_rows(p1, p2, radius, length, axis, sign, single_wrap):
-    """Steps 3-5 of the module doc on rows that wrap: (still wraps after the length check,
+def _spiral_iteration(p1, p2, r1, r2, radius, long_wrap):
+    """Module doc step 6 on rows (m, 3) (real): OpenSim's tangent points r1, r2 and the
+    wrapped length |p1 − r1| + helix + |r2 − p2|, from the slid points r1, r2.
+
+    r1, r2 move only along the axis, so the helix' radial directions (u of r1, v of r2), its
+    angle θ and turning axis (ẑ × u, the sign of u × v; OpenSim's rotation about
+    unit(u × v)) stay; each pass recomputes the chord count from the axial offset. Both
+    ends are adjusted in one array (rows k and m + k: r1 against the first chord's end
+    from p1, r2 against the last one's from p2)."""
+    m = len(p1)
+    u, v = r1[:, :2] / radius, r2[:, :2] / radius
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    theta = np.arctan2(cross, np.sum(u * v, 1))            # OpenSim 4.6: signed about +z
+    theta = np.where(long_wrap, 2 * np.pi - theta, theta)
+    turn = np.stack([-u[:, 1], u[:, 0]], 1)                # ẑ × u: R(angle, ẑ) r1
+    sweep = np.where(long_wrap, -1.0, 1.0) * theta           # OpenSim's sense × θ
+    p_xy, p_z = np.concatenate([p1[:, :2], p2[:, :2]]), np.concatenate([p1[:, 2], p2[:, 2]])
+    r_xy = np.concatenate([r1[:, :2], r2[:, :2]])
+    pr_xy = np.sum((r_xy - p_xy) ** 2, 1)                  # |p → r|² normal to the axis
+    z = np.concatenate([r1[:, 2], r2[:, 2]])                # z of r1 (rows < m), r2
+    count = np.zeros(m, np.int64)
+    i = np.arange(m)
+    while len(i):
+        dz = z[m + i] - z[i]
+        n = np.floor(np.sqrt((radius * theta[i]) ** 2 + dz ** 2) / SPIRAL_CHORD)
+        go = (n >= 2) & (count[i] < MAX_SPIRAL_ITERATIONS)   # OpenSim adjusts at chord 1
+        i, n, dz = i[go], n[go], dz[go]
+        if not len(i):
+            break
+        slid = []
+        for k, t in ((i, 1.0 / n), (m + i, 1.0 - 1.0 / n)):
+            # the first chord's end for r1, the last one's for r2; OpenSim's wrap points are
+            # R(sense t θ) r1 + t Δz ẑ with r1 as adjusted just before (its lambda reads the
+            # current r1; θ and Δz stay the pass's)
+            a = (sweep[i] * t)[:, None]
+            w_xy = radius * (u[i] * np.cos(a) + turn[i] * np.sin(a))
+            w_z = z[i] + t * dz
+            # _adjust_tangent_point: the angles to the axis of p → r and r → w
+            rz, pz, rxy, pxy = z[k], p_z[k], r_xy[k], p_xy[k]
+            pr_z, rw_z = rz - pz, w_z - rz
+            alpha = np.arccos(np.clip(pr_z / np.sqrt(pr_xy[k] + pr_z * pr_z), -1.0, 1.0))
+            omega = np.arccos(np.clip(rw_z / np.sqrt(np.sum((w_xy - rxy) ** 2, 1) + rw_z * rw_z),
+                                      -1.0, 1.0))
+            slide = np.abs(alpha - omega) > TANGENCY_THRESHOLD
+            # r moved 1.5 × towards the point of its axial line nearest the line p w
+            # (WrapMath::IntersectLines)
+            d_xy, d_z = w_xy - pxy, w_z - pz
+            d = np.sqrt(np.sum(d_xy * d_xy, 1) + d_z * d_z)
+            e_z = d_z / d
+            e_d0 = (np.sum(d_xy * (pxy - rxy), 1) + d_z * (pz - rz)) / d
+            den = 1.0 - e_z * e_z
+            near = rz + (pz - e_z * e_d0 - rz) / np.where(den > 0, den, 1.0)
+            z[k] = np.where(slide, rz + TANGENT_RELAXATION * (near - rz), rz)
+            slid.append(slide)
+        slide = np.concatenate(slid)
+        i = i[slide[:len(i)] | slide[len(i):]]
+        count[i] += 1
+    r1 = np.concatenate([r1[:, :2], z[:m, None]], 1)
+    r2 = np.concatenate([r2[:, :2], z[m:, None]], 1)
+    arc = np.sqrt((radius * theta) ** 2 + (z[m:] - z[:m]) ** 2)
+    return _norm(p1 - r1) + arc + _norm(r2 - p2), r1, r2
+
+
+def _wrap_rows(p1, p2, radius, length, axis, sign, single_wrap, spiral_iteration=False):
+    """Steps 3-6 of the module doc on rows that wrap: (still wraps after the length check,
     wrapped length, r1, r2)."""
     r1a, r1b, rho1 = _tangent_candidates(p1, radius)
     r2a, r2b, rho2 = _tangent_candidates(p2, radius)
@@ -251,6 +342,8 @@ def _wrap_rows(p1, p2, radius, length, axis, sign, single_wrap):
     if single_wrap:
         arc = np.sqrt((radius * theta) ** 2 + (s2[:, 2] - s1[:, 2]) ** 2)
         return ok, _norm(p1 - s1) + arc + _norm(s2 - p2), s1, s2
+    if spiral_iteration:
+        return (ok, *_spiral_iteration(p1, p2, s1, s2, radius, long_wrap))
     d1 = np.sqrt(rho1 * rho1 - radius * radius)
     d2 = np.sqrt(rho2 * rho2 - radius * radius)
     horizontal = d1 + radius * theta + d2

@@ -55,7 +55,9 @@ def _wrap(obj, method, p1, p2, single):
     ``obj`` {"kind": "cylinder", "radius", "length", "quadrant"}, {"kind": "ellipsoid",
     "radii", "quadrant": "all"}, {"kind": "sphere", "radius", "quadrant"} or {"kind": "torus",
     "inner_radius", "outer_radius", "quadrant"}; an ellipsoid wrap is MANDATORY (OpenSim's
-    WrapEllipsoid). Spheres and tori: :func:`_wrap_many` on the one segment."""
+    WrapEllipsoid). Spheres and tori: :func:`_wrap_many` on the one segment. A cylinder
+    with ``"spiral_iteration": True`` takes OpenSim's tangency iteration rather than the
+    geodesic (``path_cylinder`` step 6; real arguments)."""
     if obj["kind"] in ("sphere", "torus"):
         a, r1, r2, surf = _wrap_many(obj, method, p1[None], p2[None], single)
         if a[0] not in (MANDATORY, WRAPPED):
@@ -63,7 +65,8 @@ def _wrap(obj, method, p1, p2, single):
         return int(a[0]), r1[0], r2[0], float(surf[0])
     if obj["kind"] == "cylinder":
         a, length, r1, r2 = wrap_cylinder(p1[None], p2[None], obj["radius"], obj["length"],
-                                          obj["quadrant"], single)
+                                          obj["quadrant"], single,
+                                          bool(obj.get("spiral_iteration", False)))
         r1, r2 = r1[0], r2[0]
         return int(a[0]), r1, r2, (float(length[0]) - np.linalg.norm(p1 - r1)
                                    - np.linalg.norm(r2 - p2))
@@ -148,7 +151,8 @@ def _wrap_many(obj, method, p1, p2, single):
     if obj["kind"] in ("cylinder", "sphere", "torus"):
         if obj["kind"] == "cylinder":
             a, length, r1, r2 = wrap_cylinder(p1, p2, obj["radius"], obj["length"],
-                                              obj["quadrant"], single)
+                                              obj["quadrant"], single,
+                                              bool(obj.get("spiral_iteration", False)))
         elif obj["kind"] == "sphere":
             a, length, r1, r2 = wrap_sphere(p1, p2, obj["radius"], obj["quadrant"])
         else:

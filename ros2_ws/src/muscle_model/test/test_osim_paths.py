@@ -49,27 +49,15 @@ EXACT = 1e-6                                # m, paths without wrap objects
 LIMBLAB_DIVERGENT = {"tricep_lat"}
 #: TSM muscles outside the acceptance (l_MT > 2 mm or a moment arm > 3 mm off) at some poses of
 #: a bulk check (5000 random poses' lengths, 2000's moment arms, against OpenSim 4.6), with
-#: those poses' indices in the bulk stream (``tsm_heldout``'s ``pose_indices``) and the measured
-#: errors (mm, l_MT / worst moment arm). No longer here, since the ellipsoid's tangent points
-#: are those where OpenSim's iteration ends (osim_paths.ITERATED_TANGENTS; with the pair of the
-#: shortest wrap they were 8.6-58 mm off): SerratusAnterior_I {1171, 3029},
-#: SerratusAnterior_M {2029}, LatissimusDorsi_M {4741}, PectoralisMinor {4299},
-#: Infraspinatus_I {100}, Infraspinatus_S {1698}; since the hybrid fan is OpenSim's sum of its
-#: 298 blades with OpenSim's closest points (osim_paths.EXACT_FAN; 10.5-40 mm off with the
-#: quadrature of the true closest points): TrapeziusScapula_I {4390}, SerratusAnterior_M {90}.
-#: Since the cylinder's helix angle is OpenSim 4.6's (signed, 2π − θ for a long wrap, so more
-#: than a turn where it turns clockwise; path_cylinder step 5): TeresMajor {342} (3.9 mm).
-#: Left, OpenSim's own failures and ill-conditioned passes (not a semantic difference found):
-TSM_DIVERGENT = {
-    # OpenSim's path is 3.46 m for a 0.17 m muscle (its wrap points ~1 m off the body)
-    "TeresMajor": {3737},                  # 3291 / 160
-    # OpenSim's first Ellipsoid wrap point is 3 um inside the cylinder (ours 0.4 mm outside),
-    # so its second pass drops the cylinder; ours alternates cylinder / ellipsoid for 8 passes
-    "Infraspinatus_S": {3211},             # 49.5 / 26.9
-    # the passes do not converge (8 passes, the length creeping 26 mm and back), so the
-    # result depends on micrometres of every pass's wrap
-    "Subscapularis_I": {2446},             # 6.4 / 10.9 (cylinder, then sphere)
-}
+#: those poses' indices in the bulk stream (``tsm_heldout``'s ``pose_indices``). None now; the
+#: 25 held-out poses include the worst of the 9 muscles once out (8.6-58 mm, TeresMajor 3.3 m
+#: where OpenSim's own path is 3.46 m), each fixed by one of: the ellipsoid's tangent points
+#: where OpenSim's iteration ends (osim_paths.ITERATED_TANGENTS: SerratusAnterior_I/M,
+#: LatissimusDorsi_M, PectoralisMinor), the hybrid fan summed as OpenSim does with its closest
+#: points (EXACT_FAN: TrapeziusScapula_I, SerratusAnterior_M), the cylinder's helix angle and
+#: tangency iteration as OpenSim 4.6's (path_cylinder steps 5, 6; SPIRAL_ITERATION:
+#: TeresMajor, Infraspinatus_I/S, Subscapularis_I).
+TSM_DIVERGENT: dict[str, set[int]] = {}
 TSM_RANDOM = 12                            # the first poses of tsm_heldout: random draws
 #: limblab muscles over the RADIUS_SUP ellipsoid (axial) whose second tangent point, near the
 #: ellipsoid's tip, is not the root nearest c1 at some poses (osim_paths.ITERATED_TANGENTS)
