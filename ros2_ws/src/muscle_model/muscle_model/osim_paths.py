@@ -88,6 +88,7 @@ from .path_multiwrap import path_lengths
 ROTATION_STEP = 1e-5        # rad, central-difference step of a rotational / coupled coordinate
 TRANSLATION_STEP = 1e-5     # m, of a translational coordinate
 CONDITIONAL_TOLERANCE = 1e-5   # ConditionalPathPoint::isActive widens its range by this
+SIGNIFICANT_REAL = np.finfo(float).eps ** 0.875   # SimTK::SignificantReal (≈ 1.8e-14)
 #: unconstrained ellipsoids: of the two tangent points from each end, the one where OpenSim's
 #: ``calcTangentPoint`` iteration ends (``path_wrap._wrapped_length(iterated=True)``) rather
 #: than the root nearest c1 (path_wrap's default; module docstring)
@@ -372,7 +373,11 @@ class ModelPaths:
         equals :meth:`moment_arms` where the wrap is a geodesic (tangent at its wrap points);
         OpenSim's wraps over ellipsoids and over several objects are not, and their moment
         arms differ by millimetres (even about a coordinate that moves the whole path
-        rigidly)."""
+        rigidly). NaN, as OpenSim's, for every coordinate the muscle's path moves with, at a pose
+        where a segment between two bodies is shorter than :data:`SIGNIFICANT_REAL` (its
+        direction ``dir·NaN`` in addInEquivalentForces: e.g. an end point on an ellipsoid's
+        surface, within its 1e-4 band, is its own tangent point — the TSM's
+        TrapeziusClavicle_S at one of 5000 random poses)."""
         return self._chunked(self._force_moment_arms, q)
 
     def lengths_and_force_moment_arms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -431,7 +436,12 @@ class ModelPaths:
             ta, tb = tag[:, :, :-1], tag[:, :, 1:]
             # GeometryPath::addInEquivalentForces: only segments between two mobilized bodies
             seg = (ta != -2) & (tb != -2) & (slot_body[:, :, 1:] != slot_body[:, :, :-1])
-            u = d / np.where(seg, np.linalg.norm(d, axis=-1), 1.0)[..., None]
+            # a segment shorter than SimTK::SignificantReal has no direction: OpenSim takes
+            # dir·NaN (addInEquivalentForces), so the moment arms are NaN at that pose
+            norm = np.linalg.norm(d, axis=-1)
+            coincident = seg & (norm < SIGNIFICANT_REAL)
+            u = np.where(coincident[..., None], np.nan,
+                         d / np.where(seg & ~coincident, norm, 1.0)[..., None])
             rel = v[:, :, :, 1:] - v[:, :, :, :-1]                     # (cols, n, rows, segs, 3)
             r_all = -np.where(seg[None], np.einsum("nrsi,cnrsi->cnrs", u, rel), 0.0).sum(axis=-1)
             for r_i, i in enumerate(rows):
