@@ -25,7 +25,14 @@ P ch. 2 and ARCHITECTURE "Musculoskeletal models from OpenSim":
   minimum activation, tendon compliance, damping, the Millard curve objects' / Thelen's /
   De Groote–Fregly's curve properties; OpenSim 4.6's class defaults where absent);
 * the ForceSet's ``CoordinateActuator`` (CMC's reserves) and ``CoordinateLimitForce``
-  (:func:`read_forces`; :mod:`arm_dynamics.osim_forces` evaluates the limit force).
+  (:func:`read_forces`; :mod:`arm_dynamics.osim_forces` evaluates the limit force);
+* its passive forces (:func:`read_passive_forces`, OpenSim 4.6's properties and defaults,
+  documented per class): ``SpringGeneralizedForce`` (:class:`SpringGeneralizedForce`) and, with
+  ``urdf_skeleton=False`` only and from OpenSim 4 files, ``Ligament``, ``PathSpring`` (their
+  GeometryPath read as a muscle's), ``BushingForce`` and ``ExpressionBasedBushingForce`` (its
+  two frames as a joint's, a PhysicalOffsetFrame of its ``frames`` or a body; the latter's
+  expressions by :mod:`arm_dynamics.lepton`, into ``bushing_forces``) and ``PointToPointSpring``; :mod:`arm_dynamics.osim_forces` evaluates
+  them, :mod:`arm_dynamics.model_forces` applies them in the plant.
 
 Anything else on a joint's kinematics (another joint type — see the end of this docstring for
 those read with ``urdf_skeleton=False`` —, a spline or a coupled coordinate in
@@ -80,7 +87,13 @@ and ``location_body_1/2``, the point in each that must coincide in ground; ``isE
 read with ``urdf_skeleton=False`` into ``OsimModel.point_constraints``, enforced or not, but
 **not enforced**: :func:`body_transforms` is open-chain (OpenSim's kinematics without
 ``assemble``) and :func:`point_constraint_gap` gives p₂ − p₁ in ground at a pose (the TSM's
-AC joint). By default it is unread, as before.
+AC joint). By default it is unread, as before. ``WeldConstraint`` (OpenSim 4.6, a
+``TwoFrameLinker``: ``socket_frame1/2`` — a body, ground or a PhysicalOffsetFrame, resolved by
+its component path to its base body and X_body,frame — that must coincide in position and
+orientation; OpenSim 3: ``body_1/2``, ``location_body_1/2``, ``orientation_body_1/2``) is read
+the same way into ``OsimModel.weld_constraints`` (:class:`WeldConstraint`). Both are enforced
+by :mod:`arm_dynamics.osim_multibody`; any other enforced constraint class is an error naming
+its element.
 
 Kinematics of a CustomJoint (Simbody ``MobilizedBody::FunctionBased``, as OpenSim builds it):
 X_FM = [R1(f1) R2(f2) R3(f3), p], the rotations body-fixed in the order rotation1..3 about
@@ -137,8 +150,14 @@ naming no wrap object of the model or with another method. The geometry is evalu
 :func:`path_point_location`, vectorised; equal to them, ``test_osim_paths.py``).
 
 Read past, in both modes, and listed in ``OsimModel.skipped`` as (element path, why) (the
-constraints have ``couplers`` and ``unread_constraints``, above): the forces other than muscles,
-CoordinateActuators and CoordinateLimitForces (springs, ligaments, …), the wrap objects of
+constraints have ``couplers`` and ``unread_constraints``, above): a force with ``appliesForce``
+false and the actuators no controller of the project drives (:data:`CONTROLLED_ACTUATORS`, a
+CoordinateActuator on no coordinate: OpenSim applies none of their force without a control);
+with the default reader also every other force but the muscles, CoordinateActuators,
+CoordinateLimitForces and SpringGeneralizedForces (a Ligament, PathSpring, BushingForce,
+PointToPointSpring, contact forces, …). The general reader refuses any other force that applies
+force (:class:`UnsupportedForce`, naming it: the body would silently differ from OpenSim's);
+the wrap objects of
 ground and the bodies by default (their geometry; a path keeps their names), the display geometry
 (``attached_geometry``) and ``components`` of ground and the bodies, and the objects of the
 ContactGeometrySet, ProbeSet, ControllerSet and ComponentSet. Frame axes display
@@ -157,7 +176,7 @@ import numpy as np
 from neuromuscular_common.errors import BadInput
 
 from .osim_functions import (Constant, LinearFunction, MultiplierFunction, MultivariatePolynomialFunction,
-                             OsimFunction, OsimFunctionError, function_element, parse_function,
+                             OsimFunction, OsimFunctionError, SimmSpline, function_element, parse_function,
                              parse_multivariate_function)
 
 SUPPORTED_JOINTS = ("WeldJoint", "PinJoint", "CustomJoint")     #: what the URDF skeleton holds
@@ -180,6 +199,17 @@ MUSCLE_CLASSES = ("Thelen2003Muscle", "Schutte1993Muscle_Deprecated", "Millard20
 
 class OsimError(BadInput):
     """An .osim file that is missing, malformed or uses an element this reader does not support."""
+
+
+class UnsupportedForce(OsimError):
+    """A force of the ForceSet the general reader (``urdf_skeleton=False``) does not model and
+    that applies force: ``element`` its path (``ForceSet/Class 'name'``), ``name`` its name
+    (what ``nmloop model import --drop force:NAME`` takes)."""
+
+    def __init__(self, message: str, element: str, name: str) -> None:
+        super().__init__(message)
+        self.element = element
+        self.name = name
 
 
 @dataclass(frozen=True)
@@ -444,6 +474,26 @@ class PointConstraint:
 
 
 @dataclass(frozen=True)
+class WeldConstraint:
+    """A WeldConstraint (OpenSim 4.6 ``WeldConstraint``, a ``TwoFrameLinker``; Simbody
+    ``Constraint::Weld``): the frames F1 and F2 coincide — their origins in ground are equal and
+    their orientations too (6 conditions). F1 is the frame ``offset_1`` (4×4 X_body1,F1, m) of
+    ``body_1``, F2 is ``offset_2`` of ``body_2``: the frames the sockets ``socket_frame1`` /
+    ``socket_frame2`` name (a body, ground, or a PhysicalOffsetFrame — of the constraint's own
+    ``<frames>``, of a joint's ``<frames>``, or of a body's ``<components>`` — resolved to its
+    base body: ``PhysicalFrame::findTransformInBaseFrame``). Read with ``urdf_skeleton=False``;
+    enforced by :mod:`arm_dynamics.osim_multibody`. ``enforced`` False: ``isEnforced`` false
+    (OpenSim 3: ``isDisabled`` true)."""
+
+    name: str
+    body_1: str
+    body_2: str
+    offset_1: np.ndarray
+    offset_2: np.ndarray
+    enforced: bool = True
+
+
+@dataclass(frozen=True)
 class OsimModel:
     """The model description read from one .osim file (bodies include ground, mass 0).
 
@@ -466,13 +516,29 @@ class OsimModel:
     unread_constraints: tuple[tuple[str, str], ...] = ()
     #: (element path, why) of what was read past: parts that do not move the bodies (module docstring)
     skipped: tuple[tuple[str, str], ...] = ()
-    #: the PointConstraints (``urdf_skeleton=False`` only), in file order; not enforced
+    #: the PointConstraints (``urdf_skeleton=False`` only), in file order; not enforced here
     point_constraints: tuple[PointConstraint, ...] = ()
+    #: the WeldConstraints (``urdf_skeleton=False`` only), in file order; not enforced here
+    weld_constraints: tuple[WeldConstraint, ...] = ()
     #: the wrap objects of ground and the bodies (``urdf_skeleton=False`` only), in file order
     wrap_objects: tuple[WrapObject, ...] = ()
     #: the ForceSet's CoordinateActuators (CMC's reserves) and CoordinateLimitForces, file order
     coordinate_actuators: tuple[CoordinateActuator, ...] = ()
     coordinate_limit_forces: tuple[CoordinateLimitForce, ...] = ()
+    #: the ForceSet's passive forces (:func:`read_passive_forces`), file order; all but the
+    #: SpringGeneralizedForces read with ``urdf_skeleton=False`` only
+    ligaments: tuple["Ligament", ...] = ()
+    path_springs: tuple["PathSpring", ...] = ()
+    spring_generalized_forces: tuple["SpringGeneralizedForce", ...] = ()
+    bushing_forces: tuple["BushingForce", ...] = ()
+    point_to_point_springs: tuple["PointToPointSpring", ...] = ()
+
+    @property
+    def has_body_forces(self) -> bool:
+        """True when the model has a force the URDF plant cannot apply (a Ligament, a
+        PathSpring, a BushingForce or a PointToPointSpring: they need the general reader's paths
+        and frames)."""
+        return bool(self.ligaments or self.path_springs or self.bushing_forces or self.point_to_point_springs)
 
     def body(self, name: str) -> OsimBody:
         """The body called ``name`` (KeyError naming the file otherwise)."""
@@ -1281,9 +1347,11 @@ def _read_path_point(p: ET.Element, version: int, source: str, where: str, urdf_
     return PathPoint(name, _socket_body(body), loc, p.tag, _socket_body(coord), (float(rng[0]), float(rng[1])))
 
 
-def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool = True) -> Muscle:
-    name = m.get("name", "")
-    where = f"{m.tag} {name!r}"
+def _read_geometry_path(m: ET.Element, version: int, source: str, where: str, urdf_skeleton: bool = True
+                        ) -> tuple[tuple[PathPoint, ...], tuple[str, ...], tuple[PathWrap, ...]]:
+    """(path points, wrap object names, PathWraps) of the ``<GeometryPath>`` of ``m`` (a muscle,
+    a Ligament, a PathSpring; ``where`` its element path); the PathWraps only with
+    ``urdf_skeleton=False``."""
     gp = m.find("GeometryPath")
     if gp is None:
         raise _err(source, where, "missing <GeometryPath>")
@@ -1292,6 +1360,13 @@ def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool =
     wraps = tuple((w.findtext("wrap_object") or "").strip() for w in _objects(gp.find("PathWrapSet")))
     path_wraps = () if urdf_skeleton else tuple(_read_path_wrap(w, source, f"{where}/GeometryPath/PathWrapSet")
                                                 for w in _objects(gp.find("PathWrapSet")))
+    return points, wraps, path_wraps
+
+
+def _read_muscle(m: ET.Element, version: int, source: str, urdf_skeleton: bool = True) -> Muscle:
+    name = m.get("name", "")
+    where = f"{m.tag} {name!r}"
+    points, wraps, path_wraps = _read_geometry_path(m, version, source, where, urdf_skeleton)
     return Muscle(name, m.tag, _float(m, "max_isometric_force", source, where),
                   _float(m, "optimal_fiber_length", source, where),
                   _float(m, "tendon_slack_length", source, where),
@@ -1602,8 +1677,168 @@ class CoordinateLimitForce:
     compute_dissipation_energy: bool = False
 
 
+#: OpenSim 4.6's default ``Ligament.force_length_curve`` (``Ligament::constructProperties``): a
+#: SimmSpline of l/resting_length → force/pcsa_force through these knots (0 up to 1, 2 beyond 1.6)
+LIGAMENT_CURVE_X = (-5.0, 0.998, 0.999, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.601, 1.602, 5.0)
+LIGAMENT_CURVE_Y = (0.0, 0.0, 0.0, 0.0, 0.035, 0.12, 0.26, 0.55, 1.17, 2.0, 2.0, 2.0, 2.0)
+
+
+def default_ligament_curve() -> OsimFunction:
+    """OpenSim 4.6's default Ligament force-length curve (:data:`LIGAMENT_CURVE_X` / ``_Y``)."""
+    return SimmSpline(LIGAMENT_CURVE_X, LIGAMENT_CURVE_Y)
+
+
+@dataclass(frozen=True)
+class Ligament:
+    """OpenSim 4.6's ``Ligament`` (``Ligament.cpp``), read with ``urdf_skeleton=False``.
+
+    A GeometryPath (``path_points``, ``path_wraps``, as a muscle's) with tension
+    T = pcsa_force · f(l / resting_length) when l > resting_length, 0 otherwise (N; l the path
+    length, m); ``force_length_curve`` f is any :mod:`arm_dynamics.osim_functions` function
+    (OpenSim's default: :func:`default_ligament_curve`). Defaults: OpenSim's, except that
+    ``resting_length`` must be given and > 0 (OpenSim's default 0 divides by zero).
+    :func:`arm_dynamics.osim_forces.ligament_tension` evaluates T; :meth:`as_path` hands the
+    path to the muscle-path geometry.
+    """
+
+    name: str
+    path_points: tuple[PathPoint, ...]
+    path_wraps: tuple[PathWrap, ...] = ()
+    resting_length: float = 0.0
+    pcsa_force: float = 0.0
+    force_length_curve: OsimFunction = field(default_factory=default_ligament_curve)
+
+    def as_path(self) -> Muscle:
+        """The path as a :class:`Muscle` of class ``Ligament`` (no MTU parameters: NaN), the
+        form ``muscle_model.osim_paths.ModelPaths`` computes paths of."""
+        return _path_only(self.name, "Ligament", self.path_points, self.path_wraps)
+
+
+@dataclass(frozen=True)
+class PathSpring:
+    """OpenSim 4.6's ``PathSpring`` (``PathSpring.cpp``), read with ``urdf_skeleton=False``:
+    tension T = stiffness · max(l − resting_length, 0) · (1 + dissipation · l̇) along its
+    GeometryPath (N; l m, l̇ m/s the path's lengthening speed; stiffness N/m, dissipation s/m).
+    OpenSim's defaults are NaN and it refuses them: all three must be given, ≥ 0.
+    :func:`arm_dynamics.osim_forces.path_spring_tension` evaluates T."""
+
+    name: str
+    path_points: tuple[PathPoint, ...]
+    path_wraps: tuple[PathWrap, ...] = ()
+    resting_length: float = math.nan
+    stiffness: float = math.nan
+    dissipation: float = math.nan
+
+    def as_path(self) -> Muscle:
+        """The path as a :class:`Muscle` of class ``PathSpring`` (see :meth:`Ligament.as_path`)."""
+        return _path_only(self.name, "PathSpring", self.path_points, self.path_wraps)
+
+
+def _path_only(name: str, class_name: str, points: tuple[PathPoint, ...], wraps: tuple[PathWrap, ...]) -> Muscle:
+    return Muscle(name, class_name, math.nan, math.nan, math.nan, 0.0, points,
+                  tuple(w.wrap_object for w in wraps), None, path_wraps=wraps)
+
+
+@dataclass(frozen=True)
+class SpringGeneralizedForce:
+    """OpenSim 4.6's ``SpringGeneralizedForce`` on ``coordinate``: the generalized force
+    τ = −stiffness (q − rest_length) − viscosity q̇ (N m or N; OpenSim's defaults 0, 0, 0),
+    :func:`arm_dynamics.osim_forces.spring_generalized_force`."""
+
+    name: str
+    coordinate: str
+    stiffness: float = 0.0
+    rest_length: float = 0.0
+    viscosity: float = 0.0
+
+
+@dataclass(frozen=True)
+class BushingForce:
+    """OpenSim 4.6's ``BushingForce`` (a ``TwoFrameLinker<Force, PhysicalFrame>``), read with
+    ``urdf_skeleton=False``.
+
+    ``socket_frame1`` / ``socket_frame2`` name a PhysicalOffsetFrame of its ``frames`` (on a
+    body or ground) or a body: frame F on ``body_1`` at X_B1F = [R(``orientation_1``),
+    ``translation_1``] and frame M on ``body_2`` likewise (m; body-fixed X-Y-Z angles, rad).
+    The deflection dq = (θ, p): θ the body-fixed X-Y-Z angles of R_FM, p the origin of M in F
+    (``TwoFrameLinker::computeDeflection``); the force in the deflection basis
+    f = −K ⊙ dq − D ⊙ dq̇ with K = (rotational_stiffness, translational_stiffness) (N m/rad,
+    N/m) and D = (rotational_damping, translational_damping) (N m s/rad, N s/m), all Vec3,
+    OpenSim's defaults 0. :func:`arm_dynamics.osim_forces.bushing_generalized_force`
+    applies it."""
+
+    name: str
+    body_1: str
+    translation_1: np.ndarray
+    orientation_1: np.ndarray
+    body_2: str
+    translation_2: np.ndarray
+    orientation_2: np.ndarray
+    rotational_stiffness: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    translational_stiffness: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rotational_damping: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    translational_damping: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def frame_in_body(self, k: int) -> np.ndarray:
+        """X_B1F (``k`` 1) or X_B2M (``k`` 2), 4×4."""
+        t, o = (self.translation_1, self.orientation_1) if k == 1 else (self.translation_2, self.orientation_2)
+        return homogeneous(rotation_xyz_body_fixed(o), t)
+
+    def stiffness_force(self, dq: np.ndarray) -> np.ndarray:
+        """f_k (6,) at deflection ``dq`` (6,), the force in the deflection basis being
+        f = −f_k − D ⊙ dq̇: K ⊙ dq here."""
+        return np.concatenate([self.rotational_stiffness, self.translational_stiffness]) * dq
+
+
+#: the deflection variables of an ExpressionBasedBushingForce's expressions, in dq's order
+BUSHING_VARIABLES = ("theta_x", "theta_y", "theta_z", "delta_x", "delta_y", "delta_z")
+#: its expression properties, in dq's order (moments about M's axes, forces along F's)
+BUSHING_EXPRESSIONS = ("Mx_expression", "My_expression", "Mz_expression", "Fx_expression", "Fy_expression",
+                       "Fz_expression")
+
+
+@dataclass(frozen=True)
+class ExpressionBasedBushingForce(BushingForce):
+    """OpenSim 4.6's ``ExpressionBasedBushingForce`` (a ``TwoFrameLinker`` as
+    :class:`BushingForce`, its frames read alike): the stiffness force f_k (6,) is its six
+    Lepton expressions of the deflection (``Mx_expression`` … ``Fz_expression`` of
+    :data:`BUSHING_VARIABLES`; :mod:`arm_dynamics.lepton`; OpenSim's default "0.0"), and
+    f = −f_k − D ⊙ dq̇ (``calcStiffnessForce`` is −f_k, ``calcDampingForce`` −D ⊙ dq̇); no
+    stiffness vectors (zero here). ``expressions``: the six parsed expressions."""
+
+    expressions: tuple = ()
+
+    def stiffness_force(self, dq: np.ndarray) -> np.ndarray:
+        values = dict(zip(BUSHING_VARIABLES, np.asarray(dq, dtype=float)))
+        return np.array([float(e(values)) for e in self.expressions])
+
+
+@dataclass(frozen=True)
+class PointToPointSpring:
+    """OpenSim 4.6's ``PointToPointSpring`` (Simbody ``Force::TwoPointLinearSpring``), read with
+    ``urdf_skeleton=False``: between ``point1`` on ``body1`` and ``point2`` on ``body2`` (m, body
+    frames; ``socket_body1/2`` a body or ground), the force k (d − rest_length) along the line
+    (d the points' distance; pulls when stretched, pushes when compressed); OpenSim's defaults
+    stiffness 1 N/m, rest_length 0, points at the origins.
+    :func:`arm_dynamics.osim_forces.point_to_point_spring_generalized_force` applies it."""
+
+    name: str
+    body1: str
+    body2: str
+    point1: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    point2: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    stiffness: float = 1.0
+    rest_length: float = 0.0
+
+
 #: The forces of the ForceSet read besides muscles, class → reader.
 READ_FORCES = ("CoordinateActuator", "CoordinateLimitForce")
+#: The passive forces read by :func:`read_passive_forces` (the path-based ones and the bushing
+#: only with ``urdf_skeleton=False``)
+PASSIVE_FORCES = ("Ligament", "PathSpring", "SpringGeneralizedForce", "BushingForce", "PointToPointSpring")
+GENERAL_ONLY_FORCES = ("Ligament", "PathSpring", "BushingForce", "PointToPointSpring", "ExpressionBasedBushingForce")
+#: classes read into another class's group of :class:`PassiveForces` (file order kept)
+_PASSIVE_GROUP = {"ExpressionBasedBushingForce": "BushingForce"}
 
 
 def _read_coordinate_actuator(f: ET.Element, source: str, where: str,
@@ -1662,6 +1897,145 @@ def read_forces(model_elem: ET.Element, source: str, coordinates: tuple[str, ...
         else:
             limits.append(_read_coordinate_limit_force(f, source, where, coordinates))
     return tuple(actuators), tuple(limits)
+
+
+def _coordinate_of(f: ET.Element, source: str, where: str, coordinates: tuple[str, ...]) -> str:
+    coordinate = (f.findtext("coordinate") or "").strip()
+    if coordinate not in coordinates:
+        raise _err(source, f"{where}/coordinate", f"{coordinate!r} is not a coordinate of the "
+                   f"model (it has {list(coordinates)})")
+    return coordinate
+
+
+def _non_negative(f: ET.Element, tags: tuple[str, ...], source: str, where: str, defaults: dict,
+                  positive: tuple[str, ...] = ()) -> dict:
+    """The float properties ``tags`` (``defaults``; NaN: required), each ≥ 0 (> 0 if in ``positive``)."""
+    out = {}
+    for k in tags:
+        v = _property_value(f, k, defaults[k], source, where)
+        if math.isnan(v):
+            raise _err(source, f"{where}/{k}", "missing; OpenSim 4.6 requires it (its default is NaN)")
+        if v < 0 or (k in positive and v == 0):
+            raise _err(source, f"{where}/{k}", f"{v} is not {'> 0' if k in positive else '>= 0'}; "
+                       f"a value {'> 0' if k in positive else '>= 0'} is supported")
+        out[k] = v
+    return out
+
+
+def _vec3_property(f: ET.Element, tag: str, source: str, where: str) -> np.ndarray:
+    text = f.findtext(tag)
+    v = np.zeros(3) if text is None or not text.strip() else _floats(text, 3, source, f"{where}/{tag}")
+    if not np.all(np.isfinite(v)):
+        raise _err(source, f"{where}/{tag}", f"{text.strip()!r} is not finite")
+    return v
+
+
+def _read_ligament(f: ET.Element, version: int, source: str, where: str) -> Ligament:
+    points, _, wraps = _read_geometry_path(f, version, source, where, urdf_skeleton=False)
+    props = _non_negative(f, ("resting_length", "pcsa_force"), source, where,
+                          {"resting_length": 0.0, "pcsa_force": 0.0}, positive=("resting_length",))
+    fe = function_element(f, "force_length_curve")
+    if fe is None:
+        if f.find("force_length_curve") is not None:
+            raise _err(source, f"{where}/force_length_curve", "no function in it")
+        curve = default_ligament_curve()
+    else:
+        try:
+            curve = parse_function(fe, source, f"{where}/force_length_curve")
+        except OsimFunctionError as exc:
+            raise OsimError(str(exc)) from None
+    return Ligament(f.get("name", ""), points, wraps, props["resting_length"], props["pcsa_force"], curve)
+
+
+def _read_path_spring(f: ET.Element, version: int, source: str, where: str) -> PathSpring:
+    points, _, wraps = _read_geometry_path(f, version, source, where, urdf_skeleton=False)
+    nan = {k: math.nan for k in ("resting_length", "stiffness", "dissipation")}
+    return PathSpring(f.get("name", ""), points, wraps,
+                      **_non_negative(f, tuple(nan), source, where, nan))
+
+
+def _read_spring_generalized_force(f: ET.Element, source: str, where: str,
+                                   coordinates: tuple[str, ...]) -> SpringGeneralizedForce:
+    d = SpringGeneralizedForce("", "")
+    return SpringGeneralizedForce(f.get("name", ""), _coordinate_of(f, source, where, coordinates),
+                                  **{k: _property_value(f, k, getattr(d, k), source, where)
+                                     for k in ("stiffness", "rest_length", "viscosity")})
+
+
+def _read_bushing(f: ET.Element, source: str, where: str, bodies: set[str]) -> BushingForce:
+    frames = []
+    for k in (1, 2):
+        body, translation, orientation = _resolve_frame_v4(f, f"socket_frame{k}", source, where, bodies)
+        frames += [body, translation, orientation]
+    if f.tag == "ExpressionBasedBushingForce":
+        from .lepton import LeptonError, parse
+
+        expressions = []
+        for k in BUSHING_EXPRESSIONS:
+            text = f.findtext(k)
+            try:
+                expressions.append(parse("0.0" if text is None else text, BUSHING_VARIABLES))
+            except LeptonError as exc:
+                raise _err(source, f"{where}/{k}", str(exc)) from None
+        vecs = {k: _vec3_property(f, k, source, where) for k in ("rotational_damping", "translational_damping")}
+        return ExpressionBasedBushingForce(f.get("name", ""), *frames, **vecs, expressions=tuple(expressions))
+    vecs = {k: _vec3_property(f, k, source, where) for k in
+            ("rotational_stiffness", "translational_stiffness", "rotational_damping", "translational_damping")}
+    return BushingForce(f.get("name", ""), *frames, **vecs)
+
+
+def _read_point_to_point_spring(f: ET.Element, source: str, where: str, bodies: set[str]) -> PointToPointSpring:
+    names = []
+    for k in (1, 2):
+        ref = (f.findtext(f"socket_body{k}") or "").strip()
+        body = _socket_body(ref)
+        if body not in bodies or ("/" in ref and not ref.startswith(("/bodyset/", "/ground"))):
+            raise _err(source, f"{where}/socket_body{k}", f"{ref!r} is not a body or ground (a spring on "
+                                                          "an offset frame is not read)")
+        names.append(body)
+    d = PointToPointSpring("", "", "")
+    return PointToPointSpring(f.get("name", ""), *names, _vec3_property(f, "point1", source, where),
+                              _vec3_property(f, "point2", source, where),
+                              *(_property_value(f, k, getattr(d, k), source, where) for k in ("stiffness", "rest_length")))
+
+
+class PassiveForces(NamedTuple):
+    """The passive forces of a ForceSet (:func:`read_passive_forces`), each in file order."""
+
+    ligaments: tuple[Ligament, ...] = ()
+    path_springs: tuple[PathSpring, ...] = ()
+    spring_generalized_forces: tuple[SpringGeneralizedForce, ...] = ()
+    bushing_forces: tuple[BushingForce, ...] = ()
+    point_to_point_springs: tuple[PointToPointSpring, ...] = ()
+
+
+def read_passive_forces(model_elem: ET.Element, source: str, coordinates: tuple[str, ...],
+                        bodies: set[str], version: int, urdf_skeleton: bool = True) -> PassiveForces:
+    """The Ligaments, PathSprings, SpringGeneralizedForces, BushingForces (and
+    ExpressionBasedBushingForces, in file order among them) and PointToPointSprings of the ForceSet
+    (each class's docstring). ``appliesForce`` false: not read (left in ``skipped``). With
+    ``urdf_skeleton`` True only the SpringGeneralizedForces (the others stay in ``skipped``,
+    as before). OpenSim 3 files (Version < 40000) are read for the SpringGeneralizedForces
+    only (the 3.x bushing and path formats differ)."""
+    out: dict[str, list] = {k: [] for k in PASSIVE_FORCES}
+    for f in _objects(model_elem.find("ForceSet")):
+        if f.tag not in PASSIVE_FORCES + tuple(_PASSIVE_GROUP) or \
+                (f.tag in GENERAL_ONLY_FORCES and (urdf_skeleton or version < 40000)):
+            continue
+        where = f"ForceSet/{f.tag} {f.get('name', '')!r}"
+        if not _strict_bool(f, "appliesForce", source, where, True):
+            continue
+        if f.tag == "Ligament":
+            out[f.tag].append(_read_ligament(f, version, source, where))
+        elif f.tag == "PathSpring":
+            out[f.tag].append(_read_path_spring(f, version, source, where))
+        elif f.tag == "SpringGeneralizedForce":
+            out[f.tag].append(_read_spring_generalized_force(f, source, where, coordinates))
+        elif f.tag == "PointToPointSpring":
+            out[f.tag].append(_read_point_to_point_spring(f, source, where, bodies))
+        else:
+            out[_PASSIVE_GROUP.get(f.tag, f.tag)].append(_read_bushing(f, source, where, bodies))
+    return PassiveForces(*(tuple(out[k]) for k in PASSIVE_FORCES))
 
 
 def _strict_bool(elem: ET.Element, tag: str, source: str, where: str, default: bool) -> bool:
@@ -1726,7 +2100,7 @@ def _read_coupler(e: ET.Element, source: str, where: str, coordinates: tuple[str
     return CoordinateCoupler(name, independent, dependent, function, scale, enforced)
 
 
-SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint", "PointConstraint")
+SUPPORTED_CONSTRAINTS = ("CoordinateCouplerConstraint", "PointConstraint", "WeldConstraint")
 
 
 def _read_point_constraint(e: ET.Element, source: str, where: str, bodies: set[str]) -> PointConstraint:
@@ -1746,12 +2120,113 @@ def _read_point_constraint(e: ET.Element, source: str, where: str, bodies: set[s
                            _constraint_enforced(e, source, where))
 
 
+def _frame_elements(model: ET.Element) -> dict[tuple[str, ...], ET.Element]:
+    """Every PhysicalOffsetFrame (or other frame element) a component path can name: the
+    ``<frames>`` of each joint (/jointset/J/F) and constraint (/constraintset/C/F), the
+    ``<components>`` of each body (/bodyset/B/F) and of ground (/ground/F)."""
+    out: dict[tuple[str, ...], ET.Element] = {}
+    for set_tag, set_name, child in (("JointSet", "jointset", "frames"), ("ConstraintSet", "constraintset", "frames"),
+                                     ("BodySet", "bodyset", "components")):
+        for owner in _objects(model.find(set_tag)):
+            holder = owner.find(child)
+            for f in list(holder) if holder is not None else []:
+                out[(set_name, owner.get("name", ""), f.get("name", ""))] = f
+    ground = model.find("Ground")
+    holder = ground.find("components") if ground is not None else None
+    for f in list(holder) if holder is not None else []:
+        out[("ground", f.get("name", ""))] = f
+    return out
+
+
+def _component_path(ref: str, owner: tuple[str, ...]) -> tuple[str, ...] | None:
+    """OpenSim's ComponentPath: absolute ("/a/b") from the model, else relative to ``owner``
+    ("f", "../f", "./f"); None if it climbs above the model."""
+    ref = ref.strip()
+    parts = [] if ref.startswith("/") else list(owner)
+    for p in ref.split("/"):
+        if p in ("", "."):
+            continue
+        if p == "..":
+            if not parts:
+                return None
+            parts.pop()
+            continue
+        parts.append(p)
+    return tuple(parts)
+
+
+def _resolve_physical_frame(ref: str, owner: tuple[str, ...], frames: dict[tuple[str, ...], ET.Element],
+                            bodies: set[str], ground: str, source: str, where: str,
+                            depth: int = 0) -> tuple[str, np.ndarray]:
+    """(base body, X_body,frame 4×4) of the frame ``ref`` names (a socket of the component at
+    path ``owner``): a body, ground, or a PhysicalOffsetFrame — its ``socket_parent`` resolved
+    the same way (chains of offset frames compose: ``findTransformInBaseFrame``)."""
+    path = _component_path(ref, owner)
+    if path is None:
+        raise _err(source, where, f"{ref!r} climbs above the model (relative to /{'/'.join(owner)})")
+    if path in (("ground",), (ground,)):
+        return ground, np.eye(4)
+    if len(path) == 2 and path[0] == "bodyset" and path[1] in bodies:
+        return path[1], np.eye(4)
+    f = frames.get(path)
+    if f is None and "/" not in ref.strip() and ref.strip() in bodies:
+        return ref.strip(), np.eye(4)            # a bare body name (no frame of the owner is called so)
+    if f is None:
+        raise _err(source, where, f"{ref!r} names no body, ground or offset frame of the model (a frame of the "
+                                  "constraint's <frames>, a joint's <frames> or a body's <components>)")
+    fwhere = f"{where}/{f.tag} {f.get('name', '')!r}"
+    if f.tag != "PhysicalOffsetFrame":
+        raise _err(source, fwhere, "only PhysicalOffsetFrame frames are supported")
+    if depth > 20:
+        raise _err(source, fwhere, "offset frames nested more than 20 deep (a cycle?)")
+    parent = (f.findtext("socket_parent") or "").strip()
+    if not parent:
+        raise _err(source, fwhere, "missing <socket_parent>")
+    body, x_bp = _resolve_physical_frame(parent, path, frames, bodies, ground, source, fwhere, depth + 1)
+    x_pf = homogeneous(rotation_xyz_body_fixed(_floats(f.findtext("orientation") or "0 0 0", 3, source,
+                                                       f"{fwhere}/orientation")),
+                       _floats(f.findtext("translation") or "0 0 0", 3, source, f"{fwhere}/translation"))
+    return body, x_bp @ x_pf
+
+
+def _read_weld_constraint(e: ET.Element, source: str, where: str, bodies: set[str], ground: str,
+                          frames: dict[tuple[str, ...], ET.Element]) -> WeldConstraint:
+    """OpenSim 4's ``socket_frame1/2`` (resolved by :func:`_resolve_physical_frame`, relative
+    paths from the constraint /constraintset/<name>), or OpenSim 3's ``body_1/2`` with
+    ``location_body_1/2`` (m) and ``orientation_body_1/2`` (rad, body-fixed X-Y-Z) — the frame
+    OpenSim 4's ``updateFromXMLNode`` makes of them."""
+    name = e.get("name", "")
+    owner = ("constraintset", name)
+    out = []
+    for k in (1, 2):
+        ref = (e.findtext(f"socket_frame{k}") or "").strip()
+        if ref:
+            out.append(_resolve_physical_frame(ref, owner, frames, bodies, ground, source,
+                                               f"{where}/socket_frame{k}"))
+            continue
+        body = _socket_body(e.findtext(f"body_{k}") or "")
+        if not body:
+            raise _err(source, where, f"missing <socket_frame{k}> (OpenSim 3: <body_{k}>)")
+        if body not in bodies:
+            raise _err(source, f"{where}/body_{k}", f"{body!r} is not a body or ground")
+        x = homogeneous(rotation_xyz_body_fixed(_floats(e.findtext(f"orientation_body_{k}") or "0 0 0", 3, source,
+                                                        f"{where}/orientation_body_{k}")),
+                        _floats(e.findtext(f"location_body_{k}") or "0 0 0", 3, source, f"{where}/location_body_{k}"))
+        out.append((body, x))
+    (b1, x1), (b2, x2) = out
+    if b1 == b2:
+        raise _err(source, where, f"both frames are on {b1!r}: a weld of a body to itself constrains nothing")
+    return WeldConstraint(name, b1, b2, x1, x2, _constraint_enforced(e, source, where))
+
+
 def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ...], urdf_skeleton: bool,
-                      bodies: set[str] = frozenset()
-                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...], tuple[PointConstraint, ...]]:
-    """(couplers, unread (class, name), point constraints) of the model's ConstraintSet
-    (OsimModel's docstring)."""
-    couplers, unread, points = [], [], []
+                      bodies: set[str] = frozenset(), ground: str = "ground"
+                      ) -> tuple[tuple[CoordinateCoupler, ...], tuple[tuple[str, str], ...], tuple[PointConstraint, ...],
+                                 tuple[WeldConstraint, ...]]:
+    """(couplers, unread (class, name), point constraints, weld constraints) of the model's
+    ConstraintSet (OsimModel's docstring)."""
+    couplers, unread, points, welds = [], [], [], []
+    frames: dict[tuple[str, ...], ET.Element] | None = None
     for e in _objects(model.find("ConstraintSet")):
         name = e.get("name", "")
         if urdf_skeleton:                     # the constraints are not read (as before couplers were)
@@ -1762,13 +2237,17 @@ def _read_constraints(model: ET.Element, source: str, coordinates: tuple[str, ..
             couplers.append(_read_coupler(e, source, where, coordinates))
         elif e.tag == "PointConstraint":
             points.append(_read_point_constraint(e, source, where, bodies))
+        elif e.tag == "WeldConstraint":
+            if frames is None:
+                frames = _frame_elements(model)
+            welds.append(_read_weld_constraint(e, source, where, bodies, ground, frames))
         elif _constraint_enforced(e, source, where):
             raise _err(source, where, f"unsupported constraint type {e.tag} (supported: "
                                       f"{', '.join(SUPPORTED_CONSTRAINTS)}; a constraint with isEnforced false "
                                       "is listed as unread)")
         else:
             unread.append((e.tag, name))
-    return tuple(couplers), tuple(unread), tuple(points)
+    return tuple(couplers), tuple(unread), tuple(points), tuple(welds)
 
 
 #: model sets read past, and why (their objects are listed in ``OsimModel.skipped``)
@@ -1778,15 +2257,37 @@ _SKIPPED_SETS = {"ContactGeometrySet": "contact geometry (no contact forces are 
                  "ComponentSet": "a model component this reader does not read"}
 
 
+#: OpenSim 4.6's actuators read past: force = control × optimal force (or a body torque of the
+#: control), and no controller of the project drives them, so without a control OpenSim applies
+#: none of their force either (CoordinateActuators on a coordinate are read: the reserves)
+CONTROLLED_ACTUATORS = ("PointActuator", "TorqueActuator", "BodyActuator", "PointToPointActuator",
+                        "ActivationCoordinateActuator", "PathActuator", "CoordinateActuator")
+_DISABLED_FORCE = "appliesForce false: OpenSim applies no force"
+_ACTUATOR = "an actuator no controller drives here (OpenSim applies no force without a control)"
+_FORCE_NOT_READ = "a force this reader does not model"
+
+
+def _is_muscle_tag(tag: str) -> bool:
+    return tag in MUSCLE_CLASSES or tag.endswith("Muscle") or "Muscle_" in tag
+
+
+def _force_skipped_why(f: ET.Element) -> str:
+    """Why a force of the ForceSet not read is read past (module docstring)."""
+    if (f.findtext("appliesForce") or "true").strip().lower() in ("false", "0"):
+        return _DISABLED_FORCE
+    return _ACTUATOR if f.tag in CONTROLLED_ACTUATORS else _FORCE_NOT_READ
+
+
 def _skipped_elements(model: ET.Element, frames: list[ET.Element], wraps_read: bool = False) -> list[tuple[str, str]]:
-    """(element path, why) of the objects read past: forces other than muscles, wrap objects
+    """(element path, why) of the objects read past: forces other than muscles (why:
+    :func:`_force_skipped_why`), wrap objects
     unless ``wraps_read`` (their geometry; paths keep their names), display geometry and components on ``frames``
     (ground and the bodies), and the objects of :data:`_SKIPPED_SETS` (constraints are
     ``couplers`` / ``unread_constraints``)."""
     out = []
     for f in _objects(model.find("ForceSet")):
-        if not (f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag):
-            out.append((f"ForceSet/{f.tag} {f.get('name', '')!r}", "a force this reader does not model"))
+        if not _is_muscle_tag(f.tag):
+            out.append((f"ForceSet/{f.tag} {f.get('name', '')!r}", _force_skipped_why(f)))
     for b in frames:
         bw = f"{b.tag} {b.get('name', '')!r}"
         for w in [] if wraps_read else _objects(b.find("WrapObjectSet")):
@@ -1804,13 +2305,50 @@ def _skipped_elements(model: ET.Element, frames: list[ET.Element], wraps_read: b
     return out
 
 
-def _with_forces(m: OsimModel, model_elem: ET.Element, source: str) -> OsimModel:
+def _with_forces(m: OsimModel, model_elem: ET.Element, source: str, urdf_skeleton: bool = True) -> OsimModel:
     """``m`` with the CoordinateActuators and CoordinateLimitForces read (:func:`read_forces`)
-    and no longer listed in ``skipped``."""
+    and the passive forces (:func:`read_passive_forces`), and those no longer listed in ``skipped``.
+    The paths of the Ligaments and PathSprings are checked as the muscles' are (coordinates of
+    their points, wrap objects of their PathWraps, two points at least)."""
     actuators, limits = read_forces(model_elem, source, m.coordinate_names)
+    passive = read_passive_forces(model_elem, source, m.coordinate_names, {b.name for b in m.bodies},
+                                  m.version, urdf_skeleton)
+    for f in passive.ligaments + passive.path_springs:
+        where = f"ForceSet/{type(f).__name__} {f.name!r}/GeometryPath"
+        if len(f.path_points) < 2:
+            raise _err(source, where, f"{len(f.path_points)} path point(s); a path of 2 or more is supported")
+        for p in f.path_points:
+            if p.coordinate is not None and p.coordinate not in m.coordinate_names:
+                raise _err(source, f"{where}/{p.kind} {p.name!r}", f"coordinate {p.coordinate!r} is not a "
+                                                                  "coordinate of the model")
+            if p.body not in {b.name for b in m.bodies}:
+                raise _err(source, f"{where}/{p.kind} {p.name!r}", f"body {p.body!r} is not a body of the model")
+        names = {w.name for w in m.wrap_objects}
+        for pw in f.path_wraps:
+            if pw.wrap_object not in names:
+                raise _err(source, f"{where}/PathWrapSet/PathWrap {pw.name!r}/wrap_object",
+                           f"{pw.wrap_object!r} is not a wrap object of the model (wrap objects: {sorted(names)})")
     read = {f"ForceSet/CoordinateActuator {a.name!r}" for a in actuators} | \
-        {f"ForceSet/CoordinateLimitForce {c.name!r}" for c in limits}
+        {f"ForceSet/CoordinateLimitForce {c.name!r}" for c in limits} | \
+        {f"ForceSet/{type(f).__name__} {f.name!r}" for group in passive for f in group}
+    if not urdf_skeleton:
+        for f in _objects(model_elem.find("ForceSet")):
+            where = f"ForceSet/{f.tag} {f.get('name', '')!r}"
+            if where in read or _is_muscle_tag(f.tag) or f.tag in CONTROLLED_ACTUATORS or \
+                    not _strict_bool(f, "appliesForce", source, where, True):
+                continue
+            if f.tag in GENERAL_ONLY_FORCES:           # only an OpenSim 3 file's are not read
+                raise UnsupportedForce(f"{source}: {where}: an OpenSim 3 file's {f.tag} is not read (those of "
+                                       "OpenSim 4 files are: open and save the model in OpenSim 4)",
+                                       where, f.get("name", ""))
+            raise UnsupportedForce(f"{source}: {where}: a force this reader does not model; the forces "
+                                   f"supported are the muscles, {', '.join(READ_FORCES + PASSIVE_FORCES)}, "
+                                   "ExpressionBasedBushingForce and actuators no controller drives (read past)",
+                                   where, f.get("name", ""))
     return replace(m, coordinate_actuators=actuators, coordinate_limit_forces=limits,
+                   ligaments=passive.ligaments, path_springs=passive.path_springs,
+                   spring_generalized_forces=passive.spring_generalized_forces,
+                   bushing_forces=passive.bushing_forces, point_to_point_springs=passive.point_to_point_springs,
                    skipped=tuple(s for s in m.skipped if s[0] not in read))
 
 
@@ -1870,8 +2408,8 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
         if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:
             muscles.append(_read_muscle(f, version, source, urdf_skeleton))
     coordinate_names = tuple(c.name for j in joints for c in j.coordinates)
-    couplers, unread, point_constraints = _read_constraints(model, source, coordinate_names, urdf_skeleton,
-                                                            body_names)
+    couplers, unread, point_constraints, weld_constraints = _read_constraints(model, source, coordinate_names,
+                                                                              urdf_skeleton, body_names, ground)
     for mu in muscles:
         for p in mu.path_points:
             if p.functions is not None and p.coordinate is not None and p.coordinate not in coordinate_names:
@@ -1889,10 +2427,11 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
     m = OsimModel(model.get("name", ""), source, version, gravity, ground, tuple(bodies), tuple(joints),
                   tuple(markers), tuple(muscles), couplers, unread,
                   skipped=tuple(_skipped_elements(model, frames, not urdf_skeleton)),
-                  point_constraints=point_constraints, wrap_objects=wrap_objects)
+                  point_constraints=point_constraints, weld_constraints=weld_constraints,
+                  wrap_objects=wrap_objects)
     body_transforms(m)          # every joint reachable from ground
     coupler_order(m)            # no coordinate set twice, no cycle
-    return _with_forces(m, model, source)
+    return _with_forces(m, model, source, urdf_skeleton)
 
 
 def load_osim(path: str | Path, urdf_skeleton: bool = True) -> OsimModel:

@@ -24,7 +24,8 @@ writes ``OUT/`` holding
   of the model for the others, ``exact_paths: ./NAME.osim`` beside ``paths``,
   :class:`muscle_model.mixed_paths.MixedPaths`; all surrogate or all exact when every or
   no muscle passes; the fit's errors are reported either way, and which muscles use which);
-* ``NAME.import.json``: the import report (:func:`import_report`): what was read (counts),
+* ``NAME.import.json``: the import report (:func:`import_report`): what was read (counts, and
+  the passive forces the plant applies by element path: :func:`passive_forces`),
   what was approximated and how well (each muscle's path errors at held-out poses against
   the acceptance of :data:`ACCEPTANCE_MM`), what was left out and why (elements read past,
   unread constraints, the user's ``--drop``), the locks, the source's sha256, the project
@@ -71,7 +72,9 @@ Nothing is ever overwritten: an existing ``OUT/NAME.*`` is refused before any wo
 is written into a temporary directory beside ``OUT`` and moved into place at the end, so a
 failure at any step (a bad lock, an unsupported element, a truncated file, a muscle whose
 path cannot be computed) leaves no body: one line naming the file and the element
-(:class:`ModelImportError`, a :class:`~arm_dynamics.osim.OsimError`: exit 2).
+(:class:`ModelImportError`, a :class:`~arm_dynamics.osim.OsimError`: exit 2). A force the
+reader does not model (:class:`arm_dynamics.osim.UnsupportedForce`) is refused so, with
+``--drop force:NAME`` as the way around it.
 """
 from __future__ import annotations
 
@@ -91,7 +94,7 @@ from typing import Any, Callable, Mapping, Sequence, TextIO
 import numpy as np
 import yaml
 
-from arm_dynamics.osim import MUSCLE_CLASSES, OsimError, OsimModel, parse_osim
+from arm_dynamics.osim import MUSCLE_CLASSES, OsimError, OsimModel, UnsupportedForce, parse_osim
 from neuromuscular_common.errors import BadInput
 
 #: The acceptance of issue 17, per muscle at held-out poses (mm): (RMS, max) of the MTU
@@ -412,12 +415,25 @@ def _xml_text(root: ET.Element) -> str:
 
 # ------------------------------------------------------------------ the report
 
+def passive_forces(model: OsimModel) -> list[str]:
+    """The element paths (``ForceSet/Class 'name'``, file order within each class) of the
+    passive forces the body's plant applies: CoordinateLimitForces, SpringGeneralizedForces,
+    Ligaments, PathSprings, BushingForces, PointToPointSprings (``arm_dynamics.model_forces``)."""
+    groups = (model.coordinate_limit_forces, model.spring_generalized_forces, model.ligaments,
+              model.path_springs, model.bushing_forces, model.point_to_point_springs)
+    return [f"ForceSet/{type(f).__name__} {f.name!r}" for g in groups for f in g]
+
+
 def read_counts(model: OsimModel, xml_model: ET.Element) -> dict:
     """What was read: bodies (ground excluded), joints by type, coordinates (with the locked
-    and the coupled ones), constraints by class, muscles by class, other forces by class,
-    wrap objects by class, markers; from the model read and (the classes the reader reads
-    past) its XML."""
-    forces = Counter(e.tag for e in _objects(xml_model.find("ForceSet")) if not _is_muscle(e.tag))
+    and the coupled ones), constraints by class, muscles by class, the other forces read by
+    class (the CoordinateActuators and the passive forces; those read past are in
+    :func:`left_out`) and the passive forces the plant applies by element path
+    (:func:`passive_forces`), wrap objects by class, markers; from the model read and (the
+    classes the reader reads past) its XML."""
+    applied = passive_forces(model)
+    forces = Counter(["CoordinateActuator"] * len(model.coordinate_actuators)
+                     + [e.split(" ", 1)[0].split("/", 1)[1] for e in applied])
     wraps = Counter(w.tag for f in _frames(xml_model) for w in _objects(f.find("WrapObjectSet")))
     constraints = Counter(e.tag for e in _objects(xml_model.find("ConstraintSet")))
     return {
@@ -431,6 +447,7 @@ def read_counts(model: OsimModel, xml_model: ET.Element) -> dict:
         "constraints": dict(sorted(constraints.items())),
         "muscles": dict(sorted(Counter(m.class_name for m in model.muscles).items())),
         "forces": dict(sorted(forces.items())),
+        "passive_forces": applied,
         "wraps": dict(sorted(wraps.items())),
         "markers": len(model.markers),
     }
@@ -593,7 +610,7 @@ def pose_sampler(model: OsimModel, max_draws: int = 20) -> Callable[[int, np.ran
     OpenSim's ``assemble`` sets it). A pose whose coupling puts a clamped dependent coordinate
     outside its range cannot be assembled by OpenSim; it is drawn again (rejection: the poses
     are uniform over the assemblable set), a ModelImportError if fewer than one in
-    ``max_draws`` can be. PointConstraints are not projected: the poses are open-chain, a
+    ``max_draws`` can be. Point and weld constraints are not projected: the poses are open-chain, a
     superset of the assembled ones."""
     from arm_dynamics.osim import coupled_values, free_coordinates
 
@@ -636,7 +653,7 @@ def body_joints(model: OsimModel) -> tuple[str, ...]:
     return joint_names_of(model, not _urdf_able(model))
 
 
-#: the largest change of a coordinate (rad or m) the projection onto the PointConstraints may
+#: the largest change of a coordinate (rad or m) the projection onto the loop constraints may
 #: make to a drawn pose: farther, the draw was far from the loop (projections of uniform draws
 #: over the TSM's ±π scapula ranges wind whole turns) and it is drawn again
 MAX_PROJECTION_CHANGE = 0.5
@@ -646,8 +663,8 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
                        ) -> Callable[[int, np.random.Generator], np.ndarray]:
     """The fit's poses over the body's joints, ``sample(n, rng)`` → (n, n_joints):
     :func:`pose_sampler`'s (free coordinates uniform in their ranges, couplers followed),
-    then, when the model has enforced PointConstraints (the TSM's AC joint), each projected
-    onto them with the least change of the independent coordinates
+    then, when the model has enforced PointConstraints (the TSM's AC joint) or
+    WeldConstraints, each projected onto them with the least change of the independent coordinates
     (:meth:`arm_dynamics.osim_multibody.OsimMultibody.project`, as OpenSim's ``assemble``):
     the poses the plant can reach. A pose that cannot be closed, that the projection moves by
     more than :data:`MAX_PROJECTION_CHANGE` in a coordinate, or that it leaves outside a
@@ -656,7 +673,7 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
     names = model.coordinate_names
     cols = [names.index(j) for j in joints]
     open_chain = pose_sampler(model, max_draws)
-    if not any(pc.enforced for pc in model.point_constraints):
+    if not any(c.enforced for c in model.point_constraints + model.weld_constraints):
         return lambda n, rng: open_chain(n, rng)[:, cols]
     from arm_dynamics.osim_multibody import OsimMultibody
 
@@ -683,7 +700,7 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
                 if len(out) == n:
                     return np.array(out)
         raise ModelImportError(f"{model.source}: fewer than 1 in {max_draws} poses uniform in "
-                               "the coordinate ranges close the PointConstraints within "
+                               "the coordinate ranges close the point and weld constraints within "
                                f"{MAX_PROJECTION_CHANGE} of the draw and inside the ranges: "
                                "narrow the ranges or --lock coordinates")
     return sample
@@ -807,6 +824,8 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         model = parse_osim(text, str(src), urdf_skeleton=False)
     except ModelImportError:
         raise
+    except UnsupportedForce as exc:
+        raise ModelImportError(f"{exc} (nmloop model import --drop force:{exc.name} leaves it out)") from None
     except OsimError as exc:
         raise ModelImportError(f"{exc} ({_HINT})") from None
     check_ranges(model, range_values)
@@ -984,7 +1003,9 @@ def _body(model: OsimModel, name: str, src: Path, description: str | None, repor
     joints = set(body_joints(model))
     body["joints"] = [j for j in body["joints"] if j["name"] in joints]
     # OpenSim's model has no joint dampers and no ligaments beyond the ranges (P ch. 2's,
-    # the shipped bodies'): its own passive forces are its CoordinateLimitForces
+    # the shipped bodies'): its own passive forces are its CoordinateLimitForces, Ligaments,
+    # PathSprings, SpringGeneralizedForces, BushingForces and PointToPointSprings
+    # (arm_dynamics.model_forces; listed in the report, read/passive_forces)
     body["plant"]["parameters"].update({"ligaments": False, "dampers": False})
     if "muscles" in body:
         if used == "mixed":           # the muscles the surrogate does not hold: exact paths
@@ -1075,6 +1096,7 @@ def check_body(body_file: str | Path) -> tuple[str, bool]:
     if used == "exact" and not muscles:      # --paths exact: nothing approximated
         lines = [f"paths: the exact geometry of {Path(str(body.plant.parameters.get('model_file', ''))).name} "
                  "(no surrogate fitted: --paths exact)"]
+        lines += passive_force_lines(report)
         lines += left_out_lines(report.get("left_out") or {}, report.get("locks") or {})
         return "\n".join(lines), True
     if list(muscles) != list(body.muscle_names):
@@ -1093,6 +1115,7 @@ def check_body(body_file: str | Path) -> tuple[str, bool]:
     if osim.is_file() and sha256(osim.read_bytes()) != model_file.get("sha256"):
         lines.append(f"warning: {osim} is not the model file imported (sha256 differs from "
                      f"{rpath.name}'s)")
+    lines += passive_force_lines(report)
     lines += left_out_lines(report.get("left_out") or {}, report.get("locks") or {})
     ok = used in ("exact", "mixed") or all(muscle_passes(m) for m in muscles.values())
     return "\n".join(lines), ok
@@ -1117,6 +1140,13 @@ def validation_table(muscles: Mapping[str, Mapping[str, float]]) -> list[str]:
     lines.append(f"{len(muscles) - len(failed)}/{len(muscles)} muscles pass"
                  + (f"; failing: {', '.join(failed)}" if failed else ""))
     return lines
+
+
+def passive_force_lines(report: Mapping[str, Any]) -> list[str]:
+    """The passive forces the body's plant applies (``read.passive_forces``), one line; none
+    for a body without them (or a report from before they were listed)."""
+    forces = (report.get("read") or {}).get("passive_forces") or []
+    return [f"passive forces applied: {', '.join(forces)}"] if forces else []
 
 
 def left_out_lines(left: Mapping[str, Any], locks: Mapping[str, float]) -> list[str]:

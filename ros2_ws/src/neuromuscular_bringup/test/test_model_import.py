@@ -322,6 +322,28 @@ def test_projected_poses_stay_near_their_draws_and_in_range():
     assert max(moved) > mi.MAX_PROJECTION_CHANGE      # what would be kept without the rule
 
 
+def test_the_poses_of_a_welded_loop_are_projected_onto_the_weld():
+    """A WeldConstraint closes a loop as a PointConstraint does: the fit's poses are the
+    plant's, the weld closed (arm_dynamics' two welded chains, ranges ±0.3 rad about the
+    defaults so that the projections stay near their draws)."""
+    from arm_dynamics.osim_multibody import PROJECTION_TOLERANCE, OsimMultibody
+
+    text = (ROOT / "ros2_ws/src/arm_dynamics/test/data/weld_loop.osim").read_text(encoding="utf-8")
+    text, n = re.subn(r"(<default_value>([^<]+)</default_value>\s*<!--[^>]*-->\s*)<range>-3 3</range>",
+                      lambda m: f"{m.group(1)}<range>{float(m.group(2)) - 0.3} {float(m.group(2)) + 0.3}</range>",
+                      text)
+    assert n == 8
+    model = parse_osim(text, "w.osim", urdf_skeleton=False)
+    joints = mi.body_joints(model)
+    poses = mi.joint_pose_sampler(model, joints)(10, np.random.default_rng(3))
+    mb = OsimMultibody(model)
+    assert max(np.linalg.norm(mb.constraint_gap(q)) for q in poses) <= PROJECTION_TOLERANCE
+    ranges = np.array([{c.name: c for c in model.coordinates}[j].range for j in joints])
+    assert np.all((poses >= ranges[:, 0]) & (poses <= ranges[:, 1]))
+    draws = mi.pose_sampler(model)(10, np.random.default_rng(3))
+    assert min(np.linalg.norm(mb.constraint_gap(d)) for d in draws) > 0.1     # open without the projection
+
+
 def test_drop_removes_a_wrap_with_its_path_wraps_and_a_muscle(tmp_path, stand_in_fit):
     stand_in_fit()
     text = ARM26.read_text()
@@ -429,8 +451,9 @@ def test_path_errors_take_mm_or_m_and_judge_the_acceptance():
 
 # ---------------------------------------------------------------- nmloop model check
 
-def _checked_body(tmp_path: Path, errors: dict, left: dict | None = None) -> Path:
-    """An arm26 body (its packaged paths) with an import report of the given errors."""
+def _checked_body(tmp_path: Path, errors: dict, left: dict | None = None, read: dict | None = None) -> Path:
+    """An arm26 body (its packaged paths) with an import report of the given errors (and
+    ``read`` section, if given)."""
     model = load_osim(ARM26)
     body = body_description(model, str(ARM26), "c", "check test", "opensim-arm26", "thelen2003")
     path = tmp_path / "c.yaml"
@@ -439,6 +462,8 @@ def _checked_body(tmp_path: Path, errors: dict, left: dict | None = None) -> Pat
               "locks": {"r_shoulder_elev": 0.0},
               "approximated": {"paths": {"muscles": errors}},
               "left_out": left or {"read_past": [], "unread_constraints": [], "dropped": []}}
+    if read is not None:
+        report["read"] = read
     (tmp_path / "c.import.json").write_text(json.dumps(report))
     return path
 
@@ -456,8 +481,10 @@ def test_model_check_prints_the_table_and_exits_1_when_a_muscle_fails(tmp_path, 
             "unread_constraints": [],
             "dropped": [{"element": "ForceSet/Thelen2003Muscle 'z'", "kind": "muscle",
                          "why": "--drop", "also": []}]}
-    code, out, _ = run(capsys, "check", str(_checked_body(tmp_path, errors, left)))
+    read = {"passive_forces": ["ForceSet/CoordinateLimitForce 'elbow'", "ForceSet/Ligament 'l'"]}
+    code, out, _ = run(capsys, "check", str(_checked_body(tmp_path, errors, left, read)))
     assert code == 1
+    assert "passive forces applied: ForceSet/CoordinateLimitForce 'elbow', ForceSet/Ligament 'l'" in out
     rows = {line.split()[0]: line for line in out.splitlines() if line.split()
             and line.split()[0] in ARM26_MUSCLES}
     assert set(rows) == set(ARM26_MUSCLES)
