@@ -197,7 +197,9 @@ def test_a_body_on_exact_paths_scales_with_its_model(tmp_path):
     and cylinder wraps): every body scaled by s (one marker pair; the subject's markers are the
     model's at its default pose × s) scales every path by s — the scaled .osim is the scaled
     body's paths, so its l_MT at the default pose is s × the unscaled one (1e-9 relative: the
-    wraps' tangent points are solved to 1e-12 m-order tolerances), and l_opt, l_s follow."""
+    wraps' tangent points are solved to 1e-12 m-order tolerances; 1e-4 where a cylinder shares
+    the path with another wrap object, whose tangency iteration, as OpenSim's, counts chords of
+    2 mm and stops at 0.1°, neither scaled: 3.8e-5 measured), and l_opt, l_s follow."""
     from arm_dynamics.scale_settings import model_marker_positions
     from arm_dynamics.skeleton import plant_model
 
@@ -217,12 +219,19 @@ def test_a_body_on_exact_paths_scales_with_its_model(tmp_path):
     np.testing.assert_allclose(list(out.summary["measurement_factors"].values()), s, rtol=1e-12)
     ratio = out.summary["path_length_ratio_at_default_pose"]
     assert set(ratio) == set(body.muscle_names)
-    np.testing.assert_allclose(list(ratio.values()), s, rtol=1e-9)
+    osim_model = load_osim(body.plant.parameters["model_file"], urdf_skeleton=False)
+    spiral = {m.name for m in osim_model.muscles if len(m.path_wraps) > 1 and any(
+        osim_model.wrap_object(w.wrap_object).kind == "WrapCylinder" for w in m.path_wraps)}
+    assert spiral == {"TeresMajor", "Infraspinatus_I", "Infraspinatus_S", "Subscapularis_S",
+                      "Subscapularis_M", "Subscapularis_I"}
+    for name, r in ratio.items():
+        assert r == pytest.approx(s, rel=1e-4 if name in spiral else 1e-9), name
     scaled = load_body(str(out.body_file))
     assert scaled.muscle_model.parameters["paths"] == str(out.model_file.resolve())
     for old, new in zip(body.muscles, scaled.muscles):
         for key in ("optimal_fibre_length", "tendon_slack_length"):
-            assert new.parameters[key] == pytest.approx(s * old.parameters[key], rel=1e-9)
+            assert new.parameters[key] == pytest.approx(ratio[old.name] * old.parameters[key],
+                                                        rel=1e-9)
 
 
 def test_an_imported_body_on_mixed_paths_refits_its_surrogate_on_the_scaled_model(
