@@ -29,12 +29,23 @@ inside it (OpenSim then stops wrapping the whole path at that pose) wraps nothin
 Tangent points of an unconstrained WrapEllipsoid: OpenSim's ``calcTangentPoint`` iterates
 from c1 (or, axial, from the line's intersections) to one of the two tangent points in the
 wrapping plane; near an ellipsoid's tip that is not always the one nearest its start, which
-``path_wrap`` takes by default. Here (:data:`SHORTEST`) the pair of the shortest wrapped
-length is taken: it is OpenSim's at every reference pose (the limblab forearm muscles over
-RADIUS_SUP were up to 78 mm off with the nearest roots), and the same pair as OpenSim's
-iteration (``path_wrap._iterated_tangent_point``, run on every reference pose to check);
-a constrained ellipsoid takes the root where that iteration ends (``path_wrap`` docstring:
-the shortest pair is wrong there, the path is held to its side).
+``path_wrap`` takes by default. Here (:data:`ITERATED_TANGENTS`), as for a constrained
+ellipsoid, the exact root nearest where that iteration ends (``path_wrap.
+_iterated_tangent_point``, vectorised): with the roots nearest c1 the limblab forearm
+muscles over RADIUS_SUP are up to 78 mm off; with the pair of the shortest wrapped length
+(taken here before) the TSM's Thorax paths were up to 58 mm off at 0.02-0.1 % of random
+poses (SerratusAnterior, LatissimusDorsi_M, PectoralisMinor: OpenSim's iteration ends on
+the longer root there). The fan of the hybrid method (:data:`EXACT_FAN`): OpenSim's sum of
+its 298 blades with OpenSim's closest points (``path_wrap.opensim_closest_point``), not the
+quadrature of the true closest points ``path_wrap`` uses by default (where the blades turn
+within a few samples, near the ellipsoid's centre, that is 10-40 mm off at 0.04 % of
+random TSM poses: TrapeziusScapula_I, SerratusAnterior_M); ≈ 1.5× the time of a length.
+
+A WrapCylinder on a path with other wrap objects (:data:`SPIRAL_ITERATION`): OpenSim's own
+tangency iteration of its helix (``path_cylinder`` step 6), not the geodesic: where the
+passes do not settle, micrometres of a tangent point decide which segment the next object
+wraps (the TSM's Infraspinatus, Subscapularis, TeresMajor: up to 50 mm off with the geodesic,
+OpenSim's to 0.09 mm on 5000 random poses with the iteration).
 
 OpenSim 4.6's stale wrap points (``path_multiwrap`` docstring) are reproduced by default
 (``stale_wrap_points=True``): with them the TSM's Infraspinatus and Subscapularis paths (a
@@ -77,10 +88,17 @@ from .path_multiwrap import path_lengths
 ROTATION_STEP = 1e-5        # rad, central-difference step of a rotational / coupled coordinate
 TRANSLATION_STEP = 1e-5     # m, of a translational coordinate
 CONDITIONAL_TOLERANCE = 1e-5   # ConditionalPathPoint::isActive widens its range by this
-#: ellipsoids: of the two tangent points from each end, the pair of the shortest wrap
-#: (``path_wrap._wrapped_length(shortest=True)``, unconstrained ellipsoids) rather than the
-#: roots nearest c1 (path_wrap's default; module docstring)
-SHORTEST = True
+SIGNIFICANT_REAL = np.finfo(float).eps ** 0.875   # SimTK::SignificantReal (≈ 1.8e-14)
+#: unconstrained ellipsoids: of the two tangent points from each end, the one where OpenSim's
+#: ``calcTangentPoint`` iteration ends (``path_wrap._wrapped_length(iterated=True)``) rather
+#: than the root nearest c1 (path_wrap's default; module docstring)
+ITERATED_TANGENTS = True
+#: the hybrid ellipsoid wrap's fan by OpenSim's own 298-sample sum
+#: (``path_wrap._fan_direction(exact=True)``) rather than its quadrature (module docstring)
+EXACT_FAN = True
+#: cylinders on a path with other wrap objects: OpenSim's tangency iteration (its tangent
+#: points), not the geodesic (``path_cylinder`` step 6; module docstring)
+SPIRAL_ITERATION = True
 CHUNK = 200                 # poses evaluated together (larger batches run slower: memory)
 KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": "sphere",
         "WrapTorus": "torus"}
@@ -88,7 +106,8 @@ KIND = {"WrapEllipsoid": "ellipsoid", "WrapCylinder": "cylinder", "WrapSphere": 
 
 def _object_dict(w: osim.WrapObject) -> dict:
     """The wrap object as ``path_multiwrap`` takes it ({"kind", dimensions, "quadrant"})."""
-    d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name, "shortest_tangents": SHORTEST}
+    d = {"kind": KIND[w.kind], "quadrant": w.quadrant, "object": w.name, "iterated_tangents": ITERATED_TANGENTS,
+         "exact_fan": EXACT_FAN, "spiral_iteration": SPIRAL_ITERATION}
     for k, v in w.dimensions.items():
         d[k] = np.asarray(v, dtype=float) if k == "radii" else float(v)
     return d
@@ -225,10 +244,11 @@ class ModelPaths:
         return np.take_along_axis(g_pts, idx[..., None], axis=1)
 
     def _group_lengths(self, g: int, q: np.ndarray, frames: dict, active: list[np.ndarray],
-                       path: bool = False):
+                       path: bool = False, smooth: bool = False):
         """l_MT (n, len(rows)) of group ``g``'s muscles at poses q with body transforms
         ``frames`` and active points ``active`` (per muscle); with ``path`` also
-        ``path_lengths``'s final path, each (n, rows, ...)."""
+        ``path_lengths``'s final path, each (n, rows, ...). ``smooth``: the
+        cylinders' geodesic instead of OpenSim's spiral iteration (for differences, :meth:`moment_arms`)."""
         rows, objects, order, ranges, active_obj = self._groups[g]
         n, m = q.shape[0], len(rows)
         p_max = max(len(self._muscles[i].path_points) for i in rows)
@@ -267,6 +287,8 @@ class ModelPaths:
         objs = []
         for o, w, method in objects:
             x = frames[w.body] @ w.transform()
+            if smooth and o.get("spiral_iteration"):
+                o = {**o, "spiral_iteration": False}
             objs.append((o, np.repeat(x[:, :3, :3], m, axis=0), np.repeat(x[:, :3, 3], m, axis=0), method))
         res = path_lengths(points, objs, n_points, np.tile(order, (n, 1)),
                            first_last.reshape(n * m, len(objects), 2), stale=self.stale_wrap_points,
@@ -297,7 +319,10 @@ class ModelPaths:
     def moment_arms(self, q: np.ndarray) -> np.ndarray:
         """Moment arms (n_poses, n_muscles, n_coords) m: −∂l_MT/∂q_j at poses ``q``, every
         coordinate independent (module docstring: central differences, the active points
-        held); 0 for a coordinate the muscle does not span."""
+        held); 0 for a coordinate the muscle does not span. A WrapCylinder on a path with
+        other wrap objects is differentiated as its geodesic (:data:`SPIRAL_ITERATION`: OpenSim's
+        iteration stops at 0.1° and counts 2 mm chords, so its length steps by micrometres and
+        its difference quotient over 1e-5 was up to 70 mm off on the TSM)."""
         return self._chunked(self._moment_arms, q)
 
     def _moment_arms(self, q: np.ndarray) -> np.ndarray:
@@ -314,7 +339,7 @@ class ModelPaths:
             qq = qq_all[pick].reshape(-1, n_c)
             frames = {b: x[pick].reshape(-1, 4, 4) for b, x in fr_all.items()}
             act = [np.tile(a, (2 * len(cols), 1)) for a in active]
-            ll = self._group_lengths(g, qq, frames, act).reshape(2, len(cols), n, len(rows))
+            ll = self._group_lengths(g, qq, frames, act, smooth=True).reshape(2, len(cols), n, len(rows))
             r = -(ll[0] - ll[1]) / (2 * steps[:, None, None])        # (cols, n, rows)
             for r_i, i in enumerate(rows):
                 span = {self.coordinate_names.index(c) for c in self._spanned[i]}
@@ -348,7 +373,11 @@ class ModelPaths:
         equals :meth:`moment_arms` where the wrap is a geodesic (tangent at its wrap points);
         OpenSim's wraps over ellipsoids and over several objects are not, and their moment
         arms differ by millimetres (even about a coordinate that moves the whole path
-        rigidly)."""
+        rigidly). NaN, as OpenSim's, for every coordinate the muscle's path moves with, at a pose
+        where a segment between two bodies is shorter than :data:`SIGNIFICANT_REAL` (its
+        direction ``dir·NaN`` in addInEquivalentForces: e.g. an end point on an ellipsoid's
+        surface, within its 1e-4 band, is its own tangent point — the TSM's
+        TrapeziusClavicle_S at one of 5000 random poses)."""
         return self._chunked(self._force_moment_arms, q)
 
     def lengths_and_force_moment_arms(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -407,7 +436,12 @@ class ModelPaths:
             ta, tb = tag[:, :, :-1], tag[:, :, 1:]
             # GeometryPath::addInEquivalentForces: only segments between two mobilized bodies
             seg = (ta != -2) & (tb != -2) & (slot_body[:, :, 1:] != slot_body[:, :, :-1])
-            u = d / np.where(seg, np.linalg.norm(d, axis=-1), 1.0)[..., None]
+            # a segment shorter than SimTK::SignificantReal has no direction: OpenSim takes
+            # dir·NaN (addInEquivalentForces), so the moment arms are NaN at that pose
+            norm = np.linalg.norm(d, axis=-1)
+            coincident = seg & (norm < SIGNIFICANT_REAL)
+            u = np.where(coincident[..., None], np.nan,
+                         d / np.where(seg & ~coincident, norm, 1.0)[..., None])
             rel = v[:, :, :, 1:] - v[:, :, :, :-1]                     # (cols, n, rows, segs, 3)
             r_all = -np.where(seg[None], np.einsum("nrsi,cnrsi->cnrs", u, rel), 0.0).sum(axis=-1)
             for r_i, i in enumerate(rows):

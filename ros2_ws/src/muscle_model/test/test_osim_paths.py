@@ -4,7 +4,9 @@ general reader's wrap objects and PathWraps (``arm_dynamics.osim``).
 
 Reference: 20 random poses per model, assembled by OpenSim (the TSM's AC PointConstraint
 closed), every muscle's ``getLength`` and ``computeMomentArm`` about every coordinate with the
-constraints disabled. Tolerances:
+constraints disabled; for the TSM also 25 held-out poses of a bulk stream (``tsm_heldout``:
+12 random ones and the worst of a 5000-pose bulk check, ``model_paths_reference.py --bulk``).
+Tolerances:
 
 * whole wrapped paths — the brief's acceptance, l_MT 0.5 mm RMS / 2 mm max per muscle, moment
   arms 1 mm RMS / 3 mm max per muscle and coordinate set: the wrap modules are OpenSim's
@@ -45,8 +47,20 @@ EXACT = 1e-6                                # m, paths without wrap objects
 #: 0.12 m muscle (the torus's state-dependent "wrapped without wrap points", path_torus
 #: docstring).
 LIMBLAB_DIVERGENT = {"tricep_lat"}
+#: TSM muscles outside the acceptance (l_MT > 2 mm or a moment arm > 3 mm off) at some poses of
+#: a bulk check (5000 random poses' lengths, 2000's moment arms, against OpenSim 4.6), with
+#: those poses' indices in the bulk stream (``tsm_heldout``'s ``pose_indices``). None now; the
+#: 25 held-out poses include the worst of the 9 muscles once out (8.6-58 mm, TeresMajor 3.3 m
+#: where OpenSim's own path is 3.46 m), each fixed by one of: the ellipsoid's tangent points
+#: where OpenSim's iteration ends (osim_paths.ITERATED_TANGENTS: SerratusAnterior_I/M,
+#: LatissimusDorsi_M, PectoralisMinor), the hybrid fan summed as OpenSim does with its closest
+#: points (EXACT_FAN: TrapeziusScapula_I, SerratusAnterior_M), the cylinder's helix angle and
+#: tangency iteration as OpenSim 4.6's (path_cylinder steps 5, 6; SPIRAL_ITERATION:
+#: TeresMajor, Infraspinatus_I/S, Subscapularis_I).
+TSM_DIVERGENT: dict[str, set[int]] = {}
+TSM_RANDOM = 12                            # the first poses of tsm_heldout: random draws
 #: limblab muscles over the RADIUS_SUP ellipsoid (axial) whose second tangent point, near the
-#: ellipsoid's tip, is not the root nearest c1 at some poses (osim_paths.SHORTEST)
+#: ellipsoid's tip, is not the root nearest c1 at some poses (osim_paths.ITERATED_TANGENTS)
 RADIUS_SUP_MUSCLES = ("ext_carpi_ulnaris", "flex_carpi_radialis", "flex_carpi_ulnaris", "flex_digit_superficialis")
 
 
@@ -130,6 +144,25 @@ def test_tsm_lengths_and_moment_arms_match_opensim(tsm_paths):
     assert np.abs(tsm_paths.force_moment_arms(q) - arms).max() > 0.01
 
 
+def test_tsm_heldout_poses_match_opensim_but_the_known_divergences(tsm_paths):
+    q, lengths, arms = _reference("tsm_heldout", tsm_paths)
+    index = REF["models"]["tsm_heldout"]["pose_indices"]
+    assert index[:TSM_RANDOM] == list(range(TSM_RANDOM)) and len(q) == len(index)
+    e_l = tsm_paths.lengths(q) - lengths
+    e_r = _opensim_arms(tsm_paths, q) - arms
+    # every muscle within the acceptance at the random poses
+    rand = slice(0, TSM_RANDOM)
+    assert np.sqrt(np.mean(e_l[rand] ** 2, axis=0)).max() <= LENGTH_RMS
+    assert np.abs(e_l[rand]).max() <= LENGTH_MAX
+    assert np.sqrt(np.mean(e_r[rand] ** 2, axis=(0, 2))).max() <= ARM_RMS
+    assert np.abs(e_r[rand]).max() <= ARM_MAX
+    # at the bulk check's worst poses: out of the acceptance exactly where it was measured
+    out = (np.abs(e_l) > LENGTH_MAX) | (np.abs(e_r).max(axis=2) > ARM_MAX)
+    got = {name: {index[k] for k in np.flatnonzero(out[:, j])}
+           for j, name in enumerate(tsm_paths.muscle_names) if out[:, j].any()}
+    assert got == TSM_DIVERGENT
+
+
 def test_unwrapped_paths_are_exact_and_their_two_moment_arms_agree(tsm, tsm_paths):
     q, lengths, arms = _reference("tsm", tsm_paths)
     plain = [j for j, n in enumerate(tsm_paths.muscle_names)
@@ -188,11 +221,11 @@ def test_limblab_matches_opensim_but_the_known_divergent_path(monkeypatch):
     checked = [m for m in model.muscles if m.name not in LIMBLAB_DIVERGENT]
     kinds = {(model.wrap_object(pw.wrap_object).kind, pw.method) for m in checked for pw in m.path_wraps}
     assert {("WrapTorus", "hybrid"), ("WrapEllipsoid", "axial"), ("WrapCylinder", "hybrid")} <= kinds
-    # the tangent points of the shortest wrap (osim_paths.SHORTEST): with the roots nearest
-    # c1 instead (path_wrap's default) the RADIUS_SUP paths are up to 78 mm off
+    # the tangent points where OpenSim's iteration ends (osim_paths.ITERATED_TANGENTS): with the
+    # roots nearest c1 instead (path_wrap's default) the RADIUS_SUP paths are up to 78 mm off
     import muscle_model.osim_paths as op
     q, lengths, _ = _reference("limblab", paths)
-    monkeypatch.setattr(op, "SHORTEST", False)
+    monkeypatch.setattr(op, "ITERATED_TANGENTS", False)
     nearest = ModelPaths(model, RADIUS_SUP_MUSCLES).lengths(q)
     for j, name in enumerate(RADIUS_SUP_MUSCLES):
         assert np.abs(nearest[:, j] - lengths[:, paths.muscle_names.index(name)]).max() > LENGTH_MAX
