@@ -24,6 +24,7 @@ a temporary directory for OpenSim, not committed); ``arm26_flipped`` as :func:`a
 says.
 
 ``tsm_heldout``: the TSM at :data:`BULK_PICK`'s poses of the bulk stream (``pose_indices``).
+``tsm_fan_surface``: the TSM at :data:`FAN_SURFACE_POSE`, as given (``--fixed`` remakes only it).
 
 Written to ``ros2_ws/src/muscle_model/test/data/model_paths_reference.json`` (10 significant
 digits), read by ``test_osim_paths.py`` with numpy only.
@@ -66,6 +67,22 @@ SEED = 20261222
 BULK_SEED = 20261223
 BULK_PICK: tuple[int, ...] = tuple(range(12)) + (90, 100, 342, 1171, 1698, 2029, 2446, 3029, 3211,
                                                  3737, 4299, 4390, 4741)
+#: ``tsm_fan_surface``: a pose of ``nmloop model import``'s split scan of the TSM (its six
+#: ground_thorax_* locked at their defaults, the others here; not assembled) where one of
+#: DeltoideusClavicle_A's 298 hybrid fan samples lies on the ellipsoid's surface, its own closest
+#: point: OpenSim's ``Mtx::Normalize`` leaves that blade zero (the path has a finite length)
+FAN_SURFACE_POSE: dict[str, float] = {
+    'clav_prot': -0.21753738792247013,
+    'clav_elev': -0.9914348896189625,
+    'scapula_abduction': -0.08640872044753306,
+    'scapula_elevation': -0.2917378069381312,
+    'scapula_upward_rot': -1.424188668,
+    'scapula_winging': 0.6656255883382716,
+    'plane_elv': 3.0589635330845217,
+    'shoulder_elv': 0.7743386185175507,
+    'axial_rot': 1.5229619634153528,
+    'elbow_flexion': 1.8573446193111092,
+    'pro_sup': 0.7426462751453562}
 
 
 def arm26_flipped(text: str) -> str:
@@ -175,6 +192,21 @@ def reference(path: str, rng: np.random.Generator, pick: tuple[int, ...] | None 
     return out
 
 
+def fixed(path: str, pose: dict[str, float]) -> dict:
+    """The model at one pose as given (the other coordinates at their defaults; no assembly)."""
+    ps = _Poses(path)
+    s = ps.free_model.initializeState()
+    for c in ps.free_coords:
+        if c.getName() in pose:
+            c.setValue(s, pose[c.getName()], False)
+    ps.free_model.realizePosition(s)
+    q = [float(c.getValue(s)) for c in ps.free_coords]
+    return {"model": path, "coordinates": ps.names, "muscles": [m.getName() for m in ps.muscles],
+            "poses": [{"q": q, "lengths": [_r(m.getGeometryPath().getLength(s)) for m in ps.muscles],
+                       "moment_arms": [[_r(m.computeMomentArm(s, c)) for c in ps.free_coords]
+                                       for m in ps.muscles]}]}
+
+
 def bulk(n: int, out: str, n_arms: int) -> None:
     """The TSM's lengths at the first ``n`` poses of the bulk stream (seed :data:`BULK_SEED`)
     and its moment arms at the first ``n_arms``, to ``out`` (.npz: q, lengths, moment_arms;
@@ -207,13 +239,18 @@ def main() -> None:
         print(f"{key}: {len(data['models'][key]['muscles'])} muscles, "
               f"{len(data['models'][key]['coordinates'])} coordinates", flush=True)
     data["models"]["tsm_heldout"] = reference(MODELS["tsm"], np.random.default_rng(BULK_SEED), BULK_PICK)
+    data["models"]["tsm_fan_surface"] = fixed(MODELS["tsm"], FAN_SURFACE_POSE)
     OUT.write_text(json.dumps(data, separators=(",", ":")) + "\n", encoding="utf-8")
     print(f"wrote {OUT.relative_to(ROOT)} ({OUT.stat().st_size} bytes)")
 
 
 if __name__ == "__main__":
     import sys
-    if len(sys.argv) > 1 and sys.argv[1] == "--bulk":
+    if sys.argv[1:] == ["--fixed"]:          # only the fixed poses, the rest of OUT kept
+        data = json.loads(OUT.read_text(encoding="utf-8"))
+        data["models"]["tsm_fan_surface"] = fixed(MODELS["tsm"], FAN_SURFACE_POSE)
+        OUT.write_text(json.dumps(data, separators=(",", ":")) + "\n", encoding="utf-8")
+    elif len(sys.argv) > 1 and sys.argv[1] == "--bulk":
         bulk(int(sys.argv[2]), sys.argv[3], int(sys.argv[4]) if len(sys.argv) > 4 else 0)
     else:
         main()

@@ -77,6 +77,14 @@ def _unit(v):
     return v / np.sqrt(_dot(v, v))[..., None]
 
 
+def _unit_or_zero(v):
+    """OpenSim's ``Mtx::Normalize``: v / |v|, the zero vector left zero (a fan sample on the
+    surface is its own closest point: its blade adds nothing)."""
+    m = np.sqrt(_dot(v, v))
+    zero = np.real(m) == 0.0
+    return v / np.where(zero, 1.0, m)[..., None]
+
+
 def _atan2(y, x):
     """arctan2 for real or complex-step arguments: the real angle plus the first-order
     imaginary part (x dy − y dx) / (x² + y²)."""
@@ -197,7 +205,7 @@ def _fan_direction(r1, r12, a, extra=None, exact=False):
             last = np.maximum.accumulate(np.where(ok, np.arange(ok.shape[1])[None], 0), axis=1)
             c = np.take_along_axis(c, last[..., None], axis=1)
         other = None if extra is None else closest_point(*extra)
-        return _unit(_unit(c - s.reshape(n, -1, 3)).sum(axis=1)), other
+        return _unit_or_zero(_unit_or_zero(c - s.reshape(n, -1, 3)).sum(axis=1)), other
     lo, hi = 0.5 / FAN_SAMPLES, (FAN_SAMPLES - 1.5) / FAN_SAMPLES
     j = int(np.argmin(a))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -216,9 +224,9 @@ def _fan_direction(r1, r12, a, extra=None, exact=False):
         c, other = c_all[:len(s)], c_all[len(s):]
     else:
         c, other = closest_point(s, radii), None
-    blade = _unit(c - s).reshape(n, 2, FAN_NODES, 3)
+    blade = _unit_or_zero(c - s).reshape(n, 2, FAN_NODES, 3)
     total = np.einsum("nh,nhki,k->ni", half, blade, _GL_W)
-    return _unit(total), other
+    return _unit_or_zero(total), other
 
 
 def _tangent_point(p, vs, vs4, a, near):

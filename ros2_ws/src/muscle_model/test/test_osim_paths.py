@@ -163,6 +163,23 @@ def test_tsm_heldout_poses_match_opensim_but_the_known_divergences(tsm_paths):
     assert got == TSM_DIVERGENT
 
 
+def test_a_fan_sample_on_the_surface_adds_nothing_as_in_opensim(tsm_paths, monkeypatch):
+    """At a pose of the TSM import's split scan one of DeltoideusClavicle_A's hybrid fan
+    samples is its own closest point: OpenSim's Mtx::Normalize leaves that blade zero and the
+    path finite. Every muscle within the acceptance there; DeltoideusClavicle_A 0.1 mm (the
+    path's own sensitivity to the blade's rounding); a plain unit vector there is NaN."""
+    q, lengths, arms = _reference("tsm_fan_surface", tsm_paths)
+    got_l, got_r = tsm_paths.lengths(q), _opensim_arms(tsm_paths, q)
+    assert np.all(np.isfinite(got_l)) and np.all(np.isfinite(got_r))
+    assert np.abs(got_l - lengths).max() <= LENGTH_MAX and np.abs(got_r - arms).max() <= ARM_MAX
+    j = tsm_paths.muscle_names.index("DeltoideusClavicle_A")
+    assert abs(got_l[0, j] - lengths[0, j]) < 1e-4
+    import muscle_model.path_wrap as pw
+    monkeypatch.setattr(pw, "_unit_or_zero", pw._unit)
+    with np.errstate(invalid="ignore"):
+        assert np.isnan(ModelPaths(tsm_paths.model, ["DeltoideusClavicle_A"]).lengths(q)[0, 0])
+
+
 def test_unwrapped_paths_are_exact_and_their_two_moment_arms_agree(tsm, tsm_paths):
     q, lengths, arms = _reference("tsm", tsm_paths)
     plain = [j for j, n in enumerate(tsm_paths.muscle_names)
