@@ -323,14 +323,20 @@ def test_path_spring_over_a_cylinder_tension_law():
     np.testing.assert_allclose(t, [s["tension"] for s in rows], rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="the project's single-WrapCylinder path is the geodesic here, up to "
-                                       "3.6 mm shorter than OpenSim 4.6's, whose helix carries most of the "
-                                       "ends' axial offset (muscle_model.path_cylinder, the slid points)")
-def test_path_spring_over_a_cylinder_length_matches_opensim():
+def test_path_spring_over_a_cylinder_length_matches_opensim(monkeypatch):
+    """The single-WrapCylinder path: OpenSim's lengths to rounding (1e-9 m). The insertion lies
+    in the cylinder's z = 0 plane (to rounding): for WrapMath::NormalizeOrZero that axis point
+    is no direction, and OpenSim keeps the tangent point unslid; taken as a direction, the
+    slid points make the path up to 5 mm shorter."""
     m = _model("PathSpringWrap")
     rows = REF["PathSpringWrap"]["samples"]
-    lengths = _paths(m, m.path_springs[0]).lengths(np.array([s["q"] for s in rows]))[:, 0]
-    assert np.abs(lengths - [s["length"] for s in rows]).max() < 0.5e-3
+    q, ref = np.array([s["q"] for s in rows]), np.array([s["length"] for s in rows])
+    lengths = _paths(m, m.path_springs[0]).lengths(q)[:, 0]
+    np.testing.assert_allclose(lengths, ref, rtol=0, atol=1e-9)
+    import muscle_model.path_cylinder as pc
+    monkeypatch.setattr(pc, "NORMALIZE_EPS", 0.0)
+    slid = _paths(m, m.path_springs[0]).lengths(q)[:, 0]
+    assert np.abs(slid - ref).max() > 2e-3
 
 
 # ---------------------------------------------------------------- in the plant

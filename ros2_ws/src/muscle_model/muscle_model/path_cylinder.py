@@ -64,6 +64,8 @@ SPIRAL_CHORD = 0.002      # m: _make_spiral_path's chord length (n = int(length 
 TANGENCY_THRESHOLD = np.radians(0.1)   # rad, WrapCylinder.cpp's TANGENCY_THRESHOLD
 MAX_SPIRAL_ITERATIONS = 100            # WrapCylinder.cpp's MAX_ITERATIONS
 TANGENT_RELAXATION = 1.5  # _adjust_tangent_point: r += 1.5 (intersection − r)
+#: WrapMath::NormalizeOrZero: a vector shorter than this (machine epsilon) is no direction
+NORMALIZE_EPS = np.finfo(float).eps
 
 
 def _dot(a, b):
@@ -78,7 +80,7 @@ def _norm(v):
 def _unit(v):
     """v / |v|, or 0 where |v| < machine epsilon (WrapMath::NormalizeOrZero)."""
     n = _norm(v)
-    small = np.real(n) < np.finfo(float).eps
+    small = np.real(n) < NORMALIZE_EPS
     return np.where(small[..., None], 0.0, v / np.where(small, 1.0, n)[..., None])
 
 
@@ -148,7 +150,9 @@ def _slide(p1, p2, r1, r2, rho1, rho2, radius, far):
     the plane of p1, p2 and the axis point nearest mpt = p1 + ρ1/(ρ1+ρ2) (p2 − p1)), each
     kept only if the slid point's axial position is nearer the other end's than its own
     (WrapMath::GetClosestPointOnLineToPoint called with the other axis point as the line's
-    direction, as OpenSim does: a zero direction leaves the point at its own end)."""
+    direction, as OpenSim does: a direction shorter than machine epsilon is zero for
+    ``WrapMath::NormalizeOrZero`` and leaves the point at its own end — the other end in the
+    plane z = 0 up to rounding keeps the point unslid)."""
     t = rho1 / (rho1 + rho2)
     mpt = p1 + t[..., None] * (p2 - p1)
     axispt = mpt * np.array([0.0, 0.0, 1.0])
@@ -169,7 +173,7 @@ def _slide(p1, p2, r1, r2, rho1, rho2, radius, far):
         s = (-d - _dot(plane, r) + SLIDE_REACH * plane[..., 2]) / dot_safe
         ok &= (np.real(s) >= -LINE_EPSILON) & (np.real(s) <= 1 + LINE_EPSILON)
         z = r[..., 2] - SLIDE_REACH + 2 * SLIDE_REACH * s
-        proj = np.where(np.real(other) == 0, own, z)
+        proj = np.where(np.abs(np.real(other)) < NORMALIZE_EPS, own, z)
         ok &= np.real((proj - other) ** 2) < np.real((own - other) ** 2)
         return np.where(ok, z, r[..., 2])
 
