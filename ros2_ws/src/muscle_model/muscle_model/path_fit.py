@@ -61,6 +61,7 @@ from pathlib import Path
 import numpy as np
 
 from .path_surrogate import FORMATS, PathSurrogate, chebyshev_terms, total_degree_exponents
+from .workers import default_jobs, ordered_map
 
 FORMAT = FORMATS[0]   #: the format written: polynomials with pieces, no segments or wraps
 #: acceptance targets (m): length RMS, length max, moment-arm RMS, moment-arm max (issue 17)
@@ -169,7 +170,7 @@ def scan_splits(lengths: Callable[[np.ndarray], np.ndarray], range_min: Sequence
                 range_max: Sequence[float], spans: Sequence[Sequence[int]],
                 muscles: Sequence[str], coordinates: Sequence[str],
                 bases: Callable[[int, np.random.Generator], np.ndarray] | None = None,
-                progress: Progress | None = None) -> dict:
+                progress: Progress | None = None, jobs: int = 1) -> dict:
     """Jumps and kinks of l_MT at a fixed value of one coordinate, whatever the others (the
     wrapping switches that become piece bounds).
 
@@ -182,85 +183,108 @@ def scan_splits(lengths: Callable[[np.ndarray], np.ndarray], range_min: Sequence
     first line (a jump's on the length, a kink's on the slope, central difference FD_STEP).
     Returned: {"splits": {muscle: [{"coordinate", "at", "kind", "size_m"}]}, "unsplit":
     {muscle: {coordinate: flags}}} (flags not on every line: boundaries that move with the
-    other coordinates, for the report). ``progress(done, total)`` per coordinate."""
+    other coordinates, for the report). ``progress(done, total)`` per coordinate; ``jobs``:
+    coordinates scanned at once (:func:`.workers.ordered_map`; the same result)."""
     lo, hi = np.asarray(range_min, float), np.asarray(range_max, float)
     rng = np.random.default_rng(SCAN_SEED)
+    work = []                  # (j, muscles spanning it, base poses), drawn in coordinate order
+    for j in range(len(coordinates)):
+        muscles_j = [m for m, s in enumerate(spans) if j in s]
+        if not muscles_j or hi[j] <= lo[j]:
+            continue
+        base_q = (lo + rng.random((SCAN_LINES, lo.size)) * (hi - lo) if bases is None
+                  else np.asarray(bases(SCAN_LINES, rng), float))
+        work.append((j, muscles_j, base_q))
     out: dict = {"splits": {}, "unsplit": {}}
+    if progress is not None:
+        progress(0, len(coordinates))
+    done = len(coordinates) - len(work)
+    for splits, unsplit in ordered_map(
+            lambda w: _scan_coordinate(lengths, lo, hi, muscles, coordinates, *w), work, jobs):
+        for name, found in splits:
+            out["splits"].setdefault(name, []).append(found)
+        for name, cname, flags in unsplit:
+            out["unsplit"].setdefault(name, {})[cname] = flags
+        done += 1
+        if progress is not None:
+            progress(done, len(coordinates))
+    return out
 
-    def at(base: np.ndarray, j: int, value: float, m: int) -> float:
+
+def _scan_coordinate(lengths: Callable[[np.ndarray], np.ndarray], lo: np.ndarray,
+                     hi: np.ndarray, muscles: Sequence[str], coordinates: Sequence[str],
+                     j: int, muscles_j: Sequence[int], base_q: np.ndarray
+                     ) -> tuple[list[tuple[str, dict]], list[tuple[str, str, int]]]:
+    """:func:`scan_splits` along coordinate ``j`` from the base poses ``base_q``: the splits
+    found [(muscle, split)] and the flags not on every line [(muscle, coordinate, flags)]."""
+    cname = coordinates[j]
+    splits: list[tuple[str, dict]] = []
+    unsplit: list[tuple[str, str, int]] = []
+
+    def at(base: np.ndarray, value: float, m: int) -> float:
         q = base.copy()
         q[j] = value
         return float(np.asarray(lengths(q[None]))[0, m])
 
-    for j, cname in enumerate(coordinates):
-        if progress is not None:
-            progress(j, len(coordinates))
-        muscles_j = [m for m, s in enumerate(spans) if j in s]
-        if not muscles_j or hi[j] <= lo[j]:
-            continue
-        grid = np.linspace(lo[j], hi[j], SCAN_POINTS)
-        step = grid[1] - grid[0]
-        base_q = (lo + rng.random((SCAN_LINES, lo.size)) * (hi - lo) if bases is None
-                  else np.asarray(bases(SCAN_LINES, rng), float))
-        lines = []
-        for base in base_q:
-            poses = np.repeat(base[None], SCAN_POINTS, axis=0)
-            poses[:, j] = grid
-            lines.append(np.asarray(lengths(poses), float))
-        lines = np.array(lines)  # (lines, points, muscles)
-        for m in muscles_j:
-            flagged = []
-            for line in lines[:, :, m]:
-                d2 = np.abs(np.diff(line, 2))
-                flagged.append(np.nonzero((d2 > 20 * np.median(d2)) & (d2 > 2e-5))[0] + 1)
-            common = [i for i in flagged[0]
-                      if all(np.any(np.abs(f - i) <= 2) for f in flagged[1:])]
-            clusters: list[list[int]] = []       # one location per cluster of neighbouring flags
-            for i in common:
-                if clusters and i - clusters[-1][-1] <= 2:
-                    clusters[-1].append(i)
-                else:
-                    clusters.append([i])
-            for cl in clusters:
-                i0, i1 = cl[0] - 1, cl[-1] + 1
-                d1 = np.diff(lines[0, :, m])
-                k = i0 + int(np.argmax(np.abs(d1[i0:i1 + 1])))  # largest step: k → k+1
-                jump = abs(d1[k]) > 5 * np.median(np.abs(d1)) + 2e-4
-                if jump:
-                    a, b = grid[k], grid[k + 1]
-                    la = at(base_q[0], j, a, m)
-                    for _ in range(30):
-                        mid = 0.5 * (a + b)
-                        if abs(at(base_q[0], j, mid, m) - la) < 0.5 * abs(d1[k]):
-                            a = mid
-                        else:
-                            b = mid
-                else:  # a kink: bisect on which side's slope the midpoint's slope is nearer
-                    a, b = grid[max(k - 1, 0)], grid[min(k + 2, SCAN_POINTS - 1)]
+    grid = np.linspace(lo[j], hi[j], SCAN_POINTS)
+    step = grid[1] - grid[0]
+    lines = []
+    for base in base_q:
+        poses = np.repeat(base[None], SCAN_POINTS, axis=0)
+        poses[:, j] = grid
+        lines.append(np.asarray(lengths(poses), float))
+    lines = np.array(lines)  # (lines, points, muscles)
+    for m in muscles_j:
+        flagged = []
+        for line in lines[:, :, m]:
+            d2 = np.abs(np.diff(line, 2))
+            flagged.append(np.nonzero((d2 > 20 * np.median(d2)) & (d2 > 2e-5))[0] + 1)
+        common = [i for i in flagged[0]
+                  if all(np.any(np.abs(f - i) <= 2) for f in flagged[1:])]
+        clusters: list[list[int]] = []       # one location per cluster of neighbouring flags
+        for i in common:
+            if clusters and i - clusters[-1][-1] <= 2:
+                clusters[-1].append(i)
+            else:
+                clusters.append([i])
+        for cl in clusters:
+            i0, i1 = cl[0] - 1, cl[-1] + 1
+            d1 = np.diff(lines[0, :, m])
+            k = i0 + int(np.argmax(np.abs(d1[i0:i1 + 1])))  # largest step: k → k+1
+            jump = abs(d1[k]) > 5 * np.median(np.abs(d1)) + 2e-4
+            if jump:
+                a, b = grid[k], grid[k + 1]
+                la = at(base_q[0], a, m)
+                for _ in range(30):
+                    mid = 0.5 * (a + b)
+                    if abs(at(base_q[0], mid, m) - la) < 0.5 * abs(d1[k]):
+                        a = mid
+                    else:
+                        b = mid
+            else:  # a kink: bisect on which side's slope the midpoint's slope is nearer
+                a, b = grid[max(k - 1, 0)], grid[min(k + 2, SCAN_POINTS - 1)]
 
-                    def slope(v: float) -> float:
-                        return (at(base_q[0], j, v + FD_STEP, m)
-                                - at(base_q[0], j, v - FD_STEP, m)) / (2 * FD_STEP)
+                def slope(v: float) -> float:
+                    return (at(base_q[0], v + FD_STEP, m)
+                            - at(base_q[0], v - FD_STEP, m)) / (2 * FD_STEP)
 
-                    sa, sb = slope(a), slope(b)
-                    for _ in range(30):
-                        mid = 0.5 * (a + b)
-                        sm = slope(mid)
-                        if abs(sm - sa) < abs(sm - sb):
-                            a = mid
-                        else:
-                            b = mid
-                out["splits"].setdefault(muscles[m], []).append(
-                    {"coordinate": cname, "at": float(0.5 * (a + b)),
-                     "kind": "jump" if jump else "kink",
-                     "size_m": float(abs(d1[k]) if jump else np.max(np.abs(
-                         np.diff(lines[0, :, m], 2)[i0 - 1:i1])) / step)})
-            rest = sum(len(f) for f in flagged) - len(common) * len(flagged)
-            if rest > 0:
-                out["unsplit"].setdefault(muscles[m], {})[cname] = int(rest)
-    if progress is not None:
-        progress(len(coordinates), len(coordinates))
-    return out
+                sa, sb = slope(a), slope(b)
+                for _ in range(30):
+                    mid = 0.5 * (a + b)
+                    sm = slope(mid)
+                    if abs(sm - sa) < abs(sm - sb):
+                        a = mid
+                    else:
+                        b = mid
+            splits.append((muscles[m], {
+                "coordinate": cname, "at": float(0.5 * (a + b)),
+                "kind": "jump" if jump else "kink",
+                "size_m": float(abs(d1[k]) if jump else np.max(np.abs(
+                    np.diff(lines[0, :, m], 2)[i0 - 1:i1])) / step)}))
+        rest = sum(len(f) for f in flagged) - len(common) * len(flagged)
+        if rest > 0:
+            unsplit.append((muscles[m], cname, int(rest)))
+    return splits, unsplit
 
 
 def condition_mask(poses: np.ndarray, coordinates: Sequence[str], conditions: Sequence[dict]) -> np.ndarray:
@@ -425,7 +449,7 @@ def fit_surrogate(model: str, coordinates: Sequence[str], range_min: Sequence[fl
                   splits: Sequence[Mapping[str, Sequence[float]]] | None = None,
                   validation: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
                   options: FitOptions = FitOptions(), progress: Progress | None = None,
-                  info: Mapping | None = None) -> tuple[dict, dict[str, dict]]:
+                  info: Mapping | None = None, jobs: int = 1) -> tuple[dict, dict[str, dict]]:
     """The path-surrogate JSON (format 2) of one model fitted on samples, and its validation.
 
     ``coordinates`` (n_coords,) with ``range_min`` / ``range_max`` (rad or m); per muscle
@@ -436,7 +460,8 @@ def fit_surrogate(model: str, coordinates: Sequence[str], range_min: Sequence[fl
     columns are used). ``validation`` (q, l, r) of the same shapes chooses the degrees; None:
     every ``options.validation_every``-th sample is held out of the least squares for that.
     A coordinate whose range is a single value is left out of every span (no motion to fit).
-    ``progress(done, total)`` is called after each piece (total: all pieces of all muscles).
+    ``progress(done, total)`` is called after each muscle's pieces (total: all pieces of all
+    muscles). ``jobs``: muscles fitted at once (:func:`.workers.ordered_map`; the same result).
     ``info``: extra top-level JSON entries (``source``, ``sampling``).
 
     Returns (data, validation): data for :class:`.path_surrogate.PathSurrogate` (and
@@ -481,8 +506,8 @@ def fit_surrogate(model: str, coordinates: Sequence[str], range_min: Sequence[fl
     total, done = sum(len(s) for s in specs), 0
     if progress is not None:
         progress(0, total)
-    out = []
-    for m, name in enumerate(muscles):
+
+    def fit_muscle(m: int) -> dict:
         span = [c for c in coordinates if c in set(spanned[m])
                 and hi[coordinates.index(c)] > lo[coordinates.index(c)]]
         cols = [coordinates.index(c) for c in span]
@@ -498,10 +523,14 @@ def fit_surrogate(model: str, coordinates: Sequence[str], range_min: Sequence[fl
             fit = fit_piece(xt, lengths[st, m], moment_arms[st, m][:, cols],
                             xv, lv[sv, m], rv[sv, m][:, cols], h_p, options)
             pieces.append(piece_json(fit, c_p, h_p, conds, int(st.sum()), int(sv.sum())))
-            done += 1
-            if progress is not None:
-                progress(done, total)
-        out.append({"name": str(name), "coordinates": span, "pieces": pieces})
+        return {"name": str(muscles[m]), "coordinates": span, "pieces": pieces}
+
+    out = []
+    for m, entry in enumerate(ordered_map(fit_muscle, range(n_m), jobs)):
+        out.append(entry)
+        done += len(specs[m])
+        if progress is not None:
+            progress(done, total)
     data = {"format": FORMAT, "model": str(model), **dict(info or {}),
             "fit": {"command": "muscle_model.path_fit.fit_surrogate", **asdict(options),
                     "n_train": int(len(q)), "n_validation": int(len(qv))},
@@ -553,7 +582,7 @@ def import_paths(model, out_path: str | Path, *,
                  sample_poses: Callable[[int, np.random.Generator], np.ndarray] | None = None,
                  n_samples: int = 4000, seed: int = 0, progress: Progress | None = None,
                  n_heldout: int | None = None, options: FitOptions = FitOptions(),
-                 scan: bool = True, paths=None) -> dict[str, dict]:
+                 scan: bool = True, paths=None, jobs: int | None = None) -> dict[str, dict]:
     """Fit the path surrogate of an imported model from its exact paths, write it to
     ``out_path`` (format 2 JSON) and return the validation per muscle (:func:`validate`) on
     held-out poses the fit never saw.
@@ -572,8 +601,11 @@ def import_paths(model, out_path: str | Path, *,
     independent streams of ``seed`` (``numpy.random.SeedSequence(seed).spawn(2)``).
     ``progress(done, total)``: total = coordinates scanned + batches of exact paths + muscles
     fitted, done rising to it. A non-finite
-    exact length or moment arm is an ``OsimError`` naming the file and the muscle."""
+    exact length or moment arm is an ``OsimError`` naming the file and the muscle. ``jobs``
+    (default :func:`.workers.default_jobs`): worker processes for the scan, the exact paths and
+    the fits (:func:`.workers.ordered_map`): the same file with any number."""
     from arm_dynamics.osim import OsimError
+    jobs = default_jobs() if jobs is None else int(jobs)
     if paths is None:
         from .osim_paths import ModelPaths
         paths = ModelPaths(model)
@@ -600,11 +632,18 @@ def import_paths(model, out_path: str | Path, *,
     def tick() -> None:
         report_progress(state["done"] + 1)
 
+    def batch(i: int) -> tuple[np.ndarray, np.ndarray]:
+        return (np.asarray(paths.lengths(q_now[0][i:i + _BATCH]), float),
+                np.asarray(paths.moment_arms(q_now[0][i:i + _BATCH]), float))
+
+    q_now: list[np.ndarray] = []
+
     def exact(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         ls, rs = [], []
-        for i in range(0, len(q), _BATCH):
-            ls.append(np.asarray(paths.lengths(q[i:i + _BATCH]), float))
-            rs.append(np.asarray(paths.moment_arms(q[i:i + _BATCH]), float))
+        q_now[:] = [q]
+        for l_b, r_b in ordered_map(batch, range(0, len(q), _BATCH), jobs):
+            ls.append(l_b)
+            rs.append(r_b)
             tick()
         l, r = np.concatenate(ls), np.concatenate(rs)
         bad = ~(np.isfinite(l) & np.all(np.isfinite(r), axis=2))
@@ -637,7 +676,7 @@ def import_paths(model, out_path: str | Path, *,
         found = scan_splits(scan_lengths, lo, hi,
                             [[names.index(c) for c in s] for s in spanned], muscles, names,
                             bases=lambda n, rng: poses(n, rng),
-                            progress=lambda d, t: report_progress(d))
+                            progress=lambda d, t: report_progress(d), jobs=jobs)
     splits = [split_values(found["splits"].get(mu, []), conditions[m])
               for m, mu in enumerate(muscles)]
     q = poses(n_samples, fit_seq)
@@ -662,7 +701,7 @@ def import_paths(model, out_path: str | Path, *,
 
     data, _ = fit_surrogate(model.name, names, lo, hi, muscles, spanned, q, l, r,
                             conditions=conditions, splits=splits, options=options,
-                            progress=fit_progress, info=info)
+                            progress=fit_progress, info=info, jobs=jobs)
     report_progress(total)
     report = validate(data, q_h, l_h, r_h, options.targets)
     write_json(data, out_path)

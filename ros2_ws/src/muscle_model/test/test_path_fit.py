@@ -383,6 +383,17 @@ def test_import_paths_fits_writes_and_reports(tmp_path):
     assert (tmp_path / "a.json").read_bytes() == (tmp_path / "b.json").read_bytes()
 
 
+def test_import_paths_writes_the_same_bytes_with_any_number_of_jobs(tmp_path):
+    """The scan, the exact batches and the fits in two forked workers: the file of one job."""
+    model = _model(tmp_path)
+    one = import_paths(model, tmp_path / "one.json", n_samples=1200, seed=3, jobs=1,
+                       paths=StandInPaths(model))
+    two = import_paths(model, tmp_path / "two.json", n_samples=1200, seed=3, jobs=2,
+                       paths=StandInPaths(model))
+    assert (tmp_path / "one.json").read_bytes() == (tmp_path / "two.json").read_bytes()
+    assert one == two
+
+
 def test_import_paths_builds_model_paths_and_uses_the_callers_poses(tmp_path, monkeypatch):
     """With no ``paths`` it builds ``muscle_model.osim_paths.ModelPaths(model)``; the caller's
     ``sample_poses`` gives the poses (here: b held at 0, as a locked coordinate would be)."""

@@ -501,7 +501,7 @@ def cmd_model_import(args: argparse.Namespace) -> int:
                           paths=args.paths, description=args.description,
                           spinal_rows=args.spinal_row or (), settings=args.set or (),
                           curve_set=args.curve_set,
-                          own_properties=not args.no_own_properties)
+                          own_properties=not args.no_own_properties, jobs=args.jobs)
     r = result.report
     read = r["read"]
     print(f"nmloop: {r['source']['file']}: {read['bodies']} bodies, {read['coordinates']} "
@@ -759,6 +759,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="path samples of the surrogate fit (default: the fit's own)")
     mimp.add_argument("--seed", type=int, default=0, help="random seed of the path samples "
                       "(default 0; the same file and seed give the same files)")
+    mimp.add_argument("--jobs", type=_positive_int, default=None, metavar="N",
+                      help="worker processes of the path fit (default: every CPU this process "
+                           "may use; the same files with any number)")
     mimp.add_argument("--quiet", action="store_true", help="no progress bar")
     mimp.add_argument("--paths", choices=("auto", "surrogate", "exact"), default="auto",
                       help="the muscles' path model: the fitted surrogate, the exact geometry "

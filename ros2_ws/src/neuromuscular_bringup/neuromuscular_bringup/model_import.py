@@ -101,6 +101,7 @@ from arm_dynamics.osim import (CURVE_PROPERTY_DEFAULTS, MUSCLE_CLASSES, Muscle, 
 from muscle_model.activation import MIN_ACTIVATION, TAU_ACTIVATION, TAU_DEACTIVATION
 from muscle_model.degroote2016_curves import DeGrooteFregly2016Parameters
 from muscle_model.millard2012_curves import PROPERTY_DEFAULTS as _MILLARD_PROPERTIES
+from muscle_model.workers import default_jobs
 from muscle_model.thelen2003_curves import ThelenCurveParameters
 from neuromuscular_common.errors import BadInput
 
@@ -761,8 +762,8 @@ def body_joints(model: OsimModel) -> tuple[str, ...]:
 MAX_PROJECTION_CHANGE = 0.5
 
 
-def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int = 50
-                       ) -> Callable[[int, np.random.Generator], np.ndarray]:
+def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int = 50,
+                       jobs: int = 1) -> Callable[[int, np.random.Generator], np.ndarray]:
     """The fit's poses over the body's joints, ``sample(n, rng)`` → (n, n_joints):
     :func:`pose_sampler`'s (free coordinates uniform in their ranges, couplers followed),
     then, when the model has enforced PointConstraints (the TSM's AC joint) or
@@ -771,7 +772,11 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
     the poses the plant can reach. A pose that cannot be closed, that the projection moves by
     more than :data:`MAX_PROJECTION_CHANGE` in a coordinate, or that it leaves outside a
     coordinate's range (where the surrogate's polynomials are not scaled to go) is drawn
-    again; a ModelImportError if fewer than one in ``max_draws`` is kept."""
+    again; a ModelImportError if fewer than one in ``max_draws`` is kept. ``jobs``: worker
+    processes projecting a round of draws (``muscle_model.workers.ordered_map``; the same
+    poses with any number: every round is drawn whole, its rows kept in order)."""
+    from muscle_model.workers import ordered_map
+
     names = model.coordinate_names
     cols = [names.index(j) for j in joints]
     open_chain = pose_sampler(model, max_draws)
@@ -787,20 +792,30 @@ def joint_pose_sampler(model: OsimModel, joints: Sequence[str], max_draws: int =
     lower = np.array([coords[j].range[0] for j in joints], dtype=float)
     upper = np.array([coords[j].range[1] for j in joints], dtype=float)
 
+    def closed(rows: np.ndarray) -> list[np.ndarray | None]:
+        """Each row projected onto the loops, None where it is drawn again."""
+        kept: list[np.ndarray | None] = []
+        for row in rows:
+            try:
+                q = multibody.project(row)[0]
+            except OsimError:
+                q = None                          # the loop cannot close there: drawn again
+            if q is not None and (np.abs(q - row).max() > MAX_PROJECTION_CHANGE
+                                  or np.any(q < lower) or np.any(q > upper)):
+                q = None
+            kept.append(q)
+        return kept
+
     def sample(n: int, rng: np.random.Generator) -> np.ndarray:
         out: list[np.ndarray] = []
         for _ in range(max_draws):
-            for row in open_chain(n, rng)[:, cols]:
-                try:
-                    q = multibody.project(row)[0]
-                except OsimError:
-                    continue                      # the loop cannot close there: drawn again
-                if (np.abs(q - row).max() > MAX_PROJECTION_CHANGE
-                        or np.any(q < lower) or np.any(q > upper)):
-                    continue
-                out.append(q)
-                if len(out) == n:
-                    return np.array(out)
+            rows = open_chain(n, rng)[:, cols]
+            size = -(-len(rows) // (4 * jobs))
+            for part in ordered_map(closed, [rows[i:i + size] for i in range(0, len(rows), size)],
+                                    jobs):
+                out.extend(q for q in part if q is not None)
+                if len(out) >= n:
+                    return np.array(out[:n])
         raise ModelImportError(f"{model.source}: fewer than 1 in {max_draws} poses uniform in "
                                "the coordinate ranges close the point and weld constraints within "
                                f"{MAX_PROJECTION_CHANGE} of the draw and inside the ranges: "
@@ -830,7 +845,7 @@ def keep_passing(surrogate: Path, muscles: Sequence[str]) -> None:
 
 
 def fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int,
-               progress: Callable[..., None] | None, source: str) -> dict:
+               progress: Callable[..., None] | None, source: str, jobs: int = 1) -> dict:
     """The path surrogate step: :func:`muscle_model.path_fit.import_paths` on the exact paths
     over the body's joints (:class:`muscle_model.osim_paths.JointPaths`, poses from
     :func:`joint_pose_sampler`);
@@ -839,8 +854,8 @@ def fit_paths(model: OsimModel, out_path: Path, n_samples: int | None, seed: int
     from muscle_model.path_fit import import_paths
 
     joints = body_joints(model)
-    kwargs = {"seed": seed, "progress": progress,
-              "sample_poses": joint_pose_sampler(model, joints),
+    kwargs = {"seed": seed, "progress": progress, "jobs": jobs,
+              "sample_poses": joint_pose_sampler(model, joints, jobs=jobs),
               "paths": JointPaths(model, joints)}
     if n_samples is not None:
         kwargs["n_samples"] = n_samples
@@ -861,7 +876,8 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
                  progress: Callable[..., None] | None = None,
                  description: str | None = None, paths: str = "auto",
                  spinal_rows: Sequence[str] = (), settings: Sequence[str] = (),
-                 curve_set: str | None = None, own_properties: bool = True) -> ImportResult:
+                 curve_set: str | None = None, own_properties: bool = True,
+                 jobs: int | None = None) -> ImportResult:
     """Import the OpenSim model ``source`` as the body ``name`` into the directory ``out``
     (module docstring). ``locks``: ``COORD=VALUE`` texts; ``drops``: ``[KIND:]NAME`` texts;
     ``n_samples`` (None: the fit's default) and ``seed``: the path fit's sample count and
@@ -874,7 +890,9 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
     :func:`curve_set_override`), ``own_properties`` (False, ``--no-own-properties``: the
     muscles on their curve set's defaults with the kind's tendon, none of their own .osim
     properties, :func:`body_description`'s ``own_properties``); each recorded in the report's
-    ``body_options``. Raises :class:`ModelImportError` (nothing written) on any failure."""
+    ``body_options``. ``jobs``: the path fit's worker processes (default every CPU this
+    process may use; the same files with any number). Raises :class:`ModelImportError`
+    (nothing written) on any failure."""
     from muscle_model.curve_sets import CURVE_SETS
 
     src, out = Path(source), Path(out)
@@ -974,7 +992,8 @@ def import_model(source: str | Path, name: str, out: str | Path, *,
         errors: dict = {}
         if paths != "exact":
             surrogate = tmp / f"{name}.paths.json"
-            result = fit_paths(model, surrogate, n_samples, seed, progress, str(src))
+            result = fit_paths(model, surrogate, n_samples, seed, progress, str(src),
+                               default_jobs() if jobs is None else jobs)
             errors = path_errors(result, [m.name for m in model.muscles], str(src))
             passing = [m for m, e in errors.items() if muscle_passes(e)]
             if paths == "auto" and not passing:

@@ -289,6 +289,8 @@ def _refitted_surrogate(body: Body, name: str, scaled_text: str, data: dict,
     (``scaled_text``); it holds the muscles ``data`` holds (a mixed body keeps its split).
     The record (the scale summary's ``path_fit``) holds the fit's errors (mm) per muscle at
     its held-out poses and the muscles outside the acceptance."""
+    from muscle_model.workers import default_jobs
+
     from .model_import import fit_paths, keep_passing, muscle_passes, path_errors
 
     report = body.path.with_name(f"{body.path.stem}.import.json")
@@ -303,7 +305,7 @@ def _refitted_surrogate(body: Body, name: str, scaled_text: str, data: dict,
     with tempfile.TemporaryDirectory(prefix="nmloop-scale-") as tmp:
         out = Path(tmp) / f"{name}.paths.json"
         result = fit_paths(model, out, fitted.get("n_samples"), int(fitted.get("seed") or 0),
-                           progress, f"{name}.osim")
+                           progress, f"{name}.osim", default_jobs())
         if set(muscles) != {m.name for m in model.muscles}:
             keep_passing(out, muscles)
         refit = json.loads(out.read_text())

@@ -60,7 +60,7 @@ def stand_in_fit(monkeypatch):
 
     def install(errors=None, fail: Exception | None = None):
         def import_paths(model, out_path, *, sample_poses=None, n_samples=None, seed=0,
-                         progress=None, paths=None):
+                         progress=None, paths=None, jobs=1):
             calls.append({"muscles": [m.name for m in model.muscles], "n_samples": n_samples,
                           "seed": seed, "poses": sample_poses(5, np.random.default_rng(seed))})
             if progress is not None:

@@ -98,7 +98,7 @@ def replaying_fit(name: str, calls: list) -> types.ModuleType:
     errors = report["approximated"]["paths"]["muscles"]
 
     def import_paths(model, out_path, *, sample_poses=None, seed=0, progress=None,
-                     paths=None, **kwargs):
+                     paths=None, jobs=1, **kwargs):
         calls.append(kwargs)
         assert isinstance(paths, JointPaths) and seed == report["approximated"]["paths"]["seed"]
         assert tuple(paths.muscle_names) == tuple(m.name for m in model.muscles)
