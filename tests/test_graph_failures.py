@@ -30,10 +30,13 @@ def _start(out: Path, *extra: str) -> subprocess.Popen:
     to its progress."""
     domain = next_domain_id()
     progress = PlantProgress(domain)
+    # SIGINT as a terminal's foreground job has it: a test session started in the background
+    # by a non-interactive shell inherits it ignored (POSIX), and so would nmloop
     proc = subprocess.Popen([str(NMLOOP), "run", "forearm", "--case", "1", "--out", str(out),
                              "--no-report", "--quiet", "--set", RUN_S, *extra], cwd=ROOT,
                             env=graph_env(domain), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     proc.progress = progress
     return proc
 
