@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from cns_controller.lookahead_reference import DEFAULT_LOOKAHEAD_S
 from neuromuscular_common import topics
 from neuromuscular_common.lockstep import COMPLETE_MARK as PLANT_COMPLETE_MARK
 from neuromuscular_common.lockstep import STARTED_MARK as PLANT_STARTED_MARK
@@ -202,6 +201,9 @@ class GraphRun:
                 "run_info": self.run_info.to_json()})
             self._spawn("bag_recorder", "neuromuscular_bringup", "bag_recorder", recorder, env)
         if s.input_bag is not None:   # a marker bag, played ahead of the loop (replay.py)
+            # imported here: it brings scipy (≈ 2.5 s), which no other command of nmloop's
+            # start-up needs
+            from cns_controller.lookahead_reference import DEFAULT_LOOKAHEAD_S
             lookahead = s.parameters[CNS].get("lookahead_s", DEFAULT_LOOKAHEAD_S)
             player = self._write_params("bag_player", {
                 "bag": str(s.input_bag), "topics": [""], "array_topics": list(s.input_topics),
