@@ -632,16 +632,13 @@ def import_paths(model, out_path: str | Path, *,
     def tick() -> None:
         report_progress(state["done"] + 1)
 
-    def batch(i: int) -> tuple[np.ndarray, np.ndarray]:
-        return (np.asarray(paths.lengths(q_now[0][i:i + _BATCH]), float),
-                np.asarray(paths.moment_arms(q_now[0][i:i + _BATCH]), float))
-
-    q_now: list[np.ndarray] = []
+    def batch(q_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return (np.asarray(paths.lengths(q_b), float), np.asarray(paths.moment_arms(q_b), float))
 
     def exact(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         ls, rs = [], []
-        q_now[:] = [q]
-        for l_b, r_b in ordered_map(batch, range(0, len(q), _BATCH), jobs):
+        for l_b, r_b in ordered_map(batch, [q[i:i + _BATCH] for i in range(0, len(q), _BATCH)],
+                                    jobs):
             ls.append(l_b)
             rs.append(r_b)
             tick()

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import sys
+import types
 from pathlib import Path
 
 import numpy as np
@@ -192,6 +194,32 @@ TSM_SETTINGS = """<?xml version="1.0" encoding="UTF-8" ?>
 </objects></MeasurementSet></ModelScaler></ScaleTool></OpenSimDocument>"""
 
 
+#: arm26's marker pair for a uniform ScaleTool settings file (TSM_SETTINGS names the TSM's)
+ARM26_PAIR = " r_acromion r_humerus_epicondyle"
+
+
+def _uniform_scaling(model, tmp_path: Path, s: float, pair: str | None = None):
+    """(settings file, markers): every body of ``model`` scaled by one marker pair (the TSM's,
+    or ``pair``), the subject's markers the model's at its default pose × ``s``, two frames."""
+    from arm_dynamics.scale_settings import model_marker_positions
+
+    settings = tmp_path / "uniform.xml"
+    text = TSM_SETTINGS if pair is None else TSM_SETTINGS.replace(" ij EpL", pair)
+    settings.write_text(text.format("".join(f'<BodyScale name="{b}"><axes> X Y Z</axes></BodyScale>'
+                                            for b in [b.name for b in model.bodies] + ["ground"])))
+    return settings, {k: np.tile(s * np.asarray(v), (2, 1))
+                      for k, v in model_marker_positions(model).items()}
+
+
+def _install_fit(monkeypatch, import_paths) -> None:
+    """``muscle_model.path_fit`` replaced by a stand-in whose ``import_paths`` is given."""
+    import muscle_model.path_fit as real
+
+    fit = types.ModuleType("muscle_model.path_fit")
+    fit.import_paths, fit.write_json = import_paths, real.write_json
+    monkeypatch.setitem(sys.modules, "muscle_model.path_fit", fit)
+
+
 def test_a_body_on_exact_paths_scales_with_its_model(tmp_path):
     """An imported body on its model's exact paths (the TSM: ScapulothoracicJoint, ellipsoid
     and cylinder wraps): every body scaled by s (one marker pair; the subject's markers are the
@@ -200,17 +228,12 @@ def test_a_body_on_exact_paths_scales_with_its_model(tmp_path):
     wraps' tangent points are solved to 1e-12 m-order tolerances; 1e-4 where a cylinder shares
     the path with another wrap object, whose tangency iteration, as OpenSim's, counts chords of
     2 mm and stops at 0.1°, neither scaled: 3.8e-5 measured), and l_opt, l_s follow."""
-    from arm_dynamics.scale_settings import model_marker_positions
     from arm_dynamics.skeleton import plant_model
 
     body = load_body("tsm-shoulder")
     model, _ = plant_model(body.plant.parameters["model_file"])
-    bodies = [b.name for b in model.bodies] + ["ground"]
-    settings = tmp_path / "uniform.xml"
-    settings.write_text(TSM_SETTINGS.format("".join(
-        f'<BodyScale name="{b}"><axes> X Y Z</axes></BodyScale>' for b in bodies)))
     s = 1.1
-    markers = {k: np.tile(s * np.asarray(v), (2, 1)) for k, v in model_marker_positions(model).items()}
+    settings, markers = _uniform_scaling(model, tmp_path, s)
     out = subject.scale_body_to_subject("tsm-shoulder", settings, markers, np.array([0.0, 0.01]),
                                         "tsm-s", tmp_path / "tsm-s", source="synthetic")
     assert sorted(p.name for p in (tmp_path / "tsm-s").iterdir()) == \
@@ -244,11 +267,7 @@ def test_an_imported_body_on_mixed_paths_refits_its_surrogate_on_the_scaled_mode
     MTU's l_opt and l_s follow the exact paths' l_MT ratio, s to 1e-9 (the wraps' tangent
     points are solved to 1e-12 m-order tolerances). The fit is a stand-in recording what it
     is asked (the fit itself: muscle_model's test_path_fit.py)."""
-    import sys
-    import types
-
     import muscle_model.path_fit as real
-    from arm_dynamics.scale_settings import model_marker_positions
     from arm_dynamics.skeleton import plant_model
     from neuromuscular_bringup import model_import as mi
 
@@ -264,21 +283,15 @@ def test_an_imported_body_on_mixed_paths_refits_its_surrogate_on_the_scaled_mode
         return {"muscles": {m.name: dict(bad if m.name in ("TRIlong", "BIClong") else good)
                             for m in model.muscles}}
 
-    fit = types.ModuleType("muscle_model.path_fit")
-    fit.import_paths, fit.write_json = import_paths, real.write_json
-    monkeypatch.setitem(sys.modules, "muscle_model.path_fit", fit)
+    _install_fit(monkeypatch, import_paths)
     mi.import_model(REPO / "models/opensim-arm26/arm26.osim", "a", tmp_path / "a",
                     n_samples=500, seed=7)
     body = load_body(str(tmp_path / "a/a.yaml"))
     assert body.muscle_model.parameters["exact_paths"] == str((tmp_path / "a/a.osim").resolve())
 
     model, _ = plant_model(body.plant.parameters["model_file"])
-    settings = tmp_path / "uniform.xml"
-    settings.write_text(TSM_SETTINGS.replace(" ij EpL", " r_acromion r_humerus_epicondyle")
-                        .format("".join(f'<BodyScale name="{b}"><axes> X Y Z</axes></BodyScale>'
-                                        for b in [b.name for b in model.bodies] + ["ground"])))
     s = 1.1
-    markers = {k: np.tile(s * np.asarray(v), (2, 1)) for k, v in model_marker_positions(model).items()}
+    settings, markers = _uniform_scaling(model, tmp_path, s, ARM26_PAIR)
     out = subject.scale_body_to_subject(str(tmp_path / "a/a.yaml"), settings, markers,
                                         np.array([0.0, 0.01]), "a-s", tmp_path / "a-s",
                                         source="synthetic")
@@ -316,11 +329,7 @@ def test_the_shipped_arm26_scales_with_its_surrogate_fitted_again(tmp_path, monk
     exact paths, keeps the shipped body's choices (seed activation, rigid tendon, ligament
     stiffness) and scales l_opt, l_s by the exact paths' l_MT ratio (s to 1e-9). The fit is
     a stand-in returning the shipped surrogate (the fit itself: test_path_fit.py)."""
-    import sys
-    import types
-
     import muscle_model.path_fit as real
-    from arm_dynamics.scale_settings import model_marker_positions
     from arm_dynamics.skeleton import plant_model
 
     body = load_body("arm26")
@@ -335,16 +344,10 @@ def test_the_shipped_arm26_scales_with_its_surrogate_fitted_again(tmp_path, monk
                                      "moment_arm_rms_mm": 0.2, "moment_arm_max_mm": 0.5}
                             for m in model.muscles}}
 
-    fit = types.ModuleType("muscle_model.path_fit")
-    fit.import_paths, fit.write_json = import_paths, real.write_json
-    monkeypatch.setitem(sys.modules, "muscle_model.path_fit", fit)
+    _install_fit(monkeypatch, import_paths)
     model, _ = plant_model(body.plant.parameters["model_file"])
-    settings = tmp_path / "uniform.xml"
-    settings.write_text(TSM_SETTINGS.replace(" ij EpL", " r_acromion r_humerus_epicondyle")
-                        .format("".join(f'<BodyScale name="{b}"><axes> X Y Z</axes></BodyScale>'
-                                        for b in [b.name for b in model.bodies] + ["ground"])))
     s = 1.1
-    markers = {k: np.tile(s * np.asarray(v), (2, 1)) for k, v in model_marker_positions(model).items()}
+    settings, markers = _uniform_scaling(model, tmp_path, s, ARM26_PAIR)
     out = subject.scale_body_to_subject("arm26", settings, markers, np.array([0.0, 0.01]),
                                         "arm26-s", tmp_path / "arm26-s", source="synthetic")
     assert sorted(p.name for p in (tmp_path / "arm26-s").iterdir()) == \
