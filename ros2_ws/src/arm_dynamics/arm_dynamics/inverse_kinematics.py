@@ -45,7 +45,6 @@ from typing import Sequence
 
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import least_squares
 
 from .rigid_body import RigidBody
 
@@ -212,6 +211,7 @@ def solve_frame(fit: MarkerFit, observed: np.ndarray, weights: np.ndarray, q0: n
     # least_squares needs a start strictly inside finite bounds
     span = upper - lower
     x0 = np.clip(q0, lower + 1e-9 * span, upper - 1e-9 * span)
+    from scipy.optimize import least_squares
     sol = least_squares(residual, x0, jac=jacobian, bounds=(lower, upper), method="trf",
                         x_scale="jac", xtol=X_TOL, ftol=F_TOL, gtol=G_TOL, max_nfev=200)
     q = joints(sol.x)[0]

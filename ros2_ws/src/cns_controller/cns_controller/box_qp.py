@@ -36,7 +36,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 #: Stopping tolerance on the dual residual F(y), relative to 1 + ‖c‖∞.
 TOL = 1e-12
@@ -106,6 +105,7 @@ def solve_box_qp(b: np.ndarray, c: np.ndarray, lo: np.ndarray, hi: np.ndarray,
             step *= BACKTRACK
         y, psi, grad, x, free = y_new, psi_new, grad_new, x_new, free_new
     # stalled or out of iterations: BVLS on the stacked system [I; B] x ≈ [0; c]
+    from scipy.optimize import lsq_linear
     sol = lsq_linear(np.vstack([np.eye(n), b]), np.concatenate([np.zeros(n), c]),
                      bounds=(lo, hi), method="bvls", tol=1e-12)
     x = np.clip(sol.x, lo, hi)

@@ -26,8 +26,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
-from scipy.signal import lfilter, lfiltic
 
 from arm_dynamics.passive_joints import passive_torques
 from arm_dynamics.rigid_body import RigidBody, inverse_dynamics
@@ -54,6 +52,7 @@ def _recursive_pass(x: np.ndarray, b: np.ndarray, a: np.ndarray) -> np.ndarray:
     """One causal pass of the 3rd-order filter along axis 0, the first 3 samples copied:
     y[i] = Σ b_j x[i−j] − Σ a_j y[i−j] for i ≥ 3 (``scipy.signal.lfilter`` started from the
     state of those copied samples, ``lfiltic``)."""
+    from scipy.signal import lfilter, lfiltic  # in the function: ~1 s to import
     y = np.array(x, dtype=float)
     if len(x) <= 3:
         return y
@@ -104,6 +103,7 @@ def spline_kinematics(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndar
     """(q, q̇, q̈) at the times ``t`` from the interpolating quintic spline through (t, q)."""
     q = np.asarray(q, dtype=float)
     bc = _natural_ends(q)
+    from scipy.interpolate import make_interp_spline
     spline = make_interp_spline(np.asarray(t, dtype=float), q, k=5,
                                 bc_type=(bc, bc), axis=0)
     return spline(t), spline(t, 1), spline(t, 2)
@@ -157,6 +157,7 @@ class JointTrajectory:
     @classmethod
     def from_samples(cls, t: np.ndarray, q: np.ndarray,
                      cutoff: float | None = CUTOFF_HZ) -> "JointTrajectory":
+        from scipy.interpolate import make_interp_spline
         t = np.asarray(t, dtype=float)
         dt = float(np.mean(np.diff(t)))
         if cutoff is None:

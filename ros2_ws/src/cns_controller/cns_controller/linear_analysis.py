@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
 import numpy as np
-from scipy.signal import place_poles
 
 from neuromuscular_common.numerics import CUBE_ROOT_EPS, numerical_jacobian
 
@@ -92,4 +91,5 @@ def pole_placement_gains(a: np.ndarray, b: np.ndarray, poles: Sequence[complex])
     _, counts = np.unique(np.round(poles, 12), return_counts=True)
     if b.shape[1] == 1 and counts.max() > 1:
         return _ackermann(a, b, poles)
+    from scipy.signal import place_poles
     return place_poles(a, b, poles, method="YT").gain_matrix

@@ -52,7 +52,6 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import minimize
 
 from muscle_model.hill_mtu import MTUParameters, rigid_tendon_state
 from muscle_model.hill_muscles import load_paths
@@ -214,6 +213,7 @@ def solve_static_optimization(moment_arms: np.ndarray, active: np.ndarray, passi
         start = np.clip(np.zeros(n_m + n_r) if x0 is None else np.asarray(x0, dtype=float),
                         lo, hi)
         norm = 1.0 / max(1.0, float(np.max(np.abs(b))))
+        from scipy.optimize import minimize
         res = minimize(lambda x: float(x @ x), start, jac=lambda x: 2.0 * x, method="SLSQP",
                        bounds=list(zip(lo, hi)),
                        constraints=[{"type": "eq", "fun": lambda x: norm * (a_mat @ x - b),

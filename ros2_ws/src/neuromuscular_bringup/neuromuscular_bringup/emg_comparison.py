@@ -50,7 +50,6 @@ from typing import Mapping, Optional, Sequence, Union
 
 import numpy as np
 import yaml
-from scipy import signal
 
 SEED_HIGHPASS_HZ = 10.0    #: P 2.2 "EMG Data": high-pass at 10 Hz before rectification
 SEED_LOWPASS_HZ = 20.0     #: P 2.2 "EMG Data": low-pass at 20 Hz after rectification
@@ -109,6 +108,7 @@ def emg_envelope(times_s: np.ndarray, emg: np.ndarray, highpass_hz: float = SEED
                        f"(the Nyquist frequency of {1 / dt:g} Hz sampling)")
     if highpass_hz >= lowpass_hz:
         raise EmgError(f"EMG high-pass {highpass_hz} Hz must be below the low-pass {lowpass_hz} Hz")
+    from scipy import signal
     x, flat = _columns(emg)
     if not np.all(np.isfinite(x)):
         raise EmgError("EMG holds non-finite samples (gaps): fill or cut them first")
@@ -151,6 +151,7 @@ def savgol_activation(times_s: np.ndarray, activation: np.ndarray,
                        f"Savitzky–Golay window of {points} samples ({window_s} s)")
     if order >= points:
         raise EmgError(f"Savitzky–Golay order {order} must be below the window of {points} samples")
+    from scipy import signal
     filtered = signal.savgol_filter(a, points, order, axis=0, mode="interp")
     return filtered[:, 0] if flat else filtered
 
