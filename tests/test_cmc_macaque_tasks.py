@@ -13,8 +13,8 @@ no start reserve).
 Tolerances (the acceptance's, nothing looser): q¹ − q⁰ (q⁰ interpolated onto the steps)
 < 2° RMS per joint; RMS reserve < 0.10 × RMS muscle torque per joint, over every step from
 step 0; activations in [0.01, 1] (±1e-12). Measured figures: cns_controller README, "CMC on
-the generated macaque tasks" (the centre-out task takes ≈ 10 s, reach–grasp–return ≈ 50 s on
-a loaded 2-core machine).
+the generated macaque tasks" (the centre-out task takes ≈ 10 s, reach–grasp–return at 5 ms
+≈ 26 s on a 2-core machine).
 """
 from __future__ import annotations
 
@@ -34,6 +34,10 @@ from neuromuscular_common.body import load_body
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "ros2_ws" / "src" / "neuromuscular_bringup" / "scenarios" / "mocap-replay-macaque.yaml"
 TASKS = ("macaque-centre-out", "macaque-reach-grasp-return")
+#: the exchange step per task: centre-out at the scenario's own (1 ms, chosen for the pyomeca
+#: recording); reach-grasp-return at the 5 ms the scenario names for the generated tasks
+#: ("--set arm_dynamics.step_size=0.005 for them") and issue 20's replay uses (1/5 the steps)
+TASK_STEP = {"macaque-centre-out": None, "macaque-reach-grasp-return": 0.005}
 
 
 def reserve_optimal_torque() -> float:
@@ -51,15 +55,16 @@ def rms(x: np.ndarray) -> np.ndarray:
     return np.sqrt(np.mean(np.asarray(x) ** 2, axis=0))
 
 
-def acceptance_figures(name: str) -> dict[str, np.ndarray]:
-    """q¹ − q⁰ RMS (deg), reserve and muscle torque RMS (N m), activation range per joint."""
+def acceptance_figures(name: str, step: float | None = None) -> dict[str, np.ndarray]:
+    """q¹ − q⁰ RMS (deg), reserve and muscle torque RMS (N m), activation range per joint, at
+    the exchange step ``step`` s (None: the scenario's)."""
     body = load_body("macaque-arm")
     markers = bag_io.read_arrays(ROOT / "bags" / "mocap" / name, topics.MOCAP_MARKERS)
     ik = solve_ik(body_rigid(body), markers.entities, markers.values)
     assert ik.success.all()
     t = markers.times_s - markers.times_s[0]
     run = simulate_cmc(body, JointTrajectory.from_samples(t, ik.position), float(t[-1]),
-                       step_size(), reserve_optimal_torque=reserve_optimal_torque())
+                       step or step_size(), reserve_optimal_torque=reserve_optimal_torque())
     q0 = np.column_stack([np.interp(run.time, t, ik.position[:, j])
                           for j in range(ik.position.shape[1])])
     return {"joints": np.array(body.joint_names),
@@ -76,7 +81,7 @@ def body_rigid(body):
 
 @pytest.mark.parametrize("name", TASKS)
 def test_cmc_meets_the_acceptance_on_the_generated_task(name: str) -> None:
-    f = acceptance_figures(name)
+    f = acceptance_figures(name, TASK_STEP[name])
     assert np.all(f["tracking_deg"] < 2.0), dict(zip(f["joints"], f["tracking_deg"]))
     ratio = f["reserve"] / f["muscle"]
     assert np.all(ratio < 0.10), dict(zip(f["joints"], ratio))
@@ -111,7 +116,7 @@ if __name__ == "__main__":   # the figures of the README: python tests/test_cmc_
     import sys
     np.set_printoptions(precision=3, suppress=True, linewidth=200)
     for task in sys.argv[1:] or TASKS:
-        fig = acceptance_figures(task)
+        fig = acceptance_figures(task, TASK_STEP.get(task))
         print(task, "joints", list(fig["joints"]))
         print("  q1 - q0 RMS (deg)", fig["tracking_deg"])
         g = {"float_kind": lambda v: f"{v:.2g}"}

@@ -1,8 +1,9 @@
 """The real Vicon recording of a human arm on the macaque arm scaled to that subject (issue "From
 motion capture to spinal maps", item 3; docs/subjects.md): ``nmloop replay
 bags/mocap/pyomeca-arm --body macaque-arm-pyomeca --set arm_dynamics.step_size=0.005`` (the
-demo's run) as the multi-process graph over the whole 5.79 s recording, checked from the output
-bag alone; and ``nmloop scale`` from the command line.
+demo's run, which covers the whole 5.79 s) as the multi-process graph over the recording's first
+2 s (:data:`PART`: the suite's time; the replay to the bag's end is test_replay_graph's), checked
+from the output bag alone; and ``nmloop scale`` from the command line.
 
 Tolerances: every stage is in the bag; q¹ within 2° RMS of q⁰ (the IK angles, interpolated
 onto the steps) per joint; activations in [0.01, 1] (±1e-12); the plant's torque is the
@@ -34,12 +35,14 @@ BODY = "macaque-arm-pyomeca"
 #: the demo's step: on the subject's arm the recording holds every check to 5 ms
 #: (benchmarks/results/replay-exchange-step-pyomeca-subject-*.json)
 STEP = "arm_dynamics.step_size=0.005"
+#: the part of the recording replayed (the shoulder's flexion and the first reach)
+PART = "arm_dynamics.duration=2.0"
 
 
 @pytest.fixture(scope="module")
 def replay(tmp_path_factory):
     out = tmp_path_factory.mktemp("replay") / "subject"
-    proc = nmloop("replay", str(BAG), "--body", BODY, "--set", STEP,
+    proc = nmloop("replay", str(BAG), "--body", BODY, "--set", STEP, "--set", PART,
                   "--out", str(out), "--no-report", timeout=900)
     assert "scenario mocap-replay-macaque" in proc.stdout
     params = {p.stem: yaml.safe_load(p.read_text())[p.stem]["ros__parameters"]
@@ -58,8 +61,8 @@ def test_the_run_is_on_the_subject_body_and_the_bag_holds_every_stage(replay):
               topics.AFFERENT_RATES, topics.SPINAL_ACTIVITY}
     counts = bag.topics()
     assert stages <= set(counts), stages - set(counts)
-    _, messages = run_length("mocap-replay-macaque", overrides=[STEP])
-    assert messages == 1159        # the whole 5.79 s recording, end to end
+    _, messages = run_length("mocap-replay-macaque", overrides=[STEP, PART])
+    assert messages == 401         # 2 s of the recording, end to end
     assert counts[topics.JOINT_STATES][1] == messages
 
 
@@ -83,7 +86,7 @@ def test_activations_rates_torques_and_maps(replay):
 
 @functools.lru_cache(maxsize=None)
 def _inprocess():
-    return run_inprocess(load_scenario("mocap-replay-macaque", overrides=[STEP],
+    return run_inprocess(load_scenario("mocap-replay-macaque", overrides=[STEP, PART],
                                        markers_bag=BAG, body=BODY))
 
 
