@@ -348,3 +348,56 @@ def test_the_shipped_example_bag_is_the_import_of_the_real_c3d(tmp_path: Path) -
         assert shipped.entities == fresh.entities
         np.testing.assert_array_equal(shipped.stamps_ns, fresh.stamps_ns)
         np.testing.assert_array_equal(shipped.values, fresh.values)
+
+
+# ----------------------------------------------------------------- registration
+
+def test_registration_undoes_a_rigid_motion_of_the_segment_exactly() -> None:
+    """A cloud moved rigidly frame by frame, registered on its first frame's segment markers
+    (both methods), is the first frame again (1e-12 m); the residual is 0 (1e-12)."""
+    from neuromuscular_bringup.mocap.frames import register_frames
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(4)
+    names = ("ij", "px", "c7", "t8", "elbow")
+    base = np.array([[0.0, 0.0, 0.0], [0.04, -0.17, -0.01], [-0.09, 0.05, 0.0],
+                     [-0.15, -0.13, -0.02], [-0.1, -0.3, 0.25]])
+    rot = Rotation.from_rotvec(rng.normal(scale=0.2, size=(6, 3))).as_matrix()
+    moved = np.einsum("kij,mj->kmi", rot, base) + rng.normal(scale=0.05, size=(6, 1, 3))
+    targets = {n: base[i] for i, n in enumerate(names[:4])}
+    for method in ("points", "isb_thorax"):
+        out, rms = register_frames(moved, names, targets, method)
+        np.testing.assert_allclose(out, np.broadcast_to(base, out.shape), rtol=0, atol=1e-12)
+        assert rms.max() < 1e-12, method
+
+
+def test_the_isb_thorax_frame_is_right_handed_with_y_up_and_z_right() -> None:
+    from neuromuscular_bringup.mocap.frames import isb_thorax_frame
+
+    r, o = isb_thorax_frame(np.zeros(3), np.array([0.04, -0.17, 0.0]),
+                            np.array([-0.09, 0.05, 0.0]), np.array([-0.15, -0.13, 0.0]))
+    np.testing.assert_allclose(r.T @ r, np.eye(3), atol=1e-15)
+    assert np.linalg.det(r) == pytest.approx(1.0)
+    assert r[1, 1] > 0.9 and r[2, 2] == pytest.approx(1.0) and r[0, 0] > 0.9   # the model's axes
+    assert np.array_equal(o, np.zeros(3))
+
+
+def test_bad_registration_blocks_name_the_file_and_key(tmp_path: Path) -> None:
+    write_trc(tmp_path / "cap.trc", synthetic_mm())
+    head = "markers: {a: RSHO, b: RELB, c: RWRA, d: RSHO}\nframe:\n  register:\n"
+    cases = {"is not one of ['points', 'isb_thorax']":
+                 "    method: best\n    markers: {a: [0, 0, 0], b: [1, 0, 0], c: [0, 1, 0]}\n",
+             "isb_thorax takes exactly ['ij', 'px', 'c7', 't8']":
+                 "    method: isb_thorax\n    markers: {a: [0, 0, 0], b: [1, 0, 0], c: [0, 1, 0]}\n",
+             "are collinear": "    markers: {a: [0, 0, 0], b: [1, 0, 0], c: [2, 0, 0]}\n",
+             "frame/register/e: not a marker of 'markers'":
+                 "    markers: {a: [0, 0, 0], b: [1, 0, 0], e: [0, 1, 0]}\n",
+             "must be 3 finite numbers": "    markers: {a: [0, 0], b: [1, 0, 0], c: [0, 1, 0]}\n",
+             "at least 3 model markers": "    markers: {a: [0, 0, 0], b: [1, 0, 0]}\n"}
+    for i, (message, text) in enumerate(cases.items()):
+        p = tmp_path / f"r{i}.yaml"
+        p.write_text(head + text)
+        with pytest.raises(MocapError) as err:
+            import_capture(tmp_path / "cap.trc", p, tmp_path / f"o{i}")
+        assert str(p) in str(err.value) and message in str(err.value), (message, str(err.value))
+        assert not (tmp_path / f"o{i}").exists()

@@ -5,7 +5,8 @@ Steps (issue items 1, 3, 4):
 1. read the capture (:mod:`.readers`: C3D, TRC or a mocap4r2 bag) in metres, its frame;
 2. per model marker of the mapping, the recorded marker (or the mean of several);
 3. fill gaps up to ``max_gap_s`` (:mod:`.gaps`; longer ones: an error naming marker and frames);
-4. the frame transform (P 2.12-2.13, :mod:`.frames`);
+4. the frame transform (P 2.12-2.13, :mod:`.frames`), then the mapping's per-frame
+   registration of a segment, if it has one (:func:`.frames.register_frames`);
 5. write a rosbag2 bag (``bag_io.BagWriter``) with
 
    * ``/mocap/markers`` (``topics.MOCAP_MARKERS``): one stamped ``Float64MultiArray`` per
@@ -20,6 +21,7 @@ as ``<BAG>.import.yaml``.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,6 +32,7 @@ import yaml
 from neuromuscular_common import topics
 
 from ..bag_io import BagError, BagWriter, serialize_stamped_array
+from .frames import register_frames
 from .gaps import describe, fill_gaps
 from .mapping import MarkerMapping, load_mapping
 from .readers import detect_format, read_recording
@@ -48,6 +51,8 @@ class ImportedMarkers:
         rate_hz: frame rate; times: k / rate_hz.
         positions_m: (T, m, 3), m, model frame, no NaN.
         gaps_filled: human-readable description of each gap filled.
+        registration_rms_m: (T,) the registered markers' RMS distance to their targets, m
+            (empty without a registration).
         emg_names / emg_rate_hz / emg: the EMG channels (C,), their rate and (S, C) values.
     """
 
@@ -58,6 +63,7 @@ class ImportedMarkers:
     emg_names: tuple[str, ...] = ()
     emg_rate_hz: float = 0.0
     emg: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    registration_rms_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 def model_markers(recording: MarkerRecording, mapping: MarkerMapping) -> ImportedMarkers:
@@ -93,9 +99,13 @@ def model_markers(recording: MarkerRecording, mapping: MarkerMapping) -> Importe
         emg_rate = a.rate_hz
         if not np.all(np.isfinite(emg)):
             raise MocapError(f"{recording.source}: EMG channels hold NaN/inf samples")
-    return ImportedMarkers(names, recording.rate_hz, mapping.frame.apply(filled),
+    positions, registration = mapping.frame.apply(filled), np.zeros(0)
+    if mapping.register:
+        positions, registration = register_frames(positions, names, mapping.register,
+                                                  mapping.register_method)
+    return ImportedMarkers(names, recording.rate_hz, positions,
                            tuple(describe(g, recording.frame_numbers, recording.rate_hz) for g in gaps),
-                           emg_names, emg_rate, emg)
+                           emg_names, emg_rate, emg, registration)
 
 
 def write_marker_bag(out: str | Path, data: ImportedMarkers, storage: str = "mcap") -> dict[str, int]:
@@ -131,7 +141,7 @@ def import_capture(source: str | Path, mapping: MarkerMapping | str | Path, out:
     if max_gap_s is not None:
         if not max_gap_s >= 0:
             raise MocapError(f"--max-gap {max_gap_s} must be ≥ 0 (s)")
-        m = MarkerMapping(m.path, m.markers, m.frame, m.units, float(max_gap_s), m.emg, m.topic, m.model)
+        m = dataclasses.replace(m, max_gap_s=float(max_gap_s))
     fmt = fmt or detect_format(source)
     recording = read_recording(source, fmt, m.topic)
     data = model_markers(recording, m)
@@ -142,6 +152,10 @@ def import_capture(source: str | Path, mapping: MarkerMapping | str | Path, out:
         "duration_s": (data.positions_m.shape[0] - 1) / data.rate_hz,
         "markers": {n: list(m.markers[n]) for n in data.names},
         "frame": {"matrix": m.frame.matrix.tolist(), "offset": m.frame.offset.tolist()},
+        **({"registration": {
+            "method": m.register_method, "markers": list(m.register),
+            "rms_mm": {"mean": float(1e3 * data.registration_rms_m.mean()),
+                       "max": float(1e3 * data.registration_rms_m.max())}}} if m.register else {}),
         "max_gap_s": m.max_gap_s, "gaps_filled": list(data.gaps_filled),
         "emg": {n: m.emg[n] for n in data.emg_names}, "emg_rate_hz": data.emg_rate_hz,
         "bag": str(out), "messages": counts,

@@ -9,6 +9,12 @@ markers:                          # model marker: recorded marker, or a list of 
 frame:                            # P 2.12-2.13: x_model = matrix · x[m] + offset
   matrix: [[1, 0, 0], [0, 0, 1], [0, -1, 0]]
   offset: [0.17, 0.25, 0.05]      # m, model frame
+  register:                       # optional, then per frame: the rigid motion putting the
+    method: points                #   frame of these markers on that of these positions (m,
+    markers:                      #   model frame): points (least squares, ≥ 3 markers) or
+      ij: [0.005, -0.003, 0.001]  #   isb_thorax (ij, px, c7, t8; mocap.frames.register_frames)
+      c7: [-0.095, 0.033, 0.0]
+      px: [0.074, -0.168, 0.0]
 units: null                       # mm, cm or m to override the file's (null: the file's)
 gaps:
   max_gap_s: 0.1                  # longer gaps are refused (default 0.1 s)
@@ -27,9 +33,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
-from .frames import P212_MATRIX, P213_OFFSET, FrameTransform
+from .frames import ISB_THORAX, P212_MATRIX, P213_OFFSET, REGISTRATION_METHODS, FrameTransform
 from .recording import UNITS_TO_M, MocapError
 
 DEFAULT_MAX_GAP_S = 0.1
@@ -49,6 +56,8 @@ class MarkerMapping:
         emg: output channel name → analog channel label, in file order.
         topic: a bag's Markers topic, or None.
         model: informational model name.
+        register: model marker → its target position (m, model frame) of the per-frame
+            registration (empty: none); register_method: its method.
     """
 
     path: str
@@ -59,6 +68,8 @@ class MarkerMapping:
     emg: dict[str, str] = field(default_factory=dict)
     topic: str | None = None
     model: str | None = None
+    register: dict[str, np.ndarray] = field(default_factory=dict)
+    register_method: str = "points"
 
 
 def _name(value: Any, where: str) -> str:
@@ -87,9 +98,10 @@ def parse_mapping(data: Any, path: str = "<dict>") -> MarkerMapping:
             raise MocapError(f"{where}: an empty list of recorded markers")
         markers[name] = tuple(_name(s, where) for s in sources)
     frame_d = data.get("frame") or {}
-    if not isinstance(frame_d, dict) or set(frame_d) - {"matrix", "offset"}:
-        raise MocapError(f"{path}: 'frame' takes 'matrix' (3×3) and 'offset' (3 numbers, m), "
-                         f"got {frame_d!r}")
+    if not isinstance(frame_d, dict) or set(frame_d) - {"matrix", "offset", "register"}:
+        raise MocapError(f"{path}: 'frame' takes 'matrix' (3×3), 'offset' (3 numbers, m) and "
+                         f"'register' (model marker: [x, y, z] m), got {frame_d!r}")
+    register, method = _register(frame_d.get("register"), markers, f"{path}: frame/register")
     frame = FrameTransform.from_values(frame_d.get("matrix", P212_MATRIX),
                                        frame_d.get("offset", P213_OFFSET), f"{path}: frame")
     units = data.get("units")
@@ -109,7 +121,44 @@ def parse_mapping(data: Any, path: str = "<dict>") -> MarkerMapping:
     if topic is not None and (not isinstance(topic, str) or not topic.startswith("/")):
         raise MocapError(f"{path}: topic {topic!r} must be an absolute topic name")
     return MarkerMapping(path, markers, frame, None if units is None else str(units).lower(),
-                         float(max_gap), emg, topic, data.get("model"))
+                         float(max_gap), emg, topic, data.get("model"), register, method)
+
+
+def _register(value: Any, markers: dict[str, tuple[str, ...]], where: str
+              ) -> tuple[dict[str, np.ndarray], str]:
+    """The ``frame: register:`` block: its method and ≥ 3 mapped model markers, each 3 finite
+    numbers (m); ``isb_thorax`` takes exactly ij, px, c7 and t8."""
+    if value is None:
+        return {}, "points"
+    if not isinstance(value, dict) or set(value) - {"method", "markers"}:
+        raise MocapError(f"{where}: takes 'method' ({' or '.join(REGISTRATION_METHODS)}) and "
+                         f"'markers' (model marker: [x, y, z] m), got {value!r}")
+    method = value.get("method", "points")
+    if method not in REGISTRATION_METHODS:
+        raise MocapError(f"{where}/method: {method!r} is not one of {list(REGISTRATION_METHODS)}")
+    points = value.get("markers")
+    if not isinstance(points, dict) or len(points) < 3:
+        raise MocapError(f"{where}/markers: must map at least 3 model markers to [x, y, z] (m), "
+                         f"got {points!r}")
+    if method == "isb_thorax" and set(points) != set(ISB_THORAX):
+        raise MocapError(f"{where}/markers: isb_thorax takes exactly {list(ISB_THORAX)}, got "
+                         f"{list(points)}")
+    out = {}
+    for name, xyz in points.items():
+        if name not in markers:
+            raise MocapError(f"{where}/{name}: not a marker of 'markers' ({list(markers)})")
+        try:
+            x = np.array(xyz, dtype=np.float64)
+        except (TypeError, ValueError):
+            x = np.array([np.nan])
+        if x.shape != (3,) or not np.all(np.isfinite(x)):
+            raise MocapError(f"{where}/{name}: {xyz!r} must be 3 finite numbers (m, model frame)")
+        out[name] = x
+    pts = np.array(list(out.values()))
+    if np.linalg.matrix_rank(pts[1:] - pts[0], tol=1e-6) < 2:
+        raise MocapError(f"{where}: the markers {list(out)} are collinear: a rigid motion needs "
+                         "3 points not on one line")
+    return out, method
 
 
 def load_mapping(path: str | Path) -> MarkerMapping:
