@@ -11,6 +11,7 @@ from neuromuscular_common.parameters import (Param, ParameterError, check_float_
                                              check_required, check_string_list)
 
 from .inverse_kinematics import MarkerTracker, coordinate_limits
+from .osim import OsimError
 from .osim_multibody import general_rigid_body
 from .rigid_body import from_osim
 from .skeleton import find_model_file, plant_model
@@ -56,7 +57,10 @@ def build_tracker(body: Body, values: Mapping[str, Any]) -> MarkerTracker:
                         f"with a model_file, body {body.name!r} has {body.plant.kind!r}")
     # the plant's locked coordinates are no joints of the tracker either (plants._build_skeleton)
     locked = [n for n in body.plant.parameters.get("locked_coordinates") or [] if n]
-    model, general = plant_model(find_model_file(model_file), locked)
+    try:
+        model, general = plant_model(find_model_file(model_file), locked, body.markers)
+    except OsimError as exc:
+        raise BodyError(f"{body.path}: {exc}") from None
     rb = general_rigid_body(model, locked=locked) if general else from_osim(model)
     if rb.coordinate_names != body.joint_names:
         raise BodyError(f"{body.path}: joints {list(body.joint_names)} are not the model's "

@@ -311,11 +311,13 @@ class OsimJoint:
 
 @dataclass(frozen=True)
 class Marker:
-    """A marker fixed on ``body`` at ``location`` (m, body frame)."""
+    """A marker fixed on ``body`` at ``location`` (m, body frame); ``fixed``: OpenSim's flag,
+    kept in place by the Scale tool's marker placement."""
 
     name: str
     body: str
     location: np.ndarray
+    fixed: bool = False
 
 
 @dataclass(frozen=True)
@@ -2402,7 +2404,8 @@ def parse_osim(text: str, source: str = "<string>", urdf_skeleton: bool = True) 
         body = _socket_body(mk.findtext("socket_parent_frame") or mk.findtext("body") or "")
         if body not in body_names:
             raise _err(source, w, f"body {body!r} is not a body")
-        markers.append(Marker(mk.get("name", ""), body, _floats(mk.findtext("location"), 3, source, f"{w}/location")))
+        markers.append(Marker(mk.get("name", ""), body, _floats(mk.findtext("location"), 3, source, f"{w}/location"),
+                              (mk.findtext("fixed") or "").strip().lower() == "true"))
     muscles = []
     for f in _objects(model.find("ForceSet")):
         if f.tag in MUSCLE_CLASSES or f.tag.endswith("Muscle") or "Muscle_" in f.tag:

@@ -106,7 +106,7 @@ def _build_skeleton(body: Body, values: Mapping[str, Any]):
         raise ParameterError(f"{body.path}: plant parameter 'locked_coordinates' = "
                              f"{list(values['locked_coordinates'])} has an empty name")
     try:
-        model, general = plant_model(find_model_file(values["model_file"]), locked)
+        model, general = plant_model(find_model_file(values["model_file"]), locked, body.markers)
     except (OSError, OsimError) as exc:
         raise ParameterError(f"{body.path}: plant parameter 'model_file': {exc}") from None
     unknown = [n for n in locked if n not in model.coordinate_names]

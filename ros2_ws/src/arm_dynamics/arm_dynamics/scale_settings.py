@@ -12,6 +12,17 @@ factors then scale the model through :func:`arm_dynamics.osim_scaling.scale_tree
 markers, attachments, wraps, masses with ``preserve_mass_distribution`` and the subject's
 ``mass``); l_opt and l_s × the MTU's path-length ratio (``Muscle::extendPostScale``).
 
+Markers: the settings' ``GenericModelMaker/marker_set_file`` (a MarkerSet document, beside the
+settings file when relative) is added to the generic model first, with the body file's own
+``markers`` (:mod:`arm_dynamics.osim_markers`; OpenSim's ``Model::updateMarkerSet``). Then,
+with ``MarkerPlacer/apply``, as OpenSim 4.6's ``MarkerPlacer::processModel``: the subject's
+markers averaged over the placer's ``time_range`` are the static pose; IK of the scaled model
+there (:func:`arm_dynamics.inverse_kinematics.solve_ik`, the ``IKMarkerTask`` weights: a marker
+without an applied task weighs 0); every model marker that is not ``fixed`` and has a static
+position is moved onto it (``moveModelMarkersToPose``: its location in its body's frame at the
+IK pose). The ``IKCoordinateTask`` entries and ``max_marker_movement`` are refused, not ignored (one line
+naming the file).
+
 F_max is not scaled by OpenSim. Rule chosen here (:func:`scaled_max_isometric_force`,
 ``fmax_rule``): ``"geometric"`` F_max × r², r the MTU's path-length ratio — geometric
 similarity, F_max = σ · PCSA (P 2.11) with PCSA = volume / l_opt ∝ r³ / r; ``"none"``
@@ -43,6 +54,15 @@ class Measurement:
 
 
 @dataclass(frozen=True)
+class MarkerPlacement:
+    """The ``MarkerPlacer`` of a ScaleTool file: the static pose's ``time_range`` (s) and the
+    ``IKMarkerTask`` weights (marker → ω; applied tasks only)."""
+
+    time_range: tuple[float, float]
+    weights: dict[str, float]
+
+
+@dataclass(frozen=True)
 class ScaleSettings:
     """The ModelScaler part of a ScaleTool file.
 
@@ -51,6 +71,8 @@ class ScaleSettings:
         scaling_order: e.g. ('measurements', 'manualScale').
         measurements: in file order. manual: segment → (sx, sy, sz) of the ScaleSet (applied).
         time_range: (t0, t1), s, of the marker frames averaged.
+        marker_set_file: the GenericModelMaker's marker set (absolute path), or None.
+        placement: the MarkerPlacer when it applies, or None.
     """
 
     source: str
@@ -60,6 +82,8 @@ class ScaleSettings:
     manual: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     preserve_mass_distribution: bool = False
     time_range: tuple[float, float] = (-np.inf, np.inf)
+    marker_set_file: str | None = None
+    placement: MarkerPlacement | None = None
 
 
 def _flag(text: str | None) -> bool:
@@ -103,12 +127,64 @@ def load_scale_settings(path: str | Path) -> ScaleSettings:
             if len(v) != 3:
                 raise OsimError(f"{p}: Scale of {s.findtext('segment')!r}: three factors expected")
             manual[(s.findtext("segment") or "").strip()] = tuple(v)
-    tr = [float(x) for x in (scaler.findtext("time_range") or "").split()] or [-np.inf, np.inf]
+    tr = _time_range(scaler, p)
     return ScaleSettings(str(p), float(tool.findtext("mass") or -1.0),
                          tuple((scaler.findtext("scaling_order") or "measurements").split()),
                          tuple(measurements), manual,
                          _flag(scaler.findtext("preserve_mass_distribution") or "false"),
-                         (tr[0], tr[1]))
+                         tr, _marker_set_file(tool, p), _placement(tool, p))
+
+
+def _time_range(elem: ET.Element, p: Path) -> tuple[float, float]:
+    try:
+        tr = [float(x) for x in (elem.findtext("time_range") or "").split()] or [-np.inf, np.inf]
+    except ValueError:
+        tr = []
+    if len(tr) != 2:
+        raise OsimError(f"{p}: {elem.tag}/time_range {elem.findtext('time_range')!r}: two "
+                        "times (s) expected")
+    return (tr[0], tr[1])
+
+
+def _unassigned(text: str | None) -> bool:
+    return not (text or "").strip() or (text or "").strip() == "Unassigned"
+
+
+def _marker_set_file(tool: ET.Element, p: Path) -> str | None:
+    """GenericModelMaker/marker_set_file, relative to the settings file's folder."""
+    text = tool.findtext("GenericModelMaker/marker_set_file")
+    if _unassigned(text):
+        return None
+    f = Path(text.strip())
+    return str(f if f.is_absolute() else p.parent / f)
+
+
+def _placement(tool: ET.Element, p: Path) -> MarkerPlacement | None:
+    placer = tool.find("MarkerPlacer")
+    if placer is None or not _flag(placer.findtext("apply") or "false"):
+        return None
+    weights = {}
+    for task in placer.iter("IKMarkerTask"):
+        try:
+            w = float(task.findtext("weight") or 1.0)
+        except ValueError:
+            w = -1.0
+        if not w >= 0:
+            raise OsimError(f"{p}: IKMarkerTask {task.get('name')!r}: weight "
+                            f"{task.findtext('weight')!r} must be a number >= 0")
+        if _flag(task.findtext("apply")):
+            weights[task.get("name", "")] = w
+    coord = [t.get("name") for t in placer.iter("IKCoordinateTask") if _flag(t.findtext("apply"))]
+    if coord:
+        raise OsimError(f"{p}: MarkerPlacer: IKCoordinateTask {coord} applied: coordinate tasks "
+                        "are not supported (set apply false; the static pose is fitted to markers)")
+    movement = float(placer.findtext("max_marker_movement") or -1)
+    if movement >= 0:
+        raise OsimError(f"{p}: MarkerPlacer/max_marker_movement {movement:g}: only -1 (no "
+                        "limit, OpenSim's default) is supported")
+    if not weights:
+        raise OsimError(f"{p}: MarkerPlacer applies but its IKTaskSet applies no IKMarkerTask")
+    return MarkerPlacement(_time_range(placer, p), weights)
 
 
 def model_marker_positions(model: OsimModel, values: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
@@ -210,20 +286,27 @@ def scale_mtu_parameters(muscles: list[dict], length_ratios: Mapping[str, float]
 
 def scale_model_to_subject(osim_path: str | Path, settings: ScaleSettings,
                            experimental: Mapping[str, np.ndarray], times_s: np.ndarray | None = None,
-                           manual: bool = True, mass: float | None = None) -> tuple[str, dict]:
+                           manual: bool = True, mass: float | None = None,
+                           markers: tuple = ()) -> tuple[str, dict]:
     """The scaled .osim text and a summary (measurement factors, body factors, path-length
-    ratios) of ``osim_path`` scaled to the subject's markers (module docstring).
+    ratios, the markers added and placed) of ``osim_path`` scaled to the subject's markers
+    (module docstring); ``markers``: the body file's, added before the settings' marker set.
 
     ``mass``: the subject's mass (kg; default the settings' ``mass``); with the settings'
     ``preserve_mass_distribution`` every body mass × mass / model mass, else densities kept."""
     from . import osim_scaling as sc
     from .osim import parse_osim
+    from .osim_markers import add_markers, read_marker_set_file
     from .skeleton import plant_model
 
-    # as the plant reads it: a model of general joints (an imported body) read so
-    original, general = plant_model(osim_path)
-    factors, measured = body_scale_factors(settings, original, experimental, times_s, manual)
+    added = tuple(markers)
+    if settings.marker_set_file is not None:
+        added += read_marker_set_file(settings.marker_set_file)
     tree = sc.read_tree(osim_path)
+    add_markers(tree.getroot(), added, str(osim_path))
+    # as the plant reads it: a model of general joints (an imported body) read so
+    original, general = plant_model(osim_path, markers=added)
+    factors, measured = body_scale_factors(settings, original, experimental, times_s, manual)
     subject_mass = settings.mass if mass is None else float(mass)
     sc.scale_tree(tree, factors, None, str(osim_path),
                   preserve_mass_distribution=settings.preserve_mass_distribution,
@@ -231,5 +314,73 @@ def scale_model_to_subject(osim_path: str | Path, settings: ScaleSettings,
     ratios = sc.polyline_length_ratios(original, parse_osim(sc.tree_text(tree), "scaled",
                                                             urdf_skeleton=not general))
     sc.scale_muscle_lengths(tree, ratios, str(osim_path))
-    return sc.tree_text(tree), {"measurements": measured, "body_factors": factors,
-                                "length_ratios": ratios, "mass_kg": subject_mass}
+    summary = {"measurements": measured, "body_factors": factors, "length_ratios": ratios,
+               "mass_kg": subject_mass, "markers_added": [m.name for m in added]}
+    if settings.placement is not None:
+        scaled = parse_osim(sc.tree_text(tree), "scaled", urdf_skeleton=not general)
+        summary["marker_placement"] = place_markers(tree, scaled, general, settings,
+                                                    experimental, times_s)
+    return sc.tree_text(tree), summary
+
+
+def static_pose(settings: ScaleSettings, experimental: Mapping[str, np.ndarray],
+                times_s: np.ndarray | None) -> dict[str, np.ndarray]:
+    """The MarkerPlacer's static pose: each marker's mean position over its ``time_range``
+    (frames where it is missing left out; a marker never seen there is left out)."""
+    t0, t1 = settings.placement.time_range
+    n = len(next(iter(experimental.values())))
+    t = np.arange(n, dtype=float) if times_s is None else np.asarray(times_s, dtype=float)
+    keep = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    if not keep.any():
+        raise OsimError(f"{settings.source}: MarkerPlacer/time_range {settings.placement.time_range} "
+                        f"holds no frame of the marker data (t {t[0]}-{t[-1]} s)")
+    out = {}
+    for name, x in experimental.items():
+        x = np.asarray(x, dtype=float)[keep]
+        seen = np.all(np.isfinite(x), axis=1)
+        if seen.any():
+            out[name] = x[seen].mean(axis=0)
+    return out
+
+
+def place_markers(tree: ET.ElementTree, scaled: OsimModel, general: bool,
+                  settings: ScaleSettings, experimental: Mapping[str, np.ndarray],
+                  times_s: np.ndarray | None) -> dict:
+    """OpenSim's MarkerPlacer on the scaled model (module docstring): the static pose's IK,
+    then every non-fixed model marker with a static position moved onto it, in ``tree``.
+    Returns the record: the static pose's coordinates (rad or m), its weighted RMS marker
+    error before placement (m), and per moved marker the distance it moved (m)."""
+    from .inverse_kinematics import solve_ik
+    from .osim_multibody import general_rigid_body
+    from .rigid_body import from_osim
+
+    pose = static_pose(settings, experimental, times_s)
+    weights = settings.placement.weights
+    missing = sorted(set(weights) - {m.name for m in scaled.markers})
+    if missing:
+        raise OsimError(f"{settings.source}: MarkerPlacer IKMarkerTask {missing}: not markers "
+                        f"of the model (it has {[m.name for m in scaled.markers]})")
+    names = [n for n in weights if n in pose and weights[n] > 0]
+    if len(names) < 3:
+        raise OsimError(f"{settings.source}: MarkerPlacer: {names} are the only weighted "
+                        "markers of the static pose; at least 3 are needed")
+    rb = general_rigid_body(scaled) if general else from_osim(scaled)
+    observed = np.array([[pose[n] for n in names]])
+    default = {c.name: c.default_value for c in scaled.coordinates}
+    ik = solve_ik(rb, names, observed, [weights[n] for n in names],
+                  q0=np.array([default[c] for c in rb.coordinate_names]))
+    values = dict(zip(rb.coordinate_names, ik.position[0]))
+    x = body_transforms(scaled, values)
+    moved = {}
+    by_name = {m.get("name"): m for m in tree.getroot().iter("Marker")}
+    for m in scaled.markers:
+        if m.fixed or m.name not in pose:
+            continue
+        r, o = x[m.body][:3, :3], x[m.body][:3, 3]
+        location = r.T @ (pose[m.name] - o)
+        moved[m.name] = float(np.linalg.norm(location - m.location))
+        by_name[m.name].find("location").text = " ".join(repr(float(v)) for v in location)
+    return {"time_range_s": list(settings.placement.time_range),
+            "static_pose": {k: float(v) for k, v in values.items()},
+            "static_rms_before_m": float(ik.rms_error[0]), "ik_converged": bool(ik.success[0]),
+            "moved_m": moved}

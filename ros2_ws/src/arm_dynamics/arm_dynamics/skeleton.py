@@ -236,20 +236,34 @@ def _urdf_able(model: OsimModel) -> bool:
             and not any(c.locked for c in model.coordinates) and not model.has_body_forces)
 
 
-def plant_model(path: Path | str, locked: tuple[str, ...] | list[str] = ()) -> tuple[OsimModel, bool]:
+def plant_model(path: Path | str, locked: tuple[str, ...] | list[str] = (),
+                markers: tuple = ()) -> tuple[OsimModel, bool]:
     """(model, general) of an .osim file for the plant: read with the default (URDF) reader and
     ``general`` False when it fits the URDF path (:func:`_urdf_able`, no ``locked`` list),
-    else read with ``urdf_skeleton=False`` and ``general`` True. Raises OsimError; a force
-    neither reader models (:class:`.osim.UnsupportedForce`) is one, not read past by the URDF
-    reader: the plant would silently lack it."""
+    else read with ``urdf_skeleton=False`` and ``general`` True; with ``markers`` (a body's
+    :class:`~neuromuscular_common.body.BodyMarker` list) added to its MarkerSet
+    (:func:`.osim_markers.add_markers`). Raises OsimError; a force neither reader models
+    (:class:`.osim.UnsupportedForce`) is one, not read past by the URDF reader: the plant would
+    silently lack it."""
+    if markers:
+        from .osim import parse_osim
+        from .osim_markers import osim_text_with_markers
+
+        text = osim_text_with_markers(path, markers)
+
+        def read(urdf_skeleton: bool = True) -> OsimModel:
+            return parse_osim(text, str(path), urdf_skeleton)
+    else:
+        def read(urdf_skeleton: bool = True) -> OsimModel:
+            return load_osim(path, urdf_skeleton)
     try:
-        general = load_osim(path, urdf_skeleton=False)
+        general = read(urdf_skeleton=False)
     except UnsupportedForce:
         raise
     except OsimError:
-        return load_osim(path), False          # what the URDF reader holds (and always did)
+        return read(), False          # what the URDF reader holds (and always did)
     if not locked and _urdf_able(general):
-        return load_osim(path), False
+        return read(), False
     return general, True
 
 

@@ -13,6 +13,8 @@ relative.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import json
 from pathlib import Path
 
@@ -110,7 +112,9 @@ def test_factors_match_opensim_scale_tool(ref: dict) -> None:
 
 
 def test_scaled_model_matches_opensim(ref: dict) -> None:
-    settings = ss.load_scale_settings(find_model_file(SETTINGS))
+    # the MarkerPlacer off, as the reference ran OpenSim's ScaleTool (its time range, 2-3 s,
+    # holds none of the 0-1 s frames; marker placement: test_osim_markers.py)
+    settings = dataclasses.replace(ss.load_scale_settings(find_model_file(SETTINGS)), placement=None)
     times, markers = trc_markers()
     text, summary = ss.scale_model_to_subject(find_model_file(MODEL), settings, markers, times)
     scaled = parse_osim(text, "scaled")

@@ -483,8 +483,13 @@ def cmd_scale(args: argparse.Namespace) -> int:
         print(f"nmloop: warning: the scaled paths of {', '.join(s['approximate_paths'])} may "
               "be approximate (wrap objects and path points on segments scaled differently); "
               "for paths fitted on the scaled .osim see docs/subjects.md (--paths)")
-    beside = [p.name for p in (scaled.model_file, scaled.paths_file, scaled.summary_file)
-              if p.exists()]
+    if s.get("marker_placement"):
+        moved = s["marker_placement"]["moved_m"]
+        print(f"nmloop: markers added {s.get('markers_added', [])}; placed on the static pose "
+              f"(MarkerPlacer, t {s['marker_placement']['time_range_s']} s): {len(moved)} moved, "
+              f"by {1e3 * min(moved.values()):.1f}-{1e3 * max(moved.values()):.1f} mm")
+    beside = list(dict.fromkeys(p.name for p in (scaled.model_file, scaled.paths_file,
+                                                 scaled.summary_file) if p.exists()))
     print(f"nmloop: body {args.name} written to {scaled.body_file} (beside it: "
           f"{', '.join(beside)}); use it with NMLOOP_BODY_PATH={Path(args.out).resolve()} "
           f"and --body {args.name}")

@@ -168,8 +168,8 @@ def scale_body_to_subject(body_name: str, settings_path: str | Path,
         osim_path = find_model_file(body.plant.parameters["model_file"])
         settings = ss.load_scale_settings(settings_path)
         text, scaling = ss.scale_model_to_subject(osim_path, settings, markers, times_s,
-                                                  manual=manual, mass=mass)
-        unscaled, general = plant_model(osim_path)
+                                                  manual=manual, mass=mass, markers=body.markers)
+        unscaled, general = plant_model(osim_path, markers=body.markers)
         scaled = parse_osim(text, f"{name}.osim", urdf_skeleton=not general)
     except (OSError, OsimError, KeyError) as exc:
         raise SubjectError(f"scaling body {body.name!r} with {settings_path}: {exc}") from None
@@ -210,6 +210,9 @@ def scale_body_to_subject(body_name: str, settings_path: str | Path,
         "group_factors": factors,
         "body_factors": {k: [float(x) for x in v] for k, v in scaling["body_factors"].items()},
         "mass_kg": {b.name: float(b.mass) for b in scaled.bodies},
+        **({"markers_added": scaling["markers_added"]} if scaling["markers_added"] else {}),
+        **({"marker_placement": scaling["marker_placement"]}
+           if "marker_placement" in scaling else {}),
         "fmax_rule": fmax_rule,
         "paths": paths_note,
         "approximate_paths": approximate,
@@ -366,6 +369,7 @@ def _body_data(body: Body, name: str, paths: str, length_ratio: Mapping[str, flo
     data["description"] = (f"{body.name} scaled to the subject of {source} ({settings}; "
                            f"F_max rule {fmax_rule}): {data.get('description', '')}")
     data["plant"]["parameters"]["model_file"] = f"./{name}.osim"
+    data.pop("markers", None)   # in the scaled .osim's MarkerSet now, scaled (and placed)
     data["muscles"]["parameters"]["paths"] = paths
     if exact_paths is not None:
         data["muscles"]["parameters"]["exact_paths"] = exact_paths

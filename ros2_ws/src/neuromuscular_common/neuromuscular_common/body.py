@@ -21,12 +21,17 @@ One YAML file per body (``bodies/<name>.yaml`` of this package, or any path a us
       gain_programming: {...}
     default_controller: gain_programming
     analysis: table_4_2           # what `nmloop analyze <body>` runs (optional)
+    markers:                      # optional, an osim_skeleton's: added to its .osim MarkerSet
+      - {name: STYLr, body: radius, location: [0.041, -0.243, 0.025], fixed: true}
     definitions: {...}            # free: YAML anchors shared by the sections above
 
 Per muscle, ``spindle_law`` names a law of ``spindle_reflex.spindle.SPINDLE_LAWS``,
 ``spinal_row`` a row of P Table 3.3 (``afferent_mapper.segments.TABLE_3_3``; absent or null:
 no motor-pool distribution, zero weight in every segment); every other key is a per-muscle
-parameter of the muscle kind (e.g. ``moment_arm``). The kinds are looked up in
+parameter of the muscle kind (e.g. ``moment_arm``). A marker (``markers``) is OpenSim's: on the
+named body at ``location`` (m, the body's frame), ``fixed`` (default false) kept in place by the
+Scale tool's marker placement; one of the model's names replaces that marker
+(:mod:`arm_dynamics.osim_markers`). The kinds are looked up in
 :mod:`neuromuscular_common.registry`; no node or tool branches on a body's name.
 """
 from __future__ import annotations
@@ -79,6 +84,16 @@ class Muscle:
 
 
 @dataclass(frozen=True)
+class BodyMarker:
+    """A marker a body file adds to its model: on ``body`` at ``location`` (m, body frame)."""
+
+    name: str
+    body: str
+    location: tuple[float, float, float]
+    fixed: bool = False
+
+
+@dataclass(frozen=True)
 class Body:
     """A parsed body description (see the module docstring for the file layout)."""
 
@@ -93,6 +108,7 @@ class Body:
     controllers: Mapping[str, Mapping[str, Any]]
     default_controller: str
     analysis: str | None = None
+    markers: tuple[BodyMarker, ...] = ()
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -181,7 +197,36 @@ def _names_unique(names: list[str], path: Path, what: str) -> None:
 
 
 _TOP_LEVEL_KEYS = {"name", "description", "definitions", "joints", "plant", "muscles",
-                   "antagonist_pairs", "controllers", "default_controller", "analysis"}
+                   "antagonist_pairs", "controllers", "default_controller", "analysis", "markers"}
+
+
+def _markers(value: Any, path: Path) -> tuple[BodyMarker, ...]:
+    """The ``markers`` list: each {name, body, location: 3 numbers (m), fixed: bool}."""
+    if value is None:
+        return ()
+    if not isinstance(value, list):
+        raise BodyError(f"{path}: 'markers' must be a list of {{name, body, location, fixed}}")
+    out = []
+    for i, m in enumerate(value):
+        m = _mapping(m, path, f"markers[{i}]")
+        where = f"{path}: markers[{i}]"
+        unknown = sorted(set(m) - {"name", "body", "location", "fixed"})
+        if unknown:
+            raise BodyError(f"{where}: unknown key(s) {unknown}; a marker has name, body, "
+                            "location, fixed")
+        loc = m.get("location")
+        if (not isinstance(loc, list) or len(loc) != 3
+                or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                           and x == x and abs(x) != float("inf") for x in loc)):
+            raise BodyError(f"{where}: location {loc!r} must be 3 finite numbers (m, body frame)")
+        if not isinstance(m.get("body"), str) or not m["body"]:
+            raise BodyError(f"{where}: 'body' must name a body of the model")
+        fixed = m.get("fixed", False)
+        if not isinstance(fixed, bool):
+            raise BodyError(f"{where}: fixed {fixed!r} must be true or false")
+        out.append(BodyMarker(m.get("name"), m["body"], tuple(float(x) for x in loc), fixed))
+    _names_unique([m.name for m in out], path, "marker")
+    return tuple(out)
 
 
 def parse_body(data: Any, path: Path) -> Body:
@@ -230,7 +275,8 @@ def parse_body(data: Any, path: Path) -> Body:
                 plant=_spec(data.get("plant"), path, "plant"), muscle_model=muscle_model,
                 muscles=tuple(muscles), antagonist_pairs=tuple(pairs),
                 controllers={k: _mapping(v, path, f"controllers.{k}") for k, v in controllers.items()},
-                default_controller=default, analysis=data.get("analysis"))
+                default_controller=default, analysis=data.get("analysis"),
+                markers=_markers(data.get("markers"), path))
     for m in body.muscles:
         if m.joint is not None:
             body.joint_index(m)
