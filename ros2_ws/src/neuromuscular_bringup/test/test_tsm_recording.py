@@ -1,0 +1,189 @@
+"""The real recording on the human shoulder model (issue 18, items 1-3): the ISB markers of
+data/vicon-pyomeca mapped onto the thoracoscapular model (``tsm-shoulder.mapping.yaml``), the
+thorax registered frame by frame, the TSM scaled to the subject with the forearm and hand
+markers it lacks added and placed (``tsm-shoulder.scale.xml``), and IK of the recording with
+the scapulothoracic joint and the AC loop.
+
+- The mapping's registration targets are ``tsm-shoulder``'s thorax markers at its default pose
+  (to its 0.01 mm rounding); the shipped bag ``bags/mocap/pyomeca-tsm`` is a fresh import.
+- The shipped subject ``tsm-shoulder-pyomeca`` is what ``nmloop scale`` writes (numbers to
+  1e-12 relative; the placed markers to 1e-9 m: they come from an iterative IK).
+- The MarkerPlacer moved every marker that is not fixed, and only those; the fixed radial
+  styloid kept its mesh-vertex location (scaled with the radius).
+- IK on the subject over the recording (every 5th frame, warm-started from frame to frame,
+  as the IK node runs; the suite's time): the acceptance's RMS marker error ≤ 2 cm per frame
+  on average (the 11 ISB markers), every frame converged, the AC loop closed (≤ 1 mm; the
+  projection holds it to 1e-9 m); per-marker residuals printed.
+"""
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from arm_dynamics.ik_setup import IK_NODE_PARAMETERS, build_tracker
+from arm_dynamics.inverse_kinematics import solve_ik
+from arm_dynamics.osim import load_osim
+from arm_dynamics.scale_settings import model_marker_positions
+from arm_dynamics.skeleton import find_model_file, plant_model
+from neuromuscular_bringup import bag_io, subject
+from neuromuscular_bringup.mocap.importer import import_capture
+from neuromuscular_bringup.mocap.mapping import load_mapping
+from neuromuscular_bringup.replay import load_marker_bag
+from neuromuscular_common import topics
+from neuromuscular_common.body import BODIES_DIR, load_body
+
+REPO = Path(__file__).resolve().parents[4]
+DATA = REPO / "data" / "vicon-pyomeca"
+MAPPING = DATA / "tsm-shoulder.mapping.yaml"
+SETTINGS = "data/vicon-pyomeca/tsm-shoulder.scale.xml"
+BAG = REPO / "bags" / "mocap" / "pyomeca-tsm"
+NAME = "tsm-shoulder-pyomeca"
+SHIPPED = BODIES_DIR / NAME
+ISB = ("ij", "px", "c7", "t8", "sc", "ac", "aa", "ts", "ai", "EpL", "EpM")
+#: the static-pose IK weights of the settings and the IK below: IKSetup_2019.xml's
+STUDY_WEIGHTS = {"aa": 0.5, "ts": 0.5, "ai": 0.5}
+
+
+def test_the_registration_targets_are_the_thorax_markers_of_the_model():
+    body = load_body("tsm-shoulder")
+    model, _ = plant_model(find_model_file(body.plant.parameters["model_file"]))
+    at_default = model_marker_positions(model)
+    m = load_mapping(MAPPING)
+    assert m.register_method == "isb_thorax" and set(m.register) == {"ij", "px", "c7", "t8"}
+    for name, target in m.register.items():
+        np.testing.assert_allclose(target, at_default[name], rtol=0, atol=5e-6, err_msg=name)
+    assert set(ISB) <= set(m.markers) and len(m.emg) == 13
+
+
+def test_the_shipped_marker_bag_is_the_import_of_the_real_c3d(tmp_path):
+    summary = import_capture(DATA / "markers_analogs.c3d", MAPPING, tmp_path / "fresh")
+    for topic in (topics.MOCAP_MARKERS, topics.MOCAP_EMG):
+        shipped = bag_io.read_arrays(BAG, topic)
+        fresh = bag_io.read_arrays(tmp_path / "fresh", topic)
+        assert shipped.entities == fresh.entities, topic
+        np.testing.assert_array_equal(shipped.stamps_ns, fresh.stamps_ns)
+        np.testing.assert_allclose(shipped.values, fresh.values, rtol=0, atol=1e-12, err_msg=topic)
+    assert summary["frames"] == 580 and len(summary["emg"]) == 13
+    # the thorax markers after the registration: the anatomical mismatch of the recorded T1 and
+    # T10 with the model's C7 and T8 (the ISB frame puts IJ on ij exactly)
+    reg = summary["registration"]
+    assert reg["method"] == "isb_thorax" and 20 < reg["rms_mm"]["mean"] < 80
+    markers = bag_io.read_arrays(BAG, topics.MOCAP_MARKERS)
+    ij = markers.values[:, markers.entities.index("ij")]
+    target = load_mapping(MAPPING).register["ij"]
+    assert np.abs(ij - target).max() < 1e-12
+
+
+def _same(a, b, where: str) -> None:
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for k in a:
+            _same(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            _same(x, y, f"{where}[{i}]")
+    elif isinstance(a, float) or isinstance(b, float):
+        # the static pose and the placed markers come from an iterative IK (1e-9)
+        assert a == pytest.approx(b, rel=1e-9, abs=1e-9), where
+    else:
+        assert a == b, where
+
+
+def _marker_locations(osim_text: str) -> tuple[str, dict[str, np.ndarray]]:
+    """(the text with every Marker location blanked, name → location)."""
+    root = ET.fromstring(osim_text)
+    locs = {}
+    for m in root.iter("Marker"):
+        loc = m.find("location")
+        locs[m.get("name")] = np.array(loc.text.split(), dtype=float)
+        loc.text = ""
+    return ET.tostring(root, encoding="unicode"), locs
+
+
+@pytest.fixture(scope="module")
+def scaled(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tsm-subject")
+    m = load_marker_bag(BAG).markers
+    experimental = {n: m.values[:, i, :] for i, n in enumerate(m.entities)}
+    import os
+    cwd = os.getcwd()
+    os.chdir(REPO)      # the command as docs/subjects.md gives it, from the repo root
+    try:
+        result = subject.scale_body_to_subject("tsm-shoulder", SETTINGS, experimental, m.times_s,
+                                               NAME, out, source="bags/mocap/pyomeca-tsm")
+    finally:
+        os.chdir(cwd)
+    return out, result
+
+
+def test_the_shipped_subject_is_what_nmloop_scale_writes(scaled):
+    out, result = scaled
+    assert sorted(p.name for p in out.iterdir()) == [f"{NAME}.osim", f"{NAME}.scale.json",
+                                                       f"{NAME}.yaml"]
+    _same(yaml.safe_load((out / f"{NAME}.yaml").read_text()),
+          yaml.safe_load((SHIPPED / f"{NAME}.yaml").read_text()), "yaml")
+    _same(json.loads((out / f"{NAME}.scale.json").read_text()),
+          json.loads((SHIPPED / f"{NAME}.scale.json").read_text()), "scale.json")
+    fresh_text, fresh_locs = _marker_locations((out / f"{NAME}.osim").read_text())
+    shipped_text, shipped_locs = _marker_locations((SHIPPED / f"{NAME}.osim").read_text())
+    assert fresh_text == shipped_text
+    for name, loc in shipped_locs.items():
+        np.testing.assert_allclose(fresh_locs[name], loc, rtol=0, atol=1e-9, err_msg=name)
+    s = result.summary
+    assert set(s["measurement_factors"]) == {"thorax", "clavicle", "scapula", "humerus", "forearm"}
+    assert 0.8 < min(s["measurement_factors"].values()) < max(s["measurement_factors"].values()) < 1.2
+
+
+def test_the_marker_placer_moved_every_marker_that_is_not_fixed_and_only_those(scaled):
+    out, result = scaled
+    placement = result.summary["marker_placement"]
+    assert placement["ik_converged"] and placement["time_range_s"] == [0.0, 0.1]
+    model = load_osim(out / f"{NAME}.osim", urdf_skeleton=False)
+    recorded = set(load_marker_bag(BAG).markers.entities)
+    fixed = {m.name for m in model.markers if m.fixed}
+    assert "STYLr" in fixed
+    assert set(placement["moved_m"]) == {m.name for m in model.markers
+                                         if not m.fixed and m.name in recorded}
+    added = ET.parse(DATA / "tsm-shoulder.markers.xml").getroot()
+    styl = next(m for m in added.iter("Marker") if m.get("name") == "STYLr")
+    radius = np.array(result.summary["body_factors"]["radius"])
+    at = {m.name: m.location for m in model.markers}
+    np.testing.assert_allclose(at["STYLr"], radius * np.array(styl.findtext("location").split(),
+                                                               dtype=float), rtol=1e-12)
+    # a placed marker sits on its static-pose position: the model's marker there, at the IK pose
+    bag = load_marker_bag(BAG).markers
+    static = bag.values[(bag.times_s >= -1e-9) & (bag.times_s <= 0.1 + 1e-9)].mean(axis=0)
+    x = model_marker_positions(model, placement["static_pose"])
+    for name in placement["moved_m"]:
+        np.testing.assert_allclose(x[name], static[bag.entities.index(name)], rtol=0, atol=1e-9,
+                                   err_msg=name)
+
+
+def test_ik_of_the_recording_on_the_subject_meets_the_acceptance():
+    body = load_body(NAME)
+    tracker = build_tracker(body, {k: p.default for k, p in IK_NODE_PARAMETERS.items()})
+    rb = tracker.rb
+    bag = load_marker_bag(BAG).markers
+    names = [n for n in bag.entities if n in rb.markers]
+    assert set(ISB) <= set(names) and len(names) == len(bag.entities)
+    frames = bag.values[::5][:, [bag.entities.index(n) for n in names]]
+    ik = solve_ik(rb, names, frames, [STUDY_WEIGHTS.get(n, 1.0) for n in names],
+                  q0=tracker.q, lower=tracker.lower, upper=tracker.upper)
+    assert ik.success.all()
+    isb = [names.index(n) for n in ISB]
+    per_frame = np.sqrt(np.mean(ik.marker_error[:, isb] ** 2, axis=1))
+    print(f"IK on {NAME}: {len(frames)} frames, RMS of the 11 ISB markers {1e3 * per_frame.mean():.1f} mm "
+          f"on average (max {1e3 * per_frame.max():.1f}); per marker, mean (max) mm: "
+          + ", ".join(f"{n} {1e3 * ik.marker_error[:, k].mean():.1f} ({1e3 * ik.marker_error[:, k].max():.1f})"
+                      for k, n in enumerate(names)))
+    assert per_frame.mean() <= 0.02
+    general = rb.general
+    gaps = [np.abs(general.constraint_gap(q)).max()
+            for q in ik.position]
+    assert max(gaps) <= 1e-3, max(gaps)
