@@ -5,15 +5,16 @@ the IK angles. Reserve torques stay < 10 % of the muscle torques (RMS per joint)
 activations stay in [0.01, 1]." Here in process: the shipped marker bags
 (bags/mocap/macaque-centre-out, bags/mocap/macaque-reach-grasp-return) → IK (P 2.14) per
 frame = q⁰ → :func:`cns_controller.computed_muscle_control.simulate_cmc` on q⁰ (low-passed at
-6 Hz, P 2.3.3, as the chain does), the plant and the 39 Hill MTUs of macaque-arm, at the
-exchange step and reserve_optimal_torque of the scenario mocap-replay-macaque (0.001 N m).
+6 Hz, P 2.3.3, as the chain does), the plant and the 39 Hill MTUs of macaque-arm, with the
+reserve_optimal_torque of the scenario mocap-replay-macaque (0.001 N m), at the 5 ms step it
+names for the generated tasks (the figures at its own 1 ms: cns_controller README).
 The run starts from the static optimization's activations at the first pose (so step 0 needs
 no start reserve).
 
 Tolerances (the acceptance's, nothing looser): q¹ − q⁰ (q⁰ interpolated onto the steps)
 < 2° RMS per joint; RMS reserve < 0.10 × RMS muscle torque per joint, over every step from
 step 0; activations in [0.01, 1] (±1e-12). Measured figures: cns_controller README, "CMC on
-the generated macaque tasks" (the centre-out task takes ≈ 10 s, reach–grasp–return at 5 ms
+the generated macaque tasks" (at 5 ms the centre-out task takes ≈ 7 s, reach–grasp–return
 ≈ 26 s on a 2-core machine).
 """
 from __future__ import annotations
@@ -34,10 +35,10 @@ from neuromuscular_common.body import load_body
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "ros2_ws" / "src" / "neuromuscular_bringup" / "scenarios" / "mocap-replay-macaque.yaml"
 TASKS = ("macaque-centre-out", "macaque-reach-grasp-return")
-#: the exchange step per task: centre-out at the scenario's own (1 ms, chosen for the pyomeca
-#: recording); reach-grasp-return at the 5 ms the scenario names for the generated tasks
-#: ("--set arm_dynamics.step_size=0.005 for them") and issue 20's replay uses (1/5 the steps)
-TASK_STEP = {"macaque-centre-out": None, "macaque-reach-grasp-return": 0.005}
+#: the exchange step: not the scenario's own (1 ms, chosen for the pyomeca recording) but the
+#: 5 ms it names for the generated tasks ("--set arm_dynamics.step_size=0.005 for them"), the
+#: step issue 20's replay uses (1/5 the steps: the suite's time)
+TASK_STEP = {"macaque-centre-out": 0.005, "macaque-reach-grasp-return": 0.005}
 
 
 def reserve_optimal_torque() -> float:
