@@ -8,7 +8,8 @@
      frames averaged over the whole recording; no subject mass (densities kept).
      MarkerPlacer: the static pose is the first 0.1 s (the subject standing, the arm down); its
      IK weighs the markers as the study's IKSetup_2019.xml where it names them (aa, ts, ai 0.5,
-     the rest 1), the radial styloid 1, the forearm's other markers 0; then every marker that is
+     the rest 1), the radial styloid 1, the forearm's other markers 0 (a marker without a
+     task would weigh 1, OpenSim's default); then every marker that is
      not fixed is moved onto the static pose, as OpenSim's MarkerPlacer does. -->
 <OpenSimDocument Version="40000">
 	<ScaleTool name="tsm-pyomeca-subject">
@@ -214,6 +215,38 @@
 					<IKMarkerTask name="STYLr">
 						<apply>true</apply>
 						<weight>1</weight>
+					</IKMarkerTask>
+					<IKMarkerTask name="LARM_elb">
+						<apply>true</apply>
+						<weight>0</weight>
+					</IKMarkerTask>
+					<IKMarkerTask name="STYLr_up">
+						<apply>true</apply>
+						<weight>0</weight>
+					</IKMarkerTask>
+					<IKMarkerTask name="WRIST">
+						<apply>true</apply>
+						<weight>0</weight>
+					</IKMarkerTask>
+					<IKMarkerTask name="LARMm">
+						<apply>true</apply>
+						<weight>0</weight>
+					</IKMarkerTask>
+					<IKMarkerTask name="LARM_ant">
+						<apply>true</apply>
+						<weight>0</weight>
+					</IKMarkerTask>
+					<IKMarkerTask name="INDEX">
+						<apply>true</apply>
+						<weight>0</weight>
+					</IKMarkerTask>
+					<IKMarkerTask name="LATH">
+						<apply>true</apply>
+						<weight>0</weight>
+					</IKMarkerTask>
+					<IKMarkerTask name="LASTC">
+						<apply>true</apply>
+						<weight>0</weight>
 					</IKMarkerTask>
 				</objects>
 				<groups />

@@ -17,11 +17,14 @@ settings file when relative) is added to the generic model first, with the body 
 ``markers`` (:mod:`arm_dynamics.osim_markers`; OpenSim's ``Model::updateMarkerSet``). Then,
 with ``MarkerPlacer/apply``, as OpenSim 4.6's ``MarkerPlacer::processModel``: the subject's
 markers averaged over the placer's ``time_range`` are the static pose; IK of the scaled model
-there (:func:`arm_dynamics.inverse_kinematics.solve_ik`, the ``IKMarkerTask`` weights: a marker
-without an applied task weighs 0); every model marker that is not ``fixed`` and has a static
+there (:func:`arm_dynamics.inverse_kinematics.solve_ik`; every recorded marker of the model
+weighs its applied ``IKMarkerTask``'s weight, or 1 without one: OpenSim's ``MarkersReference``
+default weight); every model marker that is not ``fixed`` and has a static
 position is moved onto it (``moveModelMarkersToPose``: its location in its body's frame at the
-IK pose). The ``IKCoordinateTask`` entries and ``max_marker_movement`` are refused, not ignored (one line
-naming the file).
+IK pose); the model's markers the static pose lacks are deleted (``deleteUnusedMarkers``), and a
+marker that moves more than ``max_marker_movement`` (m, > 0) over the averaged frames is named
+in the record (OpenSim warns). Applied ``IKCoordinateTask`` entries are refused, not ignored
+(one line naming the file).
 
 F_max is not scaled by OpenSim. Rule chosen here (:func:`scaled_max_isometric_force`,
 ``fmax_rule``): ``"geometric"`` F_max × r², r the MTU's path-length ratio — geometric
@@ -55,11 +58,13 @@ class Measurement:
 
 @dataclass(frozen=True)
 class MarkerPlacement:
-    """The ``MarkerPlacer`` of a ScaleTool file: the static pose's ``time_range`` (s) and the
-    ``IKMarkerTask`` weights (marker → ω; applied tasks only)."""
+    """The ``MarkerPlacer`` of a ScaleTool file: the static pose's ``time_range`` (s), the
+    ``IKMarkerTask`` weights (marker → ω, applied tasks only; a marker without one weighs 1)
+    and ``max_marker_movement`` (m; ≤ 0: no check)."""
 
     time_range: tuple[float, float]
     weights: dict[str, float]
+    max_marker_movement: float = -1.0
 
 
 @dataclass(frozen=True)
@@ -178,13 +183,12 @@ def _placement(tool: ET.Element, p: Path) -> MarkerPlacement | None:
     if coord:
         raise OsimError(f"{p}: MarkerPlacer: IKCoordinateTask {coord} applied: coordinate tasks "
                         "are not supported (set apply false; the static pose is fitted to markers)")
-    movement = float(placer.findtext("max_marker_movement") or -1)
-    if movement >= 0:
-        raise OsimError(f"{p}: MarkerPlacer/max_marker_movement {movement:g}: only -1 (no "
-                        "limit, OpenSim's default) is supported")
-    if not weights:
-        raise OsimError(f"{p}: MarkerPlacer applies but its IKTaskSet applies no IKMarkerTask")
-    return MarkerPlacement(_time_range(placer, p), weights)
+    try:
+        movement = float(placer.findtext("max_marker_movement") or -1)
+    except ValueError:
+        raise OsimError(f"{p}: MarkerPlacer/max_marker_movement "
+                        f"{placer.findtext('max_marker_movement')!r} is not a number (m)") from None
+    return MarkerPlacement(_time_range(placer, p), weights, movement)
 
 
 def model_marker_positions(model: OsimModel, values: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
@@ -221,13 +225,29 @@ def measurement_factor(measurement: Measurement, model_markers: Mapping[str, np.
     return float(np.mean(ratios))
 
 
+def assembled_default(model: OsimModel, general: bool) -> dict[str, float]:
+    """The model's default pose as OpenSim's ``initSystem`` leaves it: the coordinates' default
+    values, with a model's enforced point and weld constraints closed by its assembly
+    (:meth:`.osim_multibody.OsimMultibody.assemble`; the TSM's AC loop). {} for a model
+    without them (its defaults as they are)."""
+    if not general or not any(c.enforced for c in model.point_constraints + model.weld_constraints):
+        return {}
+    from .osim_multibody import OsimMultibody
+
+    mb = OsimMultibody(model)
+    return dict(zip(mb.joint_names, mb.assemble()))
+
+
 def body_scale_factors(settings: ScaleSettings, model: OsimModel,
                        experimental: Mapping[str, np.ndarray], times_s: np.ndarray | None = None,
-                       manual: bool = True) -> tuple[dict[str, list[float]], dict[str, float]]:
+                       manual: bool = True, pose: Mapping[str, float] | None = None
+                       ) -> tuple[dict[str, list[float]], dict[str, float]]:
     """Per-body (sx, sy, sz) by the settings' ``scaling_order`` and the measurement factors.
 
     ``experimental``: marker → (T, 3) m at ``times_s`` (cut to ``time_range`` when given).
-    ``manual=False`` skips the ScaleSet (e.g. a model's factors for its own species)."""
+    ``manual=False`` skips the ScaleSet (e.g. a model's factors for its own species).
+    ``pose``: the coordinates of the model's distances (default: its default values; OpenSim
+    measures the assembled default, :func:`assembled_default`)."""
     exp = dict(experimental)
     if times_s is not None:
         t0, t1 = settings.time_range
@@ -236,7 +256,7 @@ def body_scale_factors(settings: ScaleSettings, model: OsimModel,
             raise OsimError(f"{settings.source}: time_range {settings.time_range} holds no frame "
                             f"of the marker data (t {times_s[0]}-{times_s[-1]} s)")
         exp = {k: np.asarray(v)[keep] for k, v in exp.items()}
-    mm = model_marker_positions(model)
+    mm = model_marker_positions(model, pose)
     factors: dict[str, list[float]] = {}
     measured: dict[str, float] = {}
     for step in settings.scaling_order:
@@ -306,7 +326,8 @@ def scale_model_to_subject(osim_path: str | Path, settings: ScaleSettings,
     add_markers(tree.getroot(), added, str(osim_path))
     # as the plant reads it: a model of general joints (an imported body) read so
     original, general = plant_model(osim_path, markers=added)
-    factors, measured = body_scale_factors(settings, original, experimental, times_s, manual)
+    factors, measured = body_scale_factors(settings, original, experimental, times_s, manual,
+                                           assembled_default(original, general))
     subject_mass = settings.mass if mass is None else float(mass)
     sc.scale_tree(tree, factors, None, str(osim_path),
                   preserve_mass_distribution=settings.preserve_mass_distribution,
@@ -324,9 +345,11 @@ def scale_model_to_subject(osim_path: str | Path, settings: ScaleSettings,
 
 
 def static_pose(settings: ScaleSettings, experimental: Mapping[str, np.ndarray],
-                times_s: np.ndarray | None) -> dict[str, np.ndarray]:
+                times_s: np.ndarray | None) -> tuple[dict[str, np.ndarray], dict[str, float]]:
     """The MarkerPlacer's static pose: each marker's mean position over its ``time_range``
-    (frames where it is missing left out; a marker never seen there is left out)."""
+    (frames where it is missing left out; a marker never seen there is left out), and the
+    markers that moved more than ``max_marker_movement`` there (name → the diagonal of the
+    box of their positions, m; OpenSim's ``averageFrames`` warning)."""
     t0, t1 = settings.placement.time_range
     n = len(next(iter(experimental.values())))
     t = np.arange(n, dtype=float) if times_s is None else np.asarray(times_s, dtype=float)
@@ -334,13 +357,17 @@ def static_pose(settings: ScaleSettings, experimental: Mapping[str, np.ndarray],
     if not keep.any():
         raise OsimError(f"{settings.source}: MarkerPlacer/time_range {settings.placement.time_range} "
                         f"holds no frame of the marker data (t {t[0]}-{t[-1]} s)")
-    out = {}
+    out, moved = {}, {}
+    limit = settings.placement.max_marker_movement
     for name, x in experimental.items():
         x = np.asarray(x, dtype=float)[keep]
         seen = np.all(np.isfinite(x), axis=1)
         if seen.any():
             out[name] = x[seen].mean(axis=0)
-    return out
+            extent = float(np.linalg.norm(np.ptp(x[seen], axis=0)))
+            if limit > 0 and extent > limit:
+                moved[name] = extent
+    return out, moved
 
 
 def place_markers(tree: ET.ElementTree, scaled: OsimModel, general: bool,
@@ -349,30 +376,33 @@ def place_markers(tree: ET.ElementTree, scaled: OsimModel, general: bool,
     """OpenSim's MarkerPlacer on the scaled model (module docstring): the static pose's IK,
     then every non-fixed model marker with a static position moved onto it, in ``tree``.
     Returns the record: the static pose's coordinates (rad or m), its weighted RMS marker
-    error before placement (m), and per moved marker the distance it moved (m)."""
+    error before placement (m), per moved marker the distance it moved (m), the markers
+    deleted (not in the static pose) and those that moved more than max_marker_movement."""
     from .inverse_kinematics import solve_ik
     from .osim_multibody import general_rigid_body
     from .rigid_body import from_osim
 
-    pose = static_pose(settings, experimental, times_s)
+    pose, unsteady = static_pose(settings, experimental, times_s)
     weights = settings.placement.weights
-    missing = sorted(set(weights) - {m.name for m in scaled.markers})
-    if missing:
-        raise OsimError(f"{settings.source}: MarkerPlacer IKMarkerTask {missing}: not markers "
-                        f"of the model (it has {[m.name for m in scaled.markers]})")
-    names = [n for n in weights if n in pose and weights[n] > 0]
+    names = [m.name for m in scaled.markers
+             if m.name in pose and weights.get(m.name, 1.0) > 0]
     if len(names) < 3:
         raise OsimError(f"{settings.source}: MarkerPlacer: {names} are the only weighted "
                         "markers of the static pose; at least 3 are needed")
     rb = general_rigid_body(scaled) if general else from_osim(scaled)
     observed = np.array([[pose[n] for n in names]])
     default = {c.name: c.default_value for c in scaled.coordinates}
-    ik = solve_ik(rb, names, observed, [weights[n] for n in names],
+    ik = solve_ik(rb, names, observed, [weights.get(n, 1.0) for n in names],
                   q0=np.array([default[c] for c in rb.coordinate_names]))
     values = dict(zip(rb.coordinate_names, ik.position[0]))
     x = body_transforms(scaled, values)
     moved = {}
     by_name = {m.get("name"): m for m in tree.getroot().iter("Marker")}
+    deleted = [m.name for m in scaled.markers if m.name not in pose]
+    for name in deleted:                          # OpenSim's deleteUnusedMarkers
+        for parent in tree.getroot().iter("objects"):
+            if by_name[name] in list(parent):
+                parent.remove(by_name[name])
     for m in scaled.markers:
         if m.fixed or m.name not in pose:
             continue
@@ -383,4 +413,5 @@ def place_markers(tree: ET.ElementTree, scaled: OsimModel, general: bool,
     return {"time_range_s": list(settings.placement.time_range),
             "static_pose": {k: float(v) for k, v in values.items()},
             "static_rms_before_m": float(ik.rms_error[0]), "ik_converged": bool(ik.success[0]),
-            "moved_m": moved}
+            "moved_m": moved, "deleted": deleted,
+            **({"moved_more_than_max_marker_movement_m": unsteady} if unsteady else {})}

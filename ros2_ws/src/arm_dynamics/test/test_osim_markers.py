@@ -8,8 +8,10 @@ marker_set_file) and OpenSim's MarkerPlacer (arm_dynamics.scale_settings.place_m
   displaced from its generic location; the static pose's IK returns the pose (1e-6 rad: the
   IK's tolerance on exact data), the skin marker is moved to its true location (1e-8 m), the
   fixed marker stays, and the model markers move by nothing (1e-8 m).
-- Bad settings (an applied coordinate task, a movement limit, a marker set that is not one)
-  are one line naming the file.
+  A model marker the static pose lacks is deleted, as OpenSim's MarkerPlacer deletes it; one
+  that moves more than ``max_marker_movement`` over the averaged frames is named.
+- Bad settings (an applied coordinate task, a marker set that is not one) are one line naming
+  the file.
 """
 from __future__ import annotations
 
@@ -99,9 +101,8 @@ def test_placer_settings_read_and_what_is_not_supported_is_refused(tmp_path):
     assert s.placement == MarkerPlacement((0.0, 0.5), {"a": 2.0})
     refused = {"IKCoordinateTask ['q'] applied": task + "<IKCoordinateTask name='q'><apply>true</apply>"
                                                   "</IKCoordinateTask></objects></IKTaskSet>",
-               "max_marker_movement 0.01: only -1": task + "</objects></IKTaskSet>"
-                                                   "<max_marker_movement>0.01</max_marker_movement>",
-               "applies no IKMarkerTask": "<IKTaskSet><objects/></IKTaskSet>"}
+               "max_marker_movement 'far' is not a number": task + "</objects></IKTaskSet>"
+                                                       "<max_marker_movement>far</max_marker_movement>"}
     for message, placer in refused.items():
         p = _settings_with_placer(tmp_path, placer)
         with pytest.raises(OsimError, match=message.replace("[", r"\[").replace("]", r"\]")) as err:
@@ -113,8 +114,8 @@ def test_the_marker_placer_recovers_the_pose_and_a_displaced_skin_marker():
     generic = BodyMarker("skin", "r_ulna_radius_hand", (0.02, -0.12, 0.01))
     true_location = np.array([0.035, -0.15, 0.03])
     tree = sc.read_tree(ARM26)
-    add_markers(tree.getroot(), (generic, BodyMarker("pin", "r_humerus", (0.0, -0.1, 0.02), True)),
-                str(ARM26))
+    add_markers(tree.getroot(), (generic, BodyMarker("pin", "r_humerus", (0.0, -0.1, 0.02), True),
+                                 BodyMarker("unseen", "r_humerus", (0.0, -0.2, 0.0))), str(ARM26))
     model = parse_osim(sc.tree_text(tree), "arm26+")
     pose = {"r_shoulder_elev": 0.4, "r_elbow_flex": 1.2}
     at = model_marker_positions(model, pose)
@@ -122,17 +123,20 @@ def test_the_marker_placer_recovers_the_pose_and_a_displaced_skin_marker():
     at["skin"] = x[:3, :3] @ true_location + x[:3, 3]
     at["pin"] = at["pin"] + 0.01                  # a fixed marker stays wherever the data put it
     times = np.linspace(0.0, 0.2, 5)
-    experimental = {k: np.tile(v, (5, 1)) for k, v in at.items()}
+    experimental = {k: np.tile(v, (5, 1)) for k, v in at.items() if k != "unseen"}
+    experimental["skin"] = experimental["skin"] + np.array([[0, 0, 0], [0, 0, 0.003], [0, 0, -0.003],
+                                                            [0, 0, 0], [0, 0, 0]])
     settings = ScaleSettings("placer-test", -1.0, ("measurements",), (),
-                             placement=MarkerPlacement((0.0, 0.1), {
-                                 "r_acromion": 1.0, "r_humerus_epicondyle": 1.0,
-                                 "r_radius_styloid": 1.0}))
+                             placement=MarkerPlacement((0.0, 0.1), {   # the others weigh 1
+                                 "skin": 0.0, "pin": 0.0}, max_marker_movement=0.005))
     record = place_markers(tree, model, False, settings, experimental, times)
-    assert record["ik_converged"]
+    assert record["ik_converged"] and record["deleted"] == ["unseen"]
+    assert record["moved_more_than_max_marker_movement_m"] == {"skin": pytest.approx(0.006)}
     for name, value in pose.items():
         assert record["static_pose"][name] == pytest.approx(value, abs=1e-6), name
     placed = {m.get("name"): np.array(m.findtext("location").split(), dtype=float)
               for m in tree.getroot().iter("Marker")}
+    assert "unseen" not in placed
     np.testing.assert_allclose(placed["skin"], true_location, rtol=0, atol=1e-8)
     np.testing.assert_array_equal(placed["pin"], [0.0, -0.1, 0.02])
     assert "pin" not in record["moved_m"]

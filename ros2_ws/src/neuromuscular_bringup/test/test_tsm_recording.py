@@ -47,6 +47,18 @@ SHIPPED = BODIES_DIR / NAME
 ISB = ("ij", "px", "c7", "t8", "sc", "ac", "aa", "ts", "ai", "EpL", "EpM")
 #: the static-pose IK weights of the settings and the IK below: IKSetup_2019.xml's
 STUDY_WEIGHTS = {"aa": 0.5, "ts": 0.5, "ai": 0.5}
+#: the first 0.1 s of the bag as a TRC: the input of OpenSim's ScaleTool in the reference
+STATIC_TRC = Path(__file__).parent / "data" / "tsm_static_pose.trc"
+REFERENCE = Path(__file__).parent / "data" / "tsm_marker_placer_reference.json"
+
+
+def write_static_trc(path: Path = STATIC_TRC) -> None:
+    """The committed TRC: the bag's frames of t <= 0.1 s (mm, model frame)."""
+    from neuromuscular_bringup.mocap.tasks import write_trc
+
+    m = load_marker_bag(BAG).markers
+    keep = m.times_s <= 0.1 + 1e-9
+    write_trc(path, m.entities, 100.0, 1e3 * m.values[keep])
 
 
 def test_the_registration_targets_are_the_thorax_markers_of_the_model():
@@ -187,3 +199,64 @@ def test_ik_of_the_recording_on_the_subject_meets_the_acceptance():
     gaps = [np.abs(general.constraint_gap(q)).max()
             for q in ik.position]
     assert max(gaps) <= 1e-3, max(gaps)
+
+
+def test_the_committed_static_trc_is_write_static_trc(tmp_path):
+    write_static_trc(tmp_path / STATIC_TRC.name)
+    assert (tmp_path / STATIC_TRC.name).read_text() == STATIC_TRC.read_text()
+
+
+def test_scale_and_marker_placement_match_opensims_scale_tool():
+    """The settings as they are, the TRC of the first 0.1 s as the marker file of both steps
+    (tools/opensim/marker_placer_reference.py, OpenSim 4.6's ScaleTool):
+
+    - the measurements' factors equal OpenSim's (1e-9 relative; the model's distances at its
+      assembled default pose, as OpenSim's initSystem leaves it);
+    - the static pose is at least as good an optimum of the same weighted marker objective as
+      OpenSim's (its IK stops at accuracy 1e-5; the objective is flat along pronation and axial
+      rotation, with STYLr the only weighted forearm marker: the poses differ there by up to
+      0.44 rad for a 0.25 % difference of the objective), with the AC loop closed to 1e-9 m;
+    - the placed model holds OpenSim's markers (those the static pose lacks deleted), the
+      thorax's (the thorax locked: the same pose) at OpenSim's locations (1e-9 m), the fixed
+      STYLr where OpenSim keeps it (1e-12 m)."""
+    import dataclasses
+
+    from arm_dynamics.inverse_kinematics import MarkerFit, marker_indices
+    from arm_dynamics.osim import parse_osim
+    from arm_dynamics.osim_multibody import general_rigid_body
+    from arm_dynamics.scale_settings import load_scale_settings, scale_model_to_subject, static_pose
+    from neuromuscular_bringup.mocap.readers import read_trc
+
+    ref = json.loads(REFERENCE.read_text())
+    rec = read_trc(STATIC_TRC)
+    experimental = {n: rec.positions_m[:, i] for i, n in enumerate(rec.labels)}
+    osim_path = find_model_file(load_body("tsm-shoulder").plant.parameters["model_file"])
+    settings = load_scale_settings(REPO / SETTINGS)
+    text, summary = scale_model_to_subject(osim_path, settings, experimental, rec.times_s)
+    for name, m in ref["measurements"].items():
+        assert summary["measurements"][name] == pytest.approx(m["factor"], rel=1e-9), name
+    # the objective of the static pose on the scaled model before placement
+    unplaced, _ = scale_model_to_subject(osim_path, dataclasses.replace(settings, placement=None),
+                                         experimental, rec.times_s)
+    rb = general_rigid_body(parse_osim(unplaced, "scaled", urdf_skeleton=False))
+    pose, _ = static_pose(settings, experimental, rec.times_s)
+    weights = settings.placement.weights
+    names = [n for n in rb.markers if n in pose and weights.get(n, 1.0) > 0]
+    fit = MarkerFit(rb, marker_indices(rb, names))
+    w, observed = np.array([weights.get(n, 1.0) for n in names]), np.array([pose[n] for n in names])
+
+    def objective(q: np.ndarray) -> float:
+        return float(np.sum(w * np.sum((fit.positions(q) - observed) ** 2, axis=1)))
+
+    ours = np.array([summary["marker_placement"]["static_pose"][c] for c in rb.coordinate_names])
+    theirs = np.array([ref["static_pose"][c] for c in rb.coordinate_names])
+    print(f"static pose objective: ours {objective(ours):.6g}, OpenSim's {objective(theirs):.6g} "
+          f"(m²); largest coordinate difference {np.abs(ours - theirs).max():.3g} rad")
+    assert objective(ours) <= objective(theirs) * (1 + 1e-9)
+    assert np.abs(rb.general.constraint_gap(ours)).max() <= 1e-9
+    placed = {m.name: m for m in parse_osim(text, "placed", urdf_skeleton=False).markers}
+    assert set(placed) == set(ref["markers"])
+    for name, loc in ref["markers"].items():
+        if placed[name].body == "thorax":
+            np.testing.assert_allclose(placed[name].location, loc, rtol=0, atol=1e-9, err_msg=name)
+    np.testing.assert_allclose(placed["STYLr"].location, ref["markers"]["STYLr"], rtol=0, atol=1e-12)

@@ -89,9 +89,9 @@ muscles:
   - name: TrapeziusClavicle_S
     spindle_law: heaviside
     spinal_row: null
-    max_isometric_force: 181.5179110869059
-    optimal_fibre_length: 0.11293259281633382
-    tendon_slack_length: 0.02705572321243135
+    max_isometric_force: 174.21776802914133
+    optimal_fibre_length: 0.11063837270826143
+    tendon_slack_length: 0.026506087516619866
     pennation_at_optimal: 0.0
     tendon: rigid
     fiber_damping: 0.1
@@ -175,9 +175,9 @@ muscles:
   - name: DeltoideusClavicle_A
     spindle_law: heaviside
     spinal_row: null
-    max_isometric_force: 899.2958835224606
-    optimal_fibre_length: 0.09237725202395317
-    tendon_slack_length: 0.08648083168199872
+    max_isometric_force: 953.4931889783608
+    optimal_fibre_length: 0.09512015161314306
+    tendon_slack_length: 0.08904865257400628
     pennation_at_optimal: 0.08726646
     fiber_damping: 0.1
     curve_properties:
@@ -235,9 +235,9 @@ muscles:
   - name: PectoralisMajorClavicle_S
     spindle_law: heaviside
     spinal_row: null
-    max_isometric_force: 446.04566374955215
-    optimal_fibre_length: 0.0986151925617157
-    tendon_slack_length: 0.012654561831934188
+    max_isometric_force: 467.075140047725
+    optimal_fibre_length: 0.10091309881180395
+    tendon_slack_length: 0.012949435227912516
     pennation_at_optimal: 0.0
     tendon: rigid
     fiber_damping: 0.1
