@@ -200,15 +200,16 @@ ARM26_PAIR = " r_acromion r_humerus_epicondyle"
 
 def _uniform_scaling(model, tmp_path: Path, s: float, pair: str | None = None):
     """(settings file, markers): every body of ``model`` scaled by one marker pair (the TSM's,
-    or ``pair``), the subject's markers the model's at its default pose × ``s``, two frames."""
-    from arm_dynamics.scale_settings import model_marker_positions
+    or ``pair``), the subject's markers the model's at its default pose (assembled, as the
+    Scale tool measures it) × ``s``, two frames."""
+    from arm_dynamics.scale_settings import assembled_default, model_marker_positions
 
     settings = tmp_path / "uniform.xml"
     text = TSM_SETTINGS if pair is None else TSM_SETTINGS.replace(" ij EpL", pair)
     settings.write_text(text.format("".join(f'<BodyScale name="{b}"><axes> X Y Z</axes></BodyScale>'
                                             for b in [b.name for b in model.bodies] + ["ground"])))
     return settings, {k: np.tile(s * np.asarray(v), (2, 1))
-                      for k, v in model_marker_positions(model).items()}
+                      for k, v in model_marker_positions(model, assembled_default(model, True)).items()}
 
 
 def _install_fit(monkeypatch, import_paths) -> None:
