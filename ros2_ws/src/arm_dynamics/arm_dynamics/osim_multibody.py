@@ -540,6 +540,21 @@ class OsimMultibody:
         pin.framesForwardKinematics(self.model, self.data, p)
         return np.concatenate([self._frame_gap(*c) for c in self._loops]) if self._loops else np.zeros(0)
 
+    def loop_velocity_basis(self, q_joints: np.ndarray) -> np.ndarray | None:
+        """An orthonormal basis N (n_joints, k) of the joint velocities that keep the point and
+        weld constraints closed at the joints' q (J_c ṡ = 0, the dependent joints from the
+        couplers): k = n_s − rank J_c. Nᵀτ is the part of a joint torque τ that moves the
+        model; the rest, J_cᵀλ, the constraints hold. None without loops."""
+        if not self._loops:
+            return None
+        s = self.independent(q_joints)
+        p, _, j, _, c, _, _ = self._state_terms(s, np.zeros(len(s)))
+        _, jc = self._constraint_jacobian(p, j)
+        _, sv, vt = np.linalg.svd(jc)
+        rank = int(np.sum(sv > sv[0] * 1e-10)) if sv.size else 0
+        basis, _ = np.linalg.qr(c[self.joint_index] @ vt[rank:].T)
+        return basis
+
     def _constraint_jacobian(self, p, j):
         """(gap (n_rows,), J_c (n_rows, n_s)) at Pinocchio p (kinematics computed here): the
         rows of the frames' LOCAL_WORLD_ALIGNED Jacobians, linear (a point; a weld's position)

@@ -116,7 +116,8 @@ def mean_acceleration_torque(plant_step: Callable[[np.ndarray, np.ndarray, np.nd
                                                    tuple[np.ndarray, np.ndarray]],
                              q: np.ndarray, qd: np.ndarray, torque: np.ndarray,
                              qdd_target: np.ndarray, dt: float, t: float,
-                             probe: float = MEAN_ACCELERATION_PROBE) -> np.ndarray:
+                             probe: float = MEAN_ACCELERATION_PROBE,
+                             basis: np.ndarray | None = None) -> np.ndarray:
     """The torque that, held over one plant step of Δt from (q, q̇) at t, makes the step's
     mean acceleration the target: q̇(t + Δt) = q̇ + Δt q̈* (P 2.16's q̈* over the control
     interval T = Δt, as OpenSim's CMC integrates its targets over the interval).
@@ -127,18 +128,23 @@ def mean_acceleration_torque(plant_step: Callable[[np.ndarray, np.ndarray, np.nd
     forearm, 1.5e-5 kg m²: I/c = 1.5 ms). One Newton step on the plant's own step
     (``plant_step``: (q, q̇, τ, t) → (q, q̇), τ held): τ = τ₀ + S⁻¹ (q̇ + Δt q̈* − q̇₁(τ₀)), with
     S = ∂q̇₁/∂τ by forward differences of ``probe`` N m per coordinate (the step is linear in
-    τ but for M(q) and the ligaments' kinks over one step, so one step is enough).
+    τ but for M(q) and the ligaments' kinks over one step, so one step is enough). On a body
+    with loop constraints (``basis`` N, the joint velocities that keep them closed) a torque
+    J_cᵀλ moves nothing and S is singular: the correction is N z, z the least-squares solution
+    of S N z = q̇ + Δt q̈* − q̇₁(τ₀) (probes along N's k columns; the target's part the loops
+    allow).
     """
     tau0 = np.asarray(torque, dtype=float)
     target = np.asarray(qd, dtype=float) + dt * np.asarray(qdd_target, dtype=float)
     v0 = plant_step(q, qd, tau0, t)[1]
     n = len(tau0)
-    sens = np.empty((n, n))
-    for j in range(n):
-        tau = tau0.copy()
-        tau[j] += probe
-        sens[:, j] = (plant_step(q, qd, tau, t)[1] - v0) / probe
-    return tau0 + np.linalg.solve(sens, target - v0)
+    directions = np.eye(n) if basis is None else np.asarray(basis, dtype=float)
+    sens = np.empty((n, directions.shape[1]))
+    for j in range(directions.shape[1]):
+        sens[:, j] = (plant_step(q, qd, tau0 + probe * directions[:, j], t)[1] - v0) / probe
+    if basis is None:
+        return tau0 + np.linalg.solve(sens, target - v0)
+    return tau0 + directions @ np.linalg.lstsq(sens, target - v0, rcond=None)[0]
 
 
 def excitation_for_activation(target: np.ndarray, activation: np.ndarray, dt: float,
@@ -223,6 +229,12 @@ class ComputedMuscleControl:
         f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, activation, True)
         return r.T @ (np.asarray(activation, dtype=float) * f_act + f_pass)
 
+    def loop_basis(self, q: np.ndarray) -> np.ndarray | None:
+        """The joint velocities that keep the body's loops closed at q (None without loops):
+        the static optimization's equality holds along them (:mod:`.static_optimization`)."""
+        general = getattr(self.rb, "general", None)
+        return None if general is None else general.loop_velocity_basis(q)
+
     def static_activation(self, q: np.ndarray, qd: np.ndarray | None = None,
                           qdd: np.ndarray | None = None) -> np.ndarray:
         """Activations of the static optimization (P 2.17–2.18) at (q, q̇, q̈) (default q̇ = q̈
@@ -238,7 +250,8 @@ class ComputedMuscleControl:
         l_mt, v_mt, r = self.muscles.geometry(q, qd)
         f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, 1.0, True)
         s = solve_static_optimization(r, f_act, f_pass, self.required_torque(q, qd, qdd),
-                                      self.a_min, 1.0, self.reserve)
+                                      self.a_min, 1.0, self.reserve,
+                                      loop_basis=self.loop_basis(q))
         return s.activation
 
     def step(self, t: float, q: np.ndarray, qd: np.ndarray, activation: np.ndarray) -> CMCStep:
@@ -258,17 +271,21 @@ class ComputedMuscleControl:
         else:
             q_p, qd_p = self.plant_step(q, qd, self.muscle_torque(q, qd, activation)
                                         + self._acting_reserve, t)
+        basis = self.loop_basis(q_p)
         tau = self.required_torque(q_p, qd_p, qdd_star)
+        if basis is not None:       # its part the loops' constraint forces J_cᵀλ would hold
+            tau = basis @ (basis.T @ tau)
         if self.mean_acceleration:
             tau = mean_acceleration_torque(self.plant_step, q_p, qd_p, tau, qdd_star, self.dt,
-                                           t + self.dt)
+                                           t + self.dt, basis=basis)
         l_mt, v_mt, r = self.muscles.geometry(q_p, qd_p)
         f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, activation, True)
         lo, hi = reachable_activation(activation, self.dt, self.tau_act, self.tau_deact,
                                       self.a_min)
         so = solve_static_optimization(
             r, f_act, f_pass, tau, lo, hi, self.reserve, self._x0, self.acceleration_weight,
-            mass_matrix(self.rb, q_p) if self.acceleration_weight > 0 else None)
+            mass_matrix(self.rb, q_p) if self.acceleration_weight > 0 else None,
+            loop_basis=basis)
         if not so.success:
             raise RuntimeError(f"CMC at t = {t:.4f} s: static optimization failed (torque "
                                f"residual {so.residual.tolist()} N m); allow reserves")

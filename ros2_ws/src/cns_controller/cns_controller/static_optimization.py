@@ -11,7 +11,9 @@ torques τ_res = s ρ (s: the reserves' optimal torque per coordinate, N·m, ρ 
 
     Σ_m r_jm (a_m F_act,m + F_pass,m) + s_j ρ_j = τ_j                              (P 2.18)
 
-and the cost of P 2.17 (exponent 2, "as generally recommended", P 2.2.4)
+(on a body with loop constraints, the TSM's AC joint, only its part Nᵀ(·) along the joint
+velocities N that keep the loops closed: the rest, J_cᵀλ, the constraints hold, whatever the
+actuators do) and the cost of P 2.17 (exponent 2, "as generally recommended", P 2.2.4)
 
     J = Σ_m a_m² + Σ_j ρ_j²                          (c0 = 0: the equality holds exactly)
     J = Σ_m a_m² + Σ_j ρ_j² + c0 Σ_j ω_j (q̈*_j − q̈_j)²   (c0 > 0, the "acceleration term":
@@ -28,6 +30,9 @@ problem into the bounded least squares
 
     min_a  Σ_m a_m² + Σ_j ((b − A a)_j / s_j)²,   a_lo ≤ a ≤ a_hi
 
+(on a body with loops: the least-cost reserves of the projected equality,
+ρ_τ = S² N (Nᵀ S² N)⁻¹ Nᵀ (b − A a), S = diag(s), and the penalty ‖G (b − A a)‖² with
+G = (Nᵀ S² N)^(−1/2) Nᵀ, which is ‖S⁻¹(b − A a)‖² when N = I)
 — the same problem, not an approximation of it: every a feasible in one is feasible in the
 other with the same cost, so the minimizers coincide and the torque equality holds to
 rounding (the reserves absorb what the muscles do not produce; their penalty 1/s² is the
@@ -54,15 +59,11 @@ from typing import Sequence
 import numpy as np
 
 from muscle_model.hill_mtu import MTUParameters, rigid_tendon_state
-from muscle_model.hill_muscles import load_paths
 from muscle_model.path_surrogate import PathSurrogate
 from neuromuscular_common.body import Body, BodyError
 
 from .box_qp import solve_box_qp
 
-#: Fields of a body's muscles that parameterize the MTUs (as muscle_model.hill_muscles).
-MTU_FIELDS = ("max_isometric_force", "optimal_fibre_length", "tendon_slack_length",
-              "pennation_at_optimal")
 #: SLSQP's tolerance on the cost (activations² ≈ 1e-4 … 1).
 SLSQP_FTOL = 1e-12
 #: Torque-equality residual accepted from SLSQP, N·m (well below the 5 % ID comparison).
@@ -75,11 +76,15 @@ class MuscleSet:
     """The MTUs of a body on its path surrogate: geometry and linear force coefficients.
 
     ``paths``: the surrogate over the body's joints; ``params``: one entry per muscle;
-    ``muscle_names``: the body's muscle order (the surrogate's rows are picked by name).
+    ``muscle_names``: the body's muscle order (the surrogate's rows are picked by name);
+    ``groups``: (muscle indices, parameters) of muscles whose curves differ (a body's own
+    curve properties and fibre damping: :meth:`muscle_model.hill_muscles.HillMuscles.parameter_groups`;
+    default one group, ``params``).
     """
 
     def __init__(self, paths: PathSurrogate, params: MTUParameters,
-                 muscle_names: Sequence[str]) -> None:
+                 muscle_names: Sequence[str],
+                 groups: Sequence[tuple[np.ndarray, MTUParameters]] | None = None) -> None:
         missing = [m for m in muscle_names if m not in paths.muscles]
         if missing:
             raise KeyError(f"muscles {missing} have no path in the surrogate "
@@ -89,25 +94,25 @@ class MuscleSet:
         self.muscle_names = tuple(muscle_names)
         self.joint_names = tuple(paths.coordinates)
         self._rows = np.array([paths.muscles.index(m) for m in muscle_names])
+        self.groups = list(groups) if groups is not None else [(np.arange(len(muscle_names)),
+                                                                 params)]
 
     @classmethod
     def from_body(cls, body: Body) -> "MuscleSet":
-        """The body's ``hill_mtu`` muscles (its ``paths`` and ``curve_set``)."""
+        """The body's ``hill_mtu`` muscles as the muscle kind builds them with its defaults
+        (:class:`muscle_model.hill_muscles.HillMuscles`: its paths — a surrogate, an .osim's
+        exact paths, or both per muscle —, curve sets, each muscle's own curve properties,
+        fibre damping, v_max and pennation cap)."""
+        from muscle_model.hill_muscles import HillMuscles
+        from muscle_model.muscles import muscle_parameters
+        from neuromuscular_common.parameters import resolve
+
         spec = body.muscle_model
         if spec is None or spec.kind != "hill_mtu":
             raise BodyError(f"{body.path}: static optimization needs muscle kind 'hill_mtu', "
                             f"body {body.name!r} has {spec.kind if spec else None!r}")
-        # the kind's own path model: a surrogate, an .osim's exact paths, or both per muscle
-        paths = load_paths(spec.parameters["paths"], body.joint_names,
-                           spec.parameters.get("exact_paths") or None)
-        if tuple(paths.coordinates) != body.joint_names:
-            raise BodyError(f"{body.path}: path surrogate coordinates {list(paths.coordinates)} "
-                            f"are not the body's joints {list(body.joint_names)}")
-        params = MTUParameters(*(np.array(body.muscle_parameter(f), dtype=float)
-                                 for f in MTU_FIELDS),
-                               curve_set=spec.parameters.get("curve_set", "millard2012"),
-                               names=body.muscle_names)
-        return cls(paths, params, body.muscle_names)
+        hill = HillMuscles(body, resolve(muscle_parameters(body), {}, f"{body.path}: muscles"))
+        return cls(hill.paths, hill.params, body.muscle_names, hill.parameter_groups())
 
     def geometry(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(l_MT (…, n_m) m, v_MT = −r·q̇ (…, n_m) m/s, r (…, n_m, n_j) m) at q (…, n_j)."""
@@ -125,15 +130,20 @@ class MuscleSet:
         it; Millard's does not); ``passive``: False drops the passive fibre force (OpenSim SO).
         A slack MTU (l_MT − l_s shorter than the fibre can be) has both 0.
         """
-        p = self.params
-        s = rigid_tendon_state(l_mt, v_mt, fv_activation, p)
-        cos_a = np.cos(s.pennation_angle)
-        slack = (np.asarray(l_mt) - p.tendon_slack_length
-                 < s.fibre_length * cos_a * (1.0 - 1e-12))
-        f_act = np.where(slack, 0.0, p.max_isometric_force * s.active_force_length
-                         * s.force_velocity * cos_a)
-        f_pass = np.where(slack | (not passive), 0.0,
-                          p.max_isometric_force * s.passive_force_length * cos_a)
+        l_mt, v_mt = np.asarray(l_mt, dtype=float), np.asarray(v_mt, dtype=float)
+        f_act, f_pass = np.zeros(l_mt.shape), np.zeros(l_mt.shape)
+        fv_a = np.asarray(fv_activation, dtype=float)
+        for index, p in self.groups:
+            s = rigid_tendon_state(l_mt[..., index], v_mt[..., index],
+                                   fv_a[..., index] if fv_a.ndim else fv_a, p)
+            cos_a = np.cos(s.pennation_angle)
+            slack = l_mt[..., index] - p.tendon_slack_length < s.fibre_length * cos_a * (1.0 - 1e-12)
+            f_act[..., index] = np.where(slack, 0.0, p.max_isometric_force * s.active_force_length
+                                         * s.force_velocity * cos_a)
+            # the fibre damping β ṽ (Millard's damped model) does not scale with a: passive
+            f_pass[..., index] = np.where(slack | (not passive), 0.0, p.max_isometric_force
+                                          * (s.passive_force_length + p.fibre_damping
+                                             * s.norm_fibre_velocity) * cos_a)
         return f_act, f_pass
 
 
@@ -164,7 +174,8 @@ def solve_static_optimization(moment_arms: np.ndarray, active: np.ndarray, passi
                               reserve_optimal_torque: np.ndarray | None = None,
                               x0: np.ndarray | None = None, acceleration_weight: float = 0.0,
                               mass_matrix: np.ndarray | None = None,
-                              joint_weights: np.ndarray | None = None) -> SOSolution:
+                              joint_weights: np.ndarray | None = None,
+                              loop_basis: np.ndarray | None = None) -> SOSolution:
     """P 2.17–2.18 at one sample (module doc).
 
     Args:
@@ -177,6 +188,10 @@ def solve_static_optimization(moment_arms: np.ndarray, active: np.ndarray, passi
             starts its dual from ρ).
         acceleration_weight: c0 of P 2.17 (0: torque equality; > 0: acceleration penalty,
             needs ``mass_matrix`` M(q) (n_j, n_j)); joint_weights: ω_j (default 1).
+        loop_basis: N (n_j, k), the joint velocities that keep a body's loops closed
+            (:meth:`arm_dynamics.osim_multibody.OsimMultibody.loop_velocity_basis`): the
+            equality holds along N only (module doc; needs reserves, c0 = 0). ``residual`` is
+            then the part the constraints hold, J_cᵀλ.
     """
     r = np.asarray(moment_arms, dtype=float)
     n_m, n_j = r.shape
@@ -192,6 +207,8 @@ def solve_static_optimization(moment_arms: np.ndarray, active: np.ndarray, passi
                          np.full(n_r, np.inf)])
     if np.any(lo[:n_m] > hi[:n_m]):
         raise ValueError("activation lower bound above the upper bound")
+    if loop_basis is not None and (not n_r or acceleration_weight > 0.0):
+        raise ValueError("the static optimization of a body with loops needs reserves and c0 = 0")
     if acceleration_weight > 0.0:
         if mass_matrix is None:
             raise ValueError("the acceleration term (c0 > 0) needs the mass matrix")
@@ -205,9 +222,18 @@ def solve_static_optimization(moment_arms: np.ndarray, active: np.ndarray, passi
             raise ValueError("reserve optimal torques must be > 0")
         # the reserves eliminated: ρ = (b − A a)/s (module doc, "Solvers")
         a_only = a_mat[:, :n_m]
-        warm = None if x0 is None else np.asarray(x0, dtype=float)[n_m:]   # y = ρ
-        qp = solve_box_qp(a_only / scale[:, None], b / scale, lo[:n_m], hi[:n_m], warm)
-        x = np.concatenate([qp.x, (b - a_only @ qp.x) / scale])
+        if loop_basis is None:
+            warm = None if x0 is None else np.asarray(x0, dtype=float)[n_m:]   # y = ρ
+            qp = solve_box_qp(a_only / scale[:, None], b / scale, lo[:n_m], hi[:n_m], warm)
+            x = np.concatenate([qp.x, (b - a_only @ qp.x) / scale])
+        else:
+            n = np.asarray(loop_basis, dtype=float)
+            w, v = np.linalg.eigh(n.T @ (scale[:, None] ** 2 * n))
+            g = (v / np.sqrt(w)) @ v.T @ n.T                          # (Nᵀ S² N)^(−1/2) Nᵀ
+            warm = None if x0 is None else g @ (scale * np.asarray(x0, dtype=float)[n_m:])
+            qp = solve_box_qp(g @ a_only, g @ b, lo[:n_m], hi[:n_m], warm)
+            rest = n @ np.linalg.solve(n.T @ (scale[:, None] ** 2 * n), n.T @ (b - a_only @ qp.x))
+            x = np.concatenate([qp.x, scale * rest])
         ok = qp.success
     else:
         start = np.clip(np.zeros(n_m + n_r) if x0 is None else np.asarray(x0, dtype=float),
