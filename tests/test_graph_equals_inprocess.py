@@ -21,7 +21,7 @@ pytestmark = pytest.mark.graph  # starts node processes that talk over DDS (make
 ARM_SCENARIOS = ("arm-bench", "arm-elbow-validation", "arm-excitation", "arm-passive",
                  "arm-stretch-reflex")
 #: scenarios whose graph is compared with their in-process run by another file: the Vicon
-#: replay (39 MTUs, IK, CMC) over the recording's first 1 s at the demo's 5 ms step on the
+#: replay (39 MTUs, IK, CMC) over the recording's first 0.5 s at the demo's 5 ms step on the
 #: subject's scaled arm, test_replay_subject_graph.py (a run here would repeat that comparison
 #: on the same code paths: CMC window, delay lines, lock-step)
 ELSEWHERE = {"mocap-replay-macaque": "test_replay_subject_graph.py"}

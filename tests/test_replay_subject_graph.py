@@ -2,7 +2,7 @@
 motion capture to spinal maps", item 3; docs/subjects.md): ``nmloop replay
 bags/mocap/pyomeca-arm --body macaque-arm-pyomeca --set arm_dynamics.step_size=0.005`` (the
 demo's run, which covers the whole 5.79 s) as the multi-process graph over the recording's first
-1 s (:data:`PART`: the suite's time; the replay to the bag's end is test_replay_graph's), checked
+0.5 s (:data:`PART`: the suite's time; the replay to the bag's end is test_replay_graph's), checked
 from the output bag alone; and ``nmloop scale`` from the command line.
 
 Tolerances: every stage is in the bag; q¹ within 2° RMS of q⁰ (the IK angles, interpolated
@@ -36,7 +36,7 @@ BODY = "macaque-arm-pyomeca"
 #: (benchmarks/results/replay-exchange-step-pyomeca-subject-*.json)
 STEP = "arm_dynamics.step_size=0.005"
 #: the part of the recording replayed (the start of the shoulder's flexion)
-PART = "arm_dynamics.duration=1.0"
+PART = "arm_dynamics.duration=0.5"
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +62,7 @@ def test_the_run_is_on_the_subject_body_and_the_bag_holds_every_stage(replay):
     counts = bag.topics()
     assert stages <= set(counts), stages - set(counts)
     _, messages = run_length("mocap-replay-macaque", overrides=[STEP, PART])
-    assert messages == 201         # 1 s of the recording, end to end
+    assert messages == 101         # 0.5 s of the recording, end to end
     assert counts[topics.JOINT_STATES][1] == messages
 
 

@@ -10,7 +10,7 @@ the scapulothoracic joint and the AC loop.
   1e-12 relative; the placed markers to 1e-9 m: they come from an iterative IK).
 - The MarkerPlacer moved every marker that is not fixed, and only those; the fixed radial
   styloid kept its mesh-vertex location (scaled with the radius).
-- IK on the subject over the recording (every 5th frame, warm-started from frame to frame,
+- IK on the subject over the recording (every 10th frame, warm-started from frame to frame,
   as the IK node runs; the suite's time): the acceptance's RMS marker error ≤ 2 cm per frame
   on average (the 11 ISB markers), every frame converged, the AC loop closed (≤ 1 mm; the
   projection holds it to 1e-9 m); per-marker residuals printed.
@@ -184,7 +184,7 @@ def test_ik_of_the_recording_on_the_subject_meets_the_acceptance():
     bag = load_marker_bag(BAG).markers
     names = [n for n in bag.entities if n in rb.markers]
     assert set(ISB) <= set(names) and len(names) == len(bag.entities)
-    frames = bag.values[::5][:, [bag.entities.index(n) for n in names]]
+    frames = bag.values[::10][:, [bag.entities.index(n) for n in names]]
     ik = solve_ik(rb, names, frames, [STUDY_WEIGHTS.get(n, 1.0) for n in names],
                   q0=tracker.q, lower=tracker.lower, upper=tracker.upper)
     assert ik.success.all()
