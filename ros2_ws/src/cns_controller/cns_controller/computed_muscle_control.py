@@ -112,6 +112,11 @@ def reachable_activation(activation: np.ndarray, dt: float, tau_act: float = TAU
             activation_step(np.ones_like(a), a, dt, tau_act, tau_deact, a_min))
 
 
+#: Passes of the start's static optimization: each holds the elastic fibres at the previous
+#: pass's activations (the first at a = 1; rigid tendons need one).
+STATIC_START_PASSES = 4
+
+
 def mean_acceleration_torque(plant_step: Callable[[np.ndarray, np.ndarray, np.ndarray, float],
                                                    tuple[np.ndarray, np.ndarray]],
                              q: np.ndarray, qd: np.ndarray, torque: np.ndarray,
@@ -248,10 +253,15 @@ class ComputedMuscleControl:
         qd = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
         qdd = np.zeros_like(q) if qdd is None else np.asarray(qdd, dtype=float)
         l_mt, v_mt, r = self.muscles.geometry(q, qd)
-        f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, 1.0, True)
-        s = solve_static_optimization(r, f_act, f_pass, self.required_torque(q, qd, qdd),
-                                      self.a_min, 1.0, self.reserve,
-                                      loop_basis=self.loop_basis(q))
+        tau, basis = self.required_torque(q, qd, qdd), self.loop_basis(q)
+        operating = 1.0
+        for _ in range(STATIC_START_PASSES):   # elastic tendons: held at the solution's a
+            f_act, f_pass = self.muscles.force_coefficients(l_mt, v_mt, operating, True)
+            s = solve_static_optimization(r, f_act, f_pass, tau, self.a_min, 1.0, self.reserve,
+                                          loop_basis=basis)
+            if np.all(operating == s.activation):
+                break
+            operating = s.activation
         return s.activation
 
     def step(self, t: float, q: np.ndarray, qd: np.ndarray, activation: np.ndarray) -> CMCStep:

@@ -53,6 +53,7 @@ Units: m, m/s, N, N·m, rad; a muscle axis in the order of the :class:`MuscleSet
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -77,14 +78,15 @@ class MuscleSet:
 
     ``paths``: the surrogate over the body's joints; ``params``: one entry per muscle;
     ``muscle_names``: the body's muscle order (the surrogate's rows are picked by name);
-    ``groups``: (muscle indices, parameters) of muscles whose curves differ (a body's own
-    curve properties and fibre damping: :meth:`muscle_model.hill_muscles.HillMuscles.parameter_groups`;
-    default one group, ``params``).
+    ``groups``: (muscle indices, parameters, elastic tendon) of muscles whose curves or
+    tendon models differ (a body's own curve properties and fibre damping:
+    :meth:`muscle_model.hill_muscles.HillMuscles.parameter_groups`; default one rigid-tendon
+    group, ``params``).
     """
 
     def __init__(self, paths: PathSurrogate, params: MTUParameters,
                  muscle_names: Sequence[str],
-                 groups: Sequence[tuple[np.ndarray, MTUParameters]] | None = None) -> None:
+                 groups: Sequence[tuple[np.ndarray, MTUParameters, bool]] | None = None) -> None:
         missing = [m for m in muscle_names if m not in paths.muscles]
         if missing:
             raise KeyError(f"muscles {missing} have no path in the surrogate "
@@ -95,7 +97,7 @@ class MuscleSet:
         self.joint_names = tuple(paths.coordinates)
         self._rows = np.array([paths.muscles.index(m) for m in muscle_names])
         self.groups = list(groups) if groups is not None else [(np.arange(len(muscle_names)),
-                                                                 params)]
+                                                                 params, False)]
 
     @classmethod
     def from_body(cls, body: Body) -> "MuscleSet":
@@ -124,20 +126,30 @@ class MuscleSet:
     def force_coefficients(self, l_mt: np.ndarray, v_mt: np.ndarray,
                            fv_activation: float | np.ndarray = 1.0, passive: bool = True
                            ) -> tuple[np.ndarray, np.ndarray]:
-        """(F_act, F_pass) along the tendon, N, rigid tendon (P 2.5): F = a F_act + F_pass.
+        """(F_act, F_pass) along the tendon, N (P 2.5): F = a F_act + F_pass at a fibre length
+        held: the rigid tendon's (l_T = l_s), or an elastic tendon's static equilibrium at the
+        activation ``fv_activation`` (:func:`muscle_model.hill_mtu.equilibrium_fibre_length`:
+        the force is then the MTU's own at that activation; OpenSim's CMC likewise holds the
+        fibre state); the fibre velocity v_MT cos α either way.
 
-        ``fv_activation``: the activation at which f_V is evaluated (Thelen's f_V depends on
-        it; Millard's does not); ``passive``: False drops the passive fibre force (OpenSim SO).
-        A slack MTU (l_MT − l_s shorter than the fibre can be) has both 0.
+        ``fv_activation``: the activation at which f_V and an elastic fibre are evaluated
+        (Thelen's f_V depends on it; Millard's does not); ``passive``: False drops the passive
+        fibre force (OpenSim SO). A slack MTU (l_MT − l_s shorter than the fibre can be) has
+        both 0.
         """
         l_mt, v_mt = np.asarray(l_mt, dtype=float), np.asarray(v_mt, dtype=float)
         f_act, f_pass = np.zeros(l_mt.shape), np.zeros(l_mt.shape)
         fv_a = np.asarray(fv_activation, dtype=float)
-        for index, p in self.groups:
-            s = rigid_tendon_state(l_mt[..., index], v_mt[..., index],
-                                   fv_a[..., index] if fv_a.ndim else fv_a, p)
+        for index, p, elastic in self.groups:
+            a_op = fv_a[..., index] if fv_a.ndim else fv_a
+            if elastic:
+                s = _held_fibre_state(l_mt[..., index], v_mt[..., index], a_op, p)
+                slack = s.tendon_force <= 0.0
+            else:
+                s = rigid_tendon_state(l_mt[..., index], v_mt[..., index], a_op, p)
+                slack = (l_mt[..., index] - p.tendon_slack_length
+                         < s.fibre_length * np.cos(s.pennation_angle) * (1.0 - 1e-12))
             cos_a = np.cos(s.pennation_angle)
-            slack = l_mt[..., index] - p.tendon_slack_length < s.fibre_length * cos_a * (1.0 - 1e-12)
             f_act[..., index] = np.where(slack, 0.0, p.max_isometric_force * s.active_force_length
                                          * s.force_velocity * cos_a)
             # the fibre damping β ṽ (Millard's damped model) does not scale with a: passive
@@ -145,6 +157,26 @@ class MuscleSet:
                                           * (s.passive_force_length + p.fibre_damping
                                              * s.norm_fibre_velocity) * cos_a)
         return f_act, f_pass
+
+
+def _held_fibre_state(l_mt: np.ndarray, v_mt: np.ndarray, activation, params: MTUParameters):
+    """An elastic-tendon MTU's fibre at its static equilibrium for ``activation`` (its tendon
+    force, pennation, f_L, f_PE; f_V at v_MT cos α): :meth:`MuscleSet.force_coefficients`."""
+    from muscle_model import pennation
+    from muscle_model.hill_mtu import MTUState, equilibrium_fibre_length, tendon_force, tendon_length
+
+    a = np.clip(np.asarray(activation, dtype=float), 0.0, 1.0)
+    l_m = equilibrium_fibre_length(l_mt, a, params)
+    alpha = pennation.pennation_angle(l_m, params.height, params.pennation_cap)
+    v_m = np.asarray(v_mt, dtype=float) * np.cos(alpha)
+    l_n, v_n = l_m / params.optimal_fibre_length, v_m / params.max_velocity
+    c = params.curves
+    f_l, f_pe, f_v = c.active_force_length(l_n), c.passive_force_length(l_n), c.force_velocity(v_n, a)
+    f_t = tendon_force(l_mt, l_m, params)
+    return MTUState(l_m, v_m, alpha, tendon_length(l_mt, l_m, params), f_l, f_pe, f_v,
+                    f_t / params.max_isometric_force,
+                    params.max_isometric_force * (a * f_l * f_v + f_pe + params.fibre_damping * v_n),
+                    f_t, l_n, v_n)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,9 @@
   the same activations to 1e-9), and the cost is below that of the full equality.
 - N = I is the unconstrained problem: the same solution (1e-12).
 - The SO's muscle set is the muscle kind's: its forces at a rigid-tendon muscle's state are
-  HillMuscles' (each muscle's own curve properties and fibre damping), to 1e-9 N.
+  HillMuscles' (each muscle's own curve properties and fibre damping), to 1e-9 N; an elastic
+  one at rest is held at its static equilibrium, HillMuscles' initial fibre state: the same
+  force (1e-6 relative: the equilibrium's bisection tolerance).
 """
 from __future__ import annotations
 
@@ -90,3 +92,18 @@ def test_the_so_muscles_are_the_muscle_kinds_own(tsm):
     rigid = ~hill.elastic
     assert rigid.sum() >= 10
     np.testing.assert_allclose((0.3 * f_act + f_pass)[rigid], force[rigid], rtol=1e-12, atol=1e-9)
+
+
+def test_an_elastic_muscle_is_held_at_its_equilibrium(tsm):
+    body, rb, q = tsm
+    muscles = MuscleSet.from_body(body)
+    l_mt, v_mt, r = muscles.geometry(q, np.zeros(11))
+    a = np.linspace(0.02, 0.6, 33)
+    hill = build_muscles(body, resolve(muscle_parameters(body), {}, "muscles"))
+    hill.activation = a.copy()
+    hill.kinematics(q, np.zeros(11))              # elastic fibres start at their equilibrium
+    force = hill.forces(np.zeros(33), np.zeros(33), np.zeros(33)).force
+    f_act, f_pass = muscles.force_coefficients(l_mt, v_mt, a)
+    elastic = hill.elastic
+    assert elastic.sum() >= 10
+    np.testing.assert_allclose((a * f_act + f_pass)[elastic], force[elastic], rtol=1e-6, atol=1e-9)

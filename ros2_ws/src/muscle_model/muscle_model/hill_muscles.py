@@ -503,11 +503,11 @@ class HillMuscles:
         #: until the true l_MT,k+1 corrects it (:meth:`kinematics`)
         self._correction: tuple | None = None
 
-    def parameter_groups(self) -> list[tuple[np.ndarray, MTUParameters]]:
-        """(muscle indices, their :class:`MTUParameters`) per group of one curve set and one
-        tendon model: the parameters the muscles are simulated with (curve properties, fibre
-        damping, v_max and pennation cap per muscle)."""
-        return [(g.index, g.params) for g in self._groups]
+    def parameter_groups(self) -> list[tuple[np.ndarray, MTUParameters, bool]]:
+        """(muscle indices, their :class:`MTUParameters`, elastic tendon) per group of one
+        curve set and one tendon model: the parameters the muscles are simulated with (curve
+        properties, fibre damping, v_max and pennation cap per muscle)."""
+        return [(g.index, g.params, g.elastic) for g in self._groups]
 
     def parameters_of(self, muscle: str) -> MTUParameters:
         """One muscle's parameters (n = 1) with its own curve set."""
