@@ -496,6 +496,30 @@ def cmd_scale(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_ik(args: argparse.Namespace) -> int:
+    from neuromuscular_common.body import load_body
+
+    from .marker_ik import IKError, marker_ik, parse_weights
+
+    if args.every < 1:
+        raise IKError(f"--every {args.every}: a frame count >= 1")
+    if args.out and Path(args.out, "ik.json").exists():
+        raise IKError(f"{Path(args.out, 'ik.json')} exists; not overwriting it")
+    report = marker_ik(args.markers_bag, load_body(args.body), parse_weights(args.weight),
+                       args.every)
+    s = report.summary()
+    print(f"nmloop ik: {s['frames']} frames of {args.markers_bag} on {s['body']}: weighted RMS "
+          f"marker error {1e3 * s['rms_error_m']['mean']:.1f} mm on average, "
+          f"{1e3 * s['rms_error_m']['max']:.1f} mm at most; loop gap {s['loop_gap_max_m']:.1e} m "
+          f"at most; {s['converged_frames']} of {s['frames']} frames converged")
+    print(f"{'marker':12s} {'weight':>6s} {'mean (mm)':>10s} {'max (mm)':>9s}")
+    for name, e in s["markers_m"].items():
+        print(f"{name:12s} {s['weights'][name]:6.2f} {1e3 * e['mean']:10.1f} {1e3 * e['max']:9.1f}")
+    if args.out:
+        print(f"nmloop ik: written to {report.write(args.out)}")
+    return 0
+
+
 def cmd_model_import(args: argparse.Namespace) -> int:
     from .model_import import ProgressBar, import_model
 
@@ -739,6 +763,16 @@ def build_parser() -> argparse.ArgumentParser:
                        help="a path surrogate fitted on the scaled .osim (packaged name or "
                             "JSON file, tools/opensim) instead of the body's scaled one")
     scale.set_defaults(func=cmd_scale)
+
+    ik = command("ik", help="inverse kinematics of a marker bag on a body: the angles and the "
+                 "per-frame and per-marker residuals (as OpenSim's IK tool reports them)")
+    ik.add_argument("markers_bag", help="a marker bag (nmloop import)")
+    ik.add_argument("--body", required=True, help="an osim_skeleton body (nmloop list) or body file")
+    ik.add_argument("--weight", action="append", metavar="MARKER=W",
+                    help="a marker's weight (default 1), repeatable")
+    ik.add_argument("--every", type=int, default=1, help="every N-th frame (default 1: all)")
+    ik.add_argument("--out", help="directory for ik.json (angles, errors per frame and marker)")
+    ik.set_defaults(func=cmd_ik)
 
     model = command("model", help="your own OpenSim model as a body: import, check")
     model_sub = model.add_subparsers(dest="model_command", required=True)

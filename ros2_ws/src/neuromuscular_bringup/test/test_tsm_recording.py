@@ -25,8 +25,6 @@ import numpy as np
 import pytest
 import yaml
 
-from arm_dynamics.ik_setup import IK_NODE_PARAMETERS, build_tracker
-from arm_dynamics.inverse_kinematics import solve_ik
 from arm_dynamics.osim import load_osim
 from arm_dynamics.scale_settings import model_marker_positions
 from arm_dynamics.skeleton import find_model_file, plant_model
@@ -178,27 +176,36 @@ def test_the_marker_placer_moved_every_marker_that_is_not_fixed_and_only_those(s
 
 
 def test_ik_of_the_recording_on_the_subject_meets_the_acceptance():
-    body = load_body(NAME)
-    tracker = build_tracker(body, {k: p.default for k, p in IK_NODE_PARAMETERS.items()})
-    rb = tracker.rb
-    bag = load_marker_bag(BAG).markers
-    names = [n for n in bag.entities if n in rb.markers]
-    assert set(ISB) <= set(names) and len(names) == len(bag.entities)
-    frames = bag.values[::10][:, [bag.entities.index(n) for n in names]]
-    ik = solve_ik(rb, names, frames, [STUDY_WEIGHTS.get(n, 1.0) for n in names],
-                  q0=tracker.q, lower=tracker.lower, upper=tracker.upper)
-    assert ik.success.all()
-    isb = [names.index(n) for n in ISB]
+    from neuromuscular_bringup.marker_ik import marker_ik
+
+    ik = marker_ik(BAG, load_body(NAME), STUDY_WEIGHTS, every=10)
+    assert set(ISB) <= set(ik.markers) and len(ik.markers) == 23
+    assert ik.converged.all()
+    isb = [ik.markers.index(n) for n in ISB]
     per_frame = np.sqrt(np.mean(ik.marker_error[:, isb] ** 2, axis=1))
-    print(f"IK on {NAME}: {len(frames)} frames, RMS of the 11 ISB markers {1e3 * per_frame.mean():.1f} mm "
-          f"on average (max {1e3 * per_frame.max():.1f}); per marker, mean (max) mm: "
-          + ", ".join(f"{n} {1e3 * ik.marker_error[:, k].mean():.1f} ({1e3 * ik.marker_error[:, k].max():.1f})"
-                      for k, n in enumerate(names)))
+    print(f"IK on {NAME}: {len(ik.times_s)} frames, RMS of the 11 ISB markers "
+          f"{1e3 * per_frame.mean():.1f} mm on average (max {1e3 * per_frame.max():.1f})")
     assert per_frame.mean() <= 0.02
-    general = rb.general
-    gaps = [np.abs(general.constraint_gap(q)).max()
-            for q in ik.position]
-    assert max(gaps) <= 1e-3, max(gaps)
+    assert ik.loop_gap.max() <= 1e-3, ik.loop_gap.max()
+
+
+def test_nmloop_ik_prints_the_residuals_and_writes_them(tmp_path, capsys):
+    from neuromuscular_bringup.cli import main
+
+    args = ["ik", str(BAG), "--body", NAME, "--every", "58", "--weight", "aa=0.5",
+            "--out", str(tmp_path)]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "10 frames" in out and "loop gap" in out and "\naa             0.50" in out
+    data = json.loads((tmp_path / "ik.json").read_text())
+    assert len(data["position"]) == 10 and len(data["coordinates"]) == 11
+    assert set(data["markers_m"]) == set(data["marker_names"])
+    assert main(args) == 2                                   # ik.json exists: not overwritten
+    assert "exists" in capsys.readouterr().err
+    for bad, message in ((["--weight", "nope=1"], "not markers of body"),
+                         (["--weight", "aa=x"], "expected MARKER=W"), (["--every", "0"], "--every 0")):
+        assert main(["ik", str(BAG), "--body", NAME, *bad]) == 2
+        assert message in capsys.readouterr().err
 
 
 def test_the_committed_static_trc_is_write_static_trc(tmp_path):
