@@ -399,10 +399,9 @@ def place_markers(tree: ET.ElementTree, scaled: OsimModel, general: bool,
     moved = {}
     by_name = {m.get("name"): m for m in tree.getroot().iter("Marker")}
     deleted = [m.name for m in scaled.markers if m.name not in pose]
+    marker_objects = tree.getroot().find("Model/MarkerSet/objects")
     for name in deleted:                          # OpenSim's deleteUnusedMarkers
-        for parent in tree.getroot().iter("objects"):
-            if by_name[name] in list(parent):
-                parent.remove(by_name[name])
+        marker_objects.remove(by_name[name])
     for m in scaled.markers:
         if m.fixed or m.name not in pose:
             continue

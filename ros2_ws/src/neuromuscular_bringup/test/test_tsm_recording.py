@@ -121,14 +121,10 @@ def scaled(tmp_path_factory):
     out = tmp_path_factory.mktemp("tsm-subject")
     m = load_marker_bag(BAG).markers
     experimental = {n: m.values[:, i, :] for i, n in enumerate(m.entities)}
-    import os
-    cwd = os.getcwd()
-    os.chdir(REPO)      # the command as docs/subjects.md gives it, from the repo root
-    try:
+    with pytest.MonkeyPatch.context() as patch:
+        patch.chdir(REPO)      # the command as docs/subjects.md gives it, from the repo root
         result = subject.scale_body_to_subject("tsm-shoulder", SETTINGS, experimental, m.times_s,
                                                NAME, out, source="bags/mocap/pyomeca-tsm")
-    finally:
-        os.chdir(cwd)
     return out, result
 
 
