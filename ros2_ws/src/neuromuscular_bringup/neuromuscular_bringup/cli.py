@@ -503,8 +503,9 @@ def cmd_ik(args: argparse.Namespace) -> int:
 
     if args.every < 1:
         raise IKError(f"--every {args.every}: a frame count >= 1")
-    if args.out and Path(args.out, "ik.json").exists():
-        raise IKError(f"{Path(args.out, 'ik.json')} exists; not overwriting it")
+    for name in ("ik.json", "ik.mot"):
+        if args.out and Path(args.out, name).exists():
+            raise IKError(f"{Path(args.out, name)} exists; not overwriting it")
     report = marker_ik(args.markers_bag, load_body(args.body), parse_weights(args.weight),
                        args.every)
     s = report.summary()
@@ -516,7 +517,7 @@ def cmd_ik(args: argparse.Namespace) -> int:
     for name, e in s["markers_m"].items():
         print(f"{name:12s} {s['weights'][name]:6.2f} {1e3 * e['mean']:10.1f} {1e3 * e['max']:9.1f}")
     if args.out:
-        print(f"nmloop ik: written to {report.write(args.out)}")
+        print(f"nmloop ik: written to {report.write(args.out)} and ik.mot beside it")
     return 0
 
 
@@ -771,7 +772,8 @@ def build_parser() -> argparse.ArgumentParser:
     ik.add_argument("--weight", action="append", metavar="MARKER=W",
                     help="a marker's weight (default 1), repeatable")
     ik.add_argument("--every", type=int, default=1, help="every N-th frame (default 1: all)")
-    ik.add_argument("--out", help="directory for ik.json (angles, errors per frame and marker)")
+    ik.add_argument("--out", help="directory for ik.json (angles, errors per frame and marker) "
+                    "and ik.mot (the angles as OpenSim's IK tool writes them)")
     ik.set_defaults(func=cmd_ik)
 
     model = command("model", help="your own OpenSim model as a body: import, check")

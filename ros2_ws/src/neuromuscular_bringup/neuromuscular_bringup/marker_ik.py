@@ -10,6 +10,9 @@ marker of the bag the model has is used. The result (:class:`IKReport`):
   largest loop-constraint gap (m; 0 without loops);
 * per marker: the mean and largest error over the frames (m), as OpenSim's IK tool prints
   "marker error: RMS, max" per frame and the per-marker errors of its ``_ik_marker_errors.sto``.
+
+Written (``--out``): ``ik.json`` (all of it) and ``ik.mot``, the coordinates as an OpenSim
+storage file (degrees, m; load it on the model in OpenSim's GUI).
 """
 from __future__ import annotations
 
@@ -47,6 +50,7 @@ class IKReport:
     marker_error: np.ndarray
     loop_gap: np.ndarray
     converged: np.ndarray
+    rotational: np.ndarray
 
     def summary(self) -> dict:
         e = self.marker_error
@@ -61,9 +65,13 @@ class IKReport:
         }
 
     def write(self, out: str | Path) -> Path:
-        """``out/ik.json``: the summary and, per frame, time, coordinates and marker errors."""
+        """``out/ik.json``: the summary and, per frame, time, coordinates and marker errors;
+        ``out/ik.mot``: the coordinates as OpenSim's IK tool writes them (degrees, m)."""
+        from .mocap.tasks import write_angles
+
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
+        write_angles(out / "ik.mot", self.coordinates, self.times_s, self.position, self.rotational)
         path = out / "ik.json"
         path.write_text(json.dumps({
             **self.summary(), "coordinates": list(self.coordinates),
@@ -110,6 +118,10 @@ def marker_ik(bag: str | Path, body: Body, weights: Mapping[str, float] | None =
     general = rb.general
     gaps = np.array([np.abs(general.constraint_gap(q)).max() if general is not None
                      and general.closes_loops else 0.0 for q in ik.position])
+    # the URDF path holds rotations only; a general model says per coordinate
+    motion = {} if general is None else {c.name: c.motion_type for c in general.osim.coordinates}
+    rotational = np.array([motion.get(c, "rotational") != "translational"
+                           for c in rb.coordinate_names])
     return IKReport(body.name, tuple(rb.coordinate_names), tuple(names),
                     {n: weights.get(n, 1.0) for n in names}, markers.times_s[::every],
-                    ik.position, ik.rms_error, ik.marker_error, gaps, ik.success)
+                    ik.position, ik.rms_error, ik.marker_error, gaps, ik.success, rotational)

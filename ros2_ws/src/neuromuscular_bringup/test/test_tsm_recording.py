@@ -196,6 +196,11 @@ def test_nmloop_ik_prints_the_residuals_and_writes_them(tmp_path, capsys):
     data = json.loads((tmp_path / "ik.json").read_text())
     assert len(data["position"]) == 10 and len(data["coordinates"]) == 11
     assert set(data["markers_m"]) == set(data["marker_names"])
+    from neuromuscular_bringup.mocap.tasks import read_angles
+    names, times, q = read_angles(tmp_path / "ik.mot")       # degrees in the file, rad back
+    assert names == tuple(data["coordinates"])
+    np.testing.assert_allclose(times, data["times_s"], atol=1e-6)
+    np.testing.assert_allclose(q, data["position"], rtol=0, atol=1e-10)
     assert main(args) == 2                                   # ik.json exists: not overwritten
     assert "exists" in capsys.readouterr().err
     for bad, message in ((["--weight", "nope=1"], "not markers of body"),

@@ -381,12 +381,16 @@ def write_c3d(path: str | Path, names: tuple[str, ...], rate_hz: float, x_mm: np
 
 
 def write_angles(path: str | Path, names: tuple[str, ...], times_s: np.ndarray,
-                 q_rad: np.ndarray) -> None:
-    """OpenSim storage (.mot): time and one column per coordinate, degrees (inDegrees=yes)."""
+                 q_rad: np.ndarray, rotational: np.ndarray | None = None) -> None:
+    """OpenSim storage (.mot): time and one column per coordinate, inDegrees=yes — a rotational
+    coordinate in degrees, a translational one (``rotational`` False) in m, as OpenSim's
+    storage files hold them (default: every coordinate rotational)."""
     path = Path(path)
     head = [path.stem, "version=1", f"nRows={len(times_s)}", f"nColumns={len(names) + 1}",
             "inDegrees=yes", "endheader", "\t".join(["time", *names])]
-    rows = ["\t".join([f"{t:.6f}"] + [f"{v:.10f}" for v in np.degrees(q)])
+    scale = np.where(np.ones(len(names), bool) if rotational is None else np.asarray(rotational),
+                     180.0 / np.pi, 1.0)
+    rows = ["\t".join([f"{t:.6f}"] + [f"{v:.10f}" for v in np.asarray(q) * scale])
             for t, q in zip(times_s, q_rad)]
     path.write_text("\n".join(head + rows) + "\n", encoding="utf-8")
 
