@@ -73,15 +73,20 @@ def add_markers(root: ET.Element, markers: Iterable[BodyMarker], source: str) ->
         existing[mk.name] = elem
 
 
+def _read_xml(p: Path, what: str) -> ET.Element:
+    """The root element of the XML file ``p``; OsimError naming it and ``what`` it should be."""
+    try:
+        return ET.parse(p).getroot()
+    except FileNotFoundError:
+        raise OsimError(f"{p}: no such {what}") from None
+    except (OSError, ET.ParseError) as exc:
+        raise OsimError(f"{p}: cannot read the {what}: {exc}") from None
+
+
 def osim_text_with_markers(path: str | Path, markers: Iterable[BodyMarker]) -> str:
     """The .osim file ``path`` as text, with ``markers`` added (:func:`add_markers`)."""
     p = Path(path)
-    try:
-        root = ET.parse(p).getroot()
-    except FileNotFoundError:
-        raise OsimError(f"{p}: no such .osim file") from None
-    except (OSError, ET.ParseError) as exc:
-        raise OsimError(f"{p}: cannot read: {exc}") from None
+    root = _read_xml(p, ".osim file")
     add_markers(root, markers, str(p))
     return ET.tostring(root, encoding="unicode")
 
@@ -91,12 +96,7 @@ def read_marker_set_file(path: str | Path) -> tuple[BodyMarker, ...]:
     ``<OpenSimDocument><MarkerSet><objects><Marker name=..>`` with ``socket_parent_frame`` (or
     OpenSim 3's ``body``), ``location`` (m) and ``fixed``. Errors name the file and the marker."""
     p = Path(path)
-    try:
-        root = ET.parse(p).getroot()
-    except FileNotFoundError:
-        raise OsimError(f"{p}: no such marker set file") from None
-    except (OSError, ET.ParseError) as exc:
-        raise OsimError(f"{p}: cannot read the marker set: {exc}") from None
+    root = _read_xml(p, "marker set file")
     ms = root if root.tag == "MarkerSet" else root.find("MarkerSet")
     if ms is None:
         raise OsimError(f"{p}: no <MarkerSet> (an OpenSim marker set file is "

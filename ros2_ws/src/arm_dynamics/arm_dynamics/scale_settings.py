@@ -332,13 +332,13 @@ def scale_model_to_subject(osim_path: str | Path, settings: ScaleSettings,
     sc.scale_tree(tree, factors, None, str(osim_path),
                   preserve_mass_distribution=settings.preserve_mass_distribution,
                   final_mass=subject_mass if subject_mass > 0 else None)
-    ratios = sc.polyline_length_ratios(original, parse_osim(sc.tree_text(tree), "scaled",
-                                                            urdf_skeleton=not general))
+    # (scaling the muscle lengths next changes no frame, marker or path: the placement reuses it)
+    scaled = parse_osim(sc.tree_text(tree), "scaled", urdf_skeleton=not general)
+    ratios = sc.polyline_length_ratios(original, scaled)
     sc.scale_muscle_lengths(tree, ratios, str(osim_path))
     summary = {"measurements": measured, "body_factors": factors, "length_ratios": ratios,
                "mass_kg": subject_mass, "markers_added": [m.name for m in added]}
     if settings.placement is not None:
-        scaled = parse_osim(sc.tree_text(tree), "scaled", urdf_skeleton=not general)
         summary["marker_placement"] = place_markers(tree, scaled, general, settings,
                                                     experimental, times_s)
     return sc.tree_text(tree), summary

@@ -34,6 +34,8 @@ from neuromuscular_bringup import subject
 from neuromuscular_bringup.replay import load_marker_bag
 from neuromuscular_common.body import BODIES_DIR, load_body
 
+from same_tree import assert_same_tree as _assert_same
+
 REPO = Path(__file__).resolve().parents[4]
 BAG = REPO / "bags" / "mocap" / "pyomeca-arm"
 SETTINGS = REPO / "data" / "vicon-pyomeca" / "scaleSettings.xml"
@@ -87,22 +89,6 @@ def test_the_shipped_subject_body_is_what_nmloop_scale_writes(tmp_path, monkeypa
     assert s["group_factors"]["ground"] == s["measurement_factors"]["humerus"]
     assert s["group_factors"]["ulna1"] == s["measurement_factors"]["ulna"]
     assert 1.5 < min(s["measurement_factors"].values()) < max(s["measurement_factors"].values()) < 3.5
-
-
-def _assert_same(a, b, where: str) -> None:
-    """Equal structure; numbers equal to 1e-12 relative (libm may differ in the last bit)."""
-    if isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for k in a:
-            _assert_same(a[k], b[k], f"{where}.{k}")
-    elif isinstance(a, list):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            _assert_same(x, y, f"{where}[{i}]")
-    elif isinstance(a, float) or isinstance(b, float):
-        assert a == pytest.approx(b, rel=1e-12, abs=1e-300), where
-    else:
-        assert a == b, where
 
 
 def test_the_subject_body_loads_with_its_files_beside_it():

@@ -35,6 +35,8 @@ from neuromuscular_bringup.replay import load_marker_bag
 from neuromuscular_common import topics
 from neuromuscular_common.body import BODIES_DIR, load_body
 
+from same_tree import assert_same_tree
+
 REPO = Path(__file__).resolve().parents[4]
 DATA = REPO / "data" / "vicon-pyomeca"
 MAPPING = DATA / "tsm-shoulder.mapping.yaml"
@@ -90,19 +92,9 @@ def test_the_shipped_marker_bag_is_the_import_of_the_real_c3d(tmp_path):
 
 
 def _same(a, b, where: str) -> None:
-    if isinstance(a, dict):
-        assert a.keys() == b.keys(), where
-        for k in a:
-            _same(a[k], b[k], f"{where}.{k}")
-    elif isinstance(a, list):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            _same(x, y, f"{where}[{i}]")
-    elif isinstance(a, float) or isinstance(b, float):
-        # the static pose and the placed markers come from an iterative IK (1e-9)
-        assert a == pytest.approx(b, rel=1e-9, abs=1e-9), where
-    else:
-        assert a == b, where
+    """The shared comparison, numbers to 1e-9: the static pose and the placed markers come
+    from an iterative IK."""
+    assert_same_tree(a, b, where, rel=1e-9, abs_=1e-9)
 
 
 def _marker_locations(osim_text: str) -> tuple[str, dict[str, np.ndarray]]:
