@@ -28,6 +28,10 @@ build: $(STAMP)
 	  colcon build --event-handlers console_cohesion- summary- 2>&1 | grep -v -i "deprecat\|^  \*\*\|^\s*$$\|setuptools\|easy_install\|SetuptoolsDeprecationWarning\|!!\|\*\*\*\*\*\*\*\*" || true
 	@test -x ros2_ws/install/neuromuscular_bringup/lib/neuromuscular_bringup/nmloop || \
 	  { echo "colcon build failed: see ros2_ws/log/latest_build"; exit 1; }
+	@# the compiled kernels' on-disk cache, for the installed packages (nodes, nmloop) and the
+	@# source tree (the unit tests): a first run pays no compile
+	@source ros2_ws/install/setup.bash && $(PY) -m neuromuscular_common.kernels
+	@PYTHONPATH=$$(ls -d $(CURDIR)/ros2_ws/src/*/ | tr '\n' ':') $(PY) -m neuromuscular_common.kernels
 
 demo: setup
 	scripts/demo

@@ -56,6 +56,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from neuromuscular_common.kernels import helper, kernel
+
 NO_WRAP, WRAPPED, MANDATORY, INSIDE = 0, 1, 2, 3     # OpenSim's WrapObject::WrapAction
 QUADRANTS = {"all": (None, 0), "+x": (0, 1), "-x": (0, -1), "+y": (1, 1), "-y": (1, -1)}
 LINE_EPSILON = 1e-5       # WrapMath::IntersectLineSegPlane
@@ -249,65 +251,92 @@ def wrap_cylinder(p1, p2, radius: float, length: float, quadrant: str = "all",
 
 def _spiral_iteration(p1, p2, r1, r2, radius, long_wrap):
     """Module doc step 6 on rows (m, 3) (real): OpenSim's tangent points r1, r2 and the
-    wrapped length |p1 − r1| + helix + |r2 − p2|, from the slid points r1, r2.
+    wrapped length |p1 − r1| + helix + |r2 − p2|, from the slid points r1, r2
+    (:func:`_spiral_rows`, compiled)."""
+    p1, p2, r1, r2 = (np.ascontiguousarray(np.real(x), dtype=float) for x in (p1, p2, r1, r2))
+    length, t1, t2 = np.empty(len(p1)), np.empty_like(r1), np.empty_like(r2)
+    _spiral_rows(p1, p2, r1, r2, float(radius), np.ascontiguousarray(long_wrap, dtype=bool),
+                 length, t1, t2)
+    return length, t1, t2
+
+
+@helper
+def _adjust_tangent_point(rz, px, py, pz, rx, ry, pr_xy, wx, wy, wz):
+    """OpenSim's ``_adjust_tangent_point`` of r (on its axial line: only z moves) against the
+    helix point w from p: (new z, slid). Slid where the angles to the axis of p → r and of
+    r → w differ by more than TANGENCY_THRESHOLD: r moves 1.5 × towards the point of its
+    axial line nearest the line p w (WrapMath::IntersectLines). A nan angle (p at r) slides
+    nothing."""
+    pr_z, rw_z = rz - pz, wz - rz
+    c = pr_z / np.sqrt(pr_xy + pr_z * pr_z)
+    c = 1.0 if c > 1.0 else (-1.0 if c < -1.0 else c)
+    alpha = np.arccos(c)
+    c = rw_z / np.sqrt((wx - rx) ** 2 + (wy - ry) ** 2 + rw_z * rw_z)
+    c = 1.0 if c > 1.0 else (-1.0 if c < -1.0 else c)
+    omega = np.arccos(c)
+    if not abs(alpha - omega) > TANGENCY_THRESHOLD:
+        return rz, False
+    dx, dy, dz = wx - px, wy - py, wz - pz
+    d = np.sqrt(dx * dx + dy * dy + dz * dz)
+    e_z = dz / d
+    e_d0 = (dx * (px - rx) + dy * (py - ry) + dz * (pz - rz)) / d
+    den = 1.0 - e_z * e_z
+    near = rz + (pz - e_z * e_d0 - rz) / (den if den > 0 else 1.0)
+    return rz + TANGENT_RELAXATION * (near - rz), True
+
+
+@kernel("void(f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8, b1[:], f8[:], f8[:, :], f8[:, :])")
+def _spiral_rows(p1, p2, s1, s2, radius, long_wrap, length, r1, r2):
+    """Module doc step 6, row by row: from the slid points s1, s2 (m, 3) of segments p1 p2
+    over a cylinder of ``radius`` (m), OpenSim's tangent points into r1, r2 (m, 3) and the
+    wrapped length into ``length`` (m,).
 
     r1, r2 move only along the axis, so the helix' radial directions (u of r1, v of r2), its
     angle θ and turning axis (ẑ × u, the sign of u × v; OpenSim's rotation about
-    unit(u × v)) stay; each pass recomputes the chord count from the axial offset. Both
-    ends are adjusted in one array (rows k and m + k: r1 against the first chord's end
-    from p1, r2 against the last one's from p2)."""
-    m = len(p1)
-    u, v = r1[:, :2] / radius, r2[:, :2] / radius
-    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-    theta = np.arctan2(cross, np.sum(u * v, 1))            # OpenSim 4.6: signed about +z
-    theta = np.where(long_wrap, 2 * np.pi - theta, theta)
-    turn = np.stack([-u[:, 1], u[:, 0]], 1)                # ẑ × u: R(angle, ẑ) r1
-    sweep = np.where(long_wrap, -1.0, 1.0) * theta           # OpenSim's sense × θ
-    p_xy, p_z = np.concatenate([p1[:, :2], p2[:, :2]]), np.concatenate([p1[:, 2], p2[:, 2]])
-    r_xy = np.concatenate([r1[:, :2], r2[:, :2]])
-    pr_xy = np.sum((r_xy - p_xy) ** 2, 1)                  # |p → r|² normal to the axis
-    z = np.concatenate([r1[:, 2], r2[:, 2]])                # z of r1 (rows < m), r2
-    count = np.zeros(m, np.int64)
-    i = np.arange(m)
-    while len(i):
-        dz = z[m + i] - z[i]
-        n = np.floor(np.sqrt((radius * theta[i]) ** 2 + dz ** 2) / SPIRAL_CHORD)
-        go = (n >= 2) & (count[i] < MAX_SPIRAL_ITERATIONS)   # OpenSim adjusts at chord 1
-        i, n, dz = i[go], n[go], dz[go]
-        if not len(i):
-            break
-        slid = []
-        for k, t in ((i, 1.0 / n), (m + i, 1.0 - 1.0 / n)):
-            # the first chord's end for r1, the last one's for r2; OpenSim's wrap points are
-            # R(sense t θ) r1 + t Δz ẑ with r1 as adjusted just before (its lambda reads the
-            # current r1; θ and Δz stay the pass's)
-            a = (sweep[i] * t)[:, None]
-            w_xy = radius * (u[i] * np.cos(a) + turn[i] * np.sin(a))
-            w_z = z[i] + t * dz
-            # _adjust_tangent_point: the angles to the axis of p → r and r → w
-            rz, pz, rxy, pxy = z[k], p_z[k], r_xy[k], p_xy[k]
-            pr_z, rw_z = rz - pz, w_z - rz
-            alpha = np.arccos(np.clip(pr_z / np.sqrt(pr_xy[k] + pr_z * pr_z), -1.0, 1.0))
-            omega = np.arccos(np.clip(rw_z / np.sqrt(np.sum((w_xy - rxy) ** 2, 1) + rw_z * rw_z),
-                                      -1.0, 1.0))
-            slide = np.abs(alpha - omega) > TANGENCY_THRESHOLD
-            # r moved 1.5 × towards the point of its axial line nearest the line p w
-            # (WrapMath::IntersectLines)
-            d_xy, d_z = w_xy - pxy, w_z - pz
-            d = np.sqrt(np.sum(d_xy * d_xy, 1) + d_z * d_z)
-            e_z = d_z / d
-            e_d0 = (np.sum(d_xy * (pxy - rxy), 1) + d_z * (pz - rz)) / d
-            den = 1.0 - e_z * e_z
-            near = rz + (pz - e_z * e_d0 - rz) / np.where(den > 0, den, 1.0)
-            z[k] = np.where(slide, rz + TANGENT_RELAXATION * (near - rz), rz)
-            slid.append(slide)
-        slide = np.concatenate(slid)
-        i = i[slide[:len(i)] | slide[len(i):]]
-        count[i] += 1
-    r1 = np.concatenate([r1[:, :2], z[:m, None]], 1)
-    r2 = np.concatenate([r2[:, :2], z[m:, None]], 1)
-    arc = np.sqrt((radius * theta) ** 2 + (z[m:] - z[:m]) ** 2)
-    return _norm(p1 - r1) + arc + _norm(r2 - p2), r1, r2
+    unit(u × v)) stay; each pass recomputes the chord count from the axial offset, adjusts
+    r1 against the first chord's end from p1, then r2 against the last chord's start from
+    p2 — a point rotated from the r1 just adjusted (OpenSim's wrap-point lambda reads the
+    current r1; θ and Δz stay the pass's)."""
+    for j in range(p1.shape[0]):
+        ux, uy = s1[j, 0] / radius, s1[j, 1] / radius
+        vx, vy = s2[j, 0] / radius, s2[j, 1] / radius
+        theta = np.arctan2(ux * vy - uy * vx, ux * vx + uy * vy)   # OpenSim 4.6: signed about +z
+        sweep = theta                                               # OpenSim's sense × θ
+        if long_wrap[j]:
+            theta = 2 * np.pi - theta
+            sweep = -theta
+        tx, ty = -uy, ux                                            # ẑ × u: R(angle, ẑ) r1
+        pr1 = (s1[j, 0] - p1[j, 0]) ** 2 + (s1[j, 1] - p1[j, 1]) ** 2  # |p → r|² normal to z
+        pr2 = (s2[j, 0] - p2[j, 0]) ** 2 + (s2[j, 1] - p2[j, 1]) ** 2
+        z1, z2 = s1[j, 2], s2[j, 2]
+        count = 0
+        while count < MAX_SPIRAL_ITERATIONS:
+            dz = z2 - z1
+            n = np.floor(np.sqrt((radius * theta) ** 2 + dz * dz) / SPIRAL_CHORD)
+            if not n >= 2:                                          # OpenSim adjusts at chord 1
+                break
+            t = 1.0 / n                                             # the first chord's end
+            a = sweep * t
+            wx = radius * (ux * np.cos(a) + tx * np.sin(a))
+            wy = radius * (uy * np.cos(a) + ty * np.sin(a))
+            z1, slid1 = _adjust_tangent_point(z1, p1[j, 0], p1[j, 1], p1[j, 2], s1[j, 0],
+                                              s1[j, 1], pr1, wx, wy, z1 + t * dz)
+            t = 1.0 - 1.0 / n                                       # the last chord's start
+            a = sweep * t
+            wx = radius * (ux * np.cos(a) + tx * np.sin(a))
+            wy = radius * (uy * np.cos(a) + ty * np.sin(a))
+            z2, slid2 = _adjust_tangent_point(z2, p2[j, 0], p2[j, 1], p2[j, 2], s2[j, 0],
+                                              s2[j, 1], pr2, wx, wy, z1 + t * dz)
+            if not (slid1 or slid2):
+                break
+            count += 1
+        r1[j, 0], r1[j, 1], r1[j, 2] = s1[j, 0], s1[j, 1], z1
+        r2[j, 0], r2[j, 1], r2[j, 2] = s2[j, 0], s2[j, 1], z2
+        arc = np.sqrt((radius * theta) ** 2 + (z2 - z1) ** 2)
+        length[j] = (np.sqrt((p1[j, 0] - s1[j, 0]) ** 2 + (p1[j, 1] - s1[j, 1]) ** 2
+                             + (p1[j, 2] - z1) ** 2) + arc
+                     + np.sqrt((s2[j, 0] - p2[j, 0]) ** 2 + (s2[j, 1] - p2[j, 1]) ** 2
+                               + (z2 - p2[j, 2]) ** 2))
 
 
 def _wrap_rows(p1, p2, radius, length, axis, sign, single_wrap, spiral_iteration=False):

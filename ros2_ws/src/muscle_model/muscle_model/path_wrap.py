@@ -39,8 +39,8 @@ if its first chord turns back towards p1 or its last towards p2, its length that
 (arm26's TRIlonghh, quadrant +z, is OpenSim's to 0.06 mm, 7.5 mm without the rule; with the
 quadrants reversed its BIClong takes the far side at half the reference poses and matches
 OpenSim). Of the two exact tangent points from each end, the one nearest where OpenSim's
-``calcTangentPoint`` iteration ends (:func:`_iterated_tangent_point`, per row in Python: slow,
-constrained ellipsoids only) — near a tip it is not the one nearest its start. The segment
+``calcTangentPoint`` iteration ends (:func:`_iterated_tangent_point`, compiled; constrained
+ellipsoids only) — near a tip it is not the one nearest its start. The segment
 still wraps only where its line meets the ellipsoid (MANDATORY). PathWrap method ``midpoint`` (``midpoint=True``): c1 is the closest point of the middle of
 r1 r2 instead of step 2's, the rest as hybrid (WrapEllipsoid.cpp's ``else // method ==
 midpoint``). The wrapped segment's length is |p1 − r1| + surface length + |r2 − p2|. Every step is a
@@ -51,6 +51,8 @@ subtraction: exact to rounding). Comparisons use real parts. Units: m; shapes (.
 from __future__ import annotations
 
 import numpy as np
+
+from neuromuscular_common.kernels import helper, kernel
 
 from .path_kinematics import SegmentKinematics
 
@@ -287,71 +289,123 @@ def _far_side(p1, p2, t1, t2, vs, vs4, a, n_seg):
 
 def _iterated_tangent_point(p, start, vs, vs4, a):
     """Where OpenSim's ``WrapEllipsoid::calcTangentPoint`` ends from ``start`` (rows (n, 3),
-    real parts, normalised units, ellipsoid centre 0; ``vs4`` (n,)): its damped Gauss–Newton
-    on the plane, the surface, the tangency (ELLIPSOID_TINY 1e-8, ≤ 50 steps, each a damping
-    search and a doubling line search), every row on its own (a row's loops stop when its own
-    test does). Used only to tell which of the two exact tangent points OpenSim reaches."""
-    p, r, vs = (np.real(np.asarray(x)).astype(float).reshape(-1, 3) for x in (p, start, vs))
-    vs4 = np.real(np.asarray(vs4)).astype(float).reshape(-1)
-    a = np.real(np.asarray(a)).astype(float)
+    real parts, normalised units, ellipsoid centre 0; ``vs4`` (n,)): :func:`_tangent_rows`.
+    Used only to tell which of the two exact tangent points OpenSim reaches."""
+    p, r, vs = (np.ascontiguousarray(np.real(np.asarray(x)), dtype=float).reshape(-1, 3)
+                for x in (p, start, vs))
+    vs4 = np.ascontiguousarray(np.real(np.asarray(vs4)), dtype=float).reshape(-1)
+    out = np.empty_like(r)
+    _tangent_rows(p, r, vs, vs4, np.ascontiguousarray(np.real(np.asarray(a)), dtype=float), out)
+    return out
+
+
+@helper
+def _tangent_residual(r, d1, p, vs, vs4, a, a2, e):
+    """calcTangentPoint's residual into e (4,): the plane, the surface, the polar plane of r
+    through r and through p; returns |e|²."""
+    e[0] = vs[0] * r[0] + vs[1] * r[1] + vs[2] * r[2] + vs4
+    e[1] = (r[0] / a[0]) ** 2 + (r[1] / a[1]) ** 2 + (r[2] / a[2]) ** 2 - 1.0
+    n0, n1, n2 = 2.0 * r[0] / a2[0], 2.0 * r[1] / a2[1], 2.0 * r[2] / a2[2]
+    e[2] = n0 * r[0] + n1 * r[1] + n2 * r[2] + d1
+    e[3] = n0 * p[0] + n1 * p[1] + n2 * p[2] + d1
+    return e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3]
+
+
+@helper
+def _solve4(m, b, x):
+    """x = m⁻¹ b for a 4 × 4 m (Gaussian elimination, partial pivoting; m, b overwritten)."""
+    for c in range(4):
+        piv = c
+        for i in range(c + 1, 4):
+            if abs(m[i, c]) > abs(m[piv, c]):
+                piv = i
+        if piv != c:
+            for k in range(4):
+                m[c, k], m[piv, k] = m[piv, k], m[c, k]
+            b[c], b[piv] = b[piv], b[c]
+        for i in range(c + 1, 4):
+            f = m[i, c] / m[c, c]
+            for k in range(c, 4):
+                m[i, k] -= f * m[c, k]
+            b[i] -= f * b[c]
+    for c in range(3, -1, -1):
+        s = b[c]
+        for k in range(c + 1, 4):
+            s -= m[c, k] * x[k]
+        x[c] = s / m[c, c]
+
+
+@kernel("void(f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], f8[:, :])")
+def _tangent_rows(p, start, vs, vs4, a, out):
+    """OpenSim's ``calcTangentPoint`` from ``start`` for each row into ``out`` (n, 3): its
+    damped Gauss–Newton on the plane vs · r + vs4 = 0, the surface and the tangency through
+    p (unknowns r and d1; ELLIPSOID_TINY 1e-8, ≤ 50 steps, each a damping search — the
+    normal matrix' diagonal × (1 + α), α × 4 until the residual drops, then α / 8 — and a
+    doubling line search), every row on its own."""
     a2 = a * a
-    n = p.shape[0]
-
-    def residual(r, d1, pp, vv, v4):
-        nr = 2.0 * r / a2
-        return np.stack([_dot(vv, r) + v4, _dot(r / a, r / a) - 1.0, _dot(nr, r) + d1,
-                         _dot(nr, pp) + d1], axis=-1)
-
-    d1 = -_dot(2.0 * r / a2, r)
-    ee = residual(r, d1, p, vs, vs4)
-    ssq = _dot(ee, ee)
-    ssqo = ssq.copy()
-    alpha = np.full(n, 0.01)
-    u2 = p / np.sqrt(_dot(p, p))[:, None]
-    for _ in range(50):
-        act = np.flatnonzero(ssq > 1e-8)
-        if len(act) == 0:
-            break
-        ra, pa, va = r[act], p[act], vs[act]
-        jac = np.zeros((len(act), 4, 4))
-        jac[:, :3, 0], jac[:, :3, 1], jac[:, :3, 2], jac[:, :3, 3] = va, 2.0 * ra / a2, 4.0 * ra / a2, 2.0 * pa / a2
-        jac[:, 3] = [0.0, 0.0, 1.0, 1.0]
-        u1 = pa - ra
-        pcos = _dot(u1 / np.sqrt(_dot(u1, u1))[:, None], u2[act])
-        dd = np.where(pcos > 0.1, 1.0 - np.where(pcos > 0.1, pcos, 0.0) ** 100, 1.0)
-        v = -np.einsum("nij,nj->ni", jac, ee[act])
-        normal = jac @ jac.transpose(0, 2, 1)
-        diag = np.diagonal(normal, axis1=1, axis2=2).copy()
-        vt = np.zeros((len(act), 4))
-        idx = np.arange(4)
-        for _ in range(1000):                  # damping raised until the residual drops
-            m = np.flatnonzero(ssq[act] >= ssqo[act])
-            if len(m) == 0:
+    jac = np.empty((4, 4))
+    normal = np.empty((4, 4))
+    nm = np.empty((4, 4))
+    e = np.empty(4)
+    v = np.empty(4)
+    rhs = np.empty(4)
+    vt = np.empty(4)
+    r = np.empty(3)
+    for j in range(p.shape[0]):
+        pp, vv, v4 = p[j], vs[j], vs4[j]
+        r[0], r[1], r[2] = start[j, 0], start[j, 1], start[j, 2]
+        d1 = -((2.0 * r[0] / a2[0]) * r[0] + (2.0 * r[1] / a2[1]) * r[1]
+               + (2.0 * r[2] / a2[2]) * r[2])
+        ssq = _tangent_residual(r, d1, pp, vv, v4, a, a2, e)
+        ssqo = ssq
+        alpha = 0.01
+        pn = np.sqrt(pp[0] * pp[0] + pp[1] * pp[1] + pp[2] * pp[2])
+        for _ in range(50):
+            if not ssq > 1e-8:
                 break
-            g = act[m]
-            nm = normal[m].copy()
-            nm[:, idx, idx] = diag[m] * (1.0 + alpha[g])[:, None]
-            vt[m] = dd[m, None] * np.linalg.solve(nm, v[m][..., None])[..., 0] / 16.0
-            r[g], d1[g] = r[g] + vt[m, :3], d1[g] + vt[m, 3]
-            ee[g] = residual(r[g], d1[g], p[g], vs[g], vs4[g])
-            ssqo[g], ssq[g] = ssq[g], _dot(ee[g], ee[g])
-            alpha[g] *= 4.0
-        alpha[act] /= 8.0
-        fakt = np.full(len(act), 0.5)
-        for _ in range(1000):                  # the step doubled while the residual drops
-            m = np.flatnonzero(ssq[act] <= ssqo[act])
-            if len(m) == 0:
-                break
-            g = act[m]
-            fakt[m] *= 2.0
-            r[g], d1[g] = r[g] + vt[m, :3] * fakt[m, None], d1[g] + vt[m, 3] * fakt[m]
-            ee[g] = residual(r[g], d1[g], p[g], vs[g], vs4[g])
-            ssqo[g], ssq[g] = ssq[g], _dot(ee[g], ee[g])
-        r[act], d1[act] = r[act] - vt[:, :3] * fakt[:, None], d1[act] - vt[:, 3] * fakt
-        ee[act] = residual(r[act], d1[act], p[act], vs[act], vs4[act])
-        ssq[act] = _dot(ee[act], ee[act])
-        ssqo[act] = ssq[act]
-    return r
+            for i in range(3):
+                jac[i, 0], jac[i, 1] = vv[i], 2.0 * r[i] / a2[i]
+                jac[i, 2], jac[i, 3] = 4.0 * r[i] / a2[i], 2.0 * pp[i] / a2[i]
+            jac[3, 0], jac[3, 1], jac[3, 2], jac[3, 3] = 0.0, 0.0, 1.0, 1.0
+            u0, u1, u2 = pp[0] - r[0], pp[1] - r[1], pp[2] - r[2]
+            un = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+            pcos = (u0 / un) * (pp[0] / pn) + (u1 / un) * (pp[1] / pn) + (u2 / un) * (pp[2] / pn)
+            dd = 1.0 - pcos ** 100.0 if pcos > 0.1 else 1.0
+            for i in range(4):
+                v[i] = -(jac[i, 0] * e[0] + jac[i, 1] * e[1] + jac[i, 2] * e[2] + jac[i, 3] * e[3])
+                for k in range(4):
+                    normal[i, k] = (jac[i, 0] * jac[k, 0] + jac[i, 1] * jac[k, 1]
+                                    + jac[i, 2] * jac[k, 2] + jac[i, 3] * jac[k, 3])
+            vt[0], vt[1], vt[2], vt[3] = 0.0, 0.0, 0.0, 0.0
+            for _ in range(1000):              # damping raised until the residual drops
+                if not ssq >= ssqo:
+                    break
+                for i in range(4):               # (no slice assignments: 4x the compile)
+                    for k in range(4):
+                        nm[i, k] = normal[i, k]
+                    nm[i, i] = normal[i, i] * (1.0 + alpha)
+                    rhs[i] = v[i]
+                _solve4(nm, rhs, vt)
+                for i in range(4):
+                    vt[i] = dd * vt[i] / 16.0
+                r[0], r[1], r[2] = r[0] + vt[0], r[1] + vt[1], r[2] + vt[2]
+                d1 = d1 + vt[3]
+                ssqo, ssq = ssq, _tangent_residual(r, d1, pp, vv, v4, a, a2, e)
+                alpha *= 4.0
+            alpha /= 8.0
+            fakt = 0.5
+            for _ in range(1000):              # the step doubled while the residual drops
+                if not ssq <= ssqo:
+                    break
+                fakt *= 2.0
+                r[0], r[1], r[2] = r[0] + vt[0] * fakt, r[1] + vt[1] * fakt, r[2] + vt[2] * fakt
+                d1 = d1 + vt[3] * fakt
+                ssqo, ssq = ssq, _tangent_residual(r, d1, pp, vv, v4, a, a2, e)
+            r[0], r[1], r[2] = r[0] - vt[0] * fakt, r[1] - vt[1] * fakt, r[2] - vt[2] * fakt
+            d1 = d1 - vt[3] * fakt
+            ssq = _tangent_residual(r, d1, pp, vv, v4, a, a2, e)
+            ssqo = ssq
+        out[j, 0], out[j, 1], out[j, 2] = r[0], r[1], r[2]
 
 
 def _surface_length(r1, r2, vs, vs4, a):
