@@ -1,7 +1,9 @@
 """Where the workspace is, and the environment every process nmloop starts gets.
 
 Every child process gets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (unless the user set it)
-so DDS discovery never leaves the loopback interface, and the ``ROS_DOMAIN_ID`` of the run.
+so DDS discovery never leaves the loopback interface, the ``ROS_DOMAIN_ID`` of the run, and
+the package's Fast DDS timing profile (``config/fastdds.xml``: heartbeats and announcements
+for one machine, not a network; unless the user set ``FASTRTPS_DEFAULT_PROFILES_FILE``).
 """
 from __future__ import annotations
 
@@ -60,10 +62,13 @@ def package_config(package: str, filename: str) -> Path:
 
 
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
-    """The environment for a graph process: loopback discovery, the run's domain, and the
-    workspace's Python packages on PYTHONPATH (as sourcing install/setup.bash would)."""
+    """The environment for a graph process: loopback discovery, the run's domain, the Fast DDS
+    timing profile, and the workspace's Python packages on PYTHONPATH (as sourcing
+    install/setup.bash would)."""
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(package_config("neuromuscular_bringup",
+                                                                        "fastdds.xml")))
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     env.setdefault("PYTHONUNBUFFERED", "1")
