@@ -16,6 +16,8 @@ scheme (Millard et al. 2013, J. Biomech. Eng. 135(2), Appendix):
   interpolation of a table of X(u) (``U_TABLE_POINTS`` per segment), as OpenSim's
   ``SegmentedQuinticBezierToolkit::calcU`` starts from an interpolated guess; the segment
   polynomials are evaluated in power form by Horner's rule (:func:`power_coefficients`).
+  The lookup, the iteration and the evaluation at u are one compiled kernel
+  (:func:`_curve_values`), point by point.
 
 Everything is vectorized: ``x`` may have any shape.
 """
@@ -27,12 +29,13 @@ from math import comb
 
 import numpy as np
 
+from neuromuscular_common.kernels import helper, kernel
+
 _BINOM5 = np.array([1.0, 5.0, 10.0, 10.0, 5.0, 1.0])
 _BINOM4 = np.array([1.0, 4.0, 6.0, 4.0, 1.0])
 U_TABLE_POINTS = 65            # X(u) samples per segment for the Newton start (error ~1e-5)
 NEWTON_ITERATIONS = 60         # at most; from the table's start 2-3 reach the tolerance
 _EPS = float(np.finfo(float).eps)
-_POWERS = np.arange(1.0, 6.0)  # d/du of the power form: c_j u^j → j c_j u^(j−1)
 
 #: Bernstein → power basis of degree 5: c_j = Σ_k C(5, j) C(j, k) (−1)^(j−k) P_k
 _BERNSTEIN_TO_POWER = np.array([[comb(5, j) * comb(j, k) * (-1) ** (j - k) if k <= j else 0
@@ -166,100 +169,106 @@ class SegmentedQuinticBezierCurve:
                            max(abs(self.x_start), abs(self.x_end), 1.0))
         return 4.0 * _EPS * floor
 
-    def _inversion_start(self, inside: np.ndarray):
-        """For points inside the domain: the segment's X and Y in power form, (..., 6) each,
-        the table's interpolated u, the tolerance on |X(u) − x| (:attr:`_tolerance`) and the
-        segment index."""
-        starts = self.x_points[:, 0]
-        idx = (np.searchsorted(starts, inside, side="right") - 1).clip(0, len(starts) - 1)
+    @cached_property
+    def _tables(self) -> tuple[np.ndarray, ...]:
+        """What :func:`_curve_values` reads: segment starts, the u table (X, s), X and Y in
+        power form, the tolerances, and (x_start, x_end, y_start, y_end, slope_start,
+        slope_end)."""
         table_x, table_s = self._u_table
-        u = np.clip(np.interp(inside, table_x, table_s) - idx, 0.0, 1.0)
-        return self._x_power[idx], self._y_power[idx], u, self._tolerance[idx], idx
-
-    def _segment_and_u(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Segment index and Bézier parameter u with X_i(u) = x, for x inside the domain
-        (:func:`solve_u` from the table's interpolated u)."""
-        x = np.asarray(x, dtype=float)
-        cx, _, u, tol, idx = self._inversion_start(x)
-        return idx, solve_u(cx, x, u, tol)
-
-    def _extrapolate(self, x, left, right, y, d):
-        """The lines continued beyond the Bézier domain (value and slope)."""
-        y = np.where(left, self.y_start + self.slope_start * (x - self.x_start), y)
-        y = np.where(right, self.y_end + self.slope_end * (x - self.x_end), y)
-        d = np.where(left, self.slope_start, d)
-        return y, np.where(right, self.slope_end, d)
+        ends = np.array([self.x_start, self.x_end, self.y_start, self.y_end, self.slope_start,
+                         self.slope_end], dtype=float)
+        return tuple(np.ascontiguousarray(a, dtype=float) for a in (
+            self.x_points[:, 0], table_x, table_s, self._x_power, self._y_power,
+            self._tolerance, ends))
 
     def value_and_derivative(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """y(x) and dy/dx from one inversion x → u (see :meth:`value`, :meth:`derivative`)."""
-        return values_and_derivatives((self,), (x,))[0]
-
-    def _split(self, x):
         x = np.asarray(x, dtype=float)
-        left = x < self.x_start
-        right = x > self.x_end
-        inside = x.clip(self.x_start, self.x_end)
-        return x, left, right, inside
+        flat = np.array(x).reshape(-1)
+        y, d = np.empty(flat.shape), np.empty(flat.shape)
+        _curve_values(flat, *self._tables, y, d)
+        return y.reshape(x.shape), d.reshape(x.shape)
 
     def value(self, x: np.ndarray) -> np.ndarray:
         """y(x); linear extrapolation outside the Bézier domain."""
-        x, left, right, inside = self._split(x)
-        idx, u = self._segment_and_u(inside)
-        y = horner(self._y_power[idx], u)
-        y = np.where(left, self.y_start + self.slope_start * (x - self.x_start), y)
-        return np.where(right, self.y_end + self.slope_end * (x - self.x_end), y)
+        return self.value_and_derivative(x)[0]
 
     def derivative(self, x: np.ndarray) -> np.ndarray:
         """dy/dx = (dY/du)/(dX/du); the end slopes outside the domain."""
         return self.value_and_derivative(x)[1]
 
 
-def solve_u(cx: np.ndarray, x: np.ndarray, u: np.ndarray, tol: np.ndarray) -> np.ndarray:
-    """u ∈ [0, 1] with X(u) = x per point, X in power form ``cx`` (..., 6): Newton from ``u``
-    kept in a bracket [lo, hi] (bisection if a step escapes it), until every
-    |X(u) − x| ≤ ``tol`` or no step moves u by more than 4 ε."""
-    dcx = cx[..., 1:] * _POWERS                                     # dX/du in power form
-    lo = np.zeros_like(x)
-    hi = np.ones_like(x)
+@helper
+def _horner5(c, u):
+    """Σ_j c_j u^j, j = 0 … 5 (Horner's rule, highest power first)."""
+    value = c[5]
+    for j in range(4, -1, -1):
+        value = value * u + c[j]
+    return value
+
+
+@helper
+def _horner5_slope(c, u):
+    """d/du Σ_j c_j u^j = Σ_j j c_j u^(j−1) (Horner's rule on the coefficients j c_j)."""
+    value = 5.0 * c[5]
+    for j in range(4, 0, -1):
+        value = value * u + j * c[j]
+    return value
+
+
+@helper
+def _newton_u(c, x, u, tol):
+    """u ∈ [0, 1] with X(u) = x, X = Σ c_j u^j: Newton from ``u`` kept in a bracket
+    [lo, hi] (bisection if a step escapes it), until |X(u) − x| ≤ ``tol`` or a step moves
+    u by no more than 4 ε (at most NEWTON_ITERATIONS)."""
+    lo, hi = 0.0, 1.0
     for _ in range(NEWTON_ITERATIONS):
-        f = horner(cx, u) - x
-        lo = np.where(f < 0.0, u, lo)
-        hi = np.where(f > 0.0, u, hi)
-        if (np.abs(f) <= tol).all():
+        f = _horner5(c, u) - x
+        if f < 0.0:
+            lo = u
+        if f > 0.0:
+            hi = u
+        if abs(f) <= tol:
             break
-        df = horner(dcx, u)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = u - f / df
+        step = u - f / _horner5_slope(c, u)
         # a step onto a bracket end is the rounding floor, not an escape
-        bad = ~np.isfinite(step) | (step < lo) | (step > hi)
-        new = np.where(bad, 0.5 * (lo + hi), step)
-        moved = np.abs(new - u) > 4.0 * _EPS
+        new = 0.5 * (lo + hi) if (not np.isfinite(step) or step < lo or step > hi) else step
+        moved = abs(new - u) > 4.0 * _EPS
         u = new
-        if not moved.any():
+        if not moved:
             break
     return u
 
 
+@kernel("void(f8[:], f8[:], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], f8[:], f8[:], f8[:])")
+def _curve_values(x, starts, table_x, table_s, x_power, y_power, tolerance, ends, y, dydx):
+    """y(x) and dy/dx of one curve at points x (n,) into ``y``, ``dydx`` (n,) (its tables:
+    :attr:`SegmentedQuinticBezierCurve._tables`). Inside the Bézier domain: the segment
+    whose start is the last ≤ x, u from the table's linear interpolation, Newton to X(u) =
+    x (:func:`_newton_u`), y = Y(u), dy/dx = Y'(u) / X'(u); outside: the end lines."""
+    x_start, x_end, y_start, y_end, slope_start, slope_end = (ends[0], ends[1], ends[2],
+                                                              ends[3], ends[4], ends[5])
+    last = starts.shape[0] - 1
+    for i in range(x.shape[0]):
+        xi = x[i]
+        if xi != xi:                                       # NaN in, NaN out
+            y[i], dydx[i] = xi, xi
+            continue
+        if xi < x_start:
+            y[i], dydx[i] = y_start + slope_start * (xi - x_start), slope_start
+            continue
+        if xi > x_end:
+            y[i], dydx[i] = y_end + slope_end * (xi - x_end), slope_end
+            continue
+        k = np.searchsorted(starts, xi, side="right") - 1
+        k = 0 if k < 0 else (last if k > last else k)
+        u = np.interp(xi, table_x, table_s) - k
+        u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+        u = _newton_u(x_power[k], xi, u, tolerance[k])
+        y[i] = _horner5(y_power[k], u)
+        dydx[i] = _horner5_slope(y_power[k], u) / _horner5_slope(x_power[k], u)
+
+
 def values_and_derivatives(curves, xs) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(y, dy/dx) of each curve at its points, ``curves[i]`` at ``xs[i]`` (any shapes), with
-    one Newton iteration x → u for all the points of all the curves: the inversion costs
-    per call far more than per point, so several curves evaluated together (the four of an
-    MTU) cost little more than one."""
-    split = [curve._split(x) for curve, x in zip(curves, xs)]        # (x, left, right, inside)
-    begun = [curve._inversion_start(inside) for curve, (_, _, _, inside) in zip(curves, split)]
-    cx = np.concatenate([b[0].reshape(-1, 6) for b in begun])
-    cy = np.concatenate([b[1].reshape(-1, 6) for b in begun])
-    u0 = np.concatenate([np.ravel(b[2]) for b in begun])
-    tol = np.concatenate([np.ravel(b[3]) for b in begun])
-    inside = np.concatenate([np.ravel(sp[3]) for sp in split])
-    u = solve_u(cx, inside, u0, tol)
-    y = horner(cy, u)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = horner(cy[:, 1:] * _POWERS, u) / horner(cx[:, 1:] * _POWERS, u)
-    out, at = [], 0
-    for curve, (x, left, right, _) in zip(curves, split):
-        n = x.size
-        out.append(curve._extrapolate(x, left, right, y[at:at + n].reshape(x.shape),
-                                      d[at:at + n].reshape(x.shape)))
-        at += n
-    return out
+    """(y, dy/dx) of each curve at its points, ``curves[i]`` at ``xs[i]`` (any shapes)."""
+    return [curve.value_and_derivative(x) for curve, x in zip(curves, xs)]
