@@ -55,6 +55,17 @@ class RigidBody:
     passive: PassiveJoints
     general: Any = None
 
+    @property
+    def in_pin_order(self) -> bool:
+        """A URDF body whose coordinate order is Pinocchio's (no permutation to apply)."""
+        if self.general is not None:
+            return False
+        ordered = self.__dict__.get("_in_pin_order")
+        if ordered is None:
+            ordered = self.__dict__["_in_pin_order"] = bool(
+                np.array_equal(self.perm, np.arange(len(self.perm))))
+        return ordered
+
     def to_pin(self, x: np.ndarray) -> np.ndarray:
         """Coordinate order → Pinocchio order. A general body (``general`` set): the Pinocchio
         configuration Φ(q) of the joint positions ``x`` (positions only, not velocities), so
@@ -143,6 +154,9 @@ def forward_dynamics(rb: RigidBody, q: np.ndarray, v: np.ndarray, tau: np.ndarra
     if rb.general is not None:
         return rb.general.forward_dynamics(q, v, tau, passive)
     t = np.asarray(tau, dtype=float) + (passive_torques(q, v, rb.passive) if passive else 0.0)
+    if rb.in_pin_order:      # Pinocchio's order is the coordinates' (aba returns its data.ddq)
+        return pin.aba(rb.model, rb.data, np.asarray(q, dtype=float),
+                       np.asarray(v, dtype=float), t).copy()
     return rb.from_pin(pin.aba(rb.model, rb.data, rb.to_pin(q), rb.to_pin(v), rb.to_pin(t)))
 
 

@@ -34,8 +34,9 @@ _OPTIONS = dict(cache=True, nogil=True, error_model="numpy")
 
 class _Lazy:
     """A function compiled by Numba at its first call (``signature`` None: for the types of
-    the kernel that calls it). Compiling binds the compiled helpers it calls into its
-    module's globals, where Numba looks them up."""
+    the kernel that calls it). Compiling binds the compiled function, and the compiled
+    helpers it calls, into its module's globals: Numba looks helpers up there, and the
+    module's own calls then skip this wrapper."""
 
     def __init__(self, fn: Callable, signature: str | None) -> None:
         functools.update_wrapper(self, fn)
@@ -52,6 +53,8 @@ class _Lazy:
             if self._signature is not None:
                 jit = numba.njit(self._signature, **_OPTIONS)
             self._compiled = jit(self._fn)
+            if scope.get(self.__name__) is self:     # later calls go straight to Numba's
+                scope[self.__name__] = self._compiled
         return self._compiled
 
     def __call__(self, *args):
