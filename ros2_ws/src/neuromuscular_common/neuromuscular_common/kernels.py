@@ -5,7 +5,10 @@ compiled by Numba (``numba.njit``) for an explicit signature. The compiled funct
 model: no numpy twin is kept beside it.
 
 - Compiled (or loaded from the cache) at its first call, so a process that never calls a
-  kernel never imports Numba (0.5 s).
+  kernel never loads Numba: that costs about 1 s per process (its import, and numba.np
+  importing scipy.linalg to look for BLAS), so a kernel belongs where the process's work
+  repays it (the muscle model's wrap geometry and curves), not in a node on the lock-step's
+  critical path for a few microseconds a step.
 - ``cache=True``: the machine code is written beside the module (its ``__pycache__``) and
   loaded by every later process; ``make build`` warms it (``python -m
   neuromuscular_common.kernels``), so a first run pays no compile.

@@ -25,6 +25,12 @@ from typing import Any, Callable
 from .errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_RUNTIME_FAILURE, BadInput, RuntimeFailure
 from .parameters import ParameterError
 
+#: A node never generates message code, but rosidl_generator_py's ``__init__`` (which the
+#: message modules import for ``import_type_support``) also imports its generator (lark, the
+#: IDL parser: ≈ 0.15 s of every node's start-up), inside ``try: … except ImportError``. None
+#: in sys.modules makes that one import fail at once, as Python's import system defines it.
+sys.modules.setdefault("rosidl_generator_py.generate_py_impl", None)
+
 DISCOVERY_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 #: At a normal end, how long (s, all publishers together) to wait for the last messages to be
 #: acknowledged before the node is destroyed.
