@@ -86,7 +86,7 @@ def main() -> int:
     ap.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES))
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
-    sys.path.insert(0, str(REPO / "ros2_ws/src/neuromuscular_bringup"))
+    sys.path[:0] = source_path(REPO).split(os.pathsep)
     from neuromuscular_bringup.benchmark import _machine
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, check=True,
                           capture_output=True, text=True).stdout.strip()

@@ -39,7 +39,8 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=6)
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
-    sys.path.insert(0, str(REPO / "ros2_ws/src/neuromuscular_bringup"))
+    sys.path[:0] = [str(p) for p in sorted((REPO / "ros2_ws/src").iterdir())
+                    if (p / "package.xml").exists()]
     from neuromuscular_bringup.benchmark import _machine
     walls = {"defaults": [], "profile": []}
     load_before = list(os.getloadavg())
