@@ -28,6 +28,9 @@ build: $(STAMP)
 	  colcon build --event-handlers console_cohesion- summary- 2>&1 | grep -v -i "deprecat\|^  \*\*\|^\s*$$\|setuptools\|easy_install\|SetuptoolsDeprecationWarning\|!!\|\*\*\*\*\*\*\*\*" || true
 	@test -x ros2_ws/install/neuromuscular_bringup/lib/neuromuscular_bringup/nmloop || \
 	  { echo "colcon build failed: see ros2_ws/log/latest_build"; exit 1; }
+	@# the workspace's byte code, as pip writes the venv's: where PYTHONDONTWRITEBYTECODE is set
+	@# (CI machines), every node process would otherwise compile its modules at each start
+	@$(PY) -m compileall -q -j 0 ros2_ws/install ros2_ws/src > /dev/null
 	@# the compiled kernels' on-disk cache, for the installed packages (nodes, nmloop) and the
 	@# source tree (the unit tests): a first run pays no compile
 	@source ros2_ws/install/setup.bash && $(PY) -m neuromuscular_common.kernels
