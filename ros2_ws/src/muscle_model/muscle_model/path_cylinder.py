@@ -1,4 +1,4 @@
-"""OpenSim's WrapCylinder in numpy: the wrapped length of a straight path segment over a cylinder.
+"""OpenSim's WrapCylinder: the wrapped length of a straight path segment over a cylinder.
 
 A reimplementation (not a copy) of the algorithm of OpenSim 4.6's ``WrapCylinder::wrapLine``
 and ``_make_spiral_path`` (opensim-core, OpenSim/Simulation/Wrap/WrapCylinder.cpp, Peter Loan;
@@ -49,6 +49,7 @@ the origin, radius R, length L centred on z = 0), for a segment p1 p2:
    0.09 mm with it, up to 50 mm off with the geodesic. The length is piecewise (the chord
    count, the 0.1° stop): differences of it across a step of 1e-5 are noise.
 
+In numpy, but step 6, a compiled kernel (:func:`_spiral_rows`, real arguments only).
 Every step is smooth in p1, p2 between the switches of the rules and written for complex
 arguments (comparisons on real parts), so ∂/∂q can be taken by complex step. Units: m.
 """

@@ -1,4 +1,4 @@
-"""OpenSim's WrapEllipsoid in numpy: the wrapped length of a straight path segment over an ellipsoid.
+"""OpenSim's WrapEllipsoid: the wrapped length of a straight path segment over an ellipsoid.
 
 A reimplementation (not a copy) of the algorithm of OpenSim 4.6's ``WrapEllipsoid::wrapLine``
 (opensim-core, OpenSim/Simulation/Wrap/WrapEllipsoid.cpp, Peter Loan; Apache-2.0), for the
@@ -46,7 +46,7 @@ r1 r2 instead of step 2's, the rest as hybrid (WrapEllipsoid.cpp's ``else // met
 midpoint``). The wrapped segment's length is |p1 − r1| + surface length + |r2 − p2|. Every step is a
 smooth function of p1 and p2 between the switches of step 1 and of the Frans/fan blend, and
 is written for complex arguments too, so ``∂/∂q`` can be taken by complex step (no
-subtraction: exact to rounding). Comparisons use real parts. Units: m; shapes (..., 3).
+subtraction: exact to rounding); numpy, but for the real-valued tangent iteration, a kernel. Comparisons use real parts. Units: m; shapes (..., 3).
 """
 from __future__ import annotations
 
