@@ -408,10 +408,6 @@ def force_velocity_with_derivative(v_norm: np.ndarray, activation: np.ndarray | 
 def mtu_curves_with_derivatives(l_norm: np.ndarray, v_norm: np.ndarray,
                                 activation: np.ndarray | None, lt_norm: np.ndarray
                                 ) -> tuple[np.ndarray, ...]:
-    """(f_L, f_L', f_PE, f_PE', f_V, f_V', f_T, f_T') at (l̃_M, ṽ, l̃_T), the four default
-    curves inverted x → u together (:func:`quintic_bezier.values_and_derivatives`)."""
-    c = default_curves()
-    (f_l, df_l), (f_pe, df_pe), (f_v, df_v), (f_t, df_t) = values_and_derivatives(
-        (c["active_force_length"], c["fiber_force_length"], c["force_velocity"],
-         c["tendon_force_length"]), (l_norm, l_norm, v_norm, lt_norm))
-    return f_l, df_l, f_pe, df_pe, f_v, df_v, f_t, df_t
+    """(f_L, f_L', f_PE, f_PE', f_V, f_V', f_T, f_T') at (l̃_M, ṽ, l̃_T) of the four default
+    curves (:func:`mtu_curves_of` on :func:`default_curves`)."""
+    return mtu_curves_of(default_curves(), l_norm, v_norm, activation, lt_norm)
