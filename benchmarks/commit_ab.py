@@ -21,16 +21,15 @@ Cases (per call or per step, median of ``--repeats`` processes per tree):
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import subprocess
 import sys
 import tempfile
-from datetime import datetime, timezone
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+from bench_common import REPO, source_packages, use_source_tree, write_result
+
 BASELINE = "29c6d7c"      # the last commit before issue 19's kernels
 
 CASES = {
@@ -66,13 +65,8 @@ t = time.perf_counter(); run_inprocess(s); print((time.perf_counter() - t) / ste
 }
 
 
-def source_path(tree: Path) -> str:
-    return os.pathsep.join(str(p) for p in sorted((tree / "ros2_ws" / "src").iterdir())
-                           if (p / "package.xml").exists())
-
-
 def measure(tree: Path, code: str) -> float:
-    env = {**os.environ, "PYTHONPATH": source_path(tree),
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(source_packages(tree)),
            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     out = subprocess.run([sys.executable, "-c", code], cwd=tree, env=env, check=True,
                          capture_output=True, text=True, timeout=1800).stdout
@@ -86,7 +80,7 @@ def main() -> int:
     ap.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES))
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
-    sys.path[:0] = source_path(REPO).split(os.pathsep)
+    use_source_tree()
     from neuromuscular_bringup.benchmark import _machine
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, check=True,
                           capture_output=True, text=True).stdout.strip()
@@ -112,9 +106,7 @@ def main() -> int:
             subprocess.run(["git", "worktree", "remove", "--force", str(base)], cwd=REPO,
                            check=False)
     result["load_after"] = list(os.getloadavg())
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(result, indent=1) + "\n")
+    write_result(result, args.out)
     return 0
 
 

@@ -19,7 +19,8 @@ import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+from bench_common import REPO, use_source_tree, write_result
+
 PROFILE = REPO / "ros2_ws/src/neuromuscular_bringup/config/fastdds.xml"
 EMPTY = '<?xml version="1.0" encoding="UTF-8"?>\n<profiles xmlns="http://www.eprosima.com"></profiles>\n'
 
@@ -39,8 +40,7 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=6)
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
-    sys.path[:0] = [str(p) for p in sorted((REPO / "ros2_ws/src").iterdir())
-                    if (p / "package.xml").exists()]
+    use_source_tree()
     from neuromuscular_bringup.benchmark import _machine
     walls = {"defaults": [], "profile": []}
     load_before = list(os.getloadavg())
@@ -55,9 +55,7 @@ def main() -> int:
               "median_s": {k: statistics.median(v) for k, v in walls.items()},
               "mean_s": {k: statistics.fmean(v) for k, v in walls.items()}}
     print(json.dumps({k: result[k] for k in ("median_s", "mean_s")}, indent=1))
-    if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(result, indent=1) + "\n")
+    write_result(result, args.out)
     return 0
 
 
